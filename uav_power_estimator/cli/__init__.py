@@ -1,0 +1,1 @@
+"""The ``uav-power`` command line: thin adapters over the core."""

@@ -1,0 +1,65 @@
+"""Argument parsing and error reporting shared by the ``uav-power`` subcommands."""
+
+import argparse
+import sys
+from typing import List, NoReturn, Optional
+
+from ..core.config import load_config, ModelConfig
+from ..core.errors import ModelDomainError, ParameterError
+
+#: Exit code for bad input: arguments, files or parameters.
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """A one-line message about bad input; the command exits with :data:`EXIT_USAGE`."""
+
+
+#: Errors that a subcommand reports as one line with exit code 2, never as a traceback.
+USER_ERRORS = (UsageError, ParameterError, ModelDomainError)
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``PROG: error: MESSAGE`` on one line and exit with code 2."""
+        self.exit(EXIT_USAGE, f'{self.prog}: error: {message}\n')
+
+
+def add_params_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--params FILE`` and repeatable ``--param NAME=VALUE`` to a subcommand."""
+    parser.add_argument('--params', required=True, metavar='FILE',
+                        help='airframe parameter file (ROS 2 parameter YAML)')
+    parser.add_argument('--param', action='append', default=[], metavar='NAME=VALUE',
+                        help='override one parameter, for example airframe.payload_kg=0.5 '
+                             '(repeatable)')
+
+
+def config_from_args(args: argparse.Namespace) -> ModelConfig:
+    """Load ``--params`` with the ``--param`` overrides; print load warnings on stderr."""
+    config = load_config(args.params, args.param)
+    for warning in config.warnings:
+        print(f'warning: {warning}', file=sys.stderr)
+    return config
+
+
+def report_error(prog: str, error: BaseException) -> int:
+    """Print a user error as one line and return the exit code."""
+    text = ' '.join(str(error).split()) or type(error).__name__
+    print(f'{prog}: error: {text}', file=sys.stderr)
+    return EXIT_USAGE
+
+
+def parse_int_list(text: Optional[str], option: str) -> Optional[List[int]]:
+    """Parse ``4,6,8`` into integers; None stays None."""
+    if text is None:
+        return None
+    try:
+        values = [int(part) for part in text.split(',') if part.strip()]
+    except ValueError:
+        raise UsageError(f'{option} {text!r}: expected integers separated by commas'
+                         ) from None
+    if not values:
+        raise UsageError(f'{option}: no value given')
+    return values

@@ -1,0 +1,86 @@
+"""``uav-power curve``: the paper's simulation study, one regime at a time."""
+
+import argparse
+import csv
+from pathlib import Path
+import sys
+from typing import Optional, Union
+
+import numpy as np
+
+from .common import add_params_arguments, config_from_args, parse_int_list, UsageError
+from ..atomic import atomic_output
+from ..core.study import CurveTable, parse_speed_range, REGIMES, regime_curve
+
+#: CSV columns of ``uav-power curve``, in order.
+CSV_COLUMNS = ('rotors', 'speed_mps', 'horizontal_speed_mps', 'vertical_speed_mps',
+               'power_w', 'energy_per_metre_j', 'valid')
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Register the ``curve`` subcommand."""
+    parser = subparsers.add_parser(
+        'curve', help='power and energy per metre against speed for one regime',
+        description='Evaluate the generic model (B5) along one direction of flight for one '
+                    'or more rotor counts; write a CSV and optionally a plot.')
+    add_params_arguments(parser)
+    parser.add_argument('--regime', required=True, help=f'one of {", ".join(REGIMES)}')
+    parser.add_argument('--speeds', metavar='START:STOP:STEP',
+                        help='total speeds in m/s, STOP included (required unless hover)')
+    parser.add_argument('--rotors', metavar='N[,N...]',
+                        help="rotor counts (default: the airframe's own)")
+    parser.add_argument('--ratio', type=float, default=None,
+                        help='horizontal/vertical speed ratio of forward-ascent (2.5) and '
+                             'forward-descent (5)')
+    parser.add_argument('--csv', required=True, metavar='OUT.csv', help='CSV output')
+    parser.add_argument('--plot', metavar='OUT.png', help='PNG plot output')
+    parser.set_defaults(run=run)
+
+
+def _cell(value: float) -> str:
+    return '' if not np.isfinite(value) else repr(float(value))
+
+
+def write_curve_csv(table: CurveTable, path: Union[str, Path]) -> None:
+    """Write a curve table with :data:`CSV_COLUMNS`; undefined values are empty cells."""
+    with atomic_output(path) as stream:
+        writer = csv.writer(stream, lineterminator='\n')
+        writer.writerow(CSV_COLUMNS)
+        for i in range(table.speed_mps.size):
+            writer.writerow((int(table.rotors[i]), _cell(table.speed_mps[i]),
+                             _cell(table.horizontal_speed_mps[i]),
+                             _cell(table.vertical_speed_mps[i]),
+                             _cell(table.power_w[i]), _cell(table.energy_per_metre_j[i]),
+                             'true' if table.valid[i] else 'false'))
+
+
+def _check_output(path: Optional[str], option: str) -> None:
+    if path is not None and not Path(path).resolve().parent.is_dir():
+        raise UsageError(f'{option} {path}: folder does not exist')
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``uav-power curve``; return the exit code."""
+    if args.regime not in REGIMES:
+        raise UsageError(f'--regime {args.regime!r}: expected one of {", ".join(REGIMES)}')
+    if args.regime != 'hover' and args.speeds is None:
+        raise UsageError('--speeds is required for every regime but hover')
+    speeds = parse_speed_range(args.speeds) if args.speeds is not None else np.zeros(1)
+    rotors = parse_int_list(args.rotors, '--rotors')
+    _check_output(args.csv, '--csv')
+    _check_output(args.plot, '--plot')
+    config = config_from_args(args)
+    for n in rotors or ():
+        if n >= 1 and n % 2:
+            print(f'warning: --rotors {n}: the paper derives its models for even counts only',
+                  file=sys.stderr)
+    table = regime_curve(config, args.regime, speeds, rotors=rotors, ratio=args.ratio)
+    write_curve_csv(table, args.csv)
+    if args.plot:
+        from ..plots import plot_curves
+        plot_curves(table, regime=args.regime, variant=config.vertical_variant,
+                    path=args.plot)
+    invalid = int(np.count_nonzero(~table.valid))
+    note = f', {invalid} outside the model\'s domain' if invalid else ''
+    print(f'wrote {table.speed_mps.size} rows to {args.csv}{note}')
+    return 0

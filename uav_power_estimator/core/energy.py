@@ -1,0 +1,115 @@
+"""Energy per metre and the optimal speeds of each flight regime.
+
+The maximum-endurance speed minimises power (J/s); the maximum-range speed minimises
+energy per metre travelled, E' = P(V) / V (J/m), the quantity of the paper's Fig. 9.
+"""
+
+from dataclasses import dataclass
+from typing import Callable, Dict
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import minimize_scalar
+
+from .airframe import Airframe
+from .gong import max_valid_descent_speed, total_power
+
+FloatArray = NDArray[np.float64]
+PowerCurve = Callable[[FloatArray], FloatArray]
+
+#: Regimes for which :func:`regime_optimal_speeds` reports optimal speeds.
+OPTIMAL_REGIMES = ('forward', 'ascent', 'descent')
+
+
+def energy_per_metre(power_w: ArrayLike, speed_mps: ArrayLike) -> FloatArray:
+    """Energy per metre P / |V| in J/m; NaN where the speed is 0 (undefined there)."""
+    power = np.asarray(power_w, dtype=np.float64)
+    speed = np.abs(np.asarray(speed_mps, dtype=np.float64))
+    with np.errstate(divide='ignore', invalid='ignore'):
+        return np.where(speed > 0.0, power / np.where(speed > 0.0, speed, 1.0), np.nan)
+
+
+@dataclass(frozen=True)
+class OptimalSpeeds:
+    """Optimal speeds of one regime within [0, upper bound].
+
+    Attributes:
+        max_endurance_speed_mps: speed of least power.
+        max_endurance_power_w: that power.
+        max_range_speed_mps: speed of least energy per metre.
+        max_range_energy_per_metre_j: that energy per metre.
+        max_range_power_w: the power at the maximum-range speed.
+        upper_bound_mps: the highest speed searched.
+
+    """
+
+    max_endurance_speed_mps: float
+    max_endurance_power_w: float
+    max_range_speed_mps: float
+    max_range_energy_per_metre_j: float
+    max_range_power_w: float
+    upper_bound_mps: float
+
+
+def _refine(objective: Callable[[float], float], grid: FloatArray, values: FloatArray
+            ) -> float:
+    best = int(np.nanargmin(values))
+    low = grid[max(best - 1, 0)]
+    high = grid[min(best + 1, grid.size - 1)]
+    if high <= low:
+        return float(grid[best])
+    result = minimize_scalar(objective, bounds=(low, high), method='bounded',
+                             options={'xatol': 1e-6})
+    candidate = float(result.x)
+    return candidate if objective(candidate) <= values[best] else float(grid[best])
+
+
+def optimal_speeds(power_curve: PowerCurve, upper_bound_mps: float, *,
+                   samples: int = 2001) -> OptimalSpeeds:
+    """Minimise power and energy per metre of ``power_curve`` over [0, upper bound].
+
+    A dense grid finds the basin, then a bounded scalar minimisation refines it, so a
+    minimum at either end of the interval is found too.
+    """
+    grid = np.linspace(0.0, upper_bound_mps, samples)
+    power = np.asarray(power_curve(grid), dtype=np.float64)
+
+    def power_at(v: float) -> float:
+        return float(power_curve(np.asarray([v]))[0])
+
+    def epm_at(v: float) -> float:
+        return power_at(v) / v if v > 0.0 else float('inf')
+
+    endurance_speed = _refine(power_at, grid, power)
+    moving = grid[1:]
+    epm = power[1:] / moving
+    range_speed = _refine(epm_at, moving, epm)
+    return OptimalSpeeds(
+        max_endurance_speed_mps=endurance_speed,
+        max_endurance_power_w=power_at(endurance_speed),
+        max_range_speed_mps=range_speed,
+        max_range_energy_per_metre_j=epm_at(range_speed),
+        max_range_power_w=power_at(range_speed),
+        upper_bound_mps=float(upper_bound_mps),
+    )
+
+
+def regime_optimal_speeds(airframe: Airframe, *, variant: str) -> Dict[str, OptimalSpeeds]:
+    """Optimal speeds of forward flight (J), ascent (N) and descent (O).
+
+    The curves come from the generic model (B5), so that speed 0 is hover (A3) in both
+    vertical variants.
+
+    Each regime is searched up to the airframe's maximum speed for it; descent also stops
+    short of :func:`max_valid_descent_speed`, where (O) stops holding.
+    """
+    descent_bound = min(airframe.max_descent_speed_mps,
+                        0.999 * max_valid_descent_speed(airframe))
+    def curve(horizontal: float, vertical: float) -> PowerCurve:
+        return lambda v: total_power(airframe, horizontal * v, vertical * v, variant=variant)
+
+    return {
+        'forward': optimal_speeds(curve(1.0, 0.0), airframe.max_forward_speed_mps),
+        'ascent': optimal_speeds(curve(0.0, 1.0), airframe.max_ascent_speed_mps),
+        'descent': optimal_speeds(curve(0.0, -1.0), descent_bound),
+    }

@@ -1,0 +1,197 @@
+"""The parameter table: every key an airframe file may hold, with unit, range and default.
+
+This table is the single source of truth for the loader (:mod:`.config`), for the
+documentation of the YAML files and for the ParameterDescriptors of the ROS 2 node.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Any, Mapping, Optional, Sequence, Tuple, Union
+
+from .errors import ParameterError
+
+Scalar = Union[bool, int, float, str]
+
+
+class _Required:
+    """Marker of a parameter that has no default and must be given."""
+
+    def __repr__(self) -> str:
+        return 'REQUIRED'
+
+
+REQUIRED = _Required()
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """Description of one parameter key.
+
+    Attributes:
+        name: the full dotted key, as in the YAML file (``airframe.rotors``).
+        kind: ``int``, ``float``, ``str`` or ``bool``.
+        default: the default value, or :data:`REQUIRED`.
+        unit: the SI unit (``''`` when dimensionless).
+        description: one sentence of meaning.
+        minimum: the smallest admissible value (numbers only), or None.
+        maximum: the largest admissible value (numbers only), or None.
+        exclusive_minimum: when True, ``minimum`` itself is not admissible.
+        choices: the admissible values of a string parameter, or None.
+        paper_symbol: the symbol of the paper's Table 1 or text, when there is one.
+
+    """
+
+    name: str
+    kind: type
+    default: Any
+    unit: str
+    description: str
+    minimum: Optional[float] = None
+    maximum: Optional[float] = None
+    exclusive_minimum: bool = False
+    choices: Optional[Tuple[str, ...]] = None
+    paper_symbol: str = ''
+
+    @property
+    def required(self) -> bool:
+        """Whether the key must be given (it has no default)."""
+        return self.default is REQUIRED
+
+    def validate(self, value: Any, *, source: str = '') -> Scalar:
+        """Return ``value`` converted to this parameter's kind, or raise ParameterError.
+
+        Args:
+            value: the raw value (from YAML, a ``NAME=VALUE`` override or a ROS parameter).
+            source: where the value came from, for the message (a file name).
+
+        """
+        where = f'{source}: ' if source else ''
+        converted = _convert(self, value, where)
+        if self.kind in (int, float):
+            if not math.isfinite(converted):
+                raise ParameterError(f'{where}{self.name} must be finite, got {value!r}')
+            low_fails = self.minimum is not None and (
+                converted <= self.minimum if self.exclusive_minimum
+                else converted < self.minimum)
+            if low_fails:
+                relation = '>' if self.exclusive_minimum else '>='
+                raise ParameterError(
+                    f'{where}{self.name} must be {relation} {self.minimum:g}, got {value!r}')
+            if self.maximum is not None and converted > self.maximum:
+                raise ParameterError(
+                    f'{where}{self.name} must be <= {self.maximum:g}, got {value!r}')
+        if self.choices is not None and converted not in self.choices:
+            raise ParameterError(
+                f'{where}{self.name} must be one of {", ".join(self.choices)}, got {value!r}')
+        return converted
+
+
+def _convert(spec: ParameterSpec, value: Any, where: str) -> Scalar:
+    """Convert a raw value to the spec's kind without silent truncation."""
+    bad = ParameterError(
+        f'{where}{spec.name} must be of type {spec.kind.__name__}, got {value!r}')
+    if spec.kind is bool:
+        if isinstance(value, bool):
+            return value
+        raise bad
+    if isinstance(value, bool):
+        raise bad
+    if spec.kind is int:
+        if isinstance(value, int):
+            return value
+        if isinstance(value, float) and value.is_integer():
+            return int(value)
+        raise bad
+    if spec.kind is float:
+        if isinstance(value, (int, float)):
+            return float(value)
+        raise bad
+    if isinstance(value, str):
+        return value
+    raise bad
+
+
+def _spec(name: str, kind: type, default: Any, unit: str, description: str,
+          **limits: Any) -> ParameterSpec:
+    return ParameterSpec(name=name, kind=kind, default=default, unit=unit,
+                         description=description, **limits)
+
+
+#: Every parameter of the power models, in the order of the documentation.
+PARAMETERS: Sequence[ParameterSpec] = (
+    _spec('airframe.rotors', int, REQUIRED, '',
+          'number of rotors n; the paper covers even counts only (an odd count warns)',
+          minimum=1, maximum=64, paper_symbol='n'),
+    _spec('airframe.mass_kg', float, REQUIRED, 'kg',
+          'take-off mass without payload; the weight is W = (mass + payload) g',
+          minimum=0.0, maximum=1000.0, exclusive_minimum=True),
+    _spec('airframe.payload_kg', float, 0.0, 'kg',
+          'payload carried on this flight, added to the mass in W',
+          minimum=0.0, maximum=1000.0),
+    _spec('airframe.gravity_mps2', float, 9.80665, 'm/s^2',
+          'gravitational acceleration g', minimum=9.7, maximum=9.9),
+    _spec('airframe.air_density_kgpm3', float, REQUIRED, 'kg/m^3',
+          'air density rho', minimum=0.0, maximum=2.0, exclusive_minimum=True,
+          paper_symbol='rho'),
+    _spec('airframe.rotor_disc_area_m2', float, REQUIRED, 'm^2',
+          'disc area A of one rotor', minimum=0.0, maximum=100.0, exclusive_minimum=True,
+          paper_symbol='A'),
+    _spec('airframe.rotor_radius_m', float, 0.0, 'm',
+          'rotor radius R; cancels out of the multi-rotor models once Omega is expressed '
+          'through C_T (kept for reference, 0 = unknown)', minimum=0.0, maximum=10.0,
+          paper_symbol='R'),
+    _spec('airframe.rotor_solidity', float, REQUIRED, '',
+          'rotor solidity s, blade area over disc area', minimum=0.0, maximum=1.0,
+          exclusive_minimum=True, paper_symbol='s'),
+    _spec('airframe.profile_drag_coefficient', float, REQUIRED, '',
+          'blade profile drag coefficient delta', minimum=0.0, maximum=1.0,
+          exclusive_minimum=True, paper_symbol='delta'),
+    _spec('airframe.induced_power_correction', float, REQUIRED, '',
+          'incremental correction factor k of the induced power', minimum=0.0, maximum=2.0,
+          paper_symbol='k'),
+    _spec('airframe.thrust_coefficient', float, REQUIRED, '',
+          'rotor thrust coefficient C_T, T = C_T rho A Omega^2 R^2', minimum=0.0,
+          maximum=1.0, exclusive_minimum=True, paper_symbol='C_T'),
+    _spec('airframe.hover_induced_velocity_mps', float, 0.0, 'm/s',
+          'mean rotor induced velocity in hover v0; 0 derives the per-rotor value '
+          'sqrt(W / (2 n rho A)), an explicit value wins', minimum=0.0, maximum=100.0,
+          paper_symbol='v0'),
+    _spec('airframe.fuselage_flat_plate_area_horizontal_m2', float, REQUIRED, 'm^2',
+          'fuselage equivalent flat plate area in horizontal flight, per rotor as in (J)',
+          minimum=0.0, maximum=100.0, paper_symbol='S_FP_par'),
+    _spec('airframe.fuselage_flat_plate_area_vertical_m2', float, REQUIRED, 'm^2',
+          'fuselage equivalent flat plate area in vertical flight, per rotor as in (L)',
+          minimum=0.0, maximum=100.0, paper_symbol='S_FP_perp'),
+    _spec('airframe.max_forward_speed_mps', float, 15.0, 'm/s',
+          'highest forward speed considered for optimal speeds', minimum=0.0,
+          maximum=100.0, exclusive_minimum=True),
+    _spec('airframe.max_ascent_speed_mps', float, 6.0, 'm/s',
+          'highest vertical ascent speed considered for optimal speeds', minimum=0.0,
+          maximum=50.0, exclusive_minimum=True),
+    _spec('airframe.max_descent_speed_mps', float, 3.0, 'm/s',
+          'highest vertical descent speed considered for optimal speeds', minimum=0.0,
+          maximum=50.0, exclusive_minimum=True),
+    _spec('model.vertical_variant', str, 'continuous', '',
+          'paper: equations (C), (N), (O), (A4) as printed, with a jump of '
+          'W/2 sqrt(2W/(n rho A)) as the vertical speed leaves 0; continuous: the same '
+          'curves less that double-counted induced power', choices=('paper', 'continuous')),
+    _spec('liu2017.k1', float, 0.8554, '',
+          'Liu 2017 induced power factor k1 (default: the paper, 3DR Solo)', minimum=0.0,
+          maximum=100.0),
+    _spec('liu2017.k2', float, 0.3051, 'sqrt(kg/m)',
+          'Liu 2017 induced velocity factor k2', minimum=0.0, maximum=100.0,
+          exclusive_minimum=True),
+    _spec('liu2017.c2', float, 0.3177, 'sqrt(m/kg)',
+          'Liu 2017 profile power factor c2 (T^1.5 term)', minimum=0.0, maximum=100.0),
+    _spec('liu2017.c3', float, 0.0, 'kg/m',
+          'Liu 2017 profile power factor c3 ((V cos a)^2 T^0.5 term)', minimum=0.0,
+          maximum=100.0),
+    _spec('liu2017.c4', float, 0.0296, 'kg/m',
+          'Liu 2017 drag factor c4 (parasite power c4 V^3, drag c4 V^2)', minimum=0.0,
+          maximum=100.0),
+    _spec('liu2017.c5', float, 0.0279, 'kg/m',
+          'Liu 2017 body lift factor c5 (lift c5 (V cos a)^2)', minimum=0.0, maximum=100.0),
+)
+
+#: The table keyed by name.
+PARAMETERS_BY_NAME: Mapping[str, ParameterSpec] = {p.name: p for p in PARAMETERS}
