@@ -1,4 +1,5 @@
-"""Write output files atomically: a temporary file beside the target, then a rename.
+"""
+Write output files atomically: a temporary file beside the target, then a rename.
 
 A run that fails half-way leaves no partial output: the temporary file is removed and
 the target, if it existed, is untouched.
@@ -14,13 +15,12 @@ from typing import IO, Iterator, Union
 @contextlib.contextmanager
 def atomic_output(path: Union[str, Path], *, mode: str = 'w', newline: str = ''
                   ) -> Iterator[IO]:
-    """Open a temporary file beside ``path``; rename it to ``path`` when the block succeeds.
+    """
+    Open a temporary file beside ``path``; rename it to ``path`` when the block succeeds.
 
-    Args:
-        path: the final file name. Its folder must exist.
-        mode: ``'w'`` for text (UTF-8) or ``'wb'`` for bytes.
-        newline: passed to :func:`open` for text mode (``''`` suits the csv module).
-
+    :param path: the final file name. Its folder must exist.
+    :param mode: ``'w'`` for text (UTF-8) or ``'wb'`` for bytes.
+    :param newline: passed to :func:`open` for text mode (``''`` suits the csv module).
     """
     target = Path(path)
     folder = target.parent if str(target.parent) else Path('.')

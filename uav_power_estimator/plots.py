@@ -25,7 +25,8 @@ _TITLES = {
 
 def plot_curves(table: CurveTable, *, regime: str, variant: str,
                 path: Union[str, Path]) -> None:
-    """Plot power (Fig. 8) and energy per metre (Fig. 9) against speed, per rotor count.
+    """
+    Plot power (Fig. 8) and energy per metre (Fig. 9) against speed, per rotor count.
 
     Points where the model does not hold are left out of the lines and marked along the
     speed axis. The PNG is written atomically.
@@ -66,7 +67,8 @@ def plot_curves(table: CurveTable, *, regime: str, variant: str,
 
 def plot_power_versus_rotors(rotors: np.ndarray, speeds: np.ndarray, power: np.ndarray, *,
                              regime: str, path: Union[str, Path]) -> None:
-    """Plot power against rotor count, one line per speed, as in the paper's Fig. 8.
+    """
+    Plot power against rotor count, one line per speed, as in the paper's Fig. 8.
 
     ``power`` has shape (len(speeds), len(rotors)); NaN entries (outside the model's
     domain) leave gaps. The PNG is written atomically.

@@ -10,7 +10,7 @@ import numpy as np
 
 from .common import add_params_arguments, config_from_args, parse_int_list, UsageError
 from ..atomic import atomic_output
-from ..core.study import CurveTable, parse_speed_range, REGIMES, regime_curve
+from ..core.study import CurveTable, parse_speed_range, regime_curve, REGIMES
 
 #: CSV columns of ``uav-power curve``, in order.
 CSV_COLUMNS = ('rotors', 'speed_mps', 'horizontal_speed_mps', 'vertical_speed_mps',
@@ -81,6 +81,6 @@ def run(args: argparse.Namespace) -> int:
         plot_curves(table, regime=args.regime, variant=config.vertical_variant,
                     path=args.plot)
     invalid = int(np.count_nonzero(~table.valid))
-    note = f', {invalid} outside the model\'s domain' if invalid else ''
+    note = f", {invalid} outside the model's domain" if invalid else ''
     print(f'wrote {table.speed_mps.size} rows to {args.csv}{note}')
     return 0

@@ -1,4 +1,5 @@
-"""Pure core: airframe parameters, the paper's power models, fitting forms, baselines.
+"""
+Pure core: airframe parameters, the paper's power models, fitting forms, baselines.
 
 Nothing below this package imports rclpy, so it runs and is tested with plain pytest.
 """

@@ -6,31 +6,30 @@ import math
 
 @dataclass(frozen=True)
 class Airframe:
-    """Physical parameters of a multi-rotor UAV, in SI units.
+    """
+    Physical parameters of a multi-rotor UAV, in SI units.
 
     Build it through :func:`uav_power_estimator.core.config.load_config` or
     :func:`uav_power_estimator.core.config.config_from_mapping`, which validate every
     value; the constructor itself does not.
 
-    Attributes:
-        rotors: number of rotors n.
-        mass_kg: mass without payload.
-        payload_kg: payload mass.
-        gravity_mps2: gravitational acceleration g.
-        air_density_kgpm3: air density rho.
-        rotor_disc_area_m2: disc area A of one rotor.
-        rotor_radius_m: rotor radius R (cancels out of the multi-rotor models).
-        rotor_solidity: rotor solidity s.
-        profile_drag_coefficient: profile drag coefficient delta.
-        induced_power_correction: induced power correction k.
-        thrust_coefficient: thrust coefficient C_T.
-        hover_induced_velocity_mps: v0 as given; 0 means derive the per-rotor value.
-        fuselage_flat_plate_area_horizontal_m2: S_FP_par.
-        fuselage_flat_plate_area_vertical_m2: S_FP_perp.
-        max_forward_speed_mps: upper bound of forward speeds for optimal speeds.
-        max_ascent_speed_mps: upper bound of ascent speeds for optimal speeds.
-        max_descent_speed_mps: upper bound of descent speeds for optimal speeds.
-
+    :ivar rotors: number of rotors n.
+    :ivar mass_kg: mass without payload.
+    :ivar payload_kg: payload mass.
+    :ivar gravity_mps2: gravitational acceleration g.
+    :ivar air_density_kgpm3: air density rho.
+    :ivar rotor_disc_area_m2: disc area A of one rotor.
+    :ivar rotor_radius_m: rotor radius R (cancels out of the multi-rotor models).
+    :ivar rotor_solidity: rotor solidity s.
+    :ivar profile_drag_coefficient: profile drag coefficient delta.
+    :ivar induced_power_correction: induced power correction k.
+    :ivar thrust_coefficient: thrust coefficient C_T.
+    :ivar hover_induced_velocity_mps: v0 as given; 0 means derive the per-rotor value.
+    :ivar fuselage_flat_plate_area_horizontal_m2: S_FP_par.
+    :ivar fuselage_flat_plate_area_vertical_m2: S_FP_perp.
+    :ivar max_forward_speed_mps: upper bound of forward speeds for optimal speeds.
+    :ivar max_ascent_speed_mps: upper bound of ascent speeds for optimal speeds.
+    :ivar max_descent_speed_mps: upper bound of descent speeds for optimal speeds.
     """
 
     rotors: int
@@ -70,7 +69,8 @@ class Airframe:
 
     @property
     def v0_mps(self) -> float:
-        """The v0 the models use: the explicit value if given, else the per-rotor value.
+        """
+        Return the v0 the models use: the explicit value if given, else the per-rotor one.
 
         The paper's Table 1 gives 6.325 m/s, which is sqrt(W / (2 rho A)) for one rotor
         carrying the whole weight of 20 N. For a multi-rotor, each rotor carries W / n, so

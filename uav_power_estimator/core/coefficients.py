@@ -1,4 +1,5 @@
-"""The paper's fitting forms (Q), (R), (S) with combined coefficients C1..C9.
+"""
+The paper's fitting forms (Q), (R), (S) with combined coefficients C1..C9.
 
 :func:`coefficients_from_airframe` is the exact map from physical parameters to C1..C9,
 so that (Q), (R) and (S) with mapped coefficients equal (J), (N) and (O):
@@ -26,7 +27,8 @@ FloatArray = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Coefficients:
-    """The combined coefficients C1..C9 of the fitting forms (Q), (R) and (S).
+    """
+    The combined coefficients C1..C9 of the fitting forms (Q), (R) and (S).
 
     Units: C1, C3, C6 in W; C2 in W s^2/m^2; C4 in m^2/s^2; C5, C8 in kg/m (W s^3/m^3);
     C7 in N; C9 in kg/m.
@@ -47,7 +49,7 @@ class Coefficients:
         return astuple(self)
 
     def vertical_jump_w(self) -> float:
-        """The double-counted induced power C7 sqrt(4 C7 / C9) of (R) and (S) at V -> 0."""
+        """Return the double-counted induced power C7 sqrt(4 C7 / C9) of (R) and (S) at V -> 0."""
         return float(self.c7 * np.sqrt(4.0 * self.c7 / self.c9))
 
 
@@ -72,7 +74,8 @@ def coefficients_from_airframe(airframe: Airframe) -> Coefficients:
 
 
 def forward_power_fit(coefficients: Coefficients, speed_mps: ArrayLike) -> FloatArray:
-    """Forward flight fitting form P'_mf(V), eq. (Q).
+    """
+    Forward flight fitting form P'_mf(V), eq. (Q).
 
     P'_mf = C1 + C2 V^2 + C3 (sqrt(1 + V^4 / C4^2) - V^2 / C4)^(1/2) + C5 V^3.
     """
@@ -91,7 +94,8 @@ def _vertical_fit(c: Coefficients, v: FloatArray, sign: ArrayLike) -> FloatArray
 
 def ascent_power_fit(coefficients: Coefficients, speed_mps: ArrayLike, *,
                      variant: str) -> FloatArray:
-    """Vertical ascent fitting form P'_ma(V), eq. (R).
+    """
+    Vertical ascent fitting form P'_ma(V), eq. (R).
 
     P'_ma = C6 + C7 V + C8 V^3 + (C7 + C8 V^2) sqrt((1 + 4 C8 / C9) V^2 + 4 C7 / C9).
     ``variant='continuous'`` subtracts :meth:`Coefficients.vertical_jump_w`.
@@ -115,7 +119,8 @@ def descent_fit_validity(coefficients: Coefficients, speed_mps: ArrayLike
 
 def descent_power_fit(coefficients: Coefficients, speed_mps: ArrayLike, *,
                       variant: str, invalid: str = 'raise') -> FloatArray:
-    """Vertical descent fitting form P'_md(V), eq. (S).
+    """
+    Vertical descent fitting form P'_md(V), eq. (S).
 
     P'_md = C6 + C7 V - C8 V^3 + (C7 - C8 V^2) sqrt((1 - 4 C8 / C9) V^2 + 4 C7 / C9).
     C7 - C8 V^2 is n times the per-rotor thrust of (L) over 2; where it is not positive

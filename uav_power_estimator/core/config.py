@@ -1,4 +1,5 @@
-"""The loader: a ROS 2 parameter file plus ``NAME=VALUE`` overrides to a validated model.
+"""
+The loader: a ROS 2 parameter file plus ``NAME=VALUE`` overrides to a validated model.
 
 The node, the replay tool and the command line all build their model through
 :func:`load_config` (or :func:`config_from_mapping` for values that are already parsed,
@@ -23,17 +24,16 @@ CORE_NAMESPACES = tuple(sorted({spec.name.split('.')[0] + '.' for spec in PARAME
 
 @dataclass(frozen=True)
 class ModelConfig:
-    """Everything the power models need, validated.
+    """
+    Everything the power models need, validated.
 
-    Attributes:
-        airframe: the physical parameters.
-        vertical_variant: ``paper`` or ``continuous`` (see :mod:`.gong`).
-        liu2017: coefficients of the Liu 2017 baseline.
-        values: every core parameter by full name, defaults filled in.
-        extra: keys of the file outside the core namespaces (for example node options).
-        warnings: notes for the user that do not stop the load (an odd rotor count).
-        source: the file the values came from, or ``''``.
-
+    :ivar airframe: the physical parameters.
+    :ivar vertical_variant: ``paper`` or ``continuous`` (see :mod:`.gong`).
+    :ivar liu2017: coefficients of the Liu 2017 baseline.
+    :ivar values: every core parameter by full name, defaults filled in.
+    :ivar extra: keys of the file outside the core namespaces (for example node options).
+    :ivar warnings: notes for the user that do not stop the load (an odd rotor count).
+    :ivar source: the file the values came from, or ``''``.
     """
 
     airframe: Airframe
@@ -57,16 +57,15 @@ def _flatten(tree: Mapping[str, Any], prefix: str = '') -> Dict[str, Any]:
 
 
 def read_parameter_file(path: Union[str, Path]) -> Dict[str, Any]:
-    """Read a ROS 2 parameter YAML file into a flat ``{dotted.name: value}`` dict.
+    """
+    Read a ROS 2 parameter YAML file into a flat ``{dotted.name: value}`` dict.
 
     The file holds one or more node sections (``/**`` or a node name), each with a
     ``ros__parameters`` mapping; nested mappings are joined with dots as ROS does. The
     sections are merged in file order, so a named node section after ``/**`` wins.
 
-    Raises:
-        ParameterError: with a one-line message naming the file, when it cannot be read
-            or is not a parameter file.
-
+    :raises ParameterError: with a one-line message naming the file, when it cannot be read or
+        is not a parameter file.
     """
     path = Path(path)
     try:
@@ -95,11 +94,10 @@ def read_parameter_file(path: Union[str, Path]) -> Dict[str, Any]:
 
 
 def parse_override(text: str) -> Tuple[str, Any]:
-    """Parse one ``NAME=VALUE`` override; VALUE is read as a YAML scalar (4, 0.5, paper).
+    """
+    Parse one ``NAME=VALUE`` override; VALUE is read as a YAML scalar (4, 0.5, paper).
 
-    Raises:
-        ParameterError: when the text has no ``=``, an empty name, or a non-scalar value.
-
+    :raises ParameterError: when the text has no ``=``, an empty name, or a non-scalar value.
     """
     name, sep, raw = text.partition('=')
     name = name.strip()
@@ -121,11 +119,10 @@ def _unknown_key_message(name: str, where: str) -> str:
 
 
 def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> ModelConfig:
-    """Validate flat ``{name: value}`` parameters and build the model configuration.
+    """
+    Validate flat ``{name: value}`` parameters and build the model configuration.
 
-    Raises:
-        ParameterError: one line naming the first missing, unknown or invalid key.
-
+    :raises ParameterError: one line naming the first missing, unknown or invalid key.
     """
     where = f'{source}: ' if source else ''
     checked: Dict[str, Scalar] = {}
@@ -169,11 +166,10 @@ def apply_overrides(values: Mapping[str, Any], overrides: Iterable[str]) -> Dict
 
 
 def load_config(path: Union[str, Path], overrides: Iterable[str] = ()) -> ModelConfig:
-    """Load a parameter file, apply ``NAME=VALUE`` overrides, and validate the whole.
+    """
+    Load a parameter file, apply ``NAME=VALUE`` overrides, and validate the whole.
 
-    Raises:
-        ParameterError: one line naming the file or the key at fault.
-
+    :raises ParameterError: one line naming the file or the key at fault.
     """
     values = apply_overrides(read_parameter_file(path), overrides)
     return config_from_mapping(values, source=str(path))

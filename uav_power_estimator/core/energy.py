@@ -1,4 +1,5 @@
-"""Energy per metre and the optimal speeds of each flight regime.
+"""
+Energy per metre and the optimal speeds of each flight regime.
 
 The maximum-endurance speed minimises power (J/s); the maximum-range speed minimises
 energy per metre travelled, E' = P(V) / V (J/m), the quantity of the paper's Fig. 9.
@@ -31,16 +32,15 @@ def energy_per_metre(power_w: ArrayLike, speed_mps: ArrayLike) -> FloatArray:
 
 @dataclass(frozen=True)
 class OptimalSpeeds:
-    """Optimal speeds of one regime within [0, upper bound].
+    """
+    Optimal speeds of one regime within [0, upper bound].
 
-    Attributes:
-        max_endurance_speed_mps: speed of least power.
-        max_endurance_power_w: that power.
-        max_range_speed_mps: speed of least energy per metre.
-        max_range_energy_per_metre_j: that energy per metre.
-        max_range_power_w: the power at the maximum-range speed.
-        upper_bound_mps: the highest speed searched.
-
+    :ivar max_endurance_speed_mps: speed of least power.
+    :ivar max_endurance_power_w: that power.
+    :ivar max_range_speed_mps: speed of least energy per metre.
+    :ivar max_range_energy_per_metre_j: that energy per metre.
+    :ivar max_range_power_w: the power at the maximum-range speed.
+    :ivar upper_bound_mps: the highest speed searched.
     """
 
     max_endurance_speed_mps: float
@@ -66,7 +66,8 @@ def _refine(objective: Callable[[float], float], grid: FloatArray, values: Float
 
 def optimal_speeds(power_curve: PowerCurve, upper_bound_mps: float, *,
                    samples: int = 2001) -> OptimalSpeeds:
-    """Minimise power and energy per metre of ``power_curve`` over [0, upper bound].
+    """
+    Minimise power and energy per metre of ``power_curve`` over [0, upper bound].
 
     A dense grid finds the basin, then a bounded scalar minimisation refines it, so a
     minimum at either end of the interval is found too.
@@ -95,7 +96,8 @@ def optimal_speeds(power_curve: PowerCurve, upper_bound_mps: float, *,
 
 
 def regime_optimal_speeds(airframe: Airframe, *, variant: str) -> Dict[str, OptimalSpeeds]:
-    """Optimal speeds of forward flight (J), ascent (N) and descent (O).
+    """
+    Optimal speeds of forward flight (J), ascent (N) and descent (O).
 
     The curves come from the generic model (B5), so that speed 0 is hover (A3) in both
     vertical variants.
@@ -105,6 +107,7 @@ def regime_optimal_speeds(airframe: Airframe, *, variant: str) -> Dict[str, Opti
     """
     descent_bound = min(airframe.max_descent_speed_mps,
                         0.999 * max_valid_descent_speed(airframe))
+
     def curve(horizontal: float, vertical: float) -> PowerCurve:
         return lambda v: total_power(airframe, horizontal * v, vertical * v, variant=variant)
 

@@ -1,4 +1,5 @@
-"""The closed-form power models of Gong, Huang, Jia and Dai for multi-rotor UAVs.
+"""
+The closed-form power models of Gong, Huang, Jia and Dai for multi-rotor UAVs.
 
 Each function cites the equation label of the paper's LaTeX source
 (``shared/paper/gong_multirotor_power_models.tex``): (A), (B), (C) for a single rotor,
@@ -54,14 +55,13 @@ def single_rotor_hover_power(*, profile_drag_coefficient: float, air_density_kgp
                              blade_angular_velocity_radps: ArrayLike, rotor_radius_m: float,
                              induced_power_correction: float,
                              weight_n: ArrayLike) -> Tuple[FloatArray, FloatArray]:
-    """Blade profile power P_0 and induced power P_i of a hovering single rotor, eq. (A).
+    """
+    Blade profile power P_0 and induced power P_i of a hovering single rotor, eq. (A).
 
     P_0 = delta/8 rho s A Omega^3 R^3 and P_i = (1 + k) W^(3/2) / sqrt(2 rho A); the hover
     power is P_1 = P_0 + P_i.
 
-    Returns:
-        The pair (P_0, P_i) in W.
-
+    :returns: The pair (P_0, P_i) in W.
     """
     omega_r = _as_float(blade_angular_velocity_radps) * rotor_radius_m
     profile = (profile_drag_coefficient / 8.0 * air_density_kgpm3 * rotor_solidity
@@ -76,7 +76,8 @@ def single_rotor_forward_power(speed_mps: ArrayLike, *, blade_profile_power_w: A
                                hover_induced_velocity_mps: float,
                                fuselage_flat_plate_area_m2: float, air_density_kgpm3: float,
                                thrust_to_weight_ratio: ArrayLike = 1.0) -> FloatArray:
-    """Power of a single rotor in level forward flight at speed V, eq. (B).
+    """
+    Power of a single rotor in level forward flight at speed V, eq. (B).
 
     P_2 = P_0 (1 + 3V^2 / (Omega R)^2)
     + P_i kappa (sqrt(kappa^2 + V^4 / (4 v0^4)) - V^2 / (2 v0^2))^(1/2)
@@ -85,8 +86,8 @@ def single_rotor_forward_power(speed_mps: ArrayLike, *, blade_profile_power_w: A
     v = _as_float(speed_mps)
     kappa = _as_float(thrust_to_weight_ratio)
     v0 = hover_induced_velocity_mps
-    profile = _as_float(blade_profile_power_w) * (1.0 + 3.0 * v ** 2
-                                                   / _as_float(blade_tip_speed_mps) ** 2)
+    tip_speed = _as_float(blade_tip_speed_mps)
+    profile = _as_float(blade_profile_power_w) * (1.0 + 3.0 * v ** 2 / tip_speed ** 2)
     induced = _as_float(induced_power_w) * kappa * np.sqrt(
         np.sqrt(kappa ** 2 + v ** 4 / (4.0 * v0 ** 4)) - v ** 2 / (2.0 * v0 ** 2))
     parasite = 0.5 * fuselage_flat_plate_area_m2 * air_density_kgpm3 * v ** 3
@@ -96,7 +97,8 @@ def single_rotor_forward_power(speed_mps: ArrayLike, *, blade_profile_power_w: A
 def single_rotor_vertical_power(speed_mps: ArrayLike, *, hover_power_w: ArrayLike,
                                 thrust_n: ArrayLike, air_density_kgpm3: float,
                                 rotor_disc_area_m2: float) -> FloatArray:
-    """Power of a single rotor in vertical flight at speed V with thrust T, eq. (C).
+    """
+    Power of a single rotor in vertical flight at speed V with thrust T, eq. (C).
 
     P_3 = P_1 + T V / 2 + (T / 2) sqrt(V^2 + 2T / (rho A)). Note that the last term at
     V = 0 is the ideal induced power, which P_1 already holds (the double count).
@@ -109,7 +111,8 @@ def single_rotor_vertical_power(speed_mps: ArrayLike, *, hover_power_w: ArrayLik
 
 def blade_tip_speed(thrust_n: ArrayLike, *, thrust_coefficient: float,
                     air_density_kgpm3: float, rotor_disc_area_m2: float) -> FloatArray:
-    """Blade tip speed Omega R = sqrt(T / (C_T rho A)), from T = C_T rho A Omega^2 R^2.
+    """
+    Blade tip speed Omega R = sqrt(T / (C_T rho A)), from T = C_T rho A Omega^2 R^2.
 
     The paper substitutes Omega = sqrt(T / (C_T rho A R^2)) (Bramwell eq. 11.1) before (E).
     """
@@ -120,7 +123,8 @@ def blade_tip_speed(thrust_n: ArrayLike, *, thrust_coefficient: float,
 # --- hover: (E), (F) --------------------------------------------------------------------
 
 def hover_power_components(airframe: Airframe) -> Tuple[float, float]:
-    """Blade profile power P_bl and induced power P_in of the hovering multi-rotor, eq. (F).
+    """
+    Blade profile power P_bl and induced power P_in of the hovering multi-rotor, eq. (F).
 
     P_bl = W^(3/2) / sqrt(n rho A) C_T^(-3/2) delta/8 s and
     P_in = (1 + k) W^(3/2) / sqrt(2 n rho A).
@@ -154,9 +158,9 @@ def hover_power(airframe: Airframe) -> float:
 
 # --- forward flight: (J) ----------------------------------------------------------------
 
-def _forward_terms(airframe: Airframe, speed: FloatArray) -> Tuple[FloatArray, FloatArray,
-                                                                    FloatArray]:
-    """The speed-dependent profile, induced factor and parasite terms of (J) and (A2)."""
+def _forward_terms(airframe: Airframe, speed: FloatArray
+                   ) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """Return the speed-dependent profile, induced factor and parasite terms of (J) and (A2)."""
     af = airframe
     profile = (3.0 / 8.0 * af.profile_drag_coefficient
                * np.sqrt(af.weight_n * af.rotors * af.air_density_kgpm3
@@ -171,7 +175,8 @@ def _forward_terms(airframe: Airframe, speed: FloatArray) -> Tuple[FloatArray, F
 
 
 def forward_power(airframe: Airframe, speed_mps: ArrayLike) -> FloatArray:
-    """Power P_mf(V) of the multi-rotor in level forward flight at speed V, eq. (J).
+    """
+    Power P_mf(V) of the multi-rotor in level forward flight at speed V, eq. (J).
 
     P_mf = P_bl + 3/8 delta sqrt(W n rho A / C_T) s V^2
     + P_in (sqrt(1 + V^4 / (4 v0^4)) - V^2 / (2 v0^2))^(1/2) + n/2 S_FP_par rho V^3.
@@ -195,7 +200,8 @@ def horizontal_power_increment(airframe: Airframe, horizontal_speed_mps: ArrayLi
 
 def vertical_rotor_thrusts(airframe: Airframe, speed_mps: ArrayLike
                            ) -> Tuple[FloatArray, FloatArray]:
-    """Per-rotor thrusts in vertical ascent and descent at speed |V|, eq. (L).
+    """
+    Per-rotor thrusts in vertical ascent and descent at speed |V|, eq. (L).
 
     T_a^i = W_r + S_FP_perp rho V^2 / 2 and T_d^i = W_r - S_FP_perp rho V^2 / 2.
     T_d^i turns negative above :func:`max_valid_descent_speed`.
@@ -207,7 +213,8 @@ def vertical_rotor_thrusts(airframe: Airframe, speed_mps: ArrayLike
 
 
 def vertical_jump(airframe: Airframe) -> float:
-    """The double-counted induced power W/2 sqrt(2W / (n rho A)), in W.
+    """
+    Return the double-counted induced power W/2 sqrt(2W / (n rho A)), in W.
 
     (N) and (O) tend to P_mh + this as V -> 0 instead of P_mh, because (C) adds the ideal
     induced power (T/2) sqrt(2T/(rho A)) of each rotor to a hover power that holds it.
@@ -215,12 +222,13 @@ def vertical_jump(airframe: Airframe) -> float:
     """
     af = airframe
     w = af.weight_n
-    return float(w / 2.0 * np.sqrt(2.0 * w / (af.rotors * af.air_density_kgpm3
-                                               * af.rotor_disc_area_m2)))
+    n_rho_a = af.rotors * af.air_density_kgpm3 * af.rotor_disc_area_m2
+    return float(w / 2.0 * np.sqrt(2.0 * w / n_rho_a))
 
 
 def max_valid_descent_speed(airframe: Airframe) -> float:
-    """Fastest vertical descent for which (L) and (O) hold, in m/s.
+    """
+    Fastest vertical descent for which (L) and (O) hold, in m/s.
 
     Beyond it the per-rotor thrust T_d^i = W_r - S_FP_perp rho V^2 / 2 is not positive
     (a negative radicand in (O) implies a negative thrust, so this bound covers both).
@@ -259,7 +267,8 @@ def _apply_invalid(values: FloatArray, valid: NDArray[np.bool_], invalid: str,
 
 def ascent_power(airframe: Airframe, speed_mps: ArrayLike, *,
                  variant: str) -> FloatArray:
-    """Power P_ma(V) of the multi-rotor in vertical ascent at speed |V|, eq. (N).
+    """
+    Power P_ma(V) of the multi-rotor in vertical ascent at speed |V|, eq. (N).
 
     P_ma = P_mh + W V / 2 + n/4 S_FP_perp rho V^3
     + (W/2 + n/4 S_FP_perp rho V^2) sqrt((1 + S_FP_perp / A) V^2 + 2W / (n rho A)).
@@ -276,7 +285,8 @@ def ascent_power(airframe: Airframe, speed_mps: ArrayLike, *,
 
 def descent_power(airframe: Airframe, speed_mps: ArrayLike, *, variant: str,
                   invalid: str = 'raise') -> FloatArray:
-    """Power P_md(V) of the multi-rotor in vertical descent at speed |V|, eq. (O).
+    """
+    Power P_md(V) of the multi-rotor in vertical descent at speed |V|, eq. (O).
 
     P_md = P_mh + W V / 2 - n/4 S_FP_perp rho V^3
     + (W/2 - n/4 S_FP_perp rho V^2) sqrt((1 - S_FP_perp / A) V^2 + 2W / (n rho A)).
@@ -296,11 +306,11 @@ def descent_power(airframe: Airframe, speed_mps: ArrayLike, *, variant: str,
 
 
 def _vertical_terms(airframe: Airframe, speed: FloatArray, sign: ArrayLike) -> FloatArray:
-    """The terms of (N) (sign +1) and (O) (sign -1) that follow P_mh, at speed |V|."""
+    """Return the terms of (N) (sign +1) and (O) (sign -1) that follow P_mh, at speed |V|."""
     af = airframe
     w = af.weight_n
-    drag_coeff = af.rotors / 4.0 * af.fuselage_flat_plate_area_vertical_m2 \
-        * af.air_density_kgpm3
+    drag_coeff = (af.rotors / 4.0 * af.fuselage_flat_plate_area_vertical_m2
+                  * af.air_density_kgpm3)
     radicand = ((1.0 + sign * af.fuselage_flat_plate_area_vertical_m2
                  / af.rotor_disc_area_m2) * speed ** 2
                 + 2.0 * w / (af.rotors * af.air_density_kgpm3 * af.rotor_disc_area_m2))
@@ -313,7 +323,8 @@ def _vertical_terms(airframe: Airframe, speed: FloatArray, sign: ArrayLike) -> F
 def vertical_power_increment(airframe: Airframe, vertical_speed_mps: ArrayLike, *,
                              variant: str, invalid: str = 'raise'
                              ) -> FloatArray:
-    """Increment Delta P_perp(V_perp) of vertical motion, eq. (A4), signed speed (up > 0).
+    """
+    Increment Delta P_perp(V_perp) of vertical motion, eq. (A4), signed speed (up > 0).
 
     (A4) = W/2 |V| + sgn(V) n/4 S_FP_perp rho |V|^3
     + (W/2 + sgn(V) n/4 S_FP_perp rho |V|^2) sqrt((1 + sgn(V) S_FP_perp / A) |V|^2
@@ -348,7 +359,8 @@ def generic_validity(airframe: Airframe, vertical_speed_mps: ArrayLike) -> NDArr
 def total_power(airframe: Airframe, horizontal_speed_mps: ArrayLike,
                 vertical_speed_mps: ArrayLike, *, variant: str,
                 invalid: str = 'raise') -> FloatArray:
-    """Power P_total of generic 3-D flight, eq. (A1) written out as (B5).
+    """
+    Power P_total of generic 3-D flight, eq. (A1) written out as (B5).
 
     P_total = P_mh + Delta P_par(|V_par|) (A2) + Delta P_perp(V_perp) (A4), with the
     horizontal speed |V_par| = sqrt(V_x^2 + V_y^2) and the signed vertical speed V_perp

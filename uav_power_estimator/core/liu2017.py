@@ -1,4 +1,5 @@
-"""The baseline of Liu, Sengupta and Kurzhanskiy (ICUAS 2017) that the paper compares with.
+"""
+The baseline of Liu, Sengupta and Kurzhanskiy (ICUAS 2017) that the paper compares with.
 
 "A power consumption model for multi-rotor small unmanned aircraft systems":
 

@@ -1,4 +1,5 @@
-"""The parameter table: every key an airframe file may hold, with unit, range and default.
+"""
+The parameter table: every key an airframe file may hold, with unit, range and default.
 
 This table is the single source of truth for the loader (:mod:`.config`), for the
 documentation of the YAML files and for the ParameterDescriptors of the ROS 2 node.
@@ -25,20 +26,19 @@ REQUIRED = _Required()
 
 @dataclass(frozen=True)
 class ParameterSpec:
-    """Description of one parameter key.
+    """
+    Description of one parameter key.
 
-    Attributes:
-        name: the full dotted key, as in the YAML file (``airframe.rotors``).
-        kind: ``int``, ``float``, ``str`` or ``bool``.
-        default: the default value, or :data:`REQUIRED`.
-        unit: the SI unit (``''`` when dimensionless).
-        description: one sentence of meaning.
-        minimum: the smallest admissible value (numbers only), or None.
-        maximum: the largest admissible value (numbers only), or None.
-        exclusive_minimum: when True, ``minimum`` itself is not admissible.
-        choices: the admissible values of a string parameter, or None.
-        paper_symbol: the symbol of the paper's Table 1 or text, when there is one.
-
+    :ivar name: the full dotted key, as in the YAML file (``airframe.rotors``).
+    :ivar kind: ``int``, ``float``, ``str`` or ``bool``.
+    :ivar default: the default value, or :data:`REQUIRED`.
+    :ivar unit: the SI unit (``''`` when dimensionless).
+    :ivar description: one sentence of meaning.
+    :ivar minimum: the smallest admissible value (numbers only), or None.
+    :ivar maximum: the largest admissible value (numbers only), or None.
+    :ivar exclusive_minimum: when True, ``minimum`` itself is not admissible.
+    :ivar choices: the admissible values of a string parameter, or None.
+    :ivar paper_symbol: the symbol of the paper's Table 1 or text, when there is one.
     """
 
     name: str
@@ -58,12 +58,11 @@ class ParameterSpec:
         return self.default is REQUIRED
 
     def validate(self, value: Any, *, source: str = '') -> Scalar:
-        """Return ``value`` converted to this parameter's kind, or raise ParameterError.
+        """
+        Return ``value`` converted to this parameter's kind, or raise ParameterError.
 
-        Args:
-            value: the raw value (from YAML, a ``NAME=VALUE`` override or a ROS parameter).
-            source: where the value came from, for the message (a file name).
-
+        :param value: the raw value (from YAML, a ``NAME=VALUE`` override or a ROS parameter).
+        :param source: where the value came from, for the message (a file name).
         """
         where = f'{source}: ' if source else ''
         converted = _convert(self, value, where)

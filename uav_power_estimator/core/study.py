@@ -1,4 +1,5 @@
-"""The paper's simulation study (Section IV-D, Fig. 8 and Fig. 9) as tables of numbers.
+"""
+The paper's simulation study (Section IV-D, Fig. 8 and Fig. 9) as tables of numbers.
 
 Every regime is evaluated with the generic model (A1)/(B5), which reduces to (J) for
 level flight, to (N) and (O) for vertical flight and to hover (F) at rest, so that all
@@ -27,17 +28,16 @@ DEFAULT_RATIOS: Dict[str, float] = {'forward-ascent': 2.5, 'forward-descent': 5.
 
 @dataclass(frozen=True)
 class CurveTable:
-    """Columns of one simulated curve family; one row per (rotor count, speed).
+    """
+    Columns of one simulated curve family; one row per (rotor count, speed).
 
-    Attributes:
-        rotors: rotor count of each row.
-        speed_mps: total speed.
-        horizontal_speed_mps: horizontal speed component.
-        vertical_speed_mps: signed vertical component (up > 0).
-        power_w: predicted power; NaN where ``valid`` is false.
-        energy_per_metre_j: power over total speed; NaN at speed 0 or where invalid.
-        valid: where the model holds (see :func:`.gong.generic_validity`).
-
+    :ivar rotors: rotor count of each row.
+    :ivar speed_mps: total speed.
+    :ivar horizontal_speed_mps: horizontal speed component.
+    :ivar vertical_speed_mps: signed vertical component (up > 0).
+    :ivar power_w: predicted power; NaN where ``valid`` is false.
+    :ivar energy_per_metre_j: power over total speed; NaN at speed 0 or where invalid.
+    :ivar valid: where the model holds (see :func:`.gong.generic_validity`).
     """
 
     rotors: NDArray[np.int64]
@@ -50,11 +50,10 @@ class CurveTable:
 
 
 def parse_speed_range(text: str) -> FloatArray:
-    """Parse ``START:STOP:STEP`` into speeds from START to STOP inclusive, in m/s.
+    """
+    Parse ``START:STOP:STEP`` into speeds from START to STOP inclusive, in m/s.
 
-    Raises:
-        ParameterError: on malformed text, a negative START, START > STOP or STEP <= 0.
-
+    :raises ParameterError: on malformed text, a negative START, START > STOP or STEP <= 0.
     """
     parts = text.split(':')
     if len(parts) != 3:
@@ -79,7 +78,8 @@ def parse_speed_range(text: str) -> FloatArray:
 
 
 def direction(regime: str, ratio: Optional[float] = None) -> Tuple[float, float]:
-    """Unit (horizontal, vertical) components of a regime's direction of flight.
+    """
+    Return the unit (horizontal, vertical) components of a regime's direction of flight.
 
     ``ratio`` is the horizontal/vertical speed ratio of the two mixed regimes (the paper
     uses 2.5 for forward ascent and 5 for forward descent).
@@ -102,7 +102,8 @@ def direction(regime: str, ratio: Optional[float] = None) -> Tuple[float, float]
 def regime_curve(config: ModelConfig, regime: str, speeds_mps: Sequence[float], *,
                  rotors: Optional[Sequence[int]] = None,
                  ratio: Optional[float] = None) -> CurveTable:
-    """Evaluate the power of ``regime`` at each total speed, for each rotor count.
+    """
+    Evaluate the power of ``regime`` at each total speed, for each rotor count.
 
     ``hover`` ignores the speeds and yields one row per rotor count at speed 0. Rotor
     counts default to the airframe's own; every other parameter stays as configured.

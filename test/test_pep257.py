@@ -1,0 +1,16 @@
+"""ament_pep257 docstring conventions on the package."""
+
+from pathlib import Path
+
+from ament_pep257.main import main
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.linter
+@pytest.mark.pep257
+def test_pep257():
+    rc = main(argv=[str(ROOT / 'uav_power_estimator'), str(ROOT / 'test'),
+                    str(ROOT / 'benchmarks')])
+    assert rc == 0, 'Found code style errors / warnings'
