@@ -16,10 +16,12 @@ import yaml
 from .airframe import Airframe
 from .errors import ParameterError
 from .liu2017 import Liu2017Coefficients
-from .parameters import PARAMETERS, PARAMETERS_BY_NAME, Scalar
+from .parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, Scalar
+from .settings import EstimatorSettings, SETTINGS_PARAMETER_NAMES
 
 #: Key prefixes owned by the core: an unknown key under one of them is a typo.
-CORE_NAMESPACES = tuple(sorted({spec.name.split('.')[0] + '.' for spec in PARAMETERS}))
+CORE_NAMESPACES = tuple(sorted({spec.name.split('.')[0] + '.' for spec in ALL_PARAMETERS
+                               if '.' in spec.name}))
 
 
 @dataclass(frozen=True)
@@ -30,6 +32,7 @@ class ModelConfig:
     :ivar airframe: the physical parameters.
     :ivar vertical_variant: ``paper`` or ``continuous`` (see :mod:`.gong`).
     :ivar liu2017: coefficients of the Liu 2017 baseline.
+    :ivar estimator: options of the estimator (node and replay).
     :ivar values: every core parameter by full name, defaults filled in.
     :ivar extra: keys of the file outside the core namespaces (for example node options).
     :ivar warnings: notes for the user that do not stop the load (an odd rotor count).
@@ -39,6 +42,7 @@ class ModelConfig:
     airframe: Airframe
     vertical_variant: str
     liu2017: Liu2017Coefficients
+    estimator: EstimatorSettings
     values: Mapping[str, Scalar]
     extra: Mapping[str, Any] = field(default_factory=dict)
     warnings: Tuple[str, ...] = ()
@@ -134,7 +138,7 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
             raise ParameterError(_unknown_key_message(name, where))
         else:
             extra[name] = value
-    for spec in PARAMETERS:
+    for spec in ALL_PARAMETERS:
         if spec.name not in checked:
             if spec.required:
                 raise ParameterError(f'{where}missing required parameter {spec.name}')
@@ -149,9 +153,11 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
     liu = Liu2017Coefficients(**{name.split('.', 1)[1]: value
                                  for name, value in checked.items()
                                  if name.startswith('liu2017.')})
+    settings = EstimatorSettings(**{field_name: checked[name] for field_name, name
+                                    in SETTINGS_PARAMETER_NAMES.items()})
     return ModelConfig(airframe=airframe, vertical_variant=str(checked['model.vertical_variant']),
-                       liu2017=liu, values=checked, extra=extra, warnings=tuple(warnings),
-                       source=source)
+                       liu2017=liu, estimator=settings, values=checked, extra=extra,
+                       warnings=tuple(warnings), source=source)
 
 
 def apply_overrides(values: Mapping[str, Any], overrides: Iterable[str]) -> Dict[str, Any]:

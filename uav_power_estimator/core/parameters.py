@@ -192,5 +192,68 @@ PARAMETERS: Sequence[ParameterSpec] = (
           'Liu 2017 body lift factor c5 (lift c5 (V cos a)^2)', minimum=0.0, maximum=100.0),
 )
 
+#: Options of the estimator that the node and the replay share (see :mod:`.estimator`).
+ESTIMATOR_PARAMETERS: Sequence[ParameterSpec] = (
+    _spec('velocity_frame', str, 'enu', '',
+          'world frame of the velocity input: enu (mavros velocity_local, ArduPilot) or ned',
+          choices=('enu', 'ned')),
+    _spec('current_sign', str, 'auto', '',
+          'battery current convention: auto (discharge is the magnitude, warns once if the '
+          'sign contradicts ROS), ros (negative while discharging) or positive_discharge',
+          choices=('auto', 'ros', 'positive_discharge')),
+    _spec('use_wind', bool, False, '',
+          'subtract the wind estimate (topic wind, world frame) so that the model sees '
+          'air-relative velocity'),
+    _spec('sensor_qos_reliability', str, 'best_effort', '',
+          'QoS reliability of the velocity, battery and wind subscriptions (depth 5, '
+          'qos_profile_sensor_data otherwise)', choices=('best_effort', 'reliable')),
+    _spec('battery.energy_wh', float, 0.0, 'Wh',
+          'energy of the full battery; used with percentage when the message has no '
+          'capacity, and for counting when it has neither charge nor percentage '
+          '(0 = unknown)', minimum=0.0, maximum=1.0e6),
+    _spec('battery.nominal_voltage_v', float, 0.0, 'V',
+          'nominal pack voltage, to turn capacity (Ah) into energy (0 = the measured '
+          'voltage)', minimum=0.0, maximum=1000.0),
+    _spec('battery.reserve_fraction', float, 0.2, '',
+          'fraction of the full battery energy kept in reserve, not counted as usable',
+          minimum=0.0, maximum=0.95),
+    _spec('battery.initial_state_of_charge', float, 1.0, '',
+          'state of charge at start when energy is counted by integrating measured power',
+          minimum=0.0, maximum=1.0),
+    _spec('estimator.ratio_time_constant_s', float, 5.0, 's',
+          'time constant of the smoothed measured/predicted power ratio',
+          minimum=0.0, maximum=3600.0, exclusive_minimum=True),
+    _spec('estimator.ratio_min', float, 0.5, '',
+          'lowest admitted measured/predicted ratio (the correction is clamped)',
+          minimum=0.01, maximum=1.0),
+    _spec('estimator.ratio_max', float, 2.0, '',
+          'highest admitted measured/predicted ratio (the correction is clamped)',
+          minimum=1.0, maximum=100.0),
+    _spec('estimator.max_speed_mps', float, 60.0, 'm/s',
+          'velocity messages faster than this are rejected as absurd',
+          minimum=0.0, maximum=1000.0, exclusive_minimum=True),
+    _spec('estimator.max_voltage_v', float, 200.0, 'V',
+          'battery messages above this voltage are rejected', minimum=0.0, maximum=10000.0,
+          exclusive_minimum=True),
+    _spec('estimator.max_current_a', float, 1000.0, 'A',
+          'battery messages with a larger current magnitude are rejected', minimum=0.0,
+          maximum=100000.0, exclusive_minimum=True),
+    _spec('estimator.stale_timeout_s', float, 2.0, 's',
+          'an input with no message for this long is stale: diagnostics STALE, endurance '
+          'not updated', minimum=0.0, maximum=3600.0, exclusive_minimum=True),
+    _spec('diagnostics.rate_hz', float, 1.0, 'Hz',
+          'rate of the /diagnostics status', minimum=0.0, maximum=100.0,
+          exclusive_minimum=True),
+    _spec('diagnostics.residual_warn_fraction', float, 0.3, '',
+          'WARN when |measured - predicted| exceeds this fraction of predicted power',
+          minimum=0.0, maximum=100.0, exclusive_minimum=True),
+    _spec('diagnostics.time_remaining_warn_s', float, 180.0, 's',
+          'WARN when the remaining flight time falls below this', minimum=0.0,
+          maximum=1.0e6),
+)
+
+#: Every parameter: the models' and the estimator's.
+ALL_PARAMETERS: Sequence[ParameterSpec] = tuple(PARAMETERS) + tuple(ESTIMATOR_PARAMETERS)
+
 #: The table keyed by name.
-PARAMETERS_BY_NAME: Mapping[str, ParameterSpec] = {p.name: p for p in PARAMETERS}
+PARAMETERS_BY_NAME: Mapping[str, ParameterSpec] = {p.name: p for p in ALL_PARAMETERS}

@@ -1,0 +1,269 @@
+"""The estimator shared by the node and the replay (pure core, no ROS)."""
+
+import math
+
+import pytest
+
+from uav_power_estimator.core.config import load_config
+from uav_power_estimator.core.estimator import (
+    BatterySample, Estimator, VelocitySample, WindSample)
+from uav_power_estimator.core.gong import total_power
+
+NAN = float('nan')
+
+
+@pytest.fixture()
+def make(repo_root):
+    def build(*overrides):
+        return Estimator(load_config(repo_root / 'config' / 'paper_table1.yaml',
+                                     ['model.vertical_variant=continuous', *overrides]))
+    return build
+
+
+def _predicted(estimator, h, v):
+    return float(total_power(estimator.config.airframe, h, v, variant='continuous'))
+
+
+def test_prediction_equals_core_model_enu_and_ned(make):
+    enu = make()
+    update = enu.add_velocity(VelocitySample(10.0, 3.0, 4.0, 1.0))
+    assert update.horizontal_speed_mps == pytest.approx(5.0)
+    assert update.vertical_speed_mps == 1.0
+    assert update.predicted_power_w == pytest.approx(_predicted(enu, 5.0, 1.0), rel=1e-12)
+    ned = make('velocity_frame=ned')
+    update = ned.add_velocity(VelocitySample(10.0, 4.0, 3.0, 1.0))
+    assert update.vertical_speed_mps == -1.0
+    assert update.predicted_power_w == pytest.approx(_predicted(ned, 5.0, -1.0), rel=1e-12)
+
+
+def test_descent_beyond_domain_is_flagged_and_clamped(make):
+    est = make('airframe.rotors=12')
+    update = est.add_velocity(VelocitySample(1.0, 0.0, 0.0, -3.5))
+    assert not update.inside_model_domain
+    assert math.isfinite(update.predicted_power_w)
+    assert est.status(1.0).values['velocity_outside_model_domain'] == '1'
+
+
+@pytest.mark.parametrize('sample, reason', [
+    (VelocitySample(1.0, NAN, 0.0, 0.0), 'non_finite'),
+    (VelocitySample(1.0, math.inf, 0.0, 0.0), 'non_finite'),
+    (VelocitySample(0.0, 1.0, 0.0, 0.0), 'zero_stamp'),
+    (VelocitySample(1.0, 100.0, 0.0, 0.0), 'absurd_speed'),
+])
+def test_bad_velocity_is_rejected_and_counted(make, sample, reason):
+    est = make()
+    assert est.add_velocity(sample) is None
+    assert est.rejected_counts() == {f'velocity.{reason}': 1}
+    assert est.add_velocity(VelocitySample(2.0, 1.0, 0.0, 0.0)) is not None
+
+
+def test_out_of_order_and_duplicate_stamps(make):
+    est = make()
+    assert est.add_velocity(VelocitySample(2.0, 1.0, 0.0, 0.0))
+    assert est.add_velocity(VelocitySample(2.0, 1.0, 0.0, 0.0)) is None
+    assert est.add_velocity(VelocitySample(1.5, 1.0, 0.0, 0.0)) is None
+    assert est.add_battery(BatterySample(3.0, 22.0, -10.0))
+    assert est.add_battery(BatterySample(2.9, 22.0, -10.0)) is None
+    assert est.rejected_counts() == {'velocity.duplicate_stamp': 1,
+                                     'velocity.out_of_order': 1, 'battery.out_of_order': 1}
+
+
+@pytest.mark.parametrize('sample, reason', [
+    (BatterySample(1.0, -22.0, -10.0), 'non_positive_voltage'),
+    (BatterySample(1.0, NAN, -10.0), 'non_finite'),
+    (BatterySample(1.0, 22.0, math.inf), 'non_finite'),
+    (BatterySample(1.0, 22.0, -10.0, percentage=math.inf), 'non_finite'),
+    (BatterySample(0.0, 22.0, -10.0), 'zero_stamp'),
+    (BatterySample(1.0, 22.0, -5000.0), 'absurd_current'),
+    (BatterySample(1.0, 22.0, -10.0, percentage=55.0), 'percentage_out_of_range'),
+    (BatterySample(1.0, 22.0, -10.0, charge_ah=-1.0), 'negative_charge'),
+])
+def test_bad_battery_is_rejected_and_counted(make, sample, reason):
+    est = make()
+    assert est.add_battery(sample) is None
+    assert est.rejected_counts() == {f'battery.{reason}': 1}
+
+
+@pytest.mark.parametrize('mode, current, expected', [
+    ('ros', -10.0, 220.0), ('ros', 10.0, -220.0), ('positive_discharge', 10.0, 220.0),
+    ('auto', -10.0, 220.0), ('auto', 10.0, 220.0)])
+def test_current_sign(make, mode, current, expected):
+    est = make(f'current_sign={mode}')
+    update = est.add_battery(BatterySample(1.0, 22.0, current))
+    assert update.measured_power_w == pytest.approx(expected)
+    assert len(est.warnings) == (1 if (mode, current) == ('auto', 10.0) else 0)
+
+
+def test_auto_sign_warns_once(make):
+    est = make()
+    for i in range(5):
+        est.add_battery(BatterySample(1.0 + i, 22.0, 10.0))
+    assert len(est.warnings) == 1
+
+
+def test_mavros_unknown_values_are_unmeasured(make):
+    est = make('battery.energy_wh=100')
+    est.add_velocity(VelocitySample(1.0, 0.0, 0.0, 0.0))
+    update = est.add_battery(BatterySample(1.0, 22.0, 0.01, percentage=-0.01))
+    assert math.isnan(update.measured_power_w)
+    assert est.status(1.0).values['energy_source'] == 'counted'
+    assert est.status(1.0).values['ratio_measured_over_predicted'] == 'nan'
+
+
+def _hover(est, stamp):
+    return est.add_velocity(VelocitySample(stamp, 0.0, 0.0, 0.0))
+
+
+def test_time_remaining_from_charge(make):
+    est = make('battery.reserve_fraction=0.2')
+    _hover(est, 1.0)
+    hover = est.model.hover_power_w
+    update = est.add_battery(BatterySample(1.1, 20.0, -hover / 20.0, charge_ah=2.0,
+                                           capacity_ah=5.0))
+    # The measured power equals the prediction: ratio 1.
+    energy = 2.0 * 20.0 * 3600.0
+    full = 5.0 * 20.0 * 3600.0
+    assert update.time_remaining_s == pytest.approx((energy - 0.2 * full) / hover)
+    assert update.range_remaining_m == pytest.approx(0.0)
+    values = est.status(1.1).values
+    assert values['energy_source'] == 'charge'
+    assert float(values['state_of_energy']) == pytest.approx(0.4)
+
+
+def test_time_remaining_from_percentage_and_capacity(make):
+    est = make('battery.reserve_fraction=0.1', 'battery.nominal_voltage_v=22.2')
+    est.add_velocity(VelocitySample(1.0, 6.0, 8.0, 0.0))
+    predicted = _predicted(est, 10.0, 0.0)
+    update = est.add_battery(BatterySample(1.1, 24.0, -predicted / 24.0, percentage=0.5,
+                                           design_capacity_ah=4.5))
+    usable = (0.5 - 0.1) * 4.5 * 22.2 * 3600.0
+    assert update.time_remaining_s == pytest.approx(usable / predicted)
+    assert update.range_remaining_m == pytest.approx(10.0 * usable / predicted)
+
+
+def test_time_remaining_from_percentage_and_configured_energy(make):
+    est = make('battery.energy_wh=99.9', 'battery.reserve_fraction=0.2')
+    _hover(est, 1.0)
+    hover = est.model.hover_power_w
+    update = est.add_battery(BatterySample(1.1, 22.0, -2.0 * hover / 22.0, percentage=0.8))
+    # Measured is twice the prediction: the first ratio is taken as is (clamped to 2).
+    assert update.time_remaining_s == pytest.approx(0.6 * 99.9 * 3600.0 / (2.0 * hover))
+
+
+def test_counting_from_full_battery(make):
+    est = make('battery.energy_wh=50', 'battery.reserve_fraction=0.0')
+    for i in range(11):
+        _hover(est, 1.0 + i)
+        est.add_battery(BatterySample(1.05 + i, 25.0, -8.0))
+    consumed = 200.0 * 10.0
+    values = est.status(11.05).values
+    assert values['energy_source'] == 'counted'
+    assert float(values['energy_consumed_wh']) == pytest.approx(consumed / 3600.0, abs=1e-3)
+    assert float(values['energy_remaining_wh']) == pytest.approx(50.0 - consumed / 3600.0,
+                                                                 abs=1e-2)
+
+
+def test_no_energy_information_gives_nan_with_reason(make):
+    est = make()
+    _hover(est, 1.0)
+    update = est.add_battery(BatterySample(1.1, 22.0, -10.0))
+    assert math.isnan(update.time_remaining_s) and math.isnan(update.range_remaining_m)
+    assert 'no energy information' in update.reason
+    assert est.status(1.1).level == 'ERROR'
+
+
+def test_reserve_reached_gives_zero_never_negative(make):
+    est = make('battery.reserve_fraction=0.5')
+    _hover(est, 1.0)
+    update = est.add_battery(BatterySample(1.1, 22.0, -10.0, charge_ah=1.0, capacity_ah=5.0))
+    assert update.time_remaining_s == 0.0
+
+
+def test_ratio_responds_within_seconds(make):
+    """A regime change shows in the power estimate within a few time constants."""
+    est = make('battery.energy_wh=100', 'estimator.ratio_time_constant_s=2.0')
+    hover = est.model.hover_power_w
+    t = 1.0
+    for _ in range(50):  # 5 s with measured = 1.2 x predicted
+        _hover(est, t)
+        est.add_battery(BatterySample(t + 0.05, 22.0, -1.2 * hover / 22.0))
+        t += 0.1
+    assert est.power_estimate_w() == pytest.approx(1.2 * hover, rel=1e-3)
+    for _ in range(60):  # the correction changes to 1.5: 6 s later it has followed
+        _hover(est, t)
+        est.add_battery(BatterySample(t + 0.05, 22.0, -1.5 * hover / 22.0))
+        t += 0.1
+    assert est.power_estimate_w() == pytest.approx(1.5 * hover, rel=0.02)
+
+
+def test_stale_inputs(make):
+    est = make('battery.energy_wh=100', 'estimator.stale_timeout_s=1.0')
+    assert est.status(0.0).level == 'STALE'
+    _hover(est, 1.0)
+    est.add_battery(BatterySample(1.1, 22.0, -9.3, percentage=0.9))
+    assert est.status(1.5).level == 'OK'
+    status = est.status(3.0)
+    assert status.level == 'STALE' and 'velocity stale' in status.message
+    update = est.add_battery(BatterySample(3.0, 22.0, -9.3, percentage=0.9))
+    assert math.isnan(update.time_remaining_s) and update.reason == 'velocity stale'
+
+
+def test_status_warns_on_residual_and_low_time(make):
+    est = make('battery.energy_wh=100', 'diagnostics.residual_warn_fraction=0.2')
+    _hover(est, 1.0)
+    hover = est.model.hover_power_w
+    est.add_battery(BatterySample(1.1, 22.0, -1.5 * hover / 22.0, percentage=0.9))
+    status = est.status(1.1)
+    assert status.level == 'WARN' and 'differs from predicted' in status.message
+    est = make('battery.energy_wh=100', 'diagnostics.time_remaining_warn_s=600')
+    _hover(est, 1.0)
+    est.add_battery(BatterySample(1.1, 22.0, -hover / 22.0, percentage=0.25))
+    status = est.status(1.1)
+    assert status.level == 'WARN' and 'flight time left' in status.message
+
+
+def test_status_error_after_invalid_message(make):
+    est = make('battery.energy_wh=100')
+    _hover(est, 1.0)
+    est.add_battery(BatterySample(1.1, 22.0, -10.0, percentage=0.9))
+    est.add_velocity(VelocitySample(1.2, NAN, 0.0, 0.0))
+    status = est.status(1.2)
+    assert status.level == 'ERROR' and 'velocity' in status.message
+    assert status.values['rejected.velocity'] == '1'
+    assert status.values['rejected.velocity.non_finite'] == '1'
+
+
+def test_wind_makes_velocity_air_relative(make):
+    est = make('use_wind=true')
+    assert est.add_wind(WindSample(1.0, 2.0, 0.0, 0.0))
+    update = est.add_velocity(VelocitySample(1.0, 5.0, 0.0, 0.0))
+    assert update.horizontal_speed_mps == 5.0
+    assert update.predicted_power_w == pytest.approx(_predicted(est, 3.0, 0.0), rel=1e-12)
+    off = make()
+    off.add_wind(WindSample(1.0, 2.0, 0.0, 0.0))
+    update = off.add_velocity(VelocitySample(1.0, 5.0, 0.0, 0.0))
+    assert update.predicted_power_w == pytest.approx(_predicted(off, 5.0, 0.0), rel=1e-12)
+    assert not est.add_wind(WindSample(0.5, 1.0, 0.0, 0.0))
+
+
+def test_reconfigure_changes_prediction_keeps_counts(make, repo_root):
+    est = make()
+    before = est.add_velocity(VelocitySample(1.0, 5.0, 0.0, 0.0)).predicted_power_w
+    est.reconfigure(load_config(repo_root / 'config' / 'paper_table1.yaml',
+                                ['model.vertical_variant=continuous',
+                                 'airframe.payload_kg=1.0']))
+    after = est.add_velocity(VelocitySample(2.0, 5.0, 0.0, 0.0)).predicted_power_w
+    assert after > before
+    assert after == pytest.approx(_predicted(est, 5.0, 0.0), rel=1e-12)
+    assert est.accepted_counts()['velocity'] == 2
+
+
+def test_flood_of_bad_messages_then_correct(make):
+    est = make('battery.energy_wh=100')
+    for i in range(10_000):
+        est.add_velocity(VelocitySample(1.0, NAN, i, 0.0))
+        est.add_battery(BatterySample(1.0, -1.0, -10.0))
+    update = est.add_velocity(VelocitySample(2.0, 3.0, 4.0, 0.0))
+    assert update.predicted_power_w == pytest.approx(_predicted(est, 5.0, 0.0), rel=1e-12)
+    assert est.rejected_counts() == {'velocity.non_finite': 10_000,
+                                     'battery.non_positive_voltage': 10_000}

@@ -1,0 +1,524 @@
+"""
+The estimator: stamped velocity and battery samples in, power and endurance out.
+
+One :class:`Estimator` serves the live node and the offline replay, so that a bag
+replayed gives what the node gave live. It knows nothing of ROS: the adapters turn
+messages into :class:`VelocitySample`, :class:`BatterySample` and :class:`WindSample`.
+
+Per velocity sample it predicts the power of the generic model (B5) at the (optionally
+air-relative) velocity. Per battery sample it measures power (voltage x discharge
+current), updates a smoothed ratio of measured to predicted power, and computes
+
+    time remaining = usable energy / (predicted power now x smoothed ratio),
+    range remaining = time remaining x ground speed.
+
+Bad samples are rejected and counted by reason, never raised.
+"""
+
+from dataclasses import dataclass, field
+import math
+from typing import Dict, Optional, Tuple
+
+from .config import ModelConfig
+from .energy import regime_optimal_speeds
+from .power_model import PowerModel
+
+NAN = float('nan')
+
+#: mavros publishes this current (A) when the current is unknown.
+MAVROS_UNKNOWN_CURRENT_A = 0.01
+#: mavros publishes this percentage when the remaining charge is unknown.
+MAVROS_UNKNOWN_PERCENTAGE = -0.01
+_SENTINEL_TOLERANCE = 1e-6
+
+#: Energy sources, in the order they are tried.
+ENERGY_SOURCES = ('charge', 'percentage_capacity', 'percentage_configured', 'counted')
+
+
+@dataclass(frozen=True)
+class VelocitySample:
+    """
+    A velocity measurement in the world frame of ``velocity_frame`` (ENU or NED).
+
+    :ivar stamp_s: header stamp, in seconds.
+    :ivar x: first world axis component, m/s (east in ENU, north in NED).
+    :ivar y: second world axis component, m/s.
+    :ivar z: third component, m/s (up in ENU, down in NED).
+    :ivar received_s: arrival time on the consumer's clock; NaN means the stamp.
+    """
+
+    stamp_s: float
+    x: float
+    y: float
+    z: float
+    received_s: float = NAN
+
+
+@dataclass(frozen=True)
+class WindSample:
+    """A wind (air mass velocity) estimate in the same world frame, m/s."""
+
+    stamp_s: float
+    x: float
+    y: float
+    z: float
+    received_s: float = NAN
+
+
+@dataclass(frozen=True)
+class BatterySample:
+    """
+    A battery measurement; NaN fields are unmeasured (sensor_msgs/BatteryState).
+
+    :ivar stamp_s: header stamp, in seconds.
+    :ivar voltage_v: pack voltage, required.
+    :ivar current_a: current, sign as ``current_sign`` says.
+    :ivar charge_ah: remaining charge.
+    :ivar capacity_ah: capacity of the full pack now.
+    :ivar design_capacity_ah: design capacity of the pack.
+    :ivar percentage: state of charge, 0 to 1.
+    :ivar received_s: arrival time on the consumer's clock; NaN means the stamp.
+    """
+
+    stamp_s: float
+    voltage_v: float
+    current_a: float = NAN
+    charge_ah: float = NAN
+    capacity_ah: float = NAN
+    design_capacity_ah: float = NAN
+    percentage: float = NAN
+    received_s: float = NAN
+
+
+@dataclass(frozen=True)
+class VelocityUpdate:
+    """
+    The result of an accepted velocity sample.
+
+    :ivar predicted_power_w: the model's power at this velocity.
+    :ivar horizontal_speed_mps: ground speed, horizontal.
+    :ivar vertical_speed_mps: vertical speed, up positive.
+    :ivar inside_model_domain: false for a descent beyond the model's validity (the
+        power is then that at the fastest valid descent).
+    """
+
+    predicted_power_w: float
+    horizontal_speed_mps: float
+    vertical_speed_mps: float
+    inside_model_domain: bool
+
+
+@dataclass(frozen=True)
+class BatteryUpdate:
+    """
+    The result of an accepted battery sample.
+
+    :ivar measured_power_w: voltage x discharge current; NaN if the current is unknown.
+    :ivar time_remaining_s: usable energy over the power estimate; NaN when undefined.
+    :ivar range_remaining_m: time remaining x ground speed; NaN when undefined.
+    :ivar reason: why the endurance is NaN, or ``''``.
+    """
+
+    measured_power_w: float
+    time_remaining_s: float
+    range_remaining_m: float
+    reason: str = ''
+
+
+@dataclass(frozen=True)
+class Status:
+    """
+    A diagnostics snapshot.
+
+    :ivar level: ``OK``, ``WARN``, ``ERROR`` or ``STALE``.
+    :ivar message: one line saying why.
+    :ivar values: key-values, formatted as text.
+    """
+
+    level: str
+    message: str
+    values: Dict[str, str]
+
+
+@dataclass
+class _Counts:
+    accepted: Dict[str, int] = field(default_factory=lambda: {
+        'velocity': 0, 'battery': 0, 'wind': 0})
+    rejected: Dict[str, int] = field(default_factory=dict)
+
+    def reject(self, topic: str, reason: str) -> None:
+        key = f'{topic}.{reason}'
+        self.rejected[key] = self.rejected.get(key, 0) + 1
+
+    def total_rejected(self, topic: str) -> int:
+        return sum(n for key, n in self.rejected.items() if key.startswith(topic + '.'))
+
+
+def _finite(*values: float) -> bool:
+    return all(math.isfinite(v) for v in values)
+
+
+def _fmt(value: float, digits: int = 3) -> str:
+    return 'nan' if not math.isfinite(value) else f'{value:.{digits}f}'
+
+
+class Estimator:
+    """Power prediction, measurement and endurance from stamped samples."""
+
+    def __init__(self, config: ModelConfig) -> None:
+        """Start with no samples; see :meth:`reconfigure` for ``config``."""
+        self._counts = _Counts()
+        self._last_velocity: Optional[Tuple[float, VelocityUpdate]] = None
+        self._velocity_received = NAN
+        self._velocity_last_rejected = False
+        self._interval_power_sum = 0.0
+        self._interval_count = 0
+        self._outside_domain = 0
+        self._wind: Optional[WindSample] = None
+        self._battery_stamp = NAN
+        self._battery_received = NAN
+        self._battery_last_rejected = False
+        self._last_battery: Optional[BatteryUpdate] = None
+        self._measured_power = NAN
+        self._instant_ratio = NAN
+        self._ratio = 1.0
+        self._ratio_stamp = NAN
+        self._consumed_j = 0.0
+        self._counting_ok = True
+        self._energy_j = NAN
+        self._usable_j = NAN
+        self._full_j = NAN
+        self._energy_source = 'none'
+        self._known_energy: Optional[Tuple[float, float]] = None
+        self._sign_warned = False
+        self.warnings: list = []
+        self.reconfigure(config)
+
+    # --- configuration ----------------------------------------------------------------
+
+    def reconfigure(self, config: ModelConfig) -> None:
+        """Adopt a new configuration (model and settings); samples and counts are kept."""
+        self.config = config
+        self.settings = config.estimator
+        self.model = PowerModel.from_config(config)
+        forward = regime_optimal_speeds(config.airframe,
+                                        variant=config.vertical_variant)['forward']
+        self._forward_optimum = forward
+        self._hover_power = self.model.hover_power_w
+
+    # --- velocity ---------------------------------------------------------------------
+
+    def add_velocity(self, sample: VelocitySample) -> Optional[VelocityUpdate]:
+        """Predict the power at a velocity; return None (and count why) if rejected."""
+        reason = self._velocity_problem(sample)
+        if reason:
+            self._counts.reject('velocity', reason)
+            self._velocity_last_rejected = True
+            return None
+        s = self.settings
+        up = sample.z if s.velocity_frame == 'enu' else -sample.z
+        air_x, air_y, air_up = sample.x, sample.y, up
+        wind = self._wind
+        if s.use_wind and wind is not None and \
+                abs(sample.stamp_s - wind.stamp_s) <= s.stale_timeout_s:
+            wind_up = wind.z if s.velocity_frame == 'enu' else -wind.z
+            air_x, air_y, air_up = air_x - wind.x, air_y - wind.y, air_up - wind_up
+        power, inside = self.model.power(math.hypot(air_x, air_y), air_up)
+        if not inside:
+            self._outside_domain += 1
+        update = VelocityUpdate(power, math.hypot(sample.x, sample.y), up, inside)
+        self._last_velocity = (sample.stamp_s, update)
+        self._velocity_received = (sample.received_s if math.isfinite(sample.received_s)
+                                   else sample.stamp_s)
+        self._velocity_last_rejected = False
+        self._interval_power_sum += power
+        self._interval_count += 1
+        self._counts.accepted['velocity'] += 1
+        return update
+
+    def _velocity_problem(self, sample: VelocitySample) -> str:
+        if not _finite(sample.stamp_s, sample.x, sample.y, sample.z):
+            return 'non_finite'
+        if sample.stamp_s <= 0.0:
+            return 'zero_stamp'
+        if math.sqrt(sample.x ** 2 + sample.y ** 2 + sample.z ** 2) > \
+                self.settings.max_speed_mps:
+            return 'absurd_speed'
+        if self._last_velocity is not None:
+            last = self._last_velocity[0]
+            if sample.stamp_s == last:
+                return 'duplicate_stamp'
+            if sample.stamp_s < last:
+                return 'out_of_order'
+        return ''
+
+    # --- wind -------------------------------------------------------------------------
+
+    def add_wind(self, sample: WindSample) -> bool:
+        """Store a wind estimate; return False (and count why) if rejected."""
+        reason = ''
+        if not _finite(sample.stamp_s, sample.x, sample.y, sample.z):
+            reason = 'non_finite'
+        elif sample.stamp_s <= 0.0:
+            reason = 'zero_stamp'
+        elif math.sqrt(sample.x ** 2 + sample.y ** 2 + sample.z ** 2) > \
+                self.settings.max_speed_mps:
+            reason = 'absurd_speed'
+        elif self._wind is not None and sample.stamp_s <= self._wind.stamp_s:
+            reason = 'out_of_order'
+        if reason:
+            self._counts.reject('wind', reason)
+            return False
+        self._wind = sample
+        self._counts.accepted['wind'] += 1
+        return True
+
+    # --- battery ----------------------------------------------------------------------
+
+    def discharge_current(self, current_a: float) -> float:
+        """Return the discharge current (positive while discharging) per ``current_sign``."""
+        mode = self.settings.current_sign
+        if mode == 'ros':
+            return -current_a
+        if mode == 'positive_discharge':
+            return current_a
+        if current_a > 0.0 and not self._sign_warned:
+            self._sign_warned = True
+            self.warnings.append('battery current is positive, which ROS BatteryState '
+                                 'uses for charging; taking its magnitude as discharge '
+                                 '(set current_sign to silence this)')
+        return abs(current_a)
+
+    def _battery_problem(self, sample: BatterySample) -> str:
+        optional = (sample.current_a, sample.charge_ah, sample.capacity_ah,
+                    sample.design_capacity_ah, sample.percentage)
+        if not _finite(sample.stamp_s) or any(math.isinf(v) for v in optional):
+            return 'non_finite'
+        if sample.stamp_s <= 0.0:
+            return 'zero_stamp'
+        if not math.isfinite(sample.voltage_v):
+            return 'non_finite'
+        if sample.voltage_v <= 0.0:
+            return 'non_positive_voltage'
+        if sample.voltage_v > self.settings.max_voltage_v:
+            return 'absurd_voltage'
+        if abs(sample.current_a) > self.settings.max_current_a:
+            return 'absurd_current'
+        percentage = sample.percentage
+        if math.isfinite(percentage) and \
+                abs(percentage - MAVROS_UNKNOWN_PERCENTAGE) > _SENTINEL_TOLERANCE and \
+                not 0.0 <= percentage <= 1.0:
+            return 'percentage_out_of_range'
+        if any(v < 0.0 for v in (sample.charge_ah, sample.capacity_ah,
+                                 sample.design_capacity_ah)):
+            return 'negative_charge'
+        if math.isfinite(self._battery_stamp):
+            if sample.stamp_s == self._battery_stamp:
+                return 'duplicate_stamp'
+            if sample.stamp_s < self._battery_stamp:
+                return 'out_of_order'
+        return ''
+
+    @staticmethod
+    def _measured(value: float, sentinel: float) -> float:
+        if not math.isfinite(value) or abs(value - sentinel) <= _SENTINEL_TOLERANCE:
+            return NAN
+        return value
+
+    def add_battery(self, sample: BatterySample) -> Optional[BatteryUpdate]:
+        """Measure power and update endurance; return None (and count why) if rejected."""
+        reason = self._battery_problem(sample)
+        if reason:
+            self._counts.reject('battery', reason)
+            self._battery_last_rejected = True
+            return None
+        s = self.settings
+        current = self._measured(sample.current_a, MAVROS_UNKNOWN_CURRENT_A)
+        measured = (sample.voltage_v * self.discharge_current(current)
+                    if math.isfinite(current) else NAN)
+        previous_stamp, previous_power = self._battery_stamp, self._measured_power
+        if math.isfinite(previous_stamp):
+            dt = min(sample.stamp_s - previous_stamp, s.stale_timeout_s)
+            known = [p for p in (measured, previous_power) if math.isfinite(p)]
+            if known:
+                # Trapezoid; across a sample without current, hold the known power.
+                self._consumed_j += sum(known) / len(known) * dt
+            else:
+                self._counting_ok = False
+        self._battery_stamp = sample.stamp_s
+        self._battery_received = (sample.received_s if math.isfinite(sample.received_s)
+                                  else sample.stamp_s)
+        self._battery_last_rejected = False
+        self._measured_power = measured
+        if math.isfinite(measured):
+            self._counting_ok = True
+        self._counts.accepted['battery'] += 1
+        self._update_ratio(sample.stamp_s, measured)
+        self._update_energy(sample)
+        update = self._endurance(sample.stamp_s, measured)
+        self._last_battery = update
+        return update
+
+    def _fresh_velocity(self, stamp_s: float) -> Optional[VelocityUpdate]:
+        if self._last_velocity is None:
+            return None
+        velocity_stamp, update = self._last_velocity
+        if abs(stamp_s - velocity_stamp) > self.settings.stale_timeout_s:
+            return None
+        return update
+
+    def _update_ratio(self, stamp_s: float, measured: float) -> None:
+        latest = self._fresh_velocity(stamp_s)
+        if self._interval_count:
+            predicted = self._interval_power_sum / self._interval_count
+        else:
+            predicted = latest.predicted_power_w if latest is not None else NAN
+        self._interval_power_sum, self._interval_count = 0.0, 0
+        if latest is None or not math.isfinite(measured) or not predicted > 0.0:
+            self._instant_ratio = NAN
+            return
+        s = self.settings
+        self._instant_ratio = measured / predicted
+        clamped = min(max(self._instant_ratio, s.ratio_min), s.ratio_max)
+        if not math.isfinite(self._ratio_stamp):
+            self._ratio = clamped
+        else:
+            dt = max(stamp_s - self._ratio_stamp, 0.0)
+            alpha = 1.0 - math.exp(-dt / s.ratio_time_constant_s)
+            self._ratio += alpha * (clamped - self._ratio)
+        self._ratio_stamp = stamp_s
+
+    def _update_energy(self, sample: BatterySample) -> None:
+        s = self.settings
+        percentage = self._measured(sample.percentage, MAVROS_UNKNOWN_PERCENTAGE)
+        capacity = next((c for c in (sample.capacity_ah, sample.design_capacity_ah)
+                         if math.isfinite(c) and c > 0.0), NAN)
+        voltage = s.battery_nominal_voltage_v or sample.voltage_v
+        configured = s.battery_energy_wh * 3600.0
+        full = capacity * voltage * 3600.0 if math.isfinite(capacity) else (
+            configured if configured > 0.0 else NAN)
+        if math.isfinite(sample.charge_ah):
+            energy, source = sample.charge_ah * sample.voltage_v * 3600.0, 'charge'
+        elif math.isfinite(percentage) and math.isfinite(capacity):
+            energy, source = percentage * capacity * voltage * 3600.0, 'percentage_capacity'
+        elif math.isfinite(percentage) and configured > 0.0:
+            energy, source, full = percentage * configured, 'percentage_configured', configured
+        elif self._known_energy is not None and self._counting_ok:
+            # Count on from the last energy the battery reported, not from full.
+            known_j, consumed_then = self._known_energy
+            energy, source = known_j - (self._consumed_j - consumed_then), 'counted'
+        elif configured > 0.0 and self._counting_ok:
+            energy = s.initial_state_of_charge * configured - self._consumed_j
+            source, full = 'counted', configured
+        else:
+            energy, source = NAN, 'none'
+        if source not in ('counted', 'none'):
+            self._known_energy = (energy, self._consumed_j)
+        self._energy_j, self._full_j, self._energy_source = energy, full, source
+        reserve = s.reserve_fraction * full if math.isfinite(full) else 0.0
+        self._usable_j = max(energy - reserve, 0.0) if math.isfinite(energy) else NAN
+
+    def power_estimate_w(self) -> float:
+        """Return the model's power at the latest velocity, times the smoothed ratio."""
+        if self._last_velocity is None:
+            return NAN
+        return self._last_velocity[1].predicted_power_w * self._ratio
+
+    def _endurance(self, stamp_s: float, measured: float) -> BatteryUpdate:
+        latest = self._fresh_velocity(stamp_s)
+        if latest is None:
+            reason = ('no velocity received' if self._last_velocity is None
+                      else 'velocity stale')
+            return BatteryUpdate(measured, NAN, NAN, reason)
+        if not math.isfinite(self._usable_j):
+            return BatteryUpdate(measured, NAN, NAN,
+                                 'no energy information: the battery gives no charge or '
+                                 'percentage and battery.energy_wh is 0')
+        power = latest.predicted_power_w * self._ratio
+        if not (math.isfinite(power) and power > 0.0):
+            return BatteryUpdate(measured, NAN, NAN, 'power estimate not positive')
+        time_s = self._usable_j / power
+        return BatteryUpdate(measured, time_s, time_s * latest.horizontal_speed_mps)
+
+    # --- diagnostics ------------------------------------------------------------------
+
+    def status(self, now_s: float) -> Status:
+        """Return the diagnostics status at ``now_s`` (the consumer's clock, seconds)."""
+        s = self.settings
+        values = self._values()
+        level, message = 'OK', 'estimating'
+        problems = []
+        for topic, received in (('velocity', self._velocity_received),
+                                ('battery', self._battery_received)):
+            if not math.isfinite(received):
+                problems.append(f'no {topic} received')
+            elif now_s - received > s.stale_timeout_s:
+                problems.append(f'{topic} stale for {now_s - received:.1f} s')
+        if problems:
+            return Status('STALE', '; '.join(problems), values)
+        invalid = [topic for topic, flag in (('velocity', self._velocity_last_rejected),
+                                             ('battery', self._battery_last_rejected)) if flag]
+        if invalid:
+            return Status('ERROR', f'last {" and ".join(invalid)} message invalid '
+                          '(see rejected counts)', values)
+        battery = self._last_battery
+        if battery is not None and battery.reason:
+            return Status('ERROR', f'time remaining undefined: {battery.reason}', values)
+        warnings = []
+        predicted = self._last_velocity[1].predicted_power_w if self._last_velocity else NAN
+        residual = self._measured_power - predicted
+        if math.isfinite(residual) and predicted > 0.0 and \
+                abs(residual) > s.residual_warn_fraction * predicted:
+            warnings.append(f'measured power differs from predicted by '
+                            f'{100.0 * residual / predicted:+.0f} %')
+        if battery is not None and math.isfinite(battery.time_remaining_s) and \
+                battery.time_remaining_s < s.time_remaining_warn_s:
+            warnings.append(f'{battery.time_remaining_s:.0f} s of flight time left')
+        if warnings:
+            level, message = 'WARN', '; '.join(warnings)
+        return Status(level, message, values)
+
+    def _values(self) -> Dict[str, str]:
+        predicted = self._last_velocity[1].predicted_power_w if self._last_velocity else NAN
+        battery = self._last_battery
+        usable, ratio = self._usable_j, self._ratio
+        best = self._forward_optimum
+        values = {
+            'predicted_power_w': _fmt(predicted, 2),
+            'measured_power_w': _fmt(self._measured_power, 2),
+            'residual_w': _fmt(self._measured_power - predicted, 2),
+            'ratio_measured_over_predicted': _fmt(self._instant_ratio, 4),
+            'power_correction_ratio': _fmt(ratio, 4),
+            'power_estimate_w': _fmt(self.power_estimate_w(), 2),
+            'energy_source': self._energy_source,
+            'energy_remaining_wh': _fmt(self._energy_j / 3600.0, 2),
+            'usable_energy_wh': _fmt(usable / 3600.0, 2),
+            'state_of_energy': _fmt(self._energy_j / self._full_j
+                                    if self._full_j > 0.0 else NAN, 4),
+            'energy_consumed_wh': _fmt(self._consumed_j / 3600.0, 3),
+            'time_remaining_s': _fmt(battery.time_remaining_s if battery else NAN, 1),
+            'range_remaining_m': _fmt(battery.range_remaining_m if battery else NAN, 1),
+            'time_remaining_reason': battery.reason if battery else 'no battery received',
+            'hover_power_w': _fmt(self._hover_power, 2),
+            'hover_endurance_s': _fmt(usable / (self._hover_power * ratio), 1),
+            'best_endurance_speed_mps': _fmt(best.max_endurance_speed_mps, 2),
+            'best_endurance_s': _fmt(usable / (best.max_endurance_power_w * ratio), 1),
+            'best_range_speed_mps': _fmt(best.max_range_speed_mps, 2),
+            'best_range_m': _fmt(usable / (best.max_range_energy_per_metre_j * ratio), 1),
+            'velocity_outside_model_domain': str(self._outside_domain),
+            'vertical_variant': self.config.vertical_variant,
+        }
+        for topic, count in self._counts.accepted.items():
+            values[f'accepted.{topic}'] = str(count)
+            values[f'rejected.{topic}'] = str(self._counts.total_rejected(topic))
+        for key, count in sorted(self._counts.rejected.items()):
+            values[f'rejected.{key}'] = str(count)
+        return values
+
+    def rejected_counts(self) -> Dict[str, int]:
+        """Return the rejected messages by ``topic.reason``."""
+        return dict(self._counts.rejected)
+
+    def accepted_counts(self) -> Dict[str, int]:
+        """Return the accepted messages by topic."""
+        return dict(self._counts.accepted)

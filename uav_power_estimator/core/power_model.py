@@ -1,0 +1,120 @@
+"""
+The generic model (B5) compiled for one configuration, fast on single samples.
+
+The node and the replay evaluate one velocity at a time; numpy costs tens of microseconds
+per call on scalars, so :class:`PowerModel` precomputes the combined coefficients C1..C9
+of (Q), (R), (S) once and evaluates (B5) with :mod:`math` in about a microsecond. Its
+array path is the same formula with numpy; the tests hold both to :func:`.gong.total_power`.
+
+In the combined coefficients (B5) reads
+
+    P = C6 + C2 h^2 + C3 ((sqrt(1 + h^4 / C4^2) - h^2 / C4)^(1/2) - 1) + C5 h^3
+        + C7 a + s C8 a^3 + (C7 + s C8 a^2) sqrt((1 + s 4 C8 / C9) a^2 + 4 C7 / C9) - J
+
+with h the horizontal speed, a = |V_perp|, s = sgn(V_perp), and J = C7 sqrt(4 C7 / C9)
+subtracted for every V_perp != 0 in the ``continuous`` variant, never in ``paper``; at
+V_perp = 0 the vertical part is 0 in both (A3).
+"""
+
+import math
+from typing import Tuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .coefficients import Coefficients, coefficients_from_airframe
+from .config import ModelConfig
+from .gong import check_variant
+
+FloatArray = NDArray[np.float64]
+
+
+class PowerModel:
+    """Predicted power of generic 3-D flight (B5) for fixed coefficients and variant."""
+
+    def __init__(self, coefficients: Coefficients, *, variant: str) -> None:
+        """
+        Precompute the constants of (B5).
+
+        :param coefficients: the combined coefficients C1..C9.
+        :param variant: ``paper`` or ``continuous``, as for :func:`.gong.total_power`.
+        """
+        check_variant(variant)
+        c = coefficients
+        self.coefficients = c
+        self.variant = variant
+        self._hover = c.c6
+        self._c2, self._c3, self._c4, self._c5 = c.c2, c.c3, c.c4, c.c5
+        self._c7, self._c8 = c.c7, c.c8
+        self._area_ratio = 4.0 * c.c8 / c.c9
+        self._induced = 4.0 * c.c7 / c.c9
+        self._jump = c.vertical_jump_w() if variant == 'continuous' else 0.0
+        self.max_valid_descent_speed_mps = (math.sqrt(c.c7 / c.c8) if c.c8 > 0.0
+                                            else math.inf)
+
+    @classmethod
+    def from_config(cls, config: ModelConfig) -> 'PowerModel':
+        """Build the model of a loaded configuration (physical parameters)."""
+        return cls(coefficients_from_airframe(config.airframe),
+                   variant=config.vertical_variant)
+
+    @property
+    def hover_power_w(self) -> float:
+        """Hover power P_mh (F), C6."""
+        return self._hover
+
+    def power(self, horizontal_speed_mps: float, vertical_speed_mps: float
+              ) -> Tuple[float, bool]:
+        """
+        Evaluate (B5) for one sample.
+
+        A descent beyond :attr:`max_valid_descent_speed_mps`, where (L) gives no positive
+        thrust, is evaluated at that bound instead.
+
+        :returns: the power in W, and whether the sample was inside the model's domain.
+        """
+        h = abs(horizontal_speed_mps)
+        h2 = h * h
+        power = (self._hover + self._c2 * h2
+                 + self._c3 * (math.sqrt(math.sqrt(1.0 + h2 * h2 / (self._c4 * self._c4))
+                                         - h2 / self._c4) - 1.0)
+                 + self._c5 * h2 * h)
+        v = vertical_speed_mps
+        if v == 0.0:
+            return power, True
+        inside = True
+        a = abs(v)
+        if v > 0.0:
+            sign = 1.0
+        else:
+            sign = -1.0
+            if a >= self.max_valid_descent_speed_mps:
+                a = self.max_valid_descent_speed_mps
+                inside = False
+        a2 = a * a
+        thrust_term = self._c7 + sign * self._c8 * a2
+        radicand = max((1.0 + sign * self._area_ratio) * a2 + self._induced, 0.0)
+        power += (self._c7 * a + sign * self._c8 * a2 * a + thrust_term * math.sqrt(radicand)
+                  - self._jump)
+        return power, inside
+
+    def power_array(self, horizontal_speed_mps: ArrayLike, vertical_speed_mps: ArrayLike
+                    ) -> Tuple[FloatArray, NDArray[np.bool_]]:
+        """Evaluate (B5) on arrays, with the same descent clamp as :meth:`power`."""
+        h = np.abs(np.asarray(horizontal_speed_mps, dtype=np.float64))
+        v = np.asarray(vertical_speed_mps, dtype=np.float64)
+        h2 = h * h
+        power = (self._hover + self._c2 * h2
+                 + self._c3 * (np.sqrt(np.sqrt(1.0 + h2 * h2 / self._c4 ** 2) - h2 / self._c4)
+                               - 1.0)
+                 + self._c5 * h2 * h)
+        sign = np.sign(v)
+        a = np.abs(v)
+        inside = (sign >= 0.0) | (a < self.max_valid_descent_speed_mps)
+        a = np.where(inside, a, self.max_valid_descent_speed_mps)
+        a2 = a * a
+        radicand = np.maximum((1.0 + sign * self._area_ratio) * a2 + self._induced, 0.0)
+        vertical = (self._c7 * a + sign * self._c8 * a2 * a
+                    + (self._c7 + sign * self._c8 * a2) * np.sqrt(radicand) - self._jump)
+        power = power + np.where(sign != 0.0, vertical, 0.0)
+        return np.broadcast_to(power, np.broadcast(h, v).shape).copy(), inside
