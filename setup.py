@@ -53,6 +53,7 @@ setup(
     entry_points={
         'console_scripts': [
             'uav-power = uav_power_estimator.cli.main:main',
+            'power_estimator = uav_power_estimator.node:main',
         ],
     },
 )

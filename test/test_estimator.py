@@ -267,3 +267,17 @@ def test_flood_of_bad_messages_then_correct(make):
     assert update.predicted_power_w == pytest.approx(_predicted(est, 5.0, 0.0), rel=1e-12)
     assert est.rejected_counts() == {'velocity.non_finite': 10_000,
                                      'battery.non_positive_voltage': 10_000}
+
+
+def test_default_zero_charge_is_not_an_empty_pack(make):
+    """A driver that leaves BatteryState's default 0 charge and capacity."""
+    est = make('battery.energy_wh=100', 'battery.reserve_fraction=0.0')
+    _hover(est, 1.0)
+    hover = est.model.hover_power_w
+    update = est.add_battery(BatterySample(1.1, 22.0, -hover / 22.0, charge_ah=0.0,
+                                           capacity_ah=0.0, design_capacity_ah=0.0,
+                                           percentage=0.5))
+    assert update.time_remaining_s == pytest.approx(0.5 * 100 * 3600 / hover)
+    empty = est.add_battery(BatterySample(1.2, 22.0, -hover / 22.0, charge_ah=0.0,
+                                          capacity_ah=4.5, percentage=0.5))
+    assert empty.time_remaining_s == 0.0

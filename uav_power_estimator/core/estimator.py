@@ -73,7 +73,8 @@ class BatterySample:
     :ivar stamp_s: header stamp, in seconds.
     :ivar voltage_v: pack voltage, required.
     :ivar current_a: current, sign as ``current_sign`` says.
-    :ivar charge_ah: remaining charge.
+    :ivar charge_ah: remaining charge; 0 counts only when a capacity is given too (many
+        drivers leave the message's default 0 for unmeasured).
     :ivar capacity_ah: capacity of the full pack now.
     :ivar design_capacity_ah: design capacity of the pack.
     :ivar percentage: state of charge, 0 to 1.
@@ -397,7 +398,10 @@ class Estimator:
         configured = s.battery_energy_wh * 3600.0
         full = capacity * voltage * 3600.0 if math.isfinite(capacity) else (
             configured if configured > 0.0 else NAN)
-        if math.isfinite(sample.charge_ah):
+        # A charge of 0 next to no capacity is a driver's unset default, not an empty pack.
+        charge_known = math.isfinite(sample.charge_ah) and (
+            sample.charge_ah > 0.0 or math.isfinite(capacity))
+        if charge_known:
             energy, source = sample.charge_ah * sample.voltage_v * 3600.0, 'charge'
         elif math.isfinite(percentage) and math.isfinite(capacity):
             energy, source = percentage * capacity * voltage * 3600.0, 'percentage_capacity'

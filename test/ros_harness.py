@@ -1,0 +1,117 @@
+"""A tester node for the node tests: publishes inputs, records outputs, spins until."""
+
+import time
+from typing import Callable, Dict, List, Optional
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import TwistStamped, Vector3Stamped
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import BatteryState
+from std_msgs.msg import Float64
+
+OUTPUTS = ('power/predicted', 'power/measured', 'endurance/time_remaining',
+           'endurance/range_remaining')
+
+
+def stamp(msg, seconds: float) -> None:
+    """Set a message's header stamp to ``seconds``."""
+    msg.header.stamp.sec = int(seconds)
+    msg.header.stamp.nanosec = int(round((seconds - int(seconds)) * 1e9))
+
+
+def twist(seconds: float, x: float, y: float, z: float) -> TwistStamped:
+    """Return a TwistStamped with the given stamp and linear velocity."""
+    msg = TwistStamped()
+    stamp(msg, seconds)
+    msg.header.frame_id = 'map'
+    msg.twist.linear.x, msg.twist.linear.y, msg.twist.linear.z = x, y, z
+    return msg
+
+
+def battery(seconds: float, voltage: float, current: float, **fields: float) -> BatteryState:
+    """Return a BatteryState with unmeasured fields NaN unless given."""
+    msg = BatteryState()
+    stamp(msg, seconds)
+    msg.voltage, msg.current = voltage, current
+    nan = float('nan')
+    msg.charge = fields.get('charge', nan)
+    msg.capacity = fields.get('capacity', nan)
+    msg.design_capacity = fields.get('design_capacity', nan)
+    msg.percentage = fields.get('percentage', nan)
+    return msg
+
+
+def wind(seconds: float, x: float, y: float, z: float) -> Vector3Stamped:
+    """Return a Vector3Stamped wind estimate."""
+    msg = Vector3Stamped()
+    stamp(msg, seconds)
+    msg.vector.x, msg.vector.y, msg.vector.z = x, y, z
+    return msg
+
+
+class Harness:
+    """A node that talks to the estimator over DDS, in its own executor."""
+
+    def __init__(self, *, prefix: str = '', extra_nodes: Optional[List[Node]] = None,
+                 velocity_topic: str = 'velocity', battery_topic: str = 'battery') -> None:
+        """Create the tester node; ``prefix`` is the estimator's namespace."""
+        self.node = Node('tester')
+        self.received: Dict[str, List] = {name: [] for name in OUTPUTS}
+        self.received['diagnostics'] = []
+        for name in OUTPUTS:
+            self.node.create_subscription(
+                Float64, f'{prefix}/{name}' if prefix else name,
+                lambda msg, name=name: self.received[name].append(msg.data), 50)
+        self.node.create_subscription(
+            DiagnosticArray, '/diagnostics',
+            lambda msg: self.received['diagnostics'].append(msg), 50)
+        self.velocity = self.node.create_publisher(TwistStamped, velocity_topic, 50)
+        self.battery = self.node.create_publisher(BatteryState, battery_topic, 50)
+        self.wind = self.node.create_publisher(Vector3Stamped, 'wind', 50)
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+        for node in extra_nodes or ():
+            self.executor.add_node(node)
+
+    def spin_until(self, predicate: Callable[[], bool], timeout: float = 10.0) -> bool:
+        """Spin until ``predicate()`` holds or ``timeout`` seconds pass."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if predicate():
+                return True
+            self.executor.spin_once(timeout_sec=0.02)
+        return predicate()
+
+    def spin_for(self, seconds: float) -> None:
+        """Spin for ``seconds``."""
+        self.spin_until(lambda: False, seconds)
+
+    def wait_for_matching(self, timeout: float = 10.0) -> bool:
+        """Wait until the estimator's subscriptions and publishers are matched."""
+        def matched() -> bool:
+            return (self.velocity.get_subscription_count() > 0
+                    and self.battery.get_subscription_count() > 0
+                    and all(self.node.count_publishers(s.topic_name) > 0
+                            for s in self.node.subscriptions))
+        return self.spin_until(matched, timeout)
+
+    def latest_status(self):
+        """Return the last DiagnosticStatus received, or None."""
+        arrays = self.received['diagnostics']
+        return arrays[-1].status[0] if arrays else None
+
+    def clear(self) -> None:
+        """Forget what was received."""
+        for values in self.received.values():
+            values.clear()
+
+    def destroy(self) -> None:
+        """Shut the executor down and destroy the tester node."""
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+def status_values(status) -> Dict[str, str]:
+    """Return a DiagnosticStatus's key-values as a dict."""
+    return {kv.key: kv.value for kv in status.values}

@@ -1,0 +1,254 @@
+"""The power_estimator node in-process: real rclpy over DDS (shared memory only)."""
+
+import math
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip('rclpy', reason='rclpy is part of the ros extra (pip route)')
+
+from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
+from rcl_interfaces.msg import Parameter as ParameterMsg  # noqa: E402
+from rcl_interfaces.msg import ParameterType, ParameterValue  # noqa: E402
+from rcl_interfaces.srv import SetParameters, SetParametersAtomically  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from ros_harness import battery, status_values, Harness, twist, wind  # noqa: E402
+
+from uav_power_estimator.core.config import load_config, read_parameter_file  # noqa: E402
+from uav_power_estimator.core.gong import hover_power, total_power  # noqa: E402
+from uav_power_estimator.node import PowerEstimatorNode  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.fixture(scope='module', autouse=True)
+def ros_context():
+    rclpy.init()
+    yield
+    rclpy.try_shutdown()
+
+
+@pytest.fixture()
+def table1_values(repo_root):
+    return read_parameter_file(repo_root / 'config' / 'paper_table1.yaml')
+
+
+@pytest.fixture()
+def start(table1_values):
+    created = []
+
+    def build(**overrides):
+        values = dict(table1_values)
+        values.update({'diagnostics.rate_hz': 20.0, 'estimator.stale_timeout_s': 1.0})
+        values.update({k.replace('__', '.'): v for k, v in overrides.items()})
+        node = PowerEstimatorNode(parameter_overrides=[Parameter(k, value=v)
+                                                       for k, v in values.items()])
+        tester = Harness(extra_nodes=[node])
+        created.append((node, tester))
+        assert tester.wait_for_matching(), 'DDS discovery did not match the topics'
+        return node, tester
+
+    yield build
+    for node, tester in created:
+        tester.destroy()
+        node.destroy_node()
+
+
+def _send(tester, key, make, count=1, timeout=5.0):
+    """Publish (re-stamped) until ``key`` has received ``count`` more values."""
+    target = len(tester.received[key]) + count
+    t = [0.0]
+
+    def publish_and_check():
+        make_msg = make(t[0])
+        for msg in make_msg if isinstance(make_msg, list) else [make_msg]:
+            getattr(tester, 'velocity' if hasattr(msg, 'twist') else 'battery').publish(msg)
+        t[0] += 0.001
+        tester.spin_for(0.05)
+        return len(tester.received[key]) >= target
+    assert tester.spin_until(publish_and_check, timeout), f'no {key} received'
+    return tester.received[key][-1]
+
+
+def _now(node):
+    return node.get_clock().now().nanoseconds * 1e-9
+
+
+def test_predicted_power_equals_core_model(start, repo_root):
+    node, tester = start()
+    config = load_config(repo_root / 'config' / 'paper_table1.yaml')
+    t0 = _now(node)
+    predicted = _send(tester, 'power/predicted', lambda dt: twist(t0 + dt, 3.0, 4.0, 1.0))
+    expected = float(total_power(config.airframe, 5.0, 1.0, variant='paper'))
+    assert predicted == pytest.approx(expected, rel=1e-12)
+    predicted = _send(tester, 'power/predicted', lambda dt: twist(t0 + 1 + dt, 0, 0, 0))
+    assert predicted == pytest.approx(hover_power(config.airframe), rel=1e-12)
+
+
+def test_measured_power_and_time_remaining_by_hand(start):
+    node, tester = start(battery__reserve_fraction=0.2, battery__nominal_voltage_v=22.2)
+    t0 = _now(node)
+    _send(tester, 'power/predicted', lambda dt: twist(t0 + dt, 0.0, 0.0, 0.0))
+    hover = node.estimator.model.hover_power_w
+    measured = _send(tester, 'power/measured',
+                     lambda dt: battery(t0 + 0.05 + dt, 22.0, -hover / 22.0,
+                                        percentage=0.75, design_capacity=4.5))
+    # BatteryState holds float32: the node multiplies the values it received.
+    assert measured == pytest.approx(22.0 * float(np.float32(hover / 22.0)), rel=1e-12)
+    time_left = tester.received['endurance/time_remaining'][-1]
+    usable = (0.75 - 0.2) * 4.5 * 22.2 * 3600.0
+    assert time_left == pytest.approx(usable / hover, rel=1e-6)
+    assert tester.received['endurance/range_remaining'][-1] == pytest.approx(0.0)
+
+    # Positive current (many drivers): auto sign takes the magnitude.
+    measured = _send(tester, 'power/measured',
+                     lambda dt: battery(t0 + 1 + dt, 20.0, 12.5, charge=2.0, capacity=4.5))
+    assert measured == pytest.approx(250.0)
+    time_left = tester.received['endurance/time_remaining'][-1]
+    usable = 2.0 * 20.0 * 3600.0 - 0.2 * 4.5 * 22.2 * 3600.0
+    ratio = node.estimator.power_estimate_w() / hover
+    assert time_left == pytest.approx(usable / (hover * ratio), rel=1e-6)
+
+
+def test_mavros_unknown_current_is_unmeasured(start):
+    node, tester = start(battery__energy_wh=100.0)
+    t0 = _now(node)
+    _send(tester, 'power/predicted', lambda dt: twist(t0 + dt, 0.0, 0.0, 0.0))
+    measured = _send(tester, 'power/measured',
+                     lambda dt: battery(t0 + 0.05 + dt, 22.0, 0.01, percentage=-0.01))
+    assert math.isnan(measured)
+
+
+def _wait_level(tester, level, timeout=5.0):
+    tester.clear()
+    ok = tester.spin_until(lambda: tester.latest_status() is not None
+                           and tester.latest_status().level == level, timeout)
+    status = tester.latest_status()
+    assert ok, f'level {level!r} not reached; last: {status.level if status else None!r} ' \
+               f'{status.message if status else ""}'
+    return status
+
+
+def test_diagnostics_levels(start):
+    node, tester = start(battery__energy_wh=100.0,
+                         diagnostics__time_remaining_warn_s=600.0)
+    status = _wait_level(tester, DiagnosticStatus.STALE)
+    assert 'no velocity received' in status.message
+
+    def feed(percentage):
+        def make(dt):
+            t = _now(node)
+            return [twist(t, 0.0, 0.0, 0.0),
+                    battery(t + 0.001, 22.0, -hover / 22.0, percentage=percentage)]
+        return make
+    hover = node.estimator.model.hover_power_w
+    _send(tester, 'power/measured', feed(0.9))
+    status = _wait_level(tester, DiagnosticStatus.OK)
+    values = status_values(status)
+    for key in ('predicted_power_w', 'measured_power_w', 'residual_w',
+                'ratio_measured_over_predicted', 'state_of_energy', 'time_remaining_s',
+                'range_remaining_m', 'hover_endurance_s', 'best_endurance_speed_mps',
+                'best_endurance_s', 'best_range_speed_mps', 'best_range_m',
+                'rejected.velocity', 'rejected.battery'):
+        assert key in values
+    assert float(values['measured_power_w']) == pytest.approx(hover, rel=1e-3)
+
+    _send(tester, 'power/measured', feed(0.25))  # about 450 s left < 600 s
+    status = _wait_level(tester, DiagnosticStatus.WARN)
+    assert 'flight time left' in status.message
+
+    tester.velocity.publish(twist(_now(node), float('nan'), 0.0, 0.0))
+    status = _wait_level(tester, DiagnosticStatus.ERROR)
+    assert status_values(status)['rejected.velocity.non_finite'] == '1'
+
+    status = _wait_level(tester, DiagnosticStatus.STALE)  # nothing for 1 s
+    assert 'stale' in status.message
+
+
+def _set_parameters(tester, node, *, atomically=False, **values):
+    service = SetParametersAtomically if atomically else SetParameters
+    suffix = 'set_parameters_atomically' if atomically else 'set_parameters'
+    client = tester.node.create_client(service, f'{node.get_fully_qualified_name()}/{suffix}')
+    assert client.wait_for_service(timeout_sec=5.0)
+    request = service.Request()
+    for name, value in values.items():
+        kind = (ParameterType.PARAMETER_INTEGER if isinstance(value, int)
+                else ParameterType.PARAMETER_DOUBLE)
+        pv = ParameterValue(type=kind)
+        if kind == ParameterType.PARAMETER_INTEGER:
+            pv.integer_value = value
+        else:
+            pv.double_value = value
+        request.parameters.append(ParameterMsg(name=name.replace('__', '.'), value=pv))
+    future = client.call_async(request)
+    assert tester.spin_until(future.done, 5.0)
+    tester.node.destroy_client(client)
+    result = future.result()
+    return [result.result] if atomically else result.results
+
+
+def test_runtime_parameter_update(start, repo_root):
+    node, tester = start()
+    t0 = _now(node)
+    before = _send(tester, 'power/predicted', lambda dt: twist(t0 + dt, 5.0, 0.0, 0.0))
+    results = _set_parameters(tester, node, airframe__payload_kg=0.5)
+    assert results[0].successful, results[0].reason
+    after = _send(tester, 'power/predicted', lambda dt: twist(t0 + 1 + dt, 5.0, 0.0, 0.0))
+    heavier = load_config(repo_root / 'config' / 'paper_table1.yaml',
+                          ['airframe.payload_kg=0.5'])
+    assert after == pytest.approx(float(total_power(heavier.airframe, 5.0, 0.0,
+                                                    variant='paper')), rel=1e-12)
+    assert after > before
+
+    # Invalid as a whole: zero rotors, or a negative area next to a valid change.
+    results = _set_parameters(tester, node, airframe__rotors=0)
+    assert not results[0].successful
+    results = _set_parameters(tester, node, atomically=True, airframe__payload_kg=1.0,
+                              airframe__rotor_disc_area_m2=-0.1)
+    assert not results[0].successful
+    assert 'airframe.rotor_disc_area_m2' in ' '.join(r.reason for r in results)
+    assert node.get_parameter('airframe.payload_kg').value == 0.5
+    assert node.get_parameter('airframe.rotors').value == 4
+    unchanged = _send(tester, 'power/predicted', lambda dt: twist(t0 + 2 + dt, 5.0, 0.0, 0.0))
+    assert unchanged == pytest.approx(after, rel=1e-12)
+
+
+def test_flood_of_malformed_messages(start, repo_root):
+    node, tester = start()
+    t0 = _now(node)
+    _send(tester, 'power/predicted', lambda dt: twist(t0 + dt, 1.0, 0.0, 0.0))
+    bad = [twist(t0 + 1, float('nan'), 0.0, 0.0), twist(t0 + 1, float('inf'), 0.0, 0.0),
+           twist(0.0, 1.0, 0.0, 0.0), twist(t0 + 1, 1e6, 0.0, 0.0),
+           twist(t0 - 5, 1.0, 0.0, 0.0)]
+    bad_battery = [battery(t0 + 1, -22.0, -10.0), battery(t0 + 1, float('nan'), -10.0),
+                   battery(t0 + 1, 22.0, float('inf')), battery(0.0, 22.0, -10.0)]
+    for i in range(10_000):
+        tester.velocity.publish(bad[i % len(bad)])
+        tester.battery.publish(bad_battery[i % len(bad_battery)])
+        tester.executor.spin_once(timeout_sec=0.0)
+        tester.executor.spin_once(timeout_sec=0.0)
+    tester.spin_for(0.5)
+    config = load_config(repo_root / 'config' / 'paper_table1.yaml')
+    good = _send(tester, 'power/predicted', lambda dt: twist(t0 + 10 + dt, 6.0, 8.0, 0.0))
+    assert good == pytest.approx(float(total_power(config.airframe, 10.0, 0.0,
+                                                   variant='paper')), rel=1e-12)
+    status = _wait_level(tester, DiagnosticStatus.STALE)
+    values = status_values(status)
+    # Best-effort queues may drop some of the flood; most must have been handled.
+    assert int(values['rejected.velocity']) > 5000
+    assert int(values['rejected.battery']) > 5000
+    assert values['internal_errors'] == '0'
+
+
+def test_wind_topic_makes_velocity_air_relative(start, repo_root):
+    node, tester = start(use_wind=True)
+    t0 = _now(node)
+    config = load_config(repo_root / 'config' / 'paper_table1.yaml')
+
+    def make(dt):
+        tester.wind.publish(wind(t0 + dt, 3.0, 0.0, 0.0))
+        tester.spin_for(0.02)
+        return twist(t0 + dt + 0.001, 8.0, 0.0, 0.0)
+    predicted = _send(tester, 'power/predicted', make)
+    assert predicted == pytest.approx(float(total_power(config.airframe, 5.0, 0.0,
+                                                        variant='paper')), rel=1e-12)

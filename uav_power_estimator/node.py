@@ -1,0 +1,276 @@
+"""
+The ``power_estimator`` node: a thin rclpy adapter over :class:`.core.estimator.Estimator`.
+
+Subscribes ``velocity`` (geometry_msgs/TwistStamped, world frame), ``battery``
+(sensor_msgs/BatteryState) and, with ``use_wind``, ``wind`` (geometry_msgs/Vector3Stamped);
+publishes ``power/predicted``, ``power/measured``, ``endurance/time_remaining``,
+``endurance/range_remaining`` (std_msgs/Float64) and ``/diagnostics``. Every parameter of
+:data:`.core.parameters.ALL_PARAMETERS` is declared with a ParameterDescriptor; updates are
+validated as a whole before they apply.
+"""
+
+import sys
+from typing import Any, Dict, List, Optional
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import TwistStamped, Vector3Stamped
+from rcl_interfaces.msg import (
+    FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult)
+import rclpy
+from rclpy.exceptions import (
+    InvalidParameterTypeException, InvalidParameterValueException,
+    ParameterUninitializedException)
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import BatteryState
+from std_msgs.msg import Float64
+
+from .core.config import config_from_mapping, ModelConfig
+from .core.errors import ParameterError
+from .core.estimator import BatterySample, Estimator, VelocitySample, WindSample
+from .core.parameters import ALL_PARAMETERS, ParameterSpec, PARAMETERS_BY_NAME
+
+NODE_NAME = 'power_estimator'
+
+_TYPES = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
+          str: Parameter.Type.STRING, bool: Parameter.Type.BOOL}
+_LEVELS = {'OK': DiagnosticStatus.OK, 'WARN': DiagnosticStatus.WARN,
+           'ERROR': DiagnosticStatus.ERROR, 'STALE': DiagnosticStatus.STALE}
+#: Parameters that only apply at start-up.
+_READ_ONLY = ('sensor_qos_reliability',)
+
+
+def descriptor_for(spec: ParameterSpec) -> ParameterDescriptor:
+    """Return the ParameterDescriptor of one parameter: description, unit, range."""
+    unit = f' [{spec.unit}]' if spec.unit else ''
+    default = 'required' if spec.required else f'default {spec.default!r}'
+    descriptor = ParameterDescriptor(
+        name=spec.name, type=_TYPES[spec.kind].value,
+        description=f'{spec.description}{unit} ({default})',
+        read_only=spec.name in _READ_ONLY)
+    if spec.choices:
+        descriptor.additional_constraints = f'one of: {", ".join(spec.choices)}'
+    if spec.kind is float and spec.minimum is not None and spec.maximum is not None:
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0)]
+        if spec.exclusive_minimum:
+            descriptor.additional_constraints = f'> {spec.minimum:g}'
+    if spec.kind is int and spec.minimum is not None and spec.maximum is not None:
+        descriptor.integer_range = [IntegerRange(
+            from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)]
+    return descriptor
+
+
+def stamp_seconds(stamp: Any) -> float:
+    """Return a builtin_interfaces/Time as float seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def velocity_sample(msg: TwistStamped, received_s: float) -> VelocitySample:
+    """Convert a TwistStamped into a :class:`VelocitySample`."""
+    linear = msg.twist.linear
+    return VelocitySample(stamp_seconds(msg.header.stamp), linear.x, linear.y, linear.z,
+                          received_s)
+
+
+def battery_sample(msg: BatteryState, received_s: float) -> BatterySample:
+    """Convert a BatteryState into a :class:`BatterySample`."""
+    return BatterySample(stamp_seconds(msg.header.stamp), msg.voltage, msg.current,
+                         msg.charge, msg.capacity, msg.design_capacity, msg.percentage,
+                         received_s)
+
+
+def wind_sample(msg: Vector3Stamped, received_s: float) -> WindSample:
+    """Convert a Vector3Stamped wind estimate into a :class:`WindSample`."""
+    return WindSample(stamp_seconds(msg.header.stamp), msg.vector.x, msg.vector.y,
+                      msg.vector.z, received_s)
+
+
+class PowerEstimatorNode(Node):
+    """Predicted and measured power, time and range remaining, with diagnostics."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        """
+        Declare the parameters, build the estimator, and connect the topics.
+
+        :param kwargs: passed to :class:`rclpy.node.Node` (for example
+            ``parameter_overrides`` or ``namespace``).
+        :raises ParameterError: when the parameters do not make a valid configuration.
+        """
+        super().__init__(kwargs.pop('node_name', NODE_NAME), **kwargs)
+        self._declare_all()
+        config = self._config_from_parameters({})
+        self.estimator = Estimator(config)
+        self._internal_errors = 0
+        self._warned = 0
+        self.add_on_set_parameters_callback(self._validate_update)
+        self.add_post_set_parameters_callback(self._apply_update)
+
+        reliability = (ReliabilityPolicy.RELIABLE
+                       if config.estimator.sensor_qos_reliability == 'reliable'
+                       else ReliabilityPolicy.BEST_EFFORT)
+        self._sensor_qos = QoSProfile(
+            history=qos_profile_sensor_data.history, depth=qos_profile_sensor_data.depth,
+            reliability=reliability, durability=qos_profile_sensor_data.durability)
+        self.create_subscription(TwistStamped, 'velocity', self._on_velocity,
+                                 self._sensor_qos)
+        self.create_subscription(BatteryState, 'battery', self._on_battery, self._sensor_qos)
+        self._wind_subscription = None
+        self._ensure_wind_subscription(config)
+        self._predicted_pub = self.create_publisher(Float64, 'power/predicted', 10)
+        self._measured_pub = self.create_publisher(Float64, 'power/measured', 10)
+        self._time_pub = self.create_publisher(Float64, 'endurance/time_remaining', 10)
+        self._range_pub = self.create_publisher(Float64, 'endurance/range_remaining', 10)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._diagnostics_timer = self.create_timer(
+            1.0 / config.estimator.diagnostics_rate_hz, self._publish_diagnostics)
+        self.get_logger().info(
+            f'estimating with {config.airframe.rotors} rotors, '
+            f'{config.airframe.weight_n:.1f} N, {config.vertical_variant} vertical model')
+
+    # --- parameters -------------------------------------------------------------------
+
+    def _declare_all(self) -> None:
+        for spec in ALL_PARAMETERS:
+            value = _TYPES[spec.kind] if spec.required else spec.default
+            try:
+                self.declare_parameter(spec.name, value, descriptor_for(spec))
+            except (InvalidParameterTypeException, InvalidParameterValueException,
+                    TypeError) as error:
+                text = ' '.join(str(error).split())
+                raise ParameterError(f'{spec.name}: {text}') from None
+
+    def _current_values(self) -> Dict[str, Any]:
+        values: Dict[str, Any] = {}
+        for spec in ALL_PARAMETERS:
+            try:
+                values[spec.name] = self.get_parameter(spec.name).value
+            except ParameterUninitializedException:
+                continue
+        return values
+
+    def _config_from_parameters(self, changes: Dict[str, Any]) -> ModelConfig:
+        values = self._current_values()
+        values.update(changes)
+        config = config_from_mapping(values, source=f'node {self.get_fully_qualified_name()}')
+        for warning in config.warnings:
+            self.get_logger().warning(warning)
+        return config
+
+    def _validate_update(self, parameters: List[Parameter]) -> SetParametersResult:
+        changes = {p.name: p.value for p in parameters if p.name in PARAMETERS_BY_NAME}
+        if not changes:
+            return SetParametersResult(successful=True)
+        try:
+            self._config_from_parameters(changes)
+        except ParameterError as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        return SetParametersResult(successful=True)
+
+    def _apply_update(self, parameters: List[Parameter]) -> None:
+        if not any(p.name in PARAMETERS_BY_NAME for p in parameters):
+            return
+        config = self._config_from_parameters({})
+        self.estimator.reconfigure(config)
+        self._ensure_wind_subscription(config)
+        period = 1.0 / config.estimator.diagnostics_rate_hz
+        if abs(self._diagnostics_timer.timer_period_ns * 1e-9 - period) > 1e-9:
+            self._diagnostics_timer.cancel()
+            self.destroy_timer(self._diagnostics_timer)
+            self._diagnostics_timer = self.create_timer(period, self._publish_diagnostics)
+        names = ', '.join(p.name for p in parameters)
+        self.get_logger().info(f'parameters updated: {names}')
+
+    def _ensure_wind_subscription(self, config: ModelConfig) -> None:
+        if config.estimator.use_wind and self._wind_subscription is None:
+            self._wind_subscription = self.create_subscription(
+                Vector3Stamped, 'wind', self._on_wind, self._sensor_qos)
+
+    # --- callbacks --------------------------------------------------------------------
+
+    def _now_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _guard(self, what: str, error: Exception) -> None:
+        self._internal_errors += 1
+        self.get_logger().error(f'{what}: {type(error).__name__}: {error}',
+                                throttle_duration_sec=5.0)
+
+    def _on_velocity(self, msg: TwistStamped) -> None:
+        try:
+            update = self.estimator.add_velocity(velocity_sample(msg, self._now_s()))
+            if update is not None:
+                self._predicted_pub.publish(Float64(data=update.predicted_power_w))
+        except Exception as error:  # noqa: B902  (a callback never raises)
+            self._guard('velocity callback', error)
+
+    def _on_battery(self, msg: BatteryState) -> None:
+        try:
+            update = self.estimator.add_battery(battery_sample(msg, self._now_s()))
+            if update is None:
+                return
+            self._measured_pub.publish(Float64(data=update.measured_power_w))
+            self._time_pub.publish(Float64(data=update.time_remaining_s))
+            self._range_pub.publish(Float64(data=update.range_remaining_m))
+            self._log_new_warnings()
+        except Exception as error:  # noqa: B902
+            self._guard('battery callback', error)
+
+    def _on_wind(self, msg: Vector3Stamped) -> None:
+        try:
+            self.estimator.add_wind(wind_sample(msg, self._now_s()))
+        except Exception as error:  # noqa: B902
+            self._guard('wind callback', error)
+
+    def _log_new_warnings(self) -> None:
+        for warning in self.estimator.warnings[self._warned:]:
+            self.get_logger().warning(warning)
+        self._warned = len(self.estimator.warnings)
+
+    def diagnostic_status(self) -> DiagnosticStatus:
+        """Return the current diagnostics status message."""
+        status = self.estimator.status(self._now_s())
+        values = dict(status.values)
+        values['internal_errors'] = str(self._internal_errors)
+        level, message = status.level, status.message
+        if self._internal_errors and level in ('OK', 'WARN'):
+            level, message = 'ERROR', f'{self._internal_errors} internal errors; {message}'
+        return DiagnosticStatus(
+            level=_LEVELS[level], name=f'{self.get_fully_qualified_name()}: power and '
+            'endurance', message=message, hardware_id=self.get_fully_qualified_name(),
+            values=[KeyValue(key=k, value=v) for k, v in values.items()])
+
+    def _publish_diagnostics(self) -> None:
+        try:
+            array = DiagnosticArray()
+            array.header.stamp = self.get_clock().now().to_msg()
+            array.status = [self.diagnostic_status()]
+            self._diagnostics_pub.publish(array)
+        except Exception as error:  # noqa: B902
+            self._guard('diagnostics timer', error)
+
+
+def main(args: Optional[List[str]] = None) -> int:
+    """Run the node until Ctrl-C or shutdown; return the exit code."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = PowerEstimatorNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterError as error:
+        print(f'{NODE_NAME}: error: {error}', file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
+
