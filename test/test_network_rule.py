@@ -16,10 +16,9 @@ import sys
 import time
 
 import pytest
+import rclpy
 
-rclpy = pytest.importorskip('rclpy', reason='rclpy is part of the ros extra (pip route)')
-
-from ros_harness import Harness, twist  # noqa: E402
+from ros_harness import Harness, twist
 
 pytestmark = pytest.mark.ros
 

@@ -2,21 +2,19 @@
 
 import math
 
+from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 import pytest
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters, SetParametersAtomically
+import rclpy
+from rclpy.parameter import Parameter
+from ros_harness import battery, Harness, status_values, twist, wind
 
-rclpy = pytest.importorskip('rclpy', reason='rclpy is part of the ros extra (pip route)')
-
-from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
-from rcl_interfaces.msg import Parameter as ParameterMsg  # noqa: E402
-from rcl_interfaces.msg import ParameterType, ParameterValue  # noqa: E402
-from rcl_interfaces.srv import SetParameters, SetParametersAtomically  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from ros_harness import battery, status_values, Harness, twist, wind  # noqa: E402
-
-from uav_power_estimator.core.config import load_config, read_parameter_file  # noqa: E402
-from uav_power_estimator.core.gong import hover_power, total_power  # noqa: E402
-from uav_power_estimator.node import PowerEstimatorNode  # noqa: E402
+from uav_power_estimator.core.config import load_config, read_parameter_file
+from uav_power_estimator.core.gong import hover_power, total_power
+from uav_power_estimator.node import PowerEstimatorNode
 
 pytestmark = pytest.mark.ros
 

@@ -7,13 +7,12 @@ import sys
 import time
 
 import pytest
+import rclpy
 
-rclpy = pytest.importorskip('rclpy', reason='rclpy is part of the ros extra (pip route)')
+from ros_harness import battery, Harness, twist
 
-from ros_harness import battery, Harness, twist  # noqa: E402
-
-from uav_power_estimator.core.config import load_config  # noqa: E402
-from uav_power_estimator.core.gong import total_power  # noqa: E402
+from uav_power_estimator.core.config import load_config
+from uav_power_estimator.core.gong import total_power
 
 pytestmark = pytest.mark.ros
 

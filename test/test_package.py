@@ -4,8 +4,10 @@ import ast
 import os
 from pathlib import Path
 import shutil
+import signal
 import subprocess
 import sys
+import time
 import xml.etree.ElementTree as ElementTree
 
 import pytest
@@ -91,3 +93,22 @@ def test_colcon_build_installs_console_scripts(tmp_path):
                          capture_output=True, text=True, timeout=120)
     assert ran.returncode == 0, ran.stderr
     assert out.read_text(encoding='utf-8').startswith('rotors,speed_mps')
+
+    # The node as `ros2 run uav_power_estimator power_estimator` would start it.
+    node_script = scripts / 'power_estimator'
+    assert node_script.is_file()
+    node = subprocess.Popen([str(node_script), '--ros-args', '--params-file',
+                             str(share / 'config' / 'paper_table1.yaml')], env=run_env,
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    started = ''
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and 'estimating with' not in started:
+        line = node.stderr.readline()
+        if not line:
+            break
+        started += line
+    node.send_signal(signal.SIGINT)
+    _, rest = node.communicate(timeout=30)
+    assert 'estimating with 4 rotors' in started, started + rest
+    assert node.returncode == 0 and 'Traceback' not in rest, rest

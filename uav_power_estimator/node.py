@@ -20,7 +20,7 @@ import rclpy
 from rclpy.exceptions import (
     InvalidParameterTypeException, InvalidParameterValueException,
     ParameterUninitializedException)
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
@@ -30,7 +30,7 @@ from std_msgs.msg import Float64
 from .core.config import config_from_mapping, ModelConfig
 from .core.errors import ParameterError
 from .core.estimator import BatterySample, Estimator, VelocitySample, WindSample
-from .core.parameters import ALL_PARAMETERS, ParameterSpec, PARAMETERS_BY_NAME
+from .core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
 
 NODE_NAME = 'power_estimator'
 
@@ -255,16 +255,21 @@ class PowerEstimatorNode(Node):
 def main(args: Optional[List[str]] = None) -> int:
     """Run the node until Ctrl-C or shutdown; return the exit code."""
     rclpy.init(args=args)
+    # Built before the node, so that a Ctrl-C once the node is up never lands inside the
+    # executor's constructor (rclpy then prints an exception from Executor.__del__).
+    executor = SingleThreadedExecutor()
     node = None
     try:
         node = PowerEstimatorNode()
-        rclpy.spin(node)
+        executor.add_node(node)
+        executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ParameterError as error:
         print(f'{NODE_NAME}: error: {error}', file=sys.stderr)
         return 2
     finally:
+        executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
@@ -273,4 +278,3 @@ def main(args: Optional[List[str]] = None) -> int:
 
 if __name__ == '__main__':
     sys.exit(main())
-
