@@ -3,8 +3,9 @@
 import sys
 from typing import List, Optional
 
-from . import curve, study
+from . import curve, replay, study
 from .common import OneLineParser, report_error, USER_ERRORS
+from ..bags.reader import BagError
 
 
 def build_parser() -> OneLineParser:
@@ -16,6 +17,7 @@ def build_parser() -> OneLineParser:
     subparsers.required = True
     curve.add_parser(subparsers)
     study.add_parser(subparsers)
+    replay.add_parser(subparsers)
     return parser
 
 
@@ -25,7 +27,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.run(args))
-    except USER_ERRORS as error:
+    except (*USER_ERRORS, BagError) as error:
         return report_error(f'uav-power {args.command}', error)
     except OSError as error:
         return report_error(f'uav-power {args.command}', error)

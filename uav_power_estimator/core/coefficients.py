@@ -141,3 +141,35 @@ def descent_power_fit(coefficients: Coefficients, speed_mps: ArrayLike, *,
     if invalid != 'nan':
         raise ValueError("invalid must be 'raise' or 'nan'")
     return np.where(valid, power, np.nan)
+
+
+#: How each coefficient scales with the weight W in the closed form: C ~ W^exponent.
+WEIGHT_EXPONENTS = (1.5, 0.5, 1.5, 1.0, 0.0, 1.5, 1.0, 0.0, 0.0)
+
+
+def scale_to_weight(coefficients: Coefficients, weight_ratio: float) -> Coefficients:
+    """
+    Scale coefficients fitted at weight W0 to weight W = ratio x W0.
+
+    From the map above: C1, C3, C6 ~ W^1.5 (P_bl, P_in, P_mh), C2 ~ W^0.5,
+    C4 = 2 v0^2 ~ W, C7 = W / 2 ~ W, while C5, C8, C9 do not depend on W.
+    """
+    return Coefficients(*(c * weight_ratio ** e
+                          for c, e in zip(coefficients.as_tuple(), WEIGHT_EXPONENTS)))
+
+
+@dataclass(frozen=True)
+class FittedCoefficients:
+    """
+    Coefficients identified on flight data, per regime, at a reference weight.
+
+    :ivar forward: C1..C5 of (Q) (its C6..C9 are unused).
+    :ivar ascent: C6..C9 of (R).
+    :ivar descent: C6..C9 of (S).
+    :ivar reference_weight_n: the weight W0 they hold at.
+    """
+
+    forward: Coefficients
+    ascent: Coefficients
+    descent: Coefficients
+    reference_weight_n: float

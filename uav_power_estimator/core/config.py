@@ -9,11 +9,12 @@ such as ROS parameters), so that one file means the same everywhere.
 from dataclasses import dataclass, field
 import difflib
 from pathlib import Path
-from typing import Any, Dict, Iterable, List, Mapping, Tuple, Union
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
 
 import yaml
 
 from .airframe import Airframe
+from .coefficients import Coefficients, FittedCoefficients
 from .errors import ParameterError
 from .liu2017 import Liu2017Coefficients
 from .parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, Scalar
@@ -33,6 +34,7 @@ class ModelConfig:
     :ivar vertical_variant: ``paper`` or ``continuous`` (see :mod:`.gong`).
     :ivar liu2017: coefficients of the Liu 2017 baseline.
     :ivar estimator: options of the estimator (node and replay).
+    :ivar fitted: fitted coefficients when ``model.coefficients`` is ``fitted``, else None.
     :ivar values: every core parameter by full name, defaults filled in.
     :ivar extra: keys of the file outside the core namespaces (for example node options).
     :ivar warnings: notes for the user that do not stop the load (an odd rotor count).
@@ -43,6 +45,7 @@ class ModelConfig:
     vertical_variant: str
     liu2017: Liu2017Coefficients
     estimator: EstimatorSettings
+    fitted: Optional[FittedCoefficients]
     values: Mapping[str, Scalar]
     extra: Mapping[str, Any] = field(default_factory=dict)
     warnings: Tuple[str, ...] = ()
@@ -155,9 +158,30 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
                                  if name.startswith('liu2017.')})
     settings = EstimatorSettings(**{field_name: checked[name] for field_name, name
                                     in SETTINGS_PARAMETER_NAMES.items()})
+    fitted = _fitted(checked, airframe, where) if checked['model.coefficients'] == 'fitted' \
+        else None
     return ModelConfig(airframe=airframe, vertical_variant=str(checked['model.vertical_variant']),
-                       liu2017=liu, estimator=settings, values=checked, extra=extra,
-                       warnings=tuple(warnings), source=source)
+                       liu2017=liu, estimator=settings, fitted=fitted, values=checked,
+                       extra=extra, warnings=tuple(warnings), source=source)
+
+
+def _fitted(checked: Mapping[str, Scalar], airframe: Airframe, where: str
+            ) -> FittedCoefficients:
+    forward = [float(checked[f'model.forward.c{i}']) for i in range(1, 6)]
+    if forward[0] + forward[2] <= 0.0:
+        raise ParameterError(f'{where}model.coefficients is fitted but model.forward.c1 + '
+                             'model.forward.c3 (the hover power) is 0')
+    sets = []
+    for regime in ('ascent', 'descent'):
+        vertical = [float(checked[f'model.{regime}.c{i}']) for i in range(6, 10)]
+        if vertical[1] <= 0.0:
+            raise ParameterError(f'{where}model.coefficients is fitted but '
+                                 f'model.{regime}.c7 (W / 2) is 0')
+        sets.append(Coefficients(*forward, *vertical))
+    reference = (float(checked['model.reference_weight_n'])
+                 or airframe.mass_kg * airframe.gravity_mps2)
+    return FittedCoefficients(forward=sets[0], ascent=sets[0], descent=sets[1],
+                              reference_weight_n=reference)
 
 
 def apply_overrides(values: Mapping[str, Any], overrides: Iterable[str]) -> Dict[str, Any]:

@@ -20,7 +20,7 @@ import math
 from typing import Dict, Optional, Tuple
 
 from .config import ModelConfig
-from .energy import regime_optimal_speeds
+from .energy import optimal_speeds
 from .power_model import PowerModel
 
 NAN = float('nan')
@@ -202,9 +202,9 @@ class Estimator:
         self.config = config
         self.settings = config.estimator
         self.model = PowerModel.from_config(config)
-        forward = regime_optimal_speeds(config.airframe,
-                                        variant=config.vertical_variant)['forward']
-        self._forward_optimum = forward
+        model = self.model
+        self._forward_optimum = optimal_speeds(
+            lambda v: model.power_array(v, 0.0)[0], config.airframe.max_forward_speed_mps)
         self._hover_power = self.model.hover_power_w
 
     # --- velocity ---------------------------------------------------------------------

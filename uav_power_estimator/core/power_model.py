@@ -8,21 +8,23 @@ array path is the same formula with numpy; the tests hold both to :func:`.gong.t
 
 In the combined coefficients (B5) reads
 
-    P = C6 + C2 h^2 + C3 ((sqrt(1 + h^4 / C4^2) - h^2 / C4)^(1/2) - 1) + C5 h^3
+    P = C1 + C3 + C2 h^2 + C3 ((sqrt(1 + h^4 / C4^2) - h^2 / C4)^(1/2) - 1) + C5 h^3
         + C7 a + s C8 a^3 + (C7 + s C8 a^2) sqrt((1 + s 4 C8 / C9) a^2 + 4 C7 / C9) - J
 
 with h the horizontal speed, a = |V_perp|, s = sgn(V_perp), and J = C7 sqrt(4 C7 / C9)
 subtracted for every V_perp != 0 in the ``continuous`` variant, never in ``paper``; at
-V_perp = 0 the vertical part is 0 in both (A3).
+V_perp = 0 the vertical part is 0 in both (A3). C1 + C3 is P_mh (= C6 for physical
+coefficients). Fitted coefficients may differ per regime: C1..C5 come from the forward
+fit (Q), C7..C9 from the ascent fit (R) for climbs and the descent fit (S) for descents.
 """
 
 import math
-from typing import Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .coefficients import Coefficients, coefficients_from_airframe
+from .coefficients import Coefficients, coefficients_from_airframe, scale_to_weight
 from .config import ModelConfig
 from .gong import check_variant
 
@@ -32,35 +34,51 @@ FloatArray = NDArray[np.float64]
 class PowerModel:
     """Predicted power of generic 3-D flight (B5) for fixed coefficients and variant."""
 
-    def __init__(self, coefficients: Coefficients, *, variant: str) -> None:
+    def __init__(self, coefficients: Coefficients, *, variant: str,
+                 descent: Optional[Coefficients] = None) -> None:
         """
         Precompute the constants of (B5).
 
-        :param coefficients: the combined coefficients C1..C9.
+        :param coefficients: C1..C5 for horizontal flight and C7..C9 for climbs.
         :param variant: ``paper`` or ``continuous``, as for :func:`.gong.total_power`.
+        :param descent: C7..C9 for descents, when they differ (fitted per regime).
         """
         check_variant(variant)
         c = coefficients
+        d = descent if descent is not None else coefficients
         self.coefficients = c
+        self.descent_coefficients = d
         self.variant = variant
-        self._hover = c.c6
+        self._hover = c.c1 + c.c3
         self._c2, self._c3, self._c4, self._c5 = c.c2, c.c3, c.c4, c.c5
-        self._c7, self._c8 = c.c7, c.c8
-        self._area_ratio = 4.0 * c.c8 / c.c9
-        self._induced = 4.0 * c.c7 / c.c9
-        self._jump = c.vertical_jump_w() if variant == 'continuous' else 0.0
-        self.max_valid_descent_speed_mps = (math.sqrt(c.c7 / c.c8) if c.c8 > 0.0
+        continuous = variant == 'continuous'
+        # (C7, C8, 4 C8 / C9, 4 C7 / C9, jump) for climbs (+1) and descents (-1).
+        self._up = (c.c7, c.c8, 4.0 * c.c8 / c.c9, 4.0 * c.c7 / c.c9,
+                    c.vertical_jump_w() if continuous else 0.0)
+        self._down = (d.c7, d.c8, 4.0 * d.c8 / d.c9, 4.0 * d.c7 / d.c9,
+                      d.vertical_jump_w() if continuous else 0.0)
+        self.max_valid_descent_speed_mps = (math.sqrt(d.c7 / d.c8) if d.c8 > 0.0
                                             else math.inf)
 
     @classmethod
     def from_config(cls, config: ModelConfig) -> 'PowerModel':
-        """Build the model of a loaded configuration (physical parameters)."""
-        return cls(coefficients_from_airframe(config.airframe),
-                   variant=config.vertical_variant)
+        """
+        Build the model of a loaded configuration.
+
+        Physical coefficients come from the exact map of the airframe parameters; fitted
+        ones are scaled from their reference weight to the airframe's weight with payload.
+        """
+        if config.fitted is None:
+            return cls(coefficients_from_airframe(config.airframe),
+                       variant=config.vertical_variant)
+        fitted = config.fitted
+        ratio = config.airframe.weight_n / fitted.reference_weight_n
+        return cls(scale_to_weight(fitted.ascent, ratio), variant=config.vertical_variant,
+                   descent=scale_to_weight(fitted.descent, ratio))
 
     @property
     def hover_power_w(self) -> float:
-        """Hover power P_mh (F), C6."""
+        """Hover power P_mh (F), C1 + C3."""
         return self._hover
 
     def power(self, horizontal_speed_mps: float, vertical_speed_mps: float
@@ -86,16 +104,17 @@ class PowerModel:
         a = abs(v)
         if v > 0.0:
             sign = 1.0
+            c7, c8, area_ratio, induced, jump = self._up
         else:
             sign = -1.0
+            c7, c8, area_ratio, induced, jump = self._down
             if a >= self.max_valid_descent_speed_mps:
                 a = self.max_valid_descent_speed_mps
                 inside = False
         a2 = a * a
-        thrust_term = self._c7 + sign * self._c8 * a2
-        radicand = max((1.0 + sign * self._area_ratio) * a2 + self._induced, 0.0)
-        power += (self._c7 * a + sign * self._c8 * a2 * a + thrust_term * math.sqrt(radicand)
-                  - self._jump)
+        radicand = max((1.0 + sign * area_ratio) * a2 + induced, 0.0)
+        power += (c7 * a + sign * c8 * a2 * a + (c7 + sign * c8 * a2) * math.sqrt(radicand)
+                  - jump)
         return power, inside
 
     def power_array(self, horizontal_speed_mps: ArrayLike, vertical_speed_mps: ArrayLike
@@ -113,8 +132,11 @@ class PowerModel:
         inside = (sign >= 0.0) | (a < self.max_valid_descent_speed_mps)
         a = np.where(inside, a, self.max_valid_descent_speed_mps)
         a2 = a * a
-        radicand = np.maximum((1.0 + sign * self._area_ratio) * a2 + self._induced, 0.0)
-        vertical = (self._c7 * a + sign * self._c8 * a2 * a
-                    + (self._c7 + sign * self._c8 * a2) * np.sqrt(radicand) - self._jump)
+        up = sign > 0.0
+        c7, c8, area_ratio, induced, jump = (np.where(up, u, d)
+                                             for u, d in zip(self._up, self._down))
+        radicand = np.maximum((1.0 + sign * area_ratio) * a2 + induced, 0.0)
+        vertical = (c7 * a + sign * c8 * a2 * a
+                    + (c7 + sign * c8 * a2) * np.sqrt(radicand) - jump)
         power = power + np.where(sign != 0.0, vertical, 0.0)
         return np.broadcast_to(power, np.broadcast(h, v).shape).copy(), inside

@@ -1,0 +1,1 @@
+"""Bag adapters: read and write recorded flights with rosbags (no rclpy needed)."""

@@ -1,0 +1,293 @@
+"""
+Read recorded flights with rosbags: rosbag2 (sqlite3, mcap) and ROS 1 bags, no ROS needed.
+
+Topics are found by type (TwistStamped velocity, BatteryState battery, optional PoseStamped
+pose and Vector3Stamped wind); options choose among several. Messages stream in log order
+and are decoded straight from little-endian CDR for the few fields used (the generic
+deserializer is the fallback, for ROS 1 and big-endian data), so memory stays flat
+whatever the bag's length.
+"""
+
+import contextlib
+from dataclasses import dataclass
+from pathlib import Path
+import struct
+from typing import Dict, Iterator, List, Optional, Sequence, Tuple, Union
+
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.interfaces import Connection
+from rosbags.typesys import get_typestore, Stores
+import yaml
+
+from ..core.estimator import BatterySample, VelocitySample, WindSample
+
+VELOCITY_TYPE = 'geometry_msgs/msg/TwistStamped'
+BATTERY_TYPE = 'sensor_msgs/msg/BatteryState'
+POSE_TYPE = 'geometry_msgs/msg/PoseStamped'
+WIND_TYPE = 'geometry_msgs/msg/Vector3Stamped'
+
+#: The typestore for bags that carry no message definitions.
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+_UINT32 = struct.Struct('<I')
+_STAMP = struct.Struct('<iI')
+_VEC3 = struct.Struct('<3d')
+_BATTERY = struct.Struct('<7f')
+
+
+class BagError(Exception):
+    """A bag cannot be used; the message is one line naming the bag and the cause."""
+
+
+@dataclass(frozen=True)
+class PoseSample:
+    """Height of the vehicle: the z of a PoseStamped, in metres."""
+
+    stamp_s: float
+    z: float
+    received_s: float
+
+
+@dataclass(frozen=True)
+class FlightTopics:
+    """The connections chosen in one bag."""
+
+    velocity: Connection
+    battery: Connection
+    pose: Optional[Connection] = None
+    wind: Optional[Connection] = None
+
+    def all(self) -> List[Connection]:
+        """Return the chosen connections."""
+        return [c for c in (self.velocity, self.battery, self.pose, self.wind) if c]
+
+
+@contextlib.contextmanager
+def open_bag(path: Union[str, Path]) -> Iterator[AnyReader]:
+    """
+    Open a bag for reading, as a context manager that closes it.
+
+    :raises BagError: for a missing, empty, truncated or corrupt bag, or unknown storage.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise BagError(f'{path}: no such bag')
+    if path.is_dir() and not (path / 'metadata.yaml').exists():
+        mcap_or_db = sorted(path.glob('*.mcap')) + sorted(path.glob('*.db3'))
+        if not mcap_or_db:
+            raise BagError(f'{path}: not a rosbag2 folder (no metadata.yaml)')
+    try:
+        reader = AnyReader([path], default_typestore=TYPESTORE)
+        reader.open()
+    except AnyReaderError as error:
+        raise BagError(f'{path}: cannot open bag: {_one_line(error)}') from None
+    except (OSError, ValueError, KeyError, IndexError, struct.error) as error:
+        raise BagError(f'{path}: cannot open bag: {_one_line(error)}') from None
+    try:
+        yield reader
+    finally:
+        reader.close()
+
+
+def _one_line(error: BaseException) -> str:
+    return ' '.join(str(error).split()) or type(error).__name__
+
+
+def _choose(reader: AnyReader, path: Path, msgtype: str, topic: Optional[str],
+            option: str, required: bool) -> Optional[Connection]:
+    candidates = [c for c in reader.connections if c.msgtype == msgtype]
+    if topic is not None:
+        named = [c for c in reader.connections if c.topic == topic]
+        if not named:
+            raise BagError(f'{path}: {option} {topic}: no such topic; {_listing(reader)}')
+        if named[0].msgtype != msgtype:
+            raise BagError(f'{path}: {option} {topic} is {named[0].msgtype}, '
+                           f'expected {msgtype}')
+        return named[0]
+    topics = sorted({c.topic for c in candidates})
+    if len(topics) > 1:
+        raise BagError(f'{path}: several {msgtype} topics ({", ".join(topics)}); '
+                       f'choose one with {option}')
+    if not topics:
+        if required:
+            raise BagError(f'{path}: no {msgtype} topic; {_listing(reader)}')
+        return None
+    return candidates[0]
+
+
+def _listing(reader: AnyReader) -> str:
+    found = sorted({(c.topic, c.msgtype) for c in reader.connections})
+    if not found:
+        return 'the bag holds no topics'
+    return 'the bag holds ' + ', '.join(f'{topic} ({msgtype})' for topic, msgtype in found)
+
+
+def find_topics(reader: AnyReader, path: Union[str, Path], *,
+                velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
+                pose_topic: Optional[str] = None, wind_topic: Optional[str] = None
+                ) -> FlightTopics:
+    """
+    Choose the velocity, battery, pose and wind connections, by type unless named.
+
+    :raises BagError: when a required topic is missing or ambiguous, listing what the bag
+        holds.
+    """
+    path = Path(path)
+    velocity = _choose(reader, path, VELOCITY_TYPE, velocity_topic, '--velocity-topic', False)
+    battery = _choose(reader, path, BATTERY_TYPE, battery_topic, '--battery-topic', False)
+    if velocity is None or battery is None:
+        missing = ' and '.join(name for name, conn in (('velocity (TwistStamped)', velocity),
+                                                      ('battery (BatteryState)', battery))
+                               if conn is None)
+        raise BagError(f'{path}: no {missing} topic; {_listing(reader)}')
+    pose = _choose(reader, path, POSE_TYPE, pose_topic, '--pose-topic', False)
+    wind = _choose(reader, path, WIND_TYPE, wind_topic, '--wind-topic', False)
+    return FlightTopics(velocity, battery, pose, wind)
+
+
+def _header(raw: memoryview) -> Tuple[float, int]:
+    """Return (stamp in s, payload offset after the header) of little-endian CDR."""
+    sec, nanosec = _STAMP.unpack_from(raw, 4)
+    length, = _UINT32.unpack_from(raw, 12)
+    return sec + nanosec * 1e-9, 16 + length
+
+
+def _aligned(offset: int, size: int) -> int:
+    return offset + (-(offset - 4)) % size
+
+
+def _little_endian_cdr(raw: memoryview) -> bool:
+    return len(raw) >= 16 and raw[0] == 0 and raw[1] == 1
+
+
+def decode_velocity(raw: memoryview, received_s: float) -> VelocitySample:
+    """Decode a TwistStamped's stamp and linear velocity from little-endian CDR."""
+    stamp, offset = _header(raw)
+    x, y, z = _VEC3.unpack_from(raw, _aligned(offset, 8))
+    return VelocitySample(stamp, x, y, z, received_s)
+
+
+def decode_battery(raw: memoryview, received_s: float) -> BatterySample:
+    """Decode a BatteryState's stamp and seven float fields from little-endian CDR."""
+    stamp, offset = _header(raw)
+    voltage, _temperature, current, charge, capacity, design, percentage = \
+        _BATTERY.unpack_from(raw, _aligned(offset, 4))
+    return BatterySample(stamp, voltage, current, charge, capacity, design, percentage,
+                         received_s)
+
+
+def decode_pose(raw: memoryview, received_s: float) -> PoseSample:
+    """Decode a PoseStamped's stamp and position z from little-endian CDR."""
+    stamp, offset = _header(raw)
+    _x, _y, z = _VEC3.unpack_from(raw, _aligned(offset, 8))
+    return PoseSample(stamp, z, received_s)
+
+
+def decode_wind(raw: memoryview, received_s: float) -> WindSample:
+    """Decode a Vector3Stamped wind estimate from little-endian CDR."""
+    stamp, offset = _header(raw)
+    x, y, z = _VEC3.unpack_from(raw, _aligned(offset, 8))
+    return WindSample(stamp, x, y, z, received_s)
+
+
+def _stamp_of(msg: object) -> float:
+    stamp = msg.header.stamp
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def _from_message(kind: str, msg: object, received_s: float) -> object:
+    """Convert a deserialized message (generic path)."""
+    if kind == 'velocity':
+        v = msg.twist.linear
+        return VelocitySample(_stamp_of(msg), v.x, v.y, v.z, received_s)
+    if kind == 'battery':
+        return BatterySample(_stamp_of(msg), msg.voltage, msg.current, msg.charge,
+                             msg.capacity, msg.design_capacity, msg.percentage, received_s)
+    if kind == 'pose':
+        return PoseSample(_stamp_of(msg), msg.pose.position.z, received_s)
+    v = msg.vector
+    return WindSample(_stamp_of(msg), v.x, v.y, v.z, received_s)
+
+
+_DECODERS = {'velocity': decode_velocity, 'battery': decode_battery, 'pose': decode_pose,
+             'wind': decode_wind}
+
+
+@dataclass
+class ReadStats:
+    """What reading a bag met: messages per kind and undecodable ones."""
+
+    messages: Dict[str, int]
+    undecodable: int = 0
+
+
+def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path], *,
+                 stats: Optional[ReadStats] = None
+                 ) -> Iterator[Tuple[str, Optional[object], Connection, int, bytes]]:
+    """
+    Yield ``(kind, sample, connection, log time ns, raw)`` in log order.
+
+    kind is velocity, battery, pose or wind; ``received_s`` of each sample is the log
+    time. A message that cannot be decoded comes with sample None and is counted in
+    ``stats.undecodable``.
+
+    :raises BagError: when the bag turns out truncated or corrupt while reading.
+    """
+    kinds = {topics.velocity.id: 'velocity', topics.battery.id: 'battery'}
+    if topics.pose is not None:
+        kinds[topics.pose.id] = 'pose'
+    if topics.wind is not None:
+        kinds[topics.wind.id] = 'wind'
+    fast = reader.is2
+    try:
+        for connection, timestamp, raw in reader.messages(connections=topics.all()):
+            kind = kinds[connection.id]
+            received = timestamp * 1e-9
+            view = memoryview(raw)
+            try:
+                if fast and _little_endian_cdr(view):
+                    sample = _DECODERS[kind](view, received)
+                else:
+                    sample = _from_message(kind, reader.deserialize(raw, connection.msgtype),
+                                           received)
+            except (struct.error, ValueError, IndexError, AssertionError, TypeError,
+                    KeyError):
+                sample = None
+            if stats is not None:
+                if sample is None:
+                    stats.undecodable += 1
+                else:
+                    stats.messages[kind] = stats.messages.get(kind, 0) + 1
+            yield kind, sample, connection, timestamp, raw
+    except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as error:
+        raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
+
+
+def iter_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path], *,
+                 stats: Optional[ReadStats] = None) -> Iterator[Tuple[str, object]]:
+    """Yield ``(kind, sample)`` in log order, skipping undecodable messages."""
+    for kind, sample, _connection, _log_ns, _raw in iter_records(reader, topics, path,
+                                                                 stats=stats):
+        if sample is not None:
+            yield kind, sample
+
+
+def bag_custom_data(path: Union[str, Path]) -> Dict[str, str]:
+    """Return the custom_data of a rosbag2's metadata.yaml (``{}`` when there is none)."""
+    metadata = Path(path) / 'metadata.yaml'
+    if not metadata.is_file():
+        return {}
+    try:
+        info = yaml.safe_load(metadata.read_text(encoding='utf-8'))
+    except (OSError, yaml.YAMLError):
+        return {}
+    custom = (info or {}).get('rosbag2_bagfile_information', {}).get('custom_data') or {}
+    return {str(k): str(v) for k, v in custom.items()} if isinstance(custom, dict) else {}
+
+
+def bag_paths(paths: Sequence[str]) -> List[Path]:
+    """Return the given bag paths as Path objects, in order, without duplicates."""
+    seen: Dict[Path, None] = {}
+    for text in paths:
+        seen.setdefault(Path(text), None)
+    return list(seen)

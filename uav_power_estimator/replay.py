@@ -1,0 +1,223 @@
+"""
+Replay a recorded flight through the node's estimator: CSV and an optional output bag.
+
+The same :class:`.core.estimator.Estimator` the live node runs is fed the same stamped
+samples, in log order, with the log time as arrival time. So a bag replayed gives the
+predicted and measured power the node gave live.
+"""
+
+import contextlib
+import csv
+from dataclasses import dataclass, field
+import math
+from pathlib import Path
+import sys
+from typing import Dict, Optional, Union
+
+from .atomic import atomic_output
+from .bags.reader import find_topics, iter_records, open_bag, ReadStats, TYPESTORE
+from .bags.writer import diagnostic_array, float64, open_bag_writer
+from .core.config import ModelConfig
+from .core.estimator import BatterySample, Estimator, VelocitySample
+
+#: CSV columns of ``uav-power replay``, in order.
+REPLAY_COLUMNS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps',
+                  'measured_power_w', 'predicted_power_w', 'time_remaining_s',
+                  'range_remaining_m')
+
+#: Output topics written to ``--bag-out``, as the node publishes them.
+OUTPUT_TOPICS = {'predicted': '/power/predicted', 'measured': '/power/measured',
+                 'time': '/endurance/time_remaining', 'range': '/endurance/range_remaining',
+                 'diagnostics': '/diagnostics'}
+_FLOAT64 = 'std_msgs/msg/Float64'
+_DIAGNOSTICS = 'diagnostic_msgs/msg/DiagnosticArray'
+_LEVELS = {'OK': 0, 'WARN': 1, 'ERROR': 2, 'STALE': 3}
+
+
+@dataclass
+class ReplaySummary:
+    """
+    What a replay did.
+
+    :ivar rows: battery rows written to the CSV.
+    :ivar messages: samples read, per kind.
+    :ivar rejected: rejected samples by ``topic.reason``.
+    :ivar undecodable: messages that could not be decoded.
+    :ivar measured_energy_j: integral of measured power over the rows (trapezoid).
+    :ivar predicted_energy_j: integral of predicted power over the same rows.
+    :ivar mape_pct: mean |predicted - measured| / measured over rows with both, in %.
+    """
+
+    rows: int = 0
+    messages: Dict[str, int] = field(default_factory=dict)
+    rejected: Dict[str, int] = field(default_factory=dict)
+    undecodable: int = 0
+    measured_energy_j: float = 0.0
+    predicted_energy_j: float = 0.0
+    mape_pct: float = math.nan
+
+
+def _cell(value: float) -> str:
+    return repr(float(value)) if math.isfinite(value) else ''
+
+
+def _progress(total: int, label: str):
+    """Return a tqdm bar on a terminal, else None."""
+    if not sys.stderr.isatty():
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None
+    return tqdm(total=total, desc=label, unit='msg', leave=False)
+
+
+def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str, Path], *,
+               bag_out: Optional[Union[str, Path]] = None, storage: str = 'sqlite3',
+               velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
+               wind_topic: Optional[str] = None,
+               diagnostics_period_s: Optional[float] = None) -> ReplaySummary:
+    """
+    Replay one bag; write the CSV (and the output bag) atomically.
+
+    :raises BagError: for unusable bags or topics.
+    """
+    summary = ReplaySummary()
+    estimator = Estimator(config)
+    period = diagnostics_period_s or 1.0 / config.estimator.diagnostics_rate_hz
+    with contextlib.ExitStack() as stack:
+        reader = stack.enter_context(open_bag(path))
+        topics = find_topics(reader, path, velocity_topic=velocity_topic,
+                             battery_topic=battery_topic, wind_topic=wind_topic)
+        stream = stack.enter_context(atomic_output(csv_path))
+        out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
+               if bag_out is not None else None)
+        writer = csv.writer(stream, lineterminator='\n')
+        writer.writerow(REPLAY_COLUMNS)
+        bar = _progress(sum(c.msgcount for c in topics.all()), Path(path).name)
+        if bar is not None:
+            stack.callback(bar.close)
+        if out is not None:
+            _copy_other_topics(reader, topics, out)
+        state = _ReplayState(estimator, writer, out, summary, period)
+        stats = ReadStats({})
+        for kind, sample, connection, log_ns, raw in iter_records(reader, topics, path,
+                                                                  stats=stats):
+            if out is not None:
+                out.write_raw(connection.topic, connection.msgtype, log_ns,
+                              _as_cdr(reader, raw, connection.msgtype))
+            if sample is not None:
+                state.feed(kind, sample)
+            if bar is not None:
+                bar.update(1)
+        state.finish()
+    summary.messages = dict(stats.messages)
+    summary.undecodable = stats.undecodable
+    summary.rejected = estimator.rejected_counts()
+    return summary
+
+
+def _as_cdr(reader, raw: bytes, msgtype: str) -> bytes:
+    if reader.is2:
+        return raw
+    return TYPESTORE.serialize_cdr(reader.deserialize(raw, msgtype), msgtype)
+
+
+def _copy_other_topics(reader, topics, out) -> None:
+    """Copy the input bag's other topics (those the estimator does not read) unchanged."""
+    used = {c.id for c in topics.all()}
+    others = [c for c in reader.connections if c.id not in used
+              and c.msgtype in TYPESTORE.types]
+    if not others:
+        return
+    for connection, log_ns, raw in reader.messages(connections=others):
+        out.write_raw(connection.topic, connection.msgtype, log_ns,
+                      _as_cdr(reader, raw, connection.msgtype))
+
+
+class _ReplayState:
+    """Feeds the estimator, writes rows and output messages, accumulates the summary."""
+
+    def __init__(self, estimator: Estimator, writer, out, summary: ReplaySummary,
+                 period_s: float) -> None:
+        self.estimator = estimator
+        self.writer = writer
+        self.out = out
+        self.summary = summary
+        self.period_s = period_s
+        self.next_diagnostics = math.nan
+        self.velocity = None
+        self.previous = None
+        self.ape_sum = 0.0
+        self.ape_count = 0
+
+    def feed(self, kind: str, sample) -> None:
+        log_s = sample.received_s
+        if self.out is not None:
+            self._diagnostics_until(log_s)
+        if kind == 'velocity':
+            self._velocity(sample)
+        elif kind == 'battery':
+            self._battery(sample)
+        elif kind == 'wind':
+            self.estimator.add_wind(sample)
+
+    def _velocity(self, sample: VelocitySample) -> None:
+        update = self.estimator.add_velocity(sample)
+        if update is None:
+            return
+        self.velocity = update
+        if self.out is not None:
+            self.out.write(OUTPUT_TOPICS['predicted'], _FLOAT64,
+                           int(sample.received_s * 1e9), float64(update.predicted_power_w))
+
+    def _battery(self, sample: BatterySample) -> None:
+        update = self.estimator.add_battery(sample)
+        if update is None:
+            return
+        velocity = self.velocity
+        predicted = velocity.predicted_power_w if velocity is not None else math.nan
+        self.writer.writerow((
+            repr(sample.stamp_s),
+            _cell(velocity.horizontal_speed_mps if velocity else math.nan),
+            _cell(velocity.vertical_speed_mps if velocity else math.nan),
+            _cell(update.measured_power_w), _cell(predicted),
+            _cell(update.time_remaining_s), _cell(update.range_remaining_m)))
+        self.summary.rows += 1
+        measured = update.measured_power_w
+        if math.isfinite(measured) and math.isfinite(predicted):
+            if self.previous is not None:
+                stamp, last_measured, last_predicted = self.previous
+                dt = sample.stamp_s - stamp
+                self.summary.measured_energy_j += 0.5 * (measured + last_measured) * dt
+                self.summary.predicted_energy_j += 0.5 * (predicted + last_predicted) * dt
+            self.previous = (sample.stamp_s, measured, predicted)
+            if measured > 0.0:
+                self.ape_sum += abs(predicted - measured) / measured
+                self.ape_count += 1
+        if self.out is not None:
+            log_ns = int(sample.received_s * 1e9)
+            self.out.write(OUTPUT_TOPICS['measured'], _FLOAT64, log_ns, float64(measured))
+            self.out.write(OUTPUT_TOPICS['time'], _FLOAT64, log_ns,
+                           float64(update.time_remaining_s))
+            self.out.write(OUTPUT_TOPICS['range'], _FLOAT64, log_ns,
+                           float64(update.range_remaining_m))
+
+    def _diagnostics_until(self, log_s: float) -> None:
+        if not math.isfinite(self.next_diagnostics):
+            self.next_diagnostics = log_s + self.period_s
+            return
+        while log_s >= self.next_diagnostics:
+            status = self.estimator.status(self.next_diagnostics)
+            message = diagnostic_array(
+                self.next_diagnostics, level=_LEVELS[status.level],
+                name='power_estimator: power and endurance', message=status.message,
+                hardware_id='power_estimator (replay)', values=status.values)
+            self.out.write(OUTPUT_TOPICS['diagnostics'], _DIAGNOSTICS,
+                           int(self.next_diagnostics * 1e9), message)
+            self.next_diagnostics += self.period_s
+
+    def finish(self) -> None:
+        if self.ape_count:
+            self.summary.mape_pct = 100.0 * self.ape_sum / self.ape_count
+
