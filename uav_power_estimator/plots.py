@@ -86,3 +86,93 @@ def plot_power_versus_rotors(rotors: np.ndarray, speeds: np.ndarray, power: np.n
     with atomic_output(path, mode='wb') as stream:
         figure.savefig(stream, format='png', dpi=110)
     plt.close(figure)
+
+
+def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) -> None:
+    """
+    Write the figures of ``uav-power fit`` into ``folder``.
+
+    ``fig11_<regime>.png``: box plots of measured power per speed bin with the fitted
+    curves of the proposed and Liu models (the paper's Fig. 11); ``fig9_<regime>.png``:
+    energy per metre against speed (Fig. 9); ``timeseries_<bag>.png``: predicted against
+    measured power over each flight.
+    """
+    from .core.calibration import _direction, _regime_samples
+    from .core.dataset import classify, speed_bins
+    from .core.fitting import BIN_WIDTH, predict_proposed
+    from .core.liu2017 import liu2017_power
+
+    folder.mkdir(parents=True, exist_ok=True)
+    chosen = result.proposed
+    weight = float(np.median(samples.weight_n))
+    parts = _regime_samples(samples, classify(samples))
+    for regime in ('forward', 'ascent', 'descent'):
+        part = parts[regime]
+        if len(part) == 0:
+            continue
+        speed = part.horizontal_speed_mps if regime == 'forward' else np.abs(
+            part.vertical_speed_mps)
+        width = BIN_WIDTH[regime]
+        bins = speed_bins(speed, width)
+        centres = np.unique(bins)
+        data = [part.measured_power_w[bins == c] for c in centres]
+        grid = np.linspace(0.0, max(float(speed.max()), width), 200)
+        h, v = _direction(regime, grid)
+        ratio = np.full(grid.shape, weight / chosen.reference_weight_n)
+        proposed = predict_proposed(chosen.forward, chosen.ascent, chosen.descent, h, v, ratio,
+                                    variant=variant)
+        liu = liu2017_power(result.liu2017, weight, h, v)
+        figure, axes = plt.subplots(figsize=(6.5, 4.2))
+        axes.boxplot(data, positions=centres, widths=0.6 * width, manage_ticks=False,
+                     showfliers=False)
+        axes.plot(grid, proposed, color='tab:blue', label='proposed (fitted)')
+        axes.plot(grid, liu, color='tab:pink', label='Liu 2017 (fitted)')
+        axes.set_title(f'{_TITLES[regime]}: measured power per {width:g} m/s bin')
+        axes.set_xlabel('speed (m/s)')
+        axes.set_ylabel('power (W)')
+        axes.grid(True, alpha=0.3)
+        axes.legend(fontsize='small')
+        figure.tight_layout()
+        with atomic_output(folder / f'fig11_{regime}.png', mode='wb') as stream:
+            figure.savefig(stream, format='png', dpi=110)
+        plt.close(figure)
+
+        figure, axes = plt.subplots(figsize=(6.5, 4.2))
+        moving = centres > 0
+        medians = np.array([np.median(d) for d in data])
+        axes.plot(centres[moving], medians[moving] / centres[moving], 'o-', color='tab:blue',
+                  label='measured (bin medians)')
+        positive = grid > 0
+        axes.plot(grid[positive], proposed[positive] / grid[positive], ':', color='tab:pink',
+                  label='proposed model')
+        axes.set_yscale('log')
+        axes.set_title(f'{_TITLES[regime]}: energy per metre')
+        axes.set_xlabel('speed (m/s)')
+        axes.set_ylabel('energy per metre (J/m, log scale)')
+        axes.grid(True, alpha=0.3)
+        axes.legend(fontsize='small')
+        figure.tight_layout()
+        with atomic_output(folder / f'fig9_{regime}.png', mode='wb') as stream:
+            figure.savefig(stream, format='png', dpi=110)
+        plt.close(figure)
+
+    for flight in flights:
+        s = flight.samples
+        if len(s) == 0:
+            continue
+        predicted = predict_proposed(chosen.forward, chosen.ascent, chosen.descent,
+                                     s.horizontal_speed_mps, s.vertical_speed_mps,
+                                     s.weight_n / chosen.reference_weight_n, variant=variant)
+        figure, axes = plt.subplots(figsize=(9, 3.6))
+        t = s.stamp_s - s.stamp_s[0]
+        axes.plot(t, s.measured_power_w, lw=0.8, label='measured')
+        axes.plot(t, predicted, lw=0.8, label='predicted (fitted model)')
+        axes.set_title(f'{flight.path.name}: power over the flight')
+        axes.set_xlabel('time (s)')
+        axes.set_ylabel('power (W)')
+        axes.grid(True, alpha=0.3)
+        axes.legend(fontsize='small')
+        figure.tight_layout()
+        with atomic_output(folder / f'timeseries_{flight.path.name}.png', mode='wb') as stream:
+            figure.savefig(stream, format='png', dpi=110)
+        plt.close(figure)

@@ -3,7 +3,7 @@
 import sys
 from typing import List, Optional
 
-from . import curve, replay, study
+from . import curve, fit, replay, study
 from .common import OneLineParser, report_error, USER_ERRORS
 from ..bags.reader import BagError
 
@@ -18,6 +18,7 @@ def build_parser() -> OneLineParser:
     curve.add_parser(subparsers)
     study.add_parser(subparsers)
     replay.add_parser(subparsers)
+    fit.add_parser(subparsers)
     return parser
 
 

@@ -101,12 +101,17 @@ class VelocityUpdate:
     :ivar vertical_speed_mps: vertical speed, up positive.
     :ivar inside_model_domain: false for a descent beyond the model's validity (the
         power is then that at the fastest valid descent).
+    :ivar air_horizontal_speed_mps: horizontal speed the model saw (air-relative with
+        ``use_wind``, else the ground speed).
+    :ivar air_vertical_speed_mps: vertical speed the model saw.
     """
 
     predicted_power_w: float
     horizontal_speed_mps: float
     vertical_speed_mps: float
     inside_model_domain: bool
+    air_horizontal_speed_mps: float = math.nan
+    air_vertical_speed_mps: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -224,10 +229,12 @@ class Estimator:
                 abs(sample.stamp_s - wind.stamp_s) <= s.stale_timeout_s:
             wind_up = wind.z if s.velocity_frame == 'enu' else -wind.z
             air_x, air_y, air_up = air_x - wind.x, air_y - wind.y, air_up - wind_up
-        power, inside = self.model.power(math.hypot(air_x, air_y), air_up)
+        air_horizontal = math.hypot(air_x, air_y)
+        power, inside = self.model.power(air_horizontal, air_up)
         if not inside:
             self._outside_domain += 1
-        update = VelocityUpdate(power, math.hypot(sample.x, sample.y), up, inside)
+        update = VelocityUpdate(power, math.hypot(sample.x, sample.y), up, inside,
+                                air_horizontal, air_up)
         self._last_velocity = (sample.stamp_s, update)
         self._velocity_received = (sample.received_s if math.isfinite(sample.received_s)
                                    else sample.stamp_s)

@@ -1,0 +1,78 @@
+"""Turn a recorded flight into aligned samples for fitting, through the node's estimator."""
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, Optional, Union
+
+import numpy as np
+
+from .reader import find_topics, iter_samples, open_bag, ReadStats
+from ..core.config import ModelConfig
+from ..core.dataset import align, AlignedFlight
+from ..core.estimator import Estimator
+
+
+@dataclass(frozen=True)
+class FlightData:
+    """
+    One bag's samples, aligned, with what reading met.
+
+    :ivar path: the bag.
+    :ivar samples: battery samples with the velocity of their interval.
+    :ivar rejected: samples the estimator rejected, by ``topic.reason``.
+    :ivar messages: samples read per kind.
+    :ivar has_pose: whether a PoseStamped topic gave the height.
+    """
+
+    path: Path
+    samples: AlignedFlight
+    rejected: Dict[str, int]
+    messages: Dict[str, int]
+    has_pose: bool
+
+
+def read_flight(path: Union[str, Path], config: ModelConfig, *,
+                velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
+                pose_topic: Optional[str] = None, wind_topic: Optional[str] = None
+                ) -> FlightData:
+    """
+    Read a bag and align it; frames, signs and unknown values as the node handles them.
+
+    The velocity is the one the model sees (air-relative with ``use_wind``).
+
+    :raises BagError: for unusable bags or topics.
+    """
+    estimator = Estimator(config)
+    velocity = ([], [], [])
+    battery = ([], [])
+    pose = ([], [])
+    stats = ReadStats({})
+    with open_bag(path) as reader:
+        topics = find_topics(reader, path, velocity_topic=velocity_topic,
+                             battery_topic=battery_topic, pose_topic=pose_topic,
+                             wind_topic=wind_topic)
+        for kind, sample in iter_samples(reader, topics, path, stats=stats):
+            if kind == 'velocity':
+                update = estimator.add_velocity(sample)
+                if update is not None:
+                    velocity[0].append(sample.stamp_s)
+                    velocity[1].append(update.air_horizontal_speed_mps)
+                    velocity[2].append(update.air_vertical_speed_mps)
+            elif kind == 'battery':
+                update = estimator.add_battery(sample)
+                if update is not None:
+                    battery[0].append(sample.stamp_s)
+                    battery[1].append(update.measured_power_w)
+            elif kind == 'wind':
+                estimator.add_wind(sample)
+            elif kind == 'pose' and np.isfinite(sample.z) and np.isfinite(sample.stamp_s):
+                pose[0].append(sample.stamp_s)
+                pose[1].append(sample.z)
+    has_pose = bool(pose[0])
+    samples = align(np.asarray(velocity[0]), np.asarray(velocity[1]), np.asarray(velocity[2]),
+                    np.asarray(battery[0]), np.asarray(battery[1]),
+                    weight_n=config.airframe.weight_n,
+                    pose_stamp_s=np.asarray(pose[0]) if has_pose else None,
+                    pose_z_m=np.asarray(pose[1]) if has_pose else None)
+    return FlightData(Path(path), samples, estimator.rejected_counts(), dict(stats.messages),
+                      has_pose)

@@ -1,0 +1,155 @@
+"""``uav-power fit``: refit the model to the airframe that flew, from recorded bags."""
+
+import argparse
+import json
+import math
+from pathlib import Path
+import sys
+from typing import List
+
+import numpy as np
+
+from .common import add_params_arguments, UsageError
+from .replay import add_topic_arguments, flight_config
+from ..atomic import atomic_output
+from ..bags.flight_data import FlightData, read_flight
+from ..core.calibration import calibrate
+from ..core.config import config_from_mapping, read_parameter_file
+from ..core.dataset import airborne_mask, concatenate, Thresholds
+from ..core.fitting import FitOptions
+from ..core.power_model import PowerModel
+from ..core.yamlfile import write_parameter_file
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Register the ``fit`` subcommand."""
+    parser = subparsers.add_parser(
+        'fit', help='fit the power model to recorded flights',
+        description='Fit C1..C5 to forward flight (U), C6..C9 to ascent (V) and descent (W), '
+                    'the generic model, Liu 2017 and a constant; write a complete parameter '
+                    'file for the node and a report.')
+    parser.add_argument('bags', nargs='+', metavar='BAG', help='one bag per flight')
+    add_params_arguments(parser)
+    parser.add_argument('--out', required=True, metavar='FITTED.yaml',
+                        help='the fitted parameter file')
+    parser.add_argument('--report', metavar='REPORT.json', help='metrics and coefficients')
+    parser.add_argument('--plots', metavar='DIR', help='write PNG figures here')
+    add_topic_arguments(parser)
+    parser.add_argument('--pose-topic', help='PoseStamped topic giving the height')
+    parser.add_argument('--min-height', type=float, default=1.0, metavar='M',
+                        help='with a pose topic: samples below this height above take-off '
+                             'are on the ground (default 1 m)')
+    parser.add_argument('--ground-power-fraction', type=float, default=0.5, metavar='F',
+                        help='without a pose topic: samples below this fraction of the '
+                             "model's hover power are on the ground (default 0.5)")
+    parser.add_argument('--hover-speed', type=float, default=Thresholds.hover_speed_mps,
+                        help='hover: horizontal speed below this, m/s (default 0.5)')
+    parser.add_argument('--level-speed', type=float, default=Thresholds.level_speed_mps,
+                        help='level flight: |vertical speed| below this, m/s (default 0.3)')
+    parser.add_argument('--vertical-only-speed', type=float,
+                        default=Thresholds.vertical_only_speed_mps,
+                        help='ascent/descent: horizontal speed below this, m/s (default 1)')
+    parser.add_argument('--loss', choices=('linear', 'soft_l1', 'huber'), default='linear',
+                        help='least-squares loss (default linear, as the paper)')
+    parser.add_argument('--write', choices=('auto', 'regimes', 'generic'), default='auto',
+                        help='proposed coefficients written: the per-regime fits, the joint '
+                             'generic fit, or auto (lower RMSE on all samples)')
+    parser.set_defaults(run=run)
+
+
+def _clean(value):
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``uav-power fit``; return the exit code."""
+    for path, option in ((args.out, '--out'), (args.report, '--report')):
+        if path is not None and not Path(path).resolve().parent.is_dir():
+            raise UsageError(f'{option} {path}: folder does not exist')
+    for value, option in ((args.min_height, '--min-height'),
+                          (args.ground_power_fraction, '--ground-power-fraction'),
+                          (args.hover_speed, '--hover-speed'),
+                          (args.level_speed, '--level-speed'),
+                          (args.vertical_only_speed, '--vertical-only-speed')):
+        if not math.isfinite(value) or value < 0:
+            raise UsageError(f'{option} must be a non-negative number')
+    base_values = read_parameter_file(args.params)
+    flights: List[FlightData] = []
+    airborne = []
+    for bag in args.bags:
+        config = flight_config(args, Path(bag))
+        flight = read_flight(bag, config, velocity_topic=args.velocity_topic,
+                             battery_topic=args.battery_topic, pose_topic=args.pose_topic,
+                             wind_topic=args.wind_topic)
+        hover = PowerModel.from_config(config).hover_power_w
+        mask = airborne_mask(flight.samples, hover_power_w=hover, min_height_m=args.min_height,
+                             ground_power_fraction=args.ground_power_fraction)
+        flights.append(flight)
+        airborne.append(flight.samples.select(mask))
+        how = (f'height > {args.min_height:g} m' if flight.has_pose
+               else f'power > {args.ground_power_fraction:g} x hover ({hover:.0f} W)')
+        print(f'{bag}: {len(flight.samples)} samples, {int(mask.sum())} airborne ({how})',
+              file=sys.stderr)
+    samples = concatenate(airborne)
+    if len(samples) == 0:
+        raise UsageError('no airborne samples in the bags')
+    base = config_from_mapping(dict(base_values, **_overrides(args)), source=str(args.params))
+    thresholds = Thresholds(args.hover_speed, args.level_speed, args.vertical_only_speed)
+    options = FitOptions(variant=base.vertical_variant, loss=args.loss)
+    result = calibrate(samples, base, options=options, thresholds=thresholds,
+                       write=args.write)
+    result.report['bags'] = [{'path': str(f.path), 'samples': len(f.samples),
+                              'airborne': len(a), 'rejected': f.rejected,
+                              'height_from_pose': f.has_pose}
+                             for f, a in zip(flights, airborne)]
+    result.report['ground_exclusion'] = {'min_height_m': args.min_height,
+                                         'ground_power_fraction': args.ground_power_fraction}
+    values = dict(base_values, **_overrides(args))
+    values.update(result.values)
+    values['airframe.payload_kg'] = base_values.get('airframe.payload_kg', 0.0)
+    config_from_mapping(values, source=args.out)  # the written file must load
+    write_parameter_file(args.out, values, header=[
+        f'Fitted by uav-power fit on {len(args.bags)} bag(s) from {args.params}.',
+        f'Coefficients: {result.report["written_coefficients"]}; vertical variant '
+        f'{options.variant}; {len(samples)} airborne samples.',
+        'Each key: meaning [unit] (default).'])
+    if args.report:
+        with atomic_output(args.report) as stream:
+            json.dump(_clean(result.report), stream, indent=2)
+            stream.write('\n')
+    if args.plots:
+        from ..plots import plot_fit
+        plot_fit(result, samples, flights, base, Path(args.plots), variant=options.variant)
+    _print_summary(result.report)
+    return 0
+
+
+def _overrides(args: argparse.Namespace):
+    from ..core.config import apply_overrides
+    return apply_overrides({}, args.param)
+
+
+def _print_summary(report) -> None:
+    print(f'{"regime":>8} {"model":>9} {"fitted":>6} {"n":>6} {"MAE W":>8} {"RMSE W":>8} '
+          f'{"MAPE %":>7} {"bin MAE":>8} {"bin RMSE":>8}')
+    for regime, entry in report['regimes'].items():
+        for model, fit in entry.items():
+            def cell(key, width, fmt='.2f'):
+                value = fit.get(key)
+                return (f'{value:{width}{fmt}}' if isinstance(value, (int, float))
+                        and value == value else f'{"-":>{width}}')
+            print(f'{regime:>8} {model:>9} {"yes" if fit["fitted"] else "no":>6} '
+                  f'{fit.get("n_samples", 0):>6} {cell("mae_w", 8)} {cell("rmse_w", 8)} '
+                  f'{cell("mape_pct", 7)} {cell("binned_mae_w", 8)} '
+                  f'{cell("binned_rmse_w", 8)}')
+            if not fit['fitted'] and fit.get('reason'):
+                print(f'{"":>25}not fitted: {fit["reason"]}')
+    print(f'written: {report["written_coefficients"]} coefficients')

@@ -1,0 +1,83 @@
+"""Write a complete, commented ROS 2 parameter file (robot_localization style)."""
+
+from pathlib import Path
+from typing import Any, Dict, Iterable, Mapping, Union
+
+from .parameters import ALL_PARAMETERS, ParameterSpec
+from ..atomic import atomic_output
+
+
+def _literal(spec: ParameterSpec, value: Any) -> str:
+    if spec.kind is bool:
+        return 'true' if value else 'false'
+    if spec.kind is float:
+        return repr(float(value))
+    if spec.kind is int:
+        return str(int(value))
+    return str(value)
+
+
+def _comment(spec: ParameterSpec) -> str:
+    unit = f' [{spec.unit}]' if spec.unit else ''
+    default = 'required' if spec.required else repr(spec.default)
+    return f'{spec.description}{unit} ({default}).'
+
+
+def _wrap(text: str, indent: str, width: int = 92) -> Iterable[str]:
+    line = indent + '#'
+    for word in text.split():
+        if len(line) + 1 + len(word) > width and line.strip() != '#':
+            yield line
+            line = indent + '#'
+        line += ' ' + word
+    yield line
+
+
+def render_parameter_file(values: Mapping[str, Any], *, header: Iterable[str] = (),
+                          notes: Mapping[str, str] = ()) -> str:
+    """
+    Render every parameter of the table with its value and a comment above it.
+
+    :param values: value per parameter name; missing ones get their default.
+    :param header: comment lines at the top of the file.
+    :param notes: extra comment per parameter name (for example a source).
+    """
+    notes = dict(notes)
+    lines = [f'# {line}' if line else '#' for line in header]
+    lines += ['/**:', '  ros__parameters:']
+    groups: Dict[str, list] = {}
+    for spec in ALL_PARAMETERS:
+        group, _, leaf = spec.name.rpartition('.')
+        groups.setdefault(group, []).append((spec, leaf))
+    opened: list = []
+    closed: set = set()
+    for group, members in groups.items():
+        parts = group.split('.') if group else []
+        common = 0
+        while common < min(len(parts), len(opened)) and parts[common] == opened[common]:
+            common += 1
+        for i in range(common, len(opened)):
+            closed.add('.'.join(opened[:i + 1]))
+        for i in range(common, len(parts)):
+            path = '.'.join(parts[:i + 1])
+            if path in closed:
+                raise ValueError(f'parameter group {path} would be opened twice')
+            lines.append('  ' * (2 + i) + f'{parts[i]}:')
+        opened = parts
+        indent = '  ' * (2 + len(parts))
+        for spec, leaf in members:
+            value = values.get(spec.name, spec.default)
+            text = _comment(spec)
+            if spec.name in notes:
+                text += ' ' + notes[spec.name]
+            lines.extend(_wrap(text, indent))
+            lines.append(f'{indent}{leaf}: {_literal(spec, value)}')
+    return '\n'.join(lines) + '\n'
+
+
+def write_parameter_file(path: Union[str, Path], values: Mapping[str, Any], *,
+                         header: Iterable[str] = (), notes: Mapping[str, str] = ()) -> None:
+    """Write :func:`render_parameter_file` to ``path`` atomically."""
+    text = render_parameter_file(values, header=header, notes=notes)
+    with atomic_output(path) as stream:
+        stream.write(text)
