@@ -3,7 +3,7 @@
 import sys
 from typing import List, Optional
 
-from . import curve, fit, replay, study
+from . import curve, fit, import_cmu, play, replay, study
 from .common import OneLineParser, report_error, USER_ERRORS
 from ..bags.reader import BagError
 
@@ -19,6 +19,8 @@ def build_parser() -> OneLineParser:
     study.add_parser(subparsers)
     replay.add_parser(subparsers)
     fit.add_parser(subparsers)
+    play.add_parser(subparsers)
+    import_cmu.add_parser(subparsers)
     return parser
 
 

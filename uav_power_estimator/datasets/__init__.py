@@ -1,0 +1,1 @@
+"""Converters of public flight data sets into bags."""

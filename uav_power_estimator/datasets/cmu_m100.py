@@ -1,0 +1,263 @@
+"""
+Convert the CMU DJI Matrice 100 flights to rosbag2 bags, as a real flight stack records.
+
+Rodrigues et al., "In-flight positional and energy use data set of a DJI Matrice 100
+quadcopter for small package delivery", Scientific Data 8, 155 (2021); data
+doi:10.1184/R1/12683453, CC BY 4.0.
+
+Each flight (``flights/flight_NNN.csv.gz``) becomes one bag with
+
+* ``/mavros/local_position/velocity_local`` (TwistStamped, frame ``map``): the body-frame
+  velocity rotated into world ENU by the attitude quaternion (body to world);
+* ``/mavros/battery`` (BatteryState): voltage and current in the ROS convention (negative
+  while discharging), design capacity of the TB47D pack, other fields NaN (unmeasured);
+* ``/mavros/local_position/pose`` (PoseStamped, frame ``map``): east and north from the
+  first fix, height above take-off, attitude;
+* ``/cmu/airspeed`` (Vector3Stamped): the anemometer's apparent wind in the body frame
+  (``wind_speed`` along ``wind_angle``), kept for analysis.
+
+Header stamps are the dataset's time column plus the flight's local start time (taken as
+UTC-4, the EDT of the 2019 flights), strictly increasing (rows that go back in time are
+dropped and counted). The payload and the flight sheet go into the bag's custom_data.
+"""
+
+import csv
+from dataclasses import dataclass
+import datetime as dt
+import gzip
+import math
+from pathlib import Path
+from typing import Dict, Iterator, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from ..bags.writer import (
+    battery_state, open_bag_writer, pose_stamped, twist_stamped, vector3_stamped)
+
+VELOCITY_TOPIC = '/mavros/local_position/velocity_local'
+BATTERY_TOPIC = '/mavros/battery'
+POSE_TOPIC = '/mavros/local_position/pose'
+AIRSPEED_TOPIC = '/cmu/airspeed'
+
+#: DJI TB47D: 4500 mAh, 22.2 V nominal, 99.9 Wh.
+TB47D_CAPACITY_AH = 4.5
+TB47D_NOMINAL_V = 22.2
+TB47D_ENERGY_WH = 99.9
+DOI = '10.1184/R1/12683453'
+EARTH_RADIUS_M = 6_371_000.0
+_LOCAL_UTC_OFFSET_H = -4
+
+COLUMNS = ('time', 'wind_speed', 'wind_angle', 'battery_voltage', 'battery_current',
+           'position_x', 'position_y', 'position_z', 'orientation_x', 'orientation_y',
+           'orientation_z', 'orientation_w', 'velocity_x', 'velocity_y', 'velocity_z')
+
+
+class DatasetError(Exception):
+    """The dataset is missing or malformed; one line naming the file and the field."""
+
+
+@dataclass(frozen=True)
+class FlightInfo:
+    """One row of ``flights.csv``."""
+
+    flight: int
+    route: str
+    date: str
+    local_time: str
+    cruise_altitude_m: float
+    commanded_speed_mps: float
+    payload_kg: float
+    completed: str
+
+    @property
+    def start_epoch_s(self) -> float:
+        """Return the flight's start as UNIX time (local time taken as UTC-4)."""
+        try:
+            local = dt.datetime.strptime(f'{self.date} {self.local_time}', '%Y-%m-%d %H:%M')
+        except ValueError:
+            local = dt.datetime(2019, 1, 1) + dt.timedelta(hours=self.flight)
+        utc = local - dt.timedelta(hours=_LOCAL_UTC_OFFSET_H)
+        return utc.replace(tzinfo=dt.timezone.utc).timestamp()
+
+
+def _float(row: Dict[str, str], key: str, where: str) -> float:
+    try:
+        return float(row[key]) if row.get(key, '') != '' else math.nan
+    except ValueError:
+        raise DatasetError(f'{where}: column {key}: not a number: {row[key]!r}') from None
+
+
+def read_flight_sheet(data_dir: Union[str, Path]) -> Dict[int, FlightInfo]:
+    """Read ``flights.csv`` into FlightInfo by flight number."""
+    path = Path(data_dir) / 'flights.csv'
+    try:
+        with open(path, newline='', encoding='utf-8') as stream:
+            rows = list(csv.DictReader(stream))
+    except OSError as error:
+        raise DatasetError(f'{path}: cannot read: {error.strerror}') from None
+    sheet = {}
+    for i, row in enumerate(rows, start=2):
+        where = f'{path}:{i}'
+        try:
+            flight = int(row['flight'])
+        except (KeyError, ValueError):
+            raise DatasetError(f'{where}: column flight: not an integer') from None
+        payload = _float(row, 'payload_g', where)
+        sheet[flight] = FlightInfo(
+            flight=flight, route=row.get('route', ''), date=row.get('date', ''),
+            local_time=row.get('local_time', ''),
+            cruise_altitude_m=_float(row, 'cruise_altitude_m', where),
+            commanded_speed_mps=_float(row, 'commanded_speed_mps', where),
+            payload_kg=(payload / 1000.0) if math.isfinite(payload) else 0.0,
+            completed=row.get('completed', ''))
+    return sheet
+
+
+def flight_path(data_dir: Union[str, Path], flight: int) -> Path:
+    """Return the CSV of one flight."""
+    return Path(data_dir) / 'flights' / f'flight_{flight:03d}.csv.gz'
+
+
+def available_flights(data_dir: Union[str, Path]) -> List[int]:
+    """Return the numbers of the flights present, sorted."""
+    folder = Path(data_dir) / 'flights'
+    numbers = []
+    for path in folder.glob('flight_*.csv.gz'):
+        try:
+            numbers.append(int(path.name[7:10]))
+        except ValueError:
+            continue
+    return sorted(numbers)
+
+
+def read_rows(path: Union[str, Path]) -> Dict[str, np.ndarray]:
+    """Read one flight's columns as float arrays (NaN for empty cells)."""
+    path = Path(path)
+    try:
+        with gzip.open(path, 'rt', newline='', encoding='utf-8') as stream:
+            reader = csv.reader(stream)
+            header = next(reader)
+            missing = [c for c in COLUMNS if c not in header]
+            if missing:
+                raise DatasetError(f'{path}: missing column {missing[0]}')
+            index = [header.index(c) for c in COLUMNS]
+            data = []
+            for line, row in enumerate(reader, start=2):
+                try:
+                    data.append([float(row[i]) if row[i] != '' else math.nan for i in index])
+                except (ValueError, IndexError):
+                    raise DatasetError(f'{path}:{line}: malformed row') from None
+    except (OSError, EOFError, gzip.BadGzipFile, StopIteration) as error:
+        if isinstance(error, DatasetError):
+            raise
+        raise DatasetError(f'{path}: cannot read: {error}') from None
+    array = np.asarray(data, dtype=np.float64).reshape(-1, len(COLUMNS))
+    return {name: array[:, i] for i, name in enumerate(COLUMNS)}
+
+
+def rotate_body_to_world(qx: np.ndarray, qy: np.ndarray, qz: np.ndarray, qw: np.ndarray,
+                         vx: np.ndarray, vy: np.ndarray, vz: np.ndarray
+                         ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rotate body vectors into the world frame by unit quaternions (body to world)."""
+    norm = np.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    x, y, z, w = qx / norm, qy / norm, qz / norm, qw / norm
+    # v' = v + 2 w (q x v) + 2 q x (q x v)
+    tx = 2.0 * (y * vz - z * vy)
+    ty = 2.0 * (z * vx - x * vz)
+    tz = 2.0 * (x * vy - y * vx)
+    return (vx + w * tx + (y * tz - z * ty), vy + w * ty + (z * tx - x * tz),
+            vz + w * tz + (x * ty - y * tx))
+
+
+@dataclass(frozen=True)
+class ConvertedFlight:
+    """What converting one flight did."""
+
+    flight: int
+    path: Path
+    messages: int
+    dropped_rows: int
+    payload_kg: float
+
+
+def flight_messages(columns: Dict[str, np.ndarray], start_epoch_s: float
+                    ) -> Tuple[Iterator[Tuple[str, str, int, object]], int]:
+    """Return the flight's messages in log order, and the number of rows dropped."""
+    t = columns['time']
+    keep = np.isfinite(t)
+    for name in ('battery_voltage', 'battery_current', 'velocity_x', 'velocity_y',
+                 'velocity_z', 'orientation_w'):
+        keep &= np.isfinite(columns[name])
+    # Strictly increasing stamps: drop any row not later than the last kept one.
+    last = -math.inf
+    for i in np.flatnonzero(keep):
+        if t[i] <= last:
+            keep[i] = False
+        else:
+            last = t[i]
+    dropped = int(np.count_nonzero(~keep))
+    c = {name: values[keep] for name, values in columns.items()}
+    east, north, up = rotate_body_to_world(c['orientation_x'], c['orientation_y'],
+                                           c['orientation_z'], c['orientation_w'],
+                                           c['velocity_x'], c['velocity_y'], c['velocity_z'])
+    lon0, lat0 = (c['position_x'][0], c['position_y'][0]) if c['time'].size else (0.0, 0.0)
+    px = np.radians(c['position_x'] - lon0) * EARTH_RADIUS_M * math.cos(math.radians(lat0))
+    py = np.radians(c['position_y'] - lat0) * EARTH_RADIUS_M
+    pz = c['position_z'] - (c['position_z'][0] if c['time'].size else 0.0)
+    angle = np.radians(c['wind_angle'])
+
+    def generate() -> Iterator[Tuple[str, str, int, object]]:
+        for i in range(c['time'].size):
+            stamp = start_epoch_s + float(c['time'][i])
+            log_ns = int(round(stamp * 1e9))
+            yield (VELOCITY_TOPIC, 'geometry_msgs/msg/TwistStamped', log_ns,
+                   twist_stamped(stamp, east[i], north[i], up[i], frame_id='map'))
+            yield (BATTERY_TOPIC, 'sensor_msgs/msg/BatteryState', log_ns + 1000,
+                   battery_state(stamp, c['battery_voltage'][i], -c['battery_current'][i],
+                                 design_capacity=TB47D_CAPACITY_AH, frame_id='battery'))
+            orientation = (c['orientation_x'][i], c['orientation_y'][i],
+                           c['orientation_z'][i], c['orientation_w'][i])
+            yield (POSE_TOPIC, 'geometry_msgs/msg/PoseStamped', log_ns + 2000,
+                   pose_stamped(stamp, px[i], py[i], pz[i], orientation=orientation,
+                                frame_id='map'))
+            speed = c['wind_speed'][i]
+            if math.isfinite(speed) and math.isfinite(angle[i]):
+                yield (AIRSPEED_TOPIC, 'geometry_msgs/msg/Vector3Stamped', log_ns + 3000,
+                       vector3_stamped(stamp, speed * math.cos(angle[i]),
+                                       speed * math.sin(angle[i]), 0.0,
+                                       frame_id='base_link'))
+    return generate(), dropped
+
+
+def convert_flight(data_dir: Union[str, Path], flight: int, out: Union[str, Path], *,
+                   sheet: Optional[Dict[int, FlightInfo]] = None,
+                   storage: str = 'mcap') -> ConvertedFlight:
+    """Convert one flight to a bag at ``out`` (written atomically)."""
+    sheet = sheet if sheet is not None else read_flight_sheet(data_dir)
+    info = sheet.get(flight)
+    if info is None:
+        raise DatasetError(f'{Path(data_dir) / "flights.csv"}: no row for flight {flight}')
+    columns = read_rows(flight_path(data_dir, flight))
+    messages, dropped = flight_messages(columns, info.start_epoch_s)
+    count = 0
+    custom = {'payload_kg': repr(info.payload_kg), 'flight': str(flight),
+              'route': info.route, 'commanded_speed_mps': repr(info.commanded_speed_mps),
+              'cruise_altitude_m': repr(info.cruise_altitude_m),
+              'source': f'CMU DJI Matrice 100 data set, doi:{DOI}, CC BY 4.0'}
+    with open_bag_writer(out, storage=storage, custom_data=custom) as bag:
+        for topic, msgtype, log_ns, message in messages:
+            bag.write(topic, msgtype, log_ns, message)
+            count += 1
+    return ConvertedFlight(flight, Path(out), count, dropped, info.payload_kg)
+
+
+def convert_flights(data_dir: Union[str, Path], out_dir: Union[str, Path],
+                    flights: Optional[Sequence[int]] = None, *, storage: str = 'mcap'
+                    ) -> List[ConvertedFlight]:
+    """Convert several flights into ``out_dir/flight_NNN`` bags."""
+    sheet = read_flight_sheet(data_dir)
+    numbers = list(flights) if flights else available_flights(data_dir)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return [convert_flight(data_dir, n, out_dir / f'flight_{n:03d}', sheet=sheet,
+                           storage=storage) for n in numbers]
