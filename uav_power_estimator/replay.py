@@ -94,7 +94,7 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
                if bag_out is not None else None)
         writer = csv.writer(stream, lineterminator='\n')
         writer.writerow(REPLAY_COLUMNS)
-        bar = _progress(sum(c.msgcount for c in topics.all()), Path(path).name)
+        bar = _progress(sum(c.msgcount for c in topics.connections()), Path(path).name)
         if bar is not None:
             stack.callback(bar.close)
         if out is not None:
@@ -125,7 +125,7 @@ def _as_cdr(reader, raw: bytes, msgtype: str) -> bytes:
 
 def _copy_other_topics(reader, topics, out) -> None:
     """Copy the input bag's other topics (those the estimator does not read) unchanged."""
-    used = {c.id for c in topics.all()}
+    used = {c.id for c in topics.connections()}
     others = [c for c in reader.connections if c.id not in used
               and c.msgtype in TYPESTORE.types]
     if not others:
@@ -220,4 +220,3 @@ class _ReplayState:
     def finish(self) -> None:
         if self.ape_count:
             self.summary.mape_pct = 100.0 * self.ape_sum / self.ape_count
-

@@ -57,7 +57,7 @@ class FlightTopics:
     pose: Optional[Connection] = None
     wind: Optional[Connection] = None
 
-    def all(self) -> List[Connection]:
+    def connections(self) -> List[Connection]:
         """Return the chosen connections."""
         return [c for c in (self.velocity, self.battery, self.pose, self.wind) if c]
 
@@ -136,9 +136,8 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
     velocity = _choose(reader, path, VELOCITY_TYPE, velocity_topic, '--velocity-topic', False)
     battery = _choose(reader, path, BATTERY_TYPE, battery_topic, '--battery-topic', False)
     if velocity is None or battery is None:
-        missing = ' and '.join(name for name, conn in (('velocity (TwistStamped)', velocity),
-                                                      ('battery (BatteryState)', battery))
-                               if conn is None)
+        wanted = (('velocity (TwistStamped)', velocity), ('battery (BatteryState)', battery))
+        missing = ' and '.join(name for name, conn in wanted if conn is None)
         raise BagError(f'{path}: no {missing} topic; {_listing(reader)}')
     pose = _choose(reader, path, POSE_TYPE, pose_topic, '--pose-topic', False)
     wind = _choose(reader, path, WIND_TYPE, wind_topic, '--wind-topic', False)
@@ -240,7 +239,7 @@ def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
         kinds[topics.wind.id] = 'wind'
     fast = reader.is2
     try:
-        for connection, timestamp, raw in reader.messages(connections=topics.all()):
+        for connection, timestamp, raw in reader.messages(connections=topics.connections()):
             kind = kinds[connection.id]
             received = timestamp * 1e-9
             view = memoryview(raw)

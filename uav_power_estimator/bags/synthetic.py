@@ -36,7 +36,7 @@ def standard_segments(*, forward: Sequence[float] = (2, 4, 6, 8, 10, 12, 14),
                       descent: Sequence[float] = (0.5, 1, 1.5, 2, 2.5),
                       seconds: float = 30.0) -> List[Segment]:
     """
-    A flight: take-off to 20 m, hover, level flight, climb and descent pairs, landing.
+    Build a flight: take-off to 20 m, hover, level flight, climb and descent pairs, landing.
 
     Each climb is followed by a descent back to 20 m, so every segment flies above the
     take-off point.

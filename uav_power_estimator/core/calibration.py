@@ -12,12 +12,12 @@ import numpy as np
 
 from .coefficients import Coefficients, coefficients_from_airframe
 from .config import ModelConfig
-from .dataset import AlignedFlight, classify, REGIME_NAMES, regime_counts, Thresholds
+from .dataset import AlignedFlight, classify, regime_counts, REGIME_NAMES, Thresholds
 from .energy import optimal_speeds
 from .fitting import (
     BIN_WIDTH, binned_metrics, coefficient_dict, fit_forward, fit_generic, fit_liu2017,
     fit_vertical, FitOptions, liu_dict, predict_proposed, ProposedCoefficients, summarise)
-from .liu2017 import Liu2017Coefficients, liu2017_power
+from .liu2017 import liu2017_power, Liu2017Coefficients
 from .power_model import PowerModel
 
 FORWARD_NAMES = ('c1', 'c2', 'c3', 'c4', 'c5')

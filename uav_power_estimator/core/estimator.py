@@ -15,9 +15,10 @@ current), updates a smoothed ratio of measured to predicted power, and computes
 Bad samples are rejected and counted by reason, never raised.
 """
 
+from collections import deque
 from dataclasses import dataclass, field
 import math
-from typing import Dict, Optional, Tuple
+from typing import Deque, Dict, Optional, Tuple
 
 from .config import ModelConfig
 from .energy import optimal_speeds
@@ -196,6 +197,7 @@ class Estimator:
         self._full_j = NAN
         self._energy_source = 'none'
         self._known_energy: Optional[Tuple[float, float]] = None
+        self._history: Deque[Tuple[float, float, float, float]] = deque()
         self._sign_warned = False
         self.warnings: list = []
         self.reconfigure(config)
@@ -211,6 +213,10 @@ class Estimator:
         self._forward_optimum = optimal_speeds(
             lambda v: model.power_array(v, 0.0)[0], config.airframe.max_forward_speed_mps)
         self._hover_power = self.model.hover_power_w
+        self._kinetic_gain = float(config.values.get('model.kinetic_energy_gain', 0.0))
+        self._acceleration_window_s = float(config.values.get('model.acceleration_window_s',
+                                                              1.0))
+        self._mass_kg = config.airframe.mass_kg + config.airframe.payload_kg
 
     # --- velocity ---------------------------------------------------------------------
 
@@ -231,6 +237,8 @@ class Estimator:
             air_x, air_y, air_up = air_x - wind.x, air_y - wind.y, air_up - wind_up
         air_horizontal = math.hypot(air_x, air_y)
         power, inside = self.model.power(air_horizontal, air_up)
+        if self._kinetic_gain > 0.0:
+            power += self._kinetic_power(sample.stamp_s, sample.x, sample.y, up)
         if not inside:
             self._outside_domain += 1
         update = VelocityUpdate(power, math.hypot(sample.x, sample.y), up, inside,
@@ -243,6 +251,20 @@ class Estimator:
         self._interval_count += 1
         self._counts.accepted['velocity'] += 1
         return update
+
+    def _kinetic_power(self, stamp_s: float, x: float, y: float, up: float) -> float:
+        """Return gain x m a.v, with a the backward difference over the window (0 at first)."""
+        history = self._history
+        history.append((stamp_s, x, y, up))
+        window = self._acceleration_window_s
+        while len(history) > 2 and history[1][0] <= stamp_s - window:
+            history.popleft()
+        t0, x0, y0, z0 = history[0]
+        dt = stamp_s - t0
+        if dt <= 0.0:
+            return 0.0
+        a_dot_v = ((x - x0) * x + (y - y0) * y + (up - z0) * up) / dt
+        return self._kinetic_gain * self._mass_kg * a_dot_v
 
     def _velocity_problem(self, sample: VelocitySample) -> str:
         if not _finite(sample.stamp_s, sample.x, sample.y, sample.z):

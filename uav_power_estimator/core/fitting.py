@@ -25,7 +25,7 @@ from scipy.optimize import least_squares
 
 from .coefficients import Coefficients, scale_to_weight
 from .dataset import AlignedFlight, speed_bins
-from .liu2017 import Liu2017Coefficients, liu2017_power
+from .liu2017 import liu2017_power, Liu2017Coefficients
 from .power_model import PowerModel
 
 FloatArray = NDArray[np.float64]
@@ -144,7 +144,7 @@ def _solve(residuals, x0: FloatArray, lower: FloatArray, upper: FloatArray,
 
 def standard_errors(jacobian: FloatArray, residuals: FloatArray) -> List[float]:
     """
-    Standard errors of least-squares estimates: sqrt(diag((J^T J)^-1) s^2).
+    Return the standard errors of least-squares estimates: sqrt(diag((J^T J)^-1) s^2).
 
     s^2 is the residual variance. A coefficient that the data do not identify (a
     singular direction) gets an infinite error.
@@ -338,7 +338,8 @@ def fit_liu2017(samples: AlignedFlight, base: Liu2017Coefficients, options: FitO
                                                np.zeros_like(v))))
     start = np.log(x_base)
     start[[0, 2]] += np.log(max(scale, 1.0) / max(hover_base, 1.0))
-    lower, upper = np.log(np.full(6, 1e-4)), np.log(np.full(6, 1e3))
+    # Within the ranges of the liu2017.* parameters, so that the written file loads.
+    lower, upper = np.log(np.full(6, 1e-4)), np.log(np.full(6, 100.0))
     result = least_squares(residuals, np.clip(start, lower + 1e-9, upper - 1e-9),
                            bounds=(lower, upper), loss=options.loss, f_scale=0.05 * scale,
                            max_nfev=3000)
@@ -369,6 +370,7 @@ def summarise(measured: FloatArray, predicted: FloatArray, extra: Dict[str, floa
 
 
 __all__: List[str] = [
-    'FitOptions', 'ModelFit', 'ProposedCoefficients', 'RegimeFit', 'standard_errors', 'predict_proposed', 'binned_metrics',
+    'FitOptions', 'ModelFit', 'ProposedCoefficients', 'RegimeFit', 'standard_errors',
+    'predict_proposed', 'binned_metrics',
     'fit_forward', 'fit_vertical', 'fit_generic', 'fit_liu2017', 'coefficient_dict',
     'liu_dict', 'summarise', 'BIN_WIDTH']

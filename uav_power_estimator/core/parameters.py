@@ -208,6 +208,13 @@ PARAMETERS: Sequence[ParameterSpec] = (
           minimum=0.0, maximum=1.0e3),
     _spec('model.descent.c9', float, 1.0, 'kg/m', 'fitted C9 of (S): n rho A',
           minimum=0.0, maximum=1.0e3, exclusive_minimum=True),
+    _spec('model.kinetic_energy_gain', float, 0.0, '',
+          'beyond the paper: add gain x m a.v, the rate of change of kinetic energy, to the '
+          'predicted power (a from velocity over model.acceleration_window_s; 0 = off, '
+          '1 = the physical rate)', minimum=0.0, maximum=5.0),
+    _spec('model.acceleration_window_s', float, 1.0, 's',
+          'window of the backward difference that estimates the acceleration',
+          minimum=0.05, maximum=10.0),
     _spec('liu2017.k1', float, 0.8554, '',
           'Liu 2017 induced power factor k1 (default: the paper, 3DR Solo)', minimum=0.0,
           maximum=100.0),

@@ -1,0 +1,240 @@
+#!/usr/bin/env python3
+"""
+Convert, fit and evaluate on the CMU DJI Matrice 100 flights; print the tables.
+
+Split rule (documented, not by hand): a flight is for evaluation when its number is a
+multiple of 5, or when it flew a route other than route 5 (routes 1, 3 and 4: "routes the
+fit never saw"); every other flight is for fitting. Ground tests (flights 211 to 219)
+never fly and are left out. Whole flights only: no flight has samples on both sides.
+
+Metrics, on the evaluation flights, over samples more than 7 m above take-off (as
+Choudhry et al., ICRA 2021, on this data): power MAPE per flight averaged over flights;
+|E_predicted - E_measured| / E_measured per flight averaged over flights; binned MAE and
+RMSE per regime against per-bin medians (the paper's Table 2). Samples whose measured
+power is below a fifth of the flight's median airborne power are current-sensor dropouts
+(no quadcopter stays aloft on a fifth of its cruise power) and are left out of every
+model's metrics alike.
+
+The improved model is evaluated through ``uav-power replay``'s code path (the node's
+estimator) with the parameter file this script writes, exactly as the withheld flights
+will be.
+
+Usage: python benchmarks/cmu_m100.py --data ../shared/data/cmu_m100
+       [--work DIR] [--write-config config/dji_matrice100.yaml]
+"""
+
+import argparse
+import csv
+import math
+from pathlib import Path
+import sys
+import tempfile
+import time
+from typing import Callable, Dict
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from uav_power_estimator.bags.flight_data import read_flight  # noqa: E402
+from uav_power_estimator.core.calibration import calibrate  # noqa: E402
+from uav_power_estimator.core.config import (  # noqa: E402
+    config_from_mapping, read_parameter_file)
+from uav_power_estimator.core.dataset import (  # noqa: E402
+    AlignedFlight, classify, concatenate, speed_bins)
+from uav_power_estimator.core.fitting import FitOptions, predict_proposed  # noqa: E402
+from uav_power_estimator.core.liu2017 import liu2017_power  # noqa: E402
+from uav_power_estimator.core.yamlfile import write_parameter_file  # noqa: E402
+from uav_power_estimator.datasets.cmu_m100 import (  # noqa: E402
+    available_flights, convert_flight, read_flight_sheet, TB47D_ENERGY_WH, TB47D_NOMINAL_V)
+from uav_power_estimator.replay import replay_bag  # noqa: E402
+
+BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
+MIN_HEIGHT_M = 7.0
+DROPOUT_FRACTION = 0.2
+GROUND_TESTS = range(211, 220)
+SEEN_ROUTES = ('5', 'Hover Test')
+
+
+def is_evaluation(flight: int, route: str) -> bool:
+    """Return whether a flight is for evaluation (the split rule of the docstring)."""
+    return flight % 5 == 0 or route not in SEEN_ROUTES
+
+
+def metric_mask(samples: AlignedFlight) -> np.ndarray:
+    """Select samples more than 7 m above take-off that are not current-sensor dropouts."""
+    high = np.nan_to_num(samples.height_m, nan=-np.inf) > MIN_HEIGHT_M
+    if not np.any(high):
+        return high
+    median = float(np.median(samples.measured_power_w[high]))
+    return high & (samples.measured_power_w > DROPOUT_FRACTION * median)
+
+
+def flight_errors(stamp: np.ndarray, measured: np.ndarray, predicted: np.ndarray):
+    """Return (MAPE %, energy error %) of one flight."""
+    mape = float(np.mean(np.abs(predicted - measured) / measured) * 100.0)
+    dt = np.diff(stamp)
+    energy_m = float(np.sum(0.5 * (measured[1:] + measured[:-1]) * dt))
+    energy_p = float(np.sum(0.5 * (predicted[1:] + predicted[:-1]) * dt))
+    return mape, abs(energy_p - energy_m) / energy_m * 100.0
+
+
+def _convert(data: Path, work: Path, sheet) -> Dict[int, Path]:
+    bags = {}
+    for flight in available_flights(data):
+        if flight in GROUND_TESTS:
+            continue
+        out = work / f'flight_{flight:03d}'
+        if not out.exists():
+            convert_flight(data, flight, out, sheet=sheet)
+        bags[flight] = out
+    return bags
+
+
+def _binned(regime: str, samples: AlignedFlight, predicted: np.ndarray) -> Dict[str, float]:
+    regimes = classify(samples)
+    rows = (regimes == regime) | (regimes == 'hover')
+    if not np.any(rows):
+        return {'mae': math.nan, 'rmse': math.nan}
+    speed = (samples.horizontal_speed_mps if regime == 'forward'
+             else np.abs(samples.vertical_speed_mps))[rows]
+    bins = speed_bins(speed, 1.0 if regime == 'forward' else 0.5)
+    errors = []
+    for centre in np.unique(bins):
+        members = bins == centre
+        if np.count_nonzero(members) >= 5:
+            errors.append(np.median(predicted[rows][members])
+                          - np.median(samples.measured_power_w[rows][members]))
+    errors = np.asarray(errors)
+    return {'mae': float(np.mean(np.abs(errors))), 'rmse': float(np.sqrt(np.mean(errors ** 2)))}
+
+
+def main() -> int:
+    """Run the evaluation and print its tables."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
+    parser.add_argument('--work', help='folder for the converted bags (kept; default temp)')
+    parser.add_argument('--write-config', help='write the fitted airframe file here')
+    args = parser.parse_args()
+    data = Path(args.data)
+    started = time.perf_counter()
+    sheet = read_flight_sheet(data)
+    work_context = tempfile.TemporaryDirectory() if not args.work else None
+    work = Path(args.work or work_context.name)
+    work.mkdir(parents=True, exist_ok=True)
+    bags = _convert(data, work, sheet)
+    print(f'{len(bags)} flights converted in {time.perf_counter() - started:.0f} s')
+
+    base_values = read_parameter_file(BASE)
+    flights: Dict[int, AlignedFlight] = {}
+    for flight, bag in bags.items():
+        values = dict(base_values, **{'airframe.payload_kg': sheet[flight].payload_kg})
+        flights[flight] = read_flight(bag, config_from_mapping(values)).samples
+    fit_set = [f for f in flights if not is_evaluation(f, sheet[f].route)]
+    eval_set = [f for f in flights if is_evaluation(f, sheet[f].route)]
+    unseen = [f for f in eval_set if sheet[f].route not in SEEN_ROUTES]
+    print(f'fit on {len(fit_set)} flights, evaluate on {len(eval_set)} '
+          f'({len(unseen)} on unseen routes: {", ".join(map(str, unseen))})')
+
+    samples = concatenate([flights[f].select(metric_mask(flights[f])) for f in fit_set])
+    base = config_from_mapping(base_values, source=str(BASE))
+    options = FitOptions(variant=base.vertical_variant)
+    regimes_fit = calibrate(samples, base, options=options, write='regimes')
+    generic_fit = calibrate(samples, base, options=options, write='generic')
+    print(f'fitted on {len(samples)} samples in {time.perf_counter() - started:.0f} s')
+
+    def proposed(result, *, payload=True) -> Callable[[AlignedFlight], np.ndarray]:
+        c = result.proposed
+
+        def predict(s: AlignedFlight) -> np.ndarray:
+            weight = s.weight_n if payload else np.full_like(s.weight_n,
+                                                             c.reference_weight_n)
+            return predict_proposed(c.forward, c.ascent, c.descent, s.horizontal_speed_mps,
+                                    s.vertical_speed_mps, weight / c.reference_weight_n,
+                                    variant=options.variant)
+        return predict
+
+    liu = generic_fit.liu2017
+    constant = float(np.mean(samples.measured_power_w))
+    models: Dict[str, Callable[[AlignedFlight], np.ndarray]] = {
+        "paper's per-regime fit (Q, R, S)": proposed(regimes_fit),
+        'generic 3-D fit (B5)': proposed(generic_fit),
+        'generic, payload ignored': proposed(generic_fit, payload=False),
+        'Liu 2017, refitted': lambda s: liu2017_power(liu, s.weight_n, s.horizontal_speed_mps,
+                                                      s.vertical_speed_mps),
+        'constant power': lambda s: np.full(s.stamp_s.shape, constant),
+    }
+
+    # The improved model: generic fit + kinetic-energy term, through the replay path.
+    values = dict(base_values)
+    values.update(generic_fit.values)
+    values.update({'model.kinetic_energy_gain': 1.0, 'battery.energy_wh': TB47D_ENERGY_WH,
+                   'battery.nominal_voltage_v': TB47D_NOMINAL_V})
+    improved_path = work / 'dji_matrice100_improved.yaml'
+    write_parameter_file(improved_path, values)
+    replayed: Dict[int, np.ndarray] = {}
+    for flight in eval_set:
+        payload = sheet[flight].payload_kg
+        config = config_from_mapping(dict(values, **{'airframe.payload_kg': payload}))
+        out = work / f'replay_{flight:03d}.csv'
+        replay_bag(bags[flight], config, out)
+        with open(out, newline='', encoding='utf-8') as stream:
+            rows = {float(r['stamp_s']): float(r['predicted_power_w'] or 'nan')
+                    for r in csv.DictReader(stream)}
+        s = flights[flight]
+        replayed[flight] = np.array([rows.get(t, math.nan) for t in s.stamp_s])
+    models['improved: generic + kinetic energy (replay)'] = None
+
+    print()
+    header = (f'{"model":46s} {"MAPE %":>7s} {"energy %":>8s} {"unseen MAPE":>11s} '
+              f'{"unseen energy":>13s}  binned MAE/RMSE W: forward, ascent, descent')
+    print(header)
+    print('-' * len(header))
+    results = {}
+    for name, predict in models.items():
+        per_flight, pooled_s, pooled_p = {}, [], []
+        for flight in eval_set:
+            s = flights[flight]
+            mask = metric_mask(s)
+            if np.count_nonzero(mask) < 20:
+                continue
+            p = replayed[flight] if predict is None else predict(s)
+            per_flight[flight] = flight_errors(s.stamp_s[mask], s.measured_power_w[mask],
+                                               p[mask])
+            pooled_s.append(s.select(mask))
+            pooled_p.append(p[mask])
+        all_s, all_p = concatenate(pooled_s), np.concatenate(pooled_p)
+        mape = np.mean([v[0] for v in per_flight.values()])
+        energy = np.mean([v[1] for v in per_flight.values()])
+        u_mape = np.mean([per_flight[f][0] for f in unseen if f in per_flight])
+        u_energy = np.mean([per_flight[f][1] for f in unseen if f in per_flight])
+        binned = [_binned(r, all_s, all_p) for r in ('forward', 'ascent', 'descent')]
+        cells = ', '.join(f'{b["mae"]:.1f}/{b["rmse"]:.1f}' for b in binned)
+        print(f'{name:46s} {mape:7.2f} {energy:8.2f} {u_mape:11.2f} {u_energy:13.2f}  {cells}')
+        results[name] = (mape, energy, u_mape, u_energy, per_flight)
+    print()
+    print('anchors (Choudhry et al., per-sample MAPE on their test flights): Liu 12.70 %, '
+          'TCN 9.06 %; random routes: 14.05 % and 10.38 %')
+    best = results['improved: generic + kinetic energy (replay)']
+    print('per-flight, improved model: ' + ', '.join(
+        f'{f}: {v[0]:.1f}/{v[1]:.1f}' for f, v in sorted(best[4].items())))
+    if args.write_config:
+        header_lines = [
+            'DJI Matrice 100, fitted on the CMU data set (Rodrigues et al., Sci. Data 8, 155,',
+            '2021; doi:10.1184/R1/12683453, CC BY 4.0) by benchmarks/cmu_m100.py:',
+            f'{len(fit_set)} flights, {len(samples)} samples above {MIN_HEIGHT_M:g} m; '
+            'generic 3-D fit (B5) with the',
+            'kinetic-energy term. Physical parameters: see config/dji_matrice100_base.yaml '
+            '(sources there).',
+            'Each key: meaning [unit] (default).']
+        write_parameter_file(args.write_config, values, header=header_lines)
+        print(f'wrote {args.write_config}')
+    print(f'total {time.perf_counter() - started:.0f} s')
+    if work_context is not None:
+        work_context.cleanup()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

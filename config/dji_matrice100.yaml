@@ -1,0 +1,153 @@
+# DJI Matrice 100, fitted on the CMU data set (Rodrigues et al., Sci. Data 8, 155,
+# 2021; doi:10.1184/R1/12683453, CC BY 4.0) by benchmarks/cmu_m100.py:
+# 146 flights, 123044 samples above 7 m; generic 3-D fit (B5) with the
+# kinetic-energy term. Physical parameters: see config/dji_matrice100_base.yaml (sources there).
+# Each key: meaning [unit] (default).
+/**:
+  ros__parameters:
+    airframe:
+      # number of rotors n; the paper covers even counts only (an odd count warns)
+      # (required).
+      rotors: 4
+      # take-off mass without payload; the weight is W = (mass + payload) g [kg] (required).
+      mass_kg: 3.71
+      # payload carried on this flight, added to the mass in W [kg] (0.0).
+      payload_kg: 0.0
+      # gravitational acceleration g [m/s^2] (9.80665).
+      gravity_mps2: 9.80665
+      # air density rho [kg/m^3] (required).
+      air_density_kgpm3: 1.2
+      # disc area A of one rotor [m^2] (required).
+      rotor_disc_area_m2: 0.0856
+      # rotor radius R; cancels out of the multi-rotor models once Omega is expressed
+      # through C_T (kept for reference, 0 = unknown) [m] (0.0).
+      rotor_radius_m: 0.1651
+      # rotor solidity s, blade area over disc area (required).
+      rotor_solidity: 0.06
+      # blade profile drag coefficient delta (required).
+      profile_drag_coefficient: 0.012
+      # incremental correction factor k of the induced power (required).
+      induced_power_correction: 0.1
+      # rotor thrust coefficient C_T, T = C_T rho A Omega^2 R^2 (required).
+      thrust_coefficient: 0.012
+      # mean rotor induced velocity in hover v0; 0 derives the per-rotor value sqrt(W / (2 n
+      # rho A)), an explicit value wins [m/s] (0.0).
+      hover_induced_velocity_mps: 0.0
+      # fuselage equivalent flat plate area in horizontal flight, per rotor as in (J) [m^2]
+      # (required).
+      fuselage_flat_plate_area_horizontal_m2: 0.02
+      # fuselage equivalent flat plate area in vertical flight, per rotor as in (L) [m^2]
+      # (required).
+      fuselage_flat_plate_area_vertical_m2: 0.05
+      # highest forward speed considered for optimal speeds [m/s] (15.0).
+      max_forward_speed_mps: 17.0
+      # highest vertical ascent speed considered for optimal speeds [m/s] (6.0).
+      max_ascent_speed_mps: 5.0
+      # highest vertical descent speed considered for optimal speeds [m/s] (3.0).
+      max_descent_speed_mps: 4.0
+    model:
+      # paper: equations (C), (N), (O), (A4) as printed, with a jump of W/2 sqrt(2W/(n rho
+      # A)) as the vertical speed leaves 0; continuous: the same curves less that
+      # double-counted induced power ('continuous').
+      vertical_variant: continuous
+      # physical: C1..C9 from the airframe parameters (exact map); fitted: the
+      # model.forward/ascent/descent coefficients below, scaled with the weight
+      # ('physical').
+      coefficients: fitted
+      # weight W0 at which the fitted coefficients hold; they scale to W = (mass + payload)
+      # g as the closed form says (0 = the airframe weight) [N] (0.0).
+      reference_weight_n: 36.3826715
+      # beyond the paper: add gain x m a.v, the rate of change of kinetic energy, to the
+      # predicted power (a from velocity over model.acceleration_window_s; 0 = off, 1 = the
+      # physical rate) (0.0).
+      kinetic_energy_gain: 1.0
+      # window of the backward difference that estimates the acceleration [s] (1.0).
+      acceleration_window_s: 1.0
+      forward:
+        # fitted C1 of (Q): blade profile power [W] (0.0).
+        c1: 9.685807854024724e-06
+        # fitted C2 of (Q): profile V^2 term [W s^2/m^2] (0.0).
+        c2: 1.4048302036116105
+        # fitted C3 of (Q): induced power in hover [W] (0.0).
+        c3: 469.6521896111494
+        # fitted C4 of (Q): 2 v0^2 [m^2/s^2] (1.0).
+        c4: 123.56123151762701
+        # fitted C5 of (Q): parasite V^3 term [kg/m] (0.0).
+        c5: 4.181428794600681e-23
+      ascent:
+        # fitted C6 of (R): hover power [W] (0.0).
+        c6: 469.6521992969573
+        # fitted C7 of (R): W / 2 [N] (0.0).
+        c7: 4.547833937500001
+        # fitted C8 of (R): n/4 S_FP_perp rho [kg/m] (0.0).
+        c8: 0.6716206348164814
+        # fitted C9 of (R): n rho A [kg/m] (1.0).
+        c9: 0.762758714100165
+      descent:
+        # fitted C6 of (S): hover power [W] (0.0).
+        c6: 469.6521992969573
+        # fitted C7 of (S): W / 2 [N] (0.0).
+        c7: 4.547833937500001
+        # fitted C8 of (S): n/4 S_FP_perp rho [kg/m] (0.0).
+        c8: 0.6716206348164814
+        # fitted C9 of (S): n rho A [kg/m] (1.0).
+        c9: 0.762758714100165
+    liu2017:
+      # Liu 2017 induced power factor k1 (default: the paper, 3DR Solo) (0.8554).
+      k1: 0.977947027016905
+      # Liu 2017 induced velocity factor k2 [sqrt(kg/m)] (0.3051).
+      k2: 5.07702248236033
+      # Liu 2017 profile power factor c2 (T^1.5 term) [sqrt(m/kg)] (0.3177).
+      c2: 1.9794901469487687
+      # Liu 2017 profile power factor c3 ((V cos a)^2 T^0.5 term) [kg/m] (0.0).
+      c3: 0.0002574940592655585
+      # Liu 2017 drag factor c4 (parasite power c4 V^3, drag c4 V^2) [kg/m] (0.0296).
+      c4: 0.06366633785308849
+      # Liu 2017 body lift factor c5 (lift c5 (V cos a)^2) [kg/m] (0.0279).
+      c5: 0.04841279363608112
+    # world frame of the velocity input: enu (mavros velocity_local, ArduPilot) or ned
+    # ('enu').
+    velocity_frame: enu
+    # battery current convention: auto (discharge is the magnitude, warns once if the sign
+    # contradicts ROS), ros (negative while discharging) or positive_discharge ('auto').
+    current_sign: auto
+    # subtract the wind estimate (topic wind, world frame) so that the model sees
+    # air-relative velocity (False).
+    use_wind: false
+    # QoS reliability of the velocity, battery and wind subscriptions (depth 5,
+    # qos_profile_sensor_data otherwise) ('best_effort').
+    sensor_qos_reliability: best_effort
+    battery:
+      # energy of the full battery; used with percentage when the message has no capacity,
+      # and for counting when it has neither charge nor percentage (0 = unknown) [Wh] (0.0).
+      energy_wh: 99.9
+      # nominal pack voltage, to turn capacity (Ah) into energy (0 = the measured voltage)
+      # [V] (0.0).
+      nominal_voltage_v: 22.2
+      # fraction of the full battery energy kept in reserve, not counted as usable (0.2).
+      reserve_fraction: 0.2
+      # state of charge at start when energy is counted by integrating measured power (1.0).
+      initial_state_of_charge: 1.0
+    estimator:
+      # time constant of the smoothed measured/predicted power ratio [s] (5.0).
+      ratio_time_constant_s: 5.0
+      # lowest admitted measured/predicted ratio (the correction is clamped) (0.5).
+      ratio_min: 0.5
+      # highest admitted measured/predicted ratio (the correction is clamped) (2.0).
+      ratio_max: 2.0
+      # velocity messages faster than this are rejected as absurd [m/s] (60.0).
+      max_speed_mps: 60.0
+      # battery messages above this voltage are rejected [V] (200.0).
+      max_voltage_v: 200.0
+      # battery messages with a larger current magnitude are rejected [A] (1000.0).
+      max_current_a: 1000.0
+      # an input with no message for this long is stale: diagnostics STALE, endurance not
+      # updated [s] (2.0).
+      stale_timeout_s: 2.0
+    diagnostics:
+      # rate of the /diagnostics status [Hz] (1.0).
+      rate_hz: 1.0
+      # WARN when |measured - predicted| exceeds this fraction of predicted power (0.3).
+      residual_warn_fraction: 0.3
+      # WARN when the remaining flight time falls below this [s] (180.0).
+      time_remaining_warn_s: 180.0

@@ -1,0 +1,251 @@
+"""uav-power replay and fit on synthetic bags written with rosbags (both storages)."""
+
+import csv
+import hashlib
+import json
+import math
+from pathlib import Path
+import subprocess
+
+import numpy as np
+import pytest
+
+from uav_power_estimator.bags.synthetic import standard_segments, write_flight
+from uav_power_estimator.bags.writer import write_messages
+from uav_power_estimator.core.coefficients import coefficients_from_airframe
+from uav_power_estimator.core.config import load_config
+from uav_power_estimator.core.estimator import BatterySample, Estimator, VelocitySample
+from uav_power_estimator.core.power_model import PowerModel
+from uav_power_estimator.replay import REPLAY_COLUMNS
+
+OVERRIDE = 'model.vertical_variant=continuous'
+
+
+@pytest.fixture(scope='module')
+def truth(repo_root):
+    return load_config(repo_root / 'config' / 'paper_table1.yaml', [OVERRIDE])
+
+
+@pytest.fixture(scope='module', params=['sqlite3', 'mcap'])
+def flight(request, tmp_path_factory, truth):
+    folder = tmp_path_factory.mktemp(request.param)
+    bag = folder / 'flight'
+    write_flight(bag, PowerModel.from_config(truth), standard_segments(), storage=request.param,
+                 noise_w=2.0, seed=7)
+    return bag
+
+
+def _run(cmd, *args):
+    return subprocess.run([*cmd, *map(str, args)], capture_output=True, text=True, timeout=300)
+
+
+def _digest(folder: Path) -> str:
+    h = hashlib.sha256()
+    for path in sorted(folder.rglob('*')):
+        if path.is_file():
+            h.update(path.name.encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def test_replay_csv_and_output_bag(uav_power_cmd, repo_root, flight, tmp_path, truth):
+    before = _digest(flight)
+    out, out_bag = tmp_path / 'replay.csv', tmp_path / 'out_bag'
+    result = _run(uav_power_cmd, 'replay', flight, '--params',
+                  repo_root / 'config' / 'paper_table1.yaml', '--param', OVERRIDE, '--param',
+                  'battery.energy_wh=99.9', '--csv', out, '--bag-out', out_bag)
+    assert result.returncode == 0, result.stderr
+    assert _digest(flight) == before, 'the input bag was modified'
+    with open(out, newline='', encoding='utf-8') as stream:
+        rows = list(csv.reader(stream))
+    assert tuple(rows[0]) == REPLAY_COLUMNS
+    body = rows[1:]
+    # One row per battery message, the same as the estimator fed by hand.
+    estimator = Estimator(load_config(repo_root / 'config' / 'paper_table1.yaml',
+                                      [OVERRIDE, 'battery.energy_wh=99.9']))
+    from uav_power_estimator.bags.reader import find_topics, iter_samples, open_bag
+    expected = []
+    with open_bag(flight) as reader:
+        last = None
+        for kind, sample in iter_samples(reader, find_topics(reader, flight), flight):
+            if kind == 'velocity':
+                last = estimator.add_velocity(sample)
+            elif kind == 'battery':
+                update = estimator.add_battery(sample)
+                expected.append((sample.stamp_s, last.predicted_power_w,
+                                 update.measured_power_w, update.time_remaining_s))
+    assert len(body) == len(expected)
+    for row, (stamp, predicted, measured, time_left) in zip(body, expected):
+        assert float(row[0]) == stamp
+        assert float(row[4]) == pytest.approx(predicted, rel=1e-12)
+        assert float(row[3]) == pytest.approx(measured, rel=1e-12)
+        assert float(row[5]) == pytest.approx(time_left, rel=1e-9)
+    from rosbags.highlevel import AnyReader
+    with AnyReader([out_bag]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert counts['/power/measured'] == len(body)
+    assert counts['/endurance/time_remaining'] == len(body)
+    assert counts['/endurance/range_remaining'] == len(body)
+    assert counts['/power/predicted'] == counts['/mavros/local_position/velocity_local']
+    assert counts['/diagnostics'] > 10
+    assert counts['/mavros/local_position/pose'] > 0
+    assert 'power MAPE' in result.stdout
+
+
+def test_replay_undefined_cells_are_empty(uav_power_cmd, repo_root, tmp_path):
+    bag = tmp_path / 'b'
+    from uav_power_estimator.bags.writer import battery_state, twist_stamped
+    write_messages(bag, [
+        ('/battery', 'sensor_msgs/msg/BatteryState', 1, battery_state(1.0, 22.0, -10.0)),
+        ('/vel', 'geometry_msgs/msg/TwistStamped', 2, twist_stamped(1.05, 1, 0, 0)),
+        ('/battery', 'sensor_msgs/msg/BatteryState', 3, battery_state(1.1, 22.0, float('nan')))])
+    out = tmp_path / 'r.csv'
+    result = _run(uav_power_cmd, 'replay', bag, '--params',
+                  repo_root / 'config' / 'paper_table1.yaml', '--csv', out)
+    assert result.returncode == 0, result.stderr
+    rows = list(csv.reader(open(out, encoding='utf-8')))[1:]
+    assert rows[0][1:3] == ['', ''] and rows[0][4] == '' and rows[0][5] == ''
+    assert rows[1][3] == '' and rows[1][5] == ''
+
+
+def _bad_file(tmp_path, content: bytes) -> Path:
+    path = tmp_path / 'bad.yaml'
+    path.write_bytes(content)
+    return path
+
+
+@pytest.mark.parametrize('case', ['missing', 'empty', 'truncated', 'corrupt', 'not_a_bag',
+                                  'bad_params', 'unreadable_params', 'bad_param_value',
+                                  'unknown_param', 'bag_out_exists'])
+def test_replay_errors(uav_power_cmd, repo_root, flight, tmp_path, case):
+    params = repo_root / 'config' / 'paper_table1.yaml'
+    bag, extra = flight, []
+    if case == 'missing':
+        bag = tmp_path / 'nope'
+    elif case == 'empty':
+        bag = tmp_path / 'empty'
+        bag.mkdir()
+    elif case in ('truncated', 'corrupt'):
+        import shutil
+        bag = tmp_path / 'copy'
+        shutil.copytree(flight, bag)
+        data = next(p for p in bag.iterdir() if p.suffix in ('.db3', '.mcap'))
+        content = data.read_bytes()
+        data.write_bytes(content[:len(content) // 4] if case == 'truncated'
+                         else b'\x13' * len(content))
+    elif case == 'not_a_bag':
+        bag = tmp_path / 'file.txt'
+        bag.write_text('hello')
+    elif case == 'bad_params':
+        params = _bad_file(tmp_path, b'/**:\n  ros__parameters: [1\n')
+    elif case == 'unreadable_params':
+        params = tmp_path / 'none.yaml'
+    elif case == 'bad_param_value':
+        extra = ['--param', 'airframe.rotors=-1']
+    elif case == 'unknown_param':
+        extra = ['--param', 'airframe.propellers=4']
+    elif case == 'bag_out_exists':
+        (tmp_path / 'exists').mkdir()
+        extra = ['--bag-out', tmp_path / 'exists']
+    out = tmp_path / 'out.csv'
+    before = set(tmp_path.iterdir())
+    result = _run(uav_power_cmd, 'replay', bag, '--params', params, *extra, '--csv', out)
+    assert result.returncode == 2, result.stdout + result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and 'error' in lines[0], result.stderr
+    assert 'Traceback' not in result.stderr
+    assert not out.exists()
+    assert set(tmp_path.iterdir()) == before
+
+
+def test_fit_recovers_the_coefficients(uav_power_cmd, repo_root, flight, tmp_path, truth):
+    out, report = tmp_path / 'fitted.yaml', tmp_path / 'report.json'
+    plots = tmp_path / 'plots'
+    result = _run(uav_power_cmd, 'fit', flight, '--params',
+                  repo_root / 'config' / 'paper_table1.yaml', '--param', OVERRIDE,
+                  '--out', out, '--report', report, '--plots', plots)
+    assert result.returncode == 0, result.stderr
+    data = json.loads(report.read_text())
+    exact = coefficients_from_airframe(truth.airframe)
+    for regime, names in (('forward', ('c1', 'c2', 'c3', 'c4', 'c5')),
+                          ('ascent', ('c6', 'c7', 'c8', 'c9')),
+                          ('descent', ('c6', 'c7', 'c8', 'c9'))):
+        fit = data['regimes'][regime]['proposed']
+        assert fit['fitted'], fit['reason']
+        for name in names:
+            # Tolerance: four standard errors of the least-squares estimate (the data, not
+            # the test, decide how well each coefficient is identified).
+            true, got = getattr(exact, name), fit['coefficients'][name]
+            error = fit['standard_errors'][name]
+            assert abs(got - true) <= 4 * error, (regime, name, got, true, error)
+        for model in ('proposed', 'liu2017', 'constant'):
+            entry = data['regimes'][regime][model]
+            for key in ('n_samples', 'coefficients', 'mae_w', 'rmse_w', 'mape_pct',
+                        'binned_mae_w', 'binned_rmse_w'):
+                assert key in entry
+        assert data['regimes'][regime]['proposed']['rmse_w'] < \
+            data['regimes'][regime]['constant']['rmse_w']
+    assert set(data['optimal_speeds']) == {'forward', 'ascent', 'descent'}
+    # The fitted model predicts within 1 % of the truth over the fitted speed ranges.
+    fitted = load_config(out)
+    assert fitted.fitted is not None
+    model, reference = PowerModel.from_config(fitted), PowerModel.from_config(truth)
+    for h, v in ([(s, 0.0) for s in np.linspace(0, 14, 29)]
+                 + [(0.0, s) for s in np.linspace(0.1, 4, 20)]
+                 + [(0.0, -s) for s in np.linspace(0.1, 2.5, 13)]):
+        assert model.power(h, v)[0] == pytest.approx(reference.power(h, v)[0], rel=0.01)
+    names = {p.name for p in plots.iterdir()}
+    assert {'fig11_forward.png', 'fig9_forward.png', 'timeseries_flight.png'} <= names
+
+
+def test_fit_keeps_base_for_a_regime_without_data(uav_power_cmd, repo_root, tmp_path, truth):
+    bag = tmp_path / 'level_only'
+    segments = standard_segments(ascent=(1.0,), descent=(1.0,), seconds=20.0)
+    write_flight(bag, PowerModel.from_config(truth), segments, noise_w=2.0)
+    out, report = tmp_path / 'f.yaml', tmp_path / 'r.json'
+    result = _run(uav_power_cmd, 'fit', bag, '--params',
+                  repo_root / 'config' / 'paper_table1.yaml', '--param', OVERRIDE,
+                  '--write', 'regimes', '--out', out, '--report', report)
+    assert result.returncode == 0, result.stderr
+    data = json.loads(report.read_text())
+    ascent = data['regimes']['ascent']['proposed']
+    assert not ascent['fitted'] and 'populated bins' in ascent['reason']
+    base = coefficients_from_airframe(truth.airframe.with_payload(0.0))
+    fitted = load_config(out)
+    assert fitted.fitted.ascent.c8 == pytest.approx(base.c8)
+    assert 'not fitted' in result.stdout
+
+
+def test_fitted_file_loads_in_the_node(repo_root, flight, tmp_path, uav_power_cmd):
+    import signal
+    import sys
+    out = tmp_path / 'fitted.yaml'
+    result = _run(uav_power_cmd, 'fit', flight, '--params',
+                  repo_root / 'config' / 'paper_table1.yaml', '--out', out)
+    assert result.returncode == 0, result.stderr
+    node = subprocess.Popen([str(Path(sys.executable).parent / 'power_estimator'),
+                             '--ros-args', '--params-file', str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = ''
+    for _ in range(20):
+        line = node.stderr.readline()
+        if 'estimating with' in line or not line:
+            break
+    node.send_signal(signal.SIGINT)
+    _, rest = node.communicate(timeout=30)
+    assert 'estimating with' in line, line + rest
+    assert node.returncode == 0
+
+
+def test_fit_errors(uav_power_cmd, repo_root, tmp_path):
+    out = tmp_path / 'f.yaml'
+    result = _run(uav_power_cmd, 'fit', tmp_path / 'nope', '--params',
+                  repo_root / 'config' / 'paper_table1.yaml', '--out', out)
+    assert result.returncode == 2 and 'no such bag' in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and not out.exists()
+
+
+def test_replay_matches_estimator_math():
+    """A NaN-free sanity check of the numbers the CSV is compared against."""
+    assert math.isclose(BatterySample(1.0, 20.0, -5.0).voltage_v * 5.0, 100.0)
+    assert VelocitySample(1.0, 3.0, 4.0, 0.0).x == 3.0
