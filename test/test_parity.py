@@ -1,0 +1,87 @@
+"""Replay and live node parity: a bag replayed gives what the node gave over DDS."""
+
+import csv
+import math
+import time
+
+from geometry_msgs.msg import TwistStamped
+import pytest
+import rclpy
+from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message
+from ros_harness import Harness
+from sensor_msgs.msg import BatteryState
+
+from uav_power_estimator.bags.reader import open_bag
+from uav_power_estimator.bags.synthetic import (
+    BATTERY_TOPIC, Segment, VELOCITY_TOPIC, write_flight)
+from uav_power_estimator.core.config import config_from_mapping, read_parameter_file
+from uav_power_estimator.core.power_model import PowerModel
+from uav_power_estimator.node import PowerEstimatorNode
+from uav_power_estimator.replay import replay_bag
+
+pytestmark = pytest.mark.ros
+
+#: A short flight with changes of speed, so that the kinetic-energy term is exercised.
+SEGMENTS = [Segment(1.0, ground=True), Segment(3.0, vertical_mps=1.5), Segment(2.0),
+            Segment(3.0, horizontal_mps=6.0), Segment(2.0, horizontal_mps=11.0),
+            Segment(2.0, vertical_mps=-1.0)]
+
+
+@pytest.fixture(scope='module', autouse=True)
+def ros_context():
+    rclpy.init()
+    yield
+    rclpy.try_shutdown()
+
+
+def _bag_outputs(bag, topic):
+    with open_bag(bag) as reader:
+        connections = [c for c in reader.connections if c.topic == topic]
+        return [reader.deserialize(raw, c.msgtype).data
+                for c, _t, raw in reader.messages(connections=connections)]
+
+
+def test_replay_equals_live_node_over_dds(tmp_path, repo_root):
+    values = read_parameter_file(repo_root / 'config' / 'dji_matrice100.yaml')
+    values.update({'sensor_qos_reliability': 'reliable', 'airframe.payload_kg': 0.25})
+    config = config_from_mapping(values)
+    assert config.values['model.kinetic_energy_gain'] > 0.0
+    bag = tmp_path / 'flight'
+    # Stamps near the present, so the node's staleness clock agrees with the bag.
+    write_flight(bag, PowerModel.from_config(config), SEGMENTS, start_s=math.floor(time.time()),
+                 noise_w=5.0, seed=3)
+    replay_bag(bag, config, tmp_path / 'replay.csv', bag_out=tmp_path / 'out')
+    with open(tmp_path / 'replay.csv', newline='', encoding='utf-8') as stream:
+        rows = list(csv.DictReader(stream))
+    replay_predicted = _bag_outputs(tmp_path / 'out', '/power/predicted')
+    replay_measured = _bag_outputs(tmp_path / 'out', '/power/measured')
+    assert len(replay_measured) == len(rows) > 100
+    assert len(replay_predicted) > 500
+    assert len({round(p, 3) for p in replay_predicted}) > 5, 'a flight of varying power'
+
+    node = PowerEstimatorNode(parameter_overrides=[Parameter(k, value=v)
+                                                   for k, v in values.items()])
+    tester = Harness(extra_nodes=[node])
+    try:
+        assert tester.wait_for_matching(), 'DDS discovery did not match the topics'
+        publishers = {VELOCITY_TOPIC: (tester.velocity, TwistStamped, 'power/predicted'),
+                      BATTERY_TOPIC: (tester.battery, BatteryState, 'power/measured')}
+        with open_bag(bag) as reader:
+            connections = [c for c in reader.connections if c.topic in publishers]
+            for connection, _t, raw in reader.messages(connections=connections):
+                publisher, cls, output = publishers[connection.topic]
+                expected = len(tester.received[output]) + 1
+                publisher.publish(deserialize_message(bytes(raw), cls))
+                assert tester.spin_until(lambda: len(tester.received[output]) >= expected,
+                                         5.0), f'the node did not answer on {output}'
+        live_predicted = list(tester.received['power/predicted'])
+        live_measured = list(tester.received['power/measured'])
+    finally:
+        tester.destroy()
+        node.destroy_node()
+
+    assert live_measured == pytest.approx(replay_measured, rel=1e-12, abs=1e-9)
+    assert live_predicted == pytest.approx(replay_predicted, rel=1e-12, abs=1e-9)
+    # The CSV rows carry the same measured power as the node's topic.
+    assert [float(r['measured_power_w']) for r in rows] == pytest.approx(live_measured)
