@@ -8,6 +8,7 @@ predicted and measured power the node gave live.
 
 import contextlib
 import csv
+import dataclasses
 from dataclasses import dataclass, field
 import math
 from pathlib import Path
@@ -89,6 +90,8 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         reader = stack.enter_context(open_bag(path))
         topics = find_topics(reader, path, velocity_topic=velocity_topic,
                              battery_topic=battery_topic, wind_topic=wind_topic)
+        # The estimator does not use the height; --bag-out copies the pose unchanged.
+        topics = dataclasses.replace(topics, pose=None)
         stream = stack.enter_context(atomic_output(csv_path))
         out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
                if bag_out is not None else None)
@@ -101,15 +104,22 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
             _copy_other_topics(reader, topics, out)
         state = _ReplayState(estimator, writer, out, summary, period)
         stats = ReadStats({})
-        for kind, sample, connection, log_ns, raw in iter_records(reader, topics, path,
-                                                                  stats=stats):
-            if out is not None:
-                out.write_raw(connection.topic, connection.msgtype, log_ns,
-                              _as_cdr(reader, raw, connection.msgtype))
-            if sample is not None:
-                state.feed(kind, sample)
-            if bar is not None:
-                bar.update(1)
+        records = iter_records(reader, topics, path, stats=stats)
+        if out is None and bar is None:
+            # The hot loop of a plain replay: no output bag, no progress bar.
+            handlers = state.handlers
+            for kind, sample, _connection, _log_ns, _raw in records:
+                if sample is not None:
+                    handlers[kind](sample)
+        else:
+            for kind, sample, connection, log_ns, raw in records:
+                if out is not None:
+                    out.write_raw(connection.topic, connection.msgtype, log_ns,
+                                  _as_cdr(reader, raw, connection.msgtype))
+                if sample is not None:
+                    state.feed(kind, sample)
+                if bar is not None:
+                    bar.update(1)
         state.finish()
     summary.messages = dict(stats.messages)
     summary.undecodable = stats.undecodable
@@ -135,6 +145,10 @@ def _copy_other_topics(reader, topics, out) -> None:
                       _as_cdr(reader, raw, connection.msgtype))
 
 
+def _ignore(_sample: object) -> None:
+    """Handle a sample the estimator does not use (the pose)."""
+
+
 class _ReplayState:
     """Feeds the estimator, writes rows and output messages, accumulates the summary."""
 
@@ -150,17 +164,13 @@ class _ReplayState:
         self.previous = None
         self.ape_sum = 0.0
         self.ape_count = 0
+        self.handlers = {'velocity': self._velocity, 'battery': self._battery,
+                         'wind': self.estimator.add_wind, 'pose': _ignore}
 
     def feed(self, kind: str, sample) -> None:
-        log_s = sample.received_s
         if self.out is not None:
-            self._diagnostics_until(log_s)
-        if kind == 'velocity':
-            self._velocity(sample)
-        elif kind == 'battery':
-            self._battery(sample)
-        elif kind == 'wind':
-            self.estimator.add_wind(sample)
+            self._diagnostics_until(sample.received_s)
+        self.handlers[kind](sample)
 
     def _velocity(self, sample: VelocitySample) -> None:
         update = self.estimator.add_velocity(sample)

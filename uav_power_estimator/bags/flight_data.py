@@ -1,6 +1,8 @@
 """Turn a recorded flight into aligned samples for fitting, through the node's estimator."""
 
+from array import array
 from dataclasses import dataclass
+import math
 from pathlib import Path
 from typing import Dict, Optional, Union
 
@@ -43,9 +45,10 @@ def read_flight(path: Union[str, Path], config: ModelConfig, *,
     :raises BagError: for unusable bags or topics.
     """
     estimator = Estimator(config)
-    velocity = ([], [], [])
-    battery = ([], [])
-    pose = ([], [])
+    # Compact float arrays (8 bytes a value): a 10-hour bag at 50 Hz holds 43 MB of velocity.
+    velocity = (array('d'), array('d'), array('d'))
+    battery = (array('d'), array('d'))
+    pose = (array('d'), array('d'))
     stats = ReadStats({})
     with open_bag(path) as reader:
         topics = find_topics(reader, path, velocity_topic=velocity_topic,
@@ -65,10 +68,10 @@ def read_flight(path: Union[str, Path], config: ModelConfig, *,
                     battery[1].append(update.measured_power_w)
             elif kind == 'wind':
                 estimator.add_wind(sample)
-            elif kind == 'pose' and np.isfinite(sample.z) and np.isfinite(sample.stamp_s):
+            elif kind == 'pose' and math.isfinite(sample.z) and math.isfinite(sample.stamp_s):
                 pose[0].append(sample.stamp_s)
                 pose[1].append(sample.z)
-    has_pose = bool(pose[0])
+    has_pose = len(pose[0]) > 0
     samples = align(np.asarray(velocity[0]), np.asarray(velocity[1]), np.asarray(velocity[2]),
                     np.asarray(battery[0]), np.asarray(battery[1]),
                     weight_n=config.airframe.weight_n,

@@ -12,7 +12,7 @@ import contextlib
 from dataclasses import dataclass
 from pathlib import Path
 import struct
-from typing import Dict, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import Dict, Iterator, List, NamedTuple, Optional, Sequence, Tuple, Union
 
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
@@ -31,6 +31,7 @@ TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
 _UINT32 = struct.Struct('<I')
 _STAMP = struct.Struct('<iI')
+_HEAD = struct.Struct('<iII')
 _VEC3 = struct.Struct('<3d')
 _BATTERY = struct.Struct('<7f')
 
@@ -39,8 +40,7 @@ class BagError(Exception):
     """A bag cannot be used; the message is one line naming the bag and the cause."""
 
 
-@dataclass(frozen=True)
-class PoseSample:
+class PoseSample(NamedTuple):
     """Height of the vehicle: the z of a PoseStamped, in metres."""
 
     stamp_s: float
@@ -155,15 +155,13 @@ def _aligned(offset: int, size: int) -> int:
     return offset + (-(offset - 4)) % size
 
 
-def _little_endian_cdr(raw: memoryview) -> bool:
-    return len(raw) >= 16 and raw[0] == 0 and raw[1] == 1
-
-
 def decode_velocity(raw: memoryview, received_s: float) -> VelocitySample:
     """Decode a TwistStamped's stamp and linear velocity from little-endian CDR."""
-    stamp, offset = _header(raw)
-    x, y, z = _VEC3.unpack_from(raw, _aligned(offset, 8))
-    return VelocitySample(stamp, x, y, z, received_s)
+    # The hot path of replay and fit: one unpack for the stamp and the frame_id length.
+    sec, nanosec, length = _HEAD.unpack_from(raw, 4)
+    offset = 16 + length
+    x, y, z = _VEC3.unpack_from(raw, offset + (4 - offset) % 8)
+    return VelocitySample(sec + nanosec * 1e-9, x, y, z, received_s)
 
 
 def decode_battery(raw: memoryview, received_s: float) -> BatterySample:
@@ -237,29 +235,35 @@ def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
         kinds[topics.pose.id] = 'pose'
     if topics.wind is not None:
         kinds[topics.wind.id] = 'wind'
+    decoders = {cid: (kind, _DECODERS[kind]) for cid, kind in kinds.items()}
     fast = reader.is2
+    counts: Dict[str, int] = dict.fromkeys(kinds.values(), 0)
+    undecodable = 0
     try:
         for connection, timestamp, raw in reader.messages(connections=topics.connections()):
-            kind = kinds[connection.id]
+            kind, decode = decoders[connection.id]
             received = timestamp * 1e-9
-            view = memoryview(raw)
             try:
-                if fast and _little_endian_cdr(view):
-                    sample = _DECODERS[kind](view, received)
+                # Little-endian CDR (encapsulation 0x0001) goes to the field decoders.
+                if fast and len(raw) >= 16 and raw[1] == 1 and raw[0] == 0:
+                    sample = decode(raw, received)
                 else:
                     sample = _from_message(kind, reader.deserialize(raw, connection.msgtype),
                                            received)
+                counts[kind] += 1
             except (struct.error, ValueError, IndexError, AssertionError, TypeError,
                     KeyError):
                 sample = None
-            if stats is not None:
-                if sample is None:
-                    stats.undecodable += 1
-                else:
-                    stats.messages[kind] = stats.messages.get(kind, 0) + 1
+                undecodable += 1
             yield kind, sample, connection, timestamp, raw
     except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as error:
         raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
+    finally:
+        if stats is not None:
+            for kind, count in counts.items():
+                if count:
+                    stats.messages[kind] = stats.messages.get(kind, 0) + count
+            stats.undecodable += undecodable
 
 
 def iter_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path], *,

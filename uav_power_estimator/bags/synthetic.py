@@ -54,9 +54,13 @@ def standard_segments(*, forward: Sequence[float] = (2, 4, 6, 8, 10, 12, 14),
 def flight_messages(model: PowerModel, segments: Sequence[Segment], *,
                     start_s: float = 1_700_000_000.0, velocity_hz: float = 50.0,
                     battery_hz: float = 10.0, noise_w: float = 3.0, voltage_v: float = 22.2,
-                    ground_power_w: float = 20.0, seed: int = 0
+                    ground_power_w: float = 20.0, seed: int = 0, pose: bool = True
                     ) -> Iterator[Tuple[str, str, int, object]]:
-    """Yield ``(topic, msgtype, log time ns, message)`` of a flight, in log order."""
+    """
+    Yield ``(topic, msgtype, log time ns, message)`` of a flight, in log order.
+
+    ``pose`` adds a PoseStamped height at the velocity rate.
+    """
     rng = np.random.default_rng(seed)
     t, height, heading = start_s, 0.0, 0.3
     vel_dt, bat_dt = 1.0 / velocity_hz, 1.0 / battery_hz
@@ -69,8 +73,9 @@ def flight_messages(model: PowerModel, segments: Sequence[Segment], *,
             log_ns = int(round(t * 1e9))
             yield (VELOCITY_TOPIC, 'geometry_msgs/msg/TwistStamped', log_ns,
                    twist_stamped(t, h * math.cos(heading), h * math.sin(heading), v))
-            yield (POSE_TOPIC, 'geometry_msgs/msg/PoseStamped', log_ns + 1000,
-                   pose_stamped(t, 0.0, 0.0, height))
+            if pose:
+                yield (POSE_TOPIC, 'geometry_msgs/msg/PoseStamped', log_ns + 1000,
+                       pose_stamped(t, 0.0, 0.0, height))
             if t >= next_battery - 1e-9:
                 power = (ground_power_w if segment.ground
                          else model.power(h, v)[0]) + rng.normal(0.0, noise_w)

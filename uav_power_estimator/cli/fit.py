@@ -13,10 +13,8 @@ from .common import add_params_arguments, UsageError
 from .replay import add_topic_arguments, flight_config
 from ..atomic import atomic_output
 from ..bags.flight_data import FlightData, read_flight
-from ..core.calibration import calibrate
 from ..core.config import config_from_mapping, read_parameter_file
 from ..core.dataset import airborne_mask, concatenate, Thresholds
-from ..core.fitting import FitOptions
 from ..core.power_model import PowerModel
 from ..core.yamlfile import write_parameter_file
 
@@ -103,6 +101,9 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError('no airborne samples in the bags')
     base = config_from_mapping(dict(base_values, **_overrides(args)), source=str(args.params))
     thresholds = Thresholds(args.hover_speed, args.level_speed, args.vertical_only_speed)
+    # scipy.optimize takes 0.4 s to import: only ``fit`` pays for it.
+    from ..core.calibration import calibrate
+    from ..core.fitting import FitOptions
     options = FitOptions(variant=base.vertical_variant, loss=args.loss)
     result = calibrate(samples, base, options=options, thresholds=thresholds,
                        write=args.write)

@@ -10,7 +10,6 @@ from typing import Callable, Dict
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import minimize_scalar
 
 from .airframe import Airframe
 from .gong import max_valid_descent_speed, total_power
@@ -51,17 +50,31 @@ class OptimalSpeeds:
     upper_bound_mps: float
 
 
-def _refine(objective: Callable[[float], float], grid: FloatArray, values: FloatArray
-            ) -> float:
+def _refine(objective: Callable[[FloatArray], FloatArray], grid: FloatArray,
+            values: FloatArray, *, tolerance: float = 1e-7, points: int = 41) -> float:
+    """
+    Return the minimiser of ``objective`` near the best grid point, by repeated zooming.
+
+    Each round evaluates ``points`` speeds (vectorised) across the two grid cells beside
+    the best point and keeps the cells around the new best, until they are narrower than
+    ``tolerance``. Vectorised zooming keeps scipy.optimize (0.4 s to import) off the
+    estimator's start-up path.
+    """
     best = int(np.nanargmin(values))
-    low = grid[max(best - 1, 0)]
-    high = grid[min(best + 1, grid.size - 1)]
-    if high <= low:
-        return float(grid[best])
-    result = minimize_scalar(objective, bounds=(low, high), method='bounded',
-                             options={'xatol': 1e-6})
-    candidate = float(result.x)
-    return candidate if objective(candidate) <= values[best] else float(grid[best])
+    best_x, best_value = float(grid[best]), float(values[best])
+    low = float(grid[max(best - 1, 0)])
+    high = float(grid[min(best + 1, grid.size - 1)])
+    while high - low > tolerance:
+        xs = np.linspace(low, high, points)
+        ys = objective(xs)
+        if not np.any(np.isfinite(ys)):
+            break
+        i = int(np.nanargmin(ys))
+        if ys[i] <= best_value:
+            best_x, best_value = float(xs[i]), float(ys[i])
+        step = xs[1] - xs[0]
+        low, high = max(low, best_x - step), min(high, best_x + step)
+    return best_x
 
 
 def optimal_speeds(power_curve: PowerCurve, upper_bound_mps: float, *,
@@ -69,27 +82,31 @@ def optimal_speeds(power_curve: PowerCurve, upper_bound_mps: float, *,
     """
     Minimise power and energy per metre of ``power_curve`` over [0, upper bound].
 
-    A dense grid finds the basin, then a bounded scalar minimisation refines it, so a
+    A dense grid finds the basin, then vectorised zooming refines it to 1e-7 m/s, so a
     minimum at either end of the interval is found too.
     """
     grid = np.linspace(0.0, upper_bound_mps, samples)
     power = np.asarray(power_curve(grid), dtype=np.float64)
 
+    def power_of(v: FloatArray) -> FloatArray:
+        return np.asarray(power_curve(np.asarray(v, dtype=np.float64)), dtype=np.float64)
+
+    def epm_of(v: FloatArray) -> FloatArray:
+        v = np.asarray(v, dtype=np.float64)
+        with np.errstate(divide='ignore', invalid='ignore'):
+            return np.where(v > 0.0, power_of(v) / np.where(v > 0.0, v, 1.0), np.inf)
+
     def power_at(v: float) -> float:
-        return float(power_curve(np.asarray([v]))[0])
+        return float(power_of(np.asarray([v]))[0])
 
-    def epm_at(v: float) -> float:
-        return power_at(v) / v if v > 0.0 else float('inf')
-
-    endurance_speed = _refine(power_at, grid, power)
+    endurance_speed = _refine(power_of, grid, power)
     moving = grid[1:]
-    epm = power[1:] / moving
-    range_speed = _refine(epm_at, moving, epm)
+    range_speed = _refine(epm_of, moving, power[1:] / moving)
     return OptimalSpeeds(
         max_endurance_speed_mps=endurance_speed,
         max_endurance_power_w=power_at(endurance_speed),
         max_range_speed_mps=range_speed,
-        max_range_energy_per_metre_j=epm_at(range_speed),
+        max_range_energy_per_metre_j=power_at(range_speed) / range_speed,
         max_range_power_w=power_at(range_speed),
         upper_bound_mps=float(upper_bound_mps),
     )

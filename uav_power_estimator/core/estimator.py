@@ -18,7 +18,7 @@ Bad samples are rejected and counted by reason, never raised.
 from collections import deque
 from dataclasses import dataclass, field
 import math
-from typing import Deque, Dict, Optional, Tuple
+from typing import Deque, Dict, NamedTuple, Optional, Tuple
 
 from .config import ModelConfig
 from .energy import optimal_speeds
@@ -36,8 +36,7 @@ _SENTINEL_TOLERANCE = 1e-6
 ENERGY_SOURCES = ('charge', 'percentage_capacity', 'percentage_configured', 'counted')
 
 
-@dataclass(frozen=True)
-class VelocitySample:
+class VelocitySample(NamedTuple):
     """
     A velocity measurement in the world frame of ``velocity_frame`` (ENU or NED).
 
@@ -55,8 +54,7 @@ class VelocitySample:
     received_s: float = NAN
 
 
-@dataclass(frozen=True)
-class WindSample:
+class WindSample(NamedTuple):
     """A wind (air mass velocity) estimate in the same world frame, m/s."""
 
     stamp_s: float
@@ -66,8 +64,7 @@ class WindSample:
     received_s: float = NAN
 
 
-@dataclass(frozen=True)
-class BatterySample:
+class BatterySample(NamedTuple):
     """
     A battery measurement; NaN fields are unmeasured (sensor_msgs/BatteryState).
 
@@ -92,8 +89,7 @@ class BatterySample:
     received_s: float = NAN
 
 
-@dataclass(frozen=True)
-class VelocityUpdate:
+class VelocityUpdate(NamedTuple):
     """
     The result of an accepted velocity sample.
 
@@ -115,8 +111,7 @@ class VelocityUpdate:
     air_vertical_speed_mps: float = math.nan
 
 
-@dataclass(frozen=True)
-class BatteryUpdate:
+class BatteryUpdate(NamedTuple):
     """
     The result of an accepted battery sample.
 
@@ -217,35 +212,48 @@ class Estimator:
         self._acceleration_window_s = float(config.values.get('model.acceleration_window_s',
                                                               1.0))
         self._mass_kg = config.airframe.mass_kg + config.airframe.payload_kg
+        self._max_speed2 = self.settings.max_speed_mps ** 2
+        self._up_sign = 1.0 if self.settings.velocity_frame == 'enu' else -1.0
 
     # --- velocity ---------------------------------------------------------------------
 
     def add_velocity(self, sample: VelocitySample) -> Optional[VelocityUpdate]:
         """Predict the power at a velocity; return None (and count why) if rejected."""
-        reason = self._velocity_problem(sample)
+        # The hot path of the node and of replay (one call per velocity message): checks
+        # are inlined, settings are read from attributes cached by reconfigure().
+        stamp, x, y = sample.stamp_s, sample.x, sample.y
+        up = sample.z * self._up_sign
+        speed2 = x * x + y * y + up * up
+        reason = ''
+        if not math.isfinite(speed2 + stamp) and not _finite(stamp, x, y, up):
+            reason = 'non_finite'
+        elif stamp <= 0.0:
+            reason = 'zero_stamp'
+        elif speed2 > self._max_speed2:
+            reason = 'absurd_speed'
+        elif self._last_velocity is not None and stamp <= self._last_velocity[0]:
+            reason = ('duplicate_stamp' if stamp == self._last_velocity[0]
+                      else 'out_of_order')
         if reason:
             self._counts.reject('velocity', reason)
             self._velocity_last_rejected = True
             return None
-        s = self.settings
-        up = sample.z if s.velocity_frame == 'enu' else -sample.z
-        air_x, air_y, air_up = sample.x, sample.y, up
+        ground_horizontal = math.hypot(x, y)
+        air_horizontal, air_up = ground_horizontal, up
         wind = self._wind
-        if s.use_wind and wind is not None and \
-                abs(sample.stamp_s - wind.stamp_s) <= s.stale_timeout_s:
-            wind_up = wind.z if s.velocity_frame == 'enu' else -wind.z
-            air_x, air_y, air_up = air_x - wind.x, air_y - wind.y, air_up - wind_up
-        air_horizontal = math.hypot(air_x, air_y)
+        if wind is not None and self.settings.use_wind and \
+                abs(stamp - wind.stamp_s) <= self.settings.stale_timeout_s:
+            air_horizontal = math.hypot(x - wind.x, y - wind.y)
+            air_up = up - wind.z * self._up_sign
         power, inside = self.model.power(air_horizontal, air_up)
         if self._kinetic_gain > 0.0:
-            power += self._kinetic_power(sample.stamp_s, sample.x, sample.y, up)
+            power += self._kinetic_power(stamp, x, y, up)
         if not inside:
             self._outside_domain += 1
-        update = VelocityUpdate(power, math.hypot(sample.x, sample.y), up, inside,
-                                air_horizontal, air_up)
-        self._last_velocity = (sample.stamp_s, update)
-        self._velocity_received = (sample.received_s if math.isfinite(sample.received_s)
-                                   else sample.stamp_s)
+        update = VelocityUpdate(power, ground_horizontal, up, inside, air_horizontal, air_up)
+        self._last_velocity = (stamp, update)
+        received = sample.received_s
+        self._velocity_received = received if math.isfinite(received) else stamp
         self._velocity_last_rejected = False
         self._interval_power_sum += power
         self._interval_count += 1
@@ -265,22 +273,6 @@ class Estimator:
             return 0.0
         a_dot_v = ((x - x0) * x + (y - y0) * y + (up - z0) * up) / dt
         return self._kinetic_gain * self._mass_kg * a_dot_v
-
-    def _velocity_problem(self, sample: VelocitySample) -> str:
-        if not _finite(sample.stamp_s, sample.x, sample.y, sample.z):
-            return 'non_finite'
-        if sample.stamp_s <= 0.0:
-            return 'zero_stamp'
-        if math.sqrt(sample.x ** 2 + sample.y ** 2 + sample.z ** 2) > \
-                self.settings.max_speed_mps:
-            return 'absurd_speed'
-        if self._last_velocity is not None:
-            last = self._last_velocity[0]
-            if sample.stamp_s == last:
-                return 'duplicate_stamp'
-            if sample.stamp_s < last:
-                return 'out_of_order'
-        return ''
 
     # --- wind -------------------------------------------------------------------------
 

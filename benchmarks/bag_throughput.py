@@ -1,0 +1,116 @@
+#!/usr/bin/env python3
+"""
+Time ``uav-power replay`` and ``uav-power fit`` on a 1-hour bag against a plain rosbags loop.
+
+The bag: one hour of a synthetic flight (repeated hover, level, climb and descent segments)
+with velocity at 50 Hz and battery at 10 Hz, about 216,000 messages, written with rosbags.
+The baseline, run in the same session: a plain loop that reads every message with
+``AnyReader.messages`` and deserialises it with ``AnyReader.deserialize``. Each command runs
+in its own process, so that its peak resident memory (ru_maxrss) is its own; the rounds
+alternate baseline and tools so that the noise of the machine falls on both.
+
+Usage: python benchmarks/bag_throughput.py [--hours H] [--storage sqlite3|mcap] [--rounds N]
+"""
+
+import argparse
+import os
+from pathlib import Path
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Dict, List, Tuple
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from uav_power_estimator.bags.synthetic import standard_segments, write_flight  # noqa: E402
+from uav_power_estimator.core.config import load_config  # noqa: E402
+from uav_power_estimator.core.power_model import PowerModel  # noqa: E402
+
+PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
+BIN = Path(sys.executable).parent
+
+BASELINE = """
+import sys
+from pathlib import Path
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import get_typestore, Stores
+count = 0
+with AnyReader([Path(sys.argv[1])], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+    for connection, _t, raw in r.messages():
+        r.deserialize(raw, connection.msgtype)
+        count += 1
+print(count)
+"""
+
+
+def write_bag(path: Path, hours: float, storage: str) -> Tuple[int, float]:
+    """Write the benchmark bag; return (messages, seconds of flight)."""
+    model = PowerModel.from_config(load_config(PARAMS))
+    lap = standard_segments()
+    lap_s = sum(segment.duration_s for segment in lap)
+    laps = max(1, round(hours * 3600.0 / lap_s))
+    write_flight(path, model, lap * laps, storage=storage, pose=False)
+    seconds = laps * lap_s
+    return int(seconds * 50 + seconds * 10), seconds
+
+
+def run(command: List[str]) -> Tuple[float, float]:
+    """Run a command in a fresh child; return (wall seconds, that child's peak RSS in MB)."""
+    # RUSAGE_CHILDREN is the maximum over every child waited for, so each command runs
+    # under a wrapper process of its own that reports the peak of its single child.
+    wrapper = [sys.executable, '-c',
+               'import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, '
+               'stdout=subprocess.DEVNULL); print(resource.getrusage('
+               'resource.RUSAGE_CHILDREN).ru_maxrss)'] + command
+    started = time.perf_counter()
+    output = subprocess.run(wrapper, check=True, capture_output=True, text=True).stdout
+    return time.perf_counter() - started, int(output.split()[-1]) / 1024.0
+
+
+def main() -> int:
+    """Write the bag, time each command over the rounds and print the figures."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--hours', type=float, default=1.0)
+    parser.add_argument('--storage', choices=('sqlite3', 'mcap'), default='sqlite3')
+    parser.add_argument('--rounds', type=int, default=3)
+    args = parser.parse_args()
+    env_note = os.environ.get('ROS_DOMAIN_ID', 'unset')
+    with tempfile.TemporaryDirectory() as work_dir:
+        work = Path(work_dir)
+        bag = work / 'hour'
+        started = time.perf_counter()
+        messages, seconds = write_bag(bag, args.hours, args.storage)
+        size = sum(f.stat().st_size for f in bag.iterdir()) / 1e6
+        print(f'bag: {messages} messages, {seconds / 3600:.2f} h of flight, {size:.0f} MB '
+              f'({args.storage}), written in {time.perf_counter() - started:.1f} s')
+        commands: Dict[str, List[str]] = {
+            'plain AnyReader loop': [sys.executable, '-c', BASELINE, str(bag)],
+            'uav-power replay': [str(BIN / 'uav-power'), 'replay', str(bag), '--params',
+                                 str(PARAMS), '--csv', str(work / 'replay.csv')],
+            'uav-power fit': [str(BIN / 'uav-power'), 'fit', str(bag), '--params',
+                              str(PARAMS), '--out', str(work / 'fitted.yaml'),
+                              '--report', str(work / 'report.json')],
+        }
+        times: Dict[str, List[float]] = {name: [] for name in commands}
+        memory: Dict[str, float] = dict.fromkeys(commands, 0.0)
+        for _ in range(args.rounds):
+            for name, command in commands.items():
+                elapsed, peak = run(command)
+                times[name].append(elapsed)
+                memory[name] = max(memory[name], peak)
+    base = statistics.median(times['plain AnyReader loop'])
+    print(f'{"command":22s} {"median s":>9s} {"msg/s":>9s} {"x plain loop":>13s} '
+          f'{"peak RSS MB":>12s}   (rounds: {args.rounds}, ROS_DOMAIN_ID {env_note})')
+    for name in commands:
+        median = statistics.median(times[name])
+        print(f'{name:22s} {median:9.2f} {messages / median:9.0f} {median / base:13.2f} '
+              f'{memory[name]:12.0f}')
+    print('goals: replay <= 1.0x, fit <= 1.5x the plain loop; memory well under 300 MB')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
