@@ -43,6 +43,8 @@ from uav_power_estimator.core.config import (  # noqa: E402
     config_from_mapping, read_parameter_file)
 from uav_power_estimator.core.dataset import (  # noqa: E402
     AlignedFlight, classify, concatenate, speed_bins)
+from uav_power_estimator.core.evaluation import (  # noqa: E402
+    flight_errors, metric_mask, MIN_HEIGHT_M)
 from uav_power_estimator.core.fitting import FitOptions, predict_proposed  # noqa: E402
 from uav_power_estimator.core.liu2017 import liu2017_power  # noqa: E402
 from uav_power_estimator.core.yamlfile import write_parameter_file  # noqa: E402
@@ -51,8 +53,6 @@ from uav_power_estimator.datasets.cmu_m100 import (  # noqa: E402
 from uav_power_estimator.replay import replay_bag  # noqa: E402
 
 BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
-MIN_HEIGHT_M = 7.0
-DROPOUT_FRACTION = 0.2
 GROUND_TESTS = range(211, 220)
 SEEN_ROUTES = ('5', 'Hover Test')
 
@@ -60,24 +60,6 @@ SEEN_ROUTES = ('5', 'Hover Test')
 def is_evaluation(flight: int, route: str) -> bool:
     """Return whether a flight is for evaluation (the split rule of the docstring)."""
     return flight % 5 == 0 or route not in SEEN_ROUTES
-
-
-def metric_mask(samples: AlignedFlight) -> np.ndarray:
-    """Select samples more than 7 m above take-off that are not current-sensor dropouts."""
-    high = np.nan_to_num(samples.height_m, nan=-np.inf) > MIN_HEIGHT_M
-    if not np.any(high):
-        return high
-    median = float(np.median(samples.measured_power_w[high]))
-    return high & (samples.measured_power_w > DROPOUT_FRACTION * median)
-
-
-def flight_errors(stamp: np.ndarray, measured: np.ndarray, predicted: np.ndarray):
-    """Return (MAPE %, energy error %) of one flight."""
-    mape = float(np.mean(np.abs(predicted - measured) / measured) * 100.0)
-    dt = np.diff(stamp)
-    energy_m = float(np.sum(0.5 * (measured[1:] + measured[:-1]) * dt))
-    energy_p = float(np.sum(0.5 * (predicted[1:] + predicted[:-1]) * dt))
-    return mape, abs(energy_p - energy_m) / energy_m * 100.0
 
 
 def _convert(data: Path, work: Path, sheet) -> Dict[int, Path]:

@@ -14,7 +14,7 @@ from .replay import add_topic_arguments, flight_config
 from ..atomic import atomic_output
 from ..bags.flight_data import FlightData, read_flight
 from ..core.config import config_from_mapping, read_parameter_file
-from ..core.dataset import airborne_mask, concatenate, Thresholds
+from ..core.dataset import airborne_mask, concatenate, Thresholds, without_dropouts
 from ..core.power_model import PowerModel
 from ..core.yamlfile import write_parameter_file
 
@@ -40,6 +40,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--ground-power-fraction', type=float, default=0.5, metavar='F',
                         help='without a pose topic: samples below this fraction of the '
                              "model's hover power are on the ground (default 0.5)")
+    parser.add_argument('--dropout-fraction', type=float, default=0.2, metavar='F',
+                        help='airborne samples below this fraction of the median airborne '
+                             'power are current-sensor dropouts, left out (default 0.2; '
+                             '0 keeps all)')
     parser.add_argument('--hover-speed', type=float, default=Thresholds.hover_speed_mps,
                         help='hover: horizontal speed below this, m/s (default 0.5)')
     parser.add_argument('--level-speed', type=float, default=Thresholds.level_speed_mps,
@@ -74,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f'{option} {path}: folder does not exist')
     for value, option in ((args.min_height, '--min-height'),
                           (args.ground_power_fraction, '--ground-power-fraction'),
+                          (args.dropout_fraction, '--dropout-fraction'),
                           (args.hover_speed, '--hover-speed'),
                           (args.level_speed, '--level-speed'),
                           (args.vertical_only_speed, '--vertical-only-speed')):
@@ -90,12 +95,14 @@ def run(args: argparse.Namespace) -> int:
         hover = PowerModel.from_config(config).hover_power_w
         mask = airborne_mask(flight.samples, hover_power_w=hover, min_height_m=args.min_height,
                              ground_power_fraction=args.ground_power_fraction)
+        in_air = int(mask.sum())
+        mask = without_dropouts(flight.samples, mask, fraction=args.dropout_fraction)
         flights.append(flight)
         airborne.append(flight.samples.select(mask))
         how = (f'height > {args.min_height:g} m' if flight.has_pose
                else f'power > {args.ground_power_fraction:g} x hover ({hover:.0f} W)')
-        print(f'{bag}: {len(flight.samples)} samples, {int(mask.sum())} airborne ({how})',
-              file=sys.stderr)
+        print(f'{bag}: {len(flight.samples)} samples, {in_air} airborne ({how}), '
+              f'{in_air - int(mask.sum())} current dropouts left out', file=sys.stderr)
     samples = concatenate(airborne)
     if len(samples) == 0:
         raise UsageError('no airborne samples in the bags')
@@ -112,7 +119,8 @@ def run(args: argparse.Namespace) -> int:
                               'height_from_pose': f.has_pose}
                              for f, a in zip(flights, airborne)]
     result.report['ground_exclusion'] = {'min_height_m': args.min_height,
-                                         'ground_power_fraction': args.ground_power_fraction}
+                                         'ground_power_fraction': args.ground_power_fraction,
+                                         'dropout_fraction': args.dropout_fraction}
     values = dict(base_values, **_overrides(args))
     values.update(result.values)
     values['airframe.payload_kg'] = base_values.get('airframe.payload_kg', 0.0)

@@ -122,6 +122,27 @@ def align(velocity_stamp_s: FloatArray, horizontal_speed_mps: FloatArray,
     return flight.select(keep)
 
 
+def without_dropouts(flight: AlignedFlight, mask: NDArray[np.bool_], *,
+                     fraction: float = 0.2) -> NDArray[np.bool_]:
+    """
+    Return ``mask`` less the current-sensor dropouts among its samples.
+
+    A dropout is a sample whose measured power is below ``fraction`` of the median over
+    ``mask``: no multi-rotor stays aloft on a fifth of its cruise power, but current
+    sensors do read 0 A for a moment (the CMU Matrice 100 flights have such readings).
+    ``fraction`` 0 keeps every sample.
+
+    :param flight: one flight's aligned samples.
+    :param mask: the samples in the air.
+    :param fraction: the fraction of the median power below which a sample is a dropout.
+    """
+    mask = np.asarray(mask, dtype=bool)
+    if fraction <= 0.0 or not np.any(mask):
+        return mask
+    median = float(np.median(flight.measured_power_w[mask]))
+    return mask & (flight.measured_power_w > fraction * median)
+
+
 def airborne_mask(flight: AlignedFlight, *, hover_power_w: float,
                   min_height_m: float = 1.0, ground_power_fraction: float = 0.5
                   ) -> NDArray[np.bool_]:

@@ -1,0 +1,58 @@
+"""
+The evaluation protocol on real flights: which samples count, and the per-flight errors.
+
+Used by ``benchmarks/cmu_m100.py`` and the tests of the shipped sample, so that the numbers
+in the README and the tests come from one definition:
+
+- only samples more than 7 m above take-off count (Choudhry et al., ICRA 2021, on the
+  CMU Matrice 100 data);
+- samples whose measured power is below a fifth of the flight's median airborne power
+  are current-sensor dropouts (no quadcopter stays aloft on a fifth of its cruise power)
+  and are left out for every model alike;
+- power MAPE is the mean of |predicted - measured| / measured over a flight's samples;
+- the energy error is |E_predicted - E_measured| / E_measured, both integrated by the
+  trapezoid rule over the same samples.
+"""
+
+from typing import Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .dataset import AlignedFlight, without_dropouts
+
+#: Samples count from this height above take-off, m.
+MIN_HEIGHT_M = 7.0
+#: Below this fraction of the flight's median airborne power a sample is a dropout.
+DROPOUT_FRACTION = 0.2
+
+
+def metric_mask(samples: AlignedFlight, *, min_height_m: float = MIN_HEIGHT_M,
+                dropout_fraction: float = DROPOUT_FRACTION) -> NDArray[np.bool_]:
+    """
+    Select the samples that count: above ``min_height_m`` and not a current dropout.
+
+    :param samples: one flight's aligned samples, with heights.
+    :param min_height_m: the height above take-off from which samples count.
+    :param dropout_fraction: below this fraction of the median power, a dropout.
+    """
+    high = np.nan_to_num(samples.height_m, nan=-np.inf) > min_height_m
+    return without_dropouts(samples, high, fraction=dropout_fraction)
+
+
+def flight_errors(stamp_s: NDArray[np.float64], measured_w: NDArray[np.float64],
+                  predicted_w: NDArray[np.float64]) -> Tuple[float, float]:
+    """
+    Return one flight's (power MAPE %, energy error %).
+
+    :param stamp_s: sample stamps, increasing.
+    :param measured_w: measured power at those stamps.
+    :param predicted_w: predicted power at those stamps.
+    """
+    measured = np.asarray(measured_w, dtype=np.float64)
+    predicted = np.asarray(predicted_w, dtype=np.float64)
+    mape = float(np.mean(np.abs(predicted - measured) / measured) * 100.0)
+    dt = np.diff(np.asarray(stamp_s, dtype=np.float64))
+    energy_measured = float(np.sum(0.5 * (measured[1:] + measured[:-1]) * dt))
+    energy_predicted = float(np.sum(0.5 * (predicted[1:] + predicted[:-1]) * dt))
+    return mape, abs(energy_predicted - energy_measured) / energy_measured * 100.0
