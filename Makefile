@@ -15,7 +15,22 @@ $(STAMP): $(BIN)/python setup.py setup.cfg package.xml
 	$(BIN)/python -m pip install --quiet -e '.[ros,dev]'
 	touch $(STAMP)
 
+# The main job on the bundled sample (data/sample, CMU Matrice 100 flights, CC BY 4.0): the
+# live node fed a recorded flight over DDS (shared memory, localhost only), the offline
+# replay of the same flight, a refit on the sample, and the paper's simulation study.
+SAMPLE := data/sample
+DDS_LOCAL := FASTDDS_BUILTIN_TRANSPORTS=SHM ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+
 demo: $(STAMP)
+	mkdir -p out
+	$(DDS_LOCAL) $(BIN)/uav-power demo --bag $(SAMPLE)/flight_110 \
+		--params config/dji_matrice100.yaml --rate 10 --seconds 12
+	rm -rf out/replay_flight_110
+	$(BIN)/uav-power replay $(SAMPLE)/flight_110 --params config/dji_matrice100.yaml \
+		--csv out/replay_flight_110.csv --bag-out out/replay_flight_110
+	$(BIN)/uav-power fit $(SAMPLE)/flight_* --params config/dji_matrice100_base.yaml \
+		--min-height 7 --write generic --out out/fitted_sample.yaml \
+		--report out/fit_report.json --plots out/plots
 	$(BIN)/uav-power study --params config/paper_table1.yaml --out out/study
 	$(BIN)/uav-power curve --params config/paper_table1.yaml --regime forward \
 		--speeds 0:15:0.5 --rotors 4,6,8,10,12 --csv out/forward.csv --plot out/forward.png
@@ -28,6 +43,7 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/model_throughput.py
+	$(BIN)/python benchmarks/bag_throughput.py
 
 clean:
 	rm -rf out build install log .pytest_cache

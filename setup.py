@@ -17,6 +17,7 @@ EXTRAS = {
         'scipy>=1.10',
         'matplotlib>=3.6',
         'PyYAML>=6',
+        'tqdm>=4.60',
     ],
     'dev': [
         'pytest>=7',
@@ -40,7 +41,9 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
-    ],
+        ('share/' + PACKAGE + '/data/sample', ['data/sample/README.md']),
+    ] + [('share/' + PACKAGE + '/' + folder, glob(folder + '/*'))
+         for folder in sorted(glob('data/sample/flight_*'))],
     install_requires=['setuptools'],
     extras_require=EXTRAS,
     python_requires='>=3.10',

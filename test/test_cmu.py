@@ -196,3 +196,40 @@ def test_fit_on_sample_matches_shipped_coefficients(repo_root, tmp_path, uav_pow
     envelope += [(0.0, v) for v in (-3.0, -2.0, 2.0, 3.0)]
     for h, v in envelope:
         assert refit.power(h, v)[0] == pytest.approx(shipped.power(h, v)[0], rel=0.05), (h, v)
+
+
+def test_progress_bar_on_a_terminal_only(repo_root, tmp_path, uav_power_cmd):
+    import fcntl
+    import os
+    import pty
+    import struct
+    import termios
+    bag = _sample_bags(repo_root)[110]
+    params = str(repo_root / 'config' / 'dji_matrice100.yaml')
+    command = [*uav_power_cmd, 'replay', str(bag), '--params', params, '--csv']
+    piped = subprocess.run([*command, str(tmp_path / 'a.csv')], capture_output=True,
+                           text=True, timeout=120)
+    assert piped.returncode == 0 and 'msg/s' not in piped.stderr and '%|' not in piped.stderr
+    primary, secondary = pty.openpty()
+    # A terminal of 80 columns (a bare pty has 0, where tqdm draws an empty bar).
+    fcntl.ioctl(secondary, termios.TIOCSWINSZ, struct.pack('HHHH', 24, 80, 0, 0))
+    try:
+        done = subprocess.run([*command, str(tmp_path / 'b.csv')], stdout=subprocess.PIPE,
+                              stderr=secondary, timeout=120)
+        os.close(secondary)
+        secondary = -1
+        chunks = []
+        while True:
+            try:
+                chunk = os.read(primary, 65536)
+            except OSError:  # the terminal closed
+                break
+            if not chunk:
+                break
+            chunks.append(chunk)
+    finally:
+        if secondary >= 0:
+            os.close(secondary)
+        os.close(primary)
+    assert done.returncode == 0
+    assert b'flight_110' in b''.join(chunks) and b'msg' in b''.join(chunks)

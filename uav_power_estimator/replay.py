@@ -44,9 +44,11 @@ class ReplaySummary:
     :ivar messages: samples read, per kind.
     :ivar rejected: rejected samples by ``topic.reason``.
     :ivar undecodable: messages that could not be decoded.
-    :ivar measured_energy_j: integral of measured power over the rows (trapezoid).
+    :ivar measured_energy_j: integral of measured power over the rows in the air
+        (measured above half the prediction; trapezoid over consecutive such rows).
     :ivar predicted_energy_j: integral of predicted power over the same rows.
-    :ivar mape_pct: mean |predicted - measured| / measured over rows with both, in %.
+    :ivar mape_pct: mean |predicted - measured| / measured over the rows in the air, in %.
+    :ivar airborne_rows: the rows in the air.
     """
 
     rows: int = 0
@@ -56,6 +58,7 @@ class ReplaySummary:
     measured_energy_j: float = 0.0
     predicted_energy_j: float = 0.0
     mape_pct: float = math.nan
+    airborne_rows: int = 0
 
 
 def _cell(value: float) -> str:
@@ -70,7 +73,8 @@ def _progress(total: int, label: str):
         from tqdm import tqdm
     except ImportError:
         return None
-    return tqdm(total=total, desc=label, unit='msg', leave=False)
+    return tqdm(total=total, desc=label, unit='msg', leave=False, file=sys.stderr,
+                disable=False, mininterval=0.5)
 
 
 def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str, Path], *,
@@ -195,16 +199,21 @@ class _ReplayState:
             _cell(update.time_remaining_s), _cell(update.range_remaining_m)))
         self.summary.rows += 1
         measured = update.measured_power_w
-        if math.isfinite(measured) and math.isfinite(predicted):
+        # The summary scores the rows in the air: measured above half the prediction (on
+        # the ground the motors idle far below any flight model, and current sensors drop
+        # out for a moment now and then).
+        if math.isfinite(measured) and math.isfinite(predicted) and \
+                measured > 0.5 * predicted > 0.0:
             if self.previous is not None:
                 stamp, last_measured, last_predicted = self.previous
                 dt = sample.stamp_s - stamp
                 self.summary.measured_energy_j += 0.5 * (measured + last_measured) * dt
                 self.summary.predicted_energy_j += 0.5 * (predicted + last_predicted) * dt
             self.previous = (sample.stamp_s, measured, predicted)
-            if measured > 0.0:
-                self.ape_sum += abs(predicted - measured) / measured
-                self.ape_count += 1
+            self.ape_sum += abs(predicted - measured) / measured
+            self.ape_count += 1
+        else:
+            self.previous = None
         if self.out is not None:
             log_ns = int(sample.received_s * 1e9)
             self.out.write(OUTPUT_TOPICS['measured'], _FLOAT64, log_ns, float64(measured))
@@ -230,3 +239,4 @@ class _ReplayState:
     def finish(self) -> None:
         if self.ape_count:
             self.summary.mape_pct = 100.0 * self.ape_sum / self.ape_count
+        self.summary.airborne_rows = self.ape_count

@@ -3,7 +3,7 @@
 import sys
 from typing import List, Optional
 
-from . import curve, fit, import_cmu, play, replay, study
+from . import curve, demo, fit, import_cmu, play, replay, study
 from .common import OneLineParser, report_error, USER_ERRORS
 from ..bags.reader import BagError
 
@@ -21,6 +21,7 @@ def build_parser() -> OneLineParser:
     fit.add_parser(subparsers)
     play.add_parser(subparsers)
     import_cmu.add_parser(subparsers)
+    demo.add_parser(subparsers)
     return parser
 
 

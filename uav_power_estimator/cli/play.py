@@ -54,7 +54,13 @@ def play(bag: Path, *, rate: float = 1.0, loop: bool = False, duration: float = 
                 cls = message_class(connection.msgtype)
                 publishers[connection.id] = (node.create_publisher(cls, connection.topic, 50),
                                              cls)
-            time.sleep(0.5)  # let subscribers match
+            # Let subscribers match before the first message (best-effort subscribers drop
+            # what is sent before discovery): wait until every topic has one, 3 s at most.
+            deadline = time.monotonic() + 3.0
+            while time.monotonic() < deadline and not all(
+                    p.get_subscription_count() > 0 for p, _cls in publishers.values()):
+                time.sleep(0.05)
+            time.sleep(0.2)
             while True:
                 first = None
                 lap = time.monotonic()

@@ -86,7 +86,8 @@ def run(args: argparse.Namespace) -> int:
     energy_error = (abs(summary.predicted_energy_j - summary.measured_energy_j)
                     / summary.measured_energy_j * 100.0 if summary.measured_energy_j > 0
                     else float('nan'))
-    print(f'{bag}: {summary.rows} rows to {args.csv}; power MAPE {summary.mape_pct:.2f} %, '
+    print(f'{bag}: {summary.rows} rows to {args.csv}; in the air ({summary.airborne_rows} '
+          f'rows, measured > half the prediction): power MAPE {summary.mape_pct:.2f} %, '
           f'energy {summary.measured_energy_j / 3600:.2f} Wh measured, '
           f'{summary.predicted_energy_j / 3600:.2f} Wh predicted ({energy_error:.2f} %); '
           f'{rejected} rejected, {summary.undecodable} undecodable'
