@@ -9,6 +9,9 @@ The baseline, run in the same session: a plain loop that reads every message wit
 in its own process, so that its peak resident memory (ru_maxrss) is its own; the rounds
 alternate baseline and tools so that the noise of the machine falls on both.
 
+The best (minimum) of the rounds is the figure least disturbed by other load on the
+machine; the median is printed beside it.
+
 Usage: python benchmarks/bag_throughput.py [--hours H] [--storage sqlite3|mcap] [--rounds N]
 """
 
@@ -75,7 +78,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--hours', type=float, default=1.0)
     parser.add_argument('--storage', choices=('sqlite3', 'mcap'), default='sqlite3')
-    parser.add_argument('--rounds', type=int, default=3)
+    parser.add_argument('--rounds', type=int, default=5)
     args = parser.parse_args()
     env_note = os.environ.get('ROS_DOMAIN_ID', 'unset')
     with tempfile.TemporaryDirectory() as work_dir:
@@ -102,12 +105,15 @@ def main() -> int:
                 times[name].append(elapsed)
                 memory[name] = max(memory[name], peak)
     base = statistics.median(times['plain AnyReader loop'])
-    print(f'{"command":22s} {"median s":>9s} {"msg/s":>9s} {"x plain loop":>13s} '
-          f'{"peak RSS MB":>12s}   (rounds: {args.rounds}, ROS_DOMAIN_ID {env_note})')
+    best_base = min(times['plain AnyReader loop'])
+    print(f'{"command":22s} {"median s":>9s} {"best s":>7s} {"msg/s (best)":>13s} '
+          f'{"x loop (median)":>16s} {"x loop (best)":>14s} {"peak RSS MB":>12s}')
     for name in commands:
-        median = statistics.median(times[name])
-        print(f'{name:22s} {median:9.2f} {messages / median:9.0f} {median / base:13.2f} '
-              f'{memory[name]:12.0f}')
+        median, best = statistics.median(times[name]), min(times[name])
+        print(f'{name:22s} {median:9.2f} {best:7.2f} {messages / best:13.0f} '
+              f'{median / base:16.2f} {best / best_base:14.2f} {memory[name]:12.0f}')
+    print(f'rounds: {args.rounds}, alternating; whole processes, start-up included; '
+          f'ROS_DOMAIN_ID {env_note}')
     print('goals: replay <= 1.0x, fit <= 1.5x the plain loop; memory well under 300 MB')
     return 0
 

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from uav_power_estimator.core.liu2017 import (
-    angle_of_attack, liu2017_power, liu2017_thrust, Liu2017Coefficients)
+    angle_of_attack, liu2017_power, liu2017_power_and_angle, liu2017_thrust,
+    Liu2017Coefficients)
 
 LIU = Liu2017Coefficients()
 
@@ -56,3 +57,15 @@ def test_climb_costs_more_than_descent():
     w = 20.0
     p = liu2017_power(LIU, w, 0.0, np.array([-2.0, 0.0, 2.0]))
     assert p[0] < p[1] < p[2]
+
+
+def test_warm_started_angle_equals_cold_start():
+    v = np.linspace(0.0, 20.0, 201)
+    w = np.full(v.shape, 30.0)
+    cold = angle_of_attack(LIU, w, v)
+    other = Liu2017Coefficients(c4=0.05, c5=0.06)
+    warm = angle_of_attack(LIU, w, v, initial_angle_rad=angle_of_attack(other, w, v))
+    assert np.max(np.abs(warm - cold)) < 1e-11
+    power, angle = liu2017_power_and_angle(LIU, w, v, 0.5, initial_angle_rad=cold)
+    assert power == pytest.approx(liu2017_power(LIU, w, v, 0.5), rel=1e-12)
+    assert angle == pytest.approx(cold, abs=1e-12)

@@ -249,3 +249,25 @@ def test_replay_matches_estimator_math():
     """A NaN-free sanity check of the numbers the CSV is compared against."""
     assert math.isclose(BatterySample(1.0, 20.0, -5.0).voltage_v * 5.0, 100.0)
     assert VelocitySample(1.0, 3.0, 4.0, 0.0).x == 3.0
+
+
+def test_fit_on_a_subset_matches_the_full_fit(flight, repo_root, tmp_path, uav_power_cmd):
+    reports = {}
+    for cap in ('0', '2000'):
+        report = tmp_path / f'r{cap}.json'
+        result = _run(uav_power_cmd, 'fit', flight, '--params',
+                      repo_root / 'config' / 'paper_table1.yaml', '--param', OVERRIDE,
+                      '--max-fit-samples', cap, '--out', tmp_path / f'f{cap}.yaml',
+                      '--report', report)
+        assert result.returncode == 0, result.stderr
+        reports[cap] = json.loads(report.read_text())
+    for regime in ('forward', 'ascent', 'descent', 'generic'):
+        full = reports['0']['regimes'][regime]['proposed']
+        part = reports['2000']['regimes'][regime]['proposed']
+        # Metrics are on all samples in both; the subset fit is as good to 2 %.
+        assert part['n_samples'] == full['n_samples']
+        assert part['rmse_w'] == pytest.approx(full['rmse_w'], rel=0.02)
+    bad = _run(uav_power_cmd, 'fit', flight, '--params',
+               repo_root / 'config' / 'paper_table1.yaml', '--max-fit-samples', '-1',
+               '--out', tmp_path / 'bad.yaml')
+    assert bad.returncode == 2 and '--max-fit-samples' in bad.stderr

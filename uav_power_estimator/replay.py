@@ -111,7 +111,7 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         records = iter_records(reader, topics, path, stats=stats)
         if out is None and bar is None:
             # The hot loop of a plain replay: no output bag, no progress bar.
-            handlers = state.handlers
+            handlers = dict(state.handlers, velocity=state.fast_velocity_handler())
             for kind, sample, _connection, _log_ns, _raw in records:
                 if sample is not None:
                     handlers[kind](sample)
@@ -175,6 +175,16 @@ class _ReplayState:
         if self.out is not None:
             self._diagnostics_until(sample.received_s)
         self.handlers[kind](sample)
+
+    def fast_velocity_handler(self):
+        """Return a velocity handler for replays without an output bag (the hot path)."""
+        add_velocity = self.estimator.add_velocity
+
+        def handle(sample: VelocitySample) -> None:
+            update = add_velocity(sample)
+            if update is not None:
+                self.velocity = update
+        return handle
 
     def _velocity(self, sample: VelocitySample) -> None:
         update = self.estimator.add_velocity(sample)

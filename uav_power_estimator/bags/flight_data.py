@@ -44,7 +44,7 @@ def read_flight(path: Union[str, Path], config: ModelConfig, *,
 
     :raises BagError: for unusable bags or topics.
     """
-    estimator = Estimator(config)
+    estimator = Estimator(config, predict=False)
     # Compact float arrays (8 bytes a value): a 10-hour bag at 50 Hz holds 43 MB of velocity.
     velocity = (array('d'), array('d'), array('d'))
     battery = (array('d'), array('d'))

@@ -53,6 +53,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help='ascent/descent: horizontal speed below this, m/s (default 1)')
     parser.add_argument('--loss', choices=('linear', 'soft_l1', 'huber'), default='linear',
                         help='least-squares loss (default linear, as the paper)')
+    parser.add_argument('--max-fit-samples', type=int, default=5000, metavar='N',
+                        help='each least-squares fit uses at most N samples, evenly spaced '
+                             '(metrics use all); 0 = all (default 5000)')
     parser.add_argument('--write', choices=('auto', 'regimes', 'generic'), default='auto',
                         help='proposed coefficients written: the per-regime fits, the joint '
                              'generic fit, or auto (lower RMSE on all samples)')
@@ -84,6 +87,8 @@ def run(args: argparse.Namespace) -> int:
                           (args.vertical_only_speed, '--vertical-only-speed')):
         if not math.isfinite(value) or value < 0:
             raise UsageError(f'{option} must be a non-negative number')
+    if args.max_fit_samples < 0:
+        raise UsageError('--max-fit-samples must be >= 0')
     base_values = read_parameter_file(args.params)
     flights: List[FlightData] = []
     airborne = []
@@ -111,7 +116,8 @@ def run(args: argparse.Namespace) -> int:
     # scipy.optimize takes 0.4 s to import: only ``fit`` pays for it.
     from ..core.calibration import calibrate
     from ..core.fitting import FitOptions
-    options = FitOptions(variant=base.vertical_variant, loss=args.loss)
+    options = FitOptions(variant=base.vertical_variant, loss=args.loss,
+                         max_samples=args.max_fit_samples)
     result = calibrate(samples, base, options=options, thresholds=thresholds,
                        write=args.write)
     result.report['bags'] = [{'path': str(f.path), 'samples': len(f.samples),

@@ -167,8 +167,15 @@ def _fmt(value: float, digits: int = 3) -> str:
 class Estimator:
     """Power prediction, measurement and endurance from stamped samples."""
 
-    def __init__(self, config: ModelConfig) -> None:
-        """Start with no samples; see :meth:`reconfigure` for ``config``."""
+    def __init__(self, config: ModelConfig, *, predict: bool = True) -> None:
+        """
+        Start with no samples; see :meth:`reconfigure` for ``config``.
+
+        :param predict: False keeps validation, frames, signs and measured power but skips
+            the model, the ratio and the endurance (predicted power and times are NaN):
+            what reading flights for a fit needs, at less cost.
+        """
+        self._predict = predict
         self._counts = _Counts()
         self._last_velocity: Optional[Tuple[float, VelocityUpdate]] = None
         self._velocity_received = NAN
@@ -245,9 +252,12 @@ class Estimator:
                 abs(stamp - wind.stamp_s) <= self.settings.stale_timeout_s:
             air_horizontal = math.hypot(x - wind.x, y - wind.y)
             air_up = up - wind.z * self._up_sign
-        power, inside = self.model.power(air_horizontal, air_up)
-        if self._kinetic_gain > 0.0:
-            power += self._kinetic_power(stamp, x, y, up)
+        if self._predict:
+            power, inside = self.model.power(air_horizontal, air_up)
+            if self._kinetic_gain > 0.0:
+                power += self._kinetic_power(stamp, x, y, up)
+        else:
+            power, inside = NAN, True
         if not inside:
             self._outside_domain += 1
         update = VelocityUpdate(power, ground_horizontal, up, inside, air_horizontal, air_up)
@@ -375,6 +385,8 @@ class Estimator:
         if math.isfinite(measured):
             self._counting_ok = True
         self._counts.accepted['battery'] += 1
+        if not self._predict:
+            return BatteryUpdate(measured, NAN, NAN, 'prediction off')
         self._update_ratio(sample.stamp_s, measured)
         self._update_energy(sample)
         update = self._endurance(sample.stamp_s, measured)

@@ -25,7 +25,7 @@ from scipy.optimize import least_squares
 
 from .coefficients import Coefficients, scale_to_weight
 from .dataset import AlignedFlight, speed_bins
-from .liu2017 import liu2017_power, Liu2017Coefficients
+from .liu2017 import liu2017_power, liu2017_power_and_angle, Liu2017Coefficients
 from .power_model import PowerModel
 
 FloatArray = NDArray[np.float64]
@@ -46,6 +46,10 @@ class FitOptions:
     :ivar min_bins: fewer distinct speed bins leave a regime unfitted.
     :ivar min_bin_samples: bins with fewer samples are left out of the binned metrics.
     :ivar liu_regularisation: weight of the pull of Liu's log-coefficients to the base.
+    :ivar max_samples: each least-squares fit uses at most this many samples, evenly spaced
+        over the data in log order (0 = all). The metrics are always computed on all
+        samples. A few thousand samples pin 4 to 8 coefficients to far within their
+        spread between flights; least squares costs grow with the sample count.
     """
 
     variant: str = 'continuous'
@@ -54,6 +58,20 @@ class FitOptions:
     min_bins: int = 3
     min_bin_samples: int = 5
     liu_regularisation: float = 0.05
+    max_samples: int = 0
+
+
+def fit_subset(samples: AlignedFlight, options: FitOptions) -> AlignedFlight:
+    """
+    Return the samples a fit uses: all, or ``options.max_samples`` evenly spaced ones.
+
+    :param samples: the samples of one fit.
+    :param options: the fit options.
+    """
+    n = len(samples)
+    if options.max_samples <= 0 or n <= options.max_samples:
+        return samples
+    return samples.select(np.unique(np.linspace(0, n - 1, options.max_samples).astype(int)))
 
 
 @dataclass
@@ -201,6 +219,7 @@ def _vertical_part(x: FloatArray, base: Coefficients) -> Coefficients:
 def fit_forward(samples: AlignedFlight, start: ProposedCoefficients, options: FitOptions
                 ) -> RegimeFit:
     """Fit C1..C5 of (Q) to hover and level-flight samples, eq. (U)."""
+    samples = fit_subset(samples, options)
     reason = _identifiable(samples.horizontal_speed_mps, BIN_WIDTH['forward'], options)
     if reason:
         return RegimeFit(None, reason)
@@ -247,6 +266,7 @@ def _accept(fitted: Coefficients, predicted: FloatArray, measured: FloatArray,
 def fit_vertical(samples: AlignedFlight, start: ProposedCoefficients, options: FitOptions,
                  *, descent: bool) -> RegimeFit:
     """Fit C6..C9 of (R) (ascent) or (S) (descent), eqs. (V) and (W)."""
+    samples = fit_subset(samples, options)
     speed = np.abs(samples.vertical_speed_mps)
     reason = _identifiable(speed, BIN_WIDTH['ascent'], options)
     if reason:
@@ -287,6 +307,7 @@ def fit_generic(samples: AlignedFlight, start: ProposedCoefficients, options: Fi
     """Fit C1..C5 and one C7..C9 of (B5) jointly on every airborne sample (C6 = C1 + C3)."""
     if len(samples) < options.min_samples:
         return RegimeFit(None, f'{len(samples)} samples, fewer than {options.min_samples}')
+    samples = fit_subset(samples, options)
     h, v = samples.horizontal_speed_mps, samples.vertical_speed_mps
     measured = samples.measured_power_w
     ratio = samples.weight_n / start.reference_weight_n
@@ -319,6 +340,7 @@ def fit_liu2017(samples: AlignedFlight, base: Liu2017Coefficients, options: FitO
     """Fit the Liu 2017 coefficients, pulled weakly towards ``base`` in log space."""
     if len(samples) < options.min_samples:
         return None, f'{len(samples)} samples, fewer than {options.min_samples}'
+    samples = fit_subset(samples, options)
     h, v = samples.horizontal_speed_mps, samples.vertical_speed_mps
     measured, weight = samples.measured_power_w, samples.weight_n
     x_base = np.array([max(getattr(base, n), 1e-4) for n in _LIU_NAMES])
@@ -328,9 +350,14 @@ def fit_liu2017(samples: AlignedFlight, base: Liu2017Coefficients, options: FitO
     def coefficients(log_x: FloatArray) -> Liu2017Coefficients:
         return Liu2017Coefficients(*np.exp(log_x))
 
+    # Each evaluation starts the angle-of-attack iteration from the last solution: the
+    # least-squares steps and finite differences move the coefficients little.
+    last_angle: List[Optional[FloatArray]] = [None]
+
     def residuals(log_x: FloatArray) -> FloatArray:
-        fit = liu2017_power(coefficients(log_x), weight, h, v) - measured
-        return np.concatenate((fit, penalty * (log_x - np.log(x_base))
+        power, last_angle[0] = liu2017_power_and_angle(
+            coefficients(log_x), weight, h, v, initial_angle_rad=last_angle[0])
+        return np.concatenate((power - measured, penalty * (log_x - np.log(x_base))
                                / np.sqrt(len(samples))))
 
     # The hover power of the base is usually far off: start by rescaling k1 and c2.
@@ -370,7 +397,7 @@ def summarise(measured: FloatArray, predicted: FloatArray, extra: Dict[str, floa
 
 
 __all__: List[str] = [
-    'FitOptions', 'ModelFit', 'ProposedCoefficients', 'RegimeFit', 'standard_errors',
+    'FitOptions', 'fit_subset', 'ModelFit', 'ProposedCoefficients', 'RegimeFit', 'standard_errors',
     'predict_proposed', 'binned_metrics',
     'fit_forward', 'fit_vertical', 'fit_generic', 'fit_liu2017', 'coefficient_dict',
     'liu_dict', 'summarise', 'BIN_WIDTH']
