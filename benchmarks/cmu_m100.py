@@ -15,9 +15,10 @@ power is below a fifth of the flight's median airborne power are current-sensor 
 (no quadcopter stays aloft on a fifth of its cruise power) and are left out of every
 model's metrics alike.
 
-The improved model is evaluated through ``uav-power replay``'s code path (the node's
-estimator) with the parameter file this script writes, exactly as the withheld flights
-will be.
+The terms beyond the paper are evaluated through ``uav-power replay``'s code path (the
+node's estimator) with the parameter file this script writes, exactly as the withheld
+flights will be. The power lead and the acceleration window are chosen on the fitting
+flights (a small grid, lowest mean per-flight MAPE), never on the evaluation flights.
 
 Usage: python benchmarks/cmu_m100.py --data ../shared/data/cmu_m100
        [--work DIR] [--write-config config/dji_matrice100.yaml]
@@ -148,28 +149,61 @@ def main() -> int:
         'constant power': lambda s: np.full(s.stamp_s.shape, constant),
     }
 
-    # The improved model: generic fit + kinetic-energy term, through the replay path.
+    # Beyond the paper, through the replay path (the node's estimator): the kinetic-energy
+    # term, then the power lead. The lead and the acceleration window are chosen on the
+    # fitting flights (lowest mean per-flight MAPE), never on the evaluation flights.
     values = dict(base_values)
     values.update(generic_fit.values)
     values.update({'model.kinetic_energy_gain': 1.0, 'battery.energy_wh': TB47D_ENERGY_WH,
                    'battery.nominal_voltage_v': TB47D_NOMINAL_V})
-    improved_path = work / 'dji_matrice100_improved.yaml'
-    write_parameter_file(improved_path, values)
-    replayed: Dict[int, np.ndarray] = {}
-    for flight in eval_set:
-        payload = sheet[flight].payload_kg
-        config = config_from_mapping(dict(values, **{'airframe.payload_kg': payload}))
-        out = work / f'replay_{flight:03d}.csv'
-        replay_bag(bags[flight], config, out)
-        with open(out, newline='', encoding='utf-8') as stream:
-            rows = {float(r['stamp_s']): float(r['predicted_power_w'] or 'nan')
-                    for r in csv.DictReader(stream)}
-        s = flights[flight]
-        replayed[flight] = np.array([rows.get(t, math.nan) for t in s.stamp_s])
-    models['improved: generic + kinetic energy (replay)'] = None
+
+    def replay_all(numbers, settings) -> Dict[int, np.ndarray]:
+        trial = dict(values, **settings)
+        out_csv = work / 'replay.csv'
+        predictions = {}
+        for flight in numbers:
+            config = config_from_mapping(dict(trial, **{
+                'airframe.payload_kg': sheet[flight].payload_kg}))
+            replay_bag(bags[flight], config, out_csv)
+            with open(out_csv, newline='', encoding='utf-8') as stream:
+                rows = {float(r['stamp_s']): float(r['predicted_power_w'] or 'nan')
+                        for r in csv.DictReader(stream)}
+            predictions[flight] = np.array([rows.get(t, math.nan)
+                                            for t in flights[flight].stamp_s])
+        return predictions
+
+    def mean_mape(predictions: Dict[int, np.ndarray]) -> float:
+        errors = []
+        for flight, predicted in predictions.items():
+            s = flights[flight]
+            mask = metric_mask(s) & np.isfinite(predicted)
+            if np.count_nonzero(mask) >= 20:
+                errors.append(flight_errors(s.stamp_s[mask], s.measured_power_w[mask],
+                                            predicted[mask])[0])
+        return float(np.mean(errors))
+
+    ke_settings = {'model.power_lead_s': 0.0, 'model.acceleration_window_s': 1.0}
+    candidates = [{'model.power_lead_s': lead, 'model.acceleration_window_s': window}
+                  for window in (0.5, 1.0) for lead in (0.25, 0.5, 0.75, 1.0)]
+    scores = []
+    for settings in [ke_settings] + candidates:
+        scores.append((mean_mape(replay_all(fit_set, settings)), settings))
+        print(f'  fitting flights, lead {settings["model.power_lead_s"]:g} s, window '
+              f'{settings["model.acceleration_window_s"]:g} s: MAPE {scores[-1][0]:.3f} %')
+    chosen = min(scores, key=lambda pair: pair[0])[1]
+    print(f'chosen on the fitting flights: lead {chosen["model.power_lead_s"]:g} s, '
+          f'window {chosen["model.acceleration_window_s"]:g} s '
+          f'({time.perf_counter() - started:.0f} s)')
+    ke_name = 'generic + kinetic energy (replay)'
+    improved_name = 'improved: + kinetic energy + power lead (replay)'
+    replayed = {ke_name: replay_all(eval_set, ke_settings),
+                improved_name: replay_all(eval_set, chosen)}
+    values.update(chosen)
+    models[ke_name] = None
+    models[improved_name] = None
 
     print()
-    header = (f'{"model":46s} {"MAPE %":>7s} {"energy %":>8s} {"unseen MAPE":>11s} '
+    header = (f'{"model":52s} {"MAPE %":>7s} {"energy %":>8s} {"unseen MAPE":>11s} '
               f'{"unseen energy":>13s}  binned MAE/RMSE W: forward, ascent, descent')
     print(header)
     print('-' * len(header))
@@ -181,7 +215,7 @@ def main() -> int:
             mask = metric_mask(s)
             if np.count_nonzero(mask) < 20:
                 continue
-            p = replayed[flight] if predict is None else predict(s)
+            p = replayed[name][flight] if predict is None else predict(s)
             per_flight[flight] = flight_errors(s.stamp_s[mask], s.measured_power_w[mask],
                                                p[mask])
             pooled_s.append(s.select(mask))
@@ -193,12 +227,12 @@ def main() -> int:
         u_energy = np.mean([per_flight[f][1] for f in unseen if f in per_flight])
         binned = [_binned(r, all_s, all_p) for r in ('forward', 'ascent', 'descent')]
         cells = ', '.join(f'{b["mae"]:.1f}/{b["rmse"]:.1f}' for b in binned)
-        print(f'{name:46s} {mape:7.2f} {energy:8.2f} {u_mape:11.2f} {u_energy:13.2f}  {cells}')
+        print(f'{name:52s} {mape:7.2f} {energy:8.2f} {u_mape:11.2f} {u_energy:13.2f}  {cells}')
         results[name] = (mape, energy, u_mape, u_energy, per_flight)
     print()
     print('anchors (Choudhry et al., per-sample MAPE on their test flights): Liu 12.70 %, '
           'TCN 9.06 %; random routes: 14.05 % and 10.38 %')
-    best = results['improved: generic + kinetic energy (replay)']
+    best = results[improved_name]
     print('per-flight, improved model: ' + ', '.join(
         f'{f}: {v[0]:.1f}/{v[1]:.1f}' for f, v in sorted(best[4].items())))
     if args.write_config:
@@ -207,8 +241,9 @@ def main() -> int:
             '2021; doi:10.1184/R1/12683453, CC BY 4.0) by benchmarks/cmu_m100.py:',
             f'{len(fit_set)} flights, {len(samples)} samples above {MIN_HEIGHT_M:g} m; '
             'generic 3-D fit (B5) with the',
-            'kinetic-energy term. Physical parameters: see config/dji_matrice100_base.yaml '
-            '(sources there).',
+            'kinetic-energy term and the power lead chosen on the fitting flights. '
+            'Physical',
+            'parameters: see config/dji_matrice100_base.yaml (sources there).',
             'Each key: meaning [unit] (default).']
         write_parameter_file(args.write_config, values, header=header_lines)
         print(f'wrote {args.write_config}')

@@ -1,7 +1,8 @@
 # DJI Matrice 100, fitted on the CMU data set (Rodrigues et al., Sci. Data 8, 155,
 # 2021; doi:10.1184/R1/12683453, CC BY 4.0) by benchmarks/cmu_m100.py:
 # 146 flights, 123044 samples above 7 m; generic 3-D fit (B5) with the
-# kinetic-energy term. Physical parameters: see config/dji_matrice100_base.yaml (sources there).
+# kinetic-energy term and the power lead chosen on the fitting flights. Physical
+# parameters: see config/dji_matrice100_base.yaml (sources there).
 # Each key: meaning [unit] (default).
 /**:
   ros__parameters:
@@ -62,7 +63,11 @@
       # physical rate) (0.0).
       kinetic_energy_gain: 1.0
       # window of the backward difference that estimates the acceleration [s] (1.0).
-      acceleration_window_s: 1.0
+      acceleration_window_s: 0.5
+      # beyond the paper: advance the predicted power this far along its trend over
+      # model.acceleration_window_s (electrical power leads the velocity estimate: thrust
+      # changes first); 0 = off [s] (0.0).
+      power_lead_s: 0.5
       forward:
         # fitted C1 of (Q): blade profile power [W] (0.0).
         c1: 9.685807854024724e-06
@@ -94,17 +99,17 @@
         c9: 0.762758714100165
     liu2017:
       # Liu 2017 induced power factor k1 (default: the paper, 3DR Solo) (0.8554).
-      k1: 0.977947027016905
+      k1: 0.9779478159878032
       # Liu 2017 induced velocity factor k2 [sqrt(kg/m)] (0.3051).
-      k2: 5.07702248236033
+      k2: 5.076904368623952
       # Liu 2017 profile power factor c2 (T^1.5 term) [sqrt(m/kg)] (0.3177).
-      c2: 1.9794901469487687
+      c2: 1.9794864096135245
       # Liu 2017 profile power factor c3 ((V cos a)^2 T^0.5 term) [kg/m] (0.0).
-      c3: 0.0002574940592655585
+      c3: 0.00023056658987933852
       # Liu 2017 drag factor c4 (parasite power c4 V^3, drag c4 V^2) [kg/m] (0.0296).
-      c4: 0.06366633785308849
+      c4: 0.06366738689392602
       # Liu 2017 body lift factor c5 (lift c5 (V cos a)^2) [kg/m] (0.0279).
-      c5: 0.04841279363608112
+      c5: 0.04840528315891446
     # world frame of the velocity input: enu (mavros velocity_local, ArduPilot) or ned
     # ('enu').
     velocity_frame: enu

@@ -281,3 +281,47 @@ def test_default_zero_charge_is_not_an_empty_pack(make):
     empty = est.add_battery(BatterySample(1.2, 22.0, -hover / 22.0, charge_ah=0.0,
                                           capacity_ah=4.5, percentage=0.5))
     assert empty.time_remaining_s == 0.0
+
+
+def test_kinetic_energy_term_adds_m_a_dot_v(make):
+    est = make('model.kinetic_energy_gain=1.0', 'model.acceleration_window_s=1.0')
+    mass = est.config.airframe.mass_kg + est.config.airframe.payload_kg
+    first = est.add_velocity(VelocitySample(10.0, 2.0, 0.0, 0.0))
+    assert first.predicted_power_w == pytest.approx(_predicted(est, 2.0, 0.0), rel=1e-12)
+    # 0.5 s later at 3 m/s east and 1 m/s up: a = (2, 0, 2) m/s^2.
+    second = est.add_velocity(VelocitySample(10.5, 3.0, 0.0, 1.0))
+    expected = _predicted(est, 3.0, 1.0) + mass * (2.0 * 3.0 + 2.0 * 1.0)
+    assert second.predicted_power_w == pytest.approx(expected, rel=1e-12)
+    # Decelerating gives power back: a.v < 0 lowers the prediction below the steady one.
+    # Over the last second (from t = 10): a = (-1, 0, 0) at v = (1, 0, 0).
+    third = est.add_velocity(VelocitySample(11.0, 1.0, 0.0, 0.0))
+    assert third.predicted_power_w == pytest.approx(_predicted(est, 1.0, 0.0) - mass,
+                                                    rel=1e-12)
+
+
+def test_acceleration_window_forgets_old_samples(make):
+    est = make('model.kinetic_energy_gain=1.0', 'model.acceleration_window_s=1.0')
+    mass = est.config.airframe.mass_kg + est.config.airframe.payload_kg
+    for t in range(5):
+        est.add_velocity(VelocitySample(10.0 + t, 2.0 + t, 0.0, 0.0))
+    # Steady 1 m/s^2 over the last second, whatever came before it.
+    update = est.add_velocity(VelocitySample(15.0, 7.0, 0.0, 0.0))
+    assert update.predicted_power_w == pytest.approx(_predicted(est, 7.0, 0.0) + mass * 7.0,
+                                                     rel=1e-12)
+
+
+def test_power_lead_extrapolates_the_prediction(make):
+    est = make('model.power_lead_s=0.5', 'model.acceleration_window_s=1.0')
+    steady = make()
+    for t in (10.0, 10.2, 10.4):
+        lead = est.add_velocity(VelocitySample(t, 3.0, 4.0, 0.5))
+        plain = steady.add_velocity(VelocitySample(t, 3.0, 4.0, 0.5))
+        assert lead.predicted_power_w == pytest.approx(plain.predicted_power_w, rel=1e-12)
+    # The slope over the window (back to t = 10.0, 0.9 s), times the lead, is added.
+    update = est.add_velocity(VelocitySample(10.9, 5.0, 4.0, 1.0))
+    now, then = _predicted(est, math.hypot(5.0, 4.0), 1.0), _predicted(est, 5.0, 0.5)
+    assert update.predicted_power_w == pytest.approx(now + 0.5 * (now - then) / 0.9,
+                                                     rel=1e-12)
+    # The outputs keep the measured speeds.
+    assert update.horizontal_speed_mps == pytest.approx(math.hypot(5.0, 4.0))
+    assert update.vertical_speed_mps == 1.0

@@ -200,6 +200,7 @@ class Estimator:
         self._energy_source = 'none'
         self._known_energy: Optional[Tuple[float, float]] = None
         self._history: Deque[Tuple[float, float, float, float]] = deque()
+        self._power_history: Deque[Tuple[float, float]] = deque()
         self._sign_warned = False
         self.warnings: list = []
         self.reconfigure(config)
@@ -218,6 +219,8 @@ class Estimator:
         self._kinetic_gain = float(config.values.get('model.kinetic_energy_gain', 0.0))
         self._acceleration_window_s = float(config.values.get('model.acceleration_window_s',
                                                               1.0))
+        self._lead_s = float(config.values.get('model.power_lead_s', 0.0))
+        self._dynamic = self._kinetic_gain > 0.0 or self._lead_s > 0.0
         self._mass_kg = config.airframe.mass_kg + config.airframe.payload_kg
         self._max_speed2 = self.settings.max_speed_mps ** 2
         self._up_sign = 1.0 if self.settings.velocity_frame == 'enu' else -1.0
@@ -252,12 +255,17 @@ class Estimator:
                 abs(stamp - wind.stamp_s) <= self.settings.stale_timeout_s:
             air_horizontal = math.hypot(x - wind.x, y - wind.y)
             air_up = up - wind.z * self._up_sign
-        if self._predict:
-            power, inside = self.model.power(air_horizontal, air_up)
-            if self._kinetic_gain > 0.0:
-                power += self._kinetic_power(stamp, x, y, up)
-        else:
+        if not self._predict:
             power, inside = NAN, True
+        elif self._dynamic:
+            power, inside = self.model.power(air_horizontal, air_up)
+            ax, ay, az = self._acceleration(stamp, x, y, up)
+            # Beyond the paper: the rate of change of kinetic energy, gain x m a.v.
+            power += self._kinetic_gain * self._mass_kg * (ax * x + ay * y + az * up)
+            if self._lead_s > 0.0:
+                power = self._lead(stamp, power)
+        else:
+            power, inside = self.model.power(air_horizontal, air_up)
         if not inside:
             self._outside_domain += 1
         update = VelocityUpdate(power, ground_horizontal, up, inside, air_horizontal, air_up)
@@ -270,8 +278,34 @@ class Estimator:
         self._counts.accepted['velocity'] += 1
         return update
 
-    def _kinetic_power(self, stamp_s: float, x: float, y: float, up: float) -> float:
-        """Return gain x m a.v, with a the backward difference over the window (0 at first)."""
+    def _lead(self, stamp_s: float, power: float) -> float:
+        """
+        Return ``power`` extrapolated ``model.power_lead_s`` ahead along its recent trend.
+
+        The electrical power leads the velocity estimate (thrust changes first, the
+        velocity follows, and flight controllers filter their velocity), so the
+        prediction is advanced by lead x dP/dt, the slope a backward difference over
+        ``model.acceleration_window_s`` gives; nothing for the first sample.
+        """
+        history = self._power_history
+        history.append((stamp_s, power))
+        window = self._acceleration_window_s
+        while len(history) > 2 and history[1][0] <= stamp_s - window:
+            history.popleft()
+        t0, p0 = history[0]
+        dt = stamp_s - t0
+        if dt <= 0.0:
+            return power
+        return power + self._lead_s * (power - p0) / dt
+
+    def _acceleration(self, stamp_s: float, x: float, y: float, up: float
+                      ) -> Tuple[float, float, float]:
+        """
+        Return the acceleration (world axes, up positive) over the last window.
+
+        A backward difference between this velocity and the oldest one within
+        ``model.acceleration_window_s``; zero for the first sample.
+        """
         history = self._history
         history.append((stamp_s, x, y, up))
         window = self._acceleration_window_s
@@ -280,9 +314,8 @@ class Estimator:
         t0, x0, y0, z0 = history[0]
         dt = stamp_s - t0
         if dt <= 0.0:
-            return 0.0
-        a_dot_v = ((x - x0) * x + (y - y0) * y + (up - z0) * up) / dt
-        return self._kinetic_gain * self._mass_kg * a_dot_v
+            return 0.0, 0.0, 0.0
+        return (x - x0) / dt, (y - y0) / dt, (up - z0) / dt
 
     # --- wind -------------------------------------------------------------------------
 

@@ -215,6 +215,10 @@ PARAMETERS: Sequence[ParameterSpec] = (
     _spec('model.acceleration_window_s', float, 1.0, 's',
           'window of the backward difference that estimates the acceleration',
           minimum=0.05, maximum=10.0),
+    _spec('model.power_lead_s', float, 0.0, 's',
+          'beyond the paper: advance the predicted power this far along its trend over '
+          'model.acceleration_window_s (electrical power leads the velocity estimate: '
+          'thrust changes first); 0 = off', minimum=0.0, maximum=5.0),
     _spec('liu2017.k1', float, 0.8554, '',
           'Liu 2017 induced power factor k1 (default: the paper, 3DR Solo)', minimum=0.0,
           maximum=100.0),
