@@ -139,9 +139,20 @@ def _run_demo(node_cmd: List[str], play_cmd: List[str], seconds: float) -> int:
                                   stderr=subprocess.PIPE, text=True)
         print(f'{"wall s":>6s} {"predicted W":>11s} {"measured W":>10s} '
               f'{"time left min":>13s} {"range left km":>13s}')
-        started = time.monotonic()
-        next_print = started + 1.0
-        while player.poll() is None and time.monotonic() - started < seconds + 5.0:
+        # The timeline starts with the first output of the node (discovery between the
+        # player and the node takes a moment).
+        launched = time.monotonic()
+        started: Optional[float] = None
+        next_print = math.inf
+        while player.poll() is None:
+            now = time.monotonic()
+            if started is None:
+                if counts:
+                    started, next_print = now, now + 1.0
+                elif now - launched > 20.0:
+                    break
+            elif now - started > seconds + 5.0:
+                break
             rclpy.spin_once(listener, timeout_sec=0.05)
             if time.monotonic() >= next_print:
                 next_print += 1.0

@@ -61,6 +61,7 @@ def play(bag: Path, *, rate: float = 1.0, loop: bool = False, duration: float = 
                     p.get_subscription_count() > 0 for p, _cls in publishers.values()):
                 time.sleep(0.05)
             time.sleep(0.2)
+            started = time.monotonic()  # --duration counts from the first message
             while True:
                 first = None
                 lap = time.monotonic()
