@@ -73,6 +73,8 @@ def test_out_of_order_and_duplicate_stamps(make):
     (BatterySample(1.0, NAN, -10.0), 'non_finite'),
     (BatterySample(1.0, 22.0, math.inf), 'non_finite'),
     (BatterySample(1.0, 22.0, -10.0, percentage=math.inf), 'non_finite'),
+    (BatterySample(1.0, 22.0, -10.0, design_capacity_ah=-math.inf), 'non_finite'),
+    (BatterySample(1.0, 22.0, NAN, capacity_ah=math.inf), 'non_finite'),
     (BatterySample(0.0, 22.0, -10.0), 'zero_stamp'),
     (BatterySample(1.0, 22.0, -5000.0), 'absurd_current'),
     (BatterySample(1.0, 22.0, -10.0, percentage=55.0), 'percentage_out_of_range'),

@@ -16,7 +16,8 @@ import sys
 from typing import Dict, Optional, Union
 
 from .atomic import atomic_output
-from .bags.reader import find_topics, iter_records, open_bag, ReadStats, TYPESTORE
+from .bags.reader import (
+    feed_samples, find_topics, iter_records, open_bag, ReadStats, TYPESTORE)
 from .bags.writer import diagnostic_array, float64, open_bag_writer
 from .core.config import ModelConfig
 from .core.estimator import BatterySample, Estimator, VelocitySample
@@ -108,15 +109,14 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
             _copy_other_topics(reader, topics, out)
         state = _ReplayState(estimator, writer, out, summary, period)
         stats = ReadStats({})
-        records = iter_records(reader, topics, path, stats=stats)
         if out is None and bar is None:
             # The hot loop of a plain replay: no output bag, no progress bar.
-            handlers = dict(state.handlers, velocity=state.fast_velocity_handler())
-            for kind, sample, _connection, _log_ns, _raw in records:
-                if sample is not None:
-                    handlers[kind](sample)
+            feed_samples(reader, topics, path,
+                         dict(state.handlers, velocity=state.fast_velocity_handler()),
+                         stats=stats)
         else:
-            for kind, sample, connection, log_ns, raw in records:
+            for kind, sample, connection, log_ns, raw in iter_records(reader, topics, path,
+                                                                      stats=stats):
                 if out is not None:
                     out.write_raw(connection.topic, connection.msgtype, log_ns,
                                   _as_cdr(reader, raw, connection.msgtype))

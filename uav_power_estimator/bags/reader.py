@@ -12,7 +12,8 @@ import contextlib
 from dataclasses import dataclass
 from pathlib import Path
 import struct
-from typing import Dict, Iterator, List, NamedTuple, Optional, Sequence, Tuple, Union
+from typing import (
+    Any, Callable, Dict, Iterator, List, Mapping, NamedTuple, Optional, Sequence, Tuple, Union)
 
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
@@ -256,6 +257,72 @@ def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
                 sample = None
                 undecodable += 1
             yield kind, sample, connection, timestamp, raw
+    except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as error:
+        raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
+    finally:
+        if stats is not None:
+            for kind, count in counts.items():
+                if count:
+                    stats.messages[kind] = stats.messages.get(kind, 0) + count
+            stats.undecodable += undecodable
+
+
+class _HandlerError(Exception):
+    """Carries an exception raised by a sample handler through the read-error handling."""
+
+    def __init__(self, error: BaseException) -> None:
+        super().__init__(str(error))
+        self.error = error
+
+
+def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path],
+                 handlers: Mapping[str, Callable[[Any], Any]], *,
+                 stats: Optional[ReadStats] = None) -> None:
+    """
+    Decode the chosen topics in log order and pass each sample to ``handlers[kind]``.
+
+    The same decoding as :func:`iter_records`, without a generator in between: the hot
+    loop of a plain replay. Kinds without a handler are decoded and counted only.
+    Undecodable messages are counted in ``stats.undecodable`` and skipped. An exception
+    of a handler propagates unchanged.
+
+    :param reader: an open bag.
+    :param topics: the chosen connections.
+    :param path: the bag, for error messages.
+    :param handlers: callables by kind (velocity, battery, pose, wind).
+    :param stats: counts of what was read.
+    :raises BagError: when the bag turns out truncated or corrupt while reading.
+    """
+    table = {}
+    for kind, connection in (('velocity', topics.velocity), ('battery', topics.battery),
+                             ('pose', topics.pose), ('wind', topics.wind)):
+        if connection is not None:
+            table[connection.id] = (kind, _DECODERS[kind], handlers.get(kind))
+    fast = reader.is2
+    counts: Dict[str, int] = dict.fromkeys((entry[0] for entry in table.values()), 0)
+    undecodable = 0
+    try:
+        for connection, timestamp, raw in reader.messages(connections=topics.connections()):
+            kind, decode, handler = table[connection.id]
+            received = timestamp * 1e-9
+            try:
+                if fast and len(raw) >= 16 and raw[1] == 1 and raw[0] == 0:
+                    sample = decode(raw, received)
+                else:
+                    sample = _from_message(kind, reader.deserialize(raw, connection.msgtype),
+                                           received)
+            except (struct.error, ValueError, IndexError, AssertionError, TypeError,
+                    KeyError):
+                undecodable += 1
+                continue
+            counts[kind] += 1
+            if handler is not None:
+                try:
+                    handler(sample)
+                except Exception as error:  # re-raised unchanged below
+                    raise _HandlerError(error) from error
+    except _HandlerError as wrapped:
+        raise wrapped.error from None
     except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as error:
         raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
     finally:

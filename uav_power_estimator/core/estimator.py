@@ -199,8 +199,7 @@ class Estimator:
         self._full_j = NAN
         self._energy_source = 'none'
         self._known_energy: Optional[Tuple[float, float]] = None
-        self._history: Deque[Tuple[float, float, float, float]] = deque()
-        self._power_history: Deque[Tuple[float, float]] = deque()
+        self._history: Deque[Tuple[float, float, float, float, float]] = deque()
         self._sign_warned = False
         self.warnings: list = []
         self.reconfigure(config)
@@ -259,11 +258,7 @@ class Estimator:
             power, inside = NAN, True
         elif self._dynamic:
             power, inside = self.model.power(air_horizontal, air_up)
-            ax, ay, az = self._acceleration(stamp, x, y, up)
-            # Beyond the paper: the rate of change of kinetic energy, gain x m a.v.
-            power += self._kinetic_gain * self._mass_kg * (ax * x + ay * y + az * up)
-            if self._lead_s > 0.0:
-                power = self._lead(stamp, power)
+            power = self._dynamic_power(stamp, x, y, up, power)
         else:
             power, inside = self.model.power(air_horizontal, air_up)
         if not inside:
@@ -278,44 +273,37 @@ class Estimator:
         self._counts.accepted['velocity'] += 1
         return update
 
-    def _lead(self, stamp_s: float, power: float) -> float:
+    def _dynamic_power(self, stamp_s: float, x: float, y: float, up: float,
+                       steady_w: float) -> float:
         """
-        Return ``power`` extrapolated ``model.power_lead_s`` ahead along its recent trend.
+        Return the steady power plus the terms beyond the paper that need the past.
 
-        The electrical power leads the velocity estimate (thrust changes first, the
-        velocity follows, and flight controllers filter their velocity), so the
-        prediction is advanced by lead x dP/dt, the slope a backward difference over
-        ``model.acceleration_window_s`` gives; nothing for the first sample.
-        """
-        history = self._power_history
-        history.append((stamp_s, power))
-        window = self._acceleration_window_s
-        while len(history) > 2 and history[1][0] <= stamp_s - window:
-            history.popleft()
-        t0, p0 = history[0]
-        dt = stamp_s - t0
-        if dt <= 0.0:
-            return power
-        return power + self._lead_s * (power - p0) / dt
+        Both use a backward difference between this velocity sample and the oldest one
+        within ``model.acceleration_window_s`` (nothing for the first sample):
 
-    def _acceleration(self, stamp_s: float, x: float, y: float, up: float
-                      ) -> Tuple[float, float, float]:
-        """
-        Return the acceleration (world axes, up positive) over the last window.
-
-        A backward difference between this velocity and the oldest one within
-        ``model.acceleration_window_s``; zero for the first sample.
+        - the rate of change of kinetic energy, ``model.kinetic_energy_gain`` x m a.v;
+        - the power lead: the electrical power leads the velocity estimate (thrust and
+          attitude change first, the velocity follows, and flight controllers filter
+          their velocity), so the prediction is advanced by ``model.power_lead_s`` x
+          dP/dt, the slope of the prediction over the same window.
         """
         history = self._history
-        history.append((stamp_s, x, y, up))
         window = self._acceleration_window_s
-        while len(history) > 2 and history[1][0] <= stamp_s - window:
+        # Keep, as the first entry, the newest sample at least a window old.
+        while len(history) > 1 and history[1][0] <= stamp_s - window:
             history.popleft()
-        t0, x0, y0, z0 = history[0]
-        dt = stamp_s - t0
-        if dt <= 0.0:
-            return 0.0, 0.0, 0.0
-        return (x - x0) / dt, (y - y0) / dt, (up - z0) / dt
+        if history:
+            t0, x0, y0, z0, p0 = history[0]
+            dt = stamp_s - t0
+        else:
+            dt = 0.0
+        if dt > 0.0:
+            a_dot_v = ((x - x0) * x + (y - y0) * y + (up - z0) * up) / dt
+            power = steady_w + self._kinetic_gain * self._mass_kg * a_dot_v
+            history.append((stamp_s, x, y, up, power))
+            return power + self._lead_s * (power - p0) / dt
+        history.append((stamp_s, x, y, up, steady_w))
+        return steady_w
 
     # --- wind -------------------------------------------------------------------------
 
@@ -355,9 +343,11 @@ class Estimator:
         return abs(current_a)
 
     def _battery_problem(self, sample: BatterySample) -> str:
-        optional = (sample.current_a, sample.charge_ah, sample.capacity_ah,
-                    sample.design_capacity_ah, sample.percentage)
-        if not _finite(sample.stamp_s) or any(math.isinf(v) for v in optional):
+        # NaN is "unmeasured" in the optional fields; infinities are not.
+        isinf = math.isinf
+        if not math.isfinite(sample.stamp_s) or isinf(sample.current_a) or \
+                isinf(sample.charge_ah) or isinf(sample.capacity_ah) or \
+                isinf(sample.design_capacity_ah) or isinf(sample.percentage):
             return 'non_finite'
         if sample.stamp_s <= 0.0:
             return 'zero_stamp'
@@ -374,8 +364,8 @@ class Estimator:
                 abs(percentage - MAVROS_UNKNOWN_PERCENTAGE) > _SENTINEL_TOLERANCE and \
                 not 0.0 <= percentage <= 1.0:
             return 'percentage_out_of_range'
-        if any(v < 0.0 for v in (sample.charge_ah, sample.capacity_ah,
-                                 sample.design_capacity_ah)):
+        if sample.charge_ah < 0.0 or sample.capacity_ah < 0.0 or \
+                sample.design_capacity_ah < 0.0:
             return 'negative_charge'
         if math.isfinite(self._battery_stamp):
             if sample.stamp_s == self._battery_stamp:
@@ -458,8 +448,11 @@ class Estimator:
     def _update_energy(self, sample: BatterySample) -> None:
         s = self.settings
         percentage = self._measured(sample.percentage, MAVROS_UNKNOWN_PERCENTAGE)
-        capacity = next((c for c in (sample.capacity_ah, sample.design_capacity_ah)
-                         if math.isfinite(c) and c > 0.0), NAN)
+        capacity = sample.capacity_ah
+        if not (math.isfinite(capacity) and capacity > 0.0):
+            capacity = sample.design_capacity_ah
+            if not (math.isfinite(capacity) and capacity > 0.0):
+                capacity = NAN
         voltage = s.battery_nominal_voltage_v or sample.voltage_v
         configured = s.battery_energy_wh * 3600.0
         full = capacity * voltage * 3600.0 if math.isfinite(capacity) else (
