@@ -112,8 +112,7 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         if out is None and bar is None:
             # The hot loop of a plain replay: no output bag, no progress bar.
             feed_samples(reader, topics, path,
-                         dict(state.handlers, velocity=state.fast_velocity_handler()),
-                         stats=stats)
+                         dict(state.handlers, velocity=estimator.add_velocity), stats=stats)
         else:
             for kind, sample, connection, log_ns, raw in iter_records(reader, topics, path,
                                                                       stats=stats):
@@ -164,7 +163,6 @@ class _ReplayState:
         self.summary = summary
         self.period_s = period_s
         self.next_diagnostics = math.nan
-        self.velocity = None
         self.previous = None
         self.ape_sum = 0.0
         self.ape_count = 0
@@ -176,21 +174,10 @@ class _ReplayState:
             self._diagnostics_until(sample.received_s)
         self.handlers[kind](sample)
 
-    def fast_velocity_handler(self):
-        """Return a velocity handler for replays without an output bag (the hot path)."""
-        add_velocity = self.estimator.add_velocity
-
-        def handle(sample: VelocitySample) -> None:
-            update = add_velocity(sample)
-            if update is not None:
-                self.velocity = update
-        return handle
-
     def _velocity(self, sample: VelocitySample) -> None:
         update = self.estimator.add_velocity(sample)
         if update is None:
             return
-        self.velocity = update
         if self.out is not None:
             self.out.write(OUTPUT_TOPICS['predicted'], _FLOAT64,
                            int(sample.received_s * 1e9), float64(update.predicted_power_w))
@@ -199,7 +186,7 @@ class _ReplayState:
         update = self.estimator.add_battery(sample)
         if update is None:
             return
-        velocity = self.velocity
+        velocity = self.estimator.latest_velocity
         predicted = velocity.predicted_power_w if velocity is not None else math.nan
         self.writer.writerow((
             repr(sample.stamp_s),

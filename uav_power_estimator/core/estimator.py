@@ -578,6 +578,11 @@ class Estimator:
             values[f'rejected.{key}'] = str(count)
         return values
 
+    @property
+    def latest_velocity(self) -> Optional[VelocityUpdate]:
+        """Return the update of the last accepted velocity sample, or None."""
+        return self._last_velocity[1] if self._last_velocity is not None else None
+
     def rejected_counts(self) -> Dict[str, int]:
         """Return the rejected messages by ``topic.reason``."""
         return dict(self._counts.rejected)

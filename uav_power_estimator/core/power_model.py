@@ -51,6 +51,8 @@ class PowerModel:
         self.variant = variant
         self._hover = c.c1 + c.c3
         self._c2, self._c3, self._c4, self._c5 = c.c2, c.c3, c.c4, c.c5
+        self._inv_c4 = 1.0 / c.c4
+        self._inv_c4_squared = self._inv_c4 * self._inv_c4
         continuous = variant == 'continuous'
         # (C7, C8, 4 C8 / C9, 4 C7 / C9, jump) for climbs (+1) and descents (-1).
         self._up = (c.c7, c.c8, 4.0 * c.c8 / c.c9, 4.0 * c.c7 / c.c9,
@@ -94,8 +96,8 @@ class PowerModel:
         h = abs(horizontal_speed_mps)
         h2 = h * h
         power = (self._hover + self._c2 * h2
-                 + self._c3 * (math.sqrt(math.sqrt(1.0 + h2 * h2 / (self._c4 * self._c4))
-                                         - h2 / self._c4) - 1.0)
+                 + self._c3 * (math.sqrt(math.sqrt(1.0 + h2 * h2 * self._inv_c4_squared)
+                                         - h2 * self._inv_c4) - 1.0)
                  + self._c5 * h2 * h)
         v = vertical_speed_mps
         if v == 0.0:
