@@ -232,7 +232,40 @@ def test_progress_bar_on_a_terminal_only(repo_root, tmp_path, uav_power_cmd):
             os.close(secondary)
         os.close(primary)
     assert done.returncode == 0
-    assert b'flight_110' in b''.join(chunks) and b'msg' in b''.join(chunks)
+    assert b'flight_110: ' in b''.join(chunks) and b'%|' in b''.join(chunks)
+
+
+def test_fit_shows_a_progress_bar_on_a_terminal(repo_root, tmp_path, uav_power_cmd):
+    import fcntl
+    import os
+    import pty
+    import struct
+    import termios
+    bag = _sample_bags(repo_root)[20]
+    primary, secondary = pty.openpty()
+    fcntl.ioctl(secondary, termios.TIOCSWINSZ, struct.pack('HHHH', 24, 80, 0, 0))
+    try:
+        done = subprocess.run([*uav_power_cmd, 'fit', str(bag), '--params',
+                               str(repo_root / 'config' / 'dji_matrice100_base.yaml'),
+                               '--out', str(tmp_path / 'f.yaml')],
+                              stdout=subprocess.PIPE, stderr=secondary, timeout=120)
+        os.close(secondary)
+        secondary = -1
+        chunks = []
+        while True:
+            try:
+                chunk = os.read(primary, 65536)
+            except OSError:  # the terminal closed
+                break
+            if not chunk:
+                break
+            chunks.append(chunk)
+    finally:
+        if secondary >= 0:
+            os.close(secondary)
+        os.close(primary)
+    assert done.returncode == 0
+    assert b'flight_020: ' in b''.join(chunks) and b'%|' in b''.join(chunks)
 
 
 @pytest.mark.ros

@@ -12,10 +12,10 @@ import dataclasses
 from dataclasses import dataclass, field
 import math
 from pathlib import Path
-import sys
 from typing import Dict, Optional, Union
 
 from .atomic import atomic_output
+from .bags.progress import progress_bar
 from .bags.reader import (
     feed_samples, find_topics, iter_records, open_bag, ReadStats, TYPESTORE)
 from .bags.writer import diagnostic_array, float64, open_bag_writer
@@ -66,18 +66,6 @@ def _cell(value: float) -> str:
     return repr(float(value)) if math.isfinite(value) else ''
 
 
-def _progress(total: int, label: str):
-    """Return a tqdm bar on a terminal, else None."""
-    if not sys.stderr.isatty():
-        return None
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return None
-    return tqdm(total=total, desc=label, unit='msg', leave=False, file=sys.stderr,
-                disable=False, mininterval=0.5)
-
-
 def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str, Path], *,
                bag_out: Optional[Union[str, Path]] = None, storage: str = 'sqlite3',
                velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
@@ -102,7 +90,7 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
                if bag_out is not None else None)
         writer = csv.writer(stream, lineterminator='\n')
         writer.writerow(REPLAY_COLUMNS)
-        bar = _progress(sum(c.msgcount for c in topics.connections()), Path(path).name)
+        bar = progress_bar(sum(c.msgcount for c in topics.connections()), Path(path).name)
         if bar is not None:
             stack.callback(bar.close)
         if out is not None:

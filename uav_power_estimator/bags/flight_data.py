@@ -8,6 +8,7 @@ from typing import Dict, Optional, Union
 
 import numpy as np
 
+from .progress import progress_bar
 from .reader import find_topics, iter_samples, open_bag, ReadStats
 from ..core.config import ModelConfig
 from ..core.dataset import align, AlignedFlight
@@ -54,23 +55,30 @@ def read_flight(path: Union[str, Path], config: ModelConfig, *,
         topics = find_topics(reader, path, velocity_topic=velocity_topic,
                              battery_topic=battery_topic, pose_topic=pose_topic,
                              wind_topic=wind_topic)
-        for kind, sample in iter_samples(reader, topics, path, stats=stats):
-            if kind == 'velocity':
-                update = estimator.add_velocity(sample)
-                if update is not None:
-                    velocity[0].append(sample.stamp_s)
-                    velocity[1].append(update.air_horizontal_speed_mps)
-                    velocity[2].append(update.air_vertical_speed_mps)
-            elif kind == 'battery':
-                update = estimator.add_battery(sample)
-                if update is not None:
-                    battery[0].append(sample.stamp_s)
-                    battery[1].append(update.measured_power_w)
-            elif kind == 'wind':
-                estimator.add_wind(sample)
-            elif kind == 'pose' and math.isfinite(sample.z) and math.isfinite(sample.stamp_s):
-                pose[0].append(sample.stamp_s)
-                pose[1].append(sample.z)
+        bar = progress_bar(sum(c.msgcount for c in topics.connections()), Path(path).name)
+        try:
+            for kind, sample in iter_samples(reader, topics, path, stats=stats):
+                if bar is not None:
+                    bar.update(1)
+                if kind == 'velocity':
+                    update = estimator.add_velocity(sample)
+                    if update is not None:
+                        velocity[0].append(sample.stamp_s)
+                        velocity[1].append(update.air_horizontal_speed_mps)
+                        velocity[2].append(update.air_vertical_speed_mps)
+                elif kind == 'battery':
+                    update = estimator.add_battery(sample)
+                    if update is not None:
+                        battery[0].append(sample.stamp_s)
+                        battery[1].append(update.measured_power_w)
+                elif kind == 'wind':
+                    estimator.add_wind(sample)
+                elif kind == 'pose' and math.isfinite(sample.z) and math.isfinite(sample.stamp_s):
+                    pose[0].append(sample.stamp_s)
+                    pose[1].append(sample.z)
+        finally:
+            if bar is not None:
+                bar.close()
     has_pose = len(pose[0]) > 0
     samples = align(np.asarray(velocity[0]), np.asarray(velocity[1]), np.asarray(velocity[2]),
                     np.asarray(battery[0]), np.asarray(battery[1]),
