@@ -271,3 +271,33 @@ def test_fit_on_a_subset_matches_the_full_fit(flight, repo_root, tmp_path, uav_p
                repo_root / 'config' / 'paper_table1.yaml', '--max-fit-samples', '-1',
                '--out', tmp_path / 'bad.yaml')
     assert bad.returncode == 2 and '--max-fit-samples' in bad.stderr
+
+
+def test_descent_fit_stays_valid_over_its_data(repo_root, tmp_path):
+    """
+    Regression: a descent fit whose thrust (L) turned negative inside the data is refitted.
+
+    From the physical start of dji_matrice100_base.yaml, the least squares on this
+    synthetic hour put C8 v^2 above C7 at 2.5 m/s; the descent fit was then dropped.
+    It is now solved again with C8 = u C7 / v_max^2, u <= 0.98.
+    """
+    from uav_power_estimator.bags.flight_data import read_flight
+    from uav_power_estimator.core.calibration import _regime_samples, _start
+    from uav_power_estimator.core.dataset import airborne_mask, classify
+    from uav_power_estimator.core.fitting import FitOptions, fit_vertical
+    fitted_config = load_config(repo_root / 'config' / 'dji_matrice100.yaml')
+    bag = tmp_path / 'hour'
+    lap = standard_segments()
+    write_flight(bag, PowerModel.from_config(fitted_config), lap * 5, pose=False)
+    flight = read_flight(bag, fitted_config)
+    samples = flight.samples.select(airborne_mask(
+        flight.samples, hover_power_w=PowerModel.from_config(fitted_config).hover_power_w))
+    base = load_config(repo_root / 'config' / 'dji_matrice100_base.yaml')
+    descent = _regime_samples(samples, classify(samples))['descent']
+    result = fit_vertical(descent, _start(base),
+                          FitOptions(variant=base.vertical_variant, max_samples=8000),
+                          descent=True)
+    assert result.coefficients is not None, result.reason
+    top = float(np.max(np.abs(descent.vertical_speed_mps)))
+    c = result.coefficients
+    assert c.c8 * top ** 2 < c.c7

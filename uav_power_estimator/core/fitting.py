@@ -296,9 +296,27 @@ def fit_vertical(samples: AlignedFlight, start: ProposedCoefficients, options: F
                    np.clip(base.c9, 1e-2, 50.0)])
     x, _, errors = _solve(residuals, x0, lower, upper, options.loss, 0.05 * hover)
     fitted = _vertical_part(x, base)
-    if descent and speed.max() >= np.sqrt(fitted.c7 / max(fitted.c8, 1e-12)):
-        return RegimeFit(None, 'the fitted descent thrust turns negative inside the data '
-                         'range')
+    top = float(speed.max())
+    if descent and top >= np.sqrt(fitted.c7 / max(fitted.c8, 1e-12)):
+        # (L) needs C8 v^2 < C7 over the data. Solve again with C8 = u C7 / v_max^2 and
+        # 0 <= u <= 0.98, so that the descent model stays valid wherever it is used.
+        scale = 1.0 / top ** 2
+
+        def constrained(z: FloatArray) -> FloatArray:
+            return np.array([z[0], z[1], z[2] * z[1] * scale, z[3]])
+
+        def residuals_u(z: FloatArray) -> FloatArray:
+            return residuals(constrained(z))
+
+        lower_u = np.array([lower[0], lower[1], 0.0, lower[3]])
+        upper_u = np.array([upper[0], upper[1], 0.98, upper[3]])
+        z0 = np.array([x[0], x[1], 0.9, x[3]])
+        z, _, errors_u = _solve(residuals_u, z0, lower_u, upper_u, options.loss,
+                                0.05 * hover)
+        x = constrained(z)
+        # Standard error of C8 from that of u, at the fitted C7 (first order).
+        errors = [errors_u[0], errors_u[1], errors_u[2] * z[1] * scale, errors_u[3]]
+        fitted = _vertical_part(x, base)
     return _accept(fitted, model(x), measured, dict(zip(('c6', 'c7', 'c8', 'c9'), errors)))
 
 
