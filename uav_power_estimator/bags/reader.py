@@ -219,6 +219,30 @@ class ReadStats:
     undecodable: int = 0
 
 
+#: What a field decoder or the generic deserialiser raises on a malformed message.
+_DECODE_ERRORS = (struct.error, ValueError, IndexError, AssertionError, TypeError, KeyError)
+#: What rosbags raises on a truncated or corrupt bag while reading.
+_READ_ERRORS = (AnyReaderError, OSError, ValueError, KeyError, IndexError)
+
+
+def _kinds(topics: FlightTopics) -> Dict[int, str]:
+    """Return the kind (velocity, battery, pose, wind) of each chosen connection id."""
+    kinds = {topics.velocity.id: 'velocity', topics.battery.id: 'battery'}
+    if topics.pose is not None:
+        kinds[topics.pose.id] = 'pose'
+    if topics.wind is not None:
+        kinds[topics.wind.id] = 'wind'
+    return kinds
+
+
+def _add_stats(stats: Optional[ReadStats], counts: Dict[str, int], undecodable: int) -> None:
+    if stats is not None:
+        for kind, count in counts.items():
+            if count:
+                stats.messages[kind] = stats.messages.get(kind, 0) + count
+        stats.undecodable += undecodable
+
+
 def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path], *,
                  stats: Optional[ReadStats] = None
                  ) -> Iterator[Tuple[str, Optional[object], Connection, int, bytes]]:
@@ -231,11 +255,7 @@ def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
 
     :raises BagError: when the bag turns out truncated or corrupt while reading.
     """
-    kinds = {topics.velocity.id: 'velocity', topics.battery.id: 'battery'}
-    if topics.pose is not None:
-        kinds[topics.pose.id] = 'pose'
-    if topics.wind is not None:
-        kinds[topics.wind.id] = 'wind'
+    kinds = _kinds(topics)
     decoders = {cid: (kind, _DECODERS[kind]) for cid, kind in kinds.items()}
     fast = reader.is2
     counts: Dict[str, int] = dict.fromkeys(kinds.values(), 0)
@@ -252,19 +272,14 @@ def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
                     sample = _from_message(kind, reader.deserialize(raw, connection.msgtype),
                                            received)
                 counts[kind] += 1
-            except (struct.error, ValueError, IndexError, AssertionError, TypeError,
-                    KeyError):
+            except _DECODE_ERRORS:
                 sample = None
                 undecodable += 1
             yield kind, sample, connection, timestamp, raw
-    except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as error:
+    except _READ_ERRORS as error:
         raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
     finally:
-        if stats is not None:
-            for kind, count in counts.items():
-                if count:
-                    stats.messages[kind] = stats.messages.get(kind, 0) + count
-            stats.undecodable += undecodable
+        _add_stats(stats, counts, undecodable)
 
 
 class _HandlerError(Exception):
@@ -293,13 +308,10 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
     :param stats: counts of what was read.
     :raises BagError: when the bag turns out truncated or corrupt while reading.
     """
-    table = {}
-    for kind, connection in (('velocity', topics.velocity), ('battery', topics.battery),
-                             ('pose', topics.pose), ('wind', topics.wind)):
-        if connection is not None:
-            table[connection.id] = (kind, _DECODERS[kind], handlers.get(kind))
+    kinds = _kinds(topics)
+    table = {cid: (kind, _DECODERS[kind], handlers.get(kind)) for cid, kind in kinds.items()}
     fast = reader.is2
-    counts: Dict[str, int] = dict.fromkeys((entry[0] for entry in table.values()), 0)
+    counts: Dict[str, int] = dict.fromkeys(kinds.values(), 0)
     undecodable = 0
     try:
         for connection, timestamp, raw in reader.messages(connections=topics.connections()):
@@ -311,8 +323,7 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
                 else:
                     sample = _from_message(kind, reader.deserialize(raw, connection.msgtype),
                                            received)
-            except (struct.error, ValueError, IndexError, AssertionError, TypeError,
-                    KeyError):
+            except _DECODE_ERRORS:
                 undecodable += 1
                 continue
             counts[kind] += 1
@@ -323,14 +334,10 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
                     raise _HandlerError(error) from error
     except _HandlerError as wrapped:
         raise wrapped.error from None
-    except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as error:
+    except _READ_ERRORS as error:
         raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
     finally:
-        if stats is not None:
-            for kind, count in counts.items():
-                if count:
-                    stats.messages[kind] = stats.messages.get(kind, 0) + count
-            stats.undecodable += undecodable
+        _add_stats(stats, counts, undecodable)
 
 
 def iter_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path], *,
