@@ -235,6 +235,35 @@ def _kinds(topics: FlightTopics) -> Dict[int, str]:
     return kinds
 
 
+def _decoder(reader: AnyReader, kind: str, msgtype: str) -> Callable[[bytes, float], Any]:
+    """
+    Return ``decode(raw, received_s)`` for one connection: its sample from raw bytes.
+
+    rosbag2 messages in little-endian CDR (encapsulation 0x0001) go to the field decoders
+    above; other encodings and ROS 1 bags go through rosbags' deserialiser.
+    """
+    fast = _DECODERS[kind]
+
+    def generic(raw: bytes, received_s: float) -> Any:
+        return _from_message(kind, reader.deserialize(raw, msgtype), received_s)
+
+    if not reader.is2:
+        return generic
+
+    def decode(raw: bytes, received_s: float) -> Any:
+        if len(raw) >= 16 and raw[1] == 1 and raw[0] == 0:
+            return fast(raw, received_s)
+        return generic(raw, received_s)
+    return decode
+
+
+def _decoders(reader: AnyReader, topics: FlightTopics) -> Dict[int, Tuple[str, Callable]]:
+    """Return ``(kind, decode)`` for each chosen connection id."""
+    msgtypes = {c.id: c.msgtype for c in topics.connections()}
+    return {cid: (kind, _decoder(reader, kind, msgtypes[cid]))
+            for cid, kind in _kinds(topics).items()}
+
+
 def _add_stats(stats: Optional[ReadStats], counts: Dict[str, int], undecodable: int) -> None:
     if stats is not None:
         for kind, count in counts.items():
@@ -255,22 +284,14 @@ def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
 
     :raises BagError: when the bag turns out truncated or corrupt while reading.
     """
-    kinds = _kinds(topics)
-    decoders = {cid: (kind, _DECODERS[kind]) for cid, kind in kinds.items()}
-    fast = reader.is2
-    counts: Dict[str, int] = dict.fromkeys(kinds.values(), 0)
+    decoders = _decoders(reader, topics)
+    counts: Dict[str, int] = dict.fromkeys((kind for kind, _ in decoders.values()), 0)
     undecodable = 0
     try:
         for connection, timestamp, raw in reader.messages(connections=topics.connections()):
             kind, decode = decoders[connection.id]
-            received = timestamp * 1e-9
             try:
-                # Little-endian CDR (encapsulation 0x0001) goes to the field decoders.
-                if fast and len(raw) >= 16 and raw[1] == 1 and raw[0] == 0:
-                    sample = decode(raw, received)
-                else:
-                    sample = _from_message(kind, reader.deserialize(raw, connection.msgtype),
-                                           received)
+                sample = decode(raw, timestamp * 1e-9)
                 counts[kind] += 1
             except _DECODE_ERRORS:
                 sample = None
@@ -308,21 +329,15 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
     :param stats: counts of what was read.
     :raises BagError: when the bag turns out truncated or corrupt while reading.
     """
-    kinds = _kinds(topics)
-    table = {cid: (kind, _DECODERS[kind], handlers.get(kind)) for cid, kind in kinds.items()}
-    fast = reader.is2
-    counts: Dict[str, int] = dict.fromkeys(kinds.values(), 0)
+    table = {cid: (kind, decode, handlers.get(kind))
+             for cid, (kind, decode) in _decoders(reader, topics).items()}
+    counts: Dict[str, int] = dict.fromkeys((entry[0] for entry in table.values()), 0)
     undecodable = 0
     try:
         for connection, timestamp, raw in reader.messages(connections=topics.connections()):
             kind, decode, handler = table[connection.id]
-            received = timestamp * 1e-9
             try:
-                if fast and len(raw) >= 16 and raw[1] == 1 and raw[0] == 0:
-                    sample = decode(raw, received)
-                else:
-                    sample = _from_message(kind, reader.deserialize(raw, connection.msgtype),
-                                           received)
+                sample = decode(raw, timestamp * 1e-9)
             except _DECODE_ERRORS:
                 undecodable += 1
                 continue
