@@ -21,6 +21,7 @@ from .bags.reader import (
 from .bags.writer import diagnostic_array, float64, open_bag_writer
 from .core.config import ModelConfig
 from .core.estimator import BatterySample, Estimator, VelocitySample
+from .core.evaluation import in_the_air
 
 #: CSV columns of ``uav-power replay``, in order.
 REPLAY_COLUMNS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps',
@@ -136,10 +137,6 @@ def _copy_other_topics(reader, topics, out) -> None:
                       _as_cdr(reader, raw, connection.msgtype))
 
 
-def _ignore(_sample: object) -> None:
-    """Handle a sample the estimator does not use (the pose)."""
-
-
 class _ReplayState:
     """Feeds the estimator, writes rows and output messages, accumulates the summary."""
 
@@ -153,9 +150,8 @@ class _ReplayState:
         self.next_diagnostics = math.nan
         self.previous = None
         self.ape_sum = 0.0
-        self.ape_count = 0
         self.handlers = {'velocity': self._velocity, 'battery': self._battery,
-                         'wind': self.estimator.add_wind, 'pose': _ignore}
+                         'wind': self.estimator.add_wind}
 
     def feed(self, kind: str, sample) -> None:
         if self.out is not None:
@@ -184,11 +180,8 @@ class _ReplayState:
             _cell(update.time_remaining_s), _cell(update.range_remaining_m)))
         self.summary.rows += 1
         measured = update.measured_power_w
-        # The summary scores the rows in the air: measured above half the prediction (on
-        # the ground the motors idle far below any flight model, and current sensors drop
-        # out for a moment now and then).
-        if math.isfinite(measured) and math.isfinite(predicted) and \
-                measured > 0.5 * predicted > 0.0:
+        # The summary scores the rows in the air only.
+        if in_the_air(measured, predicted):
             if self.previous is not None:
                 stamp, last_measured, last_predicted = self.previous
                 dt = sample.stamp_s - stamp
@@ -196,7 +189,7 @@ class _ReplayState:
                 self.summary.predicted_energy_j += 0.5 * (predicted + last_predicted) * dt
             self.previous = (sample.stamp_s, measured, predicted)
             self.ape_sum += abs(predicted - measured) / measured
-            self.ape_count += 1
+            self.summary.airborne_rows += 1
         else:
             self.previous = None
         if self.out is not None:
@@ -222,6 +215,5 @@ class _ReplayState:
             self.next_diagnostics += self.period_s
 
     def finish(self) -> None:
-        if self.ape_count:
-            self.summary.mape_pct = 100.0 * self.ape_sum / self.ape_count
-        self.summary.airborne_rows = self.ape_count
+        if self.summary.airborne_rows:
+            self.summary.mape_pct = 100.0 * self.ape_sum / self.summary.airborne_rows

@@ -24,6 +24,7 @@ from typing import Dict, List, Optional
 
 from .common import UsageError
 from ..bags.reader import bag_custom_data
+from ..core.evaluation import in_the_air
 
 #: The mavros topics of the sample bags (``uav-power import-cmu``).
 VELOCITY_TOPIC = '/mavros/local_position/velocity_local'
@@ -120,8 +121,7 @@ def _run_demo(node_cmd: List[str], play_cmd: List[str], seconds: float) -> int:
                 counts[name] = counts.get(name, 0) + 1
                 if name == 'measured':
                     predicted = latest.get('predicted', math.nan)
-                    # Airborne only: on the ground the motors idle far below the model.
-                    if math.isfinite(predicted) and msg.data > 0.5 * predicted:
+                    if in_the_air(msg.data, predicted):
                         errors.append(abs(predicted - msg.data) / msg.data)
             return callback
 
