@@ -157,3 +157,28 @@ def test_nan_fields_survive(tmp_path):
     assert math.isnan(samples['battery'].charge_ah)
     assert math.isnan(samples['battery'].percentage)
     assert Path(bag).is_dir()
+
+
+def test_big_endian_cdr_goes_through_the_generic_path(tmp_path):
+    """The field decoders take little-endian CDR only; other encodings are deserialised."""
+    from uav_power_estimator.bags.reader import feed_samples
+    path = tmp_path / 'big_endian'
+    messages = _messages(count=5)
+    with open_bag_writer(path) as bag:
+        for topic, msgtype, log_ns, message in messages:
+            raw = TYPESTORE.serialize_cdr(message, msgtype, little_endian=False)
+            assert raw[1] == 0  # encapsulation 0x0000: big-endian CDR
+            bag.write_raw(topic, msgtype, log_ns, raw)
+    expected = [m.twist.linear.x for _t, ty, _l, m in messages if ty == TWIST]
+    with open_bag(path) as reader:
+        topics = find_topics(reader, path)
+        stats = ReadStats({})
+        records = [(k, s) for k, s, *_ in iter_records(reader, topics, path, stats=stats)]
+        fed = []
+        feed_samples(reader, topics, path,
+                     {'velocity': fed.append, 'battery': lambda s: None})
+    velocities = [s for k, s in records if k == 'velocity']
+    assert stats.undecodable == 0 and len(records) == len(messages)
+    assert [s.x for s in velocities] == expected
+    assert [s.stamp_s for s in velocities] == pytest.approx([1000.0 + 0.1 * i for i in range(5)])
+    assert [(s.stamp_s, s.x) for s in fed] == [(s.stamp_s, s.x) for s in velocities]

@@ -145,8 +145,14 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
     return FlightTopics(velocity, battery, pose, wind)
 
 
+class _OtherEncoding(Exception):
+    """The message is not little-endian CDR (encapsulation 0x0001): decode it generically."""
+
+
 def _header(raw: memoryview) -> Tuple[float, int]:
     """Return (stamp in s, payload offset after the header) of little-endian CDR."""
+    if raw[1] != 1 or raw[0] != 0:
+        raise _OtherEncoding
     sec, nanosec = _STAMP.unpack_from(raw, 4)
     length, = _UINT32.unpack_from(raw, 12)
     return sec + nanosec * 1e-9, 16 + length
@@ -159,6 +165,8 @@ def _aligned(offset: int, size: int) -> int:
 def decode_velocity(raw: memoryview, received_s: float) -> VelocitySample:
     """Decode a TwistStamped's stamp and linear velocity from little-endian CDR."""
     # The hot path of replay and fit: one unpack for the stamp and the frame_id length.
+    if raw[1] != 1 or raw[0] != 0:
+        raise _OtherEncoding
     sec, nanosec, length = _HEAD.unpack_from(raw, 4)
     offset = 16 + length
     x, y, z = _VEC3.unpack_from(raw, offset + (4 - offset) % 8)
@@ -235,33 +243,23 @@ def _kinds(topics: FlightTopics) -> Dict[int, str]:
     return kinds
 
 
-def _decoder(reader: AnyReader, kind: str, msgtype: str) -> Callable[[bytes, float], Any]:
+def _decoders(reader: AnyReader, topics: FlightTopics
+              ) -> Dict[int, Tuple[str, Callable, Callable]]:
     """
-    Return ``decode(raw, received_s)`` for one connection: its sample from raw bytes.
+    Return ``(kind, decode, generic)`` for each chosen connection id.
 
-    rosbag2 messages in little-endian CDR (encapsulation 0x0001) go to the field decoders
-    above; other encodings and ROS 1 bags go through rosbags' deserialiser.
+    ``decode(raw, received_s)`` is the field decoder above for rosbag2, which raises
+    ``_OtherEncoding`` on anything but little-endian CDR; ``generic`` goes through rosbags'
+    deserialiser, and is ``decode`` itself for ROS 1 bags.
     """
-    fast = _DECODERS[kind]
-
-    def generic(raw: bytes, received_s: float) -> Any:
-        return _from_message(kind, reader.deserialize(raw, msgtype), received_s)
-
-    if not reader.is2:
-        return generic
-
-    def decode(raw: bytes, received_s: float) -> Any:
-        if len(raw) >= 16 and raw[1] == 1 and raw[0] == 0:
-            return fast(raw, received_s)
-        return generic(raw, received_s)
-    return decode
-
-
-def _decoders(reader: AnyReader, topics: FlightTopics) -> Dict[int, Tuple[str, Callable]]:
-    """Return ``(kind, decode)`` for each chosen connection id."""
     msgtypes = {c.id: c.msgtype for c in topics.connections()}
-    return {cid: (kind, _decoder(reader, kind, msgtypes[cid]))
-            for cid, kind in _kinds(topics).items()}
+    table = {}
+    for cid, kind in _kinds(topics).items():
+        def generic(raw: bytes, received_s: float, kind: str = kind,
+                    msgtype: str = msgtypes[cid]) -> Any:
+            return _from_message(kind, reader.deserialize(raw, msgtype), received_s)
+        table[cid] = (kind, _DECODERS[kind] if reader.is2 else generic, generic)
+    return table
 
 
 def _add_stats(stats: Optional[ReadStats], counts: Dict[str, int], undecodable: int) -> None:
@@ -285,13 +283,17 @@ def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
     :raises BagError: when the bag turns out truncated or corrupt while reading.
     """
     decoders = _decoders(reader, topics)
-    counts: Dict[str, int] = dict.fromkeys((kind for kind, _ in decoders.values()), 0)
+    counts: Dict[str, int] = dict.fromkeys((entry[0] for entry in decoders.values()), 0)
     undecodable = 0
     try:
         for connection, timestamp, raw in reader.messages(connections=topics.connections()):
-            kind, decode = decoders[connection.id]
+            kind, decode, generic = decoders[connection.id]
+            received = timestamp * 1e-9
             try:
-                sample = decode(raw, timestamp * 1e-9)
+                try:
+                    sample = decode(raw, received)
+                except _OtherEncoding:
+                    sample = generic(raw, received)
                 counts[kind] += 1
             except _DECODE_ERRORS:
                 sample = None
@@ -329,15 +331,19 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
     :param stats: counts of what was read.
     :raises BagError: when the bag turns out truncated or corrupt while reading.
     """
-    table = {cid: (kind, decode, handlers.get(kind))
-             for cid, (kind, decode) in _decoders(reader, topics).items()}
+    table = {cid: (kind, decode, generic, handlers.get(kind))
+             for cid, (kind, decode, generic) in _decoders(reader, topics).items()}
     counts: Dict[str, int] = dict.fromkeys((entry[0] for entry in table.values()), 0)
     undecodable = 0
     try:
         for connection, timestamp, raw in reader.messages(connections=topics.connections()):
-            kind, decode, handler = table[connection.id]
+            kind, decode, generic, handler = table[connection.id]
+            received = timestamp * 1e-9
             try:
-                sample = decode(raw, timestamp * 1e-9)
+                try:
+                    sample = decode(raw, received)
+                except _OtherEncoding:
+                    sample = generic(raw, received)
             except _DECODE_ERRORS:
                 undecodable += 1
                 continue
