@@ -115,8 +115,8 @@ def _bad_file(tmp_path, content: bytes) -> Path:
 
 
 @pytest.mark.parametrize('case', ['missing', 'empty', 'truncated', 'corrupt', 'not_a_bag',
-                                  'bad_params', 'unreadable_params', 'bad_param_value',
-                                  'unknown_param', 'bag_out_exists'])
+                                  'unknown_storage', 'bad_params', 'unreadable_params',
+                                  'bad_param_value', 'unknown_param', 'bag_out_exists'])
 def test_replay_errors(uav_power_cmd, repo_root, flight, tmp_path, case):
     params = repo_root / 'config' / 'paper_table1.yaml'
     bag, extra = flight, []
@@ -133,6 +133,15 @@ def test_replay_errors(uav_power_cmd, repo_root, flight, tmp_path, case):
         content = data.read_bytes()
         data.write_bytes(content[:len(content) // 4] if case == 'truncated'
                          else b'\x13' * len(content))
+    elif case == 'unknown_storage':
+        import shutil
+        bag = tmp_path / 'copy'
+        shutil.copytree(flight, bag)
+        meta = bag / 'metadata.yaml'
+        text = meta.read_text()
+        assert 'storage_identifier: ' in text
+        meta.write_text(text.replace('storage_identifier: mcap', 'storage_identifier: parquet')
+                        .replace('storage_identifier: sqlite3', 'storage_identifier: parquet'))
     elif case == 'not_a_bag':
         bag = tmp_path / 'file.txt'
         bag.write_text('hello')
