@@ -48,7 +48,8 @@ from uav_power_estimator.core.evaluation import (  # noqa: E402
     flight_errors, metric_mask, MIN_HEIGHT_M)
 from uav_power_estimator.core.fitting import FitOptions, predict_proposed  # noqa: E402
 from uav_power_estimator.core.liu2017 import liu2017_power  # noqa: E402
-from uav_power_estimator.core.yamlfile import write_parameter_file  # noqa: E402
+from uav_power_estimator.core.yamlfile import (  # noqa: E402
+    read_parameter_notes, write_parameter_file)
 from uav_power_estimator.datasets.cmu_m100 import (  # noqa: E402
     available_flights, convert_flight, read_flight_sheet, TB47D_ENERGY_WH, TB47D_NOMINAL_V)
 from uav_power_estimator.replay import replay_bag  # noqa: E402
@@ -241,11 +242,12 @@ def main() -> int:
             '2021; doi:10.1184/R1/12683453, CC BY 4.0) by benchmarks/cmu_m100.py:',
             f'{len(fit_set)} flights, {len(samples)} samples above {MIN_HEIGHT_M:g} m; '
             'generic 3-D fit (B5) with the',
-            'kinetic-energy term and the power lead chosen on the fitting flights. '
-            'Physical',
-            'parameters: see config/dji_matrice100_base.yaml (sources there).',
+            'kinetic-energy term and the power lead chosen on the fitting flights. The',
+            'physical parameters and their sources come from config/dji_matrice100_base.yaml.',
             'Each key: meaning [unit] (default).']
-        write_parameter_file(args.write_config, values, header=header_lines)
+        # The base file's sources of the physical parameters go along.
+        write_parameter_file(args.write_config, values, header=header_lines,
+                             notes=read_parameter_notes(BASE))
         print(f'wrote {args.write_config}')
     print(f'total {time.perf_counter() - started:.0f} s')
     if work_context is not None:

@@ -1,50 +1,62 @@
 # DJI Matrice 100, fitted on the CMU data set (Rodrigues et al., Sci. Data 8, 155,
 # 2021; doi:10.1184/R1/12683453, CC BY 4.0) by benchmarks/cmu_m100.py:
 # 146 flights, 123044 samples above 7 m; generic 3-D fit (B5) with the
-# kinetic-energy term and the power lead chosen on the fitting flights. Physical
-# parameters: see config/dji_matrice100_base.yaml (sources there).
+# kinetic-energy term and the power lead chosen on the fitting flights. The
+# physical parameters and their sources come from config/dji_matrice100_base.yaml.
 # Each key: meaning [unit] (default).
 /**:
   ros__parameters:
     airframe:
       # number of rotors n; the paper covers even counts only (an odd count warns)
-      # (required).
+      # (required). M100: quadcopter.
       rotors: 4
       # take-off mass without payload; the weight is W = (mass + payload) g [kg] (required).
+      # Source: take-off mass of the CMU vehicle with TB47D pack, as refitted by Choudhry et
+      # al. (data set README); the DJI spec gives 2.355 kg for the bare M100 with TB47D.
       mass_kg: 3.71
       # payload carried on this flight, added to the mass in W [kg] (0.0).
       payload_kg: 0.0
       # gravitational acceleration g [m/s^2] (9.80665).
       gravity_mps2: 9.80665
-      # air density rho [kg/m^3] (required).
+      # air density rho [kg/m^3] (required). Estimated: Pittsburgh, about 300 m above sea
+      # level, 10 to 25 C.
       air_density_kgpm3: 1.2
-      # disc area A of one rotor [m^2] (required).
+      # disc area A of one rotor [m^2] (required). Source: DJI 1345 propellers, 13 in
+      # diameter: pi 0.1651^2.
       rotor_disc_area_m2: 0.0856
       # rotor radius R; cancels out of the multi-rotor models once Omega is expressed
-      # through C_T (kept for reference, 0 = unknown) [m] (0.0).
+      # through C_T (kept for reference, 0 = unknown) [m] (0.0). Source: DJI 1345 propellers
+      # (13 in).
       rotor_radius_m: 0.1651
-      # rotor solidity s, blade area over disc area (required).
+      # rotor solidity s, blade area over disc area (required). Estimated (two blades of
+      # about 3 cm chord).
       rotor_solidity: 0.06
-      # blade profile drag coefficient delta (required).
+      # blade profile drag coefficient delta (required). Estimated (typical small-rotor
+      # value).
       profile_drag_coefficient: 0.012
-      # incremental correction factor k of the induced power (required).
+      # incremental correction factor k of the induced power (required). Estimated (typical
+      # value).
       induced_power_correction: 0.1
-      # rotor thrust coefficient C_T, T = C_T rho A Omega^2 R^2 (required).
+      # rotor thrust coefficient C_T, T = C_T rho A Omega^2 R^2 (required). Estimated; only
+      # a starting point for the fit.
       thrust_coefficient: 0.012
       # mean rotor induced velocity in hover v0; 0 derives the per-rotor value sqrt(W / (2 n
       # rho A)), an explicit value wins [m/s] (0.0).
       hover_induced_velocity_mps: 0.0
       # fuselage equivalent flat plate area in horizontal flight, per rotor as in (J) [m^2]
-      # (required).
+      # (required). Estimated; only a starting point for the fit.
       fuselage_flat_plate_area_horizontal_m2: 0.02
       # fuselage equivalent flat plate area in vertical flight, per rotor as in (L) [m^2]
-      # (required).
+      # (required). Estimated; only a starting point for the fit.
       fuselage_flat_plate_area_vertical_m2: 0.05
-      # highest forward speed considered for optimal speeds [m/s] (15.0).
+      # highest forward speed considered for optimal speeds [m/s] (15.0). Source: DJI spec,
+      # 17 m/s in GPS mode.
       max_forward_speed_mps: 17.0
-      # highest vertical ascent speed considered for optimal speeds [m/s] (6.0).
+      # highest vertical ascent speed considered for optimal speeds [m/s] (6.0). Source: DJI
+      # spec, 5 m/s.
       max_ascent_speed_mps: 5.0
-      # highest vertical descent speed considered for optimal speeds [m/s] (3.0).
+      # highest vertical descent speed considered for optimal speeds [m/s] (3.0). Source:
+      # DJI spec, 4 m/s.
       max_descent_speed_mps: 4.0
     model:
       # paper: equations (C), (N), (O), (A4) as printed, with a jump of W/2 sqrt(2W/(n rho
@@ -125,9 +137,10 @@
     battery:
       # energy of the full battery; used with percentage when the message has no capacity,
       # and for counting when it has neither charge nor percentage (0 = unknown) [Wh] (0.0).
+      # Source: DJI TB47D, 4500 mAh, 99.9 Wh.
       energy_wh: 99.9
       # nominal pack voltage, to turn capacity (Ah) into energy (0 = the measured voltage)
-      # [V] (0.0).
+      # [V] (0.0). Source: DJI TB47D, 22.2 V (6S).
       nominal_voltage_v: 22.2
       # fraction of the full battery energy kept in reserve, not counted as usable (0.2).
       reserve_fraction: 0.2

@@ -185,6 +185,10 @@ def test_fit_on_sample_matches_shipped_coefficients(repo_root, tmp_path, uav_pow
                            '--min-height', '7', '--write', 'generic', '--out', str(fitted)],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
+    # FITTED.yaml keeps the base file's sources of the physical parameters.
+    from uav_power_estimator.core.yamlfile import read_parameter_notes
+    base_notes = read_parameter_notes(repo_root / 'config' / 'dji_matrice100_base.yaml')
+    assert base_notes and read_parameter_notes(fitted) == base_notes
     shipped = PowerModel.from_config(load_config(repo_root / 'config' / 'dji_matrice100.yaml'))
     refit = PowerModel.from_config(load_config(fitted))
     # C1 and C3 trade against each other (only their sum, the hover power, is pinned by

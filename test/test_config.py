@@ -160,3 +160,25 @@ def test_every_config_file_loads_and_documents_its_keys(repo_root):
                 comments = ' '.join(entry for entry in above if entry.startswith('#'))
                 assert comments, f'{path.name}:{i + 1} {stripped} has no comment'
                 assert '(' in comments, f'{path.name}:{i + 1} comment names no default'
+
+
+def test_notes_survive_a_rewrite(tmp_path, repo_root):
+    from uav_power_estimator.core.yamlfile import read_parameter_notes, write_parameter_file
+    values = read_parameter_file(repo_root / 'config' / 'paper_table1.yaml')
+    notes = {'airframe.mass_kg': 'Source: the scales in the lab, weighed twice.',
+             'battery.energy_wh': 'Estimated.'}
+    first, second = tmp_path / 'a.yaml', tmp_path / 'b.yaml'
+    write_parameter_file(first, values, notes=notes)
+    assert read_parameter_notes(first) == notes
+    write_parameter_file(second, values, notes=read_parameter_notes(first))
+    assert second.read_text() == first.read_text()
+    assert read_parameter_file(second) == read_parameter_file(first)
+
+
+def test_shipped_airframe_file_carries_its_sources(repo_root):
+    from uav_power_estimator.core.yamlfile import read_parameter_notes
+    base = read_parameter_notes(repo_root / 'config' / 'dji_matrice100_base.yaml')
+    fitted = read_parameter_notes(repo_root / 'config' / 'dji_matrice100.yaml')
+    assert base['airframe.mass_kg'].startswith('Source:')
+    for name, note in base.items():
+        assert fitted.get(name) == note, name

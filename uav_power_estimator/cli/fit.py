@@ -16,7 +16,7 @@ from ..bags.flight_data import FlightData, read_flight
 from ..core.config import config_from_mapping, read_parameter_file
 from ..core.dataset import airborne_mask, concatenate, Thresholds, without_dropouts
 from ..core.power_model import PowerModel
-from ..core.yamlfile import write_parameter_file
+from ..core.yamlfile import read_parameter_notes, write_parameter_file
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -131,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
     values.update(result.values)
     values['airframe.payload_kg'] = base_values.get('airframe.payload_kg', 0.0)
     config_from_mapping(values, source=args.out)  # the written file must load
-    write_parameter_file(args.out, values, header=[
+    write_parameter_file(args.out, values, notes=read_parameter_notes(args.params), header=[
         f'Fitted by uav-power fit on {len(args.bags)} bag(s) from {args.params}.',
         f'Coefficients: {result.report["written_coefficients"]}; vertical variant '
         f'{options.variant}; {len(samples)} airborne samples.',

@@ -81,3 +81,40 @@ def write_parameter_file(path: Union[str, Path], values: Mapping[str, Any], *,
     text = render_parameter_file(values, header=header, notes=notes)
     with atomic_output(path) as stream:
         stream.write(text)
+
+
+def read_parameter_notes(path: Union[str, Path]) -> Dict[str, str]:
+    """
+    Return the extra comment of each parameter in a file that render_parameter_file wrote.
+
+    The inverse of its ``notes``: the comment above a key, less the generated text
+    (meaning, unit, default). So a fitted file can carry the sources of its base file.
+
+    :param path: a parameter file in the layout of :func:`render_parameter_file`.
+    """
+    specs = {spec.name: spec for spec in ALL_PARAMETERS}
+    notes: Dict[str, str] = {}
+    stack: list = []
+    comment: list = []
+    for raw in Path(path).read_text(encoding='utf-8').splitlines():
+        stripped = raw.strip()
+        indent = (len(raw) - len(raw.lstrip(' '))) // 2
+        if stripped.startswith('#'):
+            comment.append(stripped[1:].strip())
+            continue
+        if not stripped or ':' not in stripped:
+            comment = []
+            continue
+        key, _, value = stripped.partition(':')
+        # Indent 0 is '/**', 1 is 'ros__parameters'; parameter groups start at 2.
+        stack = stack[:max(indent - 2, 0)]
+        if indent >= 2 and not value.strip():
+            stack.append(key)
+        elif indent >= 2:
+            name = '.'.join(stack + [key])
+            text = ' '.join(comment)
+            generated = _comment(specs[name]) if name in specs else ''
+            if generated and text.startswith(generated) and text != generated:
+                notes[name] = text[len(generated):].strip()
+        comment = []
+    return notes
