@@ -49,3 +49,42 @@ def test_descent_fit_domain_matches_physical_domain(table1):
         descent_power_fit(c, speeds, variant='paper')
     masked = descent_power_fit(c, speeds, variant='paper', invalid='nan')
     assert np.isnan(masked[-1]) and np.isfinite(masked[0])
+
+
+@pytest.mark.parametrize('payload_kg', [0.25, 0.5, 1.5])
+def test_weight_scaling_equals_the_closed_form(table1, payload_kg):
+    """
+    Fitted coefficients scale with W exactly as the map from the airframe says.
+
+    With v0 derived from W (per rotor, sqrt(W / (2 n rho A))), as for a fitted airframe;
+    an explicit v0 would hold C4 = 2 v0^2 fixed.
+    """
+    from dataclasses import replace
+    from uav_power_estimator.core.coefficients import scale_to_weight
+    derived = replace(table1.airframe, hover_induced_velocity_mps=0.0)
+    empty = derived.with_payload(0.0)
+    loaded = derived.with_payload(payload_kg)
+    scaled = scale_to_weight(coefficients_from_airframe(empty),
+                             loaded.weight_n / empty.weight_n)
+    assert scaled.as_tuple() == pytest.approx(
+        coefficients_from_airframe(loaded).as_tuple(), rel=1e-12)
+
+
+def test_fitted_file_follows_the_payload(repo_root):
+    """One fitted file predicts every payload: C scaled to W = (mass + payload) g."""
+    from uav_power_estimator.core.coefficients import scale_to_weight
+    from uav_power_estimator.core.config import load_config
+    from uav_power_estimator.core.power_model import PowerModel
+    path = repo_root / 'config' / 'dji_matrice100.yaml'
+    empty = load_config(path)
+    loaded = load_config(path, ['airframe.payload_kg=0.5'])
+    fitted = empty.fitted
+    ratio = loaded.airframe.weight_n / fitted.reference_weight_n
+    assert ratio == pytest.approx((3.71 + 0.5) / 3.71, rel=1e-6)
+    up = scale_to_weight(fitted.ascent, ratio)
+    expected = PowerModel(up, variant=loaded.vertical_variant,
+                          descent=scale_to_weight(fitted.descent, ratio))
+    model = PowerModel.from_config(loaded)
+    for h, v in ((0.0, 0.0), (8.0, 0.0), (0.0, 2.0), (0.0, -2.0), (10.0, 1.0)):
+        assert model.power(h, v)[0] == pytest.approx(expected.power(h, v)[0], rel=1e-12)
+        assert model.power(h, v)[0] > PowerModel.from_config(empty).power(h, v)[0]

@@ -327,3 +327,19 @@ def test_power_lead_extrapolates_the_prediction(make):
     # The outputs keep the measured speeds.
     assert update.horizontal_speed_mps == pytest.approx(math.hypot(5.0, 4.0))
     assert update.vertical_speed_mps == 1.0
+
+
+def test_reconfigure_restarts_the_dynamic_terms(repo_root):
+    """A new payload at run time changes the prediction, with no spurious power lead."""
+    path = repo_root / 'config' / 'dji_matrice100.yaml'
+    est = Estimator(load_config(path))
+    assert est.config.values['model.power_lead_s'] > 0.0
+    for i in range(30):
+        steady = est.add_velocity(VelocitySample(10.0 + 0.1 * i, 5.0, 0.0, 0.0))
+    loaded = load_config(path, ['airframe.payload_kg=0.5'])
+    est.reconfigure(loaded)
+    after = est.add_velocity(VelocitySample(13.1, 5.0, 0.0, 0.0))
+    from uav_power_estimator.core.power_model import PowerModel
+    expected = PowerModel.from_config(loaded).power(5.0, 0.0)[0]
+    assert after.predicted_power_w == pytest.approx(expected, rel=1e-12)
+    assert after.predicted_power_w > steady.predicted_power_w

@@ -250,3 +250,28 @@ def test_wind_topic_makes_velocity_air_relative(start, repo_root):
     predicted = _send(tester, 'power/predicted', make)
     assert predicted == pytest.approx(float(total_power(config.airframe, 5.0, 0.0,
                                                         variant='paper')), rel=1e-12)
+
+
+def test_runtime_payload_with_the_fitted_airframe(repo_root):
+    """The shipped fitted file over DDS: a new payload scales the prediction by W."""
+    from uav_power_estimator.core.power_model import PowerModel
+    path = repo_root / 'config' / 'dji_matrice100.yaml'
+    values = read_parameter_file(path)
+    values.update({'diagnostics.rate_hz': 20.0})
+    node = PowerEstimatorNode(parameter_overrides=[Parameter(k, value=v)
+                                                   for k, v in values.items()])
+    tester = Harness(extra_nodes=[node])
+    try:
+        assert tester.wait_for_matching(), 'DDS discovery did not match the topics'
+        t0 = _now(node)
+        before = _send(tester, 'power/predicted', lambda dt: twist(t0 + dt, 6.0, 0.0, 0.0))
+        results = _set_parameters(tester, node, airframe__payload_kg=0.5)
+        assert results[0].successful, results[0].reason
+        after = _send(tester, 'power/predicted',
+                      lambda dt: twist(t0 + 1.0 + dt, 6.0, 0.0, 0.0))
+        loaded = PowerModel.from_config(load_config(path, ['airframe.payload_kg=0.5']))
+        assert after == pytest.approx(loaded.power(6.0, 0.0)[0], rel=1e-9)
+        assert after > before
+    finally:
+        tester.destroy()
+        node.destroy_node()

@@ -207,7 +207,11 @@ class Estimator:
     # --- configuration ----------------------------------------------------------------
 
     def reconfigure(self, config: ModelConfig) -> None:
-        """Adopt a new configuration (model and settings); samples and counts are kept."""
+        """
+        Adopt a new configuration (model and settings); samples and counts are kept.
+
+        The history of the dynamic terms (kinetic energy, power lead) restarts.
+        """
         self.config = config
         self.settings = config.estimator
         self.model = PowerModel.from_config(config)
@@ -223,6 +227,9 @@ class Estimator:
         self._mass_kg = config.airframe.mass_kg + config.airframe.payload_kg
         self._max_speed2 = self.settings.max_speed_mps ** 2
         self._up_sign = 1.0 if self.settings.velocity_frame == 'enu' else -1.0
+        # The powers in the history belong to the old model: a new one (another payload,
+        # say) would otherwise read as a jump in dP/dt for the power lead.
+        self._history.clear()
 
     # --- velocity ---------------------------------------------------------------------
 
