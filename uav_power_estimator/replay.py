@@ -7,12 +7,11 @@ predicted and measured power the node gave live.
 """
 
 import contextlib
-import csv
 import dataclasses
 from dataclasses import dataclass, field
 import math
 from pathlib import Path
-from typing import Dict, Optional, Union
+from typing import Dict, Optional, TextIO, Union
 
 from .atomic import atomic_output
 from .bags.progress import progress_bar
@@ -63,8 +62,12 @@ class ReplaySummary:
     airborne_rows: int = 0
 
 
-def _cell(value: float) -> str:
-    return repr(float(value)) if math.isfinite(value) else ''
+def csv_line(*values: float) -> str:
+    """Return one CSV line of floats: shortest round-trip text, empty where not finite."""
+    return ','.join([repr(value) if _isfinite(value) else '' for value in values]) + '\n'
+
+
+_isfinite = math.isfinite
 
 
 def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str, Path], *,
@@ -89,14 +92,13 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         stream = stack.enter_context(atomic_output(csv_path))
         out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
                if bag_out is not None else None)
-        writer = csv.writer(stream, lineterminator='\n')
-        writer.writerow(REPLAY_COLUMNS)
+        stream.write(','.join(REPLAY_COLUMNS) + '\n')
         bar = progress_bar(sum(c.msgcount for c in topics.connections()), Path(path).name)
         if bar is not None:
             stack.callback(bar.close)
         if out is not None:
             _copy_other_topics(reader, topics, out)
-        state = _ReplayState(estimator, writer, out, summary, period)
+        state = _ReplayState(estimator, stream, out, summary, period)
         stats = ReadStats({})
         if out is None and bar is None:
             # The hot loop of a plain replay: no output bag, no progress bar.
@@ -140,10 +142,10 @@ def _copy_other_topics(reader, topics, out) -> None:
 class _ReplayState:
     """Feeds the estimator, writes rows and output messages, accumulates the summary."""
 
-    def __init__(self, estimator: Estimator, writer, out, summary: ReplaySummary,
+    def __init__(self, estimator: Estimator, stream: TextIO, out, summary: ReplaySummary,
                  period_s: float) -> None:
         self.estimator = estimator
-        self.writer = writer
+        self.write_line = stream.write
         self.out = out
         self.summary = summary
         self.period_s = period_s
@@ -171,15 +173,17 @@ class _ReplayState:
         if update is None:
             return
         velocity = self.estimator.latest_velocity
-        predicted = velocity.predicted_power_w if velocity is not None else math.nan
-        self.writer.writerow((
-            repr(sample.stamp_s),
-            _cell(velocity.horizontal_speed_mps if velocity else math.nan),
-            _cell(velocity.vertical_speed_mps if velocity else math.nan),
-            _cell(update.measured_power_w), _cell(predicted),
-            _cell(update.time_remaining_s), _cell(update.range_remaining_m)))
-        self.summary.rows += 1
         measured = update.measured_power_w
+        if velocity is not None:
+            predicted = velocity.predicted_power_w
+            self.write_line(csv_line(
+                sample.stamp_s, velocity.horizontal_speed_mps, velocity.vertical_speed_mps,
+                measured, predicted, update.time_remaining_s, update.range_remaining_m))
+        else:
+            predicted = math.nan
+            self.write_line(csv_line(sample.stamp_s, math.nan, math.nan, measured, math.nan,
+                                     update.time_remaining_s, update.range_remaining_m))
+        self.summary.rows += 1
         # The summary scores the rows in the air only.
         if in_the_air(measured, predicted):
             if self.previous is not None:

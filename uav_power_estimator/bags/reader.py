@@ -20,6 +20,7 @@ from rosbags.interfaces import Connection
 from rosbags.typesys import get_typestore, Stores
 import yaml
 
+from ..core.config import safe_load_yaml
 from ..core.estimator import BatterySample, VelocitySample, WindSample
 
 VELOCITY_TYPE = 'geometry_msgs/msg/TwistStamped'
@@ -376,7 +377,7 @@ def bag_custom_data(path: Union[str, Path]) -> Dict[str, str]:
     if not metadata.is_file():
         return {}
     try:
-        info = yaml.safe_load(metadata.read_text(encoding='utf-8'))
+        info = safe_load_yaml(metadata.read_text(encoding='utf-8'))
     except (OSError, yaml.YAMLError):
         return {}
     custom = (info or {}).get('rosbag2_bagfile_information', {}).get('custom_data') or {}

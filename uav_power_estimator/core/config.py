@@ -81,7 +81,7 @@ def read_parameter_file(path: Union[str, Path]) -> Dict[str, Any]:
         reason = error.strerror if isinstance(error, OSError) and error.strerror else error
         raise ParameterError(f'{path}: cannot read parameter file: {reason}') from None
     try:
-        document = yaml.safe_load(text)
+        document = safe_load_yaml(text)
     except yaml.YAMLError as error:
         mark = getattr(error, 'problem_mark', None)
         where = f' at line {mark.line + 1}' if mark is not None else ''
@@ -98,6 +98,15 @@ def read_parameter_file(path: Union[str, Path]) -> Dict[str, Any]:
             raise ParameterError(f'{path}: ros__parameters of {node!r} is not a mapping')
         flat.update(_flatten(parameters))
     return flat
+
+
+#: libyaml's loader when PyYAML was built with it (about ten times faster), else Python's.
+_SAFE_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
+
+
+def safe_load_yaml(text: str) -> Any:
+    """Parse a YAML document as ``yaml.safe_load`` does, with libyaml when available."""
+    return yaml.load(text, Loader=_SAFE_LOADER)
 
 
 def parse_override(text: str) -> Tuple[str, Any]:

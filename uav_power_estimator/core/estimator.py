@@ -18,6 +18,7 @@ Bad samples are rejected and counted by reason, never raised.
 from collections import deque
 from dataclasses import dataclass, field
 import math
+import sys
 from typing import Deque, Dict, NamedTuple, Optional, Tuple
 
 from .config import ModelConfig
@@ -25,6 +26,9 @@ from .energy import optimal_speeds
 from .power_model import PowerModel
 
 NAN = float('nan')
+_INF = math.inf
+_hypot = math.hypot
+_isfinite = math.isfinite
 
 #: mavros publishes this current (A) when the current is unknown.
 MAVROS_UNKNOWN_CURRENT_A = 0.01
@@ -144,6 +148,7 @@ class Status:
 
 @dataclass
 class _Counts:
+    # Accepted velocity samples are counted by the estimator itself (its hot path).
     accepted: Dict[str, int] = field(default_factory=lambda: {
         'velocity': 0, 'battery': 0, 'wind': 0})
     rejected: Dict[str, int] = field(default_factory=dict)
@@ -177,7 +182,9 @@ class Estimator:
         """
         self._predict = predict
         self._counts = _Counts()
-        self._last_velocity: Optional[Tuple[float, VelocityUpdate]] = None
+        self._last_velocity_stamp = -_INF
+        self._last_update: Optional[VelocityUpdate] = None
+        self._velocity_accepted = 0
         self._velocity_received = NAN
         self._velocity_last_rejected = False
         self._interval_power_sum = 0.0
@@ -225,7 +232,8 @@ class Estimator:
         self._lead_s = float(config.values.get('model.power_lead_s', 0.0))
         self._dynamic = self._kinetic_gain > 0.0 or self._lead_s > 0.0
         self._mass_kg = config.airframe.mass_kg + config.airframe.payload_kg
-        self._max_speed2 = self.settings.max_speed_mps ** 2
+        # Finite, so that the fast check of add_velocity rejects an infinite speed.
+        self._max_speed2 = min(self.settings.max_speed_mps ** 2, sys.float_info.max)
         self._up_sign = 1.0 if self.settings.velocity_frame == 'enu' else -1.0
         # The powers in the history belong to the old model: a new one (another payload,
         # say) would otherwise read as a jump in dP/dt for the power lead.
@@ -235,50 +243,55 @@ class Estimator:
 
     def add_velocity(self, sample: VelocitySample) -> Optional[VelocityUpdate]:
         """Predict the power at a velocity; return None (and count why) if rejected."""
-        # The hot path of the node and of replay (one call per velocity message): checks
-        # are inlined, settings are read from attributes cached by reconfigure().
-        stamp, x, y = sample.stamp_s, sample.x, sample.y
-        up = sample.z * self._up_sign
+        # The hot path of the node and of replay (one call per velocity message): one
+        # chained comparison accepts a good sample (NaN and infinities fail it), settings
+        # are read from attributes cached by reconfigure().
+        stamp, x, y, z, received = sample
+        up = z * self._up_sign
         speed2 = x * x + y * y + up * up
-        reason = ''
-        if not math.isfinite(speed2 + stamp) and not _finite(stamp, x, y, up):
+        if not (self._last_velocity_stamp < stamp < _INF and stamp > 0.0
+                and speed2 <= self._max_speed2):
+            self._reject_velocity(stamp, x, y, up, speed2)
+            return None
+        ground_horizontal = _hypot(x, y)
+        air_horizontal, air_up = ground_horizontal, up
+        wind = self._wind
+        if wind is not None and self.settings.use_wind and \
+                abs(stamp - wind.stamp_s) <= self.settings.stale_timeout_s:
+            air_horizontal = _hypot(x - wind.x, y - wind.y)
+            air_up = up - wind.z * self._up_sign
+        if not self._predict:
+            power, inside = NAN, True
+        else:
+            power, inside = self.model.power(air_horizontal, air_up)
+            if self._dynamic:
+                power = self._dynamic_power(stamp, x, y, up, power)
+            if not inside:
+                self._outside_domain += 1
+        update = VelocityUpdate(power, ground_horizontal, up, inside, air_horizontal, air_up)
+        self._last_velocity_stamp = stamp
+        self._last_update = update
+        self._velocity_received = received if _isfinite(received) else stamp
+        self._velocity_last_rejected = False
+        self._interval_power_sum += power
+        self._interval_count += 1
+        self._velocity_accepted += 1
+        return update
+
+    def _reject_velocity(self, stamp: float, x: float, y: float, up: float,
+                         speed2: float) -> None:
+        """Count a velocity sample that failed the fast check, by its first problem."""
+        if not _finite(stamp, x, y, up):
             reason = 'non_finite'
         elif stamp <= 0.0:
             reason = 'zero_stamp'
         elif speed2 > self._max_speed2:
             reason = 'absurd_speed'
-        elif self._last_velocity is not None and stamp <= self._last_velocity[0]:
-            reason = ('duplicate_stamp' if stamp == self._last_velocity[0]
-                      else 'out_of_order')
-        if reason:
-            self._counts.reject('velocity', reason)
-            self._velocity_last_rejected = True
-            return None
-        ground_horizontal = math.hypot(x, y)
-        air_horizontal, air_up = ground_horizontal, up
-        wind = self._wind
-        if wind is not None and self.settings.use_wind and \
-                abs(stamp - wind.stamp_s) <= self.settings.stale_timeout_s:
-            air_horizontal = math.hypot(x - wind.x, y - wind.y)
-            air_up = up - wind.z * self._up_sign
-        if not self._predict:
-            power, inside = NAN, True
-        elif self._dynamic:
-            power, inside = self.model.power(air_horizontal, air_up)
-            power = self._dynamic_power(stamp, x, y, up, power)
         else:
-            power, inside = self.model.power(air_horizontal, air_up)
-        if not inside:
-            self._outside_domain += 1
-        update = VelocityUpdate(power, ground_horizontal, up, inside, air_horizontal, air_up)
-        self._last_velocity = (stamp, update)
-        received = sample.received_s
-        self._velocity_received = received if math.isfinite(received) else stamp
-        self._velocity_last_rejected = False
-        self._interval_power_sum += power
-        self._interval_count += 1
-        self._counts.accepted['velocity'] += 1
-        return update
+            reason = ('duplicate_stamp' if stamp == self._last_velocity_stamp
+                      else 'out_of_order')
+        self._counts.reject('velocity', reason)
+        self._velocity_last_rejected = True
 
     def _dynamic_power(self, stamp_s: float, x: float, y: float, up: float,
                        steady_w: float) -> float:
@@ -424,10 +437,9 @@ class Estimator:
         return update
 
     def _fresh_velocity(self, stamp_s: float) -> Optional[VelocityUpdate]:
-        if self._last_velocity is None:
-            return None
-        velocity_stamp, update = self._last_velocity
-        if abs(stamp_s - velocity_stamp) > self.settings.stale_timeout_s:
+        update = self._last_update
+        if update is None or \
+                abs(stamp_s - self._last_velocity_stamp) > self.settings.stale_timeout_s:
             return None
         return update
 
@@ -490,14 +502,14 @@ class Estimator:
 
     def power_estimate_w(self) -> float:
         """Return the model's power at the latest velocity, times the smoothed ratio."""
-        if self._last_velocity is None:
+        if self._last_update is None:
             return NAN
-        return self._last_velocity[1].predicted_power_w * self._ratio
+        return self._last_update.predicted_power_w * self._ratio
 
     def _endurance(self, stamp_s: float, measured: float) -> BatteryUpdate:
         latest = self._fresh_velocity(stamp_s)
         if latest is None:
-            reason = ('no velocity received' if self._last_velocity is None
+            reason = ('no velocity received' if self._last_update is None
                       else 'velocity stale')
             return BatteryUpdate(measured, NAN, NAN, reason)
         if not math.isfinite(self._usable_j):
@@ -535,7 +547,7 @@ class Estimator:
         if battery is not None and battery.reason:
             return Status('ERROR', f'time remaining undefined: {battery.reason}', values)
         warnings = []
-        predicted = self._last_velocity[1].predicted_power_w if self._last_velocity else NAN
+        predicted = self._last_update.predicted_power_w if self._last_update else NAN
         residual = self._measured_power - predicted
         if math.isfinite(residual) and predicted > 0.0 and \
                 abs(residual) > s.residual_warn_fraction * predicted:
@@ -549,7 +561,7 @@ class Estimator:
         return Status(level, message, values)
 
     def _values(self) -> Dict[str, str]:
-        predicted = self._last_velocity[1].predicted_power_w if self._last_velocity else NAN
+        predicted = self._last_update.predicted_power_w if self._last_update else NAN
         battery = self._last_battery
         usable, ratio = self._usable_j, self._ratio
         best = self._forward_optimum
@@ -578,7 +590,7 @@ class Estimator:
             'velocity_outside_model_domain': str(self._outside_domain),
             'vertical_variant': self.config.vertical_variant,
         }
-        for topic, count in self._counts.accepted.items():
+        for topic, count in self.accepted_counts().items():
             values[f'accepted.{topic}'] = str(count)
             values[f'rejected.{topic}'] = str(self._counts.total_rejected(topic))
         for key, count in sorted(self._counts.rejected.items()):
@@ -588,7 +600,7 @@ class Estimator:
     @property
     def latest_velocity(self) -> Optional[VelocityUpdate]:
         """Return the update of the last accepted velocity sample, or None."""
-        return self._last_velocity[1] if self._last_velocity is not None else None
+        return self._last_update
 
     def rejected_counts(self) -> Dict[str, int]:
         """Return the rejected messages by ``topic.reason``."""
@@ -596,4 +608,4 @@ class Estimator:
 
     def accepted_counts(self) -> Dict[str, int]:
         """Return the accepted messages by topic."""
-        return dict(self._counts.accepted)
+        return dict(self._counts.accepted, velocity=self._velocity_accepted)
