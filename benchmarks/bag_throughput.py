@@ -9,6 +9,11 @@ The baseline, run in the same session: a plain loop that reads every message wit
 in its own process, so that its peak resident memory (ru_maxrss) is its own; the rounds
 alternate baseline and tools so that the noise of the machine falls on both.
 
+Both sides run from bytecode: pip compiled rosbags when it installed it, but the editable
+install of this package is not compiled, and with PYTHONDONTWRITEBYTECODE set (as on these
+machines) Python never caches it, so the benchmark compiles the package first (compileall,
+as a regular install or colcon build does).
+
 The best (minimum) of the rounds is the figure least disturbed by other load on the
 machine; the median is printed beside it.
 
@@ -16,6 +21,7 @@ Usage: python benchmarks/bag_throughput.py [--hours H] [--storage sqlite3|mcap] 
 """
 
 import argparse
+import compileall
 import os
 from pathlib import Path
 import statistics
@@ -81,6 +87,7 @@ def main() -> int:
     parser.add_argument('--rounds', type=int, default=5)
     args = parser.parse_args()
     env_note = os.environ.get('ROS_DOMAIN_ID', 'unset')
+    compileall.compile_dir(str(ROOT / 'uav_power_estimator'), quiet=1)
     with tempfile.TemporaryDirectory() as work_dir:
         work = Path(work_dir)
         bag = work / 'hour'

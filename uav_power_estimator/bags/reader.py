@@ -31,9 +31,11 @@ WIND_TYPE = 'geometry_msgs/msg/Vector3Stamped'
 #: The typestore for bags that carry no message definitions.
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
-_UINT32 = struct.Struct('<I')
-_STAMP = struct.Struct('<iI')
-_HEAD = struct.Struct('<iII')
+#: Encapsulation (0x0001, little-endian CDR, reads 256 here), options, stamp, frame_id length.
+_HEAD = struct.Struct('<H2xiII')
+_LITTLE_ENDIAN_CDR = 0x0100
+#: Builds a NamedTuple from a tuple without its Python-level __new__ (the hot path).
+_new_tuple = tuple.__new__
 _VEC3 = struct.Struct('<3d')
 _BATTERY = struct.Struct('<7f')
 
@@ -152,10 +154,9 @@ class _OtherEncoding(Exception):
 
 def _header(raw: memoryview) -> Tuple[float, int]:
     """Return (stamp in s, payload offset after the header) of little-endian CDR."""
-    if raw[1] != 1 or raw[0] != 0:
+    encapsulation, sec, nanosec, length = _HEAD.unpack_from(raw)
+    if encapsulation != _LITTLE_ENDIAN_CDR:
         raise _OtherEncoding
-    sec, nanosec = _STAMP.unpack_from(raw, 4)
-    length, = _UINT32.unpack_from(raw, 12)
     return sec + nanosec * 1e-9, 16 + length
 
 
@@ -165,13 +166,14 @@ def _aligned(offset: int, size: int) -> int:
 
 def decode_velocity(raw: memoryview, received_s: float) -> VelocitySample:
     """Decode a TwistStamped's stamp and linear velocity from little-endian CDR."""
-    # The hot path of replay and fit: one unpack for the stamp and the frame_id length.
-    if raw[1] != 1 or raw[0] != 0:
+    # The hot path of replay and fit: one unpack for the encapsulation, the stamp and the
+    # frame_id length.
+    encapsulation, sec, nanosec, length = _HEAD.unpack_from(raw)
+    if encapsulation != _LITTLE_ENDIAN_CDR:
         raise _OtherEncoding
-    sec, nanosec, length = _HEAD.unpack_from(raw, 4)
     offset = 16 + length
     x, y, z = _VEC3.unpack_from(raw, offset + (4 - offset) % 8)
-    return VelocitySample(sec + nanosec * 1e-9, x, y, z, received_s)
+    return _new_tuple(VelocitySample, (sec + nanosec * 1e-9, x, y, z, received_s))
 
 
 def decode_battery(raw: memoryview, received_s: float) -> BatterySample:

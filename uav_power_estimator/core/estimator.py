@@ -29,6 +29,8 @@ NAN = float('nan')
 _INF = math.inf
 _hypot = math.hypot
 _isfinite = math.isfinite
+#: Builds a NamedTuple from a tuple without its Python-level __new__ (the hot path).
+_new_tuple = tuple.__new__
 
 #: mavros publishes this current (A) when the current is unknown.
 MAVROS_UNKNOWN_CURRENT_A = 0.01
@@ -223,6 +225,7 @@ class Estimator:
         self.settings = config.estimator
         self.model = PowerModel.from_config(config)
         model = self.model
+        self._power = model.power
         self._forward_optimum = optimal_speeds(
             lambda v: model.power_array(v, 0.0)[0], config.airframe.max_forward_speed_mps)
         self._hover_power = self.model.hover_power_w
@@ -263,12 +266,13 @@ class Estimator:
         if not self._predict:
             power, inside = NAN, True
         else:
-            power, inside = self.model.power(air_horizontal, air_up)
+            power, inside = self._power(air_horizontal, air_up)
             if self._dynamic:
                 power = self._dynamic_power(stamp, x, y, up, power)
             if not inside:
                 self._outside_domain += 1
-        update = VelocityUpdate(power, ground_horizontal, up, inside, air_horizontal, air_up)
+        update = _new_tuple(VelocityUpdate,
+                            (power, ground_horizontal, up, inside, air_horizontal, air_up))
         self._last_velocity_stamp = stamp
         self._last_update = update
         self._velocity_received = received if _isfinite(received) else stamp
@@ -414,10 +418,12 @@ class Estimator:
         previous_stamp, previous_power = self._battery_stamp, self._measured_power
         if math.isfinite(previous_stamp):
             dt = min(sample.stamp_s - previous_stamp, s.stale_timeout_s)
-            known = [p for p in (measured, previous_power) if math.isfinite(p)]
-            if known:
-                # Trapezoid; across a sample without current, hold the known power.
-                self._consumed_j += sum(known) / len(known) * dt
+            # Trapezoid; across a sample without current, hold the known power.
+            if _isfinite(measured):
+                self._consumed_j += (0.5 * (measured + previous_power)
+                                     if _isfinite(previous_power) else measured) * dt
+            elif _isfinite(previous_power):
+                self._consumed_j += previous_power * dt
             else:
                 self._counting_ok = False
         self._battery_stamp = sample.stamp_s
@@ -430,9 +436,10 @@ class Estimator:
         self._counts.accepted['battery'] += 1
         if not self._predict:
             return BatteryUpdate(measured, NAN, NAN, 'prediction off')
-        self._update_ratio(sample.stamp_s, measured)
+        latest = self._fresh_velocity(sample.stamp_s)
+        self._update_ratio(sample.stamp_s, measured, latest)
         self._update_energy(sample)
-        update = self._endurance(sample.stamp_s, measured)
+        update = self._endurance(measured, latest)
         self._last_battery = update
         return update
 
@@ -443,8 +450,8 @@ class Estimator:
             return None
         return update
 
-    def _update_ratio(self, stamp_s: float, measured: float) -> None:
-        latest = self._fresh_velocity(stamp_s)
+    def _update_ratio(self, stamp_s: float, measured: float,
+                      latest: Optional[VelocityUpdate]) -> None:
         if self._interval_count:
             predicted = self._interval_power_sum / self._interval_count
         else:
@@ -506,8 +513,7 @@ class Estimator:
             return NAN
         return self._last_update.predicted_power_w * self._ratio
 
-    def _endurance(self, stamp_s: float, measured: float) -> BatteryUpdate:
-        latest = self._fresh_velocity(stamp_s)
+    def _endurance(self, measured: float, latest: Optional[VelocityUpdate]) -> BatteryUpdate:
         if latest is None:
             reason = ('no velocity received' if self._last_update is None
                       else 'velocity stale')
