@@ -15,7 +15,9 @@ machines) Python never caches it, so the benchmark compiles the package first (c
 as a regular install or colcon build does).
 
 The best (minimum) of the rounds is the figure least disturbed by other load on the
-machine; the median is printed beside it.
+machine; the median is printed beside it, and the worst round: the largest ratio of a
+command's time to that of the loop run just before it. CPU time (user + system) is less
+disturbed by the scheduling of other load than wall time; its ratios are printed too.
 
 Usage: python benchmarks/bag_throughput.py [--hours H] [--storage sqlite3|mcap] [--rounds N]
 """
@@ -29,7 +31,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import Dict, List, Tuple
+from typing import Dict, List, NamedTuple, Tuple
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -66,17 +68,27 @@ def write_bag(path: Path, hours: float, storage: str) -> Tuple[int, float]:
     return int(seconds * 50 + seconds * 10), seconds
 
 
-def run(command: List[str]) -> Tuple[float, float]:
-    """Run a command in a fresh child; return (wall seconds, that child's peak RSS in MB)."""
-    # RUSAGE_CHILDREN is the maximum over every child waited for, so each command runs
-    # under a wrapper process of its own that reports the peak of its single child.
+class Timing(NamedTuple):
+    """One command's run: wall and CPU (user + system) seconds, peak RSS in MB."""
+
+    wall_s: float
+    cpu_s: float
+    peak_mb: float
+
+
+def run(command: List[str]) -> Timing:
+    """Run a command in a fresh child and time it."""
+    # RUSAGE_CHILDREN is the maximum (peak RSS) or the sum (CPU) over every child waited
+    # for, so each command runs under a wrapper process of its own that reports its child.
     wrapper = [sys.executable, '-c',
                'import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, '
-               'stdout=subprocess.DEVNULL); print(resource.getrusage('
-               'resource.RUSAGE_CHILDREN).ru_maxrss)'] + command
+               'stdout=subprocess.DEVNULL); u = resource.getrusage('
+               'resource.RUSAGE_CHILDREN); print(u.ru_utime + u.ru_stime, u.ru_maxrss)'
+               ] + command
     started = time.perf_counter()
     output = subprocess.run(wrapper, check=True, capture_output=True, text=True).stdout
-    return time.perf_counter() - started, int(output.split()[-1]) / 1024.0
+    cpu, peak = output.split()[-2:]
+    return Timing(time.perf_counter() - started, float(cpu), int(peak) / 1024.0)
 
 
 def main() -> int:
@@ -104,21 +116,26 @@ def main() -> int:
                               str(PARAMS), '--out', str(work / 'fitted.yaml'),
                               '--report', str(work / 'report.json')],
         }
-        times: Dict[str, List[float]] = {name: [] for name in commands}
-        memory: Dict[str, float] = dict.fromkeys(commands, 0.0)
+        runs: Dict[str, List[Timing]] = {name: [] for name in commands}
         for _ in range(args.rounds):
             for name, command in commands.items():
-                elapsed, peak = run(command)
-                times[name].append(elapsed)
-                memory[name] = max(memory[name], peak)
-    base = statistics.median(times['plain AnyReader loop'])
-    best_base = min(times['plain AnyReader loop'])
-    print(f'{"command":22s} {"median s":>9s} {"best s":>7s} {"msg/s (best)":>13s} '
-          f'{"x loop (median)":>16s} {"x loop (best)":>14s} {"peak RSS MB":>12s}')
+                runs[name].append(run(command))
+    loop = runs['plain AnyReader loop']
+    print(f'{"command":22s} {"wall median s":>14s} {"best s":>7s} {"msg/s (best)":>13s} '
+          f'{"x loop: median":>15s} {"best":>5s} {"worst round":>12s} '
+          f'{"CPU x loop: median":>19s} {"worst round":>12s} {"peak RSS MB":>12s}')
     for name in commands:
-        median, best = statistics.median(times[name]), min(times[name])
-        print(f'{name:22s} {median:9.2f} {best:7.2f} {messages / best:13.0f} '
-              f'{median / base:16.2f} {best / best_base:14.2f} {memory[name]:12.0f}')
+        wall = [timing.wall_s for timing in runs[name]]
+        # Each round ran this command right after the loop: its own ratio, the worst kept.
+        wall_ratios = [mine.wall_s / theirs.wall_s for mine, theirs in zip(runs[name], loop)]
+        cpu_ratios = [mine.cpu_s / theirs.cpu_s for mine, theirs in zip(runs[name], loop)]
+        median, best = statistics.median(wall), min(wall)
+        best_ratio = best / min(timing.wall_s for timing in loop)
+        median_ratio = median / statistics.median(timing.wall_s for timing in loop)
+        peak = max(timing.peak_mb for timing in runs[name])
+        print(f'{name:22s} {median:14.2f} {best:7.2f} {messages / best:13.0f} '
+              f'{median_ratio:15.2f} {best_ratio:5.2f} {max(wall_ratios):12.2f} '
+              f'{statistics.median(cpu_ratios):19.2f} {max(cpu_ratios):12.2f} {peak:12.0f}')
     print(f'rounds: {args.rounds}, alternating; whole processes, start-up included; '
           f'ROS_DOMAIN_ID {env_note}')
     print('goals: replay <= 1.0x, fit <= 1.5x the plain loop; memory well under 300 MB')

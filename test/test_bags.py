@@ -2,14 +2,16 @@
 
 import math
 from pathlib import Path
+import sqlite3
 
 import numpy as np
 import pytest
+from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag1 import Writer as Writer1
 
 from uav_power_estimator.bags.reader import (
-    bag_custom_data, BagError, find_topics, iter_records, iter_samples, open_bag,
-    ReadStats, TYPESTORE)
+    bag_custom_data, BagError, find_topics, iter_records, iter_samples, jazzy_typestore,
+    open_bag, ReadStats)
 from uav_power_estimator.bags.writer import (
     battery_state, open_bag_writer, pose_stamped, twist_stamped, vector3_stamped,
     write_messages)
@@ -63,14 +65,32 @@ def test_ros1_bag_is_read_through_the_generic_path(tmp_path):
         for topic, msgtype, log_ns, message in _messages(5):
             if topic not in connections:
                 connections[topic] = writer.add_connection(topic, msgtype,
-                                                           typestore=TYPESTORE)
+                                                           typestore=jazzy_typestore())
             writer.write(connections[topic], log_ns,
-                         TYPESTORE.serialize_ros1(message, msgtype))
+                         jazzy_typestore().serialize_ros1(message, msgtype))
     with open_bag(path) as reader:
         topics = find_topics(reader, path)
         samples = list(iter_samples(reader, topics, path))
     assert [k for k, _ in samples][:2] == ['velocity', 'battery']
     assert samples[1][1].voltage_v == pytest.approx(_messages(5)[1][3].voltage, rel=1e-6)
+
+
+def test_bag_without_message_definitions_opens_with_the_jazzy_typestore(tmp_path):
+    # A rosbag2 sqlite3 bag from before Iron carries no message definitions: rosbags cannot
+    # open it alone, open_bag falls back to the Jazzy typestore.
+    bag = tmp_path / 'old'
+    write_messages(bag, _messages(5), storage='sqlite3')
+    with sqlite3.connect(next(bag.glob('*.db3'))) as db:
+        db.execute('DELETE FROM message_definitions')
+    with pytest.raises(AnyReaderError, match='no type definitions'):
+        with AnyReader([bag]):
+            pass
+    with open_bag(bag) as reader:
+        topics = find_topics(reader, bag)
+        samples = list(iter_samples(reader, topics, bag))
+        generic = reader.deserialize(next(reader.messages())[2], TWIST)
+    assert len(samples) == 10 and samples[0][1].x == _messages(5)[0][3].twist.linear.x
+    assert generic.twist.linear.x == samples[0][1].x
 
 
 def test_several_candidates_need_a_choice(tmp_path):
@@ -166,7 +186,7 @@ def test_big_endian_cdr_goes_through_the_generic_path(tmp_path):
     messages = _messages(count=5)
     with open_bag_writer(path) as bag:
         for topic, msgtype, log_ns, message in messages:
-            raw = TYPESTORE.serialize_cdr(message, msgtype, little_endian=False)
+            raw = jazzy_typestore().serialize_cdr(message, msgtype, little_endian=False)
             assert raw[1] == 0  # encapsulation 0x0000: big-endian CDR
             bag.write_raw(topic, msgtype, log_ns, raw)
     expected = [m.twist.linear.x for _t, ty, _l, m in messages if ty == TWIST]

@@ -16,7 +16,7 @@ from typing import Dict, Optional, TextIO, Union
 from .atomic import atomic_output
 from .bags.progress import progress_bar
 from .bags.reader import (
-    feed_samples, find_topics, iter_records, open_bag, ReadStats, TYPESTORE)
+    feed_samples, find_topics, iter_records, jazzy_typestore, open_bag, ReadStats)
 from .bags.writer import diagnostic_array, float64, open_bag_writer
 from .core.config import ModelConfig
 from .core.estimator import BatterySample, Estimator, VelocitySample
@@ -124,14 +124,14 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
 def _as_cdr(reader, raw: bytes, msgtype: str) -> bytes:
     if reader.is2:
         return raw
-    return TYPESTORE.serialize_cdr(reader.deserialize(raw, msgtype), msgtype)
+    return jazzy_typestore().serialize_cdr(reader.deserialize(raw, msgtype), msgtype)
 
 
 def _copy_other_topics(reader, topics, out) -> None:
     """Copy the input bag's other topics (those the estimator does not read) unchanged."""
     used = {c.id for c in topics.connections()}
     others = [c for c in reader.connections if c.id not in used
-              and c.msgtype in TYPESTORE.types]
+              and c.msgtype in jazzy_typestore().types]
     if not others:
         return
     for connection, log_ns, raw in reader.messages(connections=others):

@@ -10,6 +10,7 @@ whatever the bag's length.
 
 import contextlib
 from dataclasses import dataclass
+import functools
 from pathlib import Path
 import struct
 from typing import (
@@ -18,6 +19,7 @@ from typing import (
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
 from rosbags.typesys import get_typestore, Stores
+from rosbags.typesys.store import Typestore
 import yaml
 
 from ..core.config import safe_load_yaml
@@ -28,8 +30,18 @@ BATTERY_TYPE = 'sensor_msgs/msg/BatteryState'
 POSE_TYPE = 'geometry_msgs/msg/PoseStamped'
 WIND_TYPE = 'geometry_msgs/msg/Vector3Stamped'
 
-#: The typestore for bags that carry no message definitions.
-TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+@functools.lru_cache(maxsize=None)
+def jazzy_typestore() -> Typestore:
+    """
+    Return the ROS 2 Jazzy typestore, built on first use.
+
+    It serves bags that carry no message definitions, and writing. Building it costs about
+    0.1 s of start-up, which a replay of a bag with its definitions (rosbag2 from Humble
+    on, mcap, ROS 1) does not pay.
+    """
+    return get_typestore(Stores.ROS2_JAZZY)
+
 
 #: Encapsulation (0x0001, little-endian CDR, reads 256 here), options, stamp, frame_id length.
 _HEAD = struct.Struct('<H2xiII')
@@ -81,8 +93,7 @@ def open_bag(path: Union[str, Path]) -> Iterator[AnyReader]:
         if not mcap_or_db:
             raise BagError(f'{path}: not a rosbag2 folder (no metadata.yaml)')
     try:
-        reader = AnyReader([path], default_typestore=TYPESTORE)
-        reader.open()
+        reader = _open_any_reader(path)
     except AnyReaderError as error:
         raise BagError(f'{path}: cannot open bag: {_one_line(error)}') from None
     except (OSError, ValueError, KeyError, IndexError, struct.error) as error:
@@ -91,6 +102,19 @@ def open_bag(path: Union[str, Path]) -> Iterator[AnyReader]:
         yield reader
     finally:
         reader.close()
+
+
+def _open_any_reader(path: Path) -> AnyReader:
+    """Open a bag with the message definitions it carries, else with Jazzy's."""
+    reader = AnyReader([path])
+    try:
+        reader.open()
+    except AnyReaderError:
+        # No definitions in the bag (or a bag that does not open at all: the second try
+        # then reports why).
+        reader = AnyReader([path], default_typestore=jazzy_typestore())
+        reader.open()
+    return reader
 
 
 def _one_line(error: BaseException) -> str:

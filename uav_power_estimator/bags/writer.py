@@ -10,16 +10,20 @@ import math
 from pathlib import Path
 import shutil
 import tempfile
-from typing import Dict, Iterator, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterator, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from rosbags.interfaces import Connection
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from .reader import BagError, TYPESTORE
+from .reader import BagError, jazzy_typestore
 
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
-_T = TYPESTORE.types
+
+
+def _type(msgtype: str) -> Any:
+    """Return the Jazzy message class of a type name."""
+    return jazzy_typestore().types[msgtype]
 
 
 def _time(stamp_s: float) -> object:
@@ -27,32 +31,32 @@ def _time(stamp_s: float) -> object:
     nanosec = int(round((stamp_s - sec) * 1e9))
     if nanosec >= 1_000_000_000:
         sec, nanosec = sec + 1, nanosec - 1_000_000_000
-    return _T['builtin_interfaces/msg/Time'](sec=int(sec), nanosec=nanosec)
+    return _type('builtin_interfaces/msg/Time')(sec=int(sec), nanosec=nanosec)
 
 
 def header(stamp_s: float, frame_id: str = '') -> object:
     """Return a std_msgs/Header."""
-    return _T['std_msgs/msg/Header'](stamp=_time(stamp_s), frame_id=frame_id)
+    return _type('std_msgs/msg/Header')(stamp=_time(stamp_s), frame_id=frame_id)
 
 
 def _vector(x: float, y: float, z: float) -> object:
-    return _T['geometry_msgs/msg/Vector3'](x=float(x), y=float(y), z=float(z))
+    return _type('geometry_msgs/msg/Vector3')(x=float(x), y=float(y), z=float(z))
 
 
 def twist_stamped(stamp_s: float, x: float, y: float, z: float, *,
                   frame_id: str = 'map') -> object:
     """Return a geometry_msgs/TwistStamped with linear velocity (x, y, z)."""
-    return _T['geometry_msgs/msg/TwistStamped'](
+    return _type('geometry_msgs/msg/TwistStamped')(
         header=header(stamp_s, frame_id),
-        twist=_T['geometry_msgs/msg/Twist'](linear=_vector(x, y, z),
-                                            angular=_vector(0.0, 0.0, 0.0)))
+        twist=_type('geometry_msgs/msg/Twist')(linear=_vector(x, y, z),
+                                               angular=_vector(0.0, 0.0, 0.0)))
 
 
 def vector3_stamped(stamp_s: float, x: float, y: float, z: float, *,
                     frame_id: str = 'map') -> object:
     """Return a geometry_msgs/Vector3Stamped."""
-    return _T['geometry_msgs/msg/Vector3Stamped'](header=header(stamp_s, frame_id),
-                                                  vector=_vector(x, y, z))
+    return _type('geometry_msgs/msg/Vector3Stamped')(header=header(stamp_s, frame_id),
+                                                     vector=_vector(x, y, z))
 
 
 def pose_stamped(stamp_s: float, x: float, y: float, z: float, *,
@@ -60,12 +64,12 @@ def pose_stamped(stamp_s: float, x: float, y: float, z: float, *,
                  frame_id: str = 'map') -> object:
     """Return a geometry_msgs/PoseStamped at (x, y, z) with an (x, y, z, w) quaternion."""
     qx, qy, qz, qw = orientation
-    return _T['geometry_msgs/msg/PoseStamped'](
+    return _type('geometry_msgs/msg/PoseStamped')(
         header=header(stamp_s, frame_id),
-        pose=_T['geometry_msgs/msg/Pose'](
-            position=_T['geometry_msgs/msg/Point'](x=float(x), y=float(y), z=float(z)),
-            orientation=_T['geometry_msgs/msg/Quaternion'](x=float(qx), y=float(qy),
-                                                           z=float(qz), w=float(qw))))
+        pose=_type('geometry_msgs/msg/Pose')(
+            position=_type('geometry_msgs/msg/Point')(x=float(x), y=float(y), z=float(z)),
+            orientation=_type('geometry_msgs/msg/Quaternion')(x=float(qx), y=float(qy),
+                                                              z=float(qz), w=float(qw))))
 
 
 def battery_state(stamp_s: float, voltage: float, current: float, *,
@@ -73,7 +77,7 @@ def battery_state(stamp_s: float, voltage: float, current: float, *,
                   design_capacity: float = math.nan, percentage: float = math.nan,
                   frame_id: str = '') -> object:
     """Return a sensor_msgs/BatteryState; unmeasured fields default to NaN."""
-    cls = _T['sensor_msgs/msg/BatteryState']
+    cls = _type('sensor_msgs/msg/BatteryState')
     return cls(header=header(stamp_s, frame_id), voltage=float(voltage),
                temperature=math.nan, current=float(current), charge=float(charge),
                capacity=float(capacity), design_capacity=float(design_capacity),
@@ -87,17 +91,17 @@ def battery_state(stamp_s: float, voltage: float, current: float, *,
 
 def float64(value: float) -> object:
     """Return a std_msgs/Float64."""
-    return _T['std_msgs/msg/Float64'](data=float(value))
+    return _type('std_msgs/msg/Float64')(data=float(value))
 
 
 def diagnostic_array(stamp_s: float, *, level: int, name: str, message: str,
                      hardware_id: str, values: Mapping[str, str]) -> object:
     """Return a diagnostic_msgs/DiagnosticArray with one status."""
-    key_value = _T['diagnostic_msgs/msg/KeyValue']
-    status = _T['diagnostic_msgs/msg/DiagnosticStatus'](
+    key_value = _type('diagnostic_msgs/msg/KeyValue')
+    status = _type('diagnostic_msgs/msg/DiagnosticStatus')(
         level=level, name=name, message=message, hardware_id=hardware_id,
         values=[key_value(key=k, value=v) for k, v in values.items()])
-    return _T['diagnostic_msgs/msg/DiagnosticArray'](header=header(stamp_s), status=[status])
+    return _type('diagnostic_msgs/msg/DiagnosticArray')(header=header(stamp_s), status=[status])
 
 
 class BagWriter:
@@ -113,14 +117,14 @@ class BagWriter:
         """Return the connection of a topic, adding it on first use."""
         key = (topic, msgtype)
         if key not in self._connections:
-            kwargs = {'typestore': TYPESTORE} if msgdef is None else {
+            kwargs = {'typestore': jazzy_typestore()} if msgdef is None else {
                 'msgdef': msgdef, 'rihs01': rihs01}
             self._connections[key] = self._writer.add_connection(topic, msgtype, **kwargs)
         return self._connections[key]
 
     def write(self, topic: str, msgtype: str, log_time_ns: int, message: object) -> None:
         """Serialize and write one message."""
-        data = TYPESTORE.serialize_cdr(message, msgtype)
+        data = jazzy_typestore().serialize_cdr(message, msgtype)
         self._writer.write(self.connection(topic, msgtype), int(log_time_ns), data)
 
     def write_raw(self, topic: str, msgtype: str, log_time_ns: int, raw: bytes, *,

@@ -7,7 +7,7 @@ import time
 from typing import Dict, List, Tuple
 
 from .common import UsageError
-from ..bags.reader import BagError, open_bag, TYPESTORE
+from ..bags.reader import BagError, jazzy_typestore, open_bag
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -46,8 +46,9 @@ def play(bag: Path, *, rate: float = 1.0, loop: bool = False, duration: float = 
     try:
         publishers: Dict[int, Tuple[object, type]] = {}
         with open_bag(bag) as reader:
+            known = jazzy_typestore().types
             connections = [c for c in reader.connections
-                           if (not topics or c.topic in topics) and c.msgtype in TYPESTORE.types]
+                           if (not topics or c.topic in topics) and c.msgtype in known]
             if not connections:
                 raise BagError(f'{bag}: no topics to play')
             for connection in connections:
@@ -74,7 +75,7 @@ def play(bag: Path, *, rate: float = 1.0, loop: bool = False, duration: float = 
                     if duration is not None and time.monotonic() - started > duration:
                         return published
                     publisher, cls = publishers[connection.id]
-                    data = raw if reader.is2 else TYPESTORE.serialize_cdr(
+                    data = raw if reader.is2 else jazzy_typestore().serialize_cdr(
                         reader.deserialize(raw, connection.msgtype), connection.msgtype)
                     publisher.publish(deserialize_message(bytes(data), cls))
                     published += 1
