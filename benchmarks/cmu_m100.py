@@ -64,7 +64,8 @@ def is_evaluation(flight: int, route: str) -> bool:
     return flight % 5 == 0 or route not in SEEN_ROUTES
 
 
-def _convert(data: Path, work: Path, sheet) -> Dict[int, Path]:
+def convert_flights(data: Path, work: Path, sheet) -> Dict[int, Path]:
+    """Convert every flight but the ground tests to a bag in ``work`` (kept ones reused)."""
     bags = {}
     for flight in available_flights(data):
         if flight in GROUND_TESTS:
@@ -107,7 +108,7 @@ def main() -> int:
     work_context = tempfile.TemporaryDirectory() if not args.work else None
     work = Path(args.work or work_context.name)
     work.mkdir(parents=True, exist_ok=True)
-    bags = _convert(data, work, sheet)
+    bags = convert_flights(data, work, sheet)
     print(f'{len(bags)} flights converted in {time.perf_counter() - started:.0f} s')
 
     base_values = read_parameter_file(BASE)

@@ -152,6 +152,48 @@ def test_time_remaining_from_percentage_and_configured_energy(make):
     assert update.time_remaining_s == pytest.approx(0.6 * 99.9 * 3600.0 / (2.0 * hover))
 
 
+def test_ratio_learns_in_the_air_only(make):
+    # On the ground the motors idle far below the model: those samples leave the ratio
+    # alone, and the first sample in the air sets it.
+    est = make('battery.energy_wh=100')
+    hover = est.model.hover_power_w
+    for i in range(20):
+        _hover(est, 1.0 + 0.1 * i)
+        est.add_battery(BatterySample(1.05 + 0.1 * i, 22.0, -5.0 / 22.0))
+    assert est.power_estimate_w() == pytest.approx(hover)
+    _hover(est, 3.0)
+    est.add_battery(BatterySample(3.05, 22.0, -1.3 * hover / 22.0))
+    assert est.power_estimate_w() == pytest.approx(1.3 * hover)
+
+
+def test_ratio_starts_as_the_mean_of_the_first_ratios(make):
+    # Until a time constant of flight has passed, the ratio is the plain mean so far.
+    est = make('battery.energy_wh=100', 'estimator.ratio_time_constant_s=60.0')
+    hover = est.model.hover_power_w
+    for i, factor in enumerate((1.4, 1.0, 1.1, 1.3)):
+        _hover(est, 1.0 + i)
+        est.add_battery(BatterySample(1.05 + i, 22.0, -factor * hover / 22.0))
+    assert est.power_estimate_w() == pytest.approx(1.2 * hover)
+
+
+def test_endurance_uses_the_steady_power(make):
+    # An acceleration raises the prediction (kinetic energy) but not what holding the
+    # velocity costs: the time remaining follows the steady power.
+    est = make('battery.energy_wh=100', 'battery.reserve_fraction=0.0',
+               'model.kinetic_energy_gain=1.0', 'model.acceleration_window_s=1.0')
+    first = est.add_velocity(VelocitySample(1.0, 0.0, 0.0, 0.0)).predicted_power_w
+    update = est.add_velocity(VelocitySample(1.5, 2.0, 0.0, 0.0))
+    steady = _predicted(est, 2.0, 0.0)
+    assert update.steady_power_w == pytest.approx(steady, rel=1e-12)
+    assert update.predicted_power_w > steady + 10.0
+    battery = est.add_battery(BatterySample(1.55, 22.0, -update.predicted_power_w / 22.0,
+                                            percentage=1.0))
+    # The ratio is measured over the interval's mean prediction (with the acceleration).
+    ratio = update.predicted_power_w / (0.5 * (first + update.predicted_power_w))
+    assert battery.time_remaining_s == pytest.approx(100.0 * 3600.0 / (steady * ratio))
+    assert est.power_estimate_w() == pytest.approx(steady * ratio)
+
+
 def test_counting_from_full_battery(make):
     est = make('battery.energy_wh=50', 'battery.reserve_fraction=0.0')
     for i in range(11):

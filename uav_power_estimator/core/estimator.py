@@ -6,11 +6,15 @@ replayed gives what the node gave live. It knows nothing of ROS: the adapters tu
 messages into :class:`VelocitySample`, :class:`BatterySample` and :class:`WindSample`.
 
 Per velocity sample it predicts the power of the generic model (B5) at the (optionally
-air-relative) velocity. Per battery sample it measures power (voltage x discharge
-current), updates a smoothed ratio of measured to predicted power, and computes
+air-relative) velocity, plus the dynamic terms beyond the paper. Per battery sample it
+measures power (voltage x discharge current), updates a smoothed ratio of measured to
+predicted power (in the air only), and computes
 
-    time remaining = usable energy / (predicted power now x smoothed ratio),
+    time remaining = usable energy / (steady power at the velocity now x smoothed ratio),
     range remaining = time remaining x ground speed.
+
+The steady power leaves out the dynamic terms: an acceleration passes, the velocity is
+what the vehicle holds.
 
 Bad samples are rejected and counted by reason, never raised.
 """
@@ -23,6 +27,7 @@ from typing import Deque, Dict, NamedTuple, Optional, Tuple
 
 from .config import ModelConfig
 from .energy import optimal_speeds
+from .evaluation import in_the_air
 from .power_model import PowerModel
 
 NAN = float('nan')
@@ -107,6 +112,9 @@ class VelocityUpdate(NamedTuple):
     :ivar air_horizontal_speed_mps: horizontal speed the model saw (air-relative with
         ``use_wind``, else the ground speed).
     :ivar air_vertical_speed_mps: vertical speed the model saw.
+    :ivar steady_power_w: the model's power at this velocity without the dynamic terms
+        (kinetic energy, power lead): what holding this velocity costs, which the
+        endurance uses.
     """
 
     predicted_power_w: float
@@ -115,6 +123,7 @@ class VelocityUpdate(NamedTuple):
     inside_model_domain: bool
     air_horizontal_speed_mps: float = math.nan
     air_vertical_speed_mps: float = math.nan
+    steady_power_w: float = math.nan
 
 
 class BatteryUpdate(NamedTuple):
@@ -201,6 +210,8 @@ class Estimator:
         self._instant_ratio = NAN
         self._ratio = 1.0
         self._ratio_stamp = NAN
+        self._ratio_samples = 0
+        self._ratio_air_s = 0.0
         self._consumed_j = 0.0
         self._counting_ok = True
         self._energy_j = NAN
@@ -265,14 +276,14 @@ class Estimator:
             air_up = up - wind.z * self._up_sign
         if not self._predict:
             power, inside = NAN, True
+            steady = NAN
         else:
-            power, inside = self._power(air_horizontal, air_up)
-            if self._dynamic:
-                power = self._dynamic_power(stamp, x, y, up, power)
+            steady, inside = self._power(air_horizontal, air_up)
+            power = self._dynamic_power(stamp, x, y, up, steady) if self._dynamic else steady
             if not inside:
                 self._outside_domain += 1
-        update = _new_tuple(VelocityUpdate,
-                            (power, ground_horizontal, up, inside, air_horizontal, air_up))
+        update = _new_tuple(VelocityUpdate, (power, ground_horizontal, up, inside,
+                                             air_horizontal, air_up, steady))
         self._last_velocity_stamp = stamp
         self._last_update = update
         self._velocity_received = received if _isfinite(received) else stamp
@@ -462,14 +473,24 @@ class Estimator:
             return
         s = self.settings
         self._instant_ratio = measured / predicted
-        clamped = min(max(self._instant_ratio, s.ratio_min), s.ratio_max)
-        if not math.isfinite(self._ratio_stamp):
-            self._ratio = clamped
-        else:
-            dt = max(stamp_s - self._ratio_stamp, 0.0)
-            alpha = 1.0 - math.exp(-dt / s.ratio_time_constant_s)
-            self._ratio += alpha * (clamped - self._ratio)
+        dt = max(stamp_s - self._ratio_stamp, 0.0) if math.isfinite(self._ratio_stamp) else 0.0
         self._ratio_stamp = stamp_s
+        if not in_the_air(measured, predicted):
+            # On the ground (motors idle or off) the ratio says nothing about flight: keep it.
+            return
+        clamped = min(max(self._instant_ratio, s.ratio_min), s.ratio_max)
+        # Exponential smoothing over the time in the air; until a time constant has passed,
+        # the plain mean of the ratios so far (so the first one is taken as is, and no
+        # single early sample weighs for a whole time constant).
+        self._ratio_air_s += dt
+        if self._ratio_samples == 0:
+            alpha = 1.0
+        else:
+            alpha = max(1.0 - math.exp(-dt / s.ratio_time_constant_s),
+                        1.0 / (self._ratio_samples + 1.0)
+                        if self._ratio_air_s < s.ratio_time_constant_s else 0.0)
+        self._ratio_samples += 1
+        self._ratio += alpha * (clamped - self._ratio)
 
     def _update_energy(self, sample: BatterySample) -> None:
         s = self.settings
@@ -508,10 +529,10 @@ class Estimator:
         self._usable_j = max(energy - reserve, 0.0) if math.isfinite(energy) else NAN
 
     def power_estimate_w(self) -> float:
-        """Return the model's power at the latest velocity, times the smoothed ratio."""
+        """Return the steady power at the latest velocity times the smoothed ratio."""
         if self._last_update is None:
             return NAN
-        return self._last_update.predicted_power_w * self._ratio
+        return self._last_update.steady_power_w * self._ratio
 
     def _endurance(self, measured: float, latest: Optional[VelocityUpdate]) -> BatteryUpdate:
         if latest is None:
@@ -522,7 +543,7 @@ class Estimator:
             return BatteryUpdate(measured, NAN, NAN,
                                  'no energy information: the battery gives no charge or '
                                  'percentage and battery.energy_wh is 0')
-        power = latest.predicted_power_w * self._ratio
+        power = latest.steady_power_w * self._ratio
         if not (math.isfinite(power) and power > 0.0):
             return BatteryUpdate(measured, NAN, NAN, 'power estimate not positive')
         time_s = self._usable_j / power

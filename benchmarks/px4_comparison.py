@@ -1,0 +1,205 @@
+#!/usr/bin/env python3
+"""
+Compare the node's power estimate with PX4's averaged-current estimate on real flights.
+
+PX4 (src/lib/battery/battery.cpp, computeRemainingTime) predicts the time remaining as
+remaining charge / averaged current: a first-order low-pass filter of the discharge
+current with a 50 s time constant, updated only while armed, started at the parameter
+BAT_AVRG_CURRENT (15 A by default). power_estimator predicts it as usable energy / power
+estimate, the model's power at the current velocity times a smoothed measured/predicted
+ratio (5 s). With the remaining charge or energy known, the relative error of either time
+remaining is that of its consumption rate. So the benchmark scores each rate against
+what the flight really drew next: at every sample in the air, the mean current or power
+over the next H seconds (and until landing), as mean absolute percentage error per
+flight, averaged over flights.
+
+Flights: the evaluation flights of benchmarks/cmu_m100.py (its split rule), which the
+shipped config/dji_matrice100.yaml was not fitted on, each with its payload. "In the
+air" is the evaluation protocol's: more than 7 m above take-off, current dropouts left
+out. PX4 counts as armed from the first sample above 100 W (the motors spinning up).
+
+Estimators:
+
+- PX4, BAT_AVRG_CURRENT 15 A (its default);
+- PX4, BAT_AVRG_CURRENT set to this airframe's hover current (a tuned PX4);
+- power_estimator: ``Estimator.power_estimate_w`` after each battery message, fed the bag
+  the way ``uav-power replay`` feeds it;
+- the model alone (the steady power at the current velocity, without the ratio).
+
+Usage: python benchmarks/px4_comparison.py --data ../shared/data/cmu_m100 [--work DIR]
+"""
+
+import argparse
+import math
+from pathlib import Path
+import sys
+import tempfile
+import time
+from typing import Dict, List
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / 'benchmarks'))
+
+from cmu_m100 import convert_flights, is_evaluation  # noqa: E402, I100
+from uav_power_estimator.bags.flight_data import read_flight  # noqa: E402
+from uav_power_estimator.bags.reader import find_topics, iter_samples, open_bag  # noqa: E402
+from uav_power_estimator.core.config import config_from_mapping  # noqa: E402
+from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
+from uav_power_estimator.core.estimator import Estimator  # noqa: E402
+from uav_power_estimator.core.evaluation import metric_mask  # noqa: E402
+from uav_power_estimator.datasets.cmu_m100 import read_flight_sheet  # noqa: E402
+
+PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
+#: PX4's averaged-current filter (battery.cpp): time constant, default start value.
+PX4_TIME_CONSTANT_S = 50.0
+PX4_DEFAULT_AVERAGE_CURRENT_A = 15.0
+#: Above this measured power the motors spin: PX4 is armed from then on.
+ARMED_POWER_W = 100.0
+HORIZONS_S = (30.0, 60.0, 120.0)
+
+
+def px4_average_current(stamp_s: np.ndarray, current_a: np.ndarray, armed: np.ndarray,
+                        start_a: float) -> np.ndarray:
+    """Return PX4's averaged current after each sample (first-order filter, 50 s)."""
+    out = np.empty_like(current_a)
+    state, previous = start_a, math.nan
+    for i, (stamp, current) in enumerate(zip(stamp_s, current_a)):
+        if armed[i] and math.isfinite(current):
+            dt = stamp - previous if math.isfinite(previous) else 0.0
+            # The discrete filter PX4 runs, alpha = dt / (dt + tau), on max(current, 0).
+            alpha = dt / (dt + PX4_TIME_CONSTANT_S) if dt > 0.0 else 0.0
+            state += alpha * (max(current, 0.0) - state)
+            previous = stamp
+        out[i] = state
+    return out
+
+
+def cumulative_integral(stamp_s: np.ndarray, value: np.ndarray) -> np.ndarray:
+    """Return the trapezoid integral of ``value`` from the first sample to each sample."""
+    return np.concatenate([[0.0], np.cumsum(0.5 * (value[1:] + value[:-1])
+                                            * np.diff(stamp_s))])
+
+
+def future_means(stamp_s: np.ndarray, value: np.ndarray, end_s: float,
+                 horizon_s: float) -> np.ndarray:
+    """Return the mean of ``value`` over [t, t + horizon] per sample (NaN past ``end_s``)."""
+    cumulative = cumulative_integral(stamp_s, value)
+    stops = stamp_s + horizon_s
+    out = (np.interp(stops, stamp_s, cumulative) - cumulative) / horizon_s
+    out[stops > end_s] = math.nan
+    return out
+
+
+def estimator_powers(bag: Path, config) -> Dict[float, List[float]]:
+    """Return, per battery stamp, [power estimate, steady model power] after that sample."""
+    estimator = Estimator(config)
+    out: Dict[float, List[float]] = {}
+    with open_bag(bag) as reader:
+        topics = find_topics(reader, bag)
+        for kind, sample in iter_samples(reader, topics, bag):
+            if kind == 'velocity':
+                estimator.add_velocity(sample)
+            elif kind == 'battery' and estimator.add_battery(sample) is not None:
+                latest = estimator.latest_velocity
+                out[sample.stamp_s] = [estimator.power_estimate_w(),
+                                       latest.steady_power_w if latest else math.nan]
+    return out
+
+
+def main() -> int:
+    """Score the estimators over the evaluation flights and print the table."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
+    parser.add_argument('--work', help='folder for the converted bags (kept; default temp)')
+    args = parser.parse_args()
+    started = time.perf_counter()
+    data = Path(args.data)
+    sheet = read_flight_sheet(data)
+    work_context = tempfile.TemporaryDirectory() if not args.work else None
+    work = Path(args.work or work_context.name)
+    work.mkdir(parents=True, exist_ok=True)
+    bags = convert_flights(data, work, sheet)
+    values = read_parameter_file(PARAMS)
+    names = ('PX4, BAT_AVRG_CURRENT 15 A (default)', 'PX4, BAT_AVRG_CURRENT = hover current',
+             'power_estimator (model x ratio)', 'model alone')
+    horizons = [*(f'{h:.0f} s' for h in HORIZONS_S), 'to landing']
+    errors: Dict[str, Dict[str, List[float]]] = {n: {h: [] for h in horizons} for n in names}
+    flights = [f for f in bags if is_evaluation(f, sheet[f].route)]
+    for flight in flights:
+        config = config_from_mapping(dict(values, **{
+            'airframe.payload_kg': sheet[flight].payload_kg}))
+        samples = read_flight(bags[flight], config).samples
+        mask = metric_mask(samples)
+        if np.count_nonzero(mask) < 100:
+            continue
+        stamp, power = samples.stamp_s, samples.measured_power_w
+        voltage = np.array(_voltages(bags[flight], stamp))
+        current = power / voltage
+        armed = np.maximum.accumulate(np.nan_to_num(power) > ARMED_POWER_W)
+        hover_a = _hover_current(config, voltage[mask])
+        px4 = {names[0]: px4_average_current(stamp, current, armed,
+                                             PX4_DEFAULT_AVERAGE_CURRENT_A),
+               names[1]: px4_average_current(stamp, current, armed, hover_a)}
+        ours = estimator_powers(bags[flight], config)
+        estimate = np.array([ours.get(t, [math.nan, math.nan]) for t in stamp])
+        # Truth over the samples in the air only (dropouts left out), as the metrics.
+        t_air, p_air, i_air = stamp[mask], power[mask], current[mask]
+        end = t_air[-1]
+        for h, horizon in zip(horizons, [*HORIZONS_S, math.inf]):
+            if math.isinf(horizon):
+                # Until landing: the mean over what is left of the flight in the air.
+                cumulative_p = cumulative_integral(t_air, p_air)
+                cumulative_i = cumulative_integral(t_air, i_air)
+                span = end - t_air
+                with np.errstate(invalid='ignore', divide='ignore'):
+                    true_p = (cumulative_p[-1] - cumulative_p) / span
+                    true_i = (cumulative_i[-1] - cumulative_i) / span
+                valid = span >= 30.0
+            else:
+                true_p = future_means(t_air, p_air, end, horizon)
+                true_i = future_means(t_air, i_air, end, horizon)
+                valid = np.isfinite(true_p)
+            if np.count_nonzero(valid) < 20:
+                continue
+            for name, rate, truth in (
+                    (names[0], px4[names[0]][mask], true_i),
+                    (names[1], px4[names[1]][mask], true_i),
+                    (names[2], estimate[mask, 0], true_p),
+                    (names[3], estimate[mask, 1], true_p)):
+                ok = valid & np.isfinite(rate)
+                errors[name][h].append(float(np.mean(np.abs(rate[ok] - truth[ok])
+                                                     / truth[ok])) * 100.0)
+    print(f'{len(flights)} evaluation flights (config/dji_matrice100.yaml), '
+          f'{time.perf_counter() - started:.0f} s')
+    print('error of the consumption rate against the mean over the next H seconds, '
+          'MAPE % per flight averaged over flights (flights scored)')
+    print(f'{"estimator":40s}' + ''.join(f'{h:>16s}' for h in horizons))
+    for name in names:
+        cells = ''.join(f'{np.mean(v):10.2f} ({len(v):2d})' if v else f'{"-":>16s}'
+                        for v in errors[name].values())
+        print(f'{name:40s}{cells}')
+    return 0
+
+
+def _voltages(bag: Path, stamps: np.ndarray) -> List[float]:
+    """Return the battery voltage at each battery stamp of the aligned samples."""
+    by_stamp = {}
+    with open_bag(bag) as reader:
+        topics = find_topics(reader, bag)
+        for kind, sample in iter_samples(reader, topics, bag):
+            if kind == 'battery':
+                by_stamp[sample.stamp_s] = sample.voltage_v
+    return [by_stamp.get(t, math.nan) for t in stamps]
+
+
+def _hover_current(config, voltage_v: np.ndarray) -> float:
+    """Return the airframe's hover current: hover power at the flight's median voltage."""
+    estimator = Estimator(config)
+    return estimator.model.hover_power_w / float(np.median(voltage_v))
+
+
+if __name__ == '__main__':
+    sys.exit(main())
