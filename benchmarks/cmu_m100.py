@@ -246,9 +246,19 @@ def main() -> int:
             'kinetic-energy term and the power lead chosen on the fitting flights. The',
             'physical parameters and their sources come from config/dji_matrice100_base.yaml.',
             'Each key: meaning [unit] (default).']
+        # The fit is its own correction: on the fitting flights, the measured/predicted
+        # ratio made the endurance's consumption rate worse than the fitted model alone
+        # (benchmarks/px4_comparison.py --flights fitting, with and without
+        # --param estimator.ratio_min=0.5 --param estimator.ratio_max=2.0: 4.67 against
+        # 4.01 % at 30 s, 3.22 against 2.59 % to landing), so the file pins it at 1.
+        values.update({'estimator.ratio_min': 1.0, 'estimator.ratio_max': 1.0})
+        pinned = ('Pinned at 1 with the other bound: on the fitting flights the fitted model '
+                  'alone predicts the consumption better than with the ratio '
+                  '(benchmarks/px4_comparison.py).')
+        notes = dict(read_parameter_notes(BASE), **{
+            'estimator.ratio_min': pinned, 'estimator.ratio_max': pinned})
         # The base file's sources of the physical parameters go along.
-        write_parameter_file(args.write_config, values, header=header_lines,
-                             notes=read_parameter_notes(BASE))
+        write_parameter_file(args.write_config, values, header=header_lines, notes=notes)
         print(f'wrote {args.write_config}')
     print(f'total {time.perf_counter() - started:.0f} s')
     if work_context is not None:

@@ -23,10 +23,13 @@ Estimators:
 - PX4, BAT_AVRG_CURRENT 15 A (its default);
 - PX4, BAT_AVRG_CURRENT set to this airframe's hover current (a tuned PX4);
 - power_estimator: ``Estimator.power_estimate_w`` after each battery message, fed the bag
-  the way ``uav-power replay`` feeds it;
-- the model alone (the steady power at the current velocity, without the ratio).
+  the way ``uav-power replay`` feeds it: the model's power of level flight at the current
+  horizontal speed, times the measured/predicted ratio learned in steady level flight,
+  with the ratio as the file sets it (pinned at 1 in config/dji_matrice100.yaml) and
+  free (clamped to 0.5 to 2, the defaults).
 
 Usage: python benchmarks/px4_comparison.py --data ../shared/data/cmu_m100 [--work DIR]
+       [--flights evaluation|fitting] [--param NAME=VALUE]...
 """
 
 import argparse
@@ -46,8 +49,9 @@ sys.path.insert(0, str(ROOT / 'benchmarks'))
 from cmu_m100 import convert_flights, is_evaluation  # noqa: E402, I100
 from uav_power_estimator.bags.flight_data import read_flight  # noqa: E402
 from uav_power_estimator.bags.reader import find_topics, iter_samples, open_bag  # noqa: E402
-from uav_power_estimator.core.config import config_from_mapping  # noqa: E402
+from uav_power_estimator.core.config import apply_overrides, config_from_mapping  # noqa: E402
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
+from uav_power_estimator.core.dataset import classify  # noqa: E402
 from uav_power_estimator.core.estimator import Estimator  # noqa: E402
 from uav_power_estimator.core.evaluation import metric_mask  # noqa: E402
 from uav_power_estimator.datasets.cmu_m100 import read_flight_sheet  # noqa: E402
@@ -93,19 +97,17 @@ def future_means(stamp_s: np.ndarray, value: np.ndarray, end_s: float,
     return out
 
 
-def estimator_powers(bag: Path, config) -> Dict[float, List[float]]:
-    """Return, per battery stamp, [power estimate, steady model power] after that sample."""
+def estimator_powers(bag: Path, config) -> Dict[float, float]:
+    """Return, per battery stamp, the estimator's power estimate after that sample."""
     estimator = Estimator(config)
-    out: Dict[float, List[float]] = {}
+    out: Dict[float, float] = {}
     with open_bag(bag) as reader:
         topics = find_topics(reader, bag)
         for kind, sample in iter_samples(reader, topics, bag):
             if kind == 'velocity':
                 estimator.add_velocity(sample)
             elif kind == 'battery' and estimator.add_battery(sample) is not None:
-                latest = estimator.latest_velocity
-                out[sample.stamp_s] = [estimator.power_estimate_w(),
-                                       latest.steady_power_w if latest else math.nan]
+                out[sample.stamp_s] = estimator.power_estimate_w()
     return out
 
 
@@ -114,6 +116,11 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
     parser.add_argument('--work', help='folder for the converted bags (kept; default temp)')
+    parser.add_argument('--flights', choices=('evaluation', 'fitting'), default='evaluation',
+                        help='which side of the split rule to score (choices of settings '
+                             'are made on the fitting flights)')
+    parser.add_argument('--param', action='append', default=[], metavar='NAME=VALUE',
+                        help='override a parameter of config/dji_matrice100.yaml')
     args = parser.parse_args()
     started = time.perf_counter()
     data = Path(args.data)
@@ -122,12 +129,15 @@ def main() -> int:
     work = Path(args.work or work_context.name)
     work.mkdir(parents=True, exist_ok=True)
     bags = convert_flights(data, work, sheet)
-    values = read_parameter_file(PARAMS)
+    values = apply_overrides(read_parameter_file(PARAMS), args.param)
     names = ('PX4, BAT_AVRG_CURRENT 15 A (default)', 'PX4, BAT_AVRG_CURRENT = hover current',
-             'power_estimator (model x ratio)', 'model alone')
+             'power_estimator, as configured', 'power_estimator, ratio free (0.5 to 2)')
     horizons = [*(f'{h:.0f} s' for h in HORIZONS_S), 'to landing']
-    errors: Dict[str, Dict[str, List[float]]] = {n: {h: [] for h in horizons} for n in names}
-    flights = [f for f in bags if is_evaluation(f, sheet[f].route)]
+    subsets = ('every sample in the air', 'level flight only (forward and hover samples)')
+    errors: Dict[str, Dict[str, Dict[str, List[float]]]] = {
+        subset: {n: {h: [] for h in horizons} for n in names} for subset in subsets}
+    evaluation = args.flights == 'evaluation'
+    flights = [f for f in bags if is_evaluation(f, sheet[f].route) == evaluation]
     for flight in flights:
         config = config_from_mapping(dict(values, **{
             'airframe.payload_kg': sheet[flight].payload_kg}))
@@ -143,10 +153,16 @@ def main() -> int:
         px4 = {names[0]: px4_average_current(stamp, current, armed,
                                              PX4_DEFAULT_AVERAGE_CURRENT_A),
                names[1]: px4_average_current(stamp, current, armed, hover_a)}
-        ours = estimator_powers(bags[flight], config)
-        estimate = np.array([ours.get(t, [math.nan, math.nan]) for t in stamp])
+        free = config_from_mapping(dict(values, **{
+            'airframe.payload_kg': sheet[flight].payload_kg, 'estimator.ratio_min': 0.5,
+            'estimator.ratio_max': 2.0}))
+        configured = estimator_powers(bags[flight], config)
+        ratio_free = estimator_powers(bags[flight], free)
+        estimate = np.array([[configured.get(t, math.nan), ratio_free.get(t, math.nan)]
+                             for t in stamp])
         # Truth over the samples in the air only (dropouts left out), as the metrics.
         t_air, p_air, i_air = stamp[mask], power[mask], current[mask]
+        level = np.isin(classify(samples), ('forward', 'hover'))[mask]
         end = t_air[-1]
         for h, horizon in zip(horizons, [*HORIZONS_S, math.inf]):
             if math.isinf(horizon):
@@ -169,18 +185,23 @@ def main() -> int:
                     (names[1], px4[names[1]][mask], true_i),
                     (names[2], estimate[mask, 0], true_p),
                     (names[3], estimate[mask, 1], true_p)):
-                ok = valid & np.isfinite(rate)
-                errors[name][h].append(float(np.mean(np.abs(rate[ok] - truth[ok])
-                                                     / truth[ok])) * 100.0)
-    print(f'{len(flights)} evaluation flights (config/dji_matrice100.yaml), '
+                for subset, rows in zip(subsets, (valid, valid & level)):
+                    ok = rows & np.isfinite(rate)
+                    if np.count_nonzero(ok) >= 20:
+                        errors[subset][name][h].append(float(np.mean(
+                            np.abs(rate[ok] - truth[ok]) / truth[ok])) * 100.0)
+    overrides = f' with {", ".join(args.param)}' if args.param else ''
+    print(f'{len(flights)} {args.flights} flights (config/dji_matrice100.yaml{overrides}), '
           f'{time.perf_counter() - started:.0f} s')
     print('error of the consumption rate against the mean over the next H seconds, '
           'MAPE % per flight averaged over flights (flights scored)')
-    print(f'{"estimator":40s}' + ''.join(f'{h:>16s}' for h in horizons))
-    for name in names:
-        cells = ''.join(f'{np.mean(v):10.2f} ({len(v):2d})' if v else f'{"-":>16s}'
-                        for v in errors[name].values())
-        print(f'{name:40s}{cells}')
+    for subset in subsets:
+        print(f'\n{subset}')
+        print(f'{"estimator":40s}' + ''.join(f'{h:>16s}' for h in horizons))
+        for name in names:
+            cells = ''.join(f'{np.mean(v):10.2f} ({len(v):3d})' if v else f'{"-":>16s}'
+                            for v in errors[subset][name].values())
+            print(f'{name:40s}{cells}')
     return 0
 
 

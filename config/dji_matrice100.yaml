@@ -147,12 +147,22 @@
       # state of charge at start when energy is counted by integrating measured power (1.0).
       initial_state_of_charge: 1.0
     estimator:
-      # time constant of the smoothed measured/predicted power ratio [s] (5.0).
-      ratio_time_constant_s: 5.0
-      # lowest admitted measured/predicted ratio (the correction is clamped) (0.5).
-      ratio_min: 0.5
-      # highest admitted measured/predicted ratio (the correction is clamped) (2.0).
-      ratio_max: 2.0
+      # time constant of the smoothed measured/predicted power ratio, over the time it
+      # learns (until one has passed, the plain mean of its samples) [s] (30.0).
+      ratio_time_constant_s: 30.0
+      # the ratio learns in level flight only: at vertical speeds up to this [m/s] (0.5).
+      ratio_max_vertical_speed_mps: 0.5
+      # the ratio learns in steady flight only: while the dynamic terms (kinetic energy,
+      # power lead) stay within this fraction of the steady power (0.03).
+      ratio_max_dynamic_fraction: 0.03
+      # lowest admitted measured/predicted ratio (the correction is clamped) (0.5). Pinned
+      # at 1 with the other bound: on the fitting flights the fitted model alone predicts
+      # the consumption better than with the ratio (benchmarks/px4_comparison.py).
+      ratio_min: 1.0
+      # highest admitted measured/predicted ratio (the correction is clamped) (2.0). Pinned
+      # at 1 with the other bound: on the fitting flights the fitted model alone predicts
+      # the consumption better than with the ratio (benchmarks/px4_comparison.py).
+      ratio_max: 1.0
       # velocity messages faster than this are rejected as absurd [m/s] (60.0).
       max_speed_mps: 60.0
       # battery messages above this voltage are rejected [V] (200.0).

@@ -188,10 +188,34 @@ def test_endurance_uses_the_steady_power(make):
     assert update.predicted_power_w > steady + 10.0
     battery = est.add_battery(BatterySample(1.55, 22.0, -update.predicted_power_w / 22.0,
                                             percentage=1.0))
-    # The ratio is measured over the interval's mean prediction (with the acceleration).
-    ratio = update.predicted_power_w / (0.5 * (first + update.predicted_power_w))
-    assert battery.time_remaining_s == pytest.approx(100.0 * 3600.0 / (steady * ratio))
-    assert est.power_estimate_w() == pytest.approx(steady * ratio)
+    # Nor does an accelerating sample teach the ratio (it stays 1).
+    assert first < update.predicted_power_w
+    assert battery.time_remaining_s == pytest.approx(100.0 * 3600.0 / steady)
+    assert est.power_estimate_w() == pytest.approx(steady)
+
+
+@pytest.mark.parametrize('vertical_mps, learns', [(0.4, True), (-0.4, True), (1.0, False),
+                                                  (-2.0, False)])
+def test_ratio_learns_in_level_flight_only(make, vertical_mps, learns):
+    est = make('battery.energy_wh=100', 'estimator.ratio_max_vertical_speed_mps=0.5')
+    update = est.add_velocity(VelocitySample(1.0, 3.0, 0.0, vertical_mps))
+    est.add_battery(BatterySample(1.05, 22.0, -1.25 * update.predicted_power_w / 22.0))
+    expected = 1.25 if learns else 1.0
+    level = _predicted(est, 3.0, 0.0)
+    assert est.power_estimate_w() == pytest.approx(expected * level)
+
+
+def test_time_remaining_holds_the_horizontal_speed_level(make):
+    # A climb ends with the altitude: the time remaining is that of level flight at the
+    # same horizontal speed, while the prediction is the climb's.
+    est = make('battery.energy_wh=100', 'battery.reserve_fraction=0.0')
+    update = est.add_velocity(VelocitySample(1.0, 4.0, 3.0, 2.0))
+    assert update.predicted_power_w > _predicted(est, 5.0, 0.0) + 20.0
+    battery = est.add_battery(BatterySample(1.05, 22.0, -update.predicted_power_w / 22.0,
+                                            percentage=0.5))
+    time_s = 0.5 * 100.0 * 3600.0 / _predicted(est, 5.0, 0.0)
+    assert battery.time_remaining_s == pytest.approx(time_s)
+    assert battery.range_remaining_m == pytest.approx(5.0 * time_s)
 
 
 def test_counting_from_full_battery(make):

@@ -8,13 +8,14 @@ messages into :class:`VelocitySample`, :class:`BatterySample` and :class:`WindSa
 Per velocity sample it predicts the power of the generic model (B5) at the (optionally
 air-relative) velocity, plus the dynamic terms beyond the paper. Per battery sample it
 measures power (voltage x discharge current), updates a smoothed ratio of measured to
-predicted power (in the air only), and computes
+predicted power (in steady level flight only), and computes
 
-    time remaining = usable energy / (steady power at the velocity now x smoothed ratio),
+    time remaining = usable energy / (level power at the horizontal speed now x ratio),
     range remaining = time remaining x ground speed.
 
-The steady power leaves out the dynamic terms: an acceleration passes, the velocity is
-what the vehicle holds.
+The level power is the model's steady power at the current horizontal speed with no
+vertical speed and without the dynamic terms: a climb, a descent or an acceleration
+ends, the horizontal speed is what the vehicle holds.
 
 Bad samples are rejected and counted by reason, never raised.
 """
@@ -478,6 +479,13 @@ class Estimator:
         if not in_the_air(measured, predicted):
             # On the ground (motors idle or off) the ratio says nothing about flight: keep it.
             return
+        steady = latest.steady_power_w
+        if abs(latest.vertical_speed_mps) > s.ratio_max_vertical_speed_mps or \
+                abs(predicted - steady) > s.ratio_max_dynamic_fraction * steady:
+            # Climbs, descents and accelerations pass; the ratio is there for the slow
+            # mismatch of model and airframe (battery, air, payload), which steady level
+            # flight shows best.
+            return
         clamped = min(max(self._instant_ratio, s.ratio_min), s.ratio_max)
         # Exponential smoothing over the time in the air; until a time constant has passed,
         # the plain mean of the ratios so far (so the first one is taken as is, and no
@@ -529,10 +537,23 @@ class Estimator:
         self._usable_j = max(energy - reserve, 0.0) if math.isfinite(energy) else NAN
 
     def power_estimate_w(self) -> float:
-        """Return the steady power at the latest velocity times the smoothed ratio."""
+        """
+        Return the power the endurance uses: level flight at the latest horizontal speed.
+
+        That is the model's steady power at the horizontal (air) speed of the latest
+        velocity with no vertical speed, times the smoothed ratio. A climb or a descent
+        ends with the altitude it is bounded by, and an acceleration with the speed it
+        reaches, so "time remaining" means holding this horizontal speed, level.
+        """
         if self._last_update is None:
             return NAN
-        return self._last_update.steady_power_w * self._ratio
+        return self._level_power(self._last_update) * self._ratio
+
+    def _level_power(self, update: VelocityUpdate) -> float:
+        """Return the model's power of level flight at the update's horizontal speed."""
+        if not self._predict:
+            return NAN
+        return self._power(update.air_horizontal_speed_mps, 0.0)[0]
 
     def _endurance(self, measured: float, latest: Optional[VelocityUpdate]) -> BatteryUpdate:
         if latest is None:
@@ -543,7 +564,7 @@ class Estimator:
             return BatteryUpdate(measured, NAN, NAN,
                                  'no energy information: the battery gives no charge or '
                                  'percentage and battery.energy_wh is 0')
-        power = latest.steady_power_w * self._ratio
+        power = self._level_power(latest) * self._ratio
         if not (math.isfinite(power) and power > 0.0):
             return BatteryUpdate(measured, NAN, NAN, 'power estimate not positive')
         time_s = self._usable_j / power

@@ -17,6 +17,9 @@ class EstimatorSettings:
     :ivar reserve_fraction: fraction of the full energy kept in reserve.
     :ivar initial_state_of_charge: state of charge at start, for energy counting.
     :ivar ratio_time_constant_s: smoothing of the measured/predicted ratio.
+    :ivar ratio_max_vertical_speed_mps: the ratio learns at vertical speeds up to this.
+    :ivar ratio_max_dynamic_fraction: ... and while the dynamic terms stay within this
+        fraction of the steady power.
     :ivar ratio_min: lower clamp of that ratio.
     :ivar ratio_max: upper clamp of that ratio.
     :ivar max_speed_mps: faster velocity messages are rejected.
@@ -36,7 +39,9 @@ class EstimatorSettings:
     battery_nominal_voltage_v: float = 0.0
     reserve_fraction: float = 0.2
     initial_state_of_charge: float = 1.0
-    ratio_time_constant_s: float = 5.0
+    ratio_time_constant_s: float = 30.0
+    ratio_max_vertical_speed_mps: float = 0.5
+    ratio_max_dynamic_fraction: float = 0.03
     ratio_min: float = 0.5
     ratio_max: float = 2.0
     max_speed_mps: float = 60.0
@@ -59,6 +64,8 @@ SETTINGS_PARAMETER_NAMES = {
     'reserve_fraction': 'battery.reserve_fraction',
     'initial_state_of_charge': 'battery.initial_state_of_charge',
     'ratio_time_constant_s': 'estimator.ratio_time_constant_s',
+    'ratio_max_vertical_speed_mps': 'estimator.ratio_max_vertical_speed_mps',
+    'ratio_max_dynamic_fraction': 'estimator.ratio_max_dynamic_fraction',
     'ratio_min': 'estimator.ratio_min',
     'ratio_max': 'estimator.ratio_max',
     'max_speed_mps': 'estimator.max_speed_mps',
