@@ -487,9 +487,9 @@ class Estimator:
             # flight shows best.
             return
         clamped = min(max(self._instant_ratio, s.ratio_min), s.ratio_max)
-        # Exponential smoothing over the time in the air; until a time constant has passed,
-        # the plain mean of the ratios so far (so the first one is taken as is, and no
-        # single early sample weighs for a whole time constant).
+        # Exponential smoothing over the time it learns; until a time constant of that has
+        # passed, the plain mean of the ratios so far (so the first one is taken as is, and
+        # no single early sample weighs for a whole time constant).
         self._ratio_air_s += dt
         if self._ratio_samples == 0:
             alpha = 1.0
