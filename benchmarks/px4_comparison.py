@@ -47,68 +47,27 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'benchmarks'))
 
 from cmu_m100 import convert_flights, is_evaluation  # noqa: E402, I100
-from uav_power_estimator.bags.flight_data import read_flight  # noqa: E402
-from uav_power_estimator.bags.reader import find_topics, iter_samples, open_bag  # noqa: E402
+from uav_power_estimator.bags.flight_data import read_endurance, read_flight  # noqa: E402
 from uav_power_estimator.core.config import apply_overrides, config_from_mapping  # noqa: E402
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
 from uav_power_estimator.core.dataset import classify  # noqa: E402
 from uav_power_estimator.core.estimator import Estimator  # noqa: E402
-from uav_power_estimator.core.evaluation import metric_mask  # noqa: E402
+from uav_power_estimator.core.evaluation import (  # noqa: E402
+    cumulative_integral, future_means, metric_mask, px4_average_current,
+    PX4_DEFAULT_AVERAGE_CURRENT_A)
 from uav_power_estimator.datasets.cmu_m100 import read_flight_sheet  # noqa: E402
 
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
-#: PX4's averaged-current filter (battery.cpp): time constant, default start value.
-PX4_TIME_CONSTANT_S = 50.0
-PX4_DEFAULT_AVERAGE_CURRENT_A = 15.0
 #: Above this measured power the motors spin: PX4 is armed from then on.
 ARMED_POWER_W = 100.0
 HORIZONS_S = (30.0, 60.0, 120.0)
 
 
-def px4_average_current(stamp_s: np.ndarray, current_a: np.ndarray, armed: np.ndarray,
-                        start_a: float) -> np.ndarray:
-    """Return PX4's averaged current after each sample (first-order filter, 50 s)."""
-    out = np.empty_like(current_a)
-    state, previous = start_a, math.nan
-    for i, (stamp, current) in enumerate(zip(stamp_s, current_a)):
-        if armed[i] and math.isfinite(current):
-            dt = stamp - previous if math.isfinite(previous) else 0.0
-            # The discrete filter PX4 runs, alpha = dt / (dt + tau), on max(current, 0).
-            alpha = dt / (dt + PX4_TIME_CONSTANT_S) if dt > 0.0 else 0.0
-            state += alpha * (max(current, 0.0) - state)
-            previous = stamp
-        out[i] = state
-    return out
-
-
-def cumulative_integral(stamp_s: np.ndarray, value: np.ndarray) -> np.ndarray:
-    """Return the trapezoid integral of ``value`` from the first sample to each sample."""
-    return np.concatenate([[0.0], np.cumsum(0.5 * (value[1:] + value[:-1])
-                                            * np.diff(stamp_s))])
-
-
-def future_means(stamp_s: np.ndarray, value: np.ndarray, end_s: float,
-                 horizon_s: float) -> np.ndarray:
-    """Return the mean of ``value`` over [t, t + horizon] per sample (NaN past ``end_s``)."""
-    cumulative = cumulative_integral(stamp_s, value)
-    stops = stamp_s + horizon_s
-    out = (np.interp(stops, stamp_s, cumulative) - cumulative) / horizon_s
-    out[stops > end_s] = math.nan
-    return out
-
-
-def estimator_powers(bag: Path, config) -> Dict[float, float]:
-    """Return, per battery stamp, the estimator's power estimate after that sample."""
-    estimator = Estimator(config)
-    out: Dict[float, float] = {}
-    with open_bag(bag) as reader:
-        topics = find_topics(reader, bag)
-        for kind, sample in iter_samples(reader, topics, bag):
-            if kind == 'velocity':
-                estimator.add_velocity(sample)
-            elif kind == 'battery' and estimator.add_battery(sample) is not None:
-                out[sample.stamp_s] = estimator.power_estimate_w()
-    return out
+def at_stamps(stamp_s: np.ndarray, trace_stamp_s: np.ndarray,
+              trace: np.ndarray) -> np.ndarray:
+    """Return the trace's value at each stamp it holds exactly (NaN elsewhere)."""
+    index = np.clip(np.searchsorted(trace_stamp_s, stamp_s), 0, len(trace_stamp_s) - 1)
+    return np.where(trace_stamp_s[index] == stamp_s, trace[index], math.nan)
 
 
 def main() -> int:
@@ -146,20 +105,21 @@ def main() -> int:
         if np.count_nonzero(mask) < 100:
             continue
         stamp, power = samples.stamp_s, samples.measured_power_w
-        voltage = np.array(_voltages(bags[flight], stamp))
+        free = config_from_mapping(dict(values, **{
+            'airframe.payload_kg': sheet[flight].payload_kg, 'estimator.ratio_min': 0.5,
+            'estimator.ratio_max': 2.0}))
+        configured, ratio_free = read_endurance(bags[flight], config), \
+            read_endurance(bags[flight], free)
+        # The aligned samples are the accepted battery messages, with the same stamps.
+        voltage = at_stamps(stamp, configured.stamp_s, configured.voltage_v)
         current = power / voltage
         armed = np.maximum.accumulate(np.nan_to_num(power) > ARMED_POWER_W)
         hover_a = _hover_current(config, voltage[mask])
         px4 = {names[0]: px4_average_current(stamp, current, armed,
                                              PX4_DEFAULT_AVERAGE_CURRENT_A),
                names[1]: px4_average_current(stamp, current, armed, hover_a)}
-        free = config_from_mapping(dict(values, **{
-            'airframe.payload_kg': sheet[flight].payload_kg, 'estimator.ratio_min': 0.5,
-            'estimator.ratio_max': 2.0}))
-        configured = estimator_powers(bags[flight], config)
-        ratio_free = estimator_powers(bags[flight], free)
-        estimate = np.array([[configured.get(t, math.nan), ratio_free.get(t, math.nan)]
-                             for t in stamp])
+        estimate = np.column_stack([at_stamps(stamp, trace.stamp_s, trace.power_estimate_w)
+                                    for trace in (configured, ratio_free)])
         # Truth over the samples in the air only (dropouts left out), as the metrics.
         t_air, p_air, i_air = stamp[mask], power[mask], current[mask]
         level = np.isin(classify(samples), ('forward', 'hover'))[mask]
@@ -203,17 +163,6 @@ def main() -> int:
                             for v in errors[subset][name].values())
             print(f'{name:40s}{cells}')
     return 0
-
-
-def _voltages(bag: Path, stamps: np.ndarray) -> List[float]:
-    """Return the battery voltage at each battery stamp of the aligned samples."""
-    by_stamp = {}
-    with open_bag(bag) as reader:
-        topics = find_topics(reader, bag)
-        for kind, sample in iter_samples(reader, topics, bag):
-            if kind == 'battery':
-                by_stamp[sample.stamp_s] = sample.voltage_v
-    return [by_stamp.get(t, math.nan) for t in stamps]
 
 
 def _hover_current(config, voltage_v: np.ndarray) -> float:

@@ -8,13 +8,15 @@ import subprocess
 import numpy as np
 import pytest
 
-from uav_power_estimator.bags.flight_data import read_flight
+from uav_power_estimator.bags.flight_data import read_endurance, read_flight
 from uav_power_estimator.bags.reader import bag_custom_data, find_topics, iter_samples, \
     open_bag
 from uav_power_estimator.core.config import config_from_mapping, load_config, \
     read_parameter_file
 from uav_power_estimator.core.estimator import Estimator
-from uav_power_estimator.core.evaluation import flight_errors, metric_mask
+from uav_power_estimator.core.evaluation import (
+    flight_errors, future_means, metric_mask, px4_average_current,
+    PX4_DEFAULT_AVERAGE_CURRENT_A)
 from uav_power_estimator.core.power_model import PowerModel
 from uav_power_estimator.datasets.cmu_m100 import COLUMNS, convert_flight, DatasetError, \
     read_flight_sheet, rotate_body_to_world, TB47D_CAPACITY_AH
@@ -27,6 +29,8 @@ SAMPLE = {20: (8.0, 0.25), 60: (12.0, 0.25), 100: (12.0, 0.5), 110: (4.0, 0.0),
 #: fitted): per flight, power MAPE and energy error above 7 m stay below these.
 README_MAPE_PCT = 10.0
 README_ENERGY_PCT = 2.0
+#: The endurance's consumption rate against the mean power of the next minute, per flight.
+ENDURANCE_60S_PCT = 5.0
 
 SHEET_HEADER = ('flight,route,date,local_time,cruise_altitude_m,commanded_speed_mps,'
                 'payload_g,battery_id,weather,temperature_c,battery_level_start,'
@@ -175,6 +179,34 @@ def test_replay_of_sample_within_readme_errors(repo_root, tmp_path):
         mape, energy = flight_errors(samples.stamp_s[mask], samples.measured_power_w[mask], p)
         assert mape < README_MAPE_PCT, f'flight {number}: MAPE {mape:.2f} %'
         assert energy < README_ENERGY_PCT, f'flight {number}: energy error {energy:.2f} %'
+
+
+def test_endurance_of_sample_beats_px4_default(repo_root):
+    # benchmarks/px4_comparison.py on the sample: the rate the time remaining divides by,
+    # against the mean of what the flight drew over the next 60 s (samples above 7 m).
+    values = read_parameter_file(repo_root / 'config' / 'dji_matrice100.yaml')
+    for number, bag in _sample_bags(repo_root).items():
+        if SAMPLE[number][0] == 0.0:
+            continue  # the hover test flies at 3 m: no sample above 7 m
+        config = config_from_mapping(dict(values, **{
+            'airframe.payload_kg': float(bag_custom_data(bag)['payload_kg'])}))
+        samples = read_flight(bag, config).samples
+        trace = read_endurance(bag, config)
+        assert np.array_equal(trace.stamp_s, samples.stamp_s)
+        mask = metric_mask(samples)
+        stamp, power = samples.stamp_s[mask], samples.measured_power_w[mask]
+        current = samples.measured_power_w / trace.voltage_v
+        armed = np.maximum.accumulate(np.nan_to_num(samples.measured_power_w) > 100.0)
+        px4 = px4_average_current(samples.stamp_s, current, armed,
+                                  PX4_DEFAULT_AVERAGE_CURRENT_A)[mask]
+        true_power = future_means(stamp, power, stamp[-1], 60.0)
+        true_current = future_means(stamp, current[mask], stamp[-1], 60.0)
+        ok = np.isfinite(true_power)
+        ours = np.mean(np.abs(trace.power_estimate_w[mask][ok] - true_power[ok])
+                       / true_power[ok]) * 100.0
+        theirs = np.mean(np.abs(px4[ok] - true_current[ok]) / true_current[ok]) * 100.0
+        assert ours < ENDURANCE_60S_PCT, f'flight {number}: {ours:.2f} %'
+        assert ours < theirs, f'flight {number}: {ours:.2f} % against PX4 {theirs:.2f} %'
 
 
 def test_fit_on_sample_matches_shipped_coefficients(repo_root, tmp_path, uav_power_cmd):

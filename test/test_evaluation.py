@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from uav_power_estimator.core.dataset import AlignedFlight
-from uav_power_estimator.core.evaluation import flight_errors, in_the_air, metric_mask
+from uav_power_estimator.core.evaluation import (
+    flight_errors, future_means, in_the_air, metric_mask, px4_average_current)
 
 
 @pytest.mark.parametrize('measured, predicted, expected', [
@@ -37,3 +38,28 @@ def test_flight_errors():
     assert mape == pytest.approx(10.0)
     # Trapezoid: predicted 200 J against measured 200 J.
     assert energy == pytest.approx(0.0, abs=1e-12)
+
+
+def test_future_means_of_a_step():
+    stamp = np.arange(0.0, 100.0)
+    power = np.where(stamp < 50.0, 100.0, 200.0)
+    means = future_means(stamp, power, stamp[-1], 10.0)
+    assert means[0] == pytest.approx(100.0) and means[50] == pytest.approx(200.0)
+    # [45, 55]: 4 s at 100, the ramp 49 to 50 at 150 on average, 5 s at 200.
+    assert means[45] == pytest.approx((4 * 100.0 + 150.0 + 5 * 200.0) / 10.0)
+    assert math.isfinite(means[89]) and np.isnan(means[90:]).all()
+
+
+def test_px4_average_current_is_its_50_s_filter_while_armed():
+    stamp = np.arange(0.0, 200.0)
+    current = np.full(200, 20.0)
+    current[150:] = -5.0  # regenerating: PX4 takes max(current, 0)
+    current[10] = math.nan
+    armed = stamp >= 20.0
+    average = px4_average_current(stamp, current, armed, 15.0)
+    assert (average[:21] == 15.0).all()  # disarmed, then the first armed sample
+    expected = 15.0
+    for _ in range(21, 150):
+        expected += (20.0 - expected) / 51.0  # alpha = dt / (dt + 50 s), dt 1 s
+    assert average[149] == pytest.approx(expected)
+    assert average[199] < average[149] and average[199] > 0.0

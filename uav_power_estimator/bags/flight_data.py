@@ -1,4 +1,8 @@
-"""Turn a recorded flight into aligned samples for fitting, through the node's estimator."""
+"""
+Turn a recorded flight into aligned samples for fitting, through the node's estimator.
+
+And read the power estimate the node's endurance used, per battery message.
+"""
 
 from array import array
 from dataclasses import dataclass
@@ -87,3 +91,40 @@ def read_flight(path: Union[str, Path], config: ModelConfig, *,
                     pose_z_m=np.asarray(pose[1]) if has_pose else None)
     return FlightData(Path(path), samples, estimator.rejected_counts(), dict(stats.messages),
                       has_pose)
+
+
+@dataclass(frozen=True)
+class EnduranceTrace:
+    """
+    What the node's endurance used, per accepted battery message of a flight.
+
+    :ivar stamp_s: battery header stamps.
+    :ivar voltage_v: the pack voltage.
+    :ivar power_estimate_w: :meth:`Estimator.power_estimate_w` after that message.
+    """
+
+    stamp_s: np.ndarray
+    voltage_v: np.ndarray
+    power_estimate_w: np.ndarray
+
+
+def read_endurance(path: Union[str, Path], config: ModelConfig) -> EnduranceTrace:
+    """
+    Feed a bag to the estimator as ``uav-power replay`` does and trace its power estimate.
+
+    :raises BagError: for unusable bags or topics.
+    """
+    estimator = Estimator(config)
+    rows = (array('d'), array('d'), array('d'))
+    with open_bag(path) as reader:
+        topics = find_topics(reader, path)
+        for kind, sample in iter_samples(reader, topics, path):
+            if kind == 'velocity':
+                estimator.add_velocity(sample)
+            elif kind == 'wind':
+                estimator.add_wind(sample)
+            elif kind == 'battery' and estimator.add_battery(sample) is not None:
+                for row, value in zip(rows, (sample.stamp_s, sample.voltage_v,
+                                             estimator.power_estimate_w())):
+                    row.append(value)
+    return EnduranceTrace(*(np.asarray(row) for row in rows))

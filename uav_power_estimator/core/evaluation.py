@@ -11,7 +11,10 @@ in the README and the tests come from one definition:
   and are left out for every model alike;
 - power MAPE is the mean of |predicted - measured| / measured over a flight's samples;
 - the energy error is |E_predicted - E_measured| / E_measured, both integrated by the
-  trapezoid rule over the same samples.
+  trapezoid rule over the same samples;
+- an endurance's consumption rate is scored against the mean of what the flight drew over
+  the next seconds (:func:`future_means`), beside PX4's averaged current
+  (:func:`px4_average_current`), in ``benchmarks/px4_comparison.py``.
 """
 
 import math
@@ -77,3 +80,57 @@ def flight_errors(stamp_s: NDArray[np.float64], measured_w: NDArray[np.float64],
     energy_measured = float(np.sum(0.5 * (measured[1:] + measured[:-1]) * dt))
     energy_predicted = float(np.sum(0.5 * (predicted[1:] + predicted[:-1]) * dt))
     return mape, abs(energy_predicted - energy_measured) / energy_measured * 100.0
+
+
+#: PX4's averaged-current filter (src/lib/battery/battery.cpp): time constant and the
+#: default of BAT_AVRG_CURRENT, its start value.
+PX4_CURRENT_TIME_CONSTANT_S = 50.0
+PX4_DEFAULT_AVERAGE_CURRENT_A = 15.0
+
+
+def px4_average_current(stamp_s: NDArray[np.float64], current_a: NDArray[np.float64],
+                        armed: NDArray[np.bool_], start_a: float) -> NDArray[np.float64]:
+    """
+    Return PX4's averaged discharge current after each sample, the rate of its endurance.
+
+    PX4 (``Battery::computeRemainingTime``) divides the remaining charge by this average:
+    a discrete first-order filter, alpha = dt / (dt + 50 s), of max(current, 0), updated
+    only while armed and started at ``BAT_AVRG_CURRENT``.
+
+    :param stamp_s: sample stamps, increasing.
+    :param current_a: discharge current, positive while discharging (NaN: skipped).
+    :param armed: whether the vehicle is armed at each sample.
+    :param start_a: the filter's start value (``BAT_AVRG_CURRENT``).
+    """
+    out = np.empty(len(current_a), dtype=np.float64)
+    state, previous = float(start_a), math.nan
+    for i, (stamp, current) in enumerate(zip(stamp_s, current_a)):
+        if armed[i] and math.isfinite(current):
+            dt = stamp - previous if math.isfinite(previous) else 0.0
+            if dt > 0.0:
+                alpha = dt / (dt + PX4_CURRENT_TIME_CONSTANT_S)
+                state += alpha * (max(float(current), 0.0) - state)
+            previous = stamp
+        out[i] = state
+    return out
+
+
+def cumulative_integral(stamp_s: NDArray[np.float64],
+                        value: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return the trapezoid integral of ``value`` from the first sample to each sample."""
+    return np.concatenate([[0.0], np.cumsum(0.5 * (value[1:] + value[:-1])
+                                            * np.diff(stamp_s))])
+
+
+def future_means(stamp_s: NDArray[np.float64], value: NDArray[np.float64], end_s: float,
+                 horizon_s: float) -> NDArray[np.float64]:
+    """
+    Return, per sample, the mean of ``value`` over [t, t + horizon] (trapezoid).
+
+    Samples whose window reaches past ``end_s`` (landing, say) get NaN.
+    """
+    cumulative = cumulative_integral(stamp_s, value)
+    stops = np.asarray(stamp_s, dtype=np.float64) + horizon_s
+    out = (np.interp(stops, stamp_s, cumulative) - cumulative) / horizon_s
+    out[stops > end_s] = math.nan
+    return out
