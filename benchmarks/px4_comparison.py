@@ -21,7 +21,8 @@ out. PX4 counts as armed from the first sample above 100 W (the motors spinning 
 Estimators:
 
 - PX4, BAT_AVRG_CURRENT 15 A (its default);
-- PX4, BAT_AVRG_CURRENT set to this airframe's hover current (a tuned PX4);
+- PX4, BAT_AVRG_CURRENT set to this airframe's hover current (a tuned PX4: the hover
+  tests' 477 W at the flight's median voltage);
 - power_estimator: ``Estimator.power_estimate_w`` after each battery message, fed the bag
   the way ``uav-power replay`` feeds it: the model's power of level flight at the current
   horizontal speed, times the measured/predicted ratio learned in steady level flight,
@@ -29,7 +30,7 @@ Estimators:
   free (clamped to 0.5 to 2, the defaults).
 
 Usage: python benchmarks/px4_comparison.py --data ../shared/data/cmu_m100 [--work DIR]
-       [--flights evaluation|fitting] [--param NAME=VALUE]...
+       [--flights evaluation|fitting] [--params FILE] [--param NAME=VALUE]...
 """
 
 import argparse
@@ -51,13 +52,14 @@ from uav_power_estimator.bags.flight_data import read_endurance, read_flight  # 
 from uav_power_estimator.core.config import apply_overrides, config_from_mapping  # noqa: E402
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
 from uav_power_estimator.core.dataset import classify  # noqa: E402
-from uav_power_estimator.core.estimator import Estimator  # noqa: E402
 from uav_power_estimator.core.evaluation import (  # noqa: E402
     cumulative_integral, future_means, metric_mask, px4_average_current,
     PX4_DEFAULT_AVERAGE_CURRENT_A)
 from uav_power_estimator.datasets.cmu_m100 import read_flight_sheet  # noqa: E402
 
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
+#: Mean electrical power of the hover tests, flights 221 to 224 (the data set's README).
+HOVER_TEST_POWER_W = 477.0
 #: Above this measured power the motors spin: PX4 is armed from then on.
 ARMED_POWER_W = 100.0
 HORIZONS_S = (30.0, 60.0, 120.0)
@@ -78,8 +80,10 @@ def main() -> int:
     parser.add_argument('--flights', choices=('evaluation', 'fitting'), default='evaluation',
                         help='which side of the split rule to score (choices of settings '
                              'are made on the fitting flights)')
+    parser.add_argument('--params', default=str(PARAMS), metavar='FILE',
+                        help='the airframe file (default config/dji_matrice100.yaml)')
     parser.add_argument('--param', action='append', default=[], metavar='NAME=VALUE',
-                        help='override a parameter of config/dji_matrice100.yaml')
+                        help='override a parameter of that file')
     args = parser.parse_args()
     started = time.perf_counter()
     data = Path(args.data)
@@ -88,7 +92,7 @@ def main() -> int:
     work = Path(args.work or work_context.name)
     work.mkdir(parents=True, exist_ok=True)
     bags = convert_flights(data, work, sheet)
-    values = apply_overrides(read_parameter_file(PARAMS), args.param)
+    values = apply_overrides(read_parameter_file(args.params), args.param)
     names = ('PX4, BAT_AVRG_CURRENT 15 A (default)', 'PX4, BAT_AVRG_CURRENT = hover current',
              'power_estimator, as configured', 'power_estimator, ratio free (0.5 to 2)')
     horizons = [*(f'{h:.0f} s' for h in HORIZONS_S), 'to landing']
@@ -114,7 +118,8 @@ def main() -> int:
         voltage = at_stamps(stamp, configured.stamp_s, configured.voltage_v)
         current = power / voltage
         armed = np.maximum.accumulate(np.nan_to_num(power) > ARMED_POWER_W)
-        hover_a = _hover_current(config, voltage[mask])
+        # What a user would set: the hover tests' power at this flight's median voltage.
+        hover_a = HOVER_TEST_POWER_W / float(np.median(voltage[mask]))
         px4 = {names[0]: px4_average_current(stamp, current, armed,
                                              PX4_DEFAULT_AVERAGE_CURRENT_A),
                names[1]: px4_average_current(stamp, current, armed, hover_a)}
@@ -151,7 +156,7 @@ def main() -> int:
                         errors[subset][name][h].append(float(np.mean(
                             np.abs(rate[ok] - truth[ok]) / truth[ok])) * 100.0)
     overrides = f' with {", ".join(args.param)}' if args.param else ''
-    print(f'{len(flights)} {args.flights} flights (config/dji_matrice100.yaml{overrides}), '
+    print(f'{len(flights)} {args.flights} flights ({args.params}{overrides}), '
           f'{time.perf_counter() - started:.0f} s')
     print('error of the consumption rate against the mean over the next H seconds, '
           'MAPE % per flight averaged over flights (flights scored)')
@@ -163,12 +168,6 @@ def main() -> int:
                             for v in errors[subset][name].values())
             print(f'{name:40s}{cells}')
     return 0
-
-
-def _hover_current(config, voltage_v: np.ndarray) -> float:
-    """Return the airframe's hover current: hover power at the flight's median voltage."""
-    estimator = Estimator(config)
-    return estimator.model.hover_power_w / float(np.median(voltage_v))
 
 
 if __name__ == '__main__':
