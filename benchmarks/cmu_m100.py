@@ -39,11 +39,14 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from uav_power_estimator.bags.flight_data import read_flight  # noqa: E402
+from uav_power_estimator.bags.reader import BagError  # noqa: E402
+from uav_power_estimator.cli.common import report_error  # noqa: E402
 from uav_power_estimator.core.calibration import calibrate  # noqa: E402
 from uav_power_estimator.core.config import (  # noqa: E402
     config_from_mapping, read_parameter_file)
 from uav_power_estimator.core.dataset import (  # noqa: E402
     AlignedFlight, classify, concatenate, speed_bins)
+from uav_power_estimator.core.errors import ParameterError  # noqa: E402
 from uav_power_estimator.core.evaluation import (  # noqa: E402
     flight_errors, metric_mask, MIN_HEIGHT_M)
 from uav_power_estimator.core.fitting import FitOptions, predict_proposed  # noqa: E402
@@ -51,7 +54,8 @@ from uav_power_estimator.core.liu2017 import liu2017_power  # noqa: E402
 from uav_power_estimator.core.yamlfile import (  # noqa: E402
     read_parameter_notes, write_parameter_file)
 from uav_power_estimator.datasets.cmu_m100 import (  # noqa: E402
-    available_flights, convert_flight, read_flight_sheet, TB47D_ENERGY_WH, TB47D_NOMINAL_V)
+    available_flights, convert_flight, DatasetError, read_flight_sheet, TB47D_ENERGY_WH,
+    TB47D_NOMINAL_V)
 from uav_power_estimator.replay import replay_bag  # noqa: E402
 
 BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
@@ -266,5 +270,13 @@ def main() -> int:
     return 0
 
 
+def run_reporting_errors(entry: Callable[[], int], prog: str) -> int:
+    """Run a benchmark's main; a bad input is one line on stderr and exit code 2."""
+    try:
+        return entry()
+    except (DatasetError, BagError, ParameterError, OSError) as error:
+        return report_error(prog, error)
+
+
 if __name__ == '__main__':
-    sys.exit(main())
+    sys.exit(run_reporting_errors(main, 'cmu_m100.py'))
