@@ -148,6 +148,16 @@ def _sample_bags(repo_root):
     return bags
 
 
+def _cruise_flights(repo_root):
+    """Yield (number, bag, shipped config with its payload) of the sample's cruise flights."""
+    values = read_parameter_file(repo_root / 'config' / 'dji_matrice100.yaml')
+    for number, bag in _sample_bags(repo_root).items():
+        if SAMPLE[number][0] == 0.0:
+            continue  # the hover test flies at 3 m: no sample above 7 m
+        yield number, bag, config_from_mapping(dict(values, **{
+            'airframe.payload_kg': float(bag_custom_data(bag)['payload_kg'])}))
+
+
 def test_sample_bags_cover_hover_speeds_and_payload(repo_root):
     bags = _sample_bags(repo_root)
     total = sum(f.stat().st_size for bag in bags.values() for f in bag.iterdir())
@@ -161,12 +171,7 @@ def test_sample_bags_cover_hover_speeds_and_payload(repo_root):
 
 
 def test_replay_of_sample_within_readme_errors(repo_root, tmp_path):
-    values = read_parameter_file(repo_root / 'config' / 'dji_matrice100.yaml')
-    for number, bag in _sample_bags(repo_root).items():
-        if SAMPLE[number][0] == 0.0:
-            continue  # the hover test flies at 3 m: no sample above 7 m
-        config = config_from_mapping(dict(values, **{
-            'airframe.payload_kg': float(bag_custom_data(bag)['payload_kg'])}))
+    for number, bag, config in _cruise_flights(repo_root):
         out = tmp_path / f'{number}.csv'
         replay_bag(bag, config, out)
         with open(out, newline='', encoding='utf-8') as stream:
@@ -184,12 +189,7 @@ def test_replay_of_sample_within_readme_errors(repo_root, tmp_path):
 def test_endurance_of_sample_beats_px4_default(repo_root):
     # benchmarks/px4_comparison.py on the sample: the rate the time remaining divides by,
     # against the mean of what the flight drew over the next 60 s (samples above 7 m).
-    values = read_parameter_file(repo_root / 'config' / 'dji_matrice100.yaml')
-    for number, bag in _sample_bags(repo_root).items():
-        if SAMPLE[number][0] == 0.0:
-            continue  # the hover test flies at 3 m: no sample above 7 m
-        config = config_from_mapping(dict(values, **{
-            'airframe.payload_kg': float(bag_custom_data(bag)['payload_kg'])}))
+    for number, bag, config in _cruise_flights(repo_root):
         samples = read_flight(bag, config).samples
         trace = read_endurance(bag, config)
         assert np.array_equal(trace.stamp_s, samples.stamp_s)
