@@ -19,7 +19,7 @@ from .bags.reader import (
     feed_samples, find_topics, iter_records, jazzy_typestore, open_bag, ReadStats)
 from .bags.writer import diagnostic_array, float64, open_bag_writer
 from .core.config import ModelConfig
-from .core.estimator import BatterySample, Estimator, VelocitySample
+from .core.estimator import BatterySample, Estimator, VelocitySample, VelocityUpdate
 from .core.evaluation import in_the_air
 
 #: CSV columns of ``uav-power replay``, in order.
@@ -62,12 +62,14 @@ class ReplaySummary:
     airborne_rows: int = 0
 
 
+_isfinite = math.isfinite
+#: The row's velocity cells before the first velocity sample: empty.
+_NO_VELOCITY = VelocityUpdate(math.nan, math.nan, math.nan, True)
+
+
 def csv_line(*values: float) -> str:
     """Return one CSV line of floats: shortest round-trip text, empty where not finite."""
     return ','.join([repr(value) if _isfinite(value) else '' for value in values]) + '\n'
-
-
-_isfinite = math.isfinite
 
 
 def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str, Path], *,
@@ -172,17 +174,11 @@ class _ReplayState:
         update = self.estimator.add_battery(sample)
         if update is None:
             return
-        velocity = self.estimator.latest_velocity
-        measured = update.measured_power_w
-        if velocity is not None:
-            predicted = velocity.predicted_power_w
-            self.write_line(csv_line(
-                sample.stamp_s, velocity.horizontal_speed_mps, velocity.vertical_speed_mps,
-                measured, predicted, update.time_remaining_s, update.range_remaining_m))
-        else:
-            predicted = math.nan
-            self.write_line(csv_line(sample.stamp_s, math.nan, math.nan, measured, math.nan,
-                                     update.time_remaining_s, update.range_remaining_m))
+        velocity = self.estimator.latest_velocity or _NO_VELOCITY
+        measured, predicted = update.measured_power_w, velocity.predicted_power_w
+        self.write_line(csv_line(
+            sample.stamp_s, velocity.horizontal_speed_mps, velocity.vertical_speed_mps,
+            measured, predicted, update.time_remaining_s, update.range_remaining_m))
         self.summary.rows += 1
         # The summary scores the rows in the air only.
         if in_the_air(measured, predicted):

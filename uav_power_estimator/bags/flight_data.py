@@ -5,6 +5,7 @@ And read the power estimate the node's endurance used, per battery message.
 """
 
 from array import array
+import dataclasses
 from dataclasses import dataclass
 import math
 from pathlib import Path
@@ -13,10 +14,10 @@ from typing import Dict, Optional, Union
 import numpy as np
 
 from .progress import progress_bar
-from .reader import find_topics, iter_samples, open_bag, ReadStats
+from .reader import feed_samples, find_topics, iter_samples, open_bag, ReadStats
 from ..core.config import ModelConfig
 from ..core.dataset import align, AlignedFlight
-from ..core.estimator import Estimator
+from ..core.estimator import BatterySample, Estimator
 
 
 @dataclass(frozen=True)
@@ -116,15 +117,16 @@ def read_endurance(path: Union[str, Path], config: ModelConfig) -> EnduranceTrac
     """
     estimator = Estimator(config)
     rows = (array('d'), array('d'), array('d'))
+
+    def battery(sample: BatterySample) -> None:
+        if estimator.add_battery(sample) is not None:
+            for row, value in zip(rows, (sample.stamp_s, sample.voltage_v,
+                                         estimator.power_estimate_w())):
+                row.append(value)
+
     with open_bag(path) as reader:
-        topics = find_topics(reader, path)
-        for kind, sample in iter_samples(reader, topics, path):
-            if kind == 'velocity':
-                estimator.add_velocity(sample)
-            elif kind == 'wind':
-                estimator.add_wind(sample)
-            elif kind == 'battery' and estimator.add_battery(sample) is not None:
-                for row, value in zip(rows, (sample.stamp_s, sample.voltage_v,
-                                             estimator.power_estimate_w())):
-                    row.append(value)
+        # The estimator does not use the height.
+        topics = dataclasses.replace(find_topics(reader, path), pose=None)
+        feed_samples(reader, topics, path, {'velocity': estimator.add_velocity,
+                                            'wind': estimator.add_wind, 'battery': battery})
     return EnduranceTrace(*(np.asarray(row) for row in rows))
