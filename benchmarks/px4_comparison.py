@@ -53,15 +53,13 @@ from uav_power_estimator.core.config import apply_overrides, config_from_mapping
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
 from uav_power_estimator.core.dataset import classify  # noqa: E402
 from uav_power_estimator.core.evaluation import (  # noqa: E402
-    cumulative_integral, future_means, metric_mask, px4_average_current,
+    armed_from_power, cumulative_integral, future_means, metric_mask, px4_average_current,
     PX4_DEFAULT_AVERAGE_CURRENT_A)
 from uav_power_estimator.datasets.cmu_m100 import read_flight_sheet  # noqa: E402
 
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
 #: Mean electrical power of the hover tests, flights 221 to 224 (the data set's README).
 HOVER_TEST_POWER_W = 477.0
-#: Above this measured power the motors spin: PX4 is armed from then on.
-ARMED_POWER_W = 100.0
 HORIZONS_S = (30.0, 60.0, 120.0)
 
 
@@ -117,7 +115,7 @@ def main() -> int:
         # The aligned samples are the accepted battery messages, with the same stamps.
         voltage = at_stamps(stamp, configured.stamp_s, configured.voltage_v)
         current = power / voltage
-        armed = np.maximum.accumulate(np.nan_to_num(power) > ARMED_POWER_W)
+        armed = armed_from_power(power)
         # What a user would set: the hover tests' power at this flight's median voltage.
         hover_a = HOVER_TEST_POWER_W / float(np.median(voltage[mask]))
         px4 = {names[0]: px4_average_current(stamp, current, armed,

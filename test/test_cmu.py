@@ -15,7 +15,7 @@ from uav_power_estimator.core.config import config_from_mapping, load_config, \
     read_parameter_file
 from uav_power_estimator.core.estimator import Estimator
 from uav_power_estimator.core.evaluation import (
-    flight_errors, future_means, metric_mask, px4_average_current,
+    armed_from_power, flight_errors, future_means, metric_mask, px4_average_current,
     PX4_DEFAULT_AVERAGE_CURRENT_A)
 from uav_power_estimator.core.power_model import PowerModel
 from uav_power_estimator.datasets.cmu_m100 import COLUMNS, convert_flight, DatasetError, \
@@ -196,7 +196,7 @@ def test_endurance_of_sample_beats_px4_default(repo_root):
         mask = metric_mask(samples)
         stamp, power = samples.stamp_s[mask], samples.measured_power_w[mask]
         current = samples.measured_power_w / trace.voltage_v
-        armed = np.maximum.accumulate(np.nan_to_num(samples.measured_power_w) > 100.0)
+        armed = armed_from_power(samples.measured_power_w)
         px4 = px4_average_current(samples.stamp_s, current, armed,
                                   PX4_DEFAULT_AVERAGE_CURRENT_A)[mask]
         true_power = future_means(stamp, power, stamp[-1], 60.0)

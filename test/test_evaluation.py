@@ -7,7 +7,8 @@ import pytest
 
 from uav_power_estimator.core.dataset import AlignedFlight
 from uav_power_estimator.core.evaluation import (
-    flight_errors, future_means, in_the_air, metric_mask, px4_average_current)
+    armed_from_power, flight_errors, future_means, in_the_air, metric_mask,
+    px4_average_current)
 
 
 @pytest.mark.parametrize('measured, predicted, expected', [
@@ -63,3 +64,8 @@ def test_px4_average_current_is_its_50_s_filter_while_armed():
         expected += (20.0 - expected) / 51.0  # alpha = dt / (dt + 50 s), dt 1 s
     assert average[149] == pytest.approx(expected)
     assert average[199] < average[149] and average[199] > 0.0
+
+
+def test_armed_from_the_first_spin_up_on():
+    power = np.array([5.0, 20.0, 150.0, 30.0, math.nan, 400.0])
+    assert armed_from_power(power).tolist() == [False, False, True, True, True, True]

@@ -88,6 +88,15 @@ PX4_CURRENT_TIME_CONSTANT_S = 50.0
 PX4_DEFAULT_AVERAGE_CURRENT_A = 15.0
 
 
+#: Above this measured power the motors spin: a log without arming state counts as armed.
+ARMED_POWER_W = 100.0
+
+
+def armed_from_power(measured_power_w: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Return, per sample, whether the motors have spun up yet (above ARMED_POWER_W)."""
+    return np.maximum.accumulate(np.nan_to_num(measured_power_w) > ARMED_POWER_W)
+
+
 def px4_average_current(stamp_s: NDArray[np.float64], current_a: NDArray[np.float64],
                         armed: NDArray[np.bool_], start_a: float) -> NDArray[np.float64]:
     """
