@@ -100,16 +100,15 @@ def main() -> int:
     evaluation = args.flights == 'evaluation'
     flights = [f for f in bags if is_evaluation(f, sheet[f].route) == evaluation]
     for flight in flights:
-        config = config_from_mapping(dict(values, **{
-            'airframe.payload_kg': sheet[flight].payload_kg}))
+        flight_values = dict(values, **{'airframe.payload_kg': sheet[flight].payload_kg})
+        config = config_from_mapping(flight_values)
         samples = read_flight(bags[flight], config).samples
         mask = metric_mask(samples)
         if np.count_nonzero(mask) < 100:
             continue
         stamp, power = samples.stamp_s, samples.measured_power_w
-        free = config_from_mapping(dict(values, **{
-            'airframe.payload_kg': sheet[flight].payload_kg, 'estimator.ratio_min': 0.5,
-            'estimator.ratio_max': 2.0}))
+        free = config_from_mapping(dict(flight_values, **{
+            'estimator.ratio_min': 0.5, 'estimator.ratio_max': 2.0}))
         configured, ratio_free = read_endurance(bags[flight], config), \
             read_endurance(bags[flight], free)
         # The aligned samples are the accepted battery messages, with the same stamps.
