@@ -3,7 +3,7 @@
 from pathlib import Path
 from typing import Any, Dict, Iterable, Mapping, Union
 
-from .parameters import ALL_PARAMETERS, ParameterSpec
+from .parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
 from ..atomic import atomic_output
 
 
@@ -92,7 +92,6 @@ def read_parameter_notes(path: Union[str, Path]) -> Dict[str, str]:
 
     :param path: a parameter file in the layout of :func:`render_parameter_file`.
     """
-    specs = {spec.name: spec for spec in ALL_PARAMETERS}
     notes: Dict[str, str] = {}
     stack: list = []
     comment: list = []
@@ -113,7 +112,8 @@ def read_parameter_notes(path: Union[str, Path]) -> Dict[str, str]:
         elif indent >= 2:
             name = '.'.join(stack + [key])
             text = ' '.join(comment)
-            generated = _comment(specs[name]) if name in specs else ''
+            spec = PARAMETERS_BY_NAME.get(name)
+            generated = _comment(spec) if spec is not None else ''
             if generated and text.startswith(generated) and text != generated:
                 notes[name] = text[len(generated):].strip()
         comment = []
