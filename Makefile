@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test test-fast test-repeat lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -35,8 +35,21 @@ demo: $(STAMP)
 	$(BIN)/uav-power curve --params config/paper_table1.yaml --regime forward \
 		--speeds 0:15:0.5 --rotors 4,6,8,10,12 --csv out/forward.csv --plot out/forward.png
 
+# -rfE: a failed test shows its name and reason in the summary (and in CI's log).
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -rfE
+
+# The inner loop: everything but the DDS, subprocess and other slow tests, and the linters
+# (make lint).
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -q -rfE -m 'not slow and not linter'
+
+# The whole suite N times in a row, the last LOADED of them with every core busy:
+# make test-repeat N=30 LOADED=10
+N ?= 10
+LOADED ?= 0
+test-repeat: $(STAMP)
+	$(BIN)/python benchmarks/test_repeat.py --runs $(N) --loaded-runs $(LOADED)
 
 lint: $(STAMP)
 	$(BIN)/python -m pytest -q -m linter

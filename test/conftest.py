@@ -1,17 +1,52 @@
 """
-Test set-up: DDS never leaves this machine, and shared fixtures.
+Test set-up: DDS never leaves this machine, every test has a ROS domain of its own.
 
 The environment is set here, before any test module can import rclpy: Fast DDS uses
-shared memory only (no UDP socket at all), discovery is limited to localhost, and the
-suite runs in a ROS domain of its own.
+shared memory only (no UDP socket at all) and discovery is limited to localhost.
+
+Domains: the suite claims one block of domain ids (a lock file per block, so that suites
+running at the same time on this machine never share one) and gives each test the next
+id of its block in ``ROS_DOMAIN_ID``. Subprocesses a test starts inherit it, and the
+``ros_context`` fixture starts rclpy in it, so a test never sees the DDS traffic of
+another test, even of one whose process outlived it. The blocks stay below domain 101,
+whose ports lie under Linux's ephemeral port range (a DDS port taken by chance by an
+ephemeral socket is a known cause of random discovery failures).
 """
 
+import fcntl
 import os
 from pathlib import Path
+import subprocess
+import sys
+import tempfile
+from typing import IO, Iterator, List, Optional, Tuple
 
 os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-os.environ.setdefault('ROS_DOMAIN_ID', str(60 + os.getpid() % 40))
+
+#: Blocks of domain ids, one per suite running at a time (24 ids each, cycled).
+DOMAIN_BLOCKS = ((2, 25), (26, 49), (50, 73), (74, 97))
+
+
+def _claim_block() -> Tuple[Optional[IO], Tuple[int, int]]:
+    """Lock the first free block of domain ids for this process; the lock lasts its life."""
+    folder = Path(tempfile.gettempdir()) / 'uav_power_estimator_test_domains'
+    folder.mkdir(exist_ok=True)
+    for index, block in enumerate(DOMAIN_BLOCKS):
+        handle = open(folder / f'block{index}.lock', 'w')
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            continue
+        return handle, block
+    # More suites than blocks at once: share one, chosen by the process id.
+    return None, DOMAIN_BLOCKS[os.getpid() % len(DOMAIN_BLOCKS)]
+
+
+_LOCK, DOMAIN_BLOCK = _claim_block()
+_next_domain = [DOMAIN_BLOCK[0]]
+os.environ['ROS_DOMAIN_ID'] = str(DOMAIN_BLOCK[0])
 
 import pytest  # noqa: E402
 
@@ -19,6 +54,82 @@ from uav_power_estimator.core.config import load_config, ModelConfig  # noqa: E4
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG_DIR = REPO / 'config'
+
+
+@pytest.fixture(autouse=True)
+def ros_domain() -> int:
+    """Give the test the next domain id of the suite's block, in ``ROS_DOMAIN_ID``."""
+    domain = _next_domain[0]
+    low, high = DOMAIN_BLOCK
+    _next_domain[0] = low if domain >= high else domain + 1
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    return domain
+
+
+@pytest.fixture()
+def ros_context(ros_domain: int) -> Iterator[None]:
+    """Start rclpy in the test's own domain; shut it down after the test."""
+    import rclpy
+    rclpy.init(domain_id=ros_domain)
+    try:
+        yield
+    finally:
+        rclpy.try_shutdown()
+
+
+class Processes:
+    """Subprocesses of one test, their output in files; all killed when the test ends."""
+
+    def __init__(self, folder: Path) -> None:
+        """Keep the output files in ``folder``."""
+        self.folder = folder
+        self.started: List[Tuple[subprocess.Popen, Path, Path]] = []
+
+    def start(self, command: List[str], **kwargs) -> subprocess.Popen:
+        """
+        Start ``command`` with stdout and stderr going to files (never a pipe that fills).
+
+        :param command: the program and its arguments.
+        :param kwargs: passed to :class:`subprocess.Popen`.
+        """
+        index = len(self.started)
+        out, err = self.folder / f'process{index}.out', self.folder / f'process{index}.err'
+        with out.open('w') as stdout, err.open('w') as stderr:
+            process = subprocess.Popen([str(part) for part in command], stdout=stdout,
+                                       stderr=stderr, text=True, **kwargs)
+        self.started.append((process, out, err))
+        return process
+
+    def output(self, process: subprocess.Popen) -> Tuple[str, str]:
+        """Return what ``process`` wrote so far, (stdout, stderr)."""
+        for started, out, err in self.started:
+            if started is process:
+                return (out.read_text(errors='replace'), err.read_text(errors='replace'))
+        raise KeyError(process)
+
+    def report(self, process: subprocess.Popen) -> str:
+        """Return the process's output, for a failure message."""
+        out, err = self.output(process)
+        return f'\n--- stdout of {process.args[0]}:\n{out}\n--- stderr:\n{err}'
+
+    def kill_all(self) -> None:
+        """Kill whatever is still running and reap it."""
+        for process, _out, _err in self.started:
+            if process.poll() is None:
+                process.kill()
+            process.wait()
+
+
+@pytest.fixture()
+def processes(tmp_path: Path) -> Iterator[Processes]:
+    """Start subprocesses that are killed when the test ends, failed or not."""
+    folder = tmp_path / 'processes'
+    folder.mkdir()
+    started = Processes(folder)
+    try:
+        yield started
+    finally:
+        started.kill_all()
 
 
 @pytest.fixture(scope='session')
@@ -41,7 +152,17 @@ def uav_power_cmd() -> list:
     The console script beside the running interpreter (``.venv/bin/uav-power``) is what a
     user runs; without it the test fails rather than falling back to the module.
     """
-    import sys
     script = Path(sys.executable).parent / 'uav-power'
     assert script.exists(), f'console script missing: {script} (run pip install -e .)'
     return [str(script)]
+
+
+#: Fixtures that start DDS participants or subprocesses: a test using one is slow.
+SLOW_FIXTURES = frozenset({'ros_context', 'processes', 'uav_power_cmd'})
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    """Mark ``slow`` every test that starts DDS or a subprocess (``make test-fast`` skips)."""
+    for item in items:
+        if SLOW_FIXTURES & set(getattr(item, 'fixturenames', ())):
+            item.add_marker(pytest.mark.slow)

@@ -10,6 +10,10 @@ from rclpy.node import Node
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Float64
 
+#: How long a wait on a condition (discovery, a message) lasts at most; it ends when the
+#: condition holds, so a generous deadline costs nothing on a fast machine.
+DEADLINE_S = 30.0
+
 OUTPUTS = ('power/predicted', 'power/measured', 'endurance/time_remaining',
            'endurance/range_remaining')
 
@@ -74,7 +78,7 @@ class Harness:
         for node in extra_nodes or ():
             self.executor.add_node(node)
 
-    def spin_until(self, predicate: Callable[[], bool], timeout: float = 10.0) -> bool:
+    def spin_until(self, predicate: Callable[[], bool], timeout: float = DEADLINE_S) -> bool:
         """Spin until ``predicate()`` holds or ``timeout`` seconds pass."""
         end = time.monotonic() + timeout
         while time.monotonic() < end:
@@ -87,7 +91,7 @@ class Harness:
         """Spin for ``seconds``."""
         self.spin_until(lambda: False, seconds)
 
-    def wait_for_matching(self, timeout: float = 10.0) -> bool:
+    def wait_for_matching(self, timeout: float = DEADLINE_S) -> bool:
         """Wait until the estimator's subscriptions and publishers are matched."""
         def matched() -> bool:
             return (self.velocity.get_subscription_count() > 0

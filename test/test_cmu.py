@@ -287,6 +287,7 @@ def test_fit_shows_a_progress_bar_on_a_terminal(repo_root, tmp_path, uav_power_c
 
 
 @pytest.mark.ros
+@pytest.mark.slow
 def test_demo_plays_the_sample_into_the_live_node(repo_root, uav_power_cmd):
     done = subprocess.run([*uav_power_cmd, 'demo', '--bag',
                            str(repo_root / 'data' / 'sample' / 'flight_110'), '--params',

@@ -16,45 +16,43 @@ import sys
 import time
 
 import pytest
-import rclpy
+from ros_harness import DEADLINE_S, Harness, twist
 
-from ros_harness import Harness, twist
-
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.usefixtures('ros_context')]
 
 SCRIPT = Path(sys.executable).parent / 'power_estimator'
 STRACE = shutil.which('strace')
 
 
 @pytest.mark.skipif(STRACE is None, reason='strace is not installed on this machine')
-def test_node_sends_datagrams_to_loopback_only(repo_root, tmp_path):
+def test_node_sends_datagrams_to_loopback_only(repo_root, tmp_path, processes):
     trace = tmp_path / 'strace.log'
-    process = subprocess.Popen(
-        [STRACE, '-f', '-qq', '-e', 'trace=sendto,sendmsg,sendmmsg,connect', '-o', str(trace),
-         str(SCRIPT), '--ros-args', '--params-file',
-         str(repo_root / 'config' / 'paper_table1.yaml')],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    rclpy.init()
+    process = processes.start(
+        [STRACE, '-f', '-qq', '-e', 'trace=sendto,sendmsg,sendmmsg,connect', '-o', trace,
+         SCRIPT, '--ros-args', '--params-file', repo_root / 'config' / 'paper_table1.yaml'])
     harness = Harness()
     try:
-        assert harness.wait_for_matching(30.0)
+        assert harness.wait_for_matching(), f'not matched{processes.report(process)}'
         t0 = time.time()
-        for i in range(50):
-            harness.velocity.publish(twist(t0 + 0.01 * i, 1.0, 0.0, 0.0))
+        step = [0]
+
+        def publish() -> bool:
+            harness.velocity.publish(twist(t0 + 0.01 * step[0], 1.0, 0.0, 0.0))
+            step[0] += 1
             harness.spin_for(0.02)
-        assert harness.spin_until(lambda: len(harness.received['power/predicted']) > 10, 10)
+            return len(harness.received['power/predicted']) > 10
+        assert harness.spin_until(publish), f'no predictions{processes.report(process)}'
     finally:
         harness.destroy()
-        rclpy.try_shutdown()
         # strace does not pass Ctrl-C on: interrupt the node itself, strace then exits.
         children = Path(f'/proc/{process.pid}/task/{process.pid}/children').read_text()
         for child in children.split():
             subprocess.run(['kill', '-INT', child], check=False)
         try:
-            process.communicate(timeout=30)
+            process.wait(timeout=DEADLINE_S)
         except subprocess.TimeoutExpired:
             process.kill()
-            process.communicate()
+            process.wait()
     text = trace.read_text()
     destinations = re.findall(r'inet_addr\("([0-9.]+)"\)', text)
     destinations += re.findall(r'inet_pton\(AF_INET6, "([0-9a-f:.]+)"', text)

@@ -8,7 +8,6 @@ import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters, SetParametersAtomically
-import rclpy
 from rclpy.parameter import Parameter
 from ros_harness import battery, Harness, status_values, twist, wind
 
@@ -16,14 +15,10 @@ from uav_power_estimator.core.config import load_config, read_parameter_file
 from uav_power_estimator.core.gong import hover_power, total_power
 from uav_power_estimator.node import PowerEstimatorNode
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.usefixtures('ros_context')]
 
-
-@pytest.fixture(scope='module', autouse=True)
-def ros_context():
-    rclpy.init()
-    yield
-    rclpy.try_shutdown()
+#: How long a test waits for a condition (discovery, an answer); ends when it holds.
+DEADLINE_S = 30.0
 
 
 @pytest.fixture()
@@ -52,7 +47,7 @@ def start(table1_values):
         node.destroy_node()
 
 
-def _send(tester, key, make, count=1, timeout=5.0):
+def _send(tester, key, make, count=1, timeout=DEADLINE_S):
     """Publish (re-stamped) until ``key`` has received ``count`` more values."""
     target = len(tester.received[key]) + count
     t = [0.0]
@@ -117,7 +112,7 @@ def test_mavros_unknown_current_is_unmeasured(start):
     assert math.isnan(measured)
 
 
-def _wait_level(tester, level, timeout=5.0):
+def _wait_level(tester, level, timeout=DEADLINE_S):
     tester.clear()
     ok = tester.spin_until(lambda: tester.latest_status() is not None
                            and tester.latest_status().level == level, timeout)
@@ -167,7 +162,7 @@ def _set_parameters(tester, node, *, atomically=False, **values):
     service = SetParametersAtomically if atomically else SetParameters
     suffix = 'set_parameters_atomically' if atomically else 'set_parameters'
     client = tester.node.create_client(service, f'{node.get_fully_qualified_name()}/{suffix}')
-    assert client.wait_for_service(timeout_sec=5.0)
+    assert client.wait_for_service(timeout_sec=DEADLINE_S)
     request = service.Request()
     for name, value in values.items():
         kind = (ParameterType.PARAMETER_INTEGER if isinstance(value, int)
@@ -179,7 +174,7 @@ def _set_parameters(tester, node, *, atomically=False, **values):
             pv.double_value = value
         request.parameters.append(ParameterMsg(name=name.replace('__', '.'), value=pv))
     future = client.call_async(request)
-    assert tester.spin_until(future.done, 5.0)
+    assert tester.spin_until(future.done, DEADLINE_S)
     tester.node.destroy_client(client)
     result = future.result()
     return [result.result] if atomically else result.results

@@ -6,10 +6,9 @@ import time
 
 from geometry_msgs.msg import TwistStamped
 import pytest
-import rclpy
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
-from ros_harness import Harness
+from ros_harness import DEADLINE_S, Harness
 from sensor_msgs.msg import BatteryState
 
 from uav_power_estimator.bags.reader import open_bag
@@ -20,19 +19,12 @@ from uav_power_estimator.core.power_model import PowerModel
 from uav_power_estimator.node import PowerEstimatorNode
 from uav_power_estimator.replay import replay_bag
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.usefixtures('ros_context')]
 
 #: A short flight with changes of speed, so that the kinetic-energy term is exercised.
 SEGMENTS = [Segment(1.0, ground=True), Segment(3.0, vertical_mps=1.5), Segment(2.0),
             Segment(3.0, horizontal_mps=6.0), Segment(2.0, horizontal_mps=11.0),
             Segment(2.0, vertical_mps=-1.0)]
-
-
-@pytest.fixture(scope='module', autouse=True)
-def ros_context():
-    rclpy.init()
-    yield
-    rclpy.try_shutdown()
 
 
 def _bag_outputs(bag, topic):
@@ -74,7 +66,7 @@ def test_replay_equals_live_node_over_dds(tmp_path, repo_root):
                 expected = len(tester.received[output]) + 1
                 publisher.publish(deserialize_message(bytes(raw), cls))
                 assert tester.spin_until(lambda: len(tester.received[output]) >= expected,
-                                         5.0), f'the node did not answer on {output}'
+                                         DEADLINE_S), f'the node did not answer on {output}'
         live_predicted = list(tester.received['power/predicted'])
         live_measured = list(tester.received['power/measured'])
     finally:

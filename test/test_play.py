@@ -1,27 +1,22 @@
 """``uav-power play`` over DDS: every message once, ``--loop`` again, ``--rate`` faster."""
 
-import subprocess
+import time
 
 from geometry_msgs.msg import TwistStamped
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from ros_harness import DEADLINE_S
 
 from uav_power_estimator.bags.writer import twist_stamped, write_messages
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.usefixtures('ros_context')]
 
 TOPIC = '/play_test/velocity'
 TWIST = 'geometry_msgs/msg/TwistStamped'
 #: Ten messages 0.1 s apart: a lap of 0.9 s of log time.
 STAMPS = [100.0 + 0.1 * i for i in range(10)]
-
-
-@pytest.fixture(scope='module', autouse=True)
-def ros_context():
-    rclpy.init()
-    yield
-    rclpy.try_shutdown()
 
 
 @pytest.fixture(scope='module')
@@ -32,42 +27,53 @@ def bag(tmp_path_factory):
     return path
 
 
-def _play(uav_power_cmd, bag, *options):
-    """Run ``uav-power play`` while a subscriber records; return (published, stamps)."""
+def _play(uav_power_cmd, bag, processes, *options, needed):
+    """
+    Run ``uav-power play`` while a subscriber records; return (published, stamps).
+
+    Waits until ``needed`` messages have arrived (or the deadline passed), not on the clock.
+    """
     node = rclpy.create_node('play_listener')
     received = []
     node.create_subscription(
         TwistStamped, TOPIC,
         lambda msg: received.append(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9),
-        50)
+        QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        process = subprocess.Popen([*uav_power_cmd, 'play', str(bag), *options],
-                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        while process.poll() is None:
+        # The listener exists before play starts, so play's wait for subscribers ends as soon
+        # as discovery has matched them (30 s at most), never on the clock.
+        process = processes.start([*uav_power_cmd, 'play', bag, '--wait', '30', *options])
+        deadline = time.monotonic() + 2 * DEADLINE_S
+        while process.poll() is None and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.02)
-        for _ in range(25):  # what is still in flight
+        assert process.poll() == 0, processes.report(process)
+        out, _err = processes.output(process)
+        # play exits once reliable subscribers acknowledged everything: what is left is
+        # taking it from the reader's queue.
+        deadline = time.monotonic() + DEADLINE_S
+        while len(received) < needed and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.02)
-        out, err = process.communicate()
     finally:
         executor.shutdown()
         node.destroy_node()
-    assert process.returncode == 0, err
     published = int(out.split('published ')[1].split(' ')[0])
     return published, received
 
 
-def test_play_publishes_every_message_once_in_order(uav_power_cmd, bag):
-    published, received = _play(uav_power_cmd, bag, '--rate', '4')
+def test_play_publishes_every_message_once_in_order(uav_power_cmd, bag, processes):
+    published, received = _play(uav_power_cmd, bag, processes, '--rate', '4',
+                                needed=len(STAMPS))
     assert published == len(STAMPS)
     assert received == pytest.approx(STAMPS)
 
 
-def test_loop_starts_again_and_rate_scales_the_timing(uav_power_cmd, bag):
-    slow, slow_received = _play(uav_power_cmd, bag, '--loop', '--duration', '2')
-    fast, fast_received = _play(uav_power_cmd, bag, '--loop', '--rate', '4',
-                                '--duration', '2')
+def test_loop_starts_again_and_rate_scales_the_timing(uav_power_cmd, bag, processes):
+    slow, slow_received = _play(uav_power_cmd, bag, processes, '--loop', '--duration', '2',
+                                needed=len(STAMPS) + 1)
+    fast, fast_received = _play(uav_power_cmd, bag, processes, '--loop', '--rate', '4',
+                                '--duration', '2', needed=2 * len(STAMPS))
     # 2 s of wall time: about 2 laps of 0.9 s at rate 1, about 8 at rate 4.
     assert slow > len(STAMPS) and fast > 4 * len(STAMPS)
     assert fast > 2 * slow

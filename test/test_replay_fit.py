@@ -282,6 +282,7 @@ def test_fit_on_a_subset_matches_the_full_fit(flight, repo_root, tmp_path, uav_p
     assert bad.returncode == 2 and '--max-fit-samples' in bad.stderr
 
 
+@pytest.mark.slow
 def test_descent_fit_stays_valid_over_its_data(repo_root, tmp_path):
     """
     Regression: a descent fit whose thrust (L) turned negative inside the data is refitted.

@@ -19,8 +19,9 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
-from typing import Dict, List, Optional
+from typing import Dict, IO, List, Optional
 
 from .common import UsageError
 from ..bags.reader import bag_custom_data
@@ -65,6 +66,13 @@ def _fmt(value: float, scale: float = 1.0, digits: int = 0) -> str:
     return f'{value / scale:.{digits}f}' if math.isfinite(value) else '-'
 
 
+def _last_line(log: IO[str]) -> str:
+    """Return the last line a child wrote to its log file, or '?'."""
+    log.seek(0)
+    lines = log.read().strip().splitlines()
+    return lines[-1] if lines else '?'
+
+
 def _stop(process: subprocess.Popen) -> None:
     if process.poll() is None:
         process.send_signal(signal.SIGINT)
@@ -85,13 +93,15 @@ def run(args: argparse.Namespace) -> int:
     if not params.is_file():
         raise UsageError(f'--params {params}: no such file')
     os.environ.update(LOCAL_DDS)
-    os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
+    # Domains up to 101 keep the DDS ports below Linux's ephemeral range.
+    os.environ.setdefault('ROS_DOMAIN_ID', str(60 + os.getpid() % 40))
     payload = bag_custom_data(bag).get('payload_kg', '0.0')
     node_cmd = [_script('power_estimator'), '--ros-args', '--params-file', str(params),
                 '-r', f'velocity:={VELOCITY_TOPIC}', '-r', f'battery:={BATTERY_TOPIC}',
                 '-p', f'airframe.payload_kg:={float(payload)!r}']
+    # play waits for the node's subscriptions (20 s at most: discovery on a busy machine).
     play_cmd = [_script('uav-power'), 'play', str(bag), '--rate', repr(args.rate),
-                '--duration', repr(args.seconds),
+                '--duration', repr(args.seconds), '--wait', '20',
                 '--topics', VELOCITY_TOPIC, BATTERY_TOPIC]
     print(f'demo: {bag} at {args.rate:g}x for {args.seconds:g} s into power_estimator '
           f'({params}, payload {float(payload):g} kg); DDS: shared memory, localhost, '
@@ -109,8 +119,11 @@ def _run_demo(node_cmd: List[str], play_cmd: List[str], seconds: float) -> int:
     errors: List[float] = []
     rclpy.init()
     listener: Optional[Node] = None
-    node = subprocess.Popen(node_cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            text=True)
+    # The children's stderr goes to files, never to a pipe that nobody reads while they
+    # run: a full pipe would block them.
+    node_log = tempfile.TemporaryFile(mode='w+')
+    play_log = tempfile.TemporaryFile(mode='w+')
+    node = subprocess.Popen(node_cmd, stdout=subprocess.DEVNULL, stderr=node_log, text=True)
     player: Optional[subprocess.Popen] = None
     try:
         listener = rclpy.create_node('uav_power_demo')
@@ -132,11 +145,10 @@ def _run_demo(node_cmd: List[str], play_cmd: List[str], seconds: float) -> int:
         deadline = time.monotonic() + 20.0
         while listener.count_publishers('power/measured') == 0:
             if node.poll() is not None or time.monotonic() > deadline:
-                raise UsageError('power_estimator did not start: '
-                                 + (node.stderr.read().strip().splitlines() or ['?'])[-1])
+                raise UsageError(f'power_estimator did not start: {_last_line(node_log)}')
             rclpy.spin_once(listener, timeout_sec=0.1)
-        player = subprocess.Popen(play_cmd, stdout=subprocess.DEVNULL,
-                                  stderr=subprocess.PIPE, text=True)
+        player = subprocess.Popen(play_cmd, stdout=subprocess.DEVNULL, stderr=play_log,
+                                  text=True)
         print(f'{"wall s":>6s} {"predicted W":>11s} {"measured W":>10s} '
               f'{"time left min":>13s} {"range left km":>13s}')
         # The timeline starts with the first output of the node (discovery between the
@@ -164,8 +176,7 @@ def _run_demo(node_cmd: List[str], play_cmd: List[str], seconds: float) -> int:
         for _ in range(10):
             rclpy.spin_once(listener, timeout_sec=0.05)
         if player.returncode not in (0, None):
-            raise UsageError('uav-power play failed: '
-                             + (player.stderr.read().strip().splitlines() or ['?'])[-1])
+            raise UsageError(f'uav-power play failed: {_last_line(play_log)}')
     finally:
         if player is not None:
             _stop(player)
@@ -173,6 +184,8 @@ def _run_demo(node_cmd: List[str], play_cmd: List[str], seconds: float) -> int:
         if listener is not None:
             listener.destroy_node()
         rclpy.try_shutdown()
+        node_log.close()
+        play_log.close()
     received = counts.get('measured', 0)
     if received == 0:
         raise UsageError('the node published no power/measured: no battery messages reached '

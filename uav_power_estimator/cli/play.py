@@ -4,10 +4,13 @@ import argparse
 import importlib
 from pathlib import Path
 import time
-from typing import Dict, List, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 from .common import UsageError
 from ..bags.reader import BagError, jazzy_typestore, open_bag
+
+#: How long, at most, play waits at the end for reliable subscribers to acknowledge.
+ACK_TIMEOUT_S = 5.0
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -22,6 +25,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--duration', type=float, default=None, metavar='S',
                         help='stop after S seconds of wall time')
     parser.add_argument('--topics', nargs='+', metavar='TOPIC', help='only these topics')
+    parser.add_argument('--wait', type=float, default=3.0, metavar='S',
+                        help='wait up to S seconds for every topic to have a subscriber '
+                             'before the first message (default 3)')
     parser.set_defaults(run=run)
 
 
@@ -34,17 +40,19 @@ def message_class(msgtype: str) -> type:
         raise UsageError(f'message type {msgtype} is not installed') from None
 
 
-def play(bag: Path, *, rate: float = 1.0, loop: bool = False, duration: float = None,
-         topics: List[str] = None) -> int:
+def play(bag: Path, *, rate: float = 1.0, loop: bool = False,
+         duration: Optional[float] = None, topics: Optional[List[str]] = None,
+         wait_s: float = 3.0) -> int:
     """Publish the bag; return the number of messages published."""
     import rclpy
+    from rclpy.duration import Duration
     from rclpy.serialization import deserialize_message
     rclpy.init()
     node = rclpy.create_node('uav_power_play')
     published = 0
     started = time.monotonic()
+    publishers: Dict[int, Tuple[Any, type]] = {}
     try:
-        publishers: Dict[int, Tuple[object, type]] = {}
         with open_bag(bag) as reader:
             known = jazzy_typestore().types
             connections = [c for c in reader.connections
@@ -56,8 +64,8 @@ def play(bag: Path, *, rate: float = 1.0, loop: bool = False, duration: float = 
                 publishers[connection.id] = (node.create_publisher(cls, connection.topic, 50),
                                              cls)
             # Let subscribers match before the first message (best-effort subscribers drop
-            # what is sent before discovery): wait until every topic has one, 3 s at most.
-            deadline = time.monotonic() + 3.0
+            # what is sent before discovery): wait until every topic has one, wait_s at most.
+            deadline = time.monotonic() + wait_s
             while time.monotonic() < deadline and not all(
                     p.get_subscription_count() > 0 for p, _cls in publishers.values()):
                 time.sleep(0.05)
@@ -82,6 +90,9 @@ def play(bag: Path, *, rate: float = 1.0, loop: bool = False, duration: float = 
                 if not loop:
                     return published
     finally:
+        # Reliable subscribers get what was published before the publishers go away.
+        for publisher, _cls in publishers.values():
+            publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
         node.destroy_node()
         rclpy.try_shutdown()
 
@@ -92,7 +103,9 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError('--rate must be > 0')
     if args.duration is not None and not args.duration > 0:
         raise UsageError('--duration must be > 0')
+    if not 0.0 <= args.wait <= 3600.0:
+        raise UsageError('--wait must be between 0 and 3600 s')
     count = play(Path(args.bag), rate=args.rate, loop=args.loop, duration=args.duration,
-                 topics=args.topics)
+                 topics=args.topics, wait_s=args.wait)
     print(f'published {count} messages from {args.bag}')
     return 0
