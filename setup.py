@@ -55,8 +55,8 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'uav-power = uav_power_estimator.cli.main:main',
-            'power_estimator = uav_power_estimator.node:main',
+            'uav-power = uav_power_estimator.entry:uav_power',
+            'power_estimator = uav_power_estimator.entry:power_estimator',
         ],
     },
 )

@@ -133,7 +133,7 @@ def test_parse_override(text, expected):
 
 
 @pytest.mark.parametrize('text', ['airframe.rotors', '=4', 'airframe.rotors=[4]',
-                                  'airframe.rotors=~'])
+                                  'airframe.rotors=', 'airframe.rotors={a: 1}'])
 def test_bad_overrides(text):
     with pytest.raises(ParameterError):
         parse_override(text)

@@ -21,18 +21,19 @@ from rclpy.exceptions import (
     InvalidParameterTypeException, InvalidParameterValueException,
     ParameterUninitializedException)
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Float64
 
-from .core.config import config_from_mapping, ModelConfig
+from . import ros_args
+from .core.config import config_from_mapping, ModelConfig, NODE_NAME
 from .core.errors import ParameterError
 from .core.estimator import BatterySample, Estimator, VelocitySample, WindSample
 from .core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
 
-NODE_NAME = 'power_estimator'
 
 _TYPES = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
           str: Parameter.Type.STRING, bool: Parameter.Type.BOOL}
@@ -254,7 +255,24 @@ class PowerEstimatorNode(Node):
 
 def main(args: Optional[List[str]] = None) -> int:
     """Run the node until Ctrl-C or shutdown; return the exit code."""
-    rclpy.init(args=args)
+    try:
+        return _run(list(sys.argv if args is None else args))
+    except KeyboardInterrupt:
+        # Ctrl-C before rclpy had installed its handler (or after it had gone): a clean stop.
+        return 0
+    except ParameterError as error:
+        print(f'{NODE_NAME}: error: {error}', file=sys.stderr)
+        return 2
+
+
+def _run(args: List[str]) -> int:
+    # The parameter files and -p values are read and checked as uav-power reads them,
+    # before rcl parses them (a bad file would stop rclpy.init with a traceback).
+    prepared = ros_args.prepare(args)
+    try:
+        rclpy.init(args=prepared.args)
+    finally:
+        prepared.cleanup()
     # Built before the node, so that a Ctrl-C once the node is up never lands inside the
     # executor's constructor (rclpy then prints an exception from Executor.__del__).
     executor = SingleThreadedExecutor()
@@ -265,9 +283,11 @@ def main(args: Optional[List[str]] = None) -> int:
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ParameterError as error:
-        print(f'{NODE_NAME}: error: {error}', file=sys.stderr)
-        return 2
+    except _rclpy.RCLError:
+        # Ctrl-C while the node was being built shuts the context down under it: its next
+        # call to rcl fails. Anything else is a real error.
+        if rclpy.ok():
+            raise
     finally:
         executor.shutdown()
         if node is not None:

@@ -23,6 +23,7 @@ from rosbags.typesys.store import Typestore
 import yaml
 
 from ..core.config import safe_load_yaml
+from ..core.errors import InputError
 from ..core.estimator import BatterySample, VelocitySample, WindSample
 
 VELOCITY_TYPE = 'geometry_msgs/msg/TwistStamped'
@@ -52,7 +53,7 @@ _VEC3 = struct.Struct('<3d')
 _BATTERY = struct.Struct('<7f')
 
 
-class BagError(Exception):
+class BagError(InputError):
     """A bag cannot be used; the message is one line naming the bag and the cause."""
 
 

@@ -5,18 +5,13 @@ import sys
 from typing import List, NoReturn, Optional
 
 from ..core.config import load_config, ModelConfig
-from ..core.errors import ModelDomainError, ParameterError
+from ..core.errors import UsageError
 
 #: Exit code for bad input: arguments, files or parameters.
 EXIT_USAGE = 2
 
-
-class UsageError(Exception):
-    """A one-line message about bad input; the command exits with :data:`EXIT_USAGE`."""
-
-
-#: Errors that a subcommand reports as one line with exit code 2, never as a traceback.
-USER_ERRORS = (UsageError, ParameterError, ModelDomainError)
+__all__ = ['EXIT_USAGE', 'UsageError', 'OneLineParser', 'add_params_arguments',
+           'config_from_args', 'report_error', 'parse_int_list']
 
 
 class OneLineParser(argparse.ArgumentParser):

@@ -1,11 +1,12 @@
 """Entry point of the ``uav-power`` command."""
 
+import signal
 import sys
 from typing import List, Optional
 
 from . import curve, demo, fit, import_cmu, play, replay, study
-from .common import OneLineParser, report_error, USER_ERRORS
-from ..bags.reader import BagError
+from .common import OneLineParser, report_error
+from ..core.errors import UavPowerError
 
 
 def build_parser() -> OneLineParser:
@@ -29,14 +30,19 @@ def main(argv: Optional[List[str]] = None) -> int:
     """Parse arguments, run the subcommand, and turn user errors into one-line messages."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    # SIGTERM unwinds like Ctrl-C, so that temporary outputs are removed on the way out.
+    signal.signal(signal.SIGTERM, _terminate)
     try:
         return int(args.run(args))
-    except (*USER_ERRORS, BagError) as error:
-        return report_error(f'uav-power {args.command}', error)
-    except OSError as error:
+    except (UavPowerError, OSError) as error:
         return report_error(f'uav-power {args.command}', error)
     except KeyboardInterrupt:
         return 130
+
+
+def _terminate(signum: int, _frame: object) -> None:
+    """Turn SIGTERM into SystemExit(128 + 15): finally blocks and cleanups run."""
+    raise SystemExit(128 + signum)
 
 
 if __name__ == '__main__':

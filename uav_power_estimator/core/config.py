@@ -9,20 +9,18 @@ such as ROS parameters), so that one file means the same everywhere.
 from dataclasses import dataclass, field
 import difflib
 from pathlib import Path
+import re
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
 
 import yaml
 
+from . import rosyaml
 from .airframe import Airframe
 from .coefficients import Coefficients, FittedCoefficients
 from .errors import ParameterError
 from .liu2017 import Liu2017Coefficients
 from .parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, Scalar
 from .settings import EstimatorSettings, SETTINGS_PARAMETER_NAMES
-
-#: Key prefixes owned by the core: an unknown key under one of them is a typo.
-CORE_NAMESPACES = tuple(sorted({spec.name.split('.')[0] + '.' for spec in ALL_PARAMETERS
-                               if '.' in spec.name}))
 
 
 @dataclass(frozen=True)
@@ -36,7 +34,7 @@ class ModelConfig:
     :ivar estimator: options of the estimator (node and replay).
     :ivar fitted: fitted coefficients when ``model.coefficients`` is ``fitted``, else None.
     :ivar values: every core parameter by full name, defaults filled in.
-    :ivar extra: keys of the file outside the core namespaces (for example node options).
+    :ivar extra: ROS 2's own node parameters of the file (``use_sim_time``, QoS overrides).
     :ivar warnings: notes for the user that do not stop the load (an odd rotor count).
     :ivar source: the file the values came from, or ``''``.
     """
@@ -52,6 +50,14 @@ class ModelConfig:
     source: str = ''
 
 
+#: The node's default name: the sections of a parameter file that apply to it.
+NODE_NAME = 'power_estimator'
+#: Parameters every ROS 2 node declares, which a parameter file may set for this one too.
+ROS_NODE_PARAMETERS = ('use_sim_time', 'start_type_description_service')
+#: Prefixes of the QoS override parameters of ROS 2 (``qos_overrides./topic.subscription.*``).
+ROS_PARAMETER_PREFIXES = ('qos_overrides.',)
+
+
 def _flatten(tree: Mapping[str, Any], prefix: str = '') -> Dict[str, Any]:
     flat: Dict[str, Any] = {}
     for key, value in tree.items():
@@ -63,40 +69,98 @@ def _flatten(tree: Mapping[str, Any], prefix: str = '') -> Dict[str, Any]:
     return flat
 
 
-def read_parameter_file(path: Union[str, Path]) -> Dict[str, Any]:
+def read_parameter_sections(path: Union[str, Path]) -> List[Tuple[str, Dict[str, Any]]]:
     """
-    Read a ROS 2 parameter YAML file into a flat ``{dotted.name: value}`` dict.
+    Read a ROS 2 parameter file into its node sections: ``(node name, flat values)``.
 
-    The file holds one or more node sections (``/**`` or a node name), each with a
-    ``ros__parameters`` mapping; nested mappings are joined with dots as ROS does. The
-    sections are merged in file order, so a named node section after ``/**`` wins.
+    A section is a mapping with a ``ros__parameters`` mapping, at the top (``/**:``,
+    ``power_estimator:``, ``/ns/power_estimator:``) or under namespace keys
+    (``ns: power_estimator: ros__parameters:``), as rcl reads them. Node names come back
+    absolute (``/ns/power_estimator``); nested parameter mappings are joined with dots.
+    Values are typed as ROS 2 types them (:mod:`.rosyaml`).
 
-    :raises ParameterError: with a one-line message naming the file, when it cannot be read or
-        is not a parameter file.
+    :param path: the file.
+    :raises ParameterError: one line naming the file: unreadable, not UTF-8, not YAML,
+        too large, with aliases, or not a parameter file.
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding='utf-8')
-    except (OSError, UnicodeDecodeError) as error:
-        reason = error.strerror if isinstance(error, OSError) and error.strerror else error
-        raise ParameterError(f'{path}: cannot read parameter file: {reason}') from None
-    try:
-        document = safe_load_yaml(text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, 'problem_mark', None)
-        where = f' at line {mark.line + 1}' if mark is not None else ''
-        raise ParameterError(f'{path}: not valid YAML{where}') from None
-    if not isinstance(document, Mapping):
+        with path.open('rb') as stream:
+            data = stream.read(rosyaml.MAX_FILE_BYTES + 1)
+        text = data.decode('utf-8')
+    except OSError as error:
+        raise ParameterError(f'{path}: cannot read parameter file: '
+                             f'{error.strerror or error}') from None
+    except UnicodeDecodeError as error:
+        raise ParameterError(f'{path}: not UTF-8 (byte {error.start})') from None
+    document = rosyaml.load(text, source=str(path))
+    if not isinstance(document, Mapping) or not document:
         raise ParameterError(f'{path}: not a ROS 2 parameter file (expected a mapping of '
                              'node names to ros__parameters)')
+    sections: List[Tuple[str, Dict[str, Any]]] = []
+    _collect_sections(document, [], path, sections)
+    return sections
+
+
+def _collect_sections(tree: Mapping[str, Any], names: List[str], path: Path,
+                      sections: List[Tuple[str, Dict[str, Any]]]) -> None:
+    for key, value in tree.items():
+        where = '/'.join(names + [key])
+        if not isinstance(value, Mapping):
+            raise ParameterError(f'{path}: section {where!r} has no ros__parameters mapping')
+        if 'ros__parameters' in value:
+            parameters = value['ros__parameters']
+            if not isinstance(parameters, Mapping):
+                raise ParameterError(f'{path}: ros__parameters of {where!r} is not a mapping')
+            if len(value) > 1:
+                other = next(k for k in value if k != 'ros__parameters')
+                raise ParameterError(f'{path}: section {where!r} holds {other!r} beside '
+                                     'ros__parameters')
+            node = '/' + '/'.join(part.strip('/') for part in names + [key])
+            sections.append((node, _flatten(parameters)))
+        else:
+            _collect_sections(value, names + [key], path, sections)
+
+
+def section_applies(pattern: str, node: str, *, any_namespace: bool = False) -> bool:
+    """
+    Whether a section's node name applies to the node ``node`` (absolute, ``/ns/name``).
+
+    Wildcards as in ROS 2: ``/**`` matches any namespace depth, ``*`` one name. With
+    ``any_namespace``, a section for the node's name in any namespace applies (the command
+    line, which has no namespace).
+    """
+    regex = re.escape(pattern).replace(r'/\*\*', '(?:/[^/]+)*').replace(r'\*', '[^/]+')
+    if re.fullmatch(regex, node):
+        return True
+    last = pattern.rsplit('/', 1)[-1]
+    return any_namespace and last in (node.rsplit('/', 1)[-1], '*', '**')
+
+
+def read_parameter_file(path: Union[str, Path], *, node: str = f'/{NODE_NAME}',
+                        any_namespace: bool = True) -> Dict[str, Any]:
+    """
+    Read the values of a ROS 2 parameter file that apply to one node, flat by dotted name.
+
+    The sections that apply (see :func:`section_applies`) are merged in file order, so a
+    named section after ``/**`` wins, as in ROS 2. Sections of other nodes are passed over.
+
+    :param path: the file.
+    :param node: the node's absolute name.
+    :param any_namespace: let a section of the node's name in any namespace apply.
+    :raises ParameterError: when the file cannot be read (see
+        :func:`read_parameter_sections`) or no section applies to the node.
+    """
+    sections = read_parameter_sections(path)
     flat: Dict[str, Any] = {}
-    for node, section in document.items():
-        if not isinstance(section, Mapping) or 'ros__parameters' not in section:
-            raise ParameterError(f'{path}: section {node!r} has no ros__parameters mapping')
-        parameters = section['ros__parameters']
-        if not isinstance(parameters, Mapping):
-            raise ParameterError(f'{path}: ros__parameters of {node!r} is not a mapping')
-        flat.update(_flatten(parameters))
+    applied = False
+    for pattern, values in sections:
+        if section_applies(pattern, node, any_namespace=any_namespace):
+            flat.update(values)
+            applied = True
+    if not applied:
+        names = ', '.join(pattern for pattern, _ in sections)
+        raise ParameterError(f'{path}: no section for node {node} (the file has {names})')
     return flat
 
 
@@ -111,25 +175,54 @@ def safe_load_yaml(text: str) -> Any:
 
 def parse_override(text: str) -> Tuple[str, Any]:
     """
-    Parse one ``NAME=VALUE`` override; VALUE is read as a YAML scalar (4, 0.5, paper).
+    Parse one ``NAME=VALUE`` override; VALUE is typed as ROS 2 types ``-p name:=value``.
 
-    :raises ParameterError: when the text has no ``=``, an empty name, or a non-scalar value.
+    :raises ParameterError: when the text has no ``=``, an empty name or value, or a
+        value that is not a single scalar.
     """
     name, sep, raw = text.partition('=')
     name = name.strip()
     if not sep or not name:
         raise ParameterError(f'--param {text!r}: expected NAME=VALUE')
-    try:
-        value = yaml.safe_load(raw) if raw.strip() else ''
-    except yaml.YAMLError:
-        raise ParameterError(f'--param {name}: cannot parse value {raw!r}') from None
+    if not raw.strip():
+        raise ParameterError(f'--param {name}: no value')
+    value = rosyaml.load(raw, source=f'--param {name}')
     if isinstance(value, (list, dict)) or value is None:
         raise ParameterError(f'--param {name}: expected a single value, got {raw!r}')
     return name, value
 
 
+def is_ros_parameter(name: str) -> bool:
+    """Whether ``name`` is a parameter of every ROS 2 node (``use_sim_time``, QoS overrides)."""
+    return name in ROS_NODE_PARAMETERS or name.startswith(ROS_PARAMETER_PREFIXES)
+
+
+def check_values(values: Mapping[str, Any], *, source: str = '') -> Dict[str, Any]:
+    """
+    Validate each value on its own: type and range by the table, no unknown names.
+
+    Required names are not demanded here (:func:`config_from_mapping` does that), so a file
+    may leave some to ``-p`` or ``--param``.
+
+    :returns: the values converted to their kinds; ROS 2's own parameters as given.
+    :raises ParameterError: one line naming the first unknown or invalid key.
+    """
+    where = f'{source}: ' if source else ''
+    checked: Dict[str, Any] = {}
+    for name, value in values.items():
+        spec = PARAMETERS_BY_NAME.get(name)
+        if spec is not None:
+            checked[name] = spec.validate(value, source=source)
+        elif is_ros_parameter(name):
+            checked[name] = value
+        else:
+            raise ParameterError(_unknown_key_message(name, where))
+    return checked
+
+
 def _unknown_key_message(name: str, where: str) -> str:
-    close = difflib.get_close_matches(name, PARAMETERS_BY_NAME.keys(), n=1)
+    close = difflib.get_close_matches(name, list(PARAMETERS_BY_NAME) + list(ROS_NODE_PARAMETERS),
+                                      n=1)
     hint = f' (did you mean {close[0]}?)' if close else ''
     return f'{where}unknown parameter {name}{hint}'
 
@@ -143,11 +236,9 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
     where = f'{source}: ' if source else ''
     checked: Dict[str, Scalar] = {}
     extra: Dict[str, Any] = {}
-    for name, value in values.items():
+    for name, value in check_values(values, source=source).items():
         if name in PARAMETERS_BY_NAME:
-            checked[name] = PARAMETERS_BY_NAME[name].validate(value, source=source)
-        elif name.startswith(CORE_NAMESPACES):
-            raise ParameterError(_unknown_key_message(name, where))
+            checked[name] = value
         else:
             extra[name] = value
     for spec in ALL_PARAMETERS:

@@ -33,6 +33,7 @@ import numpy as np
 
 from ..bags.writer import (
     battery_state, open_bag_writer, pose_stamped, twist_stamped, vector3_stamped)
+from ..core.errors import InputError
 
 VELOCITY_TOPIC = '/mavros/local_position/velocity_local'
 BATTERY_TOPIC = '/mavros/battery'
@@ -52,7 +53,7 @@ COLUMNS = ('time', 'wind_speed', 'wind_angle', 'battery_voltage', 'battery_curre
            'orientation_z', 'orientation_w', 'velocity_x', 'velocity_y', 'velocity_z')
 
 
-class DatasetError(Exception):
+class DatasetError(InputError):
     """The dataset is missing or malformed; one line naming the file and the field."""
 
 
