@@ -1,7 +1,7 @@
 """Figures in the style of the paper (matplotlib, Agg backend, files only)."""
 
 from pathlib import Path
-from typing import Union
+from typing import List, Sequence, Union
 
 import matplotlib
 
@@ -10,7 +10,7 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 import numpy as np  # noqa: E402
 
-from .atomic import atomic_output  # noqa: E402
+from .core.atomic import atomic_output  # noqa: E402
 from .core.study import CurveTable  # noqa: E402
 
 _TITLES = {
@@ -24,7 +24,7 @@ _TITLES = {
 
 
 def plot_curves(table: CurveTable, *, regime: str, variant: str,
-                path: Union[str, Path]) -> None:
+                path: Union[str, Path], option: str = '') -> None:
     """
     Plot power (Fig. 8) and energy per metre (Fig. 9) against speed, per rotor count.
 
@@ -60,7 +60,7 @@ def plot_curves(table: CurveTable, *, regime: str, variant: str,
         power_axes.annotate('x: model does not hold (descent thrust <= 0)',
                             xy=(0.02, 0.02), xycoords='axes fraction', fontsize='small')
     figure.tight_layout()
-    with atomic_output(path, mode='wb') as stream:
+    with atomic_output(path, mode='wb', option=option) as stream:
         figure.savefig(stream, format='png', dpi=110)
     plt.close(figure)
 
@@ -88,6 +88,18 @@ def plot_power_versus_rotors(rotors: np.ndarray, speeds: np.ndarray, power: np.n
     plt.close(figure)
 
 
+#: The regimes of the fit's figures.
+FIT_REGIMES = ('forward', 'ascent', 'descent')
+
+
+def fit_plot_files(folder: Path, bags: Sequence[Union[str, Path]]) -> List[Path]:
+    """Return every file :func:`plot_fit` may write into ``folder`` for these bags."""
+    names = [f'fig11_{regime}.png' for regime in FIT_REGIMES]
+    names += [f'fig9_{regime}.png' for regime in FIT_REGIMES]
+    names += [f'timeseries_{Path(bag).name}.png' for bag in bags]
+    return [folder / name for name in names]
+
+
 def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) -> None:
     """
     Write the figures of ``uav-power fit`` into ``folder``.
@@ -102,11 +114,10 @@ def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) ->
     from .core.fitting import BIN_WIDTH, predict_proposed
     from .core.liu2017 import liu2017_power
 
-    folder.mkdir(parents=True, exist_ok=True)
     chosen = result.proposed
     weight = float(np.median(samples.weight_n))
     parts = _regime_samples(samples, classify(samples))
-    for regime in ('forward', 'ascent', 'descent'):
+    for regime in FIT_REGIMES:
         part = parts[regime]
         if len(part) == 0:
             continue
@@ -173,6 +184,7 @@ def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) ->
         axes.grid(True, alpha=0.3)
         axes.legend(fontsize='small')
         figure.tight_layout()
-        with atomic_output(folder / f'timeseries_{flight.path.name}.png', mode='wb') as stream:
+        with atomic_output(folder / f'timeseries_{Path(flight.path).name}.png',
+                           mode='wb') as stream:
             figure.savefig(stream, format='png', dpi=110)
         plt.close(figure)

@@ -13,11 +13,11 @@ import math
 from pathlib import Path
 from typing import Dict, Optional, TextIO, Union
 
-from .atomic import atomic_output
 from .bags.progress import progress_bar
 from .bags.reader import (
     feed_samples, find_topics, iter_records, jazzy_typestore, open_bag, ReadStats)
 from .bags.writer import diagnostic_array, float64, open_bag_writer
+from .core.atomic import atomic_output
 from .core.config import ModelConfig
 from .core.estimator import BatterySample, Estimator, VelocitySample, VelocityUpdate
 from .core.evaluation import in_the_air
@@ -91,7 +91,7 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
                              battery_topic=battery_topic, wind_topic=wind_topic)
         # The estimator does not use the height; --bag-out copies the pose unchanged.
         topics = dataclasses.replace(topics, pose=None)
-        stream = stack.enter_context(atomic_output(csv_path))
+        stream = stack.enter_context(atomic_output(csv_path, option='--csv'))
         out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
                if bag_out is not None else None)
         stream.write(','.join(REPLAY_COLUMNS) + '\n')
@@ -201,18 +201,32 @@ class _ReplayState:
                            float64(update.range_remaining_m))
 
     def _diagnostics_until(self, log_s: float) -> None:
+        """
+        Write the diagnostics due by ``log_s``: at most two per message, whatever the gap.
+
+        The status of the first tick due is written, and after a gap the status at the
+        last tick before ``log_s`` too (stale, as the node would have said); the ticks in
+        between are not written. So the written bag grows with the messages, never with
+        the gaps of the log time between them.
+        """
         if not math.isfinite(self.next_diagnostics):
             self.next_diagnostics = log_s + self.period_s
             return
-        while log_s >= self.next_diagnostics:
-            status = self.estimator.status(self.next_diagnostics)
-            message = diagnostic_array(
-                self.next_diagnostics, level=_LEVELS[status.level],
-                name='power_estimator: power and endurance', message=status.message,
-                hardware_id='power_estimator (replay)', values=status.values)
-            self.out.write(OUTPUT_TOPICS['diagnostics'], _DIAGNOSTICS,
-                           int(self.next_diagnostics * 1e9), message)
-            self.next_diagnostics += self.period_s
+        if log_s < self.next_diagnostics:
+            return
+        self._write_diagnostics(self.next_diagnostics)
+        missed = math.floor((log_s - self.next_diagnostics) / self.period_s)
+        if missed >= 1:
+            self._write_diagnostics(self.next_diagnostics + missed * self.period_s)
+        self.next_diagnostics += (missed + 1) * self.period_s
+
+    def _write_diagnostics(self, stamp_s: float) -> None:
+        status = self.estimator.status(stamp_s)
+        message = diagnostic_array(
+            stamp_s, level=_LEVELS[status.level], name='power_estimator: power and endurance',
+            message=status.message, hardware_id='power_estimator (replay)',
+            values=status.values)
+        self.out.write(OUTPUT_TOPICS['diagnostics'], _DIAGNOSTICS, int(stamp_s * 1e9), message)
 
     def finish(self) -> None:
         if self.summary.airborne_rows:

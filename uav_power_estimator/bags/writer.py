@@ -17,6 +17,7 @@ from rosbags.interfaces import Connection
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from .reader import BagError, jazzy_typestore
+from ..core.atomic import publish_folder
 
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
 
@@ -147,11 +148,14 @@ def open_bag_writer(path: Union[str, Path], *, storage: str = 'sqlite3',
     target = Path(path)
     if storage not in STORAGES:
         raise BagError(f'{target}: unknown storage {storage!r} (sqlite3 or mcap)')
-    if target.exists():
+    if target.exists() or target.is_symlink():
         raise BagError(f'{target}: already exists; the output bag must be new')
     if not target.parent.resolve().is_dir():
         raise BagError(f'{target}: folder {target.parent} does not exist')
-    scratch = Path(tempfile.mkdtemp(dir=target.parent, prefix=f'.{target.name}.'))
+    try:
+        scratch = Path(tempfile.mkdtemp(dir=target.parent, prefix=f'.{target.name}.'))
+    except OSError as error:
+        raise BagError(f'{target}: cannot write: {error.strerror or error}') from None
     temporary = scratch / target.name
     try:
         writer = Writer(temporary, version=9, storage_plugin=STORAGES[storage])
@@ -162,9 +166,11 @@ def open_bag_writer(path: Union[str, Path], *, storage: str = 'sqlite3',
             yield BagWriter(writer)
         finally:
             writer.close()
-        temporary.rename(target)
-    finally:
+    except BaseException:
         shutil.rmtree(scratch, ignore_errors=True)
+        raise
+    # Renamed into place now, or with the other outputs of the command (all_or_nothing).
+    publish_folder(temporary, target, cleanup=scratch)
 
 
 def write_messages(path: Union[str, Path], messages: Sequence[Tuple[str, str, int, object]],

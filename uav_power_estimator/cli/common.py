@@ -1,17 +1,20 @@
 """Argument parsing and error reporting shared by the ``uav-power`` subcommands."""
 
 import argparse
+from pathlib import Path
 import sys
 from typing import List, NoReturn, Optional
 
-from ..core.config import load_config, ModelConfig
+from ..core.config import (
+    apply_overrides, config_from_mapping, load_config, ModelConfig, read_parameter_file)
 from ..core.errors import UsageError
 
 #: Exit code for bad input: arguments, files or parameters.
 EXIT_USAGE = 2
 
 __all__ = ['EXIT_USAGE', 'UsageError', 'OneLineParser', 'add_params_arguments',
-           'config_from_args', 'report_error', 'parse_int_list']
+           'add_topic_arguments', 'config_from_args', 'flight_config', 'report_error',
+           'parse_int_list']
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -34,6 +37,32 @@ def add_params_arguments(parser: argparse.ArgumentParser) -> None:
 def config_from_args(args: argparse.Namespace) -> ModelConfig:
     """Load ``--params`` with the ``--param`` overrides; print load warnings on stderr."""
     config = load_config(args.params, args.param)
+    for warning in config.warnings:
+        print(f'warning: {warning}', file=sys.stderr)
+    return config
+
+
+def add_topic_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the ``--*-topic`` options that choose among several candidate topics."""
+    parser.add_argument('--velocity-topic', help='TwistStamped topic, when several')
+    parser.add_argument('--battery-topic', help='BatteryState topic, when several')
+    parser.add_argument('--wind-topic', help='Vector3Stamped wind topic (with use_wind)')
+
+
+def flight_config(args: argparse.Namespace, bag: Path) -> ModelConfig:
+    """
+    Load ``--params`` and ``--param`` for one bag.
+
+    The bag's recorded payload (metadata ``payload_kg``) sets ``airframe.payload_kg``
+    unless ``--param airframe.payload_kg=...`` is given.
+    """
+    from ..bags.reader import bag_payload_kg  # rosbags: only the commands that read bags
+    values = read_parameter_file(args.params)
+    payload = bag_payload_kg(bag)
+    if payload is not None:
+        values['airframe.payload_kg'] = payload
+    values = apply_overrides(values, args.param)
+    config = config_from_mapping(values, source=str(args.params))
     for warning in config.warnings:
         print(f'warning: {warning}', file=sys.stderr)
     return config

@@ -4,12 +4,12 @@ import argparse
 import csv
 from pathlib import Path
 import sys
-from typing import Optional, Union
+from typing import Union
 
 import numpy as np
 
 from .common import add_params_arguments, config_from_args, parse_int_list, UsageError
-from ..atomic import atomic_output
+from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_target
 from ..core.study import CurveTable, parse_speed_range, regime_curve, REGIMES
 
 #: CSV columns of ``uav-power curve``, in order.
@@ -41,9 +41,9 @@ def _cell(value: float) -> str:
     return '' if not np.isfinite(value) else repr(float(value))
 
 
-def write_curve_csv(table: CurveTable, path: Union[str, Path]) -> None:
+def write_curve_csv(table: CurveTable, path: Union[str, Path], *, option: str = '') -> None:
     """Write a curve table with :data:`CSV_COLUMNS`; undefined values are empty cells."""
-    with atomic_output(path) as stream:
+    with atomic_output(path, option=option) as stream:
         writer = csv.writer(stream, lineterminator='\n')
         writer.writerow(CSV_COLUMNS)
         for i in range(table.speed_mps.size):
@@ -54,11 +54,6 @@ def write_curve_csv(table: CurveTable, path: Union[str, Path]) -> None:
                              'true' if table.valid[i] else 'false'))
 
 
-def _check_output(path: Optional[str], option: str) -> None:
-    if path is not None and not Path(path).resolve().parent.is_dir():
-        raise UsageError(f'{option} {path}: folder does not exist')
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power curve``; return the exit code."""
     if args.regime not in REGIMES:
@@ -67,20 +62,24 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError('--speeds is required for every regime but hover')
     speeds = parse_speed_range(args.speeds) if args.speeds is not None else np.zeros(1)
     rotors = parse_int_list(args.rotors, '--rotors')
-    _check_output(args.csv, '--csv')
-    _check_output(args.plot, '--plot')
+    check_distinct([('--params', args.params)], [('--csv', args.csv), ('--plot', args.plot)])
+    output_target(args.csv, option='--csv')
+    if args.plot:
+        output_target(args.plot, option='--plot')
     config = config_from_args(args)
     for n in rotors or ():
         if n >= 1 and n % 2:
             print(f'warning: --rotors {n}: the paper derives its models for even counts only',
                   file=sys.stderr)
     table = regime_curve(config, args.regime, speeds, rotors=rotors, ratio=args.ratio)
-    write_curve_csv(table, args.csv)
-    if args.plot:
-        from ..plots import plot_curves
-        plot_curves(table, regime=args.regime, variant=config.vertical_variant,
-                    path=args.plot)
+    with all_or_nothing():  # the CSV and the plot appear together, or neither
+        write_curve_csv(table, args.csv, option='--csv')
+        if args.plot:
+            from ..plots import plot_curves
+            plot_curves(table, regime=args.regime, variant=config.vertical_variant,
+                        path=args.plot, option='--plot')
     invalid = int(np.count_nonzero(~table.valid))
     note = f", {invalid} outside the model's domain" if invalid else ''
-    print(f'wrote {table.speed_mps.size} rows to {args.csv}{note}')
+    print(f'wrote {table.speed_mps.size} rows to {args.csv}{note}',
+          file=sys.stderr if args.csv == '-' else sys.stdout)
     return 0

@@ -24,7 +24,7 @@ import time
 from typing import Dict, IO, List, Optional
 
 from .common import UsageError
-from ..bags.reader import bag_custom_data
+from ..bags.reader import bag_payload_kg
 from ..core.evaluation import in_the_air
 
 #: The mavros topics of the sample bags (``uav-power import-cmu``).
@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     os.environ.update(LOCAL_DDS)
     # Domains up to 101 keep the DDS ports below Linux's ephemeral range.
     os.environ.setdefault('ROS_DOMAIN_ID', str(60 + os.getpid() % 40))
-    payload = bag_custom_data(bag).get('payload_kg', '0.0')
+    payload = bag_payload_kg(bag) or 0.0
     node_cmd = [_script('power_estimator'), '--ros-args', '--params-file', str(params),
                 '-r', f'velocity:={VELOCITY_TOPIC}', '-r', f'battery:={BATTERY_TOPIC}',
                 '-p', f'airframe.payload_kg:={float(payload)!r}']

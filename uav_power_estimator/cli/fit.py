@@ -9,10 +9,10 @@ from typing import List
 
 import numpy as np
 
-from .common import add_params_arguments, UsageError
-from .replay import add_topic_arguments, flight_config
-from ..atomic import atomic_output
+from .common import add_params_arguments, add_topic_arguments, flight_config, UsageError
 from ..bags.flight_data import FlightData, read_flight
+from ..core.atomic import (
+    all_or_nothing, atomic_output, check_distinct, output_folder, output_target)
 from ..core.config import config_from_mapping, read_parameter_file
 from ..core.dataset import airborne_mask, concatenate, Thresholds, without_dropouts
 from ..core.power_model import PowerModel
@@ -76,9 +76,15 @@ def _clean(value):
 
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power fit``; return the exit code."""
-    for path, option in ((args.out, '--out'), (args.report, '--report')):
-        if path is not None and not Path(path).resolve().parent.is_dir():
-            raise UsageError(f'{option} {path}: folder does not exist')
+    inputs = [('--params', args.params)] + [('BAG', bag) for bag in args.bags]
+    outputs = [('--out', args.out), ('--report', args.report)]
+    if args.plots:
+        from ..plots import fit_plot_files
+        outputs += [('--plots', path) for path in fit_plot_files(Path(args.plots), args.bags)]
+    check_distinct(inputs, outputs)
+    for option, path in outputs[:2]:
+        if path is not None:
+            output_target(path, option=option)
     for value, option in ((args.min_height, '--min-height'),
                           (args.ground_power_fraction, '--ground-power-fraction'),
                           (args.dropout_fraction, '--dropout-fraction'),
@@ -131,18 +137,22 @@ def run(args: argparse.Namespace) -> int:
     values.update(result.values)
     values['airframe.payload_kg'] = base_values.get('airframe.payload_kg', 0.0)
     config_from_mapping(values, source=args.out)  # the written file must load
-    write_parameter_file(args.out, values, notes=read_parameter_notes(args.params), header=[
-        f'Fitted by uav-power fit on {len(args.bags)} bag(s) from {args.params}.',
-        f'Coefficients: {result.report["written_coefficients"]}; vertical variant '
-        f'{options.variant}; {len(samples)} airborne samples.',
-        'Each key: meaning [unit] (default).'])
-    if args.report:
-        with atomic_output(args.report) as stream:
-            json.dump(_clean(result.report), stream, indent=2)
-            stream.write('\n')
-    if args.plots:
-        from ..plots import plot_fit
-        plot_fit(result, samples, flights, base, Path(args.plots), variant=options.variant)
+    # The parameter file, the report and the figures appear together, or none of them.
+    with all_or_nothing():
+        write_parameter_file(args.out, values, notes=read_parameter_notes(args.params),
+                             option='--out', header=[
+            f'Fitted by uav-power fit on {len(args.bags)} bag(s) from {args.params}.',
+            f'Coefficients: {result.report["written_coefficients"]}; vertical variant '
+            f'{options.variant}; {len(samples)} airborne samples.',
+            'Each key: meaning [unit] (default).'])
+        if args.report:
+            with atomic_output(args.report, option='--report') as stream:
+                json.dump(_clean(result.report), stream, indent=2)
+                stream.write('\n')
+        if args.plots:
+            from ..plots import plot_fit
+            plot_fit(result, samples, flights, base,
+                     output_folder(args.plots, option='--plots'), variant=options.variant)
     _print_summary(result.report)
     return 0
 

@@ -8,6 +8,7 @@ import numpy as np
 
 from .common import add_params_arguments, config_from_args, parse_int_list, UsageError
 from .curve import write_curve_csv
+from ..core.atomic import all_or_nothing, check_distinct, output_folder
 from ..core.config import ModelConfig
 from ..core.energy import regime_optimal_speeds
 from ..core.gong import hover_power
@@ -60,16 +61,24 @@ def _format_row(label: str, values: Sequence[float]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power study``; return the exit code."""
-    from ..plots import plot_curves, plot_power_versus_rotors
     rotors = parse_int_list(args.rotors, '--rotors')
     if any(n < 1 for n in rotors):
         raise UsageError('--rotors: rotor counts must be >= 1')
     config = config_from_args(args)
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise UsageError(f'--out {out}: cannot create folder: {error.strerror}') from None
+    names = [f'{regime}.{kind}' for regime in CURVE_SPEEDS for kind in ('csv', 'png')]
+    names += [f'fig8_{regime}.png' for regime in FIG8_SPEEDS]
+    check_distinct([('--params', args.params)],
+                   [('--out', Path(args.out) / name) for name in names])
+    # Every figure and table appears, or none: a failure half-way leaves nothing behind.
+    with all_or_nothing():
+        written = _write_study(config, rotors, output_folder(args.out, option='--out'))
+    print(f'wrote {len(written)} files to {args.out}/')
+    return 0
+
+
+def _write_study(config: ModelConfig, rotors: Sequence[int], out: Path) -> List[str]:
+    """Write the study's tables and figures into ``out``; print its tables; return names."""
+    from ..plots import plot_curves, plot_power_versus_rotors
     written: List[str] = []
     for regime, speeds in CURVE_SPEEDS.items():
         table = regime_curve(config, regime, parse_speed_range(speeds), rotors=rotors)
@@ -96,5 +105,4 @@ def run(args: argparse.Namespace) -> int:
               f'{best.max_range_speed_mps:5.2f} m/s '
               f'({best.max_range_energy_per_metre_j:.1f} J/m), searched to '
               f'{best.upper_bound_mps:.2f} m/s')
-    print(f'wrote {len(written)} files to {out}/')
-    return 0
+    return written

@@ -16,11 +16,15 @@ from .config import ModelConfig
 from .energy import energy_per_metre
 from .errors import ParameterError
 from .gong import generic_validity, total_power
+from .parameters import PARAMETERS_BY_NAME
 
 FloatArray = NDArray[np.float64]
 
 #: Regimes of ``uav-power curve``, each a direction of flight.
 REGIMES = ('hover', 'forward', 'ascent', 'descent', 'forward-ascent', 'forward-descent')
+
+#: The most rows a curve table may have (speeds times rotor counts).
+MAX_CURVE_ROWS = 100_000
 
 #: The paper's horizontal/vertical speed ratios of Fig. 8(d) and 8(e).
 DEFAULT_RATIOS: Dict[str, float] = {'forward-ascent': 2.5, 'forward-descent': 5.0}
@@ -72,8 +76,9 @@ def parse_speed_range(text: str) -> FloatArray:
     if step <= 0.0:
         raise ParameterError(f'--speeds {text!r}: STEP must be > 0')
     count = int(np.floor((stop - start) / step + 1e-9)) + 1
-    if count > 1_000_000:
-        raise ParameterError(f'--speeds {text!r}: more than 1,000,000 speeds')
+    if count > MAX_CURVE_ROWS:
+        raise ParameterError(f'--speeds {text!r}: {count} speeds, more than '
+                             f'{MAX_CURVE_ROWS}')
     return start + step * np.arange(count, dtype=np.float64)
 
 
@@ -109,21 +114,28 @@ def regime_curve(config: ModelConfig, regime: str, speeds_mps: Sequence[float], 
     counts default to the airframe's own; every other parameter stays as configured.
     """
     horizontal_unit, vertical_unit = direction(regime, ratio)
-    counts = [config.airframe.rotors] if not rotors else [int(n) for n in rotors]
-    for n in counts:
-        if n < 1:
-            raise ParameterError(f'--rotors: rotor counts must be >= 1, got {n}')
+    # Rotor counts obey the parameter table's limits, like airframe.rotors itself.
+    rotor_spec = PARAMETERS_BY_NAME['airframe.rotors']
+    counts = [config.airframe.rotors] if not rotors else [
+        int(rotor_spec.validate(n, source='--rotors')) for n in rotors]
     speeds = (np.zeros(1) if regime == 'hover'
               else np.abs(np.asarray(speeds_mps, dtype=np.float64)))
+    if speeds.size * len(counts) > MAX_CURVE_ROWS:
+        raise ParameterError(f'{speeds.size} speeds for {len(counts)} rotor counts: more '
+                             f'than {MAX_CURVE_ROWS} rows')
     rows = []
     for n in counts:
         airframe = config.airframe.with_rotors(n)
         horizontal = speeds * horizontal_unit
         vertical = speeds * vertical_unit + 0.0  # no -0.0 in the output
-        valid = generic_validity(airframe, vertical)
-        power = total_power(airframe, horizontal, vertical, variant=config.vertical_variant,
-                            invalid='nan')
+        with np.errstate(all='ignore'):
+            power = total_power(airframe, horizontal, vertical,
+                                variant=config.vertical_variant, invalid='nan')
+            per_metre = energy_per_metre(power, speeds)
+        # A power that overflows or is undefined is never valid, whatever the domain says.
+        valid = generic_validity(airframe, vertical) & np.isfinite(power)
+        power = np.where(valid, power, np.nan)
         rows.append((np.full(speeds.shape, n, dtype=np.int64), speeds, horizontal, vertical,
-                     power, energy_per_metre(power, speeds), valid))
+                     power, np.where(valid, per_metre, np.nan), valid))
     columns = [np.concatenate(parts) for parts in zip(*rows)]
     return CurveTable(*columns)

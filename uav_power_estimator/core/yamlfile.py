@@ -1,10 +1,10 @@
 """Write a complete, commented ROS 2 parameter file (robot_localization style)."""
 
 from pathlib import Path
-from typing import Any, Dict, Iterable, Mapping, Union
+from typing import Any, Dict, Iterable, Mapping, Optional, Union
 
+from .atomic import atomic_output
 from .parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
-from ..atomic import atomic_output
 
 
 def _literal(spec: ParameterSpec, value: Any) -> str:
@@ -34,7 +34,7 @@ def _wrap(text: str, indent: str, width: int = 92) -> Iterable[str]:
 
 
 def render_parameter_file(values: Mapping[str, Any], *, header: Iterable[str] = (),
-                          notes: Mapping[str, str] = ()) -> str:
+                          notes: Optional[Mapping[str, str]] = None) -> str:
     """
     Render every parameter of the table with its value and a comment above it.
 
@@ -42,7 +42,7 @@ def render_parameter_file(values: Mapping[str, Any], *, header: Iterable[str] = 
     :param header: comment lines at the top of the file.
     :param notes: extra comment per parameter name (for example a source).
     """
-    notes = dict(notes)
+    notes = dict(notes or {})
     lines = [f'# {line}' if line else '#' for line in header]
     lines += ['/**:', '  ros__parameters:']
     groups: Dict[str, list] = {}
@@ -76,10 +76,11 @@ def render_parameter_file(values: Mapping[str, Any], *, header: Iterable[str] = 
 
 
 def write_parameter_file(path: Union[str, Path], values: Mapping[str, Any], *,
-                         header: Iterable[str] = (), notes: Mapping[str, str] = ()) -> None:
-    """Write :func:`render_parameter_file` to ``path`` atomically."""
+                         header: Iterable[str] = (), notes: Optional[Mapping[str, str]] = None,
+                         option: str = '') -> None:
+    """Write :func:`render_parameter_file` to ``path`` atomically (``option`` names it)."""
     text = render_parameter_file(values, header=header, notes=notes)
-    with atomic_output(path) as stream:
+    with atomic_output(path, option=option) as stream:
         stream.write(text)
 
 

@@ -1,0 +1,280 @@
+"""
+Output files that appear whole or not at all, and never over an input.
+
+- :func:`atomic_output` writes to a temporary file beside the target and renames it over
+  the target when the block succeeds. A failed run leaves no partial file and the target,
+  if it existed, untouched.
+- Only regular files (or new paths) are renamed over. A symlink is followed to its target.
+  A FIFO, a character device or ``-`` (standard output) is written directly, once the
+  content is complete.
+- :func:`all_or_nothing` groups a command's outputs: inside it, every output is staged,
+  and none appears unless the whole block succeeds.
+- :func:`check_distinct` refuses an output that resolves to an input, lies inside an input
+  folder (a bag), or resolves to another output, naming both.
+"""
+
+import contextlib
+import contextvars
+import os
+from pathlib import Path
+import shutil
+import stat
+import sys
+import tempfile
+from typing import Callable, IO, Iterator, List, Optional, Sequence, Tuple, Union
+
+from .errors import OutputError
+
+PathLike = Union[str, Path]
+
+
+class _Transaction:
+    """Staged outputs of one :func:`all_or_nothing` block, committed together."""
+
+    def __init__(self) -> None:
+        self.commits: List[Callable[[], None]] = []
+        self.aborts: List[Callable[[], None]] = []
+
+    def stage(self, commit: Callable[[], None], abort: Callable[[], None]) -> None:
+        self.commits.append(commit)
+        self.aborts.append(abort)
+
+    def commit(self) -> None:
+        try:
+            for commit in self.commits:
+                commit()
+        finally:
+            self.abort()  # whatever is left over: temporary files of failed commits
+
+    def abort(self) -> None:
+        for abort in self.aborts:
+            with contextlib.suppress(OSError):
+                abort()
+        self.commits.clear()
+        self.aborts.clear()
+
+
+_ACTIVE: contextvars.ContextVar[Optional[_Transaction]] = contextvars.ContextVar(
+    'uav_power_estimator_outputs', default=None)
+
+
+@contextlib.contextmanager
+def all_or_nothing() -> Iterator[None]:
+    """
+    Stage every output written inside the block; publish them all when it succeeds.
+
+    On any exception (Ctrl-C and SIGTERM included, see the CLI), the staged files are
+    removed and no output appears.
+    """
+    transaction = _Transaction()
+    token = _ACTIVE.set(transaction)
+    try:
+        yield
+    except BaseException:
+        transaction.abort()
+        raise
+    finally:
+        _ACTIVE.reset(token)
+    transaction.commit()
+
+
+def _finish(commit: Callable[[], None], abort: Callable[[], None]) -> None:
+    """Commit now, or at the end of the enclosing :func:`all_or_nothing` block."""
+    transaction = _ACTIVE.get()
+    if transaction is None:
+        try:
+            commit()
+        finally:
+            with contextlib.suppress(OSError):
+                abort()
+    else:
+        transaction.stage(commit, abort)
+
+
+def output_target(path: PathLike, *, option: str = '') -> Tuple[Path, bool]:
+    """
+    Return ``(where to write, written directly)`` for an output path.
+
+    ``-`` is standard output. A symlink is followed to its final target. An existing FIFO
+    or character device is written directly; an existing regular file, or a new path in an
+    existing folder, is replaced by rename.
+
+    :raises OutputError: for a folder, another special file, or a missing parent folder.
+    """
+    name = f'{option} {path}' if option else str(path)
+    if str(path) == '-':
+        return Path('-'), True
+    target = Path(os.path.realpath(path))
+    try:
+        mode = target.stat().st_mode
+    except FileNotFoundError:
+        if not target.parent.is_dir():
+            raise OutputError(f'{name}: folder does not exist ({target.parent})') from None
+        return target, False
+    except OSError as error:
+        raise OutputError(f'{name}: {error.strerror or error}') from None
+    if stat.S_ISREG(mode):
+        return target, False
+    if stat.S_ISFIFO(mode) or stat.S_ISCHR(mode):
+        return target, True
+    if stat.S_ISDIR(mode):
+        raise OutputError(f'{name}: is a folder, expected a file')
+    raise OutputError(f'{name}: not a regular file, FIFO or character device')
+
+
+@contextlib.contextmanager
+def atomic_output(path: PathLike, *, mode: str = 'w', newline: str = '',
+                  option: str = '') -> Iterator[IO]:
+    """
+    Open a temporary file for ``path``; it replaces ``path`` when the block succeeds.
+
+    :param path: the final file name, ``-`` for standard output. Its folder must exist.
+    :param mode: ``'w'`` for text (UTF-8) or ``'wb'`` for bytes.
+    :param newline: passed to :func:`open` for text mode (``''`` suits the csv module).
+    :param option: the command-line option of the output, for error messages.
+    :raises OutputError: when the output cannot be created (naming the option and path).
+    """
+    target, direct = output_target(path, option=option)
+    name = f'{option} {path}' if option else str(path)
+    # Direct outputs are staged in the temporary folder, and copied once complete.
+    folder = Path(tempfile.gettempdir()) if direct else target.parent
+    try:
+        handle, temporary = tempfile.mkstemp(dir=folder, prefix=f'.{target.name}.',
+                                             suffix='.tmp')
+    except OSError as error:
+        raise OutputError(f'{name}: cannot write: {error.strerror or error}') from None
+    try:
+        if 'b' in mode:
+            stream = os.fdopen(handle, mode)
+        else:
+            stream = os.fdopen(handle, mode, encoding='utf-8', newline=newline)
+        with stream:
+            yield stream
+            stream.flush()
+            os.fsync(stream.fileno())
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(temporary)
+        raise
+
+    def commit() -> None:
+        if direct:
+            _copy_into(temporary, target, name)
+        else:
+            os.chmod(temporary, 0o644)
+            os.replace(temporary, target)
+
+    def abort() -> None:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(temporary)
+    _finish(commit, abort)
+
+
+def _copy_into(temporary: str, target: Path, name: str) -> None:
+    """Write a complete temporary file into a FIFO, a device or standard output."""
+    try:
+        with open(temporary, 'rb') as source:
+            if str(target) == '-':
+                sys.stdout.flush()
+                shutil.copyfileobj(source, sys.stdout.buffer)
+                sys.stdout.buffer.flush()
+            else:
+                with open(target, 'wb') as sink:
+                    shutil.copyfileobj(source, sink)
+    except OSError as error:
+        raise OutputError(f'{name}: cannot write: {error.strerror or error}') from None
+
+
+def publish_folder(temporary: Path, target: Path, *, cleanup: Path) -> None:
+    """
+    Rename a complete temporary folder to ``target``, which must not exist.
+
+    It happens now, or at the end of the enclosing :func:`all_or_nothing` block;
+    ``cleanup`` is removed either way.
+    """
+    def commit() -> None:
+        if target.exists():
+            raise OutputError(f'{target}: already exists')
+        temporary.rename(target)
+
+    def abort() -> None:
+        shutil.rmtree(cleanup, ignore_errors=True)
+    _finish(commit, abort)
+
+
+def _resolved(path: PathLike) -> Path:
+    return Path(os.path.realpath(path))
+
+
+def check_distinct(inputs: Sequence[Tuple[str, Optional[PathLike]]],
+                   outputs: Sequence[Tuple[str, Optional[PathLike]]], *,
+                   folders: Sequence[Tuple[str, Optional[PathLike]]] = ()) -> None:
+    """
+    Refuse outputs that would overwrite an input or each other, through symlinks too.
+
+    :param inputs: ``(option, path)`` of every input; a folder input (a bag) owns
+        everything inside it. None entries are skipped.
+    :param outputs: ``(option, path)`` of every output file; ``-`` is standard output,
+        which two outputs cannot share.
+    :param folders: ``(option, path)`` of outputs that are whole new folders (a bag): they
+        own everything inside them, like folder inputs.
+    :raises OutputError: one line naming the output and what it collides with.
+    """
+    claimed: List[Tuple[str, PathLike, Path, bool]] = []
+    stdout_taken: Optional[str] = None
+    entries = [(option, path, False) for option, path in outputs]
+    entries += [(option, path, True) for option, path in folders]
+    for option, path, is_folder in entries:
+        if path is None:
+            continue
+        if str(path) == '-':
+            if stdout_taken is not None:
+                raise OutputError(f'{option} -: standard output is already {stdout_taken}')
+            stdout_taken = option
+            continue
+        target = _resolved(path)
+        for in_option, in_path in inputs:
+            if in_path is None or str(in_path) == '-':
+                continue
+            source = _resolved(in_path)
+            if target == source or source in target.parents:
+                raise OutputError(f'{option} {path} would overwrite the input '
+                                  f'{in_option} {in_path}'.replace('  ', ' '))
+        for other_option, other_path, other, other_is_folder in claimed:
+            if (target == other or (other_is_folder and other in target.parents)
+                    or (is_folder and target in other.parents)):
+                raise OutputError(f'{option} {path} and {other_option} {other_path} are '
+                                  'the same output')
+        claimed.append((option, path, target, is_folder))
+
+
+def output_folder(path: PathLike, *, option: str = '') -> Path:
+    """
+    Create the folder ``path`` for output files if it is missing; return it.
+
+    Inside :func:`all_or_nothing`, a folder created here is removed again (when still
+    empty) if the block fails, so a failed command leaves not even an empty folder.
+
+    :raises OutputError: when it cannot be created, or exists and is not a folder.
+    """
+    folder = Path(os.path.realpath(path))
+    name = f'{option} {path}' if option else str(path)
+    if folder.is_dir():
+        return folder
+    if folder.exists():
+        raise OutputError(f'{name}: exists and is not a folder')
+    missing = [folder] + [parent for parent in folder.parents if not parent.exists()]
+    try:
+        folder.mkdir(parents=True)
+    except OSError as error:
+        raise OutputError(f'{name}: cannot create folder: {error.strerror or error}') from None
+
+    def remove_if_empty() -> None:
+        for created in missing:
+            with contextlib.suppress(OSError):
+                created.rmdir()
+    transaction = _ACTIVE.get()
+    if transaction is not None:
+        transaction.aborts.append(remove_if_empty)
+        transaction.commits.append(lambda: missing.clear())
+    return folder
