@@ -15,7 +15,8 @@ from typing import Dict, Optional, TextIO, Union
 
 from .bags.progress import progress_bar
 from .bags.reader import (
-    feed_samples, find_topics, iter_records, jazzy_typestore, open_bag, ReadStats)
+    feed_samples, find_topics, guarded_messages, iter_records, jazzy_typestore, open_bag,
+    ReadStats)
 from .bags.writer import diagnostic_array, float64, open_bag_writer
 from .core.atomic import atomic_output
 from .core.config import ModelConfig
@@ -99,7 +100,7 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         if bar is not None:
             stack.callback(bar.close)
         if out is not None:
-            _copy_other_topics(reader, topics, out)
+            _copy_other_topics(reader, topics, out, path)
         state = _ReplayState(estimator, stream, out, summary, period)
         stats = ReadStats({})
         if out is None and bar is None:
@@ -129,14 +130,14 @@ def _as_cdr(reader, raw: bytes, msgtype: str) -> bytes:
     return jazzy_typestore().serialize_cdr(reader.deserialize(raw, msgtype), msgtype)
 
 
-def _copy_other_topics(reader, topics, out) -> None:
+def _copy_other_topics(reader, topics, out, path) -> None:
     """Copy the input bag's other topics (those the estimator does not read) unchanged."""
     used = {c.id for c in topics.connections()}
     others = [c for c in reader.connections if c.id not in used
               and c.msgtype in jazzy_typestore().types]
     if not others:
         return
-    for connection, log_ns, raw in reader.messages(connections=others):
+    for connection, log_ns, raw in guarded_messages(reader, path, others):
         out.write_raw(connection.topic, connection.msgtype, log_ns,
                       _as_cdr(reader, raw, connection.msgtype))
 

@@ -13,13 +13,18 @@ from dataclasses import dataclass
 import functools
 import math
 from pathlib import Path
+import sqlite3
 import struct
 from typing import (
     Any, Callable, Dict, Iterator, List, Mapping, NamedTuple, Optional, Sequence, Tuple, Union)
+import zlib
 
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
-from rosbags.typesys import get_typestore, Stores
+from rosbags.rosbag1 import ReaderError as Rosbag1ReaderError
+from rosbags.rosbag2 import ReaderError as Rosbag2ReaderError
+from rosbags.serde import SerdeError
+from rosbags.typesys import get_typestore, Stores, TypesysError
 from rosbags.typesys.store import Typestore
 import yaml
 
@@ -96,9 +101,7 @@ def open_bag(path: Union[str, Path]) -> Iterator[AnyReader]:
             raise BagError(f'{path}: not a rosbag2 folder (no metadata.yaml)')
     try:
         reader = _open_any_reader(path)
-    except AnyReaderError as error:
-        raise BagError(f'{path}: cannot open bag: {_one_line(error)}') from None
-    except (OSError, ValueError, KeyError, IndexError, struct.error) as error:
+    except BAG_ERRORS as error:
         raise BagError(f'{path}: cannot open bag: {_one_line(error)}') from None
     try:
         yield reader
@@ -257,9 +260,28 @@ class ReadStats:
 
 
 #: What a field decoder or the generic deserialiser raises on a malformed message.
-_DECODE_ERRORS = (struct.error, ValueError, IndexError, AssertionError, TypeError, KeyError)
-#: What rosbags raises on a truncated or corrupt bag while reading.
-_READ_ERRORS = (AnyReaderError, OSError, ValueError, KeyError, IndexError)
+_DECODE_ERRORS = (struct.error, ValueError, IndexError, AssertionError, TypeError, KeyError,
+                  AnyReaderError, SerdeError, OverflowError, MemoryError, RecursionError)
+#: What rosbags raises, or lets through from the layers below it, on a truncated or damaged
+#: bag: its own errors, and what a corrupt length, offset or compressed chunk causes in the
+#: standard library (a length of 2^60 bytes is a MemoryError or an OverflowError).
+BAG_ERRORS = (AnyReaderError, Rosbag1ReaderError, Rosbag2ReaderError, SerdeError,
+              TypesysError, OSError, ValueError, KeyError, IndexError, struct.error,
+              OverflowError, MemoryError, EOFError, AssertionError, RecursionError,
+              zlib.error, sqlite3.Error)
+
+
+def guarded_messages(reader: AnyReader, path: Union[str, Path],
+                     connections: Sequence[Connection]) -> Iterator[Tuple[Connection, int, Any]]:
+    """
+    Yield ``reader.messages(connections=...)``; a damaged bag ends in one BagError.
+
+    :raises BagError: naming the bag, when it turns out truncated or corrupt while reading.
+    """
+    try:
+        yield from reader.messages(connections=connections)
+    except BAG_ERRORS as error:
+        raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
 
 
 def _kinds(topics: FlightTopics) -> Dict[int, str]:
@@ -328,18 +350,10 @@ def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
                 sample = None
                 undecodable += 1
             yield kind, sample, connection, timestamp, raw
-    except _READ_ERRORS as error:
+    except BAG_ERRORS as error:
         raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
     finally:
         _add_stats(stats, counts, undecodable)
-
-
-class _HandlerError(Exception):
-    """Carries an exception raised by a sample handler through the read-error handling."""
-
-    def __init__(self, error: BaseException) -> None:
-        super().__init__(str(error))
-        self.error = error
 
 
 def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path],
@@ -364,8 +378,16 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
              for cid, (kind, decode, generic) in _decoders(reader, topics).items()}
     counts: Dict[str, int] = dict.fromkeys((entry[0] for entry in table.values()), 0)
     undecodable = 0
+    messages = reader.messages(connections=topics.connections())
     try:
-        for connection, timestamp, raw in reader.messages(connections=topics.connections()):
+        while True:
+            # Only the reading is guarded: a handler's exception propagates unchanged.
+            try:
+                connection, timestamp, raw = next(messages)
+            except StopIteration:
+                break
+            except BAG_ERRORS as error:
+                raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
             kind, decode, generic, handler = table[connection.id]
             received = timestamp * 1e-9
             try:
@@ -378,14 +400,7 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
                 continue
             counts[kind] += 1
             if handler is not None:
-                try:
-                    handler(sample)
-                except Exception as error:  # re-raised unchanged below
-                    raise _HandlerError(error) from error
-    except _HandlerError as wrapped:
-        raise wrapped.error from None
-    except _READ_ERRORS as error:
-        raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
+                handler(sample)
     finally:
         _add_stats(stats, counts, undecodable)
 

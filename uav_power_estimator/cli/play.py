@@ -1,16 +1,21 @@
 """``uav-power play``: publish a bag's messages over DDS at recorded timing."""
 
 import argparse
+from dataclasses import dataclass
 import importlib
 from pathlib import Path
 import time
 from typing import Any, Dict, List, Optional, Tuple
 
 from .common import UsageError
-from ..bags.reader import BagError, jazzy_typestore, open_bag
+from ..bags.reader import BagError, guarded_messages, jazzy_typestore, open_bag
 
 #: How long, at most, play waits at the end for reliable subscribers to acknowledge.
 ACK_TIMEOUT_S = 5.0
+#: Bounds of --rate: beyond them the timing means nothing (and sleeps would overflow).
+MIN_RATE, MAX_RATE = 1e-3, 1e4
+#: The longest --wait and --max-gap, in seconds.
+MAX_WAIT_S = 3600.0
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -25,6 +30,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--duration', type=float, default=None, metavar='S',
                         help='stop after S seconds of wall time')
     parser.add_argument('--topics', nargs='+', metavar='TOPIC', help='only these topics')
+    parser.add_argument('--max-gap', type=float, default=10.0, metavar='S',
+                        help='play a log-time gap longer than S seconds as S (default 10)')
     parser.add_argument('--wait', type=float, default=3.0, metavar='S',
                         help='wait up to S seconds for every topic to have a subscriber '
                              'before the first message (default 3)')
@@ -40,16 +47,37 @@ def message_class(msgtype: str) -> type:
         raise UsageError(f'message type {msgtype} is not installed') from None
 
 
+@dataclass
+class PlayCounts:
+    """
+    What ``play`` did.
+
+    :ivar published: messages published.
+    :ivar undecodable: messages that could not be decoded, skipped.
+    :ivar gaps_cut: log-time gaps longer than the limit, shortened to it.
+    """
+
+    published: int = 0
+    undecodable: int = 0
+    gaps_cut: int = 0
+
+
 def play(bag: Path, *, rate: float = 1.0, loop: bool = False,
          duration: Optional[float] = None, topics: Optional[List[str]] = None,
-         wait_s: float = 3.0) -> int:
-    """Publish the bag; return the number of messages published."""
+         wait_s: float = 3.0, max_gap_s: float = 10.0) -> PlayCounts:
+    """
+    Publish the bag at its log timing scaled by ``rate``; return what was published.
+
+    A gap of log time longer than ``max_gap_s`` (a clock jump, a pause in recording) is
+    played as ``max_gap_s``, and log time that goes back as no wait at all, so that no bag
+    can hold play for longer than its messages take.
+    """
     import rclpy
     from rclpy.duration import Duration
     from rclpy.serialization import deserialize_message
     rclpy.init()
     node = rclpy.create_node('uav_power_play')
-    published = 0
+    counts = PlayCounts()
     started = time.monotonic()
     publishers: Dict[int, Tuple[Any, type]] = {}
     try:
@@ -72,23 +100,33 @@ def play(bag: Path, *, rate: float = 1.0, loop: bool = False,
             time.sleep(0.2)
             started = time.monotonic()  # --duration counts from the first message
             while True:
-                first = None
+                previous: Optional[int] = None
+                log_s = 0.0  # log time since the lap's first message, gaps cut
                 lap = time.monotonic()
-                for connection, log_ns, raw in reader.messages(connections=connections):
-                    first = log_ns if first is None else first
-                    due = lap + (log_ns - first) * 1e-9 / rate
-                    delay = due - time.monotonic()
+                for connection, log_ns, raw in guarded_messages(reader, bag, connections):
+                    gap = 0.0 if previous is None else max((log_ns - previous) * 1e-9, 0.0)
+                    previous = log_ns
+                    if gap > max_gap_s:
+                        gap = max_gap_s
+                        counts.gaps_cut += 1
+                    log_s += gap
+                    delay = lap + log_s / rate - time.monotonic()
                     if delay > 0:
                         time.sleep(delay)
                     if duration is not None and time.monotonic() - started > duration:
-                        return published
+                        return counts
                     publisher, cls = publishers[connection.id]
-                    data = raw if reader.is2 else jazzy_typestore().serialize_cdr(
-                        reader.deserialize(raw, connection.msgtype), connection.msgtype)
-                    publisher.publish(deserialize_message(bytes(data), cls))
-                    published += 1
+                    try:
+                        data = raw if reader.is2 else jazzy_typestore().serialize_cdr(
+                            reader.deserialize(raw, connection.msgtype), connection.msgtype)
+                        message = deserialize_message(bytes(data), cls)
+                    except Exception:  # noqa: B902  (rclpy raises RMWError; skip, count)
+                        counts.undecodable += 1
+                        continue
+                    publisher.publish(message)
+                    counts.published += 1
                 if not loop:
-                    return published
+                    return counts
     finally:
         # Reliable subscribers get what was published before the publishers go away.
         for publisher, _cls in publishers.values():
@@ -99,13 +137,18 @@ def play(bag: Path, *, rate: float = 1.0, loop: bool = False,
 
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power play``; return the exit code."""
-    if not args.rate > 0:
-        raise UsageError('--rate must be > 0')
-    if args.duration is not None and not args.duration > 0:
-        raise UsageError('--duration must be > 0')
-    if not 0.0 <= args.wait <= 3600.0:
-        raise UsageError('--wait must be between 0 and 3600 s')
-    count = play(Path(args.bag), rate=args.rate, loop=args.loop, duration=args.duration,
-                 topics=args.topics, wait_s=args.wait)
-    print(f'published {count} messages from {args.bag}')
+    if not MIN_RATE <= args.rate <= MAX_RATE:
+        raise UsageError(f'--rate must be between {MIN_RATE:g} and {MAX_RATE:g}')
+    if args.duration is not None and not 0 < args.duration <= MAX_WAIT_S * 24:
+        raise UsageError(f'--duration must be > 0 and at most {MAX_WAIT_S * 24:g} s')
+    if not 0 < args.max_gap <= MAX_WAIT_S:
+        raise UsageError(f'--max-gap must be > 0 and at most {MAX_WAIT_S:g} s')
+    if not 0.0 <= args.wait <= MAX_WAIT_S:
+        raise UsageError(f'--wait must be between 0 and {MAX_WAIT_S:g} s')
+    counts = play(Path(args.bag), rate=args.rate, loop=args.loop, duration=args.duration,
+                  topics=args.topics, wait_s=args.wait, max_gap_s=args.max_gap)
+    notes = ''.join(f', {count} {what}' for count, what in (
+        (counts.undecodable, 'undecodable skipped'),
+        (counts.gaps_cut, f'log-time gaps cut to {args.max_gap:g} s')) if count)
+    print(f'published {counts.published} messages from {args.bag}{notes}')
     return 0

@@ -7,7 +7,8 @@ import sys
 from .common import add_params_arguments, add_topic_arguments, flight_config, UsageError
 from ..bags.reader import BagError
 from ..core.atomic import all_or_nothing, check_distinct, output_target
-from ..replay import replay_bag
+from ..core.errors import InputError
+from ..replay import replay_bag, ReplaySummary
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -46,6 +47,10 @@ def run(args: argparse.Namespace) -> int:
         summary = replay_bag(bag, config, args.csv, bag_out=args.bag_out,
                              storage=args.storage, velocity_topic=args.velocity_topic,
                              battery_topic=args.battery_topic, wind_topic=args.wind_topic)
+        if summary.rows == 0:  # nothing is written
+            read = sum(summary.messages.values())
+            raise InputError(f'{bag}: no battery message gave a row ({read} messages read'
+                             f'{_reasons(summary)}, {summary.undecodable} undecodable)')
     rejected = sum(summary.rejected.values())
     energy_error = (abs(summary.predicted_energy_j - summary.measured_energy_j)
                     / summary.measured_energy_j * 100.0 if summary.measured_energy_j > 0
@@ -54,7 +59,16 @@ def run(args: argparse.Namespace) -> int:
           f'rows, measured > half the prediction): power MAPE {summary.mape_pct:.2f} %, '
           f'energy {summary.measured_energy_j / 3600:.2f} Wh measured, '
           f'{summary.predicted_energy_j / 3600:.2f} Wh predicted ({energy_error:.2f} %); '
-          f'{rejected} rejected, {summary.undecodable} undecodable'
+          f'{rejected} rejected{_reasons(summary)}, {summary.undecodable} undecodable'
           + (f'; bag written to {args.bag_out}' if args.bag_out else ''),
           file=sys.stderr if args.csv == '-' else sys.stdout)
     return 0
+
+
+def _reasons(summary: ReplaySummary) -> str:
+    """Return `` (reason count, ...)`` of the rejected samples, or ''."""
+    counts = {reason: count for reason, count in summary.rejected.items() if count}
+    if not counts:
+        return ''
+    return ' (' + ', '.join(f'{reason} {count}' for reason, count in sorted(counts.items())
+                            ) + ')'

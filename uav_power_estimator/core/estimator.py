@@ -350,8 +350,7 @@ class Estimator:
             reason = 'non_finite'
         elif sample.stamp_s <= 0.0:
             reason = 'zero_stamp'
-        elif math.sqrt(sample.x ** 2 + sample.y ** 2 + sample.z ** 2) > \
-                self.settings.max_speed_mps:
+        elif math.hypot(sample.x, sample.y, sample.z) > self.settings.max_speed_mps:
             reason = 'absurd_speed'
         elif self._wind is not None and sample.stamp_s <= self._wind.stamp_s:
             reason = 'out_of_order'
