@@ -128,7 +128,9 @@ def main() -> int:
 
     samples = concatenate([flights[f].select(metric_mask(flights[f])) for f in fit_set])
     base = config_from_mapping(base_values, source=str(BASE))
-    options = FitOptions(variant=base.vertical_variant)
+    # The published protocol fits with the paper's plain least squares (uav-power fit's
+    # default is the robust soft_l1 loss).
+    options = FitOptions(variant=base.vertical_variant, loss='linear')
     regimes_fit = calibrate(samples, base, options=options, write='regimes')
     generic_fit = calibrate(samples, base, options=options, write='generic')
     print(f'fitted on {len(samples)} samples in {time.perf_counter() - started:.0f} s')

@@ -14,7 +14,10 @@ from ..bags.flight_data import FlightData, read_flight
 from ..core.atomic import (
     all_or_nothing, atomic_output, check_distinct, output_folder, output_target)
 from ..core.config import config_from_mapping, read_parameter_file
-from ..core.dataset import airborne_mask, concatenate, Thresholds, without_dropouts
+from ..core.dataset import (
+    airborne_mask, concatenate, OUTLIER_ROBUST_SD, Thresholds, without_dropouts,
+    without_outliers)
+from ..core.fitting_options import FitOptions
 from ..core.power_model import PowerModel
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
 
@@ -51,8 +54,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--vertical-only-speed', type=float,
                         default=Thresholds.vertical_only_speed_mps,
                         help='ascent/descent: horizontal speed below this, m/s (default 1)')
-    parser.add_argument('--loss', choices=('linear', 'soft_l1', 'huber'), default='linear',
-                        help='least-squares loss (default linear, as the paper)')
+    parser.add_argument('--loss', choices=('linear', 'soft_l1', 'huber'),
+                        default=FitOptions.loss,
+                        help=f'least-squares loss (default {FitOptions.loss}, robust to '
+                             'outliers; linear is the paper\'s plain least squares)')
+    parser.add_argument('--outlier-sd', type=float, default=OUTLIER_ROBUST_SD, metavar='K',
+                        help='airborne samples whose power lies more than K robust standard '
+                             'deviations (1.4826 MAD) from the flight\'s median are left out '
+                             f'(default {OUTLIER_ROBUST_SD:g}; 0 keeps all)')
     parser.add_argument('--max-fit-samples', type=int, default=5000, metavar='N',
                         help='each least-squares fit uses at most N samples, evenly spaced '
                              '(metrics use all); 0 = all (default 5000)')
@@ -88,6 +97,7 @@ def run(args: argparse.Namespace) -> int:
     for value, option in ((args.min_height, '--min-height'),
                           (args.ground_power_fraction, '--ground-power-fraction'),
                           (args.dropout_fraction, '--dropout-fraction'),
+                          (args.outlier_sd, '--outlier-sd'),
                           (args.hover_speed, '--hover-speed'),
                           (args.level_speed, '--level-speed'),
                           (args.vertical_only_speed, '--vertical-only-speed')):
@@ -108,12 +118,17 @@ def run(args: argparse.Namespace) -> int:
                              ground_power_fraction=args.ground_power_fraction)
         in_air = int(mask.sum())
         mask = without_dropouts(flight.samples, mask, fraction=args.dropout_fraction)
+        dropouts = in_air - int(mask.sum())
+        kept = without_outliers(flight.samples, mask, robust_sd=args.outlier_sd)
+        outliers = int(mask.sum()) - int(kept.sum())
+        mask = kept
         flights.append(flight)
         airborne.append(flight.samples.select(mask))
         how = (f'height > {args.min_height:g} m' if flight.has_pose
                else f'power > {args.ground_power_fraction:g} x hover ({hover:.0f} W)')
         print(f'{bag}: {len(flight.samples)} samples, {in_air} airborne ({how}), '
-              f'{in_air - int(mask.sum())} current dropouts left out', file=sys.stderr)
+              f'{dropouts} current dropouts and {outliers} outliers left out',
+              file=sys.stderr)
     samples = concatenate(airborne)
     if len(samples) == 0:
         raise UsageError('no airborne samples in the bags')
@@ -121,7 +136,6 @@ def run(args: argparse.Namespace) -> int:
     thresholds = Thresholds(args.hover_speed, args.level_speed, args.vertical_only_speed)
     # scipy.optimize takes 0.4 s to import: only ``fit`` pays for it.
     from ..core.calibration import calibrate
-    from ..core.fitting import FitOptions
     options = FitOptions(variant=base.vertical_variant, loss=args.loss,
                          max_samples=args.max_fit_samples)
     result = calibrate(samples, base, options=options, thresholds=thresholds,
@@ -132,7 +146,8 @@ def run(args: argparse.Namespace) -> int:
                              for f, a in zip(flights, airborne)]
     result.report['ground_exclusion'] = {'min_height_m': args.min_height,
                                          'ground_power_fraction': args.ground_power_fraction,
-                                         'dropout_fraction': args.dropout_fraction}
+                                         'dropout_fraction': args.dropout_fraction,
+                                         'outlier_robust_sd': args.outlier_sd}
     values = dict(base_values, **_overrides(args))
     values.update(result.values)
     values['airframe.payload_kg'] = base_values.get('airframe.payload_kg', 0.0)

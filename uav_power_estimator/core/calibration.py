@@ -14,6 +14,7 @@ from .coefficients import Coefficients, coefficients_from_airframe
 from .config import ModelConfig
 from .dataset import AlignedFlight, classify, regime_counts, REGIME_NAMES, Thresholds
 from .energy import optimal_speeds
+from .errors import FitError
 from .fitting import (
     BIN_WIDTH, binned_metrics, coefficient_dict, fit_forward, fit_generic, fit_liu2017,
     fit_vertical, FitOptions, liu_dict, predict_proposed, ProposedCoefficients, summarise)
@@ -185,6 +186,9 @@ def calibrate(samples: AlignedFlight, config: ModelConfig, *,
         chosen_name = 'regimes'
     liu_written = liu['generic'] or config.liu2017
 
+    plausibility = check_hover_plausible(
+        samples.select(regimes == 'hover'),
+        lambda part: proposed_prediction(chosen, part))
     values = _values(chosen, liu_written, options.variant)
     model = PowerModel(chosen.forward if chosen is per_regime else chosen.ascent,
                        variant=options.variant, descent=chosen.descent)
@@ -206,10 +210,44 @@ def calibrate(samples: AlignedFlight, config: ModelConfig, *,
         'loss': options.loss,
         'reference_weight_n': start.reference_weight_n,
         'written_coefficients': chosen_name,
+        'plausibility': plausibility,
         'regimes': report_regimes,
         'optimal_speeds': optimal,
     }
     return Calibration(report, values, chosen, liu_written)
+
+
+#: The band around the data's own median hover power that a written model's hover
+#: prediction must stay in: a fit outside it is refused, and nothing is written.
+HOVER_PLAUSIBLE_BAND = (0.8, 1.25)
+
+
+def check_hover_plausible(hover: AlignedFlight, predict) -> Dict[str, Any]:
+    """
+    Refuse coefficients whose hover power leaves :data:`HOVER_PLAUSIBLE_BAND` of the data.
+
+    The median of the predicted power over the hover samples is set against the median of
+    their measured power. Without hover samples the check cannot be made, and the report
+    says so.
+
+    :param hover: the airborne samples classified as hover.
+    :param predict: the written model's prediction for a set of samples.
+    :returns: the report's ``plausibility`` entry.
+    :raises FitError: when the predicted hover power is outside the band.
+    """
+    low, high = HOVER_PLAUSIBLE_BAND
+    if len(hover) == 0:
+        return {'checked': False, 'reason': 'no hover samples'}
+    measured = float(np.median(hover.measured_power_w))
+    predicted = float(np.median(predict(hover)))
+    entry = {'checked': True, 'hover_measured_median_w': measured,
+             'hover_predicted_median_w': predicted, 'band': [low, high]}
+    if not (measured > 0 and low * measured <= predicted <= high * measured):
+        raise FitError(f'the fitted model predicts {predicted:.0f} W of hover where the '
+                       f'flights hovered at {measured:.0f} W (median), outside {low:g} to '
+                       f'{high:g} x: refused, nothing written (outliers in the current? see '
+                       '--outlier-sd and --loss)')
+    return entry
 
 
 def _rmse(predicted: np.ndarray, samples: AlignedFlight) -> float:

@@ -143,6 +143,36 @@ def without_dropouts(flight: AlignedFlight, mask: NDArray[np.bool_], *,
     return mask & (flight.measured_power_w > fraction * median)
 
 
+#: Robust standard deviations (1.4826 MAD) beyond which a measured power is an outlier.
+OUTLIER_ROBUST_SD = 10.0
+
+
+def without_outliers(flight: AlignedFlight, mask: NDArray[np.bool_], *,
+                     robust_sd: float = OUTLIER_ROBUST_SD) -> NDArray[np.bool_]:
+    """
+    Return ``mask`` less the samples whose measured power is far outside the flight's own.
+
+    Far outside: more than ``robust_sd`` robust standard deviations (1.4826 times the
+    median absolute deviation over ``mask``) from the median. A current sensor's spike
+    (900 A for an instant, still under ``estimator.max_current_a``) is tens of robust
+    standard deviations out; a climb or a fast cruise, which the models must fit, stays
+    within a few. ``robust_sd`` 0 keeps every sample.
+
+    :param flight: one flight's aligned samples.
+    :param mask: the samples in the air.
+    :param robust_sd: the threshold in robust standard deviations.
+    """
+    mask = np.asarray(mask, dtype=bool)
+    if robust_sd <= 0.0 or np.count_nonzero(mask) < 3:
+        return mask
+    power = flight.measured_power_w
+    median = float(np.median(power[mask]))
+    spread = 1.4826 * float(np.median(np.abs(power[mask] - median)))
+    if not spread > 0.0:
+        return mask
+    return mask & (np.abs(power - median) <= robust_sd * spread)
+
+
 def airborne_mask(flight: AlignedFlight, *, hover_power_w: float,
                   min_height_m: float = 1.0, ground_power_fraction: float = 0.5
                   ) -> NDArray[np.bool_]:

@@ -17,7 +17,7 @@ constant baseline, or that predicts powers outside a plausible band, is refused.
 """
 
 from dataclasses import asdict, dataclass, field, replace
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,6 +25,7 @@ from scipy.optimize import least_squares
 
 from .coefficients import Coefficients, scale_to_weight
 from .dataset import AlignedFlight, speed_bins
+from .fitting_options import FitOptions
 from .liu2017 import liu2017_power, liu2017_power_and_angle, Liu2017Coefficients
 from .power_model import PowerModel
 
@@ -32,33 +33,6 @@ FloatArray = NDArray[np.float64]
 
 #: Bin widths of the binned metrics, as in the paper: 1 m/s horizontal, 0.5 m/s vertical.
 BIN_WIDTH = {'forward': 1.0, 'ascent': 0.5, 'descent': 0.5}
-
-
-@dataclass(frozen=True)
-class FitOptions:
-    """
-    Options of the fits.
-
-    :ivar variant: ``paper`` or ``continuous`` vertical model.
-    :ivar loss: least_squares loss: ``linear`` (plain least squares, as the paper),
-        ``soft_l1`` or ``huber`` (robust to gusts).
-    :ivar min_samples: fewer samples leave a regime unfitted.
-    :ivar min_bins: fewer distinct speed bins leave a regime unfitted.
-    :ivar min_bin_samples: bins with fewer samples are left out of the binned metrics.
-    :ivar liu_regularisation: weight of the pull of Liu's log-coefficients to the base.
-    :ivar max_samples: each least-squares fit uses at most this many samples, evenly spaced
-        over the data in log order (0 = all). The metrics are always computed on all
-        samples. A few thousand samples pin 4 to 8 coefficients to far within their
-        spread between flights; least squares costs grow with the sample count.
-    """
-
-    variant: str = 'continuous'
-    loss: str = 'linear'
-    min_samples: int = 30
-    min_bins: int = 3
-    min_bin_samples: int = 5
-    liu_regularisation: float = 0.05
-    max_samples: int = 0
 
 
 def fit_subset(samples: AlignedFlight, options: FitOptions) -> AlignedFlight:
@@ -151,13 +125,37 @@ def _identifiable(speed: FloatArray, width: float, options: FitOptions) -> str:
     return ''
 
 
-def _solve(residuals, x0: FloatArray, lower: FloatArray, upper: FloatArray,
-           loss: str, f_scale: float) -> Tuple[FloatArray, float]:
+class _Solution(NamedTuple):
+    """One least-squares solve: the solution, its cost, standard errors, and a failure."""
+
+    x: FloatArray
+    cost: float
+    errors: List[float]
+    failure: str
+
+
+#: The most function evaluations of one least-squares solve.
+MAX_EVALUATIONS = 2000
+
+
+def _solve(residuals: Callable[[FloatArray], FloatArray], x0: FloatArray, lower: FloatArray,
+           upper: FloatArray, loss: str, f_scale: float) -> _Solution:
+    """
+    Solve one bounded least-squares problem.
+
+    ``failure`` is ``''`` when least_squares converged, else why not: it stopped at
+    :data:`MAX_EVALUATIONS` (status 0) or failed (status -1). A caller never uses such a
+    solution: the regime keeps its base coefficients, and the report says why.
+    """
     x0 = np.clip(x0, lower + 1e-12 * np.abs(lower) + 1e-12, upper - 1e-12 * np.abs(upper))
     scale = np.maximum(np.abs(x0), 1e-3)
     result = least_squares(residuals, x0, bounds=(lower, upper), loss=loss, f_scale=f_scale,
-                           x_scale=scale, max_nfev=2000)
-    return result.x, float(np.sum(result.fun ** 2)), standard_errors(result.jac, result.fun)
+                           x_scale=scale, max_nfev=MAX_EVALUATIONS)
+    failure = '' if result.status > 0 else (
+        f'least squares did not converge (status {result.status}: '
+        f'{" ".join(str(result.message).split())})')
+    return _Solution(result.x, float(np.sum(result.fun ** 2)),
+                     standard_errors(result.jac, result.fun), failure)
 
 
 def standard_errors(jacobian: FloatArray, residuals: FloatArray) -> List[float]:
@@ -238,16 +236,21 @@ def fit_forward(samples: AlignedFlight, start: ProposedCoefficients, options: Fi
 
     lower = np.array([0.0, 0.0, 0.0, 0.05, 0.0])
     upper = np.array([10 * hover, 100.0, 10 * hover, 2000.0, 10.0])
-    best = (None, np.inf, [])
+    best: Optional[_Solution] = None
+    failure = ''
     for c4 in (base.c4, base.c4 / 4, base.c4 * 4, 10.0, 40.0):
         x0 = np.array([share * hover, max(base.c2, 0.01), (1 - share) * hover,
                        np.clip(c4, 0.1, 1000.0), max(base.c5, 1e-3)])
-        x, cost, errors = _solve(residuals, x0, lower, upper, options.loss, 0.05 * hover)
-        if cost < best[1]:
-            best = (x, cost, errors)
-    fitted = _forward_part(best[0], base)
-    return _accept(fitted, residuals(best[0]) + measured, measured,
-                   dict(zip(('c1', 'c2', 'c3', 'c4', 'c5'), best[2])))
+        solution = _solve(residuals, x0, lower, upper, options.loss, 0.05 * hover)
+        if solution.failure:
+            failure = solution.failure
+        elif best is None or solution.cost < best.cost:
+            best = solution
+    if best is None:
+        return RegimeFit(None, failure)
+    fitted = _forward_part(best.x, base)
+    return _accept(fitted, residuals(best.x) + measured, measured,
+                   dict(zip(('c1', 'c2', 'c3', 'c4', 'c5'), best.errors)))
 
 
 def _accept(fitted: Coefficients, predicted: FloatArray, measured: FloatArray,
@@ -294,7 +297,9 @@ def fit_vertical(samples: AlignedFlight, start: ProposedCoefficients, options: F
     upper = np.array([10 * hover, 4.0 * weight_half, 50.0, 100.0])
     x0 = np.array([hover, np.clip(base.c7, lower[1], upper[1]), max(base.c8, 1e-3),
                    np.clip(base.c9, 1e-2, 50.0)])
-    x, _, errors = _solve(residuals, x0, lower, upper, options.loss, 0.05 * hover)
+    x, _, errors, failure = _solve(residuals, x0, lower, upper, options.loss, 0.05 * hover)
+    if failure:
+        return RegimeFit(None, failure)
     fitted = _vertical_part(x, base)
     top = float(speed.max())
     if descent and top >= np.sqrt(fitted.c7 / max(fitted.c8, 1e-12)):
@@ -311,8 +316,10 @@ def fit_vertical(samples: AlignedFlight, start: ProposedCoefficients, options: F
         lower_u = np.array([lower[0], lower[1], 0.0, lower[3]])
         upper_u = np.array([upper[0], upper[1], 0.98, upper[3]])
         z0 = np.array([x[0], x[1], 0.9, x[3]])
-        z, _, errors_u = _solve(residuals_u, z0, lower_u, upper_u, options.loss,
-                                0.05 * hover)
+        z, _, errors_u, failure = _solve(residuals_u, z0, lower_u, upper_u, options.loss,
+                                         0.05 * hover)
+        if failure:
+            return RegimeFit(None, failure)
         x = constrained(z)
         # Standard error of C8 from that of u, at the fitted C7 (first order).
         errors = [errors_u[0], errors_u[1], errors_u[2] * z[1] * scale, errors_u[3]]
@@ -345,7 +352,9 @@ def fit_generic(samples: AlignedFlight, start: ProposedCoefficients, options: Fi
                       100.0])
     x0 = np.array([f.c1, max(f.c2, 0.01), f.c3, f.c4, max(f.c5, 1e-3),
                    np.clip(a.c7, lower[5], upper[5]), max(a.c8, 1e-3), np.clip(a.c9, 0.01, 50)])
-    x, _, errors = _solve(residuals, x0, lower, upper, options.loss, 0.05 * hover)
+    x, _, errors, failure = _solve(residuals, x0, lower, upper, options.loss, 0.05 * hover)
+    if failure:
+        return RegimeFit(None, failure)
     return _accept(unpack(x), residuals(x) + measured, measured,
                    dict(zip(('c1', 'c2', 'c3', 'c4', 'c5', 'c7', 'c8', 'c9'), errors)))
 
@@ -388,6 +397,9 @@ def fit_liu2017(samples: AlignedFlight, base: Liu2017Coefficients, options: FitO
     result = least_squares(residuals, np.clip(start, lower + 1e-9, upper - 1e-9),
                            bounds=(lower, upper), loss=options.loss, f_scale=0.05 * scale,
                            max_nfev=3000)
+    if result.status <= 0:
+        return None, (f'least squares did not converge (status {result.status}: '
+                      f'{" ".join(str(result.message).split())})')
     fitted = coefficients(result.x)
     predicted = liu2017_power(fitted, weight, h, v)
     if not _plausible(predicted, measured):
