@@ -57,10 +57,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--loss', choices=('linear', 'soft_l1', 'huber'),
                         default=FitOptions.loss,
                         help=f'least-squares loss (default {FitOptions.loss}, robust to '
-                             'outliers; linear is the paper\'s plain least squares)')
+                             'outliers; linear is the plain least squares of the paper)')
     parser.add_argument('--outlier-sd', type=float, default=OUTLIER_ROBUST_SD, metavar='K',
                         help='airborne samples whose power lies more than K robust standard '
-                             'deviations (1.4826 MAD) from the flight\'s median are left out '
+                             'deviations (1.4826 MAD) from the median of the flight are left '
+                             'out '
                              f'(default {OUTLIER_ROBUST_SD:g}; 0 keeps all)')
     parser.add_argument('--max-fit-samples', type=int, default=5000, metavar='N',
                         help='each least-squares fit uses at most N samples, evenly spaced '
