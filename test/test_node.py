@@ -267,6 +267,13 @@ def test_runtime_payload_with_the_fitted_airframe(repo_root):
         loaded = PowerModel.from_config(load_config(path, ['airframe.payload_kg=0.5']))
         assert after == pytest.approx(loaded.power(6.0, 0.0)[0], rel=1e-9)
         assert after > before
+        # A coefficient update is validated as a fit is: no impossible hover power.
+        results = _set_parameters(tester, node, model__forward__c3=0.0)
+        assert not results[0].successful
+        assert 'fitted hover power' in results[0].reason
+        unchanged = _send(tester, 'power/predicted',
+                          lambda dt: twist(t0 + 2.0 + dt, 6.0, 0.0, 0.0))
+        assert unchanged == pytest.approx(after, rel=1e-12)
     finally:
         tester.destroy()
         node.destroy_node()

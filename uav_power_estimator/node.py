@@ -152,12 +152,14 @@ class PowerEstimatorNode(Node):
                 continue
         return values
 
-    def _config_from_parameters(self, changes: Dict[str, Any]) -> ModelConfig:
+    def _config_from_parameters(self, changes: Dict[str, Any], *, log: bool = True
+                                ) -> ModelConfig:
         values = self._current_values()
         values.update(changes)
         config = config_from_mapping(values, source=f'node {self.get_fully_qualified_name()}')
-        for warning in config.warnings:
-            self.get_logger().warning(warning)
+        if log:  # once per update: when it applies, not when it is only validated
+            for warning in config.warnings:
+                self.get_logger().warning(warning)
         return config
 
     def _validate_update(self, parameters: List[Parameter]) -> SetParametersResult:
@@ -165,7 +167,7 @@ class PowerEstimatorNode(Node):
         if not changes:
             return SetParametersResult(successful=True)
         try:
-            self._config_from_parameters(changes)
+            self._config_from_parameters(changes, log=False)
         except ParameterError as error:
             return SetParametersResult(successful=False, reason=str(error))
         return SetParametersResult(successful=True)

@@ -33,15 +33,19 @@ class _Transaction:
 
     def __init__(self) -> None:
         self.commits: List[Callable[[], None]] = []
+        self.direct: List[Callable[[], None]] = []
         self.aborts: List[Callable[[], None]] = []
 
-    def stage(self, commit: Callable[[], None], abort: Callable[[], None]) -> None:
-        self.commits.append(commit)
+    def stage(self, commit: Callable[[], None], abort: Callable[[], None], *,
+              direct: bool = False) -> None:
+        (self.direct if direct else self.commits).append(commit)
         self.aborts.append(abort)
 
     def commit(self) -> None:
+        # Writes into FIFOs, devices and stdout can fail (a full device, a closed pipe):
+        # they go first, so that such a failure leaves no renamed file behind.
         try:
-            for commit in self.commits:
+            for commit in self.direct + self.commits:
                 commit()
         finally:
             self.abort()  # whatever is left over: temporary files of failed commits
@@ -51,6 +55,7 @@ class _Transaction:
             with contextlib.suppress(OSError):
                 abort()
         self.commits.clear()
+        self.direct.clear()
         self.aborts.clear()
 
 
@@ -78,7 +83,8 @@ def all_or_nothing() -> Iterator[None]:
     transaction.commit()
 
 
-def _finish(commit: Callable[[], None], abort: Callable[[], None]) -> None:
+def _finish(commit: Callable[[], None], abort: Callable[[], None], *,
+            direct: bool = False) -> None:
     """Commit now, or at the end of the enclosing :func:`all_or_nothing` block."""
     transaction = _ACTIVE.get()
     if transaction is None:
@@ -88,7 +94,7 @@ def _finish(commit: Callable[[], None], abort: Callable[[], None]) -> None:
             with contextlib.suppress(OSError):
                 abort()
     else:
-        transaction.stage(commit, abort)
+        transaction.stage(commit, abort, direct=direct)
 
 
 def output_target(path: PathLike, *, option: str = '') -> Tuple[Path, bool]:
@@ -167,7 +173,7 @@ def atomic_output(path: PathLike, *, mode: str = 'w', newline: str = '',
     def abort() -> None:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(temporary)
-    _finish(commit, abort)
+    _finish(commit, abort, direct=direct)
 
 
 def _copy_into(temporary: str, target: Path, name: str) -> None:

@@ -8,6 +8,7 @@ such as ROS parameters), so that one file means the same everywhere.
 
 from dataclasses import dataclass, field
 import difflib
+import math
 from pathlib import Path
 import re
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
@@ -265,12 +266,31 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
                        extra=extra, warnings=tuple(warnings), source=source)
 
 
+#: Fitted hover power over the ideal induced power W^1.5 / sqrt(2 n rho A) of momentum
+#: theory: electrical hover power is the ideal over (figure of merit x drive efficiency),
+#: a product below 1 and, for real multi-rotors, above 1/8. The shipped Matrice 100 file
+#: is at 1.94.
+HOVER_TO_IDEAL_BAND = (1.0, 8.0)
+
+
 def _fitted(checked: Mapping[str, Scalar], airframe: Airframe, where: str
             ) -> FittedCoefficients:
     forward = [float(checked[f'model.forward.c{i}']) for i in range(1, 6)]
     if forward[0] + forward[2] <= 0.0:
         raise ParameterError(f'{where}model.coefficients is fitted but model.forward.c1 + '
                              'model.forward.c3 (the hover power) is 0')
+    reference = (float(checked['model.reference_weight_n'])
+                 or airframe.mass_kg * airframe.gravity_mps2)
+    # The same test a fit passes: a hover power the airframe can physically have.
+    ideal = reference ** 1.5 / math.sqrt(2.0 * airframe.rotors * airframe.air_density_kgpm3
+                                         * airframe.rotor_disc_area_m2)
+    low, high = HOVER_TO_IDEAL_BAND
+    hover = forward[0] + forward[2]
+    if not low * ideal <= hover <= high * ideal:
+        raise ParameterError(
+            f'{where}model.forward.c1 + model.forward.c3, the fitted hover power, is '
+            f'{hover:.1f} W: outside {low:g} to {high:g} x the ideal induced power of the '
+            f'airframe ({ideal:.1f} W at {reference:.1f} N); not a power it can hover on')
     sets = []
     for regime in ('ascent', 'descent'):
         vertical = [float(checked[f'model.{regime}.c{i}']) for i in range(6, 10)]
@@ -278,8 +298,6 @@ def _fitted(checked: Mapping[str, Scalar], airframe: Airframe, where: str
             raise ParameterError(f'{where}model.coefficients is fitted but '
                                  f'model.{regime}.c7 (W / 2) is 0')
         sets.append(Coefficients(*forward, *vertical))
-    reference = (float(checked['model.reference_weight_n'])
-                 or airframe.mass_kg * airframe.gravity_mps2)
     return FittedCoefficients(forward=sets[0], ascent=sets[0], descent=sets[1],
                               reference_weight_n=reference)
 

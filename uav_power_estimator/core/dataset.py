@@ -143,8 +143,11 @@ def without_dropouts(flight: AlignedFlight, mask: NDArray[np.bool_], *,
     return mask & (flight.measured_power_w > fraction * median)
 
 
-#: Robust standard deviations (1.4826 MAD) beyond which a measured power is an outlier.
+#: Robust standard deviations (1.4826 MAD) beyond which a measured power is an outlier...
 OUTLIER_ROBUST_SD = 10.0
+#: ... when it is also beyond this factor of the median, up or down: no regime of a
+#: multi-rotor draws 2.5 times its median power (the fits' plausible band ends at 3 x).
+OUTLIER_MEDIAN_FACTOR = 2.5
 
 
 def without_outliers(flight: AlignedFlight, mask: NDArray[np.bool_], *,
@@ -152,11 +155,13 @@ def without_outliers(flight: AlignedFlight, mask: NDArray[np.bool_], *,
     """
     Return ``mask`` less the samples whose measured power is far outside the flight's own.
 
-    Far outside: more than ``robust_sd`` robust standard deviations (1.4826 times the
-    median absolute deviation over ``mask``) from the median. A current sensor's spike
-    (900 A for an instant, still under ``estimator.max_current_a``) is tens of robust
-    standard deviations out; a climb or a fast cruise, which the models must fit, stays
-    within a few. ``robust_sd`` 0 keeps every sample.
+    Far outside means both: more than ``robust_sd`` robust standard deviations (1.4826
+    times the median absolute deviation over ``mask``) from the median, and more than
+    :data:`OUTLIER_MEDIAN_FACTOR` times the median, or less than the median over it. A
+    current sensor's spike (900 A for an instant, still under
+    ``estimator.max_current_a``) is both; a climb or a fast cruise, which the models must
+    fit, is neither, even in a flight so clean that its spread is a watt or two.
+    ``robust_sd`` 0 keeps every sample.
 
     :param flight: one flight's aligned samples.
     :param mask: the samples in the air.
@@ -168,9 +173,12 @@ def without_outliers(flight: AlignedFlight, mask: NDArray[np.bool_], *,
     power = flight.measured_power_w
     median = float(np.median(power[mask]))
     spread = 1.4826 * float(np.median(np.abs(power[mask] - median)))
-    if not spread > 0.0:
+    if not median > 0.0:
         return mask
-    return mask & (np.abs(power - median) <= robust_sd * spread)
+    far = np.abs(power - median) > robust_sd * spread
+    implausible = ((power > OUTLIER_MEDIAN_FACTOR * median)
+                   | (power < median / OUTLIER_MEDIAN_FACTOR))
+    return mask & ~(far & implausible)
 
 
 def airborne_mask(flight: AlignedFlight, *, hover_power_w: float,
