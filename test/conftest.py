@@ -48,9 +48,17 @@ _LOCK, DOMAIN_BLOCK = _claim_block()
 _next_domain = [DOMAIN_BLOCK[0]]
 os.environ['ROS_DOMAIN_ID'] = str(DOMAIN_BLOCK[0])
 
+from hypothesis import settings  # noqa: E402
 import pytest  # noqa: E402
 
 from uav_power_estimator.core.config import load_config, ModelConfig  # noqa: E402
+
+# The property tests draw the same examples on every run (derandomize), so that the suite
+# never fails by chance; `--hypothesis-profile explore` draws new ones, and
+# benchmarks/fuzz.py throws random damage at every command.
+settings.register_profile('default', derandomize=True, database=None)
+settings.register_profile('explore', derandomize=False, max_examples=2000)
+settings.load_profile('default')
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG_DIR = REPO / 'config'

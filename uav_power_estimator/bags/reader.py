@@ -11,6 +11,7 @@ whatever the bag's length.
 import contextlib
 from dataclasses import dataclass
 import functools
+import importlib
 import math
 from pathlib import Path
 import sqlite3
@@ -57,6 +58,8 @@ _LITTLE_ENDIAN_CDR = 0x0100
 _new_tuple = tuple.__new__
 _VEC3 = struct.Struct('<3d')
 _BATTERY = struct.Struct('<7f')
+_UINT32 = struct.Struct('<I')
+_SHORT = 'message shorter than its type'
 
 
 class BagError(InputError):
@@ -177,7 +180,7 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
     return FlightTopics(velocity, battery, pose, wind)
 
 
-class _OtherEncoding(Exception):
+class OtherEncoding(Exception):
     """The message is not little-endian CDR (encapsulation 0x0001): decode it generically."""
 
 
@@ -185,7 +188,7 @@ def _header(raw: memoryview) -> Tuple[float, int]:
     """Return (stamp in s, payload offset after the header) of little-endian CDR."""
     encapsulation, sec, nanosec, length = _HEAD.unpack_from(raw)
     if encapsulation != _LITTLE_ENDIAN_CDR:
-        raise _OtherEncoding
+        raise OtherEncoding
     return sec + nanosec * 1e-9, 16 + length
 
 
@@ -199,32 +202,59 @@ def decode_velocity(raw: memoryview, received_s: float) -> VelocitySample:
     # frame_id length.
     encapsulation, sec, nanosec, length = _HEAD.unpack_from(raw)
     if encapsulation != _LITTLE_ENDIAN_CDR:
-        raise _OtherEncoding
+        raise OtherEncoding
     offset = 16 + length
-    x, y, z = _VEC3.unpack_from(raw, offset + (4 - offset) % 8)
+    start = offset + (4 - offset) % 8
+    if len(raw) < start + 48:  # linear and angular: a shorter message is damaged
+        raise struct.error(_SHORT)
+    x, y, z = _VEC3.unpack_from(raw, start)
     return _new_tuple(VelocitySample, (sec + nanosec * 1e-9, x, y, z, received_s))
 
 
 def decode_battery(raw: memoryview, received_s: float) -> BatterySample:
     """Decode a BatteryState's stamp and seven float fields from little-endian CDR."""
     stamp, offset = _header(raw)
+    start = _aligned(offset, 4)
     voltage, _temperature, current, charge, capacity, design, percentage = \
-        _BATTERY.unpack_from(raw, _aligned(offset, 4))
+        _BATTERY.unpack_from(raw, start)
+    if len(raw) < _battery_end(raw, start + 28):
+        raise struct.error(_SHORT)
     return BatterySample(stamp, voltage, current, charge, capacity, design, percentage,
                          received_s)
+
+
+def _battery_end(raw: memoryview, offset: int) -> int:
+    """
+    Return where a BatteryState ends, from the offset after its seven floats.
+
+    Four single bytes (status, health, technology, present), two float32 sequences and two
+    strings follow, each with a uint32 length: so a truncated message is caught here, as
+    rosbags' deserialiser would catch it.
+    """
+    offset += 4
+    for item in (4, 4, 1, 1):  # cell_voltage, cell_temperature, location, serial_number
+        (count,) = _UINT32.unpack_from(raw, _aligned(offset, 4))
+        offset = _aligned(offset, 4) + 4 + item * count
+    return offset
 
 
 def decode_pose(raw: memoryview, received_s: float) -> PoseSample:
     """Decode a PoseStamped's stamp and position z from little-endian CDR."""
     stamp, offset = _header(raw)
-    _x, _y, z = _VEC3.unpack_from(raw, _aligned(offset, 8))
+    start = _aligned(offset, 8)
+    if len(raw) < start + 56:  # position and orientation
+        raise struct.error(_SHORT)
+    _x, _y, z = _VEC3.unpack_from(raw, start)
     return PoseSample(stamp, z, received_s)
 
 
 def decode_wind(raw: memoryview, received_s: float) -> WindSample:
     """Decode a Vector3Stamped wind estimate from little-endian CDR."""
     stamp, offset = _header(raw)
-    x, y, z = _VEC3.unpack_from(raw, _aligned(offset, 8))
+    start = _aligned(offset, 8)
+    if len(raw) < start + 24:
+        raise struct.error(_SHORT)
+    x, y, z = _VEC3.unpack_from(raw, start)
     return WindSample(stamp, x, y, z, received_s)
 
 
@@ -260,15 +290,31 @@ class ReadStats:
 
 
 #: What a field decoder or the generic deserialiser raises on a malformed message.
-_DECODE_ERRORS = (struct.error, ValueError, IndexError, AssertionError, TypeError, KeyError,
-                  AnyReaderError, SerdeError, OverflowError, MemoryError, RecursionError)
+DECODE_ERRORS = (struct.error, ValueError, IndexError, AssertionError, TypeError, KeyError,
+                 AnyReaderError, SerdeError, OverflowError, MemoryError, RecursionError)
+
+
+def _optional_errors(*names: Tuple[str, str]) -> Tuple[type, ...]:
+    """Return the exception classes of the storage libraries that are installed."""
+    found = []
+    for module, name in names:
+        try:
+            found.append(getattr(importlib.import_module(module), name))
+        except (ImportError, AttributeError):
+            continue
+    return tuple(found)
+
+
 #: What rosbags raises, or lets through from the layers below it, on a truncated or damaged
 #: bag: its own errors, and what a corrupt length, offset or compressed chunk causes in the
 #: standard library (a length of 2^60 bytes is a MemoryError or an OverflowError).
-BAG_ERRORS = (AnyReaderError, Rosbag1ReaderError, Rosbag2ReaderError, SerdeError,
-              TypesysError, OSError, ValueError, KeyError, IndexError, struct.error,
-              OverflowError, MemoryError, EOFError, AssertionError, RecursionError,
-              zlib.error, sqlite3.Error)
+BAG_ERRORS: Tuple[type, ...] = (
+    AnyReaderError, Rosbag1ReaderError, Rosbag2ReaderError, SerdeError, TypesysError,
+    OSError, ValueError, KeyError, IndexError, struct.error, OverflowError, MemoryError,
+    EOFError, AssertionError, RecursionError, zlib.error, sqlite3.Error,
+    RuntimeError,  # lz4's error on a damaged compressed chunk
+    *_optional_errors(('apsw', 'Error'), ('compression.zstd', 'ZstdError'),
+                      ('backports.zstd', 'ZstdError')))
 
 
 def guarded_messages(reader: AnyReader, path: Union[str, Path],
@@ -300,7 +346,7 @@ def _decoders(reader: AnyReader, topics: FlightTopics
     Return ``(kind, decode, generic)`` for each chosen connection id.
 
     ``decode(raw, received_s)`` is the field decoder above for rosbag2, which raises
-    ``_OtherEncoding`` on anything but little-endian CDR; ``generic`` goes through rosbags'
+    ``OtherEncoding`` on anything but little-endian CDR; ``generic`` goes through rosbags'
     deserialiser, and is ``decode`` itself for ROS 1 bags.
     """
     msgtypes = {c.id: c.msgtype for c in topics.connections()}
@@ -343,10 +389,10 @@ def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
             try:
                 try:
                     sample = decode(raw, received)
-                except _OtherEncoding:
+                except OtherEncoding:
                     sample = generic(raw, received)
                 counts[kind] += 1
-            except _DECODE_ERRORS:
+            except DECODE_ERRORS:
                 sample = None
                 undecodable += 1
             yield kind, sample, connection, timestamp, raw
@@ -393,9 +439,9 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
             try:
                 try:
                     sample = decode(raw, received)
-                except _OtherEncoding:
+                except OtherEncoding:
                     sample = generic(raw, received)
-            except _DECODE_ERRORS:
+            except DECODE_ERRORS:
                 undecodable += 1
                 continue
             counts[kind] += 1

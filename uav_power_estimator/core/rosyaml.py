@@ -23,7 +23,6 @@ billion laughs, no recursion.
 """
 
 from fractions import Fraction
-import json
 import math
 import re
 from typing import Any, Dict, List, Mapping, Optional, Tuple
@@ -227,17 +226,35 @@ def literal(value: Any) -> str:
             return '.nan'
         if math.isinf(value):
             return '.inf' if value > 0 else '-.inf'
+        if value != 0.0 and abs(value) < _MIN_NORMAL:
+            return value.hex()  # exact: strtod reads a decimal subnormal as a range error
         text = repr(value)
         return text if any(c in text for c in '.en') else text + '.0'
     if isinstance(value, (list, tuple)):
         return '[' + ', '.join(literal(item) for item in value) + ']'
-    return json.dumps(str(value), ensure_ascii=False)
+    return _quoted(str(value))
+
+
+def _quoted(text: str) -> str:
+    """Return ``text`` as a YAML double-quoted scalar, every non-printable escaped."""
+    out = []
+    for char in text:
+        code = ord(char)
+        if 0x20 <= code < 0x7f and char not in '"\\':
+            out.append(char)
+        elif code < 0x100:
+            out.append(f'\\x{code:02x}')
+        elif code < 0x10000:
+            out.append(f'\\u{code:04x}')
+        else:
+            out.append(f'\\U{code:08x}')
+    return '"' + ''.join(out) + '"'
 
 
 def dump_sections(sections: List[Tuple[str, Mapping[str, Any]]]) -> str:
     """Return a parameter file of ``(node name, flat values)`` sections in literal form."""
     lines: List[str] = []
     for node, values in sections:
-        lines += [f'{json.dumps(node)}:', '  ros__parameters:']
-        lines += [f'    {json.dumps(name)}: {literal(value)}' for name, value in values.items()]
+        lines += [f'{_quoted(node)}:', '  ros__parameters:']
+        lines += [f'    {_quoted(name)}: {literal(value)}' for name, value in values.items()]
     return '\n'.join(lines) + '\n'
