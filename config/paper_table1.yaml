@@ -48,7 +48,7 @@
       max_descent_speed_mps: 3.0
     model:
       # Vertical flight model [paper | continuous] (continuous). paper: eqs. (N), (O),
-      # (A4) as printed, which jump by W/2 sqrt(2W/(n rho A)) (63.3 W here) as the
+      # (A4) as printed, which jump by W/2 sqrt(2W/(n rho A)) (docs/models.md) as the
       # vertical speed leaves 0; continuous: the same curves less that double count.
       vertical_variant: paper
     liu2017:

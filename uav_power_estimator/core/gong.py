@@ -1,8 +1,8 @@
 """
 The closed-form power models of Gong, Huang, Jia and Dai for multi-rotor UAVs.
 
-Each function cites the equation label of the paper's LaTeX source
-(``shared/paper/gong_multirotor_power_models.tex``): (A), (B), (C) for a single rotor,
+Each function cites the equation label of the paper (Gong, Huang, Jia and Dai, "Modelling
+Power Consumptions for Multi-rotor UAVs"): (A), (B), (C) for a single rotor,
 (E), (F) for hover, (I), (J) for forward flight, (L) to (O) for vertical flight and
 (A1) to (A4), (B5) for generic 3-D flight. All speeds are in m/s, powers in W, and every
 function accepts numpy arrays (broadcasting) as well as floats.
@@ -218,7 +218,8 @@ def vertical_jump(airframe: Airframe) -> float:
 
     (N) and (O) tend to P_mh + this as V -> 0 instead of P_mh, because (C) adds the ideal
     induced power (T/2) sqrt(2T/(rho A)) of each rotor to a hover power that holds it.
-    With Table 1 (n = 4) it is 63.2 W. The ``continuous`` variant subtracts it.
+    Its size with Table 1 is stated in docs/models.md. The ``continuous`` variant
+    subtracts it.
     """
     af = airframe
     w = af.weight_n

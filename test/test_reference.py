@@ -1,0 +1,17 @@
+"""The generated documentation is never stale."""
+
+from uav_power_estimator.reference import render_parameter_reference
+
+
+def test_the_parameter_reference_is_generated_from_the_table(repo_root):
+    path = repo_root / 'docs' / 'parameter_reference.md'
+    assert path.read_text(encoding='utf-8') == render_parameter_reference(), (
+        f'{path} is stale: python -m uav_power_estimator.reference {path}')
+
+
+def test_the_front_page_stays_a_front_page(repo_root):
+    text = (repo_root / 'README.md').read_text(encoding='utf-8')
+    assert len(text) < 10_000, f'README.md is {len(text)} characters'
+    for link in ('docs/models.md', 'docs/evaluation.md', 'docs/node.md', 'docs/cli.md',
+                 'docs/benchmarks.md', 'docs/parameter_reference.md'):
+        assert link in text and (repo_root / link).is_file(), link
