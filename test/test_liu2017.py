@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from uav_power_estimator.core.liu2017 import (
-    angle_of_attack, liu2017_power, liu2017_power_and_angle, liu2017_thrust,
+    angle_of_attack, liu2017_power, liu2017_power_and_angle,
     Liu2017Coefficients)
 
 LIU = Liu2017Coefficients()
@@ -34,7 +34,6 @@ def test_hover_value():
     w = 2.0 * 9.80665
     expected = LIU.k1 * w ** 1.5 / LIU.k2 + LIU.c2 * w ** 1.5
     assert float(liu2017_power(LIU, w, 0.0, 0.0)) == pytest.approx(expected, rel=1e-12)
-    assert float(liu2017_thrust(LIU, w, 0.0)) == pytest.approx(w)
 
 
 @pytest.mark.parametrize('v, v_vert', [(3.0, 0.0), (10.0, 1.5), (15.0, -2.0), (7.0, 4.0)])

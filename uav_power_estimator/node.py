@@ -39,8 +39,6 @@ _TYPES = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
           str: Parameter.Type.STRING, bool: Parameter.Type.BOOL}
 _LEVELS = {'OK': DiagnosticStatus.OK, 'WARN': DiagnosticStatus.WARN,
            'ERROR': DiagnosticStatus.ERROR, 'STALE': DiagnosticStatus.STALE}
-#: Parameters that only apply at start-up.
-_READ_ONLY = ('sensor_qos_reliability',)
 
 
 def descriptor_for(spec: ParameterSpec) -> ParameterDescriptor:
@@ -50,7 +48,7 @@ def descriptor_for(spec: ParameterSpec) -> ParameterDescriptor:
     descriptor = ParameterDescriptor(
         name=spec.name, type=_TYPES[spec.kind].value,
         description=f'{spec.description}{unit} ({default})',
-        read_only=spec.name in _READ_ONLY)
+        read_only=spec.read_only)
     if spec.choices:
         descriptor.additional_constraints = f'one of: {", ".join(spec.choices)}'
     if spec.kind is float and spec.minimum is not None and spec.maximum is not None:

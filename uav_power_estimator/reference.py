@@ -6,7 +6,7 @@ suite fails when the file in the repository differs from what the table generate
 """
 
 import sys
-from typing import List, Optional
+from typing import List, Optional, Sequence
 
 from .core.atomic import atomic_output
 from .core.parameters import ESTIMATOR_PARAMETERS, PARAMETERS, ParameterSpec
@@ -39,13 +39,15 @@ def _default(spec: ParameterSpec) -> str:
     return f'`{spec.default}`' if spec.kind is str else repr(spec.default)
 
 
-def _table(specs) -> List[str]:
-    rows = ['| key | type | unit | default | range | meaning |',
-            '| --- | --- | --- | --- | --- | --- |']
+def _table(specs: Sequence[ParameterSpec]) -> List[str]:
+    rows = ['| key | paper | type | unit | default | range | meaning |',
+            '| --- | --- | --- | --- | --- | --- | --- |']
     for spec in specs:
-        meaning = spec.description.replace('|', '\\\\|')
-        rows.append(f'| `{spec.name}` | {spec.kind.__name__} | {spec.unit or "-"} | '
-                    f'{_default(spec)} | {_range(spec)} | {meaning} |')
+        meaning = spec.description.replace('|', r'\|')
+        if spec.read_only:
+            meaning += ' (read-only in the node)'
+        rows.append(f'| `{spec.name}` | {spec.paper_symbol} | {spec.kind.__name__} | '
+                    f'{spec.unit or "-"} | {_default(spec)} | {_range(spec)} | {meaning} |')
     return rows
 
 

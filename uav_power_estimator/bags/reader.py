@@ -504,11 +504,3 @@ def bag_payload_kg(path: Union[str, Path]) -> Optional[float]:
     if not math.isfinite(value):
         raise BagError(f'{path}: metadata {PAYLOAD_KEY} {text!r} is not a number')
     return value
-
-
-def bag_paths(paths: Sequence[str]) -> List[Path]:
-    """Return the given bag paths as Path objects, in order, without duplicates."""
-    seen: Dict[Path, None] = {}
-    for text in paths:
-        seen.setdefault(Path(text), None)
-    return list(seen)

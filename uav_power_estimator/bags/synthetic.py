@@ -15,10 +15,11 @@ import numpy as np
 
 from .writer import battery_state, open_bag_writer, pose_stamped, twist_stamped
 from ..core.power_model import PowerModel
+from ..topics import MAVROS_BATTERY, MAVROS_POSE, MAVROS_VELOCITY
 
-VELOCITY_TOPIC = '/mavros/local_position/velocity_local'
-BATTERY_TOPIC = '/mavros/battery'
-POSE_TOPIC = '/mavros/local_position/pose'
+VELOCITY_TOPIC = MAVROS_VELOCITY
+BATTERY_TOPIC = MAVROS_BATTERY
+POSE_TOPIC = MAVROS_POSE
 
 
 @dataclass(frozen=True)

@@ -26,10 +26,10 @@ from typing import Dict, IO, List, Optional
 from .common import UsageError
 from ..bags.reader import bag_payload_kg
 from ..core.evaluation import in_the_air
+from ..topics import MAVROS_BATTERY, MAVROS_VELOCITY
 
 #: The mavros topics of the sample bags (``uav-power import-cmu``).
-VELOCITY_TOPIC = '/mavros/local_position/velocity_local'
-BATTERY_TOPIC = '/mavros/battery'
+VELOCITY_TOPIC, BATTERY_TOPIC = MAVROS_VELOCITY, MAVROS_BATTERY
 LOCAL_DDS = {'FASTDDS_BUILTIN_TRANSPORTS': 'SHM', 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
 
 

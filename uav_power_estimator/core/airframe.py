@@ -3,6 +3,8 @@
 from dataclasses import dataclass, replace
 import math
 
+from .parameters import default_of
+
 
 @dataclass(frozen=True)
 class Airframe:
@@ -42,13 +44,13 @@ class Airframe:
     thrust_coefficient: float
     fuselage_flat_plate_area_horizontal_m2: float
     fuselage_flat_plate_area_vertical_m2: float
-    payload_kg: float = 0.0
-    gravity_mps2: float = 9.80665
-    rotor_radius_m: float = 0.0
-    hover_induced_velocity_mps: float = 0.0
-    max_forward_speed_mps: float = 15.0
-    max_ascent_speed_mps: float = 6.0
-    max_descent_speed_mps: float = 3.0
+    payload_kg: float = default_of('airframe.payload_kg')
+    gravity_mps2: float = default_of('airframe.gravity_mps2')
+    rotor_radius_m: float = default_of('airframe.rotor_radius_m')
+    hover_induced_velocity_mps: float = default_of('airframe.hover_induced_velocity_mps')
+    max_forward_speed_mps: float = default_of('airframe.max_forward_speed_mps')
+    max_ascent_speed_mps: float = default_of('airframe.max_ascent_speed_mps')
+    max_descent_speed_mps: float = default_of('airframe.max_descent_speed_mps')
 
     @property
     def weight_n(self) -> float:

@@ -17,9 +17,6 @@ from .gong import max_valid_descent_speed, total_power
 FloatArray = NDArray[np.float64]
 PowerCurve = Callable[[FloatArray], FloatArray]
 
-#: Regimes for which :func:`regime_optimal_speeds` reports optimal speeds.
-OPTIMAL_REGIMES = ('forward', 'ascent', 'descent')
-
 
 def energy_per_metre(power_w: ArrayLike, speed_mps: ArrayLike) -> FloatArray:
     """Energy per metre P / |V| in J/m; NaN where the speed is 0 (undefined there)."""

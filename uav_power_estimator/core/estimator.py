@@ -44,9 +44,6 @@ MAVROS_UNKNOWN_CURRENT_A = 0.01
 MAVROS_UNKNOWN_PERCENTAGE = -0.01
 _SENTINEL_TOLERANCE = 1e-6
 
-#: Energy sources, in the order they are tried.
-ENERGY_SOURCES = ('charge', 'percentage_capacity', 'percentage_configured', 'counted')
-
 
 class VelocitySample(NamedTuple):
     """
@@ -244,7 +241,7 @@ class Estimator:
         self._kinetic_gain = float(config.values.get('model.kinetic_energy_gain', 0.0))
         self._acceleration_window_s = float(config.values.get('model.acceleration_window_s',
                                                               1.0))
-        self._lead_s = float(config.values.get('model.power_lead_s', 0.0))
+        self._lead_s = float(config.values['model.power_lead_s'])
         self._dynamic = self._kinetic_gain > 0.0 or self._lead_s > 0.0
         self._mass_kg = config.airframe.mass_kg + config.airframe.payload_kg
         # Finite, so that the fast check of add_velocity rejects an infinite speed.

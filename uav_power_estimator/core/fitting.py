@@ -48,23 +48,6 @@ def fit_subset(samples: AlignedFlight, options: FitOptions) -> AlignedFlight:
     return samples.select(np.unique(np.linspace(0, n - 1, options.max_samples).astype(int)))
 
 
-@dataclass
-class ModelFit:
-    """
-    One model fitted (or not) on one regime.
-
-    :ivar fitted: whether the coefficients come from this data.
-    :ivar reason: why not, when not fitted.
-    :ivar coefficients: name to value.
-    :ivar metrics: n_samples, mae_w, rmse_w, mape_pct, binned_mae_w, binned_rmse_w.
-    """
-
-    fitted: bool
-    reason: str = ''
-    coefficients: Dict[str, float] = field(default_factory=dict)
-    metrics: Dict[str, float] = field(default_factory=dict)
-
-
 def predict_proposed(forward: Coefficients, ascent: Coefficients, descent: Coefficients,
                      horizontal: FloatArray, vertical: FloatArray, weight_ratio: FloatArray,
                      *, variant: str) -> FloatArray:
@@ -427,7 +410,7 @@ def summarise(measured: FloatArray, predicted: FloatArray, extra: Dict[str, floa
 
 
 __all__: List[str] = [
-    'FitOptions', 'fit_subset', 'ModelFit', 'ProposedCoefficients', 'RegimeFit', 'standard_errors',
+    'FitOptions', 'fit_subset', 'ProposedCoefficients', 'RegimeFit', 'standard_errors',
     'predict_proposed', 'binned_metrics',
     'fit_forward', 'fit_vertical', 'fit_generic', 'fit_liu2017', 'coefficient_dict',
     'liu_dict', 'summarise', 'BIN_WIDTH']

@@ -19,6 +19,8 @@ from typing import Optional, Tuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .parameters import default_of
+
 FloatArray = NDArray[np.float64]
 
 
@@ -26,12 +28,12 @@ FloatArray = NDArray[np.float64]
 class Liu2017Coefficients:
     """Coefficients of the Liu 2017 model (defaults: the paper's 3DR Solo values)."""
 
-    k1: float = 0.8554
-    k2: float = 0.3051
-    c2: float = 0.3177
-    c3: float = 0.0
-    c4: float = 0.0296
-    c5: float = 0.0279
+    k1: float = default_of('liu2017.k1')
+    k2: float = default_of('liu2017.k2')
+    c2: float = default_of('liu2017.c2')
+    c3: float = default_of('liu2017.c3')
+    c4: float = default_of('liu2017.c4')
+    c5: float = default_of('liu2017.c5')
 
 
 def angle_of_attack(coefficients: Liu2017Coefficients, weight_n: ArrayLike,
@@ -60,17 +62,6 @@ def angle_of_attack(coefficients: Liu2017Coefficients, weight_n: ArrayLike,
         if done:
             break
     return alpha
-
-
-def liu2017_thrust(coefficients: Liu2017Coefficients, weight_n: ArrayLike,
-                   horizontal_speed_mps: ArrayLike) -> FloatArray:
-    """Thrust T = sqrt((W - c5 (V cos a)^2)^2 + (c4 V^2)^2), in N."""
-    c = coefficients
-    v = np.asarray(horizontal_speed_mps, dtype=np.float64)
-    alpha = angle_of_attack(c, weight_n, v)
-    lift = c.c5 * (v * np.cos(alpha)) ** 2
-    return np.sqrt((np.asarray(weight_n, dtype=np.float64) - lift) ** 2
-                   + (c.c4 * v ** 2) ** 2)
 
 
 def liu2017_power(coefficients: Liu2017Coefficients, weight_n: ArrayLike,

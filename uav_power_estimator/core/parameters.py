@@ -38,7 +38,10 @@ class ParameterSpec:
     :ivar maximum: the largest admissible value (numbers only), or None.
     :ivar exclusive_minimum: when True, ``minimum`` itself is not admissible.
     :ivar choices: the admissible values of a string parameter, or None.
-    :ivar paper_symbol: the symbol of the paper's Table 1 or text, when there is one.
+    :ivar paper_symbol: the symbol of the paper's Table 1 or text, when there is one (the
+        parameter reference shows it).
+    :ivar read_only: the node takes it at start-up only (declared read-only).
+    :ivar setting: the field of :class:`.settings.EstimatorSettings` it fills, or ``''``.
     """
 
     name: str
@@ -51,6 +54,8 @@ class ParameterSpec:
     exclusive_minimum: bool = False
     choices: Optional[Tuple[str, ...]] = None
     paper_symbol: str = ''
+    read_only: bool = False
+    setting: str = ''
 
     @property
     def required(self) -> bool:
@@ -241,68 +246,70 @@ PARAMETERS: Sequence[ParameterSpec] = (
 ESTIMATOR_PARAMETERS: Sequence[ParameterSpec] = (
     _spec('velocity_frame', str, 'enu', '',
           'world frame of the velocity input: enu (mavros velocity_local, ArduPilot) or ned',
-          choices=('enu', 'ned')),
+          choices=('enu', 'ned'), setting='velocity_frame'),
     _spec('current_sign', str, 'auto', '',
           'battery current convention: auto (discharge is the magnitude, warns once if the '
           'sign contradicts ROS), ros (negative while discharging) or positive_discharge',
-          choices=('auto', 'ros', 'positive_discharge')),
+          choices=('auto', 'ros', 'positive_discharge'), setting='current_sign'),
     _spec('use_wind', bool, False, '',
           'subtract the wind estimate (topic wind, world frame) so that the model sees '
-          'air-relative velocity'),
+          'air-relative velocity', setting='use_wind'),
     _spec('sensor_qos_reliability', str, 'best_effort', '',
           'QoS reliability of the velocity, battery and wind subscriptions (depth 5, '
-          'qos_profile_sensor_data otherwise)', choices=('best_effort', 'reliable')),
+          'qos_profile_sensor_data otherwise); node only, read at start-up',
+          choices=('best_effort', 'reliable'), read_only=True, setting='sensor_qos_reliability'),
     _spec('battery.energy_wh', float, 0.0, 'Wh',
           'energy of the full battery; used with percentage when the message has no '
           'capacity, and for counting when it has neither charge nor percentage '
-          '(0 = unknown)', minimum=0.0, maximum=1.0e6),
+          '(0 = unknown)', minimum=0.0, maximum=1.0e6, setting='battery_energy_wh'),
     _spec('battery.nominal_voltage_v', float, 0.0, 'V',
           'nominal pack voltage, to turn capacity (Ah) into energy (0 = the measured '
-          'voltage)', minimum=0.0, maximum=1000.0),
+          'voltage)', minimum=0.0, maximum=1000.0, setting='battery_nominal_voltage_v'),
     _spec('battery.reserve_fraction', float, 0.2, '',
           'fraction of the full battery energy kept in reserve, not counted as usable',
-          minimum=0.0, maximum=0.95),
+          minimum=0.0, maximum=0.95, setting='reserve_fraction'),
     _spec('battery.initial_state_of_charge', float, 1.0, '',
           'state of charge at start when energy is counted by integrating measured power',
-          minimum=0.0, maximum=1.0),
+          minimum=0.0, maximum=1.0, setting='initial_state_of_charge'),
     _spec('estimator.ratio_time_constant_s', float, 30.0, 's',
           'time constant of the smoothed measured/predicted power ratio, over the time it '
           'learns (until one has passed, the plain mean of its samples)',
-          minimum=0.0, maximum=3600.0, exclusive_minimum=True),
+          minimum=0.0, maximum=3600.0, exclusive_minimum=True, setting='ratio_time_constant_s'),
     _spec('estimator.ratio_max_vertical_speed_mps', float, 0.5, 'm/s',
           'the ratio learns in level flight only: at vertical speeds up to this',
-          minimum=0.0, maximum=100.0),
+          minimum=0.0, maximum=100.0, setting='ratio_max_vertical_speed_mps'),
     _spec('estimator.ratio_max_dynamic_fraction', float, 0.03, '',
           'the ratio learns in steady flight only: while the dynamic terms (kinetic '
           'energy, power lead) stay within this fraction of the steady power',
-          minimum=0.0, maximum=10.0),
+          minimum=0.0, maximum=10.0, setting='ratio_max_dynamic_fraction'),
     _spec('estimator.ratio_min', float, 0.5, '',
           'lowest admitted measured/predicted ratio (the correction is clamped)',
-          minimum=0.01, maximum=1.0),
+          minimum=0.01, maximum=1.0, setting='ratio_min'),
     _spec('estimator.ratio_max', float, 2.0, '',
           'highest admitted measured/predicted ratio (the correction is clamped)',
-          minimum=1.0, maximum=100.0),
+          minimum=1.0, maximum=100.0, setting='ratio_max'),
     _spec('estimator.max_speed_mps', float, 60.0, 'm/s',
           'velocity messages faster than this are rejected as absurd',
-          minimum=0.0, maximum=1000.0, exclusive_minimum=True),
+          minimum=0.0, maximum=1000.0, exclusive_minimum=True, setting='max_speed_mps'),
     _spec('estimator.max_voltage_v', float, 200.0, 'V',
           'battery messages above this voltage are rejected', minimum=0.0, maximum=10000.0,
-          exclusive_minimum=True),
+          exclusive_minimum=True, setting='max_voltage_v'),
     _spec('estimator.max_current_a', float, 1000.0, 'A',
           'battery messages with a larger current magnitude are rejected', minimum=0.0,
-          maximum=100000.0, exclusive_minimum=True),
+          maximum=100000.0, exclusive_minimum=True, setting='max_current_a'),
     _spec('estimator.stale_timeout_s', float, 2.0, 's',
           'an input with no message for this long is stale: diagnostics STALE, endurance '
-          'not updated', minimum=0.0, maximum=3600.0, exclusive_minimum=True),
+          'not updated', minimum=0.0, maximum=3600.0, exclusive_minimum=True,
+          setting='stale_timeout_s'),
     _spec('diagnostics.rate_hz', float, 1.0, 'Hz',
           'rate of the /diagnostics status', minimum=0.0, maximum=100.0,
-          exclusive_minimum=True),
+          exclusive_minimum=True, setting='diagnostics_rate_hz'),
     _spec('diagnostics.residual_warn_fraction', float, 0.3, '',
           'WARN when |measured - predicted| exceeds this fraction of predicted power',
-          minimum=0.0, maximum=100.0, exclusive_minimum=True),
+          minimum=0.0, maximum=100.0, exclusive_minimum=True, setting='residual_warn_fraction'),
     _spec('diagnostics.time_remaining_warn_s', float, 180.0, 's',
           'WARN when the remaining flight time falls below this', minimum=0.0,
-          maximum=1.0e6),
+          maximum=1.0e6, setting='time_remaining_warn_s'),
 )
 
 #: Every parameter: the models' and the estimator's.
@@ -310,3 +317,8 @@ ALL_PARAMETERS: Sequence[ParameterSpec] = tuple(PARAMETERS) + tuple(ESTIMATOR_PA
 
 #: The table keyed by name.
 PARAMETERS_BY_NAME: Mapping[str, ParameterSpec] = {p.name: p for p in ALL_PARAMETERS}
+
+
+def default_of(name: str) -> Any:
+    """Return the table's default of a parameter (the one home of every default)."""
+    return PARAMETERS_BY_NAME[name].default

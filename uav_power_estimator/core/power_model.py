@@ -47,7 +47,6 @@ class PowerModel:
         c = coefficients
         d = descent if descent is not None else coefficients
         self.coefficients = c
-        self.descent_coefficients = d
         self.variant = variant
         self._hover = c.c1 + c.c3
         self._c2, self._c3, self._c4, self._c5 = c.c2, c.c3, c.c4, c.c5

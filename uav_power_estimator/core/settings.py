@@ -1,6 +1,9 @@
 """Options of the estimator shared by the live node and the offline replay."""
 
 from dataclasses import dataclass
+from typing import Dict
+
+from .parameters import default_of, ESTIMATOR_PARAMETERS
 
 
 @dataclass(frozen=True)
@@ -31,48 +34,28 @@ class EstimatorSettings:
     :ivar time_remaining_warn_s: WARN below this remaining time.
     """
 
-    velocity_frame: str = 'enu'
-    current_sign: str = 'auto'
-    use_wind: bool = False
-    sensor_qos_reliability: str = 'best_effort'
-    battery_energy_wh: float = 0.0
-    battery_nominal_voltage_v: float = 0.0
-    reserve_fraction: float = 0.2
-    initial_state_of_charge: float = 1.0
-    ratio_time_constant_s: float = 30.0
-    ratio_max_vertical_speed_mps: float = 0.5
-    ratio_max_dynamic_fraction: float = 0.03
-    ratio_min: float = 0.5
-    ratio_max: float = 2.0
-    max_speed_mps: float = 60.0
-    max_voltage_v: float = 200.0
-    max_current_a: float = 1000.0
-    stale_timeout_s: float = 2.0
-    diagnostics_rate_hz: float = 1.0
-    residual_warn_fraction: float = 0.3
-    time_remaining_warn_s: float = 180.0
+    velocity_frame: str = default_of('velocity_frame')
+    current_sign: str = default_of('current_sign')
+    use_wind: bool = default_of('use_wind')
+    sensor_qos_reliability: str = default_of('sensor_qos_reliability')
+    battery_energy_wh: float = default_of('battery.energy_wh')
+    battery_nominal_voltage_v: float = default_of('battery.nominal_voltage_v')
+    reserve_fraction: float = default_of('battery.reserve_fraction')
+    initial_state_of_charge: float = default_of('battery.initial_state_of_charge')
+    ratio_time_constant_s: float = default_of('estimator.ratio_time_constant_s')
+    ratio_max_vertical_speed_mps: float = default_of('estimator.ratio_max_vertical_speed_mps')
+    ratio_max_dynamic_fraction: float = default_of('estimator.ratio_max_dynamic_fraction')
+    ratio_min: float = default_of('estimator.ratio_min')
+    ratio_max: float = default_of('estimator.ratio_max')
+    max_speed_mps: float = default_of('estimator.max_speed_mps')
+    max_voltage_v: float = default_of('estimator.max_voltage_v')
+    max_current_a: float = default_of('estimator.max_current_a')
+    stale_timeout_s: float = default_of('estimator.stale_timeout_s')
+    diagnostics_rate_hz: float = default_of('diagnostics.rate_hz')
+    residual_warn_fraction: float = default_of('diagnostics.residual_warn_fraction')
+    time_remaining_warn_s: float = default_of('diagnostics.time_remaining_warn_s')
 
 
-#: Parameter name of each settings field.
-SETTINGS_PARAMETER_NAMES = {
-    'velocity_frame': 'velocity_frame',
-    'current_sign': 'current_sign',
-    'use_wind': 'use_wind',
-    'sensor_qos_reliability': 'sensor_qos_reliability',
-    'battery_energy_wh': 'battery.energy_wh',
-    'battery_nominal_voltage_v': 'battery.nominal_voltage_v',
-    'reserve_fraction': 'battery.reserve_fraction',
-    'initial_state_of_charge': 'battery.initial_state_of_charge',
-    'ratio_time_constant_s': 'estimator.ratio_time_constant_s',
-    'ratio_max_vertical_speed_mps': 'estimator.ratio_max_vertical_speed_mps',
-    'ratio_max_dynamic_fraction': 'estimator.ratio_max_dynamic_fraction',
-    'ratio_min': 'estimator.ratio_min',
-    'ratio_max': 'estimator.ratio_max',
-    'max_speed_mps': 'estimator.max_speed_mps',
-    'max_voltage_v': 'estimator.max_voltage_v',
-    'max_current_a': 'estimator.max_current_a',
-    'stale_timeout_s': 'estimator.stale_timeout_s',
-    'diagnostics_rate_hz': 'diagnostics.rate_hz',
-    'residual_warn_fraction': 'diagnostics.residual_warn_fraction',
-    'time_remaining_warn_s': 'diagnostics.time_remaining_warn_s',
-}
+#: Parameter name of each settings field, from the table's ``setting`` column.
+SETTINGS_PARAMETER_NAMES: Dict[str, str] = {
+    spec.setting: spec.name for spec in ESTIMATOR_PARAMETERS if spec.setting}

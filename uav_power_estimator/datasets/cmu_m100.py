@@ -34,10 +34,11 @@ import numpy as np
 from ..bags.writer import (
     battery_state, open_bag_writer, pose_stamped, twist_stamped, vector3_stamped)
 from ..core.errors import InputError
+from ..topics import MAVROS_BATTERY, MAVROS_POSE, MAVROS_VELOCITY
 
-VELOCITY_TOPIC = '/mavros/local_position/velocity_local'
-BATTERY_TOPIC = '/mavros/battery'
-POSE_TOPIC = '/mavros/local_position/pose'
+VELOCITY_TOPIC = MAVROS_VELOCITY
+BATTERY_TOPIC = MAVROS_BATTERY
+POSE_TOPIC = MAVROS_POSE
 AIRSPEED_TOPIC = '/cmu/airspeed'
 
 #: DJI TB47D: 4500 mAh, 22.2 V nominal, 99.9 Wh.

@@ -1,0 +1,8 @@
+"""The mavros topic names the bags, the converter and the demo use: their one home."""
+
+#: Local-frame (ENU) velocity, geometry_msgs/TwistStamped.
+MAVROS_VELOCITY = '/mavros/local_position/velocity_local'
+#: Battery, sensor_msgs/BatteryState.
+MAVROS_BATTERY = '/mavros/battery'
+#: Local-frame pose, geometry_msgs/PoseStamped.
+MAVROS_POSE = '/mavros/local_position/pose'
