@@ -21,7 +21,7 @@ import shutil
 import stat
 import sys
 import tempfile
-from typing import Callable, IO, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, IO, Iterator, List, Optional, Sequence, Tuple, Union
 
 from .errors import OutputError
 
@@ -130,7 +130,7 @@ def output_target(path: PathLike, *, option: str = '') -> Tuple[Path, bool]:
 
 @contextlib.contextmanager
 def atomic_output(path: PathLike, *, mode: str = 'w', newline: str = '',
-                  option: str = '') -> Iterator[IO]:
+                  option: str = '') -> Iterator[IO[Any]]:
     """
     Open a temporary file for ``path``; it replaces ``path`` when the block succeeds.
 

@@ -6,9 +6,10 @@ This is the logic of ``uav-power fit`` without any file or bag: samples in, a re
 """
 
 from dataclasses import asdict, dataclass
-from typing import Any, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .coefficients import Coefficients, coefficients_from_airframe
 from .config import ModelConfig
@@ -20,6 +21,8 @@ from .fitting import (
     fit_vertical, FitOptions, liu_dict, predict_proposed, ProposedCoefficients, summarise)
 from .liu2017 import liu2017_power, Liu2017Coefficients
 from .power_model import PowerModel
+
+FloatArray = NDArray[np.float64]
 
 FORWARD_NAMES = ('c1', 'c2', 'c3', 'c4', 'c5')
 VERTICAL_NAMES = ('c6', 'c7', 'c8', 'c9')
@@ -65,7 +68,7 @@ def _axis(regime: str, samples: AlignedFlight) -> np.ndarray:
     return np.abs(samples.vertical_speed_mps)
 
 
-def _direction(regime: str, speed: np.ndarray):
+def _direction(regime: str, speed: FloatArray) -> Tuple[FloatArray, FloatArray]:
     zero = np.zeros_like(speed)
     if regime == 'forward':
         return speed, zero
@@ -126,7 +129,8 @@ def calibrate(samples: AlignedFlight, config: ModelConfig, *,
             curve_p = curve_l = None
             extra_p = extra_l = extra_c = {}
         else:
-            def curve_p(speed, coeffs=coeffs, name=name):
+            def curve_p(speed: FloatArray, coeffs: ProposedCoefficients = coeffs,
+                        name: str = name) -> FloatArray:
                 h, v = _direction(name, speed)
                 return predict_proposed(coeffs.forward, coeffs.ascent, coeffs.descent, h, v,
                                         np.full(speed.shape, reference_weight
@@ -134,7 +138,8 @@ def calibrate(samples: AlignedFlight, config: ModelConfig, *,
                                         variant=options.variant)
             liu_c = liu[name] or config.liu2017
 
-            def curve_l(speed, liu_c=liu_c, name=name):
+            def curve_l(speed: FloatArray, liu_c: Liu2017Coefficients = liu_c,
+                        name: str = name) -> FloatArray:
                 h, v = _direction(name, speed)
                 return liu2017_power(liu_c, reference_weight, h, v)
             axis = _axis(name, part)
@@ -143,8 +148,11 @@ def calibrate(samples: AlignedFlight, config: ModelConfig, *,
                                      options.min_bin_samples)
             extra_l = binned_metrics(axis, measured, curve_l, BIN_WIDTH[name],
                                      options.min_bin_samples)
-            extra_c = binned_metrics(axis, measured, lambda s, m=mean: np.full(s.shape, m),
-                                     BIN_WIDTH[name], options.min_bin_samples)
+
+            def curve_c(speed: FloatArray, mean: float = mean) -> FloatArray:
+                return np.full(speed.shape, mean)
+            extra_c = binned_metrics(axis, measured, curve_c, BIN_WIDTH[name],
+                                     options.min_bin_samples)
         if name == 'generic':
             names = FORWARD_NAMES + VERTICAL_NAMES
             proposed_coefficients = coefficient_dict(coeffs.ascent, names)
@@ -199,8 +207,9 @@ def calibrate(samples: AlignedFlight, config: ModelConfig, *,
             'ascent': (0.0, 1.0, af.max_ascent_speed_mps),
             'descent': (0.0, -1.0, min(af.max_descent_speed_mps,
                                        0.999 * model.max_valid_descent_speed_mps))}.items():
-        best = optimal_speeds(lambda v, h=h_unit, u=v_unit: model.power_array(h * v, u * v)[0],
-                              bound)
+        def curve(v: FloatArray, h: float = h_unit, u: float = v_unit) -> FloatArray:
+            return model.power_array(h * v, u * v)[0]
+        best = optimal_speeds(curve, bound)
         optimal[name] = asdict(best)
     report = {
         'n_samples': len(samples),
@@ -222,7 +231,8 @@ def calibrate(samples: AlignedFlight, config: ModelConfig, *,
 HOVER_PLAUSIBLE_BAND = (0.8, 1.25)
 
 
-def check_hover_plausible(hover: AlignedFlight, predict) -> Dict[str, Any]:
+def check_hover_plausible(hover: AlignedFlight,
+                          predict: Callable[[AlignedFlight], FloatArray]) -> Dict[str, Any]:
     """
     Refuse coefficients whose hover power leaves :data:`HOVER_PLAUSIBLE_BAND` of the data.
 

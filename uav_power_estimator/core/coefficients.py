@@ -13,7 +13,7 @@ In (R) and (S), 4 C8 / C9 = S_FP_perp / A and 4 C7 / C9 = 2W / (n rho A); the ju
 """
 
 from dataclasses import astuple, dataclass
-from typing import Tuple
+from typing import Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -86,10 +86,11 @@ def forward_power_fit(coefficients: Coefficients, speed_mps: ArrayLike) -> Float
             + c.c5 * v ** 3)
 
 
-def _vertical_fit(c: Coefficients, v: FloatArray, sign: ArrayLike) -> FloatArray:
+def _vertical_fit(c: Coefficients, v: FloatArray, sign: Union[float, FloatArray]) -> FloatArray:
     radicand = (1.0 + sign * 4.0 * c.c8 / c.c9) * v ** 2 + 4.0 * c.c7 / c.c9
+    root: FloatArray = np.sqrt(radicand)
     return (c.c6 + c.c7 * v + sign * c.c8 * v ** 3
-            + (c.c7 + sign * c.c8 * v ** 2) * np.sqrt(radicand))
+            + (c.c7 + sign * c.c8 * v ** 2) * root)
 
 
 def ascent_power_fit(coefficients: Coefficients, speed_mps: ArrayLike, *,

@@ -252,13 +252,18 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
     if rotors % 2:
         warnings.append(f'{where}airframe.rotors is {rotors}: the paper derives its models '
                         'for even rotor counts only')
-    airframe = Airframe(**{name.split('.', 1)[1]: value for name, value in checked.items()
-                           if name.startswith('airframe.')})
-    liu = Liu2017Coefficients(**{name.split('.', 1)[1]: value
-                                 for name, value in checked.items()
-                                 if name.startswith('liu2017.')})
-    settings = EstimatorSettings(**{field_name: checked[name] for field_name, name
-                                    in SETTINGS_PARAMETER_NAMES.items()})
+    # The values are converted to each key's kind by the table, so the fields get theirs.
+    airframe_fields: Dict[str, Any] = {name.split('.', 1)[1]: value
+                                       for name, value in checked.items()
+                                       if name.startswith('airframe.')}
+    liu_fields: Dict[str, Any] = {name.split('.', 1)[1]: value
+                                  for name, value in checked.items()
+                                  if name.startswith('liu2017.')}
+    settings_fields: Dict[str, Any] = {field_name: checked[name] for field_name, name
+                                       in SETTINGS_PARAMETER_NAMES.items()}
+    airframe = Airframe(**airframe_fields)
+    liu = Liu2017Coefficients(**liu_fields)
+    settings = EstimatorSettings(**settings_fields)
     fitted = _fitted(checked, airframe, where) if checked['model.coefficients'] == 'fitted' \
         else None
     return ModelConfig(airframe=airframe, vertical_variant=str(checked['model.vertical_variant']),

@@ -24,7 +24,7 @@ from collections import deque
 from dataclasses import dataclass, field
 import math
 import sys
-from typing import Deque, Dict, NamedTuple, Optional, Tuple
+from typing import Deque, Dict, List, NamedTuple, Optional, Tuple
 
 from .config import ModelConfig
 from .energy import optimal_speeds
@@ -219,7 +219,7 @@ class Estimator:
         self._known_energy: Optional[Tuple[float, float]] = None
         self._history: Deque[Tuple[float, float, float, float, float]] = deque()
         self._sign_warned = False
-        self.warnings: list = []
+        self.warnings: List[str] = []
         self.reconfigure(config)
 
     # --- configuration ----------------------------------------------------------------

@@ -17,7 +17,7 @@ constant baseline, or that predicts powers outside a plausible band, is refused.
 """
 
 from dataclasses import asdict, dataclass, field, replace
-from typing import Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Literal, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -75,7 +75,8 @@ def _metrics(measured: FloatArray, predicted: FloatArray) -> Dict[str, float]:
     }
 
 
-def binned_metrics(speed: FloatArray, measured: FloatArray, curve, width: float,
+def binned_metrics(speed: FloatArray, measured: FloatArray,
+                   curve: Callable[[FloatArray], FloatArray], width: float,
                    min_samples: int) -> Dict[str, float]:
     """
     MAE and RMSE of a curve against the per-bin medians of measured power (Table 2).
@@ -121,6 +122,21 @@ class _Solution(NamedTuple):
 MAX_EVALUATIONS = 2000
 
 
+#: The losses of least_squares the fits offer.
+LOSSES = ('linear', 'soft_l1', 'huber')
+
+
+def _loss(name: str) -> Literal['linear', 'soft_l1', 'huber']:
+    """Return a loss name as least_squares types it; refuse any other."""
+    if name == 'linear':
+        return 'linear'
+    if name == 'soft_l1':
+        return 'soft_l1'
+    if name == 'huber':
+        return 'huber'
+    raise ValueError(f'unknown loss {name!r}; expected one of {", ".join(LOSSES)}')
+
+
 def _solve(residuals: Callable[[FloatArray], FloatArray], x0: FloatArray, lower: FloatArray,
            upper: FloatArray, loss: str, f_scale: float) -> _Solution:
     """
@@ -132,13 +148,13 @@ def _solve(residuals: Callable[[FloatArray], FloatArray], x0: FloatArray, lower:
     """
     x0 = np.clip(x0, lower + 1e-12 * np.abs(lower) + 1e-12, upper - 1e-12 * np.abs(upper))
     scale = np.maximum(np.abs(x0), 1e-3)
-    result = least_squares(residuals, x0, bounds=(lower, upper), loss=loss, f_scale=f_scale,
-                           x_scale=scale, max_nfev=MAX_EVALUATIONS)
+    result = least_squares(residuals, x0, bounds=(lower, upper), loss=_loss(loss),
+                           f_scale=f_scale, x_scale=scale, max_nfev=MAX_EVALUATIONS)
     failure = '' if result.status > 0 else (
         f'least squares did not converge (status {result.status}: '
         f'{" ".join(str(result.message).split())})')
     return _Solution(result.x, float(np.sum(result.fun ** 2)),
-                     standard_errors(result.jac, result.fun), failure)
+                     standard_errors(np.asarray(result.jac), result.fun), failure)
 
 
 def standard_errors(jacobian: FloatArray, residuals: FloatArray) -> List[float]:
@@ -378,7 +394,8 @@ def fit_liu2017(samples: AlignedFlight, base: Liu2017Coefficients, options: FitO
     # Within the ranges of the liu2017.* parameters, so that the written file loads.
     lower, upper = np.log(np.full(6, 1e-4)), np.log(np.full(6, 100.0))
     result = least_squares(residuals, np.clip(start, lower + 1e-9, upper - 1e-9),
-                           bounds=(lower, upper), loss=options.loss, f_scale=0.05 * scale,
+                           bounds=(lower, upper), loss=_loss(options.loss),
+                           f_scale=0.05 * scale,
                            max_nfev=3000)
     if result.status <= 0:
         return None, (f'least squares did not converge (status {result.status}: '

@@ -24,7 +24,7 @@ Known flaws of the paper, implemented faithfully and corrected beside:
   We follow (B) and (J).
 """
 
-from typing import Tuple
+from typing import Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -306,7 +306,8 @@ def descent_power(airframe: Airframe, speed_mps: ArrayLike, *, variant: str,
                           max_valid_descent_speed(airframe))
 
 
-def _vertical_terms(airframe: Airframe, speed: FloatArray, sign: ArrayLike) -> FloatArray:
+def _vertical_terms(airframe: Airframe, speed: FloatArray,
+                    sign: Union[float, FloatArray]) -> FloatArray:
     """Return the terms of (N) (sign +1) and (O) (sign -1) that follow P_mh, at speed |V|."""
     af = airframe
     w = af.weight_n
@@ -315,8 +316,9 @@ def _vertical_terms(airframe: Airframe, speed: FloatArray, sign: ArrayLike) -> F
     radicand = ((1.0 + sign * af.fuselage_flat_plate_area_vertical_m2
                  / af.rotor_disc_area_m2) * speed ** 2
                 + 2.0 * w / (af.rotors * af.air_density_kgpm3 * af.rotor_disc_area_m2))
+    root: FloatArray = np.sqrt(radicand)
     return (0.5 * w * speed + sign * drag_coeff * speed ** 3
-            + (0.5 * w + sign * drag_coeff * speed ** 2) * np.sqrt(radicand))
+            + (0.5 * w + sign * drag_coeff * speed ** 2) * root)
 
 
 # --- generic 3-D flight: (A1) to (A4), (B5) ---------------------------------------------

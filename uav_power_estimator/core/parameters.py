@@ -71,7 +71,7 @@ class ParameterSpec:
         """
         where = f'{source}: ' if source else ''
         converted = _convert(self, value, where)
-        if self.kind in (int, float):
+        if self.kind in (int, float) and isinstance(converted, (int, float)):
             if not math.isfinite(converted):
                 raise ParameterError(f'{where}{self.name} must be finite, got {value!r}')
             low_fails = self.minimum is not None and (

@@ -25,7 +25,7 @@ billion laughs, no recursion.
 from fractions import Fraction
 import math
 import re
-from typing import Any, Dict, List, Mapping, Optional, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Set, Tuple
 
 import yaml
 
@@ -174,7 +174,7 @@ class _Builder:
 
     def __init__(self, source: str) -> None:
         self.source = source
-        self.seen: set = set()
+        self.seen: Set[int] = set()
 
     def fail(self, node: yaml.Node, what: str) -> ParameterError:
         line = node.start_mark.line + 1 if node.start_mark is not None else 0

@@ -1,7 +1,7 @@
 """Write a complete, commented ROS 2 parameter file (robot_localization style)."""
 
 from pathlib import Path
-from typing import Any, Dict, Iterable, Mapping, Optional, Union
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Set, Tuple, Union
 
 from .atomic import atomic_output
 from .parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
@@ -45,12 +45,12 @@ def render_parameter_file(values: Mapping[str, Any], *, header: Iterable[str] = 
     notes = dict(notes or {})
     lines = [f'# {line}' if line else '#' for line in header]
     lines += ['/**:', '  ros__parameters:']
-    groups: Dict[str, list] = {}
+    groups: Dict[str, List[Tuple[ParameterSpec, str]]] = {}
     for spec in ALL_PARAMETERS:
         group, _, leaf = spec.name.rpartition('.')
         groups.setdefault(group, []).append((spec, leaf))
-    opened: list = []
-    closed: set = set()
+    opened: List[str] = []
+    closed: Set[str] = set()
     for group, members in groups.items():
         parts = group.split('.') if group else []
         common = 0
@@ -94,8 +94,8 @@ def read_parameter_notes(path: Union[str, Path]) -> Dict[str, str]:
     :param path: a parameter file in the layout of :func:`render_parameter_file`.
     """
     notes: Dict[str, str] = {}
-    stack: list = []
-    comment: list = []
+    stack: List[str] = []
+    comment: List[str] = []
     for raw in Path(path).read_text(encoding='utf-8').splitlines():
         stripped = raw.strip()
         indent = (len(raw) - len(raw.lstrip(' '))) // 2
