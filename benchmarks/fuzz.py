@@ -37,7 +37,7 @@ from typing import Dict, List, Sequence, Tuple
 
 os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-os.environ.setdefault('ROS_DOMAIN_ID', str(30 + os.getpid() % 20))
+os.environ.setdefault('ROS_DOMAIN_ID', str(96 + os.getpid() % 3))  # outside the suite's
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent

@@ -16,6 +16,7 @@ ephemeral socket is a known cause of random discovery failures).
 import fcntl
 import os
 from pathlib import Path
+import signal
 import subprocess
 import sys
 import tempfile
@@ -24,8 +25,10 @@ from typing import IO, Iterator, List, Optional, Tuple
 os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
-#: Blocks of domain ids, one per suite running at a time (24 ids each, cycled).
-DOMAIN_BLOCKS = ((2, 25), (26, 49), (50, 73), (74, 97))
+#: Blocks of domain ids, one per suite running at a time (22 ids each, cycled). The tools
+#: that start DDS by themselves default to ids above them: the demo 90 to 95, the fuzzer
+#: 96 to 98, the node benchmark 99 to 101.
+DOMAIN_BLOCKS = ((2, 23), (24, 45), (46, 67), (68, 89))
 
 
 def _claim_block() -> Tuple[Optional[IO], Tuple[int, int]]:
@@ -102,9 +105,12 @@ class Processes:
         """
         index = len(self.started)
         out, err = self.folder / f'process{index}.out', self.folder / f'process{index}.err'
+        # A session of its own: teardown kills the whole group, children included (strace's
+        # traced node would otherwise outlive a killed strace and talk in the domain).
         with out.open('w') as stdout, err.open('w') as stderr:
             process = subprocess.Popen([str(part) for part in command], stdout=stdout,
-                                       stderr=stderr, text=True, **kwargs)
+                                       stderr=stderr, text=True, start_new_session=True,
+                                       **kwargs)
         self.started.append((process, out, err))
         return process
 
@@ -121,10 +127,12 @@ class Processes:
         return f'\n--- stdout of {process.args[0]}:\n{out}\n--- stderr:\n{err}'
 
     def kill_all(self) -> None:
-        """Kill whatever is still running and reap it."""
+        """Kill every process group still running and reap the processes."""
         for process, _out, _err in self.started:
-            if process.poll() is None:
-                process.kill()
+            try:
+                os.killpg(process.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
             process.wait()
 
 

@@ -1,5 +1,6 @@
 """A tester node for the node tests: publishes inputs, records outputs, spins until."""
 
+import os
 import time
 from typing import Callable, Dict, List, Optional
 
@@ -91,14 +92,28 @@ class Harness:
         """Spin for ``seconds``."""
         self.spin_until(lambda: False, seconds)
 
-    def wait_for_matching(self, timeout: float = DEADLINE_S) -> bool:
-        """Wait until the estimator's subscriptions and publishers are matched."""
+    def wait_for_matching(self, timeout: float = DEADLINE_S, *, estimators: int = 1) -> bool:
+        """
+        Wait until the estimator's subscriptions and publishers are matched.
+
+        Then check that no other node publishes the estimator's outputs in this domain: a
+        stray process of another run would answer too, and the test fails here with its
+        name rather than later with a wrong value.
+        """
         def matched() -> bool:
             return (self.velocity.get_subscription_count() > 0
                     and self.battery.get_subscription_count() > 0
                     and all(self.node.count_publishers(s.topic_name) > 0
                             for s in self.node.subscriptions))
-        return self.spin_until(matched, timeout)
+        if not self.spin_until(matched, timeout):
+            return False
+        topic = next(iter(self.node.subscriptions)).topic_name  # power/predicted
+        publishers = self.node.get_publishers_info_by_topic(topic)
+        assert len(publishers) <= estimators, (
+            f'{len(publishers)} nodes publish {topic} in ROS domain '
+            f'{os.environ.get("ROS_DOMAIN_ID")}, expected {estimators}: '
+            + ', '.join(f'{p.node_namespace.rstrip("/")}/{p.node_name}' for p in publishers))
+        return True
 
     def latest_status(self):
         """Return the last DiagnosticStatus received, or None."""

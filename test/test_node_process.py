@@ -99,3 +99,29 @@ def test_out_of_range_parameter_is_named(repo_root, processes):
     code, out, err = finish(processes, process)
     assert code == 2, processes.report(process)
     assert 'airframe.rotors' in err and 'Traceback' not in err
+
+
+def test_a_stray_node_in_the_domain_is_named_not_silently_heard(repo_root, processes):
+    """The harness refuses to test beside a second estimator, and says where it is."""
+    import os
+    stray = start_node(processes, '--params-file', repo_root / 'config' / 'paper_table1.yaml',
+                       '-r', '__node:=stray_estimator')
+    from rclpy.parameter import Parameter
+    from uav_power_estimator.core.config import read_parameter_file
+    from uav_power_estimator.node import PowerEstimatorNode
+    values = read_parameter_file(repo_root / 'config' / 'paper_table1.yaml')
+    node = PowerEstimatorNode(parameter_overrides=[Parameter(k, value=v)
+                                                   for k, v in values.items()])
+    harness = Harness(extra_nodes=[node])
+    try:
+        # Both estimators matched first (the stray's start-up line is the condition).
+        assert harness.spin_until(lambda: 'estimating with' in processes.output(stray)[1]), \
+            processes.report(stray)
+        assert harness.spin_until(
+            lambda: len(harness.node.get_publishers_info_by_topic('/power/predicted')) >= 2)
+        with pytest.raises(AssertionError, match='2 nodes publish /power/predicted') as caught:
+            harness.wait_for_matching()
+        assert f'ROS domain {os.environ["ROS_DOMAIN_ID"]}' in str(caught.value)
+    finally:
+        harness.destroy()
+        node.destroy_node()

@@ -93,8 +93,9 @@ def run(args: argparse.Namespace) -> int:
     if not params.is_file():
         raise UsageError(f'--params {params}: no such file')
     os.environ.update(LOCAL_DDS)
-    # Domains up to 101 keep the DDS ports below Linux's ephemeral range.
-    os.environ.setdefault('ROS_DOMAIN_ID', str(60 + os.getpid() % 40))
+    # Domains up to 101 keep the DDS ports below Linux's ephemeral range; 90 to 95 are
+    # outside the blocks the test suite uses.
+    os.environ.setdefault('ROS_DOMAIN_ID', str(90 + os.getpid() % 6))
     payload = bag_payload_kg(bag) or 0.0
     node_cmd = [_script('power_estimator'), '--ros-args', '--params-file', str(params),
                 '-r', f'velocity:={VELOCITY_TOPIC}', '-r', f'battery:={BATTERY_TOPIC}',
