@@ -482,3 +482,17 @@ def test_wind_of_absurd_magnitude_is_rejected_not_fatal():
     assert not estimator.add_wind(WindSample(1.0, 1e200, 1e200, 1e200, 1.0))
     assert estimator.rejected_counts() == {'wind.absurd_speed': 1}
     assert math.isfinite(1e200)
+
+
+def test_play_skips_and_counts_a_message_it_cannot_decode(uav_power_cmd, tmp_path):
+    from uav_power_estimator.bags.reader import jazzy_typestore
+    from uav_power_estimator.bags.writer import open_bag_writer
+    good = jazzy_typestore().serialize_cdr(twist_stamped(1.0, 1.0, 0.0, 0.0), TWIST)
+    path = tmp_path / 'undecodable'
+    with open_bag_writer(path, storage='mcap') as bag:
+        bag.write_raw('/velocity', TWIST, 1_000_000_000, bytes(good))
+        bag.write_raw('/velocity', TWIST, 1_100_000_000, b'\x00\x01\x00\x00\xff')
+        bag.write_raw('/velocity', TWIST, 1_200_000_000, bytes(good))
+    result = _run(uav_power_cmd, 'play', path, '--wait', '0', '--rate', '10')
+    assert result.returncode == 0 and 'Traceback' not in result.stderr, result.stderr
+    assert 'published 2 messages' in result.stdout and '1 undecodable' in result.stdout
