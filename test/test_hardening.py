@@ -192,16 +192,20 @@ def _full_device(tmp_path: Path) -> Path:
     pytest.skip('the device made with mknod accepts writes: not a full device here')
 
 
-def test_a_command_that_fails_half_way_leaves_none_of_its_outputs(
-        uav_power_cmd, bag, table1, tmp_path):
-    # curve: the CSV is complete when the plot fails to reach a full device.
+def test_a_curve_whose_plot_fails_leaves_no_csv(uav_power_cmd, table1, tmp_path):
+    # The CSV is complete when the plot fails to reach a full device.
     device = _full_device(tmp_path)
     csv_path = tmp_path / 'curve.csv'
     result = _run(uav_power_cmd, 'curve', '--params', table1, '--regime', 'forward',
                   '--speeds', '0:5:1', '--csv', csv_path, '--plot', device)
     _one_line_error(result, '--plot')
     assert not csv_path.exists()
-    # fit: the parameter file and the report are staged when the plots folder fails.
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['full']
+
+
+def test_a_fit_whose_plots_fail_leaves_neither_file_nor_report(uav_power_cmd, bag, table1,
+                                                               tmp_path):
+    # The parameter file and the report are staged when the plots folder fails.
     blocker = tmp_path / 'file'
     blocker.write_text('not a folder')
     out, report = tmp_path / 'fitted.yaml', tmp_path / 'report.json'
@@ -209,7 +213,7 @@ def test_a_command_that_fails_half_way_leaves_none_of_its_outputs(
                   report, '--plots', blocker / 'plots')
     _one_line_error(result, '--plots')
     assert not out.exists() and not report.exists()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ['file', 'full']
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['file']
 
 
 def _metadata_bag(bag: Path, tmp_path: Path, name: str, text: bytes) -> Path:
