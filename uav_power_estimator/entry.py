@@ -56,19 +56,21 @@ def _cli_main() -> Callable[[Optional[List[str]]], int]:
     return main
 
 
-def power_estimator(args: Optional[List[str]] = None) -> int:
-    """Run the ``power_estimator`` node (:func:`.node.main`)."""
+def _run(load: Callable[[], Callable[[Optional[List[str]]], int]],
+         args: Optional[List[str]]) -> int:
+    """Load a program under the Ctrl-C guard and run it; 130 if Ctrl-C came first."""
     try:
-        main = _load(_node_main)
+        main = _load(load)
     except _Interrupted:
         return EXIT_INTERRUPTED
     return main(args)
+
+
+def power_estimator(args: Optional[List[str]] = None) -> int:
+    """Run the ``power_estimator`` node (:func:`.node.main`)."""
+    return _run(_node_main, args)
 
 
 def uav_power(args: Optional[List[str]] = None) -> int:
     """Run the ``uav-power`` command (:func:`.cli.main.main`)."""
-    try:
-        main = _load(_cli_main)
-    except _Interrupted:
-        return EXIT_INTERRUPTED
-    return main(args)
+    return _run(_cli_main, args)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import os
 from pathlib import Path
 import tempfile
-from typing import List, Optional, Sequence
+from typing import List, Optional, Sequence, Tuple
 
 from .core import rosyaml
 from .core.config import check_values, NODE_NAME, read_parameter_sections, section_applies
@@ -44,22 +44,14 @@ class PreparedArguments:
             self.scratch = None
 
 
-def node_name(args: Sequence[str]) -> str:
-    """Return the node's absolute name after ``__node`` and ``__ns`` remaps in ``args``."""
-    name, namespace = NODE_NAME, '/'
-    for flag, value in _ros_pairs(args):
-        if flag in ('-r', '--remap'):
-            key, _, target = value.partition(':=')
-            if key == '__node':
-                name = target
-            elif key == '__ns':
-                namespace = target if target.startswith('/') else '/' + target
-    return namespace.rstrip('/') + '/' + name
+#: The ROS arguments that take a value as the next token.
+_VALUE_FLAGS = ('-p', '--param', '-r', '--remap', '--params-file', '--log-level', '-e',
+                '--enclave', '--log-config-file')
 
 
-def _ros_pairs(args: Sequence[str]) -> List[tuple]:
-    """Return ``(flag, value)`` of the two-token ROS arguments (``-p``, ``-r``, files)."""
-    pairs = []
+def _ros_arguments(args: Sequence[str]) -> List[Tuple[int, str, str]]:
+    """Return ``(index of the value, flag, value)`` of every valued ROS argument."""
+    found = []
     inside = False
     i = 0
     while i < len(args):
@@ -68,13 +60,26 @@ def _ros_pairs(args: Sequence[str]) -> List[tuple]:
             inside = True
         elif token == '--' and inside:
             inside = False
-        elif inside and token in ('-p', '--param', '-r', '--remap', '--params-file'):
+        elif inside and token in _VALUE_FLAGS:
             if i + 1 >= len(args):
                 raise ParameterError(f'{token} at the end of the arguments: no value')
-            pairs.append((token, args[i + 1]))
+            found.append((i + 1, token, args[i + 1]))
             i += 1
         i += 1
-    return pairs
+    return found
+
+
+def node_name(args: Sequence[str]) -> str:
+    """Return the node's absolute name after ``__node`` and ``__ns`` remaps in ``args``."""
+    name, namespace = NODE_NAME, '/'
+    for _index, flag, value in _ros_arguments(args):
+        if flag in ('-r', '--remap'):
+            key, _, target = value.partition(':=')
+            if key == '__node':
+                name = target
+            elif key == '__ns':
+                namespace = target if target.startswith('/') else '/' + target
+    return namespace.rstrip('/') + '/' + name
 
 
 def prepare(args: Sequence[str]) -> PreparedArguments:
@@ -86,25 +91,12 @@ def prepare(args: Sequence[str]) -> PreparedArguments:
     """
     node = node_name(args)
     prepared = PreparedArguments(list(args))
-    inside = False
     try:
-        i = 0
-        while i < len(prepared.args):
-            token = prepared.args[i]
-            if token == '--ros-args':
-                inside = True
-            elif token == '--' and inside:
-                inside = False
-            elif inside and token == '--params-file' and i + 1 < len(prepared.args):
-                prepared.args[i + 1] = _checked_file(prepared, prepared.args[i + 1], node)
-                i += 1
-            elif inside and token in ('-p', '--param') and i + 1 < len(prepared.args):
-                prepared.args[i + 1] = _checked_override(prepared.args[i + 1])
-                i += 1
-            elif inside and token in ('-r', '--remap', '--log-level', '-e', '--enclave',
-                                      '--log-config-file'):
-                i += 1
-            i += 1
+        for index, flag, value in _ros_arguments(args):
+            if flag == '--params-file':
+                prepared.args[index] = _checked_file(prepared, value, node)
+            elif flag in ('-p', '--param'):
+                prepared.args[index] = _checked_override(value)
     except BaseException:
         prepared.cleanup()
         raise

@@ -4,7 +4,7 @@ import argparse
 from pathlib import Path
 
 from .common import parse_int_list, UsageError
-from ..datasets.cmu_m100 import available_flights, convert_flights, DatasetError
+from ..datasets.cmu_m100 import available_flights, convert_flights
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -35,10 +35,8 @@ def run(args: argparse.Namespace) -> int:
     for n in flights or sorted(present):
         if (out / f'flight_{n:03d}').exists():
             raise UsageError(f'{out / f"flight_{n:03d}"}: already exists')
-    try:
-        converted = convert_flights(data, out, flights, storage=args.storage)
-    except DatasetError as error:
-        raise UsageError(str(error)) from None
+    # A DatasetError is an InputError: one line and exit code 2 through the CLI's handler.
+    converted = convert_flights(data, out, flights, storage=args.storage)
     dropped = sum(c.dropped_rows for c in converted)
     print(f'wrote {len(converted)} bags to {out}/ ({sum(c.messages for c in converted)} '
           f'messages, {dropped} rows dropped for non-increasing time or missing values)')

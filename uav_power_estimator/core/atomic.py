@@ -245,7 +245,7 @@ def check_distinct(inputs: Sequence[Tuple[str, Optional[PathLike]]],
             source = _resolved(in_path)
             if target == source or source in target.parents:
                 raise OutputError(f'{option} {path} would overwrite the input '
-                                  f'{in_option} {in_path}'.replace('  ', ' '))
+                                  f'{in_option} {in_path}')
         for other_option, other_path, other, other_is_folder in claimed:
             if (target == other or (other_is_folder and other in target.parents)
                     or (is_folder and target in other.parents)):
@@ -281,6 +281,5 @@ def output_folder(path: PathLike, *, option: str = '') -> Path:
                 created.rmdir()
     transaction = _ACTIVE.get()
     if transaction is not None:
-        transaction.aborts.append(remove_if_empty)
-        transaction.commits.append(lambda: missing.clear())
+        transaction.stage(missing.clear, remove_if_empty)  # kept once the block succeeds
     return folder
