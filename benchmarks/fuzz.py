@@ -5,7 +5,9 @@ Fuzz every command with damaged bags and parameter files; count the outcomes.
 Damaged bags (bytes flipped, zeroed or cut, metadata.yaml broken) go through ``replay``
 (with ``--bag-out``), ``fit`` and ``play``; damaged parameter files (bytes flipped, lines
 cut or repeated, hostile values: huge integers, aliases and alias bombs, NaN, typos) go
-through ``curve``, ``replay`` and the ``power_estimator`` node. Every run is a whole
+through ``curve``, ``study``, ``replay`` and the ``power_estimator`` node. (``demo`` and
+``import-cmu`` are not fuzzed here: the demo plays the sample into the node, and
+import-cmu reads the CMU data set, which this script does not damage.) Every run is a whole
 process with a time limit. It prints, per command, how many runs ended
 
 - ``ok``: exit code 0;
@@ -234,6 +236,7 @@ def main(argv: Sequence[str] = None) -> int:
                           '0:10:1', '--csv', work / f'c{i}.csv'],
                 'replay (params)': [uav, 'replay', SAMPLE, '--params', params, '--csv',
                                     work / f'p{i}.csv'],
+                'study': [uav, 'study', '--params', params, '--out', work / f'study{i}'],
             }
             for name, command in runs.items():
                 outcome, line = _run(command, args.timeout)
