@@ -37,8 +37,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from uav_power_estimator.bags.synthetic import standard_segments, write_flight  # noqa: E402
-from uav_power_estimator.core.config import load_config  # noqa: E402
-from uav_power_estimator.core.power_model import PowerModel  # noqa: E402
+from uav_power_estimator.core.config import build_power_model, load_config  # noqa: E402
 
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
 BIN = Path(sys.executable).parent
@@ -59,7 +58,7 @@ print(count)
 
 def write_bag(path: Path, hours: float, storage: str) -> Tuple[int, float]:
     """Write the benchmark bag; return (messages, seconds of flight)."""
-    model = PowerModel.from_config(load_config(PARAMS))
+    model = build_power_model(load_config(PARAMS))
     lap = standard_segments()
     lap_s = sum(segment.duration_s for segment in lap)
     laps = max(1, round(hours * 3600.0 / lap_s))

@@ -11,13 +11,12 @@ import pytest
 from uav_power_estimator.bags.flight_data import read_endurance, read_flight
 from uav_power_estimator.bags.reader import bag_custom_data, find_topics, iter_samples, \
     open_bag
-from uav_power_estimator.core.config import config_from_mapping, load_config, \
+from uav_power_estimator.core.config import build_power_model, config_from_mapping, load_config, \
     read_parameter_file
 from uav_power_estimator.core.estimator import Estimator
 from uav_power_estimator.core.evaluation import (
     armed_from_power, flight_errors, future_means, metric_mask, px4_average_current,
     PX4_DEFAULT_AVERAGE_CURRENT_A)
-from uav_power_estimator.core.power_model import PowerModel
 from uav_power_estimator.datasets.cmu_m100 import COLUMNS, convert_flight, DatasetError, \
     read_flight_sheet, rotate_body_to_world, TB47D_CAPACITY_AH
 from uav_power_estimator.replay import replay_bag
@@ -221,8 +220,8 @@ def test_fit_on_sample_matches_shipped_coefficients(repo_root, tmp_path, uav_pow
     from uav_power_estimator.core.yamlfile import read_parameter_notes
     base_notes = read_parameter_notes(repo_root / 'config' / 'dji_matrice100_base.yaml')
     assert base_notes and read_parameter_notes(fitted) == base_notes
-    shipped = PowerModel.from_config(load_config(repo_root / 'config' / 'dji_matrice100.yaml'))
-    refit = PowerModel.from_config(load_config(fitted))
+    shipped = build_power_model(load_config(repo_root / 'config' / 'dji_matrice100.yaml'))
+    refit = build_power_model(load_config(fitted))
     # C1 and C3 trade against each other (only their sum, the hover power, is pinned by
     # the data), so the curves are compared, not the coefficients: over the envelope the
     # sample flew (level cruise to 12 m/s, vertical climbs and descents to 3 m/s, and

@@ -73,7 +73,7 @@ def test_weight_scaling_equals_the_closed_form(table1, payload_kg):
 def test_fitted_file_follows_the_payload(repo_root):
     """One fitted file predicts every payload: C scaled to W = (mass + payload) g."""
     from uav_power_estimator.core.coefficients import scale_to_weight
-    from uav_power_estimator.core.config import load_config
+    from uav_power_estimator.core.config import build_power_model, load_config
     from uav_power_estimator.core.power_model import PowerModel
     path = repo_root / 'config' / 'dji_matrice100.yaml'
     empty = load_config(path)
@@ -84,7 +84,7 @@ def test_fitted_file_follows_the_payload(repo_root):
     up = scale_to_weight(fitted.ascent, ratio)
     expected = PowerModel(up, variant=loaded.vertical_variant,
                           descent=scale_to_weight(fitted.descent, ratio))
-    model = PowerModel.from_config(loaded)
+    model = build_power_model(loaded)
     for h, v in ((0.0, 0.0), (8.0, 0.0), (0.0, 2.0), (0.0, -2.0), (10.0, 1.0)):
         assert model.power(h, v)[0] == pytest.approx(expected.power(h, v)[0], rel=1e-12)
-        assert model.power(h, v)[0] > PowerModel.from_config(empty).power(h, v)[0]
+        assert model.power(h, v)[0] > build_power_model(empty).power(h, v)[0]

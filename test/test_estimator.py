@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from uav_power_estimator.core.config import load_config
+from uav_power_estimator.core.config import build_power_model, load_config
 from uav_power_estimator.core.estimator import (
     BatterySample, Estimator, VelocitySample, WindSample)
 from uav_power_estimator.core.gong import total_power
@@ -405,7 +405,6 @@ def test_reconfigure_restarts_the_dynamic_terms(repo_root):
     loaded = load_config(path, ['airframe.payload_kg=0.5'])
     est.reconfigure(loaded)
     after = est.add_velocity(VelocitySample(13.1, 5.0, 0.0, 0.0))
-    from uav_power_estimator.core.power_model import PowerModel
-    expected = PowerModel.from_config(loaded).power(5.0, 0.0)[0]
+    expected = build_power_model(loaded).power(5.0, 0.0)[0]
     assert after.predicted_power_w == pytest.approx(expected, rel=1e-12)
     assert after.predicted_power_w > steady.predicted_power_w

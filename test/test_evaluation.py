@@ -1,14 +1,14 @@
-"""The evaluation protocol shared by the benchmark, the replay summary and the demo."""
+"""The evaluation protocol of the benchmarks, and the airborne rule of the online tools."""
 
 import math
 
 import numpy as np
 import pytest
 
+from uav_power_estimator.core.airborne import in_the_air
 from uav_power_estimator.core.dataset import AlignedFlight
 from uav_power_estimator.core.evaluation import (
-    armed_from_power, flight_errors, future_means, in_the_air, metric_mask,
-    px4_average_current)
+    armed_from_power, flight_errors, future_means, metric_mask, px4_average_current)
 
 
 @pytest.mark.parametrize('measured, predicted, expected', [

@@ -22,8 +22,7 @@ import pytest
 from uav_power_estimator.bags.reader import open_bag
 from uav_power_estimator.bags.synthetic import Segment, standard_segments, write_flight
 from uav_power_estimator.bags.writer import battery_state, twist_stamped, write_messages
-from uav_power_estimator.core.config import load_config
-from uav_power_estimator.core.power_model import PowerModel
+from uav_power_estimator.core.config import build_power_model, load_config
 
 pytestmark = pytest.mark.slow
 
@@ -68,7 +67,7 @@ def table1(repo_root):
 @pytest.fixture(scope='module')
 def bag(tmp_path_factory, table1):
     path = tmp_path_factory.mktemp('bags') / 'flight'
-    write_flight(path, PowerModel.from_config(load_config(table1)),
+    write_flight(path, build_power_model(load_config(table1)),
                  [Segment(1.0, ground=True), Segment(4.0, vertical_mps=1.0),
                   Segment(4.0, horizontal_mps=5.0)], storage='mcap', noise_w=1.0)
     return path
@@ -336,7 +335,7 @@ def _spiky_flight(path: Path, truth, fraction: float, seed: int = 3) -> None:
     rng = np.random.default_rng(seed)
     messages = []
     for topic, msgtype, log_ns, message in flight_messages(
-            PowerModel.from_config(truth), standard_segments(), noise_w=2.0, seed=seed):
+            build_power_model(truth), standard_segments(), noise_w=2.0, seed=seed):
         if msgtype == BATTERY and rng.random() < fraction:
             message.current = -900.0
         messages.append((topic, msgtype, log_ns, message))
@@ -355,8 +354,8 @@ def test_fit_is_robust_to_current_spikes_and_refuses_what_they_ruin(uav_power_cm
                   '--out', out)
     assert result.returncode == 0, result.stderr
     assert 'outliers left out' in result.stderr
-    fitted = PowerModel.from_config(load_config(out))
-    assert fitted.hover_power_w == pytest.approx(PowerModel.from_config(truth).hover_power_w,
+    fitted = build_power_model(load_config(out))
+    assert fitted.hover_power_w == pytest.approx(build_power_model(truth).hover_power_w,
                                                  rel=0.03)
     # Without the outlier rule and with plain least squares, the spikes drag the hover
     # power far from the data's own: the fit is refused, and nothing is written.
@@ -462,7 +461,7 @@ def test_sigterm_leaves_no_scratch_files(uav_power_cmd, table1, tmp_path, proces
     import signal
     import time
     source = tmp_path / 'long'
-    write_flight(source, PowerModel.from_config(load_config(table1)),
+    write_flight(source, build_power_model(load_config(table1)),
                  standard_segments() * 10, storage='mcap')
     out_folder = tmp_path / 'out'
     out_folder.mkdir()

@@ -11,7 +11,7 @@ from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 from rclpy.parameter import Parameter
 from ros_harness import battery, Harness, status_values, twist, wind
 
-from uav_power_estimator.core.config import load_config, read_parameter_file
+from uav_power_estimator.core.config import build_power_model, load_config, read_parameter_file
 from uav_power_estimator.core.gong import hover_power, total_power
 from uav_power_estimator.node import PowerEstimatorNode
 
@@ -249,7 +249,6 @@ def test_wind_topic_makes_velocity_air_relative(start, repo_root):
 
 def test_runtime_payload_with_the_fitted_airframe(repo_root):
     """The shipped fitted file over DDS: a new payload scales the prediction by W."""
-    from uav_power_estimator.core.power_model import PowerModel
     path = repo_root / 'config' / 'dji_matrice100.yaml'
     values = read_parameter_file(path)
     values.update({'diagnostics.rate_hz': 20.0})
@@ -264,7 +263,7 @@ def test_runtime_payload_with_the_fitted_airframe(repo_root):
         assert results[0].successful, results[0].reason
         after = _send(tester, 'power/predicted',
                       lambda dt: twist(t0 + 1.0 + dt, 6.0, 0.0, 0.0))
-        loaded = PowerModel.from_config(load_config(path, ['airframe.payload_kg=0.5']))
+        loaded = build_power_model(load_config(path, ['airframe.payload_kg=0.5']))
         assert after == pytest.approx(loaded.power(6.0, 0.0)[0], rel=1e-9)
         assert after > before
         # A coefficient update is validated as a fit is: no impossible hover power.

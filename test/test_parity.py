@@ -14,8 +14,8 @@ from sensor_msgs.msg import BatteryState
 from uav_power_estimator.bags.reader import open_bag
 from uav_power_estimator.bags.synthetic import (
     BATTERY_TOPIC, Segment, VELOCITY_TOPIC, write_flight)
-from uav_power_estimator.core.config import config_from_mapping, read_parameter_file
-from uav_power_estimator.core.power_model import PowerModel
+from uav_power_estimator.core.config import (
+    build_power_model, config_from_mapping, read_parameter_file)
 from uav_power_estimator.node import PowerEstimatorNode
 from uav_power_estimator.replay import replay_bag
 
@@ -41,7 +41,7 @@ def test_replay_equals_live_node_over_dds(tmp_path, repo_root):
     assert config.values['model.kinetic_energy_gain'] > 0.0
     bag = tmp_path / 'flight'
     # Stamps near the present, so the node's staleness clock agrees with the bag.
-    write_flight(bag, PowerModel.from_config(config), SEGMENTS, start_s=math.floor(time.time()),
+    write_flight(bag, build_power_model(config), SEGMENTS, start_s=math.floor(time.time()),
                  noise_w=5.0, seed=3)
     replay_bag(bag, config, tmp_path / 'replay.csv', bag_out=tmp_path / 'out')
     with open(tmp_path / 'replay.csv', newline='', encoding='utf-8') as stream:

@@ -3,9 +3,8 @@
 import numpy as np
 import pytest
 
-from uav_power_estimator.core.config import load_config
+from uav_power_estimator.core.config import build_power_model, load_config
 from uav_power_estimator.core.gong import max_valid_descent_speed, total_power
-from uav_power_estimator.core.power_model import PowerModel
 
 
 @pytest.mark.parametrize('variant', ['paper', 'continuous'])
@@ -13,7 +12,7 @@ from uav_power_estimator.core.power_model import PowerModel
 def test_scalar_and_array_equal_b5(repo_root, variant, rotors):
     config = load_config(repo_root / 'config' / 'paper_table1.yaml',
                          [f'model.vertical_variant={variant}', f'airframe.rotors={rotors}'])
-    model = PowerModel.from_config(config)
+    model = build_power_model(config)
     limit = max_valid_descent_speed(config.airframe)
     assert model.max_valid_descent_speed_mps == pytest.approx(limit, rel=1e-12)
     rng = np.random.default_rng(rotors)
@@ -32,7 +31,7 @@ def test_scalar_and_array_equal_b5(repo_root, variant, rotors):
 
 def test_descent_beyond_domain_is_clamped(repo_root):
     config = load_config(repo_root / 'config' / 'paper_table1.yaml', ['airframe.rotors=12'])
-    model = PowerModel.from_config(config)
+    model = build_power_model(config)
     limit = model.max_valid_descent_speed_mps
     at_limit, inside = model.power(0.0, -limit * (1 - 1e-12))
     beyond, outside = model.power(0.0, -2 * limit)

@@ -13,9 +13,8 @@ import pytest
 from uav_power_estimator.bags.synthetic import standard_segments, write_flight
 from uav_power_estimator.bags.writer import write_messages
 from uav_power_estimator.core.coefficients import coefficients_from_airframe
-from uav_power_estimator.core.config import load_config
+from uav_power_estimator.core.config import build_power_model, load_config
 from uav_power_estimator.core.estimator import BatterySample, Estimator, VelocitySample
-from uav_power_estimator.core.power_model import PowerModel
 from uav_power_estimator.replay import REPLAY_COLUMNS
 
 OVERRIDE = 'model.vertical_variant=continuous'
@@ -30,7 +29,7 @@ def truth(repo_root):
 def flight(request, tmp_path_factory, truth):
     folder = tmp_path_factory.mktemp(request.param)
     bag = folder / 'flight'
-    write_flight(bag, PowerModel.from_config(truth), standard_segments(), storage=request.param,
+    write_flight(bag, build_power_model(truth), standard_segments(), storage=request.param,
                  noise_w=2.0, seed=7)
     return bag
 
@@ -198,7 +197,7 @@ def test_fit_recovers_the_coefficients(uav_power_cmd, repo_root, flight, tmp_pat
     # The fitted model predicts within 1 % of the truth over the fitted speed ranges.
     fitted = load_config(out)
     assert fitted.fitted is not None
-    model, reference = PowerModel.from_config(fitted), PowerModel.from_config(truth)
+    model, reference = build_power_model(fitted), build_power_model(truth)
     for h, v in ([(s, 0.0) for s in np.linspace(0, 14, 29)]
                  + [(0.0, s) for s in np.linspace(0.1, 4, 20)]
                  + [(0.0, -s) for s in np.linspace(0.1, 2.5, 13)]):
@@ -210,7 +209,7 @@ def test_fit_recovers_the_coefficients(uav_power_cmd, repo_root, flight, tmp_pat
 def test_fit_keeps_base_for_a_regime_without_data(uav_power_cmd, repo_root, tmp_path, truth):
     bag = tmp_path / 'level_only'
     segments = standard_segments(ascent=(1.0,), descent=(1.0,), seconds=20.0)
-    write_flight(bag, PowerModel.from_config(truth), segments, noise_w=2.0)
+    write_flight(bag, build_power_model(truth), segments, noise_w=2.0)
     out, report = tmp_path / 'f.yaml', tmp_path / 'r.json'
     result = _run(uav_power_cmd, 'fit', bag, '--params',
                   repo_root / 'config' / 'paper_table1.yaml', '--param', OVERRIDE,
@@ -298,10 +297,10 @@ def test_descent_fit_stays_valid_over_its_data(repo_root, tmp_path):
     fitted_config = load_config(repo_root / 'config' / 'dji_matrice100.yaml')
     bag = tmp_path / 'hour'
     lap = standard_segments()
-    write_flight(bag, PowerModel.from_config(fitted_config), lap * 5, pose=False)
+    write_flight(bag, build_power_model(fitted_config), lap * 5, pose=False)
     flight = read_flight(bag, fitted_config)
     samples = flight.samples.select(airborne_mask(
-        flight.samples, hover_power_w=PowerModel.from_config(fitted_config).hover_power_w))
+        flight.samples, hover_power_w=build_power_model(fitted_config).hover_power_w))
     base = load_config(repo_root / 'config' / 'dji_matrice100_base.yaml')
     descent = _regime_samples(samples, classify(samples))['descent']
     result = fit_vertical(descent, _start(base),

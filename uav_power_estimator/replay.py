@@ -18,10 +18,10 @@ from .bags.reader import (
     feed_samples, find_topics, guarded_messages, iter_records, jazzy_typestore, open_bag,
     ReadStats)
 from .bags.writer import diagnostic_array, float64, open_bag_writer
+from .core.airborne import in_the_air
 from .core.atomic import atomic_output
 from .core.config import ModelConfig
 from .core.estimator import BatterySample, Estimator, VelocitySample, VelocityUpdate
-from .core.evaluation import in_the_air
 
 #: CSV columns of ``uav-power replay``, in order.
 REPLAY_COLUMNS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps',

@@ -25,7 +25,7 @@ from typing import Dict, IO, List, Optional
 
 from .common import UsageError
 from ..bags.reader import bag_payload_kg
-from ..core.evaluation import in_the_air
+from ..core.airborne import in_the_air
 from ..topics import MAVROS_BATTERY, MAVROS_VELOCITY
 
 #: The mavros topics of the sample bags (``uav-power import-cmu``).

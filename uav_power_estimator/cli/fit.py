@@ -13,12 +13,11 @@ from .common import add_params_arguments, add_topic_arguments, flight_config, Us
 from ..bags.flight_data import FlightData, read_flight
 from ..core.atomic import (
     all_or_nothing, atomic_output, check_distinct, output_folder, output_target)
-from ..core.config import config_from_mapping, read_parameter_file
+from ..core.config import build_power_model, config_from_mapping, read_parameter_file
 from ..core.dataset import (
     airborne_mask, concatenate, OUTLIER_ROBUST_SD, Thresholds, without_dropouts,
     without_outliers)
 from ..core.fitting_options import FitOptions
-from ..core.power_model import PowerModel
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
 
 
@@ -114,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
         flight = read_flight(bag, config, velocity_topic=args.velocity_topic,
                              battery_topic=args.battery_topic, pose_topic=args.pose_topic,
                              wind_topic=args.wind_topic)
-        hover = PowerModel.from_config(config).hover_power_w
+        hover = build_power_model(config).hover_power_w
         mask = airborne_mask(flight.samples, hover_power_w=hover, min_height_m=args.min_height,
                              ground_power_fraction=args.ground_power_fraction)
         in_air = int(mask.sum())

@@ -17,10 +17,12 @@ import yaml
 
 from . import rosyaml
 from .airframe import Airframe
-from .coefficients import Coefficients, FittedCoefficients
+from .coefficients import (
+    Coefficients, coefficients_from_airframe, FittedCoefficients, scale_to_weight)
 from .errors import ParameterError
 from .liu2017 import Liu2017Coefficients
 from .parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, Scalar
+from .power_model import PowerModel
 from .settings import EstimatorSettings, SETTINGS_PARAMETER_NAMES
 
 
@@ -326,3 +328,19 @@ def load_config(path: Union[str, Path], overrides: Iterable[str] = ()) -> ModelC
     """
     values = apply_overrides(read_parameter_file(path), overrides)
     return config_from_mapping(values, source=str(path))
+
+
+def build_power_model(config: ModelConfig) -> PowerModel:
+    """
+    Build the power model (B5) of a loaded configuration.
+
+    Physical coefficients come from the exact map of the airframe parameters; fitted
+    ones are scaled from their reference weight to the airframe's weight with payload.
+    """
+    if config.fitted is None:
+        return PowerModel(coefficients_from_airframe(config.airframe),
+                          variant=config.vertical_variant)
+    fitted = config.fitted
+    ratio = config.airframe.weight_n / fitted.reference_weight_n
+    return PowerModel(scale_to_weight(fitted.ascent, ratio), variant=config.vertical_variant,
+                      descent=scale_to_weight(fitted.descent, ratio))

@@ -26,10 +26,9 @@ import math
 import sys
 from typing import Deque, Dict, List, NamedTuple, Optional, Tuple
 
-from .config import ModelConfig
+from .airborne import in_the_air
+from .config import build_power_model, ModelConfig
 from .energy import optimal_speeds
-from .evaluation import in_the_air
-from .power_model import PowerModel
 
 NAN = float('nan')
 _INF = math.inf
@@ -232,7 +231,7 @@ class Estimator:
         """
         self.config = config
         self.settings = config.estimator
-        self.model = PowerModel.from_config(config)
+        self.model = build_power_model(config)
         model = self.model
         self._power = model.power
         self._forward_optimum = optimal_speeds(

@@ -31,26 +31,6 @@ MIN_HEIGHT_M = 7.0
 DROPOUT_FRACTION = 0.2
 
 
-#: Online, a sample is in the air when measured power exceeds this fraction of the prediction.
-AIRBORNE_FRACTION_OF_PREDICTION = 0.5
-
-
-def in_the_air(measured_w: float, predicted_w: float) -> bool:
-    """
-    Return whether one sample counts as in the air, from its measured and predicted power.
-
-    The rule of the replay summary and the demo, for streams without a height: on the
-    ground the motors idle far below any flight model, and current sensors drop out for a
-    moment now and then, so a sample counts when its measured power is finite and above
-    half the (finite, positive) prediction.
-
-    :param measured_w: the measured power.
-    :param predicted_w: the model's prediction for the same moment.
-    """
-    return (math.isfinite(measured_w) and math.isfinite(predicted_w) and predicted_w > 0.0
-            and measured_w > AIRBORNE_FRACTION_OF_PREDICTION * predicted_w)
-
-
 def metric_mask(samples: AlignedFlight, *, min_height_m: float = MIN_HEIGHT_M,
                 dropout_fraction: float = DROPOUT_FRACTION) -> NDArray[np.bool_]:
     """

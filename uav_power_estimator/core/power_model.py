@@ -24,8 +24,7 @@ from typing import Optional, Tuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .coefficients import Coefficients, coefficients_from_airframe, scale_to_weight
-from .config import ModelConfig
+from .coefficients import Coefficients
 from .gong import check_variant
 
 FloatArray = NDArray[np.float64]
@@ -60,22 +59,6 @@ class PowerModel:
                       d.vertical_jump_w() if continuous else 0.0)
         self.max_valid_descent_speed_mps = (math.sqrt(d.c7 / d.c8) if d.c8 > 0.0
                                             else math.inf)
-
-    @classmethod
-    def from_config(cls, config: ModelConfig) -> 'PowerModel':
-        """
-        Build the model of a loaded configuration.
-
-        Physical coefficients come from the exact map of the airframe parameters; fitted
-        ones are scaled from their reference weight to the airframe's weight with payload.
-        """
-        if config.fitted is None:
-            return cls(coefficients_from_airframe(config.airframe),
-                       variant=config.vertical_variant)
-        fitted = config.fitted
-        ratio = config.airframe.weight_n / fitted.reference_weight_n
-        return cls(scale_to_weight(fitted.ascent, ratio), variant=config.vertical_variant,
-                   descent=scale_to_weight(fitted.descent, ratio))
 
     @property
     def hover_power_w(self) -> float:
