@@ -45,12 +45,14 @@ from uav_power_estimator.core.calibration import calibrate  # noqa: E402
 from uav_power_estimator.core.config import (  # noqa: E402
     config_from_mapping, read_parameter_file)
 from uav_power_estimator.core.dataset import (  # noqa: E402
-    AlignedFlight, classify, concatenate, speed_bins)
+    AlignedFlight, classify, concatenate)
 from uav_power_estimator.core.errors import ParameterError  # noqa: E402
 from uav_power_estimator.core.evaluation import (  # noqa: E402
-    flight_errors, metric_mask, MIN_HEIGHT_M)
+    binned_metrics, flight_errors, metric_mask, MIN_HEIGHT_M)
 from uav_power_estimator.core.fitting import FitOptions, predict_proposed  # noqa: E402
 from uav_power_estimator.core.liu2017 import liu2017_power  # noqa: E402
+from uav_power_estimator.core.regimes import (  # noqa: E402
+    BIN_WIDTH, regime_mask, speed_axis)
 from uav_power_estimator.core.yamlfile import (  # noqa: E402
     read_parameter_notes, write_parameter_file)
 from uav_power_estimator.datasets.cmu_m100 import (  # noqa: E402
@@ -82,21 +84,12 @@ def convert_flights(data: Path, work: Path, sheet) -> Dict[int, Path]:
 
 
 def _binned(regime: str, samples: AlignedFlight, predicted: np.ndarray) -> Dict[str, float]:
-    regimes = classify(samples)
-    rows = (regimes == regime) | (regimes == 'hover')
-    if not np.any(rows):
-        return {'mae': math.nan, 'rmse': math.nan}
-    speed = (samples.horizontal_speed_mps if regime == 'forward'
-             else np.abs(samples.vertical_speed_mps))[rows]
-    bins = speed_bins(speed, 1.0 if regime == 'forward' else 0.5)
-    errors = []
-    for centre in np.unique(bins):
-        members = bins == centre
-        if np.count_nonzero(members) >= 5:
-            errors.append(np.median(predicted[rows][members])
-                          - np.median(samples.measured_power_w[rows][members]))
-    errors = np.asarray(errors)
-    return {'mae': float(np.mean(np.abs(errors))), 'rmse': float(np.sqrt(np.mean(errors ** 2)))}
+    rows = regime_mask(classify(samples), regime)
+    part = samples.select(rows)
+    metrics = binned_metrics(speed_axis(regime, part), part.measured_power_w, predicted[rows],
+                             width=BIN_WIDTH[regime],
+                             min_samples=FitOptions().min_bin_samples)
+    return {'mae': metrics['binned_mae_w'], 'rmse': metrics['binned_rmse_w']}
 
 
 def main() -> int:

@@ -291,9 +291,10 @@ def test_descent_fit_stays_valid_over_its_data(repo_root, tmp_path):
     It is now solved again with C8 = u C7 / v_max^2, u <= 0.98.
     """
     from uav_power_estimator.bags.flight_data import read_flight
-    from uav_power_estimator.core.calibration import _regime_samples, _start
+    from uav_power_estimator.core.calibration import start_coefficients
     from uav_power_estimator.core.dataset import airborne_mask, classify
     from uav_power_estimator.core.fitting import FitOptions, fit_vertical
+    from uav_power_estimator.core.regimes import regime_samples
     fitted_config = load_config(repo_root / 'config' / 'dji_matrice100.yaml')
     bag = tmp_path / 'hour'
     lap = standard_segments()
@@ -302,8 +303,8 @@ def test_descent_fit_stays_valid_over_its_data(repo_root, tmp_path):
     samples = flight.samples.select(airborne_mask(
         flight.samples, hover_power_w=build_power_model(fitted_config).hover_power_w))
     base = load_config(repo_root / 'config' / 'dji_matrice100_base.yaml')
-    descent = _regime_samples(samples, classify(samples))['descent']
-    result = fit_vertical(descent, _start(base),
+    descent = regime_samples(samples, classify(samples))['descent']
+    result = fit_vertical(descent, start_coefficients(base),
                           FitOptions(variant=base.vertical_variant, max_samples=8000),
                           descent=True)
     assert result.coefficients is not None, result.reason

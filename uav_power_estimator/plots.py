@@ -11,6 +11,8 @@ import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first
 import numpy as np  # noqa: E402
 
 from .core.atomic import atomic_output  # noqa: E402
+from .core.regimes import (  # noqa: E402
+    BIN_WIDTH, FIT_REGIMES, regime_samples, regime_velocity, speed_axis)
 from .core.study import CurveTable  # noqa: E402
 
 _TITLES = {
@@ -88,10 +90,6 @@ def plot_power_versus_rotors(rotors: np.ndarray, speeds: np.ndarray, power: np.n
     plt.close(figure)
 
 
-#: The regimes of the fit's figures.
-FIT_REGIMES = ('forward', 'ascent', 'descent')
-
-
 def fit_plot_files(folder: Path, bags: Sequence[Union[str, Path]]) -> List[Path]:
     """Return every file :func:`plot_fit` may write into ``folder`` for these bags."""
     names = [f'fig11_{regime}.png' for regime in FIT_REGIMES]
@@ -109,26 +107,24 @@ def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) ->
     energy per metre against speed (Fig. 9); ``timeseries_<bag>.png``: predicted against
     measured power over each flight.
     """
-    from .core.calibration import _direction, _regime_samples
     from .core.dataset import classify, speed_bins
-    from .core.fitting import BIN_WIDTH, predict_proposed
+    from .core.fitting import predict_fitted, predict_proposed
     from .core.liu2017 import liu2017_power
 
     chosen = result.proposed
     weight = float(np.median(samples.weight_n))
-    parts = _regime_samples(samples, classify(samples))
+    parts = regime_samples(samples, classify(samples))
     for regime in FIT_REGIMES:
         part = parts[regime]
         if len(part) == 0:
             continue
-        speed = part.horizontal_speed_mps if regime == 'forward' else np.abs(
-            part.vertical_speed_mps)
+        speed = speed_axis(regime, part)
         width = BIN_WIDTH[regime]
         bins = speed_bins(speed, width)
         centres = np.unique(bins)
         data = [part.measured_power_w[bins == c] for c in centres]
         grid = np.linspace(0.0, max(float(speed.max()), width), 200)
-        h, v = _direction(regime, grid)
+        h, v = regime_velocity(regime, grid)
         ratio = np.full(grid.shape, weight / chosen.reference_weight_n)
         proposed = predict_proposed(chosen.forward, chosen.ascent, chosen.descent, h, v, ratio,
                                     variant=variant)
@@ -171,9 +167,7 @@ def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) ->
         s = flight.samples
         if len(s) == 0:
             continue
-        predicted = predict_proposed(chosen.forward, chosen.ascent, chosen.descent,
-                                     s.horizontal_speed_mps, s.vertical_speed_mps,
-                                     s.weight_n / chosen.reference_weight_n, variant=variant)
+        predicted = predict_fitted(chosen, s, variant=variant)
         figure, axes = plt.subplots(figsize=(9, 3.6))
         t = s.stamp_s - s.stamp_s[0]
         axes.plot(t, s.measured_power_w, lw=0.8, label='measured')

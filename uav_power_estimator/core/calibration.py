@@ -11,21 +11,26 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from .coefficients import Coefficients, coefficients_from_airframe
+from .airframe import Airframe
+from .coefficients import Coefficients, coefficients_from_airframe, FittedCoefficients
 from .config import ModelConfig
 from .dataset import AlignedFlight, classify, regime_counts, REGIME_NAMES, Thresholds
 from .energy import optimal_speeds
 from .errors import FitError
+from .evaluation import binned_metrics
 from .fitting import (
-    BIN_WIDTH, binned_metrics, coefficient_dict, fit_forward, fit_generic, fit_liu2017,
-    fit_vertical, FitOptions, liu_dict, predict_proposed, ProposedCoefficients, summarise)
+    coefficient_dict, fit_forward, fit_generic, fit_liu2017, fit_vertical, FitOptions,
+    liu_dict, predict_fitted, predict_proposed, regime_power_model, RegimeFit, summarise)
 from .liu2017 import liu2017_power, Liu2017Coefficients
-from .power_model import PowerModel
+from .regimes import BIN_WIDTH, FIT_REGIMES, regime_samples, regime_velocity, speed_axis
 
 FloatArray = NDArray[np.float64]
 
 FORWARD_NAMES = ('c1', 'c2', 'c3', 'c4', 'c5')
 VERTICAL_NAMES = ('c6', 'c7', 'c8', 'c9')
+#: The coefficients each report entry lists.
+REPORTED_NAMES = {'forward': FORWARD_NAMES, 'ascent': VERTICAL_NAMES,
+                  'descent': VERTICAL_NAMES, 'generic': FORWARD_NAMES + VERTICAL_NAMES}
 
 
 @dataclass
@@ -41,38 +46,205 @@ class Calibration:
 
     report: Dict[str, Any]
     values: Dict[str, Any]
-    proposed: ProposedCoefficients
+    proposed: FittedCoefficients
     liu2017: Liu2017Coefficients
 
 
-def _start(config: ModelConfig) -> ProposedCoefficients:
+@dataclass(frozen=True)
+class Fits:
+    """
+    Every fit of one calibration, before any report or choice.
+
+    :ivar start: the coefficients the fits start from (and fall back to).
+    :ivar regimes: each sample's regime name.
+    :ivar parts: the samples of each fit (:func:`.regimes.regime_samples`).
+    :ivar proposed: the fit of the proposed model per regime and ``generic``.
+    :ivar per_regime: the paper's per-regime coefficients, the start where unfitted.
+    :ivar generic: the joint fit's coefficients, or None when it was not fitted.
+    :ivar liu2017: Liu's fitted coefficients per regime and ``generic``, None if unfitted.
+    :ivar liu2017_reasons: why a Liu fit was not made, per regime (``''`` when it was).
+    """
+
+    start: FittedCoefficients
+    regimes: NDArray[np.str_]
+    parts: Dict[str, AlignedFlight]
+    proposed: Dict[str, RegimeFit]
+    per_regime: FittedCoefficients
+    generic: Optional[FittedCoefficients]
+    liu2017: Dict[str, Optional[Liu2017Coefficients]]
+    liu2017_reasons: Dict[str, str]
+
+    def proposed_for(self, name: str) -> FittedCoefficients:
+        """Return the proposed coefficients a report entry scores (the start if unfitted)."""
+        if name == 'generic':
+            return self.generic if self.generic is not None else self.start
+        return self.per_regime
+
+
+def start_coefficients(config: ModelConfig) -> FittedCoefficients:
+    """
+    Return the coefficients the fits start from: the file's fitted ones, or the airframe's.
+
+    Physical coefficients are mapped from the airframe without payload, at its weight.
+    """
     if config.fitted is not None:
-        f = config.fitted
-        return ProposedCoefficients(f.forward, f.ascent, f.descent, f.reference_weight_n)
+        return config.fitted
     weight = config.airframe.mass_kg * config.airframe.gravity_mps2
-    unloaded = config.airframe.with_payload(0.0)
-    c = coefficients_from_airframe(unloaded)
-    return ProposedCoefficients(c, c, c, weight)
+    c = coefficients_from_airframe(config.airframe.with_payload(0.0))
+    return FittedCoefficients(c, c, c, weight)
 
 
-def _regime_samples(samples: AlignedFlight, regimes: np.ndarray) -> Dict[str, AlignedFlight]:
-    forward = samples.select((regimes == 'forward') | (regimes == 'hover'))
-    ascent = samples.select((regimes == 'ascent') | (regimes == 'hover'))
-    descent = samples.select((regimes == 'descent') | (regimes == 'hover'))
-    return {'forward': forward, 'ascent': ascent, 'descent': descent, 'generic': samples}
+def fit_all(samples: AlignedFlight, config: ModelConfig, *, options: FitOptions,
+            thresholds: Thresholds = Thresholds()) -> Fits:
+    """
+    Fit the proposed model per regime and jointly, and Liu's model per regime, on samples.
+
+    :param samples: the airborne samples.
+    :param config: the base configuration: start values and Liu's base coefficients.
+    :param options: the fit options.
+    :param thresholds: the regime classification thresholds.
+    """
+    start = start_coefficients(config)
+    regimes = classify(samples, thresholds)
+    parts = regime_samples(samples, regimes)
+    proposed = {'forward': fit_forward(parts['forward'], start, options),
+                'ascent': fit_vertical(parts['ascent'], start, options, descent=False),
+                'descent': fit_vertical(parts['descent'], start, options, descent=True),
+                'generic': fit_generic(samples, start, options)}
+    forward, ascent, descent = (proposed[n].coefficients for n in FIT_REGIMES)
+    per_regime = FittedCoefficients(forward or start.forward, ascent or start.ascent,
+                                    descent or start.descent, start.reference_weight_n)
+    joint = proposed['generic'].coefficients
+    generic = (FittedCoefficients(joint, joint, joint, start.reference_weight_n)
+               if joint is not None else None)
+    liu: Dict[str, Optional[Liu2017Coefficients]] = {}
+    liu_reasons: Dict[str, str] = {}
+    for name, part in parts.items():
+        liu[name], liu_reasons[name] = fit_liu2017(part, config.liu2017, options)
+    return Fits(start, regimes, parts, proposed, per_regime, generic, liu, liu_reasons)
 
 
-def _axis(regime: str, samples: AlignedFlight) -> np.ndarray:
-    if regime == 'forward':
-        return samples.horizontal_speed_mps
-    return np.abs(samples.vertical_speed_mps)
+def _curves(fits: Fits, name: str, reference_weight_n: float, base_liu: Liu2017Coefficients,
+            variant: str) -> Tuple[Callable[[FloatArray], FloatArray],
+                                   Callable[[FloatArray], FloatArray]]:
+    """Return the proposed and Liu curves of a regime along its speed axis at one weight."""
+    coeffs = fits.proposed_for(name)
+    liu = fits.liu2017[name] or base_liu
+
+    def proposed(speed: FloatArray) -> FloatArray:
+        h, v = regime_velocity(name, speed)
+        return predict_proposed(coeffs.forward, coeffs.ascent, coeffs.descent, h, v,
+                                np.full(speed.shape,
+                                        reference_weight_n / coeffs.reference_weight_n),
+                                variant=variant)
+
+    def liu_curve(speed: FloatArray) -> FloatArray:
+        h, v = regime_velocity(name, speed)
+        return liu2017_power(liu, reference_weight_n, h, v)
+    return proposed, liu_curve
 
 
-def _direction(regime: str, speed: FloatArray) -> Tuple[FloatArray, FloatArray]:
-    zero = np.zeros_like(speed)
-    if regime == 'forward':
-        return speed, zero
-    return zero, (-speed if regime == 'descent' else speed)
+def _entry(fitted: bool, reason: str, coefficients: Dict[str, float], measured: FloatArray,
+           predicted: Callable[[], FloatArray], binned: Dict[str, float],
+           **extra: Any) -> Dict[str, Any]:
+    """One model's report entry: whether it was fitted, why not, its values and metrics."""
+    metrics = (summarise(measured, predicted(), binned) if measured.size
+               else {'n_samples': 0})
+    return {'fitted': fitted, 'reason': reason, 'coefficients': coefficients, **extra,
+            **metrics}
+
+
+def regime_report(fits: Fits, samples: AlignedFlight, config: ModelConfig, *,
+                  options: FitOptions) -> Dict[str, Any]:
+    """
+    Score every model on each regime's samples: the report's ``regimes`` entry.
+
+    Each regime has the proposed model, Liu's model and the constant mean, with point
+    metrics on the samples and binned metrics (:func:`.evaluation.binned_metrics`) of the
+    curves at the samples' median weight; ``generic`` has point metrics only.
+    """
+    reference_weight = (float(np.median(samples.weight_n)) if len(samples)
+                        else fits.start.reference_weight_n)
+    report: Dict[str, Any] = {}
+    for name, part in fits.parts.items():
+        measured = part.measured_power_w
+        mean = float(np.mean(measured)) if measured.size else float('nan')
+        binned: Dict[str, Dict[str, float]] = {'proposed': {}, 'liu2017': {}, 'constant': {}}
+        if name != 'generic':
+            curve_p, curve_l = _curves(fits, name, reference_weight, config.liu2017,
+                                       options.variant)
+            axis = speed_axis(name, part)
+
+            def constant(speed: FloatArray, mean: float = mean) -> FloatArray:
+                return np.full(speed.shape, mean)
+            for model, curve in (('proposed', curve_p), ('liu2017', curve_l),
+                                 ('constant', constant)):
+                binned[model] = binned_metrics(axis, measured, curve, width=BIN_WIDTH[name],
+                                               min_samples=options.min_bin_samples)
+        coeffs = fits.proposed_for(name)
+        shown = coeffs.ascent if name == 'generic' else getattr(coeffs, name)
+        fitted = fits.proposed[name].coefficients is not None
+        liu = fits.liu2017[name] or config.liu2017
+        report[name] = {
+            'proposed': _entry(
+                fitted, fits.proposed[name].reason,
+                coefficient_dict(shown, REPORTED_NAMES[name]), measured,
+                lambda: predict_fitted(coeffs, part, variant=options.variant),
+                binned['proposed'], standard_errors=fits.proposed[name].standard_errors),
+            'liu2017': _entry(
+                fits.liu2017[name] is not None, fits.liu2017_reasons[name], liu_dict(liu),
+                measured, lambda: liu2017_power(liu, part.weight_n, part.horizontal_speed_mps,
+                                                part.vertical_speed_mps),
+                binned['liu2017']),
+            'constant': _entry(
+                bool(measured.size), '' if measured.size else 'no samples',
+                {'power_w': mean}, measured, lambda: np.full(measured.shape, mean),
+                binned['constant']),
+        }
+    return report
+
+
+def choose(fits: Fits, samples: AlignedFlight, *, write: str, variant: str
+           ) -> Tuple[str, FittedCoefficients]:
+    """
+    Choose the proposed coefficients to write: ``regimes``, ``generic`` or ``auto``.
+
+    ``auto`` takes whichever has the lower RMSE on all samples; ``generic`` falls back to
+    the per-regime fits when the joint fit was not made.
+
+    :returns: the name of the choice (``regimes`` or ``generic``) and its coefficients.
+    """
+    if write == 'auto':
+        rmse_regimes = _rmse(predict_fitted(fits.per_regime, samples, variant=variant),
+                             samples)
+        rmse_generic = (_rmse(predict_fitted(fits.generic, samples, variant=variant),
+                              samples) if fits.generic is not None else np.inf)
+        write = 'generic' if rmse_generic < rmse_regimes else 'regimes'
+    if write == 'generic' and fits.generic is not None:
+        return 'generic', fits.generic
+    return 'regimes', fits.per_regime
+
+
+def optimal_speed_report(chosen: FittedCoefficients, airframe: Airframe, *, variant: str
+                         ) -> Dict[str, Any]:
+    """
+    Return the minimum-power and best-range speeds of each regime with the written model.
+
+    Each regime's speed is bounded by the airframe's limit, and descents by the model's
+    own bound of validity (:attr:`.power_model.PowerModel.max_valid_descent_speed_mps`).
+    """
+    model = regime_power_model(chosen.forward, chosen.ascent, chosen.descent,
+                               variant=variant)
+    bounds = {'forward': airframe.max_forward_speed_mps,
+              'ascent': airframe.max_ascent_speed_mps,
+              'descent': min(airframe.max_descent_speed_mps,
+                             0.999 * model.max_valid_descent_speed_mps)}
+    optimal = {}
+    for name in FIT_REGIMES:
+        def curve(speed: FloatArray, name: str = name) -> FloatArray:
+            return model.power_array(*regime_velocity(name, speed))[0]
+        optimal[name] = asdict(optimal_speeds(curve, bounds[name]))
+    return optimal
 
 
 def calibrate(samples: AlignedFlight, config: ModelConfig, *,
@@ -81,149 +253,37 @@ def calibrate(samples: AlignedFlight, config: ModelConfig, *,
     """
     Fit every model on airborne ``samples`` and build the report and the fitted values.
 
+    :func:`fit_all`, then :func:`regime_report`, :func:`choose`, the hover plausibility
+    check (:func:`check_hover_plausible`) and :func:`optimal_speed_report`.
+
     :param write: which proposed coefficients go into the parameter file: ``regimes``
         (the paper's per-regime fits), ``generic`` (the joint fit) or ``auto`` (whichever
         has the lower RMSE on all samples).
+    :raises FitError: when the chosen model's hover power is implausible.
     """
     options = options or FitOptions(variant=config.vertical_variant)
-    start = _start(config)
-    regimes = classify(samples, thresholds)
-    parts = _regime_samples(samples, regimes)
-    reasons: Dict[str, str] = {}
-
-    fits = {'forward': fit_forward(parts['forward'], start, options),
-            'ascent': fit_vertical(parts['ascent'], start, options, descent=False),
-            'descent': fit_vertical(parts['descent'], start, options, descent=True),
-            'generic': fit_generic(samples, start, options)}
-    reasons.update({name: fit.reason for name, fit in fits.items()})
-    forward, ascent, descent = (fits[n].coefficients for n in ('forward', 'ascent', 'descent'))
-    per_regime = ProposedCoefficients(forward or start.forward, ascent or start.ascent,
-                                      descent or start.descent, start.reference_weight_n)
-    joint = fits['generic'].coefficients
-    generic = (ProposedCoefficients(joint, joint, joint, start.reference_weight_n)
-               if joint is not None else None)
-    fitted_flags = {'forward': forward is not None, 'ascent': ascent is not None,
-                    'descent': descent is not None, 'generic': generic is not None}
-
-    liu: Dict[str, Optional[Liu2017Coefficients]] = {}
-    liu_reasons: Dict[str, str] = {}
-    for name, part in parts.items():
-        liu[name], liu_reasons[name] = fit_liu2017(part, config.liu2017, options)
-
-    def proposed_prediction(coeffs: ProposedCoefficients, part: AlignedFlight) -> np.ndarray:
-        return predict_proposed(coeffs.forward, coeffs.ascent, coeffs.descent,
-                                part.horizontal_speed_mps, part.vertical_speed_mps,
-                                part.weight_n / coeffs.reference_weight_n,
-                                variant=options.variant)
-
-    report_regimes: Dict[str, Any] = {}
-    reference_weight = float(np.median(samples.weight_n)) if len(samples) else \
-        start.reference_weight_n
-    for name, part in parts.items():
-        entry: Dict[str, Any] = {}
-        coeffs = generic if name == 'generic' and generic is not None else per_regime
-        if name == 'generic' and generic is None:
-            coeffs = start
-        measured = part.measured_power_w
-        if name == 'generic':
-            curve_p = curve_l = None
-            extra_p = extra_l = extra_c = {}
-        else:
-            def curve_p(speed: FloatArray, coeffs: ProposedCoefficients = coeffs,
-                        name: str = name) -> FloatArray:
-                h, v = _direction(name, speed)
-                return predict_proposed(coeffs.forward, coeffs.ascent, coeffs.descent, h, v,
-                                        np.full(speed.shape, reference_weight
-                                                / coeffs.reference_weight_n),
-                                        variant=options.variant)
-            liu_c = liu[name] or config.liu2017
-
-            def curve_l(speed: FloatArray, liu_c: Liu2017Coefficients = liu_c,
-                        name: str = name) -> FloatArray:
-                h, v = _direction(name, speed)
-                return liu2017_power(liu_c, reference_weight, h, v)
-            axis = _axis(name, part)
-            mean = float(np.mean(measured)) if measured.size else float('nan')
-            extra_p = binned_metrics(axis, measured, curve_p, BIN_WIDTH[name],
-                                     options.min_bin_samples)
-            extra_l = binned_metrics(axis, measured, curve_l, BIN_WIDTH[name],
-                                     options.min_bin_samples)
-
-            def curve_c(speed: FloatArray, mean: float = mean) -> FloatArray:
-                return np.full(speed.shape, mean)
-            extra_c = binned_metrics(axis, measured, curve_c, BIN_WIDTH[name],
-                                     options.min_bin_samples)
-        if name == 'generic':
-            names = FORWARD_NAMES + VERTICAL_NAMES
-            proposed_coefficients = coefficient_dict(coeffs.ascent, names)
-        elif name == 'forward':
-            proposed_coefficients = coefficient_dict(coeffs.forward, FORWARD_NAMES)
-        else:
-            proposed_coefficients = coefficient_dict(getattr(coeffs, name), VERTICAL_NAMES)
-        has_samples = measured.size > 0
-        entry['proposed'] = {
-            'fitted': fitted_flags[name], 'reason': reasons[name],
-            'coefficients': proposed_coefficients,
-            'standard_errors': fits[name].standard_errors,
-            **(summarise(measured, proposed_prediction(coeffs, part), extra_p)
-               if has_samples else {'n_samples': 0})}
-        liu_c = liu[name] or config.liu2017
-        entry['liu2017'] = {
-            'fitted': liu[name] is not None, 'reason': liu_reasons[name],
-            'coefficients': liu_dict(liu_c),
-            **(summarise(measured, liu2017_power(liu_c, part.weight_n,
-                                                 part.horizontal_speed_mps,
-                                                 part.vertical_speed_mps), extra_l)
-               if has_samples else {'n_samples': 0})}
-        mean = float(np.mean(measured)) if has_samples else float('nan')
-        entry['constant'] = {
-            'fitted': has_samples, 'reason': '' if has_samples else 'no samples',
-            'coefficients': {'power_w': mean},
-            **(summarise(measured, np.full(measured.shape, mean), extra_c)
-               if has_samples else {'n_samples': 0})}
-        report_regimes[name] = entry
-
-    chosen_name = write
-    if write == 'auto':
-        rmse_regimes = _rmse(proposed_prediction(per_regime, samples), samples)
-        rmse_generic = (_rmse(proposed_prediction(generic, samples), samples)
-                        if generic is not None else np.inf)
-        chosen_name = 'generic' if rmse_generic < rmse_regimes else 'regimes'
-    chosen = generic if chosen_name == 'generic' and generic is not None else per_regime
-    if chosen_name == 'generic' and generic is None:
-        chosen_name = 'regimes'
-    liu_written = liu['generic'] or config.liu2017
-
+    fits = fit_all(samples, config, options=options, thresholds=thresholds)
+    report_regimes = regime_report(fits, samples, config, options=options)
+    chosen_name, chosen = choose(fits, samples, write=write, variant=options.variant)
+    liu_written = fits.liu2017['generic'] or config.liu2017
     plausibility = check_hover_plausible(
-        samples.select(regimes == 'hover'),
-        lambda part: proposed_prediction(chosen, part))
-    values = _values(chosen, liu_written, options.variant)
-    model = PowerModel(chosen.forward if chosen is per_regime else chosen.ascent,
-                       variant=options.variant, descent=chosen.descent)
-    af = config.airframe
-    optimal = {}
-    for name, (h_unit, v_unit, bound) in {
-            'forward': (1.0, 0.0, af.max_forward_speed_mps),
-            'ascent': (0.0, 1.0, af.max_ascent_speed_mps),
-            'descent': (0.0, -1.0, min(af.max_descent_speed_mps,
-                                       0.999 * model.max_valid_descent_speed_mps))}.items():
-        def curve(v: FloatArray, h: float = h_unit, u: float = v_unit) -> FloatArray:
-            return model.power_array(h * v, u * v)[0]
-        best = optimal_speeds(curve, bound)
-        optimal[name] = asdict(best)
+        samples.select(fits.regimes == 'hover'),
+        lambda part: predict_fitted(chosen, part, variant=options.variant))
     report = {
         'n_samples': len(samples),
-        'regime_counts': regime_counts(regimes),
+        'regime_counts': regime_counts(fits.regimes),
         'thresholds_mps': asdict(thresholds),
         'vertical_variant': options.variant,
         'loss': options.loss,
-        'reference_weight_n': start.reference_weight_n,
+        'reference_weight_n': fits.start.reference_weight_n,
         'written_coefficients': chosen_name,
         'plausibility': plausibility,
         'regimes': report_regimes,
-        'optimal_speeds': optimal,
+        'optimal_speeds': optimal_speed_report(chosen, config.airframe,
+                                               variant=options.variant),
     }
-    return Calibration(report, values, chosen, liu_written)
+    return Calibration(report, _values(chosen, liu_written, options.variant), chosen,
+                       liu_written)
 
 
 #: The band around the data's own median hover power that a written model's hover
@@ -264,7 +324,7 @@ def _rmse(predicted: np.ndarray, samples: AlignedFlight) -> float:
     return float(np.sqrt(np.mean((predicted - samples.measured_power_w) ** 2)))
 
 
-def _values(coeffs: ProposedCoefficients, liu: Liu2017Coefficients, variant: str
+def _values(coeffs: FittedCoefficients, liu: Liu2017Coefficients, variant: str
             ) -> Dict[str, Any]:
     values: Dict[str, Any] = {'model.coefficients': 'fitted',
                               'model.vertical_variant': variant,
@@ -280,4 +340,6 @@ def _values(coeffs: ProposedCoefficients, liu: Liu2017Coefficients, variant: str
     return values
 
 
-__all__: List[str] = ['Calibration', 'calibrate', 'REGIME_NAMES']
+__all__: List[str] = ['Calibration', 'calibrate', 'choose', 'fit_all', 'Fits',
+                      'optimal_speed_report', 'regime_report', 'REGIME_NAMES',
+                      'start_coefficients']

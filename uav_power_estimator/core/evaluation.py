@@ -9,6 +9,8 @@ in the README and the tests come from one definition:
 - samples whose measured power is below a fifth of the flight's median airborne power
   are current-sensor dropouts (no quadcopter stays aloft on a fifth of its cruise power)
   and are left out for every model alike;
+- binned metrics (the paper's Table 2) set a prediction against the median measured power
+  of each speed bin (:func:`binned_metrics`, bins of :data:`.regimes.BIN_WIDTH`);
 - power MAPE is the mean of |predicted - measured| / measured over a flight's samples;
 - the energy error is |E_predicted - E_measured| / E_measured, both integrated by the
   trapezoid rule over the same samples;
@@ -18,12 +20,12 @@ in the README and the tests come from one definition:
 """
 
 import math
-from typing import Tuple
+from typing import Callable, Dict, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .dataset import AlignedFlight, without_dropouts
+from .dataset import AlignedFlight, speed_bins, without_dropouts
 
 #: Samples count from this height above take-off, m.
 MIN_HEIGHT_M = 7.0
@@ -42,6 +44,43 @@ def metric_mask(samples: AlignedFlight, *, min_height_m: float = MIN_HEIGHT_M,
     """
     high = np.nan_to_num(samples.height_m, nan=-np.inf) > min_height_m
     return without_dropouts(samples, high, fraction=dropout_fraction)
+
+
+def binned_metrics(speed: NDArray[np.float64], measured: NDArray[np.float64],
+                   predicted: Union[NDArray[np.float64],
+                                    Callable[[NDArray[np.float64]], NDArray[np.float64]]],
+                   *, width: float, min_samples: int) -> Dict[str, float]:
+    """
+    Return the MAE and RMSE of a prediction against the per-bin medians of measured power.
+
+    The paper's Table 2: samples are binned on their speed (:func:`.dataset.speed_bins`),
+    bins with fewer than ``min_samples`` samples are left out, and each remaining bin's
+    median measured power is the reference.
+
+    :param speed: each sample's speed on the regime's axis (:func:`.regimes.speed_axis`).
+    :param measured: each sample's measured power.
+    :param predicted: a curve of speed, evaluated at the bin centres (a fitted curve, as
+        the paper draws it), or each sample's prediction, whose per-bin median is taken
+        (a model fed each sample's full velocity and weight).
+    :param width: the bin width, m/s.
+    :param min_samples: bins with fewer samples are left out.
+    :returns: ``binned_mae_w``, ``binned_rmse_w`` (NaN without a bin) and ``bins``.
+    """
+    bins = speed_bins(speed, width)
+    centres, references, medians = [], [], []
+    for centre in np.unique(bins):
+        rows = bins == centre
+        if np.count_nonzero(rows) >= min_samples:
+            centres.append(centre)
+            references.append(np.median(measured[rows]))
+            if not callable(predicted):
+                medians.append(np.median(np.asarray(predicted)[rows]))
+    if not centres:
+        return {'binned_mae_w': math.nan, 'binned_rmse_w': math.nan, 'bins': 0}
+    values = predicted(np.asarray(centres)) if callable(predicted) else medians
+    error = np.asarray(values, dtype=np.float64) - np.asarray(references)
+    return {'binned_mae_w': float(np.mean(np.abs(error))),
+            'binned_rmse_w': float(np.sqrt(np.mean(error ** 2))), 'bins': len(centres)}
 
 
 def flight_errors(stamp_s: NDArray[np.float64], measured_w: NDArray[np.float64],

@@ -23,16 +23,14 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
-from .coefficients import Coefficients, scale_to_weight
+from .coefficients import Coefficients, FittedCoefficients, scale_to_weight
 from .dataset import AlignedFlight, speed_bins
 from .fitting_options import FitOptions
 from .liu2017 import liu2017_power, liu2017_power_and_angle, Liu2017Coefficients
 from .power_model import PowerModel
+from .regimes import BIN_WIDTH
 
 FloatArray = NDArray[np.float64]
-
-#: Bin widths of the binned metrics, as in the paper: 1 m/s horizontal, 0.5 m/s vertical.
-BIN_WIDTH = {'forward': 1.0, 'ascent': 0.5, 'descent': 0.5}
 
 
 def fit_subset(samples: AlignedFlight, options: FitOptions) -> AlignedFlight:
@@ -48,6 +46,22 @@ def fit_subset(samples: AlignedFlight, options: FitOptions) -> AlignedFlight:
     return samples.select(np.unique(np.linspace(0, n - 1, options.max_samples).astype(int)))
 
 
+def regime_power_model(forward: Coefficients, ascent: Coefficients, descent: Coefficients,
+                       *, variant: str, weight_ratio: float = 1.0) -> PowerModel:
+    """
+    Build the model (B5) of per-regime coefficients.
+
+    C1..C5 come from ``forward`` everywhere, C6..C9 from ``ascent`` for climbs and from
+    ``descent`` for descents.
+
+    :param weight_ratio: the weight flown over the coefficients' reference weight.
+    """
+    up = Coefficients(*forward.as_tuple()[:5], *ascent.as_tuple()[5:])
+    down = Coefficients(*forward.as_tuple()[:5], *descent.as_tuple()[5:])
+    return PowerModel(scale_to_weight(up, weight_ratio), variant=variant,
+                      descent=scale_to_weight(down, weight_ratio))
+
+
 def predict_proposed(forward: Coefficients, ascent: Coefficients, descent: Coefficients,
                      horizontal: FloatArray, vertical: FloatArray, weight_ratio: FloatArray,
                      *, variant: str) -> FloatArray:
@@ -55,12 +69,19 @@ def predict_proposed(forward: Coefficients, ascent: Coefficients, descent: Coeff
     out = np.empty(np.shape(horizontal))
     for ratio in np.unique(weight_ratio):
         rows = weight_ratio == ratio
-        up = Coefficients(*forward.as_tuple()[:5], *ascent.as_tuple()[5:])
-        down = Coefficients(*forward.as_tuple()[:5], *descent.as_tuple()[5:])
-        model = PowerModel(scale_to_weight(up, ratio), variant=variant,
-                           descent=scale_to_weight(down, ratio))
+        model = regime_power_model(forward, ascent, descent, variant=variant,
+                                   weight_ratio=float(ratio))
         out[rows] = model.power_array(horizontal[rows], vertical[rows])[0]
     return out
+
+
+def predict_fitted(coefficients: FittedCoefficients, samples: AlignedFlight, *,
+                   variant: str) -> FloatArray:
+    """Predict (B5) with fitted coefficients at each of ``samples``' velocity and weight."""
+    return predict_proposed(coefficients.forward, coefficients.ascent, coefficients.descent,
+                            samples.horizontal_speed_mps, samples.vertical_speed_mps,
+                            samples.weight_n / coefficients.reference_weight_n,
+                            variant=variant)
 
 
 def _metrics(measured: FloatArray, predicted: FloatArray) -> Dict[str, float]:
@@ -73,28 +94,6 @@ def _metrics(measured: FloatArray, predicted: FloatArray) -> Dict[str, float]:
         'mape_pct': float(100.0 * np.mean(np.abs(error[positive]) / measured[positive]))
         if np.any(positive) else float('nan'),
     }
-
-
-def binned_metrics(speed: FloatArray, measured: FloatArray,
-                   curve: Callable[[FloatArray], FloatArray], width: float,
-                   min_samples: int) -> Dict[str, float]:
-    """
-    MAE and RMSE of a curve against the per-bin medians of measured power (Table 2).
-
-    ``curve`` maps bin centre speeds to predicted power.
-    """
-    bins = speed_bins(speed, width)
-    centres, medians = [], []
-    for centre in np.unique(bins):
-        rows = bins == centre
-        if np.count_nonzero(rows) >= min_samples:
-            centres.append(centre)
-            medians.append(np.median(measured[rows]))
-    if not centres:
-        return {'binned_mae_w': float('nan'), 'binned_rmse_w': float('nan'), 'bins': 0}
-    error = np.asarray(curve(np.asarray(centres))) - np.asarray(medians)
-    return {'binned_mae_w': float(np.mean(np.abs(error))),
-            'binned_rmse_w': float(np.sqrt(np.mean(error ** 2))), 'bins': len(centres)}
 
 
 def _identifiable(speed: FloatArray, width: float, options: FitOptions) -> str:
@@ -195,16 +194,6 @@ def _plausible(predicted: FloatArray, measured: FloatArray) -> bool:
                 and predicted.max() < 3.0 * reference)
 
 
-@dataclass(frozen=True)
-class ProposedCoefficients:
-    """Per-regime coefficients at a reference weight."""
-
-    forward: Coefficients
-    ascent: Coefficients
-    descent: Coefficients
-    reference_weight_n: float
-
-
 def _forward_part(x: FloatArray, base: Coefficients) -> Coefficients:
     return replace(base, c1=x[0], c2=x[1], c3=x[2], c4=x[3], c5=x[4])
 
@@ -213,7 +202,7 @@ def _vertical_part(x: FloatArray, base: Coefficients) -> Coefficients:
     return replace(base, c6=x[0], c7=x[1], c8=x[2], c9=x[3])
 
 
-def fit_forward(samples: AlignedFlight, start: ProposedCoefficients, options: FitOptions
+def fit_forward(samples: AlignedFlight, start: FittedCoefficients, options: FitOptions
                 ) -> RegimeFit:
     """Fit C1..C5 of (Q) to hover and level-flight samples, eq. (U)."""
     samples = fit_subset(samples, options)
@@ -265,7 +254,7 @@ def _accept(fitted: Coefficients, predicted: FloatArray, measured: FloatArray,
     return RegimeFit(fitted, '', errors)
 
 
-def fit_vertical(samples: AlignedFlight, start: ProposedCoefficients, options: FitOptions,
+def fit_vertical(samples: AlignedFlight, start: FittedCoefficients, options: FitOptions,
                  *, descent: bool) -> RegimeFit:
     """Fit C6..C9 of (R) (ascent) or (S) (descent), eqs. (V) and (W)."""
     samples = fit_subset(samples, options)
@@ -326,7 +315,7 @@ def fit_vertical(samples: AlignedFlight, start: ProposedCoefficients, options: F
     return _accept(fitted, model(x), measured, dict(zip(('c6', 'c7', 'c8', 'c9'), errors)))
 
 
-def fit_generic(samples: AlignedFlight, start: ProposedCoefficients, options: FitOptions
+def fit_generic(samples: AlignedFlight, start: FittedCoefficients, options: FitOptions
                 ) -> RegimeFit:
     """Fit C1..C5 and one C7..C9 of (B5) jointly on every airborne sample (C6 = C1 + C3)."""
     if len(samples) < options.min_samples:
@@ -427,7 +416,6 @@ def summarise(measured: FloatArray, predicted: FloatArray, extra: Dict[str, floa
 
 
 __all__: List[str] = [
-    'FitOptions', 'fit_subset', 'ProposedCoefficients', 'RegimeFit', 'standard_errors',
-    'predict_proposed', 'binned_metrics',
-    'fit_forward', 'fit_vertical', 'fit_generic', 'fit_liu2017', 'coefficient_dict',
-    'liu_dict', 'summarise', 'BIN_WIDTH']
+    'FitOptions', 'fit_subset', 'RegimeFit', 'standard_errors', 'regime_power_model',
+    'predict_proposed', 'predict_fitted', 'fit_forward', 'fit_vertical', 'fit_generic',
+    'fit_liu2017', 'coefficient_dict', 'liu_dict', 'summarise']

@@ -17,6 +17,7 @@ from .energy import energy_per_metre
 from .errors import ParameterError
 from .gong import generic_validity, total_power
 from .parameters import PARAMETERS_BY_NAME
+from .regimes import UNIT_DIRECTION
 
 FloatArray = NDArray[np.float64]
 
@@ -92,10 +93,10 @@ def direction(regime: str, ratio: Optional[float] = None) -> Tuple[float, float]
     if regime not in REGIMES:
         raise ParameterError(f'unknown regime {regime!r}; expected one of '
                              f'{", ".join(REGIMES)}')
-    if regime in ('hover', 'forward'):
-        return (1.0 if regime == 'forward' else 0.0), 0.0
-    if regime in ('ascent', 'descent'):
-        return 0.0, (1.0 if regime == 'ascent' else -1.0)
+    if regime == 'hover':
+        return 0.0, 0.0
+    if regime in UNIT_DIRECTION:
+        return UNIT_DIRECTION[regime]
     r = DEFAULT_RATIOS[regime] if ratio is None else float(ratio)
     if not np.isfinite(r) or r <= 0.0:
         raise ParameterError(f'--ratio must be a positive number, got {ratio!r}')
