@@ -15,6 +15,7 @@ from uav_power_estimator.bags.reader import (
 from uav_power_estimator.bags.writer import (
     battery_state, open_bag_writer, pose_stamped, twist_stamped, vector3_stamped,
     write_messages)
+from uav_power_estimator.messages import SAMPLE_OF
 
 VEL, BAT = '/mavros/local_position/velocity_local', '/mavros/battery'
 TWIST, BATTERY = 'geometry_msgs/msg/TwistStamped', 'sensor_msgs/msg/BatteryState'
@@ -45,6 +46,8 @@ def test_round_trip_and_fast_decoding_equals_deserialize(tmp_path, storage):
         records = iter_records(reader, topics, bag, stats=stats)
         for kind, sample, connection, _log, raw in records:
             msg = reader.deserialize(raw, connection.msgtype)
+            # The fast decoder gives what the node's conversion gives of the message.
+            assert sample == SAMPLE_OF[kind](msg, sample.received_s)
             stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
             assert sample.stamp_s == stamp
             if kind == 'velocity':

@@ -25,13 +25,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope='module')
 def truth() -> ModelConfig:
-    """The shipped fitted Matrice 100: the power the synthetic flights draw."""
+    """Load the shipped fitted Matrice 100: the power the synthetic flights draw."""
     return load_config(ROOT / 'config' / 'dji_matrice100.yaml')
 
 
 @pytest.fixture(scope='module')
 def base() -> ModelConfig:
-    """The physical Matrice 100 the fits start from."""
+    """Load the physical Matrice 100 the fits start from."""
     return load_config(ROOT / 'config' / 'dji_matrice100_base.yaml')
 
 

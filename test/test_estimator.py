@@ -408,3 +408,11 @@ def test_reconfigure_restarts_the_dynamic_terms(repo_root):
     expected = build_power_model(loaded).power(5.0, 0.0)[0]
     assert after.predicted_power_w == pytest.approx(expected, rel=1e-12)
     assert after.predicted_power_w > steady.predicted_power_w
+
+
+def test_diagnostic_levels_are_those_of_diagnostic_msgs():
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    from uav_power_estimator.core.diagnostics import DIAGNOSTIC_LEVELS
+    assert {name: bytes([level]) for name, level in DIAGNOSTIC_LEVELS.items()} == {
+        name: getattr(DiagnosticStatus, name) for name in ('OK', 'WARN', 'ERROR', 'STALE')}

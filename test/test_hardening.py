@@ -331,10 +331,10 @@ def test_an_empty_bag_is_an_error_and_rejections_are_explained(uav_power_cmd, ta
 
 def _spiky_flight(path: Path, truth, fraction: float, seed: int = 3) -> None:
     """Write a synthetic flight whose current reads 900 A on ``fraction`` of the samples."""
-    from uav_power_estimator.bags.synthetic import flight_messages
+    from uav_power_estimator.bags.synthetic import synthetic_messages
     rng = np.random.default_rng(seed)
     messages = []
-    for topic, msgtype, log_ns, message in flight_messages(
+    for topic, msgtype, log_ns, message in synthetic_messages(
             build_power_model(truth), standard_segments(), noise_w=2.0, seed=seed):
         if msgtype == BATTERY and rng.random() < fraction:
             message.current = -900.0

@@ -30,15 +30,15 @@ from std_msgs.msg import Float64
 
 from . import ros_args
 from .core.config import config_from_mapping, ModelConfig, NODE_NAME
+from .core.diagnostics import DIAGNOSTIC_LEVELS
 from .core.errors import ParameterError
-from .core.estimator import BatterySample, Estimator, VelocitySample, WindSample
+from .core.estimator import Estimator
 from .core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
+from .messages import battery_sample, velocity_sample, wind_sample
 
 
 _TYPES = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
           str: Parameter.Type.STRING, bool: Parameter.Type.BOOL}
-_LEVELS = {'OK': DiagnosticStatus.OK, 'WARN': DiagnosticStatus.WARN,
-           'ERROR': DiagnosticStatus.ERROR, 'STALE': DiagnosticStatus.STALE}
 
 
 def descriptor_for(spec: ParameterSpec) -> ParameterDescriptor:
@@ -60,31 +60,6 @@ def descriptor_for(spec: ParameterSpec) -> ParameterDescriptor:
         descriptor.integer_range = [IntegerRange(
             from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)]
     return descriptor
-
-
-def stamp_seconds(stamp: Any) -> float:
-    """Return a builtin_interfaces/Time as float seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def velocity_sample(msg: TwistStamped, received_s: float) -> VelocitySample:
-    """Convert a TwistStamped into a :class:`VelocitySample`."""
-    linear = msg.twist.linear
-    return VelocitySample(stamp_seconds(msg.header.stamp), linear.x, linear.y, linear.z,
-                          received_s)
-
-
-def battery_sample(msg: BatteryState, received_s: float) -> BatterySample:
-    """Convert a BatteryState into a :class:`BatterySample`."""
-    return BatterySample(stamp_seconds(msg.header.stamp), msg.voltage, msg.current,
-                         msg.charge, msg.capacity, msg.design_capacity, msg.percentage,
-                         received_s)
-
-
-def wind_sample(msg: Vector3Stamped, received_s: float) -> WindSample:
-    """Convert a Vector3Stamped wind estimate into a :class:`WindSample`."""
-    return WindSample(stamp_seconds(msg.header.stamp), msg.vector.x, msg.vector.y,
-                      msg.vector.z, received_s)
 
 
 class PowerEstimatorNode(Node):
@@ -239,8 +214,9 @@ class PowerEstimatorNode(Node):
         if self._internal_errors and level in ('OK', 'WARN'):
             level, message = 'ERROR', f'{self._internal_errors} internal errors; {message}'
         return DiagnosticStatus(
-            level=_LEVELS[level], name=f'{self.get_fully_qualified_name()}: power and '
-            'endurance', message=message, hardware_id=self.get_fully_qualified_name(),
+            level=bytes([DIAGNOSTIC_LEVELS[level]]),
+            name=f'{self.get_fully_qualified_name()}: power and endurance', message=message,
+            hardware_id=self.get_fully_qualified_name(),
             values=[KeyValue(key=k, value=v) for k, v in values.items()])
 
     def _publish_diagnostics(self) -> None:

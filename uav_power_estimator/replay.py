@@ -21,7 +21,9 @@ from .bags.writer import diagnostic_array, float64, open_bag_writer
 from .core.airborne import in_the_air
 from .core.atomic import atomic_output
 from .core.config import ModelConfig
-from .core.estimator import BatterySample, Estimator, VelocitySample, VelocityUpdate
+from .core.diagnostics import DIAGNOSTIC_LEVELS
+from .core.estimator import Estimator
+from .core.samples import BatterySample, VelocitySample, VelocityUpdate
 
 #: CSV columns of ``uav-power replay``, in order.
 REPLAY_COLUMNS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps',
@@ -34,7 +36,6 @@ OUTPUT_TOPICS = {'predicted': '/power/predicted', 'measured': '/power/measured',
                  'diagnostics': '/diagnostics'}
 _FLOAT64 = 'std_msgs/msg/Float64'
 _DIAGNOSTICS = 'diagnostic_msgs/msg/DiagnosticArray'
-_LEVELS = {'OK': 0, 'WARN': 1, 'ERROR': 2, 'STALE': 3}
 
 
 @dataclass
@@ -224,7 +225,8 @@ class _ReplayState:
     def _write_diagnostics(self, stamp_s: float) -> None:
         status = self.estimator.status(stamp_s)
         message = diagnostic_array(
-            stamp_s, level=_LEVELS[status.level], name='power_estimator: power and endurance',
+            stamp_s, level=DIAGNOSTIC_LEVELS[status.level],
+            name='power_estimator: power and endurance',
             message=status.message, hardware_id='power_estimator (replay)',
             values=status.values)
         self.out.write(OUTPUT_TOPICS['diagnostics'], _DIAGNOSTICS, int(stamp_s * 1e9), message)

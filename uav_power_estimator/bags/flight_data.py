@@ -17,7 +17,8 @@ from .progress import progress_bar
 from .reader import feed_samples, find_topics, iter_samples, open_bag, ReadStats
 from ..core.config import ModelConfig
 from ..core.dataset import align, AlignedFlight
-from ..core.estimator import BatterySample, Estimator
+from ..core.estimator import Estimator
+from ..core.samples import BatterySample
 
 
 @dataclass(frozen=True)

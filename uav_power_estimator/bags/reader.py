@@ -17,7 +17,7 @@ from pathlib import Path
 import sqlite3
 import struct
 from typing import (
-    Any, Callable, Dict, Iterator, List, Mapping, NamedTuple, Optional, Sequence, Tuple, Union)
+    Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union)
 import zlib
 
 from rosbags.highlevel import AnyReader, AnyReaderError
@@ -31,7 +31,8 @@ import yaml
 
 from ..core.config import safe_load_yaml
 from ..core.errors import InputError
-from ..core.estimator import BatterySample, VelocitySample, WindSample
+from ..core.samples import BatterySample, PoseSample, VelocitySample, WindSample
+from ..messages import SAMPLE_OF
 
 VELOCITY_TYPE = 'geometry_msgs/msg/TwistStamped'
 BATTERY_TYPE = 'sensor_msgs/msg/BatteryState'
@@ -64,14 +65,6 @@ _SHORT = 'message shorter than its type'
 
 class BagError(InputError):
     """A bag cannot be used; the message is one line naming the bag and the cause."""
-
-
-class PoseSample(NamedTuple):
-    """Height of the vehicle: the z of a PoseStamped, in metres."""
-
-    stamp_s: float
-    z: float
-    received_s: float
 
 
 @dataclass(frozen=True)
@@ -258,25 +251,6 @@ def decode_wind(raw: memoryview, received_s: float) -> WindSample:
     return WindSample(stamp, x, y, z, received_s)
 
 
-def _stamp_of(msg: object) -> float:
-    stamp = msg.header.stamp
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def _from_message(kind: str, msg: object, received_s: float) -> object:
-    """Convert a deserialized message (generic path)."""
-    if kind == 'velocity':
-        v = msg.twist.linear
-        return VelocitySample(_stamp_of(msg), v.x, v.y, v.z, received_s)
-    if kind == 'battery':
-        return BatterySample(_stamp_of(msg), msg.voltage, msg.current, msg.charge,
-                             msg.capacity, msg.design_capacity, msg.percentage, received_s)
-    if kind == 'pose':
-        return PoseSample(_stamp_of(msg), msg.pose.position.z, received_s)
-    v = msg.vector
-    return WindSample(_stamp_of(msg), v.x, v.y, v.z, received_s)
-
-
 _DECODERS = {'velocity': decode_velocity, 'battery': decode_battery, 'pose': decode_pose,
              'wind': decode_wind}
 
@@ -354,7 +328,7 @@ def _decoders(reader: AnyReader, topics: FlightTopics
     for cid, kind in _kinds(topics).items():
         def generic(raw: bytes, received_s: float, kind: str = kind,
                     msgtype: str = msgtypes[cid]) -> Any:
-            return _from_message(kind, reader.deserialize(raw, msgtype), received_s)
+            return SAMPLE_OF[kind](reader.deserialize(raw, msgtype), received_s)
         table[cid] = (kind, _DECODERS[kind] if reader.is2 else generic, generic)
     return table
 

@@ -52,11 +52,11 @@ def standard_segments(*, forward: Sequence[float] = (2, 4, 6, 8, 10, 12, 14),
     return segments
 
 
-def flight_messages(model: PowerModel, segments: Sequence[Segment], *,
-                    start_s: float = 1_700_000_000.0, velocity_hz: float = 50.0,
-                    battery_hz: float = 10.0, noise_w: float = 3.0, voltage_v: float = 22.2,
-                    ground_power_w: float = 20.0, seed: int = 0, pose: bool = True
-                    ) -> Iterator[Tuple[str, str, int, object]]:
+def synthetic_messages(model: PowerModel, segments: Sequence[Segment], *,
+                       start_s: float = 1_700_000_000.0, velocity_hz: float = 50.0,
+                       battery_hz: float = 10.0, noise_w: float = 3.0,
+                       voltage_v: float = 22.2, ground_power_w: float = 20.0, seed: int = 0,
+                       pose: bool = True) -> Iterator[Tuple[str, str, int, object]]:
     """
     Yield ``(topic, msgtype, log time ns, message)`` of a flight, in log order.
 
@@ -93,5 +93,5 @@ def write_flight(path: Union[str, Path], model: PowerModel, segments: Sequence[S
                  **options: float) -> None:
     """Write a synthetic flight bag (streaming: memory stays flat for long flights)."""
     with open_bag_writer(path, storage=storage, custom_data=custom_data) as bag:
-        for topic, msgtype, log_ns, message in flight_messages(model, segments, **options):
+        for topic, msgtype, log_ns, message in synthetic_messages(model, segments, **options):
             bag.write(topic, msgtype, log_ns, message)

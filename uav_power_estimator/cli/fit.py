@@ -18,6 +18,7 @@ from ..core.dataset import (
     airborne_mask, concatenate, OUTLIER_ROBUST_SD, Thresholds, without_dropouts,
     without_outliers)
 from ..core.fitting_options import FitOptions
+from ..core.parameters import default_of
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
 
 
@@ -150,7 +151,8 @@ def run(args: argparse.Namespace) -> int:
                                          'outlier_robust_sd': args.outlier_sd}
     values = dict(base_values, **_overrides(args))
     values.update(result.values)
-    values['airframe.payload_kg'] = base_values.get('airframe.payload_kg', 0.0)
+    values['airframe.payload_kg'] = base_values.get(
+        'airframe.payload_kg', default_of('airframe.payload_kg'))
     config_from_mapping(values, source=args.out)  # the written file must load
     # The parameter file, the report and the figures appear together, or none of them.
     with all_or_nothing():

@@ -24,11 +24,16 @@ from collections import deque
 from dataclasses import dataclass, field
 import math
 import sys
-from typing import Deque, Dict, List, NamedTuple, Optional, Tuple
+from typing import Deque, Dict, List, Optional, Tuple
 
-from .airborne import in_the_air
+from .battery_energy import (
+    EnergyChain, MAVROS_UNKNOWN_CURRENT_A, MAVROS_UNKNOWN_PERCENTAGE, measured as _measured,
+    SENTINEL_TOLERANCE)
 from .config import build_power_model, ModelConfig
+from .diagnostics import EstimatorState, Status, status as diagnostics_status
 from .energy import optimal_speeds
+from .power_ratio import RatioLearner
+from .samples import BatterySample, BatteryUpdate, VelocitySample, VelocityUpdate, WindSample
 
 NAN = float('nan')
 _INF = math.inf
@@ -36,122 +41,6 @@ _hypot = math.hypot
 _isfinite = math.isfinite
 #: Builds a NamedTuple from a tuple without its Python-level __new__ (the hot path).
 _new_tuple = tuple.__new__
-
-#: mavros publishes this current (A) when the current is unknown.
-MAVROS_UNKNOWN_CURRENT_A = 0.01
-#: mavros publishes this percentage when the remaining charge is unknown.
-MAVROS_UNKNOWN_PERCENTAGE = -0.01
-_SENTINEL_TOLERANCE = 1e-6
-
-
-class VelocitySample(NamedTuple):
-    """
-    A velocity measurement in the world frame of ``velocity_frame`` (ENU or NED).
-
-    :ivar stamp_s: header stamp, in seconds.
-    :ivar x: first world axis component, m/s (east in ENU, north in NED).
-    :ivar y: second world axis component, m/s.
-    :ivar z: third component, m/s (up in ENU, down in NED).
-    :ivar received_s: arrival time on the consumer's clock; NaN means the stamp.
-    """
-
-    stamp_s: float
-    x: float
-    y: float
-    z: float
-    received_s: float = NAN
-
-
-class WindSample(NamedTuple):
-    """A wind (air mass velocity) estimate in the same world frame, m/s."""
-
-    stamp_s: float
-    x: float
-    y: float
-    z: float
-    received_s: float = NAN
-
-
-class BatterySample(NamedTuple):
-    """
-    A battery measurement; NaN fields are unmeasured (sensor_msgs/BatteryState).
-
-    :ivar stamp_s: header stamp, in seconds.
-    :ivar voltage_v: pack voltage, required.
-    :ivar current_a: current, sign as ``current_sign`` says.
-    :ivar charge_ah: remaining charge; 0 counts only when a capacity is given too (many
-        drivers leave the message's default 0 for unmeasured).
-    :ivar capacity_ah: capacity of the full pack now.
-    :ivar design_capacity_ah: design capacity of the pack.
-    :ivar percentage: state of charge, 0 to 1.
-    :ivar received_s: arrival time on the consumer's clock; NaN means the stamp.
-    """
-
-    stamp_s: float
-    voltage_v: float
-    current_a: float = NAN
-    charge_ah: float = NAN
-    capacity_ah: float = NAN
-    design_capacity_ah: float = NAN
-    percentage: float = NAN
-    received_s: float = NAN
-
-
-class VelocityUpdate(NamedTuple):
-    """
-    The result of an accepted velocity sample.
-
-    :ivar predicted_power_w: the model's power at this velocity.
-    :ivar horizontal_speed_mps: ground speed, horizontal.
-    :ivar vertical_speed_mps: vertical speed, up positive.
-    :ivar inside_model_domain: false for a descent beyond the model's validity (the
-        power is then that at the fastest valid descent).
-    :ivar air_horizontal_speed_mps: horizontal speed the model saw (air-relative with
-        ``use_wind``, else the ground speed).
-    :ivar air_vertical_speed_mps: vertical speed the model saw.
-    :ivar steady_power_w: the model's power at this velocity without the dynamic terms
-        (kinetic energy, power lead): what holding this velocity costs, which the
-        endurance uses.
-    """
-
-    predicted_power_w: float
-    horizontal_speed_mps: float
-    vertical_speed_mps: float
-    inside_model_domain: bool
-    air_horizontal_speed_mps: float = math.nan
-    air_vertical_speed_mps: float = math.nan
-    steady_power_w: float = math.nan
-
-
-class BatteryUpdate(NamedTuple):
-    """
-    The result of an accepted battery sample.
-
-    :ivar measured_power_w: voltage x discharge current; NaN if the current is unknown.
-    :ivar time_remaining_s: usable energy over the power estimate; NaN when undefined.
-    :ivar range_remaining_m: time remaining x ground speed; NaN when undefined.
-    :ivar reason: why the endurance is NaN, or ``''``.
-    """
-
-    measured_power_w: float
-    time_remaining_s: float
-    range_remaining_m: float
-    reason: str = ''
-
-
-@dataclass(frozen=True)
-class Status:
-    """
-    A diagnostics snapshot.
-
-    :ivar level: ``OK``, ``WARN``, ``ERROR`` or ``STALE``.
-    :ivar message: one line saying why.
-    :ivar values: key-values, formatted as text.
-    """
-
-    level: str
-    message: str
-    values: Dict[str, str]
 
 
 @dataclass
@@ -165,16 +54,9 @@ class _Counts:
         key = f'{topic}.{reason}'
         self.rejected[key] = self.rejected.get(key, 0) + 1
 
-    def total_rejected(self, topic: str) -> int:
-        return sum(n for key, n in self.rejected.items() if key.startswith(topic + '.'))
-
 
 def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
-
-
-def _fmt(value: float, digits: int = 3) -> str:
-    return 'nan' if not math.isfinite(value) else f'{value:.{digits}f}'
 
 
 class Estimator:
@@ -199,23 +81,11 @@ class Estimator:
         self._interval_count = 0
         self._outside_domain = 0
         self._wind: Optional[WindSample] = None
-        self._battery_stamp = NAN
         self._battery_received = NAN
         self._battery_last_rejected = False
         self._last_battery: Optional[BatteryUpdate] = None
-        self._measured_power = NAN
-        self._instant_ratio = NAN
-        self._ratio = 1.0
-        self._ratio_stamp = NAN
-        self._ratio_samples = 0
-        self._ratio_air_s = 0.0
-        self._consumed_j = 0.0
-        self._counting_ok = True
-        self._energy_j = NAN
-        self._usable_j = NAN
-        self._full_j = NAN
-        self._energy_source = 'none'
-        self._known_energy: Optional[Tuple[float, float]] = None
+        self.energy = EnergyChain()
+        self.ratio = RatioLearner()
         self._history: Deque[Tuple[float, float, float, float, float]] = deque()
         self._sign_warned = False
         self.warnings: List[str] = []
@@ -237,9 +107,8 @@ class Estimator:
         self._forward_optimum = optimal_speeds(
             lambda v: model.power_array(v, 0.0)[0], config.airframe.max_forward_speed_mps)
         self._hover_power = self.model.hover_power_w
-        self._kinetic_gain = float(config.values.get('model.kinetic_energy_gain', 0.0))
-        self._acceleration_window_s = float(config.values.get('model.acceleration_window_s',
-                                                              1.0))
+        self._kinetic_gain = float(config.values['model.kinetic_energy_gain'])
+        self._acceleration_window_s = float(config.values['model.acceleration_window_s'])
         self._lead_s = float(config.values['model.power_lead_s'])
         self._dynamic = self._kinetic_gain > 0.0 or self._lead_s > 0.0
         self._mass_kg = config.airframe.mass_kg + config.airframe.payload_kg
@@ -392,24 +261,19 @@ class Estimator:
             return 'absurd_current'
         percentage = sample.percentage
         if math.isfinite(percentage) and \
-                abs(percentage - MAVROS_UNKNOWN_PERCENTAGE) > _SENTINEL_TOLERANCE and \
+                abs(percentage - MAVROS_UNKNOWN_PERCENTAGE) > SENTINEL_TOLERANCE and \
                 not 0.0 <= percentage <= 1.0:
             return 'percentage_out_of_range'
         if sample.charge_ah < 0.0 or sample.capacity_ah < 0.0 or \
                 sample.design_capacity_ah < 0.0:
             return 'negative_charge'
-        if math.isfinite(self._battery_stamp):
-            if sample.stamp_s == self._battery_stamp:
+        last = self.energy.stamp_s
+        if math.isfinite(last):
+            if sample.stamp_s == last:
                 return 'duplicate_stamp'
-            if sample.stamp_s < self._battery_stamp:
+            if sample.stamp_s < last:
                 return 'out_of_order'
         return ''
-
-    @staticmethod
-    def _measured(value: float, sentinel: float) -> float:
-        if not math.isfinite(value) or abs(value - sentinel) <= _SENTINEL_TOLERANCE:
-            return NAN
-        return value
 
     def add_battery(self, sample: BatterySample) -> Optional[BatteryUpdate]:
         """Measure power and update endurance; return None (and count why) if rejected."""
@@ -419,33 +283,19 @@ class Estimator:
             self._battery_last_rejected = True
             return None
         s = self.settings
-        current = self._measured(sample.current_a, MAVROS_UNKNOWN_CURRENT_A)
+        current = _measured(sample.current_a, MAVROS_UNKNOWN_CURRENT_A)
         measured = (sample.voltage_v * self.discharge_current(current)
                     if math.isfinite(current) else NAN)
-        previous_stamp, previous_power = self._battery_stamp, self._measured_power
-        if math.isfinite(previous_stamp):
-            dt = min(sample.stamp_s - previous_stamp, s.stale_timeout_s)
-            # Trapezoid; across a sample without current, hold the known power.
-            if _isfinite(measured):
-                self._consumed_j += (0.5 * (measured + previous_power)
-                                     if _isfinite(previous_power) else measured) * dt
-            elif _isfinite(previous_power):
-                self._consumed_j += previous_power * dt
-            else:
-                self._counting_ok = False
-        self._battery_stamp = sample.stamp_s
+        self.energy.add_power(sample.stamp_s, measured, max_step_s=s.stale_timeout_s)
         self._battery_received = (sample.received_s if math.isfinite(sample.received_s)
                                   else sample.stamp_s)
         self._battery_last_rejected = False
-        self._measured_power = measured
-        if math.isfinite(measured):
-            self._counting_ok = True
         self._counts.accepted['battery'] += 1
         if not self._predict:
             return BatteryUpdate(measured, NAN, NAN, 'prediction off')
         latest = self._fresh_velocity(sample.stamp_s)
         self._update_ratio(sample.stamp_s, measured, latest)
-        self._update_energy(sample)
+        self.energy.update(sample, s)
         update = self._endurance(measured, latest)
         self._last_battery = update
         return update
@@ -464,72 +314,11 @@ class Estimator:
         else:
             predicted = latest.predicted_power_w if latest is not None else NAN
         self._interval_power_sum, self._interval_count = 0.0, 0
-        if latest is None or not math.isfinite(measured) or not predicted > 0.0:
-            self._instant_ratio = NAN
+        if latest is None:
+            self.ratio.undefined()
             return
-        s = self.settings
-        self._instant_ratio = measured / predicted
-        dt = max(stamp_s - self._ratio_stamp, 0.0) if math.isfinite(self._ratio_stamp) else 0.0
-        self._ratio_stamp = stamp_s
-        if not in_the_air(measured, predicted):
-            # On the ground (motors idle or off) the ratio says nothing about flight: keep it.
-            return
-        steady = latest.steady_power_w
-        if abs(latest.vertical_speed_mps) > s.ratio_max_vertical_speed_mps or \
-                abs(predicted - steady) > s.ratio_max_dynamic_fraction * steady:
-            # Climbs, descents and accelerations pass; the ratio is there for the slow
-            # mismatch of model and airframe (battery, air, payload), which steady level
-            # flight shows best.
-            return
-        clamped = min(max(self._instant_ratio, s.ratio_min), s.ratio_max)
-        # Exponential smoothing over the time it learns; until a time constant of that has
-        # passed, the plain mean of the ratios so far (so the first one is taken as is, and
-        # no single early sample weighs for a whole time constant).
-        self._ratio_air_s += dt
-        if self._ratio_samples == 0:
-            alpha = 1.0
-        else:
-            alpha = max(1.0 - math.exp(-dt / s.ratio_time_constant_s),
-                        1.0 / (self._ratio_samples + 1.0)
-                        if self._ratio_air_s < s.ratio_time_constant_s else 0.0)
-        self._ratio_samples += 1
-        self._ratio += alpha * (clamped - self._ratio)
-
-    def _update_energy(self, sample: BatterySample) -> None:
-        s = self.settings
-        percentage = self._measured(sample.percentage, MAVROS_UNKNOWN_PERCENTAGE)
-        capacity = sample.capacity_ah
-        if not (math.isfinite(capacity) and capacity > 0.0):
-            capacity = sample.design_capacity_ah
-            if not (math.isfinite(capacity) and capacity > 0.0):
-                capacity = NAN
-        voltage = s.battery_nominal_voltage_v or sample.voltage_v
-        configured = s.battery_energy_wh * 3600.0
-        full = capacity * voltage * 3600.0 if math.isfinite(capacity) else (
-            configured if configured > 0.0 else NAN)
-        # A charge of 0 next to no capacity is a driver's unset default, not an empty pack.
-        charge_known = math.isfinite(sample.charge_ah) and (
-            sample.charge_ah > 0.0 or math.isfinite(capacity))
-        if charge_known:
-            energy, source = sample.charge_ah * sample.voltage_v * 3600.0, 'charge'
-        elif math.isfinite(percentage) and math.isfinite(capacity):
-            energy, source = percentage * capacity * voltage * 3600.0, 'percentage_capacity'
-        elif math.isfinite(percentage) and configured > 0.0:
-            energy, source, full = percentage * configured, 'percentage_configured', configured
-        elif self._known_energy is not None and self._counting_ok:
-            # Count on from the last energy the battery reported, not from full.
-            known_j, consumed_then = self._known_energy
-            energy, source = known_j - (self._consumed_j - consumed_then), 'counted'
-        elif configured > 0.0 and self._counting_ok:
-            energy = s.initial_state_of_charge * configured - self._consumed_j
-            source, full = 'counted', configured
-        else:
-            energy, source = NAN, 'none'
-        if source not in ('counted', 'none'):
-            self._known_energy = (energy, self._consumed_j)
-        self._energy_j, self._full_j, self._energy_source = energy, full, source
-        reserve = s.reserve_fraction * full if math.isfinite(full) else 0.0
-        self._usable_j = max(energy - reserve, 0.0) if math.isfinite(energy) else NAN
+        self.ratio.update(stamp_s, measured, predicted, latest.steady_power_w,
+                          latest.vertical_speed_mps, self.settings)
 
     def power_estimate_w(self) -> float:
         """
@@ -542,7 +331,7 @@ class Estimator:
         """
         if self._last_update is None:
             return NAN
-        return self._level_power(self._last_update) * self._ratio
+        return self._level_power(self._last_update) * self.ratio.ratio
 
     def _level_power(self, update: VelocityUpdate) -> float:
         """Return the model's power of level flight at the update's horizontal speed."""
@@ -555,90 +344,42 @@ class Estimator:
             reason = ('no velocity received' if self._last_update is None
                       else 'velocity stale')
             return BatteryUpdate(measured, NAN, NAN, reason)
-        if not math.isfinite(self._usable_j):
+        usable = self.energy.usable_j
+        if not math.isfinite(usable):
             return BatteryUpdate(measured, NAN, NAN,
                                  'no energy information: the battery gives no charge or '
                                  'percentage and battery.energy_wh is 0')
-        power = self._level_power(latest) * self._ratio
+        power = self._level_power(latest) * self.ratio.ratio
         if not (math.isfinite(power) and power > 0.0):
             return BatteryUpdate(measured, NAN, NAN, 'power estimate not positive')
-        time_s = self._usable_j / power
+        time_s = usable / power
         return BatteryUpdate(measured, time_s, time_s * latest.horizontal_speed_mps)
 
     # --- diagnostics ------------------------------------------------------------------
 
+    def state(self) -> EstimatorState:
+        """Return what the diagnostics read of the estimator now."""
+        energy = self.energy
+        return EstimatorState(
+            velocity_received_s=self._velocity_received,
+            battery_received_s=self._battery_received,
+            velocity_last_rejected=self._velocity_last_rejected,
+            battery_last_rejected=self._battery_last_rejected,
+            last_battery=self._last_battery,
+            predicted_power_w=(self._last_update.predicted_power_w if self._last_update
+                               else NAN),
+            measured_power_w=energy.power_w, instant_ratio=self.ratio.instant,
+            ratio=self.ratio.ratio, power_estimate_w=self.power_estimate_w(),
+            energy_source=energy.source, energy_j=energy.energy_j, usable_j=energy.usable_j,
+            state_of_energy=energy.state_of_energy, consumed_j=energy.consumed_j,
+            hover_power_w=self._hover_power, forward_optimum=self._forward_optimum,
+            outside_domain=self._outside_domain,
+            vertical_variant=self.config.vertical_variant,
+            accepted=self.accepted_counts(), rejected=self.rejected_counts())
+
     def status(self, now_s: float) -> Status:
         """Return the diagnostics status at ``now_s`` (the consumer's clock, seconds)."""
-        s = self.settings
-        values = self._values()
-        level, message = 'OK', 'estimating'
-        problems = []
-        for topic, received in (('velocity', self._velocity_received),
-                                ('battery', self._battery_received)):
-            if not math.isfinite(received):
-                problems.append(f'no {topic} received')
-            elif now_s - received > s.stale_timeout_s:
-                problems.append(f'{topic} stale for {now_s - received:.1f} s')
-        if problems:
-            return Status('STALE', '; '.join(problems), values)
-        invalid = [topic for topic, flag in (('velocity', self._velocity_last_rejected),
-                                             ('battery', self._battery_last_rejected)) if flag]
-        if invalid:
-            return Status('ERROR', f'last {" and ".join(invalid)} message invalid '
-                          '(see rejected counts)', values)
-        battery = self._last_battery
-        if battery is not None and battery.reason:
-            return Status('ERROR', f'time remaining undefined: {battery.reason}', values)
-        warnings = []
-        predicted = self._last_update.predicted_power_w if self._last_update else NAN
-        residual = self._measured_power - predicted
-        if math.isfinite(residual) and predicted > 0.0 and \
-                abs(residual) > s.residual_warn_fraction * predicted:
-            warnings.append(f'measured power differs from predicted by '
-                            f'{100.0 * residual / predicted:+.0f} %')
-        if battery is not None and math.isfinite(battery.time_remaining_s) and \
-                battery.time_remaining_s < s.time_remaining_warn_s:
-            warnings.append(f'{battery.time_remaining_s:.0f} s of flight time left')
-        if warnings:
-            level, message = 'WARN', '; '.join(warnings)
-        return Status(level, message, values)
-
-    def _values(self) -> Dict[str, str]:
-        predicted = self._last_update.predicted_power_w if self._last_update else NAN
-        battery = self._last_battery
-        usable, ratio = self._usable_j, self._ratio
-        best = self._forward_optimum
-        values = {
-            'predicted_power_w': _fmt(predicted, 2),
-            'measured_power_w': _fmt(self._measured_power, 2),
-            'residual_w': _fmt(self._measured_power - predicted, 2),
-            'ratio_measured_over_predicted': _fmt(self._instant_ratio, 4),
-            'power_correction_ratio': _fmt(ratio, 4),
-            'power_estimate_w': _fmt(self.power_estimate_w(), 2),
-            'energy_source': self._energy_source,
-            'energy_remaining_wh': _fmt(self._energy_j / 3600.0, 2),
-            'usable_energy_wh': _fmt(usable / 3600.0, 2),
-            'state_of_energy': _fmt(self._energy_j / self._full_j
-                                    if self._full_j > 0.0 else NAN, 4),
-            'energy_consumed_wh': _fmt(self._consumed_j / 3600.0, 3),
-            'time_remaining_s': _fmt(battery.time_remaining_s if battery else NAN, 1),
-            'range_remaining_m': _fmt(battery.range_remaining_m if battery else NAN, 1),
-            'time_remaining_reason': battery.reason if battery else 'no battery received',
-            'hover_power_w': _fmt(self._hover_power, 2),
-            'hover_endurance_s': _fmt(usable / (self._hover_power * ratio), 1),
-            'best_endurance_speed_mps': _fmt(best.max_endurance_speed_mps, 2),
-            'best_endurance_s': _fmt(usable / (best.max_endurance_power_w * ratio), 1),
-            'best_range_speed_mps': _fmt(best.max_range_speed_mps, 2),
-            'best_range_m': _fmt(usable / (best.max_range_energy_per_metre_j * ratio), 1),
-            'velocity_outside_model_domain': str(self._outside_domain),
-            'vertical_variant': self.config.vertical_variant,
-        }
-        for topic, count in self.accepted_counts().items():
-            values[f'accepted.{topic}'] = str(count)
-            values[f'rejected.{topic}'] = str(self._counts.total_rejected(topic))
-        for key, count in sorted(self._counts.rejected.items()):
-            values[f'rejected.{key}'] = str(count)
-        return values
+        return diagnostics_status(self.state(), self.settings, now_s)
 
     @property
     def latest_velocity(self) -> Optional[VelocityUpdate]:

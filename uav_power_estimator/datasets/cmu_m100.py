@@ -182,8 +182,8 @@ class ConvertedFlight:
     payload_kg: float
 
 
-def flight_messages(columns: Dict[str, np.ndarray], start_epoch_s: float
-                    ) -> Tuple[Iterator[Tuple[str, str, int, object]], int]:
+def cmu_messages(columns: Dict[str, np.ndarray], start_epoch_s: float
+                 ) -> Tuple[Iterator[Tuple[str, str, int, object]], int]:
     """Return the flight's messages in log order, and the number of rows dropped."""
     t = columns['time']
     keep = np.isfinite(t)
@@ -240,7 +240,7 @@ def convert_flight(data_dir: Union[str, Path], flight: int, out: Union[str, Path
     if info is None:
         raise DatasetError(f'{Path(data_dir) / "flights.csv"}: no row for flight {flight}')
     columns = read_rows(flight_path(data_dir, flight))
-    messages, dropped = flight_messages(columns, info.start_epoch_s)
+    messages, dropped = cmu_messages(columns, info.start_epoch_s)
     count = 0
     custom = {'payload_kg': repr(info.payload_kg), 'flight': str(flight),
               'route': info.route, 'commanded_speed_mps': repr(info.commanded_speed_mps),

@@ -1,0 +1,120 @@
+"""
+The samples the estimator takes and the updates it gives, free of any message type.
+
+The adapters (the node, the bag reader) turn messages into these; the estimator, the
+energy chain and the diagnostics read them.
+"""
+
+import math
+from typing import NamedTuple
+
+NAN = math.nan
+
+
+class VelocitySample(NamedTuple):
+    """
+    A velocity measurement in the world frame of ``velocity_frame`` (ENU or NED).
+
+    :ivar stamp_s: header stamp, in seconds.
+    :ivar x: first world axis component, m/s (east in ENU, north in NED).
+    :ivar y: second world axis component, m/s.
+    :ivar z: third component, m/s (up in ENU, down in NED).
+    :ivar received_s: arrival time on the consumer's clock; NaN means the stamp.
+    """
+
+    stamp_s: float
+    x: float
+    y: float
+    z: float
+    received_s: float = NAN
+
+
+class WindSample(NamedTuple):
+    """A wind (air mass velocity) estimate in the same world frame, m/s."""
+
+    stamp_s: float
+    x: float
+    y: float
+    z: float
+    received_s: float = NAN
+
+
+class PoseSample(NamedTuple):
+    """
+    The position of the vehicle in the velocity's world frame, origin at home.
+
+    :ivar stamp_s: header stamp, in seconds.
+    :ivar z: the third axis, m (the height in ENU).
+    :ivar received_s: arrival time on the consumer's clock; NaN means the stamp.
+    """
+
+    stamp_s: float
+    z: float
+    received_s: float = NAN
+
+
+class BatterySample(NamedTuple):
+    """
+    A battery measurement; NaN fields are unmeasured (sensor_msgs/BatteryState).
+
+    :ivar stamp_s: header stamp, in seconds.
+    :ivar voltage_v: pack voltage, required.
+    :ivar current_a: current, sign as ``current_sign`` says.
+    :ivar charge_ah: remaining charge; 0 counts only when a capacity is given too (many
+        drivers leave the message's default 0 for unmeasured).
+    :ivar capacity_ah: capacity of the full pack now.
+    :ivar design_capacity_ah: design capacity of the pack.
+    :ivar percentage: state of charge, 0 to 1.
+    :ivar received_s: arrival time on the consumer's clock; NaN means the stamp.
+    """
+
+    stamp_s: float
+    voltage_v: float
+    current_a: float = NAN
+    charge_ah: float = NAN
+    capacity_ah: float = NAN
+    design_capacity_ah: float = NAN
+    percentage: float = NAN
+    received_s: float = NAN
+
+
+class VelocityUpdate(NamedTuple):
+    """
+    The result of an accepted velocity sample.
+
+    :ivar predicted_power_w: the model's power at this velocity.
+    :ivar horizontal_speed_mps: ground speed, horizontal.
+    :ivar vertical_speed_mps: vertical speed, up positive.
+    :ivar inside_model_domain: false for a descent beyond the model's validity (the
+        power is then that at the fastest valid descent).
+    :ivar air_horizontal_speed_mps: horizontal speed the model saw (air-relative with
+        ``use_wind``, else the ground speed).
+    :ivar air_vertical_speed_mps: vertical speed the model saw.
+    :ivar steady_power_w: the model's power at this velocity without the dynamic terms
+        (kinetic energy, power lead): what holding this velocity costs, which the
+        endurance uses.
+    """
+
+    predicted_power_w: float
+    horizontal_speed_mps: float
+    vertical_speed_mps: float
+    inside_model_domain: bool
+    air_horizontal_speed_mps: float = math.nan
+    air_vertical_speed_mps: float = math.nan
+    steady_power_w: float = math.nan
+
+
+class BatteryUpdate(NamedTuple):
+    """
+    The result of an accepted battery sample.
+
+    :ivar measured_power_w: voltage x discharge current; NaN if the current is unknown.
+    :ivar time_remaining_s: usable energy over the power estimate; NaN when undefined.
+    :ivar range_remaining_m: time remaining x ground speed; NaN when undefined.
+    :ivar reason: why the endurance is NaN, or ``''``.
+    """
+
+    measured_power_w: float
+    time_remaining_s: float
+    range_remaining_m: float
+    reason: str = ''

@@ -1,0 +1,49 @@
+"""
+Messages to samples: the one conversion of the live node and of the bag reader.
+
+The functions read the fields of the ROS messages by name, so they serve the rclpy
+message classes of the node and the messages rosbags deserialises alike (the bag
+reader's fast path decodes the CDR bytes itself, and its tests hold it to these).
+"""
+
+from typing import Any, Callable, Dict, Union
+
+from .core.samples import BatterySample, PoseSample, VelocitySample, WindSample
+
+Sample = Union[VelocitySample, BatterySample, PoseSample, WindSample]
+
+
+def stamp_seconds(stamp: Any) -> float:
+    """Return a builtin_interfaces/Time as float seconds."""
+    return float(stamp.sec + stamp.nanosec * 1e-9)
+
+
+def velocity_sample(msg: Any, received_s: float) -> VelocitySample:
+    """Convert a geometry_msgs/TwistStamped into a :class:`.samples.VelocitySample`."""
+    linear = msg.twist.linear
+    return VelocitySample(stamp_seconds(msg.header.stamp), linear.x, linear.y, linear.z,
+                          received_s)
+
+
+def battery_sample(msg: Any, received_s: float) -> BatterySample:
+    """Convert a sensor_msgs/BatteryState into a :class:`.samples.BatterySample`."""
+    return BatterySample(stamp_seconds(msg.header.stamp), msg.voltage, msg.current,
+                         msg.charge, msg.capacity, msg.design_capacity, msg.percentage,
+                         received_s)
+
+
+def wind_sample(msg: Any, received_s: float) -> WindSample:
+    """Convert a geometry_msgs/Vector3Stamped wind into a :class:`.samples.WindSample`."""
+    return WindSample(stamp_seconds(msg.header.stamp), msg.vector.x, msg.vector.y,
+                      msg.vector.z, received_s)
+
+
+def pose_sample(msg: Any, received_s: float) -> PoseSample:
+    """Convert a geometry_msgs/PoseStamped into a :class:`.samples.PoseSample`."""
+    return PoseSample(stamp_seconds(msg.header.stamp), msg.pose.position.z, received_s)
+
+
+#: The conversion of each input kind.
+SAMPLE_OF: Dict[str, Callable[[Any, float], Sample]] = {
+    'velocity': velocity_sample, 'battery': battery_sample, 'wind': wind_sample,
+    'pose': pose_sample}
