@@ -132,7 +132,7 @@
     # air-relative velocity (False).
     use_wind: false
     # QoS reliability of the velocity, battery and wind subscriptions (depth 5,
-    # qos_profile_sensor_data otherwise) ('best_effort').
+    # qos_profile_sensor_data otherwise); node only, read at start-up ('best_effort').
     sensor_qos_reliability: best_effort
     battery:
       # energy of the full battery; used with percentage when the message has no capacity,

@@ -73,6 +73,10 @@
       kinetic_energy_gain: 0.0
       # window of the backward difference that estimates the acceleration [s] (1.0).
       acceleration_window_s: 1.0
+      # beyond the paper: advance the predicted power this far along its trend over
+      # model.acceleration_window_s (electrical power leads the velocity estimate: thrust
+      # changes first); 0 = off [s] (0.0).
+      power_lead_s: 0.0
       forward:
         # fitted C1 of (Q): blade profile power [W] (0.0).
         c1: 0.0
@@ -125,7 +129,7 @@
     # air-relative velocity (False).
     use_wind: false
     # QoS reliability of the velocity, battery and wind subscriptions (depth 5,
-    # qos_profile_sensor_data otherwise) ('best_effort').
+    # qos_profile_sensor_data otherwise); node only, read at start-up ('best_effort').
     sensor_qos_reliability: best_effort
     battery:
       # energy of the full battery; used with percentage when the message has no capacity,

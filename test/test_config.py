@@ -162,6 +162,41 @@ def test_every_config_file_loads_and_documents_its_keys(repo_root):
                 assert '(' in comments, f'{path.name}:{i + 1} comment names no default'
 
 
+def test_shipped_files_agree_with_the_parameter_table(repo_root):
+    """
+    Each key's comment states the table's unit and default: one home for both.
+
+    The generated files (dji_matrice100*.yaml) start each comment with the table's own
+    text; the hand-written paper_table1.yaml says ``[unit] (default)`` in its own words.
+    """
+    import re
+
+    import yaml
+
+    from uav_power_estimator.core.parameters import PARAMETERS_BY_NAME
+    from uav_power_estimator.core.yamlfile import generated_comment, parameter_comments
+    for path in sorted((repo_root / 'config').glob('*.yaml')):
+        comments = parameter_comments(path)
+        assert set(comments) == set(read_parameter_file(path)), path.name
+        for name, text in comments.items():
+            spec = PARAMETERS_BY_NAME[name]
+            where = f'{path.name}: {name}'
+            if path.name != 'paper_table1.yaml':
+                assert text.startswith(generated_comment(spec)), where
+                continue
+            found = re.search(r'\[([^\]]*)\] \(([^)]*)\)', text)
+            assert found, f'{where}: no [unit] (default) in {text!r}'
+            unit, default = found.group(1), found.group(2).split(' = ')[0]
+            expected_unit = (' | '.join(spec.choices) if spec.choices
+                             else spec.unit or '-')
+            assert unit == expected_unit, f'{where}: unit [{unit}], table {expected_unit}'
+            if spec.required:
+                assert default == 'required', where
+            else:
+                assert spec.validate(yaml.safe_load(default)) == spec.default, \
+                    f'{where}: default ({default}), table {spec.default!r}'
+
+
 def test_notes_survive_a_rewrite(tmp_path, repo_root):
     from uav_power_estimator.core.yamlfile import read_parameter_notes, write_parameter_file
     values = read_parameter_file(repo_root / 'config' / 'paper_table1.yaml')

@@ -1,20 +1,14 @@
 """``uav-power curve``: the paper's simulation study, one regime at a time."""
 
 import argparse
-import csv
-from pathlib import Path
 import sys
-from typing import Union
 
 import numpy as np
 
 from .common import add_params_arguments, config_from_args, parse_int_list, UsageError
-from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_target
-from ..core.study import CurveTable, parse_speed_range, regime_curve, REGIMES
-
-#: CSV columns of ``uav-power curve``, in order.
-CSV_COLUMNS = ('rotors', 'speed_mps', 'horizontal_speed_mps', 'vertical_speed_mps',
-               'power_w', 'energy_per_metre_j', 'valid')
+from ..core.atomic import all_or_nothing, check_distinct, output_target
+from ..core.study import parse_speed_range, regime_curve, REGIMES
+from ..curve_csv import write_curve_csv
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -35,23 +29,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--csv', required=True, metavar='OUT.csv', help='CSV output')
     parser.add_argument('--plot', metavar='OUT.png', help='PNG plot output')
     parser.set_defaults(run=run)
-
-
-def _cell(value: float) -> str:
-    return '' if not np.isfinite(value) else repr(float(value))
-
-
-def write_curve_csv(table: CurveTable, path: Union[str, Path], *, option: str = '') -> None:
-    """Write a curve table with :data:`CSV_COLUMNS`; undefined values are empty cells."""
-    with atomic_output(path, option=option) as stream:
-        writer = csv.writer(stream, lineterminator='\n')
-        writer.writerow(CSV_COLUMNS)
-        for i in range(table.speed_mps.size):
-            writer.writerow((int(table.rotors[i]), _cell(table.speed_mps[i]),
-                             _cell(table.horizontal_speed_mps[i]),
-                             _cell(table.vertical_speed_mps[i]),
-                             _cell(table.power_w[i]), _cell(table.energy_per_metre_j[i]),
-                             'true' if table.valid[i] else 'false'))
 
 
 def run(args: argparse.Namespace) -> int:

@@ -7,12 +7,12 @@ from typing import Dict, List, Sequence, Tuple
 import numpy as np
 
 from .common import add_params_arguments, config_from_args, parse_int_list, UsageError
-from .curve import write_curve_csv
 from ..core.atomic import all_or_nothing, check_distinct, output_folder
 from ..core.config import ModelConfig
 from ..core.energy import regime_optimal_speeds
 from ..core.gong import hover_power
 from ..core.study import parse_speed_range, regime_curve
+from ..curve_csv import write_curve_csv
 
 #: Speed grid (START:STOP:STEP) of each regime's curves, after Section IV-D.
 CURVE_SPEEDS: Dict[str, str] = {

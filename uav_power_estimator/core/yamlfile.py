@@ -17,7 +17,8 @@ def _literal(spec: ParameterSpec, value: Any) -> str:
     return str(value)
 
 
-def _comment(spec: ParameterSpec) -> str:
+def generated_comment(spec: ParameterSpec) -> str:
+    """Return the comment :func:`render_parameter_file` writes: meaning [unit] (default)."""
     unit = f' [{spec.unit}]' if spec.unit else ''
     default = 'required' if spec.required else repr(spec.default)
     return f'{spec.description}{unit} ({default}).'
@@ -67,7 +68,7 @@ def render_parameter_file(values: Mapping[str, Any], *, header: Iterable[str] = 
         indent = '  ' * (2 + len(parts))
         for spec, leaf in members:
             value = values.get(spec.name, spec.default)
-            text = _comment(spec)
+            text = generated_comment(spec)
             if spec.name in notes:
                 text += ' ' + notes[spec.name]
             lines.extend(_wrap(text, indent))
@@ -84,16 +85,17 @@ def write_parameter_file(path: Union[str, Path], values: Mapping[str, Any], *,
         stream.write(text)
 
 
-def read_parameter_notes(path: Union[str, Path]) -> Dict[str, str]:
+def parameter_comments(path: Union[str, Path]) -> Dict[str, str]:
     """
-    Return the extra comment of each parameter in a file that render_parameter_file wrote.
+    Return the comment above each parameter key of a parameter file, by full name.
 
-    The inverse of its ``notes``: the comment above a key, less the generated text
-    (meaning, unit, default). So a fitted file can carry the sources of its base file.
+    The file is read in the layout of :func:`render_parameter_file` (``/**:``,
+    ``ros__parameters:``, then groups indented by two spaces); the comment lines right
+    above a key are joined with spaces.
 
-    :param path: a parameter file in the layout of :func:`render_parameter_file`.
+    :param path: a parameter file.
     """
-    notes: Dict[str, str] = {}
+    comments: Dict[str, str] = {}
     stack: List[str] = []
     comment: List[str] = []
     for raw in Path(path).read_text(encoding='utf-8').splitlines():
@@ -111,11 +113,24 @@ def read_parameter_notes(path: Union[str, Path]) -> Dict[str, str]:
         if indent >= 2 and not value.strip():
             stack.append(key)
         elif indent >= 2:
-            name = '.'.join(stack + [key])
-            text = ' '.join(comment)
-            spec = PARAMETERS_BY_NAME.get(name)
-            generated = _comment(spec) if spec is not None else ''
-            if generated and text.startswith(generated) and text != generated:
-                notes[name] = text[len(generated):].strip()
+            comments['.'.join(stack + [key])] = ' '.join(comment)
         comment = []
+    return comments
+
+
+def read_parameter_notes(path: Union[str, Path]) -> Dict[str, str]:
+    """
+    Return the extra comment of each parameter in a file that render_parameter_file wrote.
+
+    The inverse of its ``notes``: the comment above a key, less the generated text
+    (meaning, unit, default). So a fitted file can carry the sources of its base file.
+
+    :param path: a parameter file in the layout of :func:`render_parameter_file`.
+    """
+    notes: Dict[str, str] = {}
+    for name, text in parameter_comments(path).items():
+        spec = PARAMETERS_BY_NAME.get(name)
+        generated = generated_comment(spec) if spec is not None else ''
+        if generated and text.startswith(generated) and text != generated:
+            notes[name] = text[len(generated):].strip()
     return notes
