@@ -25,6 +25,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from rclpy.subscription import Subscription
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Float64
 
@@ -91,7 +92,7 @@ class PowerEstimatorNode(Node):
         self.create_subscription(TwistStamped, 'velocity', self._on_velocity,
                                  self._sensor_qos)
         self.create_subscription(BatteryState, 'battery', self._on_battery, self._sensor_qos)
-        self._wind_subscription = None
+        self._wind_subscription: Optional[Subscription] = None
         self._ensure_wind_subscription(config)
         self._predicted_pub = self.create_publisher(Float64, 'power/predicted', 10)
         self._measured_pub = self.create_publisher(Float64, 'power/measured', 10)

@@ -11,19 +11,22 @@ import dataclasses
 from dataclasses import dataclass, field
 import math
 from pathlib import Path
-from typing import Dict, Optional, TextIO, Union
+from typing import Any, Callable, Dict, IO, Optional, Tuple, Union
+
+from rosbags.highlevel import AnyReader
 
 from .bags.progress import progress_bar
 from .bags.reader import (
     feed_samples, find_topics, guarded_messages, iter_records, jazzy_typestore, open_bag,
     ReadStats)
-from .bags.writer import diagnostic_array, float64, open_bag_writer
+from .bags.writer import BagWriter, diagnostic_array, float64, open_bag_writer
 from .core.airborne import in_the_air
 from .core.atomic import atomic_output
 from .core.config import ModelConfig
 from .core.diagnostics import DIAGNOSTIC_LEVELS
 from .core.estimator import Estimator
 from .core.samples import BatterySample, VelocitySample, VelocityUpdate
+from .messages import Sample
 
 #: CSV columns of ``uav-power replay``, in order.
 REPLAY_COLUMNS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps',
@@ -125,7 +128,7 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
     return summary
 
 
-def _as_cdr(reader, raw: bytes, msgtype: str) -> bytes:
+def _as_cdr(reader: AnyReader, raw: bytes, msgtype: str) -> Union[bytes, memoryview]:
     if reader.is2:
         return raw
     return jazzy_typestore().serialize_cdr(reader.deserialize(raw, msgtype), msgtype)
@@ -146,7 +149,8 @@ def _copy_other_topics(reader, topics, out, path) -> None:
 class _ReplayState:
     """Feeds the estimator, writes rows and output messages, accumulates the summary."""
 
-    def __init__(self, estimator: Estimator, stream: TextIO, out, summary: ReplaySummary,
+    def __init__(self, estimator: Estimator, stream: IO[str], out: Optional[BagWriter],
+                 summary: ReplaySummary,
                  period_s: float) -> None:
         self.estimator = estimator
         self.write_line = stream.write
@@ -154,12 +158,13 @@ class _ReplayState:
         self.summary = summary
         self.period_s = period_s
         self.next_diagnostics = math.nan
-        self.previous = None
+        self.previous: Optional[Tuple[float, float, float]] = None
         self.ape_sum = 0.0
-        self.handlers = {'velocity': self._velocity, 'battery': self._battery,
-                         'wind': self.estimator.add_wind}
+        self.handlers: Dict[str, Callable[[Any], Any]] = {
+            'velocity': self._velocity, 'battery': self._battery,
+            'wind': self.estimator.add_wind}
 
-    def feed(self, kind: str, sample) -> None:
+    def feed(self, kind: str, sample: Sample) -> None:
         if self.out is not None:
             self._diagnostics_until(sample.received_s)
         self.handlers[kind](sample)
@@ -223,6 +228,8 @@ class _ReplayState:
         self.next_diagnostics += (missed + 1) * self.period_s
 
     def _write_diagnostics(self, stamp_s: float) -> None:
+        if self.out is None:
+            return
         status = self.estimator.status(stamp_s)
         message = diagnostic_array(
             stamp_s, level=DIAGNOSTIC_LEVELS[status.level],

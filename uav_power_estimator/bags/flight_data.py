@@ -18,7 +18,7 @@ from .reader import feed_samples, find_topics, iter_samples, open_bag, ReadStats
 from ..core.config import ModelConfig
 from ..core.dataset import align, AlignedFlight
 from ..core.estimator import Estimator
-from ..core.samples import BatterySample
+from ..core.samples import BatterySample, VelocitySample, WindSample
 
 
 @dataclass(frozen=True)
@@ -63,23 +63,23 @@ def read_flight(path: Union[str, Path], config: ModelConfig, *,
                              wind_topic=wind_topic)
         bar = progress_bar(sum(c.msgcount for c in topics.connections()), Path(path).name)
         try:
-            for kind, sample in iter_samples(reader, topics, path, stats=stats):
+            for _kind, sample in iter_samples(reader, topics, path, stats=stats):
                 if bar is not None:
                     bar.update(1)
-                if kind == 'velocity':
-                    update = estimator.add_velocity(sample)
-                    if update is not None:
+                if isinstance(sample, VelocitySample):
+                    moved = estimator.add_velocity(sample)
+                    if moved is not None:
                         velocity[0].append(sample.stamp_s)
-                        velocity[1].append(update.air_horizontal_speed_mps)
-                        velocity[2].append(update.air_vertical_speed_mps)
-                elif kind == 'battery':
-                    update = estimator.add_battery(sample)
-                    if update is not None:
+                        velocity[1].append(moved.air_horizontal_speed_mps)
+                        velocity[2].append(moved.air_vertical_speed_mps)
+                elif isinstance(sample, BatterySample):
+                    measured = estimator.add_battery(sample)
+                    if measured is not None:
                         battery[0].append(sample.stamp_s)
-                        battery[1].append(update.measured_power_w)
-                elif kind == 'wind':
+                        battery[1].append(measured.measured_power_w)
+                elif isinstance(sample, WindSample):
                     estimator.add_wind(sample)
-                elif kind == 'pose' and math.isfinite(sample.z) and math.isfinite(sample.stamp_s):
+                elif math.isfinite(sample.z) and math.isfinite(sample.stamp_s):
                     pose[0].append(sample.stamp_s)
                     pose[1].append(sample.z)
         finally:

@@ -17,7 +17,7 @@ from pathlib import Path
 import sqlite3
 import struct
 from typing import (
-    Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union)
+    Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Type, Union)
 import zlib
 
 from rosbags.highlevel import AnyReader, AnyReaderError
@@ -32,7 +32,7 @@ import yaml
 from ..core.config import safe_load_yaml
 from ..core.errors import InputError
 from ..core.samples import BatterySample, PoseSample, VelocitySample, WindSample
-from ..messages import SAMPLE_OF
+from ..messages import Sample, SAMPLE_OF
 
 VELOCITY_TYPE = 'geometry_msgs/msg/TwistStamped'
 BATTERY_TYPE = 'sensor_msgs/msg/BatteryState'
@@ -268,7 +268,7 @@ DECODE_ERRORS = (struct.error, ValueError, IndexError, AssertionError, TypeError
                  AnyReaderError, SerdeError, OverflowError, MemoryError, RecursionError)
 
 
-def _optional_errors(*names: Tuple[str, str]) -> Tuple[type, ...]:
+def _optional_errors(*names: Tuple[str, str]) -> Tuple[Type[BaseException], ...]:
     """Return the exception classes of the storage libraries that are installed."""
     found = []
     for module, name in names:
@@ -282,7 +282,7 @@ def _optional_errors(*names: Tuple[str, str]) -> Tuple[type, ...]:
 #: What rosbags raises, or lets through from the layers below it, on a truncated or damaged
 #: bag: its own errors, and what a corrupt length, offset or compressed chunk causes in the
 #: standard library (a length of 2^60 bytes is a MemoryError or an OverflowError).
-BAG_ERRORS: Tuple[type, ...] = (
+BAG_ERRORS: Tuple[Type[BaseException], ...] = (
     AnyReaderError, Rosbag1ReaderError, Rosbag2ReaderError, SerdeError, TypesysError,
     OSError, ValueError, KeyError, IndexError, struct.error, OverflowError, MemoryError,
     EOFError, AssertionError, RecursionError, zlib.error, sqlite3.Error,
@@ -343,7 +343,7 @@ def _add_stats(stats: Optional[ReadStats], counts: Dict[str, int], undecodable: 
 
 def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path], *,
                  stats: Optional[ReadStats] = None
-                 ) -> Iterator[Tuple[str, Optional[object], Connection, int, bytes]]:
+                 ) -> Iterator[Tuple[str, Optional[Sample], Connection, int, bytes]]:
     """
     Yield ``(kind, sample, connection, log time ns, raw)`` in log order.
 
@@ -426,7 +426,7 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
 
 
 def iter_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path], *,
-                 stats: Optional[ReadStats] = None) -> Iterator[Tuple[str, object]]:
+                 stats: Optional[ReadStats] = None) -> Iterator[Tuple[str, Sample]]:
     """Yield ``(kind, sample)`` in log order, skipping undecodable messages."""
     for kind, sample, _connection, _log_ns, _raw in iter_records(reader, topics, path,
                                                                  stats=stats):

@@ -9,7 +9,7 @@ plus Gaussian noise, and the battery reports it in the ROS convention.
 from dataclasses import dataclass
 import math
 from pathlib import Path
-from typing import Iterator, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -90,7 +90,7 @@ def synthetic_messages(model: PowerModel, segments: Sequence[Segment], *,
 
 def write_flight(path: Union[str, Path], model: PowerModel, segments: Sequence[Segment], *,
                  storage: str = 'sqlite3', custom_data: Optional[Mapping[str, str]] = None,
-                 **options: float) -> None:
+                 **options: Any) -> None:
     """Write a synthetic flight bag (streaming: memory stays flat for long flights)."""
     with open_bag_writer(path, storage=storage, custom_data=custom_data) as bag:
         for topic, msgtype, log_ns, message in synthetic_messages(model, segments, **options):

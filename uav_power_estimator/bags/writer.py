@@ -128,7 +128,8 @@ class BagWriter:
         data = jazzy_typestore().serialize_cdr(message, msgtype)
         self._writer.write(self.connection(topic, msgtype), int(log_time_ns), data)
 
-    def write_raw(self, topic: str, msgtype: str, log_time_ns: int, raw: bytes, *,
+    def write_raw(self, topic: str, msgtype: str, log_time_ns: int,
+                  raw: Union[bytes, memoryview], *,
                   msgdef: Optional[str] = None, rihs01: Optional[str] = None) -> None:
         """Write one message already serialized as CDR."""
         self._writer.write(self.connection(topic, msgtype, msgdef=msgdef, rihs01=rihs01),

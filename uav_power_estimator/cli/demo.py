@@ -167,7 +167,7 @@ def _run_demo(node_cmd: List[str], play_cmd: List[str], seconds: float) -> int:
             elif now - started > seconds + 5.0:
                 break
             rclpy.spin_once(listener, timeout_sec=0.05)
-            if time.monotonic() >= next_print:
+            if started is not None and time.monotonic() >= next_print:
                 next_print += 1.0
                 print(f'{time.monotonic() - started:6.0f} '
                       f'{_fmt(latest.get("predicted", math.nan)):>11s} '

@@ -61,7 +61,7 @@ def _format_row(label: str, values: Sequence[float]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power study``; return the exit code."""
-    rotors = parse_int_list(args.rotors, '--rotors')
+    rotors = parse_int_list(args.rotors, '--rotors') or []
     if any(n < 1 for n in rotors):
         raise UsageError('--rotors: rotor counts must be >= 1')
     config = config_from_args(args)
@@ -89,13 +89,13 @@ def _write_study(config: ModelConfig, rotors: Sequence[int], out: Path) -> List[
     print(f'Simulation study, {config.source}, vertical variant {config.vertical_variant}')
     print(_format_row('hover power (W), n =', [hover_power(config.airframe.with_rotors(n))
                                                for n in rotors]))
-    for regime, speeds in FIG8_SPEEDS.items():
-        power = fig8_table(config, regime, speeds, rotors)
-        plot_power_versus_rotors(np.asarray(rotors), np.asarray(speeds), power,
+    for regime, fig8_speeds in FIG8_SPEEDS.items():
+        power = fig8_table(config, regime, fig8_speeds, rotors)
+        plot_power_versus_rotors(np.asarray(rotors), np.asarray(fig8_speeds), power,
                                  regime=regime, path=out / f'fig8_{regime}.png')
         written.append(f'fig8_{regime}.png')
         print(f'{regime} power (W) against rotor count {", ".join(map(str, rotors))}:')
-        for speed, row in zip(speeds, power):
+        for speed, row in zip(fig8_speeds, power):
             print(_format_row(f'{speed:g} m/s', row))
     print(f'optimal speeds, n = {config.airframe.rotors}:')
     for regime, best in regime_optimal_speeds(config.airframe,

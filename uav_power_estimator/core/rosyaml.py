@@ -25,7 +25,7 @@ billion laughs, no recursion.
 from fractions import Fraction
 import math
 import re
-from typing import Any, Dict, List, Mapping, Optional, Set, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Set, Tuple
 
 import yaml
 
@@ -251,7 +251,7 @@ def _quoted(text: str) -> str:
     return '"' + ''.join(out) + '"'
 
 
-def dump_sections(sections: List[Tuple[str, Mapping[str, Any]]]) -> str:
+def dump_sections(sections: Sequence[Tuple[str, Mapping[str, Any]]]) -> str:
     """Return a parameter file of ``(node name, flat values)`` sections in literal form."""
     lines: List[str] = []
     for node, values in sections:

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .config import ModelConfig
 from .energy import energy_per_metre
@@ -105,7 +105,7 @@ def direction(regime: str, ratio: Optional[float] = None) -> Tuple[float, float]
     return r / norm, (vertical if regime == 'forward-ascent' else -vertical)
 
 
-def regime_curve(config: ModelConfig, regime: str, speeds_mps: Sequence[float], *,
+def regime_curve(config: ModelConfig, regime: str, speeds_mps: ArrayLike, *,
                  rotors: Optional[Sequence[int]] = None,
                  ratio: Optional[float] = None) -> CurveTable:
     """
