@@ -51,10 +51,12 @@ def test_ground_is_excluded_by_height_or_by_power():
     power = np.array([20.0, 300.0, 480.0, 30.0])
     with_pose = align(tb, np.zeros(4), np.zeros(4), tb, power, weight_n=30.0,
                       pose_stamp_s=tb, pose_z_m=np.array([0.0, 0.5, 5.0, 0.2]))
-    high = airborne_mask(with_pose, hover_power_w=470.0)
+    high = airborne_mask(with_pose, hover_power_w=470.0, min_height_m=1.0,
+                         ground_power_fraction=0.5)
     assert high.tolist() == [False, False, True, False]
     without = align(tb, np.zeros(4), np.zeros(4), tb, power, weight_n=30.0)
-    assert airborne_mask(without, hover_power_w=470.0).tolist() == [False, True, True, False]
+    assert airborne_mask(without, hover_power_w=470.0, min_height_m=1.0,
+                         ground_power_fraction=0.5).tolist() == [False, True, True, False]
 
 
 def test_regimes_follow_their_configurable_thresholds():

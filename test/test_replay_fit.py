@@ -292,16 +292,18 @@ def test_descent_fit_stays_valid_over_its_data(repo_root, tmp_path):
     """
     from uav_power_estimator.bags.flight_data import read_flight
     from uav_power_estimator.core.calibration import start_coefficients
-    from uav_power_estimator.core.dataset import airborne_mask, classify
+    from uav_power_estimator.core.dataset import classify
     from uav_power_estimator.core.fitting import FitOptions, fit_vertical
     from uav_power_estimator.core.regimes import regime_samples
+    from uav_power_estimator.core.selection import SampleSelection, select_for_fit
     fitted_config = load_config(repo_root / 'config' / 'dji_matrice100.yaml')
     bag = tmp_path / 'hour'
     lap = standard_segments()
     write_flight(bag, build_power_model(fitted_config), lap * 5, pose=False)
     flight = read_flight(bag, fitted_config)
-    samples = flight.samples.select(airborne_mask(
-        flight.samples, hover_power_w=build_power_model(fitted_config).hover_power_w))
+    samples = select_for_fit(flight.samples,
+                             hover_power_w=build_power_model(fitted_config).hover_power_w,
+                             selection=SampleSelection()).samples
     base = load_config(repo_root / 'config' / 'dji_matrice100_base.yaml')
     descent = regime_samples(samples, classify(samples))['descent']
     result = fit_vertical(descent, start_coefficients(base),

@@ -9,13 +9,13 @@ import dataclasses
 from dataclasses import dataclass
 import math
 from pathlib import Path
-from typing import Dict, Optional, Union
+from typing import Any, Dict, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
 from .progress import progress_bar
-from .reader import feed_samples, find_topics, iter_samples, open_bag, ReadStats
-from ..core.config import ModelConfig
+from .reader import bag_payload_kg, feed_samples, find_topics, iter_samples, open_bag, ReadStats
+from ..core.config import apply_overrides, config_from_mapping, ModelConfig
 from ..core.dataset import align, AlignedFlight
 from ..core.estimator import Estimator
 from ..core.samples import BatterySample, VelocitySample, WindSample
@@ -38,6 +38,21 @@ class FlightData:
     rejected: Dict[str, int]
     messages: Dict[str, int]
     has_pose: bool
+
+
+def config_for_bag(values: Mapping[str, Any], bag: Union[str, Path],
+                   overrides: Sequence[str] = (), *, source: str = '') -> ModelConfig:
+    """
+    Return the configuration one bag is read with.
+
+    The bag's recorded payload (metadata ``payload_kg``) sets ``airframe.payload_kg``
+    unless an override sets it.
+    """
+    merged = dict(values)
+    payload = bag_payload_kg(bag)
+    if payload is not None:
+        merged['airframe.payload_kg'] = payload
+    return config_from_mapping(apply_overrides(merged, overrides), source=source)
 
 
 def read_flight(path: Union[str, Path], config: ModelConfig, *,

@@ -5,8 +5,7 @@ from pathlib import Path
 import sys
 from typing import List, NoReturn, Optional
 
-from ..core.config import (
-    apply_overrides, config_from_mapping, load_config, ModelConfig, read_parameter_file)
+from ..core.config import load_config, ModelConfig, read_parameter_file
 from ..core.errors import UsageError
 
 #: Exit code for bad input: arguments, files or parameters.
@@ -56,13 +55,9 @@ def flight_config(args: argparse.Namespace, bag: Path) -> ModelConfig:
     The bag's recorded payload (metadata ``payload_kg``) sets ``airframe.payload_kg``
     unless ``--param airframe.payload_kg=...`` is given.
     """
-    from ..bags.reader import bag_payload_kg  # rosbags: only the commands that read bags
-    values = read_parameter_file(args.params)
-    payload = bag_payload_kg(bag)
-    if payload is not None:
-        values['airframe.payload_kg'] = payload
-    values = apply_overrides(values, args.param)
-    config = config_from_mapping(values, source=str(args.params))
+    from ..bags.flight_data import config_for_bag  # rosbags: only the commands that read bags
+    config = config_for_bag(read_parameter_file(args.params), bag, args.param,
+                            source=str(args.params))
     for warning in config.warnings:
         print(f'warning: {warning}', file=sys.stderr)
     return config

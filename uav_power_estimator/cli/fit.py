@@ -5,21 +5,18 @@ import json
 import math
 from pathlib import Path
 import sys
-from typing import List
 
 import numpy as np
 
-from .common import add_params_arguments, add_topic_arguments, flight_config, UsageError
-from ..bags.flight_data import FlightData, read_flight
+from .common import add_params_arguments, add_topic_arguments, UsageError
 from ..core.atomic import (
     all_or_nothing, atomic_output, check_distinct, output_folder, output_target)
-from ..core.config import build_power_model, config_from_mapping, read_parameter_file
-from ..core.dataset import (
-    airborne_mask, concatenate, OUTLIER_ROBUST_SD, Thresholds, without_dropouts,
-    without_outliers)
+from ..core.config import config_from_mapping, read_parameter_file
+from ..core.dataset import Thresholds
 from ..core.fitting_options import FitOptions
-from ..core.parameters import default_of
+from ..core.selection import SampleSelection
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
+from ..fit_job import fit_bags, TopicNames
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -37,16 +34,21 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--plots', metavar='DIR', help='write PNG figures here')
     add_topic_arguments(parser)
     parser.add_argument('--pose-topic', help='PoseStamped topic giving the height')
-    parser.add_argument('--min-height', type=float, default=1.0, metavar='M',
+    default = SampleSelection()
+    parser.add_argument('--min-height', type=float, default=default.min_height_m,
+                        metavar='M',
                         help='with a pose topic: samples below this height above take-off '
-                             'are on the ground (default 1 m)')
-    parser.add_argument('--ground-power-fraction', type=float, default=0.5, metavar='F',
+                             f'are on the ground (default {default.min_height_m:g} m)')
+    parser.add_argument('--ground-power-fraction', type=float,
+                        default=default.ground_power_fraction, metavar='F',
                         help='without a pose topic: samples below this fraction of the '
-                             "model's hover power are on the ground (default 0.5)")
-    parser.add_argument('--dropout-fraction', type=float, default=0.2, metavar='F',
+                             "model's hover power are on the ground "
+                             f'(default {default.ground_power_fraction:g})')
+    parser.add_argument('--dropout-fraction', type=float, default=default.dropout_fraction,
+                        metavar='F',
                         help='airborne samples below this fraction of the median airborne '
-                             'power are current-sensor dropouts, left out (default 0.2; '
-                             '0 keeps all)')
+                             'power are current-sensor dropouts, left out (default '
+                             f'{default.dropout_fraction:g}; 0 keeps all)')
     parser.add_argument('--hover-speed', type=float, default=Thresholds.hover_speed_mps,
                         help='hover: horizontal speed below this, m/s (default 0.5)')
     parser.add_argument('--level-speed', type=float, default=Thresholds.level_speed_mps,
@@ -58,11 +60,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         default=FitOptions.loss,
                         help=f'least-squares loss (default {FitOptions.loss}, robust to '
                              'outliers; linear is the plain least squares of the paper)')
-    parser.add_argument('--outlier-sd', type=float, default=OUTLIER_ROBUST_SD, metavar='K',
+    parser.add_argument('--outlier-sd', type=float, default=default.outlier_robust_sd,
+                        metavar='K',
                         help='airborne samples whose power lies more than K robust standard '
                              'deviations (1.4826 MAD) from the median of the flight are left '
                              'out '
-                             f'(default {OUTLIER_ROBUST_SD:g}; 0 keeps all)')
+                             f'(default {default.outlier_robust_sd:g}; 0 keeps all)')
     parser.add_argument('--max-fit-samples', type=int, default=5000, metavar='N',
                         help='each least-squares fit uses at most N samples, evenly spaced '
                              '(metrics use all); 0 = all (default 5000)')
@@ -84,6 +87,13 @@ def _clean(value):
     return value
 
 
+#: The selection threshold each option sets.
+SELECTION_OPTIONS = {'min_height_m': '--min-height',
+                     'ground_power_fraction': '--ground-power-fraction',
+                     'dropout_fraction': '--dropout-fraction',
+                     'outlier_robust_sd': '--outlier-sd'}
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power fit``; return the exit code."""
     inputs = [('--params', args.params)] + [('BAG', bag) for bag in args.bags]
@@ -95,72 +105,34 @@ def run(args: argparse.Namespace) -> int:
     for option, path in outputs[:2]:
         if path is not None:
             output_target(path, option=option)
-    for value, option in ((args.min_height, '--min-height'),
-                          (args.ground_power_fraction, '--ground-power-fraction'),
-                          (args.dropout_fraction, '--dropout-fraction'),
-                          (args.outlier_sd, '--outlier-sd'),
-                          (args.hover_speed, '--hover-speed'),
-                          (args.level_speed, '--level-speed'),
-                          (args.vertical_only_speed, '--vertical-only-speed')):
-        if not math.isfinite(value) or value < 0:
-            raise UsageError(f'{option} must be a non-negative number')
+    selection = SampleSelection(args.min_height, args.ground_power_fraction,
+                                args.dropout_fraction, args.outlier_sd)
+    thresholds = Thresholds(args.hover_speed, args.level_speed, args.vertical_only_speed)
+    invalid = [SELECTION_OPTIONS[name] for name in selection.invalid_fields()]
+    invalid += [option for value, option in ((args.hover_speed, '--hover-speed'),
+                                             (args.level_speed, '--level-speed'),
+                                             (args.vertical_only_speed,
+                                              '--vertical-only-speed'))
+                if not (math.isfinite(value) and value >= 0)]
+    if invalid:
+        raise UsageError(f'{invalid[0]} must be a non-negative number')
     if args.max_fit_samples < 0:
         raise UsageError('--max-fit-samples must be >= 0')
-    base_values = read_parameter_file(args.params)
-    flights: List[FlightData] = []
-    airborne = []
-    for bag in args.bags:
-        config = flight_config(args, Path(bag))
-        flight = read_flight(bag, config, velocity_topic=args.velocity_topic,
-                             battery_topic=args.battery_topic, pose_topic=args.pose_topic,
-                             wind_topic=args.wind_topic)
-        hover = build_power_model(config).hover_power_w
-        mask = airborne_mask(flight.samples, hover_power_w=hover, min_height_m=args.min_height,
-                             ground_power_fraction=args.ground_power_fraction)
-        in_air = int(mask.sum())
-        mask = without_dropouts(flight.samples, mask, fraction=args.dropout_fraction)
-        dropouts = in_air - int(mask.sum())
-        kept = without_outliers(flight.samples, mask, robust_sd=args.outlier_sd)
-        outliers = int(mask.sum()) - int(kept.sum())
-        mask = kept
-        flights.append(flight)
-        airborne.append(flight.samples.select(mask))
-        how = (f'height > {args.min_height:g} m' if flight.has_pose
-               else f'power > {args.ground_power_fraction:g} x hover ({hover:.0f} W)')
-        print(f'{bag}: {len(flight.samples)} samples, {in_air} airborne ({how}), '
-              f'{dropouts} current dropouts and {outliers} outliers left out',
-              file=sys.stderr)
-    samples = concatenate(airborne)
-    if len(samples) == 0:
-        raise UsageError('no airborne samples in the bags')
-    base = config_from_mapping(dict(base_values, **_overrides(args)), source=str(args.params))
-    thresholds = Thresholds(args.hover_speed, args.level_speed, args.vertical_only_speed)
-    # scipy.optimize takes 0.4 s to import: only ``fit`` pays for it.
-    from ..core.calibration import calibrate
-    options = FitOptions(variant=base.vertical_variant, loss=args.loss,
-                         max_samples=args.max_fit_samples)
-    result = calibrate(samples, base, options=options, thresholds=thresholds,
-                       write=args.write)
-    result.report['bags'] = [{'path': str(f.path), 'samples': len(f.samples),
-                              'airborne': len(a), 'rejected': f.rejected,
-                              'height_from_pose': f.has_pose}
-                             for f, a in zip(flights, airborne)]
-    result.report['ground_exclusion'] = {'min_height_m': args.min_height,
-                                         'ground_power_fraction': args.ground_power_fraction,
-                                         'dropout_fraction': args.dropout_fraction,
-                                         'outlier_robust_sd': args.outlier_sd}
-    values = dict(base_values, **_overrides(args))
-    values.update(result.values)
-    values['airframe.payload_kg'] = base_values.get(
-        'airframe.payload_kg', default_of('airframe.payload_kg'))
-    config_from_mapping(values, source=args.out)  # the written file must load
+    job = fit_bags(args.bags, read_parameter_file(args.params), overrides=args.param,
+                   source=str(args.params), selection=selection, thresholds=thresholds,
+                   loss=args.loss, max_samples=args.max_fit_samples, write=args.write,
+                   topics=TopicNames(args.velocity_topic, args.battery_topic,
+                                     args.pose_topic, args.wind_topic),
+                   log=lambda line: print(line, file=sys.stderr))
+    config_from_mapping(job.values, source=args.out)  # the written file must load
+    result = job.calibration
     # The parameter file, the report and the figures appear together, or none of them.
     with all_or_nothing():
-        write_parameter_file(args.out, values, notes=read_parameter_notes(args.params),
+        write_parameter_file(args.out, job.values, notes=read_parameter_notes(args.params),
                              option='--out', header=[
             f'Fitted by uav-power fit on {len(args.bags)} bag(s) from {args.params}.',
             f'Coefficients: {result.report["written_coefficients"]}; vertical variant '
-            f'{options.variant}; {len(samples)} airborne samples.',
+            f'{job.options.variant}; {len(job.samples)} airborne samples.',
             'Each key: meaning [unit] (default).'])
         if args.report:
             with atomic_output(args.report, option='--report') as stream:
@@ -168,15 +140,11 @@ def run(args: argparse.Namespace) -> int:
                 stream.write('\n')
         if args.plots:
             from ..plots import plot_fit
-            plot_fit(result, samples, flights, base,
-                     output_folder(args.plots, option='--plots'), variant=options.variant)
+            plot_fit(result, job.samples, job.flights, job.base,
+                     output_folder(args.plots, option='--plots'),
+                     variant=job.options.variant)
     _print_summary(result.report)
     return 0
-
-
-def _overrides(args: argparse.Namespace):
-    from ..core.config import apply_overrides
-    return apply_overrides({}, args.param)
 
 
 def _print_summary(report) -> None:

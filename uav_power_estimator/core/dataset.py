@@ -123,7 +123,7 @@ def align(velocity_stamp_s: FloatArray, horizontal_speed_mps: FloatArray,
 
 
 def without_dropouts(flight: AlignedFlight, mask: NDArray[np.bool_], *,
-                     fraction: float = 0.2) -> NDArray[np.bool_]:
+                     fraction: float) -> NDArray[np.bool_]:
     """
     Return ``mask`` less the current-sensor dropouts among its samples.
 
@@ -181,9 +181,8 @@ def without_outliers(flight: AlignedFlight, mask: NDArray[np.bool_], *,
     return mask & ~(far & implausible)
 
 
-def airborne_mask(flight: AlignedFlight, *, hover_power_w: float,
-                  min_height_m: float = 1.0, ground_power_fraction: float = 0.5
-                  ) -> NDArray[np.bool_]:
+def airborne_mask(flight: AlignedFlight, *, hover_power_w: float, min_height_m: float,
+                  ground_power_fraction: float) -> NDArray[np.bool_]:
     """
     Mask of samples in the air.
 

@@ -26,11 +26,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .dataset import AlignedFlight, speed_bins, without_dropouts
+from .selection import SampleSelection
 
 #: Samples count from this height above take-off, m.
 MIN_HEIGHT_M = 7.0
 #: Below this fraction of the flight's median airborne power a sample is a dropout.
-DROPOUT_FRACTION = 0.2
+DROPOUT_FRACTION = SampleSelection.dropout_fraction
 
 
 def metric_mask(samples: AlignedFlight, *, min_height_m: float = MIN_HEIGHT_M,

@@ -1,0 +1,124 @@
+"""
+A fit of recorded flights, end to end but for the files: bags in, a calibration out.
+
+``uav-power fit`` maps its arguments onto :func:`fit_bags` and writes what it returns;
+the benchmarks and the fleet engine can call it the same way. Each bag is read with the
+base file's values, its recorded payload and the overrides; its samples are selected
+(:mod:`.core.selection`), and all the selected samples are calibrated together
+(:func:`.core.calibration.calibrate`).
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
+
+from .bags.flight_data import config_for_bag, FlightData, read_flight
+from .core.calibration import Calibration
+from .core.config import apply_overrides, build_power_model, config_from_mapping, ModelConfig
+from .core.dataset import AlignedFlight, concatenate, Thresholds
+from .core.errors import InputError
+from .core.fitting_options import FitOptions
+from .core.parameters import default_of
+from .core.selection import SampleSelection, select_for_fit
+
+
+@dataclass(frozen=True)
+class TopicNames:
+    """
+    The topics to read; None picks each by its message type (:func:`.bags.reader.find_topics`).
+
+    :ivar velocity: the TwistStamped velocity topic.
+    :ivar battery: the BatteryState topic.
+    :ivar pose: the PoseStamped topic giving the height.
+    :ivar wind: the Vector3Stamped wind topic.
+    """
+
+    velocity: Optional[str] = None
+    battery: Optional[str] = None
+    pose: Optional[str] = None
+    wind: Optional[str] = None
+
+
+@dataclass(frozen=True)
+class FitJob:
+    """
+    The outcome of :func:`fit_bags`.
+
+    :ivar calibration: the fits, the report and the fitted values.
+    :ivar flights: each bag as read.
+    :ivar selected: each bag's selected samples, in the order of ``flights``.
+    :ivar samples: all selected samples together.
+    :ivar base: the base configuration the fits started from.
+    :ivar values: the complete parameter values to write: the base file's, the
+        overrides, the fitted ones, and the base file's payload.
+    :ivar options: the fit options used.
+    """
+
+    calibration: Calibration
+    flights: List[FlightData]
+    selected: List[AlignedFlight]
+    samples: AlignedFlight
+    base: ModelConfig
+    values: Dict[str, Any]
+    options: FitOptions
+
+
+def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *,
+             overrides: Sequence[str] = (), source: str = '',
+             selection: SampleSelection = SampleSelection(),
+             thresholds: Thresholds = Thresholds(), loss: str = FitOptions.loss,
+             max_samples: int = 0, write: str = 'auto', topics: TopicNames = TopicNames(),
+             log: Callable[[str], None] = lambda line: None) -> FitJob:
+    """
+    Read, select and calibrate the flights of ``bags``.
+
+    :param bags: one bag per flight.
+    :param base_values: the base parameter file's values.
+    :param overrides: ``NAME=VALUE`` overrides, applied to every bag and to the result.
+    :param source: the base file's name, for messages.
+    :param selection: which samples count (:mod:`.core.selection`).
+    :param thresholds: the regime classification.
+    :param loss: the least-squares loss (:class:`.core.fitting_options.FitOptions`).
+    :param max_samples: each least-squares fit uses at most this many samples (0 = all).
+    :param write: the coefficients written: ``auto``, ``regimes`` or ``generic``.
+    :param topics: the topics to read.
+    :param log: called with one line per bag (what was read and left out).
+    :raises InputError: when no sample of any bag is in the air.
+    """
+    from .core.calibration import calibrate  # scipy.optimize takes 0.4 s to import
+    flights: List[FlightData] = []
+    selected: List[AlignedFlight] = []
+    for bag in bags:
+        config = config_for_bag(base_values, bag, overrides, source=source)
+        flight = read_flight(bag, config, velocity_topic=topics.velocity,
+                             battery_topic=topics.battery, pose_topic=topics.pose,
+                             wind_topic=topics.wind)
+        hover = build_power_model(config).hover_power_w
+        chosen = select_for_fit(flight.samples, hover_power_w=hover, selection=selection)
+        flights.append(flight)
+        selected.append(chosen.samples)
+        how = (f'height > {selection.min_height_m:g} m' if flight.has_pose
+               else f'power > {selection.ground_power_fraction:g} x hover ({hover:.0f} W)')
+        log(f'{bag}: {len(flight.samples)} samples, {chosen.airborne} airborne ({how}), '
+            f'{chosen.dropouts} current dropouts and {chosen.outliers} outliers left out')
+    samples = concatenate(selected)
+    if len(samples) == 0:
+        raise InputError('no airborne samples in the bags')
+    values = apply_overrides(base_values, overrides)
+    base = config_from_mapping(values, source=source)
+    options = FitOptions(variant=base.vertical_variant, loss=loss, max_samples=max_samples)
+    calibration = calibrate(samples, base, options=options, thresholds=thresholds,
+                            write=write)
+    calibration.report['bags'] = [{'path': str(f.path), 'samples': len(f.samples),
+                                   'airborne': len(a), 'rejected': f.rejected,
+                                   'height_from_pose': f.has_pose}
+                                  for f, a in zip(flights, selected)]
+    calibration.report['ground_exclusion'] = {
+        'min_height_m': selection.min_height_m,
+        'ground_power_fraction': selection.ground_power_fraction,
+        'dropout_fraction': selection.dropout_fraction,
+        'outlier_robust_sd': selection.outlier_robust_sd}
+    written = dict(values, **calibration.values)
+    written['airframe.payload_kg'] = base_values.get('airframe.payload_kg',
+                                                     default_of('airframe.payload_kg'))
+    return FitJob(calibration, flights, selected, samples, base, written, options)
