@@ -21,6 +21,7 @@ from .coefficients import (
     Coefficients, coefficients_from_airframe, FittedCoefficients, scale_to_weight)
 from .errors import ParameterError
 from .liu2017 import Liu2017Coefficients
+from .mission.settings import MissionSettings
 from .parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, Scalar
 from .power_model import PowerModel
 from .settings import EstimatorSettings, SETTINGS_PARAMETER_NAMES
@@ -40,6 +41,7 @@ class ModelConfig:
     :ivar extra: ROS 2's own node parameters of the file (``use_sim_time``, QoS overrides).
     :ivar warnings: notes for the user that do not stop the load (an odd rotor count).
     :ivar source: the file the values came from, or ``''``.
+    :ivar mission: how the airframe flies a plan (``mission.*``).
     """
 
     airframe: Airframe
@@ -51,6 +53,7 @@ class ModelConfig:
     extra: Mapping[str, Any] = field(default_factory=dict)
     warnings: Tuple[str, ...] = ()
     source: str = ''
+    mission: MissionSettings = field(default_factory=MissionSettings)
 
 
 #: The node's default name: the sections of a parameter file that apply to it.
@@ -263,6 +266,9 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
                                   if name.startswith('liu2017.')}
     settings_fields: Dict[str, Any] = {field_name: checked[name] for field_name, name
                                        in SETTINGS_PARAMETER_NAMES.items()}
+    mission_fields: Dict[str, Any] = {name.split('.', 1)[1]: value
+                                      for name, value in checked.items()
+                                      if name.startswith('mission.')}
     airframe = Airframe(**airframe_fields)
     liu = Liu2017Coefficients(**liu_fields)
     settings = EstimatorSettings(**settings_fields)
@@ -270,7 +276,8 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
         else None
     return ModelConfig(airframe=airframe, vertical_variant=str(checked['model.vertical_variant']),
                        liu2017=liu, estimator=settings, fitted=fitted, values=checked,
-                       extra=extra, warnings=tuple(warnings), source=source)
+                       extra=extra, warnings=tuple(warnings), source=source,
+                       mission=MissionSettings(**mission_fields))
 
 
 #: Fitted hover power over the ideal induced power W^1.5 / sqrt(2 n rho A) of momentum

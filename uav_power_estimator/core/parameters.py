@@ -310,10 +310,62 @@ ESTIMATOR_PARAMETERS: Sequence[ParameterSpec] = (
     _spec('diagnostics.time_remaining_warn_s', float, 180.0, 's',
           'WARN when the remaining flight time falls below this', minimum=0.0,
           maximum=1.0e6, setting='time_remaining_warn_s'),
+    _spec('diagnostics.return_margin_warn_wh', float, 5.0, 'Wh',
+          "WARN when the usable energy less the return energy's bound falls below this "
+          '(ERROR below 0: return now)', minimum=0.0, maximum=1.0e6,
+          setting='return_margin_warn_wh'),
 )
 
-#: Every parameter: the models' and the estimator's.
-ALL_PARAMETERS: Sequence[ParameterSpec] = tuple(PARAMETERS) + tuple(ESTIMATOR_PARAMETERS)
+#: The airframe's mission flying (how its autopilot flies a plan) and the plan's energy
+#: error model; ``uav-power fit`` estimates them from the flights (docs/missions.md).
+MISSION_PARAMETERS: Sequence[ParameterSpec] = (
+    _spec('mission.default_speed_mps', float, 5.0, 'm/s',
+          'horizontal speed of the legs of a plan that sets none (QGroundControl hoverSpeed '
+          'and change-speed items override it)', minimum=0.0, maximum=100.0,
+          exclusive_minimum=True),
+    _spec('mission.speed_fraction', float, 1.0, '',
+          'the cruise speed flown over the one commanded (a wind-free, long leg)',
+          minimum=0.1, maximum=2.0),
+    _spec('mission.climb_speed_mps', float, 3.0, 'm/s',
+          'climb speed of take-offs and climbing legs (PX4 MPC_Z_V_AUTO_UP)', minimum=0.0,
+          maximum=50.0, exclusive_minimum=True),
+    _spec('mission.descent_speed_mps', float, 1.5, 'm/s',
+          'descent speed of landings (above mission.land_slow_height_m) and descending '
+          'legs (PX4 MPC_Z_V_AUTO_DN)', minimum=0.0, maximum=50.0, exclusive_minimum=True),
+    _spec('mission.land_speed_mps', float, 0.7, 'm/s',
+          'descent speed of a landing below mission.land_slow_height_m (PX4 MPC_LAND_SPEED)',
+          minimum=0.0, maximum=50.0, exclusive_minimum=True),
+    _spec('mission.land_slow_height_m', float, 5.0, 'm',
+          'height above home where a landing slows to mission.land_speed_mps (PX4 '
+          'MPC_LAND_ALT2)', minimum=0.0, maximum=1000.0),
+    _spec('mission.horizontal_acceleration_mps2', float, 3.0, 'm/s^2',
+          'horizontal acceleration and deceleration of mission legs (PX4 MPC_ACC_HOR)',
+          minimum=0.0, maximum=100.0, exclusive_minimum=True),
+    _spec('mission.vertical_acceleration_mps2', float, 3.0, 'm/s^2',
+          'vertical acceleration and deceleration of take-offs, landings and legs',
+          minimum=0.0, maximum=100.0, exclusive_minimum=True),
+    _spec('mission.return_speed_mps', float, 0.0, 'm/s',
+          "horizontal speed of the return home (0 = the model's best-range speed)",
+          minimum=0.0, maximum=100.0),
+    _spec('mission.return_altitude_m', float, 0.0, 'm',
+          'the return home climbs first to this height above home when lower (0 = it flies '
+          'at the height it has; PX4 RTL_RETURN_ALT)', minimum=0.0, maximum=10000.0),
+    _spec('mission.energy_error_mean', float, 0.0, '',
+          "mean of measured over planned energy, less 1, on the fitting flights: the plan's "
+          'expected energy is the simulated one times 1 + this', minimum=-0.9, maximum=10.0),
+    _spec('mission.energy_error_p95', float, 0.15, '',
+          '95th percentile of measured over planned energy, less 1, on the fitting '
+          'flights: the bound is the simulated energy times 1 + this (unfitted: a '
+          'generous guess)', minimum=-0.9, maximum=10.0),
+    _spec('mission.plan_file', str, '', '',
+          'node: the mission plan (QGroundControl .plan, or a waypoint CSV or YAML) it '
+          'follows, reloaded when the parameter changes; empty = none (or the topic '
+          'mission/path)'),
+)
+
+#: Every parameter: the models', the missions' and the estimator's.
+ALL_PARAMETERS: Sequence[ParameterSpec] = (tuple(PARAMETERS) + tuple(MISSION_PARAMETERS)
+                                           + tuple(ESTIMATOR_PARAMETERS))
 
 #: The table keyed by name.
 PARAMETERS_BY_NAME: Mapping[str, ParameterSpec] = {p.name: p for p in ALL_PARAMETERS}

@@ -32,6 +32,7 @@ class EstimatorSettings:
     :ivar diagnostics_rate_hz: rate of the diagnostics status (node only).
     :ivar residual_warn_fraction: WARN above this relative residual.
     :ivar time_remaining_warn_s: WARN below this remaining time.
+    :ivar return_margin_warn_wh: WARN below this return margin.
     """
 
     velocity_frame: str = default_of('velocity_frame')
@@ -54,6 +55,7 @@ class EstimatorSettings:
     diagnostics_rate_hz: float = default_of('diagnostics.rate_hz')
     residual_warn_fraction: float = default_of('diagnostics.residual_warn_fraction')
     time_remaining_warn_s: float = default_of('diagnostics.time_remaining_warn_s')
+    return_margin_warn_wh: float = default_of('diagnostics.return_margin_warn_wh')
 
 
 #: Parameter name of each settings field, from the table's ``setting`` column.

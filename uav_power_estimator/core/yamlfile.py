@@ -5,16 +5,12 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Set, Tuple, Uni
 
 from .atomic import atomic_output
 from .parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
+from .rosyaml import literal
 
 
 def _literal(spec: ParameterSpec, value: Any) -> str:
-    if spec.kind is bool:
-        return 'true' if value else 'false'
-    if spec.kind is float:
-        return repr(float(value))
-    if spec.kind is int:
-        return str(int(value))
-    return str(value)
+    """Return the YAML text of a value, of its parameter's kind (:func:`.rosyaml.literal`)."""
+    return literal(spec.kind(value))
 
 
 def generated_comment(spec: ParameterSpec) -> str:

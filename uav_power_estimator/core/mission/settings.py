@@ -1,0 +1,40 @@
+"""How the airframe's autopilot flies a plan, and the plan's energy error model."""
+
+from dataclasses import dataclass
+
+from ..parameters import default_of
+
+
+@dataclass(frozen=True)
+class MissionSettings:
+    """
+    Validated ``mission.*`` parameters; see :data:`..parameters.MISSION_PARAMETERS`.
+
+    :ivar default_speed_mps: horizontal speed when the plan sets none.
+    :ivar speed_fraction: cruise speed flown over the one commanded.
+    :ivar climb_speed_mps: climb speed.
+    :ivar descent_speed_mps: descent speed above the slow height.
+    :ivar land_speed_mps: descent speed below the slow height.
+    :ivar land_slow_height_m: where a landing slows down.
+    :ivar horizontal_acceleration_mps2: horizontal acceleration limit.
+    :ivar vertical_acceleration_mps2: vertical acceleration limit.
+    :ivar return_speed_mps: the return's horizontal speed (0 = best range).
+    :ivar return_altitude_m: the return's lowest height (0 = as it is).
+    :ivar energy_error_mean: mean relative error, measured over planned less 1.
+    :ivar energy_error_p95: its 95th percentile.
+    :ivar plan_file: the node's plan file ('' = none).
+    """
+
+    default_speed_mps: float = default_of('mission.default_speed_mps')
+    speed_fraction: float = default_of('mission.speed_fraction')
+    climb_speed_mps: float = default_of('mission.climb_speed_mps')
+    descent_speed_mps: float = default_of('mission.descent_speed_mps')
+    land_speed_mps: float = default_of('mission.land_speed_mps')
+    land_slow_height_m: float = default_of('mission.land_slow_height_m')
+    horizontal_acceleration_mps2: float = default_of('mission.horizontal_acceleration_mps2')
+    vertical_acceleration_mps2: float = default_of('mission.vertical_acceleration_mps2')
+    return_speed_mps: float = default_of('mission.return_speed_mps')
+    return_altitude_m: float = default_of('mission.return_altitude_m')
+    energy_error_mean: float = default_of('mission.energy_error_mean')
+    energy_error_p95: float = default_of('mission.energy_error_p95')
+    plan_file: str = default_of('mission.plan_file')
