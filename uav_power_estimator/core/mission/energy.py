@@ -1,0 +1,537 @@
+"""
+A simulated flight to energy: per leg, in total, with a bound, and from any point onwards.
+
+Power along the flight is the estimator's physics: the generic model (B5) of the
+configuration (:func:`..config.build_power_model`, payload included) at the air-relative
+velocity (ground velocity less the wind), plus ``model.kinetic_energy_gain`` x m a.v in
+the accelerations. The power lead moves power in time and leaves the energy of a flight
+unchanged, so it is left out. Each segment's energy is integrated exactly in its cruise
+(constant power) and by Gauss-Legendre quadrature over its ramps.
+
+**The error model of the bound.** ``uav-power fit`` sets the plan of each fitting flight
+beside the energy the flight measured, from take-off to touchdown, and stores the mean
+and the 95th percentile of the relative errors r = measured / planned - 1
+(``mission.energy_error_mean``, ``mission.energy_error_p95``). The expected energy is
+the simulated one times 1 + mean, the bound the simulated one times 1 + p95. It assumes
+that the flights to come fly like the fitting flights (the same airframe, autopilot
+settings and kind of weather) and that their errors are exchangeable with the fitting
+flights' errors: then 95 % of them stay under the bound. It does not cover a wind
+stronger than the fitting flights met, unless ``--wind`` gives it.
+
+In flight, :class:`MissionTracker` gives the energy to finish the mission from where
+the vehicle is, and :class:`ReturnEstimator` the energy to fly straight home and land,
+both from tables built once per mission, so that a battery message costs a few
+microseconds.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .plan import Mission
+from .simulate import AIRBORNE_HEIGHT_M, Flight, landing, leg_limits, Segment, simulate, \
+    trapezoid, Vector
+from ..config import build_power_model, ModelConfig
+from ..energy import optimal_speeds
+from ..power_model import PowerModel
+
+FloatArray = NDArray[np.float64]
+
+#: Gauss-Legendre nodes and weights on [0, 1] for the ramps.
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(6)
+_NODES = 0.5 * (_NODES + 1.0)
+_WEIGHTS = 0.5 * _WEIGHTS
+#: The one-sided 95 % quantile of the bound, as a fraction of flights.
+BOUND_QUANTILE = 0.95
+
+
+@dataclass(frozen=True)
+class Wind:
+    """
+    A steady wind, the velocity of the air mass (m/s, east and north).
+
+    :ivar east_mps: towards east.
+    :ivar north_mps: towards north.
+    """
+
+    east_mps: float = 0.0
+    north_mps: float = 0.0
+
+    @classmethod
+    def from_meteorological(cls, speed_mps: float, from_deg: float) -> 'Wind':
+        """Return the wind of a speed blowing from a bearing (degrees clockwise of north)."""
+        bearing = math.radians(from_deg)
+        return cls(-speed_mps * math.sin(bearing), -speed_mps * math.cos(bearing))
+
+
+@dataclass(frozen=True)
+class Physics:
+    """
+    What turns a velocity profile into power: the model, the mass and the wind.
+
+    :ivar model: the generic model (B5) at the vehicle's weight.
+    :ivar mass_kg: the vehicle's mass with payload.
+    :ivar kinetic_gain: ``model.kinetic_energy_gain``.
+    :ivar wind: the wind.
+    """
+
+    model: PowerModel
+    mass_kg: float
+    kinetic_gain: float
+    wind: Wind = Wind()
+
+    @classmethod
+    def of(cls, config: ModelConfig, wind: Wind = Wind()) -> 'Physics':
+        """Return the physics of a configuration."""
+        return cls(build_power_model(config),
+                   config.airframe.mass_kg + config.airframe.payload_kg,
+                   float(config.values['model.kinetic_energy_gain']), wind)
+
+
+def _ramp_nodes(segment: Segment) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """Return (speed, acceleration, weight x duration) at the quadrature nodes of the ramps."""
+    speeds, accels, weights = [], [], []
+    if segment.t_up > 0.0:
+        t = _NODES * segment.t_up
+        speeds.append(segment.v0 + segment.accel * t)
+        accels.append(np.full(t.shape, segment.accel))
+        weights.append(_WEIGHTS * segment.t_up)
+    if segment.t_down > 0.0:
+        t = _NODES * segment.t_down
+        speeds.append(segment.peak - segment.accel * t)
+        accels.append(np.full(t.shape, -segment.accel))
+        weights.append(_WEIGHTS * segment.t_down)
+    if not speeds:
+        empty = np.zeros(0)
+        return empty, empty, empty
+    return np.concatenate(speeds), np.concatenate(accels), np.concatenate(weights)
+
+
+def power_along(segment: Segment, speed: FloatArray, accel: FloatArray,
+                physics: Physics) -> FloatArray:
+    """Return the power at speeds and accelerations along a segment's path."""
+    d = segment.direction
+    air_e = speed * d[0] - physics.wind.east_mps
+    air_n = speed * d[1] - physics.wind.north_mps
+    power = physics.model.power_array(np.hypot(air_e, air_n), speed * d[2])[0]
+    return power + physics.kinetic_gain * physics.mass_kg * accel * speed
+
+
+def segment_energies(segments: Sequence[Segment], physics: Physics) -> FloatArray:
+    """Return the energy of each segment, J."""
+    out = np.zeros(len(segments))
+    speeds: List[FloatArray] = []
+    accels: List[FloatArray] = []
+    weights: List[FloatArray] = []
+    owners: List[FloatArray] = []
+    cruise_speed = np.zeros(len(segments))
+    d_e = np.zeros(len(segments))
+    d_n = np.zeros(len(segments))
+    d_u = np.zeros(len(segments))
+    for i, segment in enumerate(segments):
+        v, a, w = _ramp_nodes(segment)
+        if v.size:
+            d = segment.direction
+            speeds.append(v)
+            accels.append(a)
+            weights.append(w)
+            owners.append(np.full(v.shape, i))
+            d_e[i], d_n[i], d_u[i] = d
+        cruise_speed[i] = segment.peak if segment.t_cruise > 0.0 else 0.0
+        if segment.t_cruise > 0.0:
+            d_e[i], d_n[i], d_u[i] = segment.direction
+    # Cruise and holds: constant power over their time.
+    wind = physics.wind
+    steady = physics.model.power_array(
+        np.hypot(cruise_speed * d_e - wind.east_mps, cruise_speed * d_n - wind.north_mps),
+        cruise_speed * d_u)[0]
+    durations = np.array([s.t_cruise + s.hold_s for s in segments])
+    out += steady * durations
+    if speeds:
+        v = np.concatenate(speeds)
+        a = np.concatenate(accels)
+        w = np.concatenate(weights)
+        owner = np.concatenate(owners).astype(int)
+        e, n, u = d_e[owner], d_n[owner], d_u[owner]
+        power = physics.model.power_array(np.hypot(v * e - wind.east_mps,
+                                                   v * n - wind.north_mps), v * u)[0]
+        power = power + physics.kinetic_gain * physics.mass_kg * a * v
+        out += np.bincount(owner, weights=power * w, minlength=len(segments))
+    return out
+
+
+@dataclass(frozen=True)
+class MissionEnergy:
+    """
+    The energy of a simulated mission.
+
+    :ivar flight: the simulated flight.
+    :ivar segment_energy_j: each segment's simulated energy.
+    :ivar leg_energy_j: each leg's simulated energy.
+    :ivar leg_duration_s: each leg's duration.
+    :ivar leg_distance_m: each leg's path length (3-D).
+    :ivar simulated_j: the simulated total, take-off to touchdown.
+    :ivar expected_j: the expected energy, simulated x (1 + ``mission.energy_error_mean``).
+    :ivar upper_j: the bound, simulated x (1 + ``mission.energy_error_p95``).
+    """
+
+    flight: Flight
+    segment_energy_j: FloatArray
+    leg_energy_j: FloatArray
+    leg_duration_s: FloatArray
+    leg_distance_m: FloatArray
+    simulated_j: float
+    expected_j: float
+    upper_j: float
+
+    @property
+    def duration_s(self) -> float:
+        """Return the duration, take-off to touchdown."""
+        return self.flight.duration_s
+
+    @property
+    def distance_m(self) -> float:
+        """Return the path length, take-off to touchdown."""
+        return self.flight.distance_m
+
+
+def best_range_speed(physics: Physics, upper_mps: float) -> float:
+    """Return the level-flight speed of least energy per metre, without wind."""
+    model = physics.model
+    return optimal_speeds(lambda v: model.power_array(v, 0.0)[0],
+                          upper_mps).max_range_speed_mps
+
+
+def mission_energy(mission: Mission, config: ModelConfig, *, wind: Wind = Wind(),
+                   speed_mps: float = 0.0, physics: Optional[Physics] = None
+                   ) -> MissionEnergy:
+    """
+    Simulate a mission and return its energy.
+
+    :param mission: the mission.
+    :param config: the airframe: power model, mass, ``mission.*``.
+    :param wind: a steady wind.
+    :param speed_mps: fly every leg at this horizontal speed (0 = as commanded).
+    :param physics: the physics, when the caller has built it already.
+    """
+    physics = physics or Physics.of(config, wind)
+    settings = config.mission
+    return_speed = settings.return_speed_mps or speed_mps or best_range_speed(
+        physics, config.airframe.max_forward_speed_mps)
+    flight = simulate(mission, settings, speed_mps=speed_mps, return_speed_mps=return_speed)
+    energies = segment_energies(flight.segments, physics)
+    n = len(flight.legs)
+    owner = np.array([s.leg for s in flight.segments], dtype=int)
+    leg_energy = np.bincount(owner, weights=energies, minlength=n)
+    leg_duration = np.bincount(owner, weights=[s.duration_s for s in flight.segments],
+                               minlength=n)
+    leg_distance = np.bincount(owner, weights=[s.length_m for s in flight.segments],
+                               minlength=n)
+    total = float(energies.sum())
+    return MissionEnergy(flight, energies, leg_energy, leg_duration, leg_distance, total,
+                         total * (1.0 + settings.energy_error_mean),
+                         total * (1.0 + settings.energy_error_p95))
+
+
+def optimal_mission_speed(mission: Mission, config: ModelConfig, *, wind: Wind = Wind(),
+                          low_mps: float = 0.5) -> Tuple[float, float]:
+    """
+    Return the one horizontal speed that, flown on every leg, minimises the energy.
+
+    A grid over [``low_mps``, ``airframe.max_forward_speed_mps``] finds the basin, then a
+    golden-section search refines it to 1 cm/s.
+
+    :returns: the speed and the simulated energy at it, J.
+    """
+    physics = Physics.of(config, wind)
+    high = config.airframe.max_forward_speed_mps
+
+    def energy(v: float) -> float:
+        return mission_energy(mission, config, speed_mps=v, physics=physics).simulated_j
+
+    grid = np.linspace(low_mps, high, 12)
+    values = [energy(float(v)) for v in grid]
+    k = int(np.argmin(values))
+    a, b = float(grid[max(k - 1, 0)]), float(grid[min(k + 1, grid.size - 1)])
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+    c, d = b - ratio * (b - a), a + ratio * (b - a)
+    fc, fd = energy(c), energy(d)
+    while b - a > 0.01:
+        if fc < fd:
+            b, d, fd = d, c, fc
+            c = b - ratio * (b - a)
+            fc = energy(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + ratio * (b - a)
+            fd = energy(d)
+    best = 0.5 * (a + b)
+    return best, energy(best)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """
+    Whether a mission fits the battery.
+
+    :ivar usable_j: the energy available: full x state of charge, less the reserve.
+    :ivar needed_j: the bound of the mission's energy.
+    :ivar margin_j: usable less needed.
+    :ivar feasible: whether the bound is at most the usable energy.
+    """
+
+    usable_j: float
+    needed_j: float
+    margin_j: float
+    feasible: bool
+
+
+def verdict(energy: MissionEnergy, config: ModelConfig, *, state_of_charge: float = 1.0
+            ) -> Verdict:
+    """
+    Set a mission's bound against the usable energy of the battery.
+
+    The usable energy is ``battery.energy_wh`` x the state of charge, less the reserve of
+    ``battery.reserve_fraction`` of the full pack; NaN when the energy is unknown (0).
+    """
+    full = config.estimator.battery_energy_wh * 3600.0
+    if not full > 0.0:
+        return Verdict(math.nan, energy.upper_j, math.nan, False)
+    usable = max(full * state_of_charge - config.estimator.reserve_fraction * full, 0.0)
+    margin = usable - energy.upper_j
+    return Verdict(usable, energy.upper_j, margin, margin >= 0.0)
+
+
+class _Table:
+    """A function of one variable tabulated on a grid, linear in between and beyond."""
+
+    def __init__(self, x: FloatArray, y: FloatArray) -> None:
+        self.x = [float(v) for v in x]
+        self.y = [float(v) for v in y]
+        self.slope_end = (self.y[-1] - self.y[-2]) / (self.x[-1] - self.x[-2]) \
+            if len(self.x) > 1 else 0.0
+
+    def __call__(self, value: float) -> float:
+        x, y = self.x, self.y
+        if value <= x[0]:
+            return y[0]
+        if value >= x[-1]:
+            return y[-1] + self.slope_end * (value - x[-1])
+        lo, hi = 0, len(x) - 1
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if x[mid] <= value:
+                lo = mid
+            else:
+                hi = mid
+        f = (value - x[lo]) / (x[hi] - x[lo])
+        return y[lo] + f * (y[hi] - y[lo])
+
+
+def _energy_to_end(segment: Segment, physics: Physics, points: int = 17
+                   ) -> Tuple[FloatArray, FloatArray]:
+    """Return distances along a segment and the energy from each to the segment's end."""
+    if segment.length_m <= 0.0:
+        energy = float(segment_energies([segment], physics)[0])
+        return np.array([0.0, 1.0]), np.array([energy, energy])
+    distances = np.linspace(0.0, segment.length_m, points)
+    rest = []
+    for s in distances:
+        t0 = segment.time_at(float(s))
+        rest.append(_energy_between(segment, t0, segment.duration_s, physics))
+    return distances, np.asarray(rest)
+
+
+def _energy_between(segment: Segment, t0: float, t1: float, physics: Physics) -> float:
+    """Return a segment's energy between two of its times, by quadrature on each phase."""
+    bounds = [(0.0, segment.t_up), (segment.t_up, segment.t_up + segment.t_cruise),
+              (segment.t_up + segment.t_cruise, segment.duration_s)]
+    total = 0.0
+    for a, b in bounds:
+        lo, hi = max(a, t0), min(b, t1)
+        if hi <= lo:
+            continue
+        t = lo + _NODES * (hi - lo)
+        speed, accel = _speed_accel(segment, t)
+        power = power_along(segment, speed, accel, physics)
+        total += float(np.sum(power * _WEIGHTS) * (hi - lo))
+    return total
+
+
+def _speed_accel(segment: Segment, t: FloatArray) -> Tuple[FloatArray, FloatArray]:
+    up_end = segment.t_up
+    cruise_end = segment.t_up + segment.t_cruise
+    speed = np.where(t < up_end, segment.v0 + segment.accel * t,
+                     np.where(t < cruise_end, segment.peak,
+                              segment.peak - segment.accel * (t - cruise_end)))
+    accel = np.where(t < up_end, segment.accel, np.where(t < cruise_end, 0.0,
+                                                         -segment.accel))
+    return speed, accel
+
+
+def _nearest_on(segment: Segment, position: Vector) -> Tuple[float, float]:
+    """Return (distance along, distance from the path) of the point nearest ``position``."""
+    d = segment.direction
+    rel = (position[0] - segment.start[0], position[1] - segment.start[1],
+           position[2] - segment.start[2])
+    s = min(max(rel[0] * d[0] + rel[1] * d[1] + rel[2] * d[2], 0.0), segment.length_m)
+    gap = math.sqrt((rel[0] - d[0] * s) ** 2 + (rel[1] - d[1] * s) ** 2
+                    + (rel[2] - d[2] * s) ** 2)
+    return s, gap
+
+
+class MissionTracker:
+    """
+    The energy to finish a mission from where the vehicle is, as it flies it.
+
+    **Progress rule.** The tracker holds the segment the vehicle flies. At each position
+    it looks at that segment and the next :attr:`LOOK_AHEAD` motions (holds in between
+    included) and takes the one whose path passes nearest the position; it never goes
+    back. The vehicle is then at the point of that path nearest to it, and the energy to
+    finish is the simulated energy from that point to the segment's end plus every later
+    segment's, a hold counting in full until the vehicle has moved on to what follows it.
+    The position is the local ENU of home (the pose), so the plan and the pose must share
+    that frame; ``finished`` turns true when the last segment is reached within
+    :data:`.simulate.AIRBORNE_HEIGHT_M` of its end.
+    """
+
+    #: How many motions ahead of the current one the tracker considers.
+    LOOK_AHEAD = 3
+
+    def __init__(self, energy: MissionEnergy, physics: Physics) -> None:
+        """Tabulate each segment's energy to its end and the suffix sums (once)."""
+        self.segments = energy.flight.segments
+        self._tables = []
+        for segment in self.segments:
+            distances, rest = _energy_to_end(segment, physics)
+            self._tables.append(_Table(distances, rest))
+        energies = list(energy.segment_energy_j)
+        self._after = [0.0] * (len(energies) + 1)
+        for i in range(len(energies) - 1, -1, -1):
+            self._after[i] = self._after[i + 1] + energies[i]
+        self.index = 0
+        self.along_m = 0.0
+
+    def update(self, position: Vector) -> float:
+        """Advance with a position; return the simulated energy left to touchdown, J."""
+        segments = self.segments
+        if not segments:
+            return 0.0
+        best, best_gap, best_s = self.index, math.inf, 0.0
+        considered = 0
+        i = self.index
+        while i < len(segments) and considered <= self.LOOK_AHEAD:
+            segment = segments[i]
+            if segment.length_m > 0.0 or i == self.index:
+                s, gap = _nearest_on(segment, position)
+                if gap < best_gap - 1e-9:
+                    best, best_gap, best_s = i, gap, s
+                considered += 1
+            i += 1
+        if best != self.index or best_s >= self.along_m or \
+                segments[best].length_m <= 0.0:
+            self.index, self.along_m = best, best_s
+        current = segments[self.index]
+        return self._tables[self.index](self.along_m) + self._after[self.index + 1] \
+            if current.length_m > 0.0 else self._after[self.index]
+
+    @property
+    def finished(self) -> bool:
+        """Return whether the vehicle has reached the end of the last segment."""
+        last = len(self.segments) - 1
+        return self.index == last and \
+            self.segments[last].length_m - self.along_m <= AIRBORNE_HEIGHT_M
+
+
+class ReturnEstimator:
+    """
+    The energy to fly straight home from a position and land, at the return speed.
+
+    A climb to ``mission.return_altitude_m`` when below it, a level leg home at
+    ``mission.return_speed_mps`` (0: the model's best-range speed) and the landing of
+    :func:`.simulate.landing`. The level leg's ramps and the landing are tabulated once;
+    the cruise power is evaluated at the air speed of the heading home when a wind is
+    given.
+    """
+
+    def __init__(self, config: ModelConfig, physics: Physics, *, longest_m: float = 5000.0,
+                 highest_m: float = 500.0) -> None:
+        """Tabulate the level leg and the landing for this airframe."""
+        settings = config.mission
+        self.settings = settings
+        self.physics = physics
+        self.speed_mps = settings.return_speed_mps or best_range_speed(
+            physics, config.airframe.max_forward_speed_mps)
+        still = Physics(physics.model, physics.mass_kg, physics.kinetic_gain)
+        self._still = still
+        _, self._accel = leg_limits((0.0, 0.0, 0.0), (1.0, 0.0, 0.0),
+                                    horizontal_mps=self.speed_mps, climb_mps=1.0,
+                                    descent_mps=1.0, settings=settings)
+        distances = np.concatenate([np.linspace(0.0, 4.0 * self._ramp_m(), 17),
+                                    [longest_m]])
+        self._leg = _Table(distances, np.array([self._leg_energy(float(d))
+                                                for d in distances]))
+        heights = np.concatenate([np.linspace(AIRBORNE_HEIGHT_M,
+                                              settings.land_slow_height_m + 30.0, 24),
+                                  [highest_m]])
+        self._land = _Table(heights, np.array([self._landing_energy(float(h))
+                                               for h in heights]))
+        self._cruise_still = float(still.model.power(self.speed_mps, 0.0)[0])
+
+    def _ramp_m(self) -> float:
+        return self.speed_mps ** 2 / self._accel
+
+    def _leg_energy(self, distance: float) -> float:
+        if distance <= 0.0:
+            return 0.0
+        segment = trapezoid((0.0, 0.0, 0.0), (distance, 0.0, 0.0), peak=self.speed_mps,
+                            accel=self._accel)
+        return float(segment_energies([segment], self._still)[0])
+
+    def _landing_energy(self, height: float) -> float:
+        segments = landing((0.0, 0.0, height), settings=self.settings)
+        return float(segment_energies(segments, self._still).sum()) if segments else 0.0
+
+    def climb_energy(self, height: float) -> float:
+        """Return the energy of the climb to the return altitude from ``height``, J."""
+        floor = self.settings.return_altitude_m
+        if height >= floor:
+            return 0.0
+        speed, accel = leg_limits((0.0, 0.0, height), (0.0, 0.0, floor), horizontal_mps=1.0,
+                                  climb_mps=self.settings.climb_speed_mps, descent_mps=1.0,
+                                  settings=self.settings)
+        segment = trapezoid((0.0, 0.0, height), (0.0, 0.0, floor), peak=speed, accel=accel)
+        return float(segment_energies([segment], self._still)[0])
+
+    def energy(self, position: Vector, wind: Optional[Wind] = None) -> float:
+        """Return the simulated energy to fly home from ``position`` and land, J."""
+        east, north, up = position
+        climb = self.climb_energy(up)
+        height = max(up, self.settings.return_altitude_m)
+        distance = math.hypot(east, north)
+        leg = self._leg(distance)
+        wind = wind or self.physics.wind
+        if distance > 0.0 and (wind.east_mps or wind.north_mps):
+            v = self.speed_mps
+            air = math.hypot(-east / distance * v - wind.east_mps,
+                             -north / distance * v - wind.north_mps)
+            cruise = float(self.physics.model.power(air, 0.0)[0])
+            # The wind changes the cruise power over the cruise distance, not the ramps.
+            cruise_m = max(distance - self._ramp_m(), 0.0)
+            leg += (cruise - self._cruise_still) * cruise_m / v
+        return climb + leg + self._land(max(height, AIRBORNE_HEIGHT_M))
+
+
+def leg_table(energy: MissionEnergy) -> List[Tuple[str, int, float, float, float, float]]:
+    """Return the rows (kind, item, distance m, duration s, energy J, cumulative J)."""
+    rows = []
+    total = 0.0
+    for leg, distance, duration, joules in zip(energy.flight.legs, energy.leg_distance_m,
+                                               energy.leg_duration_s, energy.leg_energy_j):
+        total += float(joules)
+        rows.append((leg.kind, leg.item, float(distance), float(duration), float(joules),
+                     total))
+    return rows
