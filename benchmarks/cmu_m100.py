@@ -56,18 +56,11 @@ from uav_power_estimator.core.regimes import (  # noqa: E402
 from uav_power_estimator.core.yamlfile import (  # noqa: E402
     read_parameter_notes, write_parameter_file)
 from uav_power_estimator.datasets.cmu_m100 import (  # noqa: E402
-    available_flights, convert_flight, DatasetError, read_flight_sheet, TB47D_ENERGY_WH,
-    TB47D_NOMINAL_V)
+    available_flights, convert_flight, DatasetError, GROUND_TESTS, is_evaluation,
+    read_flight_sheet, SEEN_ROUTES, TB47D_ENERGY_WH, TB47D_NOMINAL_V)
 from uav_power_estimator.replay import replay_bag  # noqa: E402
 
 BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
-GROUND_TESTS = range(211, 220)
-SEEN_ROUTES = ('5', 'Hover Test')
-
-
-def is_evaluation(flight: int, route: str) -> bool:
-    """Return whether a flight is for evaluation (the split rule of the docstring)."""
-    return flight % 5 == 0 or route not in SEEN_ROUTES
 
 
 def convert_flights(data: Path, work: Path, sheet) -> Dict[int, Path]:

@@ -6,3 +6,5 @@ MAVROS_VELOCITY = '/mavros/local_position/velocity_local'
 MAVROS_BATTERY = '/mavros/battery'
 #: Local-frame pose, geometry_msgs/PoseStamped.
 MAVROS_POSE = '/mavros/local_position/pose'
+#: Geodetic position, sensor_msgs/NavSatFix.
+MAVROS_GLOBAL = '/mavros/global_position/global'

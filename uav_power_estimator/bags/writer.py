@@ -90,6 +90,26 @@ def battery_state(stamp_s: float, voltage: float, current: float, *,
                cell_temperature=np.zeros(0, dtype=np.float32), location='', serial_number='')
 
 
+def nav_sat_fix(stamp_s: float, latitude_deg: float, longitude_deg: float,
+                altitude_m: float, *, frame_id: str = 'gps') -> object:
+    """Return a sensor_msgs/NavSatFix with a GPS fix and an unknown covariance."""
+    status = _type('sensor_msgs/msg/NavSatStatus')
+    return _type('sensor_msgs/msg/NavSatFix')(
+        header=header(stamp_s, frame_id),
+        status=status(status=status.STATUS_FIX, service=status.SERVICE_GPS),
+        latitude=float(latitude_deg), longitude=float(longitude_deg),
+        altitude=float(altitude_m), position_covariance=np.zeros(9, dtype=np.float64),
+        position_covariance_type=0)
+
+
+def path_message(stamp_s: float, points: Sequence[Tuple[float, float, float]], *,
+                 frame_id: str = 'map') -> object:
+    """Return a nav_msgs/Path through ``points`` (x, y, z), one PoseStamped each."""
+    return _type('nav_msgs/msg/Path')(header=header(stamp_s, frame_id),
+                                      poses=[pose_stamped(stamp_s, *p, frame_id=frame_id)
+                                             for p in points])
+
+
 def float64(value: float) -> object:
     """Return a std_msgs/Float64."""
     return _type('std_msgs/msg/Float64')(data=float(value))

@@ -11,14 +11,19 @@ Each flight (``flights/flight_NNN.csv.gz``) becomes one bag with
   velocity rotated into world ENU by the attitude quaternion (body to world);
 * ``/mavros/battery`` (BatteryState): voltage and current in the ROS convention (negative
   while discharging), design capacity of the TB47D pack, other fields NaN (unmeasured);
-* ``/mavros/local_position/pose`` (PoseStamped, frame ``map``): east and north from the
-  first fix, height above take-off, attitude;
+* ``/mavros/local_position/pose`` (PoseStamped, frame ``map``): the local ENU position of
+  the take-off point (the first fix; :mod:`..core.geodesy`), up the height above it,
+  with the attitude;
+* ``/mavros/global_position/global`` (NavSatFix): latitude, longitude and altitude;
 * ``/cmu/airspeed`` (Vector3Stamped): the anemometer's apparent wind in the body frame
   (``wind_speed`` along ``wind_angle``), kept for analysis.
 
 Header stamps are the dataset's time column plus the flight's local start time (taken as
 UTC-4, the EDT of the 2019 flights), strictly increasing (rows that go back in time are
 dropped and counted). The payload and the flight sheet go into the bag's custom_data.
+
+:func:`reconstruct_plan` writes the QGroundControl plan a planner would have made for the
+flight, from what a planner knows before it (see its rule).
 """
 
 import csv
@@ -32,13 +37,18 @@ from typing import Dict, Iterator, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from ..bags.writer import (
-    battery_state, open_bag_writer, pose_stamped, twist_stamped, vector3_stamped)
+    battery_state, nav_sat_fix, open_bag_writer, pose_stamped, twist_stamped,
+    vector3_stamped)
 from ..core.errors import InputError
-from ..topics import MAVROS_BATTERY, MAVROS_POSE, MAVROS_VELOCITY
+from ..core.geodesy import enu_from_geodetic, Geodetic, geodetic_from_enu
+from ..core.mission.plan import qgc_plan
+from ..core.mission.route import turn_points
+from ..topics import MAVROS_BATTERY, MAVROS_GLOBAL, MAVROS_POSE, MAVROS_VELOCITY
 
 VELOCITY_TOPIC = MAVROS_VELOCITY
 BATTERY_TOPIC = MAVROS_BATTERY
 POSE_TOPIC = MAVROS_POSE
+GLOBAL_TOPIC = MAVROS_GLOBAL
 AIRSPEED_TOPIC = '/cmu/airspeed'
 
 #: DJI TB47D: 4500 mAh, 22.2 V nominal, 99.9 Wh.
@@ -46,7 +56,6 @@ TB47D_CAPACITY_AH = 4.5
 TB47D_NOMINAL_V = 22.2
 TB47D_ENERGY_WH = 99.9
 DOI = '10.1184/R1/12683453'
-EARTH_RADIUS_M = 6_371_000.0
 _LOCAL_UTC_OFFSET_H = -4
 
 COLUMNS = ('time', 'wind_speed', 'wind_angle', 'battery_voltage', 'battery_current',
@@ -113,6 +122,23 @@ def read_flight_sheet(data_dir: Union[str, Path]) -> Dict[int, FlightInfo]:
             payload_kg=(payload / 1000.0) if math.isfinite(payload) else 0.0,
             completed=row.get('completed', ''))
     return sheet
+
+
+#: Flights 211 to 219 are ground tests (no propellers, or at idle): no flight to score.
+GROUND_TESTS = range(211, 220)
+#: The routes the fitting flights fly (flights of other routes are all for evaluation).
+SEEN_ROUTES = ('5', 'Hover Test')
+
+
+def is_evaluation(flight: int, route: str) -> bool:
+    """
+    Return whether a flight is for evaluation: the split rule of every benchmark.
+
+    A flight is for evaluation when its number is a multiple of 5 (spread over every
+    date and condition of the campaign), or when it flew a route other than route 5 and
+    the hover tests (routes the fit never sees); all others are for fitting.
+    """
+    return flight % 5 == 0 or route not in SEEN_ROUTES
 
 
 def flight_path(data_dir: Union[str, Path], flight: int) -> Path:
@@ -202,10 +228,10 @@ def cmu_messages(columns: Dict[str, np.ndarray], start_epoch_s: float
     east, north, up = rotate_body_to_world(c['orientation_x'], c['orientation_y'],
                                            c['orientation_z'], c['orientation_w'],
                                            c['velocity_x'], c['velocity_y'], c['velocity_z'])
-    lon0, lat0 = (c['position_x'][0], c['position_y'][0]) if c['time'].size else (0.0, 0.0)
-    px = np.radians(c['position_x'] - lon0) * EARTH_RADIUS_M * math.cos(math.radians(lat0))
-    py = np.radians(c['position_y'] - lat0) * EARTH_RADIUS_M
-    pz = c['position_z'] - (c['position_z'][0] if c['time'].size else 0.0)
+    home = take_off_point(c)
+    px, py, pz = (np.asarray(a) for a in enu_from_geodetic(
+        c['position_y'], c['position_x'], c['position_z'], home))
+    fixed = np.isfinite(c['position_x']) & np.isfinite(c['position_y'])
     angle = np.radians(c['wind_angle'])
 
     def generate() -> Iterator[Tuple[str, str, int, object]]:
@@ -222,6 +248,10 @@ def cmu_messages(columns: Dict[str, np.ndarray], start_epoch_s: float
             yield (POSE_TOPIC, 'geometry_msgs/msg/PoseStamped', log_ns + 2000,
                    pose_stamped(stamp, px[i], py[i], pz[i], orientation=orientation,
                                 frame_id='map'))
+            if fixed[i]:
+                yield (GLOBAL_TOPIC, 'sensor_msgs/msg/NavSatFix', log_ns + 2500,
+                       nav_sat_fix(stamp, c['position_y'][i], c['position_x'][i],
+                                   c['position_z'][i]))
             speed = c['wind_speed'][i]
             if math.isfinite(speed) and math.isfinite(angle[i]):
                 yield (AIRSPEED_TOPIC, 'geometry_msgs/msg/Vector3Stamped', log_ns + 3000,
@@ -229,6 +259,63 @@ def cmu_messages(columns: Dict[str, np.ndarray], start_epoch_s: float
                                        speed * math.sin(angle[i]), 0.0,
                                        frame_id='base_link'))
     return generate(), dropped
+
+
+def take_off_point(columns: Dict[str, np.ndarray]) -> Geodetic:
+    """Return the first fix of a flight (on the ground, before take-off): its home."""
+    fixed = np.flatnonzero(np.isfinite(columns['position_x'])
+                           & np.isfinite(columns['position_y'])
+                           & np.isfinite(columns['position_z']))
+    if not fixed.size:
+        return Geodetic(0.0, 0.0, 0.0)
+    i = int(fixed[0])
+    return Geodetic(float(columns['position_y'][i]), float(columns['position_x'][i]),
+                    float(columns['position_z'][i]))
+
+
+#: The route's simplification keeps the track within this distance, m.
+ROUTE_TOLERANCE_M = 10.0
+#: Turn points closer than this to home, or to the point before, are dropped, m.
+MIN_TURN_SPACING_M = 15.0
+
+
+def reconstruct_plan(columns: Dict[str, np.ndarray], info: FlightInfo) -> Dict[str, object]:
+    """
+    Return the QGroundControl plan of a flight, by what a planner knows before it.
+
+    The rule: home is the take-off point (the first fix); the altitude is the flight
+    sheet's cruise altitude and the speed its commanded speed. The route's turn points
+    come from the flown horizontal track above half the cruise altitude, simplified by
+    Ramer-Douglas-Peucker within :data:`ROUTE_TOLERANCE_M`; those within
+    :data:`MIN_TURN_SPACING_M` of home or of the turn point before are dropped. The plan
+    takes off at home, flies the turn points and back to home at the cruise altitude,
+    and lands. Only positions are used: never the flight's timing or power.
+
+    :raises DatasetError: when the flight has no fix or no cruise altitude.
+    """
+    home = take_off_point(columns)
+    altitude = info.cruise_altitude_m
+    speed = info.commanded_speed_mps
+    if not (math.isfinite(altitude) and altitude > 0.0):
+        raise DatasetError(f'flight {info.flight}: no cruise altitude in the flight sheet')
+    if not (math.isfinite(speed) and speed > 0.0):
+        raise DatasetError(f'flight {info.flight}: no commanded speed in the flight sheet')
+    east, north, up = (np.asarray(a) for a in enu_from_geodetic(
+        columns['position_y'], columns['position_x'], columns['position_z'], home))
+    cruise = np.isfinite(east) & np.isfinite(north) & (up > 0.5 * altitude)
+    points = []
+    if np.count_nonzero(cruise) >= 2:
+        x, y = east[cruise], north[cruise]
+        last = (0.0, 0.0)
+        for i in turn_points(x, y, tolerance_m=ROUTE_TOLERANCE_M):
+            point = (float(x[i]), float(y[i]))
+            if math.hypot(*point) < MIN_TURN_SPACING_M or \
+                    math.hypot(point[0] - last[0], point[1] - last[1]) < MIN_TURN_SPACING_M:
+                continue
+            points.append(geodetic_from_enu(point[0], point[1], 0.0, home))
+            last = point
+    points.append(home)
+    return qgc_plan(home, points, altitude_m=altitude, speed_mps=speed)
 
 
 def convert_flight(data_dir: Union[str, Path], flight: int, out: Union[str, Path], *,

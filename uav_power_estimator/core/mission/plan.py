@@ -442,3 +442,41 @@ def parse_waypoint_yaml(text: str, *, source: str = 'waypoints') -> Mission:
         raise InputError(f'{source}: each waypoint must be a mapping of '
                          f'{", ".join(WAYPOINT_COLUMNS)}')
     return _rows_to_mission(rows, source)
+
+
+def qgc_plan(home: Geodetic, points: Sequence[Geodetic], *, altitude_m: float,
+             speed_mps: float, land: bool = True) -> Dict[str, Any]:
+    """
+    Return a QGroundControl plan (JSON-ready) that flies ``points`` at one altitude.
+
+    A take-off at home to ``altitude_m`` above home, a change of speed to ``speed_mps``,
+    a waypoint at each point (frame 3, relative to home), and a landing where the last
+    point is (or a return to launch when ``land`` is False). Every item is one QGC would
+    write: a mission version 2 with ``hoverSpeed`` the speed.
+    """
+    items: List[Dict[str, Any]] = []
+
+    def simple(command: int, params: List[Any], frame: int = 3) -> None:
+        items.append({'AMSLAltAboveTerrain': None, 'Altitude': params[6],
+                      'AltitudeMode': 1, 'autoContinue': True, 'command': command,
+                      'doJumpId': len(items) + 1, 'frame': frame, 'params': params,
+                      'type': 'SimpleItem'})
+
+    simple(TAKEOFF, [0, 0, 0, None, home.latitude_deg, home.longitude_deg, altitude_m])
+    simple(CHANGE_SPEED, [1, speed_mps, -1, 0, 0, 0, 0], frame=2)
+    for point in points:
+        simple(WAYPOINT, [0, 0, 0, None, point.latitude_deg, point.longitude_deg,
+                          altitude_m])
+    if land:
+        last = points[-1] if points else home
+        simple(LAND, [0, 0, 0, None, last.latitude_deg, last.longitude_deg, 0])
+    else:
+        simple(RETURN_TO_LAUNCH, [0, 0, 0, 0, 0, 0, 0], frame=2)
+    return {'fileType': 'Plan', 'geoFence': {'circles': [], 'polygons': [], 'version': 2},
+            'groundStation': 'QGroundControl',
+            'mission': {'cruiseSpeed': 15, 'firmwareType': 12, 'globalPlanAltitudeMode': 1,
+                        'hoverSpeed': speed_mps, 'items': items,
+                        'plannedHomePosition': [home.latitude_deg, home.longitude_deg,
+                                                home.altitude_m],
+                        'vehicleType': 2, 'version': 2},
+            'rallyPoints': {'points': [], 'version': 2}, 'version': 1}

@@ -1,0 +1,202 @@
+"""
+How an airframe flies its missions, estimated from recorded flights; and the plans' errors.
+
+``uav-power fit`` writes these ``mission.*`` values into FITTED.yaml. Each is the median
+over the flights of one statistic per flight, so that one odd flight moves nothing
+(samples are the aligned battery samples, with the height of the pose):
+
+- ``climb_speed_mps``: the median vertical speed of the vertical climb (horizontal
+  speed under 1 m/s, vertical over 0.5 m/s, more than 5 m above take-off and 5 m below
+  the flight's top);
+- ``descent_speed_mps`` and ``land_speed_mps``: the median descent speed of the final
+  descent above ``land_slow_height_m`` + 5 m, and between 1 m and that height less 1 m;
+- ``land_slow_height_m``: the height of the final descent where its speed first falls
+  below halfway between the two;
+- ``horizontal_acceleration_mps2`` and ``vertical_acceleration_mps2``: the median rate
+  of change of the speed while it rises from 20 % to 80 % of the leg's (or the climb's)
+  speed;
+- ``speed_fraction``: the 90th percentile of the level cruise speed over the commanded
+  speed, for flights whose bag records it (``commanded_speed_mps``).
+
+:func:`energy_errors` sets each flight's plan against its measured energy from
+take-off to touchdown; :func:`error_model` turns those into the mean and the 95th
+percentile of the relative error.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .simulate import AIRBORNE_HEIGHT_M
+from ..dataset import AlignedFlight
+
+FloatArray = NDArray[np.float64]
+
+#: Fewer flights than this with a statistic leave its parameter as it was.
+MIN_FLIGHTS = 3
+
+
+def touchdown_span(samples: AlignedFlight) -> NDArray[np.bool_]:
+    """
+    Return the samples from take-off to touchdown.
+
+    From the first sample more than :data:`.simulate.AIRBORNE_HEIGHT_M` above take-off
+    to the last such sample (all, with nothing between them left out).
+    """
+    high = np.flatnonzero(np.nan_to_num(samples.height_m, nan=-np.inf) > AIRBORNE_HEIGHT_M)
+    mask = np.zeros(len(samples), dtype=bool)
+    if high.size:
+        mask[high[0]:high[-1] + 1] = True
+    return mask
+
+
+def measured_energy_j(samples: AlignedFlight) -> float:
+    """Return the measured energy from take-off to touchdown (trapezoid rule), J."""
+    span = samples.select(touchdown_span(samples))
+    if len(span) < 2:
+        return math.nan
+    power = span.measured_power_w
+    dt = np.diff(span.stamp_s)
+    return float(np.sum(0.5 * (power[1:] + power[:-1]) * dt))
+
+
+def _ramp_rate(speed: FloatArray, stamp: FloatArray, top: float) -> float:
+    """Return the median rate of rise of ``speed`` between 20 % and 80 % of ``top``."""
+    if not top > 0.0 or speed.size < 3:
+        return math.nan
+    rate = np.gradient(speed, stamp)
+    rising = (speed > 0.2 * top) & (speed < 0.8 * top) & (rate > 0.0)
+    return float(np.median(rate[rising])) if np.count_nonzero(rising) >= 2 else math.nan
+
+
+@dataclass(frozen=True)
+class FlightKinematics:
+    """
+    One flight's statistics (NaN where the flight does not show it).
+
+    :ivar climb_mps: vertical climb speed.
+    :ivar descent_mps: final descent speed, high.
+    :ivar land_mps: final descent speed, low.
+    :ivar slow_height_m: where the final descent slows.
+    :ivar horizontal_accel_mps2: horizontal acceleration.
+    :ivar vertical_accel_mps2: vertical acceleration.
+    :ivar speed_fraction: cruise speed over commanded.
+    """
+
+    climb_mps: float
+    descent_mps: float
+    land_mps: float
+    slow_height_m: float
+    horizontal_accel_mps2: float
+    vertical_accel_mps2: float
+    speed_fraction: float
+
+
+def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = math.nan
+                      ) -> FlightKinematics:
+    """Return the statistics of one flight (see the module's rules)."""
+    span = samples.select(touchdown_span(samples))
+    nan = math.nan
+    if len(span) < 10 or not np.any(np.isfinite(span.height_m)):
+        return FlightKinematics(nan, nan, nan, nan, nan, nan, nan)
+    z = span.height_m
+    h, v, t = span.horizontal_speed_mps, span.vertical_speed_mps, span.stamp_s
+    top = float(np.nanmax(z))
+    top_index = int(np.nanargmax(z))
+    vertical = h < 1.0
+    climbing = vertical & (v > 0.5) & (z > 5.0) & (z < top - 5.0)
+    climb = float(np.median(v[climbing])) if np.count_nonzero(climbing) >= 5 else nan
+    vertical_accel = _ramp_rate(np.where(vertical, v, 0.0)[:top_index + 1],
+                                t[:top_index + 1], climb)
+    # The final descent: from the last time the flight was near its top.
+    near_top = np.flatnonzero(z > top - 5.0)
+    final = np.zeros(len(span), dtype=bool)
+    final[near_top[-1]:] = True
+    descending = final & vertical & (v < -0.2)
+    descent = land = slow = nan
+    if np.count_nonzero(descending) >= 10:
+        fast_rows = descending & (z > 30.0)
+        low_rows = descending & (z > 1.0) & (z < 5.0)
+        if np.count_nonzero(fast_rows) >= 5 and np.count_nonzero(low_rows) >= 3:
+            fast, low = float(np.median(-v[fast_rows])), float(np.median(-v[low_rows]))
+            middle = 0.5 * (fast + low)
+            rows = np.flatnonzero(descending)
+            below = rows[(-v[rows] < middle) & (z[rows] < top - 10.0)]
+            if below.size and fast > low:
+                slow = float(z[below[0]])
+                descent_rows = descending & (z > slow + 5.0)
+                land_rows = descending & (z > 1.0) & (z < slow - 1.0)
+                if np.count_nonzero(descent_rows) >= 5:
+                    descent = float(np.median(-v[descent_rows]))
+                if np.count_nonzero(land_rows) >= 3:
+                    land = float(np.median(-v[land_rows]))
+    level = (np.abs(v) < 0.3) & (z > top - 10.0)
+    cruise = float(np.percentile(h[level], 90)) if np.count_nonzero(level) >= 10 else nan
+    fraction = (cruise / commanded_speed_mps
+                if math.isfinite(commanded_speed_mps) and commanded_speed_mps > 0.0
+                and math.isfinite(cruise) else nan)
+    horizontal_accel = _ramp_rate(np.where(level, h, 0.0), t, cruise)
+    return FlightKinematics(climb, descent, land, slow, horizontal_accel, vertical_accel,
+                            fraction)
+
+
+#: The parameter each statistic estimates.
+PARAMETER_OF = {
+    'climb_mps': 'mission.climb_speed_mps',
+    'descent_mps': 'mission.descent_speed_mps',
+    'land_mps': 'mission.land_speed_mps',
+    'slow_height_m': 'mission.land_slow_height_m',
+    'horizontal_accel_mps2': 'mission.horizontal_acceleration_mps2',
+    'vertical_accel_mps2': 'mission.vertical_acceleration_mps2',
+    'speed_fraction': 'mission.speed_fraction',
+}
+
+
+def mission_values(flights: Sequence[AlignedFlight],
+                   commanded_speeds_mps: Optional[Sequence[float]] = None
+                   ) -> Dict[str, Dict[str, float]]:
+    """
+    Return the estimated ``mission.*`` values with the number of flights behind each.
+
+    :param flights: the flights' aligned samples, with heights.
+    :param commanded_speeds_mps: each flight's commanded speed (NaN when unknown).
+    :returns: per parameter name, ``value`` (the median) and ``flights``; a statistic
+        shown by fewer than :data:`MIN_FLIGHTS` flights is left out.
+    """
+    speeds = list(commanded_speeds_mps or [math.nan] * len(flights))
+    stats = [flight_kinematics(f, commanded_speed_mps=s) for f, s in zip(flights, speeds)]
+    out: Dict[str, Dict[str, float]] = {}
+    for field_name, parameter in PARAMETER_OF.items():
+        values = np.array([getattr(s, field_name) for s in stats], dtype=np.float64)
+        values = values[np.isfinite(values)]
+        if values.size >= MIN_FLIGHTS:
+            out[parameter] = {'value': float(np.median(values)), 'flights': int(values.size)}
+    return out
+
+
+def error_model(planned_j: Sequence[float], measured_j: Sequence[float]
+                ) -> Dict[str, float]:
+    """
+    Return the mean and 95th percentile of measured / planned - 1 over flights.
+
+    :returns: ``mean``, ``p95`` and ``flights`` (NaN values when fewer than
+        :data:`MIN_FLIGHTS` flights have both energies).
+    """
+    planned = np.asarray(planned_j, dtype=np.float64)
+    measured = np.asarray(measured_j, dtype=np.float64)
+    ok = np.isfinite(planned) & np.isfinite(measured) & (planned > 0.0)
+    errors = measured[ok] / planned[ok] - 1.0
+    if errors.size < MIN_FLIGHTS:
+        return {'mean': math.nan, 'p95': math.nan, 'flights': int(errors.size)}
+    return {'mean': float(np.mean(errors)),
+            'p95': float(np.quantile(errors, 0.95, method='higher')),
+            'flights': int(errors.size)}
+
+
+def relative_errors(planned_j: Sequence[float], measured_j: Sequence[float]) -> List[float]:
+    """Return measured / planned - 1 per flight (NaN where either is missing)."""
+    return [m / p - 1.0 if p > 0.0 and math.isfinite(m) else math.nan
+            for p, m in zip(planned_j, measured_j)]
