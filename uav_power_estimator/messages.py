@@ -40,7 +40,9 @@ def wind_sample(msg: Any, received_s: float) -> WindSample:
 
 def pose_sample(msg: Any, received_s: float) -> PoseSample:
     """Convert a geometry_msgs/PoseStamped into a :class:`.samples.PoseSample`."""
-    return PoseSample(stamp_seconds(msg.header.stamp), msg.pose.position.z, received_s)
+    position = msg.pose.position
+    return PoseSample(stamp_seconds(msg.header.stamp), position.x, position.y, position.z,
+                      received_s)
 
 
 #: The conversion of each input kind.

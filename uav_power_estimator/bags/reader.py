@@ -232,13 +232,13 @@ def _battery_end(raw: memoryview, offset: int) -> int:
 
 
 def decode_pose(raw: memoryview, received_s: float) -> PoseSample:
-    """Decode a PoseStamped's stamp and position z from little-endian CDR."""
+    """Decode a PoseStamped's stamp and position from little-endian CDR."""
     stamp, offset = _header(raw)
     start = _aligned(offset, 8)
     if len(raw) < start + 56:  # position and orientation
         raise struct.error(_SHORT)
-    _x, _y, z = _VEC3.unpack_from(raw, start)
-    return PoseSample(stamp, z, received_s)
+    x, y, z = _VEC3.unpack_from(raw, start)
+    return PoseSample(stamp, x, y, z, received_s)
 
 
 def decode_wind(raw: memoryview, received_s: float) -> WindSample:

@@ -44,11 +44,15 @@ class PoseSample(NamedTuple):
     The position of the vehicle in the velocity's world frame, origin at home.
 
     :ivar stamp_s: header stamp, in seconds.
-    :ivar z: the third axis, m (the height in ENU).
+    :ivar x: first world axis, m (east in ENU).
+    :ivar y: second world axis, m (north in ENU).
+    :ivar z: third world axis, m (the height in ENU).
     :ivar received_s: arrival time on the consumer's clock; NaN means the stamp.
     """
 
     stamp_s: float
+    x: float
+    y: float
     z: float
     received_s: float = NAN
 

@@ -39,17 +39,53 @@ FloatArray = NDArray[np.float64]
 MIN_FLIGHTS = 3
 
 
+def _ground_height(height: FloatArray, rows: NDArray[np.intp]) -> float:
+    values = height[rows]
+    values = values[np.isfinite(values)]
+    return float(np.median(values)) if values.size else math.nan
+
+
 def touchdown_span(samples: AlignedFlight) -> NDArray[np.bool_]:
     """
     Return the samples from take-off to touchdown.
 
-    From the first sample more than :data:`.simulate.AIRBORNE_HEIGHT_M` above take-off
-    to the last such sample (all, with nothing between them left out).
+    From the first sample more than :data:`.simulate.AIRBORNE_HEIGHT_M` above the
+    take-off point to the last such sample. The height of the take-off point is taken
+    where the vehicle stands: over the 2 s before the climb starts (the first sample of
+    1 s climbing faster than 0.5 m/s), and again, for the end of the span, over the
+    samples after the last descent, and the span ends with that descent (GPS and
+    barometric altitude drift by metres over a flight, and on the ground for minutes).
+    Without a climb, the first sample is the take-off point.
     """
-    high = np.flatnonzero(np.nan_to_num(samples.height_m, nan=-np.inf) > AIRBORNE_HEIGHT_M)
+    z = np.nan_to_num(samples.height_m, nan=-np.inf)
     mask = np.zeros(len(samples), dtype=bool)
-    if high.size:
-        mask[high[0]:high[-1] + 1] = True
+    if not len(samples):
+        return mask
+    t, v = samples.stamp_s, samples.vertical_speed_mps
+    climbing = np.flatnonzero(v > 0.5)
+    start_floor = end_floor = float(np.nan_to_num(samples.height_m[0], nan=0.0))
+    first = 0
+    for i in climbing:
+        window = (t >= t[i]) & (t <= t[i] + 1.0)
+        if np.all(v[window] > 0.5) and t[window][-1] - t[i] >= 0.5:
+            before = np.flatnonzero((t >= t[i] - 2.0) & (t < t[i]))
+            start_floor = _ground_height(samples.height_m, before) \
+                if before.size else float(samples.height_m[i])
+            first = int(before[0]) if before.size else int(i)
+            break
+    descending = np.flatnonzero(v < -0.2)
+    last = len(samples)
+    if descending.size and descending[-1] + 1 < len(samples):
+        last = int(descending[-1]) + 1
+        ground = _ground_height(samples.height_m, np.arange(last, len(samples)))
+        if math.isfinite(ground):
+            end_floor = ground
+    elif math.isfinite(start_floor):
+        end_floor = start_floor
+    high_start = np.flatnonzero(z[first:] > start_floor + AIRBORNE_HEIGHT_M)
+    high_end = np.flatnonzero(z[:last] > end_floor + AIRBORNE_HEIGHT_M)
+    if high_start.size and high_end.size and high_end[-1] >= first + high_start[0]:
+        mask[first + high_start[0]:high_end[-1] + 1] = True
     return mask
 
 
