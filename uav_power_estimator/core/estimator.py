@@ -32,8 +32,13 @@ from .battery_energy import (
 from .config import build_power_model, ModelConfig
 from .diagnostics import EstimatorState, Status, status as diagnostics_status
 from .energy import optimal_speeds
+from .geodesy import Geodetic
+from .mission.monitor import MissionEnergies, MissionMonitor
+from .mission.plan import Mission
 from .power_ratio import RatioLearner
-from .samples import BatterySample, BatteryUpdate, VelocitySample, VelocityUpdate, WindSample
+from .samples import (
+    BatterySample, BatteryUpdate, GeoSample, PoseSample, VelocitySample, VelocityUpdate,
+    WindSample)
 
 NAN = float('nan')
 _INF = math.inf
@@ -41,13 +46,15 @@ _hypot = math.hypot
 _isfinite = math.isfinite
 #: Builds a NamedTuple from a tuple without its Python-level __new__ (the hot path).
 _new_tuple = tuple.__new__
+#: Positions farther than this from the local origin are rejected as absurd, m.
+MAX_POSITION_M = 1.0e6
 
 
 @dataclass
 class _Counts:
     # Accepted velocity samples are counted by the estimator itself (its hot path).
     accepted: Dict[str, int] = field(default_factory=lambda: {
-        'velocity': 0, 'battery': 0, 'wind': 0})
+        'velocity': 0, 'battery': 0, 'wind': 0, 'pose': 0, 'global_position': 0})
     rejected: Dict[str, int] = field(default_factory=dict)
 
     def reject(self, topic: str, reason: str) -> None:
@@ -81,6 +88,9 @@ class Estimator:
         self._interval_count = 0
         self._outside_domain = 0
         self._wind: Optional[WindSample] = None
+        self._pose: Optional[PoseSample] = None
+        self._monitor: Optional[MissionMonitor] = None
+        self._mission_state = MissionEnergies()
         self._battery_received = NAN
         self._battery_last_rejected = False
         self._last_battery: Optional[BatteryUpdate] = None
@@ -118,6 +128,8 @@ class Estimator:
         # The powers in the history belong to the old model: a new one (another payload,
         # say) would otherwise read as a jump in dP/dt for the power lead.
         self._history.clear()
+        if self._monitor is not None:
+            self._monitor.reconfigure(config)
 
     # --- velocity ---------------------------------------------------------------------
 
@@ -226,6 +238,86 @@ class Estimator:
         self._counts.accepted['wind'] += 1
         return True
 
+    # --- position and mission ---------------------------------------------------------
+
+    def _mission_monitor(self) -> Optional[MissionMonitor]:
+        if self._monitor is None and self._predict:
+            self._monitor = MissionMonitor(self.config)
+        return self._monitor
+
+    def add_pose(self, sample: PoseSample) -> bool:
+        """Store the local position (the velocity's world frame); False if rejected."""
+        reason = ''
+        if not _finite(sample.stamp_s, sample.x, sample.y, sample.z):
+            reason = 'non_finite'
+        elif sample.stamp_s <= 0.0:
+            reason = 'zero_stamp'
+        elif max(abs(sample.x), abs(sample.y), abs(sample.z)) > MAX_POSITION_M:
+            reason = 'absurd_position'
+        elif self._pose is not None and sample.stamp_s < self._pose.stamp_s:
+            reason = 'out_of_order'
+        if reason:
+            self._counts.reject('pose', reason)
+            return False
+        if self._up_sign < 0.0:  # NED: x north, y east, z down
+            sample = sample._replace(x=sample.y, y=sample.x, z=-sample.z)
+        self._pose = sample
+        self._counts.accepted['pose'] += 1
+        self._mission_monitor()
+        return True
+
+    def add_global(self, sample: GeoSample) -> bool:
+        """Place the plan in the local frame from a geodetic fix; False if rejected."""
+        reason = ''
+        if not _finite(sample.stamp_s, sample.latitude_deg, sample.longitude_deg):
+            reason = 'non_finite'
+        elif not (-90.0 <= sample.latitude_deg <= 90.0
+                  and -180.0 <= sample.longitude_deg <= 180.0):
+            reason = 'out_of_range'
+        elif not sample.fixed:
+            reason = 'no_fix'
+        if reason:
+            self._counts.reject('global_position', reason)
+            return False
+        self._counts.accepted['global_position'] += 1
+        pose = self._pose
+        monitor = self._mission_monitor()
+        if monitor is not None and pose is not None and \
+                abs(pose.stamp_s - sample.stamp_s) <= self.settings.stale_timeout_s:
+            altitude = sample.altitude_m if math.isfinite(sample.altitude_m) else 0.0
+            monitor.set_origin(Geodetic(sample.latitude_deg, sample.longitude_deg, altitude),
+                               (pose.x, pose.y, pose.z))
+        return True
+
+    def set_mission(self, mission: Optional[Mission], *,
+                    start: Optional[Tuple[float, float, float]] = None) -> None:
+        """Follow a mission (None: none); ``start``: the position of a path in the air."""
+        monitor = self._mission_monitor()
+        if monitor is not None:
+            monitor.set_mission(mission, start=start)
+
+    @property
+    def position(self) -> Optional[Tuple[float, float, float]]:
+        """Return the latest local (east, north, up) position, or None."""
+        pose = self._pose
+        return (pose.x, pose.y, pose.z) if pose is not None else None
+
+    @property
+    def mission_progress(self) -> str:
+        """Return the segment of the mission the vehicle flies (``k/n``; '' without one)."""
+        return self._monitor.progress if self._monitor is not None else ''
+
+    def _mission_energies(self, stamp_s: float, update: BatteryUpdate) -> BatteryUpdate:
+        monitor, pose = self._monitor, self._pose
+        if monitor is None or pose is None or \
+                abs(stamp_s - pose.stamp_s) > self.settings.stale_timeout_s:
+            return update
+        energies = monitor.energies((pose.x, pose.y, pose.z), self.ratio.ratio)
+        margin = self.energy.usable_j - energies.return_bound_j
+        self._mission_state = energies
+        return update._replace(mission_energy_remaining_j=energies.remaining_j,
+                               return_energy_j=energies.return_j, return_margin_j=margin)
+
     # --- battery ----------------------------------------------------------------------
 
     def discharge_current(self, current_a: float) -> float:
@@ -297,6 +389,8 @@ class Estimator:
         self._update_ratio(sample.stamp_s, measured, latest)
         self.energy.update(sample, s)
         update = self._endurance(measured, latest)
+        if self._pose is not None:
+            update = self._mission_energies(sample.stamp_s, update)
         self._last_battery = update
         return update
 

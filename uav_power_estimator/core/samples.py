@@ -57,6 +57,26 @@ class PoseSample(NamedTuple):
     received_s: float = NAN
 
 
+class GeoSample(NamedTuple):
+    """
+    A geodetic fix (sensor_msgs/NavSatFix).
+
+    :ivar stamp_s: header stamp, in seconds.
+    :ivar latitude_deg: WGS 84 latitude.
+    :ivar longitude_deg: WGS 84 longitude.
+    :ivar altitude_m: altitude, m.
+    :ivar fixed: whether the receiver has a fix (status >= 0).
+    :ivar received_s: arrival time on the consumer's clock; NaN means the stamp.
+    """
+
+    stamp_s: float
+    latitude_deg: float
+    longitude_deg: float
+    altitude_m: float
+    fixed: bool = True
+    received_s: float = NAN
+
+
 class BatterySample(NamedTuple):
     """
     A battery measurement; NaN fields are unmeasured (sensor_msgs/BatteryState).
@@ -116,9 +136,16 @@ class BatteryUpdate(NamedTuple):
     :ivar time_remaining_s: usable energy over the power estimate; NaN when undefined.
     :ivar range_remaining_m: time remaining x ground speed; NaN when undefined.
     :ivar reason: why the endurance is NaN, or ``''``.
+    :ivar mission_energy_remaining_j: energy to finish the mission and land (NaN without a
+        mission or a position).
+    :ivar return_energy_j: energy to fly straight home and land (NaN without a position).
+    :ivar return_margin_j: the usable energy less the return energy's bound.
     """
 
     measured_power_w: float
     time_remaining_s: float
     range_remaining_m: float
     reason: str = ''
+    mission_energy_remaining_j: float = NAN
+    return_energy_j: float = NAN
+    return_margin_j: float = NAN

@@ -206,8 +206,8 @@ def best_range_speed(physics: Physics, upper_mps: float) -> float:
 
 
 def mission_energy(mission: Mission, config: ModelConfig, *, wind: Wind = Wind(),
-                   speed_mps: float = 0.0, physics: Optional[Physics] = None
-                   ) -> MissionEnergy:
+                   speed_mps: float = 0.0, physics: Optional[Physics] = None,
+                   start: Optional[Vector] = None) -> MissionEnergy:
     """
     Simulate a mission and return its energy.
 
@@ -216,20 +216,22 @@ def mission_energy(mission: Mission, config: ModelConfig, *, wind: Wind = Wind()
     :param wind: a steady wind.
     :param speed_mps: fly every leg at this horizontal speed (0 = as commanded).
     :param physics: the physics, when the caller has built it already.
+    :param start: where the vehicle is in the air, for a mission without a take-off.
     """
     physics = physics or Physics.of(config, wind)
     settings = config.mission
     return_speed = settings.return_speed_mps or speed_mps or best_range_speed(
         physics, config.airframe.max_forward_speed_mps)
-    flight = simulate(mission, settings, speed_mps=speed_mps, return_speed_mps=return_speed)
+    flight = simulate(mission, settings, speed_mps=speed_mps, return_speed_mps=return_speed,
+                      start=start)
     energies = segment_energies(flight.segments, physics)
     n = len(flight.legs)
     owner = np.array([s.leg for s in flight.segments], dtype=int)
-    leg_energy = np.bincount(owner, weights=energies, minlength=n)
+    leg_energy = np.bincount(owner, weights=energies, minlength=n).astype(np.float64)
     leg_duration = np.bincount(owner, weights=[s.duration_s for s in flight.segments],
-                               minlength=n)
+                               minlength=n).astype(np.float64)
     leg_distance = np.bincount(owner, weights=[s.length_m for s in flight.segments],
-                               minlength=n)
+                               minlength=n).astype(np.float64)
     total = float(energies.sum())
     return MissionEnergy(flight, energies, leg_energy, leg_duration, leg_distance, total,
                          total * (1.0 + settings.energy_error_mean),

@@ -35,7 +35,7 @@ below the last one.
 """
 
 import csv
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import io
 import json
 import math
@@ -111,6 +111,29 @@ class Mission:
     default_speed_mps: float = 0.0
     notes: Tuple[str, ...] = field(default_factory=tuple)
     source: str = ''
+
+    def shifted(self, east_m: float, north_m: float) -> 'Mission':
+        """Return the mission with its horizontal positions moved by (east, north)."""
+        steps = tuple(replace(step, east_m=step.east_m + east_m,
+                              north_m=step.north_m + north_m) if step.kind == 'fly'
+                      else step for step in self.steps)
+        return replace(self, steps=steps)
+
+
+def path_mission(points: Sequence[Tuple[float, float, float]], *, source: str = 'path'
+                 ) -> Mission:
+    """
+    Return the mission of a mission manager's remaining path: fly to each point, land.
+
+    The points are local (east, north, up) positions of home; the vehicle flies them at
+    the default speed from where it is and lands below the last one.
+    """
+    if not points:
+        raise InputError(f'{source}: an empty path')
+    steps = [Step('fly', float(e), float(n), float(u), item=i)
+             for i, (e, n, u) in enumerate(points)]
+    steps.append(Step('land', item=len(points)))
+    return Mission(tuple(steps), None, 0.0, (), source)
 
 
 def _fail(where: str, what: str) -> InputError:
@@ -215,7 +238,7 @@ def _complex_items(item: Mapping[str, Any], where: str, source: str
     inner = transect.get('Items')
     if not isinstance(inner, list) or not inner:
         raise _fail(source, f'{where}: {kind} has no flattened TransectStyleComplexItem.Items')
-    out = []
+    out: List[Tuple[str, Mapping[str, Any]]] = []
     for j, sub in enumerate(inner):
         if not isinstance(sub, dict) or sub.get('type') != 'SimpleItem':
             raise _fail(source, f'{where}.{j}: not a simple item')

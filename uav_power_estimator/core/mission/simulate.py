@@ -26,7 +26,7 @@ through it again. Each segment's speed along its path is a trapezoid: from ``v0`
 
 from dataclasses import dataclass
 import math
-from typing import List, Sequence, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 from .plan import Mission, Step
 from .settings import MissionSettings
@@ -257,7 +257,7 @@ def take_off(up_m: float, *, settings: MissionSettings, climb_mps: float = 0.0,
 
 
 def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 0.0,
-             return_speed_mps: float = 0.0) -> Flight:
+             return_speed_mps: float = 0.0, start: Optional[Vector] = None) -> Flight:
     """
     Return the flight of a mission: its segments and legs.
 
@@ -267,10 +267,12 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
         speed search flies one speed everywhere); else each leg's commanded speed.
     :param return_speed_mps: the horizontal speed of a return home (0 = as commanded, or
         the default); the energy module passes the best-range speed.
+    :param start: where the vehicle is, in the air, when the mission starts without a
+        take-off (a mission manager's remaining path); None: on the ground at home.
     """
     segments: List[Segment] = []
     legs: List[Leg] = []
-    position: Vector = (0.0, 0.0, 0.0)
+    position: Vector = start if start is not None else (0.0, 0.0, 0.0)
     default = mission.default_speed_mps or settings.default_speed_mps
 
     def horizontal(step: Step) -> float:

@@ -1,0 +1,122 @@
+"""
+In flight: the energy to finish the mission and to return home, from where the vehicle is.
+
+The estimator holds one :class:`MissionMonitor`; the node and the replay feed it the
+local position (the pose, ENU of home) and, optionally, the mission and a geodetic fix.
+Per battery sample it gives, in J:
+
+- the energy to finish the mission and land (:class:`.energy.MissionTracker`);
+- the energy to fly straight home and land (:class:`.energy.ReturnEstimator`), and that
+  energy's bound.
+
+Both are the simulated energies times the estimator's measured-over-predicted ratio (so
+that what this flight has shown of the model's error carries over) and times
+1 + ``mission.energy_error_mean``; the bound uses 1 + ``mission.energy_error_p95``.
+
+**Frames.** Without a geodetic fix the plan's home is the local origin. With one, the
+local origin's geodetic position is the first fix less the pose at that moment, and the
+plan's waypoints are moved by the offset of the plan's home from it.
+"""
+
+import math
+from typing import NamedTuple, Optional
+
+from .energy import mission_energy, MissionTracker, Physics, ReturnEstimator
+from .plan import Mission
+from .simulate import Vector
+from ..config import ModelConfig
+from ..geodesy import enu_from_geodetic, Geodetic, geodetic_from_enu
+
+NAN = math.nan
+
+
+class MissionEnergies(NamedTuple):
+    """
+    The in-flight energies, J; NaN where undefined.
+
+    :ivar remaining_j: to finish the mission and land (NaN without a mission).
+    :ivar remaining_bound_j: its bound.
+    :ivar return_j: to fly straight home and land (NaN without a position).
+    :ivar return_bound_j: its bound.
+    """
+
+    remaining_j: float = NAN
+    remaining_bound_j: float = NAN
+    return_j: float = NAN
+    return_bound_j: float = NAN
+
+
+class MissionMonitor:
+    """The mission, the position and the tables of the energies left and to return."""
+
+    def __init__(self, config: ModelConfig) -> None:
+        """Build the return's tables for a configuration; no mission, no position yet."""
+        self._mission: Optional[Mission] = None
+        self._start: Optional[Vector] = None
+        self._origin: Optional[Geodetic] = None
+        self.position: Optional[Vector] = None
+        self._tracker: Optional[MissionTracker] = None
+        self.reconfigure(config)
+
+    def reconfigure(self, config: ModelConfig) -> None:
+        """Adopt a configuration: the tables are rebuilt, the mission kept."""
+        self.config = config
+        self.physics = Physics.of(config)
+        self._return = ReturnEstimator(config, self.physics)
+        self._rebuild()
+
+    @property
+    def mission(self) -> Optional[Mission]:
+        """Return the mission followed, or None."""
+        return self._mission
+
+    def set_mission(self, mission: Optional[Mission], *, start: Optional[Vector] = None
+                    ) -> None:
+        """
+        Follow a mission (None: none), from its take-off or from ``start`` in the air.
+
+        :param mission: the mission, in its own home's frame.
+        :param start: where the vehicle is, for a mission without a take-off.
+        """
+        self._mission = mission
+        self._start = start
+        self._rebuild()
+
+    def set_origin(self, fix: Geodetic, position: Vector) -> None:
+        """Place the local origin from a geodetic fix and the pose at that moment (once)."""
+        if self._origin is not None:
+            return
+        self._origin = geodetic_from_enu(-position[0], -position[1], -position[2], fix)
+        self._rebuild()
+
+    def _rebuild(self) -> None:
+        mission = self._mission
+        if mission is None:
+            self._tracker = None
+            return
+        if self._origin is not None and mission.home is not None:
+            east, north, _ = enu_from_geodetic(mission.home.latitude_deg,
+                                               mission.home.longitude_deg, 0.0, self._origin)
+            mission = mission.shifted(float(east), float(north))
+        energy = mission_energy(mission, self.config, physics=self.physics, start=self._start)
+        self._tracker = MissionTracker(energy, self.physics)
+
+    def energies(self, position: Optional[Vector], ratio: float) -> MissionEnergies:
+        """Return the energies from ``position`` (None: unknown) with the model's ratio."""
+        if position is None:
+            return MissionEnergies()
+        settings = self.config.mission
+        expected = ratio * (1.0 + settings.energy_error_mean)
+        bound = ratio * (1.0 + settings.energy_error_p95)
+        home = self._return.energy(position)
+        if self._tracker is None:
+            return MissionEnergies(NAN, NAN, home * expected, home * bound)
+        left = self._tracker.update(position)
+        return MissionEnergies(left * expected, left * bound, home * expected, home * bound)
+
+    @property
+    def progress(self) -> str:
+        """Return the segment the vehicle flies, as ``k/n`` (empty without a mission)."""
+        if self._tracker is None:
+            return ''
+        return f'{self._tracker.index + 1}/{len(self._tracker.segments)}'
