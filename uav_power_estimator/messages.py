@@ -8,9 +8,9 @@ reader's fast path decodes the CDR bytes itself, and its tests hold it to these)
 
 from typing import Any, Callable, Dict, Union
 
-from .core.samples import BatterySample, PoseSample, VelocitySample, WindSample
+from .core.samples import BatterySample, GeoSample, PoseSample, VelocitySample, WindSample
 
-Sample = Union[VelocitySample, BatterySample, PoseSample, WindSample]
+Sample = Union[VelocitySample, BatterySample, PoseSample, WindSample, GeoSample]
 
 
 def stamp_seconds(stamp: Any) -> float:
@@ -45,7 +45,13 @@ def pose_sample(msg: Any, received_s: float) -> PoseSample:
                       received_s)
 
 
+def geo_sample(msg: Any, received_s: float) -> GeoSample:
+    """Convert a sensor_msgs/NavSatFix into a :class:`.samples.GeoSample`."""
+    return GeoSample(stamp_seconds(msg.header.stamp), msg.latitude, msg.longitude,
+                     msg.altitude, msg.status.status >= 0, received_s)
+
+
 #: The conversion of each input kind.
 SAMPLE_OF: Dict[str, Callable[[Any, float], Sample]] = {
     'velocity': velocity_sample, 'battery': battery_sample, 'wind': wind_sample,
-    'pose': pose_sample}
+    'pose': pose_sample, 'global_position': geo_sample}

@@ -25,6 +25,7 @@ from .core.atomic import atomic_output
 from .core.config import ModelConfig
 from .core.diagnostics import DIAGNOSTIC_LEVELS
 from .core.estimator import Estimator
+from .core.mission.plan import Mission
 from .core.samples import BatterySample, VelocitySample, VelocityUpdate
 from .messages import Sample
 
@@ -33,10 +34,16 @@ REPLAY_COLUMNS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps',
                   'measured_power_w', 'predicted_power_w', 'time_remaining_s',
                   'range_remaining_m')
 
+#: The columns ``--mission`` adds after them, in Wh (empty where undefined).
+MISSION_COLUMNS = ('mission_energy_remaining_wh', 'return_energy_wh', 'return_margin_wh')
+
 #: Output topics written to ``--bag-out``, as the node publishes them.
 OUTPUT_TOPICS = {'predicted': '/power/predicted', 'measured': '/power/measured',
                  'time': '/endurance/time_remaining', 'range': '/endurance/range_remaining',
-                 'diagnostics': '/diagnostics'}
+                 'diagnostics': '/diagnostics',
+                 'mission_remaining': '/mission/energy_remaining',
+                 'return_energy': '/endurance/return_energy',
+                 'return_margin': '/endurance/return_margin'}
 _FLOAT64 = 'std_msgs/msg/Float64'
 _DIAGNOSTICS = 'diagnostic_msgs/msg/DiagnosticArray'
 
@@ -81,31 +88,40 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
                bag_out: Optional[Union[str, Path]] = None, storage: str = 'sqlite3',
                velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
                wind_topic: Optional[str] = None,
-               diagnostics_period_s: Optional[float] = None) -> ReplaySummary:
+               diagnostics_period_s: Optional[float] = None,
+               mission: Optional[Mission] = None) -> ReplaySummary:
     """
     Replay one bag; write the CSV (and the output bag) atomically.
 
+    :param mission: a mission to follow: the pose (and a NavSatFix) are fed to the
+        estimator, and the rows carry :data:`MISSION_COLUMNS`.
     :raises BagError: for unusable bags or topics.
     """
     summary = ReplaySummary()
     estimator = Estimator(config)
+    if mission is not None:
+        estimator.set_mission(mission)
     period = diagnostics_period_s or 1.0 / config.estimator.diagnostics_rate_hz
     with contextlib.ExitStack() as stack:
         reader = stack.enter_context(open_bag(path))
         topics = find_topics(reader, path, velocity_topic=velocity_topic,
-                             battery_topic=battery_topic, wind_topic=wind_topic)
-        # The estimator does not use the height; --bag-out copies the pose unchanged.
-        topics = dataclasses.replace(topics, pose=None)
+                             battery_topic=battery_topic, wind_topic=wind_topic,
+                             with_global=mission is not None)
+        if mission is None:
+            # Without a mission the estimator needs no position; --bag-out copies the pose.
+            topics = dataclasses.replace(topics, pose=None)
         stream = stack.enter_context(atomic_output(csv_path, option='--csv'))
         out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
                if bag_out is not None else None)
-        stream.write(','.join(REPLAY_COLUMNS) + '\n')
+        columns = REPLAY_COLUMNS + (MISSION_COLUMNS if mission is not None else ())
+        stream.write(','.join(columns) + '\n')
         bar = progress_bar(sum(c.msgcount for c in topics.connections()), Path(path).name)
         if bar is not None:
             stack.callback(bar.close)
         if out is not None:
             _copy_other_topics(reader, topics, out, path)
-        state = _ReplayState(estimator, stream, out, summary, period)
+        state = _ReplayState(estimator, stream, out, summary, period,
+                             mission=mission is not None)
         stats = ReadStats({})
         if out is None and bar is None:
             # The hot loop of a plain replay: no output bag, no progress bar.
@@ -150,8 +166,7 @@ class _ReplayState:
     """Feeds the estimator, writes rows and output messages, accumulates the summary."""
 
     def __init__(self, estimator: Estimator, stream: IO[str], out: Optional[BagWriter],
-                 summary: ReplaySummary,
-                 period_s: float) -> None:
+                 summary: ReplaySummary, period_s: float, *, mission: bool = False) -> None:
         self.estimator = estimator
         self.write_line = stream.write
         self.out = out
@@ -160,9 +175,11 @@ class _ReplayState:
         self.next_diagnostics = math.nan
         self.previous: Optional[Tuple[float, float, float]] = None
         self.ape_sum = 0.0
+        self.mission = mission
         self.handlers: Dict[str, Callable[[Any], Any]] = {
             'velocity': self._velocity, 'battery': self._battery,
-            'wind': self.estimator.add_wind}
+            'wind': self.estimator.add_wind, 'pose': self.estimator.add_pose,
+            'global_position': self.estimator.add_global}
 
     def feed(self, kind: str, sample: Sample) -> None:
         if self.out is not None:
@@ -183,9 +200,16 @@ class _ReplayState:
             return
         velocity = self.estimator.latest_velocity or _NO_VELOCITY
         measured, predicted = update.measured_power_w, velocity.predicted_power_w
-        self.write_line(csv_line(
-            sample.stamp_s, velocity.horizontal_speed_mps, velocity.vertical_speed_mps,
-            measured, predicted, update.time_remaining_s, update.range_remaining_m))
+        if self.mission:
+            self.write_line(csv_line(
+                sample.stamp_s, velocity.horizontal_speed_mps, velocity.vertical_speed_mps,
+                measured, predicted, update.time_remaining_s, update.range_remaining_m,
+                update.mission_energy_remaining_j / 3600.0, update.return_energy_j / 3600.0,
+                update.return_margin_j / 3600.0))
+        else:
+            self.write_line(csv_line(
+                sample.stamp_s, velocity.horizontal_speed_mps, velocity.vertical_speed_mps,
+                measured, predicted, update.time_remaining_s, update.range_remaining_m))
         self.summary.rows += 1
         # The summary scores the rows in the air only.
         if in_the_air(measured, predicted):
@@ -206,6 +230,12 @@ class _ReplayState:
                            float64(update.time_remaining_s))
             self.out.write(OUTPUT_TOPICS['range'], _FLOAT64, log_ns,
                            float64(update.range_remaining_m))
+            if self.mission:
+                for key, joules in (('mission_remaining', update.mission_energy_remaining_j),
+                                    ('return_energy', update.return_energy_j),
+                                    ('return_margin', update.return_margin_j)):
+                    self.out.write(OUTPUT_TOPICS[key], _FLOAT64, log_ns,
+                                   float64(joules / 3600.0))
 
     def _diagnostics_until(self, log_s: float) -> None:
         """

@@ -18,7 +18,7 @@ from .reader import bag_payload_kg, feed_samples, find_topics, iter_samples, ope
 from ..core.config import apply_overrides, config_from_mapping, ModelConfig
 from ..core.dataset import align, AlignedFlight
 from ..core.estimator import Estimator
-from ..core.samples import BatterySample, VelocitySample, WindSample
+from ..core.samples import BatterySample, PoseSample, VelocitySample, WindSample
 
 
 @dataclass(frozen=True)
@@ -94,7 +94,8 @@ def read_flight(path: Union[str, Path], config: ModelConfig, *,
                         battery[1].append(measured.measured_power_w)
                 elif isinstance(sample, WindSample):
                     estimator.add_wind(sample)
-                elif math.isfinite(sample.z) and math.isfinite(sample.stamp_s):
+                elif isinstance(sample, PoseSample) and math.isfinite(sample.z) and \
+                        math.isfinite(sample.stamp_s):
                     pose[0].append(sample.stamp_s)
                     pose[1].append(sample.z)
         finally:

@@ -38,6 +38,7 @@ VELOCITY_TYPE = 'geometry_msgs/msg/TwistStamped'
 BATTERY_TYPE = 'sensor_msgs/msg/BatteryState'
 POSE_TYPE = 'geometry_msgs/msg/PoseStamped'
 WIND_TYPE = 'geometry_msgs/msg/Vector3Stamped'
+GLOBAL_TYPE = 'sensor_msgs/msg/NavSatFix'
 
 
 @functools.lru_cache(maxsize=None)
@@ -75,10 +76,12 @@ class FlightTopics:
     battery: Connection
     pose: Optional[Connection] = None
     wind: Optional[Connection] = None
+    global_position: Optional[Connection] = None
 
     def connections(self) -> List[Connection]:
         """Return the chosen connections."""
-        return [c for c in (self.velocity, self.battery, self.pose, self.wind) if c]
+        return [c for c in (self.velocity, self.battery, self.pose, self.wind,
+                            self.global_position) if c]
 
 
 @contextlib.contextmanager
@@ -153,10 +156,13 @@ def _listing(reader: AnyReader) -> str:
 
 def find_topics(reader: AnyReader, path: Union[str, Path], *,
                 velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
-                pose_topic: Optional[str] = None, wind_topic: Optional[str] = None
+                pose_topic: Optional[str] = None, wind_topic: Optional[str] = None,
+                global_topic: Optional[str] = None, with_global: bool = False
                 ) -> FlightTopics:
     """
     Choose the velocity, battery, pose and wind connections, by type unless named.
+
+    With ``with_global`` (or a ``global_topic``), the NavSatFix too.
 
     :raises BagError: when a required topic is missing or ambiguous, listing what the bag
         holds.
@@ -170,7 +176,9 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
         raise BagError(f'{path}: no {missing} topic; {_listing(reader)}')
     pose = _choose(reader, path, POSE_TYPE, pose_topic, '--pose-topic', False)
     wind = _choose(reader, path, WIND_TYPE, wind_topic, '--wind-topic', False)
-    return FlightTopics(velocity, battery, pose, wind)
+    fix = (_choose(reader, path, GLOBAL_TYPE, global_topic, '--global-topic', False)
+           if with_global or global_topic else None)
+    return FlightTopics(velocity, battery, pose, wind, fix)
 
 
 class OtherEncoding(Exception):
@@ -251,8 +259,13 @@ def decode_wind(raw: memoryview, received_s: float) -> WindSample:
     return WindSample(stamp, x, y, z, received_s)
 
 
+def decode_generically(raw: memoryview, received_s: float) -> Any:
+    """Send a message to the generic path (a type without a field decoder: NavSatFix)."""
+    raise OtherEncoding
+
+
 _DECODERS = {'velocity': decode_velocity, 'battery': decode_battery, 'pose': decode_pose,
-             'wind': decode_wind}
+             'wind': decode_wind, 'global_position': decode_generically}
 
 
 @dataclass
@@ -311,6 +324,8 @@ def _kinds(topics: FlightTopics) -> Dict[int, str]:
         kinds[topics.pose.id] = 'pose'
     if topics.wind is not None:
         kinds[topics.wind.id] = 'wind'
+    if topics.global_position is not None:
+        kinds[topics.global_position.id] = 'global_position'
     return kinds
 
 

@@ -1,10 +1,15 @@
 """``uav-power import-cmu``: the CMU Matrice 100 flights as rosbag2 bags."""
 
 import argparse
+import json
 from pathlib import Path
+from typing import List, Tuple
 
 from .common import parse_int_list, UsageError
-from ..datasets.cmu_m100 import available_flights, convert_flights
+from ..core.atomic import all_or_nothing, atomic_output
+from ..datasets.cmu_m100 import (
+    available_flights, convert_flights, flight_path, read_flight_sheet, read_rows,
+    reconstruct_plan)
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -17,6 +22,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--out', required=True, metavar='DIR', help='folder for the bags')
     parser.add_argument('--flights', metavar='N[,N...]', help='flight numbers (default all)')
     parser.add_argument('--storage', choices=('sqlite3', 'mcap'), default='mcap')
+    parser.add_argument('--plans', action='store_true',
+                        help="also write each flight's QGroundControl plan, flight_NNN.plan, "
+                             'reconstructed from what a planner knows before the flight '
+                             '(home, turn points, cruise altitude, commanded speed)')
     parser.set_defaults(run=run)
 
 
@@ -32,12 +41,38 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f'{data}: no flight {missing[0]} (flights/flight_'
                          f'{missing[0]:03d}.csv.gz)')
     out = Path(args.out)
-    for n in flights or sorted(present):
-        if (out / f'flight_{n:03d}').exists():
-            raise UsageError(f'{out / f"flight_{n:03d}"}: already exists')
+    numbers = flights or sorted(present)
+    for n in numbers:
+        targets = [out / f'flight_{n:03d}'] + ([out / f'flight_{n:03d}.plan']
+                                               if args.plans else [])
+        for target in targets:
+            if target.exists() or target.is_symlink():
+                raise UsageError(f'{target}: already exists')
     # A DatasetError is an InputError: one line and exit code 2 through the CLI's handler.
-    converted = convert_flights(data, out, flights, storage=args.storage)
+    with all_or_nothing():
+        converted = convert_flights(data, out, flights, storage=args.storage)
+        plans, skipped = (_write_plans(data, out, numbers) if args.plans else (0, []))
     dropped = sum(c.dropped_rows for c in converted)
     print(f'wrote {len(converted)} bags to {out}/ ({sum(c.messages for c in converted)} '
-          f'messages, {dropped} rows dropped for non-increasing time or missing values)')
+          f'messages, {dropped} rows dropped for non-increasing time or missing values)'
+          + (f'; {plans} plans' if args.plans else '')
+          + (f' (none for flights {", ".join(map(str, skipped))}: no commanded speed, '
+             'no route)' if skipped else ''))
     return 0
+
+
+def _write_plans(data: Path, out: Path, numbers: List[int]) -> Tuple[int, List[int]]:
+    """Write ``flight_NNN.plan`` for each flight with a route; return (count, skipped)."""
+    sheet = read_flight_sheet(data)
+    written, skipped = 0, []
+    for n in numbers:
+        info = sheet.get(n)
+        if info is None or not info.commanded_speed_mps > 0.0:
+            skipped.append(n)
+            continue
+        plan = reconstruct_plan(read_rows(flight_path(data, n)), info)
+        with atomic_output(out / f'flight_{n:03d}.plan', option='--plans') as stream:
+            json.dump(plan, stream, indent=4)
+            stream.write('\n')
+        written += 1
+    return written, skipped

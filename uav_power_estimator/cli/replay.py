@@ -8,7 +8,8 @@ from .common import add_params_arguments, add_topic_arguments, flight_config, Us
 from ..bags.reader import BagError
 from ..core.atomic import all_or_nothing, check_distinct, output_target
 from ..core.errors import InputError
-from ..replay import replay_bag, ReplaySummary
+from ..core.mission.plan import read_mission
+from ..replay import MISSION_COLUMNS, replay_bag, ReplaySummary
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -25,6 +26,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help='write a new rosbag2 bag with input and output topics')
     parser.add_argument('--storage', choices=('sqlite3', 'mcap'), default='mcap',
                         help='storage of --bag-out (default mcap)')
+    parser.add_argument('--mission', metavar='PLAN',
+                        help='a mission plan (QGroundControl .plan, waypoint CSV or YAML) to '
+                             'follow: adds the columns ' + ','.join(MISSION_COLUMNS)
+                             + ' (Wh) from the pose, and their topics to --bag-out')
     add_topic_arguments(parser)
     parser.set_defaults(run=run)
 
@@ -32,8 +37,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power replay``; return the exit code."""
     bag = Path(args.bag)
-    check_distinct([('BAG', bag), ('--params', args.params)], [('--csv', args.csv)],
-                   folders=[('--bag-out', args.bag_out)])
+    inputs = [('BAG', bag), ('--params', args.params)]
+    if args.mission:
+        inputs.append(('--mission', args.mission))
+    check_distinct(inputs, [('--csv', args.csv)], folders=[('--bag-out', args.bag_out)])
     output_target(args.csv, option='--csv')
     if args.bag_out:
         if Path(args.bag_out).exists() or Path(args.bag_out).is_symlink():
@@ -43,10 +50,12 @@ def run(args: argparse.Namespace) -> int:
     if not bag.exists():
         raise BagError(f'{bag}: no such bag')
     config = flight_config(args, bag)
+    mission = read_mission(args.mission) if args.mission else None
     with all_or_nothing():
         summary = replay_bag(bag, config, args.csv, bag_out=args.bag_out,
                              storage=args.storage, velocity_topic=args.velocity_topic,
-                             battery_topic=args.battery_topic, wind_topic=args.wind_topic)
+                             battery_topic=args.battery_topic, wind_topic=args.wind_topic,
+                             mission=mission)
         if summary.rows == 0:  # nothing is written
             read = sum(summary.messages.values())
             raise InputError(f'{bag}: no battery message gave a row ({read} messages read'

@@ -7,10 +7,12 @@ writes (``/diagnostics``, diagnostic_msgs/DiagnosticStatus):
 - STALE when an input has never arrived or has been silent for
   ``estimator.stale_timeout_s``;
 - ERROR when the last message of an input was rejected, or the time remaining is
-  undefined (and why);
+  undefined (and why), or the return margin is negative ("return now"), or the bound of
+  the energy to finish the mission exceeds the usable energy;
 - WARN when the measured power differs from the prediction by more than
   ``diagnostics.residual_warn_fraction``, or less flight time than
-  ``diagnostics.time_remaining_warn_s`` is left;
+  ``diagnostics.time_remaining_warn_s`` is left, or the return margin is below
+  ``diagnostics.return_margin_warn_wh``;
 - OK otherwise.
 """
 
@@ -67,6 +69,8 @@ class EstimatorState:
     :ivar vertical_variant: the model's vertical variant.
     :ivar accepted: accepted messages by topic.
     :ivar rejected: rejected messages by ``topic.reason``.
+    :ivar mission_remaining_bound_j: the bound of the energy to finish the mission.
+    :ivar mission_progress: the mission segment flown, ``k/n`` ('' without a mission).
     """
 
     velocity_received_s: float
@@ -90,6 +94,8 @@ class EstimatorState:
     vertical_variant: str
     accepted: Mapping[str, int]
     rejected: Mapping[str, int]
+    mission_remaining_bound_j: float = math.nan
+    mission_progress: str = ''
 
 
 def fmt(value: float, digits: int = 3) -> str:
@@ -124,6 +130,15 @@ def status(state: EstimatorState, settings: EstimatorSettings, now_s: float) -> 
     battery = state.last_battery
     if battery is not None and battery.reason:
         return Status('ERROR', f'time remaining undefined: {battery.reason}', values)
+    margin = battery.return_margin_j if battery is not None else math.nan
+    if margin < 0.0:
+        return Status('ERROR', f'return now: the return needs {margin / -3600.0:.1f} Wh more '
+                      'than the usable energy (its bound)', values)
+    needed = state.mission_remaining_bound_j
+    if needed > state.usable_j:
+        return Status('ERROR', f'the rest of the mission no longer fits: it needs '
+                      f'{needed / 3600.0:.1f} Wh (bound), {state.usable_j / 3600.0:.1f} Wh '
+                      'usable', values)
     warnings = []
     predicted = state.predicted_power_w
     residual = state.measured_power_w - predicted
@@ -134,6 +149,8 @@ def status(state: EstimatorState, settings: EstimatorSettings, now_s: float) -> 
     if battery is not None and math.isfinite(battery.time_remaining_s) and \
             battery.time_remaining_s < s.time_remaining_warn_s:
         warnings.append(f'{battery.time_remaining_s:.0f} s of flight time left')
+    if margin < s.return_margin_warn_wh * 3600.0:
+        warnings.append(f'return margin {margin / 3600.0:.1f} Wh')
     if warnings:
         return Status('WARN', '; '.join(warnings), values)
     return Status('OK', 'estimating', values)
@@ -166,6 +183,12 @@ def diagnostic_values(state: EstimatorState) -> Dict[str, str]:
         'best_endurance_s': fmt(usable / (best.max_endurance_power_w * ratio), 1),
         'best_range_speed_mps': fmt(best.max_range_speed_mps, 2),
         'best_range_m': fmt(usable / (best.max_range_energy_per_metre_j * ratio), 1),
+        'mission_energy_remaining_wh': fmt(
+            battery.mission_energy_remaining_j / 3600.0 if battery else math.nan, 2),
+        'mission_energy_remaining_bound_wh': fmt(state.mission_remaining_bound_j / 3600.0, 2),
+        'mission_progress': state.mission_progress,
+        'return_energy_wh': fmt(battery.return_energy_j / 3600.0 if battery else math.nan, 2),
+        'return_margin_wh': fmt(battery.return_margin_j / 3600.0 if battery else math.nan, 2),
         'velocity_outside_model_domain': str(state.outside_domain),
         'vertical_variant': state.vertical_variant,
     }

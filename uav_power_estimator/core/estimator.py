@@ -311,6 +311,7 @@ class Estimator:
         monitor, pose = self._monitor, self._pose
         if monitor is None or pose is None or \
                 abs(stamp_s - pose.stamp_s) > self.settings.stale_timeout_s:
+            self._mission_state = MissionEnergies()
             return update
         energies = monitor.energies((pose.x, pose.y, pose.z), self.ratio.ratio)
         margin = self.energy.usable_j - energies.return_bound_j
@@ -469,7 +470,9 @@ class Estimator:
             hover_power_w=self._hover_power, forward_optimum=self._forward_optimum,
             outside_domain=self._outside_domain,
             vertical_variant=self.config.vertical_variant,
-            accepted=self.accepted_counts(), rejected=self.rejected_counts())
+            accepted=self.accepted_counts(), rejected=self.rejected_counts(),
+            mission_remaining_bound_j=self._mission_state.remaining_bound_j,
+            mission_progress=self.mission_progress)
 
     def status(self, now_s: float) -> Status:
         """Return the diagnostics status at ``now_s`` (the consumer's clock, seconds)."""

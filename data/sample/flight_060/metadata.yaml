@@ -13,11 +13,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 150410003128
-    message_count: 4012
+    message_count: 5015
     path: flight_060.mcap
     starting_time:
       nanoseconds_since_epoch: 1559763480000000000
-  message_count: 4012
+  message_count: 5015
   relative_file_paths:
   - flight_060.mcap
   ros_distro: rosbags
@@ -49,6 +49,14 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: 
         RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
+  - message_count: 1003
+    topic_metadata:
+      name: /mavros/global_position/global
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: sensor_msgs/msg/NavSatFix
+      type_description_hash: 
+        RIHS01_62223ab3fe210a15976021da7afddc9e200dc9ec75231c1b6a557fc598a65404
   - message_count: 1003
     topic_metadata:
       name: /cmu/airspeed

@@ -13,11 +13,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 121200003000
-    message_count: 3236
+    message_count: 4045
     path: flight_221.mcap
     starting_time:
       nanoseconds_since_epoch: 1563474120000000000
-  message_count: 3236
+  message_count: 4045
   relative_file_paths:
   - flight_221.mcap
   ros_distro: rosbags
@@ -49,6 +49,14 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: 
         RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
+  - message_count: 809
+    topic_metadata:
+      name: /mavros/global_position/global
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: sensor_msgs/msg/NavSatFix
+      type_description_hash: 
+        RIHS01_62223ab3fe210a15976021da7afddc9e200dc9ec75231c1b6a557fc598a65404
   - message_count: 809
     topic_metadata:
       name: /cmu/airspeed

@@ -410,7 +410,7 @@ class MissionTracker:
         for segment in self.segments:
             distances, rest = _energy_to_end(segment, physics)
             self._tables.append(_Table(distances, rest))
-        energies = list(energy.segment_energy_j)
+        energies = [float(e) for e in energy.segment_energy_j]
         self._after = [0.0] * (len(energies) + 1)
         for i in range(len(energies) - 1, -1, -1):
             self._after[i] = self._after[i + 1] + energies[i]
