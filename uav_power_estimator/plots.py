@@ -182,3 +182,50 @@ def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) ->
                            mode='wb') as stream:
             figure.savefig(stream, format='png', dpi=110)
         plt.close(figure)
+
+
+def plot_plan(report, path: Union[str, Path], *, option: str = '') -> None:
+    """
+    Plot a plan's energy: cumulative energy over the mission, and the route by power.
+
+    Left: the expected cumulative energy against time, with the usable energy and the
+    reserve as lines and the legs' ends marked. Right: the route seen from above,
+    coloured by the power along it. The PNG is written atomically.
+    """
+    from .core.mission.energy import sample_profile
+    profile = sample_profile(report.energy, report.physics)
+    scale = 1.0 + report.energy_error_mean
+    figure, (energy_axes, route_axes) = plt.subplots(1, 2, figsize=(12, 4.6))
+    energy_axes.plot(profile.time_s, profile.energy_j * scale / 3600.0, color='tab:blue',
+                     label='expected energy')
+    energy_axes.axhline(report.energy.upper_j / 3600.0, color='tab:blue', ls=':',
+                        label='bound (95 %)')
+    verdict = report.verdict
+    if np.isfinite(verdict.usable_j):
+        energy_axes.axhline(verdict.usable_j / 3600.0, color='tab:green',
+                            label='usable energy')
+        reserve = report.full_j * report.state_of_charge - verdict.usable_j
+        energy_axes.axhline((verdict.usable_j + reserve) / 3600.0, color='tab:red',
+                            ls='--', label='usable + reserve')
+    ends = np.cumsum(report.energy.leg_duration_s)
+    for end in ends[:-1]:
+        energy_axes.axvline(end, color='grey', lw=0.6, alpha=0.5)
+    energy_axes.set_title('cumulative energy (legs marked)')
+    energy_axes.set_xlabel('time since take-off (s)')
+    energy_axes.set_ylabel('energy (Wh)')
+    energy_axes.grid(True, alpha=0.3)
+    energy_axes.legend(fontsize='small')
+    points = route_axes.scatter(profile.east_m, profile.north_m, c=profile.power_w, s=6,
+                                cmap='viridis')
+    route_axes.plot([0.0], [0.0], 'k^', label='home')
+    route_axes.set_aspect('equal', adjustable='datalim')
+    route_axes.set_title('route from above, coloured by power')
+    route_axes.set_xlabel('east (m)')
+    route_axes.set_ylabel('north (m)')
+    route_axes.grid(True, alpha=0.3)
+    route_axes.legend(fontsize='small')
+    figure.colorbar(points, ax=route_axes, label='power (W)')
+    figure.tight_layout()
+    with atomic_output(path, mode='wb', option=option) as stream:
+        figure.savefig(stream, format='png', dpi=110)
+    plt.close(figure)

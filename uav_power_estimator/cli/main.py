@@ -4,7 +4,7 @@ import signal
 import sys
 from typing import List, Optional
 
-from . import curve, demo, fit, import_cmu, play, replay, study
+from . import curve, demo, fit, import_cmu, plan, play, replay, study
 from .common import OneLineParser, report_error
 from ..core.errors import UavPowerError
 
@@ -20,6 +20,7 @@ def build_parser() -> OneLineParser:
     study.add_parser(subparsers)
     replay.add_parser(subparsers)
     fit.add_parser(subparsers)
+    plan.add_parser(subparsers)
     play.add_parser(subparsers)
     import_cmu.add_parser(subparsers)
     demo.add_parser(subparsers)

@@ -537,3 +537,59 @@ def leg_table(energy: MissionEnergy) -> List[Tuple[str, int, float, float, float
         rows.append((leg.kind, leg.item, float(distance), float(duration), float(joules),
                      total))
     return rows
+
+
+@dataclass(frozen=True)
+class Profile:
+    """
+    A simulated flight sampled in time: for figures and tables.
+
+    :ivar time_s: time since the take-off.
+    :ivar east_m: position east of home.
+    :ivar north_m: position north of home.
+    :ivar up_m: height above home.
+    :ivar power_w: power.
+    :ivar energy_j: cumulative energy (trapezoid over the samples).
+    :ivar leg: the leg of each sample.
+    """
+
+    time_s: FloatArray
+    east_m: FloatArray
+    north_m: FloatArray
+    up_m: FloatArray
+    power_w: FloatArray
+    energy_j: FloatArray
+    leg: NDArray[np.int_]
+
+
+def sample_profile(energy: MissionEnergy, physics: Physics, *, step_s: float = 0.5
+                   ) -> Profile:
+    """Return the flight sampled at most ``step_s`` apart (each segment's ends included)."""
+    times, east, north, up, power, legs = [], [], [], [], [], []
+    offset = 0.0
+    for segment in energy.flight.segments:
+        n = max(int(math.ceil(segment.duration_s / step_s)), 1)
+        t = np.linspace(0.0, segment.duration_s, n + 1)
+        speed, accel = _speed_accel(segment, t)
+        if segment.hold_s > 0.0 or segment.length_m <= 0.0:
+            speed, accel = np.zeros_like(t), np.zeros_like(t)
+            s = np.zeros_like(t)
+        else:
+            s = np.array([segment.distance_at(float(x)) for x in t])
+        d = segment.direction
+        times.append(offset + t)
+        east.append(segment.start[0] + d[0] * s)
+        north.append(segment.start[1] + d[1] * s)
+        up.append(segment.start[2] + d[2] * s)
+        power.append(power_along(segment, speed, accel, physics))
+        legs.append(np.full(t.shape, segment.leg))
+        offset += segment.duration_s
+    if not times:
+        empty = np.zeros(0)
+        return Profile(empty, empty, empty, empty, empty, empty, np.zeros(0, dtype=int))
+    time_s = np.concatenate(times)
+    power_w = np.concatenate(power)
+    cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (power_w[1:] + power_w[:-1])
+                                                  * np.diff(time_s))])
+    return Profile(time_s, np.concatenate(east), np.concatenate(north), np.concatenate(up),
+                   power_w, cumulative, np.concatenate(legs))

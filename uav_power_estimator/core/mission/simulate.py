@@ -298,7 +298,10 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
             segments.append(segment)
             position = segment.end
         elif step.kind == 'fly':
+            before = len(segments)
             fly_to((step.east_m, step.north_m, step.up_m), step, leg, horizontal(step))
+            if len(segments) == before:
+                continue  # already there: no leg
         elif step.kind == 'hold':
             segments.append(hold(position, step.hold_s, leg=leg))
         elif step.kind == 'home':

@@ -1,0 +1,131 @@
+"""``uav-power plan``: will this mission fit the battery, and with what margin."""
+
+import argparse
+import csv
+import json
+import math
+import sys
+from typing import List, Optional, Tuple
+
+from .common import add_params_arguments, config_from_args, UsageError
+from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_target
+from ..core.mission.energy import leg_table, Wind
+from ..core.mission.plan import read_mission
+from ..core.mission.report import plan_report, PlanReport
+
+#: CSV columns of ``--csv``, one row per leg.
+LEG_COLUMNS = ('leg', 'kind', 'item', 'distance_m', 'duration_s', 'energy_wh',
+               'cumulative_energy_wh', 'battery_fraction')
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Register the ``plan`` subcommand."""
+    parser = subparsers.add_parser(
+        'plan', help='the energy of a mission plan, and whether it fits the battery',
+        description='Simulate a mission plan (QGroundControl .plan, or a waypoint CSV or '
+                    'YAML) as a multirotor autopilot flies it; print the energy per leg, '
+                    'the totals, the energy-optimal speed and the verdict against the '
+                    'usable battery energy.')
+    parser.add_argument('plan', metavar='PLAN', help='the mission plan')
+    add_params_arguments(parser)
+    parser.add_argument('--state-of-charge', type=float, default=1.0, metavar='F',
+                        help='state of charge at take-off, 0 to 1 (default 1)')
+    parser.add_argument('--wind', metavar='SPEED,FROM_DEG',
+                        help='a steady wind: speed in m/s, and the bearing it blows from in '
+                             'degrees clockwise of north')
+    parser.add_argument('--json', metavar='OUT.json', help='the report as JSON')
+    parser.add_argument('--csv', metavar='OUT.csv', help='one row per leg')
+    parser.add_argument('--plot', metavar='OUT.png', help='cumulative energy and the route')
+    parser.set_defaults(run=run)
+
+
+def parse_wind(text: Optional[str]) -> Wind:
+    """Parse ``SPEED,FROM_DEG`` into a wind (none when ``text`` is None)."""
+    if text is None:
+        return Wind()
+    parts = text.split(',')
+    try:
+        speed, bearing = (float(p) for p in parts)
+    except ValueError:
+        raise UsageError(f'--wind {text!r}: expected SPEED,FROM_DEG (two numbers)') from None
+    if not (math.isfinite(speed) and math.isfinite(bearing) and 0.0 <= speed <= 100.0):
+        raise UsageError(f'--wind {text!r}: the speed must be 0 to 100 m/s and both finite')
+    return Wind.from_meteorological(speed, bearing)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``uav-power plan``; return the exit code."""
+    outputs: List[Tuple[str, Optional[str]]] = [
+        ('--json', args.json), ('--csv', args.csv), ('--plot', args.plot)]
+    check_distinct([('PLAN', args.plan), ('--params', args.params)],
+                   [(option, path) for option, path in outputs if path])
+    for option, path in outputs:
+        if path:
+            output_target(path, option=option)
+    if not (math.isfinite(args.state_of_charge) and 0.0 <= args.state_of_charge <= 1.0):
+        raise UsageError(f'--state-of-charge {args.state_of_charge:g}: expected 0 to 1')
+    wind = parse_wind(args.wind)
+    config = config_from_args(args)
+    mission = read_mission(args.plan)
+    report = plan_report(mission, config, state_of_charge=args.state_of_charge, wind=wind)
+    document = report.document()
+    with all_or_nothing():
+        if args.json:
+            with atomic_output(args.json, option='--json') as stream:
+                json.dump(document, stream, indent=2)
+                stream.write('\n')
+        if args.csv:
+            _write_legs(report, args.csv)
+        if args.plot:
+            from ..plots import plot_plan
+            plot_plan(report, args.plot, option='--plot')
+    _print(report, document, config_source=str(args.params))
+    return 0
+
+
+def _write_legs(report: PlanReport, path: str) -> None:
+    document = report.document()
+    with atomic_output(path, option='--csv') as stream:
+        writer = csv.writer(stream, lineterminator='\n')
+        writer.writerow(LEG_COLUMNS)
+        for i, leg in enumerate(document['legs'], start=1):
+            fraction = leg['battery_fraction']
+            writer.writerow([i, leg['kind'], leg['item'], repr(leg['distance_m']),
+                             repr(leg['duration_s']), repr(leg['energy_wh']),
+                             repr(leg['cumulative_energy_wh']),
+                             '' if fraction is None else repr(fraction)])
+
+
+def _print(report: PlanReport, document: dict, *, config_source: str) -> None:
+    out = sys.stdout
+    mission = report.mission
+    print(f'plan: {mission.source} ({len(mission.steps)} steps); airframe: {config_source}',
+          file=out)
+    for note in mission.notes:
+        print(f'note: {note}', file=out)
+    print(f'{"leg":>4} {"kind":>8} {"item":>5} {"distance m":>11} {"duration s":>11} '
+          f'{"energy Wh":>10} {"cumulative Wh":>14} {"battery %":>10}', file=out)
+    rows = leg_table(report.energy)
+    for i, (leg, (kind, item, distance, duration, _j, _total)) in enumerate(
+            zip(document['legs'], rows), start=1):
+        fraction = leg['battery_fraction']
+        battery = f'{100.0 * fraction:10.1f}' if fraction is not None else f'{"-":>10}'
+        print(f'{i:4d} {kind:>8} {item:5d} {distance:11.1f} {duration:11.1f} '
+              f'{leg["energy_wh"]:10.2f} {leg["cumulative_energy_wh"]:14.2f} {battery}',
+              file=out)
+    print(f'total: {document["distance_m"]:.0f} m in {document["duration_s"]:.0f} s; '
+          f'{document["energy_wh"]:.2f} Wh expected (simulated '
+          f'{document["simulated_energy_wh"]:.2f} Wh x {1.0 + report.energy_error_mean:.3f}), '
+          f'{document["energy_upper_wh"]:.2f} Wh at most on 95 % of flights', file=out)
+    print(f'energy-optimal speed: {document["optimal_speed_mps"]:.1f} m/s on every leg, '
+          f'{document["optimal_energy_wh"]:.2f} Wh expected', file=out)
+    verdict = report.verdict
+    if math.isfinite(verdict.usable_j):
+        usable = verdict.usable_j / 3600.0
+        word = 'FITS' if verdict.feasible else 'DOES NOT FIT'
+        print(f'usable: {report.full_j / 3600.0:.1f} Wh x {report.state_of_charge:.2f} state '
+              f'of charge less the reserve = {usable:.1f} Wh', file=out)
+        print(f'verdict: {word}: bound {verdict.needed_j / 3600.0:.2f} Wh against '
+              f'{usable:.1f} Wh usable, margin {verdict.margin_j / 3600.0:+.2f} Wh', file=out)
+    else:
+        print('verdict: unknown: battery.energy_wh is 0 (set it to judge the plan)', file=out)
