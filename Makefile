@@ -28,7 +28,7 @@ demo: $(STAMP)
 	rm -rf out/replay_flight_110
 	$(BIN)/uav-power replay $(SAMPLE)/flight_110 --params config/dji_matrice100.yaml \
 		--csv out/replay_flight_110.csv --bag-out out/replay_flight_110
-	$(BIN)/uav-power fit $(SAMPLE)/flight_* --params config/dji_matrice100_base.yaml \
+	$(BIN)/uav-power fit $(SAMPLE)/flight_*/ --params config/dji_matrice100_base.yaml \
 		--min-height 7 --write generic --out out/fitted_sample.yaml \
 		--report out/fit_report.json --plots out/plots
 	$(BIN)/uav-power study --params config/paper_table1.yaml --out out/study

@@ -5,19 +5,27 @@ A fit of recorded flights, end to end but for the files: bags in, a calibration 
 the benchmarks and the fleet engine can call it the same way. Each bag is read with the
 base file's values, its recorded payload and the overrides; its samples are selected
 (:mod:`.core.selection`), and all the selected samples are calibrated together
-(:func:`.core.calibration.calibrate`).
+(:func:`.core.calibration.calibrate`). Then the airframe's mission flying is estimated
+from the same flights, and the plans' error model from the plans beside the bags
+(:func:`fit_mission`).
 """
 
 from dataclasses import dataclass
+import math
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
 
 from .bags.flight_data import config_for_bag, FlightData, read_flight
+from .bags.reader import bag_custom_data
 from .core.calibration import Calibration
 from .core.config import apply_overrides, build_power_model, config_from_mapping, ModelConfig
 from .core.dataset import AlignedFlight, concatenate, Thresholds
 from .core.errors import InputError
 from .core.fitting_options import FitOptions
+from .core.mission.calibrate import (
+    error_model, measured_energy_j, MIN_FLIGHTS, mission_values)
+from .core.mission.energy import mission_energy
+from .core.mission.plan import read_mission
 from .core.parameters import default_of
 from .core.selection import SampleSelection, select_for_fit
 
@@ -61,6 +69,57 @@ class FitJob:
     base: ModelConfig
     values: Dict[str, Any]
     options: FitOptions
+
+
+def plan_of(bag: Union[str, Path]) -> Optional[Path]:
+    """Return the mission plan recorded beside a bag (``BAG.plan``), or None."""
+    path = Path(str(bag).rstrip('/') + '.plan')
+    return path if path.is_file() else None
+
+
+def fit_mission(flights: Sequence[FlightData], values: Mapping[str, Any], *,
+                source: str = '', log: Callable[[str], None] = lambda line: None
+                ) -> Dict[str, Any]:
+    """
+    Estimate how the airframe flies its missions, and the plans' energy errors.
+
+    The ``mission.*`` kinematics come from every flight with a height
+    (:func:`.core.mission.calibrate.mission_values`; the commanded speed from the bag's
+    ``commanded_speed_mps`` metadata). The error model sets each flight's plan
+    (:func:`plan_of`) beside its measured energy from take-off to touchdown, with the
+    fitted airframe and kinematics.
+
+    :returns: the report's ``mission`` entry: ``parameters`` (value and flights of each),
+        ``error_model`` (mean, p95, flights) and ``flights`` (per flight with a plan).
+    """
+    with_height = [f for f in flights if f.has_pose]
+    speeds = [_commanded_speed(f.path) for f in with_height]
+    parameters = mission_values([f.samples for f in with_height], speeds)
+    fitted = dict(values, **{name: entry['value'] for name, entry in parameters.items()})
+    planned, measured, rows = [], [], []
+    for flight in with_height:
+        plan = plan_of(flight.path)
+        if plan is None:
+            continue
+        config = config_for_bag(fitted, flight.path, source=source)
+        simulated = mission_energy(read_mission(plan), config).simulated_j
+        actual = measured_energy_j(flight.samples)
+        planned.append(simulated)
+        measured.append(actual)
+        rows.append({'bag': str(flight.path), 'plan': str(plan),
+                     'planned_wh': simulated / 3600.0, 'measured_wh': actual / 3600.0})
+    model = error_model(planned, measured)
+    if rows:
+        log(f'mission: {len(rows)} plans beside the bags; measured over planned energy less '
+            f'1: mean {model["mean"]:+.3f}, 95th percentile {model["p95"]:+.3f}')
+    return {'parameters': parameters, 'error_model': model, 'flights': rows}
+
+
+def _commanded_speed(bag: Path) -> float:
+    try:
+        return float(bag_custom_data(bag).get('commanded_speed_mps', 'nan'))
+    except ValueError:
+        return math.nan
 
 
 def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *,
@@ -121,4 +180,11 @@ def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *
     written = dict(values, **calibration.values)
     written['airframe.payload_kg'] = base_values.get('airframe.payload_kg',
                                                      default_of('airframe.payload_kg'))
+    calibration.report['mission'] = fit_mission(flights, written, source=source, log=log)
+    for name, entry in calibration.report['mission']['parameters'].items():
+        written[name] = entry['value']
+    model = calibration.report['mission']['error_model']
+    if model['flights'] >= MIN_FLIGHTS:
+        written['mission.energy_error_mean'] = model['mean']
+        written['mission.energy_error_p95'] = model['p95']
     return FitJob(calibration, flights, selected, samples, base, written, options)
