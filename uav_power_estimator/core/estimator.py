@@ -313,7 +313,8 @@ class Estimator:
                 abs(stamp_s - pose.stamp_s) > self.settings.stale_timeout_s:
             self._mission_state = MissionEnergies()
             return update
-        energies = monitor.energies((pose.x, pose.y, pose.z), self.ratio.ratio)
+        energies = monitor.energies((pose.x, pose.y, pose.z), self.ratio.ratio, stamp_s,
+                                    self.energy.consumed_j)
         margin = self.energy.usable_j - energies.return_bound_j
         self._mission_state = energies
         return update._replace(mission_energy_remaining_j=energies.remaining_j,

@@ -357,6 +357,10 @@ MISSION_PARAMETERS: Sequence[ParameterSpec] = (
           '95th percentile of measured over planned energy, less 1, on the fitting '
           'flights: the bound is the simulated energy times 1 + this (unfitted: a '
           'generous guess)', minimum=-0.9, maximum=10.0),
+    _spec('mission.evidence_fraction', float, 0.0, '',
+          'in flight, the energy the mission has used so far against the plan weighs as '
+          'much as the error model once the plan has used this fraction of its energy '
+          '(0 = off: the error model alone)', minimum=0.0, maximum=100.0),
     _spec('mission.plan_file', str, '', '',
           'node: the mission plan (QGroundControl .plan, or a waypoint CSV or YAML) it '
           'follows, reloaded when the parameter changes; empty = none (or the topic '

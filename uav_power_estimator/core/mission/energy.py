@@ -391,9 +391,13 @@ class MissionTracker:
 
     **Progress rule.** The tracker holds the segment the vehicle flies. At each position
     it looks at that segment and the next :attr:`LOOK_AHEAD` motions (holds in between
-    included) and takes the one whose path passes nearest the position; it never goes
-    back. The vehicle is then at the point of that path nearest to it, and the energy to
-    finish is the simulated energy from that point to the segment's end plus every later
+    included) and takes the earliest whose path passes within :attr:`TOLERANCE_M` of the
+    nearest (so that a route coming back home is not taken for its end while it starts);
+    it never goes back, and never runs ahead of the plan by more than what the time since
+    the first position allows (its simulated time from take-off at most :attr:`PACE`
+    times the time flown plus :attr:`PACE_SLACK_S`): a wobble near home during the climb
+    must not be taken for the final approach. The vehicle is then at the point of that
+    path nearest to it, and the energy to finish is the simulated energy from that point to the segment's end plus every later
     segment's, a hold counting in full until the vehicle has moved on to what follows it.
     The position is the local ENU of home (the pose), so the plan and the pose must share
     that frame; ``finished`` turns true when the last segment is reached within
@@ -402,6 +406,11 @@ class MissionTracker:
 
     #: How many motions ahead of the current one the tracker considers.
     LOOK_AHEAD = 3
+    #: A later motion is taken only when it passes this much nearer than an earlier one, m.
+    TOLERANCE_M = 5.0
+    #: Progress never runs ahead of this many times the time flown, plus the slack.
+    PACE = 1.5
+    PACE_SLACK_S = 30.0
 
     def __init__(self, energy: MissionEnergy, physics: Physics) -> None:
         """Tabulate each segment's energy to its end and the suffix sums (once)."""
@@ -414,25 +423,44 @@ class MissionTracker:
         self._after = [0.0] * (len(energies) + 1)
         for i in range(len(energies) - 1, -1, -1):
             self._after[i] = self._after[i + 1] + energies[i]
+        self._starts = [0.0] * len(self.segments)
+        for i in range(1, len(self.segments)):
+            self._starts[i] = self._starts[i - 1] + self.segments[i - 1].duration_s
+        self._first_s = math.nan
         self.index = 0
         self.along_m = 0.0
 
-    def update(self, position: Vector) -> float:
-        """Advance with a position; return the simulated energy left to touchdown, J."""
+    def update(self, position: Vector, stamp_s: float = math.nan) -> float:
+        """
+        Advance with a position; return the simulated energy left to touchdown, J.
+
+        :param position: the local (east, north, up) position.
+        :param stamp_s: its time; with it, progress stays within what could have been
+            flown (see the class's rule).
+        """
         segments = self.segments
         if not segments:
             return 0.0
-        best, best_gap, best_s = self.index, math.inf, 0.0
+        if math.isfinite(stamp_s) and not math.isfinite(self._first_s):
+            self._first_s = stamp_s
+        horizon = (self.PACE * (stamp_s - self._first_s) + self.PACE_SLACK_S
+                   if math.isfinite(stamp_s) else math.inf)
+        candidates = []
         considered = 0
         i = self.index
         while i < len(segments) and considered <= self.LOOK_AHEAD:
             segment = segments[i]
             if segment.length_m > 0.0 or i == self.index:
                 s, gap = _nearest_on(segment, position)
-                if gap < best_gap - 1e-9:
-                    best, best_gap, best_s = i, gap, s
+                if i == self.index or self._starts[i] + segment.time_at(s) <= horizon:
+                    candidates.append((i, s, gap))
                 considered += 1
             i += 1
+        best_gap = min(gap for _i, _s, gap in candidates)
+        # The earliest candidate about as near as the nearest: a route that comes back
+        # home passes its first leg's start again, and must not be taken for its end.
+        best, best_s, _gap = next(c for c in candidates
+                                  if c[2] <= best_gap + self.TOLERANCE_M)
         if best != self.index or best_s >= self.along_m or \
                 segments[best].length_m <= 0.0:
             self.index, self.along_m = best, best_s
@@ -593,3 +621,12 @@ def sample_profile(energy: MissionEnergy, physics: Physics, *, step_s: float = 0
                                                   * np.diff(time_s))])
     return Profile(time_s, np.concatenate(east), np.concatenate(north), np.concatenate(up),
                    power_w, cumulative, np.concatenate(legs))
+
+
+def remaining_path_m(tracker: MissionTracker) -> float:
+    """Return the path length left to fly from the tracker's point to touchdown, m."""
+    segments = tracker.segments
+    if not segments:
+        return 0.0
+    rest = sum(s.length_m for s in segments[tracker.index + 1:])
+    return rest + max(segments[tracker.index].length_m - tracker.along_m, 0.0)

@@ -9,9 +9,16 @@ Per battery sample it gives, in J:
 - the energy to fly straight home and land (:class:`.energy.ReturnEstimator`), and that
   energy's bound.
 
-Both are the simulated energies times the estimator's measured-over-predicted ratio (so
-that what this flight has shown of the model's error carries over) and times
-1 + ``mission.energy_error_mean``; the bound uses 1 + ``mission.energy_error_p95``.
+**What the flight has shown.** Both are the simulated energies times a factor that moves
+from the error model's 1 + ``mission.energy_error_mean`` to what this flight has shown:
+the energy measured since take-off over the plan's energy up to the point reached. With
+E the plan's energy up to that point and F ``mission.evidence_fraction`` times the plan's
+whole energy, the flight's ratio weighs E / (E + F) (F = 0 turns it off, the default:
+on the CMU fitting flights every F tried did worse than the error model alone, since a
+flight's climb says little of its cruise). The bound adds the error model's spread,
+``mission.energy_error_p95`` less the mean, weighed by what is left of the prior,
+F / (E + F). Without a mission the return uses the estimator's measured-over-predicted
+power ratio and the error model.
 
 **Frames.** Without a geodetic fix the plan's home is the local origin. With one, the
 local origin's geodetic position is the first fix less the pose at that moment, and the
@@ -23,7 +30,7 @@ from typing import NamedTuple, Optional
 
 from .energy import mission_energy, MissionTracker, Physics, ReturnEstimator
 from .plan import Mission
-from .simulate import Vector
+from .simulate import AIRBORNE_HEIGHT_M, Vector
 from ..config import ModelConfig
 from ..geodesy import enu_from_geodetic, Geodetic, geodetic_from_enu
 
@@ -56,6 +63,8 @@ class MissionMonitor:
         self._origin: Optional[Geodetic] = None
         self.position: Optional[Vector] = None
         self._tracker: Optional[MissionTracker] = None
+        self._total_j = NAN
+        self._consumed_start = NAN
         self.reconfigure(config)
 
     def reconfigure(self, config: ModelConfig) -> None:
@@ -100,19 +109,42 @@ class MissionMonitor:
             mission = mission.shifted(float(east), float(north))
         energy = mission_energy(mission, self.config, physics=self.physics, start=self._start)
         self._tracker = MissionTracker(energy, self.physics)
+        self._total_j = energy.simulated_j
+        self._consumed_start = NAN
 
-    def energies(self, position: Optional[Vector], ratio: float) -> MissionEnergies:
-        """Return the energies from ``position`` (None: unknown) with the model's ratio."""
+    def energies(self, position: Optional[Vector], ratio: float, stamp_s: float = NAN,
+                 consumed_j: float = NAN) -> MissionEnergies:
+        """
+        Return the energies from ``position`` (None: unknown) at ``stamp_s``.
+
+        :param position: the local (east, north, up) position.
+        :param ratio: the estimator's measured-over-predicted power ratio.
+        :param stamp_s: the time.
+        :param consumed_j: the energy the battery has given since the start (the
+            estimator's count), for what the flight has shown.
+        """
         if position is None:
             return MissionEnergies()
         settings = self.config.mission
-        expected = ratio * (1.0 + settings.energy_error_mean)
-        bound = ratio * (1.0 + settings.energy_error_p95)
+        spread = settings.energy_error_p95 - settings.energy_error_mean
         home = self._return.energy(position)
         if self._tracker is None:
-            return MissionEnergies(NAN, NAN, home * expected, home * bound)
-        left = self._tracker.update(position)
-        return MissionEnergies(left * expected, left * bound, home * expected, home * bound)
+            expected = ratio * (1.0 + settings.energy_error_mean)
+            return MissionEnergies(NAN, NAN, home * expected, home * (expected + spread))
+        left = self._tracker.update(position, stamp_s)
+        if not math.isfinite(self._consumed_start) and position[2] > AIRBORNE_HEIGHT_M:
+            self._consumed_start = consumed_j
+        factor, prior = 1.0 + settings.energy_error_mean, 1.0
+        flown = self._total_j - left
+        used = consumed_j - self._consumed_start
+        if settings.evidence_fraction > 0.0 and flown > 0.0 and math.isfinite(used) \
+                and used > 0.0:
+            evidence = settings.evidence_fraction * self._total_j
+            weight = flown / (flown + evidence) if flown + evidence > 0.0 else 1.0
+            factor = weight * used / flown + (1.0 - weight) * factor
+            prior = 1.0 - weight
+        bound = factor + prior * spread
+        return MissionEnergies(left * factor, left * bound, home * factor, home * bound)
 
     @property
     def progress(self) -> str:
