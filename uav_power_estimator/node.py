@@ -13,7 +13,8 @@ import sys
 from typing import Any, Dict, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import TwistStamped, Vector3Stamped
+from geometry_msgs.msg import PoseStamped, TwistStamped, Vector3Stamped
+from nav_msgs.msg import Path as PathMsg
 from rcl_interfaces.msg import (
     FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult)
 import rclpy
@@ -24,18 +25,21 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from rclpy.qos import (
+    DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy)
 from rclpy.subscription import Subscription
-from sensor_msgs.msg import BatteryState
+from sensor_msgs.msg import BatteryState, NavSatFix
 from std_msgs.msg import Float64
 
 from . import ros_args
 from .core.config import config_from_mapping, ModelConfig, NODE_NAME
 from .core.diagnostics import DIAGNOSTIC_LEVELS
-from .core.errors import ParameterError
+from .core.errors import InputError, ParameterError
 from .core.estimator import Estimator
+from .core.mission.plan import path_mission, read_mission
 from .core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
-from .messages import battery_sample, velocity_sample, wind_sample
+from .messages import (
+    battery_sample, geo_sample, path_points, pose_sample, velocity_sample, wind_sample)
 
 
 _TYPES = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
@@ -94,10 +98,22 @@ class PowerEstimatorNode(Node):
         self.create_subscription(BatteryState, 'battery', self._on_battery, self._sensor_qos)
         self._wind_subscription: Optional[Subscription] = None
         self._ensure_wind_subscription(config)
+        self.create_subscription(PoseStamped, 'pose', self._on_pose, self._sensor_qos)
+        self.create_subscription(NavSatFix, 'global_position', self._on_global,
+                                 self._sensor_qos)
+        # A mission manager publishes the remaining path once per change: latched.
+        self.create_subscription(PathMsg, 'mission/path', self._on_path, QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self._plan_file = ''
+        self._load_plan(config.mission.plan_file)
         self._predicted_pub = self.create_publisher(Float64, 'power/predicted', 10)
         self._measured_pub = self.create_publisher(Float64, 'power/measured', 10)
         self._time_pub = self.create_publisher(Float64, 'endurance/time_remaining', 10)
         self._range_pub = self.create_publisher(Float64, 'endurance/range_remaining', 10)
+        self._mission_pub = self.create_publisher(Float64, 'mission/energy_remaining', 10)
+        self._return_pub = self.create_publisher(Float64, 'endurance/return_energy', 10)
+        self._margin_pub = self.create_publisher(Float64, 'endurance/return_margin', 10)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._diagnostics_timer = self.create_timer(
             1.0 / config.estimator.diagnostics_rate_hz, self._publish_diagnostics)
@@ -142,7 +158,10 @@ class PowerEstimatorNode(Node):
             return SetParametersResult(successful=True)
         try:
             self._config_from_parameters(changes, log=False)
-        except ParameterError as error:
+            plan = changes.get('mission.plan_file')
+            if plan:
+                read_mission(plan)  # a plan that does not read is refused, in one line
+        except (ParameterError, InputError) as error:
             return SetParametersResult(successful=False, reason=str(error))
         return SetParametersResult(successful=True)
 
@@ -152,6 +171,8 @@ class PowerEstimatorNode(Node):
         config = self._config_from_parameters({})
         self.estimator.reconfigure(config)
         self._ensure_wind_subscription(config)
+        if config.mission.plan_file != self._plan_file:
+            self._load_plan(config.mission.plan_file)
         period = 1.0 / config.estimator.diagnostics_rate_hz
         if abs(self._diagnostics_timer.timer_period_ns * 1e-9 - period) > 1e-9:
             self._diagnostics_timer.cancel()
@@ -164,6 +185,24 @@ class PowerEstimatorNode(Node):
         if config.estimator.use_wind and self._wind_subscription is None:
             self._wind_subscription = self.create_subscription(
                 Vector3Stamped, 'wind', self._on_wind, self._sensor_qos)
+
+    def _load_plan(self, path: str) -> None:
+        """Follow the plan of ``mission.plan_file`` ('' = none), logging what it is."""
+        self._plan_file = path
+        if not path:
+            self.estimator.set_mission(None)
+            return
+        try:
+            mission = read_mission(path)
+        except InputError as error:  # checked before it was set; the file changed since
+            self.get_logger().error(f'mission.plan_file: {error}')
+            self.estimator.set_mission(None)
+            return
+        self.estimator.set_mission(mission)
+        self.get_logger().info(f'following the mission of {path} ({len(mission.steps)} '
+                               'steps)')
+        for note in mission.notes:
+            self.get_logger().info(f'mission: {note}')
 
     # --- callbacks --------------------------------------------------------------------
 
@@ -191,6 +230,10 @@ class PowerEstimatorNode(Node):
             self._measured_pub.publish(Float64(data=update.measured_power_w))
             self._time_pub.publish(Float64(data=update.time_remaining_s))
             self._range_pub.publish(Float64(data=update.range_remaining_m))
+            self._mission_pub.publish(Float64(
+                data=update.mission_energy_remaining_j / 3600.0))
+            self._return_pub.publish(Float64(data=update.return_energy_j / 3600.0))
+            self._margin_pub.publish(Float64(data=update.return_margin_j / 3600.0))
             self._log_new_warnings()
         except Exception as error:  # noqa: B902
             self._guard('battery callback', error)
@@ -200,6 +243,33 @@ class PowerEstimatorNode(Node):
             self.estimator.add_wind(wind_sample(msg, self._now_s()))
         except Exception as error:  # noqa: B902
             self._guard('wind callback', error)
+
+    def _on_pose(self, msg: PoseStamped) -> None:
+        try:
+            self.estimator.add_pose(pose_sample(msg, self._now_s()))
+        except Exception as error:  # noqa: B902
+            self._guard('pose callback', error)
+
+    def _on_global(self, msg: NavSatFix) -> None:
+        try:
+            self.estimator.add_global(geo_sample(msg, self._now_s()))
+        except Exception as error:  # noqa: B902
+            self._guard('global position callback', error)
+
+    def _on_path(self, msg: PathMsg) -> None:
+        try:
+            points = path_points(msg)
+            if points is None:
+                self.estimator.count_rejected('mission_path', 'non_finite')
+                return
+            if not points:
+                self.estimator.set_mission(None)  # nothing left: no mission
+                return
+            self.estimator.set_mission(path_mission(points, source='mission/path'),
+                                       start=self.estimator.position or points[0])
+            self.estimator.count_accepted('mission_path')
+        except Exception as error:  # noqa: B902
+            self._guard('mission path callback', error)
 
     def _log_new_warnings(self) -> None:
         for warning in self.estimator.warnings[self._warned:]:

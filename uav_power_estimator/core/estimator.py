@@ -296,6 +296,14 @@ class Estimator:
         if monitor is not None:
             monitor.set_mission(mission, start=start)
 
+    def count_rejected(self, topic: str, reason: str) -> None:
+        """Count a message an adapter refused (a mission path with a NaN, say)."""
+        self._counts.reject(topic, reason)
+
+    def count_accepted(self, topic: str) -> None:
+        """Count a message an adapter took (a mission path)."""
+        self._counts.accepted[topic] = self._counts.accepted.get(topic, 0) + 1
+
     @property
     def position(self) -> Optional[Tuple[float, float, float]]:
         """Return the latest local (east, north, up) position, or None."""

@@ -397,8 +397,9 @@ class MissionTracker:
     the first position allows (its simulated time from take-off at most :attr:`PACE`
     times the time flown plus :attr:`PACE_SLACK_S`): a wobble near home during the climb
     must not be taken for the final approach. The vehicle is then at the point of that
-    path nearest to it, and the energy to finish is the simulated energy from that point to the segment's end plus every later
-    segment's, a hold counting in full until the vehicle has moved on to what follows it.
+    path nearest to it, and the energy to finish is the simulated energy from that point
+    to the segment's end plus every later segment's, a hold counting in full until the
+    vehicle has moved on to what follows it.
     The position is the local ENU of home (the pose), so the plan and the pose must share
     that frame; ``finished`` turns true when the last segment is reached within
     :data:`.simulate.AIRBORNE_HEIGHT_M` of its end.
