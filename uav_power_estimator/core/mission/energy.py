@@ -374,12 +374,17 @@ def _speed_accel(segment: Segment, t: FloatArray) -> Tuple[FloatArray, FloatArra
     return speed, accel
 
 
-def _nearest_on(segment: Segment, position: Vector) -> Tuple[float, float]:
-    """Return (distance along, distance from the path) of the point nearest ``position``."""
+def _nearest_on(segment: Segment, position: Vector, from_m: float = 0.0
+                ) -> Tuple[float, float]:
+    """
+    Return (distance along, distance from the path) of the point nearest ``position``.
+
+    Only the part of the path from ``from_m`` on counts (progress never goes back).
+    """
     d = segment.direction
     rel = (position[0] - segment.start[0], position[1] - segment.start[1],
            position[2] - segment.start[2])
-    s = min(max(rel[0] * d[0] + rel[1] * d[1] + rel[2] * d[2], 0.0), segment.length_m)
+    s = min(max(rel[0] * d[0] + rel[1] * d[1] + rel[2] * d[2], from_m), segment.length_m)
     gap = math.sqrt((rel[0] - d[0] * s) ** 2 + (rel[1] - d[1] * s) ** 2
                     + (rel[2] - d[2] * s) ** 2)
     return s, gap
@@ -391,8 +396,9 @@ class MissionTracker:
 
     **Progress rule.** The tracker holds the segment the vehicle flies. At each position
     it looks at that segment and the next :attr:`LOOK_AHEAD` motions (holds in between
-    included) and takes the earliest whose path passes within :attr:`TOLERANCE_M` of the
-    nearest (so that a route coming back home is not taken for its end while it starts);
+    included) and takes the one whose path passes nearest the position, or, when that one
+    lies more than one motion ahead, the earliest within :attr:`TOLERANCE_M` of it (so
+    that a route coming back home is not taken for its end while it starts);
     it never goes back, and never runs ahead of the plan by more than what the time since
     the first position allows (its simulated time from take-off at most :attr:`PACE`
     times the time flown plus :attr:`PACE_SLACK_S`): a wobble near home during the climb
@@ -452,16 +458,19 @@ class MissionTracker:
         while i < len(segments) and considered <= self.LOOK_AHEAD:
             segment = segments[i]
             if segment.length_m > 0.0 or i == self.index:
-                s, gap = _nearest_on(segment, position)
+                s, gap = _nearest_on(segment, position,
+                                     self.along_m if i == self.index else 0.0)
                 if i == self.index or self._starts[i] + segment.time_at(s) <= horizon:
                     candidates.append((i, s, gap))
                 considered += 1
             i += 1
-        best_gap = min(gap for _i, _s, gap in candidates)
-        # The earliest candidate about as near as the nearest: a route that comes back
-        # home passes its first leg's start again, and must not be taken for its end.
-        best, best_s, _gap = next(c for c in candidates
-                                  if c[2] <= best_gap + self.TOLERANCE_M)
+        best, best_s, best_gap = min(candidates, key=lambda c: c[2])
+        if best > self.index + 1:
+            # More than one motion ahead: the earliest candidate about as near instead. A
+            # route that comes back home passes its first leg's start again, and must not
+            # be taken for its end.
+            best, best_s, _gap = next(c for c in candidates
+                                      if c[2] <= best_gap + self.TOLERANCE_M)
         if best != self.index or best_s >= self.along_m or \
                 segments[best].length_m <= 0.0:
             self.index, self.along_m = best, best_s

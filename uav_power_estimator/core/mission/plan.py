@@ -104,6 +104,9 @@ class Mission:
     :ivar default_speed_mps: the plan's default horizontal speed (0: the airframe's).
     :ivar notes: items passed over, and assumptions, one line each.
     :ivar source: the file it was read from.
+    :ivar home_east_m: where home is in the frame of the steps (0 but for a plan moved to
+        another origin), east.
+    :ivar home_north_m: the same, north.
     """
 
     steps: Tuple[Step, ...]
@@ -111,13 +114,16 @@ class Mission:
     default_speed_mps: float = 0.0
     notes: Tuple[str, ...] = field(default_factory=tuple)
     source: str = ''
+    home_east_m: float = 0.0
+    home_north_m: float = 0.0
 
     def shifted(self, east_m: float, north_m: float) -> 'Mission':
-        """Return the mission with its horizontal positions moved by (east, north)."""
+        """Return the mission with its horizontal positions (home too) moved."""
         steps = tuple(replace(step, east_m=step.east_m + east_m,
                               north_m=step.north_m + north_m) if step.kind == 'fly'
                       else step for step in self.steps)
-        return replace(self, steps=steps)
+        return replace(self, steps=steps, home_east_m=self.home_east_m + east_m,
+                       home_north_m=self.home_north_m + north_m)
 
 
 def path_mission(points: Sequence[Tuple[float, float, float]], *, source: str = 'path'

@@ -245,14 +245,14 @@ def landing(at: Vector, *, settings: MissionSettings, descent_mps: float = 0.0,
 
 
 def take_off(up_m: float, *, settings: MissionSettings, climb_mps: float = 0.0,
-             leg: int = 0) -> Segment:
-    """Return the take-off: from :data:`AIRBORNE_HEIGHT_M` at home to ``up_m``, to rest."""
+             leg: int = 0, at: Tuple[float, float] = (0.0, 0.0)) -> Segment:
+    """Return the take-off: from :data:`AIRBORNE_HEIGHT_M` at ``at`` to ``up_m``, to rest."""
     climb = climb_mps or settings.climb_speed_mps
     accel = settings.vertical_acceleration_mps2
     bottom = AIRBORNE_HEIGHT_M
     # Passing the bottom of the span, the vehicle has accelerated from rest over it.
     v0 = min(math.sqrt(2.0 * accel * bottom), climb)
-    return trapezoid((0.0, 0.0, bottom), (0.0, 0.0, max(up_m, bottom)), peak=climb,
+    return trapezoid((at[0], at[1], bottom), (at[0], at[1], max(up_m, bottom)), peak=climb,
                      accel=accel, v0=v0, leg=leg)
 
 
@@ -272,7 +272,8 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
     """
     segments: List[Segment] = []
     legs: List[Leg] = []
-    position: Vector = start if start is not None else (0.0, 0.0, 0.0)
+    home = (mission.home_east_m, mission.home_north_m)
+    position: Vector = start if start is not None else (home[0], home[1], 0.0)
     default = mission.default_speed_mps or settings.default_speed_mps
 
     def horizontal(step: Step) -> float:
@@ -294,7 +295,7 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
         leg = len(legs)
         if step.kind == 'takeoff':
             segment = take_off(step.up_m, settings=settings, climb_mps=step.climb_mps,
-                               leg=leg)
+                               leg=leg, at=home)
             segments.append(segment)
             position = segment.end
         elif step.kind == 'fly':
@@ -309,7 +310,7 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
             if position[2] < floor:
                 fly_to((position[0], position[1], floor), step, leg, horizontal(step))
             speed = (return_speed_mps or settings.return_speed_mps or horizontal(step))
-            fly_to((0.0, 0.0, position[2]), step, leg, speed)
+            fly_to((home[0], home[1], position[2]), step, leg, speed)
             legs.append(Leg(step.kind, step.item, position))
             leg = len(legs)
             segments.extend(landing(position, settings=settings,
