@@ -5,9 +5,11 @@ import time
 from typing import Callable, Dict, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import TwistStamped, Vector3Stamped
+from geometry_msgs.msg import PoseStamped, TwistStamped, Vector3Stamped
+from nav_msgs.msg import Path
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import BatteryState
 from std_msgs.msg import Float64
 
@@ -16,7 +18,8 @@ from std_msgs.msg import Float64
 DEADLINE_S = 30.0
 
 OUTPUTS = ('power/predicted', 'power/measured', 'endurance/time_remaining',
-           'endurance/range_remaining')
+           'endurance/range_remaining', 'mission/energy_remaining',
+           'endurance/return_energy', 'endurance/return_margin')
 
 
 def stamp(msg, seconds: float) -> None:
@@ -47,6 +50,25 @@ def battery(seconds: float, voltage: float, current: float, **fields: float) -> 
     return msg
 
 
+def pose(seconds: float, x: float, y: float, z: float) -> PoseStamped:
+    """Return a PoseStamped at (x, y, z) in the local frame."""
+    msg = PoseStamped()
+    stamp(msg, seconds)
+    msg.header.frame_id = 'map'
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = x, y, z
+    msg.pose.orientation.w = 1.0
+    return msg
+
+
+def path(seconds: float, points) -> Path:
+    """Return a nav_msgs/Path through ``points`` (x, y, z)."""
+    msg = Path()
+    stamp(msg, seconds)
+    msg.header.frame_id = 'map'
+    msg.poses = [pose(seconds, *p) for p in points]
+    return msg
+
+
 def wind(seconds: float, x: float, y: float, z: float) -> Vector3Stamped:
     """Return a Vector3Stamped wind estimate."""
     msg = Vector3Stamped()
@@ -74,6 +96,11 @@ class Harness:
         self.velocity = self.node.create_publisher(TwistStamped, velocity_topic, 50)
         self.battery = self.node.create_publisher(BatteryState, battery_topic, 50)
         self.wind = self.node.create_publisher(Vector3Stamped, 'wind', 50)
+        self.pose = self.node.create_publisher(PoseStamped, 'pose', 50)
+        # Latched, as a mission manager publishes it (the node subscribes so).
+        self.path = self.node.create_publisher(Path, 'mission/path', QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.node)
         for node in extra_nodes or ():

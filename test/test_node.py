@@ -9,7 +9,7 @@ from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 from rclpy.parameter import Parameter
-from ros_harness import battery, Harness, status_values, twist, wind
+from ros_harness import battery, Harness, path, pose, status_values, twist, wind
 
 from uav_power_estimator.core.config import build_power_model, load_config, read_parameter_file
 from uav_power_estimator.core.gong import hover_power, total_power
@@ -276,3 +276,90 @@ def test_runtime_payload_with_the_fitted_airframe(repo_root):
     finally:
         tester.destroy()
         node.destroy_node()
+
+
+# --- missions ------------------------------------------------------------------------
+
+
+def _fly(tester, t0, position, seconds=0.0, capacity=4.5):
+    """Publish a pose, a hovering velocity and a battery sample at ``t0 + seconds``."""
+    t = t0 + seconds
+    tester.pose.publish(pose(t, *position))
+    tester.velocity.publish(twist(t, 0.0, 0.0, 0.0))
+    tester.battery.publish(battery(t, 22.0, -20.0, percentage=0.8, capacity=capacity))
+
+
+def _latest_after(tester, key, count, send, timeout=DEADLINE_S):
+    target = len(tester.received[key]) + count
+
+    def step():
+        send()
+        tester.spin_for(0.05)
+        return len(tester.received[key]) >= target and \
+            math.isfinite(tester.received[key][-1])
+    assert tester.spin_until(step, timeout), f'no finite {key}'
+    return tester.received[key][-1]
+
+
+def test_mission_outputs_from_a_plan_file(start, repo_root, tmp_path):
+    plan = repo_root / 'data' / 'sample' / 'flight_110.plan'
+    values = read_parameter_file(repo_root / 'config' / 'dji_matrice100.yaml')
+    node, tester = start(**{k.replace('.', '__'): v for k, v in values.items()},
+                         mission__plan_file=str(plan))
+    t0 = _now(node)
+    clock = [0.0]
+
+    def send(position):
+        def publish():
+            clock[0] += 0.01
+            _fly(tester, t0, position, clock[0])
+        return publish
+    on_ground = _latest_after(tester, 'mission/energy_remaining', 2, send((0.0, 0.0, 0.0)))
+    config = load_config(repo_root / 'config' / 'dji_matrice100.yaml')
+    from uav_power_estimator.core.mission.energy import mission_energy
+    from uav_power_estimator.core.mission.plan import read_mission
+    expected = mission_energy(read_mission(plan), config).expected_j / 3600.0
+    assert on_ground == pytest.approx(expected, rel=1e-6)
+    back = _latest_after(tester, 'endurance/return_energy', 2, send((100.0, 0.0, 50.0)))
+    margin = tester.received['endurance/return_margin'][-1]
+    assert 0.0 < back < on_ground and math.isfinite(margin)
+    # 80 % of 4.5 Ah at the nominal voltage, less the reserve of the full pack.
+    volts = config.estimator.battery_nominal_voltage_v or 22.0
+    usable = (0.8 - config.estimator.reserve_fraction) * 4.5 * volts
+    bound = back * (1.0 + config.mission.energy_error_p95) / (
+        1.0 + config.mission.energy_error_mean)
+    assert margin == pytest.approx(usable - bound, rel=1e-6)
+    assert tester.spin_until(lambda: tester.latest_status() is not None and status_values(
+        tester.latest_status()).get('mission_progress', '') != '')
+
+
+def test_a_bad_plan_file_is_refused_and_the_old_one_kept(start, repo_root, tmp_path):
+    node, tester = start()
+    bad = tmp_path / 'bad.plan'
+    bad.write_text('{"fileType": "Mission"}')
+    result = node.set_parameters([Parameter('mission.plan_file', value=str(bad))])[0]
+    assert not result.successful and "fileType is 'Mission'" in result.reason
+    assert node.get_parameter('mission.plan_file').value == ''
+
+
+def test_mission_path_topic_and_the_return_margin_warning(start, repo_root):
+    node, tester = start(diagnostics__return_margin_warn_wh=8.0)
+    t0 = _now(node)
+    tester.path.publish(path(t0, [(200.0, 0.0, 30.0), (200.0, 200.0, 30.0)]))
+    clock = [0.0]
+
+    def publish():
+        clock[0] += 0.01
+        # A small pack: 0.8 x 0.3 Ah at 22 V less the reserve, about 4 Wh usable.
+        _fly(tester, t0, (0.0, 0.0, 30.0), clock[0], capacity=0.3)
+    remaining = _latest_after(tester, 'mission/energy_remaining', 2, publish)
+    assert remaining > 0.0
+    status = tester.spin_until(lambda: tester.latest_status() is not None and (
+        'return' in tester.latest_status().message
+        or 'mission' in tester.latest_status().message))
+    assert status, 'no mission diagnostics'
+    message = tester.latest_status()
+    assert message.level == DiagnosticStatus.ERROR, message.message
+    values = status_values(message)
+    assert int(values['accepted.mission_path']) == 1
+    assert int(values['accepted.pose']) > 0
