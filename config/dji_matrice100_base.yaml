@@ -59,11 +59,11 @@
       # paper: equations (C), (N), (O), (A4) as printed, with a jump of W/2 sqrt(2W/(n rho
       # A)) as the vertical speed leaves 0; continuous: the same curves less that
       # double-counted induced power ('continuous').
-      vertical_variant: continuous
+      vertical_variant: "continuous"
       # physical: C1..C9 from the airframe parameters (exact map); fitted: the
       # model.forward/ascent/descent coefficients below, scaled with the weight
       # ('physical').
-      coefficients: physical
+      coefficients: "physical"
       # weight W0 at which the fitted coefficients hold; they scale to W = (mass + payload)
       # g as the closed form says (0 = the airframe weight) [N] (0.0).
       reference_weight_n: 0.0
@@ -119,18 +119,59 @@
       c4: 0.0296
       # Liu 2017 body lift factor c5 (lift c5 (V cos a)^2) [kg/m] (0.0279).
       c5: 0.0279
+    mission:
+      # horizontal speed of the legs of a plan that sets none (QGroundControl hoverSpeed and
+      # change-speed items override it) [m/s] (5.0).
+      default_speed_mps: 5.0
+      # the cruise speed flown over the one commanded (a wind-free, long leg) (1.0).
+      speed_fraction: 1.0
+      # climb speed of take-offs and climbing legs (PX4 MPC_Z_V_AUTO_UP) [m/s] (3.0).
+      climb_speed_mps: 3.0
+      # descent speed of landings (above mission.land_slow_height_m) and descending legs
+      # (PX4 MPC_Z_V_AUTO_DN) [m/s] (1.5).
+      descent_speed_mps: 1.5
+      # descent speed of a landing below mission.land_slow_height_m (PX4 MPC_LAND_SPEED)
+      # [m/s] (0.7).
+      land_speed_mps: 0.7
+      # height above home where a landing slows to mission.land_speed_mps (PX4
+      # MPC_LAND_ALT2) [m] (5.0).
+      land_slow_height_m: 5.0
+      # horizontal acceleration and deceleration of mission legs (PX4 MPC_ACC_HOR) [m/s^2]
+      # (3.0).
+      horizontal_acceleration_mps2: 3.0
+      # vertical acceleration and deceleration of take-offs, landings and legs [m/s^2]
+      # (3.0).
+      vertical_acceleration_mps2: 3.0
+      # horizontal speed of the return home (0 = the model's best-range speed) [m/s] (0.0).
+      return_speed_mps: 0.0
+      # the return home climbs first to this height above home when lower (0 = it flies at
+      # the height it has; PX4 RTL_RETURN_ALT) [m] (0.0).
+      return_altitude_m: 0.0
+      # mean of measured over planned energy, less 1, on the fitting flights: the plan's
+      # expected energy is the simulated one times 1 + this (0.0).
+      energy_error_mean: 0.0
+      # 95th percentile of measured over planned energy, less 1, on the fitting flights: the
+      # bound is the simulated energy times 1 + this (unfitted: a generous guess) (0.15).
+      energy_error_p95: 0.15
+      # in flight, the energy the mission has used so far against the plan weighs as much as
+      # the error model once the plan has used this fraction of its energy (0 = off: the
+      # error model alone) (0.0).
+      evidence_fraction: 0.0
+      # node: the mission plan (QGroundControl .plan, or a waypoint CSV or YAML) it follows,
+      # reloaded when the parameter changes; empty = none (or the topic mission/path) ('').
+      plan_file: ""
     # world frame of the velocity input: enu (mavros velocity_local, ArduPilot) or ned
     # ('enu').
-    velocity_frame: enu
+    velocity_frame: "enu"
     # battery current convention: auto (discharge is the magnitude, warns once if the sign
     # contradicts ROS), ros (negative while discharging) or positive_discharge ('auto').
-    current_sign: auto
+    current_sign: "auto"
     # subtract the wind estimate (topic wind, world frame) so that the model sees
     # air-relative velocity (False).
     use_wind: false
     # QoS reliability of the velocity, battery and wind subscriptions (depth 5,
     # qos_profile_sensor_data otherwise); node only, read at start-up ('best_effort').
-    sensor_qos_reliability: best_effort
+    sensor_qos_reliability: "best_effort"
     battery:
       # energy of the full battery; used with percentage when the message has no capacity,
       # and for counting when it has neither charge nor percentage (0 = unknown) [Wh] (0.0).
@@ -172,3 +213,6 @@
       residual_warn_fraction: 0.3
       # WARN when the remaining flight time falls below this [s] (180.0).
       time_remaining_warn_s: 180.0
+      # WARN when the usable energy less the return energy's bound falls below this (ERROR
+      # below 0: return now) [Wh] (5.0).
+      return_margin_warn_wh: 5.0

@@ -10,8 +10,9 @@ over the flights of one statistic per flight, so that one odd flight moves nothi
   the flight's top);
 - ``descent_speed_mps`` and ``land_speed_mps``: the median descent speed of the final
   descent above ``land_slow_height_m`` + 5 m, and between 1 m and that height less 1 m;
-- ``land_slow_height_m``: the height of the final descent where its speed first falls
-  below halfway between the two;
+- ``land_slow_height_m``: the height that makes a descent at those two speeds last as
+  long as the flight's final descent did (from its top to touchdown); the speeds are
+  first taken above 30 m and below 5 m;
 - ``horizontal_acceleration_mps2`` and ``vertical_acceleration_mps2``: the median rate
   of change of the speed while it rises from 20 % to 80 % of the leg's (or the climb's)
   speed;
@@ -158,17 +159,20 @@ def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = ma
         low_rows = descending & (z > 1.0) & (z < 5.0)
         if np.count_nonzero(fast_rows) >= 5 and np.count_nonzero(low_rows) >= 3:
             fast, low = float(np.median(-v[fast_rows])), float(np.median(-v[low_rows]))
-            middle = 0.5 * (fast + low)
-            rows = np.flatnonzero(descending)
-            below = rows[(-v[rows] < middle) & (z[rows] < top - 10.0)]
-            if below.size and fast > low:
-                slow = float(z[below[0]])
+            # The slow height that makes the simulated descent last as long as the
+            # measured one: from the top of the final descent, H, down in T seconds,
+            # H - c at the fast speed and c at the slow one.
+            start = int(np.flatnonzero(descending)[0])
+            height, duration = float(z[start]), float(t[-1] - t[start])
+            if fast > low > 0.0 and duration > 0.0:
+                corner = (duration - height / fast) / (1.0 / low - 1.0 / fast)
+                slow = float(min(max(corner, 0.0), height))
                 descent_rows = descending & (z > slow + 5.0)
                 land_rows = descending & (z > 1.0) & (z < slow - 1.0)
-                if np.count_nonzero(descent_rows) >= 5:
-                    descent = float(np.median(-v[descent_rows]))
-                if np.count_nonzero(land_rows) >= 3:
-                    land = float(np.median(-v[land_rows]))
+                descent = float(np.median(-v[descent_rows])) \
+                    if np.count_nonzero(descent_rows) >= 5 else fast
+                land = float(np.median(-v[land_rows])) \
+                    if np.count_nonzero(land_rows) >= 3 else low
     level = (np.abs(v) < 0.3) & (z > top - 10.0)
     cruise = float(np.percentile(h[level], 90)) if np.count_nonzero(level) >= 10 else nan
     fraction = (cruise / commanded_speed_mps
