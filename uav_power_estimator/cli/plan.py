@@ -4,6 +4,7 @@ import argparse
 import csv
 import json
 import math
+from pathlib import Path
 import sys
 from typing import List, Optional, Tuple
 
@@ -36,6 +37,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--json', metavar='OUT.json', help='the report as JSON')
     parser.add_argument('--csv', metavar='OUT.csv', help='one row per leg')
     parser.add_argument('--plot', metavar='OUT.png', help='cumulative energy and the route')
+    parser.add_argument('--flown', metavar='BAG',
+                        help='a bag of the flight that flew this plan: print the energy it '
+                             "measured from take-off to touchdown beside the plan's")
     parser.set_defaults(run=run)
 
 
@@ -57,8 +61,10 @@ def run(args: argparse.Namespace) -> int:
     """Run ``uav-power plan``; return the exit code."""
     outputs: List[Tuple[str, Optional[str]]] = [
         ('--json', args.json), ('--csv', args.csv), ('--plot', args.plot)]
-    check_distinct([('PLAN', args.plan), ('--params', args.params)],
-                   [(option, path) for option, path in outputs if path])
+    inputs = [('PLAN', args.plan), ('--params', args.params)]
+    if args.flown:
+        inputs.append(('--flown', args.flown))
+    check_distinct(inputs, [(option, path) for option, path in outputs if path])
     for option, path in outputs:
         if path:
             output_target(path, option=option)
@@ -80,7 +86,26 @@ def run(args: argparse.Namespace) -> int:
             from ..plots import plot_plan
             plot_plan(report, args.plot, option='--plot')
     _print(report, document, config_source=str(args.params))
+    if args.flown:
+        _print_flown(args, report)
     return 0
+
+
+def _print_flown(args: argparse.Namespace, report: PlanReport) -> None:
+    """Print the energy a recorded flight of the plan measured, beside the plan's."""
+    from ..bags.flight_data import read_flight
+    from ..core.mission.calibrate import measured_energy_j
+    from .common import flight_config
+    flight = read_flight(args.flown, flight_config(args, Path(args.flown)))
+    if not flight.has_pose:
+        raise UsageError(f'--flown {args.flown}: no pose topic, so no take-off and '
+                         'touchdown to measure between')
+    measured = measured_energy_j(flight.samples)
+    expected, upper = report.energy.expected_j, report.energy.upper_j
+    print(f'flown: {args.flown} measured {measured / 3600.0:.2f} Wh from take-off to '
+          f'touchdown; the plan expected {expected / 3600.0:.2f} Wh '
+          f'({100.0 * (expected - measured) / measured:+.1f} %), bound '
+          f'{upper / 3600.0:.2f} Wh ({"held" if measured <= upper else "exceeded"})')
 
 
 def _write_legs(report: PlanReport, path: str) -> None:
