@@ -91,25 +91,6 @@ class Physics:
                    float(config.values['model.kinetic_energy_gain']), wind)
 
 
-def _ramp_nodes(segment: Segment) -> Tuple[FloatArray, FloatArray, FloatArray]:
-    """Return (speed, acceleration, weight x duration) at the quadrature nodes of the ramps."""
-    speeds, accels, weights = [], [], []
-    if segment.t_up > 0.0:
-        t = _NODES * segment.t_up
-        speeds.append(segment.v0 + segment.accel * t)
-        accels.append(np.full(t.shape, segment.accel))
-        weights.append(_WEIGHTS * segment.t_up)
-    if segment.t_down > 0.0:
-        t = _NODES * segment.t_down
-        speeds.append(segment.peak - segment.accel * t)
-        accels.append(np.full(t.shape, -segment.accel))
-        weights.append(_WEIGHTS * segment.t_down)
-    if not speeds:
-        empty = np.zeros(0)
-        return empty, empty, empty
-    return np.concatenate(speeds), np.concatenate(accels), np.concatenate(weights)
-
-
 def power_along(segment: Segment, speed: FloatArray, accel: FloatArray,
                 physics: Physics) -> FloatArray:
     """Return the power at speeds and accelerations along a segment's path."""
@@ -121,46 +102,34 @@ def power_along(segment: Segment, speed: FloatArray, accel: FloatArray,
 
 
 def segment_energies(segments: Sequence[Segment], physics: Physics) -> FloatArray:
-    """Return the energy of each segment, J."""
-    out = np.zeros(len(segments))
-    speeds: List[FloatArray] = []
-    accels: List[FloatArray] = []
-    weights: List[FloatArray] = []
-    owners: List[FloatArray] = []
-    cruise_speed = np.zeros(len(segments))
-    d_e = np.zeros(len(segments))
-    d_n = np.zeros(len(segments))
-    d_u = np.zeros(len(segments))
-    for i, segment in enumerate(segments):
-        v, a, w = _ramp_nodes(segment)
-        if v.size:
-            d = segment.direction
-            speeds.append(v)
-            accels.append(a)
-            weights.append(w)
-            owners.append(np.full(v.shape, i))
-            d_e[i], d_n[i], d_u[i] = d
-        cruise_speed[i] = segment.peak if segment.t_cruise > 0.0 else 0.0
-        if segment.t_cruise > 0.0:
-            d_e[i], d_n[i], d_u[i] = segment.direction
-    # Cruise and holds: constant power over their time.
+    """Return the energy of each segment, J (vectorised over the segments)."""
+    n = len(segments)
+    if n == 0:
+        return np.zeros(0)
+    fields = np.array([(s.v0, s.peak, s.accel, s.t_up, s.t_cruise, s.t_down, s.hold_s,
+                        *s.direction) for s in segments], dtype=np.float64)
+    v0, peak, accel, t_up, t_cruise, t_down, held, d_e, d_n, d_u = fields.T
     wind = physics.wind
-    steady = physics.model.power_array(
-        np.hypot(cruise_speed * d_e - wind.east_mps, cruise_speed * d_n - wind.north_mps),
-        cruise_speed * d_u)[0]
-    durations = np.array([s.t_cruise + s.hold_s for s in segments])
-    out += steady * durations
-    if speeds:
-        v = np.concatenate(speeds)
-        a = np.concatenate(accels)
-        w = np.concatenate(weights)
-        owner = np.concatenate(owners).astype(int)
-        e, n, u = d_e[owner], d_n[owner], d_u[owner]
-        power = physics.model.power_array(np.hypot(v * e - wind.east_mps,
-                                                   v * n - wind.north_mps), v * u)[0]
-        power = power + physics.kinetic_gain * physics.mass_kg * a * v
-        out += np.bincount(owner, weights=power * w, minlength=len(segments))
-    return out
+    model = physics.model
+    # Cruise and holds: constant power over their time (a hold flies at the wind).
+    cruise = np.where(t_cruise > 0.0, peak, 0.0)
+    steady = model.power_array(np.hypot(cruise * d_e - wind.east_mps,
+                                        cruise * d_n - wind.north_mps), cruise * d_u)[0]
+    out = steady * (t_cruise + held)
+    # Ramps: Gauss-Legendre nodes in time, up from v0 and down to v1.
+    nodes = _NODES[None, :]
+    up_speed = v0[:, None] + accel[:, None] * t_up[:, None] * nodes
+    down_speed = peak[:, None] - accel[:, None] * t_down[:, None] * nodes
+    speed = np.concatenate([up_speed, down_speed], axis=1)
+    sign = np.concatenate([np.ones_like(up_speed), -np.ones_like(down_speed)], axis=1)
+    duration = np.concatenate([np.repeat(t_up[:, None], nodes.size, axis=1),
+                               np.repeat(t_down[:, None], nodes.size, axis=1)], axis=1)
+    power = model.power_array(np.hypot(speed * d_e[:, None] - wind.east_mps,
+                                       speed * d_n[:, None] - wind.north_mps),
+                              speed * d_u[:, None])[0]
+    power = power + physics.kinetic_gain * physics.mass_kg * sign * accel[:, None] * speed
+    weights = np.concatenate([_WEIGHTS, _WEIGHTS])[None, :] * duration
+    return np.asarray(out + np.sum(power * weights, axis=1), dtype=np.float64)
 
 
 @dataclass(frozen=True)
@@ -244,7 +213,7 @@ def optimal_mission_speed(mission: Mission, config: ModelConfig, *, wind: Wind =
     Return the one horizontal speed that, flown on every leg, minimises the energy.
 
     A grid over [``low_mps``, ``airframe.max_forward_speed_mps``] finds the basin, then a
-    golden-section search refines it to 1 cm/s.
+    golden-section search refines it to 5 cm/s.
 
     :returns: the speed and the simulated energy at it, J.
     """
@@ -254,14 +223,14 @@ def optimal_mission_speed(mission: Mission, config: ModelConfig, *, wind: Wind =
     def energy(v: float) -> float:
         return mission_energy(mission, config, speed_mps=v, physics=physics).simulated_j
 
-    grid = np.linspace(low_mps, high, 12)
+    grid = np.linspace(low_mps, high, 9)
     values = [energy(float(v)) for v in grid]
     k = int(np.argmin(values))
     a, b = float(grid[max(k - 1, 0)]), float(grid[min(k + 1, grid.size - 1)])
     ratio = (math.sqrt(5.0) - 1.0) / 2.0
     c, d = b - ratio * (b - a), a + ratio * (b - a)
     fc, fd = energy(c), energy(d)
-    while b - a > 0.01:
+    while b - a > 0.05:
         if fc < fd:
             b, d, fd = d, c, fc
             c = b - ratio * (b - a)

@@ -1,0 +1,154 @@
+#!/usr/bin/env python3
+"""
+What missions cost: ``uav-power plan``'s compute, and the node's callbacks with a mission.
+
+1. A plan of 100 waypoints (a survey-like zigzag): the time of ``plan_report`` (the
+   simulation, the energy-optimal speed search and the verdict), median of repeats, and
+   for reference the time of one simulation and energy in the same run.
+2. The node's battery callback, in this process on real messages, without a mission
+   (today's node: velocity and battery only) and with a mission loaded and the pose
+   flowing (the tracker, the return and the diagnostics' inputs): medians and their
+   ratio, measured in the same run. The velocity and pose callbacks are shown too.
+
+DDS stays on this machine: the variables of the network rule are set before rclpy loads.
+
+Usage: python benchmarks/mission_cost.py [--repeats N] [--messages N]
+"""
+
+import argparse
+import os
+from pathlib import Path
+import statistics
+import sys
+import tempfile
+import time
+from typing import Dict, List
+
+os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.setdefault('ROS_DOMAIN_ID', str(99 + os.getpid() % 3))  # outside the suite's
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402, I100
+import rclpy  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from sensor_msgs.msg import BatteryState  # noqa: E402
+
+from uav_power_estimator.core.config import load_config, read_parameter_file  # noqa: E402
+from uav_power_estimator.core.mission.energy import mission_energy  # noqa: E402
+from uav_power_estimator.core.mission.plan import parse_waypoint_csv  # noqa: E402
+from uav_power_estimator.core.mission.report import plan_report  # noqa: E402
+from uav_power_estimator.node import PowerEstimatorNode  # noqa: E402
+
+PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
+
+
+def zigzag(points: int) -> str:
+    """Return a waypoint CSV of a lawnmower survey with ``points`` waypoints."""
+    rows = ['east_m,north_m,up_m,speed_mps,hold_s']
+    for i in range(points):
+        lane, end = divmod(i, 2)
+        east = 400.0 * (end if lane % 2 == 0 else 1 - end)
+        rows.append(f'{east},{30.0 * lane},40,8,0')
+    return '\n'.join(rows) + '\n'
+
+
+def plan_times(repeats: int) -> None:
+    """Print the compute of a 100-waypoint plan."""
+    config = load_config(PARAMS)
+    mission = parse_waypoint_csv(zigzag(100), source='zigzag')
+    full, once = [], []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        report = plan_report(mission, config)
+        full.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        mission_energy(mission, config)
+        once.append(time.perf_counter() - start)
+    print(f'plan of 100 waypoints ({report.energy.distance_m / 1000:.1f} km, '
+          f'{len(report.energy.flight.segments)} segments):')
+    print(f'  plan_report (simulation, optimal speed, verdict): median '
+          f'{statistics.median(full) * 1e3:.1f} ms, best {min(full) * 1e3:.1f} ms '
+          f'(target: under 50 ms)')
+    print(f'  one simulation and energy, same run:          median '
+          f'{statistics.median(once) * 1e3:.2f} ms; ratio '
+          f'{statistics.median(full) / statistics.median(once):.1f}')
+
+
+def _stamp(msg, t: float) -> None:
+    msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int((t % 1) * 1e9)
+
+
+def callback_times(messages: int, plan: Path) -> Dict[str, Dict[str, List[float]]]:
+    """Time the node's callbacks without and with a mission, on the same messages."""
+    values = read_parameter_file(PARAMS)
+    result = {}
+    for name, extra in (('no mission', {}), ('mission', {'mission.plan_file': str(plan)})):
+        overrides = [Parameter(k, value=v) for k, v in dict(values, **extra).items()]
+        node = PowerEstimatorNode(parameter_overrides=overrides)
+        times: Dict[str, List[float]] = {'velocity': [], 'pose': [], 'battery': []}
+        t0 = time.time()
+        for i in range(messages):
+            t = t0 + 0.02 * i
+            east = min(8.0 * 0.02 * i, 400.0)
+            velocity = TwistStamped()
+            _stamp(velocity, t)
+            velocity.twist.linear.x = 8.0
+            start = time.perf_counter()
+            node._on_velocity(velocity)
+            times['velocity'].append(time.perf_counter() - start)
+            if name == 'mission':
+                pose = PoseStamped()
+                _stamp(pose, t)
+                pose.pose.position.x, pose.pose.position.z = east, 40.0
+                start = time.perf_counter()
+                node._on_pose(pose)
+                times['pose'].append(time.perf_counter() - start)
+            if i % 5 == 0:
+                battery = BatteryState()
+                _stamp(battery, t + 0.001)
+                battery.voltage, battery.current, battery.percentage = 22.0, -20.0, 0.8
+                battery.charge = battery.capacity = battery.design_capacity = float('nan')
+                start = time.perf_counter()
+                node._on_battery(battery)
+                times['battery'].append(time.perf_counter() - start)
+        result[name] = times
+        node.destroy_node()
+    return result
+
+
+def main() -> int:
+    """Run both parts and print their figures."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--repeats', type=int, default=30, help='plan_report repeats')
+    parser.add_argument('--messages', type=int, default=20000,
+                        help='velocity messages timed (a battery message every 5th)')
+    args = parser.parse_args()
+    plan_times(args.repeats)
+    with tempfile.TemporaryDirectory() as folder:
+        plan = Path(folder) / 'zigzag.csv'
+        plan.write_text(zigzag(100))
+        rclpy.init()
+        try:
+            times = callback_times(args.messages, plan)
+        finally:
+            rclpy.try_shutdown()
+    print('node callbacks, this process, same messages (median, p99):')
+    for topic in ('velocity', 'pose', 'battery'):
+        for name in ('no mission', 'mission'):
+            samples = sorted(times[name][topic])
+            if not samples:
+                continue
+            p99 = samples[min(len(samples) - 1, int(0.99 * len(samples)))]
+            print(f'  {topic:8s} {name:10s} median {statistics.median(samples) * 1e6:7.2f} '
+                  f'us, p99 {p99 * 1e6:7.2f} us')
+    ratio = (statistics.median(times['mission']['battery'])
+             / statistics.median(times['no mission']['battery']))
+    print(f'  battery callback with a mission over without: {ratio:.2f} (target: within 2)')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
