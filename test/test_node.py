@@ -304,8 +304,8 @@ def _latest_after(tester, key, count, send, timeout=DEADLINE_S):
 def test_mission_outputs_from_a_plan_file(start, repo_root, tmp_path):
     plan = repo_root / 'data' / 'sample' / 'flight_110.plan'
     values = read_parameter_file(repo_root / 'config' / 'dji_matrice100.yaml')
-    node, tester = start(**{k.replace('.', '__'): v for k, v in values.items()},
-                         mission__plan_file=str(plan))
+    values['mission.plan_file'] = str(plan)
+    node, tester = start(**{k.replace('.', '__'): v for k, v in values.items()})
     t0 = _now(node)
     clock = [0.0]
 

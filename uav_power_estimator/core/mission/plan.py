@@ -60,6 +60,37 @@ NON_NAVIGATION = {
     2500: 'camera', 2501: 'camera', 2502: 'camera', 2503: 'camera', 204: 'gimbal',
     205: 'gimbal', 1000: 'gimbal', 1001: 'gimbal', 211: 'gripper', 3000: 'winch',
 }
+#: Plausible limits: a speed in m/s, a hold in s, a height above home and a distance from
+#: home in m. A value beyond them is refused in one line (it would make the flight endless).
+SPEED_LIMITS_MPS = (0.01, 1000.0)
+MAX_HOLD_S = 1.0e6
+HEIGHT_LIMITS_M = (-1.0e4, 1.0e5)
+MAX_DISTANCE_M = 1.0e7
+
+
+def _check_speed(speed: float, what: str) -> None:
+    low, high = SPEED_LIMITS_MPS
+    if not (math.isfinite(speed) and speed > 0.0):
+        raise InputError(f'{what} {speed!r}: a speed must be a number above 0')
+    if not low <= speed <= high:
+        raise InputError(f'{what} {speed:g} m/s: outside {low:g} to {high:g} m/s')
+
+
+def _check_point(east: float, north: float, up: float, what: str) -> None:
+    if not (math.isfinite(east) and math.isfinite(north)
+            and math.hypot(east, north) <= MAX_DISTANCE_M):
+        raise InputError(f'{what}: more than {MAX_DISTANCE_M:g} m from home')
+    low, high = HEIGHT_LIMITS_M
+    if not (math.isfinite(up) and low <= up <= high):
+        raise InputError(f'{what}: a height of {up:g} m above home, outside {low:g} to '
+                         f'{high:g} m')
+
+
+def _check_hold(hold: float, what: str) -> None:
+    if not (math.isfinite(hold) and 0.0 <= hold <= MAX_HOLD_S):
+        raise InputError(f'{what}: a hold of {hold:g} s (0 to {MAX_HOLD_S:g} s)')
+
+
 #: Altitude frames: relative to home, or above mean sea level.
 RELATIVE_FRAMES = (3, 6)
 AMSL_FRAMES = (0, 5)
@@ -206,9 +237,8 @@ def parse_qgc_plan(text: str, *, source: str = 'plan') -> Mission:
         raise _fail(source, 'the mission has no items')
     home = _home(mission.get('plannedHomePosition'), source)
     hover_speed = _number(mission.get('hoverSpeed', math.nan))
-    if 'hoverSpeed' in mission and not (math.isfinite(hover_speed) and hover_speed > 0.0):
-        raise _fail(source, f'hoverSpeed is {mission.get("hoverSpeed")!r}: a speed must be '
-                    'a number above 0')
+    if 'hoverSpeed' in mission:
+        _check_speed(hover_speed, f'{source}: hoverSpeed')
     flat: List[Tuple[str, Mapping[str, Any]]] = []
     for index, item in enumerate(items):
         where = f'item {index}'
@@ -289,6 +319,7 @@ class _Builder:
         if self.home is None:
             raise _fail(self.source, f'{where}: geodetic waypoints need a home position')
         east, north, _ = enu_from_geodetic(lat, lon, 0.0, self.home)
+        _check_point(float(east), float(north), up, f'{self.source}: {where}')
         return float(east), float(north), up
 
     def altitude(self, altitude: float, frame: int, where: str) -> float:
@@ -326,8 +357,7 @@ class _Builder:
             if point is not None:
                 self.fly(point, index, where)
             hold = params[0] if math.isfinite(params[0]) else 0.0
-            if hold < 0.0:
-                raise _fail(self.source, f'{where}: a hold of {hold} s')
+            _check_hold(hold, f'{self.source}: {where}')
             if hold > 0.0:
                 self.steps.append(Step('hold', hold_s=hold, item=index))
         elif command == LAND:
@@ -346,9 +376,7 @@ class _Builder:
 
     def change_speed(self, params: Sequence[float], where: str) -> None:
         kind, speed = params[0], params[1]
-        if not (math.isfinite(speed) and speed > 0.0):
-            raise _fail(self.source, f'{where}: change speed to {params[1]}: a speed must '
-                        'be a number above 0')
+        _check_speed(speed, f'{self.source}: {where}: change speed to')
         if kind in (0.0, 1.0) or not math.isfinite(kind):
             self.speed = speed
         elif kind == 2.0:
@@ -368,6 +396,7 @@ class _Builder:
     def take_off(self, up: float, index: int, where: str) -> None:
         if up <= 0.0:
             raise _fail(self.source, f'{where}: a take-off to {up:g} m above home')
+        _check_point(0.0, 0.0, up, f'{self.source}: {where}')
         self.steps.append(Step('takeoff', up_m=up, climb_mps=self.climb, item=index))
         self.airborne = True
 
@@ -421,11 +450,9 @@ def _rows_to_mission(rows: Sequence[Mapping[str, Any]], source: str) -> Mission:
             if not math.isfinite(value):
                 raise InputError(f'{where}: {name} {raw!r} is not a number')
             values[name] = value
-        if values['speed_mps'] <= 0.0:
-            raise InputError(f'{where}: speed_mps {values["speed_mps"]:g}: a speed must be '
-                             'above 0')
-        if values['hold_s'] < 0.0:
-            raise InputError(f'{where}: hold_s {values["hold_s"]:g} is negative')
+        _check_speed(values['speed_mps'], f'{where}: speed_mps')
+        _check_hold(values['hold_s'], f'{where}: hold_s')
+        _check_point(values['east_m'], values['north_m'], values['up_m'], where)
         if i == 1:
             if values['up_m'] <= 0.0:
                 raise InputError(f'{where}: up_m {values["up_m"]:g}: the first waypoint '
