@@ -5,7 +5,9 @@ Fuzz every command with damaged bags and parameter files; count the outcomes.
 Damaged bags (bytes flipped, zeroed or cut, metadata.yaml broken) go through ``replay``
 (with ``--bag-out``), ``fit`` and ``play``; damaged parameter files (bytes flipped, lines
 cut or repeated, hostile values: huge integers, aliases and alias bombs, NaN, typos) go
-through ``curve``, ``study``, ``replay`` and the ``power_estimator`` node. (``demo`` and
+through ``curve``, ``study``, ``replay`` and the ``power_estimator`` node; damaged
+mission plans (a QGroundControl plan with a survey, values replaced by hostile ones, bytes
+flipped or cut) go through ``plan`` and ``replay --mission``. (``demo`` and
 ``import-cmu`` are not fuzzed here: the demo plays the sample into the node, and
 import-cmu reads the CMU data set, which this script does not damage.) Every run is a whole
 process with a time limit. It prints, per command, how many runs ended
@@ -20,7 +22,8 @@ and how many inputs were modified (SHA-256 of every input before and after). The
 zero tracebacks, zero hangs, zero other and zero inputs modified; the exit code is 1
 otherwise. DDS stays on this machine (the network rule's variables are set below).
 
-Usage: python benchmarks/fuzz.py [--bags N] [--params N] [--seed S] [--timeout S]
+Usage: python benchmarks/fuzz.py [--bags N] [--params N] [--plans N] [--seed S]
+       [--timeout S]
 """
 
 import argparse
@@ -47,6 +50,7 @@ SAMPLE = ROOT / 'data' / 'sample' / 'flight_110'
 FITTED = ROOT / 'config' / 'dji_matrice100.yaml'
 BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
 TABLE1 = ROOT / 'config' / 'paper_table1.yaml'
+PLAN = ROOT / 'test' / 'data' / 'survey.plan'
 
 HOSTILE_VALUES = ['9' * 400, '-' + '9' * 30, '.nan', '-.inf', '1:00', '0x4', '~', '[1, 2]',
                   '{a: 1}', '"4"', 'yes', '1e400', '*alias', '&anchor 4', "'", '? x']
@@ -190,12 +194,56 @@ def damage_params(source: Path, target: Path, rng: random.Random) -> str:
     return how
 
 
+#: Values a damaged plan puts where a plan's value was.
+HOSTILE_JSON = (None, 'x', -1, 0, 1e308, -1e308, 'NaN', [], {}, True, 2 ** 70, 1e-300,
+                [1, 2], 99999, -0.0)
+
+
+def damage_plan(source: Path, target: Path, rng: random.Random) -> str:
+    """Write a damaged copy of a QGroundControl plan; return how."""
+    import json
+    text = source.read_text(encoding='utf-8')
+    how = rng.choice(['value', 'value', 'value', 'flip', 'cut'])
+    if how == 'flip':
+        data = bytearray(text.encode())
+        for _ in range(rng.randint(1, 10)):
+            data[rng.randrange(len(data))] = rng.randrange(256)
+        target.write_bytes(bytes(data))
+        return how
+    if how == 'cut':
+        target.write_text(text[:rng.randrange(len(text))], encoding='utf-8')
+        return how
+    document = json.loads(text)
+    places = []
+
+    def walk(node, path):
+        places.append(path)
+        children = (node.items() if isinstance(node, dict)
+                    else enumerate(node) if isinstance(node, list) else ())
+        for key, child in children:
+            walk(child, path + (key,))
+    walk(document, ())
+    for _ in range(rng.randint(1, 3)):
+        path = rng.choice(places[1:])
+        node = document
+        try:
+            for key in path[:-1]:
+                node = node[key]
+            node[path[-1]] = rng.choice(HOSTILE_JSON)
+        except (KeyError, IndexError, TypeError):
+            continue
+    target.write_text(json.dumps(document).replace('"NaN"', 'NaN'), encoding='utf-8')
+    return how
+
+
 def main(argv: Sequence[str] = None) -> int:
     """Fuzz the commands and print the outcome counts."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--bags', type=int, default=40, help='damaged bags (default 40)')
     parser.add_argument('--params', type=int, default=40,
                         help='damaged parameter files (default 40)')
+    parser.add_argument('--plans', type=int, default=40,
+                        help='damaged mission plans (default 40)')
     parser.add_argument('--seed', type=int, default=1)
     parser.add_argument('--timeout', type=float, default=60.0,
                         help='seconds a run may take before it counts as a hang')
@@ -247,6 +295,22 @@ def main(argv: Sequence[str] = None) -> int:
             examples.setdefault(('power_estimator', outcome), f'{how}: {line}')
             if _digest(params) != before:
                 modified.append(str(params))
+        for i in range(args.plans):
+            plan = work / f'plan{i}.plan'
+            how = damage_plan(PLAN, plan, rng)
+            before = _digest(plan)
+            runs = {
+                'plan': [uav, 'plan', plan, '--params', FITTED, '--json', work / f'j{i}.json',
+                         '--plot', work / f'j{i}.png'],
+                'replay --mission': [uav, 'replay', SAMPLE, '--params', FITTED, '--csv',
+                                     work / f'm{i}.csv', '--mission', plan],
+            }
+            for name, command in runs.items():
+                outcome, line = _run(command, args.timeout)
+                outcomes[name][outcome] += 1
+                examples.setdefault((name, outcome), f'{how}: {line}')
+            if _digest(plan) != before:
+                modified.append(str(plan))
     kinds = ('ok', 'error', 'traceback', 'other', 'hang')
     print(f'{"command":>16} ' + ' '.join(f'{k:>9}' for k in kinds))
     for name, counts in outcomes.items():
