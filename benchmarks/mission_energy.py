@@ -158,11 +158,16 @@ def main() -> int:
     model = fitted['error_model']
     values['mission.energy_error_mean'] = model['mean']
     values['mission.energy_error_p95'] = model['p95']
+    descent = fitted['return_error_model']
+    values['mission.return_error_mean'] = descent['mean']
+    values['mission.return_error_p95'] = descent['p95']
     print('fitted on the fitting flights: ' + ', '.join(
         f'{name.split(".", 1)[1]} {e["value"]:.3f} ({e["flights"]} flights)'
         for name, e in fitted['parameters'].items()))
     print(f'error model (fitting flights, measured / planned - 1): mean {model["mean"]:+.4f}, '
-          f'95th percentile {model["p95"]:+.4f} ({model["flights"]} flights)')
+          f'95th percentile {model["p95"]:+.4f} ({model["flights"]} flights); final '
+          f'descents: mean {descent["mean"]:+.4f}, 95th percentile {descent["p95"]:+.4f} '
+          f'({descent["flights"]} flights)')
     config_from_mapping(values)  # loads
 
     # Flat rule: Wh per km of the plan's path, the fitting flights' mean.

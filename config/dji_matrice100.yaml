@@ -4,8 +4,6 @@
 # kinetic-energy term and the power lead chosen on the fitting flights. The
 # physical parameters and their sources come from config/dji_matrice100_base.yaml.
 # mission.*: how it flies its missions and the plans' error model, fitted on the same
-# fitting flights by benchmarks/mission_energy.py.
-# Each key: meaning [unit] (default).
 /**:
   ros__parameters:
     airframe:
@@ -158,6 +156,11 @@
       # 95th percentile of measured over planned energy, less 1, on the fitting flights: the
       # bound is the simulated energy times 1 + this (unfitted: a generous guess) (0.15).
       energy_error_p95: 0.08937029056481594
+      # mean of measured over simulated energy, less 1, of the final descents of the fitting
+      # flights: the return energy is the simulated one times 1 + this (0.0).
+      return_error_mean: -0.0016547839069817455
+      # its 95th percentile: the return energy's bound, which the return margin uses (0.15).
+      return_error_p95: 0.09031252092741471
       # in flight, the energy the mission has used so far against the plan weighs as much as
       # the error model once the plan has used this fraction of its energy (0 = off: the
       # error model alone) (0.0).

@@ -326,8 +326,8 @@ def test_mission_outputs_from_a_plan_file(start, repo_root, tmp_path):
     # 80 % of 4.5 Ah at the nominal voltage, less the reserve of the full pack.
     volts = config.estimator.battery_nominal_voltage_v or 22.0
     usable = (0.8 - config.estimator.reserve_fraction) * 4.5 * volts
-    bound = back * (1.0 + config.mission.energy_error_p95) / (
-        1.0 + config.mission.energy_error_mean)
+    bound = back * (1.0 + config.mission.return_error_p95) / (
+        1.0 + config.mission.return_error_mean)
     assert margin == pytest.approx(usable - bound, rel=1e-6)
     assert tester.spin_until(lambda: tester.latest_status() is not None and status_values(
         tester.latest_status()).get('mission_progress', '') != '')

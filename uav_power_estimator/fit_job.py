@@ -23,9 +23,10 @@ from .core.dataset import AlignedFlight, concatenate, Thresholds
 from .core.errors import InputError
 from .core.fitting_options import FitOptions
 from .core.mission.calibrate import (
-    error_model, measured_energy_j, MIN_FLIGHTS, mission_values)
-from .core.mission.energy import mission_energy
+    descent_energies, error_model, measured_energy_j, MIN_FLIGHTS, mission_values)
+from .core.mission.energy import mission_energy, Physics, segment_energies
 from .core.mission.plan import read_mission
+from .core.mission.simulate import landing
 from .core.parameters import default_of
 from .core.selection import SampleSelection, select_for_fit
 
@@ -109,10 +110,22 @@ def fit_mission(flights: Sequence[FlightData], values: Mapping[str, Any], *,
         rows.append({'bag': str(flight.path), 'plan': str(plan),
                      'planned_wh': simulated / 3600.0, 'measured_wh': actual / 3600.0})
     model = error_model(planned, measured)
+    # The return's error model: the final descents, simulated from the height they start.
+    landed, simulated_landings = [], []
+    for flight in with_height:
+        height, energy = descent_energies(flight.samples)
+        if math.isfinite(height) and height > 2.0:
+            config = config_for_bag(fitted, flight.path, source=source)
+            segments = landing((0.0, 0.0, height), settings=config.mission)
+            simulated_landings.append(float(segment_energies(segments,
+                                                             Physics.of(config)).sum()))
+            landed.append(energy)
+    descent_model = error_model(simulated_landings, landed)
     if rows:
         log(f'mission: {len(rows)} plans beside the bags; measured over planned energy less '
             f'1: mean {model["mean"]:+.3f}, 95th percentile {model["p95"]:+.3f}')
-    return {'parameters': parameters, 'error_model': model, 'flights': rows}
+    return {'parameters': parameters, 'error_model': model, 'flights': rows,
+            'return_error_model': descent_model}
 
 
 def _commanded_speed(bag: Path) -> float:
@@ -187,4 +200,8 @@ def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *
     if model['flights'] >= MIN_FLIGHTS:
         written['mission.energy_error_mean'] = model['mean']
         written['mission.energy_error_p95'] = model['p95']
+    descent = calibration.report['mission']['return_error_model']
+    if descent['flights'] >= MIN_FLIGHTS:
+        written['mission.return_error_mean'] = descent['mean']
+        written['mission.return_error_p95'] = descent['p95']
     return FitJob(calibration, flights, selected, samples, base, written, options)

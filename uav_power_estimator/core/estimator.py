@@ -89,6 +89,7 @@ class Estimator:
         self._outside_domain = 0
         self._wind: Optional[WindSample] = None
         self._pose: Optional[PoseSample] = None
+        self._ground_xy = (0.0, 0.0)
         self._monitor: Optional[MissionMonitor] = None
         self._mission_state = MissionEnergies()
         self._battery_received = NAN
@@ -164,6 +165,7 @@ class Estimator:
                                              air_horizontal, air_up, steady))
         self._last_velocity_stamp = stamp
         self._last_update = update
+        self._ground_xy = (x, y)
         self._velocity_received = received if _isfinite(received) else stamp
         self._velocity_last_rejected = False
         self._interval_power_sum += power
@@ -321,8 +323,11 @@ class Estimator:
                 abs(stamp_s - pose.stamp_s) > self.settings.stale_timeout_s:
             self._mission_state = MissionEnergies()
             return update
+        x, y = self._ground_xy
+        fresh = self._fresh_velocity(stamp_s) is not None
+        velocity = ((x, y) if self._up_sign > 0.0 else (y, x)) if fresh else (0.0, 0.0)
         energies = monitor.energies((pose.x, pose.y, pose.z), self.ratio.ratio, stamp_s,
-                                    self.energy.consumed_j)
+                                    self.energy.consumed_j, velocity)
         margin = self.energy.usable_j - energies.return_bound_j
         self._mission_state = energies
         return update._replace(mission_energy_remaining_j=energies.remaining_j,

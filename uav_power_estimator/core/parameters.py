@@ -357,6 +357,13 @@ MISSION_PARAMETERS: Sequence[ParameterSpec] = (
           '95th percentile of measured over planned energy, less 1, on the fitting '
           'flights: the bound is the simulated energy times 1 + this (unfitted: a '
           'generous guess)', minimum=-0.9, maximum=10.0),
+    _spec('mission.return_error_mean', float, 0.0, '',
+          'mean of measured over simulated energy, less 1, of the final descents of the '
+          'fitting flights: the return energy is the simulated one times 1 + this',
+          minimum=-0.9, maximum=10.0),
+    _spec('mission.return_error_p95', float, 0.15, '',
+          "its 95th percentile: the return energy's bound, which the return margin uses",
+          minimum=-0.9, maximum=10.0),
     _spec('mission.evidence_fraction', float, 0.0, '',
           'in flight, the energy the mission has used so far against the plan weighs as '
           'much as the error model once the plan has used this fraction of its energy '

@@ -26,7 +26,7 @@ percentile of the relative error.
 
 from dataclasses import dataclass
 import math
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -234,6 +234,43 @@ def error_model(planned_j: Sequence[float], measured_j: Sequence[float]
     return {'mean': float(np.mean(errors)),
             'p95': float(np.quantile(errors, 0.95, method='higher')),
             'flights': int(errors.size)}
+
+
+def final_descent(samples: AlignedFlight) -> Optional[int]:
+    """
+    Return the index where the final descent starts (in the take-off-to-touchdown span).
+
+    The first sample descending faster than 0.2 m/s, at under 1 m/s horizontally, after
+    the last time the flight was within 5 m of its top; None without one.
+    """
+    span = np.flatnonzero(touchdown_span(samples))
+    if span.size < 10:
+        return None
+    z = samples.height_m[span]
+    if not np.any(np.isfinite(z)):
+        return None
+    top = float(np.nanmax(z))
+    last_top = int(np.flatnonzero(z > top - 5.0)[-1])
+    rows = np.flatnonzero((samples.vertical_speed_mps[span] < -0.2)
+                          & (samples.horizontal_speed_mps[span] < 1.0)
+                          & (np.arange(span.size) >= last_top))
+    return int(span[rows[0]]) if rows.size else None
+
+
+def descent_energies(samples: AlignedFlight) -> Tuple[float, float]:
+    """
+    Return (height at its start, measured energy) of the final descent, to touchdown.
+
+    NaN for both without a final descent.
+    """
+    start = final_descent(samples)
+    if start is None:
+        return math.nan, math.nan
+    end = int(np.flatnonzero(touchdown_span(samples))[-1])
+    t = samples.stamp_s[start:end + 1]
+    power = samples.measured_power_w[start:end + 1]
+    energy = float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
+    return float(samples.height_m[start]), energy
 
 
 def relative_errors(planned_j: Sequence[float], measured_j: Sequence[float]) -> List[float]:

@@ -489,6 +489,10 @@ class ReturnEstimator:
         self._land = _Table(heights, np.array([self._landing_energy(float(h))
                                                for h in heights]))
         self._cruise_still = float(still.model.power(self.speed_mps, 0.0)[0])
+        # The acceleration from rest to each speed: a vehicle already flying home at v0
+        # flies the rest of a rest-start profile that passed v0 a ramp earlier.
+        speeds = np.linspace(0.0, self.speed_mps, 9)
+        self._ramp = _Table(speeds, np.array([self._ramp_energy(float(v)) for v in speeds]))
 
     def _ramp_m(self) -> float:
         return self.speed_mps ** 2 / self._accel
@@ -498,6 +502,14 @@ class ReturnEstimator:
             return 0.0
         segment = trapezoid((0.0, 0.0, 0.0), (distance, 0.0, 0.0), peak=self.speed_mps,
                             accel=self._accel)
+        return float(segment_energies([segment], self._still)[0])
+
+    def _ramp_energy(self, speed: float) -> float:
+        if speed <= 0.0:
+            return 0.0
+        run = speed * speed / (2.0 * self._accel)
+        segment = trapezoid((0.0, 0.0, 0.0), (run, 0.0, 0.0), peak=speed, accel=self._accel,
+                            v1=speed)
         return float(segment_energies([segment], self._still)[0])
 
     def _landing_energy(self, height: float) -> float:
@@ -515,13 +527,28 @@ class ReturnEstimator:
         segment = trapezoid((0.0, 0.0, height), (0.0, 0.0, floor), peak=speed, accel=accel)
         return float(segment_energies([segment], self._still)[0])
 
-    def energy(self, position: Vector, wind: Optional[Wind] = None) -> float:
-        """Return the simulated energy to fly home from ``position`` and land, J."""
+    def energy(self, position: Vector, wind: Optional[Wind] = None,
+               velocity: Tuple[float, float] = (0.0, 0.0)) -> float:
+        """
+        Return the simulated energy to fly home from ``position`` and land, J.
+
+        :param position: the local (east, north, up) position.
+        :param wind: the wind (default: the physics').
+        :param velocity: the horizontal (east, north) ground velocity: its part towards
+            home, up to the return speed, is the speed the leg home starts at.
+        """
         east, north, up = position
         climb = self.climb_energy(up)
         height = max(up, self.settings.return_altitude_m)
         distance = math.hypot(east, north)
-        leg = self._leg(distance)
+        if distance > 0.0 and (velocity[0] or velocity[1]) and \
+                self.settings.return_altitude_m <= up:
+            v0 = min(max(-(velocity[0] * east + velocity[1] * north) / distance, 0.0),
+                     self.speed_mps)
+            run = v0 * v0 / (2.0 * self._accel)
+            leg = self._leg(max(distance, run) + run) - self._ramp(v0)
+        else:
+            leg = self._leg(distance)
         wind = wind or self.physics.wind
         if distance > 0.0 and (wind.east_mps or wind.north_mps):
             v = self.speed_mps

@@ -9,16 +9,18 @@ Per battery sample it gives, in J:
 - the energy to fly straight home and land (:class:`.energy.ReturnEstimator`), and that
   energy's bound.
 
-**What the flight has shown.** Both are the simulated energies times a factor that moves
-from the error model's 1 + ``mission.energy_error_mean`` to what this flight has shown:
-the energy measured since take-off over the plan's energy up to the point reached. With
-E the plan's energy up to that point and F ``mission.evidence_fraction`` times the plan's
-whole energy, the flight's ratio weighs E / (E + F) (F = 0 turns it off, the default:
-on the CMU fitting flights every F tried did worse than the error model alone, since a
-flight's climb says little of its cruise). The bound adds the error model's spread,
-``mission.energy_error_p95`` less the mean, weighed by what is left of the prior,
-F / (E + F). Without a mission the return uses the estimator's measured-over-predicted
-power ratio and the error model.
+**The error models.** The return is the simulated energy times
+1 + ``mission.return_error_mean``, its bound times 1 + ``mission.return_error_p95`` (the
+error model of the final descents, which a return ends with; times the estimator's power
+ratio without a mission). The energy to finish is the simulated energy times a factor
+that moves from the error model's 1 + ``mission.energy_error_mean`` to what this flight
+has shown: the energy measured since take-off over the plan's energy up to the point
+reached. With E the plan's energy up to that point and F ``mission.evidence_fraction``
+times the plan's whole energy, the flight's ratio weighs E / (E + F) (F = 0 turns it off,
+the default: on the CMU fitting flights every F tried did worse than the error model
+alone, since a flight's climb says little of its cruise). The bound adds the error
+model's spread, ``mission.energy_error_p95`` less the mean, weighed by what is left of
+the prior, F / (E + F).
 
 **Frames.** Without a geodetic fix the plan's home is the local origin. With one, the
 local origin's geodetic position is the first fix less the pose at that moment, and the
@@ -26,7 +28,7 @@ plan's waypoints are moved by the offset of the plan's home from it.
 """
 
 import math
-from typing import NamedTuple, Optional
+from typing import NamedTuple, Optional, Tuple
 
 from .energy import mission_energy, MissionTracker, Physics, ReturnEstimator
 from .plan import Mission
@@ -113,7 +115,8 @@ class MissionMonitor:
         self._consumed_start = NAN
 
     def energies(self, position: Optional[Vector], ratio: float, stamp_s: float = NAN,
-                 consumed_j: float = NAN) -> MissionEnergies:
+                 consumed_j: float = NAN, velocity: Tuple[float, float] = (0.0, 0.0)
+                 ) -> MissionEnergies:
         """
         Return the energies from ``position`` (None: unknown) at ``stamp_s``.
 
@@ -122,15 +125,17 @@ class MissionMonitor:
         :param stamp_s: the time.
         :param consumed_j: the energy the battery has given since the start (the
             estimator's count), for what the flight has shown.
+        :param velocity: the horizontal (east, north) ground velocity now.
         """
         if position is None:
             return MissionEnergies()
         settings = self.config.mission
         spread = settings.energy_error_p95 - settings.energy_error_mean
-        home = self._return.energy(position)
+        home = self._return.energy(position, velocity=velocity)
+        home_expected = home * (1.0 + settings.return_error_mean)
+        home_bound = home * (1.0 + settings.return_error_p95)
         if self._tracker is None:
-            expected = ratio * (1.0 + settings.energy_error_mean)
-            return MissionEnergies(NAN, NAN, home * expected, home * (expected + spread))
+            return MissionEnergies(NAN, NAN, home_expected * ratio, home_bound * ratio)
         left = self._tracker.update(position, stamp_s)
         if not math.isfinite(self._consumed_start) and position[2] > AIRBORNE_HEIGHT_M:
             self._consumed_start = consumed_j
@@ -144,7 +149,7 @@ class MissionMonitor:
             factor = weight * used / flown + (1.0 - weight) * factor
             prior = 1.0 - weight
         bound = factor + prior * spread
-        return MissionEnergies(left * factor, left * bound, home * factor, home * bound)
+        return MissionEnergies(left * factor, left * bound, home_expected, home_bound)
 
     @property
     def progress(self) -> str:

@@ -22,6 +22,8 @@ class MissionSettings:
     :ivar return_altitude_m: the return's lowest height (0 = as it is).
     :ivar energy_error_mean: mean relative error, measured over planned less 1.
     :ivar energy_error_p95: its 95th percentile.
+    :ivar return_error_mean: the return's mean relative error.
+    :ivar return_error_p95: its 95th percentile.
     :ivar evidence_fraction: how fast the flight's own energy outweighs the error model.
     :ivar plan_file: the node's plan file ('' = none).
     """
@@ -38,5 +40,7 @@ class MissionSettings:
     return_altitude_m: float = default_of('mission.return_altitude_m')
     energy_error_mean: float = default_of('mission.energy_error_mean')
     energy_error_p95: float = default_of('mission.energy_error_p95')
+    return_error_mean: float = default_of('mission.return_error_mean')
+    return_error_p95: float = default_of('mission.return_error_p95')
     evidence_fraction: float = default_of('mission.evidence_fraction')
     plan_file: str = default_of('mission.plan_file')
