@@ -31,7 +31,7 @@ from pathlib import Path
 import sys
 import tempfile
 import time
-from typing import Callable, Dict
+from typing import Callable, Dict, Optional, Tuple
 
 import numpy as np
 
@@ -61,6 +61,14 @@ from uav_power_estimator.datasets.cmu_m100 import (  # noqa: E402
 from uav_power_estimator.replay import replay_bag  # noqa: E402
 
 BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
+
+
+def work_folder(work: Optional[str]) -> Tuple[Path, Optional[tempfile.TemporaryDirectory]]:
+    """Return the folder for the converted bags: ``--work``, kept, or a temporary one."""
+    context = tempfile.TemporaryDirectory() if not work else None
+    folder = Path(work or context.name)
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder, context
 
 
 def convert_flights(data: Path, work: Path, sheet) -> Dict[int, Path]:
@@ -95,9 +103,7 @@ def main() -> int:
     data = Path(args.data)
     started = time.perf_counter()
     sheet = read_flight_sheet(data)
-    work_context = tempfile.TemporaryDirectory() if not args.work else None
-    work = Path(args.work or work_context.name)
-    work.mkdir(parents=True, exist_ok=True)
+    work, work_context = work_folder(args.work)
     bags = convert_flights(data, work, sheet)
     print(f'{len(bags)} flights converted in {time.perf_counter() - started:.0f} s')
 

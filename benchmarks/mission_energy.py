@@ -55,7 +55,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'benchmarks'))
 
-from cmu_m100 import convert_flights, run_reporting_errors  # noqa: E402, I100
+from cmu_m100 import convert_flights, run_reporting_errors, work_folder  # noqa: E402, I100
 from uav_power_estimator.bags.flight_data import config_for_bag, read_flight  # noqa: E402
 from uav_power_estimator.core.atomic import atomic_output  # noqa: E402
 from uav_power_estimator.core.config import (  # noqa: E402
@@ -135,9 +135,7 @@ def main() -> int:
     started = time.perf_counter()
     data = Path(args.data)
     sheet = read_flight_sheet(data)
-    work_context = tempfile.TemporaryDirectory() if not args.work else None
-    work = Path(args.work or work_context.name)
-    work.mkdir(parents=True, exist_ok=True)
+    work, _context = work_folder(args.work)
     bags = {f: b for f, b in convert_flights(data, work, sheet).items()
             if sheet[f].commanded_speed_mps > 0.0}
     for flight, bag in bags.items():

@@ -37,7 +37,6 @@ import argparse
 import math
 from pathlib import Path
 import sys
-import tempfile
 import time
 from typing import Dict, List
 
@@ -47,7 +46,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'benchmarks'))
 
-from cmu_m100 import convert_flights, is_evaluation, run_reporting_errors  # noqa: E402, I100
+from cmu_m100 import (  # noqa: E402, I100
+    convert_flights, is_evaluation, run_reporting_errors, work_folder)
 from uav_power_estimator.bags.flight_data import read_endurance, read_flight  # noqa: E402
 from uav_power_estimator.core.config import apply_overrides, config_from_mapping  # noqa: E402
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
@@ -86,9 +86,7 @@ def main() -> int:
     started = time.perf_counter()
     data = Path(args.data)
     sheet = read_flight_sheet(data)
-    work_context = tempfile.TemporaryDirectory() if not args.work else None
-    work = Path(args.work or work_context.name)
-    work.mkdir(parents=True, exist_ok=True)
+    work, _context = work_folder(args.work)
     bags = convert_flights(data, work, sheet)
     values = apply_overrides(read_parameter_file(args.params), args.param)
     names = ('PX4, BAT_AVRG_CURRENT 15 A (default)', 'PX4, BAT_AVRG_CURRENT = hover current',

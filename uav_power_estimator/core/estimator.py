@@ -66,6 +66,18 @@ def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
 
+def _vector_problem(stamp_s: float, values: Tuple[float, float, float], size: float,
+                    limit: float, absurd: str, out_of_order: bool) -> str:
+    """Return why a stamped vector sample (wind, pose) is rejected, or ''."""
+    if not _finite(stamp_s, *values):
+        return 'non_finite'
+    if stamp_s <= 0.0:
+        return 'zero_stamp'
+    if size > limit:
+        return absurd
+    return 'out_of_order' if out_of_order else ''
+
+
 class Estimator:
     """Power prediction, measurement and endurance from stamped samples."""
 
@@ -224,15 +236,11 @@ class Estimator:
 
     def add_wind(self, sample: WindSample) -> bool:
         """Store a wind estimate; return False (and count why) if rejected."""
-        reason = ''
-        if not _finite(sample.stamp_s, sample.x, sample.y, sample.z):
-            reason = 'non_finite'
-        elif sample.stamp_s <= 0.0:
-            reason = 'zero_stamp'
-        elif math.hypot(sample.x, sample.y, sample.z) > self.settings.max_speed_mps:
-            reason = 'absurd_speed'
-        elif self._wind is not None and sample.stamp_s <= self._wind.stamp_s:
-            reason = 'out_of_order'
+        last = self._wind.stamp_s if self._wind is not None else -_INF
+        reason = _vector_problem(sample.stamp_s, (sample.x, sample.y, sample.z),
+                                 math.hypot(sample.x, sample.y, sample.z),
+                                 self.settings.max_speed_mps, 'absurd_speed',
+                                 sample.stamp_s <= last)
         if reason:
             self._counts.reject('wind', reason)
             return False
@@ -249,15 +257,10 @@ class Estimator:
 
     def add_pose(self, sample: PoseSample) -> bool:
         """Store the local position (the velocity's world frame); False if rejected."""
-        reason = ''
-        if not _finite(sample.stamp_s, sample.x, sample.y, sample.z):
-            reason = 'non_finite'
-        elif sample.stamp_s <= 0.0:
-            reason = 'zero_stamp'
-        elif max(abs(sample.x), abs(sample.y), abs(sample.z)) > MAX_POSITION_M:
-            reason = 'absurd_position'
-        elif self._pose is not None and sample.stamp_s < self._pose.stamp_s:
-            reason = 'out_of_order'
+        last = self._pose.stamp_s if self._pose is not None else -_INF
+        reason = _vector_problem(sample.stamp_s, (sample.x, sample.y, sample.z),
+                                 max(abs(sample.x), abs(sample.y), abs(sample.z)),
+                                 MAX_POSITION_M, 'absurd_position', sample.stamp_s < last)
         if reason:
             self._counts.reject('pose', reason)
             return False
