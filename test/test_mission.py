@@ -365,3 +365,13 @@ def test_the_span_ends_at_touchdown_despite_the_drift():
     assert span.stamp_s[0] == pytest.approx(10.0, abs=0.5)
     assert measured_energy_j(flight) == pytest.approx(
         500.0 * (span.stamp_s[-1] - span.stamp_s[0]), rel=0.02)
+
+
+def test_a_corridor_scan_reads_like_a_survey():
+    document = json.loads(SURVEY.read_text())
+    document['mission']['items'][4]['complexItemType'] = 'CorridorScan'
+    corridor = parse_qgc_plan(json.dumps(document))
+    assert corridor.steps == read_mission(SURVEY).steps
+    document['mission']['items'][4]['complexItemType'] = 'StructureScan'
+    with pytest.raises(InputError, match="item 4: complex item 'StructureScan'"):
+        parse_qgc_plan(json.dumps(document))
