@@ -318,7 +318,11 @@ def test_mission_outputs_from_a_plan_file(start, repo_root, tmp_path):
     config = load_config(repo_root / 'config' / 'dji_matrice100.yaml')
     from uav_power_estimator.core.mission.energy import mission_energy
     from uav_power_estimator.core.mission.plan import read_mission
-    expected = mission_energy(read_mission(plan), config).expected_j / 3600.0
+    energy = mission_energy(read_mission(plan), config)
+    # The plan's energy, its final landing with the final descents' error model.
+    landing = energy.leg_energy_j[-1]
+    expected = ((energy.simulated_j - landing) * (1.0 + config.mission.energy_error_mean)
+                + landing * (1.0 + config.mission.return_error_mean)) / 3600.0
     assert on_ground == pytest.approx(expected, rel=1e-6)
     back = _latest_after(tester, 'endurance/return_energy', 2, send((100.0, 0.0, 50.0)))
     margin = tester.received['endurance/return_margin'][-1]

@@ -399,6 +399,14 @@ class MissionTracker:
         self._after = [0.0] * (len(energies) + 1)
         for i in range(len(energies) - 1, -1, -1):
             self._after[i] = self._after[i + 1] + energies[i]
+        # The final landing's segments (the last leg, when it lands), for its own error.
+        legs = energy.flight.legs
+        last = len(legs) - 1 if legs and legs[-1].kind == 'land' else -1
+        self._landing = [s.leg == last for s in self.segments]
+        self._after_landing = [0.0] * (len(energies) + 1)
+        for i in range(len(energies) - 1, -1, -1):
+            self._after_landing[i] = self._after_landing[i + 1] + (
+                energies[i] if self._landing[i] else 0.0)
         self._starts = [0.0] * len(self.segments)
         for i in range(1, len(self.segments)):
             self._starts[i] = self._starts[i - 1] + self.segments[i - 1].duration_s
@@ -446,6 +454,17 @@ class MissionTracker:
         current = segments[self.index]
         return self._tables[self.index](self.along_m) + self._after[self.index + 1] \
             if current.length_m > 0.0 else self._after[self.index]
+
+    def landing_left(self) -> float:
+        """Return how much of the simulated energy left is the final landing's, J."""
+        if not self.segments:
+            return 0.0
+        i = self.index
+        if self._landing[i] and self.segments[i].length_m > 0.0:
+            return self._tables[i](self.along_m) + self._after_landing[i + 1]
+        return self._after_landing[i + 1] + (
+            self._after_landing[i] - self._after_landing[i + 1]
+            if self.segments[i].length_m <= 0.0 else 0.0)
 
     @property
     def finished(self) -> bool:
@@ -529,8 +548,14 @@ class ReturnEstimator:
 
     def energy(self, position: Vector, wind: Optional[Wind] = None,
                velocity: Tuple[float, float] = (0.0, 0.0)) -> float:
+        """Return the simulated energy to fly home from ``position`` and land, J."""
+        flight, landing = self.energy_parts(position, wind, velocity)
+        return flight + landing
+
+    def energy_parts(self, position: Vector, wind: Optional[Wind] = None,
+                     velocity: Tuple[float, float] = (0.0, 0.0)) -> Tuple[float, float]:
         """
-        Return the simulated energy to fly home from ``position`` and land, J.
+        Return the simulated energy to fly home (climb and leg) and to land, J.
 
         :param position: the local (east, north, up) position.
         :param wind: the wind (default: the physics').
@@ -558,7 +583,7 @@ class ReturnEstimator:
             # The wind changes the cruise power over the cruise distance, not the ramps.
             cruise_m = max(distance - self._ramp_m(), 0.0)
             leg += (cruise - self._cruise_still) * cruise_m / v
-        return climb + leg + self._land(max(height, AIRBORNE_HEIGHT_M))
+        return climb + leg, self._land(max(height, AIRBORNE_HEIGHT_M))
 
 
 def leg_table(energy: MissionEnergy) -> List[Tuple[str, int, float, float, float, float]]:

@@ -12,10 +12,13 @@ Per battery sample it gives, in J:
 **The error models.** The return is the simulated energy times
 1 + ``mission.return_error_mean``, its bound times 1 + ``mission.return_error_p95`` (the
 error model of the final descents, which a return ends with; times the estimator's power
-ratio without a mission). The energy to finish is the simulated energy times a factor
-that moves from the error model's 1 + ``mission.energy_error_mean`` to what this flight
-has shown: the energy measured since take-off over the plan's energy up to the point
-reached. With E the plan's energy up to that point and F ``mission.evidence_fraction``
+ratio without a mission; the whole flight's error model for its leg did worse on the
+CMU fitting flights). The energy to finish is the simulated energy times a factor that
+moves from the error model's 1 + ``mission.energy_error_mean`` to what this flight has
+shown (the energy measured since take-off over the plan's energy up to the point
+reached), but for the part that is the final landing, which takes the final descents'
+error model: on the CMU fitting flights that brought the remaining energy's MAPE down by
+a tenth. With E the plan's energy up to that point and F ``mission.evidence_fraction``
 times the plan's whole energy, the flight's ratio weighs E / (E + F) (F = 0 turns it off,
 the default: on the CMU fitting flights every F tried did worse than the error model
 alone, since a flight's climb says little of its cruise). The bound adds the error
@@ -149,7 +152,13 @@ class MissionMonitor:
             factor = weight * used / flown + (1.0 - weight) * factor
             prior = 1.0 - weight
         bound = factor + prior * spread
-        return MissionEnergies(left * factor, left * bound, home_expected, home_bound)
+        # The final landing is the return's kind of flight: its own error model.
+        landing = min(self._tracker.landing_left(), left)
+        landing_factor = 1.0 + settings.return_error_mean
+        landing_bound = 1.0 + settings.return_error_p95
+        return MissionEnergies((left - landing) * factor + landing * landing_factor,
+                               (left - landing) * bound + landing * landing_bound,
+                               home_expected, home_bound)
 
     @property
     def progress(self) -> str:
