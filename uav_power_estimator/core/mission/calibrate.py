@@ -26,7 +26,7 @@ percentile of the relative error.
 
 from dataclasses import dataclass
 import math
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -271,9 +271,3 @@ def descent_energies(samples: AlignedFlight) -> Tuple[float, float]:
     power = samples.measured_power_w[start:end + 1]
     energy = float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
     return float(samples.height_m[start]), energy
-
-
-def relative_errors(planned_j: Sequence[float], measured_j: Sequence[float]) -> List[float]:
-    """Return measured / planned - 1 per flight (NaN where either is missing)."""
-    return [m / p - 1.0 if p > 0.0 and math.isfinite(m) else math.nan
-            for p, m in zip(planned_j, measured_j)]

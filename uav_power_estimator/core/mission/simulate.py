@@ -26,7 +26,7 @@ through it again. Each segment's speed along its path is a trapezoid: from ``v0`
 
 from dataclasses import dataclass
 import math
-from typing import List, Optional, Sequence, Tuple
+from typing import List, Optional, Tuple
 
 from .plan import Mission, Step
 from .settings import MissionSettings
@@ -326,9 +326,3 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
             break
         legs.append(Leg(step.kind, step.item, position))
     return Flight(tuple(segments), tuple(legs))
-
-
-def sample_times(segment: Segment, step_s: float) -> Sequence[float]:
-    """Return times within a segment at most ``step_s`` apart, both ends included."""
-    n = max(int(math.ceil(segment.duration_s / step_s)), 1)
-    return [segment.duration_s * i / n for i in range(n + 1)]
