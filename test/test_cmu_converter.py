@@ -20,10 +20,10 @@ SHEET_HEADER = ('flight,route,date,local_time,cruise_altitude_m,commanded_speed_
 
 
 def _row(time_s, *, quaternion=(0.0, 0.0, 0.0, 1.0), body=(0.0, 0.0, 0.0), voltage=24.0,
-         current=10.0, altitude=300.0):
+         current=10.0, altitude=300.0, longitude=-79.78):
     values = dict.fromkeys(COLUMNS, 0.0)
     values.update(time=time_s, wind_speed=1.0, wind_angle=90.0, battery_voltage=voltage,
-                  battery_current=current, position_x=-79.78, position_y=40.459,
+                  battery_current=current, position_x=longitude, position_y=40.459,
                   position_z=altitude)
     values['orientation_x'], values['orientation_y'], values['orientation_z'], \
         values['orientation_w'] = quaternion
@@ -44,7 +44,7 @@ def tiny_dataset(tmp_path):
             _row(0.5, quaternion=yaw90, body=(2.0, 0.0, 0.5), altitude=305.0),
             _row(0.5, quaternion=yaw90, body=(9.0, 9.0, 9.0), altitude=305.0),  # repeat
             _row(1.0, quaternion=yaw90, body=(3.0, 0.0, -0.5), current=12.5,
-                 altitude=310.0)]
+                 altitude=310.0, longitude=-79.7799)]
     with gzip.open(root / 'flights' / 'flight_007.csv.gz', 'wt', encoding='utf-8') as out:
         out.write(','.join(COLUMNS) + '\n')
         for row in rows:
@@ -71,9 +71,10 @@ def test_converter_frames_signs_stamps_and_round_trip(tiny_dataset, tmp_path, st
     assert result.dropped_rows == 1  # the repeated stamp
     assert bag_custom_data(out)['payload_kg'] == '0.25'
     start = sheet[7].start_epoch_s
-    samples = {'velocity': [], 'battery': [], 'pose': []}
+    samples = {'velocity': [], 'battery': [], 'pose': [], 'global_position': []}
     with open_bag(out) as reader:
-        topics = find_topics(reader, out)
+        topics = find_topics(reader, out, with_global=True)
+        assert topics.global_position.topic == '/mavros/global_position/global'
         assert topics.velocity.topic == '/mavros/local_position/velocity_local'
         assert topics.battery.topic == '/mavros/battery'
         assert topics.pose.topic == '/mavros/local_position/pose'
@@ -96,6 +97,15 @@ def test_converter_frames_signs_stamps_and_round_trip(tiny_dataset, tmp_path, st
     # Current is negative while discharging, as in sensor_msgs/BatteryState.
     assert [b.current_a for b in samples['battery']] == pytest.approx([-10.0, -10.0, -12.5])
     assert [p.z for p in samples['pose']] == pytest.approx([0.0, 5.0, 10.0])
+    # East of the take-off point by 0.0001 degree of longitude at 40.459 N: about 8.47 m
+    # (a spherical Earth's figure; WGS 84 differs by a few parts in a thousand).
+    east = math.radians(1e-4) * 6_371_000.0 * math.cos(math.radians(40.459))
+    assert [p.x for p in samples['pose']] == pytest.approx([0.0, 0.0, east], rel=5e-3,
+                                                           abs=1e-9)
+    assert [p.y for p in samples['pose']] == pytest.approx([0.0, 0.0, 0.0], abs=1e-9)
+    fixes = samples['global_position']
+    assert [c for g in fixes for c in (g.latitude_deg, g.longitude_deg, g.altitude_m)] == \
+        pytest.approx([40.459, -79.78, 300.0, 40.459, -79.78, 305.0, 40.459, -79.7799, 310.0])
     # The node's estimator reads the converted signs back as discharge power.
     estimator = Estimator(load_config('config/dji_matrice100.yaml'))
     powers = [estimator.add_battery(b).measured_power_w for b in samples['battery']]
@@ -120,3 +130,23 @@ def test_import_cmu_command(tiny_dataset, tmp_path, uav_power_cmd):
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2
     assert len(bad.stderr.strip().splitlines()) == 1 and 'flight_008' in bad.stderr
+
+
+def test_import_cmu_writes_plans_a_planner_could_have_made(tiny_dataset, tmp_path,
+                                                           uav_power_cmd):
+    from uav_power_estimator.core.mission.plan import read_mission
+    out = tmp_path / 'bags'
+    command = [*uav_power_cmd, 'import-cmu', str(tiny_dataset), '--out', str(out),
+               '--flights', '7', '--storage', 'sqlite3', '--plans']
+    done = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert '1 plans' in done.stdout
+    mission = read_mission(out / 'flight_007.plan')
+    # The flight sheet's cruise altitude and commanded speed; this short track never
+    # reaches half the cruise altitude, so no turn point: up, back over home, and down.
+    assert mission.steps[0].kind == 'takeoff' and mission.steps[0].up_m == 25.0
+    assert mission.default_speed_mps == 8.0 and mission.steps[-1].kind == 'land'
+    # An existing plan is never overwritten.
+    (out / 'flight_007').rename(tmp_path / 'moved')
+    again = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert again.returncode == 2 and 'flight_007.plan: already exists' in again.stderr

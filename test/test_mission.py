@@ -375,3 +375,28 @@ def test_a_corridor_scan_reads_like_a_survey():
     document['mission']['items'][4]['complexItemType'] = 'StructureScan'
     with pytest.raises(InputError, match="item 4: complex item 'StructureScan'"):
         parse_qgc_plan(json.dumps(document))
+
+
+@pytest.mark.parametrize('capacity_ah, warn_wh, level, words', [
+    (4.5, 1000.0, 'WARN', 'return margin'),   # positive, below the warning
+    (0.3, 1.0, 'ERROR', 'return now'),        # negative
+    (4.5, 1.0, 'OK', 'estimating'),           # comfortable
+])
+def test_the_return_margin_in_the_diagnostics(capacity_ah, warn_wh, level, words):
+    from uav_power_estimator.core.estimator import Estimator
+    from uav_power_estimator.core.samples import BatterySample, PoseSample, VelocitySample
+    config = load_config(ROOT / 'config' / 'dji_matrice100.yaml',
+                         [f'diagnostics.return_margin_warn_wh={warn_wh}',
+                          'diagnostics.residual_warn_fraction=10.0'])
+    estimator = Estimator(config)
+    for i in range(5):
+        t = 100.0 + 0.1 * i
+        estimator.add_velocity(VelocitySample(t, 0.0, 0.0, 0.0))
+        estimator.add_pose(PoseSample(t, 50.0, 0.0, 30.0))
+        update = estimator.add_battery(BatterySample(
+            t + 0.01, 22.0, -21.0, capacity_ah=capacity_ah, percentage=0.8))
+    assert math.isfinite(update.return_margin_j)
+    assert (update.return_margin_j < 0.0) == (level == 'ERROR')
+    status = estimator.status(100.5)
+    assert status.level == level and words in status.message
+    assert status.values['return_margin_wh'] == f'{update.return_margin_j / 3600.0:.2f}'
