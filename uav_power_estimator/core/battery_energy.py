@@ -33,6 +33,20 @@ MAVROS_UNKNOWN_PERCENTAGE = -0.01
 SENTINEL_TOLERANCE = 1e-6
 
 
+def usable_energy(energy_j: float, full_j: float, reserve_fraction: float) -> float:
+    """
+    Return the energy left above the reserve, never below 0 (NaN when ``energy_j`` is).
+
+    :param energy_j: the energy left.
+    :param full_j: the full pack's energy (NaN when unknown: no reserve is kept).
+    :param reserve_fraction: ``battery.reserve_fraction``.
+    """
+    if not math.isfinite(energy_j):
+        return NAN
+    reserve = reserve_fraction * full_j if math.isfinite(full_j) else 0.0
+    return max(energy_j - reserve, 0.0)
+
+
 def measured(value: float, sentinel: float) -> float:
     """Return ``value``, or NaN when it is not finite or is mavros' ``sentinel``."""
     if not math.isfinite(value) or abs(value - sentinel) <= SENTINEL_TOLERANCE:
@@ -124,8 +138,7 @@ class EnergyChain:
         if source not in ('counted', 'none'):
             self._known = (energy, self.consumed_j)
         self.energy_j, self.full_j, self.source = energy, full, source
-        reserve = s.reserve_fraction * full if math.isfinite(full) else 0.0
-        self.usable_j = max(energy - reserve, 0.0) if math.isfinite(energy) else NAN
+        self.usable_j = usable_energy(energy, full, s.reserve_fraction)
 
     @property
     def state_of_energy(self) -> float:

@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 
 from .simulate import AIRBORNE_HEIGHT_M
 from ..dataset import AlignedFlight
+from ..evaluation import cumulative_integral
 
 FloatArray = NDArray[np.float64]
 
@@ -95,9 +96,7 @@ def measured_energy_j(samples: AlignedFlight) -> float:
     span = samples.select(touchdown_span(samples))
     if len(span) < 2:
         return math.nan
-    power = span.measured_power_w
-    dt = np.diff(span.stamp_s)
-    return float(np.sum(0.5 * (power[1:] + power[:-1]) * dt))
+    return float(cumulative_integral(span.stamp_s, span.measured_power_w)[-1])
 
 
 def _ramp_rate(speed: FloatArray, stamp: FloatArray, top: float) -> float:
@@ -267,7 +266,6 @@ def descent_energies(samples: AlignedFlight) -> Tuple[float, float]:
     if start is None:
         return math.nan, math.nan
     end = int(np.flatnonzero(touchdown_span(samples))[-1])
-    t = samples.stamp_s[start:end + 1]
-    power = samples.measured_power_w[start:end + 1]
-    energy = float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
-    return float(samples.height_m[start]), energy
+    energy = cumulative_integral(samples.stamp_s[start:end + 1],
+                                 samples.measured_power_w[start:end + 1])[-1]
+    return float(samples.height_m[start]), float(energy)

@@ -24,9 +24,10 @@ both from tables built once per mission, so that a battery message costs a few
 microseconds.
 """
 
+import bisect
 from dataclasses import dataclass
 import math
-from typing import List, Optional, Sequence, Tuple
+from typing import List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,11 +35,14 @@ from numpy.typing import NDArray
 from .plan import Mission
 from .simulate import AIRBORNE_HEIGHT_M, Flight, landing, leg_limits, Segment, simulate, \
     trapezoid, Vector
+from ..battery_energy import usable_energy
 from ..config import build_power_model, ModelConfig
 from ..energy import optimal_speeds
+from ..evaluation import cumulative_integral
 from ..power_model import PowerModel
 
 FloatArray = NDArray[np.float64]
+FloatOrArray = Union[float, FloatArray]
 
 #: Gauss-Legendre nodes and weights on [0, 1] for the ramps.
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(6)
@@ -91,14 +95,25 @@ class Physics:
                    float(config.values['model.kinetic_energy_gain']), wind)
 
 
+def _power_at(speed: FloatArray, accel: FloatOrArray, east: FloatOrArray,
+              north: FloatOrArray, up: FloatOrArray, physics: Physics) -> FloatArray:
+    """
+    Return the power flying at ``speed`` along a direction (east, north, up), accelerating.
+
+    The model (B5) at the air-relative velocity (ground velocity less the wind) plus the
+    rate of change of kinetic energy, ``model.kinetic_energy_gain`` x m a v. Broadcasts.
+    """
+    wind = physics.wind
+    power = physics.model.power_array(np.hypot(speed * east - wind.east_mps,
+                                               speed * north - wind.north_mps),
+                                      speed * up)[0]
+    return power + physics.kinetic_gain * physics.mass_kg * accel * speed
+
+
 def power_along(segment: Segment, speed: FloatArray, accel: FloatArray,
                 physics: Physics) -> FloatArray:
     """Return the power at speeds and accelerations along a segment's path."""
-    d = segment.direction
-    air_e = speed * d[0] - physics.wind.east_mps
-    air_n = speed * d[1] - physics.wind.north_mps
-    power = physics.model.power_array(np.hypot(air_e, air_n), speed * d[2])[0]
-    return power + physics.kinetic_gain * physics.mass_kg * accel * speed
+    return _power_at(speed, accel, *segment.direction, physics)
 
 
 def segment_energies(segments: Sequence[Segment], physics: Physics) -> FloatArray:
@@ -109,13 +124,9 @@ def segment_energies(segments: Sequence[Segment], physics: Physics) -> FloatArra
     fields = np.array([(s.v0, s.peak, s.accel, s.t_up, s.t_cruise, s.t_down, s.hold_s,
                         *s.direction) for s in segments], dtype=np.float64)
     v0, peak, accel, t_up, t_cruise, t_down, held, d_e, d_n, d_u = fields.T
-    wind = physics.wind
-    model = physics.model
     # Cruise and holds: constant power over their time (a hold flies at the wind).
     cruise = np.where(t_cruise > 0.0, peak, 0.0)
-    steady = model.power_array(np.hypot(cruise * d_e - wind.east_mps,
-                                        cruise * d_n - wind.north_mps), cruise * d_u)[0]
-    out = steady * (t_cruise + held)
+    out = _power_at(cruise, 0.0, d_e, d_n, d_u, physics) * (t_cruise + held)
     # Ramps: Gauss-Legendre nodes in time, up from v0 and down to v1.
     nodes = _NODES[None, :]
     up_speed = v0[:, None] + accel[:, None] * t_up[:, None] * nodes
@@ -124,10 +135,8 @@ def segment_energies(segments: Sequence[Segment], physics: Physics) -> FloatArra
     sign = np.concatenate([np.ones_like(up_speed), -np.ones_like(down_speed)], axis=1)
     duration = np.concatenate([np.repeat(t_up[:, None], nodes.size, axis=1),
                                np.repeat(t_down[:, None], nodes.size, axis=1)], axis=1)
-    power = model.power_array(np.hypot(speed * d_e[:, None] - wind.east_mps,
-                                       speed * d_n[:, None] - wind.north_mps),
-                              speed * d_u[:, None])[0]
-    power = power + physics.kinetic_gain * physics.mass_kg * sign * accel[:, None] * speed
+    power = _power_at(speed, sign * accel[:, None], d_e[:, None], d_n[:, None],
+                      d_u[:, None], physics)
     weights = np.concatenate([_WEIGHTS, _WEIGHTS])[None, :] * duration
     return np.asarray(out + np.sum(power * weights, axis=1), dtype=np.float64)
 
@@ -271,7 +280,7 @@ def verdict(energy: MissionEnergy, config: ModelConfig, *, state_of_charge: floa
     full = config.estimator.battery_energy_wh * 3600.0
     if not full > 0.0:
         return Verdict(math.nan, energy.upper_j, math.nan, False)
-    usable = max(full * state_of_charge - config.estimator.reserve_fraction * full, 0.0)
+    usable = usable_energy(full * state_of_charge, full, config.estimator.reserve_fraction)
     margin = usable - energy.upper_j
     return Verdict(usable, energy.upper_j, margin, margin >= 0.0)
 
@@ -291,13 +300,8 @@ class _Table:
             return y[0]
         if value >= x[-1]:
             return y[-1] + self.slope_end * (value - x[-1])
-        lo, hi = 0, len(x) - 1
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            if x[mid] <= value:
-                lo = mid
-            else:
-                hi = mid
+        hi = bisect.bisect_right(x, value)
+        lo = hi - 1
         f = (value - x[lo]) / (x[hi] - x[lo])
         return y[lo] + f * (y[hi] - y[lo])
 
@@ -648,8 +652,7 @@ def sample_profile(energy: MissionEnergy, physics: Physics, *, step_s: float = 0
         return Profile(empty, empty, empty, empty, empty, empty, np.zeros(0, dtype=int))
     time_s = np.concatenate(times)
     power_w = np.concatenate(power)
-    cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (power_w[1:] + power_w[:-1])
-                                                  * np.diff(time_s))])
+    cumulative = cumulative_integral(time_s, power_w)
     return Profile(time_s, np.concatenate(east), np.concatenate(north), np.concatenate(up),
                    power_w, cumulative, np.concatenate(legs))
 
