@@ -176,6 +176,9 @@ def main() -> int:
         per_km.append(measured_energy_j(flights[f].samples) / planned.distance_m)
     flat_j_per_m = float(np.nanmean(per_km))
 
+    # Each bag's pose and battery series, read once (the grid replays every fitting flight
+    # once per value).
+    series = {f: _bag_series(bag) for f, bag in bags.items()}
     # mission.evidence_fraction: the value of the grid with the lowest mean of the two
     # in-flight MAPEs on the fitting flights.
     scores = {}
@@ -189,7 +192,7 @@ def main() -> int:
             mission = read_mission(Path(str(bag) + '.plan'))
             _in_flight(bag, config, mission, mission_energy(mission, config),
                        samples.select(touchdown_span(samples)), trial, flat_j_per_m,
-                       sheet[f].commanded_speed_mps, _bag_series(bag), baselines=False)
+                       sheet[f].commanded_speed_mps, series[f], baselines=False)
         scores[fraction] = 0.5 * (np.nanmean(trial['remaining'])
                                   + np.nanmean(trial['return']))
         print(f'  evidence_fraction {fraction:g}: fitting flights, mean in-flight MAPE '
@@ -221,8 +224,7 @@ def main() -> int:
         before['over'].append((planned.upper_j - measured) / measured * 100.0)
         cruise = sheet[f].commanded_speed_mps
         horizontal, climb, descent = path_parts(planned)
-        series = _bag_series(bag)
-        first_voltage = float(np.median(series['voltage'][:10]))
+        first_voltage = float(np.median(series[f]['voltage'][:10]))
         px4_before = (px4_time_s(horizontal, climb, descent, cruise)
                       * PX4_DEFAULT_AVERAGE_CURRENT_A * first_voltage)
         before['px4'].append(abs(px4_before - measured) / measured * 100.0)
@@ -231,7 +233,7 @@ def main() -> int:
         rows.append((f, sheet[f].route, planned.expected_j / 3600, measured / 3600, error,
                      planned.upper_j / 3600))
         _in_flight(bag, config, mission, planned, span, during, flat_j_per_m, cruise,
-                   series)
+                   series[f])
 
     print(f'\nbefore flight, {len(eval_set)} evaluation flights:')
     print(f'  energy error, ours: mean |e| {np.mean(before["ours"]):.2f} %, worst '

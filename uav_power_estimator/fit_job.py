@@ -98,28 +98,28 @@ def fit_mission(flights: Sequence[FlightData], values: Mapping[str, Any], *,
     parameters = mission_values([f.samples for f in with_height], speeds)
     fitted = dict(values, **{name: entry['value'] for name, entry in parameters.items()})
     planned, measured, rows = [], [], []
-    for flight in with_height:
-        plan = plan_of(flight.path)
-        if plan is None:
-            continue
-        config = config_for_bag(fitted, flight.path, source=source)
-        simulated = mission_energy(read_mission(plan), config).simulated_j
-        actual = measured_energy_j(flight.samples)
-        planned.append(simulated)
-        measured.append(actual)
-        rows.append({'bag': str(flight.path), 'plan': str(plan),
-                     'planned_wh': simulated / 3600.0, 'measured_wh': actual / 3600.0})
-    model = error_model(planned, measured)
-    # The return's error model: the final descents, simulated from the height they start.
     landed, simulated_landings = [], []
     for flight in with_height:
-        height, energy = descent_energies(flight.samples)
-        if math.isfinite(height) and height > 2.0:
-            config = config_for_bag(fitted, flight.path, source=source)
+        plan = plan_of(flight.path)
+        height, descent_j = descent_energies(flight.samples)
+        descends = math.isfinite(height) and height > 2.0
+        if plan is None and not descends:
+            continue
+        config = config_for_bag(fitted, flight.path, source=source)
+        if plan is not None:
+            simulated = mission_energy(read_mission(plan), config).simulated_j
+            actual = measured_energy_j(flight.samples)
+            planned.append(simulated)
+            measured.append(actual)
+            rows.append({'bag': str(flight.path), 'plan': str(plan),
+                         'planned_wh': simulated / 3600.0, 'measured_wh': actual / 3600.0})
+        if descends:
+            # The return's error model: the final descent, simulated from its top.
             segments = landing((0.0, 0.0, height), settings=config.mission)
             simulated_landings.append(float(segment_energies(segments,
                                                              Physics.of(config)).sum()))
-            landed.append(energy)
+            landed.append(descent_j)
+    model = error_model(planned, measured)
     descent_model = error_model(simulated_landings, landed)
     if rows:
         log(f'mission: {len(rows)} plans beside the bags; measured over planned energy less '

@@ -6,11 +6,11 @@ import json
 import math
 from pathlib import Path
 import sys
-from typing import List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 from .common import add_params_arguments, config_from_args, UsageError
 from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_target
-from ..core.mission.energy import leg_table, Wind
+from ..core.mission.energy import Wind
 from ..core.mission.plan import read_mission
 from ..core.mission.report import plan_report, PlanReport
 
@@ -81,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
                 json.dump(document, stream, indent=2)
                 stream.write('\n')
         if args.csv:
-            _write_legs(report, args.csv)
+            _write_legs(document, args.csv)
         if args.plot:
             from ..plots import plot_plan
             plot_plan(report, args.plot, option='--plot')
@@ -108,8 +108,7 @@ def _print_flown(args: argparse.Namespace, report: PlanReport) -> None:
           f'{upper / 3600.0:.2f} Wh ({"held" if measured <= upper else "exceeded"})')
 
 
-def _write_legs(report: PlanReport, path: str) -> None:
-    document = report.document()
+def _write_legs(document: Dict[str, Any], path: str) -> None:
     with atomic_output(path, option='--csv') as stream:
         writer = csv.writer(stream, lineterminator='\n')
         writer.writerow(LEG_COLUMNS)
@@ -121,7 +120,7 @@ def _write_legs(report: PlanReport, path: str) -> None:
                              '' if fraction is None else repr(fraction)])
 
 
-def _print(report: PlanReport, document: dict, *, config_source: str) -> None:
+def _print(report: PlanReport, document: Dict[str, Any], *, config_source: str) -> None:
     out = sys.stdout
     mission = report.mission
     print(f'plan: {mission.source} ({len(mission.steps)} steps); airframe: {config_source}',
@@ -130,14 +129,12 @@ def _print(report: PlanReport, document: dict, *, config_source: str) -> None:
         print(f'note: {note}', file=out)
     print(f'{"leg":>4} {"kind":>8} {"item":>5} {"distance m":>11} {"duration s":>11} '
           f'{"energy Wh":>10} {"cumulative Wh":>14} {"battery %":>10}', file=out)
-    rows = leg_table(report.energy)
-    for i, (leg, (kind, item, distance, duration, _j, _total)) in enumerate(
-            zip(document['legs'], rows), start=1):
+    for i, leg in enumerate(document['legs'], start=1):
         fraction = leg['battery_fraction']
         battery = f'{100.0 * fraction:10.1f}' if fraction is not None else f'{"-":>10}'
-        print(f'{i:4d} {kind:>8} {item:5d} {distance:11.1f} {duration:11.1f} '
-              f'{leg["energy_wh"]:10.2f} {leg["cumulative_energy_wh"]:14.2f} {battery}',
-              file=out)
+        print(f'{i:4d} {leg["kind"]:>8} {leg["item"]:5d} {leg["distance_m"]:11.1f} '
+              f'{leg["duration_s"]:11.1f} {leg["energy_wh"]:10.2f} '
+              f'{leg["cumulative_energy_wh"]:14.2f} {battery}', file=out)
     print(f'total: {document["distance_m"]:.0f} m in {document["duration_s"]:.0f} s; '
           f'{document["energy_wh"]:.2f} Wh expected (simulated '
           f'{document["simulated_energy_wh"]:.2f} Wh x {1.0 + report.energy_error_mean:.3f}), '
