@@ -200,16 +200,13 @@ class _ReplayState:
             return
         velocity = self.estimator.latest_velocity or _NO_VELOCITY
         measured, predicted = update.measured_power_w, velocity.predicted_power_w
+        row: Tuple[float, ...] = (
+            sample.stamp_s, velocity.horizontal_speed_mps, velocity.vertical_speed_mps,
+            measured, predicted, update.time_remaining_s, update.range_remaining_m)
         if self.mission:
-            self.write_line(csv_line(
-                sample.stamp_s, velocity.horizontal_speed_mps, velocity.vertical_speed_mps,
-                measured, predicted, update.time_remaining_s, update.range_remaining_m,
-                update.mission_energy_remaining_j / 3600.0, update.return_energy_j / 3600.0,
-                update.return_margin_j / 3600.0))
-        else:
-            self.write_line(csv_line(
-                sample.stamp_s, velocity.horizontal_speed_mps, velocity.vertical_speed_mps,
-                measured, predicted, update.time_remaining_s, update.range_remaining_m))
+            row += (update.mission_energy_remaining_j / 3600.0,
+                    update.return_energy_j / 3600.0, update.return_margin_j / 3600.0)
+        self.write_line(csv_line(*row))
         self.summary.rows += 1
         # The summary scores the rows in the air only.
         if in_the_air(measured, predicted):
