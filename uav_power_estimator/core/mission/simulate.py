@@ -305,20 +305,15 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
                 continue  # already there: no leg
         elif step.kind == 'hold':
             segments.append(hold(position, step.hold_s, leg=leg))
-        elif step.kind == 'home':
-            floor = settings.return_altitude_m
-            if position[2] < floor:
-                fly_to((position[0], position[1], floor), step, leg, horizontal(step))
-            speed = (return_speed_mps or settings.return_speed_mps or horizontal(step))
-            fly_to((home[0], home[1], position[2]), step, leg, speed)
-            legs.append(Leg(step.kind, step.item, position))
-            leg = len(legs)
-            segments.extend(landing(position, settings=settings,
-                                    descent_mps=step.descent_mps, leg=leg))
-            position = (position[0], position[1], AIRBORNE_HEIGHT_M)
-            legs.append(Leg('land', step.item, position))
-            break
-        elif step.kind == 'land':
+        elif step.kind in ('home', 'land'):
+            if step.kind == 'home':
+                floor = settings.return_altitude_m
+                if position[2] < floor:
+                    fly_to((position[0], position[1], floor), step, leg, horizontal(step))
+                speed = (return_speed_mps or settings.return_speed_mps or horizontal(step))
+                fly_to((home[0], home[1], position[2]), step, leg, speed)
+                legs.append(Leg(step.kind, step.item, position))
+                leg = len(legs)
             segments.extend(landing(position, settings=settings,
                                     descent_mps=step.descent_mps, leg=leg))
             position = (position[0], position[1], AIRBORNE_HEIGHT_M)
