@@ -297,6 +297,8 @@ class Estimator:
     def set_mission(self, mission: Optional[Mission], *,
                     start: Optional[Tuple[float, float, float]] = None) -> None:
         """Follow a mission (None: none); ``start``: the position of a path in the air."""
+        if mission is None and self._monitor is None:
+            return  # nothing to clear; the tables wait for a pose or a mission
         monitor = self._mission_monitor()
         if monitor is not None:
             monitor.set_mission(mission, start=start)
