@@ -131,6 +131,19 @@ class FlightKinematics:
     speed_fraction: float
 
 
+def _final_descending(height: FloatArray, horizontal: FloatArray, vertical: FloatArray
+                      ) -> NDArray[np.bool_]:
+    """
+    Return which samples of a take-off-to-touchdown span are its final descent.
+
+    Those after the last time the flight was within 5 m of its top, descending faster
+    than 0.2 m/s at under 1 m/s horizontally.
+    """
+    top = float(np.nanmax(height))
+    final = np.arange(height.size) >= int(np.flatnonzero(height > top - 5.0)[-1])
+    return np.asarray(final & (horizontal < 1.0) & (vertical < -0.2), dtype=np.bool_)
+
+
 def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = math.nan
                       ) -> FlightKinematics:
     """Return the statistics of one flight (see the module's rules)."""
@@ -147,11 +160,7 @@ def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = ma
     climb = float(np.median(v[climbing])) if np.count_nonzero(climbing) >= 5 else nan
     vertical_accel = _ramp_rate(np.where(vertical, v, 0.0)[:top_index + 1],
                                 t[:top_index + 1], climb)
-    # The final descent: from the last time the flight was near its top.
-    near_top = np.flatnonzero(z > top - 5.0)
-    final = np.zeros(len(span), dtype=bool)
-    final[near_top[-1]:] = True
-    descending = final & vertical & (v < -0.2)
+    descending = _final_descending(z, h, v)
     descent = land = slow = nan
     if np.count_nonzero(descending) >= 10:
         fast_rows = descending & (z > 30.0)
@@ -235,37 +244,23 @@ def error_model(planned_j: Sequence[float], measured_j: Sequence[float]
             'flights': int(errors.size)}
 
 
-def final_descent(samples: AlignedFlight) -> Optional[int]:
-    """
-    Return the index where the final descent starts (in the take-off-to-touchdown span).
-
-    The first sample descending faster than 0.2 m/s, at under 1 m/s horizontally, after
-    the last time the flight was within 5 m of its top; None without one.
-    """
-    span = np.flatnonzero(touchdown_span(samples))
-    if span.size < 10:
-        return None
-    z = samples.height_m[span]
-    if not np.any(np.isfinite(z)):
-        return None
-    top = float(np.nanmax(z))
-    last_top = int(np.flatnonzero(z > top - 5.0)[-1])
-    rows = np.flatnonzero((samples.vertical_speed_mps[span] < -0.2)
-                          & (samples.horizontal_speed_mps[span] < 1.0)
-                          & (np.arange(span.size) >= last_top))
-    return int(span[rows[0]]) if rows.size else None
-
-
 def descent_energies(samples: AlignedFlight) -> Tuple[float, float]:
     """
     Return (height at its start, measured energy) of the final descent, to touchdown.
 
-    NaN for both without a final descent.
+    The final descent is the first sample, after the last time the flight was within 5 m
+    of its top, descending faster than 0.2 m/s at under 1 m/s horizontally, on to the end
+    of the take-off-to-touchdown span; NaN for both without one.
     """
-    start = final_descent(samples)
-    if start is None:
+    span = np.flatnonzero(touchdown_span(samples))
+    if span.size < 10 or not np.any(np.isfinite(samples.height_m[span])):
         return math.nan, math.nan
-    end = int(np.flatnonzero(touchdown_span(samples))[-1])
+    rows = np.flatnonzero(_final_descending(samples.height_m[span],
+                                            samples.horizontal_speed_mps[span],
+                                            samples.vertical_speed_mps[span]))
+    if not rows.size:
+        return math.nan, math.nan
+    start, end = int(span[rows[0]]), int(span[-1])
     energy = cumulative_integral(samples.stamp_s[start:end + 1],
                                  samples.measured_power_w[start:end + 1])[-1]
     return float(samples.height_m[start]), float(energy)
