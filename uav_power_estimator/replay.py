@@ -1,5 +1,7 @@
 """
-Replay a recorded flight through the node's estimator: CSV and an optional output bag.
+Replay a recorded flight (a bag, a ULog or a DataFlash log) through the node's estimator.
+
+It writes a CSV and an optional output bag.
 
 The same :class:`.core.estimator.Estimator` the live node runs is fed the same stamped
 samples, in log order, with the log time as arrival time. So a bag replayed gives the
@@ -11,10 +13,11 @@ import dataclasses
 from dataclasses import dataclass, field
 import math
 from pathlib import Path
-from typing import Any, Callable, Dict, IO, Optional, Tuple, Union
+from typing import Any, Callable, Dict, IO, List, Optional, Tuple, Union
 
 from rosbags.highlevel import AnyReader
 
+from .bags.flight_data import check_no_topics
 from .bags.progress import progress_bar
 from .bags.reader import (
     feed_samples, find_topics, guarded_messages, iter_records, jazzy_typestore, open_bag,
@@ -22,12 +25,16 @@ from .bags.reader import (
 from .bags.writer import BagWriter, diagnostic_array, float64, open_bag_writer
 from .core.airborne import in_the_air
 from .core.atomic import atomic_output
-from .core.config import ModelConfig
+from .core.config import ModelConfig, with_conventions
 from .core.diagnostics import DIAGNOSTIC_LEVELS
 from .core.estimator import Estimator
 from .core.mission.plan import Mission
 from .core.samples import BatterySample, VelocitySample, VelocityUpdate
+from .logs import is_flight_log, read_log
+from .logs.bag_export import sample_message
+from .logs.flight_log import KINDS
 from .messages import Sample
+from .px4_samples import SAMPLE_CONVENTIONS
 
 #: CSV columns of ``uav-power replay``, in order.
 REPLAY_COLUMNS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps',
@@ -62,6 +69,7 @@ class ReplaySummary:
     :ivar predicted_energy_j: integral of predicted power over the same rows.
     :ivar mape_pct: mean |predicted - measured| / measured over the rows in the air, in %.
     :ivar airborne_rows: the rows in the air.
+    :ivar notes: what the reader of a log noticed (an unknown current, say).
     """
 
     rows: int = 0
@@ -72,6 +80,7 @@ class ReplaySummary:
     predicted_energy_j: float = 0.0
     mape_pct: float = math.nan
     airborne_rows: int = 0
+    notes: List[str] = field(default_factory=list)
 
 
 _isfinite = math.isfinite
@@ -97,11 +106,16 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         estimator, and the rows carry :data:`MISSION_COLUMNS`.
     :raises BagError: for unusable bags or topics.
     """
+    period = diagnostics_period_s or 1.0 / config.estimator.diagnostics_rate_hz
+    if is_flight_log(Path(path)):
+        check_no_topics(Path(path), velocity=velocity_topic, battery=battery_topic,
+                        wind=wind_topic)
+        return _replay_log(Path(path), config, csv_path, bag_out=bag_out, storage=storage,
+                           period_s=period, mission=mission)
     summary = ReplaySummary()
     estimator = Estimator(config)
     if mission is not None:
         estimator.set_mission(mission)
-    period = diagnostics_period_s or 1.0 / config.estimator.diagnostics_rate_hz
     with contextlib.ExitStack() as stack:
         reader = stack.enter_context(open_bag(path))
         topics = find_topics(reader, path, velocity_topic=velocity_topic,
@@ -140,6 +154,34 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         state.finish()
     summary.messages = dict(stats.messages)
     summary.undecodable = stats.undecodable
+    summary.rejected = estimator.rejected_counts()
+    return summary
+
+
+def _replay_log(path: Path, config: ModelConfig, csv_path: Union[str, Path], *,
+                bag_out: Optional[Union[str, Path]], storage: str, period_s: float,
+                mission: Optional[Mission]) -> ReplaySummary:
+    """Replay a ULog or DataFlash log as :func:`replay_bag` replays a bag."""
+    log = read_log(path)
+    summary = ReplaySummary(notes=list(log.notes))
+    estimator = Estimator(with_conventions(config, SAMPLE_CONVENTIONS))
+    if mission is not None:
+        estimator.set_mission(mission)
+    with contextlib.ExitStack() as stack:
+        stream = stack.enter_context(atomic_output(csv_path, option='--csv'))
+        out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
+               if bag_out is not None else None)
+        stream.write(','.join(REPLAY_COLUMNS + (MISSION_COLUMNS if mission else ())) + '\n')
+        state = _ReplayState(estimator, stream, out, summary, period_s,
+                             mission=mission is not None)
+        # The position is fed to a mission; an output bag carries every input.
+        kinds = KINDS if mission is not None or out is not None else ('velocity', 'battery')
+        for kind, sample in log.stream(kinds):
+            if out is not None:
+                out.write(*sample_message(kind, sample))
+            state.feed(kind, sample)
+        state.finish()
+    summary.messages = log.messages()
     summary.rejected = estimator.rejected_counts()
     return summary
 
@@ -184,7 +226,8 @@ class _ReplayState:
     def feed(self, kind: str, sample: Sample) -> None:
         if self.out is not None:
             self._diagnostics_until(sample.received_s)
-        self.handlers[kind](sample)
+        if self.mission or kind in ('velocity', 'battery', 'wind'):
+            self.handlers[kind](sample)
 
     def _velocity(self, sample: VelocitySample) -> None:
         update = self.estimator.add_velocity(sample)

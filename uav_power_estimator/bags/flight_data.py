@@ -1,5 +1,5 @@
 """
-Turn a recorded flight into aligned samples for fitting, through the node's estimator.
+Turn a recorded flight (a bag, a ULog or a DataFlash log) into aligned samples for fitting.
 
 And read the power estimate the node's endurance used, per battery message.
 """
@@ -15,10 +15,13 @@ import numpy as np
 
 from .progress import progress_bar
 from .reader import bag_payload_kg, feed_samples, find_topics, iter_samples, open_bag, ReadStats
-from ..core.config import apply_overrides, config_from_mapping, ModelConfig
+from ..core.config import apply_overrides, config_from_mapping, ModelConfig, with_conventions
 from ..core.dataset import align, AlignedFlight
 from ..core.estimator import Estimator
 from ..core.samples import BatterySample, PoseSample, VelocitySample, WindSample
+from ..logs import is_flight_log, LogError, read_log
+from ..messages import Sample
+from ..px4_samples import SAMPLE_CONVENTIONS
 
 
 @dataclass(frozen=True)
@@ -60,17 +63,22 @@ def read_flight(path: Union[str, Path], config: ModelConfig, *,
                 pose_topic: Optional[str] = None, wind_topic: Optional[str] = None
                 ) -> FlightData:
     """
-    Read a bag and align it; frames, signs and unknown values as the node handles them.
+    Read a flight and align it; frames, signs and unknown values as the node handles them.
 
-    The velocity is the one the model sees (air-relative with ``use_wind``).
+    The velocity is the one the model sees (air-relative with ``use_wind``). A ULog or
+    DataFlash log (told by content) is read by :func:`..logs.read_log`; its own
+    air/ground state then leaves out the samples on the ground.
 
     :raises BagError: for unusable bags or topics.
+    :raises LogError: for unusable logs, a log without measured current, or topic
+        options given with a log.
     """
+    if is_flight_log(Path(path)):
+        check_no_topics(Path(path), velocity=velocity_topic, battery=battery_topic,
+                        pose=pose_topic, wind=wind_topic)
+        return _read_log_flight(Path(path), config)
     estimator = Estimator(config, predict=False)
-    # Compact float arrays (8 bytes a value): a 10-hour bag at 50 Hz holds 43 MB of velocity.
-    velocity = (array('d'), array('d'), array('d'))
-    battery = (array('d'), array('d'))
-    pose = (array('d'), array('d'))
+    collect = _Collector(estimator)
     stats = ReadStats({})
     with open_bag(path) as reader:
         topics = find_topics(reader, path, velocity_topic=velocity_topic,
@@ -81,34 +89,83 @@ def read_flight(path: Union[str, Path], config: ModelConfig, *,
             for _kind, sample in iter_samples(reader, topics, path, stats=stats):
                 if bar is not None:
                     bar.update(1)
-                if isinstance(sample, VelocitySample):
-                    moved = estimator.add_velocity(sample)
-                    if moved is not None:
-                        velocity[0].append(sample.stamp_s)
-                        velocity[1].append(moved.air_horizontal_speed_mps)
-                        velocity[2].append(moved.air_vertical_speed_mps)
-                elif isinstance(sample, BatterySample):
-                    measured = estimator.add_battery(sample)
-                    if measured is not None:
-                        battery[0].append(sample.stamp_s)
-                        battery[1].append(measured.measured_power_w)
-                elif isinstance(sample, WindSample):
-                    estimator.add_wind(sample)
-                elif isinstance(sample, PoseSample) and math.isfinite(sample.z) and \
-                        math.isfinite(sample.stamp_s):
-                    pose[0].append(sample.stamp_s)
-                    pose[1].append(sample.z)
+                collect(sample)
         finally:
             if bar is not None:
                 bar.close()
-    has_pose = len(pose[0]) > 0
-    samples = align(np.asarray(velocity[0]), np.asarray(velocity[1]), np.asarray(velocity[2]),
-                    np.asarray(battery[0]), np.asarray(battery[1]),
-                    weight_n=config.airframe.weight_n,
-                    pose_stamp_s=np.asarray(pose[0]) if has_pose else None,
-                    pose_z_m=np.asarray(pose[1]) if has_pose else None)
-    return FlightData(Path(path), samples, estimator.rejected_counts(), dict(stats.messages),
-                      has_pose)
+    return collect.flight(Path(path), config, dict(stats.messages))
+
+
+def check_no_topics(path: Path, **topics: Optional[str]) -> None:
+    """
+    Refuse topic options for a log, which has no topics to choose.
+
+    :raises LogError: naming the first option given.
+    """
+    for kind, topic in topics.items():
+        if topic is not None:
+            raise LogError(f'{path}: --{kind}-topic {topic}: a flight log has no topics to '
+                           'choose (the option is for bags)')
+
+
+def _read_log_flight(path: Path, config: ModelConfig) -> FlightData:
+    """Read a ULog or DataFlash log as :func:`read_flight` reads a bag."""
+    log = read_log(path)
+    if not log.current_known():
+        raise LogError(f'{path}: {log.notes[-1]}; a fit needs it')
+    collect = _Collector(Estimator(with_conventions(config, SAMPLE_CONVENTIONS),
+                                   predict=False))
+    for _kind, sample in log.stream(('velocity', 'battery', 'pose')):
+        collect(sample)
+    flight = collect.flight(path, config, log.messages())
+    if log.airborne is None:
+        return flight
+    # The log's own land detector leaves out the ground.
+    return dataclasses.replace(flight, samples=flight.samples.select(
+        log.in_the_air(flight.samples.stamp_s)))
+
+
+class _Collector:
+    """Feeds samples to an estimator and keeps what it accepted, in compact arrays."""
+
+    def __init__(self, estimator: Estimator) -> None:
+        self.estimator = estimator
+        # 8 bytes a value: a 10-hour flight at 50 Hz holds 43 MB of velocity.
+        self.velocity = (array('d'), array('d'), array('d'))
+        self.battery = (array('d'), array('d'))
+        self.pose = (array('d'), array('d'))
+
+    def __call__(self, sample: Sample) -> None:
+        estimator = self.estimator
+        if isinstance(sample, VelocitySample):
+            moved = estimator.add_velocity(sample)
+            if moved is not None:
+                self.velocity[0].append(sample.stamp_s)
+                self.velocity[1].append(moved.air_horizontal_speed_mps)
+                self.velocity[2].append(moved.air_vertical_speed_mps)
+        elif isinstance(sample, BatterySample):
+            measured = estimator.add_battery(sample)
+            if measured is not None:
+                self.battery[0].append(sample.stamp_s)
+                self.battery[1].append(measured.measured_power_w)
+        elif isinstance(sample, WindSample):
+            estimator.add_wind(sample)
+        elif isinstance(sample, PoseSample) and math.isfinite(sample.z) and \
+                math.isfinite(sample.stamp_s):
+            self.pose[0].append(sample.stamp_s)
+            self.pose[1].append(sample.z)
+
+    def flight(self, path: Path, config: ModelConfig, messages: Dict[str, int]
+               ) -> FlightData:
+        """Return the aligned flight of what was fed."""
+        velocity, battery, pose = self.velocity, self.battery, self.pose
+        has_pose = len(pose[0]) > 0
+        samples = align(np.asarray(velocity[0]), np.asarray(velocity[1]),
+                        np.asarray(velocity[2]), np.asarray(battery[0]), np.asarray(battery[1]),
+                        weight_n=config.airframe.weight_n,
+                        pose_stamp_s=np.asarray(pose[0]) if has_pose else None,
+                        pose_z_m=np.asarray(pose[1]) if has_pose else None)
+        return FlightData(path, samples, self.estimator.rejected_counts(), messages, has_pose)
 
 
 @dataclass(frozen=True)
@@ -131,8 +188,10 @@ def read_endurance(path: Union[str, Path], config: ModelConfig) -> EnduranceTrac
     Feed a bag to the estimator as ``uav-power replay`` does and trace its power estimate.
 
     :raises BagError: for unusable bags or topics.
+    :raises LogError: for unusable logs.
     """
-    estimator = Estimator(config)
+    log = read_log(path) if is_flight_log(Path(path)) else None
+    estimator = Estimator(with_conventions(config, SAMPLE_CONVENTIONS) if log else config)
     rows = (array('d'), array('d'), array('d'))
 
     def battery(sample: BatterySample) -> None:
@@ -141,6 +200,13 @@ def read_endurance(path: Union[str, Path], config: ModelConfig) -> EnduranceTrac
                                          estimator.power_estimate_w())):
                 row.append(value)
 
+    if log is not None:
+        for kind, sample in log.stream(('velocity', 'battery')):
+            if kind == 'velocity':
+                estimator.add_velocity(sample)  # type: ignore[arg-type]
+            else:
+                battery(sample)  # type: ignore[arg-type]
+        return EnduranceTrace(*(np.asarray(row) for row in rows))
     with open_bag(path) as reader:
         # The estimator does not use the height.
         topics = dataclasses.replace(find_topics(reader, path), pose=None)

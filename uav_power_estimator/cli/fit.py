@@ -26,7 +26,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         description='Fit C1..C5 to forward flight (U), C6..C9 to ascent (V) and descent (W), '
                     'the generic model, Liu 2017 and a constant; write a complete parameter '
                     'file for the node and a report.')
-    parser.add_argument('bags', nargs='+', metavar='BAG', help='one bag per flight')
+    parser.add_argument('bags', nargs='+', metavar='FLIGHT',
+                        help='one bag, ULog (.ulg) or DataFlash log (.bin, .log) per flight, '
+                             'told by content')
     add_params_arguments(parser)
     parser.add_argument('--out', required=True, metavar='FITTED.yaml',
                         help='the fitted parameter file')

@@ -15,11 +15,13 @@ from ..replay import MISSION_COLUMNS, replay_bag, ReplaySummary
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register the ``replay`` subcommand."""
     parser = subparsers.add_parser(
-        'replay', help="replay a bag through the node's estimator",
+        'replay', help="replay a bag or a flight log through the node's estimator",
         description='Feed a recorded flight to the same estimator the power_estimator node '
                     'runs; write one CSV row per battery message and optionally a new bag '
                     'with the input and the output topics.')
-    parser.add_argument('bag', metavar='BAG', help='rosbag2 folder (sqlite3 or mcap) or .bag')
+    parser.add_argument('bag', metavar='FLIGHT',
+                        help='rosbag2 folder (sqlite3 or mcap), ROS 1 .bag, PX4 ULog (.ulg) '
+                             'or ArduPilot DataFlash log (.bin, .log), told by content')
     add_params_arguments(parser)
     parser.add_argument('--csv', required=True, metavar='OUT.csv', help='CSV output')
     parser.add_argument('--bag-out', metavar='OUT_BAG',
@@ -37,7 +39,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power replay``; return the exit code."""
     bag = Path(args.bag)
-    inputs = [('BAG', bag), ('--params', args.params)]
+    inputs = [('FLIGHT', bag), ('--params', args.params)]
     if args.mission:
         inputs.append(('--mission', args.mission))
     check_distinct(inputs, [('--csv', args.csv)], folders=[('--bag-out', args.bag_out)])
@@ -60,6 +62,8 @@ def run(args: argparse.Namespace) -> int:
             read = sum(summary.messages.values())
             raise InputError(f'{bag}: no battery message gave a row ({read} messages read'
                              f'{_reasons(summary)}, {summary.undecodable} undecodable)')
+    for note in summary.notes:
+        print(f'note: {bag}: {note}', file=sys.stderr)
     rejected = sum(summary.rejected.values())
     energy_error = (abs(summary.predicted_energy_j - summary.measured_energy_j)
                     / summary.measured_energy_j * 100.0 if summary.measured_energy_j > 0

@@ -6,6 +6,7 @@ The node, the replay tool and the command line all build their model through
 such as ROS parameters), so that one file means the same everywhere.
 """
 
+import dataclasses
 from dataclasses import dataclass, field
 import difflib
 import math
@@ -335,6 +336,19 @@ def load_config(path: Union[str, Path], overrides: Iterable[str] = ()) -> ModelC
     """
     values = apply_overrides(read_parameter_file(path), overrides)
     return config_from_mapping(values, source=str(path))
+
+
+def with_conventions(config: ModelConfig, conventions: Mapping[str, str]) -> ModelConfig:
+    """
+    Return ``config`` reading its inputs in other conventions.
+
+    :param conventions: ``velocity_frame`` and ``current_sign``: those of the samples an
+        adapter made itself (from PX4 or ArduPilot fields).
+    """
+    values = dict(config.values)
+    values.update(conventions)
+    settings = dataclasses.replace(config.estimator, **conventions)  # type: ignore[arg-type]
+    return dataclasses.replace(config, values=values, estimator=settings)
 
 
 def build_power_model(config: ModelConfig) -> PowerModel:

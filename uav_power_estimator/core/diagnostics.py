@@ -71,6 +71,8 @@ class EstimatorState:
     :ivar rejected: rejected messages by ``topic.reason``.
     :ivar mission_remaining_bound_j: the bound of the energy to finish the mission.
     :ivar mission_progress: the mission segment flown, ``k/n`` ('' without a mission).
+    :ivar reported_time_remaining_s: the flight controller's own time remaining with the
+        last battery message (PX4's), NaN when it gave none.
     """
 
     velocity_received_s: float
@@ -96,6 +98,7 @@ class EstimatorState:
     rejected: Mapping[str, int]
     mission_remaining_bound_j: float = math.nan
     mission_progress: str = ''
+    reported_time_remaining_s: float = math.nan
 
 
 def fmt(value: float, digits: int = 3) -> str:
@@ -177,6 +180,7 @@ def diagnostic_values(state: EstimatorState) -> Dict[str, str]:
         'time_remaining_s': fmt(battery.time_remaining_s if battery else math.nan, 1),
         'range_remaining_m': fmt(battery.range_remaining_m if battery else math.nan, 1),
         'time_remaining_reason': battery.reason if battery else 'no battery received',
+        'flight_controller_time_remaining_s': fmt(state.reported_time_remaining_s, 1),
         'hover_power_w': fmt(state.hover_power_w, 2),
         'hover_endurance_s': fmt(usable / (state.hover_power_w * ratio), 1),
         'best_endurance_speed_mps': fmt(best.max_endurance_speed_mps, 2),

@@ -107,6 +107,7 @@ class Estimator:
         self._battery_received = NAN
         self._battery_last_rejected = False
         self._last_battery: Optional[BatteryUpdate] = None
+        self._reported_time_remaining_s = NAN
         self.energy = EnergyChain()
         self.ratio = RatioLearner()
         self._history: Deque[Tuple[float, float, float, float, float]] = deque()
@@ -403,6 +404,7 @@ class Estimator:
                                   else sample.stamp_s)
         self._battery_last_rejected = False
         self._counts.accepted['battery'] += 1
+        self._reported_time_remaining_s = sample.reported_time_remaining_s
         if not self._predict:
             return BatteryUpdate(measured, NAN, NAN, 'prediction off')
         latest = self._fresh_velocity(sample.stamp_s)
@@ -491,7 +493,8 @@ class Estimator:
             vertical_variant=self.config.vertical_variant,
             accepted=self.accepted_counts(), rejected=self.rejected_counts(),
             mission_remaining_bound_j=self._mission_state.remaining_bound_j,
-            mission_progress=self.mission_progress)
+            mission_progress=self.mission_progress,
+            reported_time_remaining_s=self._reported_time_remaining_s)
 
     def status(self, now_s: float) -> Status:
         """Return the diagnostics status at ``now_s`` (the consumer's clock, seconds)."""

@@ -90,6 +90,8 @@ class BatterySample(NamedTuple):
     :ivar design_capacity_ah: design capacity of the pack.
     :ivar percentage: state of charge, 0 to 1.
     :ivar received_s: arrival time on the consumer's clock; NaN means the stamp.
+    :ivar reported_time_remaining_s: the flight controller's own estimate of the time
+        left (PX4's BatteryStatus.time_remaining_s), NaN when it gives none.
     """
 
     stamp_s: float
@@ -100,6 +102,7 @@ class BatterySample(NamedTuple):
     design_capacity_ah: float = NAN
     percentage: float = NAN
     received_s: float = NAN
+    reported_time_remaining_s: float = NAN
 
 
 class VelocityUpdate(NamedTuple):
