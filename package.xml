@@ -23,7 +23,8 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <!-- rosbags (bag reading and writing without rosbag2) has no rosdep key:
-       on a stock install, pip install rosbags (see README, Installing). -->
+       on a stock install, pip install rosbags (see README, Installing). pyulog and
+       pymavlink (ULog and DataFlash logs) likewise: pip install pyulog pymavlink. -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

@@ -19,6 +19,11 @@ EXTRAS = {
         'PyYAML>=6',
         'tqdm>=4.60',
     ],
+    # Flight controller logs: PX4 ULog and ArduPilot DataFlash.
+    'logs': [
+        'pyulog>=1.0',
+        'pymavlink>=2.4.40',
+    ],
     'dev': [
         'pytest>=7',
         'hypothesis>=6',
@@ -46,6 +51,7 @@ setup(
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
         ('share/' + PACKAGE + '/data/sample', ['data/sample/README.md']),
+        ('share/' + PACKAGE + '/data/logs', glob('data/logs/*')),
     ] + [('share/' + PACKAGE + '/' + folder, glob(folder + '/*'))
          for folder in sorted(glob('data/sample/flight_*'))],
     install_requires=['setuptools'],

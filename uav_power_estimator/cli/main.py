@@ -4,7 +4,7 @@ import signal
 import sys
 from typing import List, Optional
 
-from . import curve, demo, fit, import_cmu, plan, play, replay, study
+from . import curve, demo, fit, import_cmu, import_log, plan, play, replay, study
 from .common import OneLineParser, report_error
 from ..core.errors import UavPowerError
 
@@ -23,6 +23,7 @@ def build_parser() -> OneLineParser:
     plan.add_parser(subparsers)
     play.add_parser(subparsers)
     import_cmu.add_parser(subparsers)
+    import_log.add_parser(subparsers)
     demo.add_parser(subparsers)
     return parser
 
