@@ -71,8 +71,10 @@ def read_dataflash(path: Path, binary: bool) -> FlightLog:
             reader = (DFReader.DFReader_binary(str(path)) if binary
                       else DFReader.DFReader_text(str(path)))
     except Exception as error:  # noqa: B902  (DFReader raises anything on old or damaged logs)
+        hint = (' (an older DataFlash variant: a message lacks a field pymavlink expects, '
+                'such as the GPS week)' if isinstance(error, TypeError) else '')
         raise LogError(f'{path}: DFReader cannot open this DataFlash log: '
-                       f'{one_line(error)}') from None
+                       f'{one_line(error)}{hint}') from None
     try:
         with _quiet():
             tables = (_indexed_tables(reader) if binary else None) or _looped_tables(reader)
