@@ -8,8 +8,8 @@ Writers of synthetic flight logs, for the edge cases no real file has.
 - :func:`write_dataflash_text`: the text form of the same (``FMT, ...`` lines).
 """
 
-import struct
 from pathlib import Path
+import struct
 from typing import Dict, List, Mapping, Sequence, Tuple
 
 ULOG_MAGIC = b'ULog\x01\x12\x35'
@@ -60,7 +60,8 @@ def write_ulog(path: Path, topics: Sequence[Topic], *, start_us: int = 1_000_000
 
 #: DataFlash format characters used here, with their struct character.
 _DF_TYPES = {'Q': 'Q', 'I': 'I', 'f': 'f', 'B': 'B', 'h': 'h', 'H': 'H', 'i': 'i',
-             'c': 'h', 'C': 'H', 'e': 'i', 'E': 'I', 'L': 'i', 'd': 'd', 'Z': '64s', 'N': '16s', 'n': '4s'}
+             'c': 'h', 'C': 'H', 'e': 'i', 'E': 'I', 'L': 'i', 'd': 'd', 'Z': '64s',
+             'N': '16s', 'n': '4s'}
 #: Multipliers DataFlash applies to its scaled format characters.
 _DF_SCALE = {'c': 100.0, 'C': 100.0, 'e': 100.0, 'E': 100.0, 'L': 1e7}
 

@@ -42,6 +42,11 @@ BATTERY = [('uint64_t', 'timestamp'), ('bool', 'connected'), ('float', 'voltage_
 LAND = [('uint64_t', 'timestamp'), ('bool', 'landed')]
 
 
+def fields(**values):
+    """Return one logged row: field values by name."""
+    return values
+
+
 def px4_flight(path: Path, *, seconds: int = 120, current_a: float = 20.0,
                with_battery: bool = True, valid: bool = True) -> Path:
     """
@@ -50,18 +55,19 @@ def px4_flight(path: Path, *, seconds: int = 120, current_a: float = 20.0,
     Velocity at 50 Hz, battery at 1 Hz (16 V), land detector at each change.
     """
     start = 1_000_000
-    local = [dict(timestamp=start + i * 20_000, xy_valid=True, z_valid=True,
-                  v_xy_valid=valid, v_z_valid=valid, x=5.0 * max(0, i - 250) * 0.02,
-                  y=0.0, z=-10.0 if 250 <= i < seconds * 50 - 250 else 0.0,
-                  vx=5.0 if 250 <= i < seconds * 50 - 250 else 0.0, vy=0.0, vz=0.0)
+    local = [fields(timestamp=start + i * 20_000, xy_valid=True, z_valid=True,
+                    v_xy_valid=valid, v_z_valid=valid, x=5.0 * max(0, i - 250) * 0.02,
+                    y=0.0, z=-10.0 if 250 <= i < seconds * 50 - 250 else 0.0,
+                    vx=5.0 if 250 <= i < seconds * 50 - 250 else 0.0, vy=0.0, vz=0.0)
              for i in range(seconds * 50)]
-    battery = [dict(timestamp=start + i * 1_000_000, connected=True, voltage_v=16.0,
-                    current_a=current_a if 5 <= i < seconds - 5 else 1.0,
-                    discharged_mah=10.0 * i, remaining=1.0 - 0.005 * i,
-                    time_remaining_s=900.0 - i, capacity=5000)
+    battery = [fields(timestamp=start + i * 1_000_000, connected=True, voltage_v=16.0,
+                      current_a=current_a if 5 <= i < seconds - 5 else 1.0,
+                      discharged_mah=10.0 * i, remaining=1.0 - 0.005 * i,
+                      time_remaining_s=900.0 - i, capacity=5000)
                for i in range(seconds)]
-    land = [dict(timestamp=start, landed=True), dict(timestamp=start + 5_000_000, landed=False),
-            dict(timestamp=start + (seconds - 5) * 1_000_000, landed=True)]
+    land = [fields(timestamp=start, landed=True),
+            fields(timestamp=start + 5_000_000, landed=False),
+            fields(timestamp=start + (seconds - 5) * 1_000_000, landed=True)]
     topics = [('vehicle_local_position', LOCAL, local), ('vehicle_land_detected', LAND, land)]
     if with_battery:
         topics.append(('battery_status', BATTERY, battery))
@@ -100,12 +106,12 @@ def test_ulog_unknown_current_is_never_minus_one_amp(tmp_path, m100):
     path = px4_flight(tmp_path / 'f.ulg', current_a=-1.0)
     # The ground samples are 1 A: make every sample unknown.
     path = write_ulog(tmp_path / 'unknown.ulg', [
-        ('battery_status', BATTERY, [dict(timestamp=1_000_000 + i * 1_000_000, connected=True,
-                                          voltage_v=16.0, current_a=-1.0,
-                                          discharged_mah=-1.0, remaining=-1.0,
-                                          time_remaining_s=math.nan, capacity=0)
+        ('battery_status', BATTERY, [fields(timestamp=1_000_000 + i * 1_000_000, connected=True,
+                                            voltage_v=16.0, current_a=-1.0,
+                                            discharged_mah=-1.0, remaining=-1.0,
+                                            time_remaining_s=math.nan, capacity=0)
                                      for i in range(60)]),
-        ('vehicle_local_position', LOCAL, [dict(
+        ('vehicle_local_position', LOCAL, [fields(
             timestamp=1_000_000 + i * 20_000, xy_valid=True, z_valid=True, v_xy_valid=True,
             v_z_valid=True, x=0.0, y=0.0, z=-5.0, vx=1.0, vy=0.0, vz=0.0)
             for i in range(3000)])])
@@ -213,14 +219,14 @@ DF_TYPES = [
     ('PARM', 64, 'QNf', ['TimeUS', 'Name', 'Value']),
     ('BAT', 65, 'QBfffB', ['TimeUS', 'Inst', 'Volt', 'Curr', 'CurrTot', 'RemPct']),
     ('XKF1', 66, 'QBccCfffffff', ['TimeUS', 'C', 'Roll', 'Pitch', 'Yaw', 'VN', 'VE', 'VD',
-                                   'dPD', 'PN', 'PE', 'PD']),
+                                  'dPD', 'PN', 'PE', 'PD']),
     ('EV', 67, 'QB', ['TimeUS', 'Id']),
     ('MSG', 68, 'QZ', ['TimeUS', 'Message']),
 ]
 
 
 def copter_rows(seconds: int = 90):
-    """A copter flight: armed at 2 s, flying east at 6 m/s 3..87 s, 15 m up, 2 cores."""
+    """Return a copter flight: armed at 2 s, east at 6 m/s 3..87 s, 15 m up, 2 cores."""
     rows = [('MSG', [0, 'ArduCopter V4.5.7 (2a3dc4b7)']), ('PARM', [0, 'BATT_CAPACITY', 5200.0])]
     for i in range(seconds * 10):
         t = i * 100_000 + 1
@@ -231,8 +237,9 @@ def copter_rows(seconds: int = 90):
         if i % 10 == 5:
             rows.append(('BAT', [t + 1, 0, 15.0, 30.0 if flying else 2.0, 8.0 * i,
                                  100 - i // 10]))
+    end = seconds * 10
     rows += [('EV', [20 * 100_000, 10]), ('EV', [29 * 100_000, 28]),
-             ('EV', [(seconds * 10 - 29) * 100_000, 18]), ('EV', [(seconds * 10 - 5) * 100_000, 11])]
+             ('EV', [(end - 29) * 100_000, 18]), ('EV', [(end - 5) * 100_000, 11])]
     rows.sort(key=lambda row: row[1][0])
     return rows
 
@@ -273,10 +280,10 @@ def test_dataflash_index_decoding_equals_dfreader_loop(tmp_path):
 
 
 def test_dataflash_old_copter_centi_units_and_gps_velocity(tmp_path):
-    """ArduCopter 3.1's layout: CURR in hundredths without a time field, GPS velocity."""
+    """Read ArduCopter 3.1's layout: CURR in hundredths without a time field, GPS velocity."""
     types = [('GPS', 130, 'BIHBcLLeeEefI', ['Status', 'TimeMS', 'Week', 'NSats', 'HDop',
-                                               'Lat', 'Lng', 'RelAlt', 'Alt', 'Spd', 'GCrs',
-                                               'VZ', 'T']),
+                                            'Lat', 'Lng', 'RelAlt', 'Alt', 'Spd', 'GCrs',
+                                            'VZ', 'T']),
              ('CURR', 9, 'hIhhhf', ['ThrOut', 'ThrInt', 'Volt', 'Curr', 'Vcc', 'CurrTot'])]
     rows = []
     for i in range(300):
@@ -301,9 +308,9 @@ def test_dataflash_old_copter_centi_units_and_gps_velocity(tmp_path):
 
 
 def test_dataflash_without_gps_week_fails_in_one_line_or_reads(tmp_path):
-    """ArduCopter 3.0's GPS has no week: pymavlink's GPS clock breaks on it."""
+    """Read ArduCopter 3.0's layout, whose GPS has no week (pymavlink's clock breaks)."""
     types = [('GPS', 130, 'BIBcLLeeEefI', ['Status', 'Time', 'NSats', 'HDop', 'Lat', 'Lng',
-                                             'RelAlt', 'Alt', 'Spd', 'GCrs', 'VZ', 'T']),
+                                           'RelAlt', 'Alt', 'Spd', 'GCrs', 'VZ', 'T']),
              ('CURR', 9, 'hIhhhf', ['ThrOut', 'ThrInt', 'Volt', 'Curr', 'Vcc', 'CurrTot'])]
     rows = []
     for i in range(100):
