@@ -29,7 +29,7 @@ def _run(cmd, *args):
 
 @pytest.fixture(scope='module')
 def dataflash_flight(tmp_path_factory):
-    """The synthetic flight of the bag tests, logged as ArduCopter would log it."""
+    """Return the synthetic flight of the bag tests, logged as ArduCopter would log it."""
     truth = load_config(TABLE1, [OVERRIDE])
     rows = [('MSG', [0, 'ArduCopter V4.5.7'])]
     start = 1_700_000_000.0

@@ -32,14 +32,17 @@ from sensor_msgs.msg import BatteryState, NavSatFix
 from std_msgs.msg import Float64
 
 from . import ros_args
-from .core.config import config_from_mapping, ModelConfig, NODE_NAME
+from .core.config import config_from_mapping, ModelConfig, NODE_NAME, with_conventions
 from .core.diagnostics import DIAGNOSTIC_LEVELS
 from .core.errors import InputError, ParameterError
 from .core.estimator import Estimator
 from .core.mission.plan import path_mission, read_mission
 from .core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
+from .core.samples import BatterySample, VelocitySample
 from .messages import (
     battery_sample, geo_sample, path_points, pose_sample, velocity_sample, wind_sample)
+from .px4_inputs import Px4Inputs
+from .px4_samples import SAMPLE_CONVENTIONS
 
 
 _TYPES = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
@@ -87,26 +90,6 @@ class PowerEstimatorNode(Node):
         self.add_on_set_parameters_callback(self._validate_update)
         self.add_post_set_parameters_callback(self._apply_update)
 
-        reliability = (ReliabilityPolicy.RELIABLE
-                       if config.estimator.sensor_qos_reliability == 'reliable'
-                       else ReliabilityPolicy.BEST_EFFORT)
-        self._sensor_qos = QoSProfile(
-            history=qos_profile_sensor_data.history, depth=qos_profile_sensor_data.depth,
-            reliability=reliability, durability=qos_profile_sensor_data.durability)
-        self.create_subscription(TwistStamped, 'velocity', self._on_velocity,
-                                 self._sensor_qos)
-        self.create_subscription(BatteryState, 'battery', self._on_battery, self._sensor_qos)
-        self._wind_subscription: Optional[Subscription] = None
-        self._ensure_wind_subscription(config)
-        self.create_subscription(PoseStamped, 'pose', self._on_pose, self._sensor_qos)
-        self.create_subscription(NavSatFix, 'global_position', self._on_global,
-                                 self._sensor_qos)
-        # A mission manager publishes the remaining path once per change: latched.
-        self.create_subscription(PathMsg, 'mission/path', self._on_path, QoSProfile(
-            depth=1, reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL))
-        self._plan_file = ''
-        self._load_plan(config.mission.plan_file)
         self._predicted_pub = self.create_publisher(Float64, 'power/predicted', 10)
         self._measured_pub = self.create_publisher(Float64, 'power/measured', 10)
         self._time_pub = self.create_publisher(Float64, 'endurance/time_remaining', 10)
@@ -114,6 +97,39 @@ class PowerEstimatorNode(Node):
         self._mission_pub = self.create_publisher(Float64, 'mission/energy_remaining', 10)
         self._return_pub = self.create_publisher(Float64, 'endurance/return_energy', 10)
         self._margin_pub = self.create_publisher(Float64, 'endurance/return_margin', 10)
+        reliability = (ReliabilityPolicy.RELIABLE
+                       if config.estimator.sensor_qos_reliability == 'reliable'
+                       else ReliabilityPolicy.BEST_EFFORT)
+        self._sensor_qos = QoSProfile(
+            history=qos_profile_sensor_data.history, depth=qos_profile_sensor_data.depth,
+            reliability=reliability, durability=qos_profile_sensor_data.durability)
+        self._px4: Optional[Px4Inputs] = None
+        if config.estimator.input_profile == 'px4':
+            # PX4's uXRCE-DDS bridge publishes best effort, transient local.
+            self._px4 = Px4Inputs(
+                self, QoSProfile(depth=5, reliability=reliability,
+                                 durability=DurabilityPolicy.TRANSIENT_LOCAL),
+                velocity_source=config.estimator.px4_velocity_source,
+                discovery=config.estimator.px4_topic_discovery,
+                on_velocity=self._take_velocity, on_battery=self._take_battery,
+                on_pose=self.estimator.add_pose, on_global=self.estimator.add_global,
+                now_s=self._now_s, guard=self._guard)
+        else:
+            self.create_subscription(TwistStamped, 'velocity', self._on_velocity,
+                                     self._sensor_qos)
+            self.create_subscription(BatteryState, 'battery', self._on_battery,
+                                     self._sensor_qos)
+            self.create_subscription(PoseStamped, 'pose', self._on_pose, self._sensor_qos)
+            self.create_subscription(NavSatFix, 'global_position', self._on_global,
+                                     self._sensor_qos)
+        self._wind_subscription: Optional[Subscription] = None
+        self._ensure_wind_subscription(config)
+        # A mission manager publishes the remaining path once per change: latched.
+        self.create_subscription(PathMsg, 'mission/path', self._on_path, QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self._plan_file = ''
+        self._load_plan(config.mission.plan_file)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._diagnostics_timer = self.create_timer(
             1.0 / config.estimator.diagnostics_rate_hz, self._publish_diagnostics)
@@ -147,6 +163,8 @@ class PowerEstimatorNode(Node):
         values = self._current_values()
         values.update(changes)
         config = config_from_mapping(values, source=f'node {self.get_fully_qualified_name()}')
+        if config.estimator.input_profile == 'px4':  # samples in the conventions px4 makes
+            config = with_conventions(config, SAMPLE_CONVENTIONS)
         if log:  # once per update: when it applies, not when it is only validated
             for warning in config.warnings:
                 self.get_logger().warning(warning)
@@ -216,27 +234,34 @@ class PowerEstimatorNode(Node):
 
     def _on_velocity(self, msg: TwistStamped) -> None:
         try:
-            update = self.estimator.add_velocity(velocity_sample(msg, self._now_s()))
-            if update is not None:
-                self._predicted_pub.publish(Float64(data=update.predicted_power_w))
+            self._take_velocity(velocity_sample(msg, self._now_s()))
         except Exception as error:  # noqa: B902  (a callback never raises)
             self._guard('velocity callback', error)
 
+    def _take_velocity(self, sample: VelocitySample) -> None:
+        """Feed a velocity sample (of either profile) and publish the prediction."""
+        update = self.estimator.add_velocity(sample)
+        if update is not None:
+            self._predicted_pub.publish(Float64(data=update.predicted_power_w))
+
     def _on_battery(self, msg: BatteryState) -> None:
         try:
-            update = self.estimator.add_battery(battery_sample(msg, self._now_s()))
-            if update is None:
-                return
-            self._measured_pub.publish(Float64(data=update.measured_power_w))
-            self._time_pub.publish(Float64(data=update.time_remaining_s))
-            self._range_pub.publish(Float64(data=update.range_remaining_m))
-            self._mission_pub.publish(Float64(
-                data=update.mission_energy_remaining_j / 3600.0))
-            self._return_pub.publish(Float64(data=update.return_energy_j / 3600.0))
-            self._margin_pub.publish(Float64(data=update.return_margin_j / 3600.0))
-            self._log_new_warnings()
+            self._take_battery(battery_sample(msg, self._now_s()))
         except Exception as error:  # noqa: B902
             self._guard('battery callback', error)
+
+    def _take_battery(self, sample: BatterySample) -> None:
+        """Feed a battery sample (of either profile) and publish what it gives."""
+        update = self.estimator.add_battery(sample)
+        if update is None:
+            return
+        self._measured_pub.publish(Float64(data=update.measured_power_w))
+        self._time_pub.publish(Float64(data=update.time_remaining_s))
+        self._range_pub.publish(Float64(data=update.range_remaining_m))
+        self._mission_pub.publish(Float64(data=update.mission_energy_remaining_j / 3600.0))
+        self._return_pub.publish(Float64(data=update.return_energy_j / 3600.0))
+        self._margin_pub.publish(Float64(data=update.return_margin_j / 3600.0))
+        self._log_new_warnings()
 
     def _on_wind(self, msg: Vector3Stamped) -> None:
         try:
@@ -281,6 +306,9 @@ class PowerEstimatorNode(Node):
         status = self.estimator.status(self._now_s())
         values = dict(status.values)
         values['internal_errors'] = str(self._internal_errors)
+        values['input_profile'] = 'px4' if self._px4 is not None else 'standard'
+        if self._px4 is not None:
+            values['px4_topics'] = ', '.join(sorted(self._px4.subscribed))
         level, message = status.level, status.message
         if self._internal_errors and level in ('OK', 'WARN'):
             level, message = 'ERROR', f'{self._internal_errors} internal errors; {message}'

@@ -14,10 +14,11 @@ Field names and meanings: PX4-Autopilot ``msg/versioned/BatteryStatus.msg``,
 """
 
 import math
-from typing import Any, Dict, Sequence
+from typing import Any, Dict, Optional, Sequence
 
 import numpy as np
 
+from .core.geodesy import Geodetic, geodetic_from_enu
 from .core.samples import BatterySample, GeoSample, PoseSample, VelocitySample
 
 NAN = math.nan
@@ -147,3 +148,23 @@ def global_sample(timestamp_us: float, latitude_deg: float, longitude_deg: float
     """Convert a VehicleGlobalPosition (or a GPS fix) to a geodetic sample."""
     return GeoSample(seconds(timestamp_us), float(latitude_deg), float(longitude_deg),
                      float(altitude_m), True, received_s)
+
+
+def local_global_sample(timestamp_us: float, x: float, y: float, z: float, xy_valid: bool,
+                        z_valid: bool, xy_global: bool, z_global: bool, ref_lat: float,
+                        ref_lon: float, ref_alt: float, *,
+                        received_s: float = NAN) -> Optional[GeoSample]:
+    """
+    Return the vehicle's geodetic position from VehicleLocalPosition and its reference.
+
+    PX4's local frame has a geodetic origin (``ref_lat``, ``ref_lon``, ``ref_alt``) once
+    ``xy_global`` holds; the position then maps onto WGS 84 (None before, or while the
+    position is invalid). A mission's home is placed with it.
+    """
+    if not (xy_global and xy_valid):
+        return None
+    up = -float(z) if z_valid else 0.0
+    home = Geodetic(float(ref_lat), float(ref_lon), float(ref_alt) if z_global else 0.0)
+    fix = geodetic_from_enu(float(y), float(x), up, home)
+    return GeoSample(seconds(timestamp_us), fix.latitude_deg, fix.longitude_deg,
+                     fix.altitude_m, True, received_s)

@@ -4,7 +4,8 @@ import signal
 import sys
 from typing import List, Optional
 
-from . import curve, demo, fit, import_cmu, import_log, plan, play, replay, study
+from . import (
+    build_px4_msgs, curve, demo, fit, import_cmu, import_log, plan, play, replay, study)
 from .common import OneLineParser, report_error
 from ..core.errors import UavPowerError
 
@@ -25,6 +26,7 @@ def build_parser() -> OneLineParser:
     import_cmu.add_parser(subparsers)
     import_log.add_parser(subparsers)
     demo.add_parser(subparsers)
+    build_px4_msgs.add_parser(subparsers)
     return parser
 
 

@@ -258,6 +258,22 @@ ESTIMATOR_PARAMETERS: Sequence[ParameterSpec] = (
           'QoS reliability of the velocity, battery and wind subscriptions (depth 5, '
           'qos_profile_sensor_data otherwise); node only, read at start-up',
           choices=('best_effort', 'reliable'), read_only=True, setting='sensor_qos_reliability'),
+    _spec('input_profile', str, 'standard', '',
+          'what the node listens to: standard (velocity, battery, pose as TwistStamped, '
+          'BatteryState, PoseStamped: mavros, ArduPilot DDS) or px4 (px4_msgs over '
+          'uXRCE-DDS: fmu/out/vehicle_local_position, fmu/out/battery_status, NED, '
+          'microsecond stamps); node only, read at start-up',
+          choices=('standard', 'px4'), read_only=True, setting='input_profile'),
+    _spec('px4.velocity_source', str, 'local_position', '',
+          'px4 profile: the velocity input, fmu/out/vehicle_local_position (local_position) '
+          'or fmu/out/vehicle_odometry (odometry); read at start-up',
+          choices=('local_position', 'odometry'), read_only=True,
+          setting='px4_velocity_source'),
+    _spec('px4.topic_discovery', bool, True, '',
+          'px4 profile: also subscribe to the versioned names of the inputs that appear in '
+          'the graph (fmu/out/battery_status_v1 and so on, PX4 v1.16 on); false listens to '
+          'the names as given (remap them); read at start-up',
+          read_only=True, setting='px4_topic_discovery'),
     _spec('battery.energy_wh', float, 0.0, 'Wh',
           'energy of the full battery; used with percentage when the message has no '
           'capacity, and for counting when it has neither charge nor percentage '

@@ -15,6 +15,9 @@ class EstimatorSettings:
     :ivar current_sign: ``auto``, ``ros`` or ``positive_discharge``.
     :ivar use_wind: subtract the wind estimate from the velocity.
     :ivar sensor_qos_reliability: ``best_effort`` or ``reliable`` (node only).
+    :ivar input_profile: ``standard`` or ``px4`` (node only).
+    :ivar px4_velocity_source: ``local_position`` or ``odometry`` (px4 profile).
+    :ivar px4_topic_discovery: subscribe to versioned PX4 topic names found (px4 profile).
     :ivar battery_energy_wh: full battery energy, 0 when unknown.
     :ivar battery_nominal_voltage_v: nominal voltage, 0 to use the measured one.
     :ivar reserve_fraction: fraction of the full energy kept in reserve.
@@ -39,6 +42,9 @@ class EstimatorSettings:
     current_sign: str = default_of('current_sign')
     use_wind: bool = default_of('use_wind')
     sensor_qos_reliability: str = default_of('sensor_qos_reliability')
+    input_profile: str = default_of('input_profile')
+    px4_velocity_source: str = default_of('px4.velocity_source')
+    px4_topic_discovery: bool = default_of('px4.topic_discovery')
     battery_energy_wh: float = default_of('battery.energy_wh')
     battery_nominal_voltage_v: float = default_of('battery.nominal_voltage_v')
     reserve_fraction: float = default_of('battery.reserve_fraction')
