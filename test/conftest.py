@@ -182,3 +182,53 @@ def pytest_collection_modifyitems(config, items) -> None:
     for item in items:
         if SLOW_FIXTURES & set(getattr(item, 'fixturenames', ())):
             item.add_marker(pytest.mark.slow)
+
+
+@pytest.fixture(scope='session')
+def px4_workspace() -> Path:
+    """
+    Build the px4_msgs subset once per session with ``uav-power build-px4-msgs``.
+
+    The workspace lives in the temporary folder, named by the subset's content, so that a
+    later session on this machine finds it current (the command then keeps it); a lock
+    serialises suites that run at once. Skips, saying why, without cmake or compilers.
+    """
+    import hashlib
+    from uav_power_estimator.px4_build import missing_tools, SUBSET, SUBSET_FILES
+    missing = missing_tools()
+    if missing:
+        pytest.skip(f'cannot build px4_msgs here: missing {", ".join(missing)}')
+    digest = hashlib.sha256(b''.join((SUBSET / name).read_bytes()
+                                     for name in SUBSET_FILES)).hexdigest()[:12]
+    workspace = Path(tempfile.gettempdir()) / f'uav_power_estimator_px4_msgs_{digest}'
+    script = Path(sys.executable).parent / 'uav-power'
+    with open(f'{workspace}.lock', 'w') as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        done = subprocess.run([str(script), 'build-px4-msgs', str(workspace)],
+                              capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == \
+        f'source {workspace / "install" / "setup.bash"}'
+    return workspace
+
+
+@pytest.fixture(scope='session')
+def px4_msgs(px4_workspace: Path):
+    """
+    Return the built px4_msgs.msg module, importable in this process.
+
+    What sourcing the workspace does is done here by hand: the type-support libraries are
+    loaded first (the dynamic linker read LD_LIBRARY_PATH when this process started).
+    """
+    import ctypes
+    from uav_power_estimator.px4_build import install_prefix, px4_environment
+    prefix = install_prefix(px4_workspace)
+    # Only this process imports it: the environment of the subprocesses stays as it was.
+    sys.path.insert(0, px4_environment(px4_workspace)['PYTHONPATH'].split(os.pathsep)[0])
+    for part in ('generator_c', 'typesupport_fastrtps_c', 'typesupport_introspection_c',
+                 'typesupport_c', 'generator_py', 'typesupport_cpp',
+                 'typesupport_fastrtps_cpp', 'typesupport_introspection_cpp'):
+        ctypes.CDLL(str(prefix / 'lib' / f'libpx4_msgs__rosidl_{part}.so'),
+                    mode=ctypes.RTLD_GLOBAL)
+    from px4_msgs import msg
+    return msg
