@@ -110,12 +110,12 @@ def _cases(bag, table1, tmp):
     link.symlink_to(mcap)
     return {
         'csv is a file of the input bag': (
-            ['replay', bag, '--params', table1, '--csv', mcap], ['--csv', 'BAG']),
+            ['replay', bag, '--params', table1, '--csv', mcap], ['--csv', 'FLIGHT']),
         'csv is the bag metadata': (
             ['replay', bag, '--params', table1, '--csv', bag / 'metadata.yaml'],
-            ['--csv', 'BAG']),
+            ['--csv', 'FLIGHT']),
         'csv is the bag file through a symlink': (
-            ['replay', bag, '--params', table1, '--csv', link], ['--csv', 'BAG']),
+            ['replay', bag, '--params', table1, '--csv', link], ['--csv', 'FLIGHT']),
         'curve csv is the parameter file': (
             ['curve', '--params', table1, '--regime', 'hover', '--csv', table1],
             ['--csv', '--params']),

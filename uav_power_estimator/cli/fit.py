@@ -98,7 +98,7 @@ SELECTION_OPTIONS = {'min_height_m': '--min-height',
 
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power fit``; return the exit code."""
-    inputs = [('--params', args.params)] + [('BAG', bag) for bag in args.bags]
+    inputs = [('--params', args.params)] + [('FLIGHT', bag) for bag in args.bags]
     outputs = [('--out', args.out), ('--report', args.report)]
     if args.plots:
         from ..plots import fit_plot_files

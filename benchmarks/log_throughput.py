@@ -1,0 +1,147 @@
+"""
+Replay speed on flight logs, against the readers' own loops, timed in the same run.
+
+- ULog: ``uav-power replay``'s work (read, estimator, CSV) against pyulog's own full
+  parse of the same file (``pyulog.ULog(path)``). Goal: at most 1.0x.
+- DataFlash: the same against a plain pymavlink loop over the message types the reader
+  uses (``DFReader_binary(path)``, then ``recv_match(type=...)`` to the end). Goal: at
+  most 1.0x. Text logs are measured too.
+
+Files: the shipped ULog, the real logs of ``--logs`` (default ../shared/data/logs) when
+present, and synthetic logs long enough to time (a 20-minute ArduCopter log with IMU at
+400 Hz beside what the reader uses; a 20-minute PX4 ULog). Each figure is the median of
+``--repeat`` runs; the ratios are what to read (the machine is noisy).
+
+    python benchmarks/log_throughput.py [--repeat 5] [--logs DIR]
+"""
+
+import argparse
+from pathlib import Path
+import statistics
+import sys
+import tempfile
+import time
+from typing import Callable, List
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / 'test'))  # the synthetic log writers of the tests
+
+from log_writers import write_dataflash_bin, write_dataflash_text, write_ulog  # noqa: E402
+
+from uav_power_estimator.core.config import load_config  # noqa: E402
+from uav_power_estimator.logs.dataflash import TYPES  # noqa: E402
+from uav_power_estimator.replay import replay_bag  # noqa: E402
+
+
+def median_time(work: Callable[[], object], repeat: int) -> float:
+    """Return the median wall time of ``work`` over ``repeat`` runs, s."""
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        work()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def synthetic_ulog(path: Path, minutes: float) -> Path:
+    """Write a PX4 flight: local position at 50 Hz, battery at 1 Hz, IMU-like at 200 Hz."""
+    local = [('uint64_t', 'timestamp'), ('bool', 'xy_valid'), ('bool', 'z_valid'),
+             ('bool', 'v_xy_valid'), ('bool', 'v_z_valid'), ('float', 'x'), ('float', 'y'),
+             ('float', 'z'), ('float', 'vx'), ('float', 'vy'), ('float', 'vz')]
+    battery = [('uint64_t', 'timestamp'), ('bool', 'connected'), ('float', 'voltage_v'),
+               ('float', 'current_a'), ('float', 'discharged_mah'), ('float', 'remaining'),
+               ('uint16_t', 'capacity')]
+    imu = [('uint64_t', 'timestamp')] + [('float', f'a{i}') for i in range(6)]
+    seconds = int(minutes * 60)
+    return write_ulog(path, [
+        ('vehicle_local_position', local, [
+            {'timestamp': 1_000_000 + i * 20_000, 'xy_valid': True, 'z_valid': True,
+             'v_xy_valid': True, 'v_z_valid': True, 'x': 0.1 * i, 'y': 0.0, 'z': -20.0,
+             'vx': 5.0 + (i % 100) * 0.05, 'vy': 0.0, 'vz': 0.0} for i in range(seconds * 50)]),
+        ('battery_status', battery, [
+            {'timestamp': 1_000_000 + i * 1_000_000, 'connected': True, 'voltage_v': 22.0,
+             'current_a': 20.0, 'discharged_mah': 5.0 * i, 'remaining': 0.9, 'capacity': 10000}
+            for i in range(seconds)]),
+        ('sensor_combined', imu, [
+            dict({'timestamp': 1_000_000 + i * 5_000}, **{f'a{k}': 0.1 * k for k in range(6)})
+            for i in range(seconds * 200)])])
+
+
+DF_TYPES = [
+    ('BAT', 65, 'QBfff', ['TimeUS', 'Inst', 'Volt', 'Curr', 'CurrTot']),
+    ('XKF1', 66, 'QBffffff', ['TimeUS', 'C', 'VN', 'VE', 'VD', 'PN', 'PE', 'PD']),
+    ('IMU', 67, 'Qffffff', ['TimeUS', 'GyrX', 'GyrY', 'GyrZ', 'AccX', 'AccY', 'AccZ']),
+    ('MSG', 68, 'QZ', ['TimeUS', 'Message']),
+]
+
+
+def dataflash_rows(minutes: float) -> List:
+    """Return an ArduCopter flight: XKF1 at 25 Hz (2 cores), BAT at 10 Hz, IMU at 400 Hz."""
+    rows: List = [('MSG', [0, 'ArduCopter V4.5.7'])]
+    for i in range(int(minutes * 60 * 400)):
+        t = 1_000_000 + i * 2_500
+        rows.append(('IMU', [t, 0.0, 0.0, 0.0, 0.0, 0.0, -9.8]))
+        if i % 16 == 0:
+            for core in (0, 1):
+                rows.append(('XKF1', [t + 1, core, 5.0, 1.0, 0.0, 0.0, 0.0, -20.0]))
+        if i % 40 == 0:
+            rows.append(('BAT', [t + 2, 0, 22.0, 25.0, i * 0.01]))
+    return rows
+
+
+def dfreader_loop(path: Path, binary: bool) -> int:
+    """Read the reader's message types with a plain DFReader loop; return the count."""
+    from pymavlink import DFReader
+    reader = DFReader.DFReader_binary(str(path)) if binary else DFReader.DFReader_text(
+        str(path))
+    count = 0
+    while reader.recv_match(type=list(TYPES)) is not None:
+        count += 1
+    return count
+
+
+def main() -> int:
+    """Print the figures; return 0."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--repeat', type=int, default=5)
+    parser.add_argument('--logs', type=Path, default=REPO.parent / 'shared' / 'data' / 'logs')
+    parser.add_argument('--minutes', type=float, default=20.0,
+                        help='length of the synthetic logs (default 20)')
+    args = parser.parse_args()
+    from pyulog import ULog
+    config = load_config(REPO / 'config' / 'dji_matrice100.yaml')
+    work = Path(tempfile.mkdtemp(prefix='log_bench_'))
+    csv = work / 'out.csv'
+    ulogs = [REPO / 'data' / 'logs' / 'px4_6s_quad_esc_status.ulg']
+    ulogs += sorted(p for p in args.logs.glob('*.ulg')
+                    if p.name != ulogs[0].name) if args.logs.is_dir() else []
+    ulogs.append(synthetic_ulog(work / f'synthetic_{args.minutes:g}min.ulg', args.minutes))
+    print(f'ULog: replay (read + estimator + CSV) against pyulog.ULog(path), median of '
+          f'{args.repeat}')
+    print(f'{"file":42s} {"MB":>6s} {"pyulog s":>9s} {"replay s":>9s} {"ratio":>6s}')
+    for path in ulogs:
+        parse = median_time(lambda: ULog(str(path)), args.repeat)
+        replay = median_time(lambda: replay_bag(path, config, csv), args.repeat)
+        print(f'{path.name:42s} {path.stat().st_size / 1e6:6.2f} {parse:9.3f} {replay:9.3f} '
+              f'{replay / parse:6.2f}')
+    rows = dataflash_rows(args.minutes)
+    logs = [(write_dataflash_bin(work / f'synthetic_{args.minutes:g}min.bin', DF_TYPES, rows),
+             True)]
+    small = dataflash_rows(min(args.minutes, 3.0))
+    logs.append((write_dataflash_text(work / 'synthetic_3min.log', DF_TYPES, small), False))
+    real = args.logs / 'arducopter31_quad_cruise.log'
+    if real.is_file():
+        logs.append((real, False))
+    print(f'\nDataFlash: replay against a plain DFReader loop over {",".join(TYPES)}, '
+          f'median of {args.repeat}')
+    print(f'{"file":42s} {"MB":>6s} {"DFReader s":>10s} {"replay s":>9s} {"ratio":>6s}')
+    for path, binary in logs:
+        loop = median_time(lambda: dfreader_loop(path, binary), args.repeat)
+        replay = median_time(lambda: replay_bag(path, config, csv), args.repeat)
+        print(f'{path.name:42s} {path.stat().st_size / 1e6:6.2f} {loop:10.3f} {replay:9.3f} '
+              f'{replay / loop:6.2f}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
