@@ -44,48 +44,75 @@ def median_time(work: Callable[[], object], repeat: int) -> float:
 
 
 def synthetic_ulog(path: Path, minutes: float) -> Path:
-    """Write a PX4 flight: local position at 50 Hz, battery at 1 Hz, IMU-like at 200 Hz."""
+    """
+    Write a PX4 flight logged at the rates of PX4's default logger profile.
+
+    vehicle_local_position every 100 ms, battery_status every 200 ms (the topics read),
+    and beside them vehicle_attitude every 50 ms, vehicle_angular_velocity and
+    vehicle_rates_setpoint every 20 ms, sensor_combined at 100 Hz: 280 messages a second
+    the reader passes over, as a real log has.
+    """
     local = [('uint64_t', 'timestamp'), ('bool', 'xy_valid'), ('bool', 'z_valid'),
              ('bool', 'v_xy_valid'), ('bool', 'v_z_valid'), ('float', 'x'), ('float', 'y'),
              ('float', 'z'), ('float', 'vx'), ('float', 'vy'), ('float', 'vz')]
     battery = [('uint64_t', 'timestamp'), ('bool', 'connected'), ('float', 'voltage_v'),
                ('float', 'current_a'), ('float', 'discharged_mah'), ('float', 'remaining'),
                ('uint16_t', 'capacity')]
-    imu = [('uint64_t', 'timestamp')] + [('float', f'a{i}') for i in range(6)]
+    vector = [('uint64_t', 'timestamp')] + [('float', f'a{i}') for i in range(6)]
     seconds = int(minutes * 60)
+
+    def others(name: str, hz: int):
+        return (name, vector, [
+            dict({'timestamp': 1_000_000 + i * 1_000_000 // hz},
+                 **{f'a{k}': 0.1 * k for k in range(6)}) for i in range(seconds * hz)])
+
     return write_ulog(path, [
         ('vehicle_local_position', local, [
-            {'timestamp': 1_000_000 + i * 20_000, 'xy_valid': True, 'z_valid': True,
-             'v_xy_valid': True, 'v_z_valid': True, 'x': 0.1 * i, 'y': 0.0, 'z': -20.0,
-             'vx': 5.0 + (i % 100) * 0.05, 'vy': 0.0, 'vz': 0.0} for i in range(seconds * 50)]),
+            {'timestamp': 1_000_000 + i * 100_000, 'xy_valid': True, 'z_valid': True,
+             'v_xy_valid': True, 'v_z_valid': True, 'x': 0.5 * i, 'y': 0.0, 'z': -20.0,
+             'vx': 5.0 + (i % 100) * 0.05, 'vy': 0.0, 'vz': 0.0} for i in range(seconds * 10)]),
         ('battery_status', battery, [
-            {'timestamp': 1_000_000 + i * 1_000_000, 'connected': True, 'voltage_v': 22.0,
-             'current_a': 20.0, 'discharged_mah': 5.0 * i, 'remaining': 0.9, 'capacity': 10000}
-            for i in range(seconds)]),
-        ('sensor_combined', imu, [
-            dict({'timestamp': 1_000_000 + i * 5_000}, **{f'a{k}': 0.1 * k for k in range(6)})
-            for i in range(seconds * 200)])])
+            {'timestamp': 1_000_000 + i * 200_000, 'connected': True, 'voltage_v': 22.0,
+             'current_a': 20.0, 'discharged_mah': i, 'remaining': 0.9, 'capacity': 10000}
+            for i in range(seconds * 5)]),
+        others('vehicle_attitude', 20), others('vehicle_angular_velocity', 50),
+        others('vehicle_rates_setpoint', 50), others('sensor_combined', 100)])
 
 
 DF_TYPES = [
     ('BAT', 65, 'QBfff', ['TimeUS', 'Inst', 'Volt', 'Curr', 'CurrTot']),
     ('XKF1', 66, 'QBffffff', ['TimeUS', 'C', 'VN', 'VE', 'VD', 'PN', 'PE', 'PD']),
-    ('IMU', 67, 'Qffffff', ['TimeUS', 'GyrX', 'GyrY', 'GyrZ', 'AccX', 'AccY', 'AccZ']),
+    ('IMU', 67, 'QBffffff', ['TimeUS', 'I', 'GyrX', 'GyrY', 'GyrZ', 'AccX', 'AccY', 'AccZ']),
     ('MSG', 68, 'QZ', ['TimeUS', 'Message']),
+    ('GPS', 69, 'QBBIHBcLLeffffB', ['TimeUS', 'I', 'Status', 'GMS', 'GWk', 'NSats', 'HDop',
+                                    'Lat', 'Lng', 'Alt', 'Spd', 'GCrs', 'VZ', 'Yaw', 'U']),
+    ('ATT', 70, 'Qccccccc', ['TimeUS', 'DesRoll', 'Roll', 'DesPitch', 'Pitch', 'DesYaw',
+                             'Yaw', 'ErrRP']),
+    ('RATE', 71, 'Qffffffffffff', ['TimeUS'] + [f'R{i}' for i in range(12)]),
 ]
 
 
 def dataflash_rows(minutes: float) -> List:
-    """Return an ArduCopter flight: XKF1 at 25 Hz (2 cores), BAT at 10 Hz, IMU at 400 Hz."""
+    """
+    Return an ArduCopter flight logged at the rates of its default log bitmask.
+
+    XKF1 at 10 Hz on two EKF cores and BAT at 10 Hz (the types read), GPS at 5 Hz; beside
+    them IMU at 50 Hz on two instances, ATT and RATE at 10 Hz.
+    """
     rows: List = [('MSG', [0, 'ArduCopter V4.5.7'])]
-    for i in range(int(minutes * 60 * 400)):
-        t = 1_000_000 + i * 2_500
-        rows.append(('IMU', [t, 0.0, 0.0, 0.0, 0.0, 0.0, -9.8]))
-        if i % 16 == 0:
+    for i in range(int(minutes * 60 * 50)):
+        t = 1_000_000 + i * 20_000
+        for imu in (0, 1):
+            rows.append(('IMU', [t + imu, imu, 0.0, 0.0, 0.0, 0.0, 0.0, -9.8]))
+        if i % 5 == 0:
             for core in (0, 1):
-                rows.append(('XKF1', [t + 1, core, 5.0, 1.0, 0.0, 0.0, 0.0, -20.0]))
-        if i % 40 == 0:
-            rows.append(('BAT', [t + 2, 0, 22.0, 25.0, i * 0.01]))
+                rows.append(('XKF1', [t + 2 + core, core, 5.0, 1.0, 0.0, 0.0, 0.0, -20.0]))
+            rows.append(('BAT', [t + 4, 0, 22.0, 25.0, i * 0.01]))
+            rows.append(('ATT', [t + 5, 0, 0, 0, 0, 0, 0, 0]))
+            rows.append(('RATE', [t + 6] + [0.0] * 12))
+        if i % 10 == 0:
+            rows.append(('GPS', [t + 7, 0, 3, 100_000 + i * 20, 2300, 12, 0.8, -35.36,
+                                 149.16, 584.0, 5.1, 11.3, 0.0, 0.0, 1]))
     return rows
 
 

@@ -10,7 +10,8 @@ import pytest
 from uav_power_estimator.bags.flight_data import read_flight
 from uav_power_estimator.core.config import load_config
 from uav_power_estimator.logs import FlightLog, log_format, LogError, read_log
-from uav_power_estimator.logs.dataflash import _indexed_tables, _looped_tables
+from uav_power_estimator.logs.dataflash import (
+    _indexed_tables, _indexed_text_tables, _looped_tables, FORMAT_KEY)
 from uav_power_estimator.replay import replay_bag
 
 REPO = Path(__file__).resolve().parents[1]
@@ -265,15 +266,18 @@ def test_dataflash_copter_log(tmp_path, writer):
         False, False, True, False]
 
 
-def test_dataflash_index_decoding_equals_dfreader_loop(tmp_path):
+@pytest.mark.parametrize('binary', [True, False])
+def test_dataflash_index_decoding_equals_dfreader_loop(tmp_path, binary):
     from pymavlink import DFReader
-    path = write_dataflash_bin(tmp_path / 'copter.bin', DF_TYPES, copter_rows(20))
-    indexed = _indexed_tables(DFReader.DFReader_binary(str(path)))
-    looped = _looped_tables(DFReader.DFReader_binary(str(path)))
+    writer, reader = ((write_dataflash_bin, DFReader.DFReader_binary) if binary
+                      else (write_dataflash_text, DFReader.DFReader_text))
+    path = writer(tmp_path / 'copter', DF_TYPES, copter_rows(20))
+    indexed = (_indexed_tables if binary else _indexed_text_tables)(reader(str(path)))
+    looped = _looped_tables(reader(str(path)))
     assert indexed is not None
     for name in ('BAT', 'XKF1', 'EV'):
         for column in looped[name]:
-            if column == 'stamp':
+            if column in ('stamp', FORMAT_KEY):
                 continue
             assert np.allclose(indexed[name][column], looped[name][column]), (name, column)
         assert np.allclose(indexed[name]['stamp'], np.asarray(looped[name]['TimeUS']) * 1e-6)
@@ -305,6 +309,27 @@ def test_dataflash_old_copter_centi_units_and_gps_velocity(tmp_path):
     # Time comes from the GPS: 0.2 s apart, increasing.
     stamps = np.array([s.stamp_s for s in log.velocity])
     assert np.allclose(np.diff(stamps), 0.2, atol=1e-3)
+
+
+@pytest.mark.parametrize('writer', [write_dataflash_bin, write_dataflash_text])
+def test_dataflash_copter32_curr_in_hundredths_with_a_time_field(tmp_path, writer):
+    """Read ArduCopter 3.2's CURR: TimeMS, and volts and amps as integer hundredths."""
+    types = [('CURR', 9, 'IhIhhhf', ['TimeMS', 'Thr', 'ThrInt', 'Volt', 'Curr', 'Vcc',
+                                     'CurrTot']),
+             ('NKF1', 10, 'IccCffffffccce', ['TimeMS', 'Roll', 'Pitch', 'Yaw', 'VN', 'VE',
+                                             'VD', 'PN', 'PE', 'PD', 'GX', 'GY', 'GZ', 'OH'])]
+    rows = []
+    for i in range(200):
+        rows.append(('NKF1', [1000 + i * 100, 0, 0, 0, 4.0, 0.0, 0.0, 0.0, 0.0, -10.0,
+                              0, 0, 0, 0]))
+        if i % 2 == 0:
+            rows.append(('CURR', [1001 + i * 100, 500, 0, 1480, 2550, 5000, 3.0 * i]))
+    log = read_log(writer(tmp_path / 'ac32', types, rows))
+    assert log.sources['battery'] == 'CURR (centi-units)'
+    assert log.battery[5].voltage_v == pytest.approx(14.8)
+    assert log.battery[5].current_a == pytest.approx(-25.5)
+    assert log.battery[5].stamp_s == pytest.approx(2.001)
+    assert log.velocity[7].y == pytest.approx(4.0)  # VN: north
 
 
 def test_dataflash_without_gps_week_fails_in_one_line_or_reads(tmp_path):

@@ -56,7 +56,7 @@ def _known(value: float) -> float:
 
 
 def local_velocity_sample(timestamp_us: float, vx: float, vy: float, vz: float,
-                          v_xy_valid: bool, v_z_valid: bool, *,
+                          v_xy_valid: bool, v_z_valid: bool,
                           received_s: float = NAN) -> VelocitySample:
     """
     Convert VehicleLocalPosition's NED velocity to an ENU sample.
@@ -70,7 +70,7 @@ def local_velocity_sample(timestamp_us: float, vx: float, vy: float, vz: float,
 
 
 def local_pose_sample(timestamp_us: float, x: float, y: float, z: float, xy_valid: bool,
-                      z_valid: bool, *, received_s: float = NAN) -> PoseSample:
+                      z_valid: bool, received_s: float = NAN) -> PoseSample:
     """Convert VehicleLocalPosition's NED position to an ENU pose (NaN where invalid)."""
     east, north = (float(y), float(x)) if xy_valid else (NAN, NAN)
     up = -float(z) if z_valid else NAN
@@ -115,7 +115,7 @@ def odometry_velocity_sample(timestamp_us: float, velocity_frame: int,
 
 def battery_sample(timestamp_us: float, voltage_v: float, current_a: float,
                    remaining: float, discharged_mah: float, capacity_mah: float,
-                   time_remaining_s: float = NAN, *, connected: bool = True,
+                   time_remaining_s: float = NAN, connected: bool = True,
                    received_s: float = NAN) -> BatterySample:
     """
     Convert BatteryStatus to a battery sample.
@@ -137,7 +137,8 @@ def battery_sample(timestamp_us: float, voltage_v: float, current_a: float,
     fraction = _known(remaining)
     percentage = fraction if 0.0 <= fraction <= 1.0 else NAN
     reported = float(time_remaining_s)
-    return BatterySample(seconds(timestamp_us), float(voltage_v) if connected else NAN,
+    return BatterySample(seconds(timestamp_us),
+                         float(voltage_v) if connected else NAN,
                          -current if math.isfinite(current) else NAN, charge_ah,
                          capacity_ah, NAN, percentage, received_s,
                          reported if math.isfinite(reported) and reported >= 0.0 else NAN)

@@ -44,8 +44,12 @@ GPS_FIX_3D = 3
 #: Vehicles whose logs name them and whose flight the multi-rotor models do not describe.
 NOT_MULTIROTOR = ('ArduPlane', 'Rover', 'ArduRover', 'ArduSub', 'AntennaTracker', 'Blimp')
 _INSTANCE_COLUMNS = ('Inst', 'Instance', 'I', 'C')
+#: The table key holding each column's DataFlash format character.
+FORMAT_KEY = '__format__'
+#: DataFlash format characters of plain integers.
+INTEGER_FORMATS = 'bBhHiIqQ'
 
-Table = Dict[str, List[Any]]
+Table = Dict[str, Any]
 
 
 @contextlib.contextmanager
@@ -77,7 +81,8 @@ def read_dataflash(path: Path, binary: bool) -> FlightLog:
                        f'{one_line(error)}{hint}') from None
     try:
         with _quiet():
-            tables = (_indexed_tables(reader) if binary else None) or _looped_tables(reader)
+            tables = ((_indexed_tables(reader) if binary else _indexed_text_tables(reader))
+                      or _looped_tables(reader))
     except Exception as error:  # noqa: B902
         raise LogError(f'{path}: cannot read this DataFlash log: {one_line(error)}') from None
     finally:
@@ -138,12 +143,55 @@ def _indexed_tables(reader: Any) -> Optional[Dict[str, Table]]:
                 if mult is not None:
                     values = [v * mult for v in values]
             table[column] = values
+        table[FORMAT_KEY] = dict(zip(fmt.columns, fmt.format))
         timing = _time_column(fmt.columns)
         if timing is not None:
             column, scale = timing
             table['stamp'] = [v * scale for v in table[column]]
         elif name not in ('PARM', 'MSG'):
             continue  # a type without time cannot be placed
+        tables[name] = table
+    return tables
+
+
+def _indexed_text_tables(reader: Any) -> Optional[Dict[str, Table]]:
+    """
+    Split the lines of the types used straight from DFReader_text's index.
+
+    A text log states its values in physical units (no multipliers). None when time
+    needs DFReader's clock (no time field on the battery message).
+    """
+    counts = getattr(reader, 'counts', {})
+    battery = next((n for n in ('BAT', 'CURR') if counts.get(n)), None)
+    if battery is None or battery not in reader.formats or \
+            _time_column(reader.formats[battery].columns) is None:
+        return None
+    data = reader.data_map
+    tables: Dict[str, Table] = {}
+    for name in TYPES:
+        fmt = reader.formats.get(name)
+        if fmt is None or not counts.get(name):
+            continue
+        width = len(fmt.columns)
+        numeric = [char not in 'nNZaM' for char in fmt.format[:width]]
+        rows = []
+        for offset in reader.offsets[name]:
+            end = data.find(b'\n', offset)
+            fields = data[offset:end if end >= 0 else len(data)].decode(
+                'latin-1').split(',')[1:]
+            if len(fields) < width:
+                continue  # a cut line, as DFReader skips it
+            rows.append([float(v) if number else v.strip()
+                         for v, number in zip(fields, numeric)])
+        table: Table = {column: [row[i] for row in rows]
+                        for i, column in enumerate(fmt.columns)}
+        table[FORMAT_KEY] = dict(zip(fmt.columns, fmt.format))
+        timing = _time_column(fmt.columns)
+        if timing is not None:
+            column, scale = timing
+            table['stamp'] = [v * scale for v in table[column]]
+        elif name not in ('PARM', 'MSG'):
+            continue
         tables[name] = table
     return tables
 
@@ -162,6 +210,7 @@ def _looped_tables(reader: Any) -> Dict[str, Table]:
     for name, messages in rows.items():
         columns = messages[0].get_fieldnames()
         table: Table = {column: [getattr(m, column) for m in messages] for column in columns}
+        table[FORMAT_KEY] = dict(zip(columns, messages[0].fmt.format))
         if timing is not None and timing[0] in columns:
             table['stamp'] = [v * timing[1] for v in table[timing[0]]]
         else:
@@ -208,11 +257,11 @@ def _fill(log: FlightLog, tables: Dict[str, Table]) -> None:
         table = tables[ekf]
         rows = _instance_zero(table)
         t, vn, ve, vd = (table[c] for c in ('stamp', 'VN', 'VE', 'VD'))
-        log.velocity = _ordered([VelocitySample(t[i], ve[i], vn[i], -vd[i]) for i in rows])
+        log.velocity = _ordered([VelocitySample(t[i], ve[i], vn[i], -vd[i], t[i]) for i in rows])
         log.sources['velocity'] = ekf
         if all(c in table for c in ('PN', 'PE', 'PD')):
             pn, pe, pd = table['PN'], table['PE'], table['PD']
-            log.pose = _ordered([PoseSample(t[i], pe[i], pn[i], -pd[i]) for i in rows])
+            log.pose = _ordered([PoseSample(t[i], pe[i], pn[i], -pd[i], t[i]) for i in rows])
             log.sources['pose'] = ekf
     gps = tables.get('GPS')
     if gps is not None and gps.get('stamp'):
@@ -222,11 +271,11 @@ def _fill(log: FlightLog, tables: Dict[str, Table]) -> None:
             speed, course, vz = gps['Spd'], gps['GCrs'], gps['VZ']
             log.velocity = _ordered([VelocitySample(
                 t[i], speed[i] * math.sin(math.radians(course[i])),
-                speed[i] * math.cos(math.radians(course[i])), -vz[i]) for i in rows])
+                speed[i] * math.cos(math.radians(course[i])), -vz[i], t[i]) for i in rows])
             log.sources['velocity'] = 'GPS (Spd, GCrs, VZ)'
         if all(c in gps for c in ('Status', 'Lat', 'Lng', 'Alt')):
             status, lat, lng, alt = gps['Status'], gps['Lat'], gps['Lng'], gps['Alt']
-            log.global_position = _ordered([GeoSample(t[i], lat[i], lng[i], alt[i])
+            log.global_position = _ordered([GeoSample(t[i], lat[i], lng[i], alt[i], True, t[i])
                                             for i in rows if status[i] >= GPS_FIX_3D])
             log.sources['global_position'] = 'GPS'
     if not log.pose:
@@ -245,7 +294,7 @@ def _height(log: FlightLog, tables: Dict[str, Table]) -> None:
             continue
         rows = _instance_zero(table)
         t, z = table['stamp'], table[column]
-        log.pose = _ordered([PoseSample(t[i], NAN, NAN, z[i]) for i in rows])
+        log.pose = _ordered([PoseSample(t[i], NAN, NAN, z[i], t[i]) for i in rows])
         log.sources['pose'] = f'{name}.{column} (height only)'
         return
 
@@ -269,7 +318,7 @@ def _battery(log: FlightLog, tables: Dict[str, Table]) -> None:
     rows = _instance_zero(table)
     volts, amps = table['Volt'], table['Curr']
     scale = 1.0
-    if rows and isinstance(volts[rows[0]], int):
+    if table[FORMAT_KEY].get('Volt', 'f') in INTEGER_FORMATS:
         scale = 0.01  # ArduCopter 3.2 and before: centivolts and centiamps in integers
     used = table.get('CurrTot', [NAN] * len(volts))
     percent = table.get('RemPct')
@@ -282,7 +331,7 @@ def _battery(log: FlightLog, tables: Dict[str, Table]) -> None:
         fraction = percent[i] / 100.0 if percent is not None else NAN
         samples.append(BatterySample(
             t[i], volts[i] * scale, -amps[i] * scale, charge if charge >= 0.0 else NAN,
-            capacity_ah, NAN, fraction if 0.0 <= fraction <= 1.0 else NAN))
+            capacity_ah, NAN, fraction if 0.0 <= fraction <= 1.0 else NAN, t[i]))
     log.battery = _ordered(samples)
     log.sources['battery'] = name + (' (centi-units)' if scale != 1.0 else '')
 

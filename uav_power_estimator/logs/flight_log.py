@@ -9,7 +9,6 @@ and the replay never know which format a flight came from.
 """
 
 from dataclasses import dataclass, field
-import heapq
 import math
 from pathlib import Path
 from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
@@ -67,15 +66,19 @@ class FlightLog:
 
     def stream(self, kinds: Iterable[str] = KINDS) -> Iterator[Tuple[str, Sample]]:
         """Yield ``(kind, sample)`` of the chosen kinds in time order (stable by kind)."""
-        chosen = [kind for kind in KINDS if kind in set(kinds) and self.samples(kind)]
-
-        def tagged(rank: int, kind: str) -> Iterator[Tuple[float, int, str, Sample]]:
-            for sample in self.samples(kind):
-                yield sample.stamp_s, rank, kind, sample
-
-        for _stamp, _rank, kind, sample in heapq.merge(
-                *(tagged(rank, kind) for rank, kind in enumerate(chosen))):
-            yield kind, sample
+        wanted = set(kinds)
+        chosen = [kind for kind in KINDS if kind in wanted and self.samples(kind)]
+        lists = [self.samples(kind) for kind in chosen]
+        if not lists:
+            return iter(())
+        stamps = np.concatenate([np.fromiter((s[0] for s in samples), np.float64,
+                                             len(samples)) for samples in lists])
+        ranks = np.concatenate([np.full(len(samples), rank, dtype=np.int8)
+                                for rank, samples in enumerate(lists)])
+        order = np.lexsort((ranks, stamps))  # by stamp, then kind; stable
+        every = [sample for samples in lists for sample in samples]
+        return zip([chosen[rank] for rank in ranks[order].tolist()],
+                   [every[index] for index in order.tolist()])
 
     def in_the_air(self, stamp_s: np.ndarray) -> np.ndarray:
         """
@@ -108,8 +111,9 @@ class FlightLog:
         """
         for kind in KINDS:
             samples = self.samples(kind)
-            setattr(self, kind, [s if s.received_s == s.received_s  # not NaN
-                                 else s._replace(received_s=s.stamp_s) for s in samples])
+            if any(s.received_s != s.received_s for s in samples):  # NaN: not given
+                setattr(self, kind, [s if s.received_s == s.received_s
+                                     else s._replace(received_s=s.stamp_s) for s in samples])
         missing = [what for what, samples in (('velocity', self.velocity),
                                               ('battery', self.battery)) if not samples]
         if missing:
