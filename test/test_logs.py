@@ -11,7 +11,7 @@ from uav_power_estimator.bags.flight_data import read_flight
 from uav_power_estimator.core.config import load_config
 from uav_power_estimator.logs import FlightLog, log_format, LogError, read_log
 from uav_power_estimator.logs.dataflash import (
-    _indexed_tables, _indexed_text_tables, _looped_tables, FORMAT_KEY)
+    _indexed_tables, _indexed_text_tables, _looped_tables, FORMAT_KEY, OFFSET_KEY)
 from uav_power_estimator.replay import replay_bag
 
 REPO = Path(__file__).resolve().parents[1]
@@ -276,8 +276,9 @@ def test_dataflash_index_decoding_equals_dfreader_loop(tmp_path, binary):
     looped = _looped_tables(reader(str(path)))
     assert indexed is not None
     for name in ('BAT', 'XKF1', 'EV'):
-        for column in looped[name]:
-            if column in ('stamp', FORMAT_KEY):
+        assert {'TimeUS', 'Id'} & set(indexed[name])
+        for column in indexed[name]:
+            if column in ('stamp', FORMAT_KEY, OFFSET_KEY):
                 continue
             assert np.allclose(indexed[name][column], looped[name][column]), (name, column)
         assert np.allclose(indexed[name]['stamp'], np.asarray(looped[name]['TimeUS']) * 1e-6)

@@ -44,6 +44,9 @@ GPS_FIX_3D = 3
 #: Vehicles whose logs name them and whose flight the multi-rotor models do not describe.
 NOT_MULTIROTOR = ('ArduPlane', 'Rover', 'ArduRover', 'ArduSub', 'AntennaTracker', 'Blimp')
 _INSTANCE_COLUMNS = ('Inst', 'Instance', 'I', 'C')
+#: GPS time zero (1980-01-06) in seconds since 1970, and the leap seconds since then.
+GPS_EPOCH_S = 315964800.0
+GPS_LEAP_S = 18.0
 #: The table key holding each column's DataFlash format character.
 FORMAT_KEY = '__format__'
 #: DataFlash format characters of plain integers.
@@ -110,31 +113,58 @@ def _time_column(columns: Sequence[str]) -> Optional[Tuple[str, float]]:
     return None
 
 
+#: The columns used of each type (others are not decoded).
+COLUMNS = {
+    'BAT': ('Volt', 'Curr', 'CurrTot', 'RemPct'),
+    'CURR': ('Volt', 'Curr', 'CurrTot'),
+    'XKF1': ('VN', 'VE', 'VD', 'PN', 'PE', 'PD'),
+    'NKF1': ('VN', 'VE', 'VD', 'PN', 'PE', 'PD'),
+    'GPS': ('Status', 'Lat', 'Lng', 'Alt', 'Spd', 'GCrs', 'VZ', 'Week', 'GWk', 'GMS'),
+    'CTUN': ('Alt', 'BarAlt'),
+    'BARO': ('Alt',),
+    'EV': ('Id',),
+    'MSG': ('Message',),
+    'PARM': ('Name', 'Value'),
+}
+_CLOCK_COLUMNS = ('TimeUS', 'TimeMS') + _INSTANCE_COLUMNS
+OFFSET_KEY = '__offset__'
+
+
+def _used(name: str, columns: Sequence[str]) -> List[int]:
+    """Return the indices of the columns of ``name`` that are read."""
+    wanted = set(COLUMNS.get(name, ())) | set(_CLOCK_COLUMNS)
+    return [i for i, column in enumerate(columns) if column in wanted]
+
+
+def _battery_type(formats: Dict[str, Any], counts: Dict[str, int]) -> Optional[str]:
+    return next((n for n in ('BAT', 'CURR') if counts.get(n) and n in formats), None)
+
+
 def _indexed_tables(reader: Any) -> Optional[Dict[str, Table]]:
     """
-    Decode the types used straight from DFReader's index; None when time needs DFReader.
+    Decode the types used straight from DFReader_binary's index, one unpack a message.
 
-    Each table holds the columns by name (multipliers applied, strings decoded) and
-    ``stamp``, in seconds.
+    Each table holds the columns used by name (multipliers applied, strings decoded),
+    their format characters, the messages' file offsets and ``stamp`` in seconds (see
+    :func:`_place_in_time`). None when DFReader's own loop must read the log.
     """
     names = getattr(reader, 'name_to_id', {})
-    battery = next((n for n in ('BAT', 'CURR') if n in names and reader.counts[names[n]]),
-                   None)
-    if battery is None or _time_column(reader.formats[names[battery]].columns) is None:
+    formats = {name: reader.formats[type_id] for name, type_id in names.items()
+               if type_id in reader.formats}
+    counts = {name: reader.counts[type_id] for name, type_id in names.items()}
+    if _battery_type(formats, counts) is None:
         return None
-    data = reader.data_map
-    size = reader.data_len
+    data, size = reader.data_map, reader.data_len
     tables: Dict[str, Table] = {}
     for name in TYPES:
-        if name not in names:
+        fmt = formats.get(name)
+        if fmt is None or not counts.get(name):
             continue
-        type_id = names[name]
-        fmt = reader.formats[type_id]
-        offsets = [o for o in reader.offsets[type_id] if o + fmt.len <= size]
+        offsets = [o for o in reader.offsets[names[name]] if o + fmt.len <= size]
         unpack = struct.Struct(fmt.msg_struct).unpack_from
         rows = [unpack(data, offset + 3) for offset in offsets]
         table: Table = {}
-        for index, column in enumerate(fmt.columns):
+        for index in _used(name, fmt.columns):
             values = [row[index] for row in rows]
             if values and isinstance(values[0], bytes):
                 values = [v.split(b'\0', 1)[0].decode('latin-1') for v in values]
@@ -142,57 +172,100 @@ def _indexed_tables(reader: Any) -> Optional[Dict[str, Table]]:
                 mult = fmt.msg_mults[index]
                 if mult is not None:
                     values = [v * mult for v in values]
-            table[column] = values
+            table[fmt.columns[index]] = values
         table[FORMAT_KEY] = dict(zip(fmt.columns, fmt.format))
-        timing = _time_column(fmt.columns)
-        if timing is not None:
-            column, scale = timing
-            table['stamp'] = [v * scale for v in table[column]]
-        elif name not in ('PARM', 'MSG'):
-            continue  # a type without time cannot be placed
+        table[OFFSET_KEY] = offsets
         tables[name] = table
-    return tables
+    return _place_in_time(tables, formats, counts)
 
 
 def _indexed_text_tables(reader: Any) -> Optional[Dict[str, Table]]:
     """
     Split the lines of the types used straight from DFReader_text's index.
 
-    A text log states its values in physical units (no multipliers). None when time
-    needs DFReader's clock (no time field on the battery message).
+    A text log states its values in physical units (no multipliers). The tables are as
+    :func:`_indexed_tables` makes them; None when DFReader's own loop must read the log.
     """
-    counts = getattr(reader, 'counts', {})
-    battery = next((n for n in ('BAT', 'CURR') if counts.get(n)), None)
-    if battery is None or battery not in reader.formats or \
-            _time_column(reader.formats[battery].columns) is None:
+    counts = dict(getattr(reader, 'counts', {}))
+    formats = {name: fmt for name, fmt in reader.formats.items() if isinstance(name, str)}
+    if _battery_type(formats, counts) is None:
         return None
     data = reader.data_map
     tables: Dict[str, Table] = {}
     for name in TYPES:
-        fmt = reader.formats.get(name)
+        fmt = formats.get(name)
         if fmt is None or not counts.get(name):
             continue
         width = len(fmt.columns)
-        numeric = [char not in 'nNZaM' for char in fmt.format[:width]]
-        rows = []
+        used = _used(name, fmt.columns)
+        numeric = {i: fmt.format[i] not in 'nNZaM' for i in used}
+        rows, offsets = [], []
         for offset in reader.offsets[name]:
             end = data.find(b'\n', offset)
-            fields = data[offset:end if end >= 0 else len(data)].decode(
-                'latin-1').split(',')[1:]
+            fields = data[offset:end if end >= 0 else len(data)].split(b',')[1:]
             if len(fields) < width:
                 continue  # a cut line, as DFReader skips it
-            rows.append([float(v) if number else v.strip()
-                         for v, number in zip(fields, numeric)])
-        table: Table = {column: [row[i] for row in rows]
-                        for i, column in enumerate(fmt.columns)}
+            try:
+                rows.append([float(fields[i]) if numeric[i]
+                             else fields[i].strip().decode('latin-1') for i in used])
+            except ValueError:
+                continue  # a damaged line, as DFReader skips it
+            offsets.append(offset)
+        table: Table = {fmt.columns[i]: [row[k] for row in rows]
+                        for k, i in enumerate(used)}
         table[FORMAT_KEY] = dict(zip(fmt.columns, fmt.format))
-        timing = _time_column(fmt.columns)
-        if timing is not None:
-            column, scale = timing
-            table['stamp'] = [v * scale for v in table[column]]
-        elif name not in ('PARM', 'MSG'):
-            continue
+        table[OFFSET_KEY] = offsets
         tables[name] = table
+    return _place_in_time(tables, formats, counts)
+
+
+def _gps_seconds(week: float, milliseconds: float) -> float:
+    """Return a GPS week and time of week as seconds since 1970 (UTC, 18 leap seconds)."""
+    return GPS_EPOCH_S + week * 604800.0 + milliseconds * 1e-3 - GPS_LEAP_S
+
+
+def _place_in_time(tables: Dict[str, Table], formats: Dict[str, Any],
+                   counts: Dict[str, int]) -> Optional[Dict[str, Table]]:
+    """
+    Give each table its ``stamp``: the log's own clock, or the GPS's where it has none.
+
+    When the battery message has ``TimeUS`` (or ``TimeMS``), every type takes its own
+    time field (a type without one is dropped, but PARM and MSG). Otherwise (ArduCopter
+    3.1: no time on CURR) each message is placed between the GPS fixes around it in the
+    file, by its offset, from the fixes' week and time of week; None when the GPS gives
+    no week either (ArduCopter 3.0), for DFReader to try.
+    """
+    battery = _battery_type(formats, counts)
+    assert battery is not None
+    if _time_column(formats[battery].columns) is not None:
+        for name, table in list(tables.items()):
+            timing = _time_column(list(table[FORMAT_KEY]))
+            if timing is not None:
+                table['stamp'] = [v * timing[1] for v in table[timing[0]]]
+            elif name not in ('PARM', 'MSG'):
+                del tables[name]  # a type without time cannot be placed
+        return tables
+    gps = tables.get('GPS')
+    if not gps:
+        return None
+    week = gps.get('Week', gps.get('GWk'))
+    tow = gps.get('TimeMS') if 'Week' in gps else gps.get('GMS')
+    if week is None or tow is None:
+        return None
+    fix_s = np.array([_gps_seconds(w, ms) for w, ms in zip(week, tow)])
+    fix_offset = np.asarray(gps[OFFSET_KEY], dtype=np.float64)
+    rising = np.concatenate(([True], np.diff(fix_s) > 0.0))
+    fix_s, fix_offset = fix_s[rising], fix_offset[rising]
+    if fix_s.size < 2:
+        return None
+    rate = (fix_s[-1] - fix_s[0]) / (fix_offset[-1] - fix_offset[0])  # s per byte
+    for table in tables.values():
+        where = np.asarray(table[OFFSET_KEY], dtype=np.float64)
+        stamp = np.interp(where, fix_offset, fix_s)
+        before, after = where < fix_offset[0], where > fix_offset[-1]
+        stamp[before] = fix_s[0] - (fix_offset[0] - where[before]) * rate
+        stamp[after] = fix_s[-1] + (where[after] - fix_offset[-1]) * rate
+        table['stamp'] = stamp.tolist()
     return tables
 
 
