@@ -413,3 +413,35 @@ def test_real_px4_logs_read(name, m100):
     log = read_log(shared_log(name))
     assert log.battery and log.velocity and log.vehicle.startswith('PX4 v1.')
     assert all(s.current_a <= 0.0 for s in log.battery if math.isfinite(s.current_a))
+
+
+@pytest.mark.parametrize('kind', ['ulog', 'bin', 'log'])
+def test_randomly_damaged_logs_never_raise_anything_but_a_log_error(tmp_path, kind):
+    """Damage logs at random (seeded): each reads, or fails in one line, never a traceback."""
+    if kind == 'ulog':
+        clean = px4_flight(tmp_path / 'clean.ulg', seconds=20).read_bytes()
+    elif kind == 'bin':
+        clean = write_dataflash_bin(tmp_path / 'clean', DF_TYPES, copter_rows(20)).read_bytes()
+    else:
+        clean = write_dataflash_text(tmp_path / 'clean', DF_TYPES, copter_rows(20)).read_bytes()
+    rng = np.random.default_rng(11)
+    for trial in range(25):
+        data = bytearray(clean)
+        for _ in range(int(rng.integers(1, 40))):
+            at = int(rng.integers(0, len(data)))
+            action = rng.integers(0, 3)
+            if action == 0:
+                data[at] = int(rng.integers(0, 256))
+            elif action == 1:
+                del data[at:at + int(rng.integers(1, 50))]
+            else:
+                data[at:at] = bytes(rng.integers(0, 256, int(rng.integers(1, 50)),
+                                                 dtype=np.uint8))
+        path = tmp_path / f'damaged{trial}.{kind}'
+        path.write_bytes(bytes(data))
+        try:
+            log = read_log(path)
+        except LogError as error:
+            assert '\n' not in str(error)
+        else:
+            assert log.battery and log.velocity

@@ -96,7 +96,12 @@ def read_dataflash(path: Path, binary: bool) -> FlightLog:
     if any(log.vehicle.startswith(name) for name in NOT_MULTIROTOR):
         raise LogError(f'{path}: {log.vehicle} log, not a multi-rotor: the power models '
                        'are for multi-rotors (ArduCopter)')
-    _fill(log, tables)
+    try:
+        _fill(log, tables)
+    except (KeyError, IndexError, TypeError, ValueError, OverflowError) as error:
+        # A damaged FMT leaves a type without the columns it should have.
+        raise LogError(f'{path}: damaged DataFlash log: {type(error).__name__} '
+                       f'{one_line(error)}') from None
     log.finish()
     if not log.current_known():
         log.notes.append('the battery current is unknown throughout: no measured power')

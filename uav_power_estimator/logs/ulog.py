@@ -144,6 +144,20 @@ def read_ulog(path: Path) -> FlightLog:
     except Exception as error:  # noqa: B902  (pyulog raises anything on a damaged file)
         raise LogError(f'{path}: not a readable ULog: {one_line(error)}') from None
     log = FlightLog(Path(path), 'ulog')
+    try:
+        _fill(log, topics, info)
+    except (KeyError, IndexError, TypeError, ValueError, OverflowError) as error:
+        raise LogError(f'{path}: damaged ULog: {type(error).__name__} '
+                       f'{one_line(error)}') from None
+    log.finish()
+    if not log.current_known():
+        log.notes.append('battery_status.current_a is -1 (unknown) throughout: no measured '
+                         'power')
+    return log
+
+
+def _fill(log: FlightLog, topics: Topics, info: Dict[str, Any]) -> None:
+    """Convert the topics' columns into the log's samples."""
     local = topics.get('vehicle_local_position')
     if local is not None:
         stamps = local['timestamp'].tolist()
@@ -178,11 +192,6 @@ def read_ulog(path: Path) -> FlightLog:
         log.sources['battery'] = 'battery_status'
     log.airborne = _airborne(topics)
     log.vehicle = _vehicle(info)
-    log.finish()
-    if not log.current_known():
-        log.notes.append('battery_status.current_a is -1 (unknown) throughout: no measured '
-                         'power')
-    return log
 
 
 def _read_global(topics: Topics, gps: Optional[Dict[str, np.ndarray]], gps_name: str,
