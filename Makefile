@@ -18,7 +18,7 @@ $(STAMP): $(BIN)/python setup.py setup.cfg package.xml
 # The main job on the bundled sample (data/sample, CMU Matrice 100 flights, CC BY 4.0): the
 # live node fed a recorded flight over DDS (shared memory, localhost only), the offline
 # replay of the same flight, a refit on the sample, the plan of that flight beside the
-# energy it measured, a real PX4 ULog (data/logs, MIT) imported as a bag and replayed,
+# energy it measured, a real PX4 ULog (data/logs, MIT) imported as a bag, fitted and replayed,
 # and the paper's simulation study.
 SAMPLE := data/sample
 DDS_LOCAL := FASTDDS_BUILTIN_TRANSPORTS=SHM ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
@@ -37,9 +37,11 @@ demo: $(STAMP)
 		--flown $(SAMPLE)/flight_110 --json out/plan_flight_110.json --plot out/plan_flight_110.png
 	rm -rf out/px4_6s_bag
 	$(BIN)/uav-power import data/logs/px4_6s_quad_esc_status.ulg --out out/px4_6s_bag
-	$(BIN)/uav-power replay data/logs/px4_6s_quad_esc_status.ulg \
+	$(BIN)/uav-power fit data/logs/px4_6s_quad_esc_status.ulg \
 		--params config/dji_matrice100_base.yaml --param airframe.mass_kg=4.5 \
-		--csv out/replay_px4_6s.csv
+		--write generic --min-height 2 --out out/fitted_px4_6s.yaml
+	$(BIN)/uav-power replay data/logs/px4_6s_quad_esc_status.ulg \
+		--params out/fitted_px4_6s.yaml --csv out/replay_px4_6s.csv
 	$(BIN)/uav-power study --params config/paper_table1.yaml --out out/study
 	$(BIN)/uav-power curve --params config/paper_table1.yaml --regime forward \
 		--speeds 0:15:0.5 --rotors 4,6,8,10,12 --csv out/forward.csv --plot out/forward.png
