@@ -37,9 +37,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--json', metavar='OUT.json', help='the report as JSON')
     parser.add_argument('--csv', metavar='OUT.csv', help='one row per leg')
     parser.add_argument('--plot', metavar='OUT.png', help='cumulative energy and the route')
-    parser.add_argument('--flown', metavar='BAG',
-                        help='a bag of the flight that flew this plan: print the energy it '
-                             "measured from take-off to touchdown beside the plan's")
+    parser.add_argument('--flown', metavar='FLIGHT',
+                        help='a bag or flight log (ULog, DataFlash) of the flight that flew '
+                             'this plan: print the energy it measured from take-off to '
+                             "touchdown beside the plan's")
     parser.set_defaults(run=run)
 
 
