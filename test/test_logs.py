@@ -9,7 +9,7 @@ import pytest
 
 from uav_power_estimator.bags.flight_data import read_flight
 from uav_power_estimator.core.config import load_config
-from uav_power_estimator.logs import FlightLog, log_format, LogError, read_log
+from uav_power_estimator.logs import log_format, LogError, read_log
 from uav_power_estimator.logs.dataflash import (
     _indexed_tables, _indexed_text_tables, _looped_tables, FORMAT_KEY, OFFSET_KEY)
 from uav_power_estimator.replay import replay_bag
@@ -25,6 +25,16 @@ def shared_log(name: str) -> Path:
     if not path.is_file():
         pytest.skip(f'{path} is absent (real logs that may not be shipped live there)')
     return path
+
+
+def reads_or_fails_in_one_line(path: Path) -> None:
+    """Read a log: it gives samples, or a LogError of one line naming the file."""
+    try:
+        log = read_log(path)
+    except LogError as error:
+        assert '\n' not in str(error) and str(path) in str(error), str(error)
+    else:
+        assert log.battery and log.velocity
 
 
 @pytest.fixture(scope='module')
@@ -157,12 +167,7 @@ def test_truncated_ulog_reads_what_is_there_or_fails_in_one_line(tmp_path, cut):
     data = SHIPPED_ULOG.read_bytes()[:cut]
     path = tmp_path / 'cut.ulg'
     path.write_bytes(data)
-    try:
-        log = read_log(path)
-    except LogError as error:
-        assert '\n' not in str(error) and str(path) in str(error)
-    else:
-        assert isinstance(log, FlightLog) and log.battery and log.velocity
+    reads_or_fails_in_one_line(path)
 
 
 def test_corrupt_ulog_fails_in_one_line(tmp_path):
@@ -172,10 +177,7 @@ def test_corrupt_ulog_fails_in_one_line(tmp_path):
         data[int(offset)] = int(rng.integers(0, 256))
     path = tmp_path / 'corrupt.ulg'
     path.write_bytes(bytes(data))
-    try:
-        read_log(path)
-    except LogError as error:
-        assert '\n' not in str(error)
+    reads_or_fails_in_one_line(path)
 
 
 # --- the shipped real ULog ---------------------------------------------------------------
@@ -345,12 +347,7 @@ def test_dataflash_without_gps_week_fails_in_one_line_or_reads(tmp_path):
         rows.append(('CURR', [500, 0, 1550, 3000, 4900, 10.0 * i]))
     path = write_dataflash_text(tmp_path / 'ac30.log', types, rows,
                                 preamble=['ArduCopter V3.0.1'])
-    try:
-        log = read_log(path)
-    except LogError as error:
-        assert '\n' not in str(error) and str(path) in str(error)
-    else:
-        assert log.battery and log.velocity
+    reads_or_fails_in_one_line(path)
 
 
 def test_dataflash_truncated_and_corrupt_binary(tmp_path):
@@ -358,21 +355,13 @@ def test_dataflash_truncated_and_corrupt_binary(tmp_path):
     for cut in (10, 400, len(data) // 2, len(data) - 7):
         path = tmp_path / f'cut{cut}.bin'
         path.write_bytes(data[:cut])
-        try:
-            log = read_log(path)
-        except LogError as error:
-            assert '\n' not in str(error)
-        else:
-            assert log.battery and log.velocity
+        reads_or_fails_in_one_line(path)
     damaged = bytearray(data)
     for offset in range(300, len(damaged), 997):
         damaged[offset] ^= 0xFF
     path = tmp_path / 'damaged.bin'
     path.write_bytes(bytes(damaged))
-    try:
-        read_log(path)
-    except LogError as error:
-        assert '\n' not in str(error)
+    reads_or_fails_in_one_line(path)
 
 
 def test_dataflash_without_battery_names_what_is_missing(tmp_path):
@@ -439,9 +428,4 @@ def test_randomly_damaged_logs_never_raise_anything_but_a_log_error(tmp_path, ki
                                                  dtype=np.uint8))
         path = tmp_path / f'damaged{trial}.{kind}'
         path.write_bytes(bytes(data))
-        try:
-            log = read_log(path)
-        except LogError as error:
-            assert '\n' not in str(error)
-        else:
-            assert log.battery and log.velocity
+        reads_or_fails_in_one_line(path)
