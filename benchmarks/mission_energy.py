@@ -72,7 +72,7 @@ from uav_power_estimator.core.yamlfile import (  # noqa: E402
     read_parameter_notes, write_parameter_file)
 from uav_power_estimator.datasets.cmu_m100 import (  # noqa: E402
     flight_path, is_evaluation, read_flight_sheet, read_rows, reconstruct_plan)
-from uav_power_estimator.fit_job import fit_mission  # noqa: E402
+from uav_power_estimator.fit_job import fit_mission, mission_facts  # noqa: E402
 from uav_power_estimator.replay import replay_bag  # noqa: E402
 
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
@@ -151,7 +151,7 @@ def main() -> int:
     print(f'{len(bags)} mission flights ({len(fit_set)} fitting, {len(eval_set)} '
           f'evaluation) read in {time.perf_counter() - started:.0f} s')
 
-    fitted = fit_mission([flights[f] for f in fit_set], base)
+    fitted = fit_mission([mission_facts(flights[f]) for f in fit_set], base)
     values = dict(base, **{name: e['value'] for name, e in fitted['parameters'].items()})
     model = fitted['error_model']
     values['mission.energy_error_mean'] = model['mean']

@@ -16,16 +16,17 @@ from pathlib import Path
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
 
 from .bags.flight_data import config_for_bag, FlightData, read_flight
-from .bags.reader import bag_custom_data
+from .bags.reader import bag_custom_data, bag_payload_kg
 from .core.calibration import Calibration
 from .core.config import apply_overrides, build_power_model, config_from_mapping, ModelConfig
 from .core.dataset import AlignedFlight, concatenate, Thresholds
 from .core.errors import InputError
 from .core.fitting_options import FitOptions
 from .core.mission.calibrate import (
-    descent_energies, error_model, measured_energy_j, MIN_FLIGHTS, mission_values)
+    descent_energies, error_model, flight_kinematics, FlightKinematics, measured_energy_j,
+    median_values, MIN_FLIGHTS)
 from .core.mission.energy import mission_energy, Physics, segment_energies
-from .core.mission.plan import read_mission
+from .core.mission.plan import Mission, read_mission
 from .core.mission.simulate import landing
 from .core.parameters import default_of
 from .core.selection import SampleSelection, select_for_fit
@@ -78,47 +79,90 @@ def plan_of(bag: Union[str, Path]) -> Optional[Path]:
     return path if path.is_file() else None
 
 
-def fit_mission(flights: Sequence[FlightData], values: Mapping[str, Any], *,
+@dataclass(frozen=True)
+class MissionFacts:
+    """
+    What one flight tells of how the airframe flies missions, read where the flight is.
+
+    :ivar path: the flight.
+    :ivar kinematics: its climb, descent and cruise statistics; None without a height.
+    :ivar descent_height_m: the height its final descent starts from (NaN when none).
+    :ivar descent_j: the energy of that descent.
+    :ivar plan: the plan beside it (:func:`plan_of`), or None.
+    :ivar plan_path: that plan's file, or ''.
+    :ivar measured_j: the energy measured from take-off to touchdown.
+    :ivar payload_kg: the payload the flight records, or None.
+    """
+
+    path: Path
+    kinematics: Optional[FlightKinematics]
+    descent_height_m: float
+    descent_j: float
+    plan: Optional[Mission]
+    plan_path: str
+    measured_j: float
+    payload_kg: Optional[float]
+
+
+def mission_facts(flight: FlightData) -> MissionFacts:
+    """Return what :func:`fit_mission` needs of one flight, reading its plan."""
+    if not flight.has_pose:
+        return MissionFacts(flight.path, None, math.nan, math.nan, None, '', math.nan,
+                            bag_payload_kg(flight.path))
+    plan = plan_of(flight.path)
+    height, descent_j = descent_energies(flight.samples)
+    return MissionFacts(
+        flight.path, flight_kinematics(flight.samples,
+                                       commanded_speed_mps=_commanded_speed(flight.path)),
+        height, descent_j, read_mission(plan) if plan is not None else None,
+        str(plan) if plan is not None else '',
+        measured_energy_j(flight.samples) if plan is not None else math.nan,
+        bag_payload_kg(flight.path))
+
+
+def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
                 source: str = '', log: Callable[[str], None] = lambda line: None
                 ) -> Dict[str, Any]:
     """
     Estimate how the airframe flies its missions, and the plans' energy errors.
 
     The ``mission.*`` kinematics come from every flight with a height
-    (:func:`.core.mission.calibrate.mission_values`; the commanded speed from the bag's
-    ``commanded_speed_mps`` metadata). The error model sets each flight's plan
-    (:func:`plan_of`) beside its measured energy from take-off to touchdown, with the
-    fitted airframe and kinematics.
+    (:func:`.core.mission.calibrate.median_values`; the commanded speed from the bag's
+    ``commanded_speed_mps`` metadata). The error model sets each flight's plan beside its
+    measured energy from take-off to touchdown, with the fitted airframe and kinematics.
 
+    :param facts: each flight's :func:`mission_facts`.
     :returns: the report's ``mission`` entry: ``parameters`` (value and flights of each),
         ``error_model`` (mean, p95, flights) and ``flights`` (per flight with a plan).
     """
-    with_height = [f for f in flights if f.has_pose]
-    speeds = [_commanded_speed(f.path) for f in with_height]
-    parameters = mission_values([f.samples for f in with_height], speeds)
+    with_height = [f for f in facts if f.kinematics is not None]
+    parameters = median_values([f.kinematics for f in with_height
+                                if f.kinematics is not None])
     fitted = dict(values, **{name: entry['value'] for name, entry in parameters.items()})
     planned, measured, rows = [], [], []
     landed, simulated_landings = [], []
     for flight in with_height:
-        plan = plan_of(flight.path)
-        height, descent_j = descent_energies(flight.samples)
+        height = flight.descent_height_m
         descends = math.isfinite(height) and height > 2.0
-        if plan is None and not descends:
+        if flight.plan is None and not descends:
             continue
-        config = config_for_bag(fitted, flight.path, source=source)
-        if plan is not None:
-            simulated = mission_energy(read_mission(plan), config).simulated_j
-            actual = measured_energy_j(flight.samples)
+        merged = dict(fitted)
+        if flight.payload_kg is not None:
+            merged['airframe.payload_kg'] = flight.payload_kg
+        config = config_from_mapping(merged, source=source)
+        if flight.plan is not None:
+            simulated = mission_energy(flight.plan, config).simulated_j
             planned.append(simulated)
-            measured.append(actual)
-            rows.append({'bag': str(flight.path), 'plan': str(plan),
-                         'planned_wh': simulated / 3600.0, 'measured_wh': actual / 3600.0})
+            measured.append(flight.measured_j)
+            rows.append({'bag': str(flight.path), 'plan': flight.plan_path,
+                         'planned_wh': simulated / 3600.0,
+                         'measured_wh': flight.measured_j / 3600.0})
         if descends:
             # The return's error model: the final descent, simulated from its top.
             segments = landing((0.0, 0.0, height), settings=config.mission)
             simulated_landings.append(float(segment_energies(segments,
                                                              Physics.of(config)).sum()))
-            landed.append(descent_j)
+            landed.append(flight.descent_j)
     model = error_model(planned, measured)
     descent_model = error_model(simulated_landings, landed)
     if rows:
@@ -193,7 +237,8 @@ def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *
     written = dict(values, **calibration.values)
     written['airframe.payload_kg'] = base_values.get('airframe.payload_kg',
                                                      default_of('airframe.payload_kg'))
-    calibration.report['mission'] = fit_mission(flights, written, source=source, log=log)
+    calibration.report['mission'] = fit_mission([mission_facts(f) for f in flights], written,
+                                                source=source, log=log)
     for name, entry in calibration.report['mission']['parameters'].items():
         written[name] = entry['value']
     model = calibration.report['mission']['error_model']

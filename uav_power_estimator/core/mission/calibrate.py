@@ -211,11 +211,20 @@ def mission_values(flights: Sequence[AlignedFlight],
 
     :param flights: the flights' aligned samples, with heights.
     :param commanded_speeds_mps: each flight's commanded speed (NaN when unknown).
+    :returns: as :func:`median_values`.
+    """
+    speeds = list(commanded_speeds_mps or [math.nan] * len(flights))
+    return median_values([flight_kinematics(f, commanded_speed_mps=s)
+                          for f, s in zip(flights, speeds)])
+
+
+def median_values(stats: Sequence[FlightKinematics]) -> Dict[str, Dict[str, float]]:
+    """
+    Return the ``mission.*`` values of flights' statistics: the median of each.
+
     :returns: per parameter name, ``value`` (the median) and ``flights``; a statistic
         shown by fewer than :data:`MIN_FLIGHTS` flights is left out.
     """
-    speeds = list(commanded_speeds_mps or [math.nan] * len(flights))
-    stats = [flight_kinematics(f, commanded_speed_mps=s) for f, s in zip(flights, speeds)]
     out: Dict[str, Dict[str, float]] = {}
     for field_name, parameter in PARAMETER_OF.items():
         values = np.array([getattr(s, field_name) for s in stats], dtype=np.float64)
