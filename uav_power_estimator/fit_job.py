@@ -179,6 +179,127 @@ def _commanded_speed(bag: Path) -> float:
         return math.nan
 
 
+@dataclass(frozen=True)
+class ReadFlight:
+    """
+    One flight read and selected for a fit: the map step of ``fit`` and ``fleet``.
+
+    :ivar flight: the flight as read.
+    :ivar selected: its samples in the air, as the fit selects them.
+    :ivar line: what was read and left out, for the user.
+    """
+
+    flight: FlightData
+    selected: AlignedFlight
+    line: str
+
+
+def read_for_fit(bag: Union[str, Path], base_values: Mapping[str, Any], *,
+                 overrides: Sequence[str] = (), source: str = '',
+                 selection: SampleSelection = SampleSelection(),
+                 topics: TopicNames = TopicNames()) -> ReadFlight:
+    """
+    Read one flight with its configuration and select its samples in the air.
+
+    :raises InputError: for an unusable flight.
+    """
+    config = config_for_bag(base_values, bag, overrides, source=source)
+    flight = read_flight(bag, config, velocity_topic=topics.velocity,
+                         battery_topic=topics.battery, pose_topic=topics.pose,
+                         wind_topic=topics.wind)
+    hover = build_power_model(config).hover_power_w
+    chosen = select_for_fit(flight.samples, hover_power_w=hover, selection=selection)
+    how = (f'height > {selection.min_height_m:g} m' if flight.has_pose
+           else f'power > {selection.ground_power_fraction:g} x hover ({hover:.0f} W)')
+    return ReadFlight(flight, chosen.samples,
+                      f'{bag}: {len(flight.samples)} samples, {chosen.airborne} airborne '
+                      f'({how}), {chosen.dropouts} current dropouts and {chosen.outliers} '
+                      'outliers left out')
+
+
+@dataclass(frozen=True)
+class FlightRecord:
+    """
+    What the reduce step needs of one flight: its report entry and its mission facts.
+
+    :ivar report: ``path``, ``samples``, ``airborne``, ``rejected``, ``height_from_pose``.
+    :ivar facts: :func:`mission_facts` of the flight.
+    """
+
+    report: Dict[str, Any]
+    facts: MissionFacts
+
+
+def flight_record(read: ReadFlight) -> FlightRecord:
+    """Return the reduce step's record of one flight read."""
+    f = read.flight
+    return FlightRecord({'path': str(f.path), 'samples': len(f.samples),
+                         'airborne': len(read.selected), 'rejected': f.rejected,
+                         'height_from_pose': f.has_pose}, mission_facts(f))
+
+
+@dataclass(frozen=True)
+class Reduced:
+    """
+    The outcome of :func:`calibrate_flights`.
+
+    :ivar calibration: the fits, the report and the fitted values.
+    :ivar base: the base configuration.
+    :ivar values: the complete parameter values to write.
+    :ivar options: the fit options used.
+    """
+
+    calibration: Calibration
+    base: ModelConfig
+    values: Dict[str, Any]
+    options: FitOptions
+
+
+def calibrate_flights(samples: AlignedFlight, records: Sequence[FlightRecord],
+                      base_values: Mapping[str, Any], *, overrides: Sequence[str] = (),
+                      source: str = '', selection: SampleSelection = SampleSelection(),
+                      thresholds: Thresholds = Thresholds(), loss: str = FitOptions.loss,
+                      max_samples: int = 0, write: str = 'auto',
+                      log: Callable[[str], None] = lambda line: None) -> Reduced:
+    """
+    Calibrate the selected samples of several flights: the reduce step of ``fit``.
+
+    :param samples: every flight's selected samples together.
+    :param records: each flight's :func:`flight_record`.
+    :raises InputError: when there is no sample in the air.
+    """
+    from .core.calibration import calibrate  # scipy.optimize takes 0.4 s to import
+    if len(samples) == 0:
+        raise InputError('no airborne samples in the flights')
+    values = apply_overrides(base_values, overrides)
+    base = config_from_mapping(values, source=source)
+    options = FitOptions(variant=base.vertical_variant, loss=loss, max_samples=max_samples)
+    calibration = calibrate(samples, base, options=options, thresholds=thresholds,
+                            write=write)
+    calibration.report['bags'] = [record.report for record in records]
+    calibration.report['ground_exclusion'] = {
+        'min_height_m': selection.min_height_m,
+        'ground_power_fraction': selection.ground_power_fraction,
+        'dropout_fraction': selection.dropout_fraction,
+        'outlier_robust_sd': selection.outlier_robust_sd}
+    written = dict(values, **calibration.values)
+    written['airframe.payload_kg'] = base_values.get('airframe.payload_kg',
+                                                     default_of('airframe.payload_kg'))
+    calibration.report['mission'] = fit_mission([record.facts for record in records],
+                                                written, source=source, log=log)
+    for name, entry in calibration.report['mission']['parameters'].items():
+        written[name] = entry['value']
+    model = calibration.report['mission']['error_model']
+    if model['flights'] >= MIN_FLIGHTS:
+        written['mission.energy_error_mean'] = model['mean']
+        written['mission.energy_error_p95'] = model['p95']
+    descent = calibration.report['mission']['return_error_model']
+    if descent['flights'] >= MIN_FLIGHTS:
+        written['mission.return_error_mean'] = descent['mean']
+        written['mission.return_error_p95'] = descent['p95']
+    return Reduced(calibration, base, written, options)
+
+
 def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *,
              overrides: Sequence[str] = (), source: str = '',
              selection: SampleSelection = SampleSelection(),
@@ -188,7 +309,7 @@ def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *
     """
     Read, select and calibrate the flights of ``bags``.
 
-    :param bags: one bag per flight.
+    :param bags: one bag (or flight log) per flight.
     :param base_values: the base parameter file's values.
     :param overrides: ``NAME=VALUE`` overrides, applied to every bag and to the result.
     :param source: the base file's name, for messages.
@@ -201,52 +322,17 @@ def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *
     :param log: called with one line per bag (what was read and left out).
     :raises InputError: when no sample of any bag is in the air.
     """
-    from .core.calibration import calibrate  # scipy.optimize takes 0.4 s to import
-    flights: List[FlightData] = []
-    selected: List[AlignedFlight] = []
+    reads = []
     for bag in bags:
-        config = config_for_bag(base_values, bag, overrides, source=source)
-        flight = read_flight(bag, config, velocity_topic=topics.velocity,
-                             battery_topic=topics.battery, pose_topic=topics.pose,
-                             wind_topic=topics.wind)
-        hover = build_power_model(config).hover_power_w
-        chosen = select_for_fit(flight.samples, hover_power_w=hover, selection=selection)
-        flights.append(flight)
-        selected.append(chosen.samples)
-        how = (f'height > {selection.min_height_m:g} m' if flight.has_pose
-               else f'power > {selection.ground_power_fraction:g} x hover ({hover:.0f} W)')
-        log(f'{bag}: {len(flight.samples)} samples, {chosen.airborne} airborne ({how}), '
-            f'{chosen.dropouts} current dropouts and {chosen.outliers} outliers left out')
-    samples = concatenate(selected)
-    if len(samples) == 0:
-        raise InputError('no airborne samples in the bags')
-    values = apply_overrides(base_values, overrides)
-    base = config_from_mapping(values, source=source)
-    options = FitOptions(variant=base.vertical_variant, loss=loss, max_samples=max_samples)
-    calibration = calibrate(samples, base, options=options, thresholds=thresholds,
-                            write=write)
-    calibration.report['bags'] = [{'path': str(f.path), 'samples': len(f.samples),
-                                   'airborne': len(a), 'rejected': f.rejected,
-                                   'height_from_pose': f.has_pose}
-                                  for f, a in zip(flights, selected)]
-    calibration.report['ground_exclusion'] = {
-        'min_height_m': selection.min_height_m,
-        'ground_power_fraction': selection.ground_power_fraction,
-        'dropout_fraction': selection.dropout_fraction,
-        'outlier_robust_sd': selection.outlier_robust_sd}
-    written = dict(values, **calibration.values)
-    written['airframe.payload_kg'] = base_values.get('airframe.payload_kg',
-                                                     default_of('airframe.payload_kg'))
-    calibration.report['mission'] = fit_mission([mission_facts(f) for f in flights], written,
-                                                source=source, log=log)
-    for name, entry in calibration.report['mission']['parameters'].items():
-        written[name] = entry['value']
-    model = calibration.report['mission']['error_model']
-    if model['flights'] >= MIN_FLIGHTS:
-        written['mission.energy_error_mean'] = model['mean']
-        written['mission.energy_error_p95'] = model['p95']
-    descent = calibration.report['mission']['return_error_model']
-    if descent['flights'] >= MIN_FLIGHTS:
-        written['mission.return_error_mean'] = descent['mean']
-        written['mission.return_error_p95'] = descent['p95']
-    return FitJob(calibration, flights, selected, samples, base, written, options)
+        read = read_for_fit(bag, base_values, overrides=overrides, source=source,
+                            selection=selection, topics=topics)
+        log(read.line)
+        reads.append(read)
+    samples = concatenate([read.selected for read in reads])
+    reduced = calibrate_flights(samples, [flight_record(read) for read in reads],
+                                base_values, overrides=overrides, source=source,
+                                selection=selection, thresholds=thresholds, loss=loss,
+                                max_samples=max_samples, write=write, log=log)
+    return FitJob(reduced.calibration, [read.flight for read in reads],
+                  [read.selected for read in reads], samples, reduced.base, reduced.values,
+                  reduced.options)

@@ -1,0 +1,195 @@
+"""
+The fleet report's arithmetic: one row per flight, the anomaly rule, the likely reasons.
+
+Pure: arrays in, numbers out. :mod:`..fleet` reads the flights (serially, in local
+processes or on a Dask cluster) and calls these.
+
+Per flight, over its samples in the air (those ``uav-power fit`` selects):
+- airborne time: the sum of the intervals between consecutive samples no more than
+  :data:`MAX_GAP_S` apart; distance and energy: the trapezoid integrals of the
+  horizontal speed and the measured power over the same intervals;
+- the fleet model's power MAPE, and its signed energy bias: measured over predicted
+  energy less 1, in %; the same bias over the hover samples alone and over the forward
+  flight samples alone.
+
+The anomaly rule: a flight is flagged when its energy bias lies more than ``k`` robust
+standard deviations from the fleet's median bias (1.4826 times the median absolute
+deviation; ``k`` is :data:`DEFAULT_FLAG_SD` unless chosen).
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Dict, Optional, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .dataset import AlignedFlight, classify
+
+#: Samples further apart than this are not one interval of flight, s.
+MAX_GAP_S = 2.0
+#: The anomaly rule's threshold, in robust standard deviations.
+DEFAULT_FLAG_SD = 3.0
+#: A flight's bias in one regime is told only from at least this many samples.
+MIN_REGIME_SAMPLES = 20
+#: A regime's excess over the fleet's that names it as the reason, percentage points.
+REASON_MARGIN_PCT = 3.0
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class FlightFigures:
+    """
+    What one flight's samples in the air say, without a model.
+
+    :ivar samples: samples in the air.
+    :ivar airborne_s: time in the air, s.
+    :ivar distance_m: horizontal distance flown in the air, m.
+    :ivar energy_wh: energy measured in the air, Wh.
+    :ivar wh_per_km: energy per horizontal km.
+    :ivar mean_power_w: mean measured power in the air.
+    :ivar mean_speed_mps: mean horizontal speed in the air.
+    """
+
+    samples: int
+    airborne_s: float
+    distance_m: float
+    energy_wh: float
+    wh_per_km: float
+    mean_power_w: float
+    mean_speed_mps: float
+
+
+def _intervals(stamp_s: FloatArray) -> Tuple[FloatArray, NDArray[np.bool_]]:
+    """Return the intervals between consecutive samples and which of them count."""
+    dt = np.diff(stamp_s)
+    return dt, (dt > 0.0) & (dt <= MAX_GAP_S)
+
+
+def _integral(stamp_s: FloatArray, values: FloatArray,
+              mask: Optional[NDArray[np.bool_]] = None) -> float:
+    """Return the trapezoid integral over the counted intervals (both ends in ``mask``)."""
+    if stamp_s.size < 2:
+        return 0.0
+    dt, counted = _intervals(stamp_s)
+    if mask is not None:
+        counted = counted & mask[1:] & mask[:-1]
+    middle = 0.5 * (values[1:] + values[:-1])
+    return float(np.sum(np.where(counted, middle * dt, 0.0)))
+
+
+def flight_figures(air: AlignedFlight) -> FlightFigures:
+    """Return the model-free figures of a flight's samples in the air."""
+    t = air.stamp_s
+    if t.size < 2:
+        return FlightFigures(int(t.size), 0.0, 0.0, 0.0, math.nan, math.nan, math.nan)
+    dt, counted = _intervals(t)
+    airborne = float(np.sum(dt[counted]))
+    distance = _integral(t, air.horizontal_speed_mps)
+    energy = _integral(t, air.measured_power_w) / 3600.0
+    return FlightFigures(
+        int(t.size), airborne, distance, energy,
+        energy / (distance / 1000.0) if distance > 0.0 else math.nan,
+        energy * 3600.0 / airborne if airborne > 0.0 else math.nan,
+        distance / airborne if airborne > 0.0 else math.nan)
+
+
+@dataclass(frozen=True)
+class ModelFigures:
+    """
+    How a model fits one flight.
+
+    :ivar power_mape_pct: mean |predicted - measured| / measured over the samples, %.
+    :ivar energy_bias_pct: measured over predicted energy less 1, %.
+    :ivar hover_bias_pct: the same over the hover samples (NaN with too few).
+    :ivar forward_bias_pct: the same over the forward flight samples (NaN with too few).
+    """
+
+    power_mape_pct: float
+    energy_bias_pct: float
+    hover_bias_pct: float
+    forward_bias_pct: float
+
+
+def _bias(air: AlignedFlight, predicted: FloatArray, mask: NDArray[np.bool_]) -> float:
+    expected = _integral(air.stamp_s, predicted, mask)
+    measured = _integral(air.stamp_s, air.measured_power_w, mask)
+    return 100.0 * (measured / expected - 1.0) if expected > 0.0 else math.nan
+
+
+def model_figures(air: AlignedFlight, predicted_w: FloatArray) -> ModelFigures:
+    """Return a model's fit to one flight's samples in the air (``predicted_w`` each)."""
+    measured = air.measured_power_w
+    ok = measured > 0.0
+    if not np.any(ok):
+        return ModelFigures(math.nan, math.nan, math.nan, math.nan)
+    mape = float(np.mean(np.abs(predicted_w[ok] - measured[ok]) / measured[ok]) * 100.0)
+    everything = np.ones(measured.shape, dtype=bool)
+    regimes = classify(air)
+    by_regime = []
+    for name in ('hover', 'forward'):
+        mask = regimes == name
+        by_regime.append(_bias(air, predicted_w, mask)
+                         if np.count_nonzero(mask) >= MIN_REGIME_SAMPLES else math.nan)
+    return ModelFigures(mape, _bias(air, predicted_w, everything), *by_regime)
+
+
+def robust_z(values: Sequence[float]) -> FloatArray:
+    """Return each value's distance from the median in robust standard deviations."""
+    x = np.asarray(values, dtype=np.float64)
+    finite = x[np.isfinite(x)]
+    if finite.size < 3:
+        return np.full(x.shape, math.nan)
+    median = float(np.median(finite))
+    scale = 1.4826 * float(np.median(np.abs(finite - median)))
+    if not scale > 0.0:
+        return np.full(x.shape, math.nan)
+    return (x - median) / scale
+
+
+def likely_reason(flight: ModelFigures, fleet_hover_pct: float, fleet_forward_pct: float
+                  ) -> str:
+    """
+    Name what most likely made a flagged flight draw more (or less) than the model says.
+
+    The flight's hover and forward-flight biases are set against the fleet's medians:
+    - an excess in forward flight alone points to the air or the drag (wind, a payload
+      or damage out in the airstream);
+    - an excess in hover too points to the weight or the propulsion (a payload not
+      recorded, a damaged propeller, an aging battery);
+    - a flight without enough of both cannot tell them apart.
+    """
+    direction = 'more' if flight.energy_bias_pct > 0.0 else 'less'
+    hover = flight.hover_bias_pct - fleet_hover_pct
+    forward = flight.forward_bias_pct - fleet_forward_pct
+    if not (math.isfinite(hover) and math.isfinite(forward)):
+        return (f'draws {direction} than the fleet; too little hover or forward flight to '
+                'tell the weight from the air')
+    sign = 1.0 if flight.energy_bias_pct > 0.0 else -1.0
+    if sign * forward > sign * hover + REASON_MARGIN_PCT:
+        cause = ('wind or drag (a headwind, gusts, or a load or damage in the airstream)'
+                 if sign > 0.0 else 'a tailwind or less drag than the fleet')
+        return (f'forward flight draws {forward:+.1f} % beside hover {hover:+.1f} % '
+                f'(against the fleet): {cause}')
+    cause = ('weight or propulsion (a payload not recorded, a damaged propeller, an aging '
+             'battery)' if sign > 0.0 else 'a lighter vehicle than recorded')
+    return (f'hover draws {hover:+.1f} % and forward flight {forward:+.1f} % (against the '
+            f'fleet): {cause}')
+
+
+def flag_flights(biases: Sequence[float], *, k: float = DEFAULT_FLAG_SD
+                 ) -> Tuple[FloatArray, NDArray[np.bool_]]:
+    """Return each flight's robust z of its energy bias and whether it is flagged."""
+    z = robust_z(biases)
+    return z, np.abs(np.nan_to_num(z, nan=0.0)) > k
+
+
+def percentiles(values: Sequence[float]) -> Dict[str, float]:
+    """Return the 5th, 50th and 95th percentiles of the finite values (NaN when none)."""
+    x = np.asarray(values, dtype=np.float64)
+    x = x[np.isfinite(x)]
+    if not x.size:
+        return {'p5': math.nan, 'p50': math.nan, 'p95': math.nan}
+    p5, p50, p95 = np.percentile(x, [5.0, 50.0, 95.0])
+    return {'p5': float(p5), 'p50': float(p50), 'p95': float(p95)}
