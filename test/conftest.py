@@ -88,6 +88,11 @@ def ros_context(ros_domain: int) -> Iterator[None]:
         rclpy.try_shutdown()
 
 
+def _default_sigint() -> None:
+    """Give a child process the default SIGINT disposition (run between fork and exec)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 class Processes:
     """Subprocesses of one test, their output in files; all killed when the test ends."""
 
@@ -107,6 +112,9 @@ class Processes:
         out, err = self.folder / f'process{index}.out', self.folder / f'process{index}.err'
         # A session of its own: teardown kills the whole group, children included (strace's
         # traced node would otherwise outlive a killed strace and talk in the domain).
+        # Ctrl-C as a user's terminal delivers it: a suite started in the background of a
+        # non-interactive shell inherits SIGINT ignored, which its children would keep.
+        kwargs.setdefault('preexec_fn', _default_sigint)
         with out.open('w') as stdout, err.open('w') as stderr:
             process = subprocess.Popen([str(part) for part in command], stdout=stdout,
                                        stderr=stderr, text=True, start_new_session=True,
