@@ -12,7 +12,7 @@ $(BIN)/python:
 
 $(STAMP): $(BIN)/python setup.py setup.cfg package.xml
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[ros,logs,px4,dev]'
+	$(BIN)/python -m pip install --quiet -e '.[ros,logs,px4,fleet,dev]'
 	touch $(STAMP)
 
 # The main job on the bundled sample (data/sample, CMU Matrice 100 flights, CC BY 4.0): the

@@ -1,7 +1,7 @@
 """Figures in the style of the paper (matplotlib, Agg backend, files only)."""
 
 from pathlib import Path
-from typing import List, Sequence, Union
+from typing import Any, List, Sequence, Union
 
 import matplotlib
 
@@ -227,5 +227,64 @@ def plot_plan(report, path: Union[str, Path], *, option: str = '') -> None:
     figure.colorbar(points, ax=route_axes, label='power (W)')
     figure.tight_layout()
     with atomic_output(path, mode='wb', option=option) as stream:
+        figure.savefig(stream, format='png', dpi=110)
+    plt.close(figure)
+
+
+#: The figures of ``uav-power fleet``, in its plots folder.
+FLEET_PLOTS = ('energy_bias_by_date.png', 'wh_per_km.png')
+
+
+def plot_fleet(rows, folder: Path) -> None:
+    """
+    Write the fleet's trends: the energy bias against date, and Wh per km.
+
+    The bias figure marks the flagged flights with their names, one colour per battery
+    where the flights name batteries; the Wh per km figure sets it against the mean speed
+    in the air, coloured by payload.
+    """
+    import datetime
+    dated = all(row.date for row in rows)
+    x: List[Any] = ([datetime.date.fromisoformat(row.date) for row in rows] if dated
+                    else list(range(len(rows))))
+    bias = np.array([row.energy_bias_pct for row in rows], dtype=float)
+    figure, axis = plt.subplots(figsize=(9, 4.5))
+    batteries = sorted({row.battery for row in rows if row.battery})
+    if batteries:
+        for battery in batteries:
+            picked = [i for i, row in enumerate(rows) if row.battery == battery]
+            axis.plot([x[i] for i in picked], bias[picked], 'o', ms=4, label=battery)
+        axis.legend(title='battery', fontsize=7)
+    else:
+        axis.plot(x, bias, 'o', ms=4, color='tab:blue', label='flight')
+    flagged = [i for i, row in enumerate(rows) if row.flagged]
+    axis.plot([x[i] for i in flagged], bias[flagged], 'o', ms=9, mfc='none', color='tab:red',
+              label='flagged')
+    for i in flagged:
+        axis.annotate(rows[i].name, (x[i], bias[i]), fontsize=7, xytext=(4, 4),
+                      textcoords='offset points')
+    axis.axhline(float(np.nanmedian(bias)) if np.any(np.isfinite(bias)) else 0.0,
+                 color='grey', lw=0.8, ls='--')
+    axis.set_xlabel('date' if dated else 'flight')
+    axis.set_ylabel('energy bias, measured / fleet model - 1 (%)')
+    axis.set_title('energy bias of each flight against the fleet model')
+    axis.grid(alpha=0.3)
+    figure.autofmt_xdate()
+    figure.tight_layout()
+    with atomic_output(folder / FLEET_PLOTS[0], mode='wb', option='--out') as stream:
+        figure.savefig(stream, format='png', dpi=110)
+    plt.close(figure)
+    figure, axis = plt.subplots(figsize=(7, 4.5))
+    speed = np.array([row.mean_speed_mps for row in rows], dtype=float)
+    per_km = np.array([row.wh_per_km for row in rows], dtype=float)
+    payload = np.array([row.payload_kg for row in rows], dtype=float)
+    points = axis.scatter(speed, per_km, c=payload, cmap='viridis', s=18)
+    figure.colorbar(points, ax=axis, label='payload (kg)')
+    axis.set_xlabel('mean horizontal speed in the air (m/s)')
+    axis.set_ylabel('Wh per km')
+    axis.set_title('energy per km against speed and payload')
+    axis.grid(alpha=0.3)
+    figure.tight_layout()
+    with atomic_output(folder / FLEET_PLOTS[1], mode='wb', option='--out') as stream:
         figure.savefig(stream, format='png', dpi=110)
     plt.close(figure)

@@ -5,6 +5,7 @@ import json
 import math
 from pathlib import Path
 import sys
+from typing import Any, Tuple
 
 import numpy as np
 
@@ -36,6 +37,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--plots', metavar='DIR', help='write PNG figures here')
     add_topic_arguments(parser)
     parser.add_argument('--pose-topic', help='PoseStamped topic giving the height')
+    add_fit_options(parser)
+    parser.set_defaults(run=run)
+
+
+def add_fit_options(parser: argparse.ArgumentParser) -> None:
+    """Add the options of the sample selection and of the fits (``fit`` and ``fleet``)."""
     default = SampleSelection()
     parser.add_argument('--min-height', type=float, default=default.min_height_m,
                         metavar='M',
@@ -74,14 +81,36 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--write', choices=('auto', 'regimes', 'generic'), default='auto',
                         help='proposed coefficients written: the per-regime fits, the joint '
                              'generic fit, or auto (lower RMSE on all samples)')
-    parser.set_defaults(run=run)
 
 
-def _clean(value):
+def fit_settings(args: argparse.Namespace) -> Tuple[SampleSelection, Thresholds]:
+    """
+    Return the sample selection and the regime thresholds the options give.
+
+    :raises UsageError: for a negative or non-finite threshold.
+    """
+    selection = SampleSelection(args.min_height, args.ground_power_fraction,
+                                args.dropout_fraction, args.outlier_sd)
+    thresholds = Thresholds(args.hover_speed, args.level_speed, args.vertical_only_speed)
+    invalid = [SELECTION_OPTIONS[name] for name in selection.invalid_fields()]
+    invalid += [option for value, option in ((args.hover_speed, '--hover-speed'),
+                                             (args.level_speed, '--level-speed'),
+                                             (args.vertical_only_speed,
+                                              '--vertical-only-speed'))
+                if not (math.isfinite(value) and value >= 0)]
+    if invalid:
+        raise UsageError(f'{invalid[0]} must be a non-negative number')
+    if args.max_fit_samples < 0:
+        raise UsageError('--max-fit-samples must be >= 0')
+    return selection, thresholds
+
+
+def json_safe(value: Any) -> Any:
+    """Return ``value`` as JSON can hold it: NaN and infinities as null, numpy as Python."""
     if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
+        return {k: json_safe(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
+        return [json_safe(v) for v in value]
     if isinstance(value, (float, np.floating)):
         return float(value) if math.isfinite(value) else None
     if isinstance(value, np.integer):
@@ -107,19 +136,7 @@ def run(args: argparse.Namespace) -> int:
     for option, path in outputs[:2]:
         if path is not None:
             output_target(path, option=option)
-    selection = SampleSelection(args.min_height, args.ground_power_fraction,
-                                args.dropout_fraction, args.outlier_sd)
-    thresholds = Thresholds(args.hover_speed, args.level_speed, args.vertical_only_speed)
-    invalid = [SELECTION_OPTIONS[name] for name in selection.invalid_fields()]
-    invalid += [option for value, option in ((args.hover_speed, '--hover-speed'),
-                                             (args.level_speed, '--level-speed'),
-                                             (args.vertical_only_speed,
-                                              '--vertical-only-speed'))
-                if not (math.isfinite(value) and value >= 0)]
-    if invalid:
-        raise UsageError(f'{invalid[0]} must be a non-negative number')
-    if args.max_fit_samples < 0:
-        raise UsageError('--max-fit-samples must be >= 0')
+    selection, thresholds = fit_settings(args)
     job = fit_bags(args.bags, read_parameter_file(args.params), overrides=args.param,
                    source=str(args.params), selection=selection, thresholds=thresholds,
                    loss=args.loss, max_samples=args.max_fit_samples, write=args.write,
@@ -138,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
             'Each key: meaning [unit] (default).'])
         if args.report:
             with atomic_output(args.report, option='--report') as stream:
-                json.dump(_clean(result.report), stream, indent=2)
+                json.dump(json_safe(result.report), stream, indent=2)
                 stream.write('\n')
         if args.plots:
             from ..plots import plot_fit

@@ -5,7 +5,7 @@ import sys
 from typing import List, Optional
 
 from . import (
-    build_px4_msgs, curve, demo, fit, import_cmu, import_log, plan, play, replay, study)
+    build_px4_msgs, curve, demo, fit, fleet, import_cmu, import_log, plan, play, replay, study)
 from .common import OneLineParser, report_error
 from ..core.errors import UavPowerError
 
@@ -21,6 +21,7 @@ def build_parser() -> OneLineParser:
     study.add_parser(subparsers)
     replay.add_parser(subparsers)
     fit.add_parser(subparsers)
+    fleet.add_parser(subparsers)
     plan.add_parser(subparsers)
     play.add_parser(subparsers)
     import_cmu.add_parser(subparsers)

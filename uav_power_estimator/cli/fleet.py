@@ -1,0 +1,192 @@
+"""``uav-power fleet``: fit and report on many flights, in parallel or on a Dask cluster."""
+
+import argparse
+import csv
+import glob
+import json
+import math
+from pathlib import Path
+import sys
+from typing import List, Sequence
+
+from .common import add_params_arguments, UsageError
+from .fit import add_fit_options, fit_settings, json_safe
+from ..core.atomic import all_or_nothing, atomic_output, output_folder
+from ..core.config import config_from_mapping, read_parameter_file
+from ..core.fleet import DEFAULT_FLAG_SD
+from ..core.yamlfile import read_parameter_notes, write_parameter_file
+
+#: Exit code when some flights could not be read (the rest are reported).
+EXIT_SOME_FAILED = 1
+#: The files written into --out.
+FITTED, REPORT, CSV_FILE, PARQUET_FILE, PLOTS = (
+    'fitted.yaml', 'fit_report.json', 'flights.csv', 'flights.parquet', 'plots')
+_GLOB = set('*?[')
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Register the ``fleet`` subcommand."""
+    parser = subparsers.add_parser(
+        'fleet', help='fit and report on a fleet of flights, in parallel or on Dask',
+        description='Read many flights (bags, ULogs, DataFlash logs) in parallel, fit the '
+                    'airframe to all of them as uav-power fit does, and report on each '
+                    'flight against the fleet model, flagging those that drew far more or '
+                    'less than it says.')
+    parser.add_argument('flights', nargs='+', metavar='FLIGHT',
+                        help='flights: bags, logs, folders holding them, or glob patterns')
+    add_params_arguments(parser)
+    parser.add_argument('--out', required=True, metavar='DIR',
+                        help=f'output folder: {FITTED}, {REPORT}, {CSV_FILE}, '
+                             f'{PARQUET_FILE}, {PLOTS}/')
+    parser.add_argument('--jobs', type=int, default=1, metavar='N',
+                        help='local worker processes (default 1: in this process)')
+    parser.add_argument('--scheduler', metavar='ADDRESS',
+                        help='a Dask distributed scheduler (tcp://HOST:PORT): its workers '
+                             'read the flights, which they must reach at the same paths')
+    parser.add_argument('--flag-sd', type=float, default=DEFAULT_FLAG_SD, metavar='K',
+                        help='flag a flight whose energy bias lies more than K robust '
+                             'standard deviations from the fleet median '
+                             f'(default {DEFAULT_FLAG_SD:g})')
+    add_fit_options(parser)
+    parser.set_defaults(run=run)
+
+
+def _is_flight(path: Path) -> bool:
+    from ..logs import is_flight_log
+    if path.is_dir():
+        return (path / 'metadata.yaml').is_file() or any(path.glob('*.mcap')) or \
+            any(path.glob('*.db3'))
+    return path.suffix in ('.bag', '.mcap', '.db3') or is_flight_log(path)
+
+
+def expand_flights(arguments: Sequence[str]) -> List[str]:
+    """
+    Return the flights the arguments name, in order, each once.
+
+    A glob pattern expands (sorted); a folder that is not itself a bag stands for the
+    flights inside it (bags and logs, sorted, not recursing into the bags).
+
+    :raises UsageError: for an argument that names nothing.
+    """
+    found: List[str] = []
+    for argument in arguments:
+        matches = (sorted(glob.glob(argument)) if _GLOB & set(argument)
+                   and not Path(argument).exists() else [argument])
+        if not matches:
+            raise UsageError(f'FLIGHT {argument}: the pattern matches nothing')
+        for match in matches:
+            path = Path(match)
+            if not path.exists():
+                raise UsageError(f'FLIGHT {match}: no such file or folder')
+            if path.is_dir() and not _is_flight(path):
+                inside = [str(p) for p in sorted(path.iterdir()) if _is_flight(p)]
+                if not inside:
+                    raise UsageError(f'FLIGHT {match}: no bag or flight log in the folder')
+                found += inside
+            else:
+                found.append(match)
+    unique: List[str] = []
+    seen = set()
+    for flight in found:
+        key = str(Path(flight).resolve())
+        if key not in seen:
+            seen.add(key)
+            unique.append(flight)
+    return unique
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``uav-power fleet``; return the exit code."""
+    from ..fleet import FleetJob, ROW_COLUMNS, run_fleet, SampleStore
+    selection, thresholds = fit_settings(args)
+    if args.jobs < 1:
+        raise UsageError('--jobs must be at least 1')
+    if not (math.isfinite(args.flag_sd) and args.flag_sd > 0):
+        raise UsageError('--flag-sd must be a positive number')
+    flights = expand_flights(args.flights)
+    base_values = read_parameter_file(args.params)
+    config_from_mapping(base_values, source=str(args.params))  # a bad base file: one line
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f'--out {out}: not a folder')
+    inside = [f for f in flights if out.resolve() in Path(f).resolve().parents
+              or Path(f).resolve() == out.resolve()]
+    if inside:
+        raise UsageError(f'--out {out}: holds the input FLIGHT {inside[0]}')
+    job = FleetJob(dict(base_values), tuple(args.param), str(args.params), selection)
+    bar = _bar(len(flights))
+    out.mkdir(parents=True, exist_ok=True)
+    store = SampleStore(out / '.fleet_samples')
+    try:
+        result = run_fleet(flights, job, store, jobs=args.jobs, scheduler=args.scheduler,
+                           thresholds=thresholds, loss=args.loss,
+                           max_samples=args.max_fit_samples, write=args.write,
+                           flag_sd=args.flag_sd, progress=bar.update if bar else None)
+    finally:
+        store.remove()
+        if bar is not None:
+            bar.close()
+    reduced = result.reduced
+    config_from_mapping(reduced.values, source=str(out / FITTED))  # the file must load
+    report = dict(reduced.calibration.report)
+    report['fleet'] = {'summary': result.summary, 'fit_samples': result.fit_samples,
+                       'failed': [{'path': p, 'reason': r} for p, r in result.failed],
+                       'flights': [row.__dict__ for row in result.rows]}
+    with all_or_nothing():
+        write_parameter_file(out / FITTED, reduced.values,
+                             notes=read_parameter_notes(args.params), option='--out',
+                             header=[f'Fitted by uav-power fleet on {len(result.rows)} '
+                                     f'flight(s) from {args.params}.',
+                                     f'Coefficients: {report["written_coefficients"]}; '
+                                     f'{result.fit_samples} airborne samples.',
+                                     'Each key: meaning [unit] (default).'])
+        with atomic_output(out / REPORT, option='--out') as stream:
+            json.dump(json_safe(report), stream, indent=2)
+            stream.write('\n')
+        with atomic_output(out / CSV_FILE, option='--out') as stream:
+            writer = csv.writer(stream, lineterminator='\n')
+            writer.writerow(ROW_COLUMNS)
+            for row in result.rows:
+                writer.writerow(['' if isinstance(v, float) and not math.isfinite(v) else v
+                                 for v in (getattr(row, c) for c in ROW_COLUMNS)])
+        _write_parquet(out / PARQUET_FILE, result.rows, ROW_COLUMNS)
+        from ..plots import plot_fleet
+        plot_fleet(result.rows, output_folder(out / PLOTS, option='--out'))
+    for path, reason in result.failed:
+        print(f'failed: {path}: {reason}', file=sys.stderr)
+    _print_summary(result, out)
+    return EXIT_SOME_FAILED if result.failed else 0
+
+
+def _bar(total: int):
+    if not sys.stderr.isatty():
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None
+    return tqdm(total=total, desc='flights', unit='flight', file=sys.stderr, leave=False)
+
+
+def _write_parquet(path: Path, rows, columns: Sequence[str]) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    table = pa.Table.from_pylist([{c: getattr(row, c) for c in columns} for row in rows])
+    with atomic_output(path, mode='wb', option='--out') as stream:
+        pq.write_table(table, stream)
+
+
+def _print_summary(result, out: Path) -> None:
+    s = result.summary
+    hover, speed = s['hover_power_w_over_flights'], s['best_range_speed_mps_over_flights']
+    print(f'fleet: {len(result.rows) + len(result.failed)} flights, {len(result.rows)} read, '
+          f'{len(result.failed)} failed, {s["flagged"]} flagged ({s["flag_rule"]})')
+    print(f'fitted hover power {s["hover_power_w"]:.0f} W (flights p5-p95: '
+          f'{hover["p5"]:.0f}-{hover["p95"]:.0f} W); best-range speed '
+          f'{s["best_range_speed_mps"]:.2f} m/s (at each flight\'s weight: '
+          f'{speed["p5"]:.2f}-{speed["p95"]:.2f} m/s)')
+    for row in result.rows:
+        if row.flagged:
+            print(f'flagged: {row.name}: energy bias {row.energy_bias_pct:+.1f} % '
+                  f'(z {row.bias_robust_z:+.1f}): {row.likely_reason}')
+    print(f'wrote {out}/: {FITTED}, {REPORT}, {CSV_FILE}, {PARQUET_FILE}, {PLOTS}/')

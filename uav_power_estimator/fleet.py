@@ -1,0 +1,397 @@
+"""
+The fleet engine: many flights read in parallel, one fit, one report (``uav-power fleet``).
+
+Map: each flight is read, selected and reduced in a worker (:func:`map_flight`) to its
+samples in the air and its figures, the same steps as ``uav-power fit``
+(:func:`.fit_job.read_for_fit`). A flight that cannot be read comes back with its reason.
+
+Where it runs: serially, in local processes (``jobs``), or on a Dask distributed cluster
+(``scheduler``). At most :data:`WINDOW` flights per worker are in flight at once, and
+the client writes each flight's samples to the output folder as they arrive, so the
+memory of a worker and of the client stays bounded whatever the fleet's size.
+
+Reduce: the fit of :func:`.fit_job.calibrate_flights` on the gathered samples (in the
+flights' order, so that every executor gives the same answer; at most
+:data:`FIT_SAMPLES` samples, taken evenly from every flight beyond that), then each
+flight's figures against the fleet model (:mod:`.core.fleet`).
+"""
+
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
+import datetime
+import math
+from pathlib import Path
+import resource
+import shutil
+from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .bags.reader import bag_custom_data
+from .core.config import build_power_model, config_from_mapping
+from .core.dataset import AlignedFlight, concatenate, Thresholds
+from .core.energy import optimal_speeds
+from .core.errors import InputError
+from .core.fitting_options import FitOptions
+from .core.fleet import (
+    DEFAULT_FLAG_SD, flag_flights, flight_figures, FlightFigures, likely_reason,
+    model_figures, percentiles)
+from .core.selection import SampleSelection
+from .fit_job import calibrate_flights, flight_record, FlightRecord, read_for_fit, Reduced
+
+#: Flights queued per worker at a time.
+WINDOW = 4
+#: The fit takes at most this many samples in all (evenly from each flight beyond).
+FIT_SAMPLES = 1_000_000
+#: Flights whose first stamp is later than this carry a calendar date (2001-09-09).
+EPOCH_STAMP_S = 1.0e9
+_ARRAYS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps', 'measured_power_w',
+           'height_m', 'weight_n')
+
+
+@dataclass(frozen=True)
+class FleetJob:
+    """
+    What every worker needs to read a flight (picklable).
+
+    :ivar base_values: the base parameter file's values.
+    :ivar overrides: ``NAME=VALUE`` overrides.
+    :ivar source: the base file's name.
+    :ivar selection: which samples count as in the air.
+    """
+
+    base_values: Mapping[str, Any]
+    overrides: Tuple[str, ...] = ()
+    source: str = ''
+    selection: SampleSelection = SampleSelection()
+
+
+@dataclass
+class FlightOutcome:
+    """
+    One flight after the map step.
+
+    :ivar index: its place in the fleet.
+    :ivar path: its file or folder.
+    :ivar error: why it could not be read, or ''.
+    :ivar selected: its samples in the air.
+    :ivar record: its report entry and mission facts.
+    :ivar figures: its model-free figures.
+    :ivar line: what was read and left out.
+    :ivar date: its UTC date (ISO), or ''.
+    :ivar duration_s: the span of its samples.
+    :ivar payload_kg: the payload it was read with.
+    :ivar battery: the battery its metadata names, or ''.
+    :ivar worker_peak_mb: the peak resident memory of the worker process after it.
+    """
+
+    index: int
+    path: str
+    error: str = ''
+    selected: Optional[AlignedFlight] = None
+    record: Optional[FlightRecord] = None
+    figures: Optional[FlightFigures] = None
+    line: str = ''
+    date: str = ''
+    duration_s: float = math.nan
+    payload_kg: float = math.nan
+    battery: str = ''
+    worker_peak_mb: float = math.nan
+
+
+def peak_memory_mb() -> float:
+    """Return this process's peak resident memory, MB (Linux reports kB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def map_flight(index: int, path: str, job: FleetJob) -> FlightOutcome:
+    """Read one flight for the fleet; a flight that cannot be read gives its reason."""
+    try:
+        read = read_for_fit(path, job.base_values, overrides=job.overrides,
+                            source=job.source, selection=job.selection)
+    except InputError as error:
+        return FlightOutcome(index, path, error=' '.join(str(error).split()),
+                             worker_peak_mb=peak_memory_mb())
+    except Exception as error:  # noqa: B902  (a damaged flight never stops the fleet)
+        return FlightOutcome(index, path, error=f'{type(error).__name__}: '
+                             f'{" ".join(str(error).split())}', worker_peak_mb=peak_memory_mb())
+    stamps = read.flight.samples.stamp_s
+    first = float(stamps[0]) if stamps.size else math.nan
+    date = (datetime.datetime.fromtimestamp(first, datetime.timezone.utc).date().isoformat()
+            if first > EPOCH_STAMP_S else '')
+    config = config_from_mapping(dict(job.base_values), source=job.source)
+    payload = read.flight.samples.weight_n[0] / config.airframe.gravity_mps2 \
+        - config.airframe.mass_kg if stamps.size else math.nan
+    try:
+        battery = bag_custom_data(path).get('battery_id', '')
+    except InputError:
+        battery = ''
+    return FlightOutcome(
+        index, path, selected=read.selected, record=flight_record(read),
+        figures=flight_figures(read.selected), line=read.line, date=date,
+        duration_s=float(stamps[-1] - stamps[0]) if stamps.size > 1 else 0.0,
+        payload_kg=round(float(payload), 6), battery=battery,
+        worker_peak_mb=peak_memory_mb())
+
+
+def _serial(paths: Sequence[str], job: FleetJob) -> Iterator[FlightOutcome]:
+    for index, path in enumerate(paths):
+        yield map_flight(index, path, job)
+
+
+def _processes(paths: Sequence[str], job: FleetJob, jobs: int) -> Iterator[FlightOutcome]:
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        pending = set()
+        queue = iter(enumerate(paths))
+        for index, path in queue:
+            pending.add(pool.submit(map_flight, index, path, job))
+            if len(pending) >= WINDOW * jobs:
+                break
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for future in done:
+                yield future.result()
+                nxt = next(queue, None)
+                if nxt is not None:
+                    pending.add(pool.submit(map_flight, nxt[0], nxt[1], job))
+
+
+def _dask(paths: Sequence[str], job: FleetJob, scheduler: Any) -> Iterator[FlightOutcome]:
+    from dask.distributed import as_completed, Client  # only --scheduler imports Dask
+    client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
+    try:
+        workers = max(1, len(client.scheduler_info().get('workers', {})))
+        queue = iter(enumerate(paths))
+
+        def submit(entry: Tuple[int, str]) -> Any:
+            return client.submit(map_flight, entry[0], entry[1], job, pure=False)
+
+        running = as_completed([submit(entry) for entry, _ in zip(queue, range(
+            WINDOW * workers))])
+        for future in running:
+            yield future.result()
+            future.release()
+            nxt = next(queue, None)
+            if nxt is not None:
+                running.add(submit(nxt))
+    finally:
+        if client is not scheduler:
+            client.close()
+
+
+def map_fleet(paths: Sequence[str], job: FleetJob, *, jobs: int = 1,
+              scheduler: Any = None) -> Iterator[FlightOutcome]:
+    """
+    Yield each flight's outcome as it completes.
+
+    :param jobs: local processes (1 = in this process).
+    :param scheduler: a Dask scheduler address (``tcp://HOST:PORT``) or Client; wins
+        over ``jobs``.
+    """
+    if scheduler is not None:
+        return _dask(paths, job, scheduler)
+    if jobs > 1:
+        return _processes(paths, job, jobs)
+    return _serial(paths, job)
+
+
+# --- the client side ---------------------------------------------------------------------
+
+
+class SampleStore:
+    """Each flight's samples in the air, on disk as they arrive (the client's memory)."""
+
+    def __init__(self, folder: Path) -> None:
+        """Keep the samples in ``folder`` (created; removed by :meth:`remove`)."""
+        self.folder = folder
+        folder.mkdir(parents=True, exist_ok=True)
+
+    def _path(self, index: int) -> Path:
+        return self.folder / f'flight_{index:07d}.npy'
+
+    def put(self, index: int, samples: AlignedFlight) -> None:
+        """Store one flight's samples."""
+        np.save(self._path(index), np.stack([getattr(samples, name) for name in _ARRAYS]))
+
+    def get(self, index: int, every: int = 1) -> AlignedFlight:
+        """Return one flight's samples (every ``every``-th)."""
+        table = np.load(self._path(index))
+        return AlignedFlight(*(table[i, ::every] for i in range(len(_ARRAYS))))
+
+    def remove(self) -> None:
+        """Delete the stored samples."""
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+@dataclass
+class FleetRow:
+    """One flight of the report (see docs/fleet.md for each column)."""
+
+    name: str
+    file: str
+    date: str
+    battery: str
+    airframe: str
+    payload_kg: float
+    duration_s: float
+    airborne_s: float
+    distance_m: float
+    energy_wh: float
+    wh_per_km: float
+    mean_power_w: float
+    mean_speed_mps: float
+    samples: int
+    power_mape_pct: float = math.nan
+    energy_bias_pct: float = math.nan
+    hover_bias_pct: float = math.nan
+    forward_bias_pct: float = math.nan
+    bias_robust_z: float = math.nan
+    flagged: bool = False
+    likely_reason: str = ''
+
+
+#: The columns of flights.csv and flights.parquet, in order.
+ROW_COLUMNS = tuple(FleetRow.__dataclass_fields__)
+
+
+@dataclass
+class FleetResult:
+    """
+    What ``uav-power fleet`` found.
+
+    :ivar reduced: the fit (values to write, report).
+    :ivar rows: one per flight read, in the fleet's order.
+    :ivar failed: ``(path, reason)`` of each flight that could not be read.
+    :ivar summary: the fitted hover power and best-range speed with their spread.
+    :ivar worker_peak_mb: the largest peak memory a worker reported.
+    :ivar fit_samples: the samples the fit used.
+    """
+
+    reduced: Reduced
+    rows: List[FleetRow]
+    failed: List[Tuple[str, str]]
+    summary: Dict[str, Any] = field(default_factory=dict)
+    worker_peak_mb: float = math.nan
+    fit_samples: int = 0
+
+
+def run_fleet(paths: Sequence[str], job: FleetJob, store: SampleStore, *, jobs: int = 1,
+              scheduler: Any = None, thresholds: Thresholds = Thresholds(),
+              loss: str = FitOptions.loss, max_samples: int = 0, write: str = 'auto',
+              flag_sd: float = DEFAULT_FLAG_SD,
+              progress: Optional[Callable[[], None]] = None,
+              log: Callable[[str], None] = lambda line: None) -> FleetResult:
+    """
+    Map the fleet, fit it, and report on every flight.
+
+    :raises InputError: when no flight could be read.
+    """
+    kept: Dict[int, FlightOutcome] = {}
+    failed: Dict[int, Tuple[str, str]] = {}
+    sizes: Dict[int, int] = {}
+    worker_peak = 0.0
+    for outcome in map_fleet(paths, job, jobs=jobs, scheduler=scheduler):
+        worker_peak = max(worker_peak, outcome.worker_peak_mb)
+        if outcome.error:
+            failed[outcome.index] = (outcome.path, outcome.error)
+        else:
+            assert outcome.selected is not None
+            store.put(outcome.index, outcome.selected)
+            sizes[outcome.index] = len(outcome.selected)
+            outcome.selected = None  # the client keeps the figures only
+            kept[outcome.index] = outcome
+            log(outcome.line)
+        if progress is not None:
+            progress()
+    if not kept:
+        raise InputError(f'none of the {len(paths)} flights could be read'
+                         + (f' (first: {failed[min(failed)][0]}: {failed[min(failed)][1]})'
+                            if failed else ''))
+    order = sorted(kept)
+    total = sum(sizes.values())
+    every = max(1, math.ceil(total / FIT_SAMPLES))
+    samples = concatenate([store.get(i, every) for i in order])
+    records = [kept[i].record for i in order]
+    reduced = calibrate_flights(samples, [r for r in records if r is not None],
+                                job.base_values,
+                                overrides=job.overrides, source=job.source,
+                                selection=job.selection, thresholds=thresholds, loss=loss,
+                                max_samples=max_samples, write=write, log=log)
+    rows = _rows([kept[i] for i in order], store, reduced, job, flag_sd)
+    result = FleetResult(reduced, rows, [failed[i] for i in sorted(failed)],
+                         worker_peak_mb=worker_peak, fit_samples=len(samples))
+    result.summary = _summary(rows, reduced, flag_sd)
+    return result
+
+
+def _rows(outcomes: Sequence[FlightOutcome], store: SampleStore, reduced: Reduced,
+          job: FleetJob, flag_sd: float) -> List[FleetRow]:
+    models: Dict[float, Any] = {}
+    rows, figures = [], []
+    for outcome in outcomes:
+        payload = outcome.payload_kg
+        if payload not in models:
+            models[payload] = build_power_model(config_from_mapping(
+                dict(reduced.values, **{'airframe.payload_kg': max(payload, 0.0)}),
+                source=job.source))
+        air = store.get(outcome.index)
+        predicted = models[payload].power_array(air.horizontal_speed_mps,
+                                                air.vertical_speed_mps)[0]
+        fit = model_figures(air, np.asarray(predicted, dtype=np.float64))
+        figures.append(fit)
+        f = outcome.figures
+        assert f is not None
+        rows.append(FleetRow(
+            Path(outcome.path.rstrip('/')).name, outcome.path, outcome.date,
+            outcome.battery, job.source, payload, outcome.duration_s, f.airborne_s,
+            f.distance_m, f.energy_wh, f.wh_per_km, f.mean_power_w, f.mean_speed_mps,
+            f.samples, fit.power_mape_pct, fit.energy_bias_pct, fit.hover_bias_pct,
+            fit.forward_bias_pct))
+    z, flagged = flag_flights([row.energy_bias_pct for row in rows], k=flag_sd)
+    hover = percentiles([f.hover_bias_pct for f in figures])['p50']
+    forward = percentiles([f.forward_bias_pct for f in figures])['p50']
+    for row, fit, score, flag in zip(rows, figures, z, flagged):
+        row.bias_robust_z = float(score)
+        row.flagged = bool(flag)
+        if flag:
+            row.likely_reason = likely_reason(fit, hover, forward)
+    return rows
+
+
+def _level_curve(model: Any) -> Callable[[Any], Any]:
+    """Return the level-flight power curve of a model."""
+    return lambda v: model.power_array(v, 0.0)[0]
+
+
+def _summary(rows: Sequence[FleetRow], reduced: Reduced, flag_sd: float) -> Dict[str, Any]:
+    """
+    Return the fitted hover power and best-range speed with their spread over flights.
+
+    The hover power's spread: the fleet model's, times each flight's measured over
+    predicted energy in hover. The best-range speed's: the fleet model's at each flight's
+    weight (its payload); its energy per metre's: times each flight's forward-flight ratio.
+    """
+    speeds: Dict[float, Tuple[float, float]] = {}
+    for payload in sorted({row.payload_kg for row in rows}):
+        config = config_from_mapping(dict(reduced.values,
+                                          **{'airframe.payload_kg': max(payload, 0.0)}))
+        model = build_power_model(config)
+        best = optimal_speeds(_level_curve(model), config.airframe.max_forward_speed_mps)
+        speeds[payload] = (best.max_range_speed_mps, best.max_range_energy_per_metre_j)
+    base = config_from_mapping(reduced.values)
+    model = build_power_model(base)
+    best = optimal_speeds(_level_curve(model), base.airframe.max_forward_speed_mps)
+    return {
+        'flights': len(rows), 'flagged': sum(row.flagged for row in rows),
+        'flag_rule': f'|energy bias - fleet median| > {flag_sd:g} x 1.4826 x MAD',
+        'hover_power_w': model.hover_power_w,
+        'hover_power_w_over_flights': percentiles(
+            [model.hover_power_w * (1.0 + row.hover_bias_pct / 100.0) for row in rows]),
+        'best_range_speed_mps': best.max_range_speed_mps,
+        'best_range_speed_mps_over_flights': percentiles(
+            [speeds[row.payload_kg][0] for row in rows]),
+        'best_range_energy_j_per_m': best.max_range_energy_per_metre_j,
+        'best_range_energy_j_per_m_over_flights': percentiles(
+            [speeds[row.payload_kg][1] * (1.0 + row.forward_bias_pct / 100.0)
+             for row in rows]),
+    }
