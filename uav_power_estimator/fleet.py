@@ -245,7 +245,8 @@ class FleetRow:
     energy_bias_pct: float = math.nan
     hover_bias_pct: float = math.nan
     forward_bias_pct: float = math.nan
-    bias_robust_z: float = math.nan
+    robust_z: float = math.nan
+    flagged_bias: str = ''
     flagged: bool = False
     likely_reason: str = ''
 
@@ -347,14 +348,15 @@ def _rows(outcomes: Sequence[FlightOutcome], store: SampleStore, reduced: Reduce
             f.distance_m, f.energy_wh, f.wh_per_km, f.mean_power_w, f.mean_speed_mps,
             f.samples, fit.power_mape_pct, fit.energy_bias_pct, fit.hover_bias_pct,
             fit.forward_bias_pct))
-    z, flagged = flag_flights([row.energy_bias_pct for row in rows], k=flag_sd)
+    z, which, flagged = flag_flights(figures, k=flag_sd)
     hover = percentiles([f.hover_bias_pct for f in figures])['p50']
     forward = percentiles([f.forward_bias_pct for f in figures])['p50']
-    for row, fit, score, flag in zip(rows, figures, z, flagged):
-        row.bias_robust_z = float(score)
+    for row, fit, score, bias, flag in zip(rows, figures, z, which, flagged):
+        row.robust_z = float(score)
+        row.flagged_bias = bias
         row.flagged = bool(flag)
         if flag:
-            row.likely_reason = likely_reason(fit, hover, forward)
+            row.likely_reason = likely_reason(fit, bias, hover, forward)
     return rows
 
 
@@ -383,7 +385,8 @@ def _summary(rows: Sequence[FleetRow], reduced: Reduced, flag_sd: float) -> Dict
     best = optimal_speeds(_level_curve(model), base.airframe.max_forward_speed_mps)
     return {
         'flights': len(rows), 'flagged': sum(row.flagged for row in rows),
-        'flag_rule': f'|energy bias - fleet median| > {flag_sd:g} x 1.4826 x MAD',
+        'flag_rule': f'a bias (energy, hover or forward) more than {flag_sd:g} robust SD '
+                     "(1.4826 MAD) from the fleet's median",
         'hover_power_w': model.hover_power_w,
         'hover_power_w_over_flights': percentiles(
             [model.hover_power_w * (1.0 + row.hover_bias_pct / 100.0) for row in rows]),

@@ -44,8 +44,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help='a Dask distributed scheduler (tcp://HOST:PORT): its workers '
                              'read the flights, which they must reach at the same paths')
     parser.add_argument('--flag-sd', type=float, default=DEFAULT_FLAG_SD, metavar='K',
-                        help='flag a flight whose energy bias lies more than K robust '
-                             'standard deviations from the fleet median '
+                        help='flag a flight whose energy, hover or forward-flight bias lies '
+                             'more than K robust standard deviations from the fleet median '
                              f'(default {DEFAULT_FLAG_SD:g})')
     add_fit_options(parser)
     parser.set_defaults(run=run)
@@ -187,6 +187,6 @@ def _print_summary(result, out: Path) -> None:
           f'{speed["p5"]:.2f}-{speed["p95"]:.2f} m/s)')
     for row in result.rows:
         if row.flagged:
-            print(f'flagged: {row.name}: energy bias {row.energy_bias_pct:+.1f} % '
-                  f'(z {row.bias_robust_z:+.1f}): {row.likely_reason}')
+            print(f'flagged: {row.name} ({row.flagged_bias} bias, z {row.robust_z:+.1f}; '
+                  f'energy bias {row.energy_bias_pct:+.1f} %): {row.likely_reason}')
     print(f'wrote {out}/: {FITTED}, {REPORT}, {CSV_FILE}, {PARQUET_FILE}, {PLOTS}/')

@@ -12,14 +12,15 @@ Per flight, over its samples in the air (those ``uav-power fit`` selects):
   energy less 1, in %; the same bias over the hover samples alone and over the forward
   flight samples alone.
 
-The anomaly rule: a flight is flagged when its energy bias lies more than ``k`` robust
-standard deviations from the fleet's median bias (1.4826 times the median absolute
-deviation; ``k`` is :data:`DEFAULT_FLAG_SD` unless chosen).
+The anomaly rule: a flight is flagged when its energy bias, its hover bias or its
+forward-flight bias lies more than ``k`` robust standard deviations from the fleet's
+median of that bias (1.4826 times the median absolute deviation; ``k`` is
+:data:`DEFAULT_FLAG_SD` unless chosen).
 """
 
 from dataclasses import dataclass
 import math
-from typing import Dict, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -148,8 +149,8 @@ def robust_z(values: Sequence[float]) -> FloatArray:
     return (x - median) / scale
 
 
-def likely_reason(flight: ModelFigures, fleet_hover_pct: float, fleet_forward_pct: float
-                  ) -> str:
+def likely_reason(flight: ModelFigures, flagged_bias: str, fleet_hover_pct: float,
+                  fleet_forward_pct: float) -> str:
     """
     Name what most likely made a flagged flight draw more (or less) than the model says.
 
@@ -158,31 +159,55 @@ def likely_reason(flight: ModelFigures, fleet_hover_pct: float, fleet_forward_pc
       or damage out in the airstream);
     - an excess in hover too points to the weight or the propulsion (a payload not
       recorded, a damaged propeller, an aging battery);
-    - a flight without enough of both cannot tell them apart.
+    - a flight without enough of both says which it has.
+
+    :param flagged_bias: the bias that flagged it: ``energy``, ``hover`` or ``forward``.
     """
-    direction = 'more' if flight.energy_bias_pct > 0.0 else 'less'
     hover = flight.hover_bias_pct - fleet_hover_pct
     forward = flight.forward_bias_pct - fleet_forward_pct
-    if not (math.isfinite(hover) and math.isfinite(forward)):
-        return (f'draws {direction} than the fleet; too little hover or forward flight to '
-                'tell the weight from the air')
-    sign = 1.0 if flight.energy_bias_pct > 0.0 else -1.0
-    if sign * forward > sign * hover + REASON_MARGIN_PCT:
-        cause = ('wind or drag (a headwind, gusts, or a load or damage in the airstream)'
-                 if sign > 0.0 else 'a tailwind or less drag than the fleet')
-        return (f'forward flight draws {forward:+.1f} % beside hover {hover:+.1f} % '
-                f'(against the fleet): {cause}')
-    cause = ('weight or propulsion (a payload not recorded, a damaged propeller, an aging '
-             'battery)' if sign > 0.0 else 'a lighter vehicle than recorded')
-    return (f'hover draws {hover:+.1f} % and forward flight {forward:+.1f} % (against the '
-            f'fleet): {cause}')
+    against = {'energy': flight.energy_bias_pct, 'hover': hover,
+               'forward': forward}.get(flagged_bias, flight.energy_bias_pct)
+    sign = 1.0 if against > 0.0 else -1.0
+    air = ('wind or drag (a headwind, gusts, or a load or damage in the airstream)'
+           if sign > 0.0 else 'a tailwind or less drag than the fleet')
+    weight = ('weight or propulsion (a payload not recorded, a damaged propeller, an aging '
+              'battery)' if sign > 0.0 else 'a lighter vehicle than recorded')
+    if math.isfinite(hover) and math.isfinite(forward):
+        told = f'hover {hover:+.1f} %, forward flight {forward:+.1f} % against the fleet'
+        if sign * forward > sign * hover + REASON_MARGIN_PCT:
+            return f'{told}: {air}'
+        return f'{told}: {weight}'
+    if math.isfinite(forward):
+        return f'forward flight {forward:+.1f} % against the fleet, no hover to compare: {air}'
+    if math.isfinite(hover):
+        return f'hover {hover:+.1f} % against the fleet, no forward flight to compare: {weight}'
+    return (f'energy {flight.energy_bias_pct:+.1f} %; too little hover or forward flight to '
+            'tell the weight from the air')
 
 
-def flag_flights(biases: Sequence[float], *, k: float = DEFAULT_FLAG_SD
-                 ) -> Tuple[FloatArray, NDArray[np.bool_]]:
-    """Return each flight's robust z of its energy bias and whether it is flagged."""
-    z = robust_z(biases)
-    return z, np.abs(np.nan_to_num(z, nan=0.0)) > k
+#: The biases the anomaly rule looks at, by the column they are reported in.
+FLAG_COLUMNS = {'energy': 'energy_bias_pct', 'hover': 'hover_bias_pct',
+                'forward': 'forward_bias_pct'}
+
+
+def flag_flights(figures: Sequence[ModelFigures], *, k: float = DEFAULT_FLAG_SD
+                 ) -> Tuple[FloatArray, List[str], NDArray[np.bool_]]:
+    """
+    Return each flight's largest robust z over its biases, which bias it is, and the flag.
+
+    The biases are the whole flight's energy bias, its hover bias and its forward-flight
+    bias, each against the fleet's (:func:`robust_z`): a wind that only shows in cruise
+    is flagged even where the climbs and the hover dilute the whole flight's bias.
+    """
+    scores = {name: robust_z([getattr(f, column) for f in figures])
+              for name, column in FLAG_COLUMNS.items()}
+    worst = np.full(len(figures), math.nan)
+    which = [''] * len(figures)
+    for name, z in scores.items():
+        for i, value in enumerate(z):
+            if math.isfinite(value) and not abs(value) <= abs(np.nan_to_num(worst[i])):
+                worst[i], which[i] = value, name
+    return worst, which, np.abs(np.nan_to_num(worst, nan=0.0)) > k
 
 
 def percentiles(values: Sequence[float]) -> Dict[str, float]:
