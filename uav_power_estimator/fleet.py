@@ -35,7 +35,7 @@ from .core.errors import InputError
 from .core.fitting_options import FitOptions
 from .core.fleet import (
     DEFAULT_FLAG_SD, flag_flights, flight_figures, FlightFigures, likely_reason,
-    model_figures, percentiles)
+    MIN_BIAS_SD_PCT, model_figures, percentiles)
 from .core.selection import SampleSelection
 from .fit_job import calibrate_flights, flight_record, FlightRecord, read_for_fit, Reduced
 
@@ -166,8 +166,9 @@ def _dask(paths: Sequence[str], job: FleetJob, scheduler: Any) -> Iterator[Fligh
         def submit(entry: Tuple[int, str]) -> Any:
             return client.submit(map_flight, entry[0], entry[1], job, pure=False)
 
-        running = as_completed([submit(entry) for entry, _ in zip(queue, range(
-            WINDOW * workers))])
+        # range first: zip stops on it without taking one more flight from the queue.
+        running = as_completed([submit(entry) for _, entry in zip(range(WINDOW * workers),
+                                                                  queue)])
         for future in running:
             yield future.result()
             future.release()
@@ -304,6 +305,9 @@ def run_fleet(paths: Sequence[str], job: FleetJob, store: SampleStore, *, jobs: 
             log(outcome.line)
         if progress is not None:
             progress()
+    if len(kept) + len(failed) != len(paths):  # every flight comes back, read or failed
+        raise RuntimeError(f'{len(paths) - len(kept) - len(failed)} flights never came back '
+                           'from the workers')
     if not kept:
         raise InputError(f'none of the {len(paths)} flights could be read'
                          + (f' (first: {failed[min(failed)][0]}: {failed[min(failed)][1]})'
@@ -386,7 +390,7 @@ def _summary(rows: Sequence[FleetRow], reduced: Reduced, flag_sd: float) -> Dict
     return {
         'flights': len(rows), 'flagged': sum(row.flagged for row in rows),
         'flag_rule': f'a bias (energy, hover or forward) more than {flag_sd:g} robust SD '
-                     "(1.4826 MAD) from the fleet's median",
+                     f"(1.4826 MAD, at least {MIN_BIAS_SD_PCT:g} %) from the fleet's median",
         'hover_power_w': model.hover_power_w,
         'hover_power_w_over_flights': percentiles(
             [model.hover_power_w * (1.0 + row.hover_bias_pct / 100.0) for row in rows]),

@@ -14,8 +14,8 @@ Per flight, over its samples in the air (those ``uav-power fit`` selects):
 
 The anomaly rule: a flight is flagged when its energy bias, its hover bias or its
 forward-flight bias lies more than ``k`` robust standard deviations from the fleet's
-median of that bias (1.4826 times the median absolute deviation; ``k`` is
-:data:`DEFAULT_FLAG_SD` unless chosen).
+median of that bias (1.4826 times the median absolute deviation, at least
+:data:`MIN_BIAS_SD_PCT`; ``k`` is :data:`DEFAULT_FLAG_SD` unless chosen).
 """
 
 from dataclasses import dataclass
@@ -31,6 +31,9 @@ from .dataset import AlignedFlight, classify
 MAX_GAP_S = 2.0
 #: The anomaly rule's threshold, in robust standard deviations.
 DEFAULT_FLAG_SD = 3.0
+#: The least robust standard deviation of a bias the rule uses, percentage points: about
+#: the accuracy of a power sensor, so that no flight is flagged for less than k points.
+MIN_BIAS_SD_PCT = 1.0
 #: A flight's bias in one regime is told only from at least this many samples.
 MIN_REGIME_SAMPLES = 20
 #: A regime's excess over the fleet's that names it as the reason, percentage points.
@@ -136,14 +139,19 @@ def model_figures(air: AlignedFlight, predicted_w: FloatArray) -> ModelFigures:
     return ModelFigures(mape, _bias(air, predicted_w, everything), *by_regime)
 
 
-def robust_z(values: Sequence[float]) -> FloatArray:
-    """Return each value's distance from the median in robust standard deviations."""
+def robust_z(values: Sequence[float], *, floor: float = 0.0) -> FloatArray:
+    """
+    Return each value's distance from the median in robust standard deviations.
+
+    :param floor: the least standard deviation used (a fleet of near-identical flights
+        would otherwise call a tenth of a percent an anomaly).
+    """
     x = np.asarray(values, dtype=np.float64)
     finite = x[np.isfinite(x)]
     if finite.size < 3:
         return np.full(x.shape, math.nan)
     median = float(np.median(finite))
-    scale = 1.4826 * float(np.median(np.abs(finite - median)))
+    scale = max(1.4826 * float(np.median(np.abs(finite - median))), floor)
     if not scale > 0.0:
         return np.full(x.shape, math.nan)
     return (x - median) / scale
@@ -199,7 +207,7 @@ def flag_flights(figures: Sequence[ModelFigures], *, k: float = DEFAULT_FLAG_SD
     bias, each against the fleet's (:func:`robust_z`): a wind that only shows in cruise
     is flagged even where the climbs and the hover dilute the whole flight's bias.
     """
-    scores = {name: robust_z([getattr(f, column) for f in figures])
+    scores = {name: robust_z([getattr(f, column) for f in figures], floor=MIN_BIAS_SD_PCT)
               for name, column in FLAG_COLUMNS.items()}
     worst = np.full(len(figures), math.nan)
     which = [''] * len(figures)

@@ -1,0 +1,175 @@
+"""uav-power fleet: the report's arithmetic, and one answer serially, in processes, on Dask."""
+
+import csv
+import json
+import math
+from pathlib import Path
+import subprocess
+
+import numpy as np
+import pytest
+
+from uav_power_estimator.bags.synthetic import Segment, write_flight
+from uav_power_estimator.cli.common import UsageError
+from uav_power_estimator.cli.fleet import expand_flights
+from uav_power_estimator.core.config import build_power_model, load_config
+from uav_power_estimator.core.dataset import AlignedFlight
+from uav_power_estimator.core.fleet import (
+    flag_flights, flight_figures, likely_reason, model_figures, ModelFigures, robust_z)
+
+REPO = Path(__file__).resolve().parents[1]
+TABLE1 = REPO / 'config' / 'paper_table1.yaml'
+OVERRIDE = 'model.vertical_variant=continuous'
+
+
+def _air(stamps, h, v, power):
+    n = len(stamps)
+    return AlignedFlight(np.asarray(stamps, float), np.asarray(h, float),
+                         np.asarray(v, float), np.asarray(power, float), np.full(n, 20.0),
+                         np.full(n, 20.0))
+
+
+def test_flight_figures_integrate_only_over_flight_intervals():
+    # 0..10 s at 1 Hz, then a 60 s gap (landed and took off again), then 10 s more.
+    stamps = list(range(11)) + [70 + i for i in range(11)]
+    air = _air(stamps, [5.0] * 22, [0.0] * 22, [360.0] * 22)
+    figures = flight_figures(air)
+    assert figures.airborne_s == pytest.approx(20.0)
+    assert figures.distance_m == pytest.approx(100.0)
+    assert figures.energy_wh == pytest.approx(2.0)
+    assert figures.wh_per_km == pytest.approx(20.0)
+    assert figures.mean_power_w == pytest.approx(360.0)
+
+
+def test_model_figures_bias_by_regime():
+    # 60 s of hover then 60 s of forward flight; the flight draws 10 % more in forward.
+    t = np.arange(120.0)
+    h = np.where(t < 60, 0.0, 8.0)
+    predicted = np.where(t < 60, 400.0, 500.0)
+    measured = np.where(t < 60, 400.0, 550.0)
+    fit = model_figures(_air(t, h, np.zeros(120), measured), predicted)
+    assert fit.hover_bias_pct == pytest.approx(0.0, abs=1e-9)
+    assert fit.forward_bias_pct == pytest.approx(10.0, abs=0.2)
+    assert 0.0 < fit.energy_bias_pct < 10.0
+    assert fit.power_mape_pct == pytest.approx(100 * (50 / 550) * 60 / 120, rel=0.02)
+
+
+def test_robust_z_and_the_flag_rule():
+    # The fleet: biases spread evenly over -3..3 % (energy) and -2..4 % (forward).
+    normal = [ModelFigures(5.0, b, math.nan, f) for b, f in
+              zip(np.linspace(-3.0, 3.0, 40), np.linspace(4.0, -2.0, 40))]
+    windy = ModelFigures(9.0, 3.0, math.nan, 25.0)  # the whole flight dilutes it: 3 %
+    z, which, flagged = flag_flights(normal + [windy], k=3.0)
+    assert flagged[-1] and which[-1] == 'forward' and z[-1] > 3.0
+    assert not any(flagged[:-1])
+    assert np.all(np.isnan(robust_z([1.0, 1.0, 1.0, 1.0])))  # no spread: no z
+
+
+def test_likely_reason_tells_the_air_from_the_weight():
+    wind = likely_reason(ModelFigures(9, 6.0, 1.0, 14.0), 'forward', 0.5, 1.0)
+    assert 'wind or drag' in wind
+    heavy = likely_reason(ModelFigures(9, 10.0, 11.0, 10.0), 'energy', 0.5, 1.0)
+    assert 'weight or propulsion' in heavy
+    light = likely_reason(ModelFigures(9, -8.0, -10.0, -8.0), 'hover', 0.0, 0.0)
+    assert 'lighter' in light
+    nothing = likely_reason(ModelFigures(9, 8.0, math.nan, math.nan), 'energy', 0.0, 0.0)
+    assert 'too little' in nothing
+
+
+# --- the command -------------------------------------------------------------------------
+
+
+def _segments(i):
+    """Return flight ``i``: take-off, hover, two cruise speeds (by flight), hover, landing."""
+    return [Segment(5.0, ground=True), Segment(20.0, vertical_mps=1.0 + 0.2 * (i % 3)),
+            Segment(40.0), Segment(30.0, horizontal_mps=6.0 + i % 4),
+            Segment(30.0, horizontal_mps=10.0 + i % 3), Segment(30.0),
+            Segment(20.0, vertical_mps=-1.0), Segment(5.0, ground=True)]
+
+
+@pytest.fixture(scope='module')
+def fleet(tmp_path_factory):
+    """Eight flights of one airframe, one of them in a wind (more drag), and a broken one."""
+    folder = tmp_path_factory.mktemp('fleet')
+    truth = load_config(TABLE1, [OVERRIDE])
+    windy = load_config(TABLE1, [OVERRIDE,
+                                 'airframe.fuselage_flat_plate_area_horizontal_m2=0.03'])
+    for i in range(8):
+        model = build_power_model(windy if i == 5 else truth)
+        write_flight(folder / f'flight_{i:02d}', model, _segments(i), storage='mcap',
+                     noise_w=3.0, seed=i, start_s=1_700_000_000.0 + 86400.0 * i)
+    (folder / 'broken.ulg').write_bytes(b'ULog\x01\x12\x35\x01' + bytes(100))
+    return folder
+
+
+def _run(cmd, *args, timeout=600):
+    return subprocess.run([*cmd, *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def _outputs(folder: Path):
+    return ((folder / 'fitted.yaml').read_text(), (folder / 'flights.csv').read_text(),
+            json.loads((folder / 'fit_report.json').read_text()))
+
+
+def test_fleet_reports_flags_and_lists_failures(fleet, uav_power_cmd, tmp_path):
+    out = tmp_path / 'serial'
+    done = _run(uav_power_cmd, 'fleet', fleet, '--params', TABLE1, '--param', OVERRIDE,
+                '--write', 'generic', '--min-height', 3, '--out', out)
+    assert done.returncode == 1, done.stderr  # one flight failed, the rest reported
+    assert f'failed: {fleet / "broken.ulg"}:' in done.stderr
+    assert 'fleet: 9 flights, 8 read, 1 failed' in done.stdout
+    assert 'flagged: flight_05 (forward bias' in done.stdout, done.stdout
+    assert 'wind or drag' in done.stdout
+    rows = list(csv.DictReader((out / 'flights.csv').open()))
+    assert [row['name'] for row in rows] == [f'flight_{i:02d}' for i in range(8)]
+    assert [row['flagged'] for row in rows].count('True') == 1
+    assert rows[3]['date'] == '2023-11-17'
+    for row in rows:
+        assert float(row['airborne_s']) > 100.0 and float(row['energy_wh']) > 0.0
+        assert float(row['power_mape_pct']) < (20.0 if row['name'] == 'flight_05' else 2.0)
+    import pyarrow.parquet as pq
+    table = pq.read_table(out / 'flights.parquet')
+    assert table.column_names == list(rows[0]) and table.num_rows == 8
+    assert table.column('energy_wh').to_pylist() == pytest.approx(
+        [float(row['energy_wh']) for row in rows])
+    report = json.loads((out / 'fit_report.json').read_text())
+    assert report['fleet']['failed'][0]['path'] == str(fleet / 'broken.ulg')
+    assert report['fleet']['summary']['flagged'] == 1
+    assert (out / 'plots' / 'energy_bias_by_date.png').stat().st_size > 1000
+    assert not (out / '.fleet_samples').exists()
+    # The fleet fit recovers the airframe's hover power (the truth's, within 2 %).
+    truth = build_power_model(load_config(TABLE1, [OVERRIDE])).hover_power_w
+    assert report['fleet']['summary']['hover_power_w'] == pytest.approx(truth, rel=0.02)
+
+
+def test_serial_processes_and_dask_give_the_same_answer(fleet, uav_power_cmd, tmp_path):
+    common = ['--params', TABLE1, '--param', OVERRIDE, '--write', 'generic',
+              '--min-height', 3]
+    flights = sorted(str(p) for p in fleet.glob('flight_*'))
+    serial = _run(uav_power_cmd, 'fleet', *flights, *common, '--out', tmp_path / 'a')
+    assert serial.returncode == 0, serial.stderr
+    pool = _run(uav_power_cmd, 'fleet', *flights, *common, '--out', tmp_path / 'b',
+                '--jobs', 2)
+    assert pool.returncode == 0, pool.stderr
+    from dask.distributed import LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host='127.0.0.1',
+                      dashboard_address=None) as cluster:
+        assert cluster.scheduler_address.startswith('tcp://127.0.0.1:')
+        dask = _run(uav_power_cmd, 'fleet', *flights, *common, '--out', tmp_path / 'c',
+                    '--scheduler', cluster.scheduler_address)
+    assert dask.returncode == 0, dask.stderr
+    assert _outputs(tmp_path / 'a') == _outputs(tmp_path / 'b') == _outputs(tmp_path / 'c')
+
+
+def test_expand_flights(fleet, tmp_path):
+    found = expand_flights([str(fleet)])
+    names = ['broken.ulg'] + [f'flight_{i:02d}' for i in range(8)]
+    assert [Path(f).name for f in found] == names
+    pattern = expand_flights([str(fleet / 'flight_0[12]'), str(fleet / 'flight_01')])
+    assert [Path(f).name for f in pattern] == ['flight_01', 'flight_02']
+    with pytest.raises(UsageError, match='matches nothing'):
+        expand_flights([str(fleet / 'nope_*')])
+    (tmp_path / 'empty').mkdir()
+    with pytest.raises(UsageError, match='no bag or flight log'):
+        expand_flights([str(tmp_path / 'empty')])
