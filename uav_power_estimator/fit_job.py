@@ -17,7 +17,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
 
 from .bags.flight_data import config_for_bag, FlightData, read_flight
 from .bags.reader import bag_custom_data, bag_payload_kg
-from .core.calibration import Calibration
+from .core.calibration import Calibration, Runner
 from .core.config import apply_overrides, build_power_model, config_from_mapping, ModelConfig
 from .core.dataset import AlignedFlight, concatenate, Thresholds
 from .core.errors import InputError
@@ -260,22 +260,25 @@ def calibrate_flights(samples: AlignedFlight, records: Sequence[FlightRecord],
                       source: str = '', selection: SampleSelection = SampleSelection(),
                       thresholds: Thresholds = Thresholds(), loss: str = FitOptions.loss,
                       max_samples: int = 0, write: str = 'auto',
-                      log: Callable[[str], None] = lambda line: None) -> Reduced:
+                      log: Callable[[str], None] = lambda line: None,
+                      runner: Optional[Runner] = None) -> Reduced:
     """
     Calibrate the selected samples of several flights: the reduce step of ``fit``.
 
     :param samples: every flight's selected samples together.
     :param records: each flight's :func:`flight_record`.
+    :param runner: runs the independent fits (:func:`.core.calibration.fit_all`; here,
+        in order, by default).
     :raises InputError: when there is no sample in the air.
     """
-    from .core.calibration import calibrate  # scipy.optimize takes 0.4 s to import
+    from .core.calibration import calibrate, run_in_order  # scipy.optimize: 0.4 s import
     if len(samples) == 0:
         raise InputError('no airborne samples in the flights')
     values = apply_overrides(base_values, overrides)
     base = config_from_mapping(values, source=source)
     options = FitOptions(variant=base.vertical_variant, loss=loss, max_samples=max_samples)
     calibration = calibrate(samples, base, options=options, thresholds=thresholds,
-                            write=write)
+                            write=write, runner=runner or run_in_order)
     calibration.report['bags'] = [record.report for record in records]
     calibration.report['ground_exclusion'] = {
         'min_height_m': selection.min_height_m,

@@ -134,66 +134,102 @@ def map_flight(index: int, path: str, job: FleetJob) -> FlightOutcome:
         worker_peak_mb=peak_memory_mb())
 
 
-def _serial(paths: Sequence[str], job: FleetJob) -> Iterator[FlightOutcome]:
-    for index, path in enumerate(paths):
-        yield map_flight(index, path, job)
+def _call(call: Tuple[Callable[..., Any], Tuple[Any, ...]]) -> Any:
+    """Run one ``(function, args)`` call (in a worker)."""
+    function, args = call
+    return function(*args)
 
 
-def _processes(paths: Sequence[str], job: FleetJob, jobs: int) -> Iterator[FlightOutcome]:
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        pending = set()
+class Engine:
+    """
+    Where the work runs: here, in local processes, or on a Dask cluster.
+
+    Used as a context manager: the processes or the Dask client live for both steps, the
+    map of the flights and the independent fits of the reduce.
+    """
+
+    def __init__(self, *, jobs: int = 1, scheduler: Any = None) -> None:
+        """
+        Choose the engine.
+
+        :param jobs: local processes (1 = in this process).
+        :param scheduler: a Dask scheduler address (``tcp://HOST:PORT``) or Client; wins
+            over ``jobs``.
+        """
+        self.jobs, self.scheduler = jobs, scheduler
+        self._pool: Optional[ProcessPoolExecutor] = None
+        self._client: Any = None
+        self._own_client = False
+        self.workers = 1
+
+    def __enter__(self) -> 'Engine':
+        """Start the processes, or connect to the scheduler."""
+        if self.scheduler is not None:
+            from dask.distributed import Client  # only --scheduler imports Dask
+            self._own_client = not isinstance(self.scheduler, Client)
+            self._client = Client(self.scheduler) if self._own_client else self.scheduler
+            self.workers = max(1, len(self._client.scheduler_info().get('workers', {})))
+        elif self.jobs > 1:
+            self._pool = ProcessPoolExecutor(max_workers=self.jobs)
+            self.workers = self.jobs
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        """Stop the processes, or close the client this engine opened."""
+        if self._pool is not None:
+            self._pool.shutdown(cancel_futures=True)
+        if self._client is not None and self._own_client:
+            self._client.close()
+
+    def flights(self, paths: Sequence[str], job: FleetJob) -> Iterator[FlightOutcome]:
+        """Yield each flight's outcome as it completes, a few per worker at a time."""
         queue = iter(enumerate(paths))
-        for index, path in queue:
-            pending.add(pool.submit(map_flight, index, path, job))
-            if len(pending) >= WINDOW * jobs:
-                break
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for future in done:
+        window = WINDOW * self.workers
+        if self._client is not None:
+            from dask.distributed import as_completed
+            client = self._client
+
+            def submit(entry: Tuple[int, str]) -> Any:
+                return client.submit(map_flight, entry[0], entry[1], job, pure=False)
+
+            # range first: zip stops on it without taking one more flight from the queue.
+            running = as_completed([submit(e) for _, e in zip(range(window), queue)])
+            for future in running:
                 yield future.result()
+                future.release()
                 nxt = next(queue, None)
                 if nxt is not None:
-                    pending.add(pool.submit(map_flight, nxt[0], nxt[1], job))
+                    running.add(submit(nxt))
+        elif self._pool is not None:
+            pool = self._pool
+            pending = {pool.submit(map_flight, i, p, job) for _, (i, p) in
+                       zip(range(window), queue)}
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    yield future.result()
+                    nxt = next(queue, None)
+                    if nxt is not None:
+                        pending.add(pool.submit(map_flight, nxt[0], nxt[1], job))
+        else:
+            for index, path in queue:
+                yield map_flight(index, path, job)
 
-
-def _dask(paths: Sequence[str], job: FleetJob, scheduler: Any) -> Iterator[FlightOutcome]:
-    from dask.distributed import as_completed, Client  # only --scheduler imports Dask
-    client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
-    try:
-        workers = max(1, len(client.scheduler_info().get('workers', {})))
-        queue = iter(enumerate(paths))
-
-        def submit(entry: Tuple[int, str]) -> Any:
-            return client.submit(map_flight, entry[0], entry[1], job, pure=False)
-
-        # range first: zip stops on it without taking one more flight from the queue.
-        running = as_completed([submit(entry) for _, entry in zip(range(WINDOW * workers),
-                                                                  queue)])
-        for future in running:
-            yield future.result()
-            future.release()
-            nxt = next(queue, None)
-            if nxt is not None:
-                running.add(submit(nxt))
-    finally:
-        if client is not scheduler:
-            client.close()
+    def run(self, calls: Sequence[Tuple[Callable[..., Any], Tuple[Any, ...]]]) -> List[Any]:
+        """Run independent calls on the workers; return their results in order."""
+        if self._client is not None:
+            return list(self._client.gather(self._client.map(_call, list(calls),
+                                                             pure=False)))
+        if self._pool is not None:
+            return list(self._pool.map(_call, calls))
+        return [_call(call) for call in calls]
 
 
 def map_fleet(paths: Sequence[str], job: FleetJob, *, jobs: int = 1,
               scheduler: Any = None) -> Iterator[FlightOutcome]:
-    """
-    Yield each flight's outcome as it completes.
-
-    :param jobs: local processes (1 = in this process).
-    :param scheduler: a Dask scheduler address (``tcp://HOST:PORT``) or Client; wins
-        over ``jobs``.
-    """
-    if scheduler is not None:
-        return _dask(paths, job, scheduler)
-    if jobs > 1:
-        return _processes(paths, job, jobs)
-    return _serial(paths, job)
+    """Yield each flight's outcome as it completes (an :class:`Engine` of its own)."""
+    with Engine(jobs=jobs, scheduler=scheduler) as engine:
+        yield from engine.flights(paths, job)
 
 
 # --- the client side ---------------------------------------------------------------------
@@ -288,11 +324,20 @@ def run_fleet(paths: Sequence[str], job: FleetJob, store: SampleStore, *, jobs: 
 
     :raises InputError: when no flight could be read.
     """
+    with Engine(jobs=jobs, scheduler=scheduler) as engine:
+        return _run(engine, paths, job, store, thresholds=thresholds, loss=loss,
+                    max_samples=max_samples, write=write, flag_sd=flag_sd, progress=progress,
+                    log=log)
+
+
+def _run(engine: Engine, paths: Sequence[str], job: FleetJob, store: SampleStore, *,
+         thresholds: Thresholds, loss: str, max_samples: int, write: str, flag_sd: float,
+         progress: Optional[Callable[[], None]], log: Callable[[str], None]) -> FleetResult:
     kept: Dict[int, FlightOutcome] = {}
     failed: Dict[int, Tuple[str, str]] = {}
     sizes: Dict[int, int] = {}
     worker_peak = 0.0
-    for outcome in map_fleet(paths, job, jobs=jobs, scheduler=scheduler):
+    for outcome in engine.flights(paths, job):
         worker_peak = max(worker_peak, outcome.worker_peak_mb)
         if outcome.error:
             failed[outcome.index] = (outcome.path, outcome.error)
@@ -321,7 +366,8 @@ def run_fleet(paths: Sequence[str], job: FleetJob, store: SampleStore, *, jobs: 
                                 job.base_values,
                                 overrides=job.overrides, source=job.source,
                                 selection=job.selection, thresholds=thresholds, loss=loss,
-                                max_samples=max_samples, write=write, log=log)
+                                max_samples=max_samples, write=write, log=log,
+                                runner=engine.run)
     rows = _rows([kept[i] for i in order], store, reduced, job, flag_sd)
     result = FleetResult(reduced, rows, [failed[i] for i in sorted(failed)],
                          worker_peak_mb=worker_peak, fit_samples=len(samples))
@@ -395,6 +441,7 @@ def _summary(rows: Sequence[FleetRow], reduced: Reduced, flag_sd: float) -> Dict
         'hover_power_w_over_flights': percentiles(
             [model.hover_power_w * (1.0 + row.hover_bias_pct / 100.0) for row in rows]),
         'best_range_speed_mps': best.max_range_speed_mps,
+        'max_forward_speed_mps': base.airframe.max_forward_speed_mps,
         'best_range_speed_mps_over_flights': percentiles(
             [speeds[row.payload_kg][0] for row in rows]),
         'best_range_energy_j_per_m': best.max_range_energy_per_metre_j,

@@ -154,6 +154,7 @@ def run(args: argparse.Namespace) -> int:
         plot_fleet(result.rows, output_folder(out / PLOTS, option='--out'))
     for path, reason in result.failed:
         print(f'failed: {path}: {reason}', file=sys.stderr)
+    print(f'worker peak memory: {result.worker_peak_mb:.1f} MB', file=sys.stderr)
     _print_summary(result, out)
     return EXIT_SOME_FAILED if result.failed else 0
 
@@ -181,9 +182,11 @@ def _print_summary(result, out: Path) -> None:
     hover, speed = s['hover_power_w_over_flights'], s['best_range_speed_mps_over_flights']
     print(f'fleet: {len(result.rows) + len(result.failed)} flights, {len(result.rows)} read, '
           f'{len(result.failed)} failed, {s["flagged"]} flagged ({s["flag_rule"]})')
+    bound = (' = airframe.max_forward_speed_mps, the end of the search'
+             if abs(s['best_range_speed_mps'] - s['max_forward_speed_mps']) < 1e-6 else '')
     print(f'fitted hover power {s["hover_power_w"]:.0f} W (flights p5-p95: '
           f'{hover["p5"]:.0f}-{hover["p95"]:.0f} W); best-range speed '
-          f'{s["best_range_speed_mps"]:.2f} m/s (at each flight\'s weight: '
+          f'{s["best_range_speed_mps"]:.2f} m/s{bound} (at each flight\'s weight: '
           f'{speed["p5"]:.2f}-{speed["p95"]:.2f} m/s)')
     for row in result.rows:
         if row.flagged:

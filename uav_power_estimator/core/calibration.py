@@ -6,7 +6,8 @@ This is the logic of ``uav-power fit`` without any file or bag: samples in, a re
 """
 
 from dataclasses import asdict, dataclass
-from typing import Any, Callable, Dict, List, Optional, Tuple
+import functools
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -94,8 +95,18 @@ def start_coefficients(config: ModelConfig) -> FittedCoefficients:
     return FittedCoefficients(c, c, c, weight)
 
 
+#: Runs a list of ``(function, args)`` calls and returns their results in order: the
+#: fits are independent, so an engine with workers may run them in parallel.
+Runner = Callable[[Sequence[Tuple[Callable[..., Any], Tuple[Any, ...]]]], List[Any]]
+
+
+def run_in_order(calls: Sequence[Tuple[Callable[..., Any], Tuple[Any, ...]]]) -> List[Any]:
+    """Run the calls one after another, here (the default :data:`Runner`)."""
+    return [function(*args) for function, args in calls]
+
+
 def fit_all(samples: AlignedFlight, config: ModelConfig, *, options: FitOptions,
-            thresholds: Thresholds = Thresholds()) -> Fits:
+            thresholds: Thresholds = Thresholds(), runner: Runner = run_in_order) -> Fits:
     """
     Fit the proposed model per regime and jointly, and Liu's model per regime, on samples.
 
@@ -103,14 +114,19 @@ def fit_all(samples: AlignedFlight, config: ModelConfig, *, options: FitOptions,
     :param config: the base configuration: start values and Liu's base coefficients.
     :param options: the fit options.
     :param thresholds: the regime classification thresholds.
+    :param runner: runs the eight independent fits (in order here, or on workers).
     """
     start = start_coefficients(config)
     regimes = classify(samples, thresholds)
     parts = regime_samples(samples, regimes)
-    proposed = {'forward': fit_forward(parts['forward'], start, options),
-                'ascent': fit_vertical(parts['ascent'], start, options, descent=False),
-                'descent': fit_vertical(parts['descent'], start, options, descent=True),
-                'generic': fit_generic(samples, start, options)}
+    calls: List[Tuple[Callable[..., Any], Tuple[Any, ...]]] = [
+        (fit_forward, (parts['forward'], start, options)),
+        (functools.partial(fit_vertical, descent=False), (parts['ascent'], start, options)),
+        (functools.partial(fit_vertical, descent=True), (parts['descent'], start, options)),
+        (fit_generic, (samples, start, options))]
+    calls += [(fit_liu2017, (part, config.liu2017, options)) for part in parts.values()]
+    results = runner(calls)
+    proposed = dict(zip(('forward', 'ascent', 'descent', 'generic'), results[:4]))
     forward, ascent, descent = (proposed[n].coefficients for n in FIT_REGIMES)
     per_regime = FittedCoefficients(forward or start.forward, ascent or start.ascent,
                                     descent or start.descent, start.reference_weight_n)
@@ -119,8 +135,8 @@ def fit_all(samples: AlignedFlight, config: ModelConfig, *, options: FitOptions,
                if joint is not None else None)
     liu: Dict[str, Optional[Liu2017Coefficients]] = {}
     liu_reasons: Dict[str, str] = {}
-    for name, part in parts.items():
-        liu[name], liu_reasons[name] = fit_liu2017(part, config.liu2017, options)
+    for name, (coefficients, reason) in zip(parts, results[4:]):
+        liu[name], liu_reasons[name] = coefficients, reason
     return Fits(start, regimes, parts, proposed, per_regime, generic, liu, liu_reasons)
 
 
@@ -249,7 +265,8 @@ def optimal_speed_report(chosen: FittedCoefficients, airframe: Airframe, *, vari
 
 def calibrate(samples: AlignedFlight, config: ModelConfig, *,
               options: Optional[FitOptions] = None,
-              thresholds: Thresholds = Thresholds(), write: str = 'auto') -> Calibration:
+              thresholds: Thresholds = Thresholds(), write: str = 'auto',
+              runner: Runner = run_in_order) -> Calibration:
     """
     Fit every model on airborne ``samples`` and build the report and the fitted values.
 
@@ -259,10 +276,11 @@ def calibrate(samples: AlignedFlight, config: ModelConfig, *,
     :param write: which proposed coefficients go into the parameter file: ``regimes``
         (the paper's per-regime fits), ``generic`` (the joint fit) or ``auto`` (whichever
         has the lower RMSE on all samples).
+    :param runner: runs the independent fits (see :func:`fit_all`).
     :raises FitError: when the chosen model's hover power is implausible.
     """
     options = options or FitOptions(variant=config.vertical_variant)
-    fits = fit_all(samples, config, options=options, thresholds=thresholds)
+    fits = fit_all(samples, config, options=options, thresholds=thresholds, runner=runner)
     report_regimes = regime_report(fits, samples, config, options=options)
     chosen_name, chosen = choose(fits, samples, write=write, variant=options.variant)
     liu_written = fits.liu2017['generic'] or config.liu2017

@@ -1,0 +1,163 @@
+#!/usr/bin/env python3
+"""
+How ``uav-power fleet`` scales: wall time on the CMU flights, memory on a growing fleet.
+
+1. The CMU Matrice 100 flights as bags (``--work``, made from ``--data`` with
+   ``uav-power import-cmu`` when missing): the wall time of ``fleet`` serially, with
+   ``--jobs 2``, and on a 2-worker Dask ``LocalCluster`` (127.0.0.1), each in its own
+   process; beside it, in the same run, the plain rosbags read loop over the same bags
+   (``AnyReader.messages`` and ``deserialize`` of every message, as
+   ``benchmarks/bag_throughput.py`` times it). The three runs' outputs must be identical.
+2. A synthetic fleet of short flights (60 s each), 100 and then 1,000 of them: the peak
+   resident memory of the client (``fleet --jobs 2``, its own ru_maxrss) and of its
+   workers (the largest they report). Flat means the 1,000-flight figures stay within a
+   few MB of the 100-flight ones.
+3. The extrapolation: from the measured cost per flight, the cores and wall time that
+   100,000 flights need.
+
+Goals: 2 workers at least 1.8x faster than serial; Dask at most 10 % over local
+processes; the serial cost per flight at most 1.2x the plain read loop's.
+
+Usage: python benchmarks/fleet_scale.py [--data ../shared/data/cmu_m100] [--work DIR]
+       [--rounds N] [--sizes 100,1000]
+"""
+
+import argparse
+import os
+from pathlib import Path
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Dict, List, Sequence, Tuple
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from uav_power_estimator.bags.synthetic import Segment, write_flight  # noqa: E402
+from uav_power_estimator.core.config import build_power_model, load_config  # noqa: E402
+
+BIN = Path(sys.executable).parent
+BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
+FLEET_ARGS = ['--params', str(BASE), '--min-height', '7']
+
+
+def _timed(command: Sequence[str]) -> Tuple[float, float, str]:
+    """Run a command; return (wall s, its own peak resident memory MB, its stderr)."""
+    start = time.perf_counter()
+    process = subprocess.Popen(list(command), stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE, text=True)
+    _pid, status, usage = os.wait4(process.pid, 0)
+    wall = time.perf_counter() - start
+    stderr = process.stderr.read() if process.stderr else ''
+    if os.waitstatus_to_exitcode(status) not in (0, 1):
+        raise SystemExit(f'{command[:3]} failed: {stderr[-400:]}')
+    return wall, usage.ru_maxrss / 1024.0, stderr
+
+
+def read_loop(bags: Sequence[Path]) -> float:
+    """Return the wall time of the plain rosbags read loop over the bags (in a child)."""
+    code = ('import sys\nfrom rosbags.highlevel import AnyReader\n'
+            'for path in sys.argv[1:]:\n'
+            '    with AnyReader([__import__("pathlib").Path(path)]) as reader:\n'
+            '        for connection, _t, raw in reader.messages():\n'
+            '            reader.deserialize(raw, connection.msgtype)\n')
+    return _timed([sys.executable, '-c', code, *map(str, bags)])[0]
+
+
+def cmu_bags(data: Path, work: Path) -> List[Path]:
+    """Return the CMU flights as bags, converting them into ``work`` when missing."""
+    bags = sorted(p for p in work.glob('flight_*') if p.is_dir()) if work.is_dir() else []
+    if not bags:
+        subprocess.run([str(BIN / 'uav-power'), 'import-cmu', str(data), '--out', str(work),
+                        '--plans'], check=True)
+        bags = sorted(p for p in work.glob('flight_*') if p.is_dir())
+    return bags
+
+
+def synthetic_fleet(folder: Path, count: int) -> List[Path]:
+    """Write ``count`` short flights (60 s: take-off, hover, cruise, landing)."""
+    model = build_power_model(load_config(ROOT / 'config' / 'dji_matrice100.yaml'))
+    paths = []
+    for i in range(count):
+        path = folder / f'flight_{i:05d}'
+        if not path.exists():
+            write_flight(path, model, [
+                Segment(3.0, ground=True), Segment(10.0, vertical_mps=2.0), Segment(10.0),
+                Segment(25.0, horizontal_mps=6.0 + i % 5), Segment(9.0, vertical_mps=-2.0),
+                Segment(3.0, ground=True)], storage='mcap', seed=i,
+                start_s=1_700_000_000.0 + 3600.0 * i)
+        paths.append(path)
+    return paths
+
+
+def main() -> int:
+    """Print the figures; return 0."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--data', type=Path, default=ROOT.parent / 'shared' / 'data' /
+                        'cmu_m100')
+    parser.add_argument('--work', type=Path, default=Path(tempfile.gettempdir()) / 'cmu_work')
+    parser.add_argument('--rounds', type=int, default=3)
+    parser.add_argument('--sizes', default='100,1000')
+    args = parser.parse_args()
+    bags = cmu_bags(args.data, args.work)
+    out = Path(tempfile.mkdtemp(prefix='fleet_bench_'))
+    fleet = [str(BIN / 'uav-power'), 'fleet', *map(str, bags), *FLEET_ARGS]
+    from dask.distributed import LocalCluster
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           host='127.0.0.1', dashboard_address=None)
+    times: Dict[str, List[float]] = {name: [] for name in ('loop', 'serial', 'jobs2', 'dask')}
+    try:
+        for _ in range(args.rounds):
+            times['loop'].append(read_loop(bags))
+            for name, extra in (('serial', []), ('jobs2', ['--jobs', '2']),
+                                ('dask', ['--scheduler', cluster.scheduler_address])):
+                target = out / name
+                subprocess.run(['rm', '-rf', str(target)], check=True)
+                times[name].append(_timed([*fleet, '--out', str(target), *extra])[0])
+    finally:
+        cluster.close()
+    same = len({(out / name / 'fitted.yaml').read_text() + (out / name / 'flights.csv')
+                .read_text() for name in ('serial', 'jobs2', 'dask')}) == 1
+    median = {name: statistics.median(values) for name, values in times.items()}
+    n = len(bags)
+    print(f'CMU flights as bags: {n}, median of {args.rounds} rounds (wall s)')
+    for name, label in (('loop', 'plain rosbags read loop (deserialize every message)'),
+                        ('serial', 'fleet, serial'), ('jobs2', 'fleet --jobs 2'),
+                        ('dask', 'fleet on a 2-worker Dask LocalCluster')):
+        print(f'  {label:55s} {median[name]:7.2f}   per flight {1000 * median[name] / n:6.1f} ms')
+    print(f'  speed-up with 2 processes: {median["serial"] / median["jobs2"]:.2f}x (goal >= 1.8)')
+    print(f'  Dask over local processes: {100 * (median["dask"] / median["jobs2"] - 1):+.1f} % '
+          '(goal <= 10 %)')
+    print(f'  serial per flight over the read loop: {median["serial"] / median["loop"]:.2f}x '
+          '(goal <= 1.2)')
+    print(f'  outputs of serial, --jobs 2 and Dask identical: {same}')
+    print('\nSynthetic fleet of 60 s flights, fleet --jobs 2: peak resident memory')
+    memory = {}
+    for size in (int(s) for s in args.sizes.split(',')):
+        folder = Path(tempfile.gettempdir()) / 'fleet_bench_synthetic'
+        folder.mkdir(exist_ok=True)
+        flights = synthetic_fleet(folder, size)
+        target = out / f'synthetic_{size}'
+        wall, client, stderr = _timed([
+            str(BIN / 'uav-power'), 'fleet', *map(str, flights), '--params',
+            str(ROOT / 'config' / 'dji_matrice100.yaml'), '--min-height', '3', '--out',
+            str(target), '--jobs', '2'])
+        worker = float(re.search(r'worker peak memory: ([0-9.]+) MB', stderr).group(1))
+        memory[size] = (client, worker, wall)
+        print(f'  {size:5d} flights: client {client:6.1f} MB, worker {worker:6.1f} MB, '
+              f'wall {wall:6.1f} s ({1000 * wall / size:.1f} ms a flight)')
+    per_flight = median['jobs2'] * 2 / n  # core-seconds a CMU flight costs
+    flights = 100_000
+    print(f'\nExtrapolation to {flights:,} CMU-like flights: {per_flight:.3f} core-s each, '
+          f'{per_flight * flights / 3600:.1f} core-hours; on 2 cores '
+          f'{per_flight * flights / 2 / 3600:.1f} h, on 32 cores '
+          f'{per_flight * flights / 32 / 3600:.2f} h, plus the fit (one process, '
+          "bounded by the fit's sample cap)")
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
