@@ -6,9 +6,10 @@ samples in the air and its figures, the same steps as ``uav-power fit``
 (:func:`.fit_job.read_for_fit`). A flight that cannot be read comes back with its reason.
 
 Where it runs: serially, in local processes (``jobs``), or on a Dask distributed cluster
-(``scheduler``). At most :data:`WINDOW` flights per worker are in flight at once, and
-the client writes each flight's samples to the output folder as they arrive, so the
-memory of a worker and of the client stays bounded whatever the fleet's size.
+(``scheduler``). At most :data:`WINDOW` flights per worker are in flight at once. Each
+flight's samples go to a store in the output folder as they come: a local worker writes
+them itself, a Dask worker sends them back for the client to write. So the memory of a
+worker and of the client stays bounded whatever the fleet's size.
 
 Reduce: the fit of :func:`.fit_job.calibrate_flights` on the gathered samples (in the
 flights' order, so that every executor gives the same answer; at most
@@ -42,7 +43,7 @@ from .fit_job import calibrate_flights, flight_record, FlightRecord, read_for_fi
 #: Flights queued per worker at a time.
 WINDOW = 4
 #: The fit takes at most this many samples in all (evenly from each flight beyond).
-FIT_SAMPLES = 1_000_000
+FIT_SAMPLES = 200_000
 #: Flights whose first stamp is later than this carry a calendar date (2001-09-09).
 EPOCH_STAMP_S = 1.0e9
 _ARRAYS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps', 'measured_power_w',
@@ -74,7 +75,8 @@ class FlightOutcome:
     :ivar index: its place in the fleet.
     :ivar path: its file or folder.
     :ivar error: why it could not be read, or ''.
-    :ivar selected: its samples in the air.
+    :ivar selected: its samples in the air (None once in the sample store).
+    :ivar size: how many there are.
     :ivar record: its report entry and mission facts.
     :ivar figures: its model-free figures.
     :ivar line: what was read and left out.
@@ -89,6 +91,7 @@ class FlightOutcome:
     path: str
     error: str = ''
     selected: Optional[AlignedFlight] = None
+    size: int = 0
     record: Optional[FlightRecord] = None
     figures: Optional[FlightFigures] = None
     line: str = ''
@@ -104,8 +107,13 @@ def peak_memory_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def map_flight(index: int, path: str, job: FleetJob) -> FlightOutcome:
-    """Read one flight for the fleet; a flight that cannot be read gives its reason."""
+def map_flight(index: int, path: str, job: FleetJob, spill: str = '') -> FlightOutcome:
+    """
+    Read one flight for the fleet; a flight that cannot be read gives its reason.
+
+    :param spill: a :class:`SampleStore` folder this worker writes the samples to itself
+        (on the client's machine); '' sends them back in the outcome.
+    """
     try:
         read = read_for_fit(path, job.base_values, overrides=job.overrides,
                             source=job.source, selection=job.selection)
@@ -126,8 +134,12 @@ def map_flight(index: int, path: str, job: FleetJob) -> FlightOutcome:
         battery = bag_custom_data(path).get('battery_id', '')
     except InputError:
         battery = ''
+    selected: Optional[AlignedFlight] = read.selected
+    if spill:
+        SampleStore(Path(spill)).put(index, read.selected)
+        selected = None
     return FlightOutcome(
-        index, path, selected=read.selected, record=flight_record(read),
+        index, path, selected=selected, size=len(read.selected), record=flight_record(read),
         figures=flight_figures(read.selected), line=read.line, date=date,
         duration_s=float(stamps[-1] - stamps[0]) if stamps.size > 1 else 0.0,
         payload_kg=round(float(payload), 6), battery=battery,
@@ -181,8 +193,14 @@ class Engine:
         if self._client is not None and self._own_client:
             self._client.close()
 
-    def flights(self, paths: Sequence[str], job: FleetJob) -> Iterator[FlightOutcome]:
-        """Yield each flight's outcome as it completes, a few per worker at a time."""
+    def flights(self, paths: Sequence[str], job: FleetJob, spill: str = ''
+                ) -> Iterator[FlightOutcome]:
+        """
+        Yield each flight's outcome as it completes, a few per worker at a time.
+
+        :param spill: the sample store's folder, which local workers write to themselves
+            (a Dask worker may be on another machine: it sends its samples back).
+        """
         queue = iter(enumerate(paths))
         window = WINDOW * self.workers
         if self._client is not None:
@@ -202,7 +220,7 @@ class Engine:
                     running.add(submit(nxt))
         elif self._pool is not None:
             pool = self._pool
-            pending = {pool.submit(map_flight, i, p, job) for _, (i, p) in
+            pending = {pool.submit(map_flight, i, p, job, spill) for _, (i, p) in
                        zip(range(window), queue)}
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -210,10 +228,10 @@ class Engine:
                     yield future.result()
                     nxt = next(queue, None)
                     if nxt is not None:
-                        pending.add(pool.submit(map_flight, nxt[0], nxt[1], job))
+                        pending.add(pool.submit(map_flight, nxt[0], nxt[1], job, spill))
         else:
             for index, path in queue:
-                yield map_flight(index, path, job)
+                yield map_flight(index, path, job, spill)
 
     def run(self, calls: Sequence[Tuple[Callable[..., Any], Tuple[Any, ...]]]) -> List[Any]:
         """Run independent calls on the workers; return their results in order."""
@@ -337,15 +355,15 @@ def _run(engine: Engine, paths: Sequence[str], job: FleetJob, store: SampleStore
     failed: Dict[int, Tuple[str, str]] = {}
     sizes: Dict[int, int] = {}
     worker_peak = 0.0
-    for outcome in engine.flights(paths, job):
+    for outcome in engine.flights(paths, job, str(store.folder)):
         worker_peak = max(worker_peak, outcome.worker_peak_mb)
         if outcome.error:
             failed[outcome.index] = (outcome.path, outcome.error)
         else:
-            assert outcome.selected is not None
-            store.put(outcome.index, outcome.selected)
-            sizes[outcome.index] = len(outcome.selected)
-            outcome.selected = None  # the client keeps the figures only
+            if outcome.selected is not None:  # sent back (Dask): the client stores them
+                store.put(outcome.index, outcome.selected)
+                outcome.selected = None  # the client keeps the figures only
+            sizes[outcome.index] = outcome.size
             kept[outcome.index] = outcome
             log(outcome.line)
         if progress is not None:

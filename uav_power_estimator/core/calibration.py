@@ -20,8 +20,8 @@ from .energy import optimal_speeds
 from .errors import FitError
 from .evaluation import binned_metrics
 from .fitting import (
-    coefficient_dict, fit_forward, fit_generic, fit_liu2017, fit_vertical, FitOptions,
-    liu_dict, predict_fitted, predict_proposed, regime_power_model, RegimeFit, summarise)
+    coefficient_dict, fit_forward, fit_generic, fit_liu2017, fit_subset, fit_vertical,
+    FitOptions, liu_dict, predict_fitted, predict_proposed, regime_power_model, RegimeFit, summarise)
 from .liu2017 import liu2017_power, Liu2017Coefficients
 from .regimes import BIN_WIDTH, FIT_REGIMES, regime_samples, regime_velocity, speed_axis
 
@@ -119,12 +119,15 @@ def fit_all(samples: AlignedFlight, config: ModelConfig, *, options: FitOptions,
     start = start_coefficients(config)
     regimes = classify(samples, thresholds)
     parts = regime_samples(samples, regimes)
+    # Each fit takes its own evenly spaced subset (fit_subset, idempotent): taken here, a
+    # runner with workers sends them the subsets, not every sample.
+    used = {name: fit_subset(part, options) for name, part in parts.items()}
     calls: List[Tuple[Callable[..., Any], Tuple[Any, ...]]] = [
-        (fit_forward, (parts['forward'], start, options)),
-        (functools.partial(fit_vertical, descent=False), (parts['ascent'], start, options)),
-        (functools.partial(fit_vertical, descent=True), (parts['descent'], start, options)),
-        (fit_generic, (samples, start, options))]
-    calls += [(fit_liu2017, (part, config.liu2017, options)) for part in parts.values()]
+        (fit_forward, (used['forward'], start, options)),
+        (functools.partial(fit_vertical, descent=False), (used['ascent'], start, options)),
+        (functools.partial(fit_vertical, descent=True), (used['descent'], start, options)),
+        (fit_generic, (fit_subset(samples, options), start, options))]
+    calls += [(fit_liu2017, (part, config.liu2017, options)) for part in used.values()]
     results = runner(calls)
     proposed = dict(zip(('forward', 'ascent', 'descent', 'generic'), results[:4]))
     forward, ascent, descent = (proposed[n].coefficients for n in FIT_REGIMES)
