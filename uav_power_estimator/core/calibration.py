@@ -21,7 +21,8 @@ from .errors import FitError
 from .evaluation import binned_metrics
 from .fitting import (
     coefficient_dict, fit_forward, fit_generic, fit_liu2017, fit_subset, fit_vertical,
-    FitOptions, liu_dict, predict_fitted, predict_proposed, regime_power_model, RegimeFit, summarise)
+    FitOptions, liu_dict, predict_fitted, predict_proposed, regime_power_model, RegimeFit,
+    summarise)
 from .liu2017 import liu2017_power, Liu2017Coefficients
 from .regimes import BIN_WIDTH, FIT_REGIMES, regime_samples, regime_velocity, speed_axis
 
