@@ -386,6 +386,11 @@ def _run(engine: Engine, paths: Sequence[str], job: FleetJob, store: SampleStore
                                 selection=job.selection, thresholds=thresholds, loss=loss,
                                 max_samples=max_samples, write=write, log=log,
                                 runner=engine.run)
+    # A fleet's report counts its flights; their entries are the rows of flights.csv.
+    reduced.calibration.report['bags'] = {'flights': len(records)}
+    del records
+    for index in order:
+        kept[index].record = None
     rows = _rows([kept[i] for i in order], store, reduced, job, flag_sd)
     result = FleetResult(reduced, rows, [failed[i] for i in sorted(failed)],
                          worker_peak_mb=worker_peak, fit_samples=len(samples))

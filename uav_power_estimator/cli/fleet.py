@@ -129,9 +129,9 @@ def run(args: argparse.Namespace) -> int:
     reduced = result.reduced
     config_from_mapping(reduced.values, source=str(out / FITTED))  # the file must load
     report = dict(reduced.calibration.report)
+    # The rows are in flights.csv and flights.parquet: the report keeps what sums them up.
     report['fleet'] = {'summary': result.summary, 'fit_samples': result.fit_samples,
-                       'failed': [{'path': p, 'reason': r} for p, r in result.failed],
-                       'flights': [row.__dict__ for row in result.rows]}
+                       'failed': [{'path': p, 'reason': r} for p, r in result.failed]}
     with all_or_nothing():
         write_parameter_file(out / FITTED, reduced.values,
                              notes=read_parameter_notes(args.params), option='--out',
