@@ -173,3 +173,17 @@ def test_expand_flights(fleet, tmp_path):
     (tmp_path / 'empty').mkdir()
     with pytest.raises(UsageError, match='no bag or flight log'):
         expand_flights([str(tmp_path / 'empty')])
+
+
+def test_an_unreachable_scheduler_is_one_line_and_leaves_nothing(fleet, uav_power_cmd,
+                                                                 tmp_path):
+    import os
+    out = tmp_path / 'out'
+    env = dict(os.environ, DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT='2s')
+    done = subprocess.run([*uav_power_cmd, 'fleet', str(fleet / 'flight_00'), '--params',
+                           str(TABLE1), '--out', str(out), '--scheduler', 'tcp://127.0.0.1:9'],
+                          capture_output=True, text=True, timeout=120, env=env)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and 'tcp://127.0.0.1:9' in lines[0], done.stderr
+    assert not out.exists()

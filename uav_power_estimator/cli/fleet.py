@@ -115,6 +115,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f'--out {out}: holds the input FLIGHT {inside[0]}')
     job = FleetJob(dict(base_values), tuple(args.param), str(args.params), selection)
     bar = _bar(len(flights))
+    created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     store = SampleStore(out / '.fleet_samples')
     try:
@@ -122,6 +123,11 @@ def run(args: argparse.Namespace) -> int:
                            thresholds=thresholds, loss=args.loss,
                            max_samples=args.max_fit_samples, write=args.write,
                            flag_sd=args.flag_sd, progress=bar.update if bar else None)
+    except BaseException:
+        store.remove()
+        if created and not any(out.iterdir()):
+            out.rmdir()  # a failed run leaves not even the folder it made
+        raise
     finally:
         store.remove()
         if bar is not None:
