@@ -32,7 +32,7 @@ from .bags.reader import bag_custom_data
 from .core.config import build_power_model, config_from_mapping
 from .core.dataset import AlignedFlight, concatenate, Thresholds
 from .core.energy import optimal_speeds
-from .core.errors import InputError
+from .core.errors import InputError, one_line
 from .core.fitting_options import FitOptions
 from .core.fleet import (
     DEFAULT_FLAG_SD, flag_flights, flight_figures, FlightFigures, likely_reason,
@@ -118,7 +118,7 @@ def map_flight(index: int, path: str, job: FleetJob, spill: str = '') -> FlightO
         read = read_for_fit(path, job.base_values, overrides=job.overrides,
                             source=job.source, selection=job.selection)
     except InputError as error:
-        return FlightOutcome(index, path, error=' '.join(str(error).split()),
+        return FlightOutcome(index, path, error=one_line(error),
                              worker_peak_mb=peak_memory_mb())
     except Exception as error:  # noqa: B902  (a damaged flight never stops the fleet)
         return FlightOutcome(index, path, error=f'{type(error).__name__}: '

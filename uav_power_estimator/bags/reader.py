@@ -30,7 +30,7 @@ from rosbags.typesys.store import Typestore
 import yaml
 
 from ..core.config import safe_load_yaml
-from ..core.errors import InputError
+from ..core.errors import InputError, one_line
 from ..core.samples import BatterySample, PoseSample, VelocitySample, WindSample
 from ..messages import Sample, SAMPLE_OF
 
@@ -101,7 +101,7 @@ def open_bag(path: Union[str, Path]) -> Iterator[AnyReader]:
     try:
         reader = _open_any_reader(path)
     except BAG_ERRORS as error:
-        raise BagError(f'{path}: cannot open bag: {_one_line(error)}') from None
+        raise BagError(f'{path}: cannot open bag: {one_line(error)}') from None
     try:
         yield reader
     finally:
@@ -119,10 +119,6 @@ def _open_any_reader(path: Path) -> AnyReader:
         reader = AnyReader([path], default_typestore=jazzy_typestore())
         reader.open()
     return reader
-
-
-def _one_line(error: BaseException) -> str:
-    return ' '.join(str(error).split()) or type(error).__name__
 
 
 def _choose(reader: AnyReader, path: Path, msgtype: str, topic: Optional[str],
@@ -314,7 +310,7 @@ def guarded_messages(reader: AnyReader, path: Union[str, Path],
     try:
         yield from reader.messages(connections=connections)
     except BAG_ERRORS as error:
-        raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
+        raise BagError(f'{path}: cannot read bag: {one_line(error)}') from None
 
 
 def _kinds(topics: FlightTopics) -> Dict[int, str]:
@@ -386,7 +382,7 @@ def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
                 undecodable += 1
             yield kind, sample, connection, timestamp, raw
     except BAG_ERRORS as error:
-        raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
+        raise BagError(f'{path}: cannot read bag: {one_line(error)}') from None
     finally:
         _add_stats(stats, counts, undecodable)
 
@@ -422,7 +418,7 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
             except StopIteration:
                 break
             except BAG_ERRORS as error:
-                raise BagError(f'{path}: cannot read bag: {_one_line(error)}') from None
+                raise BagError(f'{path}: cannot read bag: {one_line(error)}') from None
             kind, decode, generic, handler = table[connection.id]
             received = timestamp * 1e-9
             try:

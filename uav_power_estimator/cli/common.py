@@ -6,7 +6,7 @@ import sys
 from typing import List, NoReturn, Optional
 
 from ..core.config import load_config, ModelConfig, read_parameter_file
-from ..core.errors import UsageError
+from ..core.errors import one_line, UsageError
 
 #: Exit code for bad input: arguments, files or parameters.
 EXIT_USAGE = 2
@@ -65,8 +65,7 @@ def flight_config(args: argparse.Namespace, bag: Path) -> ModelConfig:
 
 def report_error(prog: str, error: BaseException) -> int:
     """Print a user error as one line and return the exit code."""
-    text = ' '.join(str(error).split()) or type(error).__name__
-    print(f'{prog}: error: {text}', file=sys.stderr)
+    print(f'{prog}: error: {one_line(error)}', file=sys.stderr)
     return EXIT_USAGE
 
 

@@ -6,6 +6,11 @@ one handler (one line on stderr, exit code 2) and a library user one ``except``.
 """
 
 
+def one_line(error: BaseException) -> str:
+    """Return an exception's text on one line (its type's name when it has none)."""
+    return ' '.join(str(error).split()) or type(error).__name__
+
+
 class UavPowerError(Exception):
     """The root: bad input or a bad request, with a one-line message naming its cause."""
 

@@ -31,7 +31,8 @@ from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .flight_log import combine_states, FlightLog, LogError, one_line
+from .flight_log import combine_states, FlightLog, LogError
+from ..core.errors import one_line
 from ..core.samples import BatterySample, GeoSample, PoseSample, VelocitySample
 
 NAN = math.nan

@@ -190,8 +190,3 @@ def log_format(path: Path) -> Optional[str]:
 def is_flight_log(path: Path) -> bool:
     """Return whether ``path`` is a ULog or DataFlash log (by content)."""
     return log_format(Path(path)) is not None
-
-
-def one_line(error: BaseException) -> str:
-    """Return an exception's text on one line (its type when it has none)."""
-    return ' '.join(str(error).split()) or type(error).__name__

@@ -25,8 +25,9 @@ from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from .flight_log import combine_states, FlightLog, LogError, one_line
+from .flight_log import combine_states, FlightLog, LogError
 from .. import px4_samples as px4
+from ..core.errors import one_line
 
 #: The topics read, in pyulog's filter.
 TOPICS = ('vehicle_local_position', 'battery_status', 'vehicle_gps_position', 'sensor_gps',
