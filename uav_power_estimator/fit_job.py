@@ -187,11 +187,13 @@ class ReadFlight:
     :ivar flight: the flight as read.
     :ivar selected: its samples in the air, as the fit selects them.
     :ivar line: what was read and left out, for the user.
+    :ivar payload_kg: the payload it was read with (its recorded one, or the file's).
     """
 
     flight: FlightData
     selected: AlignedFlight
     line: str
+    payload_kg: float
 
 
 def read_for_fit(bag: Union[str, Path], base_values: Mapping[str, Any], *,
@@ -214,7 +216,7 @@ def read_for_fit(bag: Union[str, Path], base_values: Mapping[str, Any], *,
     return ReadFlight(flight, chosen.samples,
                       f'{bag}: {len(flight.samples)} samples, {chosen.airborne} airborne '
                       f'({how}), {chosen.dropouts} current dropouts and {chosen.outliers} '
-                      'outliers left out')
+                      'outliers left out', config.airframe.payload_kg)
 
 
 @dataclass(frozen=True)

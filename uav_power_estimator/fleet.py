@@ -127,9 +127,6 @@ def map_flight(index: int, path: str, job: FleetJob, spill: str = '') -> FlightO
     first = float(stamps[0]) if stamps.size else math.nan
     date = (datetime.datetime.fromtimestamp(first, datetime.timezone.utc).date().isoformat()
             if first > EPOCH_STAMP_S else '')
-    config = config_from_mapping(dict(job.base_values), source=job.source)
-    payload = read.flight.samples.weight_n[0] / config.airframe.gravity_mps2 \
-        - config.airframe.mass_kg if stamps.size else math.nan
     try:
         battery = bag_custom_data(path).get('battery_id', '')
     except InputError:
@@ -142,7 +139,7 @@ def map_flight(index: int, path: str, job: FleetJob, spill: str = '') -> FlightO
         index, path, selected=selected, size=len(read.selected), record=flight_record(read),
         figures=flight_figures(read.selected), line=read.line, date=date,
         duration_s=float(stamps[-1] - stamps[0]) if stamps.size > 1 else 0.0,
-        payload_kg=round(float(payload), 6), battery=battery,
+        payload_kg=read.payload_kg, battery=battery,
         worker_peak_mb=peak_memory_mb())
 
 
@@ -241,13 +238,6 @@ class Engine:
         if self._pool is not None:
             return list(self._pool.map(_call, calls))
         return [_call(call) for call in calls]
-
-
-def map_fleet(paths: Sequence[str], job: FleetJob, *, jobs: int = 1,
-              scheduler: Any = None) -> Iterator[FlightOutcome]:
-    """Yield each flight's outcome as it completes (an :class:`Engine` of its own)."""
-    with Engine(jobs=jobs, scheduler=scheduler) as engine:
-        yield from engine.flights(paths, job)
 
 
 # --- the client side ---------------------------------------------------------------------

@@ -4,12 +4,13 @@ import sys
 from typing import Any, Optional
 
 
-def progress_bar(total: int, label: str) -> Optional[Any]:
+def progress_bar(total: int, label: str, *, unit: str = 'msg') -> Optional[Any]:
     """
     Return a tqdm bar on stderr when stderr is a terminal, else None.
 
-    :param total: messages to read.
+    :param total: messages to read (or flights, ...).
     :param label: what the bar shows first (the bag's name).
+    :param unit: what it counts.
     """
     if not sys.stderr.isatty():
         return None
@@ -17,5 +18,5 @@ def progress_bar(total: int, label: str) -> Optional[Any]:
         from tqdm import tqdm
     except ImportError:
         return None
-    return tqdm(total=total, desc=label, unit='msg', leave=False, file=sys.stderr,
+    return tqdm(total=total, desc=label, unit=unit, leave=False, file=sys.stderr,
                 disable=False, mininterval=0.5)

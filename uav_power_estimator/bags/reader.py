@@ -84,6 +84,12 @@ class FlightTopics:
                             self.global_position) if c]
 
 
+def is_bag_folder(path: Path) -> bool:
+    """Return whether a folder is a rosbag2 bag: metadata.yaml, or mcap or db3 files."""
+    return path.is_dir() and ((path / 'metadata.yaml').exists() or any(path.glob('*.mcap'))
+                              or any(path.glob('*.db3')))
+
+
 @contextlib.contextmanager
 def open_bag(path: Union[str, Path]) -> Iterator[AnyReader]:
     """
@@ -94,10 +100,8 @@ def open_bag(path: Union[str, Path]) -> Iterator[AnyReader]:
     path = Path(path)
     if not path.exists():
         raise BagError(f'{path}: no such bag')
-    if path.is_dir() and not (path / 'metadata.yaml').exists():
-        mcap_or_db = sorted(path.glob('*.mcap')) + sorted(path.glob('*.db3'))
-        if not mcap_or_db:
-            raise BagError(f'{path}: not a rosbag2 folder (no metadata.yaml)')
+    if path.is_dir() and not is_bag_folder(path):
+        raise BagError(f'{path}: not a rosbag2 folder (no metadata.yaml)')
     try:
         reader = _open_any_reader(path)
     except BAG_ERRORS as error:

@@ -11,6 +11,7 @@ from typing import List, Sequence
 
 from .common import add_params_arguments, UsageError
 from .fit import add_fit_options, fit_settings, json_safe
+from ..bags.progress import progress_bar
 from ..core.atomic import all_or_nothing, atomic_output, output_folder
 from ..core.config import config_from_mapping, read_parameter_file
 from ..core.fleet import DEFAULT_FLAG_SD
@@ -52,10 +53,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _is_flight(path: Path) -> bool:
+    from ..bags.reader import is_bag_folder
     from ..logs import is_flight_log
     if path.is_dir():
-        return (path / 'metadata.yaml').is_file() or any(path.glob('*.mcap')) or \
-            any(path.glob('*.db3'))
+        return is_bag_folder(path)
     return path.suffix in ('.bag', '.mcap', '.db3') or is_flight_log(path)
 
 
@@ -114,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
     if inside:
         raise UsageError(f'--out {out}: holds the input FLIGHT {inside[0]}')
     job = FleetJob(dict(base_values), tuple(args.param), str(args.params), selection)
-    bar = _bar(len(flights))
+    bar = progress_bar(len(flights), 'flights', unit='flight')
     created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     store = SampleStore(out / '.fleet_samples')
@@ -163,16 +164,6 @@ def run(args: argparse.Namespace) -> int:
     print(f'worker peak memory: {result.worker_peak_mb:.1f} MB', file=sys.stderr)
     _print_summary(result, out)
     return EXIT_SOME_FAILED if result.failed else 0
-
-
-def _bar(total: int):
-    if not sys.stderr.isatty():
-        return None
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return None
-    return tqdm(total=total, desc='flights', unit='flight', file=sys.stderr, leave=False)
 
 
 def _write_parquet(path: Path, rows, columns: Sequence[str]) -> None:
