@@ -53,6 +53,7 @@ from uav_power_estimator.core.fitting import FitOptions, predict_proposed  # noq
 from uav_power_estimator.core.liu2017 import liu2017_power  # noqa: E402
 from uav_power_estimator.core.regimes import (  # noqa: E402
     BIN_WIDTH, regime_mask, speed_axis)
+from uav_power_estimator.fit_job import learning_prior  # noqa: E402
 from uav_power_estimator.core.yamlfile import (  # noqa: E402
     read_parameter_notes, write_parameter_file)
 from uav_power_estimator.datasets.cmu_m100 import (  # noqa: E402
@@ -250,6 +251,11 @@ def main() -> int:
         # --param estimator.ratio_min=0.5 --param estimator.ratio_max=2.0: 4.67 against
         # 4.01 % at 30 s, 3.22 against 2.59 % to landing), so the file pins it at 1.
         values.update({'estimator.ratio_min': 1.0, 'estimator.ratio_max': 1.0})
+        # The learning's prior: how far the fitting flights differ from the fitted model.
+        sizes = [int(np.count_nonzero(metric_mask(flights[f]))) for f in fit_set]
+        values.update(learning_prior(samples, sizes, generic_fit.proposed,
+                                     variant=base.vertical_variant))
+        values['model.reference_density_kgpm3'] = base.air_density_kgpm3
         pinned = ('Pinned at 1 with the other bound: on the fitting flights the fitted model '
                   'alone predicts the consumption better than with the ratio '
                   '(benchmarks/px4_comparison.py).')

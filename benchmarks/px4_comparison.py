@@ -24,10 +24,15 @@ Estimators:
 - PX4, BAT_AVRG_CURRENT set to this airframe's hover current (a tuned PX4: the hover
   tests' 477 W at the flight's median voltage);
 - power_estimator: ``Estimator.power_estimate_w`` after each battery message, fed the bag
-  the way ``uav-power replay`` feeds it: the model's power of level flight at the current
-  horizontal speed, times the measured/predicted ratio learned in steady level flight,
-  with the ratio as the file sets it (pinned at 1 in config/dji_matrice100.yaml) and
-  free (clamped to 0.5 to 2, the defaults).
+  the way ``uav-power replay`` feeds it:
+  - learning off: the model's power of level flight at the current horizontal speed,
+    times the measured/predicted ratio learned in steady level flight, with the ratio as
+    the file sets it (pinned at 1 in config/dji_matrice100.yaml) and free (clamped to 0.5
+    to 2, the defaults);
+  - learning on (the default, core/learning.py): the learned model's power of level
+    flight, each flight from a cold start (the file's own prior), and chained: the
+    flights in date order (then by number), each starting from the learned file the
+    previous one wrote (core/learned_file.py, written and read back as the node does).
 
 Usage: python benchmarks/px4_comparison.py --data ../shared/data/cmu_m100 [--work DIR]
        [--flights evaluation|fitting] [--params FILE] [--param NAME=VALUE]...
@@ -37,6 +42,7 @@ import argparse
 import math
 from pathlib import Path
 import sys
+import tempfile
 import time
 from typing import Dict, List
 
@@ -52,6 +58,8 @@ from uav_power_estimator.bags.flight_data import read_endurance, read_flight  # 
 from uav_power_estimator.core.config import apply_overrides, config_from_mapping  # noqa: E402
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
 from uav_power_estimator.core.dataset import classify  # noqa: E402
+from uav_power_estimator.core.learned_file import (  # noqa: E402
+    read_learned_state, write_learned_file)
 from uav_power_estimator.core.evaluation import (  # noqa: E402
     armed_from_power, cumulative_integral, future_means, metric_mask, px4_average_current,
     PX4_DEFAULT_AVERAGE_CURRENT_A)
@@ -90,25 +98,35 @@ def main() -> int:
     bags = convert_flights(data, work, sheet)
     values = apply_overrides(read_parameter_file(args.params), args.param)
     names = ('PX4, BAT_AVRG_CURRENT 15 A (default)', 'PX4, BAT_AVRG_CURRENT = hover current',
-             'power_estimator, as configured', 'power_estimator, ratio free (0.5 to 2)')
+             'learning off, ratio as configured', 'learning off, ratio free (0.5 to 2)',
+             'learning on, cold start', 'learning on, chained')
     horizons = [*(f'{h:.0f} s' for h in HORIZONS_S), 'to landing']
     subsets = ('every sample in the air', 'level flight only (forward and hover samples)')
     errors: Dict[str, Dict[str, Dict[str, List[float]]]] = {
         subset: {n: {h: [] for h in horizons} for n in names} for subset in subsets}
     evaluation = args.flights == 'evaluation'
-    flights = [f for f in bags if is_evaluation(f, sheet[f].route) == evaluation]
+    flights = sorted((f for f in bags if is_evaluation(f, sheet[f].route) == evaluation),
+                     key=lambda f: (sheet[f].date, f))
+    learned_file = Path(tempfile.mkdtemp(prefix='px4_comparison_')) / 'learned.yaml'
+    chained_from = None
     for flight in flights:
         flight_values = dict(values, **{'airframe.payload_kg': sheet[flight].payload_kg})
-        config = config_from_mapping(flight_values)
+        off = {'learning.enabled': False}
+        config = config_from_mapping(dict(flight_values, **off))
         samples = read_flight(bags[flight], config).samples
         mask = metric_mask(samples)
+        learning = config_from_mapping(dict(flight_values, **{'learning.enabled': True}))
+        chained = read_endurance(bags[flight], learning, learned=chained_from)
+        write_learned_file(learned_file, learning, chained.learned)
+        chained_from = read_learned_state(learned_file)
         if np.count_nonzero(mask) < 100:
             continue
         stamp, power = samples.stamp_s, samples.measured_power_w
-        free = config_from_mapping(dict(flight_values, **{
+        free = config_from_mapping(dict(flight_values, **off, **{
             'estimator.ratio_min': 0.5, 'estimator.ratio_max': 2.0}))
         configured, ratio_free = read_endurance(bags[flight], config), \
             read_endurance(bags[flight], free)
+        cold = read_endurance(bags[flight], learning)
         # The aligned samples are the accepted battery messages, with the same stamps.
         voltage = at_stamps(stamp, configured.stamp_s, configured.voltage_v)
         current = power / voltage
@@ -119,7 +137,7 @@ def main() -> int:
                                              PX4_DEFAULT_AVERAGE_CURRENT_A),
                names[1]: px4_average_current(stamp, current, armed, hover_a)}
         estimate = np.column_stack([at_stamps(stamp, trace.stamp_s, trace.power_estimate_w)
-                                    for trace in (configured, ratio_free)])
+                                    for trace in (configured, ratio_free, cold, chained)])
         # Truth over the samples in the air only (dropouts left out), as the metrics.
         t_air, p_air, i_air = stamp[mask], power[mask], current[mask]
         level = np.isin(classify(samples), ('forward', 'hover'))[mask]
@@ -144,7 +162,9 @@ def main() -> int:
                     (names[0], px4[names[0]][mask], true_i),
                     (names[1], px4[names[1]][mask], true_i),
                     (names[2], estimate[mask, 0], true_p),
-                    (names[3], estimate[mask, 1], true_p)):
+                    (names[3], estimate[mask, 1], true_p),
+                    (names[4], estimate[mask, 2], true_p),
+                    (names[5], estimate[mask, 3], true_p)):
                 for subset, rows in zip(subsets, (valid, valid & level)):
                     ok = rows & np.isfinite(rate)
                     if np.count_nonzero(ok) >= 20:
@@ -162,6 +182,7 @@ def main() -> int:
             cells = ''.join(f'{np.mean(v):10.2f} ({len(v):3d})' if v else f'{"-":>16s}'
                             for v in errors[subset][name].values())
             print(f'{name:40s}{cells}')
+    print(f'\nchained: learned at the end {chained_from}')
     return 0
 
 

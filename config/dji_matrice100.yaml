@@ -70,6 +70,11 @@
       # weight W0 at which the fitted coefficients hold; they scale to W = (mass + payload)
       # g as the closed form says (0 = the airframe weight) [N] (0.0).
       reference_weight_n: 36.3826715
+      # air density at which the fitted coefficients hold; they scale to the density flown
+      # in (environment.density_source) as the closed form says (0 =
+      # airframe.air_density_kgpm3) [kg/m^3] (0.0). The density of the fit
+      # (airframe.air_density_kgpm3 of the base file).
+      reference_density_kgpm3: 1.2
       # beyond the paper: add gain x m a.v, the rate of change of kinetic energy, to the
       # predicted power (a from velocity over model.acceleration_window_s; 0 = off, 1 = the
       # physical rate) (0.0).
@@ -122,6 +127,61 @@
       c4: 0.06366738689392602
       # Liu 2017 body lift factor c5 (lift c5 (V cos a)^2) [kg/m] (0.0279).
       c5: 0.04840528315891446
+    environment:
+      # the air density of the models: auto (the static_pressure and temperature topics
+      # while both are fresh, else airframe.air_density_kgpm3), environment (from
+      # environment.temperature_c with environment.pressure_pa or environment.elevation_m)
+      # or airframe (airframe.air_density_kgpm3) ('auto').
+      density_source: "auto"
+      # outside air temperature (environment.density_source environment) [degC] (15.0).
+      temperature_c: 15.0
+      # static air pressure (0 = the standard atmosphere at environment.elevation_m) [Pa]
+      # (0.0).
+      pressure_pa: 0.0
+      # elevation above mean sea level of the flight, for the standard pressure [m] (0.0).
+      elevation_m: 0.0
+    learning:
+      # learn the airframe in flight (hover scale, forward term, climb scale); the endurance
+      # and mission estimates then use the learned model, not the ratio (True).
+      enabled: true
+      # node: start from the learned state of this parameter file (one the node wrote);
+      # empty = the values below; read at start-up ('').
+      initial_file: ""
+      # node: where the learned file is written at shutdown and on ~/save_learned (empty =
+      # not written) ('').
+      output_file: ""
+      # learned scale of the rotor power (C1, C2, C3 of (Q), C6 of (R), (S)): the model's
+      # hover power times this is the hover power (1.0).
+      hover_power_scale: 1.0
+      # its standard deviation: the prior of the learning (a base file) or what is left of
+      # the uncertainty (a learned file) (0.3). The spread of the fitting flights about the
+      # fitted model (uav-power fit's rule, fit_job.learning_prior; benchmarks/cmu_m100.py
+      # --write-config writes it).
+      hover_power_scale_sd: 0.0365
+      # learned extra power of level flight at 10 m/s as a fraction of the hover power,
+      # growing with the square of the speed (added to C2 of (Q)) (0.0).
+      forward_power_offset: 0.0
+      # its standard deviation (0.3). The spread of the fitting flights about the fitted
+      # model (uav-power fit's rule, fit_job.learning_prior; benchmarks/cmu_m100.py
+      # --write-config writes it).
+      forward_power_offset_sd: 0.0393
+      # learned scale of the power of climbs beyond hover (C7, C8, C9 of (R)) (1.0).
+      climb_power_scale: 1.0
+      # its standard deviation (0.3). The spread of the fitting flights about the fitted
+      # model (uav-power fit's rule, fit_job.learning_prior; benchmarks/cmu_m100.py
+      # --write-config writes it).
+      climb_power_scale_sd: 0.2976
+      # standard deviation of one second's mean measured power about the learned model, as a
+      # fraction of the hover power (how much one second teaches) (0.15).
+      power_noise_fraction: 0.15
+      # how far the airframe may drift in an hour of flight (battery, air, wear): the
+      # standard deviation each learned value gains per square-root hour, at most its prior
+      # (0.05).
+      drift_per_hour: 0.05
+      # battery samples the learned state was learned from (a learned file) (0).
+      samples: 0
+      # UTC date and time the learned state was written (a learned file) ('').
+      learned_on: ""
     mission:
       # horizontal speed of the legs of a plan that sets none (QGroundControl hoverSpeed and
       # change-speed items override it) [m/s] (5.0).
@@ -180,6 +240,19 @@
     # QoS reliability of the velocity, battery and wind subscriptions (depth 5,
     # qos_profile_sensor_data otherwise); node only, read at start-up ('best_effort').
     sensor_qos_reliability: "best_effort"
+    # what the node listens to: standard (velocity, battery, pose as TwistStamped,
+    # BatteryState, PoseStamped: mavros, ArduPilot DDS) or px4 (px4_msgs over uXRCE-DDS:
+    # fmu/out/vehicle_local_position, fmu/out/battery_status, NED, microsecond stamps); node
+    # only, read at start-up ('standard').
+    input_profile: "standard"
+    px4:
+      # px4 profile: the velocity input, fmu/out/vehicle_local_position (local_position) or
+      # fmu/out/vehicle_odometry (odometry); read at start-up ('local_position').
+      velocity_source: "local_position"
+      # px4 profile: also subscribe to the versioned names of the inputs that appear in the
+      # graph (fmu/out/battery_status_v1 and so on, PX4 v1.16 on); false listens to the
+      # names as given (remap them); read at start-up (True).
+      topic_discovery: true
     battery:
       # energy of the full battery; used with percentage when the message has no capacity,
       # and for counting when it has neither charge nor percentage (0 = unknown) [Wh] (0.0).

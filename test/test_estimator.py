@@ -144,7 +144,8 @@ def test_time_remaining_from_percentage_and_capacity(make):
 
 
 def test_time_remaining_from_percentage_and_configured_energy(make):
-    est = make('battery.energy_wh=99.9', 'battery.reserve_fraction=0.2')
+    est = make('battery.energy_wh=99.9', 'battery.reserve_fraction=0.2',
+               'learning.enabled=false')
     _hover(est, 1.0)
     hover = est.model.hover_power_w
     update = est.add_battery(BatterySample(1.1, 22.0, -2.0 * hover / 22.0, percentage=0.8))
@@ -155,7 +156,7 @@ def test_time_remaining_from_percentage_and_configured_energy(make):
 def test_ratio_learns_in_the_air_only(make):
     # On the ground the motors idle far below the model: those samples leave the ratio
     # alone, and the first sample in the air sets it.
-    est = make('battery.energy_wh=100')
+    est = make('battery.energy_wh=100', 'learning.enabled=false')
     hover = est.model.hover_power_w
     for i in range(20):
         _hover(est, 1.0 + 0.1 * i)
@@ -168,7 +169,8 @@ def test_ratio_learns_in_the_air_only(make):
 
 def test_ratio_starts_as_the_mean_of_the_first_ratios(make):
     # Until a time constant of flight has passed, the ratio is the plain mean so far.
-    est = make('battery.energy_wh=100', 'estimator.ratio_time_constant_s=60.0')
+    est = make('battery.energy_wh=100', 'estimator.ratio_time_constant_s=60.0',
+               'learning.enabled=false')
     hover = est.model.hover_power_w
     for i, factor in enumerate((1.4, 1.0, 1.1, 1.3)):
         _hover(est, 1.0 + i)
@@ -197,7 +199,8 @@ def test_endurance_uses_the_steady_power(make):
 @pytest.mark.parametrize('vertical_mps, learns', [(0.4, True), (-0.4, True), (1.0, False),
                                                   (-2.0, False)])
 def test_ratio_learns_in_level_flight_only(make, vertical_mps, learns):
-    est = make('battery.energy_wh=100', 'estimator.ratio_max_vertical_speed_mps=0.5')
+    est = make('battery.energy_wh=100', 'estimator.ratio_max_vertical_speed_mps=0.5',
+               'learning.enabled=false')
     update = est.add_velocity(VelocitySample(1.0, 3.0, 0.0, vertical_mps))
     est.add_battery(BatterySample(1.05, 22.0, -1.25 * update.predicted_power_w / 22.0))
     expected = 1.25 if learns else 1.0
@@ -249,7 +252,8 @@ def test_reserve_reached_gives_zero_never_negative(make):
 
 def test_ratio_responds_within_seconds(make):
     """A regime change shows in the power estimate within a few time constants."""
-    est = make('battery.energy_wh=100', 'estimator.ratio_time_constant_s=2.0')
+    est = make('battery.energy_wh=100', 'estimator.ratio_time_constant_s=2.0',
+               'learning.enabled=false')
     hover = est.model.hover_power_w
     t = 1.0
     for _ in range(50):  # 5 s with measured = 1.2 x predicted

@@ -10,18 +10,23 @@ from the same flights, and the plans' error model from the plans beside the bags
 (:func:`fit_mission`).
 """
 
+import dataclasses
 from dataclasses import dataclass
 import math
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
 
+import numpy as np
+
 from .bags.flight_data import config_for_bag, FlightData, read_flight
 from .bags.reader import bag_custom_data, bag_payload_kg
 from .core.calibration import Calibration, Runner
+from .core.coefficients import FittedCoefficients
 from .core.config import apply_overrides, build_power_model, config_from_mapping, ModelConfig
-from .core.dataset import AlignedFlight, concatenate, Thresholds
+from .core.dataset import AlignedFlight, classify, concatenate, Thresholds
 from .core.errors import InputError
 from .core.fitting_options import FitOptions
+from .core.learning import fitted_prior, NEUTRAL
 from .core.mission.calibrate import (
     descent_energies, error_model, flight_kinematics, FlightKinematics, measured_energy_j,
     median_values, MIN_FLIGHTS)
@@ -290,6 +295,11 @@ def calibrate_flights(samples: AlignedFlight, records: Sequence[FlightRecord],
     written = dict(values, **calibration.values)
     written['airframe.payload_kg'] = base_values.get('airframe.payload_kg',
                                                      default_of('airframe.payload_kg'))
+    # A fit starts the learning afresh: the learned state of the base is its model's.
+    written.update(NEUTRAL.parameter_values())
+    written['model.reference_density_kgpm3'] = base.air_density_kgpm3
+    written.update(learning_prior(samples, [record.report['airborne'] for record in records],
+                                  calibration.proposed, variant=options.variant))
     calibration.report['mission'] = fit_mission([record.facts for record in records],
                                                 written, source=source, log=log)
     for name, entry in calibration.report['mission']['parameters'].items():
@@ -303,6 +313,23 @@ def calibrate_flights(samples: AlignedFlight, records: Sequence[FlightRecord],
         written['mission.return_error_mean'] = descent['mean']
         written['mission.return_error_p95'] = descent['p95']
     return Reduced(calibration, base, written, options)
+
+
+def learning_prior(samples: AlignedFlight, flight_sizes: Sequence[int],
+                   fitted: FittedCoefficients, *, variant: str) -> Dict[str, float]:
+    """
+    Return the learning's prior of a fitted file (:func:`.core.learning.fitted_prior`).
+
+    :param samples: the fitting samples, flight after flight.
+    :param flight_sizes: the samples of each flight.
+    :param fitted: the coefficients written.
+    """
+    from .core.fitting import predict_fitted
+    level = dataclasses.replace(samples, vertical_speed_mps=np.zeros(len(samples)))
+    return fitted_prior(samples.measured_power_w,
+                        predict_fitted(fitted, samples, variant=variant),
+                        predict_fitted(fitted, level, variant=variant),
+                        classify(samples), flight_sizes)
 
 
 def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *,

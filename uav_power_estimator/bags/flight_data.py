@@ -18,6 +18,7 @@ from .reader import bag_payload_kg, feed_samples, find_topics, iter_samples, ope
 from ..core.config import apply_overrides, config_from_mapping, ModelConfig, with_conventions
 from ..core.dataset import align, AlignedFlight
 from ..core.estimator import Estimator
+from ..core.learning import LearnedState
 from ..core.samples import BatterySample, PoseSample, VelocitySample, WindSample
 from ..logs import is_flight_log, LogError, read_log
 from ..messages import Sample
@@ -176,29 +177,44 @@ class EnduranceTrace:
     :ivar stamp_s: battery header stamps.
     :ivar voltage_v: the pack voltage.
     :ivar power_estimate_w: :meth:`Estimator.power_estimate_w` after that message.
+    :ivar adapted_power_w: the learned model's power after it (NaN without a velocity).
+    :ivar learned: what the estimator had learned at the end.
     """
 
     stamp_s: np.ndarray
     voltage_v: np.ndarray
     power_estimate_w: np.ndarray
+    adapted_power_w: np.ndarray
+    learned: LearnedState
 
 
-def read_endurance(path: Union[str, Path], config: ModelConfig) -> EnduranceTrace:
+def read_endurance(path: Union[str, Path], config: ModelConfig, *,
+                   learned: Optional[LearnedState] = None) -> EnduranceTrace:
     """
     Feed a bag to the estimator as ``uav-power replay`` does and trace its power estimate.
 
+    :param learned: the learned state to start from (``learning.initial_file``; default
+        the file's own).
     :raises BagError: for unusable bags or topics.
     :raises LogError: for unusable logs.
     """
     log = read_log(path) if is_flight_log(Path(path)) else None
     estimator = Estimator(with_conventions(config, SAMPLE_CONVENTIONS) if log else config)
-    rows = (array('d'), array('d'), array('d'))
+    if learned is not None:
+        estimator.set_learned(learned)
+    rows = (array('d'), array('d'), array('d'), array('d'))
 
     def battery(sample: BatterySample) -> None:
-        if estimator.add_battery(sample) is not None:
+        update = estimator.add_battery(sample)
+        if update is not None:
             for row, value in zip(rows, (sample.stamp_s, sample.voltage_v,
-                                         estimator.power_estimate_w())):
+                                         estimator.power_estimate_w(),
+                                         update.adapted_power_w)):
                 row.append(value)
+
+    def trace() -> EnduranceTrace:
+        return EnduranceTrace(*(np.asarray(row) for row in rows),
+                              learned=estimator.learned_state())
 
     if log is not None:
         for kind, sample in log.stream(('velocity', 'battery')):
@@ -206,10 +222,10 @@ def read_endurance(path: Union[str, Path], config: ModelConfig) -> EnduranceTrac
                 estimator.add_velocity(sample)  # type: ignore[arg-type]
             else:
                 battery(sample)  # type: ignore[arg-type]
-        return EnduranceTrace(*(np.asarray(row) for row in rows))
+        return trace()
     with open_bag(path) as reader:
         # The estimator does not use the height.
         topics = dataclasses.replace(find_topics(reader, path), pose=None)
         feed_samples(reader, topics, path, {'velocity': estimator.add_velocity,
                                             'wind': estimator.add_wind, 'battery': battery})
-    return EnduranceTrace(*(np.asarray(row) for row in rows))
+    return trace()

@@ -159,6 +159,24 @@ def scale_to_weight(coefficients: Coefficients, weight_ratio: float) -> Coeffici
                           for c, e in zip(coefficients.as_tuple(), WEIGHT_EXPONENTS)))
 
 
+#: How each coefficient scales with the air density rho in the closed form, at a fixed
+#: weight: C ~ rho^exponent.
+DENSITY_EXPONENTS = (-0.5, 0.5, -0.5, -1.0, 1.0, -0.5, 0.0, 1.0, 1.0)
+
+
+def scale_to_density(coefficients: Coefficients, density_ratio: float) -> Coefficients:
+    """
+    Scale coefficients fitted at density rho0 to rho = ratio x rho0, at the same weight.
+
+    From the map above: P_bl = W^1.5 / sqrt(n rho A) C_T^-1.5 delta/8 s and
+    P_in = W^1.5 / sqrt(2 n rho A), so C1, C3, C6 ~ rho^-0.5; C2 ~ sqrt(rho);
+    C4 = 2 v0^2 = W / (n rho A) ~ 1 / rho; C5, C8, C9 ~ rho; C7 = W / 2 does not depend
+    on rho. Thin air costs hover power: 10 % less density, about 5 % more power.
+    """
+    return Coefficients(*(c * density_ratio ** e
+                          for c, e in zip(coefficients.as_tuple(), DENSITY_EXPONENTS)))
+
+
 @dataclass(frozen=True)
 class FittedCoefficients:
     """

@@ -18,9 +18,12 @@ import yaml
 
 from . import rosyaml
 from .airframe import Airframe
+from .atmosphere import air_density_kgpm3, standard_pressure_pa
 from .coefficients import (
-    Coefficients, coefficients_from_airframe, FittedCoefficients, scale_to_weight)
+    Coefficients, coefficients_from_airframe, FittedCoefficients, scale_to_density,
+    scale_to_weight)
 from .errors import ParameterError
+from .learning import adapted_coefficients, LearnedState
 from .liu2017 import Liu2017Coefficients
 from .mission.settings import MissionSettings
 from .parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, Scalar
@@ -43,6 +46,10 @@ class ModelConfig:
     :ivar warnings: notes for the user that do not stop the load (an odd rotor count).
     :ivar source: the file the values came from, or ``''``.
     :ivar mission: how the airframe flies a plan (``mission.*``).
+    :ivar learned: the learned state of the file (``learning.*``; neutral in a base file).
+    :ivar air_density_kgpm3: the density the models use, by ``environment.density_source``
+        (``auto`` starts from ``airframe.air_density_kgpm3``; the node and the replay
+        update it from the static pressure and temperature topics).
     """
 
     airframe: Airframe
@@ -55,6 +62,24 @@ class ModelConfig:
     warnings: Tuple[str, ...] = ()
     source: str = ''
     mission: MissionSettings = field(default_factory=MissionSettings)
+    learned: LearnedState = field(default_factory=LearnedState)
+    air_density_kgpm3: float = 0.0
+
+    @property
+    def reference_density_kgpm3(self) -> float:
+        """Return the density the model's coefficients hold at (fitted or physical)."""
+        return float(self.values['model.reference_density_kgpm3']) \
+            or self.airframe.air_density_kgpm3
+
+
+def configured_density(values: Mapping[str, Scalar]) -> float:
+    """Return the air density the parameters say, by ``environment.density_source``."""
+    if values['environment.density_source'] == 'environment':
+        pressure = (float(values['environment.pressure_pa'])
+                    or standard_pressure_pa(float(values['environment.elevation_m'])))
+        return air_density_kgpm3(pressure_pa=pressure,
+                                 temperature_c=float(values['environment.temperature_c']))
+    return float(values['airframe.air_density_kgpm3'])
 
 
 #: The node's default name: the sections of a parameter file that apply to it.
@@ -278,7 +303,9 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
     return ModelConfig(airframe=airframe, vertical_variant=str(checked['model.vertical_variant']),
                        liu2017=liu, estimator=settings, fitted=fitted, values=checked,
                        extra=extra, warnings=tuple(warnings), source=source,
-                       mission=MissionSettings(**mission_fields))
+                       mission=MissionSettings(**mission_fields),
+                       learned=LearnedState.from_values(checked),
+                       air_density_kgpm3=configured_density(checked))
 
 
 #: Fitted hover power over the ideal induced power W^1.5 / sqrt(2 n rho A) of momentum
@@ -351,17 +378,48 @@ def with_conventions(config: ModelConfig, conventions: Mapping[str, str]) -> Mod
     return dataclasses.replace(config, values=values, estimator=settings)
 
 
-def build_power_model(config: ModelConfig) -> PowerModel:
-    """
-    Build the power model (B5) of a loaded configuration.
+def with_density(config: ModelConfig, density_kgpm3: float) -> ModelConfig:
+    """Return ``config`` flying in air of another density (a sensor's, say)."""
+    return dataclasses.replace(config, air_density_kgpm3=density_kgpm3)
 
-    Physical coefficients come from the exact map of the airframe parameters; fitted
-    ones are scaled from their reference weight to the airframe's weight with payload.
+
+def with_learned(config: ModelConfig, learned: LearnedState) -> ModelConfig:
+    """Return ``config`` with another learned state (what the node has learned so far)."""
+    return dataclasses.replace(config, learned=learned)
+
+
+def model_coefficients(config: ModelConfig) -> Tuple[Coefficients, Coefficients]:
     """
+    Return C1..C9 of level flight and climbs, and of descents, before the learned values.
+
+    Physical coefficients come from the exact map of the airframe parameters at the
+    density flown in; fitted ones are scaled from their reference weight to the
+    airframe's weight with payload, and from their reference density to the density.
+    """
+    density = config.air_density_kgpm3 or config.airframe.air_density_kgpm3
     if config.fitted is None:
-        return PowerModel(coefficients_from_airframe(config.airframe),
-                          variant=config.vertical_variant)
+        airframe = dataclasses.replace(config.airframe, air_density_kgpm3=density)
+        physical = coefficients_from_airframe(airframe)
+        return physical, physical
     fitted = config.fitted
-    ratio = config.airframe.weight_n / fitted.reference_weight_n
-    return PowerModel(scale_to_weight(fitted.ascent, ratio), variant=config.vertical_variant,
-                      descent=scale_to_weight(fitted.descent, ratio))
+    weight = config.airframe.weight_n / fitted.reference_weight_n
+    air = density / config.reference_density_kgpm3
+    return (scale_to_density(scale_to_weight(fitted.ascent, weight), air),
+            scale_to_density(scale_to_weight(fitted.descent, weight), air))
+
+
+def build_power_model(config: ModelConfig, *, learned: Optional[LearnedState] = None,
+                      coefficients: Optional[Tuple[Coefficients, Coefficients]] = None
+                      ) -> PowerModel:
+    """
+    Build the power model (B5) of a loaded configuration (:func:`model_coefficients`).
+
+    :param learned: the learned values to apply (default the file's own, ``learning.*``);
+        :data:`.learning.NEUTRAL` gives the model as the coefficients say.
+    :param coefficients: :func:`model_coefficients` of ``config``, when already computed.
+    """
+    forward, descent = coefficients or model_coefficients(config)
+    state = config.learned if learned is None else learned
+    if not state.neutral:
+        forward, descent = adapted_coefficients(forward, descent, state.values)
+    return PowerModel(forward, variant=config.vertical_variant, descent=descent)

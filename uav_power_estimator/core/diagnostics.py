@@ -16,7 +16,7 @@ writes (``/diagnostics``, diagnostic_msgs/DiagnosticStatus):
 - OK otherwise.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 from typing import Dict, Mapping, Optional
 
@@ -73,6 +73,7 @@ class EstimatorState:
     :ivar mission_progress: the mission segment flown, ``k/n`` ('' without a mission).
     :ivar reported_time_remaining_s: the flight controller's own time remaining with the
         last battery message (PX4's), NaN when it gave none.
+    :ivar learning: the learned state and the air density, as key-values.
     """
 
     velocity_received_s: float
@@ -99,6 +100,7 @@ class EstimatorState:
     mission_remaining_bound_j: float = math.nan
     mission_progress: str = ''
     reported_time_remaining_s: float = math.nan
+    learning: Mapping[str, str] = field(default_factory=dict)
 
 
 def fmt(value: float, digits: int = 3) -> str:
@@ -195,6 +197,7 @@ def diagnostic_values(state: EstimatorState) -> Dict[str, str]:
         'return_margin_wh': fmt(battery.return_margin_j / 3600.0 if battery else math.nan, 2),
         'velocity_outside_model_domain': str(state.outside_domain),
         'vertical_variant': state.vertical_variant,
+        **state.learning,
     }
     for topic, count in state.accepted.items():
         values[f'accepted.{topic}'] = str(count)

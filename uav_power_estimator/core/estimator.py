@@ -29,16 +29,21 @@ from typing import Deque, Dict, List, Optional, Tuple
 from .battery_energy import (
     EnergyChain, MAVROS_UNKNOWN_CURRENT_A, MAVROS_UNKNOWN_PERCENTAGE, measured as _measured,
     SENTINEL_TOLERANCE)
-from .config import build_power_model, ModelConfig
-from .diagnostics import EstimatorState, Status, status as diagnostics_status
+from .airborne import in_the_air
+from .atmosphere import air_density_kgpm3, plausible_air
+from .config import (
+    build_power_model, configured_density, model_coefficients, ModelConfig, with_density)
+from .diagnostics import EstimatorState, fmt, Status, status as diagnostics_status
 from .energy import optimal_speeds
 from .geodesy import Geodetic
+from .learning import AirframeLearner, LearnedState, LearningOptions, NAMES, NEUTRAL
 from .mission.monitor import MissionEnergies, MissionMonitor
 from .mission.plan import Mission
 from .power_ratio import RatioLearner
+from .power_model import PowerModel
 from .samples import (
-    BatterySample, BatteryUpdate, GeoSample, PoseSample, VelocitySample, VelocityUpdate,
-    WindSample)
+    BatterySample, BatteryUpdate, GeoSample, PoseSample, PressureSample, TemperatureSample,
+    VelocitySample, VelocityUpdate, WindSample)
 
 NAN = float('nan')
 _INF = math.inf
@@ -48,13 +53,17 @@ _isfinite = math.isfinite
 _new_tuple = tuple.__new__
 #: Positions farther than this from the local origin are rejected as absurd, m.
 MAX_POSITION_M = 1.0e6
+#: The models are rebuilt for a sensed air density that differs by more than this share
+#: from the one they hold (0.2 %: about 0.6 K, or 17 m of height).
+DENSITY_TOLERANCE = 0.002
 
 
 @dataclass
 class _Counts:
     # Accepted velocity samples are counted by the estimator itself (its hot path).
     accepted: Dict[str, int] = field(default_factory=lambda: {
-        'velocity': 0, 'battery': 0, 'wind': 0, 'pose': 0, 'global_position': 0})
+        'velocity': 0, 'battery': 0, 'wind': 0, 'pose': 0, 'global_position': 0,
+        'static_pressure': 0, 'temperature': 0})
     rejected: Dict[str, int] = field(default_factory=dict)
 
     def reject(self, topic: str, reason: str) -> None:
@@ -110,6 +119,12 @@ class Estimator:
         self._reported_time_remaining_s = NAN
         self.energy = EnergyChain()
         self.ratio = RatioLearner()
+        self._learner: Optional[AirframeLearner] = None
+        self._adapted_model: Optional[PowerModel] = None
+        self._model_scale = 1.0
+        self._pressure: Optional[PressureSample] = None
+        self._temperature: Optional[TemperatureSample] = None
+        self._density_sensed = False
         self._history: Deque[Tuple[float, float, float, float, float]] = deque()
         self._sign_warned = False
         self.warnings: List[str] = []
@@ -125,7 +140,19 @@ class Estimator:
         """
         self.config = config
         self.settings = config.estimator
-        self.model = build_power_model(config)
+        coefficients = model_coefficients(config)
+        self._coefficients = coefficients
+        self.model = build_power_model(config, coefficients=coefficients)
+        # The unadapted model: the learner's regressors.
+        self._raw_model = (self.model if config.learned.neutral else
+                           build_power_model(config, learned=NEUTRAL, coefficients=coefficients))
+        options = LearningOptions.from_values(config.values)
+        if self._learner is None:
+            self._learner = AirframeLearner(config.learned, options)
+        else:
+            self._learner.reconfigure(options)
+        self._learning = bool(config.values['learning.enabled'])
+        self._adapted_model = None
         model = self.model
         self._power = model.power
         self._forward_optimum = optimal_speeds(
@@ -233,6 +260,124 @@ class Estimator:
         history.append((stamp_s, x, y, up, steady_w))
         return steady_w
 
+    # --- learning ---------------------------------------------------------------------
+
+    def set_learned(self, state: LearnedState) -> None:
+        """Start the learning from a learned state (``learning.initial_file``)."""
+        self._learner = AirframeLearner(state, LearningOptions.from_values(self.config.values))
+        self._adapted_model = None
+
+    @property
+    def learner(self) -> AirframeLearner:
+        """Return the in-flight learner (:mod:`.learning`)."""
+        assert self._learner is not None
+        return self._learner
+
+    def learned_state(self, *, learned_on: Optional[str] = None) -> LearnedState:
+        """Return what has been learned (``learned_on``: the time to stamp it with)."""
+        return self.learner.state(learned_on=learned_on)
+
+    def adapted_model(self) -> PowerModel:
+        """Return the learned model: the loaded one with what has been learned so far."""
+        if self._adapted_model is None:
+            model = build_power_model(self.config, learned=self.learner.state(),
+                                      coefficients=self._coefficients)
+            self._adapted_model = model
+            # The learned model over the loaded one in level flight at the best-range
+            # speed: the mission's tables (of the loaded model) are scaled by it.
+            speed = self._forward_optimum.max_range_speed_mps
+            base = self._power(speed, 0.0)[0]
+            self._model_scale = model.power(speed, 0.0)[0] / base if base > 0.0 else 1.0
+        return self._adapted_model
+
+    def _learn(self, stamp_s: float, measured: float, predicted: float,
+               latest: VelocityUpdate) -> None:
+        """Teach the learner one battery sample (:mod:`.learning` says what teaches)."""
+        horizontal, up = latest.air_horizontal_speed_mps, latest.air_vertical_speed_mps
+        rotor, parasite, vertical = self._raw_model.parts(horizontal, up)
+        steady = latest.steady_power_w
+        taught = self.learner.update(
+            stamp_s, measured, rotor_w=rotor, parasite_w=parasite, vertical_w=vertical,
+            hover_w=self._raw_model.hover_power_w, horizontal_mps=horizontal,
+            vertical_mps=up, airborne=in_the_air(measured, predicted),
+            steady=abs(latest.predicted_power_w - steady)
+            <= self.settings.ratio_max_dynamic_fraction * steady)
+        if taught is not None:
+            self._adapted_model = None
+
+    def _endurance_ratio(self) -> float:
+        """Return the measured/predicted ratio the endurance applies (1 while learning)."""
+        return 1.0 if self._learning else self.ratio.ratio
+
+    # --- air density ------------------------------------------------------------------
+
+    def add_static_pressure(self, sample: PressureSample) -> bool:
+        """Store the static pressure (Pa); return False (and count why) if rejected."""
+        if not self._air_sample_ok('static_pressure', sample.stamp_s, self._pressure,
+                                   plausible_air(sample.pressure_pa, 15.0)):
+            return False
+        self._pressure = sample
+        self._sense_density()
+        return True
+
+    def add_temperature(self, sample: TemperatureSample) -> bool:
+        """Store the air temperature (degC); return False (and count why) if rejected."""
+        if not self._air_sample_ok('temperature', sample.stamp_s, self._temperature,
+                                   plausible_air(101325.0, sample.temperature_c)):
+            return False
+        self._temperature = sample
+        self._sense_density()
+        return True
+
+    def _air_sample_ok(self, topic: str, stamp_s: float, last: Optional[Tuple[float, ...]],
+                       plausible: bool) -> bool:
+        reason = ''
+        if not math.isfinite(stamp_s):
+            reason = 'non_finite'
+        elif stamp_s <= 0.0:
+            reason = 'zero_stamp'
+        elif not plausible:
+            reason = 'out_of_range'
+        elif last is not None and stamp_s < last[0]:
+            reason = 'out_of_order'
+        if reason:
+            self._counts.reject(topic, reason)
+            return False
+        self._counts.accepted[topic] += 1
+        return True
+
+    def _sense_density(self) -> None:
+        """Fly the models in the sensed air (``environment.density_source`` auto)."""
+        pressure, temperature = self._pressure, self._temperature
+        if self.config.values['environment.density_source'] != 'auto' or pressure is None \
+                or temperature is None or \
+                abs(pressure.stamp_s - temperature.stamp_s) > self.settings.stale_timeout_s:
+            return
+        density = air_density_kgpm3(pressure_pa=pressure.pressure_pa,
+                                    temperature_c=temperature.temperature_c)
+        self._density_sensed = True
+        if abs(density / self.config.air_density_kgpm3 - 1.0) > DENSITY_TOLERANCE:
+            self.reconfigure(with_density(self.config, density))
+
+    def _check_density_fresh(self, stamp_s: float) -> None:
+        """Go back to the file's density when the air sensors fall silent."""
+        latest = max(self._pressure.stamp_s if self._pressure else -_INF,
+                     self._temperature.stamp_s if self._temperature else -_INF)
+        if stamp_s - latest > self.settings.stale_timeout_s:
+            self._density_sensed = False
+            density = configured_density(self.config.values)
+            if density != self.config.air_density_kgpm3:
+                self.reconfigure(with_density(self.config, density))
+
+    @property
+    def density_source(self) -> str:
+        """Return where the models' air density comes from now."""
+        if self._density_sensed:
+            return 'sensors'
+        if self.config.values['environment.density_source'] == 'environment':
+            return 'environment'
+        return 'airframe'
+
     # --- wind -------------------------------------------------------------------------
 
     def add_wind(self, sample: WindSample) -> bool:
@@ -332,8 +477,11 @@ class Estimator:
         x, y = self._ground_xy
         fresh = self._fresh_velocity(stamp_s) is not None
         velocity = ((x, y) if self._up_sign > 0.0 else (y, x)) if fresh else (0.0, 0.0)
-        energies = monitor.energies((pose.x, pose.y, pose.z), self.ratio.ratio, stamp_s,
-                                    self.energy.consumed_j, velocity)
+        if self._learning:
+            self.adapted_model()  # brings the model scale up to date
+        energies = monitor.energies((pose.x, pose.y, pose.z), self._endurance_ratio(),
+                                    stamp_s, self.energy.consumed_j, velocity,
+                                    model_scale=self._model_scale if self._learning else 1.0)
         margin = self.energy.usable_j - energies.return_bound_j
         self._mission_state = energies
         return update._replace(mission_energy_remaining_j=energies.remaining_j,
@@ -407,8 +555,12 @@ class Estimator:
         self._reported_time_remaining_s = sample.reported_time_remaining_s
         if not self._predict:
             return BatteryUpdate(measured, NAN, NAN, 'prediction off')
+        if self._density_sensed:
+            self._check_density_fresh(sample.stamp_s)
         latest = self._fresh_velocity(sample.stamp_s)
-        self._update_ratio(sample.stamp_s, measured, latest)
+        predicted = self._update_ratio(sample.stamp_s, measured, latest)
+        if latest is not None and self._learning:
+            self._learn(sample.stamp_s, measured, predicted, latest)
         self.energy.update(sample, s)
         update = self._endurance(measured, latest)
         if self._pose is not None:
@@ -424,7 +576,8 @@ class Estimator:
         return update
 
     def _update_ratio(self, stamp_s: float, measured: float,
-                      latest: Optional[VelocityUpdate]) -> None:
+                      latest: Optional[VelocityUpdate]) -> float:
+        """Teach the ratio; return the mean prediction over the sample's interval."""
         if self._interval_count:
             predicted = self._interval_power_sum / self._interval_count
         else:
@@ -432,28 +585,36 @@ class Estimator:
         self._interval_power_sum, self._interval_count = 0.0, 0
         if latest is None:
             self.ratio.undefined()
-            return
+            return predicted
         self.ratio.update(stamp_s, measured, predicted, latest.steady_power_w,
                           latest.vertical_speed_mps, self.settings)
+        return predicted
 
     def power_estimate_w(self) -> float:
         """
         Return the power the endurance uses: level flight at the latest horizontal speed.
 
-        That is the model's steady power at the horizontal (air) speed of the latest
-        velocity with no vertical speed, times the smoothed ratio. A climb or a descent
-        ends with the altitude it is bounded by, and an acceleration with the speed it
-        reaches, so "time remaining" means holding this horizontal speed, level.
+        That is the learned model's steady power at the horizontal (air) speed of the
+        latest velocity with no vertical speed, times the smoothed ratio when learning is
+        off. A climb or a descent ends with the altitude it is bounded by, and an
+        acceleration with the speed it reaches, so "time remaining" means holding this
+        horizontal speed, level.
         """
         if self._last_update is None:
             return NAN
-        return self._level_power(self._last_update) * self.ratio.ratio
+        return self._level_power(self._last_update) * self._endurance_ratio()
 
     def _level_power(self, update: VelocityUpdate) -> float:
-        """Return the model's power of level flight at the update's horizontal speed."""
+        """Return the learned model's power of level flight at the horizontal speed."""
         if not self._predict:
             return NAN
-        return self._power(update.air_horizontal_speed_mps, 0.0)[0]
+        return self.adapted_model().power(update.air_horizontal_speed_mps, 0.0)[0]
+
+    def _adapted_power(self, update: VelocityUpdate) -> float:
+        """Return the learned model's power at a velocity, dynamic terms included."""
+        steady = self.adapted_model().power(update.air_horizontal_speed_mps,
+                                            update.air_vertical_speed_mps)[0]
+        return steady + update.predicted_power_w - update.steady_power_w
 
     def _endurance(self, measured: float, latest: Optional[VelocityUpdate]) -> BatteryUpdate:
         if latest is None:
@@ -464,12 +625,18 @@ class Estimator:
         if not math.isfinite(usable):
             return BatteryUpdate(measured, NAN, NAN,
                                  'no energy information: the battery gives no charge or '
-                                 'percentage and battery.energy_wh is 0')
-        power = self._level_power(latest) * self.ratio.ratio
+                                 'percentage and battery.energy_wh is 0',
+                                 adapted_power_w=self._adapted_power(latest),
+                                 power_estimate_w=self._level_power(latest)
+                                 * self._endurance_ratio())
+        power = self._level_power(latest) * self._endurance_ratio()
+        adapted = self._adapted_power(latest)
         if not (math.isfinite(power) and power > 0.0):
-            return BatteryUpdate(measured, NAN, NAN, 'power estimate not positive')
+            return BatteryUpdate(measured, NAN, NAN, 'power estimate not positive',
+                                 adapted_power_w=adapted, power_estimate_w=power)
         time_s = usable / power
-        return BatteryUpdate(measured, time_s, time_s * latest.horizontal_speed_mps)
+        return BatteryUpdate(measured, time_s, time_s * latest.horizontal_speed_mps,
+                             adapted_power_w=adapted, power_estimate_w=power)
 
     # --- diagnostics ------------------------------------------------------------------
 
@@ -485,7 +652,7 @@ class Estimator:
             predicted_power_w=(self._last_update.predicted_power_w if self._last_update
                                else NAN),
             measured_power_w=energy.power_w, instant_ratio=self.ratio.instant,
-            ratio=self.ratio.ratio, power_estimate_w=self.power_estimate_w(),
+            ratio=self._correction(), power_estimate_w=self.power_estimate_w(),
             energy_source=energy.source, energy_j=energy.energy_j, usable_j=energy.usable_j,
             state_of_energy=energy.state_of_energy, consumed_j=energy.consumed_j,
             hover_power_w=self._hover_power, forward_optimum=self._forward_optimum,
@@ -494,7 +661,29 @@ class Estimator:
             accepted=self.accepted_counts(), rejected=self.rejected_counts(),
             mission_remaining_bound_j=self._mission_state.remaining_bound_j,
             mission_progress=self.mission_progress,
-            reported_time_remaining_s=self._reported_time_remaining_s)
+            reported_time_remaining_s=self._reported_time_remaining_s,
+            learning=self._learning_values())
+
+    def _correction(self) -> float:
+        """Return the endurance's power over the loaded model's (ratio, or learned)."""
+        if not self._learning:
+            return self.ratio.ratio
+        if self._predict:
+            self.adapted_model()
+        return self._model_scale
+
+    def _learning_values(self) -> Dict[str, str]:
+        learner = self.learner
+        values = {'learning': 'on' if self._learning else 'off',
+                  'learned_samples': str(learner.samples),
+                  'learning_taught': learner.last_taught or 'nothing',
+                  'air_density_kgpm3': fmt(self.config.air_density_kgpm3, 4),
+                  'air_density_source': self.density_source}
+        for name, value, sd in zip(NAMES, learner.values, learner.sd):
+            values[f'learned_{name}'] = f'{value:.4f} +- {sd:.4f}'
+        last = self._last_battery
+        values['adapted_power_w'] = fmt(last.adapted_power_w if last else NAN, 2)
+        return values
 
     def status(self, now_s: float) -> Status:
         """Return the diagnostics status at ``now_s`` (the consumer's clock, seconds)."""

@@ -151,10 +151,19 @@ def robust_z(values: Sequence[float], *, floor: float = 0.0) -> FloatArray:
     if finite.size < 3:
         return np.full(x.shape, math.nan)
     median = float(np.median(finite))
-    scale = max(1.4826 * float(np.median(np.abs(finite - median))), floor)
+    scale = max(robust_sd(finite), floor)
     if not scale > 0.0:
         return np.full(x.shape, math.nan)
     return (x - median) / scale
+
+
+def robust_sd(values: Sequence[float]) -> float:
+    """Return 1.4826 times the median absolute deviation of the finite values (NaN if none)."""
+    x = np.asarray(values, dtype=np.float64)
+    finite = x[np.isfinite(x)]
+    if finite.size == 0:
+        return math.nan
+    return 1.4826 * float(np.median(np.abs(finite - np.median(finite))))
 
 
 def likely_reason(flight: ModelFigures, flagged_bias: str, fleet_hover_pct: float,

@@ -187,6 +187,10 @@ PARAMETERS: Sequence[ParameterSpec] = (
           'weight W0 at which the fitted coefficients hold; they scale to W = (mass + '
           'payload) g as the closed form says (0 = the airframe weight)', minimum=0.0,
           maximum=1.0e5),
+    _spec('model.reference_density_kgpm3', float, 0.0, 'kg/m^3',
+          'air density at which the fitted coefficients hold; they scale to the density '
+          'flown in (environment.density_source) as the closed form says (0 = '
+          'airframe.air_density_kgpm3)', minimum=0.0, maximum=2.0),
     _spec('model.forward.c1', float, 0.0, 'W', 'fitted C1 of (Q): blade profile power',
           minimum=0.0, maximum=1.0e5),
     _spec('model.forward.c2', float, 0.0, 'W s^2/m^2', 'fitted C2 of (Q): profile V^2 term',
@@ -390,8 +394,78 @@ MISSION_PARAMETERS: Sequence[ParameterSpec] = (
           'mission/path)'),
 )
 
+#: The air the vehicle flies in: where the density of the models comes from.
+ENVIRONMENT_PARAMETERS: Sequence[ParameterSpec] = (
+    _spec('environment.density_source', str, 'auto', '',
+          'the air density of the models: auto (the static_pressure and temperature topics '
+          'while both are fresh, else airframe.air_density_kgpm3), environment (from '
+          'environment.temperature_c with environment.pressure_pa or '
+          'environment.elevation_m) or airframe (airframe.air_density_kgpm3)',
+          choices=('auto', 'environment', 'airframe')),
+    _spec('environment.temperature_c', float, 15.0, 'degC',
+          'outside air temperature (environment.density_source environment)',
+          minimum=-90.0, maximum=70.0),
+    _spec('environment.pressure_pa', float, 0.0, 'Pa',
+          'static air pressure (0 = the standard atmosphere at environment.elevation_m)',
+          minimum=0.0, maximum=120000.0),
+    _spec('environment.elevation_m', float, 0.0, 'm',
+          'elevation above mean sea level of the flight, for the standard pressure',
+          minimum=-500.0, maximum=11000.0),
+)
+
+#: In-flight learning of the airframe (:mod:`.learning`): the switch, the files, and the
+#: learned state, which a base file holds as its prior and a learned file as its result.
+LEARNING_PARAMETERS: Sequence[ParameterSpec] = (
+    _spec('learning.enabled', bool, True, '',
+          'learn the airframe in flight (hover scale, forward term, climb scale); the '
+          'endurance and mission estimates then use the learned model, not the ratio'),
+    _spec('learning.initial_file', str, '', '',
+          'node: start from the learned state of this parameter file (one the node wrote); '
+          'empty = the values below; read at start-up', read_only=True),
+    _spec('learning.output_file', str, '', '',
+          'node: where the learned file is written at shutdown and on ~/save_learned '
+          '(empty = not written)'),
+    _spec('learning.hover_power_scale', float, 1.0, '',
+          "learned scale of the rotor power (C1, C2, C3 of (Q), C6 of (R), (S)): the model's "
+          'hover power times this is the hover power', minimum=0.1, maximum=10.0,
+          exclusive_minimum=True, read_only=True),
+    _spec('learning.hover_power_scale_sd', float, 0.3, '',
+          'its standard deviation: the prior of the learning (a base file) or what is left '
+          'of the uncertainty (a learned file)', minimum=0.0, maximum=10.0,
+          exclusive_minimum=True, read_only=True),
+    _spec('learning.forward_power_offset', float, 0.0, '',
+          'learned extra power of level flight at 10 m/s as a fraction of the hover power, '
+          'growing with the square of the speed (added to C2 of (Q))', minimum=-1.0,
+          maximum=10.0, read_only=True),
+    _spec('learning.forward_power_offset_sd', float, 0.3, '',
+          'its standard deviation', minimum=0.0, maximum=10.0, exclusive_minimum=True,
+          read_only=True),
+    _spec('learning.climb_power_scale', float, 1.0, '',
+          'learned scale of the power of climbs beyond hover (C7, C8, C9 of (R))',
+          minimum=0.1, maximum=10.0, exclusive_minimum=True, read_only=True),
+    _spec('learning.climb_power_scale_sd', float, 0.3, '',
+          'its standard deviation', minimum=0.0, maximum=10.0, exclusive_minimum=True,
+          read_only=True),
+    _spec('learning.power_noise_fraction', float, 0.15, '',
+          "standard deviation of one second's mean measured power about the learned model, "
+          'as a fraction of the hover power (how much one second teaches)', minimum=0.0,
+          maximum=10.0, exclusive_minimum=True),
+    _spec('learning.drift_per_hour', float, 0.05, '',
+          'how far the airframe may drift in an hour of flight (battery, air, wear): the '
+          'standard deviation each learned value gains per square-root hour, at most its '
+          'prior', minimum=0.0, maximum=10.0),
+    _spec('learning.samples', int, 0, '',
+          'battery samples the learned state was learned from (a learned file)',
+          minimum=0, maximum=2 ** 62, read_only=True),
+    _spec('learning.learned_on', str, '', '',
+          'UTC date and time the learned state was written (a learned file)',
+          read_only=True),
+)
+
 #: Every parameter: the models', the missions' and the estimator's.
-ALL_PARAMETERS: Sequence[ParameterSpec] = (tuple(PARAMETERS) + tuple(MISSION_PARAMETERS)
+ALL_PARAMETERS: Sequence[ParameterSpec] = (tuple(PARAMETERS) + tuple(ENVIRONMENT_PARAMETERS)
+                                           + tuple(LEARNING_PARAMETERS)
+                                           + tuple(MISSION_PARAMETERS)
                                            + tuple(ESTIMATOR_PARAMETERS))
 
 #: The table keyed by name.

@@ -101,6 +101,22 @@ class PowerModel:
                   - jump)
         return power, inside
 
+    def parts(self, horizontal_speed_mps: float, vertical_speed_mps: float
+              ) -> Tuple[float, float, float]:
+        """
+        Split (B5) at one sample into the rotor, parasite and vertical powers.
+
+        The rotor power is C1 + C2 h^2 + C3 (...)^(1/2) of (Q), the parasite power C5 h^3,
+        and the vertical power what (B5) adds to level flight at the vertical speed (0 at
+        0); the three sum to :meth:`power` at the sample's speeds taken apart.
+        """
+        level = self.power(horizontal_speed_mps, 0.0)[0]
+        h = abs(horizontal_speed_mps)
+        parasite = self._c5 * h * h * h
+        vertical = (self.power(0.0, vertical_speed_mps)[0] - self._hover
+                    if vertical_speed_mps != 0.0 else 0.0)
+        return level - parasite, parasite, vertical
+
     def power_array(self, horizontal_speed_mps: ArrayLike, vertical_speed_mps: ArrayLike
                     ) -> Tuple[FloatArray, NDArray[np.bool_]]:
         """Evaluate (B5) on arrays, with the same descent clamp as :meth:`power`."""

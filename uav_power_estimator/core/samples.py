@@ -77,6 +77,22 @@ class GeoSample(NamedTuple):
     received_s: float = NAN
 
 
+class PressureSample(NamedTuple):
+    """The static air pressure (sensor_msgs/FluidPressure, mavros ``imu/static_pressure``)."""
+
+    stamp_s: float
+    pressure_pa: float
+    received_s: float = NAN
+
+
+class TemperatureSample(NamedTuple):
+    """The air temperature (sensor_msgs/Temperature, mavros ``imu/temperature_baro``)."""
+
+    stamp_s: float
+    temperature_c: float
+    received_s: float = NAN
+
+
 class BatterySample(NamedTuple):
     """
     A battery measurement; NaN fields are unmeasured (sensor_msgs/BatteryState).
@@ -143,6 +159,9 @@ class BatteryUpdate(NamedTuple):
         mission or a position).
     :ivar return_energy_j: energy to fly straight home and land (NaN without a position).
     :ivar return_margin_j: the usable energy less the return energy's bound.
+    :ivar adapted_power_w: the learned model's power at the latest velocity (NaN without
+        one), dynamic terms included.
+    :ivar power_estimate_w: the power the time remaining divides the usable energy by.
     """
 
     measured_power_w: float
@@ -152,3 +171,5 @@ class BatteryUpdate(NamedTuple):
     mission_energy_remaining_j: float = NAN
     return_energy_j: float = NAN
     return_margin_j: float = NAN
+    adapted_power_w: float = NAN
+    power_estimate_w: float = NAN

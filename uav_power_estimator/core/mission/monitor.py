@@ -118,8 +118,8 @@ class MissionMonitor:
         self._consumed_start = NAN
 
     def energies(self, position: Optional[Vector], ratio: float, stamp_s: float = NAN,
-                 consumed_j: float = NAN, velocity: Tuple[float, float] = (0.0, 0.0)
-                 ) -> MissionEnergies:
+                 consumed_j: float = NAN, velocity: Tuple[float, float] = (0.0, 0.0), *,
+                 model_scale: float = 1.0) -> MissionEnergies:
         """
         Return the energies from ``position`` (None: unknown) at ``stamp_s``.
 
@@ -129,17 +129,19 @@ class MissionMonitor:
         :param consumed_j: the energy the battery has given since the start (the
             estimator's count), for what the flight has shown.
         :param velocity: the horizontal (east, north) ground velocity now.
+        :param model_scale: the learned model's power over the loaded one's (in level
+            flight at the best-range speed): the tables, of the loaded model, scale by it.
         """
         if position is None:
             return MissionEnergies()
         settings = self.config.mission
         spread = settings.energy_error_p95 - settings.energy_error_mean
-        home = self._return.energy(position, velocity=velocity)
+        home = self._return.energy(position, velocity=velocity) * model_scale
         home_expected = home * (1.0 + settings.return_error_mean)
         home_bound = home * (1.0 + settings.return_error_p95)
         if self._tracker is None:
             return MissionEnergies(NAN, NAN, home_expected * ratio, home_bound * ratio)
-        left = self._tracker.update(position, stamp_s)
+        left = self._tracker.update(position, stamp_s) * model_scale
         if not math.isfinite(self._consumed_start) and position[2] > AIRBORNE_HEIGHT_M:
             self._consumed_start = consumed_j
         factor, prior = 1.0 + settings.energy_error_mean, 1.0
@@ -153,7 +155,7 @@ class MissionMonitor:
             prior = 1.0 - weight
         bound = factor + prior * spread
         # The final landing is the return's kind of flight: its own error model.
-        landing = min(self._tracker.landing_left(), left)
+        landing = min(self._tracker.landing_left() * model_scale, left)
         landing_factor = 1.0 + settings.return_error_mean
         landing_bound = 1.0 + settings.return_error_p95
         return MissionEnergies((left - landing) * factor + landing * landing_factor,

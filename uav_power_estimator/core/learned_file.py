@@ -1,0 +1,55 @@
+"""
+The learned file: the loaded parameter file plus what the node learned in flight.
+
+It is a complete parameter file (:func:`.yamlfile.write_parameter_file`): every value of
+the loaded file, with ``learning.*`` holding the learned values, their standard
+deviations, the samples learned from and the UTC time. So it serves as
+``learning.initial_file`` of the next flight (which then starts where this one ended) and
+as a ``--params`` file of its own (whose model is then the learned one). It is written
+atomically: a reader never sees half a file.
+"""
+
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Union
+
+from .config import load_config, ModelConfig
+from .learning import LearnedState, with_state
+from .yamlfile import read_parameter_notes, write_parameter_file
+
+
+def utc_now() -> str:
+    """Return the time now, UTC, as ISO 8601 to the second (``2026-12-16T09:30:00Z``)."""
+    return datetime.now(timezone.utc).strftime('%Y-%m-%dT%H:%M:%SZ')
+
+
+def write_learned_file(path: Union[str, Path], config: ModelConfig, state: LearnedState, *,
+                       option: str = 'learning.output_file') -> None:
+    """
+    Write the learned file of ``config`` with ``state`` to ``path``, atomically.
+
+    :param option: what names the path in an error message.
+    :raises OutputError: when the file cannot be written (one line).
+    """
+    values = with_state(config.values, state)
+    values['learning.initial_file'] = ''
+    values['learning.output_file'] = ''
+    notes = {}
+    if config.source and Path(config.source).is_file():
+        try:
+            notes = read_parameter_notes(config.source)
+        except (OSError, UnicodeDecodeError):
+            notes = {}
+    header = [f'Learned in flight by power_estimator from {config.source or "parameters"}:',
+              f'{state.samples} battery samples, written {state.learned_on or utc_now()}.']
+    write_parameter_file(path, values, header=header, notes=notes, option=option)
+
+
+def read_learned_state(path: Union[str, Path]) -> LearnedState:
+    """
+    Return the learned state of a learned file, validated as any parameter file.
+
+    :raises ParameterError: one line naming the file and the key at fault.
+    """
+    # A learned file is a parameter file: it is refused as any bad parameter file is.
+    return load_config(path).learned

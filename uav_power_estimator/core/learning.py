@@ -1,0 +1,351 @@
+"""
+Learning the airframe in flight: a Kalman filter on three coefficients of the model.
+
+A base file written from a spec sheet is often far off (the Matrice 100's predicts 290 W
+of hover where it draws 477 W), and even a fitted file drifts with the season, the
+battery and the payload. :class:`AirframeLearner` learns, per battery sample, the three
+corrections one flight can identify and that matter most:
+
+- ``hover_power_scale`` k_h scales the rotor power: C1, C2, C3 of (Q) and C6 of (R), (S);
+- ``forward_power_offset`` f adds f P_h (V / 10 m/s)^2 to level flight, P_h the model's
+  hover power: C2 of (Q) grows by f P_h / 100 (an h^2 term, since on the fitting flights
+  of the Matrice 100 the base file's error grows with the square of the speed, not its
+  cube; the parasite term C5 is left as it is);
+- ``climb_power_scale`` k_c scales the power of climbs beyond hover: C7, C8 and C9 of
+  (R) together, so that 4 C7 / C9 and 4 C8 / C9 stay and the climb part of (B5) scales
+  by k_c. Descents keep their (S): a descent teaches nothing, since where the base file
+  is far off (the Matrice 100's predicts less than hover for a descent that costs more)
+  it would teach the hover scale the opposite of the truth.
+
+The adapted model is (B5) with those coefficients (:func:`adapted_coefficients`), so the
+endurance, the mission estimates and ``uav-power plan`` evaluate it as any other.
+
+**The filter.** The measured power less the parasite power is linear in (k_h, f, k_c)
+with regressors (rotor power, P_h (V / 10)^2, climb power) of the unadapted model. A
+Kalman filter tracks them as random walks: each gains a variance of
+``learning.drift_per_hour``^2 per hour, never beyond its prior (the base file's
+``*_sd``), which is also where it starts: the prior regularises toward the base file.
+Each battery sample is a measurement with the variance of ``learning.power_noise_fraction``
+times the hover power, squared, for one second of data (so that the rate of the battery
+messages does not change how fast it learns); a residual beyond four standard deviations
+of its prediction is clipped there (a current spike teaches little).
+
+**What teaches what.** As the ratio's steady-level-flight rule: only in the air
+(:func:`.airborne.in_the_air`) and in steady flight (the dynamic terms within
+``estimator.ratio_max_dynamic_fraction`` of the steady power), and each coefficient only
+where the data identify it, by the fits' regimes (:class:`.dataset.Thresholds`): hover
+teaches k_h alone, level forward flight k_h and f, a vertical climb k_h and k_c; the
+regressors of the others are set to 0 for that sample. The rotor power is part of every
+regime, so each teaches the hover scale, and the prior variances split a residual
+between the values it can teach: a take-off's climb, with the hover scale still
+uncertain, mostly teaches the hover scale.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .coefficients import Coefficients
+from .dataset import Thresholds
+from .fleet import robust_sd
+from .parameters import default_of, PARAMETERS_BY_NAME, Scalar
+
+#: The speed at which ``forward_power_offset`` is the extra power over the hover power.
+REFERENCE_SPEED_MPS = 10.0
+#: The learned values, in the order of the filter's state.
+NAMES = ('hover_power_scale', 'forward_power_offset', 'climb_power_scale')
+#: A residual beyond this many standard deviations of its prediction is clipped there.
+CLIP_SIGMA = 4.0
+#: The measurement's noise is stated for one second of data; intervals are clipped here.
+_INTERVAL_RANGE_S = (0.01, 1.0)
+_THRESHOLDS = Thresholds()
+#: The learned values stay within the parameter table's ranges (a learned file must load).
+VALUE_RANGES = tuple((PARAMETERS_BY_NAME[f'learning.{name}'].minimum or 0.0,
+                      PARAMETERS_BY_NAME[f'learning.{name}'].maximum or math.inf)
+                     for name in NAMES)
+
+
+@dataclass(frozen=True)
+class LearnedState:
+    """
+    What has been learned: the three values, their standard deviations, how and when.
+
+    :ivar values: (k_h, f, k_c), see the module docstring.
+    :ivar sd: their standard deviations.
+    :ivar samples: battery samples learned from.
+    :ivar learned_on: UTC time the state was written ('' when never).
+    """
+
+    values: Tuple[float, float, float] = (default_of('learning.hover_power_scale'),
+                                          default_of('learning.forward_power_offset'),
+                                          default_of('learning.climb_power_scale'))
+    sd: Tuple[float, float, float] = (default_of('learning.hover_power_scale_sd'),
+                                      default_of('learning.forward_power_offset_sd'),
+                                      default_of('learning.climb_power_scale_sd'))
+    samples: int = 0
+    learned_on: str = ''
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, Scalar]) -> 'LearnedState':
+        """Read the state from validated parameter values (``learning.*``)."""
+        return cls(values=tuple(float(values[f'learning.{n}']) for n in NAMES),  # type: ignore
+                   sd=tuple(float(values[f'learning.{n}_sd']) for n in NAMES),  # type: ignore
+                   samples=int(values['learning.samples']),
+                   learned_on=str(values['learning.learned_on']))
+
+    def parameter_values(self) -> dict:
+        """Return the state as parameter values (``learning.*``), as a learned file holds."""
+        values: dict = {'learning.samples': self.samples,
+                        'learning.learned_on': self.learned_on}
+        for name, value, sd in zip(NAMES, self.values, self.sd):
+            values[f'learning.{name}'] = value
+            values[f'learning.{name}_sd'] = sd
+        return values
+
+    @property
+    def neutral(self) -> bool:
+        """Whether the values leave the model as it is (1, 0, 1)."""
+        return self.values == (1.0, 0.0, 1.0)
+
+
+#: The state that leaves a model unchanged.
+NEUTRAL = LearnedState()
+
+
+def adapted_coefficients(forward: Coefficients, descent: Coefficients,
+                         values: Sequence[float]) -> Tuple[Coefficients, Coefficients]:
+    """
+    Return the coefficients (climbs and level flight, descents) with learned values.
+
+    :param forward: C1..C9 of level flight and climbs (the unadapted model).
+    :param descent: C1..C9 whose C7..C9 serve descents (kept).
+    :param values: (k_h, f, k_c).
+    """
+    k_h, offset, k_c = values
+    hover = forward.c1 + forward.c3
+    extra_c2 = offset * hover / REFERENCE_SPEED_MPS ** 2
+
+    def adapt(c: Coefficients, climb: float) -> Coefficients:
+        return Coefficients(c.c1 * k_h, c.c2 * k_h + extra_c2, c.c3 * k_h, c.c4, c.c5,
+                            c.c6 * k_h, c.c7 * climb, c.c8 * climb, c.c9 * climb)
+
+    return adapt(forward, k_c), adapt(descent, 1.0)
+
+
+@dataclass(frozen=True)
+class LearningOptions:
+    """
+    How the learner learns (``learning.*``, ``estimator.ratio_max_dynamic_fraction``).
+
+    :ivar prior_sd: the standard deviations of the prior, the cap of the variances.
+    :ivar power_noise_fraction: one second's measurement noise over the hover power.
+    :ivar drift_per_hour: the standard deviation gained per square-root hour.
+    :ivar max_dynamic_fraction: steady flight: dynamic terms within this of the steady power.
+    """
+
+    prior_sd: Tuple[float, float, float]
+    power_noise_fraction: float
+    drift_per_hour: float
+    max_dynamic_fraction: float
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, Scalar]) -> 'LearningOptions':
+        """Read the options from validated parameter values."""
+        return cls(prior_sd=LearnedState.from_values(values).sd,
+                   power_noise_fraction=float(values['learning.power_noise_fraction']),
+                   drift_per_hour=float(values['learning.drift_per_hour']),
+                   max_dynamic_fraction=float(values['estimator.ratio_max_dynamic_fraction']))
+
+
+#: The regimes that teach, and the values each teaches (their regressors kept).
+TEACHES = {'hover': (True, False, False), 'forward': (True, True, False),
+           'climb': (True, False, True)}
+
+
+def taught(horizontal_mps: float, vertical_mps: float) -> Optional[str]:
+    """Return the regime a steady sample at this velocity teaches in, or None."""
+    t = _THRESHOLDS
+    if abs(vertical_mps) < t.level_speed_mps:
+        return 'hover' if horizontal_mps < t.hover_speed_mps else 'forward'
+    if vertical_mps > 0.0 and horizontal_mps < t.vertical_only_speed_mps:
+        return 'climb'
+    return None
+
+
+class AirframeLearner:
+    """The Kalman filter of the module docstring; ``state`` is what it has learned."""
+
+    def __init__(self, start: LearnedState, options: LearningOptions) -> None:
+        """Start from a state (a base file's prior or a learned file), uncorrelated."""
+        self.options = options
+        self._mean: List[float] = list(start.values)
+        self._cov: List[List[float]] = [[0.0] * 3 for _ in range(3)]
+        for i, (sd, prior) in enumerate(zip(start.sd, options.prior_sd)):
+            self._cov[i][i] = min(sd, prior) ** 2
+        self._samples = start.samples
+        self._learned_on = start.learned_on
+        self._stamp_s = math.nan
+        self.last_taught: Optional[str] = None
+
+    @property
+    def values(self) -> Tuple[float, float, float]:
+        """Return the learned (k_h, f, k_v)."""
+        return (self._mean[0], self._mean[1], self._mean[2])
+
+    @property
+    def sd(self) -> Tuple[float, float, float]:
+        """Return their standard deviations."""
+        return tuple(math.sqrt(max(self._cov[i][i], 0.0)) for i in range(3))  # type: ignore
+
+    @property
+    def samples(self) -> int:
+        """Return the battery samples learned from (this flight and before)."""
+        return self._samples
+
+    def state(self, *, learned_on: Optional[str] = None) -> LearnedState:
+        """Return the learned state (``learned_on``: stamp it with that time)."""
+        return LearnedState(values=self.values, sd=self.sd, samples=self._samples,
+                            learned_on=self._learned_on if learned_on is None else learned_on)
+
+    def reconfigure(self, options: LearningOptions) -> None:
+        """Adopt new options; what was learned is kept (variances capped by the new prior)."""
+        self.options = options
+        self._cap()
+
+    def _cap(self) -> None:
+        """Scale each value's row and column so that its variance is at most its prior's."""
+        cov = self._cov
+        for i, prior in enumerate(self.options.prior_sd):
+            if cov[i][i] > prior * prior:
+                scale = prior / math.sqrt(cov[i][i])
+                for j in range(3):
+                    cov[i][j] *= scale
+                    cov[j][i] *= scale
+
+    def _predict(self, stamp_s: float) -> float:
+        """Let the time since the last sample pass; return that interval (s, clipped)."""
+        last, self._stamp_s = self._stamp_s, stamp_s
+        dt = stamp_s - last if math.isfinite(last) else 0.0
+        if dt > 0.0 and self.options.drift_per_hour > 0.0:
+            gain = self.options.drift_per_hour ** 2 * dt / 3600.0
+            for i in range(3):
+                self._cov[i][i] += gain
+            self._cap()
+        low, high = _INTERVAL_RANGE_S
+        return min(max(dt, low), high) if dt > 0.0 else high
+
+    def update(self, stamp_s: float, measured_w: float, *, rotor_w: float, parasite_w: float,
+               vertical_w: float, hover_w: float, horizontal_mps: float, vertical_mps: float,
+               steady: bool, airborne: bool) -> Optional[str]:
+        """
+        Learn from one battery sample; return the regime it taught in, or None.
+
+        :param measured_w: the measured power.
+        :param rotor_w: the unadapted model's rotor power at the sample's horizontal speed.
+        :param parasite_w: its parasite power there.
+        :param vertical_w: its power of vertical flight beyond hover at the vertical speed.
+        :param hover_w: its hover power.
+        :param horizontal_mps: the (air-relative) horizontal speed.
+        :param vertical_mps: the (air-relative) vertical speed, up positive.
+        :param steady: whether the dynamic terms are within their share of the power.
+        :param airborne: whether the sample counts as in the air.
+        """
+        interval = self._predict(stamp_s)
+        self.last_taught = None
+        if not (airborne and steady and math.isfinite(measured_w)):
+            return None
+        regime = taught(horizontal_mps, vertical_mps)
+        if regime is None:
+            return None
+        ratio = horizontal_mps / REFERENCE_SPEED_MPS
+        regressors = [r if keep else 0.0 for r, keep in zip(
+            (rotor_w, hover_w * ratio * ratio, vertical_w), TEACHES[regime])]
+        if not all(math.isfinite(r) for r in regressors) or not any(regressors):
+            return None
+        mean, cov = self._mean, self._cov
+        predicted = parasite_w + sum(m * r for m, r in zip(mean, regressors))
+        if regime != 'climb':  # held at its mean outside a climb
+            predicted += mean[2] * vertical_w
+        column = [sum(cov[i][j] * regressors[j] for j in range(3)) for i in range(3)]
+        noise = (self.options.power_noise_fraction * hover_w) ** 2 / interval
+        innovation_var = sum(r * c for r, c in zip(regressors, column)) + noise
+        residual = measured_w - predicted
+        limit = CLIP_SIGMA * math.sqrt(innovation_var)
+        residual = min(max(residual, -limit), limit)
+        gain = [c / innovation_var for c in column]
+        for i in range(3):
+            mean[i] += gain[i] * residual
+            for j in range(3):
+                cov[i][j] -= gain[i] * column[j]
+        for i, (low, high) in enumerate(VALUE_RANGES):
+            mean[i] = min(max(mean[i], low), high)
+        self._samples += 1
+        self.last_taught = regime
+        return regime
+
+
+#: The least prior standard deviation a fit writes, and the least flights and samples of
+#: a regime per flight it is told from.
+MIN_FITTED_SD = 0.02
+MIN_FITTED_FLIGHTS = 3
+MIN_REGIME_SAMPLES = 20
+#: The regime of the fits that tells the spread of each learned value.
+PRIOR_REGIMES = {'hover_power_scale': 'hover', 'forward_power_offset': 'forward',
+                 'climb_power_scale': 'ascent'}
+
+
+def fitted_prior(measured_w: NDArray[np.float64], predicted_w: NDArray[np.float64],
+                 level_w: NDArray[np.float64], regimes: NDArray[np.str_],
+                 flight_sizes: Sequence[int]) -> Dict[str, float]:
+    """
+    Return the prior a fitted file gives the learning: how much flights differ from it.
+
+    Per flight and regime, the bias b = measured / predicted energy - 1 of the fitted
+    model; the prior standard deviation of each value is the robust standard deviation
+    (:func:`.fleet.robust_sd`) of those biases over the flights, at least
+    :data:`MIN_FITTED_SD`: the hover scale's from the hover samples, the forward offset's
+    from forward flight (a bias of b at the speeds flown is taken as an offset of b: the
+    offset is a share of the hover power at 10 m/s, about a cruise's power), the climb
+    scale's from the climbs, over the climb part of their power (a bias of b over the
+    power P is one of b P / (P - P_level) of the climb part).
+
+    :param measured_w: the fitting samples' measured power.
+    :param predicted_w: the fitted model's prediction.
+    :param level_w: its prediction at the same horizontal speed, level.
+    :param regimes: each sample's regime (:func:`.dataset.classify`).
+    :param flight_sizes: the samples of each flight, in order.
+    :returns: ``learning.*_sd`` values, for the regimes with enough flights.
+    """
+    bounds = np.cumsum([0, *flight_sizes])
+    prior: Dict[str, float] = {}
+    for name, regime in PRIOR_REGIMES.items():
+        biases = []
+        for start, end in zip(bounds[:-1], bounds[1:]):
+            mask = regimes[start:end] == regime
+            if np.count_nonzero(mask) < MIN_REGIME_SAMPLES:
+                continue
+            measured = float(np.sum(measured_w[start:end][mask]))
+            predicted = float(np.sum(predicted_w[start:end][mask]))
+            bias = measured / predicted - 1.0
+            if regime == 'ascent':
+                climb = predicted - float(np.sum(level_w[start:end][mask]))
+                bias = bias * predicted / climb if climb > 0.0 else math.nan
+            biases.append(bias)
+        if len(biases) >= MIN_FITTED_FLIGHTS:
+            spread = robust_sd(biases)
+            if math.isfinite(spread):
+                prior[f'learning.{name}_sd'] = max(spread, MIN_FITTED_SD)
+    return prior
+
+
+def with_state(values: Mapping[str, Scalar], state: LearnedState) -> dict:
+    """Return parameter values with the learned state in place of theirs."""
+    return dict(values, **state.parameter_values())
+
+
+__all__ = ['adapted_coefficients', 'AirframeLearner', 'LearnedState', 'LearningOptions',
+           'fitted_prior', 'NAMES', 'NEUTRAL', 'REFERENCE_SPEED_MPS', 'TEACHES', 'taught',
+           'with_state']
