@@ -305,6 +305,8 @@ def test_mission_outputs_from_a_plan_file(start, repo_root, tmp_path):
     plan = repo_root / 'data' / 'sample' / 'flight_110.plan'
     values = read_parameter_file(repo_root / 'config' / 'dji_matrice100.yaml')
     values['mission.plan_file'] = str(plan)
+    # The plan's energy of the file's model: the learning would scale it.
+    values['learning.enabled'] = False
     node, tester = start(**{k.replace('.', '__'): v for k, v in values.items()})
     t0 = _now(node)
     clock = [0.0]

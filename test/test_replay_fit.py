@@ -15,7 +15,7 @@ from uav_power_estimator.bags.writer import write_messages
 from uav_power_estimator.core.coefficients import coefficients_from_airframe
 from uav_power_estimator.core.config import build_power_model, load_config
 from uav_power_estimator.core.estimator import BatterySample, Estimator, VelocitySample
-from uav_power_estimator.replay import REPLAY_COLUMNS
+from uav_power_estimator.replay import LEARNING_COLUMNS, REPLAY_COLUMNS
 
 OVERRIDE = 'model.vertical_variant=continuous'
 
@@ -57,7 +57,7 @@ def test_replay_csv_and_output_bag(uav_power_cmd, repo_root, flight, tmp_path, t
     assert _digest(flight) == before, 'the input bag was modified'
     with open(out, newline='', encoding='utf-8') as stream:
         rows = list(csv.reader(stream))
-    assert tuple(rows[0]) == REPLAY_COLUMNS
+    assert tuple(rows[0]) == REPLAY_COLUMNS + LEARNING_COLUMNS
     body = rows[1:]
     # One row per battery message, the same as the estimator fed by hand.
     estimator = Estimator(load_config(repo_root / 'config' / 'paper_table1.yaml',

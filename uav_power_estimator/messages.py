@@ -9,9 +9,12 @@ reader's fast path decodes the CDR bytes itself, and its tests hold it to these)
 import math
 from typing import Any, Callable, Dict, List, Optional, Tuple, Union
 
-from .core.samples import BatterySample, GeoSample, PoseSample, VelocitySample, WindSample
+from .core.samples import (
+    BatterySample, GeoSample, PoseSample, PressureSample, TemperatureSample, VelocitySample,
+    WindSample)
 
-Sample = Union[VelocitySample, BatterySample, PoseSample, WindSample, GeoSample]
+Sample = Union[VelocitySample, BatterySample, PoseSample, WindSample, GeoSample,
+               PressureSample, TemperatureSample]
 
 
 def stamp_seconds(stamp: Any) -> float:
@@ -37,6 +40,16 @@ def wind_sample(msg: Any, received_s: float) -> WindSample:
     """Convert a geometry_msgs/Vector3Stamped wind into a :class:`.samples.WindSample`."""
     return WindSample(stamp_seconds(msg.header.stamp), msg.vector.x, msg.vector.y,
                       msg.vector.z, received_s)
+
+
+def pressure_sample(msg: Any, received_s: float) -> PressureSample:
+    """Convert a sensor_msgs/FluidPressure (Pa) into a :class:`.samples.PressureSample`."""
+    return PressureSample(stamp_seconds(msg.header.stamp), msg.fluid_pressure, received_s)
+
+
+def temperature_sample(msg: Any, received_s: float) -> TemperatureSample:
+    """Convert a sensor_msgs/Temperature (degC) into a :class:`.samples.TemperatureSample`."""
+    return TemperatureSample(stamp_seconds(msg.header.stamp), msg.temperature, received_s)
 
 
 def pose_sample(msg: Any, received_s: float) -> PoseSample:

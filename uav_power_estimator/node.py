@@ -2,11 +2,13 @@
 The ``power_estimator`` node: a thin rclpy adapter over :class:`.core.estimator.Estimator`.
 
 Subscribes ``velocity`` (geometry_msgs/TwistStamped, world frame), ``battery``
-(sensor_msgs/BatteryState) and, with ``use_wind``, ``wind`` (geometry_msgs/Vector3Stamped);
-publishes ``power/predicted``, ``power/measured``, ``endurance/time_remaining``,
-``endurance/range_remaining`` (std_msgs/Float64) and ``/diagnostics``. Every parameter of
-:data:`.core.parameters.ALL_PARAMETERS` is declared with a ParameterDescriptor; updates are
-validated as a whole before they apply.
+(sensor_msgs/BatteryState), ``static_pressure`` (sensor_msgs/FluidPressure) and
+``temperature`` (sensor_msgs/Temperature) and, with ``use_wind``, ``wind``
+(geometry_msgs/Vector3Stamped); publishes ``power/predicted``, ``power/adapted``,
+``power/measured``, ``endurance/time_remaining``, ``endurance/range_remaining``
+(std_msgs/Float64) and ``/diagnostics``; serves ``~/save_learned`` (std_srvs/Trigger).
+Every parameter of :data:`.core.parameters.ALL_PARAMETERS` is declared with a
+ParameterDescriptor; updates are validated as a whole before they apply.
 """
 
 import sys
@@ -28,19 +30,22 @@ from rclpy.parameter import Parameter
 from rclpy.qos import (
     DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy)
 from rclpy.subscription import Subscription
-from sensor_msgs.msg import BatteryState, NavSatFix
+from sensor_msgs.msg import BatteryState, FluidPressure, NavSatFix, Temperature
 from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
 
 from . import ros_args
 from .core.config import config_from_mapping, ModelConfig, NODE_NAME, with_conventions
 from .core.diagnostics import DIAGNOSTIC_LEVELS
-from .core.errors import InputError, ParameterError
+from .core.errors import InputError, OutputError, ParameterError
 from .core.estimator import Estimator
+from .core.learned_file import read_learned_state, utc_now, write_learned_file
 from .core.mission.plan import path_mission, read_mission
 from .core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
 from .core.samples import BatterySample, VelocitySample
 from .messages import (
-    battery_sample, geo_sample, path_points, pose_sample, velocity_sample, wind_sample)
+    battery_sample, geo_sample, path_points, pose_sample, pressure_sample, temperature_sample,
+    velocity_sample, wind_sample)
 from .px4_inputs import Px4Inputs
 from .px4_samples import SAMPLE_CONVENTIONS
 
@@ -85,12 +90,18 @@ class PowerEstimatorNode(Node):
         self._declare_all()
         config = self._config_from_parameters({})
         self.estimator = Estimator(config)
+        initial = str(config.values['learning.initial_file'])
+        if initial:
+            # A bad learned file stops the start as a bad parameter file does.
+            self.estimator.set_learned(read_learned_state(initial))
+            self.get_logger().info(f'learning starts from {initial}')
         self._internal_errors = 0
         self._warned = 0
         self.add_on_set_parameters_callback(self._validate_update)
         self.add_post_set_parameters_callback(self._apply_update)
 
         self._predicted_pub = self.create_publisher(Float64, 'power/predicted', 10)
+        self._adapted_pub = self.create_publisher(Float64, 'power/adapted', 10)
         self._measured_pub = self.create_publisher(Float64, 'power/measured', 10)
         self._time_pub = self.create_publisher(Float64, 'endurance/time_remaining', 10)
         self._range_pub = self.create_publisher(Float64, 'endurance/range_remaining', 10)
@@ -122,6 +133,13 @@ class PowerEstimatorNode(Node):
             self.create_subscription(PoseStamped, 'pose', self._on_pose, self._sensor_qos)
             self.create_subscription(NavSatFix, 'global_position', self._on_global,
                                      self._sensor_qos)
+        # The air density: mavros publishes these under imu/ (static_pressure,
+        # temperature_baro); remap them.
+        self.create_subscription(FluidPressure, 'static_pressure', self._on_pressure,
+                                 self._sensor_qos)
+        self.create_subscription(Temperature, 'temperature', self._on_temperature,
+                                 self._sensor_qos)
+        self.create_service(Trigger, '~/save_learned', self._on_save_learned)
         self._wind_subscription: Optional[Subscription] = None
         self._ensure_wind_subscription(config)
         # A mission manager publishes the remaining path once per change: latched.
@@ -256,6 +274,7 @@ class PowerEstimatorNode(Node):
         if update is None:
             return
         self._measured_pub.publish(Float64(data=update.measured_power_w))
+        self._adapted_pub.publish(Float64(data=update.adapted_power_w))
         self._time_pub.publish(Float64(data=update.time_remaining_s))
         self._range_pub.publish(Float64(data=update.range_remaining_m))
         self._mission_pub.publish(Float64(data=update.mission_energy_remaining_j / 3600.0))
@@ -268,6 +287,54 @@ class PowerEstimatorNode(Node):
             self.estimator.add_wind(wind_sample(msg, self._now_s()))
         except Exception as error:  # noqa: B902
             self._guard('wind callback', error)
+
+    def _on_pressure(self, msg: FluidPressure) -> None:
+        try:
+            self.estimator.add_static_pressure(pressure_sample(msg, self._now_s()))
+        except Exception as error:  # noqa: B902
+            self._guard('static pressure callback', error)
+
+    def _on_temperature(self, msg: Temperature) -> None:
+        try:
+            self.estimator.add_temperature(temperature_sample(msg, self._now_s()))
+        except Exception as error:  # noqa: B902
+            self._guard('temperature callback', error)
+
+    def save_learned(self) -> str:
+        """
+        Write the learned file to ``learning.output_file``; return what was done.
+
+        :raises OutputError: when the file cannot be written.
+        :raises ParameterError: when no ``learning.output_file`` is set.
+        """
+        path = str(self.estimator.config.values['learning.output_file'])
+        if not path:
+            raise ParameterError('learning.output_file is not set: nothing written')
+        state = self.estimator.learned_state(learned_on=utc_now())
+        write_learned_file(path, self.estimator.config, state)
+        return f'wrote {path} ({state.samples} samples learned)'
+
+    def _on_save_learned(self, request: Trigger.Request, response: Trigger.Response
+                         ) -> Trigger.Response:
+        try:
+            response.message = self.save_learned()
+            response.success = True
+            self.get_logger().info(response.message)
+        except (OutputError, ParameterError) as error:
+            response.success, response.message = False, str(error)
+            self.get_logger().error(response.message)
+        return response
+
+    def save_learned_at_shutdown(self) -> None:
+        """Write the learned file at shutdown when ``learning.output_file`` is set."""
+        if not self.estimator.config.values['learning.output_file']:
+            return
+        try:
+            line = self.save_learned()
+        except (OutputError, ParameterError) as error:
+            line = f'error: {error}'
+        # The logger may be gone with the context: say it on stderr too.
+        print(f'{NODE_NAME}: {line}', file=sys.stderr)
 
     def _on_pose(self, msg: PoseStamped) -> None:
         try:
@@ -366,6 +433,7 @@ def _run(args: List[str]) -> int:
     finally:
         executor.shutdown()
         if node is not None:
+            node.save_learned_at_shutdown()
             node.destroy_node()
         rclpy.try_shutdown()
     return 0

@@ -24,10 +24,11 @@ from .bags.reader import (
     ReadStats)
 from .bags.writer import BagWriter, diagnostic_array, float64, open_bag_writer
 from .core.airborne import in_the_air
-from .core.atomic import atomic_output
+from .core.atomic import all_or_nothing, atomic_output
 from .core.config import ModelConfig, with_conventions
 from .core.diagnostics import DIAGNOSTIC_LEVELS
 from .core.estimator import Estimator
+from .core.learned_file import read_learned_state, utc_now, write_learned_file
 from .core.mission.plan import Mission
 from .core.samples import BatterySample, VelocitySample, VelocityUpdate
 from .logs import is_flight_log, read_log
@@ -44,8 +45,13 @@ REPLAY_COLUMNS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps',
 #: The columns ``--mission`` adds after them, in Wh (empty where undefined).
 MISSION_COLUMNS = ('mission_energy_remaining_wh', 'return_energy_wh', 'return_margin_wh')
 
+#: The columns of the learning, last: the learned model's power at the latest velocity,
+#: and the power the time remaining divides the usable energy by.
+LEARNING_COLUMNS = ('adapted_power_w', 'power_estimate_w')
+
 #: Output topics written to ``--bag-out``, as the node publishes them.
-OUTPUT_TOPICS = {'predicted': '/power/predicted', 'measured': '/power/measured',
+OUTPUT_TOPICS = {'predicted': '/power/predicted', 'adapted': '/power/adapted',
+                 'measured': '/power/measured',
                  'time': '/endurance/time_remaining', 'range': '/endurance/range_remaining',
                  'diagnostics': '/diagnostics',
                  'mission_remaining': '/mission/energy_remaining',
@@ -88,6 +94,11 @@ _isfinite = math.isfinite
 _NO_VELOCITY = VelocityUpdate(math.nan, math.nan, math.nan, True)
 
 
+def replay_columns(*, mission: bool) -> Tuple[str, ...]:
+    """Return the CSV columns of a replay, with a mission or without."""
+    return REPLAY_COLUMNS + (MISSION_COLUMNS if mission else ()) + LEARNING_COLUMNS
+
+
 def csv_line(*values: float) -> str:
     """Return one CSV line of floats: shortest round-trip text, empty where not finite."""
     return ','.join([repr(value) if _isfinite(value) else '' for value in values]) + '\n'
@@ -113,10 +124,11 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         return _replay_log(Path(path), config, csv_path, bag_out=bag_out, storage=storage,
                            period_s=period, mission=mission)
     summary = ReplaySummary()
-    estimator = Estimator(config)
+    estimator = _estimator(config)
     if mission is not None:
         estimator.set_mission(mission)
     with contextlib.ExitStack() as stack:
+        stack.enter_context(all_or_nothing())
         reader = stack.enter_context(open_bag(path))
         topics = find_topics(reader, path, velocity_topic=velocity_topic,
                              battery_topic=battery_topic, wind_topic=wind_topic,
@@ -127,8 +139,7 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         stream = stack.enter_context(atomic_output(csv_path, option='--csv'))
         out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
                if bag_out is not None else None)
-        columns = REPLAY_COLUMNS + (MISSION_COLUMNS if mission is not None else ())
-        stream.write(','.join(columns) + '\n')
+        stream.write(','.join(replay_columns(mission=mission is not None)) + '\n')
         bar = progress_bar(sum(c.msgcount for c in topics.connections()), Path(path).name)
         if bar is not None:
             stack.callback(bar.close)
@@ -152,6 +163,7 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
                 if bar is not None:
                     bar.update(1)
         state.finish()
+        _save_learned(estimator)
     summary.messages = dict(stats.messages)
     summary.undecodable = stats.undecodable
     summary.rejected = estimator.rejected_counts()
@@ -164,14 +176,15 @@ def _replay_log(path: Path, config: ModelConfig, csv_path: Union[str, Path], *,
     """Replay a ULog or DataFlash log as :func:`replay_bag` replays a bag."""
     log = read_log(path)
     summary = ReplaySummary(notes=list(log.notes))
-    estimator = Estimator(with_conventions(config, SAMPLE_CONVENTIONS))
+    estimator = _estimator(with_conventions(config, SAMPLE_CONVENTIONS))
     if mission is not None:
         estimator.set_mission(mission)
     with contextlib.ExitStack() as stack:
+        stack.enter_context(all_or_nothing())
         stream = stack.enter_context(atomic_output(csv_path, option='--csv'))
         out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
                if bag_out is not None else None)
-        stream.write(','.join(REPLAY_COLUMNS + (MISSION_COLUMNS if mission else ())) + '\n')
+        stream.write(','.join(replay_columns(mission=mission is not None)) + '\n')
         state = _ReplayState(estimator, stream, out, summary, period_s,
                              mission=mission is not None)
         # The position is fed to a mission; an output bag carries every input.
@@ -181,9 +194,27 @@ def _replay_log(path: Path, config: ModelConfig, csv_path: Union[str, Path], *,
                 out.write(*sample_message(kind, sample))
             state.feed(kind, sample)
         state.finish()
+        _save_learned(estimator)
     summary.messages = log.messages()
     summary.rejected = estimator.rejected_counts()
     return summary
+
+
+def _estimator(config: ModelConfig) -> Estimator:
+    """Return the estimator of a replay, learning from ``learning.initial_file`` if set."""
+    estimator = Estimator(config)
+    initial = str(config.values['learning.initial_file'])
+    if initial:
+        estimator.set_learned(read_learned_state(initial))
+    return estimator
+
+
+def _save_learned(estimator: Estimator) -> None:
+    """Write the learned file to ``learning.output_file`` as the node does at shutdown."""
+    path = str(estimator.config.values['learning.output_file'])
+    if path:
+        write_learned_file(path, estimator.config,
+                           estimator.learned_state(learned_on=utc_now()))
 
 
 def _as_cdr(reader: AnyReader, raw: bytes, msgtype: str) -> Union[bytes, memoryview]:
@@ -249,6 +280,7 @@ class _ReplayState:
         if self.mission:
             row += (update.mission_energy_remaining_j / 3600.0,
                     update.return_energy_j / 3600.0, update.return_margin_j / 3600.0)
+        row += (update.adapted_power_w, update.power_estimate_w)
         self.write_line(csv_line(*row))
         self.summary.rows += 1
         # The summary scores the rows in the air only.
@@ -266,6 +298,8 @@ class _ReplayState:
         if self.out is not None:
             log_ns = int(sample.received_s * 1e9)
             self.out.write(OUTPUT_TOPICS['measured'], _FLOAT64, log_ns, float64(measured))
+            self.out.write(OUTPUT_TOPICS['adapted'], _FLOAT64, log_ns,
+                           float64(update.adapted_power_w))
             self.out.write(OUTPUT_TOPICS['time'], _FLOAT64, log_ns,
                            float64(update.time_remaining_s))
             self.out.write(OUTPUT_TOPICS['range'], _FLOAT64, log_ns,
