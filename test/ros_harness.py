@@ -19,7 +19,7 @@ DEADLINE_S = 30.0
 
 OUTPUTS = ('power/predicted', 'power/measured', 'endurance/time_remaining',
            'endurance/range_remaining', 'mission/energy_remaining',
-           'endurance/return_energy', 'endurance/return_margin')
+           'endurance/return_energy', 'endurance/return_margin', 'power/adapted')
 
 
 def stamp(msg, seconds: float) -> None:

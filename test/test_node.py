@@ -369,3 +369,69 @@ def test_mission_path_topic_and_the_return_margin_warning(start, repo_root):
     values = status_values(message)
     assert int(values['accepted.mission_path']) == 1
     assert int(values['accepted.pose']) > 0
+
+
+def _learn_in_hover(node, tester, factor, count):
+    """Hover at ``factor`` times the node's prediction until ``count`` samples taught."""
+    t0 = _now(node)
+    hover = node.estimator.model.hover_power_w
+    step = [0]
+
+    def publish():
+        t = t0 + 0.1 * step[0]
+        step[0] += 1
+        tester.velocity.publish(twist(t, 0.0, 0.0, 0.0))
+        tester.battery.publish(battery(t + 0.01, 22.0, -factor * hover / 22.0))
+        tester.spin_for(0.02)
+        return node.estimator.learner.samples >= count
+    assert tester.spin_until(publish), 'the node did not learn'
+
+
+def test_learned_state_round_trip_over_dds_and_the_service(start, repo_root, tmp_path):
+    from std_srvs.srv import Trigger
+    from uav_power_estimator.core.learned_file import read_learned_state
+    base = read_parameter_file(repo_root / 'config' / 'dji_matrice100_base.yaml')
+    learned = tmp_path / 'learned.yaml'
+    first, tester = start(**{k.replace('.', '__'): v for k, v in base.items()},
+                          learning__output_file=str(learned))
+    _learn_in_hover(first, tester, 1.5, 40)
+    adapted = tester.received['power/adapted'][-1]
+    assert adapted > 1.2 * first.estimator.model.hover_power_w  # it learned upward
+    client = tester.node.create_client(Trigger, '/power_estimator/save_learned')
+    assert client.wait_for_service(timeout_sec=DEADLINE_S)
+    future = client.call_async(Trigger.Request())
+    assert tester.spin_until(future.done), 'no answer from ~/save_learned'
+    assert future.result().success, future.result().message
+    state = read_learned_state(learned)
+    assert state.values == pytest.approx(first.estimator.learned_state().values, rel=1e-12)
+    assert state.samples >= 40 and state.learned_on
+    tester.destroy()
+    first.destroy_node()
+    second, tester = start(**{k.replace('.', '__'): v for k, v in base.items()},
+                           learning__initial_file=str(learned))
+    assert second.estimator.learned_state().values == pytest.approx(state.values, rel=1e-12)
+    assert second.estimator.learned_state().sd == pytest.approx(state.sd, rel=1e-12)
+    assert tester.spin_until(lambda: tester.latest_status() is not None)
+    values = status_values(tester.latest_status())
+    assert values['learned_hover_power_scale'] == \
+        f'{state.values[0]:.4f} +- {state.sd[0]:.4f}'
+    assert values['learned_samples'] == str(state.samples)
+    # The feed-forward stays the loaded file's; the adapted is the learned one.
+    t0 = _now(second)
+    predicted = _send(tester, 'power/predicted', lambda dt: twist(t0 + dt, 0.0, 0.0, 0.0))
+    assert predicted == pytest.approx(second.estimator.model.hover_power_w, rel=1e-12)
+    adapted = _send(tester, 'power/adapted', lambda dt: [
+        twist(t0 + 1 + dt, 0.0, 0.0, 0.0), battery(t0 + 1.01 + dt, 22.0, -0.1)])
+    assert adapted == pytest.approx(
+        second.estimator.model.hover_power_w * state.values[0], rel=1e-9)
+
+
+def test_save_learned_without_an_output_file_says_so(start):
+    from std_srvs.srv import Trigger
+    node, tester = start()
+    client = tester.node.create_client(Trigger, '/power_estimator/save_learned')
+    assert client.wait_for_service(timeout_sec=DEADLINE_S)
+    future = client.call_async(Trigger.Request())
+    assert tester.spin_until(future.done)
+    assert not future.result().success
+    assert 'learning.output_file is not set' in future.result().message

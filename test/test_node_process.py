@@ -125,3 +125,42 @@ def test_a_stray_node_in_the_domain_is_named_not_silently_heard(repo_root, proce
     finally:
         harness.destroy()
         node.destroy_node()
+
+
+def test_the_learned_file_is_written_at_shutdown_and_read_back(repo_root, processes,
+                                                                tmp_path):
+    from uav_power_estimator.core.learned_file import read_learned_state
+    learned = tmp_path / 'learned.yaml'
+    process = start_node(processes, '--params-file',
+                         repo_root / 'config' / 'dji_matrice100_base.yaml',
+                         '-p', f'learning.output_file:={learned}')
+    harness = Harness()
+    try:
+        assert harness.wait_for_matching(), processes.report(process)
+        t0 = time.time()
+        step = [0]
+
+        def publish():
+            t = t0 + 0.1 * step[0]
+            step[0] += 1
+            harness.velocity.publish(twist(t, 0.0, 0.0, 0.0))
+            harness.battery.publish(battery(t + 0.01, 22.0, -450.0 / 22.0))
+            harness.spin_for(0.02)
+            return len(harness.received['power/adapted']) >= 30
+        assert harness.spin_until(publish), processes.report(process)
+    finally:
+        harness.destroy()
+    code, out, err = stop_node(processes, process)
+    assert code == 0, processes.report(process)
+    assert f'wrote {learned}' in err, processes.report(process)
+    state = read_learned_state(learned)
+    assert state.samples > 0 and state.values[0] > 1.2  # 450 W against 290 W of the base
+    # A learned file gone bad stops the next start in one line, exit 2.
+    learned.write_text(learned.read_text().replace('samples: ', 'samples: -'))
+    process = start_node(processes, '--params-file',
+                         repo_root / 'config' / 'dji_matrice100_base.yaml',
+                         '-p', f'learning.initial_file:={learned}')
+    code, out, err = finish(processes, process)
+    assert code == 2, processes.report(process)
+    assert 'learning.samples' in err and 'Traceback' not in err
+    assert len([line for line in err.splitlines() if line.strip()]) == 1, err

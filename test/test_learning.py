@@ -1,0 +1,192 @@
+"""In-flight learning (core/learning.py) on synthetic flights of a known airframe."""
+
+import math
+
+import numpy as np
+import pytest
+
+from uav_power_estimator.core.atmosphere import air_density_kgpm3, standard_pressure_pa
+from uav_power_estimator.core.coefficients import coefficients_from_airframe, scale_to_density
+from uav_power_estimator.core.config import (
+    build_power_model, config_from_mapping, load_config, read_parameter_file)
+from uav_power_estimator.core.errors import ParameterError
+from uav_power_estimator.core.estimator import Estimator
+from uav_power_estimator.core.learned_file import read_learned_state, write_learned_file
+from uav_power_estimator.core.learning import LearnedState, NEUTRAL
+from uav_power_estimator.core.samples import (
+    BatterySample, PressureSample, TemperatureSample, VelocitySample)
+
+#: The true airframe: the base file 30 % off in hover, with extra forward power and a
+#: climb that costs more.
+TRUTH = (1.3, 0.25, 1.4)
+VOLTAGE_V = 22.0
+RATE_HZ = 10.0
+
+
+@pytest.fixture()
+def base(repo_root):
+    return read_parameter_file(repo_root / 'config' / 'dji_matrice100_base.yaml')
+
+
+def _profile():
+    """(duration s, horizontal m/s, vertical m/s) legs of a delivery flight."""
+    return [(20.0, 0.0, 0.0), (15.0, 0.0, 2.0), (30.0, 0.0, 0.0), (120.0, 8.0, 0.0),
+            (60.0, 4.0, 0.0), (20.0, 0.0, 0.0), (20.0, 0.0, 1.5), (90.0, 11.0, 0.0),
+            (20.0, 0.0, -1.5), (20.0, 0.0, 0.0)]
+
+
+def _fly(estimator, truth_model, *, noise_w, seed, t0=1.0, ground_s=0.0):
+    """Fly the profile: velocity and battery at 10 Hz, measured = truth + noise."""
+    rng = np.random.default_rng(seed)
+    t = t0
+    for _ in range(int(ground_s * RATE_HZ)):  # on the ground, motors off
+        estimator.add_velocity(VelocitySample(t, 0.0, 0.0, 0.0))
+        estimator.add_battery(BatterySample(t + 0.01, VOLTAGE_V, -0.05))
+        t += 1.0 / RATE_HZ
+    for duration, horizontal, vertical in _profile():
+        for _ in range(int(duration * RATE_HZ)):
+            estimator.add_velocity(VelocitySample(t, horizontal, 0.0, vertical))
+            power = truth_model.power(horizontal, vertical)[0] + rng.normal(0.0, noise_w)
+            estimator.add_battery(BatterySample(t + 0.01, VOLTAGE_V, -power / VOLTAGE_V))
+            t += 1.0 / RATE_HZ
+    return t
+
+
+def _truth_model(config, values=TRUTH):
+    return build_power_model(config, learned=LearnedState(values=values))
+
+
+def test_learning_from_a_base_file_30_percent_off_converges_within_2_percent(base):
+    config = config_from_mapping(base)
+    truth = _truth_model(config)
+    estimator = Estimator(config)
+    _fly(estimator, truth, noise_w=25.0, seed=1)
+    learned = estimator.adapted_model()
+    for horizontal, vertical in ((0.0, 0.0), (4.0, 0.0), (8.0, 0.0), (11.0, 0.0),
+                                 (0.0, 2.0)):
+        want = truth.power(horizontal, vertical)[0]
+        got = learned.power(horizontal, vertical)[0]
+        assert got == pytest.approx(want, rel=0.02), (horizontal, vertical)
+    assert estimator.learned_state().values[0] == pytest.approx(TRUTH[0], rel=0.02)
+    # The feed-forward prediction stays the file's.
+    assert estimator.model.hover_power_w == pytest.approx(
+        build_power_model(config).hover_power_w)
+
+
+def test_learning_does_not_drift_on_noise_alone(base):
+    config = config_from_mapping(base)
+    estimator = Estimator(config)
+    _fly(estimator, _truth_model(config, NEUTRAL.values), noise_w=40.0, seed=2)
+    state = estimator.learned_state()
+    assert state.values[0] == pytest.approx(1.0, abs=0.01)
+    assert state.values[1] == pytest.approx(0.0, abs=0.02)
+    assert state.values[2] == pytest.approx(1.0, abs=0.1)
+    assert all(sd < prior for sd, prior in zip(state.sd, NEUTRAL.sd))
+
+
+def test_no_learning_on_the_ground_or_in_transitions(base):
+    config = config_from_mapping(dict(base, **{'model.kinetic_energy_gain': 1.0}))
+    estimator = Estimator(config)
+    t = 1.0
+    for _ in range(300):  # on the ground, idle
+        estimator.add_velocity(VelocitySample(t, 0.0, 0.0, 0.0))
+        estimator.add_battery(BatterySample(t + 0.01, VOLTAGE_V, -0.5))
+        t += 0.1
+    assert estimator.learner.samples == 0
+    # Accelerations from 0 to 10 m/s and back, drawing twice the model: not steady.
+    for _ in range(5):
+        for speed in [*np.linspace(0.0, 10.0, 20), *np.linspace(10.0, 0.0, 20)]:
+            update = estimator.add_velocity(VelocitySample(t, float(speed) + 0.01, 0.0, 0.0))
+            if abs(update.predicted_power_w - update.steady_power_w) > \
+                    0.03 * update.steady_power_w:
+                estimator.add_battery(BatterySample(
+                    t + 0.01, VOLTAGE_V, -2.0 * update.predicted_power_w / VOLTAGE_V))
+            t += 0.1
+    assert estimator.learner.samples == 0
+    assert estimator.learned_state().values == NEUTRAL.values
+
+
+def test_learning_off_keeps_the_state_and_the_ratio_serves(base):
+    config = config_from_mapping(dict(base, **{'learning.enabled': False}))
+    estimator = Estimator(config)
+    _fly(estimator, _truth_model(config), noise_w=10.0, seed=3)
+    assert estimator.learned_state().values == NEUTRAL.values
+    assert estimator.ratio.ratio > 1.2  # the ratio has taken the 30 % up
+
+
+def test_learned_file_round_trip_and_rejection(base, tmp_path, repo_root):
+    config = load_config(repo_root / 'config' / 'dji_matrice100_base.yaml')
+    estimator = Estimator(config)
+    _fly(estimator, _truth_model(config), noise_w=25.0, seed=4)
+    state = estimator.learned_state(learned_on='2026-12-16T10:00:00Z')
+    path = tmp_path / 'learned.yaml'
+    write_learned_file(path, config, state)
+    again = read_learned_state(path)
+    assert again.values == pytest.approx(state.values, rel=1e-12)
+    assert again.sd == pytest.approx(state.sd, rel=1e-12)
+    assert (again.samples, again.learned_on) == (state.samples, state.learned_on)
+    # A second estimator started from it predicts as the first ended.
+    second = Estimator(config)
+    second.set_learned(again)
+    assert second.adapted_model().power(8.0, 0.0)[0] == pytest.approx(
+        estimator.adapted_model().power(8.0, 0.0)[0], rel=1e-12)
+    # Loaded as a parameter file of its own, its model is the learned one.
+    assert build_power_model(load_config(path)).power(8.0, 0.0)[0] == pytest.approx(
+        estimator.adapted_model().power(8.0, 0.0)[0], rel=1e-12)
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(path.read_text().replace(
+        f'hover_power_scale: {state.values[0]!r}', 'hover_power_scale: -1.0'))
+    with pytest.raises(ParameterError, match='learning.hover_power_scale'):
+        read_learned_state(bad)
+
+
+def test_density_scaling_matches_the_closed_form(base):
+    config = config_from_mapping(base)
+    rho0 = config.airframe.air_density_kgpm3
+    for rho in (0.9, 1.1, 1.3):
+        scaled = scale_to_density(coefficients_from_airframe(config.airframe), rho / rho0)
+        exact = coefficients_from_airframe(
+            config_from_mapping(dict(base, **{'airframe.air_density_kgpm3': rho})).airframe)
+        assert scaled.as_tuple() == pytest.approx(exact.as_tuple(), rel=1e-12)
+
+
+def test_a_fitted_file_scales_to_the_density_flown_in(repo_root):
+    values = read_parameter_file(repo_root / 'config' / 'dji_matrice100.yaml')
+    at_fit = build_power_model(config_from_mapping(values))
+    cold = config_from_mapping(dict(values, **{
+        'environment.density_source': 'environment', 'environment.temperature_c': -10.0,
+        'environment.elevation_m': 0.0}))
+    rho = air_density_kgpm3(pressure_pa=101325.0, temperature_c=-10.0)
+    assert cold.air_density_kgpm3 == pytest.approx(rho)
+    ratio = rho / 1.2
+    # Hover power (C1 + C3) goes as rho^-0.5.
+    assert build_power_model(cold).hover_power_w == pytest.approx(
+        at_fit.hover_power_w * ratio ** -0.5, rel=1e-12)
+
+
+def test_standard_atmosphere():
+    assert air_density_kgpm3(pressure_pa=101325.0, temperature_c=15.0) == pytest.approx(
+        1.225, abs=1e-3)
+    assert standard_pressure_pa(1000.0) == pytest.approx(89875.0, rel=1e-3)
+
+
+def test_the_estimator_takes_the_density_from_the_sensors(base):
+    config = config_from_mapping(base)
+    estimator = Estimator(config)
+    hover = estimator.model.hover_power_w
+    assert estimator.add_static_pressure(PressureSample(1.0, 80000.0))
+    assert estimator.add_temperature(TemperatureSample(1.0, 30.0))
+    rho = air_density_kgpm3(pressure_pa=80000.0, temperature_c=30.0)
+    assert estimator.config.air_density_kgpm3 == pytest.approx(rho)
+    assert estimator.density_source == 'sensors'
+    ideal = math.sqrt(config.airframe.air_density_kgpm3 / rho)
+    assert estimator.model.hover_power_w == pytest.approx(hover * ideal, rel=1e-9)
+    assert not estimator.add_static_pressure(PressureSample(2.0, float('nan')))
+    assert not estimator.add_temperature(TemperatureSample(2.0, 500.0))
+    assert estimator.rejected_counts() == {'static_pressure.out_of_range': 1,
+                                           'temperature.out_of_range': 1}
+    # Silent sensors: back to the file's density at the next battery sample.
+    estimator.add_velocity(VelocitySample(10.0, 0.0, 0.0, 0.0))
+    estimator.add_battery(BatterySample(10.0, VOLTAGE_V, -10.0))
+    assert estimator.density_source == 'airframe'
+    assert estimator.model.hover_power_w == pytest.approx(hover, rel=1e-12)
