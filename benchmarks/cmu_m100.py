@@ -53,12 +53,12 @@ from uav_power_estimator.core.fitting import FitOptions, predict_proposed  # noq
 from uav_power_estimator.core.liu2017 import liu2017_power  # noqa: E402
 from uav_power_estimator.core.regimes import (  # noqa: E402
     BIN_WIDTH, regime_mask, speed_axis)
-from uav_power_estimator.fit_job import learning_prior  # noqa: E402
 from uav_power_estimator.core.yamlfile import (  # noqa: E402
     read_parameter_notes, write_parameter_file)
 from uav_power_estimator.datasets.cmu_m100 import (  # noqa: E402
     available_flights, convert_flight, DatasetError, GROUND_TESTS, is_evaluation,
     read_flight_sheet, SEEN_ROUTES, TB47D_ENERGY_WH, TB47D_NOMINAL_V)
+from uav_power_estimator.fit_job import learning_prior  # noqa: E402
 from uav_power_estimator.replay import replay_bag  # noqa: E402
 
 BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'

@@ -58,11 +58,11 @@ from uav_power_estimator.bags.flight_data import read_endurance, read_flight  # 
 from uav_power_estimator.core.config import apply_overrides, config_from_mapping  # noqa: E402
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
 from uav_power_estimator.core.dataset import classify  # noqa: E402
-from uav_power_estimator.core.learned_file import (  # noqa: E402
-    read_learned_state, write_learned_file)
 from uav_power_estimator.core.evaluation import (  # noqa: E402
     armed_from_power, cumulative_integral, future_means, metric_mask, px4_average_current,
     PX4_DEFAULT_AVERAGE_CURRENT_A)
+from uav_power_estimator.core.learned_file import (  # noqa: E402
+    read_learned_state, write_learned_file)
 from uav_power_estimator.datasets.cmu_m100 import read_flight_sheet  # noqa: E402
 
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'

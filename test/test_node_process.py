@@ -127,8 +127,7 @@ def test_a_stray_node_in_the_domain_is_named_not_silently_heard(repo_root, proce
         node.destroy_node()
 
 
-def test_the_learned_file_is_written_at_shutdown_and_read_back(repo_root, processes,
-                                                                tmp_path):
+def test_the_learned_file_is_written_at_shutdown_and_read_back(repo_root, processes, tmp_path):
     from uav_power_estimator.core.learned_file import read_learned_state
     learned = tmp_path / 'learned.yaml'
     process = start_node(processes, '--params-file',

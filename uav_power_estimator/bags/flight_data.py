@@ -213,8 +213,8 @@ def read_endurance(path: Union[str, Path], config: ModelConfig, *,
                 row.append(value)
 
     def trace() -> EnduranceTrace:
-        return EnduranceTrace(*(np.asarray(row) for row in rows),
-                              learned=estimator.learned_state())
+        stamp, voltage, estimate, adapted = (np.asarray(row) for row in rows)
+        return EnduranceTrace(stamp, voltage, estimate, adapted, estimator.learned_state())
 
     if log is not None:
         for kind, sample in log.stream(('velocity', 'battery')):

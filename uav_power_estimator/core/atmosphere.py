@@ -25,7 +25,7 @@ TEMPERATURE_RANGE_C = (-90.0, 70.0)
 
 def standard_pressure_pa(elevation_m: float) -> float:
     """Return the pressure of the standard atmosphere (troposphere) at an elevation."""
-    return SEA_LEVEL_PRESSURE_PA * (1.0 - 2.25577e-5 * elevation_m) ** 5.25588
+    return float(SEA_LEVEL_PRESSURE_PA * (1.0 - 2.25577e-5 * elevation_m) ** 5.25588)
 
 
 def air_density_kgpm3(*, pressure_pa: float, temperature_c: float) -> float:

@@ -26,11 +26,11 @@ import math
 import sys
 from typing import Deque, Dict, List, Optional, Tuple
 
+from .airborne import in_the_air
+from .atmosphere import air_density_kgpm3, plausible_air
 from .battery_energy import (
     EnergyChain, MAVROS_UNKNOWN_CURRENT_A, MAVROS_UNKNOWN_PERCENTAGE, measured as _measured,
     SENTINEL_TOLERANCE)
-from .airborne import in_the_air
-from .atmosphere import air_density_kgpm3, plausible_air
 from .config import (
     build_power_model, configured_density, model_coefficients, ModelConfig, with_density)
 from .diagnostics import EstimatorState, fmt, Status, status as diagnostics_status
@@ -39,8 +39,8 @@ from .geodesy import Geodetic
 from .learning import AirframeLearner, LearnedState, LearningOptions, NAMES, NEUTRAL
 from .mission.monitor import MissionEnergies, MissionMonitor
 from .mission.plan import Mission
-from .power_ratio import RatioLearner
 from .power_model import PowerModel
+from .power_ratio import RatioLearner
 from .samples import (
     BatterySample, BatteryUpdate, GeoSample, PoseSample, PressureSample, TemperatureSample,
     VelocitySample, VelocityUpdate, WindSample)
@@ -269,7 +269,7 @@ class Estimator:
 
     @property
     def learner(self) -> AirframeLearner:
-        """Return the in-flight learner (:mod:`.learning`)."""
+        """Return the airframe's in-flight Kalman filter (:mod:`.learning`)."""
         assert self._learner is not None
         return self._learner
 

@@ -20,7 +20,7 @@ median of that bias (1.4826 times the median absolute deviation, at least
 
 from dataclasses import dataclass
 import math
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -157,7 +157,7 @@ def robust_z(values: Sequence[float], *, floor: float = 0.0) -> FloatArray:
     return (x - median) / scale
 
 
-def robust_sd(values: Sequence[float]) -> float:
+def robust_sd(values: Union[Sequence[float], FloatArray]) -> float:
     """Return 1.4826 times the median absolute deviation of the finite values (NaN if none)."""
     x = np.asarray(values, dtype=np.float64)
     finite = x[np.isfinite(x)]

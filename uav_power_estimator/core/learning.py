@@ -96,9 +96,9 @@ class LearnedState:
                    samples=int(values['learning.samples']),
                    learned_on=str(values['learning.learned_on']))
 
-    def parameter_values(self) -> dict:
+    def parameter_values(self) -> Dict[str, Scalar]:
         """Return the state as parameter values (``learning.*``), as a learned file holds."""
-        values: dict = {'learning.samples': self.samples,
+        values: Dict[str, Scalar] = {'learning.samples': self.samples,
                         'learning.learned_on': self.learned_on}
         for name, value, sd in zip(NAMES, self.values, self.sd):
             values[f'learning.{name}'] = value
@@ -206,7 +206,7 @@ class AirframeLearner:
         return self._samples
 
     def state(self, *, learned_on: Optional[str] = None) -> LearnedState:
-        """Return the learned state (``learned_on``: stamp it with that time)."""
+        """Return what has been learned (``learned_on``: stamp it with that time)."""
         return LearnedState(values=self.values, sd=self.sd, samples=self._samples,
                             learned_on=self._learned_on if learned_on is None else learned_on)
 
@@ -341,7 +341,7 @@ def fitted_prior(measured_w: NDArray[np.float64], predicted_w: NDArray[np.float6
     return prior
 
 
-def with_state(values: Mapping[str, Scalar], state: LearnedState) -> dict:
+def with_state(values: Mapping[str, Scalar], state: LearnedState) -> Dict[str, Scalar]:
     """Return parameter values with the learned state in place of theirs."""
     return dict(values, **state.parameter_values())
 
