@@ -99,7 +99,7 @@ class LearnedState:
     def parameter_values(self) -> Dict[str, Scalar]:
         """Return the state as parameter values (``learning.*``), as a learned file holds."""
         values: Dict[str, Scalar] = {'learning.samples': self.samples,
-                        'learning.learned_on': self.learned_on}
+                                     'learning.learned_on': self.learned_on}
         for name, value, sd in zip(NAMES, self.values, self.sd):
             values[f'learning.{name}'] = value
             values[f'learning.{name}_sd'] = sd
