@@ -178,6 +178,7 @@ class EnduranceTrace:
     :ivar voltage_v: the pack voltage.
     :ivar power_estimate_w: :meth:`Estimator.power_estimate_w` after that message.
     :ivar adapted_power_w: the learned model's power after it (NaN without a velocity).
+    :ivar predicted_power_w: the feed-forward prediction at the latest velocity then.
     :ivar learned: what the estimator had learned at the end.
     """
 
@@ -185,6 +186,7 @@ class EnduranceTrace:
     voltage_v: np.ndarray
     power_estimate_w: np.ndarray
     adapted_power_w: np.ndarray
+    predicted_power_w: np.ndarray
     learned: LearnedState
 
 
@@ -202,19 +204,22 @@ def read_endurance(path: Union[str, Path], config: ModelConfig, *,
     estimator = Estimator(with_conventions(config, SAMPLE_CONVENTIONS) if log else config)
     if learned is not None:
         estimator.set_learned(learned)
-    rows = (array('d'), array('d'), array('d'), array('d'))
+    rows = (array('d'), array('d'), array('d'), array('d'), array('d'))
 
     def battery(sample: BatterySample) -> None:
         update = estimator.add_battery(sample)
         if update is not None:
+            latest = estimator.latest_velocity
             for row, value in zip(rows, (sample.stamp_s, sample.voltage_v,
                                          estimator.power_estimate_w(),
-                                         update.adapted_power_w)):
+                                         update.adapted_power_w,
+                                         latest.predicted_power_w if latest else math.nan)):
                 row.append(value)
 
     def trace() -> EnduranceTrace:
-        stamp, voltage, estimate, adapted = (np.asarray(row) for row in rows)
-        return EnduranceTrace(stamp, voltage, estimate, adapted, estimator.learned_state())
+        stamp, voltage, estimate, adapted, predicted = (np.asarray(row) for row in rows)
+        return EnduranceTrace(stamp, voltage, estimate, adapted, predicted,
+                              estimator.learned_state())
 
     if log is not None:
         for kind, sample in log.stream(('velocity', 'battery')):
