@@ -98,6 +98,29 @@ def test_wind_costs_energy(uav_power_cmd, repo_root, tmp_path):
     assert energies[1] != pytest.approx(energies[0], rel=1e-3)
 
 
+def test_plan_takes_the_environment(uav_power_cmd, repo_root, tmp_path):
+    from uav_power_estimator.core.config import load_config
+    from uav_power_estimator.core.mission.energy import mission_energy
+    from uav_power_estimator.core.mission.plan import read_mission
+    plan = repo_root / 'data' / 'sample' / 'flight_110.plan'
+    params = repo_root / 'config' / 'dji_matrice100.yaml'
+    energies = []
+    for temperature in (30.0, -10.0):
+        overrides = ['environment.density_source=environment',
+                     f'environment.temperature_c={temperature}', 'environment.elevation_m=300']
+        out = tmp_path / f'{temperature}.json'
+        done = run([*uav_power_cmd, 'plan', str(plan), '--params', str(params), '--json',
+                    str(out), *(f'--param={o}' for o in overrides)])
+        assert done.returncode == 0, done.stderr
+        energies.append(json.loads(out.read_text())['energy_wh'])
+        config = load_config(params, overrides)
+        expected = mission_energy(read_mission(plan), config).simulated_j / 3600.0
+        assert energies[-1] == pytest.approx(
+            expected * (1.0 + config.mission.energy_error_mean), rel=1e-9)
+    # Cold air is dense: less power to hover and cruise.
+    assert energies[1] < 0.97 * energies[0]
+
+
 def test_replay_with_a_mission_adds_three_columns(uav_power_cmd, repo_root, tmp_path):
     sample = repo_root / 'data' / 'sample'
     out, bag_out = tmp_path / 'r.csv', tmp_path / 'out_bag'

@@ -72,13 +72,16 @@ def test_replay_csv_and_output_bag(uav_power_cmd, repo_root, flight, tmp_path, t
             elif kind == 'battery':
                 update = estimator.add_battery(sample)
                 expected.append((sample.stamp_s, last.predicted_power_w,
-                                 update.measured_power_w, update.time_remaining_s))
+                                 update.measured_power_w, update.time_remaining_s,
+                                 update.adapted_power_w, update.power_estimate_w))
     assert len(body) == len(expected)
-    for row, (stamp, predicted, measured, time_left) in zip(body, expected):
+    for row, (stamp, predicted, measured, time_left, adapted, estimate) in zip(body, expected):
         assert float(row[0]) == stamp
         assert float(row[4]) == pytest.approx(predicted, rel=1e-12)
         assert float(row[3]) == pytest.approx(measured, rel=1e-12)
         assert float(row[5]) == pytest.approx(time_left, rel=1e-9)
+        assert float(row[7]) == pytest.approx(adapted, rel=1e-12)
+        assert float(row[8]) == pytest.approx(estimate, rel=1e-12)
     from rosbags.highlevel import AnyReader
     with AnyReader([out_bag]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
@@ -86,6 +89,7 @@ def test_replay_csv_and_output_bag(uav_power_cmd, repo_root, flight, tmp_path, t
     assert counts['/endurance/time_remaining'] == len(body)
     assert counts['/endurance/range_remaining'] == len(body)
     assert counts['/power/predicted'] == counts['/mavros/local_position/velocity_local']
+    assert counts['/power/adapted'] == len(body)
     assert counts['/diagnostics'] > 10
     assert counts['/mavros/local_position/pose'] > 0
     assert 'power MAPE' in result.stdout
@@ -105,6 +109,46 @@ def test_replay_undefined_cells_are_empty(uav_power_cmd, repo_root, tmp_path):
     rows = list(csv.reader(open(out, encoding='utf-8')))[1:]
     assert rows[0][1:3] == ['', ''] and rows[0][4] == '' and rows[0][5] == ''
     assert rows[1][3] == '' and rows[1][5] == ''
+
+
+def test_replay_takes_the_air_density_from_the_bag(uav_power_cmd, repo_root, tmp_path):
+    from uav_power_estimator.bags.writer import (
+        battery_state, fluid_pressure, temperature, twist_stamped)
+    from uav_power_estimator.core.atmosphere import air_density_kgpm3
+    from uav_power_estimator.core.config import config_from_mapping, read_parameter_file
+    messages = []
+    for i in range(20):
+        t = 1.0 + 0.1 * i
+        messages += [
+            ('/mavros/imu/static_pressure', 'sensor_msgs/msg/FluidPressure', 10 * i,
+             fluid_pressure(t, 85000.0)),
+            ('/mavros/imu/temperature_baro', 'sensor_msgs/msg/Temperature', 10 * i + 1,
+             temperature(t, 35.0)),
+            # A second temperature (the IMU's): the baro's is taken.
+            ('/mavros/imu/temperature_imu', 'sensor_msgs/msg/Temperature', 10 * i + 2,
+             temperature(t, 60.0)),
+            ('/vel', 'geometry_msgs/msg/TwistStamped', 10 * i + 3, twist_stamped(t, 0, 0, 0)),
+            ('/battery', 'sensor_msgs/msg/BatteryState', 10 * i + 4,
+             battery_state(t + 0.01, 22.0, -10.0))]
+    bag = tmp_path / 'air'
+    write_messages(bag, messages)
+    out = tmp_path / 'r.csv'
+    params = repo_root / 'config' / 'paper_table1.yaml'
+    result = _run(uav_power_cmd, 'replay', bag, '--params', params, '--csv', out)
+    assert result.returncode == 0, result.stderr
+    rows = list(csv.reader(open(out, encoding='utf-8')))[1:]
+    rho = air_density_kgpm3(pressure_pa=85000.0, temperature_c=35.0)
+    sensed = config_from_mapping(dict(read_parameter_file(params),
+                                      **{'airframe.air_density_kgpm3': rho}))
+    assert float(rows[-1][4]) == pytest.approx(build_power_model(sensed).hover_power_w,
+                                               rel=1e-12)
+    # With the density from the file, the sensors are not used.
+    result = _run(uav_power_cmd, 'replay', bag, '--params', params, '--csv', out,
+                  '--param', 'environment.density_source=airframe')
+    assert result.returncode == 0, result.stderr
+    rows = list(csv.reader(open(out, encoding='utf-8')))[1:]
+    assert float(rows[-1][4]) == pytest.approx(
+        build_power_model(load_config(params)).hover_power_w, rel=1e-12)
 
 
 def _bad_file(tmp_path, content: bytes) -> Path:

@@ -80,4 +80,5 @@ def path_points(msg: Any) -> Optional[List[Tuple[float, float, float]]]:
 #: The conversion of each input kind.
 SAMPLE_OF: Dict[str, Callable[[Any, float], Sample]] = {
     'velocity': velocity_sample, 'battery': battery_sample, 'wind': wind_sample,
-    'pose': pose_sample, 'global_position': geo_sample}
+    'pose': pose_sample, 'global_position': geo_sample, 'static_pressure': pressure_sample,
+    'temperature': temperature_sample}

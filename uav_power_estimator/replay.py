@@ -132,7 +132,7 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         reader = stack.enter_context(open_bag(path))
         topics = find_topics(reader, path, velocity_topic=velocity_topic,
                              battery_topic=battery_topic, wind_topic=wind_topic,
-                             with_global=mission is not None)
+                             with_global=mission is not None, with_air=True)
         if mission is None:
             # Without a mission the estimator needs no position; --bag-out copies the pose.
             topics = dataclasses.replace(topics, pose=None)
@@ -252,12 +252,14 @@ class _ReplayState:
         self.handlers: Dict[str, Callable[[Any], Any]] = {
             'velocity': self._velocity, 'battery': self._battery,
             'wind': self.estimator.add_wind, 'pose': self.estimator.add_pose,
-            'global_position': self.estimator.add_global}
+            'global_position': self.estimator.add_global,
+            'static_pressure': self.estimator.add_static_pressure,
+            'temperature': self.estimator.add_temperature}
 
     def feed(self, kind: str, sample: Sample) -> None:
         if self.out is not None:
             self._diagnostics_until(sample.received_s)
-        if self.mission or kind in ('velocity', 'battery', 'wind'):
+        if self.mission or kind not in ('pose', 'global_position'):
             self.handlers[kind](sample)
 
     def _velocity(self, sample: VelocitySample) -> None:

@@ -8,3 +8,8 @@ MAVROS_BATTERY = '/mavros/battery'
 MAVROS_POSE = '/mavros/local_position/pose'
 #: Geodetic position, sensor_msgs/NavSatFix.
 MAVROS_GLOBAL = '/mavros/global_position/global'
+#: Static pressure, sensor_msgs/FluidPressure, Pa.
+MAVROS_STATIC_PRESSURE = '/mavros/imu/static_pressure'
+#: The barometer's temperature, sensor_msgs/Temperature, degC (mavros also publishes
+#: imu/temperature_imu).
+MAVROS_TEMPERATURE = '/mavros/imu/temperature_baro'

@@ -230,7 +230,9 @@ def read_endurance(path: Union[str, Path], config: ModelConfig, *,
         return trace()
     with open_bag(path) as reader:
         # The estimator does not use the height.
-        topics = dataclasses.replace(find_topics(reader, path), pose=None)
-        feed_samples(reader, topics, path, {'velocity': estimator.add_velocity,
-                                            'wind': estimator.add_wind, 'battery': battery})
+        topics = dataclasses.replace(find_topics(reader, path, with_air=True), pose=None)
+        feed_samples(reader, topics, path, {
+            'velocity': estimator.add_velocity, 'wind': estimator.add_wind, 'battery': battery,
+            'static_pressure': estimator.add_static_pressure,
+            'temperature': estimator.add_temperature})
     return trace()

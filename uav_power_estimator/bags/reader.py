@@ -33,12 +33,15 @@ from ..core.config import safe_load_yaml
 from ..core.errors import InputError, one_line
 from ..core.samples import BatterySample, PoseSample, VelocitySample, WindSample
 from ..messages import Sample, SAMPLE_OF
+from ..topics import MAVROS_STATIC_PRESSURE, MAVROS_TEMPERATURE
 
 VELOCITY_TYPE = 'geometry_msgs/msg/TwistStamped'
 BATTERY_TYPE = 'sensor_msgs/msg/BatteryState'
 POSE_TYPE = 'geometry_msgs/msg/PoseStamped'
 WIND_TYPE = 'geometry_msgs/msg/Vector3Stamped'
 GLOBAL_TYPE = 'sensor_msgs/msg/NavSatFix'
+PRESSURE_TYPE = 'sensor_msgs/msg/FluidPressure'
+TEMPERATURE_TYPE = 'sensor_msgs/msg/Temperature'
 
 
 @functools.lru_cache(maxsize=None)
@@ -77,11 +80,14 @@ class FlightTopics:
     pose: Optional[Connection] = None
     wind: Optional[Connection] = None
     global_position: Optional[Connection] = None
+    static_pressure: Optional[Connection] = None
+    temperature: Optional[Connection] = None
 
     def connections(self) -> List[Connection]:
         """Return the chosen connections."""
         return [c for c in (self.velocity, self.battery, self.pose, self.wind,
-                            self.global_position) if c]
+                            self.global_position, self.static_pressure, self.temperature)
+                if c]
 
 
 def is_bag_folder(path: Path) -> bool:
@@ -147,6 +153,20 @@ def _choose(reader: AnyReader, path: Path, msgtype: str, topic: Optional[str],
     return candidates[0]
 
 
+def _air_topic(reader: AnyReader, msgtype: str, preferred: str) -> Optional[Connection]:
+    """
+    Return the connection of an air sensor: the mavros topic, else the only one of its type.
+
+    Several others (mavros publishes temperature_imu beside temperature_baro) and none of
+    them the preferred one: None, since guessing the wrong sensor would skew the density.
+    """
+    candidates = [c for c in reader.connections if c.msgtype == msgtype]
+    for connection in candidates:
+        if connection.topic == preferred:
+            return connection
+    return candidates[0] if len({c.topic for c in candidates}) == 1 else None
+
+
 def _listing(reader: AnyReader) -> str:
     found = sorted({(c.topic, c.msgtype) for c in reader.connections})
     if not found:
@@ -157,12 +177,13 @@ def _listing(reader: AnyReader) -> str:
 def find_topics(reader: AnyReader, path: Union[str, Path], *,
                 velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
                 pose_topic: Optional[str] = None, wind_topic: Optional[str] = None,
-                global_topic: Optional[str] = None, with_global: bool = False
-                ) -> FlightTopics:
+                global_topic: Optional[str] = None, with_global: bool = False,
+                with_air: bool = False) -> FlightTopics:
     """
     Choose the velocity, battery, pose and wind connections, by type unless named.
 
-    With ``with_global`` (or a ``global_topic``), the NavSatFix too.
+    With ``with_global`` (or a ``global_topic``), the NavSatFix too; with ``with_air``,
+    the static pressure and the temperature when the bag has them (:func:`_air_topic`).
 
     :raises BagError: when a required topic is missing or ambiguous, listing what the bag
         holds.
@@ -178,7 +199,11 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
     wind = _choose(reader, path, WIND_TYPE, wind_topic, '--wind-topic', False)
     fix = (_choose(reader, path, GLOBAL_TYPE, global_topic, '--global-topic', False)
            if with_global or global_topic else None)
-    return FlightTopics(velocity, battery, pose, wind, fix)
+    if not with_air:
+        return FlightTopics(velocity, battery, pose, wind, fix)
+    return FlightTopics(velocity, battery, pose, wind, fix,
+                        _air_topic(reader, PRESSURE_TYPE, MAVROS_STATIC_PRESSURE),
+                        _air_topic(reader, TEMPERATURE_TYPE, MAVROS_TEMPERATURE))
 
 
 class OtherEncoding(Exception):
@@ -265,7 +290,8 @@ def decode_generically(raw: memoryview, received_s: float) -> Any:
 
 
 _DECODERS = {'velocity': decode_velocity, 'battery': decode_battery, 'pose': decode_pose,
-             'wind': decode_wind, 'global_position': decode_generically}
+             'wind': decode_wind, 'global_position': decode_generically,
+             'static_pressure': decode_generically, 'temperature': decode_generically}
 
 
 @dataclass
@@ -324,8 +350,10 @@ def _kinds(topics: FlightTopics) -> Dict[int, str]:
         kinds[topics.pose.id] = 'pose'
     if topics.wind is not None:
         kinds[topics.wind.id] = 'wind'
-    if topics.global_position is not None:
-        kinds[topics.global_position.id] = 'global_position'
+    for kind in ('global_position', 'static_pressure', 'temperature'):
+        connection = getattr(topics, kind)
+        if connection is not None:
+            kinds[connection.id] = kind
     return kinds
 
 

@@ -102,6 +102,18 @@ def nav_sat_fix(stamp_s: float, latitude_deg: float, longitude_deg: float,
         position_covariance_type=0)
 
 
+def fluid_pressure(stamp_s: float, pressure_pa: float, *, frame_id: str = 'baro') -> object:
+    """Return a sensor_msgs/FluidPressure (Pa) with an unknown variance."""
+    return _type('sensor_msgs/msg/FluidPressure')(
+        header=header(stamp_s, frame_id), fluid_pressure=float(pressure_pa), variance=0.0)
+
+
+def temperature(stamp_s: float, temperature_c: float, *, frame_id: str = 'baro') -> object:
+    """Return a sensor_msgs/Temperature (degC) with an unknown variance."""
+    return _type('sensor_msgs/msg/Temperature')(
+        header=header(stamp_s, frame_id), temperature=float(temperature_c), variance=0.0)
+
+
 def path_message(stamp_s: float, points: Sequence[Tuple[float, float, float]], *,
                  frame_id: str = 'map') -> object:
     """Return a nav_msgs/Path through ``points`` (x, y, z), one PoseStamped each."""
