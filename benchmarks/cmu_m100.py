@@ -56,7 +56,7 @@ from uav_power_estimator.core.regimes import (  # noqa: E402
 from uav_power_estimator.core.yamlfile import (  # noqa: E402
     read_parameter_notes, write_parameter_file)
 from uav_power_estimator.datasets.cmu_m100 import (  # noqa: E402
-    available_flights, convert_flight, DatasetError, GROUND_TESTS, is_evaluation,
+    available_flights, convert_flight, DatasetError, FlightInfo, GROUND_TESTS, is_evaluation,
     read_flight_sheet, SEEN_ROUTES, TB47D_ENERGY_WH, TB47D_NOMINAL_V)
 from uav_power_estimator.fit_job import learning_prior  # noqa: E402
 from uav_power_estimator.replay import replay_bag  # noqa: E402
@@ -83,6 +83,20 @@ def convert_flights(data: Path, work: Path, sheet) -> Dict[int, Path]:
             convert_flight(data, flight, out, sheet=sheet)
         bags[flight] = out
     return bags
+
+
+def converted_flights(data: Path, work: Optional[str]
+                      ) -> Tuple[Dict[int, FlightInfo], Dict[int, Path],
+                                 Optional[tempfile.TemporaryDirectory]]:
+    """
+    Read the flight sheet and convert the flights to bags (:func:`convert_flights`).
+
+    :param work: the folder of the bags, kept; None: a temporary folder.
+    :returns: the sheet, the bags by flight, and the temporary folder to keep alive.
+    """
+    sheet = read_flight_sheet(data)
+    folder, context = work_folder(work)
+    return sheet, convert_flights(data, folder, sheet), context
 
 
 def _binned(regime: str, samples: AlignedFlight, predicted: np.ndarray) -> Dict[str, float]:

@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'benchmarks'))
 
-from cmu_m100 import convert_flights, run_reporting_errors, work_folder  # noqa: E402, I100
+from cmu_m100 import converted_flights, run_reporting_errors  # noqa: E402, I100
 from px4_comparison import at_stamps  # noqa: E402
 from uav_power_estimator.bags.flight_data import read_endurance, read_flight  # noqa: E402
 from uav_power_estimator.core.config import config_from_mapping  # noqa: E402
@@ -49,7 +49,7 @@ from uav_power_estimator.core.evaluation import (  # noqa: E402
     cumulative_integral, future_means, metric_mask)
 from uav_power_estimator.core.learned_file import (  # noqa: E402
     read_learned_state, write_learned_file)
-from uav_power_estimator.datasets.cmu_m100 import GROUND_TESTS, read_flight_sheet  # noqa: E402
+from uav_power_estimator.datasets.cmu_m100 import GROUND_TESTS  # noqa: E402
 from uav_power_estimator.fit_job import fit_bags  # noqa: E402
 
 BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
@@ -95,9 +95,7 @@ def main() -> int:
     args = parser.parse_args()
     started = time.perf_counter()
     data = Path(args.data)
-    sheet = read_flight_sheet(data)
-    work, _context = work_folder(args.work)
-    bags = convert_flights(data, work, sheet)
+    sheet, bags, _context = converted_flights(data, args.work)
     last_early = split_dates(sheet)
     early = [f for f in bags if sheet[f].date <= last_early]
     late = sorted((f for f in bags if sheet[f].date > last_early

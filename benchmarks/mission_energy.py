@@ -55,7 +55,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'benchmarks'))
 
-from cmu_m100 import convert_flights, run_reporting_errors, work_folder  # noqa: E402, I100
+from cmu_m100 import converted_flights, run_reporting_errors  # noqa: E402, I100
 from uav_power_estimator.bags.flight_data import config_for_bag, read_flight  # noqa: E402
 from uav_power_estimator.core.atomic import atomic_output  # noqa: E402
 from uav_power_estimator.core.config import (  # noqa: E402
@@ -71,7 +71,7 @@ from uav_power_estimator.core.mission.plan import Mission, read_mission  # noqa:
 from uav_power_estimator.core.yamlfile import (  # noqa: E402
     read_parameter_notes, write_parameter_file)
 from uav_power_estimator.datasets.cmu_m100 import (  # noqa: E402
-    flight_path, is_evaluation, read_flight_sheet, read_rows, reconstruct_plan)
+    flight_path, is_evaluation, read_rows, reconstruct_plan)
 from uav_power_estimator.fit_job import fit_mission, mission_facts  # noqa: E402
 from uav_power_estimator.replay import replay_bag  # noqa: E402
 
@@ -134,10 +134,8 @@ def main() -> int:
     args = parser.parse_args()
     started = time.perf_counter()
     data = Path(args.data)
-    sheet = read_flight_sheet(data)
-    work, _context = work_folder(args.work)
-    bags = {f: b for f, b in convert_flights(data, work, sheet).items()
-            if sheet[f].commanded_speed_mps > 0.0}
+    sheet, converted, _context = converted_flights(data, args.work)
+    bags = {f: b for f, b in converted.items() if sheet[f].commanded_speed_mps > 0.0}
     for flight, bag in bags.items():
         plan = Path(str(bag) + '.plan')
         if not plan.exists():

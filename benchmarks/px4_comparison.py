@@ -53,7 +53,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'benchmarks'))
 
 from cmu_m100 import (  # noqa: E402, I100
-    convert_flights, is_evaluation, run_reporting_errors, work_folder)
+    converted_flights, is_evaluation, run_reporting_errors)
 from uav_power_estimator.bags.flight_data import read_endurance, read_flight  # noqa: E402
 from uav_power_estimator.core.config import apply_overrides, config_from_mapping  # noqa: E402
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
@@ -63,7 +63,6 @@ from uav_power_estimator.core.evaluation import (  # noqa: E402
     PX4_DEFAULT_AVERAGE_CURRENT_A)
 from uav_power_estimator.core.learned_file import (  # noqa: E402
     read_learned_state, write_learned_file)
-from uav_power_estimator.datasets.cmu_m100 import read_flight_sheet  # noqa: E402
 
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
 #: Mean electrical power of the hover tests, flights 221 to 224 (the data set's README).
@@ -93,9 +92,7 @@ def main() -> int:
     args = parser.parse_args()
     started = time.perf_counter()
     data = Path(args.data)
-    sheet = read_flight_sheet(data)
-    work, _context = work_folder(args.work)
-    bags = convert_flights(data, work, sheet)
+    sheet, bags, _context = converted_flights(data, args.work)
     values = apply_overrides(read_parameter_file(args.params), args.param)
     names = ('PX4, BAT_AVRG_CURRENT 15 A (default)', 'PX4, BAT_AVRG_CURRENT = hover current',
              'learning off, ratio as configured', 'learning off, ratio free (0.5 to 2)',

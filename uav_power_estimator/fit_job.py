@@ -299,7 +299,8 @@ def calibrate_flights(samples: AlignedFlight, records: Sequence[FlightRecord],
     written.update(NEUTRAL.parameter_values())
     written['model.reference_density_kgpm3'] = base.air_density_kgpm3
     written.update(learning_prior(samples, [record.report['airborne'] for record in records],
-                                  calibration.proposed, variant=options.variant))
+                                  calibration.proposed, variant=options.variant,
+                                  thresholds=thresholds))
     calibration.report['mission'] = fit_mission([record.facts for record in records],
                                                 written, source=source, log=log)
     for name, entry in calibration.report['mission']['parameters'].items():
@@ -316,20 +317,22 @@ def calibrate_flights(samples: AlignedFlight, records: Sequence[FlightRecord],
 
 
 def learning_prior(samples: AlignedFlight, flight_sizes: Sequence[int],
-                   fitted: FittedCoefficients, *, variant: str) -> Dict[str, float]:
+                   fitted: FittedCoefficients, *, variant: str,
+                   thresholds: Thresholds = Thresholds()) -> Dict[str, float]:
     """
     Return the learning's prior of a fitted file (:func:`.core.learning.fitted_prior`).
 
     :param samples: the fitting samples, flight after flight.
     :param flight_sizes: the samples of each flight.
     :param fitted: the coefficients written.
+    :param thresholds: the fit's regime classification.
     """
     from .core.fitting import predict_fitted
     level = dataclasses.replace(samples, vertical_speed_mps=np.zeros(len(samples)))
     return fitted_prior(samples.measured_power_w,
                         predict_fitted(fitted, samples, variant=variant),
                         predict_fitted(fitted, level, variant=variant),
-                        classify(samples), flight_sizes)
+                        classify(samples, thresholds), flight_sizes)
 
 
 def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *,

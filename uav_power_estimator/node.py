@@ -39,7 +39,7 @@ from .core.config import config_from_mapping, ModelConfig, NODE_NAME, with_conve
 from .core.diagnostics import DIAGNOSTIC_LEVELS
 from .core.errors import InputError, OutputError, ParameterError
 from .core.estimator import Estimator
-from .core.learned_file import read_learned_state, utc_now, write_learned_file
+from .core.learned_file import initial_state, save_learned
 from .core.mission.plan import path_mission, read_mission
 from .core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
 from .core.samples import BatterySample, VelocitySample
@@ -90,11 +90,12 @@ class PowerEstimatorNode(Node):
         self._declare_all()
         config = self._config_from_parameters({})
         self.estimator = Estimator(config)
-        initial = str(config.values['learning.initial_file'])
-        if initial:
-            # A bad learned file stops the start as a bad parameter file does.
-            self.estimator.set_learned(read_learned_state(initial))
-            self.get_logger().info(f'learning starts from {initial}')
+        # A bad learned file stops the start as a bad parameter file does.
+        initial = initial_state(config)
+        if initial is not None:
+            self.estimator.set_learned(initial)
+            self.get_logger().info(
+                f'learning starts from {config.values["learning.initial_file"]}')
         self._internal_errors = 0
         self._warned = 0
         self.add_on_set_parameters_callback(self._validate_update)
@@ -307,11 +308,10 @@ class PowerEstimatorNode(Node):
         :raises OutputError: when the file cannot be written.
         :raises ParameterError: when no ``learning.output_file`` is set.
         """
-        path = str(self.estimator.config.values['learning.output_file'])
+        state = self.estimator.learned_state()
+        path = save_learned(self.estimator.config, state)
         if not path:
             raise ParameterError('learning.output_file is not set: nothing written')
-        state = self.estimator.learned_state(learned_on=utc_now())
-        write_learned_file(path, self.estimator.config, state)
         return f'wrote {path} ({state.samples} samples learned)'
 
     def _on_save_learned(self, request: Trigger.Request, response: Trigger.Response

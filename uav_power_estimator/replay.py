@@ -28,7 +28,7 @@ from .core.atomic import all_or_nothing, atomic_output
 from .core.config import ModelConfig, with_conventions
 from .core.diagnostics import DIAGNOSTIC_LEVELS
 from .core.estimator import Estimator
-from .core.learned_file import read_learned_state, utc_now, write_learned_file
+from .core.learned_file import initial_state, save_learned
 from .core.mission.plan import Mission
 from .core.samples import BatterySample, VelocitySample, VelocityUpdate
 from .logs import is_flight_log, read_log
@@ -203,18 +203,15 @@ def _replay_log(path: Path, config: ModelConfig, csv_path: Union[str, Path], *,
 def _estimator(config: ModelConfig) -> Estimator:
     """Return the estimator of a replay, learning from ``learning.initial_file`` if set."""
     estimator = Estimator(config)
-    initial = str(config.values['learning.initial_file'])
-    if initial:
-        estimator.set_learned(read_learned_state(initial))
+    initial = initial_state(config)
+    if initial is not None:
+        estimator.set_learned(initial)
     return estimator
 
 
 def _save_learned(estimator: Estimator) -> None:
     """Write the learned file to ``learning.output_file`` as the node does at shutdown."""
-    path = str(estimator.config.values['learning.output_file'])
-    if path:
-        write_learned_file(path, estimator.config,
-                           estimator.learned_state(learned_on=utc_now()))
+    save_learned(estimator.config, estimator.learned_state())
 
 
 def _as_cdr(reader: AnyReader, raw: bytes, msgtype: str) -> Union[bytes, memoryview]:

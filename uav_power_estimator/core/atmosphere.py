@@ -33,8 +33,13 @@ def air_density_kgpm3(*, pressure_pa: float, temperature_c: float) -> float:
     return pressure_pa / (DRY_AIR_GAS_CONSTANT * (temperature_c + ZERO_CELSIUS_K))
 
 
-def plausible_air(pressure_pa: float, temperature_c: float) -> bool:
-    """Whether a pressure and a temperature are finite and within the admitted ranges."""
-    return (math.isfinite(pressure_pa) and math.isfinite(temperature_c)
-            and PRESSURE_RANGE_PA[0] <= pressure_pa <= PRESSURE_RANGE_PA[1]
-            and TEMPERATURE_RANGE_C[0] <= temperature_c <= TEMPERATURE_RANGE_C[1])
+def plausible_pressure(pressure_pa: float) -> bool:
+    """Whether a static pressure is finite and within :data:`PRESSURE_RANGE_PA`."""
+    return math.isfinite(pressure_pa) and \
+        PRESSURE_RANGE_PA[0] <= pressure_pa <= PRESSURE_RANGE_PA[1]
+
+
+def plausible_temperature(temperature_c: float) -> bool:
+    """Whether an air temperature is finite and within :data:`TEMPERATURE_RANGE_C`."""
+    return math.isfinite(temperature_c) and \
+        TEMPERATURE_RANGE_C[0] <= temperature_c <= TEMPERATURE_RANGE_C[1]

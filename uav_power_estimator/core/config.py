@@ -383,11 +383,6 @@ def with_density(config: ModelConfig, density_kgpm3: float) -> ModelConfig:
     return dataclasses.replace(config, air_density_kgpm3=density_kgpm3)
 
 
-def with_learned(config: ModelConfig, learned: LearnedState) -> ModelConfig:
-    """Return ``config`` with another learned state (what the node has learned so far)."""
-    return dataclasses.replace(config, learned=learned)
-
-
 def model_coefficients(config: ModelConfig) -> Tuple[Coefficients, Coefficients]:
     """
     Return C1..C9 of level flight and climbs, and of descents, before the learned values.

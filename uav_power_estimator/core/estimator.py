@@ -27,7 +27,7 @@ import sys
 from typing import Deque, Dict, List, Optional, Tuple
 
 from .airborne import in_the_air
-from .atmosphere import air_density_kgpm3, plausible_air
+from .atmosphere import air_density_kgpm3, plausible_pressure, plausible_temperature
 from .battery_energy import (
     EnergyChain, MAVROS_UNKNOWN_CURRENT_A, MAVROS_UNKNOWN_PERCENTAGE, measured as _measured,
     SENTINEL_TOLERANCE)
@@ -75,14 +75,19 @@ def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
 
-def _vector_problem(stamp_s: float, values: Tuple[float, float, float], size: float,
-                    limit: float, absurd: str, out_of_order: bool) -> str:
-    """Return why a stamped vector sample (wind, pose) is rejected, or ''."""
+def _sample_problem(stamp_s: float, values: Tuple[float, ...], absurd: str,
+                    out_of_order: bool) -> str:
+    """
+    Return why a stamped sample (wind, pose, pressure, temperature) is rejected, or ''.
+
+    :param values: the values that must be finite.
+    :param absurd: the reason when the values are absurd, '' when they are not.
+    """
     if not _finite(stamp_s, *values):
         return 'non_finite'
     if stamp_s <= 0.0:
         return 'zero_stamp'
-    if size > limit:
+    if absurd:
         return absurd
     return 'out_of_order' if out_of_order else ''
 
@@ -121,7 +126,6 @@ class Estimator:
         self.ratio = RatioLearner()
         self._learner: Optional[AirframeLearner] = None
         self._adapted_model: Optional[PowerModel] = None
-        self._model_scale = 1.0
         self._pressure: Optional[PressureSample] = None
         self._temperature: Optional[TemperatureSample] = None
         self._density_sensed = False
@@ -280,15 +284,19 @@ class Estimator:
     def adapted_model(self) -> PowerModel:
         """Return the learned model: the loaded one with what has been learned so far."""
         if self._adapted_model is None:
-            model = build_power_model(self.config, learned=self.learner.state(),
-                                      coefficients=self._coefficients)
-            self._adapted_model = model
-            # The learned model over the loaded one in level flight at the best-range
-            # speed: the mission's tables (of the loaded model) are scaled by it.
-            speed = self._forward_optimum.max_range_speed_mps
-            base = self._power(speed, 0.0)[0]
-            self._model_scale = model.power(speed, 0.0)[0] / base if base > 0.0 else 1.0
+            self._adapted_model = build_power_model(self.config, learned=self.learner.state(),
+                                                    coefficients=self._coefficients)
         return self._adapted_model
+
+    def _learned_scale(self) -> float:
+        """
+        Return the learned model's power over the loaded one's, level at best range.
+
+        The mission's tables (of the loaded model) are scaled by it.
+        """
+        speed = self._forward_optimum.max_range_speed_mps
+        base = self._power(speed, 0.0)[0]
+        return self.adapted_model().power(speed, 0.0)[0] / base if base > 0.0 else 1.0
 
     def _learn(self, stamp_s: float, measured: float, predicted: float,
                latest: VelocityUpdate) -> None:
@@ -314,7 +322,7 @@ class Estimator:
     def add_static_pressure(self, sample: PressureSample) -> bool:
         """Store the static pressure (Pa); return False (and count why) if rejected."""
         if not self._air_sample_ok('static_pressure', sample.stamp_s, self._pressure,
-                                   plausible_air(sample.pressure_pa, 15.0)):
+                                   plausible_pressure(sample.pressure_pa)):
             return False
         self._pressure = sample
         self._sense_density()
@@ -323,7 +331,7 @@ class Estimator:
     def add_temperature(self, sample: TemperatureSample) -> bool:
         """Store the air temperature (degC); return False (and count why) if rejected."""
         if not self._air_sample_ok('temperature', sample.stamp_s, self._temperature,
-                                   plausible_air(101325.0, sample.temperature_c)):
+                                   plausible_temperature(sample.temperature_c)):
             return False
         self._temperature = sample
         self._sense_density()
@@ -331,15 +339,9 @@ class Estimator:
 
     def _air_sample_ok(self, topic: str, stamp_s: float, last: Optional[Tuple[float, ...]],
                        plausible: bool) -> bool:
-        reason = ''
-        if not math.isfinite(stamp_s):
-            reason = 'non_finite'
-        elif stamp_s <= 0.0:
-            reason = 'zero_stamp'
-        elif not plausible:
-            reason = 'out_of_range'
-        elif last is not None and stamp_s < last[0]:
-            reason = 'out_of_order'
+        # A non-finite value is implausible: out of range, as is one beyond the ranges.
+        reason = _sample_problem(stamp_s, (), '' if plausible else 'out_of_range',
+                                 last is not None and stamp_s < last[0])
         if reason:
             self._counts.reject(topic, reason)
             return False
@@ -383,10 +385,9 @@ class Estimator:
     def add_wind(self, sample: WindSample) -> bool:
         """Store a wind estimate; return False (and count why) if rejected."""
         last = self._wind.stamp_s if self._wind is not None else -_INF
-        reason = _vector_problem(sample.stamp_s, (sample.x, sample.y, sample.z),
-                                 math.hypot(sample.x, sample.y, sample.z),
-                                 self.settings.max_speed_mps, 'absurd_speed',
-                                 sample.stamp_s <= last)
+        too_fast = math.hypot(sample.x, sample.y, sample.z) > self.settings.max_speed_mps
+        reason = _sample_problem(sample.stamp_s, (sample.x, sample.y, sample.z),
+                                 'absurd_speed' if too_fast else '', sample.stamp_s <= last)
         if reason:
             self._counts.reject('wind', reason)
             return False
@@ -404,9 +405,9 @@ class Estimator:
     def add_pose(self, sample: PoseSample) -> bool:
         """Store the local position (the velocity's world frame); False if rejected."""
         last = self._pose.stamp_s if self._pose is not None else -_INF
-        reason = _vector_problem(sample.stamp_s, (sample.x, sample.y, sample.z),
-                                 max(abs(sample.x), abs(sample.y), abs(sample.z)),
-                                 MAX_POSITION_M, 'absurd_position', sample.stamp_s < last)
+        too_far = max(abs(sample.x), abs(sample.y), abs(sample.z)) > MAX_POSITION_M
+        reason = _sample_problem(sample.stamp_s, (sample.x, sample.y, sample.z),
+                                 'absurd_position' if too_far else '', sample.stamp_s < last)
         if reason:
             self._counts.reject('pose', reason)
             return False
@@ -477,11 +478,10 @@ class Estimator:
         x, y = self._ground_xy
         fresh = self._fresh_velocity(stamp_s) is not None
         velocity = ((x, y) if self._up_sign > 0.0 else (y, x)) if fresh else (0.0, 0.0)
-        if self._learning:
-            self.adapted_model()  # brings the model scale up to date
         energies = monitor.energies((pose.x, pose.y, pose.z), self._endurance_ratio(),
                                     stamp_s, self.energy.consumed_j, velocity,
-                                    model_scale=self._model_scale if self._learning else 1.0)
+                                    model_scale=self._learned_scale() if self._learning
+                                    else 1.0)
         margin = self.energy.usable_j - energies.return_bound_j
         self._mission_state = energies
         return update._replace(mission_energy_remaining_j=energies.remaining_j,
@@ -622,15 +622,13 @@ class Estimator:
                       else 'velocity stale')
             return BatteryUpdate(measured, NAN, NAN, reason)
         usable = self.energy.usable_j
+        power = self._level_power(latest) * self._endurance_ratio()
+        adapted = self._adapted_power(latest)
         if not math.isfinite(usable):
             return BatteryUpdate(measured, NAN, NAN,
                                  'no energy information: the battery gives no charge or '
                                  'percentage and battery.energy_wh is 0',
-                                 adapted_power_w=self._adapted_power(latest),
-                                 power_estimate_w=self._level_power(latest)
-                                 * self._endurance_ratio())
-        power = self._level_power(latest) * self._endurance_ratio()
-        adapted = self._adapted_power(latest)
+                                 adapted_power_w=adapted, power_estimate_w=power)
         if not (math.isfinite(power) and power > 0.0):
             return BatteryUpdate(measured, NAN, NAN, 'power estimate not positive',
                                  adapted_power_w=adapted, power_estimate_w=power)
@@ -668,9 +666,7 @@ class Estimator:
         """Return the endurance's power over the loaded model's (ratio, or learned)."""
         if not self._learning:
             return self.ratio.ratio
-        if self._predict:
-            self.adapted_model()
-        return self._model_scale
+        return self._learned_scale() if self._predict else 1.0
 
     def _learning_values(self) -> Dict[str, str]:
         learner = self.learner

@@ -9,9 +9,10 @@ as a ``--params`` file of its own (whose model is then the learned one). It is w
 atomically: a reader never sees half a file.
 """
 
+import dataclasses
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Union
+from typing import Optional, Union
 
 from .config import load_config, ModelConfig
 from .learning import LearnedState, with_state
@@ -43,6 +44,29 @@ def write_learned_file(path: Union[str, Path], config: ModelConfig, state: Learn
     header = [f'Learned in flight by power_estimator from {config.source or "parameters"}:',
               f'{state.samples} battery samples, written {state.learned_on or utc_now()}.']
     write_parameter_file(path, values, header=header, notes=notes, option=option)
+
+
+def initial_state(config: ModelConfig) -> Optional[LearnedState]:
+    """
+    Return the state of ``learning.initial_file``, or None when it names no file.
+
+    :raises ParameterError: as :func:`read_learned_state`.
+    """
+    path = str(config.values['learning.initial_file'])
+    return read_learned_state(path) if path else None
+
+
+def save_learned(config: ModelConfig, state: LearnedState) -> str:
+    """
+    Write the learned file to ``learning.output_file``, stamped now; return its path.
+
+    :returns: '' when ``learning.output_file`` is empty (nothing written).
+    :raises OutputError: when the file cannot be written.
+    """
+    path = str(config.values['learning.output_file'])
+    if path:
+        write_learned_file(path, config, dataclasses.replace(state, learned_on=utc_now()))
+    return path
 
 
 def read_learned_state(path: Union[str, Path]) -> LearnedState:

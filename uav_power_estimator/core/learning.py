@@ -50,7 +50,7 @@ from numpy.typing import NDArray
 
 from .coefficients import Coefficients
 from .dataset import Thresholds
-from .fleet import robust_sd
+from .fleet import MIN_REGIME_SAMPLES, robust_sd
 from .parameters import default_of, PARAMETERS_BY_NAME, Scalar
 
 #: The speed at which ``forward_power_offset`` is the extra power over the hover power.
@@ -138,26 +138,23 @@ def adapted_coefficients(forward: Coefficients, descent: Coefficients,
 @dataclass(frozen=True)
 class LearningOptions:
     """
-    How the learner learns (``learning.*``, ``estimator.ratio_max_dynamic_fraction``).
+    How the learner learns (``learning.*``).
 
     :ivar prior_sd: the standard deviations of the prior, the cap of the variances.
     :ivar power_noise_fraction: one second's measurement noise over the hover power.
     :ivar drift_per_hour: the standard deviation gained per square-root hour.
-    :ivar max_dynamic_fraction: steady flight: dynamic terms within this of the steady power.
     """
 
     prior_sd: Tuple[float, float, float]
     power_noise_fraction: float
     drift_per_hour: float
-    max_dynamic_fraction: float
 
     @classmethod
     def from_values(cls, values: Mapping[str, Scalar]) -> 'LearningOptions':
         """Read the options from validated parameter values."""
         return cls(prior_sd=LearnedState.from_values(values).sd,
                    power_noise_fraction=float(values['learning.power_noise_fraction']),
-                   drift_per_hour=float(values['learning.drift_per_hour']),
-                   max_dynamic_fraction=float(values['estimator.ratio_max_dynamic_fraction']))
+                   drift_per_hour=float(values['learning.drift_per_hour']))
 
 
 #: The regimes that teach, and the values each teaches (their regressors kept).
@@ -192,7 +189,7 @@ class AirframeLearner:
 
     @property
     def values(self) -> Tuple[float, float, float]:
-        """Return the learned (k_h, f, k_v)."""
+        """Return the learned (k_h, f, k_c)."""
         return (self._mean[0], self._mean[1], self._mean[2])
 
     @property
@@ -287,11 +284,10 @@ class AirframeLearner:
         return regime
 
 
-#: The least prior standard deviation a fit writes, and the least flights and samples of
-#: a regime per flight it is told from.
+#: The least prior standard deviation a fit writes, and the least flights it is told
+#: from (each flight's bias in a regime from at least :data:`.fleet.MIN_REGIME_SAMPLES`).
 MIN_FITTED_SD = 0.02
 MIN_FITTED_FLIGHTS = 3
-MIN_REGIME_SAMPLES = 20
 #: The regime of the fits that tells the spread of each learned value.
 PRIOR_REGIMES = {'hover_power_scale': 'hover', 'forward_power_offset': 'forward',
                  'climb_power_scale': 'ascent'}
