@@ -41,14 +41,12 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'benchmarks'))
 
 from cmu_m100 import converted_flights, run_reporting_errors  # noqa: E402, I100
-from px4_comparison import at_stamps  # noqa: E402
+from px4_comparison import at_stamps, chained_replay  # noqa: E402
 from uav_power_estimator.bags.flight_data import read_endurance, read_flight  # noqa: E402
 from uav_power_estimator.core.config import config_from_mapping  # noqa: E402
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
 from uav_power_estimator.core.evaluation import (  # noqa: E402
     cumulative_integral, future_means, metric_mask)
-from uav_power_estimator.core.learned_file import (  # noqa: E402
-    read_learned_state, write_learned_file)
 from uav_power_estimator.datasets.cmu_m100 import GROUND_TESTS  # noqa: E402
 from uav_power_estimator.fit_job import fit_bags  # noqa: E402
 
@@ -119,9 +117,7 @@ def main() -> int:
         on = config_from_mapping(dict(values, **{'learning.enabled': True}))
         samples = read_flight(bags[flight], off).samples
         mask = metric_mask(samples)
-        chained = read_endurance(bags[flight], on, learned=chained_from)
-        write_learned_file(learned_file, on, chained.learned)
-        chained_from = read_learned_state(learned_file)
+        chained, chained_from = chained_replay(bags[flight], on, learned_file, chained_from)
         if np.count_nonzero(mask) < 100:
             continue
         stamp, measured = samples.stamp_s, samples.measured_power_w

@@ -44,7 +44,7 @@ from pathlib import Path
 import sys
 import tempfile
 import time
-from typing import Dict, List
+from typing import Dict, List, Tuple
 
 import numpy as np
 
@@ -54,7 +54,8 @@ sys.path.insert(0, str(ROOT / 'benchmarks'))
 
 from cmu_m100 import (  # noqa: E402, I100
     converted_flights, is_evaluation, run_reporting_errors)
-from uav_power_estimator.bags.flight_data import read_endurance, read_flight  # noqa: E402
+from uav_power_estimator.bags.flight_data import (  # noqa: E402
+    EnduranceTrace, read_endurance, read_flight)
 from uav_power_estimator.core.config import apply_overrides, config_from_mapping  # noqa: E402
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
 from uav_power_estimator.core.dataset import classify  # noqa: E402
@@ -63,6 +64,7 @@ from uav_power_estimator.core.evaluation import (  # noqa: E402
     PX4_DEFAULT_AVERAGE_CURRENT_A)
 from uav_power_estimator.core.learned_file import (  # noqa: E402
     read_learned_state, write_learned_file)
+from uav_power_estimator.core.learning import LearnedState  # noqa: E402
 
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
 #: Mean electrical power of the hover tests, flights 221 to 224 (the data set's README).
@@ -75,6 +77,19 @@ def at_stamps(stamp_s: np.ndarray, trace_stamp_s: np.ndarray,
     """Return the trace's value at each stamp it holds exactly (NaN elsewhere)."""
     index = np.clip(np.searchsorted(trace_stamp_s, stamp_s), 0, len(trace_stamp_s) - 1)
     return np.where(trace_stamp_s[index] == stamp_s, trace[index], math.nan)
+
+
+def chained_replay(bag: Path, config, learned_file: Path, start
+                   ) -> Tuple[EnduranceTrace, LearnedState]:
+    """
+    Replay a flight from the learned state ``start`` (None: the file's own prior).
+
+    Its learned file is written and read back, as the node writes it and the next flight
+    loads it: return the trace and the state the next flight starts from.
+    """
+    trace = read_endurance(bag, config, learned=start)
+    write_learned_file(learned_file, config, trace.learned)
+    return trace, read_learned_state(learned_file)
 
 
 def main() -> int:
@@ -113,9 +128,8 @@ def main() -> int:
         samples = read_flight(bags[flight], config).samples
         mask = metric_mask(samples)
         learning = config_from_mapping(dict(flight_values, **{'learning.enabled': True}))
-        chained = read_endurance(bags[flight], learning, learned=chained_from)
-        write_learned_file(learned_file, learning, chained.learned)
-        chained_from = read_learned_state(learned_file)
+        chained, chained_from = chained_replay(bags[flight], learning, learned_file,
+                                               chained_from)
         if np.count_nonzero(mask) < 100:
             continue
         stamp, power = samples.stamp_s, samples.measured_power_w
