@@ -24,10 +24,12 @@ EXTRAS = {
         'pyulog>=1.0',
         'pymavlink>=2.4.40',
     ],
-    # The fleet engine: a Dask distributed cluster, and the Parquet report.
+    # The fleet engine: a Dask distributed cluster, the Parquet report, and one BLAS thread
+    # per local worker process (threadpoolctl).
     'fleet': [
         'dask[distributed]>=2024.1',
         'pyarrow>=14',
+        'threadpoolctl>=3.1',
     ],
     # The px4 input profile without a PX4 workspace: what `uav-power build-px4-msgs` builds
     # px4_msgs with (colcon, CMake, ament_cmake and the rosidl generators).

@@ -187,3 +187,45 @@ def test_an_unreachable_scheduler_is_one_line_and_leaves_nothing(fleet, uav_powe
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and 'tcp://127.0.0.1:9' in lines[0], done.stderr
     assert not out.exists()
+
+
+def test_a_worker_writes_to_the_store_only_where_it_finds_its_token(fleet, tmp_path):
+    from uav_power_estimator.core.config import read_parameter_file
+    from uav_power_estimator.core.selection import SampleSelection
+    from uav_power_estimator.fleet import FleetJob, map_flight, SampleStore
+    store = SampleStore(tmp_path / 'store')
+    assert SampleStore(tmp_path / 'store').token == store.token  # reopened: same token
+    job = FleetJob(read_parameter_file(TABLE1), (OVERRIDE,), str(TABLE1),
+                   SampleSelection(min_height_m=3.0))
+    path = str(fleet / 'flight_00')
+    here = map_flight(0, path, job, str(store.folder), store.token)
+    assert here.selected is None and here.size > 0  # written by the worker itself
+    stored = store.get(0)
+    assert len(stored) == here.size
+    # A worker elsewhere (another machine: no such folder, or another store) sends them back.
+    for folder, token in ((str(tmp_path / 'elsewhere'), store.token),
+                          (str(store.folder), 'another')):
+        assert not SampleStore.reachable(folder, token)
+        back = map_flight(1, path, job, folder, token)
+        assert back.selected is not None and len(back.selected) == here.size
+        assert np.array_equal(back.selected.measured_power_w, stored.measured_power_w)
+    assert not (store.folder / 'flight_0000001.npy').exists()
+
+
+def _pools_after_scipy():
+    import scipy.linalg  # noqa: F401  (loads scipy's OpenBLAS)
+    from threadpoolctl import threadpool_info
+    return threadpool_info()
+
+
+def test_local_workers_run_one_blas_thread(tmp_path):
+    from concurrent.futures import ProcessPoolExecutor
+    from uav_power_estimator.fleet import one_blas_thread
+    from threadpoolctl import threadpool_info
+    with ProcessPoolExecutor(max_workers=1, initializer=one_blas_thread) as pool:
+        before = pool.submit(threadpool_info).result()
+        assert before and all(pool_['num_threads'] == 1 for pool_ in before)
+        # A library loaded later (scipy's own OpenBLAS) starts with one thread too.
+        after = pool.submit(_pools_after_scipy).result()
+        assert len(after) >= len(before)
+        assert all(pool_['num_threads'] == 1 for pool_ in after), after

@@ -7,9 +7,11 @@ samples in the air and its figures, the same steps as ``uav-power fit``
 
 Where it runs: serially, in local processes (``jobs``), or on a Dask distributed cluster
 (``scheduler``). At most :data:`WINDOW` flights per worker are in flight at once. Each
-flight's samples go to a store in the output folder as they come: a local worker writes
-them itself, a Dask worker sends them back for the client to write. So the memory of a
-worker and of the client stays bounded whatever the fleet's size.
+flight's samples go to a store in the output folder as they come: a worker that sees the
+store (a local process, or a Dask worker on the client's machine or a shared file system:
+it finds the store's token) writes them itself, any other sends them back for the client
+to write. So the memory of a worker and of the client stays bounded whatever the fleet's
+size.
 
 Reduce: the fit of :func:`.fit_job.calibrate_flights` on the gathered samples (in the
 flights' order, so that every executor gives the same answer; at most
@@ -21,10 +23,13 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 import datetime
 import math
+import os
 from pathlib import Path
 import resource
+import secrets
 import shutil
-from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
+from typing import (
+    Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Set, Tuple)
 
 import numpy as np
 
@@ -33,6 +38,7 @@ from .core.config import build_power_model, config_from_mapping
 from .core.dataset import AlignedFlight, concatenate, Thresholds
 from .core.energy import optimal_speeds
 from .core.errors import InputError, one_line
+from .core.fitting import solver
 from .core.fitting_options import FitOptions
 from .core.fleet import (
     DEFAULT_FLAG_SD, flag_flights, flight_figures, FlightFigures, likely_reason,
@@ -46,6 +52,9 @@ WINDOW = 4
 FIT_SAMPLES = 200_000
 #: Flights whose first stamp is later than this carry a calendar date (2001-09-09).
 EPOCH_STAMP_S = 1.0e9
+_TOKEN = 'token'
+#: What limits the BLAS and OpenMP pools of a library when it loads.
+_THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
 _ARRAYS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps', 'measured_power_w',
            'height_m', 'weight_n')
 
@@ -107,12 +116,14 @@ def peak_memory_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def map_flight(index: int, path: str, job: FleetJob, spill: str = '') -> FlightOutcome:
+def map_flight(index: int, path: str, job: FleetJob, spill: str = '',
+               token: str = '') -> FlightOutcome:
     """
     Read one flight for the fleet; a flight that cannot be read gives its reason.
 
     :param spill: a :class:`SampleStore` folder this worker writes the samples to itself
-        (on the client's machine); '' sends them back in the outcome.
+        when it finds ``token`` there (:meth:`SampleStore.reachable`); otherwise, or with
+        '', they go back in the outcome.
     """
     try:
         read = read_for_fit(path, job.base_values, overrides=job.overrides,
@@ -132,7 +143,7 @@ def map_flight(index: int, path: str, job: FleetJob, spill: str = '') -> FlightO
     except InputError:
         battery = ''
     selected: Optional[AlignedFlight] = read.selected
-    if spill:
+    if spill and SampleStore.reachable(spill, token):
         SampleStore(Path(spill)).put(index, read.selected)
         selected = None
     return FlightOutcome(
@@ -141,6 +152,30 @@ def map_flight(index: int, path: str, job: FleetJob, spill: str = '') -> FlightO
         duration_s=float(stamps[-1] - stamps[0]) if stamps.size > 1 else 0.0,
         payload_kg=read.payload_kg, battery=battery,
         worker_peak_mb=peak_memory_mb())
+
+
+def one_blas_thread() -> None:
+    """
+    Limit this worker process's BLAS and OpenMP pools to one thread.
+
+    Each worker is one of ``jobs`` processes on as many cores: a BLAS pool of its own (one
+    thread per core by default) would oversubscribe them, which slowed the reduce's fits
+    threefold on two cores. Dask's nanny sets the same limit in its workers. The environment
+    limits the libraries loaded later (scipy brings its own OpenBLAS on its first fit),
+    threadpoolctl (the ``fleet`` extra) those loaded already.
+    """
+    for name in _THREAD_VARIABLES:
+        os.environ[name] = '1'
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover (the fleet extra installs it)
+        return
+    threadpool_limits(limits=1)
+
+
+def warm_up() -> None:
+    """Load what the reduce's fits need (scipy), while a worker waits for the others."""
+    solver()
 
 
 def _call(call: Tuple[Callable[..., Any], Tuple[Any, ...]]) -> Any:
@@ -169,6 +204,7 @@ class Engine:
         self._pool: Optional[ProcessPoolExecutor] = None
         self._client: Any = None
         self._own_client = False
+        self._warming: Set[Any] = set()
         self.workers = 1
 
     def __enter__(self) -> 'Engine':
@@ -179,7 +215,7 @@ class Engine:
             self._client = Client(self.scheduler) if self._own_client else self.scheduler
             self.workers = max(1, len(self._client.scheduler_info().get('workers', {})))
         elif self.jobs > 1:
-            self._pool = ProcessPoolExecutor(max_workers=self.jobs)
+            self._pool = ProcessPoolExecutor(max_workers=self.jobs, initializer=one_blas_thread)
             self.workers = self.jobs
         return self
 
@@ -190,13 +226,13 @@ class Engine:
         if self._client is not None and self._own_client:
             self._client.close()
 
-    def flights(self, paths: Sequence[str], job: FleetJob, spill: str = ''
-                ) -> Iterator[FlightOutcome]:
+    def flights(self, paths: Sequence[str], job: FleetJob, spill: str = '',
+                token: str = '') -> Iterator[FlightOutcome]:
         """
         Yield each flight's outcome as it completes, a few per worker at a time.
 
-        :param spill: the sample store's folder, which local workers write to themselves
-            (a Dask worker may be on another machine: it sends its samples back).
+        :param spill: the sample store's folder, which a worker that finds ``token`` in it
+            writes to itself (a Dask worker on another machine sends its samples back).
         """
         queue = iter(enumerate(paths))
         window = WINDOW * self.workers
@@ -205,7 +241,8 @@ class Engine:
             client = self._client
 
             def submit(entry: Tuple[int, str]) -> Any:
-                return client.submit(map_flight, entry[0], entry[1], job, pure=False)
+                return client.submit(map_flight, entry[0], entry[1], job, spill, token,
+                                     pure=False)
 
             # range first: zip stops on it without taking one more flight from the queue.
             running = as_completed([submit(e) for _, e in zip(range(window), queue)])
@@ -217,18 +254,23 @@ class Engine:
                     running.add(submit(nxt))
         elif self._pool is not None:
             pool = self._pool
-            pending = {pool.submit(map_flight, i, p, job, spill) for _, (i, p) in
+            pending = {pool.submit(map_flight, i, p, job, spill, token) for _, (i, p) in
                        zip(range(window), queue)}
+            warm = False
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
                     yield future.result()
                     nxt = next(queue, None)
                     if nxt is not None:
-                        pending.add(pool.submit(map_flight, nxt[0], nxt[1], job, spill))
+                        pending.add(pool.submit(map_flight, nxt[0], nxt[1], job, spill,
+                                                token))
+                    elif not warm:  # a worker with no flight left loads the fits' solver
+                        warm = True
+                        self._warming = {pool.submit(warm_up) for _ in range(self.workers)}
         else:
             for index, path in queue:
-                yield map_flight(index, path, job, spill)
+                yield map_flight(index, path, job, spill, token)
 
     def run(self, calls: Sequence[Tuple[Callable[..., Any], Tuple[Any, ...]]]) -> List[Any]:
         """Run independent calls on the workers; return their results in order."""
@@ -247,9 +289,27 @@ class SampleStore:
     """Each flight's samples in the air, on disk as they arrive (the client's memory)."""
 
     def __init__(self, folder: Path) -> None:
-        """Keep the samples in ``folder`` (created; removed by :meth:`remove`)."""
+        """
+        Keep the samples in ``folder`` (created; removed by :meth:`remove`).
+
+        A store that is new, or whose token is gone, gets a fresh random token: a worker
+        writes to the store only where it finds that token (:meth:`reachable`).
+        """
         self.folder = folder
         folder.mkdir(parents=True, exist_ok=True)
+        try:
+            self.token = (folder / _TOKEN).read_text()
+        except OSError:
+            self.token = secrets.token_hex(16)
+            (folder / _TOKEN).write_text(self.token)
+
+    @staticmethod
+    def reachable(folder: str, token: str) -> bool:
+        """Tell whether this process sees the store of ``token`` at ``folder``."""
+        try:
+            return bool(token) and (Path(folder) / _TOKEN).read_text() == token
+        except OSError:
+            return False
 
     def _path(self, index: int) -> Path:
         return self.folder / f'flight_{index:07d}.npy'
@@ -345,12 +405,12 @@ def _run(engine: Engine, paths: Sequence[str], job: FleetJob, store: SampleStore
     failed: Dict[int, Tuple[str, str]] = {}
     sizes: Dict[int, int] = {}
     worker_peak = 0.0
-    for outcome in engine.flights(paths, job, str(store.folder)):
+    for outcome in engine.flights(paths, job, str(store.folder), store.token):
         worker_peak = max(worker_peak, outcome.worker_peak_mb)
         if outcome.error:
             failed[outcome.index] = (outcome.path, outcome.error)
         else:
-            if outcome.selected is not None:  # sent back (Dask): the client stores them
+            if outcome.selected is not None:  # sent back: the client stores them
                 store.put(outcome.index, outcome.selected)
                 outcome.selected = None  # the client keeps the figures only
             sizes[outcome.index] = outcome.size

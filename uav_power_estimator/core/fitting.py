@@ -17,11 +17,10 @@ constant baseline, or that predicts powers outside a plausible band, is refused.
 """
 
 from dataclasses import asdict, dataclass, field, replace
-from typing import Callable, Dict, List, Literal, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Literal, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import least_squares
 
 from .coefficients import Coefficients, FittedCoefficients, scale_to_weight
 from .dataset import AlignedFlight, speed_bins
@@ -121,6 +120,12 @@ class _Solution(NamedTuple):
 MAX_EVALUATIONS = 2000
 
 
+def solver() -> Callable[..., Any]:
+    """Return scipy.optimize.least_squares, imported on first use (0.3 s to import)."""
+    from scipy.optimize import least_squares
+    return least_squares
+
+
 #: The losses of least_squares the fits offer.
 LOSSES = ('linear', 'soft_l1', 'huber')
 
@@ -147,7 +152,7 @@ def _solve(residuals: Callable[[FloatArray], FloatArray], x0: FloatArray, lower:
     """
     x0 = np.clip(x0, lower + 1e-12 * np.abs(lower) + 1e-12, upper - 1e-12 * np.abs(upper))
     scale = np.maximum(np.abs(x0), 1e-3)
-    result = least_squares(residuals, x0, bounds=(lower, upper), loss=_loss(loss),
+    result = solver()(residuals, x0, bounds=(lower, upper), loss=_loss(loss),
                            f_scale=f_scale, x_scale=scale, max_nfev=MAX_EVALUATIONS)
     failure = '' if result.status > 0 else (
         f'least squares did not converge (status {result.status}: '
@@ -382,7 +387,7 @@ def fit_liu2017(samples: AlignedFlight, base: Liu2017Coefficients, options: FitO
     start[[0, 2]] += np.log(max(scale, 1.0) / max(hover_base, 1.0))
     # Within the ranges of the liu2017.* parameters, so that the written file loads.
     lower, upper = np.log(np.full(6, 1e-4)), np.log(np.full(6, 100.0))
-    result = least_squares(residuals, np.clip(start, lower + 1e-9, upper - 1e-9),
+    result = solver()(residuals, np.clip(start, lower + 1e-9, upper - 1e-9),
                            bounds=(lower, upper), loss=_loss(options.loss),
                            f_scale=0.05 * scale,
                            max_nfev=3000)
