@@ -153,7 +153,7 @@ def _solve(residuals: Callable[[FloatArray], FloatArray], x0: FloatArray, lower:
     x0 = np.clip(x0, lower + 1e-12 * np.abs(lower) + 1e-12, upper - 1e-12 * np.abs(upper))
     scale = np.maximum(np.abs(x0), 1e-3)
     result = solver()(residuals, x0, bounds=(lower, upper), loss=_loss(loss),
-                           f_scale=f_scale, x_scale=scale, max_nfev=MAX_EVALUATIONS)
+                      f_scale=f_scale, x_scale=scale, max_nfev=MAX_EVALUATIONS)
     failure = '' if result.status > 0 else (
         f'least squares did not converge (status {result.status}: '
         f'{" ".join(str(result.message).split())})')
@@ -388,9 +388,9 @@ def fit_liu2017(samples: AlignedFlight, base: Liu2017Coefficients, options: FitO
     # Within the ranges of the liu2017.* parameters, so that the written file loads.
     lower, upper = np.log(np.full(6, 1e-4)), np.log(np.full(6, 100.0))
     result = solver()(residuals, np.clip(start, lower + 1e-9, upper - 1e-9),
-                           bounds=(lower, upper), loss=_loss(options.loss),
-                           f_scale=0.05 * scale,
-                           max_nfev=3000)
+                      bounds=(lower, upper), loss=_loss(options.loss),
+                      f_scale=0.05 * scale,
+                      max_nfev=3000)
     if result.status <= 0:
         return None, (f'least squares did not converge (status {result.status}: '
                       f'{" ".join(str(result.message).split())})')
