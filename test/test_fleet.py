@@ -229,3 +229,17 @@ def test_local_workers_run_one_blas_thread(tmp_path):
         after = pool.submit(_pools_after_scipy).result()
         assert len(after) >= len(before)
         assert all(pool_['num_threads'] == 1 for pool_ in after), after
+
+
+def test_the_store_gathers_every_kth_sample_of_each_flight_in_order(tmp_path):
+    from uav_power_estimator.fleet import SampleStore
+    store = SampleStore(tmp_path / 'store')
+    flights = {3: _air(np.arange(5.0), np.ones(5), np.zeros(5), 100.0 + np.arange(5.0)),
+               1: _air(10.0 + np.arange(4.0), np.ones(4), np.zeros(4), 200.0 + np.arange(4.0))}
+    for index, air in flights.items():
+        store.put(index, air)
+    together = store.gather({1: 4, 3: 5}, every=2)
+    assert together.stamp_s.tolist() == [10.0, 12.0, 0.0, 2.0, 4.0]
+    assert together.measured_power_w.tolist() == [200.0, 202.0, 100.0, 102.0, 104.0]
+    with pytest.raises(RuntimeError, match='flight 3 holds'):
+        store.gather({3: 7})

@@ -35,7 +35,7 @@ import numpy as np
 
 from .bags.reader import bag_custom_data
 from .core.config import build_power_model, config_from_mapping
-from .core.dataset import AlignedFlight, concatenate, Thresholds
+from .core.dataset import AlignedFlight, Thresholds
 from .core.energy import optimal_speeds
 from .core.errors import InputError, one_line
 from .core.fitting import solver
@@ -49,7 +49,7 @@ from .fit_job import calibrate_flights, flight_record, FlightRecord, read_for_fi
 #: Flights queued per worker at a time.
 WINDOW = 4
 #: The fit takes at most this many samples in all (evenly from each flight beyond).
-FIT_SAMPLES = 200_000
+FIT_SAMPLES = 50_000
 #: Flights whose first stamp is later than this carry a calendar date (2001-09-09).
 EPOCH_STAMP_S = 1.0e9
 _TOKEN = 'token'
@@ -323,6 +323,26 @@ class SampleStore:
         table = np.load(self._path(index))
         return AlignedFlight(*(table[i, ::every] for i in range(len(_ARRAYS))))
 
+    def gather(self, sizes: Mapping[int, int], every: int = 1) -> AlignedFlight:
+        """
+        Return the stored flights' samples together, every ``every``-th of each.
+
+        :param sizes: each flight's index and its number of samples, in the order wanted.
+            The arrays are filled one flight at a time, so that the client holds one
+            flight's table beside the result, whatever the fleet's size.
+        """
+        total = sum(-(-size // every) for size in sizes.values())
+        table = np.empty((len(_ARRAYS), total))
+        at = 0
+        for index, size in sizes.items():
+            part = np.load(self._path(index))[:, ::every]
+            if part.shape[1] != -(-size // every):
+                raise RuntimeError(f'the sample store of flight {index} holds '
+                                   f'{part.shape[1] * every} samples, not {size}')
+            table[:, at:at + part.shape[1]] = part
+            at += part.shape[1]
+        return AlignedFlight(*table)
+
     def remove(self) -> None:
         """Delete the stored samples."""
         shutil.rmtree(self.folder, ignore_errors=True)
@@ -428,7 +448,7 @@ def _run(engine: Engine, paths: Sequence[str], job: FleetJob, store: SampleStore
     order = sorted(kept)
     total = sum(sizes.values())
     every = max(1, math.ceil(total / FIT_SAMPLES))
-    samples = concatenate([store.get(i, every) for i in order])
+    samples = store.gather({i: sizes[i] for i in order}, every)
     records = [kept[i].record for i in order]
     reduced = calibrate_flights(samples, [r for r in records if r is not None],
                                 job.base_values,
