@@ -4,8 +4,9 @@ How ``uav-power fleet`` scales: wall time on the CMU flights, memory on a growin
 
 1. The CMU Matrice 100 flights as bags (``--work``, made from ``--data`` with
    ``uav-power import-cmu`` when missing): the wall time of ``fleet`` serially, with
-   ``--jobs 2``, and on a 2-worker Dask ``LocalCluster`` (127.0.0.1), each in its own
-   process; beside it, in the same run, the plain rosbags read loop over the same bags
+   ``--jobs 2``, and on a 2-worker Dask ``LocalCluster`` (127.0.0.1, started and warmed
+   before its run's clock, closed after it), each in its own process; beside it, in the
+   same run, the plain rosbags read loop over the same bags
    (``AnyReader.messages`` and ``deserialize`` of every message, as
    ``benchmarks/bag_throughput.py`` times it). The three runs' outputs must be identical.
 2. A synthetic fleet of short flights (60 s each), 100 and then 1,000 of them: the peak
@@ -23,6 +24,7 @@ Usage: python benchmarks/fleet_scale.py [--data ../shared/data/cmu_m100] [--work
 """
 
 import argparse
+import contextlib
 import os
 from pathlib import Path
 import re
@@ -31,7 +33,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import Dict, List, Sequence, Tuple
+from typing import Dict, Iterator, List, Sequence, Tuple
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -93,6 +95,30 @@ def synthetic_fleet(folder: Path, count: int) -> List[Path]:
     return paths
 
 
+def _load_fleet() -> None:
+    """Import what a fleet's task needs (run on each Dask worker)."""
+    from uav_power_estimator.core.fitting import solver
+    import uav_power_estimator.fleet  # noqa: F401
+    solver()
+
+
+@contextlib.contextmanager
+def running_cluster() -> Iterator[str]:
+    """
+    Run a 2-worker LocalCluster on 127.0.0.1 for one timed run; yield its address.
+
+    It stands for an existing cluster: started before the clock and warmed (its workers
+    have imported the package, as after an earlier job), and closed after, so that its
+    idle processes (about 12 % of a core) do not slow the other runs.
+    """
+    from dask.distributed import Client, LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host='127.0.0.1',
+                      dashboard_address=None) as cluster:
+        with Client(cluster) as client:
+            client.run(_load_fleet)
+        yield cluster.scheduler_address
+
+
 def main() -> int:
     """Print the figures; return 0."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -105,20 +131,19 @@ def main() -> int:
     bags = cmu_bags(args.data, args.work)
     out = Path(tempfile.mkdtemp(prefix='fleet_bench_'))
     fleet = [str(BIN / 'uav-power'), 'fleet', *map(str, bags), *FLEET_ARGS]
-    from dask.distributed import LocalCluster
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                           host='127.0.0.1', dashboard_address=None)
     times: Dict[str, List[float]] = {name: [] for name in ('loop', 'serial', 'jobs2', 'dask')}
-    try:
-        for _ in range(args.rounds):
-            times['loop'].append(read_loop(bags))
-            for name, extra in (('serial', []), ('jobs2', ['--jobs', '2']),
-                                ('dask', ['--scheduler', cluster.scheduler_address])):
-                target = out / name
-                subprocess.run(['rm', '-rf', str(target)], check=True)
+    for _ in range(args.rounds):
+        times['loop'].append(read_loop(bags))
+        for name in ('serial', 'jobs2', 'dask'):
+            target = out / name
+            subprocess.run(['rm', '-rf', str(target)], check=True)
+            if name != 'dask':
+                extra = ['--jobs', '2'] if name == 'jobs2' else []
                 times[name].append(_timed([*fleet, '--out', str(target), *extra])[0])
-    finally:
-        cluster.close()
+                continue
+            with running_cluster() as address:
+                times[name].append(_timed([*fleet, '--out', str(target),
+                                           '--scheduler', address])[0])
     same = len({(out / name / 'fitted.yaml').read_text() + (out / name / 'flights.csv')
                 .read_text() for name in ('serial', 'jobs2', 'dask')}) == 1
     median = {name: statistics.median(values) for name, values in times.items()}

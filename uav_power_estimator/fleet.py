@@ -272,6 +272,22 @@ class Engine:
             for index, path in queue:
                 yield map_flight(index, path, job, spill, token)
 
+    def start(self, calls: Sequence[Tuple[Callable[..., Any], Tuple[Any, ...]]]
+              ) -> Callable[[], List[Any]]:
+        """
+        Start independent calls on the workers; return what collects their results in order.
+
+        Serially they run when collected, so that the caller's own work comes first either
+        way. Collect before the engine closes.
+        """
+        if self._client is not None:
+            futures = self._client.map(_call, list(calls), pure=False)
+            return lambda: list(self._client.gather(futures))
+        if self._pool is not None:
+            pending = [self._pool.submit(_call, call) for call in calls]
+            return lambda: [future.result() for future in pending]
+        return lambda: [_call(call) for call in calls]
+
     def run(self, calls: Sequence[Tuple[Callable[..., Any], Tuple[Any, ...]]]) -> List[Any]:
         """Run independent calls on the workers; return their results in order."""
         if self._client is not None:
@@ -413,14 +429,21 @@ def run_fleet(paths: Sequence[str], job: FleetJob, store: SampleStore, *, jobs: 
     :raises InputError: when no flight could be read.
     """
     with Engine(jobs=jobs, scheduler=scheduler) as engine:
-        return _run(engine, paths, job, store, thresholds=thresholds, loss=loss,
-                    max_samples=max_samples, write=write, flag_sd=flag_sd, progress=progress,
-                    log=log)
+        return map_reduce(engine, paths, job, store, thresholds=thresholds, loss=loss,
+                          max_samples=max_samples, write=write, flag_sd=flag_sd,
+                          progress=progress, log=log)
 
 
-def _run(engine: Engine, paths: Sequence[str], job: FleetJob, store: SampleStore, *,
-         thresholds: Thresholds, loss: str, max_samples: int, write: str, flag_sd: float,
-         progress: Optional[Callable[[], None]], log: Callable[[str], None]) -> FleetResult:
+def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: SampleStore, *,
+               thresholds: Thresholds = Thresholds(), loss: str = FitOptions.loss,
+               max_samples: int = 0, write: str = 'auto', flag_sd: float = DEFAULT_FLAG_SD,
+               progress: Optional[Callable[[], None]] = None,
+               log: Callable[[str], None] = lambda line: None) -> FleetResult:
+    """
+    Map the fleet, fit it, and report on every flight, on an engine already started.
+
+    :raises InputError: when no flight could be read.
+    """
     kept: Dict[int, FlightOutcome] = {}
     failed: Dict[int, Tuple[str, str]] = {}
     sizes: Dict[int, int] = {}

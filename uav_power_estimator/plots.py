@@ -236,13 +236,48 @@ FLEET_PLOTS = ('energy_bias_by_date.png', 'wh_per_km.png')
 
 
 def plot_fleet(rows, folder: Path) -> None:
+    """Write the fleet's trends (:func:`fleet_figure`, each of :data:`FLEET_PLOTS`)."""
+    for which, name in enumerate(FLEET_PLOTS):
+        with atomic_output(folder / name, mode='wb', option='--out') as stream:
+            stream.write(fleet_figure(rows, which))
+
+
+def fleet_figure(rows, which: int) -> bytes:
     """
-    Write the fleet's trends: the energy bias against date, and Wh per km.
+    Return one of the fleet's trends as PNG: 0, the energy bias against date; 1, Wh per km.
 
     The bias figure marks the flagged flights with their names, one colour per battery
     where the flights name batteries; the Wh per km figure sets it against the mean speed
-    in the air, coloured by payload.
+    in the air, coloured by payload. Each renders on its own, so that two workers can
+    draw them at once.
     """
+    if which == 0:
+        return _fleet_bias_figure(rows)
+    figure, axis = plt.subplots(figsize=(7, 4.5))
+    speed = np.array([row.mean_speed_mps for row in rows], dtype=float)
+    per_km = np.array([row.wh_per_km for row in rows], dtype=float)
+    payload = np.array([row.payload_kg for row in rows], dtype=float)
+    points = axis.scatter(speed, per_km, c=payload, cmap='viridis', s=18)
+    figure.colorbar(points, ax=axis, label='payload (kg)')
+    axis.set_xlabel('mean horizontal speed in the air (m/s)')
+    axis.set_ylabel('Wh per km')
+    axis.set_title('energy per km against speed and payload')
+    axis.grid(alpha=0.3)
+    figure.tight_layout()
+    return _png(figure)
+
+
+def _png(figure: Any) -> bytes:
+    """Return a figure as PNG bytes, and close it."""
+    import io
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format='png', dpi=110)
+    plt.close(figure)
+    return buffer.getvalue()
+
+
+def _fleet_bias_figure(rows) -> bytes:
+    """Return the energy bias of each flight against date (or order) as PNG."""
     import datetime
     dated = all(row.date for row in rows)
     x: List[Any] = ([datetime.date.fromisoformat(row.date) for row in rows] if dated
@@ -271,20 +306,4 @@ def plot_fleet(rows, folder: Path) -> None:
     axis.grid(alpha=0.3)
     figure.autofmt_xdate()
     figure.tight_layout()
-    with atomic_output(folder / FLEET_PLOTS[0], mode='wb', option='--out') as stream:
-        figure.savefig(stream, format='png', dpi=110)
-    plt.close(figure)
-    figure, axis = plt.subplots(figsize=(7, 4.5))
-    speed = np.array([row.mean_speed_mps for row in rows], dtype=float)
-    per_km = np.array([row.wh_per_km for row in rows], dtype=float)
-    payload = np.array([row.payload_kg for row in rows], dtype=float)
-    points = axis.scatter(speed, per_km, c=payload, cmap='viridis', s=18)
-    figure.colorbar(points, ax=axis, label='payload (kg)')
-    axis.set_xlabel('mean horizontal speed in the air (m/s)')
-    axis.set_ylabel('Wh per km')
-    axis.set_title('energy per km against speed and payload')
-    axis.grid(alpha=0.3)
-    figure.tight_layout()
-    with atomic_output(folder / FLEET_PLOTS[1], mode='wb', option='--out') as stream:
-        figure.savefig(stream, format='png', dpi=110)
-    plt.close(figure)
+    return _png(figure)

@@ -98,7 +98,7 @@ def expand_flights(arguments: Sequence[str]) -> List[str]:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power fleet``; return the exit code."""
-    from ..fleet import FleetJob, ROW_COLUMNS, run_fleet, SampleStore
+    from ..fleet import Engine, FleetJob, map_reduce, SampleStore
     selection, thresholds = fit_settings(args)
     if args.jobs < 1:
         raise UsageError('--jobs must be at least 1')
@@ -120,19 +120,39 @@ def run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     store = SampleStore(out / '.fleet_samples')
     try:
-        result = run_fleet(flights, job, store, jobs=args.jobs, scheduler=args.scheduler,
-                           thresholds=thresholds, loss=args.loss,
-                           max_samples=args.max_fit_samples, write=args.write,
-                           flag_sd=args.flag_sd, progress=bar.update if bar else None)
+        with Engine(jobs=args.jobs, scheduler=args.scheduler) as engine:
+            try:
+                result = map_reduce(engine, flights, job, store, thresholds=thresholds,
+                                    loss=args.loss, max_samples=args.max_fit_samples,
+                                    write=args.write, flag_sd=args.flag_sd,
+                                    progress=bar.update if bar else None)
+            finally:
+                store.remove()
+                if bar is not None:
+                    bar.close()
+            _write_outputs(args, out, result, engine)
     except BaseException:
         store.remove()
-        if created and not any(out.iterdir()):
+        if created and out.exists() and not any(out.iterdir()):
             out.rmdir()  # a failed run leaves not even the folder it made
         raise
-    finally:
-        store.remove()
-        if bar is not None:
-            bar.close()
+    for path, reason in result.failed:
+        print(f'failed: {path}: {reason}', file=sys.stderr)
+    print(f'worker peak memory: {result.worker_peak_mb:.1f} MB', file=sys.stderr)
+    _print_summary(result, out)
+    return EXIT_SOME_FAILED if result.failed else 0
+
+
+def _write_outputs(args: argparse.Namespace, out: Path, result, engine) -> None:
+    """
+    Write the fitted file, the report, the rows and the plots into ``out``, all or nothing.
+
+    The workers draw the plots while this process writes the rest.
+    """
+    from ..fleet import ROW_COLUMNS
+    from ..plots import FLEET_PLOTS, fleet_figure
+    plots = engine.start([(fleet_figure, (result.rows, which))
+                          for which in range(len(FLEET_PLOTS))])
     reduced = result.reduced
     config_from_mapping(reduced.values, source=str(out / FITTED))  # the file must load
     report = dict(reduced.calibration.report)
@@ -157,13 +177,10 @@ def run(args: argparse.Namespace) -> int:
                 writer.writerow(['' if isinstance(v, float) and not math.isfinite(v) else v
                                  for v in (getattr(row, c) for c in ROW_COLUMNS)])
         _write_parquet(out / PARQUET_FILE, result.rows, ROW_COLUMNS)
-        from ..plots import plot_fleet
-        plot_fleet(result.rows, output_folder(out / PLOTS, option='--out'))
-    for path, reason in result.failed:
-        print(f'failed: {path}: {reason}', file=sys.stderr)
-    print(f'worker peak memory: {result.worker_peak_mb:.1f} MB', file=sys.stderr)
-    _print_summary(result, out)
-    return EXIT_SOME_FAILED if result.failed else 0
+        folder = output_folder(out / PLOTS, option='--out')
+        for name, png in zip(FLEET_PLOTS, plots()):
+            with atomic_output(folder / name, mode='wb', option='--out') as stream:
+                stream.write(png)
 
 
 def _write_parquet(path: Path, rows, columns: Sequence[str]) -> None:
