@@ -22,6 +22,7 @@ flight's figures against the fleet model (:mod:`.core.fleet`).
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 import datetime
+import functools
 import math
 import os
 from pathlib import Path
@@ -176,6 +177,24 @@ def one_blas_thread() -> None:
 def warm_up() -> None:
     """Load what the reduce's fits need (scipy), while a worker waits for the others."""
     solver()
+
+
+def warm_up_plots() -> None:
+    """Load what the report's plots need (matplotlib), while the client reduces alone."""
+    from .plots import fleet_figure  # noqa: F401
+
+
+def _run_then_warm(engine: 'Engine', calls: Sequence[Tuple[Callable[..., Any],
+                                                           Tuple[Any, ...]]]) -> List[Any]:
+    """
+    Run the reduce's fits on the workers, then start loading the plots' libraries there.
+
+    The client goes on alone (the regime report, the mission fit, the rows), so idle
+    workers load matplotlib for the plots they draw next. Serially nothing more runs.
+    """
+    results = engine.run(calls)
+    engine.start([(warm_up_plots, ()) for _ in range(engine.workers)])
+    return results
 
 
 def _call(call: Tuple[Callable[..., Any], Tuple[Any, ...]]) -> Any:
@@ -478,7 +497,7 @@ def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: Sampl
                                 overrides=job.overrides, source=job.source,
                                 selection=job.selection, thresholds=thresholds, loss=loss,
                                 max_samples=max_samples, write=write, log=log,
-                                runner=engine.run)
+                                runner=functools.partial(_run_then_warm, engine))
     # A fleet's report counts its flights; their entries are the rows of flights.csv.
     reduced.calibration.report['bags'] = {'flights': len(records)}
     del records
