@@ -207,8 +207,9 @@ class Engine:
     """
     Where the work runs: here, in local processes, or on a Dask cluster.
 
-    Used as a context manager: the processes or the Dask client live for both steps, the
-    map of the flights and the independent fits of the reduce.
+    Used as a context manager: the processes or the Dask client live for the whole run,
+    the map of the flights, the independent fits of the reduce and the report's plots
+    (:func:`map_reduce`, then ``uav-power fleet`` writes the outputs).
     """
 
     def __init__(self, *, jobs: int = 1, scheduler: Any = None) -> None:
@@ -434,23 +435,6 @@ class FleetResult:
     summary: Dict[str, Any] = field(default_factory=dict)
     worker_peak_mb: float = math.nan
     fit_samples: int = 0
-
-
-def run_fleet(paths: Sequence[str], job: FleetJob, store: SampleStore, *, jobs: int = 1,
-              scheduler: Any = None, thresholds: Thresholds = Thresholds(),
-              loss: str = FitOptions.loss, max_samples: int = 0, write: str = 'auto',
-              flag_sd: float = DEFAULT_FLAG_SD,
-              progress: Optional[Callable[[], None]] = None,
-              log: Callable[[str], None] = lambda line: None) -> FleetResult:
-    """
-    Map the fleet, fit it, and report on every flight.
-
-    :raises InputError: when no flight could be read.
-    """
-    with Engine(jobs=jobs, scheduler=scheduler) as engine:
-        return map_reduce(engine, paths, job, store, thresholds=thresholds, loss=loss,
-                          max_samples=max_samples, write=write, flag_sd=flag_sd,
-                          progress=progress, log=log)
 
 
 def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: SampleStore, *,
