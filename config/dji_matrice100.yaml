@@ -157,20 +157,20 @@
       # the uncertainty (a learned file) (0.3). The spread of the fitting flights about the
       # fitted model (uav-power fit's rule, fit_job.learning_prior; benchmarks/cmu_m100.py
       # --write-config writes it).
-      hover_power_scale_sd: 0.0365
+      hover_power_scale_sd: 0.0332
       # learned extra power of level flight at 10 m/s as a fraction of the hover power,
       # growing with the square of the speed (added to C2 of (Q)) (0.0).
       forward_power_offset: 0.0
       # its standard deviation (0.3). The spread of the fitting flights about the fitted
       # model (uav-power fit's rule, fit_job.learning_prior; benchmarks/cmu_m100.py
       # --write-config writes it).
-      forward_power_offset_sd: 0.0393
+      forward_power_offset_sd: 0.0381
       # learned scale of the power of climbs beyond hover (C7, C8, C9 of (R)) (1.0).
       climb_power_scale: 1.0
       # its standard deviation (0.3). The spread of the fitting flights about the fitted
       # model (uav-power fit's rule, fit_job.learning_prior; benchmarks/cmu_m100.py
       # --write-config writes it).
-      climb_power_scale_sd: 0.2976
+      climb_power_scale_sd: 0.2830
       # standard deviation of one second's mean measured power about the learned model, as a
       # fraction of the hover power (how much one second teaches) (0.15).
       power_noise_fraction: 0.15

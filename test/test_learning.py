@@ -190,3 +190,38 @@ def test_the_estimator_takes_the_density_from_the_sensors(base):
     estimator.add_battery(BatterySample(10.0, VOLTAGE_V, -10.0))
     assert estimator.density_source == 'airframe'
     assert estimator.model.hover_power_w == pytest.approx(hover, rel=1e-12)
+
+
+def test_the_fitted_prior_is_the_spread_of_the_flights_energy_biases():
+    from uav_power_estimator.core.learning import fitted_prior, MIN_FITTED_SD
+    from uav_power_estimator.core.fleet import robust_sd
+    # Five flights of 200 samples in hover, each drawing (1 + b) times the prediction. The
+    # first half of each flight is sampled four times as densely: a sum over samples would
+    # weigh it four times, the energy weighs each second alike.
+    hover_biases = [0.02, -0.03, 0.05, 0.0, -0.01]
+    stamps, measured, predicted, sizes = [], [], [], []
+    for i, b in enumerate(hover_biases):
+        t = np.concatenate([np.arange(100) * 0.05, 5.0 + np.arange(100) * 0.2])
+        p = np.full(t.size, 500.0)
+        m = p * (1.0 + b)
+        m[:100] *= 1.1  # the dense half draws 10 % more: its energy is a fifth of the time
+        stamps.append(t + 1000.0 * i)
+        predicted.append(p)
+        measured.append(m)
+        sizes.append(t.size)
+    stamp, meas, pred = (np.concatenate(a) for a in (stamps, measured, predicted))
+    regimes = np.full(stamp.size, 'hover')
+    prior = fitted_prior(stamp, meas, pred, pred, regimes, sizes)
+    # Each flight's energy bias: 5 s at 1.1 (1 + b) and 19.8 s at (1 + b), and the halves'
+    # seam, over 24.8 s of 500 W. Only the spread counts.
+    expected = []
+    for t, m, p in zip(stamps, measured, predicted):
+        dt = np.diff(t)
+        expected.append(np.sum(0.5 * (m[1:] + m[:-1]) * dt)
+                        / np.sum(0.5 * (p[1:] + p[:-1]) * dt) - 1.0)
+    assert prior['learning.hover_power_scale_sd'] == pytest.approx(
+        max(robust_sd(expected), MIN_FITTED_SD))
+    by_samples = [float(np.sum(m) / np.sum(p) - 1.0) for m, p in zip(measured, predicted)]
+    assert robust_sd(by_samples) != pytest.approx(robust_sd(expected), rel=1e-3)
+    # No forward flight or climb: no prior for those values.
+    assert set(prior) == {'learning.hover_power_scale_sd'}

@@ -329,7 +329,7 @@ def learning_prior(samples: AlignedFlight, flight_sizes: Sequence[int],
     """
     from .core.fitting import predict_fitted
     level = dataclasses.replace(samples, vertical_speed_mps=np.zeros(len(samples)))
-    return fitted_prior(samples.measured_power_w,
+    return fitted_prior(samples.stamp_s, samples.measured_power_w,
                         predict_fitted(fitted, samples, variant=variant),
                         predict_fitted(fitted, level, variant=variant),
                         classify(samples, thresholds), flight_sizes)

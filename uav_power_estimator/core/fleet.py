@@ -116,10 +116,22 @@ class ModelFigures:
     forward_bias_pct: float
 
 
+def energy_bias(stamp_s: FloatArray, measured_w: FloatArray, predicted_w: FloatArray,
+                mask: Optional[NDArray[np.bool_]] = None) -> float:
+    """
+    Return measured over predicted energy, less 1, over the samples in ``mask``.
+
+    Both energies are trapezoid integrals over the intervals whose two ends are in the
+    mask and no longer than :data:`MAX_GAP_S`, so that irregular sampling weighs each
+    second alike. NaN without a predicted energy.
+    """
+    expected = _integral(stamp_s, predicted_w, mask)
+    measured = _integral(stamp_s, measured_w, mask)
+    return measured / expected - 1.0 if expected > 0.0 else math.nan
+
+
 def _bias(air: AlignedFlight, predicted: FloatArray, mask: NDArray[np.bool_]) -> float:
-    expected = _integral(air.stamp_s, predicted, mask)
-    measured = _integral(air.stamp_s, air.measured_power_w, mask)
-    return 100.0 * (measured / expected - 1.0) if expected > 0.0 else math.nan
+    return 100.0 * energy_bias(air.stamp_s, air.measured_power_w, predicted, mask)
 
 
 def model_figures(air: AlignedFlight, predicted_w: FloatArray) -> ModelFigures:

@@ -50,7 +50,7 @@ from numpy.typing import NDArray
 
 from .coefficients import Coefficients
 from .dataset import Thresholds
-from .fleet import MIN_REGIME_SAMPLES, robust_sd
+from .fleet import energy_bias, MIN_REGIME_SAMPLES, robust_sd
 from .parameters import default_of, PARAMETERS_BY_NAME, Scalar
 
 #: The speed at which ``forward_power_offset`` is the extra power over the hover power.
@@ -293,22 +293,24 @@ PRIOR_REGIMES = {'hover_power_scale': 'hover', 'forward_power_offset': 'forward'
                  'climb_power_scale': 'ascent'}
 
 
-def fitted_prior(measured_w: NDArray[np.float64], predicted_w: NDArray[np.float64],
-                 level_w: NDArray[np.float64], regimes: NDArray[np.str_],
-                 flight_sizes: Sequence[int]) -> Dict[str, float]:
+def fitted_prior(stamp_s: NDArray[np.float64], measured_w: NDArray[np.float64],
+                 predicted_w: NDArray[np.float64], level_w: NDArray[np.float64],
+                 regimes: NDArray[np.str_], flight_sizes: Sequence[int]) -> Dict[str, float]:
     """
     Return the prior a fitted file gives the learning: how much flights differ from it.
 
     Per flight and regime, the bias b = measured / predicted energy - 1 of the fitted
-    model; the prior standard deviation of each value is the robust standard deviation
+    model (:func:`.fleet.energy_bias`, the fleet report's time integrals); the prior
+    standard deviation of each value is the robust standard deviation
     (:func:`.fleet.robust_sd`) of those biases over the flights, at least
     :data:`MIN_FITTED_SD`: the hover scale's from the hover samples, the forward offset's
     from forward flight (a bias of b at the speeds flown is taken as an offset of b: the
     offset is a share of the hover power at 10 m/s, about a cruise's power), the climb
-    scale's from the climbs, over the climb part of their power (a bias of b over the
-    power P is one of b P / (P - P_level) of the climb part).
+    scale's from the climbs, over the climb part of their energy (a bias of b over the
+    energy E is one of b E / (E - E_level) of the climb part).
 
-    :param measured_w: the fitting samples' measured power.
+    :param stamp_s: the fitting samples' stamps.
+    :param measured_w: their measured power.
     :param predicted_w: the fitted model's prediction.
     :param level_w: its prediction at the same horizontal speed, level.
     :param regimes: each sample's regime (:func:`.dataset.classify`).
@@ -323,13 +325,14 @@ def fitted_prior(measured_w: NDArray[np.float64], predicted_w: NDArray[np.float6
             mask = regimes[start:end] == regime
             if np.count_nonzero(mask) < MIN_REGIME_SAMPLES:
                 continue
-            measured = float(np.sum(measured_w[start:end][mask]))
-            predicted = float(np.sum(predicted_w[start:end][mask]))
-            bias = measured / predicted - 1.0
+            stamps = stamp_s[start:end]
+            bias = energy_bias(stamps, measured_w[start:end], predicted_w[start:end], mask)
             if regime == 'ascent':
-                climb = predicted - float(np.sum(level_w[start:end][mask]))
-                bias = bias * predicted / climb if climb > 0.0 else math.nan
-            biases.append(bias)
+                # Over the climb part: a bias b over the energy E is b E / (E - E_level).
+                level = energy_bias(stamps, predicted_w[start:end], level_w[start:end], mask)
+                bias = bias * (1.0 + level) / level if level > 0.0 else math.nan
+            if math.isfinite(bias):
+                biases.append(bias)
         if len(biases) >= MIN_FITTED_FLIGHTS:
             spread = robust_sd(biases)
             if math.isfinite(spread):
