@@ -225,3 +225,19 @@ def test_the_fitted_prior_is_the_spread_of_the_flights_energy_biases():
     assert robust_sd(by_samples) != pytest.approx(robust_sd(expected), rel=1e-3)
     # No forward flight or climb: no prior for those values.
     assert set(prior) == {'learning.hover_power_scale_sd'}
+
+
+def test_the_mission_scales_by_what_was_learned_of_each_part(repo_root):
+    config = load_config(repo_root / 'config' / 'dji_matrice100_base.yaml')
+    estimator = Estimator(config)
+    learned = LearnedState(values=(1.5, 0.3, 1.2), sd=(0.05, 0.05, 0.1), samples=500,
+                           learned_on='2026-12-16T00:00:00Z')
+    estimator.set_learned(learned)
+    adapted = build_power_model(config, learned=learned)
+    loaded = build_power_model(config)
+    level, landing = estimator._learned_scales(10.0)
+    assert level == pytest.approx(adapted.power(10.0, 0.0)[0] / loaded.power(10.0, 0.0)[0])
+    down = -config.mission.descent_speed_mps
+    assert landing == pytest.approx(adapted.power(0.0, down)[0] / loaded.power(0.0, down)[0])
+    # The forward offset raises cruise, not the descent: the two scales differ.
+    assert level > landing > 1.0

@@ -400,3 +400,22 @@ def test_the_return_margin_in_the_diagnostics(capacity_ah, warn_wh, level, words
     status = estimator.status(100.5)
     assert status.level == level and words in status.message
     assert status.values['return_margin_wh'] == f'{update.return_margin_j / 3600.0:.2f}'
+
+
+def test_the_learned_scales_apply_to_the_legs_and_the_landings_apart(config):
+    monitor = MissionMonitor(config)
+    monitor.set_mission(read_mission(SURVEY))
+    where = (30.0, 40.0, 50.0)
+    settings = config.mission
+    flight_j, landing_j = monitor._return.energy_parts(where)
+    assert flight_j > 0.0 and landing_j > 0.0
+    same = monitor.energies(where, 1.0, 0.0, model_scale=1.1)
+    apart = MissionMonitor(config)
+    apart.set_mission(read_mission(SURVEY))
+    split = apart.energies(where, 1.0, 0.0, model_scale=1.1, landing_scale=0.9)
+    factor = 1.0 + settings.return_error_mean
+    assert same.return_j == pytest.approx((flight_j + landing_j) * 1.1 * factor)
+    assert split.return_j == pytest.approx((flight_j * 1.1 + landing_j * 0.9) * factor)
+    # The mission's final landing takes the landing's scale too, the rest the level one.
+    assert split.remaining_j < same.remaining_j
+    assert monitor.return_speed_mps > 0.0

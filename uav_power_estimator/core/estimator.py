@@ -292,11 +292,29 @@ class Estimator:
         """
         Return the learned model's power over the loaded one's, level at best range.
 
-        The mission's tables (of the loaded model) are scaled by it.
+        The diagnostics' ``power_correction_ratio`` with learning on; the mission's tables
+        scale by :meth:`_learned_scales`.
         """
         speed = self._forward_optimum.max_range_speed_mps
         base = self._power(speed, 0.0)[0]
         return self.adapted_model().power(speed, 0.0)[0] / base if base > 0.0 else 1.0
+
+    def _learned_scales(self, speed_mps: float) -> Tuple[float, float]:
+        """
+        Return the learned model's power over the loaded one's for the mission's tables.
+
+        In level flight at ``speed_mps`` (the return's speed) for the legs, and in the
+        landing's descent (``mission.descent_speed_mps``, straight down) for the final
+        landings, so that each part of the energy scales by what was learned of it.
+        """
+        adapted = self.adapted_model()
+        scales = []
+        for horizontal, vertical in ((speed_mps, 0.0),
+                                     (0.0, -self.config.mission.descent_speed_mps)):
+            base = self._power(horizontal, vertical)[0]
+            scales.append(adapted.power(horizontal, vertical)[0] / base if base > 0.0
+                          else 1.0)
+        return scales[0], scales[1]
 
     def _learn(self, stamp_s: float, measured: float, predicted: float,
                latest: VelocityUpdate) -> None:
@@ -478,10 +496,11 @@ class Estimator:
         x, y = self._ground_xy
         fresh = self._fresh_velocity(stamp_s) is not None
         velocity = ((x, y) if self._up_sign > 0.0 else (y, x)) if fresh else (0.0, 0.0)
+        level, landing = (self._learned_scales(monitor.return_speed_mps)
+                          if self._learning else (1.0, 1.0))
         energies = monitor.energies((pose.x, pose.y, pose.z), self._endurance_ratio(),
                                     stamp_s, self.energy.consumed_j, velocity,
-                                    model_scale=self._learned_scale() if self._learning
-                                    else 1.0)
+                                    model_scale=level, landing_scale=landing)
         margin = self.energy.usable_j - energies.return_bound_j
         self._mission_state = energies
         return update._replace(mission_energy_remaining_j=energies.remaining_j,

@@ -119,7 +119,7 @@ class MissionMonitor:
 
     def energies(self, position: Optional[Vector], ratio: float, stamp_s: float = NAN,
                  consumed_j: float = NAN, velocity: Tuple[float, float] = (0.0, 0.0), *,
-                 model_scale: float = 1.0) -> MissionEnergies:
+                 model_scale: float = 1.0, landing_scale: float = NAN) -> MissionEnergies:
         """
         Return the energies from ``position`` (None: unknown) at ``stamp_s``.
 
@@ -129,19 +129,27 @@ class MissionMonitor:
         :param consumed_j: the energy the battery has given since the start (the
             estimator's count), for what the flight has shown.
         :param velocity: the horizontal (east, north) ground velocity now.
-        :param model_scale: the learned model's power over the loaded one's (in level
-            flight at the best-range speed): the tables, of the loaded model, scale by it.
+        :param model_scale: the learned model's power over the loaded one's in level
+            flight (:attr:`return_speed_mps`): the tables, of the loaded model, scale by it.
+        :param landing_scale: the same in the landing's descent
+            (``mission.descent_speed_mps``), for the final landings; NaN: ``model_scale``.
         """
         if position is None:
             return MissionEnergies()
         settings = self.config.mission
         spread = settings.energy_error_p95 - settings.energy_error_mean
-        home = self._return.energy(position, velocity=velocity) * model_scale
+        if not math.isfinite(landing_scale):
+            landing_scale = model_scale
+        flight_j, landing_j = self._return.energy_parts(position, velocity=velocity)
+        home = flight_j * model_scale + landing_j * landing_scale
         home_expected = home * (1.0 + settings.return_error_mean)
         home_bound = home * (1.0 + settings.return_error_p95)
         if self._tracker is None:
             return MissionEnergies(NAN, NAN, home_expected * ratio, home_bound * ratio)
-        left = self._tracker.update(position, stamp_s) * model_scale
+        simulated_left = self._tracker.update(position, stamp_s)
+        simulated_landing = min(self._tracker.landing_left(), simulated_left)
+        landing = simulated_landing * landing_scale
+        left = (simulated_left - simulated_landing) * model_scale + landing
         if not math.isfinite(self._consumed_start) and position[2] > AIRBORNE_HEIGHT_M:
             self._consumed_start = consumed_j
         factor, prior = 1.0 + settings.energy_error_mean, 1.0
@@ -155,12 +163,16 @@ class MissionMonitor:
             prior = 1.0 - weight
         bound = factor + prior * spread
         # The final landing is the return's kind of flight: its own error model.
-        landing = min(self._tracker.landing_left() * model_scale, left)
         landing_factor = 1.0 + settings.return_error_mean
         landing_bound = 1.0 + settings.return_error_p95
         return MissionEnergies((left - landing) * factor + landing * landing_factor,
                                (left - landing) * bound + landing * landing_bound,
                                home_expected, home_bound)
+
+    @property
+    def return_speed_mps(self) -> float:
+        """Return the horizontal speed of the return home, m/s."""
+        return self._return.speed_mps
 
     @property
     def progress(self) -> str:
