@@ -97,10 +97,13 @@ def test_colcon_build_installs_console_scripts(tmp_path):
     # The node as `ros2 run uav_power_estimator power_estimator` would start it.
     node_script = scripts / 'power_estimator'
     assert node_script.is_file()
+    # The default SIGINT, as a terminal's Ctrl-C: a suite run in the background of a shell
+    # would hand the node SIGINT ignored.
     node = subprocess.Popen([str(node_script), '--ros-args', '--params-file',
                              str(share / 'config' / 'paper_table1.yaml')], env=run_env,
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                            text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     started = ''
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and 'estimating with' not in started:

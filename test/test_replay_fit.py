@@ -268,25 +268,26 @@ def test_fit_keeps_base_for_a_regime_without_data(uav_power_cmd, repo_root, tmp_
     assert 'not fitted' in result.stdout
 
 
-def test_fitted_file_loads_in_the_node(repo_root, flight, tmp_path, uav_power_cmd):
+def test_fitted_file_loads_in_the_node(repo_root, flight, tmp_path, uav_power_cmd,
+                                       processes):
     import signal
     import sys
+    import time
     out = tmp_path / 'fitted.yaml'
     result = _run(uav_power_cmd, 'fit', flight, '--params',
                   repo_root / 'config' / 'paper_table1.yaml', '--out', out)
     assert result.returncode == 0, result.stderr
-    node = subprocess.Popen([str(Path(sys.executable).parent / 'power_estimator'),
-                             '--ros-args', '--params-file', str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    line = ''
-    for _ in range(20):
-        line = node.stderr.readline()
-        if 'estimating with' in line or not line:
-            break
+    # The processes fixture gives the node the default SIGINT: a suite run in the
+    # background of a shell would hand it SIGINT ignored, and the node would never stop.
+    node = processes.start([Path(sys.executable).parent / 'power_estimator', '--ros-args',
+                            '--params-file', out])
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and 'estimating with' not in processes.output(node)[1]:
+        assert node.poll() is None, processes.report(node)
+        time.sleep(0.05)
+    assert 'estimating with' in processes.output(node)[1], processes.report(node)
     node.send_signal(signal.SIGINT)
-    _, rest = node.communicate(timeout=30)
-    assert 'estimating with' in line, line + rest
-    assert node.returncode == 0
+    assert node.wait(timeout=30) == 0, processes.report(node)
 
 
 def test_fit_errors(uav_power_cmd, repo_root, tmp_path):
