@@ -59,6 +59,15 @@ def _timed(command: Sequence[str]) -> Tuple[float, float, str]:
     return wall, usage.ru_maxrss / 1024.0, stderr
 
 
+def wall_steps(stderr: str) -> Dict[str, float]:
+    """Return the steps' wall times that ``uav-power fleet`` reports on stderr."""
+    found = re.search(r'wall time: (.*)', stderr)
+    if found is None:
+        raise SystemExit(f'fleet reported no wall time: {stderr[-400:]}')
+    return {step: float(value) for step, value in
+            re.findall(r'(\w+) ([0-9.]+) s', found.group(1))}
+
+
 def read_loop(bags: Sequence[Path]) -> float:
     """Return the wall time of the plain rosbags read loop over the bags (in a child)."""
     code = ('import sys\nfrom rosbags.highlevel import AnyReader\n'
@@ -132,6 +141,7 @@ def main() -> int:
     out = Path(tempfile.mkdtemp(prefix='fleet_bench_'))
     fleet = [str(BIN / 'uav-power'), 'fleet', *map(str, bags), *FLEET_ARGS]
     times: Dict[str, List[float]] = {name: [] for name in ('loop', 'serial', 'jobs2', 'dask')}
+    steps: Dict[str, List[Dict[str, float]]] = {name: [] for name in ('serial', 'jobs2', 'dask')}
     for _ in range(args.rounds):
         times['loop'].append(read_loop(bags))
         for name in ('serial', 'jobs2', 'dask'):
@@ -139,11 +149,13 @@ def main() -> int:
             subprocess.run(['rm', '-rf', str(target)], check=True)
             if name != 'dask':
                 extra = ['--jobs', '2'] if name == 'jobs2' else []
-                times[name].append(_timed([*fleet, '--out', str(target), *extra])[0])
-                continue
-            with running_cluster() as address:
-                times[name].append(_timed([*fleet, '--out', str(target),
-                                           '--scheduler', address])[0])
+                wall, _peak, stderr = _timed([*fleet, '--out', str(target), *extra])
+            else:
+                with running_cluster() as address:
+                    wall, _peak, stderr = _timed([*fleet, '--out', str(target),
+                                                  '--scheduler', address])
+            times[name].append(wall)
+            steps[name].append(wall_steps(stderr))
     same = len({(out / name / 'fitted.yaml').read_text() + (out / name / 'flights.csv')
                 .read_text() for name in ('serial', 'jobs2', 'dask')}) == 1
     median = {name: statistics.median(values) for name, values in times.items()}
@@ -159,6 +171,13 @@ def main() -> int:
     print(f'  serial per flight over the read loop: {median["serial"] / median["loop"]:.2f}x '
           '(goal <= 1.2)')
     print(f'  outputs of serial, --jobs 2 and Dask identical: {same}')
+    print('  where the time goes (median s; the rest is start-up and imports):')
+    for name in ('serial', 'jobs2', 'dask'):
+        cells = {step: statistics.median(run[step] for run in steps[name])
+                 for step in steps[name][0]}
+        rest = median[name] - sum(cells.values())
+        shown = ', '.join(f'{step} {value:5.2f}' for step, value in cells.items())
+        print(f'    {name:7s} {shown}, rest {rest:5.2f}')
     print('\nSynthetic fleet of 60 s flights, fleet --jobs 2: peak resident memory')
     memory = {}
     for size in (int(s) for s in args.sizes.split(',')):

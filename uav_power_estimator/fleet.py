@@ -29,6 +29,7 @@ from pathlib import Path
 import resource
 import secrets
 import shutil
+import time
 from typing import (
     Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Set, Tuple)
 
@@ -427,6 +428,8 @@ class FleetResult:
     :ivar summary: the fitted hover power and best-range speed with their spread.
     :ivar worker_peak_mb: the largest peak memory a worker reported.
     :ivar fit_samples: the samples the fit used.
+    :ivar seconds: wall time of each step: ``map`` (reading the flights) and ``reduce``
+        (the fit, the rows and the summary).
     """
 
     reduced: Reduced
@@ -435,6 +438,7 @@ class FleetResult:
     summary: Dict[str, Any] = field(default_factory=dict)
     worker_peak_mb: float = math.nan
     fit_samples: int = 0
+    seconds: Dict[str, float] = field(default_factory=dict)
 
 
 def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: SampleStore, *,
@@ -451,6 +455,7 @@ def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: Sampl
     failed: Dict[int, Tuple[str, str]] = {}
     sizes: Dict[int, int] = {}
     worker_peak = 0.0
+    started = time.perf_counter()
     for outcome in engine.flights(paths, job, str(store.folder), store.token):
         worker_peak = max(worker_peak, outcome.worker_peak_mb)
         if outcome.error:
@@ -471,6 +476,7 @@ def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: Sampl
         raise InputError(f'none of the {len(paths)} flights could be read'
                          + (f' (first: {failed[min(failed)][0]}: {failed[min(failed)][1]})'
                             if failed else ''))
+    mapped = time.perf_counter()
     order = sorted(kept)
     total = sum(sizes.values())
     every = max(1, math.ceil(total / FIT_SAMPLES))
@@ -491,6 +497,7 @@ def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: Sampl
     result = FleetResult(reduced, rows, [failed[i] for i in sorted(failed)],
                          worker_peak_mb=worker_peak, fit_samples=len(samples))
     result.summary = _summary(rows, reduced, flag_sd)
+    result.seconds = {'map': mapped - started, 'reduce': time.perf_counter() - mapped}
     return result
 
 

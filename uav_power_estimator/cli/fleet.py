@@ -7,6 +7,7 @@ import json
 import math
 from pathlib import Path
 import sys
+import time
 from typing import List, Sequence
 
 from .common import add_params_arguments, UsageError
@@ -130,7 +131,9 @@ def run(args: argparse.Namespace) -> int:
                 store.remove()
                 if bar is not None:
                     bar.close()
+            written = time.perf_counter()
             _write_outputs(args, out, result, engine)
+            result.seconds['outputs'] = time.perf_counter() - written
     except BaseException:
         store.remove()
         if created and out.exists() and not any(out.iterdir()):
@@ -139,6 +142,9 @@ def run(args: argparse.Namespace) -> int:
     for path, reason in result.failed:
         print(f'failed: {path}: {reason}', file=sys.stderr)
     print(f'worker peak memory: {result.worker_peak_mb:.1f} MB', file=sys.stderr)
+    print('wall time: ' + ', '.join(f'{step} {seconds:.2f} s'
+                                    for step, seconds in result.seconds.items()),
+          file=sys.stderr)
     _print_summary(result, out)
     return EXIT_SOME_FAILED if result.failed else 0
 
