@@ -30,8 +30,7 @@ import resource
 import secrets
 import shutil
 import time
-from typing import (
-    Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Set, Tuple)
+from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -225,7 +224,6 @@ class Engine:
         self._pool: Optional[ProcessPoolExecutor] = None
         self._client: Any = None
         self._own_client = False
-        self._warming: Set[Any] = set()
         self.workers = 1
 
     def __enter__(self) -> 'Engine':
@@ -288,7 +286,8 @@ class Engine:
                                                 token))
                     elif not warm:  # a worker with no flight left loads the fits' solver
                         warm = True
-                        self._warming = {pool.submit(warm_up) for _ in range(self.workers)}
+                        for _ in range(self.workers):
+                            pool.submit(warm_up)
         else:
             for index, path in queue:
                 yield map_flight(index, path, job, spill, token)
@@ -311,12 +310,7 @@ class Engine:
 
     def run(self, calls: Sequence[Tuple[Callable[..., Any], Tuple[Any, ...]]]) -> List[Any]:
         """Run independent calls on the workers; return their results in order."""
-        if self._client is not None:
-            return list(self._client.gather(self._client.map(_call, list(calls),
-                                                             pure=False)))
-        if self._pool is not None:
-            return list(self._pool.map(_call, calls))
-        return [_call(call) for call in calls]
+        return self.start(calls)()
 
 
 # --- the client side ---------------------------------------------------------------------
@@ -355,10 +349,9 @@ class SampleStore:
         """Store one flight's samples."""
         np.save(self._path(index), np.stack([getattr(samples, name) for name in _ARRAYS]))
 
-    def get(self, index: int, every: int = 1) -> AlignedFlight:
-        """Return one flight's samples (every ``every``-th)."""
-        table = np.load(self._path(index))
-        return AlignedFlight(*(table[i, ::every] for i in range(len(_ARRAYS))))
+    def get(self, index: int) -> AlignedFlight:
+        """Return one flight's samples."""
+        return AlignedFlight(*np.load(self._path(index)))
 
     def gather(self, sizes: Mapping[int, int], every: int = 1) -> AlignedFlight:
         """
@@ -368,16 +361,16 @@ class SampleStore:
             The arrays are filled one flight at a time, so that the client holds one
             flight's table beside the result, whatever the fleet's size.
         """
-        total = sum(-(-size // every) for size in sizes.values())
-        table = np.empty((len(_ARRAYS), total))
+        kept = {index: -(-size // every) for index, size in sizes.items()}  # ceil
+        table = np.empty((len(_ARRAYS), sum(kept.values())))
         at = 0
-        for index, size in sizes.items():
+        for index, count in kept.items():
             part = np.load(self._path(index))[:, ::every]
-            if part.shape[1] != -(-size // every):
+            if part.shape[1] != count:
                 raise RuntimeError(f'the sample store of flight {index} holds '
-                                   f'{part.shape[1] * every} samples, not {size}')
-            table[:, at:at + part.shape[1]] = part
-            at += part.shape[1]
+                                   f'{part.shape[1] * every} samples, not {sizes[index]}')
+            table[:, at:at + count] = part
+            at += count
         return AlignedFlight(*table)
 
     def remove(self) -> None:

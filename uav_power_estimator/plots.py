@@ -235,13 +235,6 @@ def plot_plan(report, path: Union[str, Path], *, option: str = '') -> None:
 FLEET_PLOTS = ('energy_bias_by_date.png', 'wh_per_km.png')
 
 
-def plot_fleet(rows, folder: Path) -> None:
-    """Write the fleet's trends (:func:`fleet_figure`, each of :data:`FLEET_PLOTS`)."""
-    for which, name in enumerate(FLEET_PLOTS):
-        with atomic_output(folder / name, mode='wb', option='--out') as stream:
-            stream.write(fleet_figure(rows, which))
-
-
 def fleet_figure(rows, which: int) -> bytes:
     """
     Return one of the fleet's trends as PNG: 0, the energy bias against date; 1, Wh per km.

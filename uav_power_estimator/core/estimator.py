@@ -295,9 +295,13 @@ class Estimator:
         The diagnostics' ``power_correction_ratio`` with learning on; the mission's tables
         scale by :meth:`_learned_scales`.
         """
-        speed = self._forward_optimum.max_range_speed_mps
-        base = self._power(speed, 0.0)[0]
-        return self.adapted_model().power(speed, 0.0)[0] / base if base > 0.0 else 1.0
+        return self._learned_share(self._forward_optimum.max_range_speed_mps, 0.0)
+
+    def _learned_share(self, horizontal_mps: float, vertical_mps: float) -> float:
+        """Return the learned model's power over the loaded one's at a velocity (1: none)."""
+        base = self._power(horizontal_mps, vertical_mps)[0]
+        return (self.adapted_model().power(horizontal_mps, vertical_mps)[0] / base
+                if base > 0.0 else 1.0)
 
     def _learned_scales(self, speed_mps: float) -> Tuple[float, float]:
         """
@@ -307,14 +311,8 @@ class Estimator:
         landing's descent (``mission.descent_speed_mps``, straight down) for the final
         landings, so that each part of the energy scales by what was learned of it.
         """
-        adapted = self.adapted_model()
-        scales = []
-        for horizontal, vertical in ((speed_mps, 0.0),
-                                     (0.0, -self.config.mission.descent_speed_mps)):
-            base = self._power(horizontal, vertical)[0]
-            scales.append(adapted.power(horizontal, vertical)[0] / base if base > 0.0
-                          else 1.0)
-        return scales[0], scales[1]
+        return (self._learned_share(speed_mps, 0.0),
+                self._learned_share(0.0, -self.config.mission.descent_speed_mps))
 
     def _learn(self, stamp_s: float, measured: float, predicted: float,
                latest: VelocityUpdate) -> None:
