@@ -246,3 +246,21 @@ def test_the_store_gathers_every_kth_sample_of_each_flight_in_order(tmp_path):
     assert together.measured_power_w.tolist() == [200.0, 202.0, 100.0, 102.0, 104.0]
     with pytest.raises(RuntimeError, match='flight 3 holds'):
         store.gather({3: 7})
+
+
+def test_a_real_ulog_in_the_fleet_fits_as_uav_power_fit_does(uav_power_cmd, tmp_path):
+    """A flight log (the shipped PX4 ULog, MIT) is a fleet's flight like a bag."""
+    from uav_power_estimator.core.config import read_parameter_file
+    log = REPO / 'data' / 'logs' / 'px4_6s_quad_esc_status.ulg'
+    common = ['--params', REPO / 'config' / 'dji_matrice100_base.yaml', '--param',
+              'airframe.mass_kg=4.5', '--write', 'generic', '--min-height', 2]
+    fleet = _run(uav_power_cmd, 'fleet', log, *common, '--out', tmp_path / 'fleet')
+    assert fleet.returncode == 0, fleet.stderr
+    assert 'fleet: 1 flights, 1 read, 0 failed' in fleet.stdout
+    fit = _run(uav_power_cmd, 'fit', log, *common, '--out', tmp_path / 'fit.yaml')
+    assert fit.returncode == 0, fit.stderr
+    assert read_parameter_file(tmp_path / 'fleet' / 'fitted.yaml') == \
+        read_parameter_file(tmp_path / 'fit.yaml')
+    rows = list(csv.DictReader((tmp_path / 'fleet' / 'flights.csv').open()))
+    assert [row['name'] for row in rows] == ['px4_6s_quad_esc_status.ulg']
+    assert float(rows[0]['energy_wh']) > 1.0
