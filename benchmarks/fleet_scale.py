@@ -10,9 +10,9 @@ How ``uav-power fleet`` scales: wall time on the CMU flights, memory on a growin
    (``AnyReader.messages`` and ``deserialize`` of every message, as
    ``benchmarks/bag_throughput.py`` times it). The three runs' outputs must be identical.
 2. A synthetic fleet of short flights (60 s each), 100 and then 1,000 of them: the peak
-   resident memory of the client (``fleet --jobs 2``, its own ru_maxrss) and of its
-   workers (the largest they report). Flat means the 1,000-flight figures stay within a
-   few MB of the 100-flight ones.
+   resident memory of the client (``fleet --jobs 2``, its own ru_maxrss as it reports it)
+   and of its workers (the largest they report after a flight). Flat means the
+   1,000-flight figures stay within a few MB of the 100-flight ones.
 3. The extrapolation: from the measured cost per flight, the cores and wall time that
    100,000 flights need.
 
@@ -185,11 +185,13 @@ def main() -> int:
         folder.mkdir(exist_ok=True)
         flights = synthetic_fleet(folder, size)
         target = out / f'synthetic_{size}'
-        wall, client, stderr = _timed([
+        wall, _tree, stderr = _timed([
             str(BIN / 'uav-power'), 'fleet', *map(str, flights), '--params',
             str(ROOT / 'config' / 'dji_matrice100.yaml'), '--min-height', '3', '--out',
             str(target), '--jobs', '2'])
         worker = float(re.search(r'worker peak memory: ([0-9.]+) MB', stderr).group(1))
+        # Its own ru_maxrss: wait4's would be the largest of it and its workers.
+        client = float(re.search(r'client peak memory: ([0-9.]+) MB', stderr).group(1))
         memory[size] = (client, worker, wall)
         print(f'  {size:5d} flights: client {client:6.1f} MB, worker {worker:6.1f} MB, '
               f'wall {wall:6.1f} s ({1000 * wall / size:.1f} ms a flight)')

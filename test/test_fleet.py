@@ -264,3 +264,21 @@ def test_a_real_ulog_in_the_fleet_fits_as_uav_power_fit_does(uav_power_cmd, tmp_
     rows = list(csv.DictReader((tmp_path / 'fleet' / 'flights.csv').open()))
     assert [row['name'] for row in rows] == ['px4_6s_quad_esc_status.ulg']
     assert float(rows[0]['energy_wh']) > 1.0
+
+
+def test_a_fleet_that_never_hovers_says_so_in_its_summary(uav_power_cmd, tmp_path):
+    """With no hover sample in any flight, the hover power has no spread to print."""
+    model = build_power_model(load_config(TABLE1, [OVERRIDE]))
+    for i in range(3):
+        write_flight(tmp_path / f'flight_{i}', model, [
+            Segment(3.0, ground=True), Segment(10.0, vertical_mps=2.0),
+            Segment(40.0, horizontal_mps=7.0 + i), Segment(10.0, vertical_mps=-2.0),
+            Segment(3.0, ground=True)], storage='mcap', noise_w=3.0, seed=i)
+    done = _run(uav_power_cmd, 'fleet', *(tmp_path / f'flight_{i}' for i in range(3)),
+                '--params', TABLE1, '--param', OVERRIDE, '--write', 'generic',
+                '--min-height', 3, '--out', tmp_path / 'out')
+    assert done.returncode == 0, done.stderr
+    assert 'no flight hovers: no spread' in done.stdout, done.stdout
+    assert 'nan' not in done.stdout.lower(), done.stdout
+    rows = list(csv.DictReader((tmp_path / 'out' / 'flights.csv').open()))
+    assert [row['hover_bias_pct'] for row in rows] == ['', '', '']

@@ -14,7 +14,7 @@ import dataclasses
 from dataclasses import dataclass
 import math
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -146,17 +146,21 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
     fitted = dict(values, **{name: entry['value'] for name, entry in parameters.items()})
     planned, measured, rows = [], [], []
     landed, simulated_landings = [], []
+    airframes: Dict[Optional[float], Tuple[ModelConfig, Physics]] = {}  # by payload
     for flight in with_height:
         height = flight.descent_height_m
         descends = math.isfinite(height) and height > 2.0
         if flight.plan is None and not descends:
             continue
-        merged = dict(fitted)
-        if flight.payload_kg is not None:
-            merged['airframe.payload_kg'] = flight.payload_kg
-        config = config_from_mapping(merged, source=source)
+        if flight.payload_kg not in airframes:
+            merged = dict(fitted)
+            if flight.payload_kg is not None:
+                merged['airframe.payload_kg'] = flight.payload_kg
+            config = config_from_mapping(merged, source=source)
+            airframes[flight.payload_kg] = (config, Physics.of(config))
+        config, physics = airframes[flight.payload_kg]
         if flight.plan is not None:
-            simulated = mission_energy(flight.plan, config).simulated_j
+            simulated = mission_energy(flight.plan, config, physics=physics).simulated_j
             planned.append(simulated)
             measured.append(flight.measured_j)
             rows.append({'bag': str(flight.path), 'plan': flight.plan_path,
@@ -165,8 +169,7 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
         if descends:
             # The return's error model: the final descent, simulated from its top.
             segments = landing((0.0, 0.0, height), settings=config.mission)
-            simulated_landings.append(float(segment_energies(segments,
-                                                             Physics.of(config)).sum()))
+            simulated_landings.append(float(segment_energies(segments, physics).sum()))
             landed.append(flight.descent_j)
     model = error_model(planned, measured)
     descent_model = error_model(simulated_landings, landed)

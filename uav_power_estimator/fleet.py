@@ -53,6 +53,8 @@ WINDOW = 4
 FIT_SAMPLES = 50_000
 #: Flights whose first stamp is later than this carry a calendar date (2001-09-09).
 EPOCH_STAMP_S = 1.0e9
+#: The figures of ``uav-power fleet`` in its plots folder, in :func:`fleet_plot`'s order.
+FLEET_PLOTS = ('energy_bias_by_date.png', 'wh_per_km.png')
 _TOKEN = 'token'
 #: What limits the BLAS and OpenMP pools of a library when it loads.
 _THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
@@ -179,9 +181,30 @@ def warm_up() -> None:
     solver()
 
 
-def warm_up_plots() -> None:
-    """Load what the report's plots need (matplotlib), while the client reduces alone."""
+def warm_up_outputs() -> None:
+    """Load what the plots and the Parquet table need, while the client reduces alone."""
+    import pyarrow.parquet  # noqa: F401
     from .plots import fleet_figure  # noqa: F401
+
+
+def fleet_plot(rows: Sequence['FleetRow'], which: int) -> bytes:
+    """
+    Draw the report's figure ``FLEET_PLOTS[which]`` as PNG (:func:`.plots.fleet_figure`).
+
+    A worker runs it: the client passes this function, so that it never loads matplotlib.
+    """
+    from .plots import fleet_figure
+    return fleet_figure(rows, which)
+
+
+def parquet_table(rows: Sequence['FleetRow']) -> bytes:
+    """Return the rows as a Parquet file's bytes (pyarrow), :data:`ROW_COLUMNS` in order."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    table = pa.Table.from_pylist([{c: getattr(row, c) for c in ROW_COLUMNS} for row in rows])
+    buffer = pa.BufferOutputStream()
+    pq.write_table(table, buffer)
+    return bytes(buffer.getvalue().to_pybytes())
 
 
 def _run_then_warm(engine: 'Engine', calls: Sequence[Tuple[Callable[..., Any],
@@ -193,7 +216,7 @@ def _run_then_warm(engine: 'Engine', calls: Sequence[Tuple[Callable[..., Any],
     workers load matplotlib for the plots they draw next. Serially nothing more runs.
     """
     results = engine.run(calls)
-    engine.start([(warm_up_plots, ()) for _ in range(engine.workers)])
+    engine.start([(warm_up_outputs, ()) for _ in range(engine.workers)])
     return results
 
 

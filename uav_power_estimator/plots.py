@@ -231,10 +231,6 @@ def plot_plan(report, path: Union[str, Path], *, option: str = '') -> None:
     plt.close(figure)
 
 
-#: The figures of ``uav-power fleet``, in its plots folder.
-FLEET_PLOTS = ('energy_bias_by_date.png', 'wh_per_km.png')
-
-
 def fleet_figure(rows, which: int) -> bytes:
     """
     Return one of the fleet's trends as PNG: 0, the energy bias against date; 1, Wh per km.

@@ -99,7 +99,7 @@ def expand_flights(arguments: Sequence[str]) -> List[str]:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power fleet``; return the exit code."""
-    from ..fleet import Engine, FleetJob, map_reduce, SampleStore
+    from ..fleet import Engine, FleetJob, map_reduce, peak_memory_mb, SampleStore
     selection, thresholds = fit_settings(args)
     if args.jobs < 1:
         raise UsageError('--jobs must be at least 1')
@@ -141,7 +141,8 @@ def run(args: argparse.Namespace) -> int:
         raise
     for path, reason in result.failed:
         print(f'failed: {path}: {reason}', file=sys.stderr)
-    print(f'worker peak memory: {result.worker_peak_mb:.1f} MB', file=sys.stderr)
+    print(f'worker peak memory: {result.worker_peak_mb:.1f} MB; client peak memory: '
+          f'{peak_memory_mb():.1f} MB', file=sys.stderr)
     print('wall time: ' + ', '.join(f'{step} {seconds:.2f} s'
                                     for step, seconds in result.seconds.items()),
           file=sys.stderr)
@@ -153,12 +154,12 @@ def _write_outputs(args: argparse.Namespace, out: Path, result, engine) -> None:
     """
     Write the fitted file, the report, the rows and the plots into ``out``, all or nothing.
 
-    The workers draw the plots while this process writes the rest.
+    The workers draw the plots and the Parquet table while this process writes the rest.
     """
-    from ..fleet import ROW_COLUMNS
-    from ..plots import FLEET_PLOTS, fleet_figure
-    plots = engine.start([(fleet_figure, (result.rows, which))
-                          for which in range(len(FLEET_PLOTS))])
+    from ..fleet import FLEET_PLOTS, fleet_plot, parquet_table, ROW_COLUMNS
+    drawn = engine.start([(parquet_table, (result.rows,))]
+                         + [(fleet_plot, (result.rows, which))
+                            for which in range(len(FLEET_PLOTS))])
     reduced = result.reduced
     config_from_mapping(reduced.values, source=str(out / FITTED))  # the file must load
     report = dict(reduced.calibration.report)
@@ -182,19 +183,13 @@ def _write_outputs(args: argparse.Namespace, out: Path, result, engine) -> None:
             for row in result.rows:
                 writer.writerow(['' if isinstance(v, float) and not math.isfinite(v) else v
                                  for v in (getattr(row, c) for c in ROW_COLUMNS)])
-        _write_parquet(out / PARQUET_FILE, result.rows, ROW_COLUMNS)
+        parquet, *plots = drawn()
+        with atomic_output(out / PARQUET_FILE, mode='wb', option='--out') as stream:
+            stream.write(parquet)
         folder = output_folder(out / PLOTS, option='--out')
-        for name, png in zip(FLEET_PLOTS, plots()):
+        for name, png in zip(FLEET_PLOTS, plots):
             with atomic_output(folder / name, mode='wb', option='--out') as stream:
                 stream.write(png)
-
-
-def _write_parquet(path: Path, rows, columns: Sequence[str]) -> None:
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-    table = pa.Table.from_pylist([{c: getattr(row, c) for c in columns} for row in rows])
-    with atomic_output(path, mode='wb', option='--out') as stream:
-        pq.write_table(table, stream)
 
 
 def _print_summary(result, out: Path) -> None:
@@ -204,8 +199,9 @@ def _print_summary(result, out: Path) -> None:
           f'{len(result.failed)} failed, {s["flagged"]} flagged ({s["flag_rule"]})')
     bound = (' = airframe.max_forward_speed_mps, the end of the search'
              if abs(s['best_range_speed_mps'] - s['max_forward_speed_mps']) < 1e-6 else '')
-    print(f'fitted hover power {s["hover_power_w"]:.0f} W (flights p5-p95: '
-          f'{hover["p5"]:.0f}-{hover["p95"]:.0f} W); best-range speed '
+    spread = (f'flights p5-p95: {hover["p5"]:.0f}-{hover["p95"]:.0f} W'
+              if math.isfinite(hover['p5']) else 'no flight hovers: no spread')
+    print(f'fitted hover power {s["hover_power_w"]:.0f} W ({spread}); best-range speed '
           f'{s["best_range_speed_mps"]:.2f} m/s{bound} (at each flight\'s weight: '
           f'{speed["p5"]:.2f}-{speed["p95"]:.2f} m/s)')
     for row in result.rows:

@@ -198,8 +198,9 @@ def mission_energy(mission: Mission, config: ModelConfig, *, wind: Wind = Wind()
     """
     physics = physics or Physics.of(config, wind)
     settings = config.mission
-    return_speed = settings.return_speed_mps or speed_mps or best_range_speed(
-        physics, config.airframe.max_forward_speed_mps)
+    returns = any(step.kind == 'home' for step in mission.steps)  # else no return speed
+    return_speed = settings.return_speed_mps or speed_mps or (best_range_speed(
+        physics, config.airframe.max_forward_speed_mps) if returns else 0.0)
     flight = simulate(mission, settings, speed_mps=speed_mps, return_speed_mps=return_speed,
                       start=start)
     energies = segment_energies(flight.segments, physics)
