@@ -12,10 +12,12 @@ import pytest
 from uav_power_estimator.bags.synthetic import Segment, write_flight
 from uav_power_estimator.cli.common import UsageError
 from uav_power_estimator.cli.fleet import expand_flights
-from uav_power_estimator.core.config import build_power_model, load_config
+from uav_power_estimator.core.config import build_power_model, load_config, read_parameter_file
 from uav_power_estimator.core.dataset import AlignedFlight
 from uav_power_estimator.core.fleet import (
     flag_flights, flight_figures, likely_reason, model_figures, ModelFigures, robust_z)
+from uav_power_estimator.core.selection import SampleSelection
+from uav_power_estimator.fleet import dask_batch, Engine, FleetJob, MAX_BATCH
 
 REPO = Path(__file__).resolve().parents[1]
 TABLE1 = REPO / 'config' / 'paper_table1.yaml'
@@ -161,8 +163,28 @@ def test_serial_processes_and_dask_give_the_same_answer(fleet, uav_power_cmd, tm
         assert cluster.scheduler_address.startswith('tcp://127.0.0.1:')
         dask = _run(uav_power_cmd, 'fleet', *flights, *common, '--out', tmp_path / 'c',
                     '--scheduler', cluster.scheduler_address)
+        # A fleet this small is a flight a task; in batches (of 3 here) the same outcomes.
+        assert dask_batch(len(flights), 2) == 1
+        job = FleetJob(read_parameter_file(TABLE1), (OVERRIDE,), str(TABLE1),
+                       SampleSelection(min_height_m=3.0))
+        with Engine(scheduler=cluster.scheduler_address, batch=3) as engine:
+            batched = sorted(engine.flights(flights, job), key=lambda o: o.index)
+    with Engine() as engine:
+        alone = list(engine.flights(flights, job))
+    assert [(o.index, o.size, o.figures) for o in batched] == \
+        [(o.index, o.size, o.figures) for o in alone]
+    assert all(np.array_equal(b.selected.measured_power_w, a.selected.measured_power_w)
+               for b, a in zip(batched, alone))
     assert dask.returncode == 0, dask.stderr
     assert _outputs(tmp_path / 'a') == _outputs(tmp_path / 'b') == _outputs(tmp_path / 'c')
+
+
+def test_dask_batches_cut_a_fleet_into_a_few_tasks_a_worker():
+    assert dask_batch(9, 2) == 1
+    assert dask_batch(172, 2) == 6  # the CMU fleet: 29 tasks
+    assert dask_batch(10_000, 2) == MAX_BATCH
+    assert dask_batch(10_000, 400) == 2
+    assert dask_batch(0, 0) == 1
 
 
 def test_expand_flights(fleet, tmp_path):
@@ -193,8 +215,6 @@ def test_an_unreachable_scheduler_is_one_line_and_leaves_nothing(fleet, uav_powe
 
 
 def test_a_worker_writes_to_the_store_only_where_it_finds_its_token(fleet, tmp_path):
-    from uav_power_estimator.core.config import read_parameter_file
-    from uav_power_estimator.core.selection import SampleSelection
     from uav_power_estimator.fleet import FleetJob, map_flight, SampleStore
     store = SampleStore(tmp_path / 'store')
     assert SampleStore(tmp_path / 'store').token == store.token  # reopened: same token
@@ -250,7 +270,6 @@ def test_the_store_gathers_every_kth_sample_of_each_flight_in_order(tmp_path):
 
 def test_a_real_ulog_in_the_fleet_fits_as_uav_power_fit_does(uav_power_cmd, tmp_path):
     """A flight log (the shipped PX4 ULog, MIT) is a fleet's flight like a bag."""
-    from uav_power_estimator.core.config import read_parameter_file
     log = REPO / 'data' / 'logs' / 'px4_6s_quad_esc_status.ulg'
     common = ['--params', REPO / 'config' / 'dji_matrice100_base.yaml', '--param',
               'airframe.mass_kg=4.5', '--write', 'generic', '--min-height', 2]

@@ -6,12 +6,13 @@ samples in the air and its figures, the same steps as ``uav-power fit``
 (:func:`.fit_job.read_for_fit`). A flight that cannot be read comes back with its reason.
 
 Where it runs: serially, in local processes (``jobs``), or on a Dask distributed cluster
-(``scheduler``). At most :data:`WINDOW` flights per worker are in flight at once. Each
-flight's samples go to a store in the output folder as they come: a worker that sees the
-store (a local process, or a Dask worker on the client's machine or a shared file system:
-it finds the store's token) writes them itself, any other sends them back for the client
-to write. So the memory of a worker and of the client stays bounded whatever the fleet's
-size.
+(``scheduler``; a Dask task reads a batch of flights, :func:`dask_batch`). At most
+:data:`WINDOW` flights per worker are in flight at once (on Dask, two batches when that
+is more). Each flight's samples go to a store in the output folder as they come: a worker
+that sees the store (a local process, or a Dask worker on the client's machine or a
+shared file system: it finds the store's token) writes them itself, any other sends them
+back for the client to write. So the memory of a worker and of the client stays bounded
+whatever the fleet's size.
 
 Reduce: the fit of :func:`.fit_job.calibrate_flights` on the gathered samples (in the
 flights' order, so that every executor gives the same answer; at most
@@ -23,6 +24,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 import datetime
 import functools
+import itertools
 import math
 import os
 from pathlib import Path
@@ -49,6 +51,10 @@ from .fit_job import calibrate_flights, flight_record, FlightRecord, read_for_fi
 
 #: Flights queued per worker at a time.
 WINDOW = 4
+#: Dask tasks per worker that a fleet is cut into (:func:`dask_batch`).
+TASKS_PER_WORKER = 16
+#: Flights one Dask task reads at most.
+MAX_BATCH = 16
 #: The fit takes at most this many samples in all (evenly from each flight beyond).
 FIT_SAMPLES = 50_000
 #: Flights whose first stamp is later than this carry a calendar date (2001-09-09).
@@ -157,6 +163,25 @@ def map_flight(index: int, path: str, job: FleetJob, spill: str = '',
         worker_peak_mb=peak_memory_mb())
 
 
+def dask_batch(flights: int, workers: int) -> int:
+    """
+    Return how many flights one Dask task reads: about :data:`TASKS_PER_WORKER` per worker.
+
+    A task costs the scheduler and the client about 10 ms of CPU each (measured on the
+    CMU fleet: a flight is about 50 ms of a worker's), which on a small machine competes
+    with the workers. Batches cut that cost by their size; at most :data:`MAX_BATCH`
+    flights, so that a worker's share of the fleet stays balanced and the samples sent back
+    stay few.
+    """
+    return max(1, min(MAX_BATCH, -(-flights // (max(1, workers) * TASKS_PER_WORKER))))
+
+
+def map_batch(batch: Sequence[Tuple[int, str]], job: FleetJob, spill: str = '',
+              token: str = '') -> List[FlightOutcome]:
+    """Read several flights (:func:`map_flight`), one task of a Dask cluster."""
+    return [map_flight(index, path, job, spill, token) for index, path in batch]
+
+
 def one_blas_thread() -> None:
     """
     Limit this worker process's BLAS and OpenMP pools to one thread.
@@ -235,15 +260,16 @@ class Engine:
     (:func:`map_reduce`, then ``uav-power fleet`` writes the outputs).
     """
 
-    def __init__(self, *, jobs: int = 1, scheduler: Any = None) -> None:
+    def __init__(self, *, jobs: int = 1, scheduler: Any = None, batch: int = 0) -> None:
         """
         Choose the engine.
 
         :param jobs: local processes (1 = in this process).
         :param scheduler: a Dask scheduler address (``tcp://HOST:PORT``) or Client; wins
             over ``jobs``.
+        :param batch: flights per Dask task (0 = :func:`dask_batch`'s rule).
         """
-        self.jobs, self.scheduler = jobs, scheduler
+        self.jobs, self.scheduler, self.batch = jobs, scheduler, batch
         self._pool: Optional[ProcessPoolExecutor] = None
         self._client: Any = None
         self._own_client = False
@@ -278,22 +304,25 @@ class Engine:
         """
         queue = iter(enumerate(paths))
         window = WINDOW * self.workers
-        if self._client is not None:
+        if self._client is not None:  # a task reads a batch of flights (dask_batch)
             from dask.distributed import as_completed
             client = self._client
 
-            def submit(entry: Tuple[int, str]) -> Any:
-                return client.submit(map_flight, entry[0], entry[1], job, spill, token,
-                                     pure=False)
+            size = self.batch or dask_batch(len(paths), self.workers)
+            batches = iter(lambda: list(itertools.islice(queue, size)), [])
+            window = self.workers * max(2, -(-WINDOW // size))  # tasks: ceil
+
+            def submit(batch: List[Tuple[int, str]]) -> Any:
+                return client.submit(map_batch, batch, job, spill, token, pure=False)
 
             # range first: zip stops on it without taking one more flight from the queue.
-            running = as_completed([submit(e) for _, e in zip(range(window), queue)])
+            running = as_completed([submit(b) for _, b in zip(range(window), batches)])
             for future in running:
-                yield future.result()
+                yield from future.result()
                 future.release()
-                nxt = next(queue, None)
-                if nxt is not None:
-                    running.add(submit(nxt))
+                more = next(batches, None)
+                if more is not None:
+                    running.add(submit(more))
         elif self._pool is not None:
             pool = self._pool
             pending = {pool.submit(map_flight, i, p, job, spill, token) for _, (i, p) in
