@@ -241,7 +241,7 @@ def _run_then_warm(engine: 'Engine', calls: Sequence[Tuple[Callable[..., Any],
     workers load matplotlib for the plots they draw next. Serially nothing more runs.
     """
     results = engine.run(calls)
-    engine.start([(warm_up_outputs, ()) for _ in range(engine.workers)])
+    engine.warm(warm_up_outputs)
     return results
 
 
@@ -338,11 +338,22 @@ class Engine:
                                                 token))
                     elif not warm:  # a worker with no flight left loads the fits' solver
                         warm = True
-                        for _ in range(self.workers):
-                            pool.submit(warm_up)
+                        self.warm(warm_up)
         else:
             for index, path in queue:
                 yield map_flight(index, path, job, spill, token)
+
+    def warm(self, function: Callable[[], None]) -> None:
+        """
+        Queue ``function`` (an import) once per local worker, behind its work; else nothing.
+
+        Not on Dask: run in its workers' event loops (``Client.run``), it slowed the map's
+        tail by a second on the CMU fleet (see docs/benchmarks.md); its workers load the
+        libraries on their first call.
+        """
+        if self._pool is not None:
+            for _ in range(self.workers):
+                self._pool.submit(function)
 
     def start(self, calls: Sequence[Tuple[Callable[..., Any], Tuple[Any, ...]]]
               ) -> Callable[[], List[Any]]:
