@@ -105,10 +105,10 @@ def synthetic_fleet(folder: Path, count: int) -> List[Path]:
 
 
 def _load_fleet() -> None:
-    """Import what a fleet's task needs (run on each Dask worker)."""
-    from uav_power_estimator.core.fitting import solver
-    import uav_power_estimator.fleet  # noqa: F401
-    solver()
+    """Import what a fleet's tasks need, as an earlier job would have (on each Dask worker)."""
+    from uav_power_estimator.fleet import warm_up, warm_up_outputs
+    warm_up()
+    warm_up_outputs()
 
 
 @contextlib.contextmanager
@@ -117,7 +117,8 @@ def running_cluster() -> Iterator[str]:
     Run a 2-worker LocalCluster on 127.0.0.1 for one timed run; yield its address.
 
     It stands for an existing cluster: started before the clock and warmed (its workers
-    have imported the package, as after an earlier job), and closed after, so that its
+    have imported the package, scipy, matplotlib and pyarrow, as after an earlier job),
+    and closed after, so that its
     idle processes (about 12 % of a core) do not slow the other runs.
     """
     from dask.distributed import Client, LocalCluster
