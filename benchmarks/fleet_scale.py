@@ -118,8 +118,8 @@ def running_cluster() -> Iterator[str]:
 
     It stands for an existing cluster: started before the clock and warmed (its workers
     have imported the package, scipy, matplotlib and pyarrow, as after an earlier job),
-    and closed after, so that its
-    idle processes (about 12 % of a core) do not slow the other runs.
+    and closed after, so that its idle processes (about 12 % of a core) do not slow the
+    other runs.
     """
     from dask.distributed import Client, LocalCluster
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host='127.0.0.1',
