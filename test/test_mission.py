@@ -301,6 +301,33 @@ def test_the_return_estimate_matches_a_simulated_return(config):
     assert estimator.energy((0.0, 0.0, AIRBORNE_HEIGHT_M)) == pytest.approx(0.0, abs=1.0)
 
 
+def test_a_vehicle_descending_over_home_lands_where_it_is(config):
+    physics = Physics.of(config)
+    estimator = ReturnEstimator(config, physics)
+    settings = config.mission
+    near = (3.0, -2.0, 50.0)  # within the return's braking distance of home
+    # Hovering there, the return flies the last metres home, then lands from rest.
+    flight, land = estimator.energy_parts(near)
+    assert flight > 0.0
+    nominal = float(segment_energies(landing(near, settings=settings), physics).sum())
+    assert land == pytest.approx(nominal, rel=0.02)
+    # Descending, it lands where it is, at its descent speed (faster than the fitted one).
+    top = config.airframe.max_descent_speed_mps
+    fast = settings.descent_speed_mps + 0.5 * (top - settings.descent_speed_mps)
+    flight, land = estimator.energy_parts(near, vertical_mps=-fast)
+    assert flight == 0.0
+    at_speed = float(segment_energies(landing(near, settings=settings, descent_mps=fast),
+                                      physics).sum())
+    assert land == pytest.approx(at_speed, rel=0.02)
+    assert land != pytest.approx(nominal, rel=0.02)
+    # Slower than the fitted speed: the fitted one (it is still speeding up).
+    slow = estimator.energy_parts(near, vertical_mps=-1.0)[1]
+    assert slow == pytest.approx(nominal, rel=0.02)
+    # Descending far from home (a descending leg), it still flies home first.
+    far = estimator.energy_parts((300.0, 0.0, 50.0), vertical_mps=-fast)
+    assert far[0] > 0.0 and far[1] == pytest.approx(nominal, rel=0.02)
+
+
 def test_the_monitor_places_the_plan_by_the_first_fix(config):
     monitor = MissionMonitor(config)
     mission = read_mission(SURVEY)

@@ -492,13 +492,15 @@ class Estimator:
             self._mission_state = MissionEnergies()
             return update
         x, y = self._ground_xy
-        fresh = self._fresh_velocity(stamp_s) is not None
-        velocity = ((x, y) if self._up_sign > 0.0 else (y, x)) if fresh else (0.0, 0.0)
+        latest = self._fresh_velocity(stamp_s)
+        velocity = ((x, y) if self._up_sign > 0.0 else (y, x)) if latest else (0.0, 0.0)
+        vertical = latest.vertical_speed_mps if latest else 0.0
         level, landing = (self._learned_scales(monitor.return_speed_mps)
                           if self._learning else (1.0, 1.0))
         energies = monitor.energies((pose.x, pose.y, pose.z), self._endurance_ratio(),
                                     stamp_s, self.energy.consumed_j, velocity,
-                                    model_scale=level, landing_scale=landing)
+                                    vertical_mps=vertical, model_scale=level,
+                                    landing_scale=landing)
         margin = self.energy.usable_j - energies.return_bound_j
         self._mission_state = energies
         return update._replace(mission_energy_remaining_j=energies.remaining_j,

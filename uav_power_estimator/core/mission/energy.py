@@ -479,6 +479,10 @@ class MissionTracker:
             self.segments[last].length_m - self.along_m <= AIRBORNE_HEIGHT_M
 
 
+#: Descent speeds the return's landing is tabulated at (:meth:`ReturnEstimator.landing_energy`).
+LANDING_SPEEDS = 5
+
+
 class ReturnEstimator:
     """
     The energy to fly straight home from a position and land, at the return speed.
@@ -487,7 +491,9 @@ class ReturnEstimator:
     ``mission.return_speed_mps`` (0: the model's best-range speed) and the landing of
     :func:`.simulate.landing`. The level leg's ramps and the landing are tabulated once;
     the cruise power is evaluated at the air speed of the heading home when a wind is
-    given.
+    given. A vehicle that already descends within the return's braking distance of home
+    lands where it is, at its own descent speed (:meth:`energy_parts`): a multirotor over
+    home does not fly its last metres of GPS offset before it lands.
     """
 
     def __init__(self, config: ModelConfig, physics: Physics, *, longest_m: float = 5000.0,
@@ -510,8 +516,15 @@ class ReturnEstimator:
         heights = np.concatenate([np.linspace(AIRBORNE_HEIGHT_M,
                                               settings.land_slow_height_m + 30.0, 24),
                                   [highest_m]])
-        self._land = _Table(heights, np.array([self._landing_energy(float(h))
-                                               for h in heights]))
+        # A landing at each descent speed from the fitted one to the airframe's fastest: a
+        # vehicle already descending faster over home goes on at its speed.
+        fastest = max(config.airframe.max_descent_speed_mps, settings.descent_speed_mps)
+        self._descents = [float(v) for v in np.linspace(settings.descent_speed_mps, fastest,
+                                                        LANDING_SPEEDS)]
+        self._lands = [_Table(heights, np.array([self._landing_energy(float(h), v)
+                                                 for h in heights]))
+                       for v in self._descents]
+        self._land = self._lands[0]
         self._cruise_still = float(still.model.power(self.speed_mps, 0.0)[0])
         # The acceleration from rest to each speed: a vehicle already flying home at v0
         # flies the rest of a rest-start profile that passed v0 a ramp earlier.
@@ -536,8 +549,9 @@ class ReturnEstimator:
                             v1=speed)
         return float(segment_energies([segment], self._still)[0])
 
-    def _landing_energy(self, height: float) -> float:
-        segments = landing((0.0, 0.0, height), settings=self.settings)
+    def _landing_energy(self, height: float, descent_mps: float = 0.0) -> float:
+        segments = landing((0.0, 0.0, height), settings=self.settings,
+                           descent_mps=descent_mps)
         return float(segment_energies(segments, self._still).sum()) if segments else 0.0
 
     def climb_energy(self, height: float) -> float:
@@ -557,8 +571,25 @@ class ReturnEstimator:
         flight, landing = self.energy_parts(position, wind, velocity)
         return flight + landing
 
+    def landing_energy(self, height: float, descent_mps: float = 0.0) -> float:
+        """
+        Return the simulated energy to land from ``height``, J.
+
+        :param descent_mps: how fast the vehicle descends now (down positive): faster than
+            ``mission.descent_speed_mps``, the landing goes on at that speed (up to
+            ``airframe.max_descent_speed_mps``) down to ``mission.land_slow_height_m``.
+        """
+        height = max(height, AIRBORNE_HEIGHT_M)
+        speeds = self._descents
+        if not descent_mps > speeds[0] or len(speeds) < 2 or speeds[-1] <= speeds[0]:
+            return self._land(height)
+        k = min(bisect.bisect_right(speeds, descent_mps), len(speeds) - 1)
+        f = min((descent_mps - speeds[k - 1]) / (speeds[k] - speeds[k - 1]), 1.0)
+        return (1.0 - f) * self._lands[k - 1](height) + f * self._lands[k](height)
+
     def energy_parts(self, position: Vector, wind: Optional[Wind] = None,
-                     velocity: Tuple[float, float] = (0.0, 0.0)) -> Tuple[float, float]:
+                     velocity: Tuple[float, float] = (0.0, 0.0),
+                     vertical_mps: float = 0.0) -> Tuple[float, float]:
         """
         Return the simulated energy to fly home (climb and leg) and to land, J.
 
@@ -566,6 +597,10 @@ class ReturnEstimator:
         :param wind: the wind (default: the physics').
         :param velocity: the horizontal (east, north) ground velocity: its part towards
             home, up to the return speed, is the speed the leg home starts at.
+        :param vertical_mps: the vertical ground speed (up positive). A vehicle descending
+            (at least half ``mission.land_speed_mps``) within a braking distance of home
+            (the return speed's ramp) is landing where it is: no leg home, and its descent
+            speed carries into the landing (:meth:`landing_energy`).
         """
         east, north, up = position
         climb = self.climb_energy(up)
@@ -588,7 +623,11 @@ class ReturnEstimator:
             # The wind changes the cruise power over the cruise distance, not the ramps.
             cruise_m = max(distance - self._ramp_m(), 0.0)
             leg += (cruise - self._cruise_still) * cruise_m / v
-        return climb + leg, self._land(max(height, AIRBORNE_HEIGHT_M))
+        landing_now = distance <= self._ramp_m() and up >= self.settings.return_altitude_m \
+            and -vertical_mps >= self.settings.land_speed_mps / 2
+        if landing_now:  # it lands where it is: the rest of the way home is in the descent
+            return climb, self.landing_energy(height, -vertical_mps)
+        return climb + leg, self.landing_energy(height)
 
 
 def leg_table(energy: MissionEnergy) -> List[Tuple[str, int, float, float, float, float]]:

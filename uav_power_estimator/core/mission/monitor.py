@@ -119,7 +119,8 @@ class MissionMonitor:
 
     def energies(self, position: Optional[Vector], ratio: float, stamp_s: float = NAN,
                  consumed_j: float = NAN, velocity: Tuple[float, float] = (0.0, 0.0), *,
-                 model_scale: float = 1.0, landing_scale: float = NAN) -> MissionEnergies:
+                 vertical_mps: float = 0.0, model_scale: float = 1.0,
+                 landing_scale: float = NAN) -> MissionEnergies:
         """
         Return the energies from ``position`` (None: unknown) at ``stamp_s``.
 
@@ -129,6 +130,8 @@ class MissionMonitor:
         :param consumed_j: the energy the battery has given since the start (the
             estimator's count), for what the flight has shown.
         :param velocity: the horizontal (east, north) ground velocity now.
+        :param vertical_mps: the vertical ground speed now, up positive (a descent over
+            home carries into the return's landing).
         :param model_scale: the learned model's power over the loaded one's in level
             flight (:attr:`return_speed_mps`): the tables, of the loaded model, scale by it.
         :param landing_scale: the same in the landing's descent
@@ -140,7 +143,8 @@ class MissionMonitor:
         spread = settings.energy_error_p95 - settings.energy_error_mean
         if not math.isfinite(landing_scale):
             landing_scale = model_scale
-        flight_j, landing_j = self._return.energy_parts(position, velocity=velocity)
+        flight_j, landing_j = self._return.energy_parts(position, velocity=velocity,
+                                                        vertical_mps=vertical_mps)
         home = flight_j * model_scale + landing_j * landing_scale
         home_expected = home * (1.0 + settings.return_error_mean)
         home_bound = home * (1.0 + settings.return_error_p95)
