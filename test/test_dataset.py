@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from uav_power_estimator.core.dataset import (
-    airborne_mask, align, classify, speed_bins, Thresholds)
+    airborne_mask, align, AlignedFlight, classify, regime_of, speed_bins, Thresholds)
 
 
 def test_battery_sample_gets_the_mean_velocity_of_its_interval():
@@ -69,6 +69,23 @@ def test_regimes_follow_their_configurable_thresholds():
     wide = Thresholds(hover_speed_mps=1.0, level_speed_mps=0.3, vertical_only_speed_mps=4.0)
     assert classify(flight, wide).tolist() == ['hover', 'forward', 'ascent', 'descent',
                                                'ascent', 'hover']
+
+
+def test_one_samples_regime_is_the_classification_of_it():
+    # Every velocity of a grid across the thresholds (and on them), and not a number.
+    thresholds = Thresholds(hover_speed_mps=0.5, level_speed_mps=0.3,
+                            vertical_only_speed_mps=1.0)
+    speeds = [0.0, 0.2, 0.5, 0.7, 1.0, 1.5, 8.0, math.nan]
+    climbs = [-3.0, -0.3, -0.2, 0.0, 0.2, 0.3, 3.0, math.nan]
+    h = np.array([a for a in speeds for _ in climbs])
+    v = np.array([b for _ in speeds for b in climbs])
+    n = h.size
+    flight = AlignedFlight(np.arange(n, dtype=float), h, v, np.full(n, 400.0),
+                           np.full(n, 10.0), np.full(n, 30.0))
+    assert list(classify(flight, thresholds)) == \
+        [regime_of(a, b, thresholds) for a, b in zip(h, v)]
+    assert {regime_of(a, b, thresholds) for a, b in zip(h, v)} == \
+        {'hover', 'forward', 'ascent', 'descent', 'mixed'}
 
 
 def test_speed_bins_are_the_papers():

@@ -195,8 +195,25 @@ def airborne_mask(flight: AlignedFlight, *, hover_power_w: float, min_height_m: 
     return flight.measured_power_w > ground_power_fraction * hover_power_w
 
 
+def regime_of(horizontal_mps: float, vertical_mps: float,
+              thresholds: Thresholds = Thresholds()) -> str:
+    """Return the regime of one sample (:func:`classify`'s rule, for one velocity at once)."""
+    t, h, v = thresholds, horizontal_mps, vertical_mps
+    if abs(v) < t.level_speed_mps:
+        if h < t.hover_speed_mps:
+            return 'hover'
+        if h >= t.hover_speed_mps:
+            return 'forward'
+    elif h < t.vertical_only_speed_mps:
+        if v >= t.level_speed_mps:
+            return 'ascent'
+        if v <= -t.level_speed_mps:
+            return 'descent'
+    return 'mixed'  # between the regimes, or not a number
+
+
 def classify(flight: AlignedFlight, thresholds: Thresholds = Thresholds()) -> np.ndarray:
-    """Return each sample's regime name (see :data:`REGIME_NAMES`)."""
+    """Return each sample's regime name (see :data:`REGIME_NAMES`; one: :func:`regime_of`)."""
     h, v = flight.horizontal_speed_mps, flight.vertical_speed_mps
     t = thresholds
     level = np.abs(v) < t.level_speed_mps

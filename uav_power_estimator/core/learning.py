@@ -49,7 +49,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .coefficients import Coefficients
-from .dataset import Thresholds
+from .dataset import regime_of, Thresholds
 from .fleet import energy_bias, MIN_REGIME_SAMPLES, robust_sd
 from .parameters import default_of, PARAMETERS_BY_NAME, Scalar
 
@@ -162,14 +162,13 @@ TEACHES = {'hover': (True, False, False), 'forward': (True, True, False),
            'climb': (True, False, True)}
 
 
+#: What a steady sample of each regime of the fits (:func:`.dataset.regime_of`) teaches.
+_TEACHES = {'hover': 'hover', 'forward': 'forward', 'ascent': 'climb'}
+
+
 def taught(horizontal_mps: float, vertical_mps: float) -> Optional[str]:
     """Return the regime a steady sample at this velocity teaches in, or None."""
-    t = _THRESHOLDS
-    if abs(vertical_mps) < t.level_speed_mps:
-        return 'hover' if horizontal_mps < t.hover_speed_mps else 'forward'
-    if vertical_mps > 0.0 and horizontal_mps < t.vertical_only_speed_mps:
-        return 'climb'
-    return None
+    return _TEACHES.get(regime_of(horizontal_mps, vertical_mps, _THRESHOLDS))
 
 
 class AirframeLearner:
