@@ -247,9 +247,12 @@ def main() -> int:
                 'flat_return'):
         values_ = [v for v in during[key] if math.isfinite(v)]
         print(f'  {key:>15}: {np.mean(values_):6.2f} % over {len(values_)} flights')
-    print('\nper flight: flight, route, expected Wh, measured Wh, error %, bound Wh')
-    for f, route, expected, actual, error, upper in rows:
-        print(f'  {f:3d} {route:>3} {expected:6.2f} {actual:6.2f} {error:+6.2f} {upper:6.2f}')
+    print('\nper flight: flight, route, expected Wh, measured Wh, error %, bound Wh; in flight, '
+          'MAPE % of the remaining and of the return energy')
+    for (f, route, expected, actual, error, upper), left, back in zip(
+            rows, during['remaining'], during['return']):
+        print(f'  {f:3d} {route:>3} {expected:6.2f} {actual:6.2f} {error:+6.2f} {upper:6.2f}'
+              f'   {left:6.2f} {back:6.2f}')
     if args.write_config:
         shipped = read_parameter_file(PARAMS)
         shipped.update({name: values[name] for name in values
