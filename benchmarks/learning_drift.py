@@ -22,7 +22,10 @@ air (benchmarks/cmu_m100.py's protocol: above 7 m, current dropouts left out):
   feed-forward, the same with learning on or off) and of ``power/adapted`` (the learned
   model, learning on);
 - the endurance error: the consumption rate against the mean power over the next 60 s,
-  MAPE per flight, as benchmarks/px4_comparison.py scores it, learning off and on.
+  MAPE per flight, as benchmarks/px4_comparison.py scores it, learning off and on;
+- whether learning absorbs the new day within a minute of level flight: the energy error
+  of ``power/predicted`` and of ``power/adapted`` (cold start) over the level forward
+  flight (the fits' regime) before and after each flight's first minute of it.
 
 Usage: python benchmarks/learning_drift.py --data ../shared/data/cmu_m100 [--work DIR]
 """
@@ -45,6 +48,7 @@ from px4_comparison import at_stamps, chained_replay  # noqa: E402
 from uav_power_estimator.bags.flight_data import read_endurance, read_flight  # noqa: E402
 from uav_power_estimator.core.config import config_from_mapping  # noqa: E402
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
+from uav_power_estimator.core.dataset import classify  # noqa: E402
 from uav_power_estimator.core.evaluation import (  # noqa: E402
     cumulative_integral, future_means, metric_mask)
 from uav_power_estimator.datasets.cmu_m100 import GROUND_TESTS  # noqa: E402
@@ -54,6 +58,8 @@ BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
 #: The earlier dates hold at least this share of the flights.
 EARLIER_SHARE = 0.8
 HORIZON_S = 60.0
+#: "Within a minute of level flight": the level flight before and after this much of it.
+LEVEL_MINUTE_S = 60.0
 
 
 def split_dates(sheet) -> str:
@@ -75,6 +81,15 @@ def _scores(stamp, measured, predicted, mask) -> Dict[str, float]:
     energy_p = cumulative_integral(t, p)[-1]
     return {'mape': float(np.mean(np.abs(p - m) / m)) * 100.0,
             'energy': (energy_p / energy_m - 1.0) * 100.0}
+
+
+def _bias(stamp, measured, predicted, mask) -> float:
+    """Return the energy error (%) over the masked samples, each weighed by its interval."""
+    dt = np.minimum(np.diff(stamp, prepend=stamp[0]), 1.0)  # a gap counts 1 s at most
+    ok = mask & np.isfinite(predicted) & np.isfinite(measured)
+    if np.count_nonzero(ok) < 20:
+        return float('nan')
+    return (float(np.sum(predicted[ok] * dt[ok]) / np.sum(measured[ok] * dt[ok])) - 1.0) * 100.0
 
 
 def _endurance(stamp, measured, estimate, mask) -> float:
@@ -135,11 +150,23 @@ def main() -> int:
         for name in traces:
             add(f'endurance at {HORIZON_S:.0f} s, learning {name}: MAPE %',
                 _endurance(stamp, measured, at[name]['power_estimate_w'], mask))
+        # Within a minute of level flight: the energy error in level forward flight before
+        # and after the flight's first LEVEL_MINUTE_S of it (flights with less: NaN).
+        level = mask & (classify(samples) == 'forward')
+        flown = np.cumsum(np.where(level, np.minimum(np.diff(stamp, prepend=stamp[0]), 1.0),
+                                   0.0))
+        for part, chosen in (('first minute', level & (flown < LEVEL_MINUTE_S)),
+                             ('after it', level & (flown >= LEVEL_MINUTE_S))):
+            for name, series in (('predicted', at['off']['predicted_power_w']),
+                                 ('adapted, cold', at['cold']['adapted_power_w'])):
+                add(f'level flight, {part}: {name}, energy error %',
+                    _bias(stamp, measured, series, chosen))
     print(f'{len(rows[next(iter(rows))])} flights scored, {time.perf_counter() - started:.0f} s')
-    print(f'{"":54s}{"mean":>8s}{"mean |.|":>10s}')
+    print(f'{"":58s}{"mean":>8s}{"mean |.|":>10s}{"flights":>9s}')
     for name, values in rows.items():
         v = np.asarray(values)
-        print(f'{name:54s}{np.nanmean(v):8.2f}{np.nanmean(np.abs(v)):10.2f}')
+        print(f'{name:58s}{np.nanmean(v):8.2f}{np.nanmean(np.abs(v)):10.2f}'
+              f'{np.count_nonzero(np.isfinite(v)):9d}')
     return 0
 
 
