@@ -163,12 +163,12 @@ TEACHES = {'hover': (True, False, False), 'forward': (True, True, False),
 
 
 #: What a steady sample of each regime of the fits (:func:`.dataset.regime_of`) teaches.
-_TEACHES = {'hover': 'hover', 'forward': 'forward', 'ascent': 'climb'}
+_TAUGHT_IN = {'hover': 'hover', 'forward': 'forward', 'ascent': 'climb'}
 
 
 def taught(horizontal_mps: float, vertical_mps: float) -> Optional[str]:
     """Return the regime a steady sample at this velocity teaches in, or None."""
-    return _TEACHES.get(regime_of(horizontal_mps, vertical_mps, _THRESHOLDS))
+    return _TAUGHT_IN.get(regime_of(horizontal_mps, vertical_mps, _THRESHOLDS))
 
 
 class AirframeLearner:
