@@ -170,7 +170,7 @@
       # its standard deviation (0.3). The spread of the fitting flights about the fitted
       # model (uav-power fit's rule, fit_job.learning_prior; benchmarks/cmu_m100.py
       # --write-config writes it).
-      climb_power_scale_sd: 0.2830
+      climb_power_scale_sd: 0.283
       # standard deviation of one second's mean measured power about the learned model, as a
       # fraction of the hover power (how much one second teaches) (0.15).
       power_noise_fraction: 0.15
@@ -269,6 +269,10 @@
       # time constant of the smoothed measured/predicted power ratio, over the time it
       # learns (until one has passed, the plain mean of its samples) [s] (30.0).
       ratio_time_constant_s: 30.0
+      # the power the time remaining divides by: the level power averaged over the
+      # horizontal speeds of about this long, each weighed by exp(-age / this); 0 = at the
+      # latest speed only [s] (30.0).
+      endurance_speed_time_constant_s: 30.0
       # the ratio learns in level flight only: at vertical speeds up to this [m/s] (0.5).
       ratio_max_vertical_speed_mps: 0.5
       # the ratio learns in steady flight only: while the dynamic terms (kinetic energy,

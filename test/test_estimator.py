@@ -182,7 +182,8 @@ def test_endurance_uses_the_steady_power(make):
     # An acceleration raises the prediction (kinetic energy) but not what holding the
     # velocity costs: the time remaining follows the steady power.
     est = make('battery.energy_wh=100', 'battery.reserve_fraction=0.0',
-               'model.kinetic_energy_gain=1.0', 'model.acceleration_window_s=1.0')
+               'model.kinetic_energy_gain=1.0', 'model.acceleration_window_s=1.0',
+               'estimator.endurance_speed_time_constant_s=0')  # the latest speed alone
     first = est.add_velocity(VelocitySample(1.0, 0.0, 0.0, 0.0)).predicted_power_w
     update = est.add_velocity(VelocitySample(1.5, 2.0, 0.0, 0.0))
     steady = _predicted(est, 2.0, 0.0)
@@ -194,6 +195,42 @@ def test_endurance_uses_the_steady_power(make):
     assert first < update.predicted_power_w
     assert battery.time_remaining_s == pytest.approx(100.0 * 3600.0 / steady)
     assert est.power_estimate_w() == pytest.approx(steady)
+
+
+def test_endurance_averages_the_level_power_over_the_speeds_flown_lately(make):
+    # 60 s at 4 m/s, then 30 s at 12 m/s, at 10 Hz: with a 30 s time constant the 4 m/s
+    # share is exp(-30 / 30) of the whole, the 12 m/s share the rest.
+    est = make('battery.energy_wh=100', 'learning.enabled=false',
+               'estimator.endurance_speed_time_constant_s=30')
+    t = 1.0
+    for speed, seconds in ((4.0, 60.0), (12.0, 30.0)):
+        for _ in range(int(seconds * 10)):
+            t += 0.1
+            est.add_velocity(VelocitySample(t, speed, 0.0, 0.0))
+    slow, fast = _predicted(est, 4.0, 0.0), _predicted(est, 12.0, 0.0)
+    share = math.exp(-30.0 / 30.0)
+    assert est.power_estimate_w() == pytest.approx(share * slow + (1 - share) * fast,
+                                                   rel=2e-3)
+    assert slow != pytest.approx(fast, rel=0.03)  # the two speeds cost differently
+    # With 0, the latest speed alone.
+    latest = make('battery.energy_wh=100', 'learning.enabled=false',
+                  'estimator.endurance_speed_time_constant_s=0')
+    latest.add_velocity(VelocitySample(1.0, 4.0, 0.0, 0.0))
+    latest.add_velocity(VelocitySample(1.1, 12.0, 0.0, 0.0))
+    assert latest.power_estimate_w() == pytest.approx(fast, rel=1e-9)
+
+
+def test_the_speed_mix_keeps_its_shares():
+    from uav_power_estimator.core.speed_mix import SpeedMix
+    mix = SpeedMix(10.0, top_mps=5.0)
+    assert math.isnan(mix.mean_power(lambda v: v))
+    mix.add(0.0, 2.0)
+    assert mix.mean_power(lambda v: v) == pytest.approx(2.0)
+    mix.add(10.0, 30.0)  # beyond the top: the last bin (5 m/s)
+    keep = math.exp(-1.0)
+    assert mix.mean_power(lambda v: v) == pytest.approx(keep * 2.0 + (1 - keep) * 5.0)
+    mix.add(5.0, 1.0)  # a stamp out of order ages nothing
+    assert mix.mean_power(lambda v: 1.0 + 0.0 * v) == pytest.approx(1.0)
 
 
 @pytest.mark.parametrize('vertical_mps, learns', [(0.4, True), (-0.4, True), (1.0, False),

@@ -44,6 +44,7 @@ from .power_ratio import RatioLearner
 from .samples import (
     BatterySample, BatteryUpdate, GeoSample, PoseSample, PressureSample, TemperatureSample,
     VelocitySample, VelocityUpdate, WindSample)
+from .speed_mix import SpeedMix
 
 NAN = float('nan')
 _INF = math.inf
@@ -125,6 +126,7 @@ class Estimator:
         self.energy = EnergyChain()
         self.ratio = RatioLearner()
         self._learner: Optional[AirframeLearner] = None
+        self._speeds: Optional[SpeedMix] = None
         self._adapted_model: Optional[PowerModel] = None
         self._pressure: Optional[PressureSample] = None
         self._temperature: Optional[TemperatureSample] = None
@@ -169,6 +171,9 @@ class Estimator:
         self._mass_kg = config.airframe.mass_kg + config.airframe.payload_kg
         # Finite, so that the fast check of add_velocity rejects an infinite speed.
         self._max_speed2 = min(self.settings.max_speed_mps ** 2, sys.float_info.max)
+        tau = self.settings.endurance_speed_time_constant_s
+        if self._speeds is None or self._speeds.time_constant_s != tau:
+            self._speeds = SpeedMix(tau, config.airframe.max_forward_speed_mps)
         self._up_sign = 1.0 if self.settings.velocity_frame == 'enu' else -1.0
         # The powers in the history belong to the old model: a new one (another payload,
         # say) would otherwise read as a jump in dP/dt for the power lead.
@@ -207,6 +212,8 @@ class Estimator:
                 self._outside_domain += 1
         update = _new_tuple(VelocityUpdate, (power, ground_horizontal, up, inside,
                                              air_horizontal, air_up, steady))
+        if self._speeds is not None:
+            self._speeds.add(stamp, air_horizontal)
         self._last_velocity_stamp = stamp
         self._last_update = update
         self._ground_xy = (x, y)
@@ -611,17 +618,23 @@ class Estimator:
 
     def power_estimate_w(self) -> float:
         """
-        Return the power the endurance uses: level flight at the latest horizontal speed.
+        Return the power the endurance uses: level flight at the speeds flown lately.
 
-        That is the learned model's steady power at the horizontal (air) speed of the
-        latest velocity with no vertical speed, times the smoothed ratio when learning is
-        off. A climb or a descent ends with the altitude it is bounded by, and an
-        acceleration with the speed it reaches, so "time remaining" means holding this
-        horizontal speed, level.
+        That is the learned model's steady power with no vertical speed, averaged over the
+        horizontal (air) speeds of about the last
+        ``estimator.endurance_speed_time_constant_s`` (:mod:`.speed_mix`; 0: at the latest
+        speed), times the smoothed ratio when learning is off. A climb or a descent ends
+        with the altitude it is bounded by, and a turn or a stop with the speeds around
+        it, so "time remaining" means flying on level as the last half minute flew.
         """
         if self._last_update is None:
             return NAN
-        return self._level_power(self._last_update) * self._endurance_ratio()
+        speeds = self._speeds
+        if speeds is None or speeds.time_constant_s <= 0.0 or not self._predict:
+            return self._level_power(self._last_update) * self._endurance_ratio()
+        model = self.adapted_model()
+        return speeds.mean_power(lambda v: model.power_array(v, 0.0)[0]) * \
+            self._endurance_ratio()
 
     def _level_power(self, update: VelocityUpdate) -> float:
         """Return the learned model's power of level flight at the horizontal speed."""

@@ -295,6 +295,11 @@ ESTIMATOR_PARAMETERS: Sequence[ParameterSpec] = (
           'time constant of the smoothed measured/predicted power ratio, over the time it '
           'learns (until one has passed, the plain mean of its samples)',
           minimum=0.0, maximum=3600.0, exclusive_minimum=True, setting='ratio_time_constant_s'),
+    _spec('estimator.endurance_speed_time_constant_s', float, 30.0, 's',
+          'the power the time remaining divides by: the level power averaged over the '
+          'horizontal speeds of about this long, each weighed by exp(-age / this); 0 = at '
+          'the latest speed only', minimum=0.0, maximum=3600.0,
+          setting='endurance_speed_time_constant_s'),
     _spec('estimator.ratio_max_vertical_speed_mps', float, 0.5, 'm/s',
           'the ratio learns in level flight only: at vertical speeds up to this',
           minimum=0.0, maximum=100.0, setting='ratio_max_vertical_speed_mps'),

@@ -23,6 +23,7 @@ class EstimatorSettings:
     :ivar reserve_fraction: fraction of the full energy kept in reserve.
     :ivar initial_state_of_charge: state of charge at start, for energy counting.
     :ivar ratio_time_constant_s: smoothing of the measured/predicted ratio.
+    :ivar endurance_speed_time_constant_s: the speeds the power estimate averages over.
     :ivar ratio_max_vertical_speed_mps: the ratio learns at vertical speeds up to this.
     :ivar ratio_max_dynamic_fraction: ... and while the dynamic terms stay within this
         fraction of the steady power.
@@ -50,6 +51,8 @@ class EstimatorSettings:
     reserve_fraction: float = default_of('battery.reserve_fraction')
     initial_state_of_charge: float = default_of('battery.initial_state_of_charge')
     ratio_time_constant_s: float = default_of('estimator.ratio_time_constant_s')
+    endurance_speed_time_constant_s: float = default_of(
+        'estimator.endurance_speed_time_constant_s')
     ratio_max_vertical_speed_mps: float = default_of('estimator.ratio_max_vertical_speed_mps')
     ratio_max_dynamic_fraction: float = default_of('estimator.ratio_max_dynamic_fraction')
     ratio_min: float = default_of('estimator.ratio_min')
