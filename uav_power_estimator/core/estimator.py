@@ -625,7 +625,7 @@ class Estimator:
         ``estimator.endurance_speed_time_constant_s`` (:mod:`.speed_mix`; 0: at the latest
         speed), times the smoothed ratio when learning is off. A climb or a descent ends
         with the altitude it is bounded by, and a turn or a stop with the speeds around
-        it, so "time remaining" means flying on level as the last half minute flew.
+        it, so "time remaining" means flying on, level, as the vehicle has flown lately.
         """
         if self._last_update is None:
             return NAN
