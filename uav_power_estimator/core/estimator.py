@@ -172,8 +172,10 @@ class Estimator:
         # Finite, so that the fast check of add_velocity rejects an infinite speed.
         self._max_speed2 = min(self.settings.max_speed_mps ** 2, sys.float_info.max)
         tau = self.settings.endurance_speed_time_constant_s
-        if self._speeds is None or self._speeds.time_constant_s != tau:
-            self._speeds = SpeedMix(tau, config.airframe.max_forward_speed_mps)
+        top = config.airframe.max_forward_speed_mps
+        if self._speeds is None or (self._speeds.time_constant_s, self._speeds.top_mps) != \
+                (tau, top):
+            self._speeds = SpeedMix(tau, top)
         self._up_sign = 1.0 if self.settings.velocity_frame == 'enu' else -1.0
         # The powers in the history belong to the old model: a new one (another payload,
         # say) would otherwise read as a jump in dP/dt for the power lead.

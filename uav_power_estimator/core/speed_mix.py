@@ -27,6 +27,7 @@ class SpeedMix:
     Exponentially weighted shares of the horizontal speeds flown.
 
     :ivar time_constant_s: how fast a speed's share decays (0: the latest speed only).
+    :ivar top_mps: the fastest speed kept apart.
     """
 
     def __init__(self, time_constant_s: float, top_mps: float) -> None:
@@ -36,7 +37,7 @@ class SpeedMix:
         :param time_constant_s: the decay's time constant, s.
         :param top_mps: the fastest speed kept apart; faster speeds share the last bin.
         """
-        self.time_constant_s = time_constant_s
+        self.time_constant_s, self.top_mps = time_constant_s, top_mps
         count = int(math.ceil(max(top_mps, BIN_MPS) / BIN_MPS)) + 1
         self.speeds_mps = np.arange(count, dtype=np.float64) * BIN_MPS
         self._weights = np.zeros(count)
