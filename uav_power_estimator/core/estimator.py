@@ -173,8 +173,10 @@ class Estimator:
         self._max_speed2 = min(self.settings.max_speed_mps ** 2, sys.float_info.max)
         tau = self.settings.endurance_speed_time_constant_s
         top = config.airframe.max_forward_speed_mps
-        if self._speeds is None or (self._speeds.time_constant_s, self._speeds.top_mps) != \
-                (tau, top):
+        if tau <= 0.0:  # the latest speed alone: no mix to keep
+            self._speeds = None
+        elif self._speeds is None or \
+                (self._speeds.time_constant_s, self._speeds.top_mps) != (tau, top):
             self._speeds = SpeedMix(tau, top)
         self._up_sign = 1.0 if self.settings.velocity_frame == 'enu' else -1.0
         # The powers in the history belong to the old model: a new one (another payload,
@@ -632,7 +634,7 @@ class Estimator:
         if self._last_update is None:
             return NAN
         speeds = self._speeds
-        if speeds is None or speeds.time_constant_s <= 0.0 or not self._predict:
+        if speeds is None or not self._predict:
             return self._level_power(self._last_update) * self._endurance_ratio()
         model = self.adapted_model()
         return speeds.mean_power(lambda v: model.power_array(v, 0.0)[0]) * \

@@ -26,7 +26,8 @@ class SpeedMix:
     """
     Exponentially weighted shares of the horizontal speeds flown.
 
-    :ivar time_constant_s: how fast a speed's share decays (0: the latest speed only).
+    :ivar time_constant_s: how fast a speed's share decays, s (positive; the estimator
+        keeps no mix for the latest speed alone).
     :ivar top_mps: the fastest speed kept apart.
     """
 
@@ -34,7 +35,7 @@ class SpeedMix:
         """
         Start empty.
 
-        :param time_constant_s: the decay's time constant, s.
+        :param time_constant_s: the decay's time constant, s (positive).
         :param top_mps: the fastest speed kept apart; faster speeds share the last bin.
         """
         self.time_constant_s, self.top_mps = time_constant_s, top_mps
@@ -46,7 +47,7 @@ class SpeedMix:
     def add(self, stamp_s: float, speed_mps: float) -> None:
         """Count one accepted velocity sample's horizontal speed at its stamp."""
         index = min(int(speed_mps / BIN_MPS + 0.5), self._weights.size - 1)
-        if not math.isfinite(self._stamp_s) or self.time_constant_s <= 0.0:
+        if not math.isfinite(self._stamp_s):
             self._weights[:] = 0.0
             self._weights[index] = 1.0
         else:

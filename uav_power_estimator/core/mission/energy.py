@@ -524,7 +524,6 @@ class ReturnEstimator:
         self._lands = [_Table(heights, np.array([self._landing_energy(float(h), v)
                                                  for h in heights]))
                        for v in self._descents]
-        self._land = self._lands[0]
         self._cruise_still = float(still.model.power(self.speed_mps, 0.0)[0])
         # The acceleration from rest to each speed: a vehicle already flying home at v0
         # flies the rest of a rest-start profile that passed v0 a ramp earlier.
@@ -582,7 +581,7 @@ class ReturnEstimator:
         height = max(height, AIRBORNE_HEIGHT_M)
         speeds = self._descents
         if not descent_mps > speeds[0] or len(speeds) < 2 or speeds[-1] <= speeds[0]:
-            return self._land(height)
+            return self._lands[0](height)
         k = min(bisect.bisect_right(speeds, descent_mps), len(speeds) - 1)
         f = min((descent_mps - speeds[k - 1]) / (speeds[k] - speeds[k - 1]), 1.0)
         return (1.0 - f) * self._lands[k - 1](height) + f * self._lands[k](height)
