@@ -51,6 +51,7 @@ from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
 from uav_power_estimator.core.dataset import classify  # noqa: E402
 from uav_power_estimator.core.evaluation import (  # noqa: E402
     cumulative_integral, future_means, metric_mask)
+from uav_power_estimator.core.fleet import energy_bias  # noqa: E402
 from uav_power_estimator.datasets.cmu_m100 import GROUND_TESTS  # noqa: E402
 from uav_power_estimator.fit_job import fit_bags  # noqa: E402
 
@@ -84,12 +85,12 @@ def _scores(stamp, measured, predicted, mask) -> Dict[str, float]:
 
 
 def _bias(stamp, measured, predicted, mask) -> float:
-    """Return the energy error (%) over the masked samples, each weighed by its interval."""
-    dt = np.minimum(np.diff(stamp, prepend=stamp[0]), 1.0)  # a gap counts 1 s at most
+    """Return the predicted over measured energy less 1 (%) over the masked samples."""
     ok = mask & np.isfinite(predicted) & np.isfinite(measured)
     if np.count_nonzero(ok) < 20:
         return float('nan')
-    return (float(np.sum(predicted[ok] * dt[ok]) / np.sum(measured[ok] * dt[ok])) - 1.0) * 100.0
+    bias = energy_bias(stamp, measured, predicted, ok)  # measured over predicted, less 1
+    return (1.0 / (1.0 + bias) - 1.0) * 100.0
 
 
 def _endurance(stamp, measured, estimate, mask) -> float:
