@@ -235,10 +235,11 @@ def parquet_table(rows: Sequence['FleetRow']) -> bytes:
 def _run_then_warm(engine: 'Engine', calls: Sequence[Tuple[Callable[..., Any],
                                                            Tuple[Any, ...]]]) -> List[Any]:
     """
-    Run the reduce's fits on the workers, then start loading the plots' libraries there.
+    Run the reduce's fits on the workers, then start loading the outputs' libraries there.
 
     The client goes on alone (the regime report, the mission fit, the rows), so idle
-    workers load matplotlib for the plots they draw next. Serially nothing more runs.
+    workers load matplotlib and pyarrow for the plots and the Parquet table they make
+    next (:meth:`Engine.warm`: local workers only).
     """
     results = engine.run(calls)
     engine.warm(warm_up_outputs)
@@ -485,7 +486,7 @@ class FleetResult:
     :ivar worker_peak_mb: the largest peak memory a worker reported.
     :ivar fit_samples: the samples the fit used.
     :ivar seconds: wall time of each step: ``map`` (reading the flights) and ``reduce``
-        (the fit, the rows and the summary).
+        (the fit, the rows and the summary); ``uav-power fleet`` adds ``outputs``.
     """
 
     reduced: Reduced
