@@ -62,9 +62,7 @@ def plot_curves(table: CurveTable, *, regime: str, variant: str,
         power_axes.annotate('x: model does not hold (descent thrust <= 0)',
                             xy=(0.02, 0.02), xycoords='axes fraction', fontsize='small')
     figure.tight_layout()
-    with atomic_output(path, mode='wb', option=option) as stream:
-        figure.savefig(stream, format='png', dpi=110)
-    plt.close(figure)
+    _save(figure, path, option=option)
 
 
 def plot_power_versus_rotors(rotors: np.ndarray, speeds: np.ndarray, power: np.ndarray, *,
@@ -85,9 +83,7 @@ def plot_power_versus_rotors(rotors: np.ndarray, speeds: np.ndarray, power: np.n
     axes.grid(True, alpha=0.3)
     axes.legend(fontsize='small', title='speed')
     figure.tight_layout()
-    with atomic_output(path, mode='wb') as stream:
-        figure.savefig(stream, format='png', dpi=110)
-    plt.close(figure)
+    _save(figure, path)
 
 
 def fit_plot_files(folder: Path, bags: Sequence[Union[str, Path]]) -> List[Path]:
@@ -140,9 +136,7 @@ def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) ->
         axes.grid(True, alpha=0.3)
         axes.legend(fontsize='small')
         figure.tight_layout()
-        with atomic_output(folder / f'fig11_{regime}.png', mode='wb') as stream:
-            figure.savefig(stream, format='png', dpi=110)
-        plt.close(figure)
+        _save(figure, folder / f'fig11_{regime}.png')
 
         figure, axes = plt.subplots(figsize=(6.5, 4.2))
         moving = centres > 0
@@ -159,9 +153,7 @@ def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) ->
         axes.grid(True, alpha=0.3)
         axes.legend(fontsize='small')
         figure.tight_layout()
-        with atomic_output(folder / f'fig9_{regime}.png', mode='wb') as stream:
-            figure.savefig(stream, format='png', dpi=110)
-        plt.close(figure)
+        _save(figure, folder / f'fig9_{regime}.png')
 
     for flight in flights:
         s = flight.samples
@@ -178,10 +170,7 @@ def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) ->
         axes.grid(True, alpha=0.3)
         axes.legend(fontsize='small')
         figure.tight_layout()
-        with atomic_output(folder / f'timeseries_{Path(flight.path).name}.png',
-                           mode='wb') as stream:
-            figure.savefig(stream, format='png', dpi=110)
-        plt.close(figure)
+        _save(figure, folder / f'timeseries_{Path(flight.path).name}.png')
 
 
 def plot_plan(report, path: Union[str, Path], *, option: str = '') -> None:
@@ -226,9 +215,7 @@ def plot_plan(report, path: Union[str, Path], *, option: str = '') -> None:
     route_axes.legend(fontsize='small')
     figure.colorbar(points, ax=route_axes, label='power (W)')
     figure.tight_layout()
-    with atomic_output(path, mode='wb', option=option) as stream:
-        figure.savefig(stream, format='png', dpi=110)
-    plt.close(figure)
+    _save(figure, path, option=option)
 
 
 def fleet_figure(rows, which: int) -> bytes:
@@ -254,6 +241,13 @@ def fleet_figure(rows, which: int) -> bytes:
     axis.grid(alpha=0.3)
     figure.tight_layout()
     return _png(figure)
+
+
+def _save(figure: Any, path: Union[str, Path], option: str = '') -> None:
+    """Write a figure as PNG to ``path`` (atomically; ``option`` names it), and close it."""
+    png = _png(figure)
+    with atomic_output(path, mode='wb', option=option) as stream:
+        stream.write(png)
 
 
 def _png(figure: Any) -> bytes:
