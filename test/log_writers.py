@@ -5,12 +5,16 @@ Writers of synthetic flight logs, for the edge cases no real file has.
   specification: header, F format, I info, A add-logged, D data messages);
 - :func:`write_dataflash_bin`: an ArduPilot DataFlash binary log (0xA3 0x95 headers, FMT
   messages defining the others);
-- :func:`write_dataflash_text`: the text form of the same (``FMT, ...`` lines).
+- :func:`write_dataflash_text`: the text form of the same (``FMT, ...`` lines);
+- :func:`dataflash_flight`: the rows of an ArduCopter flight (:data:`DF_TYPES`) whose power
+  is a model's at the velocity flown, for either writer.
 """
 
 from pathlib import Path
 import struct
-from typing import Dict, List, Mapping, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Sequence, Tuple
+
+import numpy as np
 
 ULOG_MAGIC = b'ULog\x01\x12\x35'
 
@@ -115,3 +119,54 @@ def write_dataflash_text(path: Path, types: Sequence[DataFlashType],
         lines.append(', '.join([name] + [str(v) for v in values]))
     path.write_text('\n'.join(lines) + '\n')
     return path
+
+
+#: The DataFlash messages of an ArduCopter 4 log that the reader uses.
+DF_TYPES: Sequence[DataFlashType] = [
+    ('PARM', 64, 'QNf', ['TimeUS', 'Name', 'Value']),
+    ('BAT', 65, 'QBfffB', ['TimeUS', 'Inst', 'Volt', 'Curr', 'CurrTot', 'RemPct']),
+    ('XKF1', 66, 'QBccCfffffff', ['TimeUS', 'C', 'Roll', 'Pitch', 'Yaw', 'VN', 'VE', 'VD',
+                                  'dPD', 'PN', 'PE', 'PD']),
+    ('EV', 67, 'QB', ['TimeUS', 'Id']),
+    ('MSG', 68, 'QZ', ['TimeUS', 'Message']),
+]
+
+
+def dataflash_flight(model: Any, segments: Sequence[Any], *, seed: int = 0,
+                     noise_w: float = 3.0, voltage_v: float = 22.2,
+                     rate_hz: float = 10.0) -> List[Tuple[str, Sequence[object]]]:
+    """
+    Return the :data:`DF_TYPES` rows of a copter flying ``segments`` east, in time order.
+
+    ``segments`` are :class:`uav_power_estimator.bags.synthetic.Segment`; the battery
+    (BAT) draws ``model.power`` at the velocity (XKF1, core 0) plus Gaussian noise. EV
+    events arm it at the start, and land it and disarm it at the end of the ground
+    segments around the flight.
+    """
+    rng = np.random.default_rng(seed)
+    rows: List[Tuple[str, Sequence[object]]] = [
+        ('MSG', [0, 'ArduCopter V4.5.7 (2a3dc4b7)']), ('PARM', [0, 'BATT_CAPACITY', 5200.0])]
+    dt_us = int(round(1e6 / rate_hz))
+    t_us, up_m, east_m, charge_mah = 1_000, 0.0, 0.0, 0.0
+    flown = [i for i, segment in enumerate(segments) if not segment.ground]
+    for index, segment in enumerate(segments):
+        if flown and index == flown[0]:
+            rows += [('EV', [t_us - 500, 10]), ('EV', [t_us, 28])]
+        if flown and index == flown[-1] + 1:
+            rows.append(('EV', [t_us, 18]))
+        h = 0.0 if segment.ground else segment.horizontal_mps
+        v = 0.0 if segment.ground else segment.vertical_mps
+        for _ in range(int(round(segment.duration_s * rate_hz))):
+            power = (20.0 if segment.ground else model.power(h, v)[0]) + \
+                rng.normal(0.0, noise_w)
+            current = power / voltage_v
+            charge_mah += current * 1000.0 * dt_us / 3.6e9
+            rows.append(('XKF1', [t_us, 0, 0.0, 0.0, 90.0, 0.0, h, -v, 0.0, 0.0, east_m,
+                                  -up_m]))
+            rows.append(('BAT', [t_us + 1, 0, voltage_v, current, charge_mah,
+                                 max(0, 100 - int(charge_mah / 52.0))]))
+            up_m += v * dt_us / 1e6
+            east_m += h * dt_us / 1e6
+            t_us += dt_us
+    rows.append(('EV', [t_us, 11]))
+    return rows

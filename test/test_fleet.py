@@ -6,8 +6,10 @@ import math
 from pathlib import Path
 import subprocess
 
+from log_writers import dataflash_flight, DF_TYPES, write_dataflash_bin, write_dataflash_text
 import numpy as np
 import pytest
+from shared_logs import shared_log
 
 from uav_power_estimator.bags.synthetic import Segment, write_flight
 from uav_power_estimator.cli.common import UsageError
@@ -283,6 +285,52 @@ def test_a_real_ulog_in_the_fleet_fits_as_uav_power_fit_does(uav_power_cmd, tmp_
     rows = list(csv.DictReader((tmp_path / 'fleet' / 'flights.csv').open()))
     assert [row['name'] for row in rows] == ['px4_6s_quad_esc_status.ulg']
     assert float(rows[0]['energy_wh']) > 1.0
+
+
+def test_dataflash_logs_in_the_fleet_fit_as_uav_power_fit_does(uav_power_cmd, tmp_path):
+    """Binary and text DataFlash logs are a fleet's flights; a damaged one is listed."""
+    truth = load_config(TABLE1, [OVERRIDE])
+    model = build_power_model(truth)
+    logs = []
+    for i in range(4):
+        writer, suffix = ((write_dataflash_bin, 'bin') if i % 2 == 0
+                          else (write_dataflash_text, 'log'))
+        logs.append(writer(tmp_path / f'copter_{i}.{suffix}', DF_TYPES,
+                           dataflash_flight(model, _segments(i), seed=i)))
+    damaged = tmp_path / 'damaged.bin'
+    damaged.write_bytes(logs[0].read_bytes()[:40])
+    common = ['--params', TABLE1, '--param', OVERRIDE, '--write', 'generic',
+              '--min-height', 3]
+    fleet = _run(uav_power_cmd, 'fleet', *logs, damaged, *common, '--out', tmp_path / 'fleet')
+    assert fleet.returncode == 1, fleet.stderr  # the damaged log failed, the rest went on
+    assert 'fleet: 5 flights, 4 read, 1 failed' in fleet.stdout, fleet.stdout
+    assert f'failed: {damaged}:' in fleet.stderr
+    fit = _run(uav_power_cmd, 'fit', *logs, *common, '--out', tmp_path / 'fit.yaml')
+    assert fit.returncode == 0, fit.stderr
+    assert read_parameter_file(tmp_path / 'fleet' / 'fitted.yaml') == \
+        read_parameter_file(tmp_path / 'fit.yaml')
+    rows = list(csv.DictReader((tmp_path / 'fleet' / 'flights.csv').open()))
+    assert [row['name'] for row in rows] == [path.name for path in logs]
+    assert all(float(row['power_mape_pct']) < 2.0 for row in rows)
+    report = json.loads((tmp_path / 'fleet' / 'fit_report.json').read_text())
+    hover_w = report['fleet']['summary']['hover_power_w']
+    assert hover_w == pytest.approx(model.hover_power_w, rel=0.02)
+
+
+def test_a_real_dataflash_log_in_the_fleet_fits_as_fit_does(uav_power_cmd, tmp_path):
+    """The real ArduCopter 3.1 log (GPL-3.0, not shipped: skipped when absent)."""
+    log = shared_log('arducopter31_quad_cruise.log')
+    common = ['--params', REPO / 'config' / 'dji_matrice100_base.yaml', '--param',
+              'airframe.mass_kg=1.5', '--write', 'generic', '--min-height', 2]
+    fleet = _run(uav_power_cmd, 'fleet', log, *common, '--out', tmp_path / 'fleet')
+    assert fleet.returncode == 0, fleet.stderr
+    assert 'fleet: 1 flights, 1 read, 0 failed' in fleet.stdout
+    fit = _run(uav_power_cmd, 'fit', log, *common, '--out', tmp_path / 'fit.yaml')
+    assert fit.returncode == 0, fit.stderr
+    assert read_parameter_file(tmp_path / 'fleet' / 'fitted.yaml') == \
+        read_parameter_file(tmp_path / 'fit.yaml')
+    rows = list(csv.DictReader((tmp_path / 'fleet' / 'flights.csv').open()))
+    assert float(rows[0]['airborne_s']) > 60.0 and float(rows[0]['energy_wh']) > 5.0
 
 
 def test_a_fleet_that_never_hovers_says_so_in_its_summary(uav_power_cmd, tmp_path):

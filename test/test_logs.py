@@ -3,9 +3,10 @@
 import math
 from pathlib import Path
 
-from log_writers import write_dataflash_bin, write_dataflash_text, write_ulog
+from log_writers import DF_TYPES, write_dataflash_bin, write_dataflash_text, write_ulog
 import numpy as np
 import pytest
+from shared_logs import shared_log
 
 from uav_power_estimator.bags.flight_data import read_flight
 from uav_power_estimator.core.config import load_config
@@ -16,15 +17,6 @@ from uav_power_estimator.replay import replay_bag
 
 REPO = Path(__file__).resolve().parents[1]
 SHIPPED_ULOG = REPO / 'data' / 'logs' / 'px4_6s_quad_esc_status.ulg'
-SHARED_LOGS = REPO.parent / 'shared' / 'data' / 'logs'
-
-
-def shared_log(name: str) -> Path:
-    """Return a real log of ../shared/data/logs, or skip: the GPL ones are not shipped."""
-    path = SHARED_LOGS / name
-    if not path.is_file():
-        pytest.skip(f'{path} is absent (real logs that may not be shipped live there)')
-    return path
 
 
 def reads_or_fails_in_one_line(path: Path) -> None:
@@ -217,16 +209,6 @@ def test_shipped_ulog_replays_measured_power_as_voltage_times_current(tmp_path, 
 
 
 # --- DataFlash ---------------------------------------------------------------------------
-
-DF_TYPES = [
-    ('PARM', 64, 'QNf', ['TimeUS', 'Name', 'Value']),
-    ('BAT', 65, 'QBfffB', ['TimeUS', 'Inst', 'Volt', 'Curr', 'CurrTot', 'RemPct']),
-    ('XKF1', 66, 'QBccCfffffff', ['TimeUS', 'C', 'Roll', 'Pitch', 'Yaw', 'VN', 'VE', 'VD',
-                                  'dPD', 'PN', 'PE', 'PD']),
-    ('EV', 67, 'QB', ['TimeUS', 'Id']),
-    ('MSG', 68, 'QZ', ['TimeUS', 'Message']),
-]
-
 
 def copter_rows(seconds: int = 90):
     """Return a copter flight: armed at 2 s, east at 6 m/s 3..87 s, 15 m up, 2 cores."""
