@@ -8,7 +8,12 @@ How ``uav-power fleet`` scales: wall time on the CMU flights, memory on a growin
    before its run's clock, closed after it), each in its own process; beside it, in the
    same run, the plain rosbags read loop over the same bags
    (``AnyReader.messages`` and ``deserialize`` of every message, as
-   ``benchmarks/bag_throughput.py`` times it). The three runs' outputs must be identical.
+   ``benchmarks/bag_throughput.py`` times it). The Dask cluster runs twice a round: with
+   Dask's default settings, and with the settings docs/fleet.md suggests for a small
+   cluster that shares its cores with the client (:data:`SMALL_CLUSTER`: no statistical
+   profiler, slower memory and system monitors). The runs' outputs must be identical.
+   Besides the medians, the overheads are given as the median of each round's ratio,
+   which the machine's slow and fast spells move less.
 2. A synthetic fleet of short flights (60 s each), 100 and then 1,000 of them: the peak
    resident memory of the client (``fleet --jobs 2``, its own ru_maxrss as it reports it)
    and of its workers (the largest they report after a flight). Flat means the
@@ -44,6 +49,16 @@ from uav_power_estimator.core.config import build_power_model, load_config  # no
 BIN = Path(sys.executable).parent
 BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
 FLEET_ARGS = ['--params', str(BASE), '--min-height', '7']
+#: Dask settings for a small cluster whose workers share their cores with the client and
+#: the scheduler: the workers' statistical profiler (a thread sampling every 10 ms) off,
+#: their memory monitor every second (100 ms) and their system monitor every 2 s (0.5 s).
+SMALL_CLUSTER = {'distributed.worker.profile.enabled': False,
+                 'distributed.worker.memory.monitor-interval': '1s',
+                 'distributed.admin.system-monitor.interval': '2s'}
+#: The runs of a round, and what each is called.
+RUNS = {'serial': 'fleet, serial', 'jobs2': 'fleet --jobs 2',
+        'dask': 'fleet on a 2-worker Dask LocalCluster',
+        'dask_small': '  the same, small-cluster settings'}
 
 
 def _timed(command: Sequence[str]) -> Tuple[float, float, str]:
@@ -112,18 +127,22 @@ def _load_fleet() -> None:
 
 
 @contextlib.contextmanager
-def running_cluster() -> Iterator[str]:
+def running_cluster(settings: Dict[str, object]) -> Iterator[str]:
     """
     Run a 2-worker LocalCluster on 127.0.0.1 for one timed run; yield its address.
+
+    ``settings`` are Dask configuration values its workers start with.
 
     It stands for an existing cluster: started before the clock and warmed (its workers
     have imported the package, scipy, matplotlib and pyarrow, as after an earlier job),
     and closed after, so that its idle processes (about 12 % of a core) do not slow the
     other runs.
     """
+    import dask
     from dask.distributed import Client, LocalCluster
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host='127.0.0.1',
-                      dashboard_address=None) as cluster:
+    with dask.config.set(settings), LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, host='127.0.0.1',
+            dashboard_address=None) as cluster:
         with Client(cluster) as client:
             client.run(_load_fleet)
         yield cluster.scheduler_address
@@ -141,44 +160,51 @@ def main() -> int:
     bags = cmu_bags(args.data, args.work)
     out = Path(tempfile.mkdtemp(prefix='fleet_bench_'))
     fleet = [str(BIN / 'uav-power'), 'fleet', *map(str, bags), *FLEET_ARGS]
-    times: Dict[str, List[float]] = {name: [] for name in ('loop', 'serial', 'jobs2', 'dask')}
-    steps: Dict[str, List[Dict[str, float]]] = {name: [] for name in ('serial', 'jobs2', 'dask')}
+    times: Dict[str, List[float]] = {name: [] for name in ('loop', *RUNS)}
+    steps: Dict[str, List[Dict[str, float]]] = {name: [] for name in RUNS}
     for _ in range(args.rounds):
         times['loop'].append(read_loop(bags))
-        for name in ('serial', 'jobs2', 'dask'):
+        for name in RUNS:
             target = out / name
             subprocess.run(['rm', '-rf', str(target)], check=True)
-            if name != 'dask':
+            if not name.startswith('dask'):
                 extra = ['--jobs', '2'] if name == 'jobs2' else []
                 wall, _peak, stderr = _timed([*fleet, '--out', str(target), *extra])
             else:
-                with running_cluster() as address:
+                with running_cluster(SMALL_CLUSTER if name == 'dask_small' else {}) as address:
                     wall, _peak, stderr = _timed([*fleet, '--out', str(target),
                                                   '--scheduler', address])
             times[name].append(wall)
             steps[name].append(wall_steps(stderr))
     same = len({(out / name / 'fitted.yaml').read_text() + (out / name / 'flights.csv')
-                .read_text() for name in ('serial', 'jobs2', 'dask')}) == 1
+                .read_text() for name in RUNS}) == 1
     median = {name: statistics.median(values) for name, values in times.items()}
+
+    def paired(name: str) -> float:
+        """Return the median over rounds of the run's time over --jobs 2's, less 1, %."""
+        return 100 * (statistics.median(
+            a / b for a, b in zip(times[name], times['jobs2'])) - 1)
+
     n = len(bags)
     print(f'CMU flights as bags: {n}, median of {args.rounds} rounds (wall s)')
     for name, label in (('loop', 'plain rosbags read loop (deserialize every message)'),
-                        ('serial', 'fleet, serial'), ('jobs2', 'fleet --jobs 2'),
-                        ('dask', 'fleet on a 2-worker Dask LocalCluster')):
+                        *RUNS.items()):
         print(f'  {label:55s} {median[name]:7.2f}   per flight {1000 * median[name] / n:6.1f} ms')
     print(f'  speed-up with 2 processes: {median["serial"] / median["jobs2"]:.2f}x (goal >= 1.8)')
-    print(f'  Dask over local processes: {100 * (median["dask"] / median["jobs2"] - 1):+.1f} % '
-          '(goal <= 10 %)')
+    for name, label in (('dask', 'default settings'), ('dask_small', 'small-cluster settings')):
+        print(f'  Dask over local processes, {label}: '
+              f'{100 * (median[name] / median["jobs2"] - 1):+.1f} % of the medians, '
+              f'{paired(name):+.1f} % round by round (goal <= 10 %)')
     print(f'  serial per flight over the read loop: {median["serial"] / median["loop"]:.2f}x '
           '(goal <= 1.2)')
-    print(f'  outputs of serial, --jobs 2 and Dask identical: {same}')
+    print(f'  outputs of every run identical: {same}')
     print('  where the time goes (median s; the rest is start-up and imports):')
-    for name in ('serial', 'jobs2', 'dask'):
+    for name in RUNS:
         cells = {step: statistics.median(run[step] for run in steps[name])
                  for step in steps[name][0]}
         rest = median[name] - sum(cells.values())
         shown = ', '.join(f'{step} {value:5.2f}' for step, value in cells.items())
-        print(f'    {name:7s} {shown}, rest {rest:5.2f}')
+        print(f'    {name:10s} {shown}, rest {rest:5.2f}')
     print('\nSynthetic fleet of 60 s flights, fleet --jobs 2: peak resident memory')
     memory = {}
     for size in (int(s) for s in args.sizes.split(',')):
