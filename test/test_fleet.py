@@ -270,21 +270,26 @@ def test_the_store_gathers_every_kth_sample_of_each_flight_in_order(tmp_path):
         store.gather({3: 7})
 
 
+def _one_log_fleet(uav_power_cmd, log: Path, mass_kg: float, out: Path):
+    """Run ``fleet`` and ``fit`` on one log (the base file, that mass); return its row."""
+    common = ['--params', REPO / 'config' / 'dji_matrice100_base.yaml', '--param',
+              f'airframe.mass_kg={mass_kg}', '--write', 'generic', '--min-height', 2]
+    fleet = _run(uav_power_cmd, 'fleet', log, *common, '--out', out / 'fleet')
+    assert fleet.returncode == 0, fleet.stderr
+    assert 'fleet: 1 flights, 1 read, 0 failed' in fleet.stdout
+    fit = _run(uav_power_cmd, 'fit', log, *common, '--out', out / 'fit.yaml')
+    assert fit.returncode == 0, fit.stderr
+    assert read_parameter_file(out / 'fleet' / 'fitted.yaml') == \
+        read_parameter_file(out / 'fit.yaml')
+    rows = list(csv.DictReader((out / 'fleet' / 'flights.csv').open()))
+    assert [row['name'] for row in rows] == [log.name]
+    return rows[0]
+
+
 def test_a_real_ulog_in_the_fleet_fits_as_uav_power_fit_does(uav_power_cmd, tmp_path):
     """A flight log (the shipped PX4 ULog, MIT) is a fleet's flight like a bag."""
     log = REPO / 'data' / 'logs' / 'px4_6s_quad_esc_status.ulg'
-    common = ['--params', REPO / 'config' / 'dji_matrice100_base.yaml', '--param',
-              'airframe.mass_kg=4.5', '--write', 'generic', '--min-height', 2]
-    fleet = _run(uav_power_cmd, 'fleet', log, *common, '--out', tmp_path / 'fleet')
-    assert fleet.returncode == 0, fleet.stderr
-    assert 'fleet: 1 flights, 1 read, 0 failed' in fleet.stdout
-    fit = _run(uav_power_cmd, 'fit', log, *common, '--out', tmp_path / 'fit.yaml')
-    assert fit.returncode == 0, fit.stderr
-    assert read_parameter_file(tmp_path / 'fleet' / 'fitted.yaml') == \
-        read_parameter_file(tmp_path / 'fit.yaml')
-    rows = list(csv.DictReader((tmp_path / 'fleet' / 'flights.csv').open()))
-    assert [row['name'] for row in rows] == ['px4_6s_quad_esc_status.ulg']
-    assert float(rows[0]['energy_wh']) > 1.0
+    assert float(_one_log_fleet(uav_power_cmd, log, 4.5, tmp_path)['energy_wh']) > 1.0
 
 
 def test_dataflash_logs_in_the_fleet_fit_as_uav_power_fit_does(uav_power_cmd, tmp_path):
@@ -319,18 +324,9 @@ def test_dataflash_logs_in_the_fleet_fit_as_uav_power_fit_does(uav_power_cmd, tm
 
 def test_a_real_dataflash_log_in_the_fleet_fits_as_fit_does(uav_power_cmd, tmp_path):
     """The real ArduCopter 3.1 log (GPL-3.0, not shipped: skipped when absent)."""
-    log = shared_log('arducopter31_quad_cruise.log')
-    common = ['--params', REPO / 'config' / 'dji_matrice100_base.yaml', '--param',
-              'airframe.mass_kg=1.5', '--write', 'generic', '--min-height', 2]
-    fleet = _run(uav_power_cmd, 'fleet', log, *common, '--out', tmp_path / 'fleet')
-    assert fleet.returncode == 0, fleet.stderr
-    assert 'fleet: 1 flights, 1 read, 0 failed' in fleet.stdout
-    fit = _run(uav_power_cmd, 'fit', log, *common, '--out', tmp_path / 'fit.yaml')
-    assert fit.returncode == 0, fit.stderr
-    assert read_parameter_file(tmp_path / 'fleet' / 'fitted.yaml') == \
-        read_parameter_file(tmp_path / 'fit.yaml')
-    rows = list(csv.DictReader((tmp_path / 'fleet' / 'flights.csv').open()))
-    assert float(rows[0]['airborne_s']) > 60.0 and float(rows[0]['energy_wh']) > 5.0
+    row = _one_log_fleet(uav_power_cmd, shared_log('arducopter31_quad_cruise.log'), 1.5,
+                         tmp_path)
+    assert float(row['airborne_s']) > 60.0 and float(row['energy_wh']) > 5.0
 
 
 def test_a_fleet_that_never_hovers_says_so_in_its_summary(uav_power_cmd, tmp_path):
