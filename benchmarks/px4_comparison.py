@@ -34,6 +34,9 @@ Estimators:
     flights in date order (then by number), each starting from the learned file the
     previous one wrote (core/learned_file.py, written and read back as the node does).
 
+Last, learning on against learning off (ratio as configured) flight by flight: the mean
+of each flight's difference of MAPE and its 95 % bootstrap interval over the flights.
+
 Usage: python benchmarks/px4_comparison.py --data ../shared/data/cmu_m100 [--work DIR]
        [--flights evaluation|fitting] [--params FILE] [--param NAME=VALUE]...
 """
@@ -44,7 +47,7 @@ from pathlib import Path
 import sys
 import tempfile
 import time
-from typing import Dict, List, Tuple
+from typing import Dict, Tuple
 
 import numpy as np
 
@@ -77,6 +80,23 @@ def at_stamps(stamp_s: np.ndarray, trace_stamp_s: np.ndarray,
     """Return the trace's value at each stamp it holds exactly (NaN elsewhere)."""
     index = np.clip(np.searchsorted(trace_stamp_s, stamp_s), 0, len(trace_stamp_s) - 1)
     return np.where(trace_stamp_s[index] == stamp_s, trace[index], math.nan)
+
+
+def paired_difference(a: Dict[int, float], b: Dict[int, float], *, resamples: int = 10_000,
+                      seed: int = 0) -> Tuple[float, float, float]:
+    """
+    Return the 2.5 % point, the mean and the 97.5 % point of mean(a - b) over flights.
+
+    Over the flights both score; the interval is a bootstrap over those flights.
+    """
+    shared = sorted(set(a) & set(b))
+    if not shared:
+        return math.nan, math.nan, math.nan
+    difference = np.array([a[f] - b[f] for f in shared])
+    draws = np.random.default_rng(seed).integers(0, len(shared), (resamples, len(shared)))
+    means = difference[draws].mean(axis=1)
+    return (float(np.percentile(means, 2.5)), float(difference.mean()),
+            float(np.percentile(means, 97.5)))
 
 
 def chained_replay(bag: Path, config, learned_file: Path, start
@@ -114,8 +134,9 @@ def main() -> int:
              'learning on, cold start', 'learning on, chained')
     horizons = [*(f'{h:.0f} s' for h in HORIZONS_S), 'to landing']
     subsets = ('every sample in the air', 'level flight only (forward and hover samples)')
-    errors: Dict[str, Dict[str, Dict[str, List[float]]]] = {
-        subset: {n: {h: [] for h in horizons} for n in names} for subset in subsets}
+    # Per subset, estimator and horizon: each scored flight's MAPE, by flight.
+    errors: Dict[str, Dict[str, Dict[str, Dict[int, float]]]] = {
+        subset: {n: {h: {} for h in horizons} for n in names} for subset in subsets}
     evaluation = args.flights == 'evaluation'
     flights = sorted((f for f in bags if is_evaluation(f, sheet[f].route) == evaluation),
                      key=lambda f: (sheet[f].date, f))
@@ -179,8 +200,8 @@ def main() -> int:
                 for subset, rows in zip(subsets, (valid, valid & level)):
                     ok = rows & np.isfinite(rate)
                     if np.count_nonzero(ok) >= 20:
-                        errors[subset][name][h].append(float(np.mean(
-                            np.abs(rate[ok] - truth[ok]) / truth[ok])) * 100.0)
+                        errors[subset][name][h][flight] = float(np.mean(
+                            np.abs(rate[ok] - truth[ok]) / truth[ok])) * 100.0
     overrides = f' with {", ".join(args.param)}' if args.param else ''
     print(f'{len(flights)} {args.flights} flights ({args.params}{overrides}), '
           f'{time.perf_counter() - started:.0f} s')
@@ -190,9 +211,20 @@ def main() -> int:
         print(f'\n{subset}')
         print(f'{"estimator":40s}' + ''.join(f'{h:>16s}' for h in horizons))
         for name in names:
-            cells = ''.join(f'{np.mean(v):10.2f} ({len(v):3d})' if v else f'{"-":>16s}'
-                            for v in errors[subset][name].values())
+            cells = ''.join(f'{np.mean(list(v.values())):10.2f} ({len(v):3d})' if v
+                            else f'{"-":>16s}' for v in errors[subset][name].values())
             print(f'{name:40s}{cells}')
+    print('\nlearning on less learning off (ratio as configured), percentage points: the '
+          "mean over flights of each flight's difference [95 % bootstrap interval]")
+    print(f'{"":26s}' + ''.join(f'{h:>22s}' for h in horizons))
+    for subset, short in zip(subsets, ('every sample', 'level flight')):
+        for name in names[4:]:
+            cells = []
+            for h in horizons:
+                low, mean, high = paired_difference(errors[subset][name][h],
+                                                    errors[subset][names[2]][h])
+                cells.append(f'{mean:+7.2f} [{low:+5.2f},{high:+5.2f}]')
+            print(f'{short:13s}{name.split(", ")[1]:13s}' + ''.join(cells))
     print(f'\nchained: learned at the end {chained_from}')
     return 0
 
