@@ -23,8 +23,14 @@ In flight (``uav-power replay --mission``'s code path: the node's estimator fed 
 with the plan): ``mission/energy_remaining`` at every sample more than 7 m above take-off
 while at least 10 % of the flight's energy is still to come, against the energy measured
 from there to touchdown, as MAPE per flight averaged over flights; and
-``endurance/return_energy`` on the same samples of the last leg (from the last turn point
-home, and the landing).
+``endurance/return_energy`` on the same samples of the leg home: the last leg, from the
+closest approach to the plan's last turn point, until the final descent starts (the first
+sample :data:`DESCENT_START_M` below the highest the leg has flown so far). That is the
+issue's "last leg, where the flight flies home": the CMU missions fly "the way back to
+above home, a descent and a landing". The return energy is also scored over the leg home
+and the final descent together (``return_landing``), as this benchmark did before; over
+home it is the landing's energy alone, whose time near the ground varies from flight to
+flight (docs/missions.md).
 
 Baselines on the same flights:
 
@@ -81,6 +87,8 @@ PX4_CLIMB_MPS, PX4_DESCENT_MPS = 3.0, 1.5
 PX4_TIME_FACTOR, PX4_TIME_MARGIN_S = 1.2, 60.0
 #: In flight, samples count while at least this share of the flight's energy is to come.
 MIN_ENERGY_TO_COME = 0.10
+#: The final descent starts this far below the highest the last leg has flown, m.
+DESCENT_START_M = 2.0
 #: The values of mission.evidence_fraction tried on the fitting flights (0: off, the error
 #: model alone).
 EVIDENCE_GRID = (0.0, 0.3, 1.0, 3.0, 10.0)
@@ -181,7 +189,8 @@ def main() -> int:
     # in-flight MAPEs on the fitting flights.
     scores = {}
     for fraction in EVIDENCE_GRID:
-        trial: Dict[str, List[float]] = {'remaining': [], 'return': []}
+        trial: Dict[str, List[float]] = {'remaining': [], 'return': [],
+                                         'return_landing': []}
         for f in fit_set:
             bag, samples = bags[f], flights[f].samples
             config = config_for_bag(dict(values, **{
@@ -203,7 +212,7 @@ def main() -> int:
         'ours', 'duration', 'covered', 'over', 'px4', 'flat')}
     during: Dict[str, List[float]] = {k: [] for k in (
         'remaining', 'return', 'px4_remaining', 'px4_return', 'flat_remaining',
-        'flat_return')}
+        'flat_return', 'return_landing', 'px4_return_landing', 'flat_return_landing')}
     rows = []
     for f in sorted(eval_set):
         bag, samples = bags[f], flights[f].samples
@@ -244,15 +253,18 @@ def main() -> int:
           f'mean |e| {np.mean(before["flat"]):.2f} %, worst {np.max(before["flat"]):.2f} %')
     print('\nin flight (MAPE per flight, averaged):')
     for key in ('remaining', 'px4_remaining', 'flat_remaining', 'return', 'px4_return',
-                'flat_return'):
+                'flat_return', 'return_landing', 'px4_return_landing',
+                'flat_return_landing'):
         values_ = [v for v in during[key] if math.isfinite(v)]
-        print(f'  {key:>15}: {np.mean(values_):6.2f} % over {len(values_)} flights')
+        print(f'  {key:>19}: {np.mean(values_):6.2f} % over {len(values_)} flights')
+    print('  (return: the leg home; return_landing: the leg home and the final descent)')
     print('\nper flight: flight, route, expected Wh, measured Wh, error %, bound Wh; in flight, '
-          'MAPE % of the remaining and of the return energy')
-    for (f, route, expected, actual, error, upper), left, back in zip(
-            rows, during['remaining'], during['return']):
+          'MAPE % of the remaining energy, of the return energy on the leg home and with '
+          'the final descent')
+    for (f, route, expected, actual, error, upper), left, back, landing in zip(
+            rows, during['remaining'], during['return'], during['return_landing']):
         print(f'  {f:3d} {route:>3} {expected:6.2f} {actual:6.2f} {error:+6.2f} {upper:6.2f}'
-              f'   {left:6.2f} {back:6.2f}')
+              f'   {left:6.2f} {back:6.2f} {landing:6.2f}')
     if args.write_config:
         shipped = read_parameter_file(PARAMS)
         shipped.update({name: values[name] for name in values
@@ -285,12 +297,17 @@ def _in_flight(bag: Path, config, mission: Mission, planned, span,
     counted = (height > MIN_HEIGHT_M) & (to_come >= MIN_ENERGY_TO_COME * cumulative[-1])
     remaining = table['mission_energy_remaining_wh'][rows] * 3600.0
     back = table['return_energy_wh'][rows] * 3600.0
-    # The last leg: after the closest approach to the plan's last turn point.
+    # The last leg: after the closest approach to the plan's last turn point; the leg home
+    # ends where the final descent starts.
     east = np.interp(stamp, series['pose_t'], series['east'])
     north = np.interp(stamp, series['pose_t'], series['north'])
     turn = last_turn_point(mission)
     last_leg = np.arange(stamp.size) >= int(np.argmin(np.hypot(east - turn[0],
                                                                north - turn[1])))
+    highest = np.maximum.accumulate(np.where(last_leg, height, -np.inf))
+    descended = np.flatnonzero(last_leg & (height < highest - DESCENT_START_M))
+    descent_start = descended[0] if descended.size else stamp.size
+    leg_home = last_leg & (np.arange(stamp.size) < descent_start)
 
     def mape(estimate: np.ndarray, mask: np.ndarray) -> float:
         ok = mask & np.isfinite(estimate) & (to_come > 0.0)
@@ -299,7 +316,8 @@ def _in_flight(bag: Path, config, mission: Mission, planned, span,
         return float(np.mean(np.abs(estimate[ok] - to_come[ok]) / to_come[ok]) * 100.0)
 
     during['remaining'].append(mape(remaining, counted))
-    during['return'].append(mape(back, counted & last_leg))
+    during['return'].append(mape(back, counted & leg_home))
+    during['return_landing'].append(mape(back, counted & last_leg))
     if not baselines:
         return
     # Baselines: PX4's averaged current and the flat rule, on the same progress.
@@ -329,8 +347,10 @@ def _in_flight(bag: Path, config, mission: Mission, planned, span,
         flat_return[i] = flat_j_per_m * (home + height[i])
     during['px4_remaining'].append(mape(px4_remaining, counted))
     during['flat_remaining'].append(mape(flat_remaining, counted))
-    during['px4_return'].append(mape(px4_return, counted & last_leg))
-    during['flat_return'].append(mape(flat_return, counted & last_leg))
+    during['px4_return'].append(mape(px4_return, counted & leg_home))
+    during['flat_return'].append(mape(flat_return, counted & leg_home))
+    during['px4_return_landing'].append(mape(px4_return, counted & last_leg))
+    during['flat_return_landing'].append(mape(flat_return, counted & last_leg))
 
 
 def _bag_series(bag: Path) -> Dict[str, np.ndarray]:
