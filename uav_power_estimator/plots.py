@@ -1,7 +1,7 @@
 """Figures in the style of the paper (matplotlib, Agg backend, files only)."""
 
 from pathlib import Path
-from typing import Any, List, Sequence, Union
+from typing import Any, List, Optional, Sequence, Union
 
 import matplotlib
 
@@ -48,16 +48,10 @@ def plot_curves(table: CurveTable, *, regime: str, variant: str,
                             np.full(int(invalid.sum()), power_axes.get_ylim()[0]), 'x',
                             color=line.get_color())
     title = _TITLES.get(regime, regime)
-    power_axes.set_title(f'{title}: power ({variant} vertical model)')
-    power_axes.set_xlabel('speed (m/s)')
-    power_axes.set_ylabel('power (W)')
-    energy_axes.set_title(f'{title}: energy per metre')
-    energy_axes.set_xlabel('speed (m/s)')
-    energy_axes.set_ylabel('energy per metre (J/m, log scale)')
+    _dress(power_axes, f'{title}: power ({variant} vertical model)', 'speed (m/s)', 'power (W)')
+    _dress(energy_axes, f'{title}: energy per metre', 'speed (m/s)',
+           'energy per metre (J/m, log scale)')
     energy_axes.set_yscale('log')
-    for axes in (power_axes, energy_axes):
-        axes.grid(True, alpha=0.3)
-        axes.legend(fontsize='small')
     if np.any(~table.valid):
         power_axes.annotate('x: model does not hold (descent thrust <= 0)',
                             xy=(0.02, 0.02), xycoords='axes fraction', fontsize='small')
@@ -76,12 +70,9 @@ def plot_power_versus_rotors(rotors: np.ndarray, speeds: np.ndarray, power: np.n
     figure, axes = plt.subplots(figsize=(5.5, 4.2))
     for speed, row in zip(speeds, power):
         axes.plot(rotors, row, marker='o', label=f'{speed:g} m/s')
-    axes.set_title(f'{_TITLES.get(regime, regime)}: power against rotor count')
-    axes.set_xlabel('number of rotors n')
-    axes.set_ylabel('power (W)')
+    _dress(axes, f'{_TITLES.get(regime, regime)}: power against rotor count',
+           'number of rotors n', 'power (W)', legend_title='speed')
     axes.set_xticks(rotors)
-    axes.grid(True, alpha=0.3)
-    axes.legend(fontsize='small', title='speed')
     figure.tight_layout()
     _save(figure, path)
 
@@ -130,11 +121,8 @@ def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) ->
                      showfliers=False)
         axes.plot(grid, proposed, color='tab:blue', label='proposed (fitted)')
         axes.plot(grid, liu, color='tab:pink', label='Liu 2017 (fitted)')
-        axes.set_title(f'{_TITLES[regime]}: measured power per {width:g} m/s bin')
-        axes.set_xlabel('speed (m/s)')
-        axes.set_ylabel('power (W)')
-        axes.grid(True, alpha=0.3)
-        axes.legend(fontsize='small')
+        _dress(axes, f'{_TITLES[regime]}: measured power per {width:g} m/s bin',
+               'speed (m/s)', 'power (W)')
         figure.tight_layout()
         _save(figure, folder / f'fig11_{regime}.png')
 
@@ -147,11 +135,8 @@ def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) ->
         axes.plot(grid[positive], proposed[positive] / grid[positive], ':', color='tab:pink',
                   label='proposed model')
         axes.set_yscale('log')
-        axes.set_title(f'{_TITLES[regime]}: energy per metre')
-        axes.set_xlabel('speed (m/s)')
-        axes.set_ylabel('energy per metre (J/m, log scale)')
-        axes.grid(True, alpha=0.3)
-        axes.legend(fontsize='small')
+        _dress(axes, f'{_TITLES[regime]}: energy per metre', 'speed (m/s)',
+               'energy per metre (J/m, log scale)')
         figure.tight_layout()
         _save(figure, folder / f'fig9_{regime}.png')
 
@@ -164,11 +149,7 @@ def plot_fit(result, samples, flights, config, folder: Path, *, variant: str) ->
         t = s.stamp_s - s.stamp_s[0]
         axes.plot(t, s.measured_power_w, lw=0.8, label='measured')
         axes.plot(t, predicted, lw=0.8, label='predicted (fitted model)')
-        axes.set_title(f'{flight.path.name}: power over the flight')
-        axes.set_xlabel('time (s)')
-        axes.set_ylabel('power (W)')
-        axes.grid(True, alpha=0.3)
-        axes.legend(fontsize='small')
+        _dress(axes, f'{flight.path.name}: power over the flight', 'time (s)', 'power (W)')
         figure.tight_layout()
         _save(figure, folder / f'timeseries_{Path(flight.path).name}.png')
 
@@ -199,20 +180,13 @@ def plot_plan(report, path: Union[str, Path], *, option: str = '') -> None:
     ends = np.cumsum(report.energy.leg_duration_s)
     for end in ends[:-1]:
         energy_axes.axvline(end, color='grey', lw=0.6, alpha=0.5)
-    energy_axes.set_title('cumulative energy (legs marked)')
-    energy_axes.set_xlabel('time since take-off (s)')
-    energy_axes.set_ylabel('energy (Wh)')
-    energy_axes.grid(True, alpha=0.3)
-    energy_axes.legend(fontsize='small')
+    _dress(energy_axes, 'cumulative energy (legs marked)', 'time since take-off (s)',
+           'energy (Wh)')
     points = route_axes.scatter(profile.east_m, profile.north_m, c=profile.power_w, s=6,
                                 cmap='viridis')
     route_axes.plot([0.0], [0.0], 'k^', label='home')
     route_axes.set_aspect('equal', adjustable='datalim')
-    route_axes.set_title('route from above, coloured by power')
-    route_axes.set_xlabel('east (m)')
-    route_axes.set_ylabel('north (m)')
-    route_axes.grid(True, alpha=0.3)
-    route_axes.legend(fontsize='small')
+    _dress(route_axes, 'route from above, coloured by power', 'east (m)', 'north (m)')
     figure.colorbar(points, ax=route_axes, label='power (W)')
     figure.tight_layout()
     _save(figure, path, option=option)
@@ -235,12 +209,21 @@ def fleet_figure(rows, which: int) -> bytes:
     payload = np.array([row.payload_kg for row in rows], dtype=float)
     points = axis.scatter(speed, per_km, c=payload, cmap='viridis', s=18)
     figure.colorbar(points, ax=axis, label='payload (kg)')
-    axis.set_xlabel('mean horizontal speed in the air (m/s)')
-    axis.set_ylabel('Wh per km')
-    axis.set_title('energy per km against speed and payload')
-    axis.grid(alpha=0.3)
+    _dress(axis, 'energy per km against speed and payload',
+           'mean horizontal speed in the air (m/s)', 'Wh per km', legend=False)
     figure.tight_layout()
     return _png(figure)
+
+
+def _dress(axes: Any, title: str, xlabel: str, ylabel: str, *, legend: bool = True,
+           legend_title: Optional[str] = None) -> None:
+    """Give axes their title, labels, a light grid and (``legend``) a small legend."""
+    axes.set_title(title)
+    axes.set_xlabel(xlabel)
+    axes.set_ylabel(ylabel)
+    axes.grid(True, alpha=0.3)
+    if legend:
+        axes.legend(fontsize='small', title=legend_title)
 
 
 def _save(figure: Any, path: Union[str, Path], option: str = '') -> None:
@@ -283,10 +266,9 @@ def _fleet_bias_figure(rows) -> bytes:
                       textcoords='offset points')
     axis.axhline(float(np.nanmedian(bias)) if np.any(np.isfinite(bias)) else 0.0,
                  color='grey', lw=0.8, ls='--')
-    axis.set_xlabel('date' if dated else 'flight')
-    axis.set_ylabel('energy bias, measured / fleet model - 1 (%)')
-    axis.set_title('energy bias of each flight against the fleet model')
-    axis.grid(alpha=0.3)
+    _dress(axis, 'energy bias of each flight against the fleet model',
+           'date' if dated else 'flight', 'energy bias, measured / fleet model - 1 (%)',
+           legend=False)
     figure.autofmt_xdate()
     figure.tight_layout()
     return _png(figure)
