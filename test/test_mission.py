@@ -429,6 +429,28 @@ def test_the_return_margin_in_the_diagnostics(capacity_ah, warn_wh, level, words
     assert status.values['return_margin_wh'] == f'{update.return_margin_j / 3600.0:.2f}'
 
 
+def test_a_mission_that_no_longer_fits_is_an_error_while_the_return_still_fits():
+    """Near home the return is cheap, but a long route ahead needs more than is usable."""
+    from uav_power_estimator.core.estimator import Estimator
+    from uav_power_estimator.core.samples import BatterySample, PoseSample, VelocitySample
+    config = load_config(ROOT / 'config' / 'dji_matrice100.yaml',
+                         ['diagnostics.return_margin_warn_wh=0.0',
+                          'diagnostics.residual_warn_fraction=10.0'])
+    estimator = Estimator(config)
+    estimator.set_mission(parse_waypoint_csv(
+        'east_m,north_m,up_m,speed_mps\n0,0,30,8\n3000,0,30,8\n0,0,30,8\n'))
+    for i in range(5):
+        t = 100.0 + 0.1 * i
+        estimator.add_velocity(VelocitySample(t, 0.0, 0.0, 0.0))
+        estimator.add_pose(PoseSample(t, 0.0, 0.0, 30.0))
+        update = estimator.add_battery(BatterySample(
+            t + 0.01, 22.0, -21.0, capacity_ah=4.5, percentage=0.8))
+    assert update.return_margin_j > 0.0  # home is below: the return fits
+    status = estimator.status(100.5)
+    assert status.level == 'ERROR', status.message
+    assert 'the rest of the mission no longer fits' in status.message
+
+
 def test_the_learned_scales_apply_to_the_legs_and_the_landings_apart(config):
     monitor = MissionMonitor(config)
     monitor.set_mission(read_mission(SURVEY))
