@@ -517,10 +517,11 @@ class ReturnEstimator:
                                               settings.land_slow_height_m + 30.0, 24),
                                   [highest_m]])
         # A landing at each descent speed from the fitted one to the airframe's fastest: a
-        # vehicle already descending faster over home goes on at its speed.
+        # vehicle already descending faster over home goes on at its speed (one table when
+        # the airframe descends no faster than the landing does).
         fastest = max(config.airframe.max_descent_speed_mps, settings.descent_speed_mps)
-        self._descents = [float(v) for v in np.linspace(settings.descent_speed_mps, fastest,
-                                                        LANDING_SPEEDS)]
+        self._descents = sorted({float(v) for v in np.linspace(
+            settings.descent_speed_mps, fastest, LANDING_SPEEDS)})
         self._lands = [_Table(heights, np.array([self._landing_energy(float(h), v)
                                                  for h in heights]))
                        for v in self._descents]
@@ -580,7 +581,7 @@ class ReturnEstimator:
         """
         height = max(height, AIRBORNE_HEIGHT_M)
         speeds = self._descents
-        if not descent_mps > speeds[0] or len(speeds) < 2 or speeds[-1] <= speeds[0]:
+        if len(speeds) < 2 or not descent_mps > speeds[0]:
             return self._lands[0](height)
         k = min(bisect.bisect_right(speeds, descent_mps), len(speeds) - 1)
         f = min((descent_mps - speeds[k - 1]) / (speeds[k] - speeds[k - 1]), 1.0)
