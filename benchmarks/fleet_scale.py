@@ -59,6 +59,8 @@ SMALL_CLUSTER = {'distributed.worker.profile.enabled': False,
 RUNS = {'serial': 'fleet, serial', 'jobs2': 'fleet --jobs 2',
         'dask': 'fleet on a 2-worker Dask LocalCluster',
         'dask_small': '  the same, small-cluster settings'}
+#: The runs on a Dask cluster, and the settings its workers start with.
+CLUSTERS: Dict[str, Dict[str, object]] = {'dask': {}, 'dask_small': SMALL_CLUSTER}
 
 
 def _timed(command: Sequence[str]) -> Tuple[float, float, str]:
@@ -167,11 +169,11 @@ def main() -> int:
         for name in RUNS:
             target = out / name
             subprocess.run(['rm', '-rf', str(target)], check=True)
-            if not name.startswith('dask'):
+            if name not in CLUSTERS:
                 extra = ['--jobs', '2'] if name == 'jobs2' else []
                 wall, _peak, stderr = _timed([*fleet, '--out', str(target), *extra])
             else:
-                with running_cluster(SMALL_CLUSTER if name == 'dask_small' else {}) as address:
+                with running_cluster(CLUSTERS[name]) as address:
                     wall, _peak, stderr = _timed([*fleet, '--out', str(target),
                                                   '--scheduler', address])
             times[name].append(wall)
