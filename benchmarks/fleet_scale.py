@@ -51,10 +51,13 @@ BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
 FLEET_ARGS = ['--params', str(BASE), '--min-height', '7']
 #: Dask settings for a small cluster whose workers share their cores with the client and
 #: the scheduler: the workers' statistical profiler (a thread sampling every 10 ms) off,
-#: their memory monitor every second (100 ms) and their system monitor every 2 s (0.5 s).
+#: their memory monitor every second (100 ms), their system monitor every 2 s (0.5 s), and
+#: every event loop's tick (which measures how long the loop was blocked) every second
+#: (20 ms: 50 wake-ups a second in each process, which take a worker's GIL from its task).
 SMALL_CLUSTER = {'distributed.worker.profile.enabled': False,
                  'distributed.worker.memory.monitor-interval': '1s',
-                 'distributed.admin.system-monitor.interval': '2s'}
+                 'distributed.admin.system-monitor.interval': '2s',
+                 'distributed.admin.tick.interval': '1s'}
 #: The runs of a round, and what each is called.
 RUNS = {'serial': 'fleet, serial', 'jobs2': 'fleet --jobs 2',
         'dask': 'fleet on a 2-worker Dask LocalCluster',

@@ -125,6 +125,8 @@ def test_fleet_reports_flags_and_lists_failures(fleet, uav_power_cmd, tmp_path):
     import re
     assert re.search(r'wall time: map [0-9.]+ s, reduce [0-9.]+ s, outputs [0-9.]+ s',
                      done.stderr), done.stderr
+    assert re.search(r'client CPU time: map [0-9.]+ s, reduce [0-9.]+ s, outputs [0-9.]+ s; '
+                     r'in all [0-9.]+ s', done.stderr), done.stderr
     assert 'fleet: 9 flights, 8 read, 1 failed' in done.stdout
     assert 'flagged: flight_05 (forward bias' in done.stdout, done.stdout
     assert 'wind or drag' in done.stdout

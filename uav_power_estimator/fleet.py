@@ -487,6 +487,7 @@ class FleetResult:
     :ivar fit_samples: the samples the fit used.
     :ivar seconds: wall time of each step: ``map`` (reading the flights) and ``reduce``
         (the fit, the rows and the summary); ``uav-power fleet`` adds ``outputs``.
+    :ivar cpu_seconds: the client's CPU time (every thread's) in each of those steps.
     """
 
     reduced: Reduced
@@ -496,6 +497,7 @@ class FleetResult:
     worker_peak_mb: float = math.nan
     fit_samples: int = 0
     seconds: Dict[str, float] = field(default_factory=dict)
+    cpu_seconds: Dict[str, float] = field(default_factory=dict)
 
 
 def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: SampleStore, *,
@@ -512,7 +514,7 @@ def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: Sampl
     failed: Dict[int, Tuple[str, str]] = {}
     sizes: Dict[int, int] = {}
     worker_peak = 0.0
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
     for outcome in engine.flights(paths, job, str(store.folder), store.token):
         worker_peak = max(worker_peak, outcome.worker_peak_mb)
         if outcome.error:
@@ -533,7 +535,7 @@ def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: Sampl
         raise InputError(f'none of the {len(paths)} flights could be read'
                          + (f' (first: {failed[min(failed)][0]}: {failed[min(failed)][1]})'
                             if failed else ''))
-    mapped = time.perf_counter()
+    mapped, cpu_mapped = time.perf_counter(), time.process_time()
     order = sorted(kept)
     total = sum(sizes.values())
     every = max(1, math.ceil(total / FIT_SAMPLES))
@@ -555,6 +557,8 @@ def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: Sampl
                          worker_peak_mb=worker_peak, fit_samples=len(samples))
     result.summary = _summary(rows, reduced, flag_sd)
     result.seconds = {'map': mapped - started, 'reduce': time.perf_counter() - mapped}
+    result.cpu_seconds = {'map': cpu_mapped - cpu_started,
+                          'reduce': time.process_time() - cpu_mapped}
     return result
 
 

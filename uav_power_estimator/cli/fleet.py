@@ -131,9 +131,10 @@ def run(args: argparse.Namespace) -> int:
                 store.remove()
                 if bar is not None:
                     bar.close()
-            written = time.perf_counter()
+            written, cpu_written = time.perf_counter(), time.process_time()
             _write_outputs(args, out, result, engine)
             result.seconds['outputs'] = time.perf_counter() - written
+            result.cpu_seconds['outputs'] = time.process_time() - cpu_written
     except BaseException:
         store.remove()
         if created and out.exists() and not any(out.iterdir()):
@@ -146,6 +147,9 @@ def run(args: argparse.Namespace) -> int:
     print('wall time: ' + ', '.join(f'{step} {seconds:.2f} s'
                                     for step, seconds in result.seconds.items()),
           file=sys.stderr)
+    print('client CPU time: ' + ', '.join(f'{step} {seconds:.2f} s'
+                                          for step, seconds in result.cpu_seconds.items())
+          + f'; in all {time.process_time():.2f} s', file=sys.stderr)
     _print_summary(result, out)
     return EXIT_SOME_FAILED if result.failed else 0
 
