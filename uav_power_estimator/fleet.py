@@ -235,15 +235,16 @@ def parquet_table(rows: Sequence['FleetRow']) -> bytes:
 def _run_then_warm(engine: 'Engine', calls: Sequence[Tuple[Callable[..., Any],
                                                            Tuple[Any, ...]]]) -> List[Any]:
     """
-    Run the reduce's fits on the workers, then start loading the outputs' libraries there.
+    Run the reduce's fits on the workers, with the outputs' libraries queued behind them.
 
-    The client goes on alone (the regime report, the mission fit, the rows), so idle
-    workers load matplotlib and pyarrow for the plots and the Parquet table they make
-    next (:meth:`Engine.warm`: local workers only).
+    A local worker with no fit left loads matplotlib and pyarrow for the plots and the
+    Parquet table it makes next (:meth:`Engine.warm`: local workers only), while the other
+    finishes its fit and then while the client goes on alone (the regime report, the
+    mission fit, the rows).
     """
-    results = engine.run(calls)
+    collect = engine.start(calls)
     engine.warm(warm_up_outputs)
-    return results
+    return collect()
 
 
 def _call(call: Tuple[Callable[..., Any], Tuple[Any, ...]]) -> Any:
