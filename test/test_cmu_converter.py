@@ -37,7 +37,7 @@ def tiny_dataset(tmp_path):
     root = tmp_path / 'cmu'
     (root / 'flights').mkdir(parents=True)
     (root / 'flights.csv').write_text(
-        SHEET_HEADER + '7,5,2019-07-24,16:22,25.0,8.0,250.0,,,,0.9,0.5,yes,,4\n'
+        SHEET_HEADER + '7,5,2019-07-24,16:22,25.0,8.0,250.0,AIRLAB.BAT004,,,0.9,0.5,yes,,4\n'
         '8,5,2019-07-24,16:30,25.0,8.0,0.0,,,,0.9,0.5,yes,,2\n', encoding='utf-8')
     yaw90 = (0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4))
     rows = [_row(0.0, quaternion=yaw90, body=(1.0, 0.0, 0.0), altitude=300.0),
@@ -70,6 +70,7 @@ def test_converter_frames_signs_stamps_and_round_trip(tiny_dataset, tmp_path, st
     result = convert_flight(tiny_dataset, 7, out, sheet=sheet, storage=storage)
     assert result.dropped_rows == 1  # the repeated stamp
     assert bag_custom_data(out)['payload_kg'] == '0.25'
+    assert bag_custom_data(out)['battery_id'] == 'AIRLAB.BAT004'  # the fleet's battery
     start = sheet[7].start_epoch_s
     samples = {'velocity': [], 'battery': [], 'pose': [], 'global_position': []}
     with open_bag(out) as reader:

@@ -14,10 +14,12 @@ from shared_logs import shared_log
 from uav_power_estimator.bags.synthetic import Segment, write_flight
 from uav_power_estimator.cli.common import UsageError
 from uav_power_estimator.cli.fleet import expand_flights
+from uav_power_estimator.core.battery_resistance import internal_resistance_ohm
 from uav_power_estimator.core.config import build_power_model, load_config, read_parameter_file
 from uav_power_estimator.core.dataset import AlignedFlight
 from uav_power_estimator.core.fleet import (
-    flag_flights, flight_figures, likely_reason, model_figures, ModelFigures, robust_z)
+    flag_flights, flag_resistance, flight_figures, likely_reason, model_figures, ModelFigures,
+    robust_z)
 from uav_power_estimator.core.selection import SampleSelection
 from uav_power_estimator.fleet import dask_batch, Engine, FleetJob, MAX_BATCH
 
@@ -69,6 +71,30 @@ def test_robust_z_and_the_flag_rule():
     assert np.all(np.isnan(robust_z([1.0, 1.0, 1.0, 1.0])))  # no spread: no z
 
 
+def test_internal_resistance_from_the_sag_under_load():
+    # A pack emptying (its open-circuit voltage falls) while the current grows and swings.
+    t = np.arange(0.0, 600.0, 0.1)
+    rng = np.random.default_rng(3)
+    current = 12.0 + 0.01 * t + 4.0 * np.sin(0.7 * t) + rng.normal(0.0, 0.3, t.size)
+    voltage = 25.0 - 0.004 * t - 0.06 * current + rng.normal(0.0, 0.005, t.size)
+    assert internal_resistance_ohm(t, voltage, current) == pytest.approx(0.06, rel=0.02)
+    # A straight line through every sample takes the pack's emptying for sag.
+    slope = -np.polyfit(current, voltage, 1)[0]
+    assert slope > 0.08
+    # A current that hardly varies tells nothing; nor do a few samples.
+    steady = np.full(t.size, 15.0) + rng.normal(0.0, 0.05, t.size)
+    assert math.isnan(internal_resistance_ohm(t, voltage, steady))
+    assert math.isnan(internal_resistance_ohm(t[:3], voltage[:3], current[:3]))
+
+
+def test_the_battery_rule_flags_only_a_pack_that_sags_more():
+    z, flagged = flag_resistance([50.0, 52.0, 49.0, 51.0, 50.0, 30.0, 90.0, math.nan])
+    assert flagged.tolist() == [False] * 5 + [False, True, False]  # a low one is no fault
+    assert z[6] > 3.0 and z[5] < -3.0 and math.isnan(z[7])
+    # The floor: near-identical packs are not flagged for a milliohm.
+    assert not flag_resistance([50.0, 50.0, 50.0, 50.0, 52.0])[1].any()
+
+
 def test_likely_reason_tells_the_air_from_the_weight():
     wind = likely_reason(ModelFigures(9, 6.0, 1.0, 14.0), 'forward', 0.5, 1.0)
     assert 'wind or drag' in wind
@@ -91,17 +117,29 @@ def _segments(i):
             Segment(20.0, vertical_mps=-1.0), Segment(5.0, ground=True)]
 
 
+#: The packs' internal resistance in the fleet, ohm: flight 2 flies a worn pack.
+PACK_OHM, WORN_PACK_OHM = 0.05, 0.12
+
+
 @pytest.fixture(scope='module')
 def fleet(tmp_path_factory):
-    """Eight flights of one airframe, one of them in a wind (more drag), and a broken one."""
+    """
+    Eight flights of one airframe, one of them in a wind (more drag), and a broken one.
+
+    Two packs take turns (``PACK_A``, ``PACK_B``), and flight 2 flies a worn one
+    (``PACK_C``, :data:`WORN_PACK_OHM`); each pack's voltage falls as it empties.
+    """
     folder = tmp_path_factory.mktemp('fleet')
     truth = load_config(TABLE1, [OVERRIDE])
     windy = load_config(TABLE1, [OVERRIDE,
                                  'airframe.fuselage_flat_plate_area_horizontal_m2=0.03'])
     for i in range(8):
         model = build_power_model(windy if i == 5 else truth)
+        pack = 'PACK_C' if i == 2 else f'PACK_{"AB"[i % 2]}'
         write_flight(folder / f'flight_{i:02d}', model, _segments(i), storage='mcap',
-                     noise_w=3.0, seed=i, start_s=1_700_000_000.0 + 86400.0 * i)
+                     noise_w=3.0, seed=i, start_s=1_700_000_000.0 + 86400.0 * i,
+                     custom_data={'battery_id': pack}, voltage_fall_v_per_s=0.004,
+                     internal_resistance_ohm=WORN_PACK_OHM if i == 2 else PACK_OHM)
     (folder / 'broken.ulg').write_bytes(b'ULog\x01\x12\x35\x01' + bytes(100))
     return folder
 
@@ -147,6 +185,21 @@ def test_fleet_reports_flags_and_lists_failures(fleet, uav_power_cmd, tmp_path):
     assert report['fleet']['summary']['flagged'] == 1
     assert (out / 'plots' / 'energy_bias_by_date.png').stat().st_size > 1000
     assert not (out / '.fleet_samples').exists()
+    # Each pack's internal resistance, and the worn one flagged.
+    for row in rows:
+        worn = row['name'] == 'flight_02'
+        assert float(row['battery_resistance_mohm']) == pytest.approx(
+            1000 * (WORN_PACK_OHM if worn else PACK_OHM), rel=0.03), row['name']
+        assert row['battery_flagged'] == str(worn) and row['battery'] == (
+            'PACK_C' if worn else f'PACK_{"AB"[int(row["name"][-1]) % 2]}')
+    assert 'battery flagged: flight_02, PACK_C: internal resistance 120 mOhm against the ' \
+        'median 50 mOhm of the fleet' in done.stdout, done.stdout
+    summary = report['fleet']['summary']
+    assert summary['battery_flagged'] == 1
+    assert summary['battery_resistance_mohm_by_battery']['PACK_C']['flights'] == 1
+    assert summary['battery_resistance_mohm_by_battery']['PACK_A']['median'] == \
+        pytest.approx(1000 * PACK_OHM, rel=0.03)
+    assert (out / 'plots' / 'battery_resistance_by_date.png').stat().st_size > 1000
     # The fleet fit recovers the airframe's hover power (the truth's, within 2 %).
     truth = build_power_model(load_config(TABLE1, [OVERRIDE])).hover_power_w
     assert report['fleet']['summary']['hover_power_w'] == pytest.approx(truth, rel=0.02)

@@ -36,7 +36,9 @@ from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Seque
 
 import numpy as np
 
+from .bags.flight_data import FlightData
 from .bags.reader import bag_custom_data
+from .core.battery_resistance import internal_resistance_ohm
 from .core.config import build_power_model, config_from_mapping
 from .core.dataset import AlignedFlight, Thresholds
 from .core.energy import optimal_speeds
@@ -44,8 +46,9 @@ from .core.errors import InputError, one_line
 from .core.fitting import solver
 from .core.fitting_options import FitOptions
 from .core.fleet import (
-    DEFAULT_FLAG_SD, flag_flights, flight_figures, FlightFigures, likely_reason,
-    MIN_BIAS_SD_PCT, model_figures, percentiles)
+    battery_reason, DEFAULT_FLAG_SD, flag_flights, flag_resistance, flight_figures,
+    FlightFigures, likely_reason, MIN_BIAS_SD_PCT, MIN_RESISTANCE_SD_FRACTION, model_figures,
+    percentiles)
 from .core.selection import SampleSelection
 from .fit_job import calibrate_flights, flight_record, FlightRecord, read_for_fit, Reduced
 
@@ -60,7 +63,7 @@ FIT_SAMPLES = 50_000
 #: Flights whose first stamp is later than this carry a calendar date (2001-09-09).
 EPOCH_STAMP_S = 1.0e9
 #: The figures of ``uav-power fleet`` in its plots folder, in :func:`fleet_plot`'s order.
-FLEET_PLOTS = ('energy_bias_by_date.png', 'wh_per_km.png')
+FLEET_PLOTS = ('energy_bias_by_date.png', 'wh_per_km.png', 'battery_resistance_by_date.png')
 _TOKEN = 'token'
 #: What limits the BLAS and OpenMP pools of a library when it loads.
 _THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
@@ -102,6 +105,8 @@ class FlightOutcome:
     :ivar duration_s: the span of its samples.
     :ivar payload_kg: the payload it was read with.
     :ivar battery: the battery its metadata names, or ''.
+    :ivar battery_resistance_mohm: its pack's internal resistance in the air, or NaN
+        (:func:`.core.battery_resistance.internal_resistance_ohm`).
     :ivar worker_peak_mb: the peak resident memory of the worker process after it.
     """
 
@@ -117,6 +122,7 @@ class FlightOutcome:
     duration_s: float = math.nan
     payload_kg: float = math.nan
     battery: str = ''
+    battery_resistance_mohm: float = math.nan
     worker_peak_mb: float = math.nan
 
 
@@ -152,6 +158,7 @@ def map_flight(index: int, path: str, job: FleetJob, spill: str = '',
     except InputError:
         battery = ''
     selected: Optional[AlignedFlight] = read.selected
+    resistance = _resistance_mohm(read.flight, read.selected)
     if spill and SampleStore.reachable(spill, token):
         SampleStore(Path(spill)).put(index, read.selected)
         selected = None
@@ -159,8 +166,16 @@ def map_flight(index: int, path: str, job: FleetJob, spill: str = '',
         index, path, selected=selected, size=len(read.selected), record=flight_record(read),
         figures=flight_figures(read.selected), line=read.line, date=date,
         duration_s=float(stamps[-1] - stamps[0]) if stamps.size > 1 else 0.0,
-        payload_kg=read.payload_kg, battery=battery,
+        payload_kg=read.payload_kg, battery=battery, battery_resistance_mohm=resistance,
         worker_peak_mb=peak_memory_mb())
+
+
+def _resistance_mohm(flight: FlightData, air: AlignedFlight) -> float:
+    """Return the pack's internal resistance over the samples in the air, milliohm."""
+    voltage = flight.voltage_at(air.stamp_s)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        current = air.measured_power_w / voltage
+    return 1000.0 * internal_resistance_ohm(air.stamp_s, voltage, current)
 
 
 def dask_batch(flights: int, workers: int) -> int:
@@ -469,6 +484,10 @@ class FleetRow:
     flagged_bias: str = ''
     flagged: bool = False
     likely_reason: str = ''
+    battery_resistance_mohm: float = math.nan
+    battery_resistance_z: float = math.nan
+    battery_flagged: bool = False
+    battery_reason: str = ''
 
 
 #: The columns of flights.csv and flights.parquet, in order.
@@ -595,6 +614,15 @@ def _rows(outcomes: Sequence[FlightOutcome], store: SampleStore, reduced: Reduce
         row.flagged = bool(flag)
         if flag:
             row.likely_reason = likely_reason(fit, bias, hover, forward)
+    resistance = [outcome.battery_resistance_mohm for outcome in outcomes]
+    fleet_mohm = percentiles(resistance)['p50']
+    scores, flags = flag_resistance(resistance, k=flag_sd)
+    for row, value, score, flag in zip(rows, resistance, scores, flags):
+        row.battery_resistance_mohm = float(value)
+        row.battery_resistance_z = float(score)
+        row.battery_flagged = bool(flag)
+        if flag:
+            row.battery_reason = battery_reason(value, fleet_mohm, float(score))
     return rows
 
 
@@ -621,8 +649,21 @@ def _summary(rows: Sequence[FleetRow], reduced: Reduced, flag_sd: float) -> Dict
     base = config_from_mapping(reduced.values)
     model = build_power_model(base)
     best = optimal_speeds(_level_curve(model), base.airframe.max_forward_speed_mps)
+    by_battery: Dict[str, List[float]] = {}
+    for row in rows:
+        if row.battery and math.isfinite(row.battery_resistance_mohm):
+            by_battery.setdefault(row.battery, []).append(row.battery_resistance_mohm)
     return {
         'flights': len(rows), 'flagged': sum(row.flagged for row in rows),
+        'battery_flagged': sum(row.battery_flagged for row in rows),
+        'battery_flag_rule': f'an internal resistance more than {flag_sd:g} robust SD (1.4826 '
+                             f'MAD, at least {100 * MIN_RESISTANCE_SD_FRACTION:g} % of the '
+                             "median) above the fleet's median",
+        'battery_resistance_mohm_over_flights': percentiles(
+            [row.battery_resistance_mohm for row in rows]),
+        'battery_resistance_mohm_by_battery': {
+            battery: {'flights': len(values), 'median': float(np.median(values))}
+            for battery, values in sorted(by_battery.items())},
         'flag_rule': f'a bias (energy, hover or forward) more than {flag_sd:g} robust SD '
                      f"(1.4826 MAD, at least {MIN_BIAS_SD_PCT:g} %) from the fleet's median",
         'hover_power_w': model.hover_power_w,

@@ -194,15 +194,21 @@ def plot_plan(report, path: Union[str, Path], *, option: str = '') -> None:
 
 def fleet_figure(rows, which: int) -> bytes:
     """
-    Return one of the fleet's trends as PNG: 0, the energy bias against date; 1, Wh per km.
+    Return one of the fleet's trends as PNG.
 
-    The bias figure marks the flagged flights with their names, one colour per battery
-    where the flights name batteries; the Wh per km figure sets it against the mean speed
-    in the air, coloured by payload. Each renders on its own, so that two workers can
-    draw them at once.
+    0, the energy bias against date, and 2, the battery's internal resistance against
+    date, each with its flagged flights named, one colour per battery where the flights
+    name batteries; 1, Wh per km against the mean speed in the air, coloured by payload.
+    Each renders on its own, so that the workers can draw them at once.
     """
     if which == 0:
-        return _fleet_bias_figure(rows)
+        return _fleet_by_date(rows, 'energy_bias_pct', 'flagged',
+                              'energy bias of each flight against the fleet model',
+                              'energy bias, measured / fleet model - 1 (%)')
+    if which == 2:
+        return _fleet_by_date(rows, 'battery_resistance_mohm', 'battery_flagged',
+                              "each flight's battery: internal resistance in the air",
+                              'internal resistance (mOhm)')
     figure, axis = plt.subplots(figsize=(7, 4.5))
     speed = np.array([row.mean_speed_mps for row in rows], dtype=float)
     per_km = np.array([row.wh_per_km for row in rows], dtype=float)
@@ -242,33 +248,41 @@ def _png(figure: Any) -> bytes:
     return buffer.getvalue()
 
 
-def _fleet_bias_figure(rows) -> bytes:
-    """Return the energy bias of each flight against date (or order) as PNG."""
+def _fleet_by_date(rows, column: str, flag: str, title: str, ylabel: str) -> bytes:
+    """
+    Return one column of each flight against date (or order) as PNG.
+
+    A colour per battery where the flights name batteries (hollow for the flights that name
+    none); the flights that ``flag`` (a boolean column) marks are ringed and named; the
+    dashed line is the fleet's median.
+    """
     import datetime
     dated = all(row.date for row in rows)
     x: List[Any] = ([datetime.date.fromisoformat(row.date) for row in rows] if dated
                     else list(range(len(rows))))
-    bias = np.array([row.energy_bias_pct for row in rows], dtype=float)
+    value = np.array([getattr(row, column) for row in rows], dtype=float)
     figure, axis = plt.subplots(figsize=(9, 4.5))
     batteries = sorted({row.battery for row in rows if row.battery})
     if batteries:
         for battery in batteries:
             picked = [i for i, row in enumerate(rows) if row.battery == battery]
-            axis.plot([x[i] for i in picked], bias[picked], 'o', ms=4, label=battery)
+            axis.plot([x[i] for i in picked], value[picked], 'o', ms=4, label=battery)
+        unnamed = [i for i, row in enumerate(rows) if not row.battery]
+        if unnamed:
+            axis.plot([x[i] for i in unnamed], value[unnamed], 'o', ms=4, color='k', mfc='none',
+                      label='not named')
         axis.legend(title='battery', fontsize=7)
     else:
-        axis.plot(x, bias, 'o', ms=4, color='tab:blue', label='flight')
-    flagged = [i for i, row in enumerate(rows) if row.flagged]
-    axis.plot([x[i] for i in flagged], bias[flagged], 'o', ms=9, mfc='none', color='tab:red',
-              label='flagged')
+        axis.plot(x, value, 'o', ms=4, color='tab:blue', label='flight')
+    flagged = [i for i, row in enumerate(rows) if getattr(row, flag)]
+    axis.plot([x[i] for i in flagged], value[flagged], 'o', ms=9, mfc='none',
+              color='tab:red', label='flagged')
     for i in flagged:
-        axis.annotate(rows[i].name, (x[i], bias[i]), fontsize=7, xytext=(4, 4),
+        axis.annotate(rows[i].name, (x[i], value[i]), fontsize=7, xytext=(4, 4),
                       textcoords='offset points')
-    axis.axhline(float(np.nanmedian(bias)) if np.any(np.isfinite(bias)) else 0.0,
+    axis.axhline(float(np.nanmedian(value)) if np.any(np.isfinite(value)) else 0.0,
                  color='grey', lw=0.8, ls='--')
-    _dress(axis, 'energy bias of each flight against the fleet model',
-           'date' if dated else 'flight', 'energy bias, measured / fleet model - 1 (%)',
-           legend=False)
+    _dress(axis, title, 'date' if dated else 'flight', ylabel, legend=False)
     figure.autofmt_xdate()
     figure.tight_layout()
     return _png(figure)

@@ -9,7 +9,7 @@ import dataclasses
 from dataclasses import dataclass
 import math
 from pathlib import Path
-from typing import Any, Dict, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -35,6 +35,8 @@ class FlightData:
     :ivar rejected: samples the estimator rejected, by ``topic.reason``.
     :ivar messages: samples read per kind.
     :ivar has_pose: whether a PoseStamped topic gave the height.
+    :ivar battery_voltage: ``(stamps, volts)`` of the battery samples the estimator took
+        (the stamps of ``samples`` among them), or None.
     """
 
     path: Path
@@ -42,6 +44,21 @@ class FlightData:
     rejected: Dict[str, int]
     messages: Dict[str, int]
     has_pose: bool
+    battery_voltage: Optional[Tuple[np.ndarray, np.ndarray]] = None
+
+    def voltage_at(self, stamp_s: np.ndarray) -> np.ndarray:
+        """Return the pack voltage at these battery stamps (NaN where none was taken)."""
+        stamp_s = np.asarray(stamp_s, dtype=np.float64)
+        out = np.full(stamp_s.shape, np.nan)
+        if self.battery_voltage is None or not len(self.battery_voltage[0]):
+            return out
+        stamps, volts = (np.asarray(a, dtype=np.float64) for a in self.battery_voltage)
+        order = np.argsort(stamps, kind='stable')
+        stamps, volts = stamps[order], volts[order]
+        at = np.minimum(np.searchsorted(stamps, stamp_s), stamps.size - 1)
+        found = stamps[at] == stamp_s
+        out[found] = volts[at[found]]
+        return out
 
 
 def config_for_bag(values: Mapping[str, Any], bag: Union[str, Path],
@@ -133,7 +150,7 @@ class _Collector:
         self.estimator = estimator
         # 8 bytes a value: a 10-hour flight at 50 Hz holds 43 MB of velocity.
         self.velocity = (array('d'), array('d'), array('d'))
-        self.battery = (array('d'), array('d'))
+        self.battery = (array('d'), array('d'), array('d'))  # stamp, power, voltage
         self.pose = (array('d'), array('d'))
 
     def __call__(self, sample: Sample) -> None:
@@ -149,6 +166,7 @@ class _Collector:
             if measured is not None:
                 self.battery[0].append(sample.stamp_s)
                 self.battery[1].append(measured.measured_power_w)
+                self.battery[2].append(sample.voltage_v)
         elif isinstance(sample, WindSample):
             estimator.add_wind(sample)
         elif isinstance(sample, PoseSample) and math.isfinite(sample.z) and \
@@ -166,7 +184,8 @@ class _Collector:
                         weight_n=config.airframe.weight_n,
                         pose_stamp_s=np.asarray(pose[0]) if has_pose else None,
                         pose_z_m=np.asarray(pose[1]) if has_pose else None)
-        return FlightData(path, samples, self.estimator.rejected_counts(), messages, has_pose)
+        return FlightData(path, samples, self.estimator.rejected_counts(), messages, has_pose,
+                          (np.asarray(battery[0]), np.asarray(battery[2])))
 
 
 @dataclass(frozen=True)

@@ -56,16 +56,21 @@ def synthetic_messages(model: PowerModel, segments: Sequence[Segment], *,
                        start_s: float = 1_700_000_000.0, velocity_hz: float = 50.0,
                        battery_hz: float = 10.0, noise_w: float = 3.0,
                        voltage_v: float = 22.2, ground_power_w: float = 20.0, seed: int = 0,
-                       pose: bool = True) -> Iterator[Tuple[str, str, int, object]]:
+                       pose: bool = True, internal_resistance_ohm: float = 0.0,
+                       voltage_fall_v_per_s: float = 0.0
+                       ) -> Iterator[Tuple[str, str, int, object]]:
     """
     Yield ``(topic, msgtype, log time ns, message)`` of a flight, in log order.
 
-    ``pose`` adds a PoseStamped height at the velocity rate.
+    ``pose`` adds a PoseStamped height at the velocity rate. The pack's open-circuit
+    voltage starts at ``voltage_v`` and falls by ``voltage_fall_v_per_s``; its terminal
+    voltage is that less ``internal_resistance_ohm`` times the current that delivers the
+    power.
     """
     rng = np.random.default_rng(seed)
     t, height, heading = start_s, 0.0, 0.3
     vel_dt, bat_dt = 1.0 / velocity_hz, 1.0 / battery_hz
-    next_battery = t
+    next_battery, start = t, t
     for segment in segments:
         end = t + segment.duration_s
         h = 0.0 if segment.ground else segment.horizontal_mps
@@ -80,12 +85,25 @@ def synthetic_messages(model: PowerModel, segments: Sequence[Segment], *,
             if t >= next_battery - 1e-9:
                 power = (ground_power_w if segment.ground
                          else model.power(h, v)[0]) + rng.normal(0.0, noise_w)
+                terminal, current = _terminal(voltage_v - voltage_fall_v_per_s * (t - start),
+                                              internal_resistance_ohm, power)
                 yield (BATTERY_TOPIC, 'sensor_msgs/msg/BatteryState', log_ns + 2000,
-                       battery_state(t + 1e-6, voltage_v, -power / voltage_v,
+                       battery_state(t + 1e-6, terminal, -current,
                                      percentage=0.9, design_capacity=4.5))
                 next_battery += bat_dt
             height += v * vel_dt
             t += vel_dt
+
+
+def _terminal(open_circuit_v: float, resistance_ohm: float, power_w: float
+              ) -> Tuple[float, float]:
+    """Return the terminal voltage and the current that deliver ``power_w`` (V = E - R I)."""
+    if resistance_ohm <= 0.0:
+        return open_circuit_v, power_w / open_circuit_v
+    current = (open_circuit_v - math.sqrt(max(open_circuit_v ** 2
+                                              - 4.0 * resistance_ohm * power_w, 0.0))) / (
+        2.0 * resistance_ohm)
+    return open_circuit_v - resistance_ohm * current, current
 
 
 def write_flight(path: Union[str, Path], model: PowerModel, segments: Sequence[Segment], *,

@@ -212,4 +212,13 @@ def _print_summary(result, out: Path) -> None:
         if row.flagged:
             print(f'flagged: {row.name} ({row.flagged_bias} bias, z {row.robust_z:+.1f}; '
                   f'energy bias {row.energy_bias_pct:+.1f} %): {row.likely_reason}')
+    resistance = s['battery_resistance_mohm_over_flights']
+    if math.isfinite(resistance['p50']):
+        print(f'battery internal resistance {resistance["p50"]:.0f} mOhm (flights p5-p95: '
+              f'{resistance["p5"]:.0f}-{resistance["p95"]:.0f} mOhm), '
+              f'{s["battery_flagged"]} flagged ({s["battery_flag_rule"]})')
+    for row in result.rows:
+        if row.battery_flagged:
+            named = f', {row.battery}' if row.battery else ''
+            print(f'battery flagged: {row.name}{named}: {row.battery_reason}')
     print(f'wrote {out}/: {FITTED}, {REPORT}, {CSV_FILE}, {PARQUET_FILE}, {PLOTS}/')

@@ -239,6 +239,35 @@ def flag_flights(figures: Sequence[ModelFigures], *, k: float = DEFAULT_FLAG_SD
     return worst, which, np.abs(np.nan_to_num(worst, nan=0.0)) > k
 
 
+#: The least robust standard deviation of the packs' internal resistance the rule uses, as
+#: a fraction of the fleet's median: a fleet of near-identical packs would otherwise flag a
+#: few milliohm.
+MIN_RESISTANCE_SD_FRACTION = 0.05
+
+
+def flag_resistance(resistance_mohm: Sequence[float], *, k: float = DEFAULT_FLAG_SD
+                    ) -> Tuple[FloatArray, NDArray[np.bool_]]:
+    """
+    Return each flight's robust z of its pack's internal resistance, and the flag.
+
+    Only a high resistance is flagged (a pack that sags more than the fleet's): more than
+    ``k`` robust standard deviations above the fleet's median, the deviation at least
+    :data:`MIN_RESISTANCE_SD_FRACTION` of the median.
+    """
+    x = np.asarray(resistance_mohm, dtype=np.float64)
+    finite = x[np.isfinite(x)]
+    floor = MIN_RESISTANCE_SD_FRACTION * abs(float(np.median(finite))) if finite.size else 0.0
+    z = robust_z(x.tolist(), floor=floor)
+    return z, np.nan_to_num(z, nan=0.0) > k
+
+
+def battery_reason(resistance_mohm: float, fleet_mohm: float, z: float) -> str:
+    """Name what a pack's high internal resistance most likely means."""
+    return (f'internal resistance {resistance_mohm:.0f} mOhm against the median '
+            f'{fleet_mohm:.0f} mOhm of the fleet (z {z:+.1f}): an aging, damaged or cold pack, '
+            'which sags more under load')
+
+
 def percentiles(values: Sequence[float]) -> Dict[str, float]:
     """Return the 5th, 50th and 95th percentiles of the finite values (NaN when none)."""
     x = np.asarray(values, dtype=np.float64)

@@ -79,6 +79,7 @@ class FlightInfo:
     commanded_speed_mps: float
     payload_kg: float
     completed: str
+    battery_id: str = ''
 
     @property
     def start_epoch_s(self) -> float:
@@ -120,7 +121,7 @@ def read_flight_sheet(data_dir: Union[str, Path]) -> Dict[int, FlightInfo]:
             cruise_altitude_m=_float(row, 'cruise_altitude_m', where),
             commanded_speed_mps=_float(row, 'commanded_speed_mps', where),
             payload_kg=(payload / 1000.0) if math.isfinite(payload) else 0.0,
-            completed=row.get('completed', ''))
+            completed=row.get('completed', ''), battery_id=row.get('battery_id', ''))
     return sheet
 
 
@@ -333,6 +334,8 @@ def convert_flight(data_dir: Union[str, Path], flight: int, out: Union[str, Path
               'route': info.route, 'commanded_speed_mps': repr(info.commanded_speed_mps),
               'cruise_altitude_m': repr(info.cruise_altitude_m),
               'source': f'CMU DJI Matrice 100 data set, doi:{DOI}, CC BY 4.0'}
+    if info.battery_id:
+        custom['battery_id'] = info.battery_id
     with open_bag_writer(out, storage=storage, custom_data=custom) as bag:
         for topic, msgtype, log_ns, message in messages:
             bag.write(topic, msgtype, log_ns, message)
