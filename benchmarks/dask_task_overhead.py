@@ -15,13 +15,11 @@ Usage: python benchmarks/dask_task_overhead.py [--data ../shared/data/cmu_m100]
        [--work DIR] [--rounds N]
 """
 
-import argparse
 from concurrent.futures import ProcessPoolExecutor
 import os
 from pathlib import Path
 import resource
 import sys
-import tempfile
 import time
 from typing import Dict, List, Sequence, Tuple
 
@@ -33,7 +31,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from fleet_scale import BASE, cmu_bags, running_cluster, SMALL_CLUSTER  # noqa: E402
+from fleet_scale import (  # noqa: E402
+    BASE, cmu_arguments, cmu_bags, running_cluster, SMALL_CLUSTER)
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
 from uav_power_estimator.core.selection import SampleSelection  # noqa: E402
 from uav_power_estimator.fleet import (  # noqa: E402
@@ -69,12 +68,7 @@ def line(label: str, wall: float, timings: Sequence[Timing]) -> str:
 
 def main() -> int:
     """Print each round's figures; return 0."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--data', type=Path, default=ROOT.parent / 'shared' / 'data' /
-                        'cmu_m100')
-    parser.add_argument('--work', type=Path, default=Path(tempfile.gettempdir()) / 'cmu_work')
-    parser.add_argument('--rounds', type=int, default=3)
-    args = parser.parse_args()
+    args = cmu_arguments(__doc__).parse_args()
     from dask.distributed import Client
     bags = [str(b) for b in cmu_bags(args.data, args.work)]
     job = FleetJob(dict(read_parameter_file(BASE)), (), str(BASE),

@@ -153,13 +153,19 @@ def running_cluster(settings: Dict[str, object]) -> Iterator[str]:
         yield cluster.scheduler_address
 
 
-def main() -> int:
-    """Print the figures; return 0."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+def cmu_arguments(doc: str) -> argparse.ArgumentParser:
+    """Return a benchmark's parser: ``--data`` and ``--work`` (:func:`cmu_bags`), ``--rounds``."""
+    parser = argparse.ArgumentParser(description=doc.split('\n\n')[0])
     parser.add_argument('--data', type=Path, default=ROOT.parent / 'shared' / 'data' /
                         'cmu_m100')
     parser.add_argument('--work', type=Path, default=Path(tempfile.gettempdir()) / 'cmu_work')
     parser.add_argument('--rounds', type=int, default=3)
+    return parser
+
+
+def main() -> int:
+    """Print the figures; return 0."""
+    parser = cmu_arguments(__doc__)
     parser.add_argument('--sizes', default='100,1000')
     args = parser.parse_args()
     bags = cmu_bags(args.data, args.work)
