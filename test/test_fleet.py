@@ -400,3 +400,21 @@ def test_a_fleet_that_never_hovers_says_so_in_its_summary(uav_power_cmd, tmp_pat
     assert 'nan' not in done.stdout.lower(), done.stdout
     rows = list(csv.DictReader((tmp_path / 'out' / 'flights.csv').open()))
     assert [row['hover_bias_pct'] for row in rows] == ['', '', '']
+
+
+def test_a_flight_never_in_the_air_is_named_in_the_summary(uav_power_cmd, tmp_path):
+    """A ground test is read, fits nothing, and the summary says which flight it was."""
+    model = build_power_model(load_config(TABLE1, [OVERRIDE]))
+    for i in range(3):
+        write_flight(tmp_path / f'flight_{i}', model, _segments(i), storage='mcap',
+                     noise_w=3.0, seed=i)
+    write_flight(tmp_path / 'ground_test', model, [Segment(60.0, ground=True)],
+                 storage='mcap', seed=9)
+    done = _run(uav_power_cmd, 'fleet', tmp_path, '--params', TABLE1, '--param', OVERRIDE,
+                '--write', 'generic', '--min-height', 3, '--out', tmp_path / 'out')
+    assert done.returncode == 0, done.stderr
+    assert 'fleet: 4 flights, 4 read, 0 failed' in done.stdout, done.stdout
+    assert 'never in the air: 1 flight read with no sample in the air' in done.stdout
+    assert done.stdout.rstrip().splitlines()[1].endswith(': ground_test'), done.stdout
+    report = json.loads((tmp_path / 'out' / 'fit_report.json').read_text())
+    assert report['fleet']['summary']['never_in_the_air'] == ['ground_test']

@@ -655,6 +655,7 @@ def _summary(rows: Sequence[FleetRow], reduced: Reduced, flag_sd: float) -> Dict
             by_battery.setdefault(row.battery, []).append(row.battery_resistance_mohm)
     return {
         'flights': len(rows), 'flagged': sum(row.flagged for row in rows),
+        'never_in_the_air': [row.name for row in rows if row.samples == 0],
         'battery_flagged': sum(row.battery_flagged for row in rows),
         'battery_flag_rule': f'an internal resistance more than {flag_sd:g} robust SD (1.4826 '
                              f'MAD, at least {100 * MIN_RESISTANCE_SD_FRACTION:g} % of the '

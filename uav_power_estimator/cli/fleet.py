@@ -201,6 +201,11 @@ def _print_summary(result, out: Path) -> None:
     hover, speed = s['hover_power_w_over_flights'], s['best_range_speed_mps_over_flights']
     print(f'fleet: {len(result.rows) + len(result.failed)} flights, {len(result.rows)} read, '
           f'{len(result.failed)} failed, {s["flagged"]} flagged ({s["flag_rule"]})')
+    ground = s['never_in_the_air']
+    if ground:
+        print(f'never in the air: {len(ground)} flight{"s" * (len(ground) != 1)} read with no '
+              'sample in the air, in no fit (a ground test, or --min-height above the '
+              f'flight): {", ".join(ground)}')
     bound = (' = airframe.max_forward_speed_mps, the end of the search'
              if abs(s['best_range_speed_mps'] - s['max_forward_speed_mps']) < 1e-6 else '')
     spread = (f'flights p5-p95: {hover["p5"]:.0f}-{hover["p95"]:.0f} W'
