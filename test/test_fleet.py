@@ -117,7 +117,7 @@ def _segments(i):
             Segment(20.0, vertical_mps=-1.0), Segment(5.0, ground=True)]
 
 
-#: The packs' internal resistance in the fleet, ohm: flight 2 flies a worn pack.
+#: The packs' internal resistance in the fleet, ohm: flight 5 flies a worn pack.
 PACK_OHM, WORN_PACK_OHM = 0.05, 0.12
 
 
@@ -126,7 +126,7 @@ def fleet(tmp_path_factory):
     """
     Eight flights of one airframe, one of them in a wind (more drag), and a broken one.
 
-    Two packs take turns (``PACK_A``, ``PACK_B``), and flight 2 flies a worn one
+    Two packs take turns (``PACK_A``, ``PACK_B``), and the windy flight flies a worn one
     (``PACK_C``, :data:`WORN_PACK_OHM`); each pack's voltage falls as it empties.
     """
     folder = tmp_path_factory.mktemp('fleet')
@@ -135,11 +135,11 @@ def fleet(tmp_path_factory):
                                  'airframe.fuselage_flat_plate_area_horizontal_m2=0.03'])
     for i in range(8):
         model = build_power_model(windy if i == 5 else truth)
-        pack = 'PACK_C' if i == 2 else f'PACK_{"AB"[i % 2]}'
+        pack = 'PACK_C' if i == 5 else f'PACK_{"AB"[i % 2]}'
         write_flight(folder / f'flight_{i:02d}', model, _segments(i), storage='mcap',
                      noise_w=3.0, seed=i, start_s=1_700_000_000.0 + 86400.0 * i,
                      custom_data={'battery_id': pack}, voltage_fall_v_per_s=0.004,
-                     internal_resistance_ohm=WORN_PACK_OHM if i == 2 else PACK_OHM)
+                     internal_resistance_ohm=WORN_PACK_OHM if i == 5 else PACK_OHM)
     (folder / 'broken.ulg').write_bytes(b'ULog\x01\x12\x35\x01' + bytes(100))
     return folder
 
@@ -187,13 +187,16 @@ def test_fleet_reports_flags_and_lists_failures(fleet, uav_power_cmd, tmp_path):
     assert not (out / '.fleet_samples').exists()
     # Each pack's internal resistance, and the worn one flagged.
     for row in rows:
-        worn = row['name'] == 'flight_02'
+        worn = row['name'] == 'flight_05'
         assert float(row['battery_resistance_mohm']) == pytest.approx(
             1000 * (WORN_PACK_OHM if worn else PACK_OHM), rel=0.03), row['name']
         assert row['battery_flagged'] == str(worn) and row['battery'] == (
             'PACK_C' if worn else f'PACK_{"AB"[int(row["name"][-1]) % 2]}')
-    assert 'battery flagged: flight_02, PACK_C: internal resistance 120 mOhm against the ' \
+    assert 'battery flagged: flight_05, PACK_C: internal resistance 120 mOhm against the ' \
         'median 50 mOhm of the fleet' in done.stdout, done.stdout
+    # The flight that drew more flew that pack: its likely reason says so.
+    assert 'and its pack sags more than the median pack (120 mOhm)' in rows[5]['likely_reason']
+    assert not rows[5]['likely_reason'].startswith('and')
     summary = report['fleet']['summary']
     assert summary['battery_flagged'] == 1
     assert summary['battery_resistance_mohm_by_battery']['PACK_C']['flights'] == 1

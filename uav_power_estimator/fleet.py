@@ -623,6 +623,9 @@ def _rows(outcomes: Sequence[FlightOutcome], store: SampleStore, reduced: Reduce
         row.battery_flagged = bool(flag)
         if flag:
             row.battery_reason = battery_reason(value, fleet_mohm, float(score))
+            if row.flagged and row.energy_bias_pct > 0.0:  # its larger current loses more
+                row.likely_reason += (f'; and its pack sags more than the median pack '
+                                      f'({value:.0f} mOhm)')
     return rows
 
 

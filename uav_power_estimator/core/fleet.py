@@ -187,7 +187,7 @@ def likely_reason(flight: ModelFigures, flagged_bias: str, fleet_hover_pct: floa
     - an excess in forward flight alone points to the air or the drag (wind, a payload
       or damage out in the airstream);
     - an excess in hover too points to the weight or the propulsion (a payload not
-      recorded, a damaged propeller, an aging battery);
+      recorded, a damaged propeller or motor);
     - a flight without enough of both says which it has.
 
     :param flagged_bias: the bias that flagged it: ``energy``, ``hover`` or ``forward``.
@@ -199,8 +199,8 @@ def likely_reason(flight: ModelFigures, flagged_bias: str, fleet_hover_pct: floa
     sign = 1.0 if against > 0.0 else -1.0
     air = ('wind or drag (a headwind, gusts, or a load or damage in the airstream)'
            if sign > 0.0 else 'a tailwind or less drag than the fleet')
-    weight = ('weight or propulsion (a payload not recorded, a damaged propeller, an aging '
-              'battery)' if sign > 0.0 else 'a lighter vehicle than recorded')
+    weight = ('weight or propulsion (a payload not recorded, a damaged propeller or motor)'
+              if sign > 0.0 else 'a lighter vehicle than recorded')
     if math.isfinite(hover) and math.isfinite(forward):
         told = f'hover {hover:+.1f} %, forward flight {forward:+.1f} % against the fleet'
         if sign * forward > sign * hover + REASON_MARGIN_PCT:
