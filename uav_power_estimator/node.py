@@ -11,6 +11,7 @@ Every parameter of :data:`.core.parameters.ALL_PARAMETERS` is declared with a
 ParameterDescriptor; updates are validated as a whole before they apply.
 """
 
+import faulthandler
 import sys
 from typing import Any, Dict, List, Optional
 
@@ -395,6 +396,10 @@ class PowerEstimatorNode(Node):
             self._guard('diagnostics timer', error)
 
 
+#: How long the clean-up after spinning may take before the process exits anyway, s.
+SHUTDOWN_WATCHDOG_S = 10.0
+
+
 def main(args: Optional[List[str]] = None) -> int:
     """Run the node until Ctrl-C or shutdown; return the exit code."""
     try:
@@ -431,11 +436,18 @@ def _run(args: List[str]) -> int:
         if rclpy.ok():
             raise
     finally:
-        executor.shutdown()
-        if node is not None:
-            node.save_learned_at_shutdown()
-            node.destroy_node()
-        rclpy.try_shutdown()
+        # A clean-up that hangs (seen once in the suite after a Ctrl-C, somewhere in rclpy or
+        # the middleware) must not keep the process: after SHUTDOWN_WATCHDOG_S, faulthandler
+        # writes every thread's stack to stderr and exits with 1. It needs no GIL.
+        faulthandler.dump_traceback_later(SHUTDOWN_WATCHDOG_S, exit=True)
+        try:
+            executor.shutdown()
+            if node is not None:
+                node.save_learned_at_shutdown()
+                node.destroy_node()
+            rclpy.try_shutdown()
+        finally:
+            faulthandler.cancel_dump_traceback_later()
     return 0
 
 
