@@ -122,6 +122,18 @@ class Processes:
         self.started.append((process, out, err))
         return process
 
+    def start_node(self, command: List[str], *, line: str = 'estimating with',
+                   timeout_s: float = 60.0) -> subprocess.Popen:
+        """Start a node (:meth:`start`) and return it once its stderr holds ``line``."""
+        import time
+        node = self.start(command)
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline and line not in self.output(node)[1]:
+            assert node.poll() is None, self.report(node)
+            time.sleep(0.05)
+        assert line in self.output(node)[1], self.report(node)
+        return node
+
     def output(self, process: subprocess.Popen) -> Tuple[str, str]:
         """Return what ``process`` wrote so far, (stdout, stderr)."""
         for started, out, err in self.started:

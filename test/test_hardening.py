@@ -402,7 +402,6 @@ def test_the_node_reads_parameter_files_as_the_command_line_does(
 def test_integers_for_floats_and_integral_floats_for_integers_load_in_node_and_cli(
         uav_power_cmd, table1, tmp_path, processes):
     import signal
-    import time
     path = tmp_path / 'typed.yaml'
     text = table1.read_text(encoding='utf-8')
     text = text.replace('rotors: 4', 'rotors: 4.0').replace('mass_kg: 2.03943243', 'mass_kg: 2')
@@ -411,11 +410,7 @@ def test_integers_for_floats_and_integral_floats_for_integers_load_in_node_and_c
     cli = _run(uav_power_cmd, 'curve', '--params', path, '--regime', 'hover', '--csv',
                tmp_path / 'x.csv')
     assert cli.returncode == 0, cli.stderr
-    node = processes.start([SCRIPT, '--ros-args', '--params-file', path])
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and 'estimating with' not in processes.output(node)[1]:
-        assert node.poll() is None, processes.report(node)
-        time.sleep(0.1)
+    node = processes.start_node([SCRIPT, '--ros-args', '--params-file', path])
     assert 'estimating with 4 rotors, 19.6 N' in processes.output(node)[1], \
         processes.report(node)
     node.send_signal(signal.SIGINT)
@@ -457,22 +452,10 @@ def test_ctrl_c_at_any_stage_of_the_start_up_exits_cleanly(table1, processes, st
     assert 'Traceback' not in err + out, processes.report(node)
 
 
-def _up(processes, command):
-    """Start a node and return it once it logs its start-up line (within 60 s)."""
-    import time
-    node = processes.start(command)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and 'estimating with' not in processes.output(node)[1]:
-        assert node.poll() is None, processes.report(node)
-        time.sleep(0.05)
-    assert 'estimating with' in processes.output(node)[1], processes.report(node)
-    return node
-
-
 def test_sigterm_once_up_stops_the_node_cleanly(table1, processes):
     """SIGTERM, as a process manager sends it, stops the node as Ctrl-C does: exit code 0."""
     import signal
-    node = _up(processes, [SCRIPT, '--ros-args', '--params-file', table1])
+    node = processes.start_node([SCRIPT, '--ros-args', '--params-file', table1])
     node.send_signal(signal.SIGTERM)
     assert node.wait(timeout=30) == 0, processes.report(node)
     assert 'Traceback' not in ''.join(processes.output(node)), processes.report(node)
@@ -492,8 +475,8 @@ sys.exit(node.main(sys.argv))
 def test_a_shutdown_that_hangs_exits_with_every_stack_on_stderr(table1, processes):
     """The watchdog: a clean-up stuck after Ctrl-C ends the process, with what it was doing."""
     import signal
-    node = _up(processes, [sys.executable, '-c', _HANGING_NODE, '--ros-args',
-                           '--params-file', table1])
+    node = processes.start_node([sys.executable, '-c', _HANGING_NODE, '--ros-args',
+                                 '--params-file', table1])
     node.send_signal(signal.SIGINT)
     assert node.wait(timeout=30) == 1, processes.report(node)
     err = processes.output(node)[1]

@@ -272,20 +272,14 @@ def test_fitted_file_loads_in_the_node(repo_root, flight, tmp_path, uav_power_cm
                                        processes):
     import signal
     import sys
-    import time
     out = tmp_path / 'fitted.yaml'
     result = _run(uav_power_cmd, 'fit', flight, '--params',
                   repo_root / 'config' / 'paper_table1.yaml', '--out', out)
     assert result.returncode == 0, result.stderr
     # The processes fixture gives the node the default SIGINT: a suite run in the
     # background of a shell would hand it SIGINT ignored, and the node would never stop.
-    node = processes.start([Path(sys.executable).parent / 'power_estimator', '--ros-args',
-                            '--params-file', out])
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and 'estimating with' not in processes.output(node)[1]:
-        assert node.poll() is None, processes.report(node)
-        time.sleep(0.05)
-    assert 'estimating with' in processes.output(node)[1], processes.report(node)
+    node = processes.start_node([Path(sys.executable).parent / 'power_estimator',
+                                 '--ros-args', '--params-file', out])
     node.send_signal(signal.SIGINT)
     assert node.wait(timeout=30) == 0, processes.report(node)
 
