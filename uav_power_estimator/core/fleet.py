@@ -151,7 +151,8 @@ def model_figures(air: AlignedFlight, predicted_w: FloatArray) -> ModelFigures:
     return ModelFigures(mape, _bias(air, predicted_w, everything), *by_regime)
 
 
-def robust_z(values: Sequence[float], *, floor: float = 0.0) -> FloatArray:
+def robust_z(values: Union[Sequence[float], FloatArray], *, floor: float = 0.0
+             ) -> FloatArray:
     """
     Return each value's distance from the median in robust standard deviations.
 
@@ -257,7 +258,7 @@ def flag_resistance(resistance_mohm: Sequence[float], *, k: float = DEFAULT_FLAG
     x = np.asarray(resistance_mohm, dtype=np.float64)
     finite = x[np.isfinite(x)]
     floor = MIN_RESISTANCE_SD_FRACTION * abs(float(np.median(finite))) if finite.size else 0.0
-    z = robust_z(x.tolist(), floor=floor)
+    z = robust_z(x, floor=floor)
     return z, np.nan_to_num(z, nan=0.0) > k
 
 
