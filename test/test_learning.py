@@ -164,6 +164,20 @@ def test_a_fitted_file_scales_to_the_density_flown_in(repo_root):
         at_fit.hover_power_w * ratio ** -0.5, rel=1e-12)
 
 
+def test_a_pressure_set_wins_over_the_elevation(repo_root):
+    values = read_parameter_file(repo_root / 'config' / 'dji_matrice100.yaml')
+    given = config_from_mapping(dict(values, **{
+        'environment.density_source': 'environment', 'environment.temperature_c': 25.0,
+        'environment.pressure_pa': 85000.0, 'environment.elevation_m': 300.0}))
+    assert given.air_density_kgpm3 == pytest.approx(
+        air_density_kgpm3(pressure_pa=85000.0, temperature_c=25.0))
+    standard = config_from_mapping(dict(values, **{
+        'environment.density_source': 'environment', 'environment.temperature_c': 25.0,
+        'environment.elevation_m': 300.0}))
+    assert standard.air_density_kgpm3 == pytest.approx(
+        air_density_kgpm3(pressure_pa=standard_pressure_pa(300.0), temperature_c=25.0))
+
+
 def test_standard_atmosphere():
     assert air_density_kgpm3(pressure_pa=101325.0, temperature_c=15.0) == pytest.approx(
         1.225, abs=1e-3)
