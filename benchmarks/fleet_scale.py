@@ -12,8 +12,10 @@ How ``uav-power fleet`` scales: wall time on the CMU flights, memory on a growin
    Dask's default settings, and with the settings docs/fleet.md suggests for a small
    cluster that shares its cores with the client (:data:`SMALL_CLUSTER`: no statistical
    profiler, slower memory and system monitors). The runs' outputs must be identical.
-   Besides the medians, the overheads are given as the median of each round's ratio,
-   which the machine's slow and fast spells move less.
+   Besides the medians, the speed-up and the overheads are given as the median of each
+   round's ratio, which the machine's slow and fast spells move less. Beside them, the
+   ceiling of the speed-up on this machine: the map's own work (``map_flight`` over the
+   same bags, after the imports) in one process and in a bare pool of two.
 2. A synthetic fleet of short flights (60 s each), 100 and then 1,000 of them: the peak
    resident memory of the client (``fleet --jobs 2``, its own ru_maxrss as it reports it)
    and of its workers (the largest they report after a flight). Flat means the
@@ -98,6 +100,39 @@ def read_loop(bags: Sequence[Path]) -> float:
     return _timed([sys.executable, '-c', code, *map(str, bags)])[0]
 
 
+#: The child of :func:`bare_map`: ``map_flight`` over the bags, here or in a pool of N.
+_BARE_MAP = """
+import sys, time
+from concurrent.futures import ProcessPoolExecutor
+from uav_power_estimator.cli.common import read_parameter_file
+from uav_power_estimator.core.selection import SampleSelection
+from uav_power_estimator.fleet import FleetJob, map_flight, one_blas_thread
+jobs, params, bags = int(sys.argv[1]), sys.argv[2], sys.argv[3:]
+job = FleetJob(dict(read_parameter_file(params)), (), params, SampleSelection(min_height_m=7.0))
+start = time.perf_counter()
+if jobs == 1:
+    outcomes = [map_flight(i, bag, job) for i, bag in enumerate(bags)]
+else:
+    with ProcessPoolExecutor(jobs, initializer=one_blas_thread) as pool:
+        outcomes = list(pool.map(map_flight, range(len(bags)), bags, [job] * len(bags)))
+print(time.perf_counter() - start)
+"""
+
+
+def bare_map(bags: Sequence[Path], jobs: int) -> float:
+    """
+    Return the wall time of the fleet's map alone: ``map_flight`` over the bags.
+
+    In a child, after its imports, in that process (``jobs`` 1) or in a bare pool of
+    ``jobs`` processes, with no store, window, reduce or outputs: what the machine gives
+    the flights' own work, the ceiling of the command's speed-up.
+    """
+    done = subprocess.run([sys.executable, '-c', _BARE_MAP, str(jobs), str(BASE),
+                           *map(str, bags)], capture_output=True, text=True, check=True,
+                          env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    return float(done.stdout.split()[-1])
+
+
 def cmu_bags(data: Path, work: Path) -> List[Path]:
     """Return the CMU flights as bags, converting them into ``work`` when missing."""
     bags = sorted(p for p in work.glob('flight_*') if p.is_dir()) if work.is_dir() else []
@@ -171,10 +206,12 @@ def main() -> int:
     bags = cmu_bags(args.data, args.work)
     out = Path(tempfile.mkdtemp(prefix='fleet_bench_'))
     fleet = [str(BIN / 'uav-power'), 'fleet', *map(str, bags), *FLEET_ARGS]
-    times: Dict[str, List[float]] = {name: [] for name in ('loop', *RUNS)}
+    times: Dict[str, List[float]] = {name: [] for name in ('loop', 'bare1', 'bare2', *RUNS)}
     steps: Dict[str, List[Dict[str, float]]] = {name: [] for name in RUNS}
     for _ in range(args.rounds):
         times['loop'].append(read_loop(bags))
+        for jobs in (1, 2):
+            times[f'bare{jobs}'].append(bare_map(bags, jobs))
         for name in RUNS:
             target = out / name
             subprocess.run(['rm', '-rf', str(target)], check=True)
@@ -191,17 +228,25 @@ def main() -> int:
                 .read_text() for name in RUNS}) == 1
     median = {name: statistics.median(values) for name, values in times.items()}
 
+    def ratio(a: str, b: str) -> float:
+        """Return the median over rounds of run a's time over run b's in the same round."""
+        return statistics.median(x / y for x, y in zip(times[a], times[b]))
+
     def paired(name: str) -> float:
         """Return the median over rounds of the run's time over --jobs 2's, less 1, %."""
-        return 100 * (statistics.median(
-            a / b for a, b in zip(times[name], times['jobs2'])) - 1)
+        return 100 * (ratio(name, 'jobs2') - 1)
 
     n = len(bags)
     print(f'CMU flights as bags: {n}, median of {args.rounds} rounds (wall s)')
     for name, label in (('loop', 'plain rosbags read loop (deserialize every message)'),
                         *RUNS.items()):
         print(f'  {label:55s} {median[name]:7.2f}   per flight {1000 * median[name] / n:6.1f} ms')
-    print(f'  speed-up with 2 processes: {median["serial"] / median["jobs2"]:.2f}x (goal >= 1.8)')
+    print(f'  speed-up with 2 processes: {median["serial"] / median["jobs2"]:.2f}x of the '
+          f'medians, {ratio("serial", "jobs2"):.2f}x round by round (goal >= 1.8)')
+    print(f'  the map alone in a bare pool (map_flight, after the imports): '
+          f'{median["bare1"]:.2f} s in one process, {median["bare2"]:.2f} s in two: '
+          f'{median["bare1"] / median["bare2"]:.2f}x of the medians, '
+          f'{ratio("bare1", "bare2"):.2f}x round by round (the ceiling of the speed-up)')
     for name, label in (('dask', 'default settings'), ('dask_small', 'small-cluster settings')):
         print(f'  Dask over local processes, {label}: '
               f'{100 * (median[name] / median["jobs2"] - 1):+.1f} % of the medians, '
