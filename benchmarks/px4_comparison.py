@@ -112,6 +112,118 @@ def chained_replay(bag: Path, config, learned_file: Path, start
     return trace, read_learned_state(learned_file)
 
 
+#: The estimators scored, in the tables' order.
+ESTIMATORS = ('PX4, BAT_AVRG_CURRENT 15 A (default)', 'PX4, BAT_AVRG_CURRENT = hover current',
+              'learning off, ratio as configured', 'learning off, ratio free (0.5 to 2)',
+              'learning on, cold start', 'learning on, chained')
+HORIZONS = (*(f'{h:.0f} s' for h in HORIZONS_S), 'to landing')
+SUBSETS = ('every sample in the air', 'level flight only (forward and hover samples)')
+#: errors[subset][estimator][horizon][flight]: a flight's MAPE %.
+Errors = Dict[str, Dict[str, Dict[str, Dict[int, float]]]]
+
+
+def no_errors() -> Errors:
+    """Return an empty table of errors."""
+    return {subset: {n: {h: {} for h in HORIZONS} for n in ESTIMATORS} for subset in SUBSETS}
+
+
+def score_flight(errors: Errors, flight: int, bag: Path, flight_values: Dict,
+                 learned_file: Path, chained_from) -> LearnedState:
+    """
+    Score one flight's estimators into ``errors``; return the state the chain goes on from.
+
+    :param flight_values: the airframe file's values with the flight's payload.
+    :param chained_from: the learned state the flight starts from when chained (None:
+        the file's own prior).
+    """
+    names = ESTIMATORS
+    off = {'learning.enabled': False}
+    config = config_from_mapping(dict(flight_values, **off))
+    samples = read_flight(bag, config).samples
+    mask = metric_mask(samples)
+    learning = config_from_mapping(dict(flight_values, **{'learning.enabled': True}))
+    chained, chained_from = chained_replay(bag, learning, learned_file, chained_from)
+    if np.count_nonzero(mask) < 100:
+        return chained_from
+    stamp, power = samples.stamp_s, samples.measured_power_w
+    free = config_from_mapping(dict(flight_values, **off, **{
+        'estimator.ratio_min': 0.5, 'estimator.ratio_max': 2.0}))
+    configured, ratio_free = read_endurance(bag, config), read_endurance(bag, free)
+    cold = read_endurance(bag, learning)
+    # The aligned samples are the accepted battery messages, with the same stamps.
+    voltage = at_stamps(stamp, configured.stamp_s, configured.voltage_v)
+    current = power / voltage
+    armed = armed_from_power(power)
+    # What a user would set: the hover tests' power at this flight's median voltage.
+    hover_a = HOVER_TEST_POWER_W / float(np.median(voltage[mask]))
+    px4 = {names[0]: px4_average_current(stamp, current, armed,
+                                         PX4_DEFAULT_AVERAGE_CURRENT_A),
+           names[1]: px4_average_current(stamp, current, armed, hover_a)}
+    estimate = np.column_stack([at_stamps(stamp, trace.stamp_s, trace.power_estimate_w)
+                                for trace in (configured, ratio_free, cold, chained)])
+    # Truth over the samples in the air only (dropouts left out), as the metrics.
+    t_air, p_air, i_air = stamp[mask], power[mask], current[mask]
+    level = np.isin(classify(samples), ('forward', 'hover'))[mask]
+    end = t_air[-1]
+    for h, horizon in zip(HORIZONS, [*HORIZONS_S, math.inf]):
+        if math.isinf(horizon):
+            # Until landing: the mean over what is left of the flight in the air.
+            cumulative_p = cumulative_integral(t_air, p_air)
+            cumulative_i = cumulative_integral(t_air, i_air)
+            span = end - t_air
+            with np.errstate(invalid='ignore', divide='ignore'):
+                true_p = (cumulative_p[-1] - cumulative_p) / span
+                true_i = (cumulative_i[-1] - cumulative_i) / span
+            valid = span >= 30.0
+        else:
+            true_p = future_means(t_air, p_air, end, horizon)
+            true_i = future_means(t_air, i_air, end, horizon)
+            valid = np.isfinite(true_p)
+        if np.count_nonzero(valid) < 20:
+            continue
+        for name, rate, truth in (
+                (names[0], px4[names[0]][mask], true_i),
+                (names[1], px4[names[1]][mask], true_i),
+                (names[2], estimate[mask, 0], true_p),
+                (names[3], estimate[mask, 1], true_p),
+                (names[4], estimate[mask, 2], true_p),
+                (names[5], estimate[mask, 3], true_p)):
+            for subset, rows in zip(SUBSETS, (valid, valid & level)):
+                ok = rows & np.isfinite(rate)
+                if np.count_nonzero(ok) >= 20:
+                    errors[subset][name][h][flight] = float(np.mean(
+                        np.abs(rate[ok] - truth[ok]) / truth[ok])) * 100.0
+    return chained_from
+
+
+def print_errors(errors: Errors) -> None:
+    """Print each estimator's MAPE per horizon, averaged over the flights scored."""
+    print('error of the consumption rate against the mean over the next H seconds, '
+          'MAPE % per flight averaged over flights (flights scored)')
+    for subset in SUBSETS:
+        print(f'\n{subset}')
+        print(f'{"estimator":40s}' + ''.join(f'{h:>16s}' for h in HORIZONS))
+        for name in ESTIMATORS:
+            cells = ''.join(f'{np.mean(list(v.values())):10.2f} ({len(v):3d})' if v
+                            else f'{"-":>16s}' for v in errors[subset][name].values())
+            print(f'{name:40s}{cells}')
+
+
+def print_differences(errors: Errors) -> None:
+    """Print learning on less learning off, flight by flight, with bootstrap intervals."""
+    print('\nlearning on less learning off (ratio as configured), percentage points: the '
+          "mean over flights of each flight's difference [95 % bootstrap interval]")
+    print(f'{"":26s}' + ''.join(f'{h:>22s}' for h in HORIZONS))
+    for subset, short in zip(SUBSETS, ('every sample', 'level flight')):
+        for name in ESTIMATORS[4:]:
+            cells = []
+            for h in HORIZONS:
+                low, mean, high = paired_difference(errors[subset][name][h],
+                                                    errors[subset][ESTIMATORS[2]][h])
+                cells.append(f'{mean:+7.2f} [{low:+5.2f},{high:+5.2f}]')
+            print(f'{short:13s}{name.split(", ")[1]:13s}' + ''.join(cells))
+
+
 def main() -> int:
     """Score the estimators over the evaluation flights and print the table."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -129,102 +241,22 @@ def main() -> int:
     data = Path(args.data)
     sheet, bags, _context = converted_flights(data, args.work)
     values = apply_overrides(read_parameter_file(args.params), args.param)
-    names = ('PX4, BAT_AVRG_CURRENT 15 A (default)', 'PX4, BAT_AVRG_CURRENT = hover current',
-             'learning off, ratio as configured', 'learning off, ratio free (0.5 to 2)',
-             'learning on, cold start', 'learning on, chained')
-    horizons = [*(f'{h:.0f} s' for h in HORIZONS_S), 'to landing']
-    subsets = ('every sample in the air', 'level flight only (forward and hover samples)')
-    # Per subset, estimator and horizon: each scored flight's MAPE, by flight.
-    errors: Dict[str, Dict[str, Dict[str, Dict[int, float]]]] = {
-        subset: {n: {h: {} for h in horizons} for n in names} for subset in subsets}
+    errors = no_errors()
     evaluation = args.flights == 'evaluation'
     flights = sorted((f for f in bags if is_evaluation(f, sheet[f].route) == evaluation),
                      key=lambda f: (sheet[f].date, f))
     learned_file = Path(tempfile.mkdtemp(prefix='px4_comparison_')) / 'learned.yaml'
     chained_from = None
     for flight in flights:
-        flight_values = dict(values, **{'airframe.payload_kg': sheet[flight].payload_kg})
-        off = {'learning.enabled': False}
-        config = config_from_mapping(dict(flight_values, **off))
-        samples = read_flight(bags[flight], config).samples
-        mask = metric_mask(samples)
-        learning = config_from_mapping(dict(flight_values, **{'learning.enabled': True}))
-        chained, chained_from = chained_replay(bags[flight], learning, learned_file,
-                                               chained_from)
-        if np.count_nonzero(mask) < 100:
-            continue
-        stamp, power = samples.stamp_s, samples.measured_power_w
-        free = config_from_mapping(dict(flight_values, **off, **{
-            'estimator.ratio_min': 0.5, 'estimator.ratio_max': 2.0}))
-        configured, ratio_free = read_endurance(bags[flight], config), \
-            read_endurance(bags[flight], free)
-        cold = read_endurance(bags[flight], learning)
-        # The aligned samples are the accepted battery messages, with the same stamps.
-        voltage = at_stamps(stamp, configured.stamp_s, configured.voltage_v)
-        current = power / voltage
-        armed = armed_from_power(power)
-        # What a user would set: the hover tests' power at this flight's median voltage.
-        hover_a = HOVER_TEST_POWER_W / float(np.median(voltage[mask]))
-        px4 = {names[0]: px4_average_current(stamp, current, armed,
-                                             PX4_DEFAULT_AVERAGE_CURRENT_A),
-               names[1]: px4_average_current(stamp, current, armed, hover_a)}
-        estimate = np.column_stack([at_stamps(stamp, trace.stamp_s, trace.power_estimate_w)
-                                    for trace in (configured, ratio_free, cold, chained)])
-        # Truth over the samples in the air only (dropouts left out), as the metrics.
-        t_air, p_air, i_air = stamp[mask], power[mask], current[mask]
-        level = np.isin(classify(samples), ('forward', 'hover'))[mask]
-        end = t_air[-1]
-        for h, horizon in zip(horizons, [*HORIZONS_S, math.inf]):
-            if math.isinf(horizon):
-                # Until landing: the mean over what is left of the flight in the air.
-                cumulative_p = cumulative_integral(t_air, p_air)
-                cumulative_i = cumulative_integral(t_air, i_air)
-                span = end - t_air
-                with np.errstate(invalid='ignore', divide='ignore'):
-                    true_p = (cumulative_p[-1] - cumulative_p) / span
-                    true_i = (cumulative_i[-1] - cumulative_i) / span
-                valid = span >= 30.0
-            else:
-                true_p = future_means(t_air, p_air, end, horizon)
-                true_i = future_means(t_air, i_air, end, horizon)
-                valid = np.isfinite(true_p)
-            if np.count_nonzero(valid) < 20:
-                continue
-            for name, rate, truth in (
-                    (names[0], px4[names[0]][mask], true_i),
-                    (names[1], px4[names[1]][mask], true_i),
-                    (names[2], estimate[mask, 0], true_p),
-                    (names[3], estimate[mask, 1], true_p),
-                    (names[4], estimate[mask, 2], true_p),
-                    (names[5], estimate[mask, 3], true_p)):
-                for subset, rows in zip(subsets, (valid, valid & level)):
-                    ok = rows & np.isfinite(rate)
-                    if np.count_nonzero(ok) >= 20:
-                        errors[subset][name][h][flight] = float(np.mean(
-                            np.abs(rate[ok] - truth[ok]) / truth[ok])) * 100.0
+        chained_from = score_flight(
+            errors, flight, bags[flight],
+            dict(values, **{'airframe.payload_kg': sheet[flight].payload_kg}),
+            learned_file, chained_from)
     overrides = f' with {", ".join(args.param)}' if args.param else ''
     print(f'{len(flights)} {args.flights} flights ({args.params}{overrides}), '
           f'{time.perf_counter() - started:.0f} s')
-    print('error of the consumption rate against the mean over the next H seconds, '
-          'MAPE % per flight averaged over flights (flights scored)')
-    for subset in subsets:
-        print(f'\n{subset}')
-        print(f'{"estimator":40s}' + ''.join(f'{h:>16s}' for h in horizons))
-        for name in names:
-            cells = ''.join(f'{np.mean(list(v.values())):10.2f} ({len(v):3d})' if v
-                            else f'{"-":>16s}' for v in errors[subset][name].values())
-            print(f'{name:40s}{cells}')
-    print('\nlearning on less learning off (ratio as configured), percentage points: the '
-          "mean over flights of each flight's difference [95 % bootstrap interval]")
-    print(f'{"":26s}' + ''.join(f'{h:>22s}' for h in horizons))
-    for subset, short in zip(subsets, ('every sample', 'level flight')):
-        for name in names[4:]:
-            cells = []
-            for h in horizons:
-                low, mean, high = paired_difference(errors[subset][name][h],
-                                                    errors[subset][names[2]][h])
-                cells.append(f'{mean:+7.2f} [{low:+5.2f},{high:+5.2f}]')
-            print(f'{short:13s}{name.split(", ")[1]:13s}' + ''.join(cells))
+    print_errors(errors)
+    print_differences(errors)
     print(f'\nchained: learned at the end {chained_from}')
     return 0
 
