@@ -172,8 +172,15 @@
       # --write-config writes it).
       climb_power_scale_sd: 0.283
       # standard deviation of one second's mean measured power about the learned model, as a
-      # fraction of the hover power (how much one second teaches) (0.15).
-      power_noise_fraction: 0.15
+      # fraction of the hover power (how much one second teaches) (0.15). A fitted file's
+      # (uav-power fit's rule, core.learning.FITTED_NOISE_FRACTION).
+      power_noise_fraction: 0.3
+      # share of the prior variance that is the spread from one flight to the next, not
+      # uncertainty about the airframe: a flight started from a learned file keeps only what
+      # it says of the airframe (0 = where the last flight ended; 1 = afresh; a fit writes
+      # 1 - 1 / its flights) (0.0). 1 - 1/69: the fewest fitting flights a value's spread
+      # was told from (uav-power fit's rule, fit_job.learning_prior).
+      flight_to_flight_fraction: 0.9855
       # how far the airframe may drift in an hour of flight (battery, air, wear): the
       # standard deviation each learned value gains per square-root hour, at most its prior
       # (0.05).

@@ -237,8 +237,11 @@ def test_the_fitted_prior_is_the_spread_of_the_flights_energy_biases():
         max(robust_sd(expected), MIN_FITTED_SD))
     by_samples = [float(np.sum(m) / np.sum(p) - 1.0) for m, p in zip(measured, predicted)]
     assert robust_sd(by_samples) != pytest.approx(robust_sd(expected), rel=1e-3)
-    # No forward flight or climb: no prior for those values.
-    assert set(prior) == {'learning.hover_power_scale_sd'}
+    # No forward flight or climb: no prior for those values. The spread is between the
+    # five flights, and the airframe is known from them: a fifth of it is uncertainty.
+    assert set(prior) == {'learning.hover_power_scale_sd', 'learning.flight_to_flight_fraction',
+                          'learning.power_noise_fraction'}
+    assert prior['learning.flight_to_flight_fraction'] == pytest.approx(1.0 - 1.0 / 5)
 
 
 def test_the_mission_scales_by_what_was_learned_of_each_part(repo_root):
@@ -255,3 +258,39 @@ def test_the_mission_scales_by_what_was_learned_of_each_part(repo_root):
     assert landing == pytest.approx(adapted.power(0.0, down)[0] / loaded.power(0.0, down)[0])
     # The forward offset raises cruise, not the descent: the two scales differ.
     assert level > landing > 1.0
+
+
+def test_a_new_flight_keeps_what_the_last_one_said_of_the_airframe():
+    from uav_power_estimator.core.learning import LearningOptions, next_flight
+    prior_sd = (0.2, 0.2, 0.2)
+    # The data of the last flight alone said 1.2 (variance 0.01) of each value; with the
+    # prior N(1, 0.04) (0 for the offset) that flight ended at (m, v):
+    v = 1.0 / (1.0 / 0.04 + 1.0 / 0.01)
+    ended = LearnedState(values=(v * (1.0 / 0.04 + 1.2 / 0.01), v * (0.0 + 1.2 / 0.01),
+                                 v * (1.0 / 0.04 + 1.2 / 0.01)),
+                         sd=(math.sqrt(v),) * 3, samples=500, learned_on='2026-12-16')
+
+    def options(phi):
+        return LearningOptions(prior_sd=prior_sd, power_noise_fraction=0.15,
+                               drift_per_hour=0.05, flight_to_flight_fraction=phi)
+    # phi 0: every flight is the airframe; the next starts where the last ended.
+    assert next_flight(ended, options(0.0)) == ended
+    # phi 1: the prior is all spread between flights; each starts afresh.
+    fresh = next_flight(ended, options(1.0))
+    assert fresh.values == pytest.approx(NEUTRAL.values)
+    assert fresh.sd == pytest.approx(prior_sd)
+    # phi 1/2: the airframe N(1, 0.02) and the flight's 1.2 +- sqrt(0.01 + 0.02) give
+    # N(1.08, 0.012) (the offset, about 0: N(0.48, 0.012)); a new flight adds its spread.
+    half = next_flight(ended, options(0.5))
+    assert half.values == pytest.approx((1.08, 0.48, 1.08), rel=1e-9)
+    assert half.sd == pytest.approx((math.sqrt(0.032),) * 3)
+    assert (half.samples, half.learned_on) == (500, '2026-12-16')
+
+
+def test_a_flight_started_from_a_learned_file_starts_as_next_flight_says(base):
+    learned = LearnedState(values=(1.3, 0.2, 1.1), sd=(0.01, 0.02, 0.05), samples=900)
+    for phi, want in ((0.0, learned.values), (1.0, NEUTRAL.values)):
+        estimator = Estimator(config_from_mapping(
+            dict(base, **{'learning.flight_to_flight_fraction': phi})))
+        estimator.set_learned(learned)
+        assert estimator.learned_state().values == pytest.approx(want)

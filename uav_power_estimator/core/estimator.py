@@ -36,7 +36,8 @@ from .config import (
 from .diagnostics import EstimatorState, fmt, Status, status as diagnostics_status
 from .energy import optimal_speeds
 from .geodesy import Geodetic
-from .learning import AirframeLearner, LearnedState, LearningOptions, NAMES, NEUTRAL
+from .learning import (
+    AirframeLearner, LearnedState, LearningOptions, NAMES, NEUTRAL, next_flight)
 from .mission.monitor import MissionEnergies, MissionMonitor
 from .mission.plan import Mission
 from .power_model import PowerModel
@@ -278,8 +279,14 @@ class Estimator:
     # --- learning ---------------------------------------------------------------------
 
     def set_learned(self, state: LearnedState) -> None:
-        """Start the learning from a learned state (``learning.initial_file``)."""
-        self._learner = AirframeLearner(state, LearningOptions.from_values(self.config.values))
+        """
+        Start the flight's learning from a learned state (``learning.initial_file``).
+
+        What an earlier flight learned starts this one as :func:`.learning.next_flight`
+        says: only what it tells of the airframe, not of that flight.
+        """
+        options = LearningOptions.from_values(self.config.values)
+        self._learner = AirframeLearner(next_flight(state, options), options)
         self._adapted_model = None
 
     @property

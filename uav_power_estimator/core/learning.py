@@ -143,18 +143,62 @@ class LearningOptions:
     :ivar prior_sd: the standard deviations of the prior, the cap of the variances.
     :ivar power_noise_fraction: one second's measurement noise over the hover power.
     :ivar drift_per_hour: the standard deviation gained per square-root hour.
+    :ivar flight_to_flight_fraction: the share of the prior variance that is the spread
+        between flights (:func:`next_flight`).
     """
 
     prior_sd: Tuple[float, float, float]
     power_noise_fraction: float
     drift_per_hour: float
+    flight_to_flight_fraction: float = 0.0
 
     @classmethod
     def from_values(cls, values: Mapping[str, Scalar]) -> 'LearningOptions':
         """Read the options from validated parameter values."""
         return cls(prior_sd=LearnedState.from_values(values).sd,
                    power_noise_fraction=float(values['learning.power_noise_fraction']),
-                   drift_per_hour=float(values['learning.drift_per_hour']))
+                   drift_per_hour=float(values['learning.drift_per_hour']),
+                   flight_to_flight_fraction=float(
+                       values['learning.flight_to_flight_fraction']))
+
+
+def next_flight(state: LearnedState, options: LearningOptions) -> LearnedState:
+    """
+    Return the state a new flight starts from, after the flight that ended in ``state``.
+
+    Each value is the airframe's plus the flight's own deviation: the prior's variance P
+    (the file's ``*_sd`` squared, about the neutral value n) is phi P of spread between
+    flights and (1 - phi) P of uncertainty about the airframe, phi being
+    ``learning.flight_to_flight_fraction``. A flight's learned (m, v) holds the prior; what
+    its data said alone has the precision 1/v - 1/P about m_d = (m/v - n/P) / (1/v - 1/P).
+    Of the airframe, that says m_d with the variance v_d + phi P. The airframe's posterior
+    (its prior N(n, (1 - phi) P) with that) plus a new flight's spread phi P is where the
+    next flight starts. phi = 0 keeps (m, v) as it is; phi = 1 starts every flight afresh
+    from the prior. A fitted file's prior is the spread of its flights about the fit, and
+    its airframe is known from all of them: ``uav-power fit`` writes 1 - 1 / its flights.
+    """
+    phi = options.flight_to_flight_fraction
+    if phi <= 0.0:
+        return state
+    values, sds = [], []
+    for neutral, m, sd, prior in zip(NEUTRAL.values, state.values, state.sd, options.prior_sd):
+        big = prior * prior
+        v = min(sd * sd, big)
+        data_precision = max(1.0 / v - 1.0 / big, 0.0) if v > 0.0 else math.inf
+        if phi >= 1.0 or data_precision == 0.0:
+            airframe_mean, airframe_var = neutral, (1.0 - phi) * big
+        elif math.isinf(data_precision):
+            airframe_mean, airframe_var = m, 0.0
+        else:
+            data_mean = (m / v - neutral / big) / data_precision
+            precision = data_precision / (1.0 + phi * big * data_precision)
+            airframe_var = 1.0 / (1.0 / ((1.0 - phi) * big) + precision)
+            airframe_mean = airframe_var * (neutral / ((1.0 - phi) * big)
+                                            + precision * data_mean)
+        values.append(airframe_mean)
+        sds.append(math.sqrt(airframe_var + phi * big))
+    return LearnedState(values=tuple(values), sd=tuple(sds),  # type: ignore[arg-type]
+                        samples=state.samples, learned_on=state.learned_on)
 
 
 #: The regimes that teach, and the values each teaches (their regressors kept).
@@ -287,6 +331,11 @@ class AirframeLearner:
 #: from (each flight's bias in a regime from at least :data:`.fleet.MIN_REGIME_SAMPLES`).
 MIN_FITTED_SD = 0.02
 MIN_FITTED_FLIGHTS = 3
+#: How much one second teaches a fitted file (``learning.power_noise_fraction``, which a
+#: fit writes): what is left of a fitted model's error lasts for seconds (a take-off's
+#: climb, a gust), so a second teaches it less than a spec sheet's. Chosen on the fitting
+#: flights' date folds (benchmarks/learning_folds.py --flights fitting, of 0.15, 0.3, 0.6).
+FITTED_NOISE_FRACTION = 0.3
 #: The regime of the fits that tells the spread of each learned value.
 PRIOR_REGIMES = {'hover_power_scale': 'hover', 'forward_power_offset': 'forward',
                  'climb_power_scale': 'ascent'}
@@ -306,7 +355,10 @@ def fitted_prior(stamp_s: NDArray[np.float64], measured_w: NDArray[np.float64],
     from forward flight (a bias of b at the speeds flown is taken as an offset of b: the
     offset is a share of the hover power at 10 m/s, about a cruise's power), the climb
     scale's from the climbs, over the climb part of their energy (a bias of b over the
-    energy E is one of b E / (E - E_level) of the climb part).
+    energy E is one of b E / (E - E_level) of the climb part). That spread is between
+    flights, and the fit knows the airframe from N of them: ``flight_to_flight_fraction``
+    is 1 - 1/N (N the fewest flights a value was told from; :func:`next_flight`), and
+    ``power_noise_fraction`` :data:`FITTED_NOISE_FRACTION`.
 
     :param stamp_s: the fitting samples' stamps.
     :param measured_w: their measured power.
@@ -314,10 +366,12 @@ def fitted_prior(stamp_s: NDArray[np.float64], measured_w: NDArray[np.float64],
     :param level_w: its prediction at the same horizontal speed, level.
     :param regimes: each sample's regime (:func:`.dataset.classify`).
     :param flight_sizes: the samples of each flight, in order.
-    :returns: ``learning.*_sd`` values, for the regimes with enough flights.
+    :returns: ``learning.*_sd`` values, for the regimes with enough flights, and with
+        any, ``learning.flight_to_flight_fraction`` and ``learning.power_noise_fraction``.
     """
     bounds = np.cumsum([0, *flight_sizes])
     prior: Dict[str, float] = {}
+    told_from: List[int] = []
     for name, regime in PRIOR_REGIMES.items():
         biases = []
         for start, end in zip(bounds[:-1], bounds[1:]):
@@ -336,6 +390,11 @@ def fitted_prior(stamp_s: NDArray[np.float64], measured_w: NDArray[np.float64],
             spread = robust_sd(biases)
             if math.isfinite(spread):
                 prior[f'learning.{name}_sd'] = max(spread, MIN_FITTED_SD)
+                told_from.append(len(biases))
+    if told_from:
+        # The spread is between flights; the airframe is known to about 1 / N of it.
+        prior['learning.flight_to_flight_fraction'] = 1.0 - 1.0 / min(told_from)
+        prior['learning.power_noise_fraction'] = FITTED_NOISE_FRACTION
     return prior
 
 
@@ -345,5 +404,5 @@ def with_state(values: Mapping[str, Scalar], state: LearnedState) -> Dict[str, S
 
 
 __all__ = ['adapted_coefficients', 'AirframeLearner', 'LearnedState', 'LearningOptions',
-           'fitted_prior', 'NAMES', 'NEUTRAL', 'REFERENCE_SPEED_MPS', 'TEACHES', 'taught',
-           'with_state']
+           'fitted_prior', 'NAMES', 'NEUTRAL', 'next_flight', 'REFERENCE_SPEED_MPS', 'TEACHES',
+           'taught', 'with_state']

@@ -455,6 +455,11 @@ LEARNING_PARAMETERS: Sequence[ParameterSpec] = (
           "standard deviation of one second's mean measured power about the learned model, "
           'as a fraction of the hover power (how much one second teaches)', minimum=0.0,
           maximum=10.0, exclusive_minimum=True),
+    _spec('learning.flight_to_flight_fraction', float, 0.0, '',
+          'share of the prior variance that is the spread from one flight to the next, not '
+          'uncertainty about the airframe: a flight started from a learned file keeps only '
+          'what it says of the airframe (0 = where the last flight ended; 1 = afresh; a fit '
+          'writes 1 - 1 / its flights)', minimum=0.0, maximum=1.0),
     _spec('learning.drift_per_hour', float, 0.05, '',
           'how far the airframe may drift in an hour of flight (battery, air, wear): the '
           'standard deviation each learned value gains per square-root hour, at most its '
