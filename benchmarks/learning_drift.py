@@ -44,11 +44,11 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'benchmarks'))
 
 from cmu_m100 import converted_flights, run_reporting_errors  # noqa: E402, I100
-from px4_comparison import at_stamps, chained_replay  # noqa: E402
+from px4_comparison import chained_replay  # noqa: E402
 from uav_power_estimator.bags.flight_data import read_endurance, read_flight  # noqa: E402
 from uav_power_estimator.core.config import config_from_mapping  # noqa: E402
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
-from uav_power_estimator.core.dataset import classify  # noqa: E402
+from uav_power_estimator.core.dataset import at_stamps, classify  # noqa: E402
 from uav_power_estimator.core.evaluation import (  # noqa: E402
     cumulative_integral, future_means, metric_mask)
 from uav_power_estimator.core.fleet import energy_bias  # noqa: E402

@@ -61,7 +61,7 @@ from uav_power_estimator.bags.flight_data import (  # noqa: E402
     EnduranceTrace, read_endurance, read_flight)
 from uav_power_estimator.core.config import apply_overrides, config_from_mapping  # noqa: E402
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
-from uav_power_estimator.core.dataset import classify  # noqa: E402
+from uav_power_estimator.core.dataset import at_stamps, classify  # noqa: E402
 from uav_power_estimator.core.evaluation import (  # noqa: E402
     armed_from_power, cumulative_integral, future_means, metric_mask, px4_average_current,
     PX4_DEFAULT_AVERAGE_CURRENT_A)
@@ -73,13 +73,6 @@ PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
 #: Mean electrical power of the hover tests, flights 221 to 224 (the data set's README).
 HOVER_TEST_POWER_W = 477.0
 HORIZONS_S = (30.0, 60.0, 120.0)
-
-
-def at_stamps(stamp_s: np.ndarray, trace_stamp_s: np.ndarray,
-              trace: np.ndarray) -> np.ndarray:
-    """Return the trace's value at each stamp it holds exactly (NaN elsewhere)."""
-    index = np.clip(np.searchsorted(trace_stamp_s, stamp_s), 0, len(trace_stamp_s) - 1)
-    return np.where(trace_stamp_s[index] == stamp_s, trace[index], math.nan)
 
 
 def paired_difference(a: Dict[int, float], b: Dict[int, float], *, resamples: int = 10_000,

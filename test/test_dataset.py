@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from uav_power_estimator.core.dataset import (
-    airborne_mask, align, AlignedFlight, classify, regime_of, speed_bins, Thresholds)
+    airborne_mask, align, AlignedFlight, at_stamps, classify, regime_of, speed_bins,
+    Thresholds)
 
 
 def test_battery_sample_gets_the_mean_velocity_of_its_interval():
@@ -93,3 +94,11 @@ def test_speed_bins_are_the_papers():
         0.0, 1.0, 4.0, 5.0, 12.0]
     assert speed_bins(np.array([0.2, 0.3, 1.74, 1.76, 2.25]), 0.5).tolist() == [
         0.0, 0.5, 1.5, 2.0, 2.5]
+
+
+def test_at_stamps_takes_a_trace_only_at_the_stamps_it_holds():
+    got = at_stamps(np.array([1.0, 2.0, 2.5, 3.0, 9.0]), np.array([3.0, 1.0, 2.0]),
+                    np.array([30.0, 10.0, 20.0]))
+    assert got[[0, 1, 3]].tolist() == [10.0, 20.0, 30.0]
+    assert np.isnan(got[[2, 4]]).all()
+    assert np.isnan(at_stamps(np.array([1.0]), np.zeros(0), np.zeros(0))).all()

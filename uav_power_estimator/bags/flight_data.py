@@ -16,7 +16,7 @@ import numpy as np
 from .progress import progress_bar
 from .reader import bag_payload_kg, feed_samples, find_topics, iter_samples, open_bag, ReadStats
 from ..core.config import apply_overrides, config_from_mapping, ModelConfig, with_conventions
-from ..core.dataset import align, AlignedFlight
+from ..core.dataset import align, AlignedFlight, at_stamps
 from ..core.estimator import Estimator
 from ..core.learning import LearnedState
 from ..core.samples import BatterySample, PoseSample, VelocitySample, WindSample
@@ -48,17 +48,9 @@ class FlightData:
 
     def voltage_at(self, stamp_s: np.ndarray) -> np.ndarray:
         """Return the pack voltage at these battery stamps (NaN where none was taken)."""
-        stamp_s = np.asarray(stamp_s, dtype=np.float64)
-        out = np.full(stamp_s.shape, np.nan)
-        if self.battery_voltage is None or not len(self.battery_voltage[0]):
-            return out
-        stamps, volts = (np.asarray(a, dtype=np.float64) for a in self.battery_voltage)
-        order = np.argsort(stamps, kind='stable')
-        stamps, volts = stamps[order], volts[order]
-        at = np.minimum(np.searchsorted(stamps, stamp_s), stamps.size - 1)
-        found = stamps[at] == stamp_s
-        out[found] = volts[at[found]]
-        return out
+        if self.battery_voltage is None:
+            return np.full(np.shape(stamp_s), np.nan)
+        return at_stamps(stamp_s, *self.battery_voltage)
 
 
 def config_for_bag(values: Mapping[str, Any], bag: Union[str, Path],

@@ -74,6 +74,22 @@ def concatenate(flights: 'list[AlignedFlight]') -> AlignedFlight:
     return AlignedFlight(*(np.concatenate([getattr(f, n) for f in flights]) for n in names))
 
 
+def at_stamps(stamp_s: FloatArray, trace_stamp_s: FloatArray, trace: FloatArray
+              ) -> FloatArray:
+    """Return the trace's value at each stamp it holds exactly (NaN elsewhere, or if empty)."""
+    stamp_s = np.asarray(stamp_s, dtype=np.float64)
+    out = np.full(stamp_s.shape, np.nan)
+    if not len(trace_stamp_s):
+        return out
+    order = np.argsort(np.asarray(trace_stamp_s, dtype=np.float64), kind='stable')
+    stamps = np.asarray(trace_stamp_s, dtype=np.float64)[order]
+    values = np.asarray(trace, dtype=np.float64)[order]
+    at = np.minimum(np.searchsorted(stamps, stamp_s), stamps.size - 1)
+    found = stamps[at] == stamp_s
+    out[found] = values[at[found]]
+    return out
+
+
 def align(velocity_stamp_s: FloatArray, horizontal_speed_mps: FloatArray,
           vertical_speed_mps: FloatArray, battery_stamp_s: FloatArray,
           measured_power_w: FloatArray, *, weight_n: float,
