@@ -79,8 +79,8 @@ def main() -> int:
         held = sorted((f for f in bags if fold[f] == k), key=lambda f: (sheet[f].date, f))
         if not held:
             continue
-        job = fit_bags([bags[f] for f in sorted(bags) if fold[f] != k], base_values,
-                       source=str(BASE))
+        training = [f for f in sorted(bags) if fold[f] != k]
+        job = fit_bags([bags[f] for f in training], base_values, source=str(BASE))
         values = apply_overrides(dict(job.values, **PINNED), args.param)
         fold_errors = no_errors()
         chained_from = None
@@ -99,7 +99,7 @@ def main() -> int:
                              for h in HORIZONS}))
         dates = sorted({sheet[f].date for f in held})
         print(f'fold {k}: {dates[0]} to {dates[-1]}, {len(held)} flights scored by a file '
-              f'fitted on {sum(1 for f in bags if fold[f] != k)}; '
+              f'fitted on {len(training)}; '
               f'{time.perf_counter() - started:.0f} s', flush=True)
     overrides = f', with {", ".join(args.param)}' if args.param else ''
     print(f'\n{len(fold)} flights ({args.flights}) in {args.folds} folds by date, each scored '
