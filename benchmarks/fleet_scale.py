@@ -20,14 +20,19 @@ How ``uav-power fleet`` scales: wall time on the CMU flights, memory on a growin
    resident memory of the client (``fleet --jobs 2``, its own ru_maxrss as it reports it)
    and of its workers (the largest they report after a flight). Flat means the
    1,000-flight figures stay within a few MB of the 100-flight ones.
-3. The extrapolation: from the measured cost per flight, the cores and wall time that
+3. At fleet scale (``--repeat K``, default 5): the CMU bags K times over (hard-linked
+   copies, each a flight of its own), ``fleet`` serially, with ``--jobs 2`` and on the
+   small-cluster Dask cluster, round by round: the speed-up once the flights' work
+   outweighs the run's fixed costs (the start-up, the imports and the fit, about 1 s that
+   a second process cannot share).
+4. The extrapolation: from the measured cost per flight, the cores and wall time that
    100,000 flights need.
 
 Goals: 2 workers at least 1.8x faster than serial; Dask at most 10 % over local
 processes; the serial cost per flight at most 1.2x the plain read loop's.
 
 Usage: python benchmarks/fleet_scale.py [--data ../shared/data/cmu_m100] [--work DIR]
-       [--rounds N] [--sizes 100,1000]
+       [--rounds N] [--sizes 100,1000] [--repeat K]
 """
 
 import argparse
@@ -35,6 +40,7 @@ import contextlib
 import os
 from pathlib import Path
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -159,6 +165,30 @@ def synthetic_fleet(folder: Path, count: int) -> List[Path]:
     return paths
 
 
+def repeated_fleet(bags: Sequence[Path], times: int) -> List[Path]:
+    """Return the bags ``times`` over, as hard-linked copies (each a flight of its own)."""
+    folder = Path(tempfile.gettempdir()) / f'fleet_bench_repeat_{len(bags)}x{times}'
+    paths = []
+    for copy in range(times):
+        for bag in bags:
+            target = folder / f'r{copy}_{bag.name}'
+            if not target.exists():
+                staging = folder / f'.{target.name}'
+                shutil.rmtree(staging, ignore_errors=True)
+                shutil.copytree(bag, staging, copy_function=_link)
+                staging.rename(target)
+            paths.append(target)
+    return paths
+
+
+def _link(source: str, target: str) -> None:
+    """Hard-link a file, or copy it where links cannot be made."""
+    try:
+        os.link(source, target)
+    except OSError:
+        shutil.copy2(source, target)
+
+
 def _load_fleet() -> None:
     """Import what a fleet's tasks need, as an earlier job would have (on each Dask worker)."""
     from uav_power_estimator.fleet import warm_up, warm_up_outputs
@@ -198,10 +228,61 @@ def cmu_arguments(doc: str) -> argparse.ArgumentParser:
     return parser
 
 
+def fleet_scale_speed_up(bags: Sequence[Path], repeat: int, rounds: int, out: Path) -> None:
+    """
+    Print the speed-up of ``--jobs 2`` over serial on the bags ``repeat`` times over.
+
+    And the overhead of a 2-worker Dask cluster with the small-cluster settings, as in the
+    first part; the outputs of the three runs must be identical.
+    """
+    flights = repeated_fleet(bags, repeat)
+    fleet = [str(BIN / 'uav-power'), 'fleet', *map(str, flights), *FLEET_ARGS]
+    names = ('serial', 'jobs2', 'dask_small')
+    walls: Dict[str, List[float]] = {name: [] for name in names}
+    maps: Dict[str, List[float]] = {name: [] for name in names}
+    for _ in range(rounds):
+        for name in names:
+            target = out / f'repeat_{name}'
+            shutil.rmtree(target, ignore_errors=True)
+            if name in CLUSTERS:
+                with running_cluster(CLUSTERS[name]) as address:
+                    wall, _peak, stderr = _timed([*fleet, '--out', str(target),
+                                                  '--scheduler', address])
+            else:
+                extra = ['--jobs', '2'] if name == 'jobs2' else []
+                wall, _peak, stderr = _timed([*fleet, '--out', str(target), *extra])
+            walls[name].append(wall)
+            maps[name].append(wall_steps(stderr)['map'])
+    same = len({(out / f'repeat_{name}' / 'fitted.yaml').read_text()
+                + (out / f'repeat_{name}' / 'flights.csv').read_text() for name in names}) == 1
+    median = {name: statistics.median(values) for name, values in walls.items()}
+
+    def by_round(of: Dict[str, List[float]], a: str, b: str) -> List[float]:
+        return [x / y for x, y in zip(of[a], of[b])]
+
+    speed = by_round(walls, 'serial', 'jobs2')
+    print(f'\nAt fleet scale: the {len(bags)} CMU bags {repeat} times over, {len(flights)} '
+          f'flights, median of {rounds} rounds (wall s)')
+    print(f'  fleet, serial {median["serial"]:7.2f}, --jobs 2 {median["jobs2"]:7.2f}, Dask '
+          f'(small-cluster settings) {median["dask_small"]:7.2f}')
+    print('  speed-up with 2 processes, each round: ' + ', '.join(f'{r:.2f}x' for r in speed))
+    print(f'  speed-up with 2 processes: {median["serial"] / median["jobs2"]:.2f}x of the '
+          f'medians, {statistics.median(speed):.2f}x round by round (goal >= 1.8); the map '
+          f'alone {statistics.median(by_round(maps, "serial", "jobs2")):.2f}x round by round')
+    dask = statistics.median(by_round(walls, 'dask_small', 'jobs2'))
+    print(f'  Dask over local processes, small-cluster settings: '
+          f'{100 * (median["dask_small"] / median["jobs2"] - 1):+.1f} % of the medians, '
+          f'{100 * (dask - 1):+.1f} % round by round (goal <= 10 %)')
+    print(f'  outputs of the three identical: {same}')
+
+
 def main() -> int:
     """Print the figures; return 0."""
     parser = cmu_arguments(__doc__)
     parser.add_argument('--sizes', default='100,1000')
+    parser.add_argument('--repeat', type=int, default=5,
+                        help='the CMU bags this many times over for the fleet-scale '
+                             'speed-up (0: skip it)')
     args = parser.parse_args()
     bags = cmu_bags(args.data, args.work)
     out = Path(tempfile.mkdtemp(prefix='fleet_bench_'))
@@ -261,6 +342,8 @@ def main() -> int:
         rest = median[name] - sum(cells.values())
         shown = ', '.join(f'{step} {value:5.2f}' for step, value in cells.items())
         print(f'    {name:10s} {shown}, rest {rest:5.2f}')
+    if args.repeat > 0:
+        fleet_scale_speed_up(bags, args.repeat, args.rounds, out)
     print('\nSynthetic fleet of 60 s flights, fleet --jobs 2: peak resident memory')
     memory = {}
     for size in (int(s) for s in args.sizes.split(',')):
