@@ -15,3 +15,11 @@ def test_the_front_page_stays_a_front_page(repo_root):
     for link in ('docs/models.md', 'docs/evaluation.md', 'docs/node.md', 'docs/cli.md',
                  'docs/benchmarks.md', 'docs/parameter_reference.md'):
         assert link in text and (repo_root / link).is_file(), link
+
+
+def test_the_parameter_reference_lists_every_parameter():
+    from uav_power_estimator.core.parameters import ALL_PARAMETERS
+    rows = [line for line in render_parameter_reference().splitlines()
+            if line.startswith('| `')]
+    listed = [row.split('`')[1] for row in rows]
+    assert sorted(listed) == sorted(spec.name for spec in ALL_PARAMETERS)

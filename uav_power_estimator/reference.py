@@ -9,7 +9,9 @@ import sys
 from typing import List, Optional, Sequence
 
 from .core.atomic import atomic_output
-from .core.parameters import ESTIMATOR_PARAMETERS, PARAMETERS, ParameterSpec
+from .core.parameters import (ENVIRONMENT_PARAMETERS, ESTIMATOR_PARAMETERS,
+                              LEARNING_PARAMETERS, MISSION_PARAMETERS, PARAMETERS,
+                              ParameterSpec)
 
 _HEADER = """# Parameter reference
 
@@ -53,10 +55,15 @@ def _table(specs: Sequence[ParameterSpec]) -> List[str]:
 
 def render_parameter_reference() -> str:
     """Return the Markdown reference of every parameter, grouped as the table groups them."""
-    lines = [_HEADER, '## The airframe and the models', ''] + _table(PARAMETERS)
-    lines += ['', '## The estimator, the battery and the diagnostics (node and replay)', '']
-    lines += _table(ESTIMATOR_PARAMETERS)
-    return '\n'.join(lines) + '\n'
+    lines = [_HEADER]
+    for title, specs in (('The airframe and the models', PARAMETERS),
+                         ('The air: temperature, pressure, elevation', ENVIRONMENT_PARAMETERS),
+                         ('Learning in flight ([learning](learning.md))', LEARNING_PARAMETERS),
+                         ('Missions ([missions](missions.md))', MISSION_PARAMETERS),
+                         ('The estimator, the battery and the diagnostics (node and replay)',
+                          ESTIMATOR_PARAMETERS)):
+        lines += [f'## {title}', ''] + _table(specs) + ['']
+    return '\n'.join(lines[:-1]) + '\n'
 
 
 def main(argv: Optional[List[str]] = None) -> int:
