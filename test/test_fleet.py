@@ -160,6 +160,8 @@ def test_fleet_reports_flags_and_lists_failures(fleet, uav_power_cmd, tmp_path):
                 '--write', 'generic', '--min-height', 3, '--out', out)
     assert done.returncode == 1, done.stderr  # one flight failed, the rest reported
     assert f'failed: {fleet / "broken.ulg"}:' in done.stderr
+    failed = next(line for line in done.stderr.splitlines() if line.startswith('failed: '))
+    assert failed.count(str(fleet / 'broken.ulg')) == 1, failed  # the file named once
     import re
     assert re.search(r'wall time: map [0-9.]+ s, reduce [0-9.]+ s, outputs [0-9.]+ s',
                      done.stderr), done.stderr
