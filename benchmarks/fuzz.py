@@ -3,9 +3,11 @@
 Fuzz every command with damaged bags and parameter files; count the outcomes.
 
 Damaged bags (bytes flipped, zeroed or cut, metadata.yaml broken) go through ``replay``
-(with ``--bag-out``), ``fit`` and ``play``; damaged parameter files (bytes flipped, lines
-cut or repeated, hostile values: huge integers, aliases and alias bombs, NaN, typos) go
-through ``curve``, ``study``, ``replay`` and the ``power_estimator`` node; damaged
+(with ``--bag-out``), ``fit``, ``play`` and ``fleet`` (beside the intact sample); damaged
+parameter files (bytes flipped, lines cut or repeated, hostile values: huge integers,
+aliases and alias bombs, NaN, typos) go through ``curve``, ``study``, ``replay`` and the
+``power_estimator`` node, and, as the learned file a flight starts from
+(``learning.initial_file``), through ``replay`` and the node; damaged
 mission plans (a QGroundControl plan with a survey, values replaced by hostile ones, bytes
 flipped or cut) go through ``plan`` and ``replay --mission``. (``demo`` and
 ``import-cmu`` are not fuzzed here: the demo plays the sample into the node, and
@@ -14,6 +16,9 @@ process with a time limit. It prints, per command, how many runs ended
 
 - ``ok``: exit code 0;
 - ``error``: exit code 2 with one error line and no traceback;
+- ``listed`` (``fleet`` only): exit code 1, the damaged flight listed, its path named
+  once (``failed: PATH: ...``, or a file in it), the intact one reported, every output
+  written;
 - ``traceback``: a Python traceback on stderr;
 - ``other``: any other exit code, or output that is not one error line;
 - ``hang``: still running at the time limit (killed);
@@ -76,8 +81,18 @@ def _classify(code: int, stderr: str) -> str:
     return 'other'
 
 
-def _run(command: Sequence[str], timeout: float) -> Tuple[str, str]:
-    """Run a command; return (outcome, last stderr line)."""
+#: What ``uav-power fleet`` writes in its output folder.
+FLEET_OUTPUTS = ('fitted.yaml', 'fit_report.json', 'flights.csv', 'flights.parquet', 'plots')
+
+
+def _run(command: Sequence[str], timeout: float, *, failed: Path = None,
+         out: Path = None) -> Tuple[str, str]:
+    """
+    Run a command; return (outcome, last stderr line).
+
+    :param failed: the flight a ``fleet`` run may list as failed (exit code 1, ``listed``)
+        when it writes every output into ``out``.
+    """
     process = subprocess.Popen([str(c) for c in command], stdout=subprocess.DEVNULL,
                                stderr=subprocess.PIPE, text=True, errors='replace')
     try:
@@ -87,14 +102,27 @@ def _run(command: Sequence[str], timeout: float) -> Tuple[str, str]:
         process.communicate()
         return 'hang', ''
     lines = err.strip().splitlines()
-    return _classify(process.returncode, err), lines[-1] if lines else ''
+    last = lines[-1] if lines else ''
+    if failed is not None and out is not None and process.returncode == 1 \
+            and 'Traceback' not in err:
+        listed = [line for line in lines if line.startswith('failed: ')]
+        if len(listed) == 1 and listed[0].startswith(f'failed: {failed}') \
+                and listed[0].count(str(failed)) == 1 \
+                and all((out / name).exists() for name in FLEET_OUTPUTS):
+            return 'listed', listed[0]
+        return 'other', listed[0] if listed else last
+    return _classify(process.returncode, err), last
 
 
-def _run_node(params: Path, timeout: float) -> Tuple[str, str]:
-    """Start the node; it must exit 2 with one line, or start and stop cleanly on SIGINT."""
+def _run_node(params: Path, timeout: float, *extra: str) -> Tuple[str, str]:
+    """
+    Start the node; it must exit 2 with one line, or start and stop cleanly on SIGINT.
+
+    :param extra: more ``--ros-args`` (``-p name:=value``).
+    """
     with tempfile.TemporaryFile('w+') as log:
         process = subprocess.Popen([str(BIN / 'power_estimator'), '--ros-args',
-                                    '--params-file', str(params)],
+                                    '--params-file', str(params), *extra],
                                    stdout=subprocess.DEVNULL, stderr=log, text=True)
         deadline = time.monotonic() + timeout
         started = False
@@ -259,7 +287,7 @@ def main(argv: Sequence[str] = None) -> int:
         for i in range(args.bags):
             bag = work / f'bag{i}'
             how = damage_bag(SAMPLE, bag, rng)
-            inputs = [bag, FITTED, BASE]
+            inputs = [bag, FITTED, BASE, SAMPLE]
             before = [_digest(p) for p in inputs]
             runs = {
                 'replay': [uav, 'replay', bag, '--params', FITTED, '--csv', work / f'r{i}.csv',
@@ -272,8 +300,14 @@ def main(argv: Sequence[str] = None) -> int:
                 outcome, line = _run(command, args.timeout)
                 outcomes[name][outcome] += 1
                 examples.setdefault((name, outcome), f'{how}: {line}')
+            out = work / f'fleet{i}'
+            outcome, line = _run([uav, 'fleet', bag, SAMPLE, '--params', BASE, '--out', out],
+                                 args.timeout, failed=bag, out=out)
+            outcomes['fleet'][outcome] += 1
+            examples.setdefault(('fleet', outcome), f'{how}: {line}')
             modified += [str(p) for p, h in zip(inputs, before) if _digest(p) != h]
             shutil.rmtree(bag)
+            shutil.rmtree(out, ignore_errors=True)
         for i in range(args.params):
             source = rng.choice([TABLE1, FITTED])
             params = work / f'params{i}.yaml'
@@ -293,6 +327,16 @@ def main(argv: Sequence[str] = None) -> int:
             outcome, line = _run_node(params, args.timeout)
             outcomes['power_estimator'][outcome] += 1
             examples.setdefault(('power_estimator', outcome), f'{how}: {line}')
+            # The same file as the learned state a flight starts from.
+            outcome, line = _run([uav, 'replay', SAMPLE, '--params', FITTED, '--param',
+                                  f'learning.initial_file={params}', '--csv',
+                                  work / f'l{i}.csv'], args.timeout)
+            outcomes['replay (learned)'][outcome] += 1
+            examples.setdefault(('replay (learned)', outcome), f'{how}: {line}')
+            outcome, line = _run_node(FITTED, args.timeout, '-p',
+                                      f'learning.initial_file:={params}')
+            outcomes['node (learned)'][outcome] += 1
+            examples.setdefault(('node (learned)', outcome), f'{how}: {line}')
             if _digest(params) != before:
                 modified.append(str(params))
         for i in range(args.plans):
@@ -311,7 +355,7 @@ def main(argv: Sequence[str] = None) -> int:
                 examples.setdefault((name, outcome), f'{how}: {line}')
             if _digest(plan) != before:
                 modified.append(str(plan))
-    kinds = ('ok', 'error', 'traceback', 'other', 'hang')
+    kinds = ('ok', 'error', 'listed', 'traceback', 'other', 'hang')
     print(f'{"command":>16} ' + ' '.join(f'{k:>9}' for k in kinds))
     for name, counts in outcomes.items():
         print(f'{name:>16} ' + ' '.join(f'{counts[k]:>9}' for k in kinds))

@@ -249,6 +249,22 @@ def test_dask_batches_cut_a_fleet_into_a_few_tasks_a_worker():
     assert dask_batch(0, 0) == 1
 
 
+def test_a_bag_with_damaged_metadata_is_listed_with_its_path_once(uav_power_cmd, repo_root,
+                                                                  tmp_path):
+    import shutil
+    sample = repo_root / 'data' / 'sample' / 'flight_110'
+    damaged = tmp_path / 'damaged'
+    shutil.copytree(sample, damaged)
+    (damaged / 'metadata.yaml').write_bytes(b'rosbag2_\xff\xfe: [')
+    done = _run(uav_power_cmd, 'fleet', damaged, sample, '--params',
+                repo_root / 'config' / 'dji_matrice100_base.yaml', '--out', tmp_path / 'out')
+    assert done.returncode == 1, done.stderr  # the damaged bag failed, the sample went on
+    failed = [line for line in done.stderr.splitlines() if line.startswith('failed: ')]
+    assert len(failed) == 1 and failed[0].startswith(f'failed: {damaged}/metadata.yaml: ')
+    assert failed[0].count(str(damaged)) == 1, failed[0]
+    assert 'fleet: 2 flights, 1 read, 1 failed' in done.stdout
+
+
 def test_expand_flights(fleet, tmp_path):
     found = expand_flights([str(fleet)])
     names = ['broken.ulg'] + [f'flight_{i:02d}' for i in range(8)]

@@ -140,8 +140,9 @@ def run(args: argparse.Namespace) -> int:
         if created and out.exists() and not any(out.iterdir()):
             out.rmdir()  # a failed run leaves not even the folder it made
         raise
-    for path, reason in result.failed:  # a reader's reason names its file already
-        named = reason if reason.startswith(f'{path}:') else f'{path}: {reason}'
+    for path, reason in result.failed:  # a reader's reason names the file, or one in it
+        named = (reason if reason.startswith((f'{path}:', f'{path.rstrip("/")}/'))
+                 else f'{path}: {reason}')
         print(f'failed: {named}', file=sys.stderr)
     print(f'worker peak memory: {result.worker_peak_mb:.1f} MB; client peak memory: '
           f'{peak_memory_mb():.1f} MB', file=sys.stderr)
