@@ -87,6 +87,14 @@ def _timed(command: Sequence[str]) -> Tuple[float, float, str]:
     return wall, usage.ru_maxrss / 1024.0, stderr
 
 
+def _reported(pattern: str, stderr: str) -> float:
+    """Return the figure a ``fleet`` run reported on stderr (the pattern's group)."""
+    found = re.search(pattern, stderr)
+    if found is None:
+        raise SystemExit(f'fleet did not report {pattern!r}: {stderr[-400:]}')
+    return float(found.group(1))
+
+
 def wall_steps(stderr: str) -> Dict[str, float]:
     """Return the steps' wall times that ``uav-power fleet`` reports on stderr."""
     found = re.search(r'wall time: (.*)', stderr)
@@ -166,17 +174,18 @@ def synthetic_fleet(folder: Path, count: int) -> List[Path]:
 
 
 def repeated_fleet(bags: Sequence[Path], times: int) -> List[Path]:
-    """Return the bags ``times`` over, as hard-linked copies (each a flight of its own)."""
-    folder = Path(tempfile.gettempdir()) / f'fleet_bench_repeat_{len(bags)}x{times}'
+    """
+    Return the bags ``times`` over, as hard-linked copies (each a flight of its own).
+
+    Made afresh each run (links cost little), so that they are never an older conversion's.
+    """
+    folder = Path(tempfile.gettempdir()) / 'fleet_bench_repeat'
+    shutil.rmtree(folder, ignore_errors=True)
     paths = []
     for copy in range(times):
         for bag in bags:
             target = folder / f'r{copy}_{bag.name}'
-            if not target.exists():
-                staging = folder / f'.{target.name}'
-                shutil.rmtree(staging, ignore_errors=True)
-                shutil.copytree(bag, staging, copy_function=_link)
-                staging.rename(target)
+            shutil.copytree(bag, target, copy_function=_link)
             paths.append(target)
     return paths
 
@@ -355,18 +364,18 @@ def main() -> int:
             str(BIN / 'uav-power'), 'fleet', *map(str, flights), '--params',
             str(ROOT / 'config' / 'dji_matrice100.yaml'), '--min-height', '3', '--out',
             str(target), '--jobs', '2'])
-        worker = float(re.search(r'worker peak memory: ([0-9.]+) MB', stderr).group(1))
+        worker = _reported(r'worker peak memory: ([0-9.]+) MB', stderr)
         # Its own ru_maxrss: wait4's would be the largest of it and its workers.
-        client = float(re.search(r'client peak memory: ([0-9.]+) MB', stderr).group(1))
+        client = _reported(r'client peak memory: ([0-9.]+) MB', stderr)
         memory[size] = (client, worker, wall)
         print(f'  {size:5d} flights: client {client:6.1f} MB, worker {worker:6.1f} MB, '
               f'wall {wall:6.1f} s ({1000 * wall / size:.1f} ms a flight)')
     per_flight = median['jobs2'] * 2 / n  # core-seconds a CMU flight costs
-    flights = 100_000
-    print(f'\nExtrapolation to {flights:,} CMU-like flights: {per_flight:.3f} core-s each, '
-          f'{per_flight * flights / 3600:.1f} core-hours; on 2 cores '
-          f'{per_flight * flights / 2 / 3600:.1f} h, on 32 cores '
-          f'{per_flight * flights / 32 / 3600:.2f} h, plus the fit (one process, '
+    many = 100_000
+    print(f'\nExtrapolation to {many:,} CMU-like flights: {per_flight:.3f} core-s each, '
+          f'{per_flight * many / 3600:.1f} core-hours; on 2 cores '
+          f'{per_flight * many / 2 / 3600:.1f} h, on 32 cores '
+          f'{per_flight * many / 32 / 3600:.2f} h, plus the fit (one process, '
           "bounded by the fit's sample cap)")
     return 0
 
