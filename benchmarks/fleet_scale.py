@@ -237,6 +237,35 @@ def cmu_arguments(doc: str) -> argparse.ArgumentParser:
     return parser
 
 
+def fleet_run(fleet: Sequence[str], name: str, target: Path) -> Tuple[float, str]:
+    """
+    Run ``fleet`` into ``target`` (emptied first) as run ``name`` of :data:`RUNS` does.
+
+    Serially, with ``--jobs 2``, or on a cluster of :data:`CLUSTERS` started for the run.
+    Return its wall time and its stderr.
+    """
+    shutil.rmtree(target, ignore_errors=True)
+    if name in CLUSTERS:
+        with running_cluster(CLUSTERS[name]) as address:
+            wall, _peak, stderr = _timed([*fleet, '--out', str(target), '--scheduler',
+                                          address])
+    else:
+        extra = ['--jobs', '2'] if name == 'jobs2' else []
+        wall, _peak, stderr = _timed([*fleet, '--out', str(target), *extra])
+    return wall, stderr
+
+
+def same_outputs(folders: Sequence[Path]) -> bool:
+    """Tell whether the runs wrote the same fitted file and the same flights.csv."""
+    return len({(folder / 'fitted.yaml').read_text() + (folder / 'flights.csv').read_text()
+                for folder in folders}) == 1
+
+
+def by_round(times: Dict[str, List[float]], a: str, b: str) -> List[float]:
+    """Return run a's time over run b's, round by round."""
+    return [x / y for x, y in zip(times[a], times[b])]
+
+
 def fleet_scale_speed_up(bags: Sequence[Path], repeat: int, rounds: int, out: Path) -> None:
     """
     Print the speed-up of ``--jobs 2`` over serial on the bags ``repeat`` times over.
@@ -251,24 +280,11 @@ def fleet_scale_speed_up(bags: Sequence[Path], repeat: int, rounds: int, out: Pa
     maps: Dict[str, List[float]] = {name: [] for name in names}
     for _ in range(rounds):
         for name in names:
-            target = out / f'repeat_{name}'
-            shutil.rmtree(target, ignore_errors=True)
-            if name in CLUSTERS:
-                with running_cluster(CLUSTERS[name]) as address:
-                    wall, _peak, stderr = _timed([*fleet, '--out', str(target),
-                                                  '--scheduler', address])
-            else:
-                extra = ['--jobs', '2'] if name == 'jobs2' else []
-                wall, _peak, stderr = _timed([*fleet, '--out', str(target), *extra])
+            wall, stderr = fleet_run(fleet, name, out / f'repeat_{name}')
             walls[name].append(wall)
             maps[name].append(wall_steps(stderr)['map'])
-    same = len({(out / f'repeat_{name}' / 'fitted.yaml').read_text()
-                + (out / f'repeat_{name}' / 'flights.csv').read_text() for name in names}) == 1
+    same = same_outputs([out / f'repeat_{name}' for name in names])
     median = {name: statistics.median(values) for name, values in walls.items()}
-
-    def by_round(of: Dict[str, List[float]], a: str, b: str) -> List[float]:
-        return [x / y for x, y in zip(of[a], of[b])]
-
     speed = by_round(walls, 'serial', 'jobs2')
     print(f'\nAt fleet scale: the {len(bags)} CMU bags {repeat} times over, {len(flights)} '
           f'flights, median of {rounds} rounds (wall s)')
@@ -303,24 +319,15 @@ def main() -> int:
         for jobs in (1, 2):
             times[f'bare{jobs}'].append(bare_map(bags, jobs))
         for name in RUNS:
-            target = out / name
-            subprocess.run(['rm', '-rf', str(target)], check=True)
-            if name not in CLUSTERS:
-                extra = ['--jobs', '2'] if name == 'jobs2' else []
-                wall, _peak, stderr = _timed([*fleet, '--out', str(target), *extra])
-            else:
-                with running_cluster(CLUSTERS[name]) as address:
-                    wall, _peak, stderr = _timed([*fleet, '--out', str(target),
-                                                  '--scheduler', address])
+            wall, stderr = fleet_run(fleet, name, out / name)
             times[name].append(wall)
             steps[name].append(wall_steps(stderr))
-    same = len({(out / name / 'fitted.yaml').read_text() + (out / name / 'flights.csv')
-                .read_text() for name in RUNS}) == 1
+    same = same_outputs([out / name for name in RUNS])
     median = {name: statistics.median(values) for name, values in times.items()}
 
     def ratio(a: str, b: str) -> float:
         """Return the median over rounds of run a's time over run b's in the same round."""
-        return statistics.median(x / y for x, y in zip(times[a], times[b]))
+        return statistics.median(by_round(times, a, b))
 
     def paired(name: str) -> float:
         """Return the median over rounds of the run's time over --jobs 2's, less 1, %."""
