@@ -81,9 +81,9 @@ def at_stamps(stamp_s: FloatArray, trace_stamp_s: FloatArray, trace: FloatArray
     out = np.full(stamp_s.shape, np.nan)
     if not len(trace_stamp_s):
         return out
-    order = np.argsort(np.asarray(trace_stamp_s, dtype=np.float64), kind='stable')
-    stamps = np.asarray(trace_stamp_s, dtype=np.float64)[order]
-    values = np.asarray(trace, dtype=np.float64)[order]
+    stamps = np.asarray(trace_stamp_s, dtype=np.float64)
+    order = np.argsort(stamps, kind='stable')
+    stamps, values = stamps[order], np.asarray(trace, dtype=np.float64)[order]
     at = np.minimum(np.searchsorted(stamps, stamp_s), stamps.size - 1)
     found = stamps[at] == stamp_s
     out[found] = values[at[found]]
