@@ -4,16 +4,36 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+# The lock: the exact version of every package the venv holds (setup.py's extras, what they
+# pull in, and tools/lock_tools.in), resolved by `make lock` with uv for CPython 3.11 on
+# x86_64 Linux. Every install takes its versions from it (PIP_CONSTRAINT reaches pip's build
+# environments too); tools/check_lock.py then fails when the venv, the lock and setup.py
+# disagree. setup.py keeps its ranges for installs into an environment of one's own.
+LOCK := constraints.txt
+EXTRAS := ros,logs,px4,fleet,dev
+PIP := PIP_CONSTRAINT=$(CURDIR)/$(LOCK) $(BIN)/python -m pip install --quiet
 
-.PHONY: demo test test-fast test-repeat lint bench clean
+.PHONY: demo test test-fast test-repeat lint bench lock clean
 
-$(BIN)/python:
+# A changed lock, setup.py or setup.cfg builds the venv afresh, so that nothing the lock no
+# longer names stays installed.
+$(STAMP): setup.py setup.cfg $(LOCK) tools/lock_tools.in tools/check_lock.py
+	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
-
-$(STAMP): $(BIN)/python setup.py setup.cfg package.xml
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[ros,logs,px4,fleet,dev]'
+	$(PIP) pip
+	$(PIP) -e '.[$(EXTRAS)]' -r tools/lock_tools.in
+	$(BIN)/python tools/check_lock.py --lock $(LOCK)
 	touch $(STAMP)
+
+# Moves the lock on purpose: the newest versions that setup.py's ranges allow, the list of
+# what moved (for the commit message), then the whole suite in a venv built from the new lock.
+lock: $(STAMP)
+	cp $(LOCK) $(VENV)/lock.before
+	$(BIN)/uv pip compile setup.py tools/lock_tools.in --all-extras --upgrade --quiet \
+		--python-version 3.11 --python-platform x86_64-unknown-linux-gnu \
+		--custom-compile-command 'make lock' --output-file $(LOCK)
+	$(BIN)/python tools/check_lock.py --lock $(LOCK) --moved-from $(VENV)/lock.before
+	$(MAKE) test
 
 # The main job on the bundled sample (data/sample, CMU Matrice 100 flights, CC BY 4.0): the
 # live node fed a recorded flight over DDS (shared memory, localhost only), the offline

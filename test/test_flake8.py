@@ -12,6 +12,6 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.mark.linter
 def test_flake8():
     paths = [str(ROOT / name) for name in ('uav_power_estimator', 'test', 'benchmarks',
-                                           'setup.py') if (ROOT / name).exists()]
+                                           'tools', 'setup.py') if (ROOT / name).exists()]
     rc, errors = main_with_errors(argv=paths)
     assert rc == 0, f'Found {len(errors)} code style errors / warnings:\n' + '\n'.join(errors)

@@ -12,5 +12,5 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.mark.pep257
 def test_pep257():
     rc = main(argv=[str(ROOT / 'uav_power_estimator'), str(ROOT / 'test'),
-                    str(ROOT / 'benchmarks')])
+                    str(ROOT / 'benchmarks'), str(ROOT / 'tools')])
     assert rc == 0, 'Found code style errors / warnings'

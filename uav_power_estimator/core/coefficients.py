@@ -81,9 +81,10 @@ def forward_power_fit(coefficients: Coefficients, speed_mps: ArrayLike) -> Float
     """
     c = coefficients
     v = np.abs(np.asarray(speed_mps, dtype=np.float64))
-    return (c.c1 + c.c2 * v ** 2
-            + c.c3 * np.sqrt(np.sqrt(1.0 + v ** 4 / c.c4 ** 2) - v ** 2 / c.c4)
-            + c.c5 * v ** 3)
+    power: FloatArray = (c.c1 + c.c2 * v ** 2
+                         + c.c3 * np.sqrt(np.sqrt(1.0 + v ** 4 / c.c4 ** 2) - v ** 2 / c.c4)
+                         + c.c5 * v ** 3)
+    return power
 
 
 def _vertical_fit(c: Coefficients, v: FloatArray, sign: Union[float, FloatArray]) -> FloatArray:
@@ -115,7 +116,8 @@ def descent_fit_validity(coefficients: Coefficients, speed_mps: ArrayLike
     c = coefficients
     v = np.abs(np.asarray(speed_mps, dtype=np.float64))
     radicand = (1.0 - 4.0 * c.c8 / c.c9) * v ** 2 + 4.0 * c.c7 / c.c9
-    return (c.c7 - c.c8 * v ** 2 > 0.0) & (radicand >= 0.0)
+    valid: NDArray[np.bool_] = (c.c7 - c.c8 * v ** 2 > 0.0) & (radicand >= 0.0)
+    return valid
 
 
 def descent_power_fit(coefficients: Coefficients, speed_mps: ArrayLike, *,

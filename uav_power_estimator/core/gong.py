@@ -250,7 +250,8 @@ def descent_validity(airframe: Airframe, speed_mps: ArrayLike) -> NDArray[np.boo
     radicand = ((1.0 - af.fuselage_flat_plate_area_vertical_m2 / af.rotor_disc_area_m2)
                 * v ** 2 + 2.0 * af.weight_n
                 / (af.rotors * af.air_density_kgpm3 * af.rotor_disc_area_m2))
-    return (thrust > 0.0) & (radicand >= 0.0)
+    valid: NDArray[np.bool_] = (thrust > 0.0) & (radicand >= 0.0)
+    return valid
 
 
 def _apply_invalid(values: FloatArray, valid: NDArray[np.bool_], invalid: str,

@@ -99,7 +99,7 @@ def _walk(path: Path, header: Any) -> Topics:
             raise _Fallback  # corrupt sizes: pyulog skips them one by one
         joined = b''.join(part[:itemsize] for part in parts)
         array = np.frombuffer(joined, dtype=added.dtype)
-        topics[added.message_name] = {name: array[name] for name in array.dtype.names}
+        topics[added.message_name] = {name: array[name] for name in array.dtype.names or ()}
     return topics
 
 
