@@ -80,7 +80,7 @@ test-fast: $(STAMP)
 N ?= 10
 LOADED ?= 0
 test-repeat: $(STAMP)
-	$(BIN)/python benchmarks/test_repeat.py --runs $(N) --loaded-runs $(LOADED)
+	$(BIN)/python tools/repeat_suite.py --runs $(N) --loaded-runs $(LOADED)
 
 lint: $(STAMP)
 	$(BIN)/python -m pytest -q -m linter

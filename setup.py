@@ -74,8 +74,8 @@ setup(
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*', 'benchmarks']),
     # The px4_msgs subset that `uav-power build-px4-msgs` builds.
-    package_data={PACKAGE: ['px4_msgs_subset/*.xml', 'px4_msgs_subset/*.txt',
-                            'px4_msgs_subset/*.md', 'px4_msgs_subset/msg/*.msg']},
+    package_data={PACKAGE: ['ros/px4_msgs_subset/*.xml', 'ros/px4_msgs_subset/*.txt',
+                            'ros/px4_msgs_subset/*.md', 'ros/px4_msgs_subset/msg/*.msg']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),

@@ -33,20 +33,19 @@ import tempfile
 import time
 from typing import Dict, List, NamedTuple, Tuple
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from uav_power_estimator.core.config import build_power_model, load_config
+from uav_power_estimator.sources.bags.synthetic import standard_segments, write_flight
 
-from uav_power_estimator.bags.synthetic import standard_segments, write_flight  # noqa: E402
-from uav_power_estimator.core.config import build_power_model, load_config  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
 BIN = Path(sys.executable).parent
 
 BASELINE = """
-import sys
 from pathlib import Path
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import get_typestore, Stores
+import sys
 count = 0
 with AnyReader([Path(sys.argv[1])], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
     for connection, _t, raw in r.messages():

@@ -3,13 +3,14 @@
 What a Dask worker's own threads cost the task reading the flights, against a local process.
 
 The CMU flights as bags (``--work``, as ``benchmarks/fleet_scale.py`` makes them) are cut
-into the batches ``uav-power fleet`` gives a Dask task (:func:`.fleet.dask_batch`). Each
-round reads them three ways, each on 2 workers: in a local process pool (as ``--jobs 2``),
-on a 2-worker ``LocalCluster`` (127.0.0.1) with the small-cluster settings of
-``benchmarks/fleet_scale.py`` but Dask's 20 ms tick, and on one with all of them (1 s
-tick). Every task reports its own wall time, its thread's CPU time and its thread's
-involuntary context switches (the kernel took the core from it). The task's wall time
-over its CPU time is what the other threads and processes cost it.
+into the batches ``uav-power fleet`` gives a Dask task
+(:func:`uav_power_estimator.jobs.fleet.dask_batch`). Each round reads them three ways, each
+on 2 workers: in a local process pool (as ``--jobs 2``), on a 2-worker ``LocalCluster``
+(127.0.0.1) with the small-cluster settings of ``benchmarks/fleet_scale.py`` but Dask's 20
+ms tick, and on one with all of them (1 s tick). Every task reports its own wall time, its
+thread's CPU time and its thread's involuntary context switches (the kernel took the core
+from it). The task's wall time over its CPU time is what the other threads and processes
+cost it.
 
 Usage: python benchmarks/dask_task_overhead.py [--data ../shared/data/cmu_m100]
        [--work DIR] [--rounds N]
@@ -17,7 +18,6 @@ Usage: python benchmarks/dask_task_overhead.py [--data ../shared/data/cmu_m100]
 
 from concurrent.futures import ProcessPoolExecutor
 import os
-from pathlib import Path
 import resource
 import sys
 import time
@@ -27,15 +27,12 @@ os.environ.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'SHM')
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.setdefault('ROS_DOMAIN_ID', '61')
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from fleet_scale import (  # noqa: E402
     BASE, cmu_arguments, cmu_bags, running_cluster, SMALL_CLUSTER)
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
 from uav_power_estimator.core.selection import SampleSelection  # noqa: E402
-from uav_power_estimator.fleet import (  # noqa: E402
+from uav_power_estimator.jobs.fleet import (  # noqa: E402
     dask_batch, FleetJob, map_batch, one_blas_thread)
 
 #: Each task's (wall s, thread CPU s, involuntary context switches).

@@ -48,11 +48,10 @@ import tempfile
 import time
 from typing import Dict, Iterator, List, Sequence, Tuple
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from uav_power_estimator.core.config import build_power_model, load_config
+from uav_power_estimator.sources.bags.synthetic import Segment, write_flight
 
-from uav_power_estimator.bags.synthetic import Segment, write_flight  # noqa: E402
-from uav_power_estimator.core.config import build_power_model, load_config  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 BIN = Path(sys.executable).parent
 BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
@@ -116,11 +115,11 @@ def read_loop(bags: Sequence[Path]) -> float:
 
 #: The child of :func:`bare_map`: ``map_flight`` over the bags, here or in a pool of N.
 _BARE_MAP = """
-import sys, time
 from concurrent.futures import ProcessPoolExecutor
+import sys, time
 from uav_power_estimator.cli.common import read_parameter_file
 from uav_power_estimator.core.selection import SampleSelection
-from uav_power_estimator.fleet import FleetJob, map_flight, one_blas_thread
+from uav_power_estimator.jobs.fleet import FleetJob, map_flight, one_blas_thread
 jobs, params, bags = int(sys.argv[1]), sys.argv[2], sys.argv[3:]
 job = FleetJob(dict(read_parameter_file(params)), (), params, SampleSelection(min_height_m=7.0))
 start = time.perf_counter()
@@ -200,7 +199,7 @@ def _link(source: str, target: str) -> None:
 
 def _load_fleet() -> None:
     """Import what a fleet's tasks need, as an earlier job would have (on each Dask worker)."""
-    from uav_power_estimator.fleet import warm_up, warm_up_outputs
+    from uav_power_estimator.jobs.fleet import warm_up, warm_up_outputs
     warm_up()
     warm_up_outputs()
 

@@ -23,14 +23,13 @@ import tempfile
 import time
 from typing import Callable, List
 
+from uav_power_estimator.core.config import load_config
+from uav_power_estimator.jobs.replay import replay_bag
+from uav_power_estimator.sources.logs.dataflash import TYPES
+from uav_power_estimator.sources.logs.synthetic import (
+    write_dataflash_bin, write_dataflash_text, write_ulog)
+
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / 'test'))  # the synthetic log writers of the tests
-
-from log_writers import write_dataflash_bin, write_dataflash_text, write_ulog  # noqa: E402
-
-from uav_power_estimator.core.config import load_config  # noqa: E402
-from uav_power_estimator.logs.dataflash import TYPES  # noqa: E402
-from uav_power_estimator.replay import replay_bag  # noqa: E402
 
 
 def median_time(work: Callable[[], object], repeat: int) -> float:

@@ -28,9 +28,6 @@ os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(99 + os.getpid() % 3))  # outside the suite's
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
 from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402, I100
 import rclpy  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
@@ -40,7 +37,9 @@ from uav_power_estimator.core.config import load_config, read_parameter_file  # 
 from uav_power_estimator.core.mission.energy import mission_energy  # noqa: E402
 from uav_power_estimator.core.mission.plan import parse_waypoint_csv  # noqa: E402
 from uav_power_estimator.core.mission.report import plan_report  # noqa: E402
-from uav_power_estimator.node import PowerEstimatorNode  # noqa: E402
+from uav_power_estimator.ros.node import PowerEstimatorNode  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
 
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
 

@@ -16,11 +16,10 @@ import time
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from uav_power_estimator.core.config import load_config
+from uav_power_estimator.core.gong import total_power
 
-from uav_power_estimator.core.config import load_config  # noqa: E402
-from uav_power_estimator.core.gong import total_power  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> int:

@@ -31,10 +31,6 @@ os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(99 + os.getpid() % 3))  # outside the suite's
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / 'benchmarks'))
-
 from bare_node import BareNode  # noqa: E402, I100
 from geometry_msgs.msg import TwistStamped  # noqa: E402
 import rclpy  # noqa: E402
@@ -45,7 +41,9 @@ from sensor_msgs.msg import BatteryState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
-from uav_power_estimator.node import PowerEstimatorNode  # noqa: E402
+from uav_power_estimator.ros.node import PowerEstimatorNode  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
 
 PARAMS = ROOT / 'config' / 'paper_table1.yaml'
 BIN = Path(sys.executable).parent

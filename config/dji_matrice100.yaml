@@ -1,5 +1,5 @@
 # DJI Matrice 100, fitted on the CMU data set (Rodrigues et al., Sci. Data 8, 155,
-# 2021; doi:10.1184/R1/12683453, CC BY 4.0) by benchmarks/cmu_m100.py:
+# 2021; doi:10.1184/R1/12683453, CC BY 4.0) by evaluation/cmu_m100.py:
 # 146 flights, 123044 samples above 7 m; generic 3-D fit (B5) with the
 # kinetic-energy term and the power lead chosen on the fitting flights. The
 # physical parameters and their sources come from config/dji_matrice100_base.yaml.
@@ -155,20 +155,20 @@
       hover_power_scale: 1.0
       # its standard deviation: the prior of the learning (a base file) or what is left of
       # the uncertainty (a learned file) (0.3). The spread of the fitting flights about the
-      # fitted model (uav-power fit's rule, fit_job.learning_prior; benchmarks/cmu_m100.py
+      # fitted model (uav-power fit's rule, fit_job.learning_prior; evaluation/cmu_m100.py
       # --write-config writes it).
       hover_power_scale_sd: 0.0332
       # learned extra power of level flight at 10 m/s as a fraction of the hover power,
       # growing with the square of the speed (added to C2 of (Q)) (0.0).
       forward_power_offset: 0.0
       # its standard deviation (0.3). The spread of the fitting flights about the fitted
-      # model (uav-power fit's rule, fit_job.learning_prior; benchmarks/cmu_m100.py
+      # model (uav-power fit's rule, fit_job.learning_prior; evaluation/cmu_m100.py
       # --write-config writes it).
       forward_power_offset_sd: 0.0381
       # learned scale of the power of climbs beyond hover (C7, C8, C9 of (R)) (1.0).
       climb_power_scale: 1.0
       # its standard deviation (0.3). The spread of the fitting flights about the fitted
-      # model (uav-power fit's rule, fit_job.learning_prior; benchmarks/cmu_m100.py
+      # model (uav-power fit's rule, fit_job.learning_prior; evaluation/cmu_m100.py
       # --write-config writes it).
       climb_power_scale_sd: 0.283
       # standard deviation of one second's mean measured power about the learned model, as a
@@ -287,11 +287,11 @@
       ratio_max_dynamic_fraction: 0.03
       # lowest admitted measured/predicted ratio (the correction is clamped) (0.5). Pinned
       # at 1 with the other bound: on the fitting flights the fitted model alone predicts
-      # the consumption better than with the ratio (benchmarks/px4_comparison.py).
+      # the consumption better than with the ratio (evaluation/px4_comparison.py).
       ratio_min: 1.0
       # highest admitted measured/predicted ratio (the correction is clamped) (2.0). Pinned
       # at 1 with the other bound: on the fitting flights the fitted model alone predicts
-      # the consumption better than with the ratio (benchmarks/px4_comparison.py).
+      # the consumption better than with the ratio (evaluation/px4_comparison.py).
       ratio_max: 1.0
       # velocity messages faster than this are rejected as absurd [m/s] (60.0).
       max_speed_mps: 60.0

@@ -1,5 +1,5 @@
 # DJI Matrice 100: physical parameters only (model.coefficients physical), with their
-# sources or marked estimated. The starting point of benchmarks/cmu_m100.py, which fits
+# sources or marked estimated. The starting point of evaluation/cmu_m100.py, which fits
 # config/dji_matrice100.yaml on the CMU flights. Each key: meaning [unit] (default).
 /**:
   ros__parameters:

@@ -58,7 +58,7 @@ from uav_power_estimator.core.config import load_config, ModelConfig  # noqa: E4
 
 # The property tests draw the same examples on every run (derandomize), so that the suite
 # never fails by chance; `--hypothesis-profile explore` draws new ones, and
-# benchmarks/fuzz.py throws random damage at every command.
+# tools/fuzz.py throws random damage at every command.
 settings.register_profile('default', derandomize=True, database=None)
 settings.register_profile('explore', derandomize=False, max_examples=2000)
 settings.load_profile('default')
@@ -214,7 +214,7 @@ def px4_workspace() -> Path:
     serialises suites that run at once. Skips, saying why, without cmake or compilers.
     """
     import hashlib
-    from uav_power_estimator.px4_build import missing_tools, SUBSET, SUBSET_FILES
+    from uav_power_estimator.ros.px4_build import missing_tools, SUBSET, SUBSET_FILES
     missing = missing_tools()
     if missing:
         pytest.skip(f'cannot build px4_msgs here: missing {", ".join(missing)}')
@@ -241,7 +241,7 @@ def px4_msgs(px4_workspace: Path):
     loaded first (the dynamic linker read LD_LIBRARY_PATH when this process started).
     """
     import ctypes
-    from uav_power_estimator.px4_build import install_prefix, px4_environment
+    from uav_power_estimator.ros.px4_build import install_prefix, px4_environment
     prefix = install_prefix(px4_workspace)
     # Only this process imports it: the environment of the subprocesses stays as it was.
     sys.path.insert(0, px4_environment(px4_workspace)['PYTHONPATH'].split(os.pathsep)[0])

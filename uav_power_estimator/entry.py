@@ -47,7 +47,7 @@ def _load(load: Callable[[], Callable[[Optional[List[str]]], int]]
 
 
 def _node_main() -> Callable[[Optional[List[str]]], int]:
-    from .node import main
+    from .ros.node import main
     return main
 
 

@@ -20,7 +20,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power build-px4-msgs``; return the exit code."""
-    from ..px4_build import build_px4_msgs
+    from ..ros.px4_build import build_px4_msgs
     workspace = Path(args.workspace)
     build_px4_msgs(workspace)
     print(f'source {workspace.resolve() / "install" / "setup.bash"}')

@@ -55,7 +55,7 @@ def flight_config(args: argparse.Namespace, bag: Path) -> ModelConfig:
     The bag's recorded payload (metadata ``payload_kg``) sets ``airframe.payload_kg``
     unless ``--param airframe.payload_kg=...`` is given.
     """
-    from ..bags.flight_data import config_for_bag  # rosbags: only the commands that read bags
+    from ..sources.flights import config_for_bag  # rosbags: only the commands that read bags
     config = config_for_bag(read_parameter_file(args.params), bag, args.param,
                             source=str(args.params))
     for warning in config.warnings:

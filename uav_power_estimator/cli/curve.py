@@ -8,7 +8,7 @@ import numpy as np
 from .common import add_params_arguments, config_from_args, parse_int_list, UsageError
 from ..core.atomic import all_or_nothing, check_distinct, output_target
 from ..core.study import parse_speed_range, regime_curve, REGIMES
-from ..curve_csv import write_curve_csv
+from ..jobs.curve_csv import write_curve_csv
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     with all_or_nothing():  # the CSV and the plot appear together, or neither
         write_curve_csv(table, args.csv, option='--csv')
         if args.plot:
-            from ..plots import plot_curves
+            from ..jobs.plots import plot_curves
             plot_curves(table, regime=args.regime, variant=config.vertical_variant,
                         path=args.plot, option='--plot')
     invalid = int(np.count_nonzero(~table.valid))

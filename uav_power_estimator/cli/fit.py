@@ -13,11 +13,11 @@ from .common import add_params_arguments, add_topic_arguments, UsageError
 from ..core.atomic import (
     all_or_nothing, atomic_output, check_distinct, output_folder, output_target)
 from ..core.config import config_from_mapping, read_parameter_file
-from ..core.dataset import Thresholds
 from ..core.fitting_options import FitOptions
+from ..core.regime_rule import Thresholds
 from ..core.selection import SampleSelection
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
-from ..fit_job import fit_bags, TopicNames
+from ..jobs.fit import fit_bags, TopicNames
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -130,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
     inputs = [('--params', args.params)] + [('FLIGHT', bag) for bag in args.bags]
     outputs = [('--out', args.out), ('--report', args.report)]
     if args.plots:
-        from ..plots import fit_plot_files
+        from ..jobs.plots import fit_plot_files
         outputs += [('--plots', path) for path in fit_plot_files(Path(args.plots), args.bags)]
     check_distinct(inputs, outputs)
     for option, path in outputs[:2]:
@@ -158,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
                 json.dump(json_safe(result.report), stream, indent=2)
                 stream.write('\n')
         if args.plots:
-            from ..plots import plot_fit
+            from ..jobs.plots import plot_fit
             plot_fit(result, job.samples, job.flights, job.base,
                      output_folder(args.plots, option='--plots'),
                      variant=job.options.variant)

@@ -12,11 +12,11 @@ from typing import List, Sequence
 
 from .common import add_params_arguments, UsageError
 from .fit import add_fit_options, fit_settings, json_safe
-from ..bags.progress import progress_bar
 from ..core.atomic import all_or_nothing, atomic_output, output_folder
 from ..core.config import config_from_mapping, read_parameter_file
-from ..core.fleet import DEFAULT_FLAG_SD
+from ..core.fleet_report import DEFAULT_FLAG_SD
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
+from ..sources.progress import progress_bar
 
 #: Exit code when some flights could not be read (the rest are reported).
 EXIT_SOME_FAILED = 1
@@ -54,8 +54,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _is_flight(path: Path) -> bool:
-    from ..bags.reader import is_bag_folder
-    from ..logs import is_flight_log
+    from ..sources.bags.reader import is_bag_folder
+    from ..sources.logs import is_flight_log
     if path.is_dir():
         return is_bag_folder(path)
     return path.suffix in ('.bag', '.mcap', '.db3') or is_flight_log(path)
@@ -99,7 +99,7 @@ def expand_flights(arguments: Sequence[str]) -> List[str]:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power fleet``; return the exit code."""
-    from ..fleet import Engine, FleetJob, map_reduce, peak_memory_mb, SampleStore
+    from ..jobs.fleet import Engine, FleetJob, map_reduce, peak_memory_mb, SampleStore
     selection, thresholds = fit_settings(args)
     if args.jobs < 1:
         raise UsageError('--jobs must be at least 1')
@@ -162,7 +162,7 @@ def _write_outputs(args: argparse.Namespace, out: Path, result, engine) -> None:
 
     The workers draw the plots and the Parquet table while this process writes the rest.
     """
-    from ..fleet import FLEET_PLOTS, fleet_plot, parquet_table, ROW_COLUMNS
+    from ..jobs.fleet import FLEET_PLOTS, fleet_plot, parquet_table, ROW_COLUMNS
     drawn = engine.start([(parquet_table, (result.rows,))]
                          + [(fleet_plot, (result.rows, which))
                             for which in range(len(FLEET_PLOTS))])

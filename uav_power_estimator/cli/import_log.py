@@ -24,9 +24,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power import``; return the exit code."""
-    from ..bags.writer import open_bag_writer  # rosbags: only the commands that write bags
-    from ..logs import read_log
-    from ..logs.bag_export import log_messages
+    from ..sources.bags.writer import open_bag_writer  # rosbags: only the commands that write bags
+    from ..sources.logs import read_log
+    from ..jobs.bag_export import log_messages
     out = Path(args.out)
     check_distinct([('LOG', Path(args.log))], [], folders=[('--out', out)])
     if out.exists() or out.is_symlink():

@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
         if args.csv:
             _write_legs(document, args.csv)
         if args.plot:
-            from ..plots import plot_plan
+            from ..jobs.plots import plot_plan
             plot_plan(report, args.plot, option='--plot')
     _print(report, document, config_source=str(args.params))
     if args.flown:
@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _print_flown(args: argparse.Namespace, report: PlanReport) -> None:
     """Print the energy a recorded flight of the plan measured, beside the plan's."""
-    from ..bags.flight_data import read_flight
+    from ..sources.flights import read_flight
     from ..core.mission.calibrate import measured_energy_j
     from .common import flight_config
     flight = read_flight(args.flown, flight_config(args, Path(args.flown)))

@@ -5,11 +5,11 @@ from pathlib import Path
 import sys
 
 from .common import add_params_arguments, add_topic_arguments, flight_config, UsageError
-from ..bags.reader import BagError
 from ..core.atomic import all_or_nothing, check_distinct, output_target
 from ..core.errors import InputError
 from ..core.mission.plan import read_mission
-from ..replay import MISSION_COLUMNS, replay_bag, ReplaySummary
+from ..jobs.replay import MISSION_COLUMNS, replay_bag, ReplaySummary
+from ..sources.bags.reader import BagError
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:

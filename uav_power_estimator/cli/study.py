@@ -9,10 +9,10 @@ import numpy as np
 from .common import add_params_arguments, config_from_args, parse_int_list, UsageError
 from ..core.atomic import all_or_nothing, check_distinct, output_folder
 from ..core.config import ModelConfig
-from ..core.energy import regime_optimal_speeds
 from ..core.gong import hover_power
+from ..core.optimal_speeds import regime_optimal_speeds
 from ..core.study import parse_speed_range, regime_curve
-from ..curve_csv import write_curve_csv
+from ..jobs.curve_csv import write_curve_csv
 
 #: Speed grid (START:STOP:STEP) of each regime's curves, after Section IV-D.
 CURVE_SPEEDS: Dict[str, str] = {
@@ -78,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _write_study(config: ModelConfig, rotors: Sequence[int], out: Path) -> List[str]:
     """Write the study's tables and figures into ``out``; print its tables; return names."""
-    from ..plots import plot_curves, plot_power_versus_rotors
+    from ..jobs.plots import plot_curves, plot_power_versus_rotors
     written: List[str] = []
     for regime, speeds in CURVE_SPEEDS.items():
         table = regime_curve(config, regime, parse_speed_range(speeds), rotors=rotors)

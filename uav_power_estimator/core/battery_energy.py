@@ -19,8 +19,8 @@ mavros fills unmeasured fields with sentinels; :func:`measured` turns them into 
 import math
 from typing import Optional, Tuple
 
+from .estimator_settings import EstimatorSettings
 from .samples import BatterySample
-from .settings import EstimatorSettings
 
 NAN = math.nan
 _isfinite = math.isfinite

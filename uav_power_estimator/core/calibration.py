@@ -15,8 +15,7 @@ from numpy.typing import NDArray
 from .airframe import Airframe
 from .coefficients import Coefficients, coefficients_from_airframe, FittedCoefficients
 from .config import ModelConfig
-from .dataset import AlignedFlight, classify, regime_counts, REGIME_NAMES, Thresholds
-from .energy import optimal_speeds
+from .dataset import AlignedFlight, classify, regime_counts
 from .errors import FitError
 from .evaluation import binned_metrics
 from .fitting import (
@@ -24,6 +23,8 @@ from .fitting import (
     FitOptions, liu_dict, predict_fitted, predict_proposed, regime_power_model, RegimeFit,
     summarise)
 from .liu2017 import liu2017_power, Liu2017Coefficients
+from .optimal_speeds import optimal_speeds
+from .regime_rule import REGIME_NAMES, Thresholds
 from .regimes import BIN_WIDTH, FIT_REGIMES, regime_samples, regime_velocity, speed_axis
 
 FloatArray = NDArray[np.float64]

@@ -23,12 +23,12 @@ from .coefficients import (
     Coefficients, coefficients_from_airframe, FittedCoefficients, scale_to_density,
     scale_to_weight)
 from .errors import ParameterError
+from .estimator_settings import EstimatorSettings, SETTINGS_PARAMETER_NAMES
 from .learning import adapted_coefficients, LearnedState
 from .liu2017 import Liu2017Coefficients
 from .mission.settings import MissionSettings
 from .parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, Scalar
 from .power_model import PowerModel
-from .settings import EstimatorSettings, SETTINGS_PARAMETER_NAMES
 
 
 @dataclass(frozen=True)

@@ -13,25 +13,9 @@ from typing import Dict, Optional
 import numpy as np
 from numpy.typing import NDArray
 
+from .regime_rule import REGIME_NAMES, Thresholds
+
 FloatArray = NDArray[np.float64]
-
-REGIME_NAMES = ('hover', 'forward', 'ascent', 'descent', 'mixed')
-
-
-@dataclass(frozen=True)
-class Thresholds:
-    """
-    Speed thresholds of the regime classification, m/s.
-
-    :ivar hover_speed_mps: below this horizontal speed and below ``level_speed_mps`` of
-        vertical speed, a sample is hover.
-    :ivar level_speed_mps: vertical speeds within +-this count as level flight.
-    :ivar vertical_only_speed_mps: ascent and descent allow at most this horizontal speed.
-    """
-
-    hover_speed_mps: float = 0.5
-    level_speed_mps: float = 0.3
-    vertical_only_speed_mps: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -209,23 +193,6 @@ def airborne_mask(flight: AlignedFlight, *, hover_power_w: float, min_height_m: 
     if np.any(np.isfinite(flight.height_m)):
         return np.nan_to_num(flight.height_m, nan=-np.inf) > min_height_m
     return flight.measured_power_w > ground_power_fraction * hover_power_w
-
-
-def regime_of(horizontal_mps: float, vertical_mps: float,
-              thresholds: Thresholds = Thresholds()) -> str:
-    """Return the regime of one sample (:func:`classify`'s rule, for one velocity at once)."""
-    t, h, v = thresholds, horizontal_mps, vertical_mps
-    if abs(v) < t.level_speed_mps:
-        if h < t.hover_speed_mps:
-            return 'hover'
-        if h >= t.hover_speed_mps:
-            return 'forward'
-    elif h < t.vertical_only_speed_mps:
-        if v >= t.level_speed_mps:
-            return 'ascent'
-        if v <= -t.level_speed_mps:
-            return 'descent'
-    return 'mixed'  # between the regimes, or not a number
 
 
 def classify(flight: AlignedFlight, thresholds: Thresholds = Thresholds()) -> np.ndarray:

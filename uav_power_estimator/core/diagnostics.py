@@ -20,9 +20,9 @@ from dataclasses import dataclass, field
 import math
 from typing import Dict, Mapping, Optional
 
-from .energy import OptimalSpeeds
+from .estimator_settings import EstimatorSettings
+from .optimal_speeds import OptimalSpeeds
 from .samples import BatteryUpdate
-from .settings import EstimatorSettings
 
 #: The levels of diagnostic_msgs/DiagnosticStatus (its byte constants OK..STALE).
 DIAGNOSTIC_LEVELS = {'OK': 0, 'WARN': 1, 'ERROR': 2, 'STALE': 3}

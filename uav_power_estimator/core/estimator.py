@@ -34,12 +34,12 @@ from .battery_energy import (
 from .config import (
     build_power_model, configured_density, model_coefficients, ModelConfig, with_density)
 from .diagnostics import EstimatorState, fmt, Status, status as diagnostics_status
-from .energy import optimal_speeds
 from .geodesy import Geodetic
 from .learning import (
     AirframeLearner, LearnedState, LearningOptions, NAMES, NEUTRAL, next_flight)
 from .mission.monitor import MissionEnergies, MissionMonitor
 from .mission.plan import Mission
+from .optimal_speeds import optimal_speeds
 from .power_model import PowerModel
 from .power_ratio import RatioLearner
 from .samples import (

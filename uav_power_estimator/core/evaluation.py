@@ -1,7 +1,7 @@
 """
 The evaluation protocol on real flights: which samples count, and the per-flight errors.
 
-Used by ``benchmarks/cmu_m100.py`` and the tests of the shipped sample, so that the numbers
+Used by ``evaluation/cmu_m100.py`` and the tests of the shipped sample, so that the numbers
 in the README and the tests come from one definition:
 
 - only samples more than 7 m above take-off count (Choudhry et al., ICRA 2021, on the
@@ -16,7 +16,7 @@ in the README and the tests come from one definition:
   trapezoid rule over the same samples;
 - an endurance's consumption rate is scored against the mean of what the flight drew over
   the next seconds (:func:`future_means`), beside PX4's averaged current
-  (:func:`px4_average_current`), in ``benchmarks/px4_comparison.py``.
+  (:func:`px4_average_current`), in ``evaluation/px4_comparison.py``.
 """
 
 import math
@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .dataset import AlignedFlight, speed_bins, without_dropouts
+from .integrals import cumulative_integral
 from .selection import SampleSelection
 
 #: Samples count from this height above take-off, m.
@@ -142,13 +143,6 @@ def px4_average_current(stamp_s: NDArray[np.float64], current_a: NDArray[np.floa
             previous = stamp
         out[i] = state
     return out
-
-
-def cumulative_integral(stamp_s: NDArray[np.float64],
-                        value: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Return the trapezoid integral of ``value`` from the first sample to each sample."""
-    return np.concatenate([[0.0], np.cumsum(0.5 * (value[1:] + value[:-1])
-                                            * np.diff(stamp_s))])
 
 
 def future_means(stamp_s: NDArray[np.float64], value: NDArray[np.float64], end_s: float,

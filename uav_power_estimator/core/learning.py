@@ -49,9 +49,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .coefficients import Coefficients
-from .dataset import regime_of, Thresholds
-from .fleet import energy_bias, MIN_REGIME_SAMPLES, robust_sd
+from .integrals import energy_bias
 from .parameters import default_of, PARAMETERS_BY_NAME, Scalar
+from .regime_rule import MIN_REGIME_SAMPLES, regime_of, Thresholds
+from .robust import robust_sd
 
 #: The speed at which ``forward_power_offset`` is the extra power over the hover power.
 REFERENCE_SPEED_MPS = 10.0
@@ -328,13 +329,13 @@ class AirframeLearner:
 
 
 #: The least prior standard deviation a fit writes, and the least flights it is told
-#: from (each flight's bias in a regime from at least :data:`.fleet.MIN_REGIME_SAMPLES`).
+#: from (each flight's bias in a regime from at least :data:`.fleet_report.MIN_REGIME_SAMPLES`).
 MIN_FITTED_SD = 0.02
 MIN_FITTED_FLIGHTS = 3
 #: How much one second teaches a fitted file (``learning.power_noise_fraction``, which a
 #: fit writes): what is left of a fitted model's error lasts for seconds (a take-off's
 #: climb, a gust), so a second teaches it less than a spec sheet's. Chosen on the fitting
-#: flights' date folds (benchmarks/learning_folds.py --flights fitting, of 0.15, 0.3, 0.6).
+#: flights' date folds (evaluation/learning_folds.py --flights fitting, of 0.15, 0.3, 0.6).
 FITTED_NOISE_FRACTION = 0.3
 #: The regime of the fits that tells the spread of each learned value.
 PRIOR_REGIMES = {'hover_power_scale': 'hover', 'forward_power_offset': 'forward',
@@ -348,9 +349,9 @@ def fitted_prior(stamp_s: NDArray[np.float64], measured_w: NDArray[np.float64],
     Return the prior a fitted file gives the learning: how much flights differ from it.
 
     Per flight and regime, the bias b = measured / predicted energy - 1 of the fitted
-    model (:func:`.fleet.energy_bias`, the fleet report's time integrals); the prior
+    model (:func:`.fleet_report.energy_bias`, the fleet report's time integrals); the prior
     standard deviation of each value is the robust standard deviation
-    (:func:`.fleet.robust_sd`) of those biases over the flights, at least
+    (:func:`.robust.robust_sd`) of those biases over the flights, at least
     :data:`MIN_FITTED_SD`: the hover scale's from the hover samples, the forward offset's
     from forward flight (a bias of b at the speeds flown is taken as an offset of b: the
     offset is a share of the hover power at 10 m/s, about a cruise's power), the climb

@@ -15,7 +15,7 @@ constant.
 import math
 
 from .airborne import in_the_air
-from .settings import EstimatorSettings
+from .estimator_settings import EstimatorSettings
 
 NAN = math.nan
 

@@ -13,9 +13,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .config import ModelConfig
-from .energy import energy_per_metre
 from .errors import ParameterError
 from .gong import generic_validity, total_power
+from .optimal_speeds import energy_per_metre
 from .parameters import PARAMETERS_BY_NAME
 from .regimes import UNIT_DIRECTION
 

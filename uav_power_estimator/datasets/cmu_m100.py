@@ -36,14 +36,14 @@ from typing import Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ..bags.writer import (
-    battery_state, nav_sat_fix, open_bag_writer, pose_stamped, twist_stamped,
-    vector3_stamped)
 from ..core.errors import InputError
 from ..core.geodesy import enu_from_geodetic, Geodetic, geodetic_from_enu
 from ..core.mission.plan import qgc_plan
 from ..core.mission.route import turn_points
-from ..topics import MAVROS_BATTERY, MAVROS_GLOBAL, MAVROS_POSE, MAVROS_VELOCITY
+from ..sources.bags.writer import (
+    battery_state, nav_sat_fix, open_bag_writer, pose_stamped, twist_stamped,
+    vector3_stamped)
+from ..sources.topics import MAVROS_BATTERY, MAVROS_GLOBAL, MAVROS_POSE, MAVROS_VELOCITY
 
 VELOCITY_TOPIC = MAVROS_VELOCITY
 BATTERY_TOPIC = MAVROS_BATTERY

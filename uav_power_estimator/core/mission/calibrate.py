@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 
 from .simulate import AIRBORNE_HEIGHT_M
 from ..dataset import AlignedFlight
-from ..evaluation import cumulative_integral
+from ..integrals import cumulative_integral
 
 FloatArray = NDArray[np.float64]
 

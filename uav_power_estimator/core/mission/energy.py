@@ -37,8 +37,8 @@ from .simulate import AIRBORNE_HEIGHT_M, Flight, landing, leg_limits, Segment, s
     trapezoid, Vector
 from ..battery_energy import usable_energy
 from ..config import build_power_model, ModelConfig
-from ..energy import optimal_speeds
-from ..evaluation import cumulative_integral
+from ..integrals import cumulative_integral
+from ..optimal_speeds import optimal_speeds
 from ..power_model import PowerModel
 
 FloatArray = NDArray[np.float64]

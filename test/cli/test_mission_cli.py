@@ -1,0 +1,161 @@
+"""`uav-power plan`, `replay --mission` and `import-cmu --plans`, as a user runs them."""
+
+import csv
+import json
+import subprocess
+
+import pytest
+from rosbags.highlevel import AnyReader
+
+from uav_power_estimator.jobs.replay import LEARNING_COLUMNS, MISSION_COLUMNS, REPLAY_COLUMNS
+
+pytestmark = pytest.mark.slow
+
+
+def run(command, timeout=120):
+    return subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+
+
+def test_plan_prints_writes_and_judges(uav_power_cmd, repo_root, tmp_path):
+    plan = repo_root / 'data' / 'sample' / 'flight_110.plan'
+    params = repo_root / 'config' / 'dji_matrice100.yaml'
+    out_json, out_csv, out_png = tmp_path / 'p.json', tmp_path / 'p.csv', tmp_path / 'p.png'
+    done = run([*uav_power_cmd, 'plan', str(plan), '--params', str(params),
+                '--state-of-charge', '0.9', '--json', str(out_json), '--csv', str(out_csv),
+                '--plot', str(out_png)])
+    assert done.returncode == 0, done.stderr
+    document = json.loads(out_json.read_text())
+    for key in ('energy_wh', 'energy_upper_wh', 'duration_s', 'distance_m', 'feasible',
+                'legs', 'optimal_speed_mps'):
+        assert key in document
+    assert document['feasible'] is True
+    assert document['energy_upper_wh'] > document['energy_wh'] > 0.0
+    legs = document['legs']
+    assert sum(leg['energy_wh'] for leg in legs) == pytest.approx(document['energy_wh'])
+    assert sum(leg['duration_s'] for leg in legs) == pytest.approx(document['duration_s'])
+    assert all({'distance_m', 'duration_s', 'energy_wh'} <= set(leg) for leg in legs)
+    rows = list(csv.DictReader(out_csv.open()))
+    assert len(rows) == len(legs)
+    assert out_png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    assert 'verdict: FITS' in done.stdout and 'energy-optimal speed' in done.stdout
+    # A tiny battery: the same plan does not fit, and the JSON says so.
+    done = run([*uav_power_cmd, 'plan', str(plan), '--params', str(params),
+                '--param', 'battery.energy_wh=20.0', '--json', str(tmp_path / 'q.json')])
+    assert done.returncode == 0, done.stderr
+    assert json.loads((tmp_path / 'q.json').read_text())['feasible'] is False
+    assert 'DOES NOT FIT' in done.stdout
+
+
+BAD_PLANS = {
+    'not_json.plan': '{"fileType": "Plan", "mission": ',
+    'wrong_type.plan': json.dumps({'fileType': 'Fence', 'mission': {'version': 2}}),
+    'no_items.plan': json.dumps({'fileType': 'Plan', 'mission': {
+        'version': 2, 'items': [], 'plannedHomePosition': [47.0, 8.0, 400.0]}}),
+    'no_coordinates.plan': json.dumps({'fileType': 'Plan', 'mission': {
+        'version': 2, 'plannedHomePosition': [47.0, 8.0, 400.0], 'items': [
+            {'type': 'SimpleItem', 'command': 16, 'frame': 3,
+             'params': [0, 0, 0, None, None, None, 30]}]}}),
+    'zero_speed.plan': json.dumps({'fileType': 'Plan', 'mission': {
+        'version': 2, 'plannedHomePosition': [47.0, 8.0, 400.0], 'items': [
+            {'type': 'SimpleItem', 'command': 178, 'frame': 2,
+             'params': [1, 0, -1, 0, 0, 0, 0]}]}}),
+    'zero_speed.csv': 'east_m,north_m,up_m,speed_mps\n0,0,20,0\n',
+}
+
+
+@pytest.mark.parametrize('name', sorted(BAD_PLANS))
+def test_bad_plans_exit_2_with_one_line(uav_power_cmd, repo_root, tmp_path, name):
+    plan = tmp_path / name
+    plan.write_text(BAD_PLANS[name])
+    out = tmp_path / 'out.json'
+    done = run([*uav_power_cmd, 'plan', str(plan), '--params',
+                str(repo_root / 'config' / 'dji_matrice100.yaml'), '--json', str(out)])
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(plan) in lines[0] and 'Traceback' not in done.stderr
+    assert not out.exists()
+
+
+@pytest.mark.parametrize('option, value', [('--wind', '5'), ('--wind', 'x,90'),
+                                           ('--state-of-charge', '1.5')])
+def test_bad_plan_options_exit_2(uav_power_cmd, repo_root, option, value):
+    done = run([*uav_power_cmd, 'plan', str(repo_root / 'data' / 'sample' / 'flight_020.plan'),
+                '--params', str(repo_root / 'config' / 'dji_matrice100.yaml'), option, value])
+    assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1
+
+
+def test_wind_costs_energy(uav_power_cmd, repo_root, tmp_path):
+    energies = []
+    for wind in (None, '8,90'):
+        out = tmp_path / f'{wind is None}.json'
+        command = [*uav_power_cmd, 'plan',
+                   str(repo_root / 'data' / 'sample' / 'flight_020.plan'), '--params',
+                   str(repo_root / 'config' / 'dji_matrice100.yaml'), '--json', str(out)]
+        done = run(command + (['--wind', wind] if wind else []))
+        assert done.returncode == 0, done.stderr
+        energies.append(json.loads(out.read_text())['energy_wh'])
+    # Hovering and climbing in an 8 m/s wind is flying at 8 m/s airspeed: it costs.
+    assert energies[1] != pytest.approx(energies[0], rel=1e-3)
+
+
+def test_plan_takes_the_environment(uav_power_cmd, repo_root, tmp_path):
+    from uav_power_estimator.core.config import load_config
+    from uav_power_estimator.core.mission.energy import mission_energy
+    from uav_power_estimator.core.mission.plan import read_mission
+    plan = repo_root / 'data' / 'sample' / 'flight_110.plan'
+    params = repo_root / 'config' / 'dji_matrice100.yaml'
+    energies = []
+    for temperature in (30.0, -10.0):
+        overrides = ['environment.density_source=environment',
+                     f'environment.temperature_c={temperature}', 'environment.elevation_m=300']
+        out = tmp_path / f'{temperature}.json'
+        done = run([*uav_power_cmd, 'plan', str(plan), '--params', str(params), '--json',
+                    str(out), *(f'--param={o}' for o in overrides)])
+        assert done.returncode == 0, done.stderr
+        energies.append(json.loads(out.read_text())['energy_wh'])
+        config = load_config(params, overrides)
+        expected = mission_energy(read_mission(plan), config).simulated_j / 3600.0
+        assert energies[-1] == pytest.approx(
+            expected * (1.0 + config.mission.energy_error_mean), rel=1e-9)
+    # Cold air is dense: less power to hover and cruise.
+    assert energies[1] < 0.97 * energies[0]
+
+
+def test_replay_with_a_mission_adds_three_columns(uav_power_cmd, repo_root, tmp_path):
+    sample = repo_root / 'data' / 'sample'
+    out, bag_out = tmp_path / 'r.csv', tmp_path / 'out_bag'
+    done = run([*uav_power_cmd, 'replay', str(sample / 'flight_020'), '--params',
+                str(repo_root / 'config' / 'dji_matrice100.yaml'), '--csv', str(out),
+                '--mission', str(sample / 'flight_020.plan'), '--bag-out', str(bag_out)],
+               timeout=300)
+    assert done.returncode == 0, done.stderr
+    with out.open() as stream:
+        reader = csv.reader(stream)
+        header = next(reader)
+        rows = list(reader)
+    assert tuple(header) == REPLAY_COLUMNS + MISSION_COLUMNS + LEARNING_COLUMNS
+    remaining = [row[7] for row in rows]
+    # Empty until the first pose, then defined; zero or near it at touchdown.
+    assert remaining[0] == '' and all(cell != '' for cell in remaining[10:])
+    values = [float(cell) for cell in remaining[10:]]
+    assert values[0] > 10.0 and min(values) < 0.5
+    with AnyReader([bag_out]) as reader:
+        topics = {c.topic for c in reader.connections}
+    assert {'/mission/energy_remaining', '/endurance/return_energy',
+            '/endurance/return_margin'} <= topics
+    plain = tmp_path / 'plain.csv'
+    done = run([*uav_power_cmd, 'replay', str(sample / 'flight_020'), '--params',
+                str(repo_root / 'config' / 'dji_matrice100.yaml'), '--csv', str(plain)])
+    assert done.returncode == 0, done.stderr
+    with plain.open() as stream:
+        assert tuple(next(csv.reader(stream))) == REPLAY_COLUMNS + LEARNING_COLUMNS
+
+
+def test_replay_with_a_bad_mission_exits_2(uav_power_cmd, repo_root, tmp_path):
+    bad = tmp_path / 'bad.plan'
+    bad.write_text('[]')
+    out = tmp_path / 'r.csv'
+    done = run([*uav_power_cmd, 'replay', str(repo_root / 'data' / 'sample' / 'flight_020'),
+                '--params', str(repo_root / 'config' / 'dji_matrice100.yaml'), '--csv',
+                str(out), '--mission', str(bad)])
+    assert done.returncode == 2 and str(bad) in done.stderr and not out.exists()

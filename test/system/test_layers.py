@@ -1,0 +1,143 @@
+"""
+The layers of the package, read from every module's imports (an AST walk, no import).
+
+The floors, top to bottom: ``cli`` -> ``ros``, ``jobs``, ``datasets`` -> ``sources`` ->
+``core``. No arrow runs back up, and the folder a file is in tells which libraries it may
+import.
+"""
+
+import ast
+from pathlib import Path
+from typing import Dict, List, Set, Tuple
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[2] / 'uav_power_estimator'
+NAME = PACKAGE.name
+#: Libraries that do I/O or need a ROS install, which the pure core never imports.
+IO_LIBRARIES = {'rclpy', 'rosbags', 'pyulog', 'pymavlink', 'dask', 'distributed',
+                'matplotlib', 'tqdm', 'pyarrow', 'px4_msgs', 'threadpoolctl'}
+#: ROS message packages: only ros/ handles ROS message classes.
+ROS_LIBRARIES = {'rclpy', 'px4_msgs', 'std_msgs', 'geometry_msgs', 'sensor_msgs', 'nav_msgs',
+                 'diagnostic_msgs', 'rcl_interfaces', 'std_srvs', 'builtin_interfaces'}
+#: What each floor may import of the package (besides itself): the arrows go down only.
+MAY_IMPORT = {
+    'core': {'core'},
+    'sources': {'core', 'sources'},
+    'datasets': {'core', 'sources', 'datasets'},
+    'jobs': {'core', 'sources', 'jobs'},
+    'ros': {'core', 'sources', 'ros'},
+    'cli': {'core', 'sources', 'jobs', 'ros', 'datasets', 'cli'},
+    'entry.py': {'cli', 'ros', 'core'},
+    '__init__.py': set(),
+}
+
+
+def _module_name(path: Path) -> List[str]:
+    parts = list(path.relative_to(PACKAGE.parent).with_suffix('').parts)
+    return parts[:-1] if parts[-1] == '__init__' else parts
+
+
+def imports_of(path: Path, source: str = '') -> Set[Tuple[str, ...]]:
+    """
+    Return every module a file imports, resolved to absolute dotted parts.
+
+    :param path: a module of the package (where it is, for its relative imports).
+    :param source: its text, if not the file's.
+    :returns: each imported module (``from x import y`` gives x, and x.y when y is one of
+        the package's modules).
+    """
+    here = _module_name(path)
+    package = here if path.name == '__init__.py' else here[:-1]
+    found: Set[Tuple[str, ...]] = set()
+    text = source or path.read_text(encoding='utf-8')
+    for node in ast.walk(ast.parse(text, str(path))):
+        if isinstance(node, ast.Import):
+            found.update(tuple(alias.name.split('.')) for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = package[:len(package) - node.level + 1] if node.level else []
+            target = tuple(base + (node.module.split('.') if node.module else []))
+            found.add(target)
+            for alias in node.names:
+                candidate = PACKAGE.parent.joinpath(*target, alias.name)
+                if candidate.with_suffix('.py').is_file() or candidate.is_dir():
+                    found.add(target + (alias.name,))
+    return found
+
+
+def _floor(path: Path) -> str:
+    rel = path.relative_to(PACKAGE)
+    return rel.parts[0]
+
+
+def _modules() -> Dict[Path, Set[Tuple[str, ...]]]:
+    return {path: imports_of(path) for path in sorted(PACKAGE.rglob('*.py'))}
+
+
+MODULES = _modules()
+
+
+def test_the_walk_sees_relative_and_absolute_imports():
+    node = PACKAGE / 'ros' / 'node.py'
+    assert ('rclpy',) in MODULES[node]
+    assert (NAME, 'core', 'estimator') in MODULES[node]
+    assert (NAME, 'ros', 'args') in MODULES[node]  # from . import args as ros_args
+    assert (NAME, 'sources', 'px4_samples') in MODULES[PACKAGE / 'sources' / 'logs' / 'ulog.py']
+
+
+@pytest.mark.parametrize('path', sorted(MODULES), ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_each_floor_imports_only_the_floors_below(path):
+    floor = _floor(path)
+    allowed = MAY_IMPORT[floor]
+    wrong = sorted('.'.join(target) for target in MODULES[path]
+                   if target[0] == NAME and len(target) > 1 and target[1] not in allowed)
+    assert not wrong, f'{path.relative_to(PACKAGE)} ({floor}/) imports {wrong}'
+
+
+def test_the_core_is_pure():
+    """core/ imports nothing outside itself and no I/O or ROS library."""
+    offences = {str(path.relative_to(PACKAGE)): sorted(
+        '.'.join(t) for t in targets if t[0] in IO_LIBRARIES | ROS_LIBRARIES)
+        for path, targets in MODULES.items() if _floor(path) == 'core'}
+    assert not {k: v for k, v in offences.items() if v}
+
+
+def test_only_ros_imports_rclpy_and_ros_messages():
+    offences = {str(path.relative_to(PACKAGE)): sorted(
+        '.'.join(t) for t in targets if t[0] in ROS_LIBRARIES)
+        for path, targets in MODULES.items() if _floor(path) != 'ros'}
+    assert not {k: v for k, v in offences.items() if v}
+
+
+def test_bags_and_logs_never_import_each_other():
+    """One module, sources/flights.py, knows both; neither folder knows the other."""
+    for path, targets in MODULES.items():
+        rel = path.relative_to(PACKAGE).parts
+        for mine, other in (('bags', 'logs'), ('logs', 'bags')):
+            if rel[:2] == ('sources', mine):
+                assert not [t for t in targets if t[:3] == (NAME, 'sources', other)], path
+
+
+def test_no_two_modules_share_a_name_with_different_jobs():
+    """A module's name says its job: the same name in two folders is one thing twice."""
+    names: Dict[str, List[str]] = {}
+    for path in MODULES:
+        if path.name != '__init__.py':
+            names.setdefault(path.stem, []).append(str(path.relative_to(PACKAGE)))
+    # cli/<command>.py parses the arguments of the job of the same name (one job, two
+    # layers), and sources/bags/ and sources/logs/ hold the same job for two formats.
+    twice = {}
+    for name, where in names.items():
+        others = [w for w in where if not w.startswith('cli/')]
+        formats = {f'sources/bags/{name}.py', f'sources/logs/{name}.py'}
+        if len(others) > 1 and not set(others) <= formats:
+            twice[name] = where
+    assert not twice
+
+
+def test_a_violation_is_caught():
+    """The walk is not blind: a core module importing rclpy or the node is found."""
+    targets = imports_of(PACKAGE / 'core' / 'probe.py',
+                         'import rclpy\nfrom ..ros.node import main\n')
+    assert ('rclpy',) in targets
+    assert (NAME, 'ros', 'node') in targets

@@ -1,0 +1,45 @@
+"""
+A flight log's samples as the mavros-style messages of a bag (``uav-power import``).
+
+Velocity becomes ``/mavros/local_position/velocity_local`` (TwistStamped, ENU), the
+battery ``/mavros/battery`` (BatteryState; an unknown current is NaN, as the message
+defines, never -1 A), the position ``/mavros/local_position/pose`` (PoseStamped) and the
+fixes ``/mavros/global_position/global`` (NavSatFix): the topics the node, the replay
+and the fit read, and that Foxglove and PlotJuggler show.
+"""
+
+from typing import Any, Callable, Dict, Iterable, Iterator, Tuple
+
+from ..sources.bags.writer import battery_state, nav_sat_fix, pose_stamped, twist_stamped
+from ..sources.logs.flight_log import FlightLog, KINDS
+from ..sources.messages import Sample
+from ..sources.topics import MAVROS_BATTERY, MAVROS_GLOBAL, MAVROS_POSE, MAVROS_VELOCITY
+
+#: ``(topic, msgtype, message builder)`` of each kind.
+MESSAGE_OF: Dict[str, Tuple[str, str, Callable[[Any], object]]] = {
+    'velocity': (MAVROS_VELOCITY, 'geometry_msgs/msg/TwistStamped',
+                 lambda s: twist_stamped(s.stamp_s, s.x, s.y, s.z)),
+    'battery': (MAVROS_BATTERY, 'sensor_msgs/msg/BatteryState',
+                lambda s: battery_state(s.stamp_s, s.voltage_v, s.current_a,
+                                        charge=s.charge_ah, capacity=s.capacity_ah,
+                                        design_capacity=s.design_capacity_ah,
+                                        percentage=s.percentage)),
+    'pose': (MAVROS_POSE, 'geometry_msgs/msg/PoseStamped',
+             lambda s: pose_stamped(s.stamp_s, s.x, s.y, s.z)),
+    'global_position': (MAVROS_GLOBAL, 'sensor_msgs/msg/NavSatFix',
+                        lambda s: nav_sat_fix(s.stamp_s, s.latitude_deg, s.longitude_deg,
+                                              s.altitude_m)),
+}
+
+
+def sample_message(kind: str, sample: Sample) -> Tuple[str, str, int, object]:
+    """Return ``(topic, msgtype, log time ns, message)`` of one sample."""
+    topic, msgtype, build = MESSAGE_OF[kind]
+    return topic, msgtype, int(round(sample.received_s * 1e9)), build(sample)
+
+
+def log_messages(log: FlightLog, kinds: Iterable[str] = KINDS
+                 ) -> Iterator[Tuple[str, str, int, object]]:
+    """Yield the messages of a log's samples in time order."""
+    for kind, sample in log.stream(kinds):
+        yield sample_message(kind, sample)

@@ -1,0 +1,377 @@
+"""
+A fit of recorded flights, end to end but for the files: bags in, a calibration out.
+
+``uav-power fit`` maps its arguments onto :func:`fit_bags` and writes what it returns;
+the benchmarks and the fleet engine can call it the same way. Each bag is read with the
+base file's values, its recorded payload and the overrides; its samples are selected
+(:mod:`.core.selection`), and all the selected samples are calibrated together
+(:func:`.core.calibration.calibrate`). Then the airframe's mission flying is estimated
+from the same flights, and the plans' error model from the plans beside the bags
+(:func:`fit_mission`).
+"""
+
+import dataclasses
+from dataclasses import dataclass
+import math
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from ..core.calibration import Calibration, Runner
+from ..core.coefficients import FittedCoefficients
+from ..core.config import apply_overrides, build_power_model, config_from_mapping, ModelConfig
+from ..core.dataset import AlignedFlight, classify, concatenate
+from ..core.errors import InputError
+from ..core.fitting_options import FitOptions
+from ..core.learning import fitted_prior, NEUTRAL
+from ..core.mission.calibrate import (
+    descent_energies, error_model, flight_kinematics, FlightKinematics, measured_energy_j,
+    median_values, MIN_FLIGHTS)
+from ..core.mission.energy import mission_energy, Physics, segment_energies
+from ..core.mission.plan import Mission, read_mission
+from ..core.mission.simulate import landing
+from ..core.parameters import default_of
+from ..core.regime_rule import Thresholds
+from ..core.selection import SampleSelection, select_for_fit
+from ..sources.bags.reader import bag_custom_data, bag_payload_kg
+from ..sources.flights import config_for_bag, FlightData, read_flight
+
+
+@dataclass(frozen=True)
+class TopicNames:
+    """
+    The topics to read; None picks each by its message type (:func:`.bags.reader.find_topics`).
+
+    :ivar velocity: the TwistStamped velocity topic.
+    :ivar battery: the BatteryState topic.
+    :ivar pose: the PoseStamped topic giving the height.
+    :ivar wind: the Vector3Stamped wind topic.
+    """
+
+    velocity: Optional[str] = None
+    battery: Optional[str] = None
+    pose: Optional[str] = None
+    wind: Optional[str] = None
+
+
+@dataclass(frozen=True)
+class FitJob:
+    """
+    The outcome of :func:`fit_bags`.
+
+    :ivar calibration: the fits, the report and the fitted values.
+    :ivar flights: each bag as read.
+    :ivar selected: each bag's selected samples, in the order of ``flights``.
+    :ivar samples: all selected samples together.
+    :ivar base: the base configuration the fits started from.
+    :ivar values: the complete parameter values to write: the base file's, the
+        overrides, the fitted ones, and the base file's payload.
+    :ivar options: the fit options used.
+    """
+
+    calibration: Calibration
+    flights: List[FlightData]
+    selected: List[AlignedFlight]
+    samples: AlignedFlight
+    base: ModelConfig
+    values: Dict[str, Any]
+    options: FitOptions
+
+
+def plan_of(bag: Union[str, Path]) -> Optional[Path]:
+    """Return the mission plan recorded beside a bag (``BAG.plan``), or None."""
+    path = Path(str(bag).rstrip('/') + '.plan')
+    return path if path.is_file() else None
+
+
+@dataclass(frozen=True)
+class MissionFacts:
+    """
+    What one flight tells of how the airframe flies missions, read where the flight is.
+
+    :ivar path: the flight.
+    :ivar kinematics: its climb, descent and cruise statistics; None without a height.
+    :ivar descent_height_m: the height its final descent starts from (NaN when none).
+    :ivar descent_j: the energy of that descent.
+    :ivar plan: the plan beside it (:func:`plan_of`), or None.
+    :ivar plan_path: that plan's file, or ''.
+    :ivar measured_j: the energy measured from take-off to touchdown.
+    :ivar payload_kg: the payload the flight records, or None.
+    """
+
+    path: Path
+    kinematics: Optional[FlightKinematics]
+    descent_height_m: float
+    descent_j: float
+    plan: Optional[Mission]
+    plan_path: str
+    measured_j: float
+    payload_kg: Optional[float]
+
+
+def mission_facts(flight: FlightData) -> MissionFacts:
+    """Return what :func:`fit_mission` needs of one flight, reading its plan."""
+    if not flight.has_pose:
+        return MissionFacts(flight.path, None, math.nan, math.nan, None, '', math.nan,
+                            bag_payload_kg(flight.path))
+    plan = plan_of(flight.path)
+    height, descent_j = descent_energies(flight.samples)
+    return MissionFacts(
+        flight.path, flight_kinematics(flight.samples,
+                                       commanded_speed_mps=_commanded_speed(flight.path)),
+        height, descent_j, read_mission(plan) if plan is not None else None,
+        str(plan) if plan is not None else '',
+        measured_energy_j(flight.samples) if plan is not None else math.nan,
+        bag_payload_kg(flight.path))
+
+
+def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
+                source: str = '', log: Callable[[str], None] = lambda line: None
+                ) -> Dict[str, Any]:
+    """
+    Estimate how the airframe flies its missions, and the plans' energy errors.
+
+    The ``mission.*`` kinematics come from every flight with a height
+    (:func:`.core.mission.calibrate.median_values`; the commanded speed from the bag's
+    ``commanded_speed_mps`` metadata). The error model sets each flight's plan beside its
+    measured energy from take-off to touchdown, with the fitted airframe and kinematics.
+
+    :param facts: each flight's :func:`mission_facts`.
+    :returns: the report's ``mission`` entry: ``parameters`` (value and flights of each),
+        ``error_model`` (mean, p95, flights) and ``flights`` (per flight with a plan).
+    """
+    with_height = [f for f in facts if f.kinematics is not None]
+    parameters = median_values([f.kinematics for f in with_height
+                                if f.kinematics is not None])
+    fitted = dict(values, **{name: entry['value'] for name, entry in parameters.items()})
+    planned, measured, rows = [], [], []
+    landed, simulated_landings = [], []
+    airframes: Dict[Optional[float], Tuple[ModelConfig, Physics]] = {}  # by payload
+    for flight in with_height:
+        height = flight.descent_height_m
+        descends = math.isfinite(height) and height > 2.0
+        if flight.plan is None and not descends:
+            continue
+        if flight.payload_kg not in airframes:
+            merged = dict(fitted)
+            if flight.payload_kg is not None:
+                merged['airframe.payload_kg'] = flight.payload_kg
+            config = config_from_mapping(merged, source=source)
+            airframes[flight.payload_kg] = (config, Physics.of(config))
+        config, physics = airframes[flight.payload_kg]
+        if flight.plan is not None:
+            simulated = mission_energy(flight.plan, config, physics=physics).simulated_j
+            planned.append(simulated)
+            measured.append(flight.measured_j)
+            rows.append({'bag': str(flight.path), 'plan': flight.plan_path,
+                         'planned_wh': simulated / 3600.0,
+                         'measured_wh': flight.measured_j / 3600.0})
+        if descends:
+            # The return's error model: the final descent, simulated from its top.
+            segments = landing((0.0, 0.0, height), settings=config.mission)
+            simulated_landings.append(float(segment_energies(segments, physics).sum()))
+            landed.append(flight.descent_j)
+    model = error_model(planned, measured)
+    descent_model = error_model(simulated_landings, landed)
+    if rows:
+        log(f'mission: {len(rows)} plans beside the bags; measured over planned energy less '
+            f'1: mean {model["mean"]:+.3f}, 95th percentile {model["p95"]:+.3f}')
+    return {'parameters': parameters, 'error_model': model, 'flights': rows,
+            'return_error_model': descent_model}
+
+
+def _commanded_speed(bag: Path) -> float:
+    try:
+        return float(bag_custom_data(bag).get('commanded_speed_mps', 'nan'))
+    except ValueError:
+        return math.nan
+
+
+@dataclass(frozen=True)
+class ReadFlight:
+    """
+    One flight read and selected for a fit: the map step of ``fit`` and ``fleet``.
+
+    :ivar flight: the flight as read.
+    :ivar selected: its samples in the air, as the fit selects them.
+    :ivar line: what was read and left out, for the user.
+    :ivar payload_kg: the payload it was read with (its recorded one, or the file's).
+    """
+
+    flight: FlightData
+    selected: AlignedFlight
+    line: str
+    payload_kg: float
+
+
+def read_for_fit(bag: Union[str, Path], base_values: Mapping[str, Any], *,
+                 overrides: Sequence[str] = (), source: str = '',
+                 selection: SampleSelection = SampleSelection(),
+                 topics: TopicNames = TopicNames()) -> ReadFlight:
+    """
+    Read one flight with its configuration and select its samples in the air.
+
+    :raises InputError: for an unusable flight.
+    """
+    config = config_for_bag(base_values, bag, overrides, source=source)
+    flight = read_flight(bag, config, velocity_topic=topics.velocity,
+                         battery_topic=topics.battery, pose_topic=topics.pose,
+                         wind_topic=topics.wind)
+    hover = build_power_model(config).hover_power_w
+    chosen = select_for_fit(flight.samples, hover_power_w=hover, selection=selection)
+    how = (f'height > {selection.min_height_m:g} m' if flight.has_pose
+           else f'power > {selection.ground_power_fraction:g} x hover ({hover:.0f} W)')
+    return ReadFlight(flight, chosen.samples,
+                      f'{bag}: {len(flight.samples)} samples, {chosen.airborne} airborne '
+                      f'({how}), {chosen.dropouts} current dropouts and {chosen.outliers} '
+                      'outliers left out', config.airframe.payload_kg)
+
+
+@dataclass(frozen=True)
+class FlightRecord:
+    """
+    What the reduce step needs of one flight: its report entry and its mission facts.
+
+    :ivar report: ``path``, ``samples``, ``airborne``, ``rejected``, ``height_from_pose``.
+    :ivar facts: :func:`mission_facts` of the flight.
+    """
+
+    report: Dict[str, Any]
+    facts: MissionFacts
+
+
+def flight_record(read: ReadFlight) -> FlightRecord:
+    """Return the reduce step's record of one flight read."""
+    f = read.flight
+    return FlightRecord({'path': str(f.path), 'samples': len(f.samples),
+                         'airborne': len(read.selected), 'rejected': f.rejected,
+                         'height_from_pose': f.has_pose}, mission_facts(f))
+
+
+@dataclass(frozen=True)
+class Reduced:
+    """
+    The outcome of :func:`calibrate_flights`.
+
+    :ivar calibration: the fits, the report and the fitted values.
+    :ivar base: the base configuration.
+    :ivar values: the complete parameter values to write.
+    :ivar options: the fit options used.
+    """
+
+    calibration: Calibration
+    base: ModelConfig
+    values: Dict[str, Any]
+    options: FitOptions
+
+
+def calibrate_flights(samples: AlignedFlight, records: Sequence[FlightRecord],
+                      base_values: Mapping[str, Any], *, overrides: Sequence[str] = (),
+                      source: str = '', selection: SampleSelection = SampleSelection(),
+                      thresholds: Thresholds = Thresholds(), loss: str = FitOptions.loss,
+                      max_samples: int = 0, write: str = 'auto',
+                      log: Callable[[str], None] = lambda line: None,
+                      runner: Optional[Runner] = None) -> Reduced:
+    """
+    Calibrate the selected samples of several flights: the reduce step of ``fit``.
+
+    :param samples: every flight's selected samples together.
+    :param records: each flight's :func:`flight_record`.
+    :param runner: runs the independent fits (:func:`.core.calibration.fit_all`; here,
+        in order, by default).
+    :raises InputError: when there is no sample in the air.
+    """
+    from ..core.calibration import calibrate, run_in_order  # scipy.optimize: 0.4 s import
+    if len(samples) == 0:
+        raise InputError('no airborne samples in the flights')
+    values = apply_overrides(base_values, overrides)
+    base = config_from_mapping(values, source=source)
+    options = FitOptions(variant=base.vertical_variant, loss=loss, max_samples=max_samples)
+    calibration = calibrate(samples, base, options=options, thresholds=thresholds,
+                            write=write, runner=runner or run_in_order)
+    calibration.report['bags'] = [record.report for record in records]
+    calibration.report['ground_exclusion'] = {
+        'min_height_m': selection.min_height_m,
+        'ground_power_fraction': selection.ground_power_fraction,
+        'dropout_fraction': selection.dropout_fraction,
+        'outlier_robust_sd': selection.outlier_robust_sd}
+    written = dict(values, **calibration.values)
+    written['airframe.payload_kg'] = base_values.get('airframe.payload_kg',
+                                                     default_of('airframe.payload_kg'))
+    # A fit starts the learning afresh: the learned state of the base is its model's.
+    written.update(NEUTRAL.parameter_values())
+    written['model.reference_density_kgpm3'] = base.air_density_kgpm3
+    written.update(learning_prior(samples, [record.report['airborne'] for record in records],
+                                  calibration.proposed, variant=options.variant,
+                                  thresholds=thresholds))
+    calibration.report['mission'] = fit_mission([record.facts for record in records],
+                                                written, source=source, log=log)
+    for name, entry in calibration.report['mission']['parameters'].items():
+        written[name] = entry['value']
+    model = calibration.report['mission']['error_model']
+    if model['flights'] >= MIN_FLIGHTS:
+        written['mission.energy_error_mean'] = model['mean']
+        written['mission.energy_error_p95'] = model['p95']
+    descent = calibration.report['mission']['return_error_model']
+    if descent['flights'] >= MIN_FLIGHTS:
+        written['mission.return_error_mean'] = descent['mean']
+        written['mission.return_error_p95'] = descent['p95']
+    return Reduced(calibration, base, written, options)
+
+
+def learning_prior(samples: AlignedFlight, flight_sizes: Sequence[int],
+                   fitted: FittedCoefficients, *, variant: str,
+                   thresholds: Thresholds = Thresholds()) -> Dict[str, float]:
+    """
+    Return the learning's prior of a fitted file (:func:`.core.learning.fitted_prior`).
+
+    :param samples: the fitting samples, flight after flight.
+    :param flight_sizes: the samples of each flight.
+    :param fitted: the coefficients written.
+    :param thresholds: the fit's regime classification.
+    """
+    from ..core.fitting import predict_fitted
+    level = dataclasses.replace(samples, vertical_speed_mps=np.zeros(len(samples)))
+    return fitted_prior(samples.stamp_s, samples.measured_power_w,
+                        predict_fitted(fitted, samples, variant=variant),
+                        predict_fitted(fitted, level, variant=variant),
+                        classify(samples, thresholds), flight_sizes)
+
+
+def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *,
+             overrides: Sequence[str] = (), source: str = '',
+             selection: SampleSelection = SampleSelection(),
+             thresholds: Thresholds = Thresholds(), loss: str = FitOptions.loss,
+             max_samples: int = 0, write: str = 'auto', topics: TopicNames = TopicNames(),
+             log: Callable[[str], None] = lambda line: None) -> FitJob:
+    """
+    Read, select and calibrate the flights of ``bags``.
+
+    :param bags: one bag (or flight log) per flight.
+    :param base_values: the base parameter file's values.
+    :param overrides: ``NAME=VALUE`` overrides, applied to every bag and to the result.
+    :param source: the base file's name, for messages.
+    :param selection: which samples count (:mod:`.core.selection`).
+    :param thresholds: the regime classification.
+    :param loss: the least-squares loss (:class:`.core.fitting_options.FitOptions`).
+    :param max_samples: each least-squares fit uses at most this many samples (0 = all).
+    :param write: the coefficients written: ``auto``, ``regimes`` or ``generic``.
+    :param topics: the topics to read.
+    :param log: called with one line per bag (what was read and left out).
+    :raises InputError: when no sample of any bag is in the air.
+    """
+    reads = []
+    for bag in bags:
+        read = read_for_fit(bag, base_values, overrides=overrides, source=source,
+                            selection=selection, topics=topics)
+        log(read.line)
+        reads.append(read)
+    samples = concatenate([read.selected for read in reads])
+    reduced = calibrate_flights(samples, [flight_record(read) for read in reads],
+                                base_values, overrides=overrides, source=source,
+                                selection=selection, thresholds=thresholds, loss=loss,
+                                max_samples=max_samples, write=write, log=log)
+    return FitJob(reduced.calibration, [read.flight for read in reads],
+                  [read.selected for read in reads], samples, reduced.base, reduced.values,
+                  reduced.options)

@@ -1,0 +1,455 @@
+"""
+The ``power_estimator`` node: a thin rclpy adapter over :class:`.core.estimator.Estimator`.
+
+Subscribes ``velocity`` (geometry_msgs/TwistStamped, world frame), ``battery``
+(sensor_msgs/BatteryState), ``static_pressure`` (sensor_msgs/FluidPressure) and
+``temperature`` (sensor_msgs/Temperature) and, with ``use_wind``, ``wind``
+(geometry_msgs/Vector3Stamped); publishes ``power/predicted``, ``power/adapted``,
+``power/measured``, ``endurance/time_remaining``, ``endurance/range_remaining``
+(std_msgs/Float64) and ``/diagnostics``; serves ``~/save_learned`` (std_srvs/Trigger).
+Every parameter of :data:`.core.parameters.ALL_PARAMETERS` is declared with a
+ParameterDescriptor; updates are validated as a whole before they apply.
+"""
+
+import faulthandler
+import sys
+from typing import Any, Dict, List, Optional
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped, TwistStamped, Vector3Stamped
+from nav_msgs.msg import Path as PathMsg
+from rcl_interfaces.msg import (
+    FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult)
+import rclpy
+from rclpy.exceptions import (
+    InvalidParameterTypeException, InvalidParameterValueException,
+    ParameterUninitializedException)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import (
+    DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy)
+from rclpy.subscription import Subscription
+from sensor_msgs.msg import BatteryState, FluidPressure, NavSatFix, Temperature
+from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
+
+from . import args as ros_args
+from .px4_inputs import Px4Inputs
+from ..core.config import config_from_mapping, ModelConfig, NODE_NAME, with_conventions
+from ..core.diagnostics import DIAGNOSTIC_LEVELS
+from ..core.errors import InputError, OutputError, ParameterError
+from ..core.estimator import Estimator
+from ..core.learned_file import initial_state, save_learned
+from ..core.mission.plan import path_mission, read_mission
+from ..core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
+from ..core.samples import BatterySample, VelocitySample
+from ..sources.messages import (
+    battery_sample, geo_sample, path_points, pose_sample, pressure_sample, temperature_sample,
+    velocity_sample, wind_sample)
+from ..sources.px4_samples import SAMPLE_CONVENTIONS
+
+
+_TYPES = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
+          str: Parameter.Type.STRING, bool: Parameter.Type.BOOL}
+
+
+def descriptor_for(spec: ParameterSpec) -> ParameterDescriptor:
+    """Return the ParameterDescriptor of one parameter: description, unit, range."""
+    unit = f' [{spec.unit}]' if spec.unit else ''
+    default = 'required' if spec.required else f'default {spec.default!r}'
+    descriptor = ParameterDescriptor(
+        name=spec.name, type=_TYPES[spec.kind].value,
+        description=f'{spec.description}{unit} ({default})',
+        read_only=spec.read_only)
+    if spec.choices:
+        descriptor.additional_constraints = f'one of: {", ".join(spec.choices)}'
+    if spec.kind is float and spec.minimum is not None and spec.maximum is not None:
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0)]
+        if spec.exclusive_minimum:
+            descriptor.additional_constraints = f'> {spec.minimum:g}'
+    if spec.kind is int and spec.minimum is not None and spec.maximum is not None:
+        descriptor.integer_range = [IntegerRange(
+            from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)]
+    return descriptor
+
+
+class PowerEstimatorNode(Node):
+    """Predicted and measured power, time and range remaining, with diagnostics."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        """
+        Declare the parameters, build the estimator, and connect the topics.
+
+        :param kwargs: passed to :class:`rclpy.node.Node` (for example
+            ``parameter_overrides`` or ``namespace``).
+        :raises ParameterError: when the parameters do not make a valid configuration.
+        """
+        super().__init__(kwargs.pop('node_name', NODE_NAME), **kwargs)
+        self._declare_all()
+        config = self._config_from_parameters({})
+        self.estimator = Estimator(config)
+        # A bad learned file stops the start as a bad parameter file does.
+        initial = initial_state(config)
+        if initial is not None:
+            self.estimator.set_learned(initial)
+            self.get_logger().info(
+                f'learning starts from {config.values["learning.initial_file"]}')
+        self._internal_errors = 0
+        self._warned = 0
+        self.add_on_set_parameters_callback(self._validate_update)
+        self.add_post_set_parameters_callback(self._apply_update)
+
+        self._predicted_pub = self.create_publisher(Float64, 'power/predicted', 10)
+        self._adapted_pub = self.create_publisher(Float64, 'power/adapted', 10)
+        self._measured_pub = self.create_publisher(Float64, 'power/measured', 10)
+        self._time_pub = self.create_publisher(Float64, 'endurance/time_remaining', 10)
+        self._range_pub = self.create_publisher(Float64, 'endurance/range_remaining', 10)
+        self._mission_pub = self.create_publisher(Float64, 'mission/energy_remaining', 10)
+        self._return_pub = self.create_publisher(Float64, 'endurance/return_energy', 10)
+        self._margin_pub = self.create_publisher(Float64, 'endurance/return_margin', 10)
+        reliability = (ReliabilityPolicy.RELIABLE
+                       if config.estimator.sensor_qos_reliability == 'reliable'
+                       else ReliabilityPolicy.BEST_EFFORT)
+        self._sensor_qos = QoSProfile(
+            history=qos_profile_sensor_data.history, depth=qos_profile_sensor_data.depth,
+            reliability=reliability, durability=qos_profile_sensor_data.durability)
+        self._px4: Optional[Px4Inputs] = None
+        if config.estimator.input_profile == 'px4':
+            # PX4's uXRCE-DDS bridge publishes best effort, transient local.
+            self._px4 = Px4Inputs(
+                self, QoSProfile(depth=5, reliability=reliability,
+                                 durability=DurabilityPolicy.TRANSIENT_LOCAL),
+                velocity_source=config.estimator.px4_velocity_source,
+                discovery=config.estimator.px4_topic_discovery,
+                on_velocity=self._take_velocity, on_battery=self._take_battery,
+                on_pose=self.estimator.add_pose, on_global=self.estimator.add_global,
+                now_s=self._now_s, guard=self._guard)
+        else:
+            self.create_subscription(TwistStamped, 'velocity', self._on_velocity,
+                                     self._sensor_qos)
+            self.create_subscription(BatteryState, 'battery', self._on_battery,
+                                     self._sensor_qos)
+            self.create_subscription(PoseStamped, 'pose', self._on_pose, self._sensor_qos)
+            self.create_subscription(NavSatFix, 'global_position', self._on_global,
+                                     self._sensor_qos)
+        # The air density: mavros publishes these under imu/ (static_pressure,
+        # temperature_baro); remap them.
+        self.create_subscription(FluidPressure, 'static_pressure', self._on_pressure,
+                                 self._sensor_qos)
+        self.create_subscription(Temperature, 'temperature', self._on_temperature,
+                                 self._sensor_qos)
+        self.create_service(Trigger, '~/save_learned', self._on_save_learned)
+        self._wind_subscription: Optional[Subscription] = None
+        self._ensure_wind_subscription(config)
+        # A mission manager publishes the remaining path once per change: latched.
+        self.create_subscription(PathMsg, 'mission/path', self._on_path, QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self._plan_file = ''
+        self._load_plan(config.mission.plan_file)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._diagnostics_timer = self.create_timer(
+            1.0 / config.estimator.diagnostics_rate_hz, self._publish_diagnostics)
+        self.get_logger().info(
+            f'estimating with {config.airframe.rotors} rotors, '
+            f'{config.airframe.weight_n:.1f} N, {config.vertical_variant} vertical model')
+
+    # --- parameters -------------------------------------------------------------------
+
+    def _declare_all(self) -> None:
+        for spec in ALL_PARAMETERS:
+            value = _TYPES[spec.kind] if spec.required else spec.default
+            try:
+                self.declare_parameter(spec.name, value, descriptor_for(spec))
+            except (InvalidParameterTypeException, InvalidParameterValueException,
+                    TypeError) as error:
+                text = ' '.join(str(error).split())
+                raise ParameterError(f'{spec.name}: {text}') from None
+
+    def _current_values(self) -> Dict[str, Any]:
+        values: Dict[str, Any] = {}
+        for spec in ALL_PARAMETERS:
+            try:
+                values[spec.name] = self.get_parameter(spec.name).value
+            except ParameterUninitializedException:
+                continue
+        return values
+
+    def _config_from_parameters(self, changes: Dict[str, Any], *, log: bool = True
+                                ) -> ModelConfig:
+        values = self._current_values()
+        values.update(changes)
+        config = config_from_mapping(values, source=f'node {self.get_fully_qualified_name()}')
+        if config.estimator.input_profile == 'px4':  # samples in the conventions px4 makes
+            config = with_conventions(config, SAMPLE_CONVENTIONS)
+        if log:  # once per update: when it applies, not when it is only validated
+            for warning in config.warnings:
+                self.get_logger().warning(warning)
+        return config
+
+    def _validate_update(self, parameters: List[Parameter]) -> SetParametersResult:
+        changes = {p.name: p.value for p in parameters if p.name in PARAMETERS_BY_NAME}
+        if not changes:
+            return SetParametersResult(successful=True)
+        try:
+            self._config_from_parameters(changes, log=False)
+            plan = changes.get('mission.plan_file')
+            if plan:
+                read_mission(plan)  # a plan that does not read is refused, in one line
+        except (ParameterError, InputError) as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        return SetParametersResult(successful=True)
+
+    def _apply_update(self, parameters: List[Parameter]) -> None:
+        if not any(p.name in PARAMETERS_BY_NAME for p in parameters):
+            return
+        config = self._config_from_parameters({})
+        self.estimator.reconfigure(config)
+        self._ensure_wind_subscription(config)
+        if config.mission.plan_file != self._plan_file:
+            self._load_plan(config.mission.plan_file)
+        period = 1.0 / config.estimator.diagnostics_rate_hz
+        if abs(self._diagnostics_timer.timer_period_ns * 1e-9 - period) > 1e-9:
+            self._diagnostics_timer.cancel()
+            self.destroy_timer(self._diagnostics_timer)
+            self._diagnostics_timer = self.create_timer(period, self._publish_diagnostics)
+        names = ', '.join(p.name for p in parameters)
+        self.get_logger().info(f'parameters updated: {names}')
+
+    def _ensure_wind_subscription(self, config: ModelConfig) -> None:
+        if config.estimator.use_wind and self._wind_subscription is None:
+            self._wind_subscription = self.create_subscription(
+                Vector3Stamped, 'wind', self._on_wind, self._sensor_qos)
+
+    def _load_plan(self, path: str) -> None:
+        """Follow the plan of ``mission.plan_file`` ('' = none), logging what it is."""
+        self._plan_file = path
+        if not path:
+            self.estimator.set_mission(None)
+            return
+        try:
+            mission = read_mission(path)
+        except InputError as error:  # checked before it was set; the file changed since
+            self.get_logger().error(f'mission.plan_file: {error}')
+            self.estimator.set_mission(None)
+            return
+        self.estimator.set_mission(mission)
+        self.get_logger().info(f'following the mission of {path} ({len(mission.steps)} '
+                               'steps)')
+        for note in mission.notes:
+            self.get_logger().info(f'mission: {note}')
+
+    # --- callbacks --------------------------------------------------------------------
+
+    def _now_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _guard(self, what: str, error: Exception) -> None:
+        self._internal_errors += 1
+        self.get_logger().error(f'{what}: {type(error).__name__}: {error}',
+                                throttle_duration_sec=5.0)
+
+    def _on_velocity(self, msg: TwistStamped) -> None:
+        try:
+            self._take_velocity(velocity_sample(msg, self._now_s()))
+        except Exception as error:  # noqa: B902  (a callback never raises)
+            self._guard('velocity callback', error)
+
+    def _take_velocity(self, sample: VelocitySample) -> None:
+        """Feed a velocity sample (of either profile) and publish the prediction."""
+        update = self.estimator.add_velocity(sample)
+        if update is not None:
+            self._predicted_pub.publish(Float64(data=update.predicted_power_w))
+
+    def _on_battery(self, msg: BatteryState) -> None:
+        try:
+            self._take_battery(battery_sample(msg, self._now_s()))
+        except Exception as error:  # noqa: B902
+            self._guard('battery callback', error)
+
+    def _take_battery(self, sample: BatterySample) -> None:
+        """Feed a battery sample (of either profile) and publish what it gives."""
+        update = self.estimator.add_battery(sample)
+        if update is None:
+            return
+        self._measured_pub.publish(Float64(data=update.measured_power_w))
+        self._adapted_pub.publish(Float64(data=update.adapted_power_w))
+        self._time_pub.publish(Float64(data=update.time_remaining_s))
+        self._range_pub.publish(Float64(data=update.range_remaining_m))
+        self._mission_pub.publish(Float64(data=update.mission_energy_remaining_j / 3600.0))
+        self._return_pub.publish(Float64(data=update.return_energy_j / 3600.0))
+        self._margin_pub.publish(Float64(data=update.return_margin_j / 3600.0))
+        self._log_new_warnings()
+
+    def _on_wind(self, msg: Vector3Stamped) -> None:
+        try:
+            self.estimator.add_wind(wind_sample(msg, self._now_s()))
+        except Exception as error:  # noqa: B902
+            self._guard('wind callback', error)
+
+    def _on_pressure(self, msg: FluidPressure) -> None:
+        try:
+            self.estimator.add_static_pressure(pressure_sample(msg, self._now_s()))
+        except Exception as error:  # noqa: B902
+            self._guard('static pressure callback', error)
+
+    def _on_temperature(self, msg: Temperature) -> None:
+        try:
+            self.estimator.add_temperature(temperature_sample(msg, self._now_s()))
+        except Exception as error:  # noqa: B902
+            self._guard('temperature callback', error)
+
+    def save_learned(self) -> str:
+        """
+        Write the learned file to ``learning.output_file``; return what was done.
+
+        :raises OutputError: when the file cannot be written.
+        :raises ParameterError: when no ``learning.output_file`` is set.
+        """
+        state = self.estimator.learned_state()
+        path = save_learned(self.estimator.config, state)
+        if not path:
+            raise ParameterError('learning.output_file is not set: nothing written')
+        return f'wrote {path} ({state.samples} samples learned)'
+
+    def _on_save_learned(self, request: Trigger.Request, response: Trigger.Response
+                         ) -> Trigger.Response:
+        try:
+            response.message = self.save_learned()
+            response.success = True
+            self.get_logger().info(response.message)
+        except (OutputError, ParameterError) as error:
+            response.success, response.message = False, str(error)
+            self.get_logger().error(response.message)
+        return response
+
+    def save_learned_at_shutdown(self) -> None:
+        """Write the learned file at shutdown when ``learning.output_file`` is set."""
+        if not self.estimator.config.values['learning.output_file']:
+            return
+        try:
+            line = self.save_learned()
+        except (OutputError, ParameterError) as error:
+            line = f'error: {error}'
+        # The logger may be gone with the context: say it on stderr too.
+        print(f'{NODE_NAME}: {line}', file=sys.stderr)
+
+    def _on_pose(self, msg: PoseStamped) -> None:
+        try:
+            self.estimator.add_pose(pose_sample(msg, self._now_s()))
+        except Exception as error:  # noqa: B902
+            self._guard('pose callback', error)
+
+    def _on_global(self, msg: NavSatFix) -> None:
+        try:
+            self.estimator.add_global(geo_sample(msg, self._now_s()))
+        except Exception as error:  # noqa: B902
+            self._guard('global position callback', error)
+
+    def _on_path(self, msg: PathMsg) -> None:
+        try:
+            points = path_points(msg)
+            if points is None:
+                self.estimator.count_rejected('mission_path', 'non_finite')
+                return
+            if not points:
+                self.estimator.set_mission(None)  # nothing left: no mission
+                return
+            self.estimator.set_mission(path_mission(points, source='mission/path'),
+                                       start=self.estimator.position or points[0])
+            self.estimator.count_accepted('mission_path')
+        except Exception as error:  # noqa: B902
+            self._guard('mission path callback', error)
+
+    def _log_new_warnings(self) -> None:
+        for warning in self.estimator.warnings[self._warned:]:
+            self.get_logger().warning(warning)
+        self._warned = len(self.estimator.warnings)
+
+    def diagnostic_status(self) -> DiagnosticStatus:
+        """Return the current diagnostics status message."""
+        status = self.estimator.status(self._now_s())
+        values = dict(status.values)
+        values['internal_errors'] = str(self._internal_errors)
+        values['input_profile'] = 'px4' if self._px4 is not None else 'standard'
+        if self._px4 is not None:
+            values['px4_topics'] = ', '.join(sorted(self._px4.subscribed))
+        level, message = status.level, status.message
+        if self._internal_errors and level in ('OK', 'WARN'):
+            level, message = 'ERROR', f'{self._internal_errors} internal errors; {message}'
+        return DiagnosticStatus(
+            level=bytes([DIAGNOSTIC_LEVELS[level]]),
+            name=f'{self.get_fully_qualified_name()}: power and endurance', message=message,
+            hardware_id=self.get_fully_qualified_name(),
+            values=[KeyValue(key=k, value=v) for k, v in values.items()])
+
+    def _publish_diagnostics(self) -> None:
+        try:
+            array = DiagnosticArray()
+            array.header.stamp = self.get_clock().now().to_msg()
+            array.status = [self.diagnostic_status()]
+            self._diagnostics_pub.publish(array)
+        except Exception as error:  # noqa: B902
+            self._guard('diagnostics timer', error)
+
+
+#: How long the clean-up after spinning may take before the process exits anyway, s.
+SHUTDOWN_WATCHDOG_S = 10.0
+
+
+def main(args: Optional[List[str]] = None) -> int:
+    """Run the node until Ctrl-C or shutdown; return the exit code."""
+    try:
+        return _run(list(sys.argv if args is None else args))
+    except KeyboardInterrupt:
+        # Ctrl-C before rclpy had installed its handler (or after it had gone): a clean stop.
+        return 0
+    except ParameterError as error:
+        print(f'{NODE_NAME}: error: {error}', file=sys.stderr)
+        return 2
+
+
+def _run(args: List[str]) -> int:
+    # The parameter files and -p values are read and checked as uav-power reads them,
+    # before rcl parses them (a bad file would stop rclpy.init with a traceback).
+    prepared = ros_args.prepare(args)
+    try:
+        rclpy.init(args=prepared.args)
+    finally:
+        prepared.cleanup()
+    # Built before the node, so that a Ctrl-C once the node is up never lands inside the
+    # executor's constructor (rclpy then prints an exception from Executor.__del__).
+    executor = SingleThreadedExecutor()
+    node = None
+    try:
+        node = PowerEstimatorNode()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except _rclpy.RCLError:
+        # Ctrl-C while the node was being built shuts the context down under it: its next
+        # call to rcl fails. Anything else is a real error.
+        if rclpy.ok():
+            raise
+    finally:
+        # A clean-up that hangs (seen once in the suite after a Ctrl-C, somewhere in rclpy or
+        # the middleware) must not keep the process: after SHUTDOWN_WATCHDOG_S, faulthandler
+        # writes every thread's stack to stderr and exits with 1. It needs no GIL.
+        faulthandler.dump_traceback_later(SHUTDOWN_WATCHDOG_S, exit=True)
+        try:
+            executor.shutdown()
+            if node is not None:
+                node.save_learned_at_shutdown()
+                node.destroy_node()
+            rclpy.try_shutdown()
+        finally:
+            faulthandler.cancel_dump_traceback_later()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,523 @@
+"""
+Read recorded flights with rosbags: rosbag2 (sqlite3, mcap) and ROS 1 bags, no ROS needed.
+
+Topics are found by type (TwistStamped velocity, BatteryState battery, optional PoseStamped
+pose and Vector3Stamped wind); options choose among several. Messages stream in log order
+and are decoded straight from little-endian CDR for the few fields used (the generic
+deserializer is the fallback, for ROS 1 and big-endian data), so memory stays flat
+whatever the bag's length.
+"""
+
+import contextlib
+from dataclasses import dataclass
+import functools
+import importlib
+import math
+from pathlib import Path
+import sqlite3
+import struct
+from typing import (
+    Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Type, Union)
+import zlib
+
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.interfaces import Connection
+from rosbags.rosbag1 import ReaderError as Rosbag1ReaderError
+from rosbags.rosbag2 import ReaderError as Rosbag2ReaderError
+from rosbags.serde import SerdeError
+from rosbags.typesys import get_typestore, Stores, TypesysError
+from rosbags.typesys.store import Typestore
+import yaml
+
+from ..messages import Sample, SAMPLE_OF
+from ..topics import MAVROS_STATIC_PRESSURE, MAVROS_TEMPERATURE
+from ...core.config import safe_load_yaml
+from ...core.errors import InputError, one_line
+from ...core.samples import BatterySample, PoseSample, VelocitySample, WindSample
+
+VELOCITY_TYPE = 'geometry_msgs/msg/TwistStamped'
+BATTERY_TYPE = 'sensor_msgs/msg/BatteryState'
+POSE_TYPE = 'geometry_msgs/msg/PoseStamped'
+WIND_TYPE = 'geometry_msgs/msg/Vector3Stamped'
+GLOBAL_TYPE = 'sensor_msgs/msg/NavSatFix'
+PRESSURE_TYPE = 'sensor_msgs/msg/FluidPressure'
+TEMPERATURE_TYPE = 'sensor_msgs/msg/Temperature'
+
+
+@functools.lru_cache(maxsize=None)
+def jazzy_typestore() -> Typestore:
+    """
+    Return the ROS 2 Jazzy typestore, built on first use.
+
+    It serves bags that carry no message definitions, and writing. Building it costs about
+    0.1 s of start-up, which a replay of a bag with its definitions (rosbag2 from Humble
+    on, mcap, ROS 1) does not pay.
+    """
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+#: Encapsulation (0x0001, little-endian CDR, reads 256 here), options, stamp, frame_id length.
+_HEAD = struct.Struct('<H2xiII')
+_LITTLE_ENDIAN_CDR = 0x0100
+#: Builds a NamedTuple from a tuple without its Python-level __new__ (the hot path).
+_new_tuple = tuple.__new__
+_VEC3 = struct.Struct('<3d')
+_BATTERY = struct.Struct('<7f')
+_UINT32 = struct.Struct('<I')
+_SHORT = 'message shorter than its type'
+
+
+class BagError(InputError):
+    """A bag cannot be used; the message is one line naming the bag and the cause."""
+
+
+@dataclass(frozen=True)
+class FlightTopics:
+    """The connections chosen in one bag."""
+
+    velocity: Connection
+    battery: Connection
+    pose: Optional[Connection] = None
+    wind: Optional[Connection] = None
+    global_position: Optional[Connection] = None
+    static_pressure: Optional[Connection] = None
+    temperature: Optional[Connection] = None
+
+    def connections(self) -> List[Connection]:
+        """Return the chosen connections."""
+        return [c for c in (self.velocity, self.battery, self.pose, self.wind,
+                            self.global_position, self.static_pressure, self.temperature)
+                if c]
+
+
+def is_bag_folder(path: Path) -> bool:
+    """Return whether a folder is a rosbag2 bag: metadata.yaml, or mcap or db3 files."""
+    return path.is_dir() and ((path / 'metadata.yaml').exists() or any(path.glob('*.mcap'))
+                              or any(path.glob('*.db3')))
+
+
+@contextlib.contextmanager
+def open_bag(path: Union[str, Path]) -> Iterator[AnyReader]:
+    """
+    Open a bag for reading, as a context manager that closes it.
+
+    :raises BagError: for a missing, empty, truncated or corrupt bag, or unknown storage.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise BagError(f'{path}: no such bag')
+    if path.is_dir() and not is_bag_folder(path):
+        raise BagError(f'{path}: not a rosbag2 folder (no metadata.yaml)')
+    try:
+        reader = _open_any_reader(path)
+    except BAG_ERRORS as error:
+        raise BagError(f'{path}: cannot open bag: {one_line(error)}') from None
+    try:
+        yield reader
+    finally:
+        reader.close()
+
+
+def _open_any_reader(path: Path) -> AnyReader:
+    """Open a bag with the message definitions it carries, else with Jazzy's."""
+    reader = AnyReader([path])
+    try:
+        reader.open()
+    except AnyReaderError:
+        # No definitions in the bag (or a bag that does not open at all: the second try
+        # then reports why).
+        reader = AnyReader([path], default_typestore=jazzy_typestore())
+        reader.open()
+    return reader
+
+
+def _choose(reader: AnyReader, path: Path, msgtype: str, topic: Optional[str],
+            option: str, required: bool) -> Optional[Connection]:
+    candidates = [c for c in reader.connections if c.msgtype == msgtype]
+    if topic is not None:
+        named = [c for c in reader.connections if c.topic == topic]
+        if not named:
+            raise BagError(f'{path}: {option} {topic}: no such topic; {_listing(reader)}')
+        if named[0].msgtype != msgtype:
+            raise BagError(f'{path}: {option} {topic} is {named[0].msgtype}, '
+                           f'expected {msgtype}')
+        return named[0]
+    topics = sorted({c.topic for c in candidates})
+    if len(topics) > 1:
+        raise BagError(f'{path}: several {msgtype} topics ({", ".join(topics)}); '
+                       f'choose one with {option}')
+    if not topics:
+        if required:
+            raise BagError(f'{path}: no {msgtype} topic; {_listing(reader)}')
+        return None
+    return candidates[0]
+
+
+def _air_topic(reader: AnyReader, msgtype: str, preferred: str) -> Optional[Connection]:
+    """
+    Return the connection of an air sensor: the mavros topic, else the only one of its type.
+
+    Several others (mavros publishes temperature_imu beside temperature_baro) and none of
+    them the preferred one: None, since guessing the wrong sensor would skew the density.
+    """
+    candidates = [c for c in reader.connections if c.msgtype == msgtype]
+    for connection in candidates:
+        if connection.topic == preferred:
+            return connection
+    return candidates[0] if len({c.topic for c in candidates}) == 1 else None
+
+
+def _listing(reader: AnyReader) -> str:
+    found = sorted({(c.topic, c.msgtype) for c in reader.connections})
+    if not found:
+        return 'the bag holds no topics'
+    return 'the bag holds ' + ', '.join(f'{topic} ({msgtype})' for topic, msgtype in found)
+
+
+def find_topics(reader: AnyReader, path: Union[str, Path], *,
+                velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
+                pose_topic: Optional[str] = None, wind_topic: Optional[str] = None,
+                global_topic: Optional[str] = None, with_global: bool = False,
+                with_air: bool = False) -> FlightTopics:
+    """
+    Choose the velocity, battery, pose and wind connections, by type unless named.
+
+    With ``with_global`` (or a ``global_topic``), the NavSatFix too; with ``with_air``,
+    the static pressure and the temperature when the bag has them (:func:`_air_topic`).
+
+    :raises BagError: when a required topic is missing or ambiguous, listing what the bag
+        holds.
+    """
+    path = Path(path)
+    velocity = _choose(reader, path, VELOCITY_TYPE, velocity_topic, '--velocity-topic', False)
+    battery = _choose(reader, path, BATTERY_TYPE, battery_topic, '--battery-topic', False)
+    if velocity is None or battery is None:
+        wanted = (('velocity (TwistStamped)', velocity), ('battery (BatteryState)', battery))
+        missing = ' and '.join(name for name, conn in wanted if conn is None)
+        raise BagError(f'{path}: no {missing} topic; {_listing(reader)}')
+    pose = _choose(reader, path, POSE_TYPE, pose_topic, '--pose-topic', False)
+    wind = _choose(reader, path, WIND_TYPE, wind_topic, '--wind-topic', False)
+    fix = (_choose(reader, path, GLOBAL_TYPE, global_topic, '--global-topic', False)
+           if with_global or global_topic else None)
+    if not with_air:
+        return FlightTopics(velocity, battery, pose, wind, fix)
+    return FlightTopics(velocity, battery, pose, wind, fix,
+                        _air_topic(reader, PRESSURE_TYPE, MAVROS_STATIC_PRESSURE),
+                        _air_topic(reader, TEMPERATURE_TYPE, MAVROS_TEMPERATURE))
+
+
+class OtherEncoding(Exception):
+    """The message is not little-endian CDR (encapsulation 0x0001): decode it generically."""
+
+
+def _header(raw: memoryview) -> Tuple[float, int]:
+    """Return (stamp in s, payload offset after the header) of little-endian CDR."""
+    encapsulation, sec, nanosec, length = _HEAD.unpack_from(raw)
+    if encapsulation != _LITTLE_ENDIAN_CDR:
+        raise OtherEncoding
+    return sec + nanosec * 1e-9, 16 + length
+
+
+def _aligned(offset: int, size: int) -> int:
+    return offset + (-(offset - 4)) % size
+
+
+def decode_velocity(raw: memoryview, received_s: float) -> VelocitySample:
+    """Decode a TwistStamped's stamp and linear velocity from little-endian CDR."""
+    # The hot path of replay and fit: one unpack for the encapsulation, the stamp and the
+    # frame_id length.
+    encapsulation, sec, nanosec, length = _HEAD.unpack_from(raw)
+    if encapsulation != _LITTLE_ENDIAN_CDR:
+        raise OtherEncoding
+    offset = 16 + length
+    start = offset + (4 - offset) % 8
+    if len(raw) < start + 48:  # linear and angular: a shorter message is damaged
+        raise struct.error(_SHORT)
+    x, y, z = _VEC3.unpack_from(raw, start)
+    return _new_tuple(VelocitySample, (sec + nanosec * 1e-9, x, y, z, received_s))
+
+
+def decode_battery(raw: memoryview, received_s: float) -> BatterySample:
+    """Decode a BatteryState's stamp and seven float fields from little-endian CDR."""
+    stamp, offset = _header(raw)
+    start = _aligned(offset, 4)
+    voltage, _temperature, current, charge, capacity, design, percentage = \
+        _BATTERY.unpack_from(raw, start)
+    if len(raw) < _battery_end(raw, start + 28):
+        raise struct.error(_SHORT)
+    return BatterySample(stamp, voltage, current, charge, capacity, design, percentage,
+                         received_s)
+
+
+def _battery_end(raw: memoryview, offset: int) -> int:
+    """
+    Return where a BatteryState ends, from the offset after its seven floats.
+
+    Four single bytes (status, health, technology, present), two float32 sequences and two
+    strings follow, each with a uint32 length: so a truncated message is caught here, as
+    rosbags' deserialiser would catch it.
+    """
+    offset += 4
+    for item in (4, 4, 1, 1):  # cell_voltage, cell_temperature, location, serial_number
+        (count,) = _UINT32.unpack_from(raw, _aligned(offset, 4))
+        offset = _aligned(offset, 4) + 4 + item * count
+    return offset
+
+
+def decode_pose(raw: memoryview, received_s: float) -> PoseSample:
+    """Decode a PoseStamped's stamp and position from little-endian CDR."""
+    stamp, offset = _header(raw)
+    start = _aligned(offset, 8)
+    if len(raw) < start + 56:  # position and orientation
+        raise struct.error(_SHORT)
+    x, y, z = _VEC3.unpack_from(raw, start)
+    return PoseSample(stamp, x, y, z, received_s)
+
+
+def decode_wind(raw: memoryview, received_s: float) -> WindSample:
+    """Decode a Vector3Stamped wind estimate from little-endian CDR."""
+    stamp, offset = _header(raw)
+    start = _aligned(offset, 8)
+    if len(raw) < start + 24:
+        raise struct.error(_SHORT)
+    x, y, z = _VEC3.unpack_from(raw, start)
+    return WindSample(stamp, x, y, z, received_s)
+
+
+def decode_generically(raw: memoryview, received_s: float) -> Any:
+    """Send a message to the generic path (a type without a field decoder: NavSatFix)."""
+    raise OtherEncoding
+
+
+_DECODERS = {'velocity': decode_velocity, 'battery': decode_battery, 'pose': decode_pose,
+             'wind': decode_wind, 'global_position': decode_generically,
+             'static_pressure': decode_generically, 'temperature': decode_generically}
+
+
+@dataclass
+class ReadStats:
+    """What reading a bag met: messages per kind and undecodable ones."""
+
+    messages: Dict[str, int]
+    undecodable: int = 0
+
+
+#: What a field decoder or the generic deserialiser raises on a malformed message.
+DECODE_ERRORS = (struct.error, ValueError, IndexError, AssertionError, TypeError, KeyError,
+                 AnyReaderError, SerdeError, OverflowError, MemoryError, RecursionError)
+
+
+def _optional_errors(*names: Tuple[str, str]) -> Tuple[Type[BaseException], ...]:
+    """Return the exception classes of the storage libraries that are installed."""
+    found = []
+    for module, name in names:
+        try:
+            found.append(getattr(importlib.import_module(module), name))
+        except (ImportError, AttributeError):
+            continue
+    return tuple(found)
+
+
+#: What rosbags raises, or lets through from the layers below it, on a truncated or damaged
+#: bag: its own errors, and what a corrupt length, offset or compressed chunk causes in the
+#: standard library (a length of 2^60 bytes is a MemoryError or an OverflowError).
+BAG_ERRORS: Tuple[Type[BaseException], ...] = (
+    AnyReaderError, Rosbag1ReaderError, Rosbag2ReaderError, SerdeError, TypesysError,
+    OSError, ValueError, KeyError, IndexError, struct.error, OverflowError, MemoryError,
+    EOFError, AssertionError, RecursionError, zlib.error, sqlite3.Error,
+    RuntimeError,  # lz4's error on a damaged compressed chunk
+    *_optional_errors(('apsw', 'Error'), ('compression.zstd', 'ZstdError'),
+                      ('backports.zstd', 'ZstdError')))
+
+
+def guarded_messages(reader: AnyReader, path: Union[str, Path],
+                     connections: Sequence[Connection]) -> Iterator[Tuple[Connection, int, Any]]:
+    """
+    Yield ``reader.messages(connections=...)``; a damaged bag ends in one BagError.
+
+    :raises BagError: naming the bag, when it turns out truncated or corrupt while reading.
+    """
+    try:
+        yield from reader.messages(connections=connections)
+    except BAG_ERRORS as error:
+        raise BagError(f'{path}: cannot read bag: {one_line(error)}') from None
+
+
+def _kinds(topics: FlightTopics) -> Dict[int, str]:
+    """Return the kind (velocity, battery, pose, wind) of each chosen connection id."""
+    kinds = {topics.velocity.id: 'velocity', topics.battery.id: 'battery'}
+    if topics.pose is not None:
+        kinds[topics.pose.id] = 'pose'
+    if topics.wind is not None:
+        kinds[topics.wind.id] = 'wind'
+    for kind in ('global_position', 'static_pressure', 'temperature'):
+        connection = getattr(topics, kind)
+        if connection is not None:
+            kinds[connection.id] = kind
+    return kinds
+
+
+def _decoders(reader: AnyReader, topics: FlightTopics
+              ) -> Dict[int, Tuple[str, Callable, Callable]]:
+    """
+    Return ``(kind, decode, generic)`` for each chosen connection id.
+
+    ``decode(raw, received_s)`` is the field decoder above for rosbag2, which raises
+    ``OtherEncoding`` on anything but little-endian CDR; ``generic`` goes through rosbags'
+    deserialiser, and is ``decode`` itself for ROS 1 bags.
+    """
+    msgtypes = {c.id: c.msgtype for c in topics.connections()}
+    table = {}
+    for cid, kind in _kinds(topics).items():
+        def generic(raw: bytes, received_s: float, kind: str = kind,
+                    msgtype: str = msgtypes[cid]) -> Any:
+            return SAMPLE_OF[kind](reader.deserialize(raw, msgtype), received_s)
+        table[cid] = (kind, _DECODERS[kind] if reader.is2 else generic, generic)
+    return table
+
+
+def _add_stats(stats: Optional[ReadStats], counts: Dict[str, int], undecodable: int) -> None:
+    if stats is not None:
+        for kind, count in counts.items():
+            if count:
+                stats.messages[kind] = stats.messages.get(kind, 0) + count
+        stats.undecodable += undecodable
+
+
+def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path], *,
+                 stats: Optional[ReadStats] = None
+                 ) -> Iterator[Tuple[str, Optional[Sample], Connection, int, bytes]]:
+    """
+    Yield ``(kind, sample, connection, log time ns, raw)`` in log order.
+
+    kind is velocity, battery, pose or wind; ``received_s`` of each sample is the log
+    time. A message that cannot be decoded comes with sample None and is counted in
+    ``stats.undecodable``.
+
+    :raises BagError: when the bag turns out truncated or corrupt while reading.
+    """
+    decoders = _decoders(reader, topics)
+    counts: Dict[str, int] = dict.fromkeys((entry[0] for entry in decoders.values()), 0)
+    undecodable = 0
+    try:
+        for connection, timestamp, raw in reader.messages(connections=topics.connections()):
+            kind, decode, generic = decoders[connection.id]
+            received = timestamp * 1e-9
+            try:
+                try:
+                    sample = decode(raw, received)
+                except OtherEncoding:
+                    sample = generic(raw, received)
+                counts[kind] += 1
+            except DECODE_ERRORS:
+                sample = None
+                undecodable += 1
+            yield kind, sample, connection, timestamp, raw
+    except BAG_ERRORS as error:
+        raise BagError(f'{path}: cannot read bag: {one_line(error)}') from None
+    finally:
+        _add_stats(stats, counts, undecodable)
+
+
+def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path],
+                 handlers: Mapping[str, Callable[[Any], Any]], *,
+                 stats: Optional[ReadStats] = None) -> None:
+    """
+    Decode the chosen topics in log order and pass each sample to ``handlers[kind]``.
+
+    The same decoding as :func:`iter_records`, without a generator in between: the hot
+    loop of a plain replay. Kinds without a handler are decoded and counted only.
+    Undecodable messages are counted in ``stats.undecodable`` and skipped. An exception
+    of a handler propagates unchanged.
+
+    :param reader: an open bag.
+    :param topics: the chosen connections.
+    :param path: the bag, for error messages.
+    :param handlers: callables by kind (velocity, battery, pose, wind).
+    :param stats: counts of what was read.
+    :raises BagError: when the bag turns out truncated or corrupt while reading.
+    """
+    table = {cid: (kind, decode, generic, handlers.get(kind))
+             for cid, (kind, decode, generic) in _decoders(reader, topics).items()}
+    counts: Dict[str, int] = dict.fromkeys((entry[0] for entry in table.values()), 0)
+    undecodable = 0
+    messages = reader.messages(connections=topics.connections())
+    try:
+        while True:
+            # Only the reading is guarded: a handler's exception propagates unchanged.
+            try:
+                connection, timestamp, raw = next(messages)
+            except StopIteration:
+                break
+            except BAG_ERRORS as error:
+                raise BagError(f'{path}: cannot read bag: {one_line(error)}') from None
+            kind, decode, generic, handler = table[connection.id]
+            received = timestamp * 1e-9
+            try:
+                try:
+                    sample = decode(raw, received)
+                except OtherEncoding:
+                    sample = generic(raw, received)
+            except DECODE_ERRORS:
+                undecodable += 1
+                continue
+            counts[kind] += 1
+            if handler is not None:
+                handler(sample)
+    finally:
+        _add_stats(stats, counts, undecodable)
+
+
+def iter_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path], *,
+                 stats: Optional[ReadStats] = None) -> Iterator[Tuple[str, Sample]]:
+    """Yield ``(kind, sample)`` in log order, skipping undecodable messages."""
+    for kind, sample, _connection, _log_ns, _raw in iter_records(reader, topics, path,
+                                                                 stats=stats):
+        if sample is not None:
+            yield kind, sample
+
+
+def bag_custom_data(path: Union[str, Path]) -> Dict[str, str]:
+    """
+    Return the custom_data of a rosbag2's metadata.yaml (``{}`` when there is none).
+
+    :raises BagError: when metadata.yaml exists but is not UTF-8 YAML of the rosbag2 shape.
+    """
+    metadata = Path(path) / 'metadata.yaml'
+    if not metadata.is_file():
+        return {}
+    try:
+        info = safe_load_yaml(metadata.read_text(encoding='utf-8'))
+    except OSError as error:
+        raise BagError(f'{metadata}: cannot read: {error.strerror or error}') from None
+    except UnicodeDecodeError as error:
+        raise BagError(f'{metadata}: not UTF-8 (byte {error.start})') from None
+    except (yaml.YAMLError, RecursionError):
+        raise BagError(f'{metadata}: not valid YAML') from None
+    bagfile = info.get('rosbag2_bagfile_information') if isinstance(info, dict) else None
+    if not isinstance(bagfile, dict):
+        raise BagError(f'{metadata}: no rosbag2_bagfile_information mapping')
+    custom = bagfile.get('custom_data') or {}
+    return {str(k): str(v) for k, v in custom.items()} if isinstance(custom, dict) else {}
+
+
+#: Bag metadata key holding the flight's payload in kg (see ``uav-power import-cmu``).
+PAYLOAD_KEY = 'payload_kg'
+
+
+def bag_payload_kg(path: Union[str, Path]) -> Optional[float]:
+    """
+    Return the payload a bag's metadata records (custom_data ``payload_kg``), or None.
+
+    :raises BagError: when the recorded payload is not a finite number.
+    """
+    text = bag_custom_data(path).get(PAYLOAD_KEY)
+    if text is None:
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise BagError(f'{path}: metadata {PAYLOAD_KEY} {text!r} is not a number')
+    return value
