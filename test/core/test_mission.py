@@ -231,8 +231,8 @@ def test_energy_error_model_and_verdict(config):
                                            * (1.0 + settings.energy_error_p95))
     assert energy.leg_energy_j.sum() == pytest.approx(energy.simulated_j)
     v = verdict(energy, config, state_of_charge=0.5)
-    full = config.estimator.battery_energy_wh * 3600.0
-    assert v.usable_j == pytest.approx(full * (0.5 - config.estimator.reserve_fraction))
+    full = config.battery.energy_wh * 3600.0
+    assert v.usable_j == pytest.approx(full * (0.5 - config.battery.reserve_fraction))
     assert v.feasible == (energy.upper_j <= v.usable_j)
     model = error_model([100.0] * 20, [100.0 + i for i in range(20)])
     assert model['mean'] == pytest.approx(0.095) and model['p95'] == pytest.approx(0.19)

@@ -330,8 +330,8 @@ def test_mission_outputs_from_a_plan_file(start, repo_root, tmp_path):
     margin = tester.received['endurance/return_margin'][-1]
     assert 0.0 < back < on_ground and math.isfinite(margin)
     # 80 % of 4.5 Ah at the nominal voltage, less the reserve of the full pack.
-    volts = config.estimator.battery_nominal_voltage_v or 22.0
-    usable = (0.8 - config.estimator.reserve_fraction) * 4.5 * volts
+    volts = config.battery.nominal_voltage_v or 22.0
+    usable = (0.8 - config.battery.reserve_fraction) * 4.5 * volts
     bound = back * (1.0 + config.mission.return_error_p95) / (
         1.0 + config.mission.return_error_mean)
     assert margin == pytest.approx(usable - bound, rel=1e-6)

@@ -141,3 +141,72 @@ def test_a_violation_is_caught():
                          'import rclpy\nfrom ..ros.node import main\n')
     assert ('rclpy',) in targets
     assert (NAME, 'ros', 'node') in targets
+
+
+#: The parameter code: the table, the loader and the settings classes, which turn the
+#: flat ``{name: value}`` of a file into typed settings, and the writers of files.
+PARAMETER_CODE = {'core/parameters.py', 'core/config.py', 'core/namespaces.py'}
+#: Raw reads outside it, each with its reason.
+RAW_READS_ALLOWED = {
+    ('jobs/fit.py', 'airframe.payload_kg'):
+        "the fitted file keeps the base file's own payload, not a --param override's"}
+
+
+def raw_parameter_reads(source: str, names: Set[str]) -> List[Tuple[int, str]]:
+    """
+    Return where a source reads a parameter by its name: ``x['name']`` or ``x.get('name')``.
+
+    :param names: the parameter names (and namespace prefixes, ending in ``.``, that an
+        f-string's literal start may begin with).
+    """
+    prefixes = tuple(name for name in names if name.endswith('.'))
+
+    def is_parameter(node: ast.AST) -> str:
+        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+            return node.value if node.value in names else ''
+        if isinstance(node, ast.JoinedStr) and node.values and \
+                isinstance(node.values[0], ast.Constant) and \
+                str(node.values[0].value).startswith(prefixes):
+            return str(node.values[0].value) + '...'
+        return ''
+
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Subscript) and isinstance(node.ctx, ast.Load):
+            if isinstance(node.value, ast.Name) and node.value.id == 'PARAMETERS_BY_NAME':
+                continue  # the table's entry of a name, not its value
+            name = is_parameter(node.slice)
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and \
+                node.func.attr == 'get' and node.args:
+            name = is_parameter(node.args[0])
+        else:
+            continue
+        if name:
+            found.append((node.lineno, name))
+    return found
+
+
+def _parameter_names() -> Set[str]:
+    from uav_power_estimator.core.parameters import ALL_PARAMETERS
+    names = {spec.name for spec in ALL_PARAMETERS}
+    return names | {name.split('.')[0] + '.' for name in names if '.' in name}
+
+
+def test_a_parameter_is_read_one_way_as_a_typed_setting():
+    names = _parameter_names()
+    raw = {f'{path.relative_to(PACKAGE)}:{line}: {name}'
+           for path in MODULES if str(path.relative_to(PACKAGE)) not in PARAMETER_CODE
+           for line, name in raw_parameter_reads(path.read_text(encoding='utf-8'), names)
+           if (str(path.relative_to(PACKAGE)), name) not in RAW_READS_ALLOWED}
+    assert not raw, sorted(raw)
+
+
+def test_a_raw_parameter_read_is_caught():
+    names = _parameter_names()
+    source = ("a = config.values['learning.enabled']\n"
+              "b = values.get('battery.energy_wh', 0)\n"
+              "c = values[f'model.forward.c{i}']\n"
+              "values['learning.samples'] = 3\n"
+              "d = row['speed_mps']\n"
+              "e = PARAMETERS_BY_NAME['learning.samples']\n")
+    assert [line for line, _ in raw_parameter_reads(source, names)] == [1, 2, 3]

@@ -19,7 +19,7 @@ mavros fills unmeasured fields with sentinels; :func:`measured` turns them into 
 import math
 from typing import Optional, Tuple
 
-from .estimator_settings import EstimatorSettings
+from .namespaces import BatterySettings
 from .samples import BatterySample
 
 NAN = math.nan
@@ -104,17 +104,17 @@ class EnergyChain:
         if _isfinite(power_w):
             self._counting_ok = True
 
-    def update(self, reading: BatterySample, settings: EstimatorSettings) -> None:
+    def update(self, reading: BatterySample, battery: BatterySettings) -> None:
         """Set the energy left, full and usable from one accepted battery sample."""
-        s = settings
+        s = battery
         percentage = measured(reading.percentage, MAVROS_UNKNOWN_PERCENTAGE)
         capacity = reading.capacity_ah
         if not (math.isfinite(capacity) and capacity > 0.0):
             capacity = reading.design_capacity_ah
             if not (math.isfinite(capacity) and capacity > 0.0):
                 capacity = NAN
-        voltage = s.battery_nominal_voltage_v or reading.voltage_v
-        configured = s.battery_energy_wh * 3600.0
+        voltage = s.nominal_voltage_v or reading.voltage_v
+        configured = s.energy_wh * 3600.0
         full = capacity * voltage * 3600.0 if math.isfinite(capacity) else (
             configured if configured > 0.0 else NAN)
         # A charge of 0 next to no capacity is a driver's unset default, not an empty pack.

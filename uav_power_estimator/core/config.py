@@ -27,6 +27,8 @@ from .estimator_settings import EstimatorSettings, SETTINGS_PARAMETER_NAMES
 from .learning import adapted_coefficients, LearnedState
 from .liu2017 import Liu2017Coefficients
 from .mission.settings import MissionSettings
+from .namespaces import (
+    BatterySettings, EnvironmentSettings, LearningSettings, ModelSettings, settings_of)
 from .parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, Scalar
 from .power_model import PowerModel
 
@@ -36,12 +38,17 @@ class ModelConfig:
     """
     Everything the power models need, validated.
 
-    :ivar airframe: the physical parameters.
-    :ivar vertical_variant: ``paper`` or ``continuous`` (see :mod:`.gong`).
-    :ivar liu2017: coefficients of the Liu 2017 baseline.
-    :ivar estimator: options of the estimator (node and replay).
+    :ivar airframe: the physical parameters (``airframe.*``).
+    :ivar liu2017: coefficients of the Liu 2017 baseline (``liu2017.*``).
+    :ivar estimator: options of the estimator (node and replay): the top-level keys and
+        ``estimator.*``, ``px4.*``, ``diagnostics.*``.
+    :ivar model: which model and coefficients (``model.*``).
+    :ivar battery: the pack (``battery.*``).
+    :ivar environment: the air flown in (``environment.*``).
+    :ivar learning: learning in flight (``learning.*``).
     :ivar fitted: fitted coefficients when ``model.coefficients`` is ``fitted``, else None.
-    :ivar values: every core parameter by full name, defaults filled in.
+    :ivar values: every core parameter by full name, defaults filled in: what a written
+        file holds. Code reads a parameter from its namespace's settings, not from here.
     :ivar extra: ROS 2's own node parameters of the file (``use_sim_time``, QoS overrides).
     :ivar warnings: notes for the user that do not stop the load (an odd rotor count).
     :ivar source: the file the values came from, or ``''``.
@@ -53,9 +60,12 @@ class ModelConfig:
     """
 
     airframe: Airframe
-    vertical_variant: str
     liu2017: Liu2017Coefficients
     estimator: EstimatorSettings
+    model: ModelSettings
+    battery: BatterySettings
+    environment: EnvironmentSettings
+    learning: LearningSettings
     fitted: Optional[FittedCoefficients]
     values: Mapping[str, Scalar]
     extra: Mapping[str, Any] = field(default_factory=dict)
@@ -66,20 +76,24 @@ class ModelConfig:
     air_density_kgpm3: float = 0.0
 
     @property
+    def vertical_variant(self) -> str:
+        """Return ``model.vertical_variant``: ``paper`` or ``continuous`` (:mod:`.gong`)."""
+        return self.model.vertical_variant
+
+    @property
     def reference_density_kgpm3(self) -> float:
         """Return the density the model's coefficients hold at (fitted or physical)."""
-        return float(self.values['model.reference_density_kgpm3']) \
-            or self.airframe.air_density_kgpm3
+        return self.model.reference_density_kgpm3 or self.airframe.air_density_kgpm3
 
 
-def configured_density(values: Mapping[str, Scalar]) -> float:
+def configured_density(environment: EnvironmentSettings, airframe: Airframe) -> float:
     """Return the air density the parameters say, by ``environment.density_source``."""
-    if values['environment.density_source'] == 'environment':
-        pressure = (float(values['environment.pressure_pa'])
-                    or standard_pressure_pa(float(values['environment.elevation_m'])))
+    if environment.density_source == 'environment':
+        pressure = (environment.pressure_pa
+                    or standard_pressure_pa(environment.elevation_m))
         return air_density_kgpm3(pressure_pa=pressure,
-                                 temperature_c=float(values['environment.temperature_c']))
-    return float(values['airframe.air_density_kgpm3'])
+                                 temperature_c=environment.temperature_c)
+    return airframe.air_density_kgpm3
 
 
 #: The node's default name: the sections of a parameter file that apply to it.
@@ -284,28 +298,22 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
         warnings.append(f'{where}airframe.rotors is {rotors}: the paper derives its models '
                         'for even rotor counts only')
     # The values are converted to each key's kind by the table, so the fields get theirs.
-    airframe_fields: Dict[str, Any] = {name.split('.', 1)[1]: value
-                                       for name, value in checked.items()
-                                       if name.startswith('airframe.')}
-    liu_fields: Dict[str, Any] = {name.split('.', 1)[1]: value
-                                  for name, value in checked.items()
-                                  if name.startswith('liu2017.')}
     settings_fields: Dict[str, Any] = {field_name: checked[name] for field_name, name
                                        in SETTINGS_PARAMETER_NAMES.items()}
-    mission_fields: Dict[str, Any] = {name.split('.', 1)[1]: value
-                                      for name, value in checked.items()
-                                      if name.startswith('mission.')}
-    airframe = Airframe(**airframe_fields)
-    liu = Liu2017Coefficients(**liu_fields)
-    settings = EstimatorSettings(**settings_fields)
-    fitted = _fitted(checked, airframe, where) if checked['model.coefficients'] == 'fitted' \
-        else None
-    return ModelConfig(airframe=airframe, vertical_variant=str(checked['model.vertical_variant']),
-                       liu2017=liu, estimator=settings, fitted=fitted, values=checked,
-                       extra=extra, warnings=tuple(warnings), source=source,
-                       mission=MissionSettings(**mission_fields),
-                       learned=LearnedState.from_values(checked),
-                       air_density_kgpm3=configured_density(checked))
+    airframe = settings_of(Airframe, 'airframe', checked)
+    model = settings_of(ModelSettings, 'model', checked)
+    environment = settings_of(EnvironmentSettings, 'environment', checked)
+    learning = settings_of(LearningSettings, 'learning', checked)
+    fitted = _fitted(model, airframe, where) if model.coefficients == 'fitted' else None
+    liu = settings_of(Liu2017Coefficients, 'liu2017', checked)
+    return ModelConfig(airframe=airframe, liu2017=liu,
+                       estimator=EstimatorSettings(**settings_fields), model=model,
+                       battery=settings_of(BatterySettings, 'battery', checked),
+                       environment=environment, learning=learning, fitted=fitted,
+                       values=checked, extra=extra, warnings=tuple(warnings), source=source,
+                       mission=settings_of(MissionSettings, 'mission', checked),
+                       learned=LearnedState.from_settings(learning),
+                       air_density_kgpm3=configured_density(environment, airframe))
 
 
 #: Fitted hover power over the ideal induced power W^1.5 / sqrt(2 n rho A) of momentum
@@ -315,14 +323,12 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
 HOVER_TO_IDEAL_BAND = (1.0, 8.0)
 
 
-def _fitted(checked: Mapping[str, Scalar], airframe: Airframe, where: str
-            ) -> FittedCoefficients:
-    forward = [float(checked[f'model.forward.c{i}']) for i in range(1, 6)]
+def _fitted(model: ModelSettings, airframe: Airframe, where: str) -> FittedCoefficients:
+    forward = list(model.forward())
     if forward[0] + forward[2] <= 0.0:
         raise ParameterError(f'{where}model.coefficients is fitted but model.forward.c1 + '
                              'model.forward.c3 (the hover power) is 0')
-    reference = (float(checked['model.reference_weight_n'])
-                 or airframe.mass_kg * airframe.gravity_mps2)
+    reference = (model.reference_weight_n or airframe.mass_kg * airframe.gravity_mps2)
     # The same test a fit passes: a hover power the airframe can physically have.
     ideal = reference ** 1.5 / math.sqrt(2.0 * airframe.rotors * airframe.air_density_kgpm3
                                          * airframe.rotor_disc_area_m2)
@@ -335,7 +341,7 @@ def _fitted(checked: Mapping[str, Scalar], airframe: Airframe, where: str
             f'airframe ({ideal:.1f} W at {reference:.1f} N); not a power it can hover on')
     sets = []
     for regime in ('ascent', 'descent'):
-        vertical = [float(checked[f'model.{regime}.c{i}']) for i in range(6, 10)]
+        vertical = list(model.vertical(regime))
         if vertical[1] <= 0.0:
             raise ParameterError(f'{where}model.coefficients is fitted but '
                                  f'model.{regime}.c7 (W / 2) is 0')

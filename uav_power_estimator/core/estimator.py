@@ -153,21 +153,21 @@ class Estimator:
         # The unadapted model: the learner's regressors.
         self._raw_model = (self.model if config.learned.neutral else
                            build_power_model(config, learned=NEUTRAL, coefficients=coefficients))
-        options = LearningOptions.from_values(config.values)
+        options = LearningOptions.from_settings(config.learning)
         if self._learner is None:
             self._learner = AirframeLearner(config.learned, options)
         else:
             self._learner.reconfigure(options)
-        self._learning = bool(config.values['learning.enabled'])
+        self._learning = config.learning.enabled
         self._adapted_model = None
         model = self.model
         self._power = model.power
         self._forward_optimum = optimal_speeds(
             lambda v: model.power_array(v, 0.0)[0], config.airframe.max_forward_speed_mps)
         self._hover_power = self.model.hover_power_w
-        self._kinetic_gain = float(config.values['model.kinetic_energy_gain'])
-        self._acceleration_window_s = float(config.values['model.acceleration_window_s'])
-        self._lead_s = float(config.values['model.power_lead_s'])
+        self._kinetic_gain = config.model.kinetic_energy_gain
+        self._acceleration_window_s = config.model.acceleration_window_s
+        self._lead_s = config.model.power_lead_s
         self._dynamic = self._kinetic_gain > 0.0 or self._lead_s > 0.0
         self._mass_kg = config.airframe.mass_kg + config.airframe.payload_kg
         # Finite, so that the fast check of add_velocity rejects an infinite speed.
@@ -285,7 +285,7 @@ class Estimator:
         What an earlier flight learned starts this one as :func:`.learning.next_flight`
         says: only what it tells of the airframe, not of that flight.
         """
-        options = LearningOptions.from_values(self.config.values)
+        options = LearningOptions.from_settings(self.config.learning)
         self._learner = AirframeLearner(next_flight(state, options), options)
         self._adapted_model = None
 
@@ -385,7 +385,7 @@ class Estimator:
     def _sense_density(self) -> None:
         """Fly the models in the sensed air (``environment.density_source`` auto)."""
         pressure, temperature = self._pressure, self._temperature
-        if self.config.values['environment.density_source'] != 'auto' or pressure is None \
+        if self.config.environment.density_source != 'auto' or pressure is None \
                 or temperature is None or \
                 abs(pressure.stamp_s - temperature.stamp_s) > self.settings.stale_timeout_s:
             return
@@ -401,7 +401,7 @@ class Estimator:
                      self._temperature.stamp_s if self._temperature else -_INF)
         if stamp_s - latest > self.settings.stale_timeout_s:
             self._density_sensed = False
-            density = configured_density(self.config.values)
+            density = configured_density(self.config.environment, self.config.airframe)
             if density != self.config.air_density_kgpm3:
                 self.reconfigure(with_density(self.config, density))
 
@@ -410,7 +410,7 @@ class Estimator:
         """Return where the models' air density comes from now."""
         if self._density_sensed:
             return 'sensors'
-        if self.config.values['environment.density_source'] == 'environment':
+        if self.config.environment.density_source == 'environment':
             return 'environment'
         return 'airframe'
 
@@ -598,7 +598,7 @@ class Estimator:
         predicted = self._update_ratio(sample.stamp_s, measured, latest)
         if latest is not None and self._learning:
             self._learn(sample.stamp_s, measured, predicted, latest)
-        self.energy.update(sample, s)
+        self.energy.update(sample, self.config.battery)
         update = self._endurance(measured, latest)
         if self._pose is not None:
             update = self._mission_energies(sample.stamp_s, update)

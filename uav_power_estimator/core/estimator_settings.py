@@ -18,10 +18,6 @@ class EstimatorSettings:
     :ivar input_profile: ``standard`` or ``px4`` (node only).
     :ivar px4_velocity_source: ``local_position`` or ``odometry`` (px4 profile).
     :ivar px4_topic_discovery: subscribe to versioned PX4 topic names found (px4 profile).
-    :ivar battery_energy_wh: full battery energy, 0 when unknown.
-    :ivar battery_nominal_voltage_v: nominal voltage, 0 to use the measured one.
-    :ivar reserve_fraction: fraction of the full energy kept in reserve.
-    :ivar initial_state_of_charge: state of charge at start, for energy counting.
     :ivar ratio_time_constant_s: smoothing of the measured/predicted ratio.
     :ivar endurance_speed_time_constant_s: the speeds the power estimate averages over.
     :ivar ratio_max_vertical_speed_mps: the ratio learns at vertical speeds up to this.
@@ -46,10 +42,6 @@ class EstimatorSettings:
     input_profile: str = default_of('input_profile')
     px4_velocity_source: str = default_of('px4.velocity_source')
     px4_topic_discovery: bool = default_of('px4.topic_discovery')
-    battery_energy_wh: float = default_of('battery.energy_wh')
-    battery_nominal_voltage_v: float = default_of('battery.nominal_voltage_v')
-    reserve_fraction: float = default_of('battery.reserve_fraction')
-    initial_state_of_charge: float = default_of('battery.initial_state_of_charge')
     ratio_time_constant_s: float = default_of('estimator.ratio_time_constant_s')
     endurance_speed_time_constant_s: float = default_of(
         'estimator.endurance_speed_time_constant_s')

@@ -52,7 +52,7 @@ def initial_state(config: ModelConfig) -> Optional[LearnedState]:
 
     :raises ParameterError: as :func:`read_learned_state`.
     """
-    path = str(config.values['learning.initial_file'])
+    path = config.learning.initial_file
     return read_learned_state(path) if path else None
 
 
@@ -63,7 +63,7 @@ def save_learned(config: ModelConfig, state: LearnedState) -> str:
     :returns: '' when ``learning.output_file`` is empty (nothing written).
     :raises OutputError: when the file cannot be written.
     """
-    path = str(config.values['learning.output_file'])
+    path = config.learning.output_file
     if path:
         write_learned_file(path, config, dataclasses.replace(state, learned_on=utc_now()))
     return path

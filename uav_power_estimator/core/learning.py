@@ -50,6 +50,7 @@ from numpy.typing import NDArray
 
 from .coefficients import Coefficients
 from .integrals import energy_bias
+from .namespaces import LearningSettings
 from .parameters import default_of, PARAMETERS_BY_NAME, Scalar
 from .regime_rule import MIN_REGIME_SAMPLES, regime_of, Thresholds
 from .robust import robust_sd
@@ -90,12 +91,11 @@ class LearnedState:
     learned_on: str = ''
 
     @classmethod
-    def from_values(cls, values: Mapping[str, Scalar]) -> 'LearnedState':
-        """Read the state from validated parameter values (``learning.*``)."""
-        return cls(values=tuple(float(values[f'learning.{n}']) for n in NAMES),  # type: ignore
-                   sd=tuple(float(values[f'learning.{n}_sd']) for n in NAMES),  # type: ignore
-                   samples=int(values['learning.samples']),
-                   learned_on=str(values['learning.learned_on']))
+    def from_settings(cls, settings: LearningSettings) -> 'LearnedState':
+        """Read the state from the ``learning.*`` settings."""
+        return cls(values=tuple(float(getattr(settings, n)) for n in NAMES),  # type: ignore
+                   sd=tuple(float(getattr(settings, f'{n}_sd')) for n in NAMES),  # type: ignore
+                   samples=settings.samples, learned_on=settings.learned_on)
 
     def parameter_values(self) -> Dict[str, Scalar]:
         """Return the state as parameter values (``learning.*``), as a learned file holds."""
@@ -154,13 +154,12 @@ class LearningOptions:
     flight_to_flight_fraction: float = 0.0
 
     @classmethod
-    def from_values(cls, values: Mapping[str, Scalar]) -> 'LearningOptions':
-        """Read the options from validated parameter values."""
-        return cls(prior_sd=LearnedState.from_values(values).sd,
-                   power_noise_fraction=float(values['learning.power_noise_fraction']),
-                   drift_per_hour=float(values['learning.drift_per_hour']),
-                   flight_to_flight_fraction=float(
-                       values['learning.flight_to_flight_fraction']))
+    def from_settings(cls, settings: LearningSettings) -> 'LearningOptions':
+        """Read the options from the ``learning.*`` settings."""
+        return cls(prior_sd=LearnedState.from_settings(settings).sd,
+                   power_noise_fraction=settings.power_noise_fraction,
+                   drift_per_hour=settings.drift_per_hour,
+                   flight_to_flight_fraction=settings.flight_to_flight_fraction)
 
 
 def next_flight(state: LearnedState, options: LearningOptions) -> LearnedState:

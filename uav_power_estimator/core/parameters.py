@@ -281,16 +281,16 @@ ESTIMATOR_PARAMETERS: Sequence[ParameterSpec] = (
     _spec('battery.energy_wh', float, 0.0, 'Wh',
           'energy of the full battery; used with percentage when the message has no '
           'capacity, and for counting when it has neither charge nor percentage '
-          '(0 = unknown)', minimum=0.0, maximum=1.0e6, setting='battery_energy_wh'),
+          '(0 = unknown)', minimum=0.0, maximum=1.0e6),
     _spec('battery.nominal_voltage_v', float, 0.0, 'V',
           'nominal pack voltage, to turn capacity (Ah) into energy (0 = the measured '
-          'voltage)', minimum=0.0, maximum=1000.0, setting='battery_nominal_voltage_v'),
+          'voltage)', minimum=0.0, maximum=1000.0),
     _spec('battery.reserve_fraction', float, 0.2, '',
           'fraction of the full battery energy kept in reserve, not counted as usable',
-          minimum=0.0, maximum=0.95, setting='reserve_fraction'),
+          minimum=0.0, maximum=0.95),
     _spec('battery.initial_state_of_charge', float, 1.0, '',
           'state of charge at start when energy is counted by integrating measured power',
-          minimum=0.0, maximum=1.0, setting='initial_state_of_charge'),
+          minimum=0.0, maximum=1.0),
     _spec('estimator.ratio_time_constant_s', float, 30.0, 's',
           'time constant of the smoothed measured/predicted power ratio, over the time it '
           'learns (until one has passed, the plain mean of its samples)',

@@ -96,7 +96,7 @@ class PowerEstimatorNode(Node):
         if initial is not None:
             self.estimator.set_learned(initial)
             self.get_logger().info(
-                f'learning starts from {config.values["learning.initial_file"]}')
+                f'learning starts from {config.learning.initial_file}')
         self._internal_errors = 0
         self._warned = 0
         self.add_on_set_parameters_callback(self._validate_update)
@@ -195,10 +195,10 @@ class PowerEstimatorNode(Node):
         if not changes:
             return SetParametersResult(successful=True)
         try:
-            self._config_from_parameters(changes, log=False)
-            plan = changes.get('mission.plan_file')
-            if plan:
-                read_mission(plan)  # a plan that does not read is refused, in one line
+            config = self._config_from_parameters(changes, log=False)
+            if 'mission.plan_file' in changes and config.mission.plan_file:
+                # A plan that does not read is refused, in one line.
+                read_mission(config.mission.plan_file)
         except (ParameterError, InputError) as error:
             return SetParametersResult(successful=False, reason=str(error))
         return SetParametersResult(successful=True)
@@ -328,7 +328,7 @@ class PowerEstimatorNode(Node):
 
     def save_learned_at_shutdown(self) -> None:
         """Write the learned file at shutdown when ``learning.output_file`` is set."""
-        if not self.estimator.config.values['learning.output_file']:
+        if not self.estimator.config.learning.output_file:
             return
         try:
             line = self.save_learned()

@@ -92,7 +92,7 @@ class Physics:
         """Return the physics of a configuration."""
         return cls(build_power_model(config),
                    config.airframe.mass_kg + config.airframe.payload_kg,
-                   float(config.values['model.kinetic_energy_gain']), wind)
+                   config.model.kinetic_energy_gain, wind)
 
 
 def _power_at(speed: FloatArray, accel: FloatOrArray, east: FloatOrArray,
@@ -278,10 +278,10 @@ def verdict(energy: MissionEnergy, config: ModelConfig, *, state_of_charge: floa
     The usable energy is ``battery.energy_wh`` x the state of charge, less the reserve of
     ``battery.reserve_fraction`` of the full pack; NaN when the energy is unknown (0).
     """
-    full = config.estimator.battery_energy_wh * 3600.0
+    full = config.battery.energy_wh * 3600.0
     if not full > 0.0:
         return Verdict(math.nan, energy.upper_j, math.nan, False)
-    usable = usable_energy(full * state_of_charge, full, config.estimator.reserve_fraction)
+    usable = usable_energy(full * state_of_charge, full, config.battery.reserve_fraction)
     margin = usable - energy.upper_j
     return Verdict(usable, energy.upper_j, margin, margin >= 0.0)
 

@@ -99,7 +99,7 @@ def plan_report(mission: Mission, config: ModelConfig, *, state_of_charge: float
     energy = mission_energy(mission, config, physics=physics)
     speed, optimal = optimal_mission_speed(mission, config, wind=wind)
     scale = 1.0 + config.mission.energy_error_mean
-    full = config.estimator.battery_energy_wh * 3600.0
+    full = config.battery.energy_wh * 3600.0
     return PlanReport(mission, energy, physics, speed, optimal * scale,
                       verdict(energy, config, state_of_charge=state_of_charge),
                       state_of_charge, full if full > 0.0 else math.nan)
