@@ -23,8 +23,10 @@ Estimators:
 - PX4, BAT_AVRG_CURRENT 15 A (its default);
 - PX4, BAT_AVRG_CURRENT set to this airframe's hover current (a tuned PX4: the hover
   tests' 477 W at the flight's median voltage);
-- power_estimator: ``Estimator.power_estimate_w`` after each battery message, fed the bag
-  the way ``uav-power replay`` feeds it:
+- power_estimator: the ``power_estimate_w`` it publishes with each time remaining (the
+  replay CSV's column, which ``endurance/time_remaining`` divides the usable energy by),
+  fed the bag the way ``uav-power replay`` feeds it (``sources.flights.read_endurance``,
+  equal to the CSV sample by sample: ``test/jobs/test_published_outputs.py``):
   - learning off: the model's power of level flight at the current horizontal speed,
     times the measured/predicted ratio learned in steady level flight, with the ratio as
     the file sets it (pinned at 1 in config/dji_matrice100.yaml) and free (clamped to 0.5

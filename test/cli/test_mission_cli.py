@@ -7,7 +7,8 @@ import subprocess
 import pytest
 from rosbags.highlevel import AnyReader
 
-from uav_power_estimator.jobs.replay import LEARNING_COLUMNS, MISSION_COLUMNS, REPLAY_COLUMNS
+from uav_power_estimator.jobs.replay import (
+    ENDURANCE_COLUMNS, LEARNING_COLUMNS, MISSION_COLUMNS, REPLAY_COLUMNS)
 
 pytestmark = pytest.mark.slow
 
@@ -133,7 +134,8 @@ def test_replay_with_a_mission_adds_three_columns(uav_power_cmd, repo_root, tmp_
         reader = csv.reader(stream)
         header = next(reader)
         rows = list(reader)
-    assert tuple(header) == REPLAY_COLUMNS + MISSION_COLUMNS + LEARNING_COLUMNS
+    assert tuple(header) == (REPLAY_COLUMNS + MISSION_COLUMNS + LEARNING_COLUMNS
+                             + ENDURANCE_COLUMNS)
     remaining = [row[7] for row in rows]
     # Empty until the first pose, then defined; zero or near it at touchdown.
     assert remaining[0] == '' and all(cell != '' for cell in remaining[10:])
@@ -148,7 +150,8 @@ def test_replay_with_a_mission_adds_three_columns(uav_power_cmd, repo_root, tmp_
                 str(repo_root / 'config' / 'dji_matrice100.yaml'), '--csv', str(plain)])
     assert done.returncode == 0, done.stderr
     with plain.open() as stream:
-        assert tuple(next(csv.reader(stream))) == REPLAY_COLUMNS + LEARNING_COLUMNS
+        assert tuple(next(csv.reader(stream))) == (REPLAY_COLUMNS + LEARNING_COLUMNS
+                                                   + ENDURANCE_COLUMNS)
 
 
 def test_replay_with_a_bad_mission_exits_2(uav_power_cmd, repo_root, tmp_path):

@@ -13,7 +13,8 @@ import pytest
 from uav_power_estimator.core.coefficients import coefficients_from_airframe
 from uav_power_estimator.core.config import build_power_model, load_config
 from uav_power_estimator.core.estimator import BatterySample, Estimator, VelocitySample
-from uav_power_estimator.jobs.replay import LEARNING_COLUMNS, REPLAY_COLUMNS
+from uav_power_estimator.jobs.replay import (
+    ENDURANCE_COLUMNS, LEARNING_COLUMNS, REPLAY_COLUMNS)
 from uav_power_estimator.sources.bags.synthetic import standard_segments, write_flight
 from uav_power_estimator.sources.bags.writer import write_messages
 
@@ -57,7 +58,7 @@ def test_replay_csv_and_output_bag(uav_power_cmd, repo_root, flight, tmp_path, t
     assert _digest(flight) == before, 'the input bag was modified'
     with open(out, newline='', encoding='utf-8') as stream:
         rows = list(csv.reader(stream))
-    assert tuple(rows[0]) == REPLAY_COLUMNS + LEARNING_COLUMNS
+    assert tuple(rows[0]) == REPLAY_COLUMNS + LEARNING_COLUMNS + ENDURANCE_COLUMNS
     body = rows[1:]
     # One row per battery message, the same as the estimator fed by hand.
     estimator = Estimator(load_config(repo_root / 'config' / 'paper_table1.yaml',

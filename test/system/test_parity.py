@@ -69,6 +69,12 @@ def test_replay_equals_live_node_over_dds(tmp_path, repo_root):
                                          DEADLINE_S), f'the node did not answer on {output}'
         live_predicted = list(tester.received['power/predicted'])
         live_measured = list(tester.received['power/measured'])
+        # The endurance and the adapted power go out in the same callback as power/measured.
+        published = ('endurance/time_remaining', 'power/adapted')
+        assert tester.spin_until(lambda: all(len(tester.received[name]) >= len(live_measured)
+                                             for name in published), DEADLINE_S)
+        live_time = list(tester.received['endurance/time_remaining'])
+        live_adapted = list(tester.received['power/adapted'])
     finally:
         tester.destroy()
         node.destroy_node()
@@ -77,6 +83,14 @@ def test_replay_equals_live_node_over_dds(tmp_path, repo_root):
     assert live_predicted == pytest.approx(replay_predicted, rel=1e-12, abs=1e-9)
     # The CSV rows carry the same measured power as the node's topic.
     assert [float(r['measured_power_w']) for r in rows] == pytest.approx(live_measured)
+    # And the time remaining the node publishes is the CSV's and the output bag's.
+    csv_time = [float(r['time_remaining_s'] or 'nan') for r in rows]
+    assert sum(math.isfinite(v) for v in live_time) > 100
+    assert live_time == pytest.approx(csv_time, rel=1e-12, nan_ok=True)
+    assert live_time == pytest.approx(_bag_outputs(tmp_path / 'out', '/endurance/time_remaining'),
+                                      rel=1e-12, nan_ok=True)
+    assert live_adapted == pytest.approx([float(r['adapted_power_w'] or 'nan') for r in rows],
+                                         rel=1e-12, nan_ok=True)
 
 
 def test_replay_equals_live_node_with_a_mission(tmp_path, repo_root):

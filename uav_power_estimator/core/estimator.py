@@ -665,7 +665,9 @@ class Estimator:
                       else 'velocity stale')
             return BatteryUpdate(measured, NAN, NAN, reason)
         usable = self.energy.usable_j
-        power = self._level_power(latest) * self._endurance_ratio()
+        # The one consumption rate: the node, the replay and the benchmarks all read it
+        # from this update.
+        power = self.power_estimate_w()
         adapted = self._adapted_power(latest)
         if not math.isfinite(usable):
             return BatteryUpdate(measured, NAN, NAN,
@@ -674,10 +676,12 @@ class Estimator:
                                  adapted_power_w=adapted, power_estimate_w=power)
         if not (math.isfinite(power) and power > 0.0):
             return BatteryUpdate(measured, NAN, NAN, 'power estimate not positive',
-                                 adapted_power_w=adapted, power_estimate_w=power)
+                                 adapted_power_w=adapted, power_estimate_w=power,
+                                 usable_energy_j=usable)
         time_s = usable / power
         return BatteryUpdate(measured, time_s, time_s * latest.horizontal_speed_mps,
-                             adapted_power_w=adapted, power_estimate_w=power)
+                             adapted_power_w=adapted, power_estimate_w=power,
+                             usable_energy_j=usable)
 
     # --- diagnostics ------------------------------------------------------------------
 
@@ -693,7 +697,10 @@ class Estimator:
             predicted_power_w=(self._last_update.predicted_power_w if self._last_update
                                else NAN),
             measured_power_w=energy.power_w, instant_ratio=self.ratio.instant,
-            ratio=self._correction(), power_estimate_w=self.power_estimate_w(),
+            ratio=self._correction(),
+            # The rate the published time remaining divided by, so the status agrees.
+            power_estimate_w=(self._last_battery.power_estimate_w if self._last_battery
+                              else self.power_estimate_w()),
             energy_source=energy.source, energy_j=energy.energy_j, usable_j=energy.usable_j,
             state_of_energy=energy.state_of_energy, consumed_j=energy.consumed_j,
             hover_power_w=self._hover_power, forward_optimum=self._forward_optimum,

@@ -161,7 +161,9 @@ class BatteryUpdate(NamedTuple):
     :ivar return_margin_j: the usable energy less the return energy's bound.
     :ivar adapted_power_w: the learned model's power at the latest velocity (NaN without
         one), dynamic terms included.
-    :ivar power_estimate_w: the power the time remaining divides the usable energy by.
+    :ivar power_estimate_w: the power the time remaining divides the usable energy by
+        (:meth:`.estimator.Estimator.power_estimate_w` at this sample).
+    :ivar usable_energy_j: the usable energy the time remaining divides (NaN when unknown).
     """
 
     measured_power_w: float
@@ -173,3 +175,4 @@ class BatteryUpdate(NamedTuple):
     return_margin_j: float = NAN
     adapted_power_w: float = NAN
     power_estimate_w: float = NAN
+    usable_energy_j: float = NAN

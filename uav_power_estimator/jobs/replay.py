@@ -49,6 +49,10 @@ MISSION_COLUMNS = ('mission_energy_remaining_wh', 'return_energy_wh', 'return_ma
 #: and the power the time remaining divides the usable energy by.
 LEARNING_COLUMNS = ('adapted_power_w', 'power_estimate_w')
 
+#: The last column: the usable energy, Wh, that time_remaining_s divides by
+#: power_estimate_w (empty when unknown).
+ENDURANCE_COLUMNS = ('usable_energy_wh',)
+
 #: Output topics written to ``--bag-out``, as the node publishes them.
 OUTPUT_TOPICS = {'predicted': '/power/predicted', 'adapted': '/power/adapted',
                  'measured': '/power/measured',
@@ -96,7 +100,8 @@ _NO_VELOCITY = VelocityUpdate(math.nan, math.nan, math.nan, True)
 
 def replay_columns(*, mission: bool) -> Tuple[str, ...]:
     """Return the CSV columns of a replay, with a mission or without."""
-    return REPLAY_COLUMNS + (MISSION_COLUMNS if mission else ()) + LEARNING_COLUMNS
+    return (REPLAY_COLUMNS + (MISSION_COLUMNS if mission else ()) + LEARNING_COLUMNS
+            + ENDURANCE_COLUMNS)
 
 
 def csv_line(*values: float) -> str:
@@ -279,7 +284,8 @@ class _ReplayState:
         if self.mission:
             row += (update.mission_energy_remaining_j / 3600.0,
                     update.return_energy_j / 3600.0, update.return_margin_j / 3600.0)
-        row += (update.adapted_power_w, update.power_estimate_w)
+        row += (update.adapted_power_w, update.power_estimate_w,
+                update.usable_energy_j / 3600.0)
         self.write_line(csv_line(*row))
         self.summary.rows += 1
         # The summary scores the rows in the air only.

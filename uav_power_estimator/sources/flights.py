@@ -184,13 +184,19 @@ class _Collector:
 @dataclass(frozen=True)
 class EnduranceTrace:
     """
-    What the node's endurance used, per accepted battery message of a flight.
+    What the node published, per accepted battery message of a flight.
+
+    The fields are those of the :class:`.BatteryUpdate` that the node publishes and the
+    replay writes (``test/jobs/test_published_outputs.py`` holds them equal to the
+    replay's CSV, row by row).
 
     :ivar stamp_s: battery header stamps.
     :ivar voltage_v: the pack voltage.
-    :ivar power_estimate_w: :meth:`Estimator.power_estimate_w` after that message.
-    :ivar adapted_power_w: the learned model's power after it (NaN without a velocity).
+    :ivar power_estimate_w: the power the time remaining divided by (``power_estimate_w``).
+    :ivar adapted_power_w: the learned model's power (``power/adapted``; NaN without a
+        velocity).
     :ivar predicted_power_w: the feed-forward prediction at the latest velocity then.
+    :ivar time_remaining_s: ``endurance/time_remaining``.
     :ivar learned: what the estimator had learned at the end.
     """
 
@@ -199,13 +205,14 @@ class EnduranceTrace:
     power_estimate_w: np.ndarray
     adapted_power_w: np.ndarray
     predicted_power_w: np.ndarray
+    time_remaining_s: np.ndarray
     learned: LearnedState
 
 
 def read_endurance(path: Union[str, Path], config: ModelConfig, *,
                    learned: Optional[LearnedState] = None) -> EnduranceTrace:
     """
-    Feed a bag to the estimator as ``uav-power replay`` does and trace its power estimate.
+    Feed a bag to the estimator as ``uav-power replay`` does and trace what it publishes.
 
     :param learned: the learned state to start from (``learning.initial_file``; default
         the file's own).
@@ -216,21 +223,22 @@ def read_endurance(path: Union[str, Path], config: ModelConfig, *,
     estimator = Estimator(with_conventions(config, SAMPLE_CONVENTIONS) if log else config)
     if learned is not None:
         estimator.set_learned(learned)
-    rows = (array('d'), array('d'), array('d'), array('d'), array('d'))
+    rows = tuple(array('d') for _ in range(6))
 
     def battery(sample: BatterySample) -> None:
         update = estimator.add_battery(sample)
         if update is not None:
             latest = estimator.latest_velocity
             for row, value in zip(rows, (sample.stamp_s, sample.voltage_v,
-                                         estimator.power_estimate_w(),
-                                         update.adapted_power_w,
-                                         latest.predicted_power_w if latest else math.nan)):
+                                         update.power_estimate_w, update.adapted_power_w,
+                                         latest.predicted_power_w if latest else math.nan,
+                                         update.time_remaining_s)):
                 row.append(value)
 
     def trace() -> EnduranceTrace:
-        stamp, voltage, estimate, adapted, predicted = (np.asarray(row) for row in rows)
-        return EnduranceTrace(stamp, voltage, estimate, adapted, predicted,
+        stamp, voltage, estimate, adapted, predicted, time_s = (np.asarray(row)
+                                                                for row in rows)
+        return EnduranceTrace(stamp, voltage, estimate, adapted, predicted, time_s,
                               estimator.learned_state())
 
     if log is not None:
