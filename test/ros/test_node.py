@@ -233,6 +233,28 @@ def test_flood_of_malformed_messages(start, repo_root):
     assert values['internal_errors'] == '0'
 
 
+def test_a_callback_that_raises_is_counted_and_the_node_carries_on(start, repo_root):
+    node, tester = start()
+    t0 = _now(node)
+    real = node.estimator.add_velocity
+
+    def broken(sample):
+        raise RuntimeError('a bug in the estimator')
+
+    node.estimator.add_velocity = broken
+    for i in range(3):
+        tester.velocity.publish(twist(t0 + 0.1 * i, 1.0, 0.0, 0.0))
+    assert tester.spin_until(lambda: (tester.latest_status() is not None and status_values(
+        tester.latest_status()).get('internal_errors') == '3'), DEADLINE_S)
+    # No velocity was accepted, so the status is stale; a fresh node would say ERROR.
+    assert tester.latest_status().level in (DiagnosticStatus.ERROR, DiagnosticStatus.STALE)
+    node.estimator.add_velocity = real
+    config = load_config(repo_root / 'config' / 'paper_table1.yaml')
+    good = _send(tester, 'power/predicted', lambda dt: twist(t0 + 1 + dt, 3.0, 4.0, 0.0))
+    assert good == pytest.approx(float(total_power(config.airframe, 5.0, 0.0,
+                                                   variant='paper')), rel=1e-12)
+
+
 def test_wind_topic_makes_velocity_air_relative(start, repo_root):
     node, tester = start(use_wind=True)
     t0 = _now(node)

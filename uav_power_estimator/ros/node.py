@@ -13,7 +13,7 @@ ParameterDescriptor; updates are validated as a whole before they apply.
 
 import faulthandler
 import sys
-from typing import Any, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped, Vector3Stamped
@@ -31,11 +31,13 @@ from rclpy.parameter import Parameter
 from rclpy.qos import (
     DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy)
 from rclpy.subscription import Subscription
+from rclpy.timer import Timer
 from sensor_msgs.msg import BatteryState, FluidPressure, NavSatFix, Temperature
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from . import args as ros_args
+from .guard import guarded
 from .px4_inputs import Px4Inputs
 from ..core.config import config_from_mapping, ModelConfig, NODE_NAME, with_conventions
 from ..core.diagnostics import DIAGNOSTIC_LEVELS
@@ -126,33 +128,27 @@ class PowerEstimatorNode(Node):
                 discovery=config.estimator.px4_topic_discovery,
                 on_velocity=self._take_velocity, on_battery=self._take_battery,
                 on_pose=self.estimator.add_pose, on_global=self.estimator.add_global,
-                now_s=self._now_s, guard=self._guard)
+                now_s=self._now_s, guard=self._guarded)
         else:
-            self.create_subscription(TwistStamped, 'velocity', self._on_velocity,
-                                     self._sensor_qos)
-            self.create_subscription(BatteryState, 'battery', self._on_battery,
-                                     self._sensor_qos)
-            self.create_subscription(PoseStamped, 'pose', self._on_pose, self._sensor_qos)
-            self.create_subscription(NavSatFix, 'global_position', self._on_global,
-                                     self._sensor_qos)
+            self._subscribe(TwistStamped, 'velocity', self._on_velocity)
+            self._subscribe(BatteryState, 'battery', self._on_battery)
+            self._subscribe(PoseStamped, 'pose', self._on_pose)
+            self._subscribe(NavSatFix, 'global_position', self._on_global)
         # The air density: mavros publishes these under imu/ (static_pressure,
         # temperature_baro); remap them.
-        self.create_subscription(FluidPressure, 'static_pressure', self._on_pressure,
-                                 self._sensor_qos)
-        self.create_subscription(Temperature, 'temperature', self._on_temperature,
-                                 self._sensor_qos)
+        self._subscribe(FluidPressure, 'static_pressure', self._on_pressure)
+        self._subscribe(Temperature, 'temperature', self._on_temperature)
         self.create_service(Trigger, '~/save_learned', self._on_save_learned)
         self._wind_subscription: Optional[Subscription] = None
         self._ensure_wind_subscription(config)
         # A mission manager publishes the remaining path once per change: latched.
-        self.create_subscription(PathMsg, 'mission/path', self._on_path, QoSProfile(
+        self._subscribe(PathMsg, 'mission/path', self._on_path, QoSProfile(
             depth=1, reliability=ReliabilityPolicy.RELIABLE,
             durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self._plan_file = ''
         self._load_plan(config.mission.plan_file)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self._diagnostics_timer = self.create_timer(
-            1.0 / config.estimator.diagnostics_rate_hz, self._publish_diagnostics)
+        self._diagnostics_timer = self._diagnostics_timer_at(config)
         self.get_logger().info(
             f'estimating with {config.airframe.rotors} rotors, '
             f'{config.airframe.weight_n:.1f} N, {config.vertical_variant} vertical model')
@@ -215,14 +211,13 @@ class PowerEstimatorNode(Node):
         if abs(self._diagnostics_timer.timer_period_ns * 1e-9 - period) > 1e-9:
             self._diagnostics_timer.cancel()
             self.destroy_timer(self._diagnostics_timer)
-            self._diagnostics_timer = self.create_timer(period, self._publish_diagnostics)
+            self._diagnostics_timer = self._diagnostics_timer_at(config)
         names = ', '.join(p.name for p in parameters)
         self.get_logger().info(f'parameters updated: {names}')
 
     def _ensure_wind_subscription(self, config: ModelConfig) -> None:
         if config.estimator.use_wind and self._wind_subscription is None:
-            self._wind_subscription = self.create_subscription(
-                Vector3Stamped, 'wind', self._on_wind, self._sensor_qos)
+            self._wind_subscription = self._subscribe(Vector3Stamped, 'wind', self._on_wind)
 
     def _load_plan(self, path: str) -> None:
         """Follow the plan of ``mission.plan_file`` ('' = none), logging what it is."""
@@ -247,16 +242,28 @@ class PowerEstimatorNode(Node):
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _guard(self, what: str, error: Exception) -> None:
+    def _report_internal(self, what: str, error: Exception) -> None:
+        """Count and log an exception that a callback let out (:mod:`.guard`)."""
         self._internal_errors += 1
         self.get_logger().error(f'{what}: {type(error).__name__}: {error}',
                                 throttle_duration_sec=5.0)
 
+    def _guarded(self, what: str, callback: Callable[..., object]) -> Callable[..., None]:
+        return guarded(what, callback, self._report_internal)
+
+    def _subscribe(self, kind: Any, topic: str, callback: Callable[[Any], object],
+                   qos: Optional[QoSProfile] = None) -> Subscription:
+        """Subscribe through the one guard, with the sensor QoS unless told."""
+        what = f'{topic.replace("_", " ").replace("/", " ")} callback'
+        return self.create_subscription(kind, topic, self._guarded(what, callback),
+                                        qos or self._sensor_qos)
+
+    def _diagnostics_timer_at(self, config: ModelConfig) -> Timer:
+        return self.create_timer(1.0 / config.estimator.diagnostics_rate_hz,
+                                 self._guarded('diagnostics timer', self._publish_diagnostics))
+
     def _on_velocity(self, msg: TwistStamped) -> None:
-        try:
-            self._take_velocity(velocity_sample(msg, self._now_s()))
-        except Exception as error:  # noqa: B902  (a callback never raises)
-            self._guard('velocity callback', error)
+        self._take_velocity(velocity_sample(msg, self._now_s()))
 
     def _take_velocity(self, sample: VelocitySample) -> None:
         """Feed a velocity sample (of either profile) and publish the prediction."""
@@ -265,10 +272,7 @@ class PowerEstimatorNode(Node):
             self._predicted_pub.publish(Float64(data=update.predicted_power_w))
 
     def _on_battery(self, msg: BatteryState) -> None:
-        try:
-            self._take_battery(battery_sample(msg, self._now_s()))
-        except Exception as error:  # noqa: B902
-            self._guard('battery callback', error)
+        self._take_battery(battery_sample(msg, self._now_s()))
 
     def _take_battery(self, sample: BatterySample) -> None:
         """Feed a battery sample (of either profile) and publish what it gives."""
@@ -285,22 +289,13 @@ class PowerEstimatorNode(Node):
         self._log_new_warnings()
 
     def _on_wind(self, msg: Vector3Stamped) -> None:
-        try:
-            self.estimator.add_wind(wind_sample(msg, self._now_s()))
-        except Exception as error:  # noqa: B902
-            self._guard('wind callback', error)
+        self.estimator.add_wind(wind_sample(msg, self._now_s()))
 
     def _on_pressure(self, msg: FluidPressure) -> None:
-        try:
-            self.estimator.add_static_pressure(pressure_sample(msg, self._now_s()))
-        except Exception as error:  # noqa: B902
-            self._guard('static pressure callback', error)
+        self.estimator.add_static_pressure(pressure_sample(msg, self._now_s()))
 
     def _on_temperature(self, msg: Temperature) -> None:
-        try:
-            self.estimator.add_temperature(temperature_sample(msg, self._now_s()))
-        except Exception as error:  # noqa: B902
-            self._guard('temperature callback', error)
+        self.estimator.add_temperature(temperature_sample(msg, self._now_s()))
 
     def save_learned(self) -> str:
         """
@@ -338,31 +333,22 @@ class PowerEstimatorNode(Node):
         print(f'{NODE_NAME}: {line}', file=sys.stderr)
 
     def _on_pose(self, msg: PoseStamped) -> None:
-        try:
-            self.estimator.add_pose(pose_sample(msg, self._now_s()))
-        except Exception as error:  # noqa: B902
-            self._guard('pose callback', error)
+        self.estimator.add_pose(pose_sample(msg, self._now_s()))
 
     def _on_global(self, msg: NavSatFix) -> None:
-        try:
-            self.estimator.add_global(geo_sample(msg, self._now_s()))
-        except Exception as error:  # noqa: B902
-            self._guard('global position callback', error)
+        self.estimator.add_global(geo_sample(msg, self._now_s()))
 
     def _on_path(self, msg: PathMsg) -> None:
-        try:
-            points = path_points(msg)
-            if points is None:
-                self.estimator.count_rejected('mission_path', 'non_finite')
-                return
-            if not points:
-                self.estimator.set_mission(None)  # nothing left: no mission
-                return
-            self.estimator.set_mission(path_mission(points, source='mission/path'),
-                                       start=self.estimator.position or points[0])
-            self.estimator.count_accepted('mission_path')
-        except Exception as error:  # noqa: B902
-            self._guard('mission path callback', error)
+        points = path_points(msg)
+        if points is None:
+            self.estimator.count_rejected('mission_path', 'non_finite')
+            return
+        if not points:
+            self.estimator.set_mission(None)  # nothing left: no mission
+            return
+        self.estimator.set_mission(path_mission(points, source='mission/path'),
+                                   start=self.estimator.position or points[0])
+        self.estimator.count_accepted('mission_path')
 
     def _log_new_warnings(self) -> None:
         for warning in self.estimator.warnings[self._warned:]:
@@ -387,13 +373,10 @@ class PowerEstimatorNode(Node):
             values=[KeyValue(key=k, value=v) for k, v in values.items()])
 
     def _publish_diagnostics(self) -> None:
-        try:
-            array = DiagnosticArray()
-            array.header.stamp = self.get_clock().now().to_msg()
-            array.status = [self.diagnostic_status()]
-            self._diagnostics_pub.publish(array)
-        except Exception as error:  # noqa: B902
-            self._guard('diagnostics timer', error)
+        array = DiagnosticArray()
+        array.header.stamp = self.get_clock().now().to_msg()
+        array.status = [self.diagnostic_status()]
+        self._diagnostics_pub.publish(array)
 
 
 #: How long the clean-up after spinning may take before the process exits anyway, s.

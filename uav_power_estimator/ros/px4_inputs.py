@@ -54,7 +54,8 @@ class Px4Inputs:
     def __init__(self, node: Any, qos: Any, *, velocity_source: str, discovery: bool,
                  on_velocity: Callable[[Any], object], on_battery: Callable[[Any], object],
                  on_pose: Callable[[Any], object], on_global: Callable[[Any], object],
-                 now_s: Callable[[], float], guard: Callable[[str, Exception], None]) -> None:
+                 now_s: Callable[[], float],
+                 guard: Callable[[str, Callable[..., object]], Callable[..., None]]) -> None:
         """
         Subscribe the PX4 topics on ``node``.
 
@@ -66,26 +67,31 @@ class Px4Inputs:
         :param on_pose: takes a PoseSample (ENU).
         :param on_global: takes a GeoSample.
         :param now_s: the node's clock, s.
-        :param guard: reports an exception of a callback (a callback never raises).
+        :param guard: wraps a callback in the node's one guard (:mod:`.guard`: a callback
+            never raises), given what it is.
         :raises ParameterError: when px4_msgs is missing.
         """
         msg = import_px4_msgs()
         self._node = node
         self._qos = qos
         self._now_s = now_s
-        self._guard = guard
         self._on_velocity, self._on_battery = on_velocity, on_battery
         self._on_pose, self._on_global = on_pose, on_global
         self._next_global = -float('inf')
         velocity = LOCAL_POSITION if velocity_source == 'local_position' else ODOMETRY
         handler = self._local_position if velocity is LOCAL_POSITION else self._odometry
+        what = 'px4 local position callback' if velocity is LOCAL_POSITION \
+            else 'px4 odometry callback'
         self._inputs: List[Tuple[str, Any, Callable[[Any], None]]] = [
-            (node.resolve_topic_name(velocity[0]), getattr(msg, velocity[1]), handler),
-            (node.resolve_topic_name(BATTERY[0]), msg.BatteryStatus, self._battery)]
+            (node.resolve_topic_name(velocity[0]), getattr(msg, velocity[1]),
+             guard(what, handler)),
+            (node.resolve_topic_name(BATTERY[0]), msg.BatteryStatus,
+             guard('px4 battery callback', self._battery))]
         self.subscribed: Dict[str, str] = {}
         for name, kind, callback in self._inputs:
             self._subscribe(name, kind, callback)
-        self._timer = node.create_timer(DISCOVERY_PERIOD_S, self.discover) if discovery \
+        self._timer = node.create_timer(
+            DISCOVERY_PERIOD_S, guard('px4 topic discovery', self.discover)) if discovery \
             else None
 
     def _subscribe(self, name: str, kind: Any, callback: Callable[[Any], None]) -> None:
@@ -94,51 +100,39 @@ class Px4Inputs:
 
     def discover(self) -> None:
         """Subscribe to the versioned names of the inputs (``name_vN``) now in the graph."""
-        try:
-            topics = self._node.get_topic_names_and_types()
-            for name, kind, callback in self._inputs:
-                pattern = re.compile(re.escape(name) + r'_v\d+$')
-                wanted = 'px4_msgs/msg/' + kind.__name__
-                for topic, types in topics:
-                    if topic not in self.subscribed and pattern.match(topic) and \
-                            wanted in types:
-                        self._subscribe(topic, kind, callback)
-                        self._node.get_logger().info(f'px4: subscribed {topic} ({wanted})')
-        except Exception as error:  # noqa: B902  (a timer never raises)
-            self._guard('px4 topic discovery', error)
+        topics = self._node.get_topic_names_and_types()
+        for name, kind, callback in self._inputs:
+            pattern = re.compile(re.escape(name) + r'_v\d+$')
+            wanted = 'px4_msgs/msg/' + kind.__name__
+            for topic, types in topics:
+                if topic not in self.subscribed and pattern.match(topic) and \
+                        wanted in types:
+                    self._subscribe(topic, kind, callback)
+                    self._node.get_logger().info(f'px4: subscribed {topic} ({wanted})')
 
     def _local_position(self, msg: Any) -> None:
-        try:
-            now = self._now_s()
-            self._on_velocity(px4.local_velocity_sample(
-                msg.timestamp, msg.vx, msg.vy, msg.vz, msg.v_xy_valid, msg.v_z_valid,
-                received_s=now))
-            if msg.xy_valid and msg.z_valid:
-                self._on_pose(px4.local_pose_sample(msg.timestamp, msg.x, msg.y, msg.z, True,
-                                                    True, received_s=now))
-                if now >= self._next_global:
-                    fix = px4.local_global_sample(
-                        msg.timestamp, msg.x, msg.y, msg.z, True, True, msg.xy_global,
-                        msg.z_global, msg.ref_lat, msg.ref_lon, msg.ref_alt, received_s=now)
-                    if fix is not None:
-                        self._on_global(fix)
-                        self._next_global = now + GLOBAL_PERIOD_S
-        except Exception as error:  # noqa: B902  (a callback never raises)
-            self._guard('px4 local position callback', error)
+        now = self._now_s()
+        self._on_velocity(px4.local_velocity_sample(
+            msg.timestamp, msg.vx, msg.vy, msg.vz, msg.v_xy_valid, msg.v_z_valid,
+            received_s=now))
+        if msg.xy_valid and msg.z_valid:
+            self._on_pose(px4.local_pose_sample(msg.timestamp, msg.x, msg.y, msg.z, True,
+                                                True, received_s=now))
+            if now >= self._next_global:
+                fix = px4.local_global_sample(
+                    msg.timestamp, msg.x, msg.y, msg.z, True, True, msg.xy_global,
+                    msg.z_global, msg.ref_lat, msg.ref_lon, msg.ref_alt, received_s=now)
+                if fix is not None:
+                    self._on_global(fix)
+                    self._next_global = now + GLOBAL_PERIOD_S
 
     def _odometry(self, msg: Any) -> None:
-        try:
-            self._on_velocity(px4.odometry_velocity_sample(
-                msg.timestamp, msg.velocity_frame, msg.velocity, msg.q,
-                received_s=self._now_s()))
-        except Exception as error:  # noqa: B902
-            self._guard('px4 odometry callback', error)
+        self._on_velocity(px4.odometry_velocity_sample(
+            msg.timestamp, msg.velocity_frame, msg.velocity, msg.q,
+            received_s=self._now_s()))
 
     def _battery(self, msg: Any) -> None:
-        try:
-            self._on_battery(px4.battery_sample(
-                msg.timestamp, msg.voltage_v, msg.current_a, msg.remaining,
-                msg.discharged_mah, msg.capacity, msg.time_remaining_s,
-                connected=msg.connected, received_s=self._now_s()))
-        except Exception as error:  # noqa: B902
-            self._guard('px4 battery callback', error)
+        self._on_battery(px4.battery_sample(
+            msg.timestamp, msg.voltage_v, msg.current_a, msg.remaining,
+            msg.discharged_mah, msg.capacity, msg.time_remaining_s,
+            connected=msg.connected, received_s=self._now_s()))
