@@ -109,6 +109,14 @@ def test_only_ros_imports_rclpy_and_ros_messages():
     assert not {k: v for k, v in offences.items() if v}
 
 
+def test_the_command_line_holds_no_logic_a_job_lacks():
+    """cli/ parses, checks and prints: the arithmetic (numpy, scipy) lives in jobs/ or core/."""
+    offences = {str(path.relative_to(PACKAGE)): sorted(
+        '.'.join(t) for t in targets if t[0] in {'numpy', 'scipy', 'pandas'})
+        for path, targets in MODULES.items() if _floor(path) == 'cli'}
+    assert not {k: v for k, v in offences.items() if v}
+
+
 def test_bags_and_logs_never_import_each_other():
     """One module, sources/flights.py, knows both; neither folder knows the other."""
     for path, targets in MODULES.items():

@@ -3,8 +3,6 @@
 import argparse
 import sys
 
-import numpy as np
-
 from .common import add_params_arguments, config_from_args, parse_int_list, UsageError
 from ..core.atomic import all_or_nothing, check_distinct, output_target
 from ..core.study import parse_speed_range, regime_curve, REGIMES
@@ -37,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f'--regime {args.regime!r}: expected one of {", ".join(REGIMES)}')
     if args.regime != 'hover' and args.speeds is None:
         raise UsageError('--speeds is required for every regime but hover')
-    speeds = parse_speed_range(args.speeds) if args.speeds is not None else np.zeros(1)
+    speeds = parse_speed_range(args.speeds) if args.speeds is not None else [0.0]
     rotors = parse_int_list(args.rotors, '--rotors')
     check_distinct([('--params', args.params)], [('--csv', args.csv), ('--plot', args.plot)])
     output_target(args.csv, option='--csv')
@@ -55,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
             from ..jobs.plots import plot_curves
             plot_curves(table, regime=args.regime, variant=config.vertical_variant,
                         path=args.plot, option='--plot')
-    invalid = int(np.count_nonzero(~table.valid))
+    invalid = table.outside_domain
     note = f", {invalid} outside the model's domain" if invalid else ''
     print(f'wrote {table.speed_mps.size} rows to {args.csv}{note}',
           file=sys.stderr if args.csv == '-' else sys.stdout)

@@ -1,19 +1,17 @@
 """``uav-power fit``: refit the model to the airframe that flew, from recorded bags."""
 
 import argparse
-import json
 import math
 from pathlib import Path
 import sys
-from typing import Any, Tuple
-
-import numpy as np
+from typing import Tuple
 
 from .common import add_params_arguments, add_topic_arguments, UsageError
 from ..core.atomic import (
-    all_or_nothing, atomic_output, check_distinct, output_folder, output_target)
+    all_or_nothing, check_distinct, output_folder, output_target)
 from ..core.config import config_from_mapping, read_parameter_file
 from ..core.fitting_options import FitOptions
+from ..core.jsonfile import write_json
 from ..core.regime_rule import Thresholds
 from ..core.selection import SampleSelection
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
@@ -105,19 +103,6 @@ def fit_settings(args: argparse.Namespace) -> Tuple[SampleSelection, Thresholds]
     return selection, thresholds
 
 
-def json_safe(value: Any) -> Any:
-    """Return ``value`` as JSON can hold it: NaN and infinities as null, numpy as Python."""
-    if isinstance(value, dict):
-        return {k: json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [json_safe(v) for v in value]
-    if isinstance(value, (float, np.floating)):
-        return float(value) if math.isfinite(value) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    return value
-
-
 #: The selection threshold each option sets.
 SELECTION_OPTIONS = {'min_height_m': '--min-height',
                      'ground_power_fraction': '--ground-power-fraction',
@@ -154,9 +139,7 @@ def run(args: argparse.Namespace) -> int:
             f'{job.options.variant}; {len(job.samples)} airborne samples.',
             'Each key: meaning [unit] (default).'])
         if args.report:
-            with atomic_output(args.report, option='--report') as stream:
-                json.dump(json_safe(result.report), stream, indent=2)
-                stream.write('\n')
+            write_json(args.report, result.report, option='--report')
         if args.plots:
             from ..jobs.plots import plot_fit
             plot_fit(result, job.samples, job.flights, job.base,

@@ -3,7 +3,6 @@
 import argparse
 import csv
 import glob
-import json
 import math
 from pathlib import Path
 import sys
@@ -11,10 +10,11 @@ import time
 from typing import List, Sequence
 
 from .common import add_params_arguments, UsageError
-from .fit import add_fit_options, fit_settings, json_safe
+from .fit import add_fit_options, fit_settings
 from ..core.atomic import all_or_nothing, atomic_output, output_folder
 from ..core.config import config_from_mapping, read_parameter_file
 from ..core.fleet_report import DEFAULT_FLAG_SD
+from ..core.jsonfile import write_json
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
 from ..sources.progress import progress_bar
 
@@ -180,9 +180,7 @@ def _write_outputs(args: argparse.Namespace, out: Path, result, engine) -> None:
                                      f'Coefficients: {report["written_coefficients"]}; '
                                      f'{result.fit_samples} airborne samples.',
                                      'Each key: meaning [unit] (default).'])
-        with atomic_output(out / REPORT, option='--out') as stream:
-            json.dump(json_safe(report), stream, indent=2)
-            stream.write('\n')
+        write_json(out / REPORT, report, option='--out')
         with atomic_output(out / CSV_FILE, option='--out') as stream:
             writer = csv.writer(stream, lineterminator='\n')
             writer.writerow(ROW_COLUMNS)

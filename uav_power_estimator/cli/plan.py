@@ -2,7 +2,6 @@
 
 import argparse
 import csv
-import json
 import math
 from pathlib import Path
 import sys
@@ -10,6 +9,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from .common import add_params_arguments, config_from_args, UsageError
 from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_target
+from ..core.jsonfile import write_json
 from ..core.mission.energy import Wind
 from ..core.mission.plan import read_mission
 from ..core.mission.report import plan_report, PlanReport
@@ -78,9 +78,7 @@ def run(args: argparse.Namespace) -> int:
     document = report.document()
     with all_or_nothing():
         if args.json:
-            with atomic_output(args.json, option='--json') as stream:
-                json.dump(document, stream, indent=2)
-                stream.write('\n')
+            write_json(args.json, document, option='--json')
         if args.csv:
             _write_legs(document, args.csv)
         if args.plot:

@@ -53,6 +53,11 @@ class CurveTable:
     energy_per_metre_j: FloatArray
     valid: NDArray[np.bool_]
 
+    @property
+    def outside_domain(self) -> int:
+        """Return how many rows lie outside the model's domain."""
+        return int(np.count_nonzero(~self.valid))
+
 
 def parse_speed_range(text: str) -> FloatArray:
     """
