@@ -26,11 +26,9 @@ import math
 import sys
 from typing import Deque, Dict, List, Optional, Tuple
 
+from .air_sensors import AirSensors, DENSITY_TOLERANCE
 from .airborne import in_the_air
-from .atmosphere import air_density_kgpm3, plausible_pressure, plausible_temperature
-from .battery_energy import (
-    EnergyChain, MAVROS_UNKNOWN_CURRENT_A, MAVROS_UNKNOWN_PERCENTAGE, measured as _measured,
-    SENTINEL_TOLERANCE)
+from .battery_energy import EnergyChain, MAVROS_UNKNOWN_CURRENT_A, measured as _measured
 from .config import (
     build_power_model, configured_density, model_coefficients, ModelConfig, with_density)
 from .diagnostics import EstimatorState, fmt, Status, status as diagnostics_status
@@ -42,6 +40,8 @@ from .mission.plan import Mission
 from .optimal_speeds import optimal_speeds
 from .power_model import PowerModel
 from .power_ratio import RatioLearner
+from .sample_checks import (
+    battery_problem, finite as _finite, geo_problem, pose_problem, sample_problem)
 from .samples import (
     BatterySample, BatteryUpdate, GeoSample, PoseSample, PressureSample, TemperatureSample,
     VelocitySample, VelocityUpdate, WindSample)
@@ -53,11 +53,6 @@ _hypot = math.hypot
 _isfinite = math.isfinite
 #: Builds a NamedTuple from a tuple without its Python-level __new__ (the hot path).
 _new_tuple = tuple.__new__
-#: Positions farther than this from the local origin are rejected as absurd, m.
-MAX_POSITION_M = 1.0e6
-#: The models are rebuilt for a sensed air density that differs by more than this share
-#: from the one they hold (0.2 %: about 0.6 K, or 17 m of height).
-DENSITY_TOLERANCE = 0.002
 
 
 @dataclass
@@ -71,27 +66,6 @@ class _Counts:
     def reject(self, topic: str, reason: str) -> None:
         key = f'{topic}.{reason}'
         self.rejected[key] = self.rejected.get(key, 0) + 1
-
-
-def _finite(*values: float) -> bool:
-    return all(math.isfinite(v) for v in values)
-
-
-def _sample_problem(stamp_s: float, values: Tuple[float, ...], absurd: str,
-                    out_of_order: bool) -> str:
-    """
-    Return why a stamped sample (wind, pose, pressure, temperature) is rejected, or ''.
-
-    :param values: the values that must be finite.
-    :param absurd: the reason when the values are absurd, '' when they are not.
-    """
-    if not _finite(stamp_s, *values):
-        return 'non_finite'
-    if stamp_s <= 0.0:
-        return 'zero_stamp'
-    if absurd:
-        return absurd
-    return 'out_of_order' if out_of_order else ''
 
 
 class Estimator:
@@ -129,9 +103,7 @@ class Estimator:
         self._learner: Optional[AirframeLearner] = None
         self._speeds: Optional[SpeedMix] = None
         self._adapted_model: Optional[PowerModel] = None
-        self._pressure: Optional[PressureSample] = None
-        self._temperature: Optional[TemperatureSample] = None
-        self._density_sensed = False
+        self._air = AirSensors()
         self._history: Deque[Tuple[float, float, float, float, float]] = deque()
         self._sign_warned = False
         self.warnings: List[str] = []
@@ -355,52 +327,27 @@ class Estimator:
 
     def add_static_pressure(self, sample: PressureSample) -> bool:
         """Store the static pressure (Pa); return False (and count why) if rejected."""
-        if not self._air_sample_ok('static_pressure', sample.stamp_s, self._pressure,
-                                   plausible_pressure(sample.pressure_pa)):
-            return False
-        self._pressure = sample
-        self._sense_density()
-        return True
+        return self._air_sample('static_pressure', self._air.take_pressure(sample))
 
     def add_temperature(self, sample: TemperatureSample) -> bool:
         """Store the air temperature (degC); return False (and count why) if rejected."""
-        if not self._air_sample_ok('temperature', sample.stamp_s, self._temperature,
-                                   plausible_temperature(sample.temperature_c)):
-            return False
-        self._temperature = sample
-        self._sense_density()
-        return True
+        return self._air_sample('temperature', self._air.take_temperature(sample))
 
-    def _air_sample_ok(self, topic: str, stamp_s: float, last: Optional[Tuple[float, ...]],
-                       plausible: bool) -> bool:
-        # A non-finite value is implausible: out of range, as is one beyond the ranges.
-        reason = _sample_problem(stamp_s, (), '' if plausible else 'out_of_range',
-                                 last is not None and stamp_s < last[0])
+    def _air_sample(self, topic: str, reason: str) -> bool:
         if reason:
             self._counts.reject(topic, reason)
             return False
         self._counts.accepted[topic] += 1
-        return True
-
-    def _sense_density(self) -> None:
-        """Fly the models in the sensed air (``environment.density_source`` auto)."""
-        pressure, temperature = self._pressure, self._temperature
-        if self.config.environment.density_source != 'auto' or pressure is None \
-                or temperature is None or \
-                abs(pressure.stamp_s - temperature.stamp_s) > self.settings.stale_timeout_s:
-            return
-        density = air_density_kgpm3(pressure_pa=pressure.pressure_pa,
-                                    temperature_c=temperature.temperature_c)
-        self._density_sensed = True
-        if abs(density / self.config.air_density_kgpm3 - 1.0) > DENSITY_TOLERANCE:
+        # Fly the models in the sensed air (environment.density_source auto).
+        density = self._air.density(self.config.environment, self.settings.stale_timeout_s)
+        if density is not None and \
+                abs(density / self.config.air_density_kgpm3 - 1.0) > DENSITY_TOLERANCE:
             self.reconfigure(with_density(self.config, density))
+        return True
 
     def _check_density_fresh(self, stamp_s: float) -> None:
         """Go back to the file's density when the air sensors fall silent."""
-        latest = max(self._pressure.stamp_s if self._pressure else -_INF,
-                     self._temperature.stamp_s if self._temperature else -_INF)
-        if stamp_s - latest > self.settings.stale_timeout_s:
-            self._density_sensed = False
+        if self._air.fell_silent(stamp_s, self.settings.stale_timeout_s):
             density = configured_density(self.config.environment, self.config.airframe)
             if density != self.config.air_density_kgpm3:
                 self.reconfigure(with_density(self.config, density))
@@ -408,11 +355,7 @@ class Estimator:
     @property
     def density_source(self) -> str:
         """Return where the models' air density comes from now."""
-        if self._density_sensed:
-            return 'sensors'
-        if self.config.environment.density_source == 'environment':
-            return 'environment'
-        return 'airframe'
+        return self._air.source(self.config.environment)
 
     # --- wind -------------------------------------------------------------------------
 
@@ -420,8 +363,8 @@ class Estimator:
         """Store a wind estimate; return False (and count why) if rejected."""
         last = self._wind.stamp_s if self._wind is not None else -_INF
         too_fast = math.hypot(sample.x, sample.y, sample.z) > self.settings.max_speed_mps
-        reason = _sample_problem(sample.stamp_s, (sample.x, sample.y, sample.z),
-                                 'absurd_speed' if too_fast else '', sample.stamp_s <= last)
+        reason = sample_problem(sample.stamp_s, (sample.x, sample.y, sample.z),
+                                'absurd_speed' if too_fast else '', sample.stamp_s <= last)
         if reason:
             self._counts.reject('wind', reason)
             return False
@@ -438,10 +381,7 @@ class Estimator:
 
     def add_pose(self, sample: PoseSample) -> bool:
         """Store the local position (the velocity's world frame); False if rejected."""
-        last = self._pose.stamp_s if self._pose is not None else -_INF
-        too_far = max(abs(sample.x), abs(sample.y), abs(sample.z)) > MAX_POSITION_M
-        reason = _sample_problem(sample.stamp_s, (sample.x, sample.y, sample.z),
-                                 'absurd_position' if too_far else '', sample.stamp_s < last)
+        reason = pose_problem(sample, self._pose.stamp_s if self._pose is not None else -_INF)
         if reason:
             self._counts.reject('pose', reason)
             return False
@@ -454,14 +394,7 @@ class Estimator:
 
     def add_global(self, sample: GeoSample) -> bool:
         """Place the plan in the local frame from a geodetic fix; False if rejected."""
-        reason = ''
-        if not _finite(sample.stamp_s, sample.latitude_deg, sample.longitude_deg):
-            reason = 'non_finite'
-        elif not (-90.0 <= sample.latitude_deg <= 90.0
-                  and -180.0 <= sample.longitude_deg <= 180.0):
-            reason = 'out_of_range'
-        elif not sample.fixed:
-            reason = 'no_fix'
+        reason = geo_problem(sample)
         if reason:
             self._counts.reject('global_position', reason)
             return False
@@ -540,42 +473,9 @@ class Estimator:
                                  '(set current_sign to silence this)')
         return abs(current_a)
 
-    def _battery_problem(self, sample: BatterySample) -> str:
-        # NaN is "unmeasured" in the optional fields; infinities are not.
-        isinf = math.isinf
-        if not math.isfinite(sample.stamp_s) or isinf(sample.current_a) or \
-                isinf(sample.charge_ah) or isinf(sample.capacity_ah) or \
-                isinf(sample.design_capacity_ah) or isinf(sample.percentage):
-            return 'non_finite'
-        if sample.stamp_s <= 0.0:
-            return 'zero_stamp'
-        if not math.isfinite(sample.voltage_v):
-            return 'non_finite'
-        if sample.voltage_v <= 0.0:
-            return 'non_positive_voltage'
-        if sample.voltage_v > self.settings.max_voltage_v:
-            return 'absurd_voltage'
-        if abs(sample.current_a) > self.settings.max_current_a:
-            return 'absurd_current'
-        percentage = sample.percentage
-        if math.isfinite(percentage) and \
-                abs(percentage - MAVROS_UNKNOWN_PERCENTAGE) > SENTINEL_TOLERANCE and \
-                not 0.0 <= percentage <= 1.0:
-            return 'percentage_out_of_range'
-        if sample.charge_ah < 0.0 or sample.capacity_ah < 0.0 or \
-                sample.design_capacity_ah < 0.0:
-            return 'negative_charge'
-        last = self.energy.stamp_s
-        if math.isfinite(last):
-            if sample.stamp_s == last:
-                return 'duplicate_stamp'
-            if sample.stamp_s < last:
-                return 'out_of_order'
-        return ''
-
     def add_battery(self, sample: BatterySample) -> Optional[BatteryUpdate]:
         """Measure power and update endurance; return None (and count why) if rejected."""
-        reason = self._battery_problem(sample)
+        reason = battery_problem(sample, self.settings, self.energy.stamp_s)
         if reason:
             self._counts.reject('battery', reason)
             self._battery_last_rejected = True
@@ -592,7 +492,7 @@ class Estimator:
         self._reported_time_remaining_s = sample.reported_time_remaining_s
         if not self._predict:
             return BatteryUpdate(measured, NAN, NAN, 'prediction off')
-        if self._density_sensed:
+        if self._air.sensed:
             self._check_density_fresh(sample.stamp_s)
         latest = self._fresh_velocity(sample.stamp_s)
         predicted = self._update_ratio(sample.stamp_s, measured, latest)

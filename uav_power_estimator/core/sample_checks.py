@@ -1,0 +1,98 @@
+"""
+Why a sample is rejected: one reason per sample, by the estimator's rules.
+
+Each check returns the reason (``non_finite``, ``zero_stamp``, ``out_of_order`` ...), or
+``''`` for a good sample. The estimator counts the reasons by topic, and the diagnostics
+report them (``rejected.<topic>.<reason>``); a bad sample is never raised.
+"""
+
+import math
+from typing import Tuple
+
+from .battery_energy import MAVROS_UNKNOWN_PERCENTAGE, SENTINEL_TOLERANCE
+from .estimator_settings import EstimatorSettings
+from .samples import BatterySample, GeoSample, PoseSample
+
+#: Positions farther than this from the local origin are rejected as absurd, m.
+MAX_POSITION_M = 1.0e6
+
+
+def finite(*values: float) -> bool:
+    """Return whether every value is finite."""
+    return all(math.isfinite(v) for v in values)
+
+
+def sample_problem(stamp_s: float, values: Tuple[float, ...], absurd: str,
+                   out_of_order: bool) -> str:
+    """
+    Return why a stamped sample (wind, pose, pressure, temperature) is rejected, or ''.
+
+    :param values: the values that must be finite.
+    :param absurd: the reason when the values are absurd, '' when they are not.
+    :param out_of_order: whether the stamp comes before the last accepted one.
+    """
+    if not finite(stamp_s, *values):
+        return 'non_finite'
+    if stamp_s <= 0.0:
+        return 'zero_stamp'
+    if absurd:
+        return absurd
+    return 'out_of_order' if out_of_order else ''
+
+
+def pose_problem(sample: PoseSample, last_stamp_s: float) -> str:
+    """Return why a local position is rejected, or ''."""
+    too_far = max(abs(sample.x), abs(sample.y), abs(sample.z)) > MAX_POSITION_M
+    return sample_problem(sample.stamp_s, (sample.x, sample.y, sample.z),
+                          'absurd_position' if too_far else '', sample.stamp_s < last_stamp_s)
+
+
+def geo_problem(sample: GeoSample) -> str:
+    """Return why a geodetic fix is rejected, or ''."""
+    if not finite(sample.stamp_s, sample.latitude_deg, sample.longitude_deg):
+        return 'non_finite'
+    if not (-90.0 <= sample.latitude_deg <= 90.0
+            and -180.0 <= sample.longitude_deg <= 180.0):
+        return 'out_of_range'
+    if not sample.fixed:
+        return 'no_fix'
+    return ''
+
+
+def battery_problem(sample: BatterySample, settings: EstimatorSettings,
+                    last_stamp_s: float) -> str:
+    """
+    Return why a battery sample is rejected, or ''.
+
+    :param last_stamp_s: the stamp of the last accepted battery sample (NaN before one).
+    """
+    # NaN is "unmeasured" in the optional fields; infinities are not.
+    isinf = math.isinf
+    if not math.isfinite(sample.stamp_s) or isinf(sample.current_a) or \
+            isinf(sample.charge_ah) or isinf(sample.capacity_ah) or \
+            isinf(sample.design_capacity_ah) or isinf(sample.percentage):
+        return 'non_finite'
+    if sample.stamp_s <= 0.0:
+        return 'zero_stamp'
+    if not math.isfinite(sample.voltage_v):
+        return 'non_finite'
+    if sample.voltage_v <= 0.0:
+        return 'non_positive_voltage'
+    if sample.voltage_v > settings.max_voltage_v:
+        return 'absurd_voltage'
+    if abs(sample.current_a) > settings.max_current_a:
+        return 'absurd_current'
+    percentage = sample.percentage
+    if math.isfinite(percentage) and \
+            abs(percentage - MAVROS_UNKNOWN_PERCENTAGE) > SENTINEL_TOLERANCE and \
+            not 0.0 <= percentage <= 1.0:
+        return 'percentage_out_of_range'
+    if sample.charge_ah < 0.0 or sample.capacity_ah < 0.0 or \
+            sample.design_capacity_ah < 0.0:
+        return 'negative_charge'
+    if math.isfinite(last_stamp_s):
+        if sample.stamp_s == last_stamp_s:
+            return 'duplicate_stamp'
+        if sample.stamp_s < last_stamp_s:
+            return 'out_of_order'
+    return ''
