@@ -66,9 +66,9 @@ from uav_power_estimator.core.evaluation import (
     PX4_DEFAULT_AVERAGE_CURRENT_A)
 from uav_power_estimator.core.mission.calibrate import (
     measured_energy_j, touchdown_span)
-from uav_power_estimator.core.mission.energy import (
-    mission_energy, MissionTracker, Physics, remaining_path_m)
+from uav_power_estimator.core.mission.energy import mission_energy, Physics
 from uav_power_estimator.core.mission.plan import Mission, read_mission
+from uav_power_estimator.core.mission.tracker import MissionTracker, remaining_path_m
 from uav_power_estimator.core.yamlfile import (
     read_parameter_notes, write_parameter_file)
 from uav_power_estimator.datasets.cmu_m100 import (

@@ -14,16 +14,17 @@ from uav_power_estimator.core.geodesy import enu_from_geodetic, Geodetic, geodet
 from uav_power_estimator.core.mission.calibrate import (
     error_model, flight_kinematics, measured_energy_j, touchdown_span)
 from uav_power_estimator.core.mission.energy import (
-    mission_energy, MissionTracker, optimal_mission_speed, Physics, remaining_path_m,
-    ReturnEstimator, segment_energies, verdict, Wind)
+    mission_energy, optimal_mission_speed, Physics, segment_energies, verdict, Wind)
 from uav_power_estimator.core.mission.monitor import MissionMonitor
 from uav_power_estimator.core.mission.plan import (
     parse_qgc_plan, parse_waypoint_csv, parse_waypoint_yaml, path_mission, qgc_plan,
     read_mission)
+from uav_power_estimator.core.mission.return_home import ReturnEstimator
 from uav_power_estimator.core.mission.route import turn_points
 from uav_power_estimator.core.mission.settings import MissionSettings
 from uav_power_estimator.core.mission.simulate import (
     AIRBORNE_HEIGHT_M, hold, landing, simulate, take_off, trapezoid)
+from uav_power_estimator.core.mission.tracker import MissionTracker, remaining_path_m
 
 ROOT = Path(__file__).resolve().parents[2]
 SURVEY = ROOT / 'test' / 'data' / 'survey.plan'

@@ -5,8 +5,8 @@ The estimator holds one :class:`MissionMonitor`; the node and the replay feed it
 local position (the pose, ENU of home) and, optionally, the mission and a geodetic fix.
 Per battery sample it gives, in J:
 
-- the energy to finish the mission and land (:class:`.energy.MissionTracker`);
-- the energy to fly straight home and land (:class:`.energy.ReturnEstimator`), and that
+- the energy to finish the mission and land (:class:`.tracker.MissionTracker`);
+- the energy to fly straight home and land (:class:`.return_home.ReturnEstimator`), and that
   energy's bound.
 
 **The error models.** The return is the simulated energy times
@@ -33,9 +33,11 @@ plan's waypoints are moved by the offset of the plan's home from it.
 import math
 from typing import NamedTuple, Optional, Tuple
 
-from .energy import mission_energy, MissionTracker, Physics, ReturnEstimator
+from .energy import mission_energy, Physics
 from .plan import Mission
+from .return_home import ReturnEstimator
 from .simulate import AIRBORNE_HEIGHT_M, Vector
+from .tracker import MissionTracker
 from ..config import ModelConfig
 from ..geodesy import enu_from_geodetic, Geodetic, geodetic_from_enu
 

@@ -1,0 +1,209 @@
+"""
+In flight, the energy to finish the mission from where the vehicle is.
+
+:class:`MissionTracker` follows the segment the vehicle flies (the progress rule of
+docs/missions.md) and gives the energy from there to the end from tables built once per
+mission, so that a battery message costs a few microseconds.
+"""
+
+import bisect
+import math
+from typing import Tuple
+
+import numpy as np
+
+from .energy import (
+    FloatArray, GAUSS_NODES, GAUSS_WEIGHTS, MissionEnergy, Physics, power_along,
+    segment_energies, speed_and_acceleration)
+from .simulate import AIRBORNE_HEIGHT_M, Segment, Vector
+
+
+class SegmentTable:
+    """A function of one variable tabulated on a grid, linear in between and beyond."""
+
+    def __init__(self, x: FloatArray, y: FloatArray) -> None:
+        self.x = [float(v) for v in x]
+        self.y = [float(v) for v in y]
+        self.slope_end = (self.y[-1] - self.y[-2]) / (self.x[-1] - self.x[-2]) \
+            if len(self.x) > 1 else 0.0
+
+    def __call__(self, value: float) -> float:
+        x, y = self.x, self.y
+        if value <= x[0]:
+            return y[0]
+        if value >= x[-1]:
+            return y[-1] + self.slope_end * (value - x[-1])
+        hi = bisect.bisect_right(x, value)
+        lo = hi - 1
+        f = (value - x[lo]) / (x[hi] - x[lo])
+        return y[lo] + f * (y[hi] - y[lo])
+
+
+def _energy_to_end(segment: Segment, physics: Physics, points: int = 17
+                   ) -> Tuple[FloatArray, FloatArray]:
+    """Return distances along a segment and the energy from each to the segment's end."""
+    if segment.length_m <= 0.0:
+        energy = float(segment_energies([segment], physics)[0])
+        return np.array([0.0, 1.0]), np.array([energy, energy])
+    distances = np.linspace(0.0, segment.length_m, points)
+    rest = []
+    for s in distances:
+        t0 = segment.time_at(float(s))
+        rest.append(_energy_between(segment, t0, segment.duration_s, physics))
+    return distances, np.asarray(rest)
+
+
+def _energy_between(segment: Segment, t0: float, t1: float, physics: Physics) -> float:
+    """Return a segment's energy between two of its times, by quadrature on each phase."""
+    bounds = [(0.0, segment.t_up), (segment.t_up, segment.t_up + segment.t_cruise),
+              (segment.t_up + segment.t_cruise, segment.duration_s)]
+    total = 0.0
+    for a, b in bounds:
+        lo, hi = max(a, t0), min(b, t1)
+        if hi <= lo:
+            continue
+        t = lo + GAUSS_NODES * (hi - lo)
+        speed, accel = speed_and_acceleration(segment, t)
+        power = power_along(segment, speed, accel, physics)
+        total += float(np.sum(power * GAUSS_WEIGHTS) * (hi - lo))
+    return total
+
+
+def _nearest_on(segment: Segment, position: Vector, from_m: float = 0.0
+                ) -> Tuple[float, float]:
+    """
+    Return (distance along, distance from the path) of the point nearest ``position``.
+
+    Only the part of the path from ``from_m`` on counts (progress never goes back).
+    """
+    d = segment.direction
+    rel = (position[0] - segment.start[0], position[1] - segment.start[1],
+           position[2] - segment.start[2])
+    s = min(max(rel[0] * d[0] + rel[1] * d[1] + rel[2] * d[2], from_m), segment.length_m)
+    gap = math.sqrt((rel[0] - d[0] * s) ** 2 + (rel[1] - d[1] * s) ** 2
+                    + (rel[2] - d[2] * s) ** 2)
+    return s, gap
+
+
+class MissionTracker:
+    """
+    The energy to finish a mission from where the vehicle is, as it flies it.
+
+    **Progress rule.** The tracker holds the segment the vehicle flies. At each position
+    it looks at that segment and the next :attr:`LOOK_AHEAD` motions (holds in between
+    included) and takes the one whose path passes nearest the position, or, when that one
+    lies more than one motion ahead, the earliest within :attr:`TOLERANCE_M` of it (so
+    that a route coming back home is not taken for its end while it starts);
+    it never goes back, and never runs ahead of the plan by more than what the time since
+    the first position allows (its simulated time from take-off at most :attr:`PACE`
+    times the time flown plus :attr:`PACE_SLACK_S`): a wobble near home during the climb
+    must not be taken for the final approach. The vehicle is then at the point of that
+    path nearest to it, and the energy to finish is the simulated energy from that point
+    to the segment's end plus every later segment's, a hold counting in full until the
+    vehicle has moved on to what follows it.
+    The position is the local ENU of home (the pose), so the plan and the pose must share
+    that frame; ``finished`` turns true when the last segment is reached within
+    :data:`.simulate.AIRBORNE_HEIGHT_M` of its end.
+    """
+
+    #: How many motions ahead of the current one the tracker considers.
+    LOOK_AHEAD = 3
+    #: A later motion is taken only when it passes this much nearer than an earlier one, m.
+    TOLERANCE_M = 5.0
+    #: Progress never runs ahead of this many times the time flown, plus the slack.
+    PACE = 1.5
+    PACE_SLACK_S = 30.0
+
+    def __init__(self, energy: MissionEnergy, physics: Physics) -> None:
+        """Tabulate each segment's energy to its end and the suffix sums (once)."""
+        self.segments = energy.flight.segments
+        self._tables = []
+        for segment in self.segments:
+            distances, rest = _energy_to_end(segment, physics)
+            self._tables.append(SegmentTable(distances, rest))
+        energies = [float(e) for e in energy.segment_energy_j]
+        self._after = [0.0] * (len(energies) + 1)
+        for i in range(len(energies) - 1, -1, -1):
+            self._after[i] = self._after[i + 1] + energies[i]
+        # The final landing's segments (the last leg, when it lands), for its own error.
+        legs = energy.flight.legs
+        last = len(legs) - 1 if legs and legs[-1].kind == 'land' else -1
+        self._landing = [s.leg == last for s in self.segments]
+        self._after_landing = [0.0] * (len(energies) + 1)
+        for i in range(len(energies) - 1, -1, -1):
+            self._after_landing[i] = self._after_landing[i + 1] + (
+                energies[i] if self._landing[i] else 0.0)
+        self._starts = [0.0] * len(self.segments)
+        for i in range(1, len(self.segments)):
+            self._starts[i] = self._starts[i - 1] + self.segments[i - 1].duration_s
+        self._first_s = math.nan
+        self.index = 0
+        self.along_m = 0.0
+
+    def update(self, position: Vector, stamp_s: float = math.nan) -> float:
+        """
+        Advance with a position; return the simulated energy left to touchdown, J.
+
+        :param position: the local (east, north, up) position.
+        :param stamp_s: its time; with it, progress stays within what could have been
+            flown (see the class's rule).
+        """
+        segments = self.segments
+        if not segments:
+            return 0.0
+        if math.isfinite(stamp_s) and not math.isfinite(self._first_s):
+            self._first_s = stamp_s
+        horizon = (self.PACE * (stamp_s - self._first_s) + self.PACE_SLACK_S
+                   if math.isfinite(stamp_s) else math.inf)
+        candidates = []
+        considered = 0
+        i = self.index
+        while i < len(segments) and considered <= self.LOOK_AHEAD:
+            segment = segments[i]
+            if segment.length_m > 0.0 or i == self.index:
+                s, gap = _nearest_on(segment, position,
+                                     self.along_m if i == self.index else 0.0)
+                if i == self.index or self._starts[i] + segment.time_at(s) <= horizon:
+                    candidates.append((i, s, gap))
+                considered += 1
+            i += 1
+        best, best_s, best_gap = min(candidates, key=lambda c: c[2])
+        if best > self.index + 1:
+            # More than one motion ahead: the earliest candidate about as near instead. A
+            # route that comes back home passes its first leg's start again, and must not
+            # be taken for its end.
+            best, best_s, _gap = next(c for c in candidates
+                                      if c[2] <= best_gap + self.TOLERANCE_M)
+        if best != self.index or best_s >= self.along_m or \
+                segments[best].length_m <= 0.0:
+            self.index, self.along_m = best, best_s
+        current = segments[self.index]
+        return self._tables[self.index](self.along_m) + self._after[self.index + 1] \
+            if current.length_m > 0.0 else self._after[self.index]
+
+    def landing_left(self) -> float:
+        """Return how much of the simulated energy left is the final landing's, J."""
+        if not self.segments:
+            return 0.0
+        i = self.index
+        if self._landing[i] and self.segments[i].length_m > 0.0:
+            return self._tables[i](self.along_m) + self._after_landing[i + 1]
+        return self._after_landing[i + 1] + (
+            self._after_landing[i] - self._after_landing[i + 1]
+            if self.segments[i].length_m <= 0.0 else 0.0)
+
+    @property
+    def finished(self) -> bool:
+        """Return whether the vehicle has reached the end of the last segment."""
+        last = len(self.segments) - 1
+        return self.index == last and \
+            self.segments[last].length_m - self.along_m <= AIRBORNE_HEIGHT_M
+
+
+def remaining_path_m(tracker: MissionTracker) -> float:
+    """Return the path length left to fly from the tracker's point to touchdown, m."""
+    segments = tracker.segments
+    if not segments:
+        return 0.0
+    rest = sum(s.length_m for s in segments[tracker.index + 1:])
+    return rest + max(segments[tracker.index].length_m - tracker.along_m, 0.0)
