@@ -1,0 +1,163 @@
+"""
+Hostile outputs: no output over an input, half-written, or lost to a special file.
+
+Each test is named after the behaviour it holds. Special files are made in ``tmp_path``
+only (FIFOs, and a character device of our own when the machine allows mknod), never the
+machine's own device nodes.
+"""
+
+import os
+from pathlib import Path
+import stat
+import threading
+
+import pytest
+from support.hostile import BATTERY, digest, one_line_error, run, TWIST
+
+from uav_power_estimator.sources.bags.reader import open_bag
+from uav_power_estimator.sources.bags.writer import battery_state, twist_stamped, write_messages
+
+
+pytestmark = pytest.mark.slow
+
+
+def _gap_bag(path: Path, first_log_ns: int, gap_s: float) -> int:
+    """Write a short flight whose log time jumps by ``gap_s`` or starts at ``first_log_ns``."""
+    messages = []
+    t = 1_700_000_000.0
+    for i in range(40):
+        log_ns = first_log_ns if i == 0 else int((t + i * 0.1 + (gap_s if i >= 20 else 0))
+                                                 * 1e9)
+        stamp = t + i * 0.1 + (gap_s if i >= 20 else 0)
+        messages.append(('/velocity', TWIST, log_ns, twist_stamped(stamp, 3.0, 0.0, 0.0)))
+        messages.append(('/battery', BATTERY, log_ns + 1000,
+                         battery_state(stamp, 22.0, -10.0, percentage=0.8)))
+    write_messages(path, messages, storage='mcap')
+    return len(messages)
+
+
+@pytest.mark.parametrize('first_log_ns, gap_s', [(None, 1e5), (0, 0.0)])
+def test_diagnostics_in_a_written_bag_follow_the_messages_not_the_log_time_gaps(
+        uav_power_cmd, table1, tmp_path, first_log_ns, gap_s):
+    source = tmp_path / 'gappy'
+    count = _gap_bag(source, int(1_700_000_000e9) if first_log_ns is None else first_log_ns,
+                     gap_s)
+    out = tmp_path / 'out'
+    result = run(uav_power_cmd, 'replay', source, '--params', table1, '--csv',
+                 tmp_path / 'r.csv', '--bag-out', out, timeout=60)
+    assert result.returncode == 0, result.stderr
+    with open_bag(out) as reader:
+        diagnostics = sum(c.msgcount for c in reader.connections if c.topic == '/diagnostics')
+    assert 0 < diagnostics <= 2 * count
+    assert sum(f.stat().st_size for f in out.rglob('*')) < 1_000_000
+
+
+def _cases(bag, table1, tmp):
+    mcap = next(bag.glob('*.mcap'))
+    link = tmp / 'link.csv'
+    link.symlink_to(mcap)
+    return {
+        'csv is a file of the input bag': (
+            ['replay', bag, '--params', table1, '--csv', mcap], ['--csv', 'FLIGHT']),
+        'csv is the bag metadata': (
+            ['replay', bag, '--params', table1, '--csv', bag / 'metadata.yaml'],
+            ['--csv', 'FLIGHT']),
+        'csv is the bag file through a symlink': (
+            ['replay', bag, '--params', table1, '--csv', link], ['--csv', 'FLIGHT']),
+        'curve csv is the parameter file': (
+            ['curve', '--params', table1, '--regime', 'hover', '--csv', table1],
+            ['--csv', '--params']),
+        'curve csv is the plot': (
+            ['curve', '--params', table1, '--regime', 'hover', '--csv', tmp / 'a.png',
+             '--plot', tmp / 'a.png'], ['--csv', '--plot']),
+        'fit report is the fitted file': (
+            ['fit', bag, '--params', table1, '--out', tmp / 'f.yaml', '--report',
+             tmp / 'f.yaml'], ['--out', '--report']),
+        'replay csv inside the output bag': (
+            ['replay', bag, '--params', table1, '--csv', tmp / 'x', '--bag-out', tmp / 'x'],
+            ['--csv', '--bag-out']),
+    }
+
+
+def test_an_output_that_resolves_to_an_input_or_another_output_is_refused(
+        uav_power_cmd, bag, table1, tmp_path):
+    before = {path: digest(path) for path in (bag, table1)}
+    for name, (args, words) in _cases(bag, table1, tmp_path).items():
+        result = run(uav_power_cmd, *args)
+        line = one_line_error(result, *words)
+        assert 'overwrite' in line or 'same output' in line, (name, line)
+    assert {path: digest(path) for path in before} == before
+    assert not (tmp_path / 'f.yaml').exists() and not (tmp_path / 'x').exists()
+
+
+def test_a_symlink_output_writes_its_target_and_stays_a_link(uav_power_cmd, table1, tmp_path):
+    target = tmp_path / 'real.csv'
+    target.write_text('old\n')
+    link = tmp_path / 'link.csv'
+    link.symlink_to(target)
+    result = run(uav_power_cmd, 'curve', '--params', table1, '--regime', 'hover', '--csv',
+                 link)
+    assert result.returncode == 0, result.stderr
+    assert link.is_symlink() and target.read_text().startswith('rotors,')
+
+
+def test_a_fifo_output_is_written_into_not_replaced(uav_power_cmd, table1, tmp_path):
+    fifo = tmp_path / 'pipe'
+    os.mkfifo(fifo)
+    received = []
+    reader = threading.Thread(target=lambda: received.append(fifo.read_text()), daemon=True)
+    reader.start()
+    result = run(uav_power_cmd, 'curve', '--params', table1, '--regime', 'hover', '--csv',
+                 fifo, timeout=60)
+    reader.join(30)
+    assert result.returncode == 0, result.stderr
+    assert stat.S_ISFIFO(fifo.stat().st_mode)
+    assert received and received[0].startswith('rotors,')
+
+
+def test_dash_writes_the_csv_to_standard_output(uav_power_cmd, table1, bag):
+    result = run(uav_power_cmd, 'curve', '--params', table1, '--regime', 'hover', '--csv',
+                 '-')
+    assert result.returncode == 0 and result.stdout.startswith('rotors,'), result.stderr
+    assert 'wrote' in result.stderr
+    result = run(uav_power_cmd, 'replay', bag, '--params', table1, '--csv', '-')
+    assert result.returncode == 0 and result.stdout.startswith('stamp_s,'), result.stderr
+
+
+def _full_device(tmp_path: Path) -> Path:
+    """Make a character device of our own that fails writes with ENOSPC, like /dev/full."""
+    device = tmp_path / 'full'
+    try:
+        os.mknod(device, stat.S_IFCHR | 0o600, os.makedev(1, 7))
+        with open(device, 'wb') as stream:
+            stream.write(b'x')
+            stream.flush()
+    except PermissionError:
+        pytest.skip('this machine does not allow mknod in a temporary folder')
+    except OSError:
+        return device  # the write failed: the device behaves like /dev/full
+    pytest.skip('the device made with mknod accepts writes: not a full device here')
+
+
+def test_a_curve_whose_plot_fails_leaves_no_csv(uav_power_cmd, table1, tmp_path):
+    # The CSV is complete when the plot fails to reach a full device.
+    device = _full_device(tmp_path)
+    csv_path = tmp_path / 'curve.csv'
+    result = run(uav_power_cmd, 'curve', '--params', table1, '--regime', 'forward',
+                 '--speeds', '0:5:1', '--csv', csv_path, '--plot', device)
+    one_line_error(result, '--plot')
+    assert not csv_path.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['full']
+
+
+def test_a_fit_whose_plots_fail_leaves_neither_file_nor_report(uav_power_cmd, bag, table1,
+                                                               tmp_path):
+    # The parameter file and the report are staged when the plots folder fails.
+    blocker = tmp_path / 'file'
+    blocker.write_text('not a folder')
+    out, report = tmp_path / 'fitted.yaml', tmp_path / 'report.json'
+    result = run(uav_power_cmd, 'fit', bag, '--params', table1, '--out', out, '--report',
+                 report, '--plots', blocker / 'plots')
+    one_line_error(result, '--plots')
+    assert not out.exists() and not report.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['file']
