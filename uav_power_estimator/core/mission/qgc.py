@@ -1,0 +1,301 @@
+"""
+QGroundControl ``.plan`` files to a Mission, and a Mission written as one.
+
+QGroundControl plans (JSON, ``fileType`` ``Plan``, mission version 2) are read as PX4
+and ArduPilot fly them:
+
+- ``plannedHomePosition`` is home; ``hoverSpeed`` the multirotor's default speed;
+- take-off (22): a vertical climb at home to its altitude;
+- waypoint (16): a flight to its position, then a hold of param1 seconds;
+- change speed (178): param1 0 or 1 (air or ground speed) sets the horizontal speed of
+  the legs that follow, 2 the climb speed, 3 the descent speed; param2 is the speed;
+- loiter time (19): a flight to its position (or none when it has no coordinates), then a
+  hold of param1 seconds;
+- land (21): a flight to its position (when given) and a landing; return to launch (20):
+  a flight home and a landing. Items after either are passed over and listed;
+- survey and corridor-scan complex items: their flattened
+  ``TransectStyleComplexItem.Items``, read as simple items;
+- altitudes relative to home (frame 3, and its integer twin 6) or above mean sea level
+  (frame 0, and 5);
+- non-navigation commands (camera, gimbal, servo, region of interest, ...) are passed
+  over and listed; any other command is an error naming the item's index and command.
+
+A plan that does not land ends with a return to launch, as a planner would add one, and
+the mission says so in its notes.
+"""
+
+import json
+import math
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+from .steps import check_hold, check_point, check_speed, fail, json_number, Mission, Step
+from ..geodesy import enu_from_geodetic, Geodetic
+
+
+TAKEOFF, WAYPOINT, LOITER_TIME, LAND, RETURN_TO_LAUNCH, CHANGE_SPEED = 22, 16, 19, 21, 20, 178
+
+
+#: Commands that do not move the vehicle, passed over and listed, by kind.
+NON_NAVIGATION = {
+    115: 'yaw', 189: 'landing marker', 195: 'region of interest', 196: 'region of interest',
+    197: 'region of interest', 201: 'region of interest', 181: 'relay', 182: 'relay',
+    183: 'servo', 184: 'servo', 200: 'camera', 202: 'camera', 203: 'camera', 206: 'camera',
+    214: 'camera', 530: 'camera', 531: 'camera', 532: 'camera', 2000: 'camera',
+    2001: 'camera', 2003: 'camera', 2004: 'camera', 2005: 'camera', 2010: 'camera',
+    2500: 'camera', 2501: 'camera', 2502: 'camera', 2503: 'camera', 204: 'gimbal',
+    205: 'gimbal', 1000: 'gimbal', 1001: 'gimbal', 211: 'gripper', 3000: 'winch',
+}
+
+
+#: Altitude frames: relative to home, or above mean sea level.
+RELATIVE_FRAMES = (3, 6)
+
+
+AMSL_FRAMES = (0, 5)
+
+
+def parse_qgc_plan(text: str, *, source: str = 'plan') -> Mission:
+    """Parse the JSON text of a QGroundControl plan (see the module's rules)."""
+    try:
+        document = json.loads(text)
+    except (ValueError, RecursionError) as error:
+        raise fail(source, f'not JSON ({" ".join(str(error).split())})') from None
+    if not isinstance(document, dict):
+        raise fail(source, 'not a QGroundControl plan (the top level is not an object)')
+    if document.get('fileType') != 'Plan':
+        raise fail(source, f'fileType is {document.get("fileType")!r}, not \'Plan\'')
+    mission = document.get('mission')
+    if not isinstance(mission, dict):
+        raise fail(source, 'no mission object')
+    version = mission.get('version')
+    if version != 2:
+        raise fail(source, f'mission version {version!r}: only version 2 is read')
+    items = mission.get('items')
+    if not isinstance(items, list) or not items:
+        raise fail(source, 'the mission has no items')
+    home = _home(mission.get('plannedHomePosition'), source)
+    hover_speed = json_number(mission.get('hoverSpeed', math.nan))
+    if 'hoverSpeed' in mission:
+        check_speed(hover_speed, f'{source}: hoverSpeed')
+    flat: List[Tuple[str, Mapping[str, Any]]] = []
+    for index, item in enumerate(items):
+        where = f'item {index}'
+        if not isinstance(item, dict):
+            raise fail(source, f'{where} is not an object')
+        if item.get('type') == 'ComplexItem':
+            flat.extend(_complex_items(item, where, source))
+        elif item.get('type') == 'SimpleItem':
+            flat.append((where, item))
+        else:
+            raise fail(source, f'{where}: unknown item type {item.get("type")!r}')
+    return _mission_of(flat, home, hover_speed if math.isfinite(hover_speed) else 0.0,
+                       source)
+
+
+def _home(value: Any, source: str) -> Geodetic:
+    if not (isinstance(value, list) and len(value) >= 3):
+        raise fail(source, 'plannedHomePosition is not [latitude, longitude, altitude]')
+    lat, lon, alt = (json_number(v) for v in value[:3])
+    if not (math.isfinite(lat) and math.isfinite(lon) and -90.0 <= lat <= 90.0
+            and -180.0 <= lon <= 180.0):
+        raise fail(source, f'plannedHomePosition {value!r} is not a position')
+    return Geodetic(lat, lon, alt if math.isfinite(alt) else 0.0)
+
+
+def _complex_items(item: Mapping[str, Any], where: str, source: str
+                   ) -> List[Tuple[str, Mapping[str, Any]]]:
+    kind = item.get('complexItemType')
+    transect = item.get('TransectStyleComplexItem')
+    if kind not in ('survey', 'CorridorScan') or not isinstance(transect, dict):
+        raise fail(source, f'{where}: complex item {kind!r} is not supported (survey and '
+                   'corridor scan are)')
+    inner = transect.get('Items')
+    if not isinstance(inner, list) or not inner:
+        raise fail(source, f'{where}: {kind} has no flattened TransectStyleComplexItem.Items')
+    out: List[Tuple[str, Mapping[str, Any]]] = []
+    for j, sub in enumerate(inner):
+        if not isinstance(sub, dict) or sub.get('type') != 'SimpleItem':
+            raise fail(source, f'{where}.{j}: not a simple item')
+        out.append((f'{where}.{j}', sub))
+    return out
+
+
+def _params(item: Mapping[str, Any], where: str, source: str) -> List[float]:
+    params = item.get('params')
+    if not isinstance(params, list) or len(params) != 7:
+        raise fail(source, f'{where}: params is not a list of 7 values')
+    return [json_number(p) for p in params]
+
+
+class _Builder:
+    """Turns plan items into steps, keeping the position and speeds the vehicle has."""
+
+    def __init__(self, home: Optional[Geodetic], source: str) -> None:
+        self.home = home
+        self.source = source
+        self.steps: List[Step] = []
+        self.notes: List[str] = []
+        self.speed = 0.0
+        self.climb = 0.0
+        self.descent = 0.0
+        self.airborne = False
+        self.ended = False
+
+    def position(self, params: Sequence[float], frame: int, where: str, *,
+                 required: bool) -> Optional[Tuple[float, float, float]]:
+        lat, lon, alt = params[4], params[5], params[6]
+        if not (math.isfinite(lat) and math.isfinite(lon)) or (lat == 0.0 and lon == 0.0):
+            if required:
+                raise fail(self.source, f'{where}: a waypoint without coordinates')
+            return None
+        if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
+            raise fail(self.source, f'{where}: latitude {lat} or longitude {lon} out of '
+                       'range')
+        if not math.isfinite(alt):
+            raise fail(self.source, f'{where}: a waypoint without an altitude')
+        up = self.altitude(alt, frame, where)
+        if self.home is None:
+            raise fail(self.source, f'{where}: geodetic waypoints need a home position')
+        east, north, _ = enu_from_geodetic(lat, lon, 0.0, self.home)
+        check_point(float(east), float(north), up, f'{self.source}: {where}')
+        return float(east), float(north), up
+
+    def altitude(self, altitude: float, frame: int, where: str) -> float:
+        if frame in RELATIVE_FRAMES:
+            return altitude
+        if frame in AMSL_FRAMES:
+            if self.home is None:
+                raise fail(self.source, f'{where}: an AMSL altitude needs a home position')
+            return altitude - self.home.altitude_m
+        raise fail(self.source, f'{where}: altitude frame {frame} is not supported '
+                   '(3: relative to home, 0: above mean sea level)')
+
+    def add(self, where: str, item: Mapping[str, Any], index: int) -> None:
+        command = item.get('command')
+        if not isinstance(command, int) or isinstance(command, bool):
+            raise fail(self.source, f'{where}: command {command!r} is not an integer')
+        if self.ended:
+            self.notes.append(f'{where}: command {command} after the landing, passed over')
+            return
+        if command in NON_NAVIGATION:
+            self.notes.append(f'{where}: command {command} ({NON_NAVIGATION[command]}), '
+                              'passed over')
+            return
+        frame = item.get('frame', 3)
+        frame = frame if isinstance(frame, int) and not isinstance(frame, bool) else -1
+        params = _params(item, where, self.source)
+        if command == CHANGE_SPEED:
+            self.change_speed(params, where)
+        elif command == TAKEOFF:
+            if not math.isfinite(params[6]):
+                raise fail(self.source, f'{where}: a take-off without an altitude')
+            self.take_off(self.altitude(params[6], frame, where), index, where)
+        elif command in (WAYPOINT, LOITER_TIME):
+            point = self.position(params, frame, where, required=command == WAYPOINT)
+            if point is not None:
+                self.fly(point, index, where)
+            hold = params[0] if math.isfinite(params[0]) else 0.0
+            check_hold(hold, f'{self.source}: {where}')
+            if hold > 0.0:
+                self.steps.append(Step('hold', hold_s=hold, item=index))
+        elif command == LAND:
+            point = self.position(params, frame, where, required=False)
+            if point is not None:
+                self.fly((point[0], point[1], self.height()), index, where)
+            self.steps.append(Step('land', descent_mps=self.descent, item=index))
+            self.ended = True
+        elif command == RETURN_TO_LAUNCH:
+            self.steps.append(Step('home', speed_mps=self.speed, descent_mps=self.descent,
+                                   item=index))
+            self.ended = True
+        else:
+            raise fail(self.source, f'{where}: command {command} is not supported (a '
+                       'navigation command this reader does not fly)')
+
+    def change_speed(self, params: Sequence[float], where: str) -> None:
+        kind, speed = params[0], params[1]
+        check_speed(speed, f'{self.source}: {where}: change speed to')
+        if kind in (0.0, 1.0) or not math.isfinite(kind):
+            self.speed = speed
+        elif kind == 2.0:
+            self.climb = speed
+        elif kind == 3.0:
+            self.descent = speed
+        else:
+            raise fail(self.source, f'{where}: change speed of type {kind:g} (0 to 3 are '
+                       'defined)')
+
+    def height(self) -> float:
+        for step in reversed(self.steps):
+            if step.kind in ('takeoff', 'fly'):
+                return step.up_m
+        return 0.0
+
+    def take_off(self, up: float, index: int, where: str) -> None:
+        if up <= 0.0:
+            raise fail(self.source, f'{where}: a take-off to {up:g} m above home')
+        check_point(0.0, 0.0, up, f'{self.source}: {where}')
+        self.steps.append(Step('takeoff', up_m=up, climb_mps=self.climb, item=index))
+        self.airborne = True
+
+    def fly(self, point: Tuple[float, float, float], index: int, where: str) -> None:
+        if not self.airborne:
+            self.take_off(point[2], index, where)
+        self.steps.append(Step('fly', *point, speed_mps=self.speed, climb_mps=self.climb,
+                               descent_mps=self.descent, item=index))
+
+    def finish(self, default_speed: float, home: Optional[Geodetic]) -> Mission:
+        if not self.airborne:
+            raise fail(self.source, 'the mission never takes off (no take-off and no '
+                       'waypoint)')
+        if not self.ended:
+            self.notes.append('the plan does not land: a return to launch is assumed')
+            self.steps.append(Step('home', speed_mps=self.speed, descent_mps=self.descent))
+        return Mission(tuple(self.steps), home, default_speed, tuple(self.notes),
+                       self.source)
+
+
+def _mission_of(items: Sequence[Tuple[str, Mapping[str, Any]]], home: Optional[Geodetic],
+                default_speed: float, source: str) -> Mission:
+    builder = _Builder(home, source)
+    for index, (where, item) in enumerate(items):
+        builder.add(where, item, index)
+    return builder.finish(default_speed, home)
+
+
+def qgc_plan(home: Geodetic, points: Sequence[Geodetic], *, altitude_m: float,
+             speed_mps: float, land: bool = True) -> Dict[str, Any]:
+    """
+    Return a QGroundControl plan (JSON-ready) that flies ``points`` at one altitude.
+
+    A take-off at home to ``altitude_m`` above home, a change of speed to ``speed_mps``,
+    a waypoint at each point (frame 3, relative to home), and a landing where the last
+    point is (or a return to launch when ``land`` is False). Every item is one QGC would
+    write: a mission version 2 with ``hoverSpeed`` the speed.
+    """
+    items: List[Dict[str, Any]] = []
+
+    def simple(command: int, params: List[Any], frame: int = 3) -> None:
+        items.append({'AMSLAltAboveTerrain': None, 'Altitude': params[6],
+                      'AltitudeMode': 1, 'autoContinue': True, 'command': command,
+                      'doJumpId': len(items) + 1, 'frame': frame, 'params': params,
+                      'type': 'SimpleItem'})
+
+    simple(TAKEOFF, [0, 0, 0, None, home.latitude_deg, home.longitude_deg, altitude_m])
+    simple(CHANGE_SPEED, [1, speed_mps, -1, 0, 0, 0, 0], frame=2)
+    for point in points:
+        simple(WAYPOINT, [0, 0, 0, None, point.latitude_deg, point.longitude_deg,
+                          altitude_m])
+    if land:
+        last = points[-1] if points else home
+        simple(LAND, [0, 0, 0, None, last.latitude_deg, last.longitude_deg, 0])
+    else:
+        simple(RETURN_TO_LAUNCH, [0, 0, 0, 0, 0, 0, 0], frame=2)
+    return {'fileType': 'Plan', 'geoFence': {'circles': [], 'polygons': [], 'version': 2},
+            'groundStation': 'QGroundControl',
+            'mission': {'cruiseSpeed': 15, 'firmwareType': 12, 'globalPlanAltitudeMode': 1,
+                        'hoverSpeed': speed_mps, 'items': items,
+                        'plannedHomePosition': [home.latitude_deg, home.longitude_deg,
+                                                home.altitude_m],
+                        'vehicleType': 2, 'version': 2},
+            'rallyPoints': {'points': [], 'version': 2}, 'version': 1}

@@ -1,0 +1,92 @@
+"""
+Plain waypoint files (CSV or YAML) to a Mission.
+
+The plain waypoint file (CSV with a header, or YAML with a ``waypoints`` list) has the
+columns ``east_m``, ``north_m``, ``up_m`` (from home, m), ``speed_mps`` (horizontal speed
+of the leg to the point) and optionally ``hold_s``: the vehicle takes off vertically at
+home to the first point's height, flies the points in order, holding at each, and lands
+below the last one.
+"""
+
+import csv
+import io
+import math
+from typing import Any, Dict, List, Mapping, Sequence
+
+from .steps import check_hold, check_point, check_speed, fail, Mission, Step
+from ..errors import InputError
+
+
+#: Columns of the plain waypoint file; ``hold_s`` may be left out.
+WAYPOINT_COLUMNS = ('east_m', 'north_m', 'up_m', 'speed_mps', 'hold_s')
+
+
+def _rows_to_mission(rows: Sequence[Mapping[str, Any]], source: str) -> Mission:
+    if not rows:
+        raise fail(source, 'no waypoints')
+    steps: List[Step] = []
+    for i, row in enumerate(rows, start=1):
+        where = f'{source}: waypoint {i}'
+        values: Dict[str, float] = {}
+        for name in WAYPOINT_COLUMNS:
+            raw = row.get(name)
+            if raw is None or raw == '':
+                if name == 'hold_s':
+                    values[name] = 0.0
+                    continue
+                raise InputError(f'{where}: no {name}')
+            try:
+                value = float(raw) if not isinstance(raw, bool) else math.nan
+            except (TypeError, ValueError):
+                value = math.nan
+            if not math.isfinite(value):
+                raise InputError(f'{where}: {name} {raw!r} is not a number')
+            values[name] = value
+        check_speed(values['speed_mps'], f'{where}: speed_mps')
+        check_hold(values['hold_s'], f'{where}: hold_s')
+        check_point(values['east_m'], values['north_m'], values['up_m'], where)
+        if i == 1:
+            if values['up_m'] <= 0.0:
+                raise InputError(f'{where}: up_m {values["up_m"]:g}: the first waypoint '
+                                 'must be above home')
+            steps.append(Step('takeoff', up_m=values['up_m'], item=0))
+        steps.append(Step('fly', values['east_m'], values['north_m'], values['up_m'],
+                          speed_mps=values['speed_mps'], item=i))
+        if values['hold_s'] > 0.0:
+            steps.append(Step('hold', hold_s=values['hold_s'], item=i))
+    steps.append(Step('land', item=len(rows)))
+    return Mission(tuple(steps), None, 0.0, (), source)
+
+
+def parse_waypoint_csv(text: str, *, source: str = 'waypoints') -> Mission:
+    """Parse a CSV waypoint file with a header of :data:`WAYPOINT_COLUMNS`."""
+    try:
+        reader = csv.DictReader(io.StringIO(text))
+        header = reader.fieldnames or []
+        missing = [c for c in WAYPOINT_COLUMNS[:4] if c not in header]
+        if missing:
+            raise InputError(f'{source}: no column {missing[0]} in the header (columns: '
+                             f'{", ".join(WAYPOINT_COLUMNS)})')
+        rows = list(reader)
+    except csv.Error as error:
+        raise InputError(f'{source}: not CSV ({error})') from None
+    return _rows_to_mission(rows, source)
+
+
+def parse_waypoint_yaml(text: str, *, source: str = 'waypoints') -> Mission:
+    """
+    Parse a YAML waypoint file: ``waypoints:`` a list of mappings of the columns.
+
+    The YAML is read as the parameter files are (:func:`..rosyaml.load`: bounded, no
+    aliases).
+    """
+    from ..rosyaml import load
+    document = load(text, source=source)
+    if not isinstance(document, dict) or not isinstance(document.get('waypoints'), list):
+        raise InputError(f'{source}: no waypoints list (a YAML waypoint file has '
+                         '"waypoints:" and one mapping per point)')
+    rows = document['waypoints']
+    if not all(isinstance(row, dict) for row in rows):
+        raise InputError(f'{source}: each waypoint must be a mapping of '
+                         f'{", ".join(WAYPOINT_COLUMNS)}')
+    return _rows_to_mission(rows, source)
