@@ -11,8 +11,8 @@ from uav_power_estimator.core.config import load_config
 from uav_power_estimator.core.estimator import Estimator
 from uav_power_estimator.datasets.cmu_m100 import COLUMNS, convert_flight, DatasetError, \
     read_flight_sheet, rotate_body_to_world, TB47D_CAPACITY_AH
-from uav_power_estimator.sources.bags.reader import bag_custom_data, find_topics, iter_samples, \
-    open_bag
+from uav_power_estimator.sources.bags.metadata import bag_custom_data
+from uav_power_estimator.sources.bags.reader import find_topics, iter_samples, open_bag
 
 SHEET_HEADER = ('flight,route,date,local_time,cruise_altitude_m,commanded_speed_mps,'
                 'payload_g,battery_id,weather,temperature_c,battery_level_start,'

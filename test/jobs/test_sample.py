@@ -12,7 +12,7 @@ from uav_power_estimator.core.evaluation import (
     armed_from_power, flight_errors, future_means, metric_mask, px4_average_current,
     PX4_DEFAULT_AVERAGE_CURRENT_A)
 from uav_power_estimator.jobs.replay import replay_bag
-from uav_power_estimator.sources.bags.reader import bag_custom_data
+from uav_power_estimator.sources.bags.metadata import bag_custom_data
 from uav_power_estimator.sources.flights import read_endurance, read_flight
 
 #: What the README states for the cruise flights of the sample (evaluation flights, never

@@ -9,9 +9,9 @@ import pytest
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag1 import Writer as Writer1
 
+from uav_power_estimator.sources.bags.metadata import bag_custom_data
 from uav_power_estimator.sources.bags.reader import (
-    bag_custom_data, BagError, find_topics, iter_records, iter_samples, jazzy_typestore,
-    open_bag, ReadStats)
+    BagError, find_topics, iter_records, iter_samples, jazzy_typestore, open_bag, ReadStats)
 from uav_power_estimator.sources.bags.writer import (
     battery_state, open_bag_writer, pose_stamped, twist_stamped, vector3_stamped,
     write_messages)

@@ -1,7 +1,7 @@
 """The shipped sample flights (data/sample/) that several test modules read."""
 
 from uav_power_estimator.core.config import config_from_mapping, read_parameter_file
-from uav_power_estimator.sources.bags.reader import bag_custom_data
+from uav_power_estimator.sources.bags.metadata import bag_custom_data
 
 #: The shipped sample: flight number -> (commanded speed m/s, payload kg).
 SAMPLE = {20: (8.0, 0.25), 60: (12.0, 0.25), 100: (12.0, 0.5), 110: (4.0, 0.0),

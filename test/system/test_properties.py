@@ -25,9 +25,9 @@ from uav_power_estimator.core.config import (
     config_from_mapping, parse_override, read_parameter_file, read_parameter_sections)
 from uav_power_estimator.core.errors import ParameterError, UavPowerError
 from uav_power_estimator.jobs.replay import replay_bag
-from uav_power_estimator.sources.bags.reader import (
-    decode_battery, DECODE_ERRORS, decode_velocity, decode_wind, jazzy_typestore,
-    OtherEncoding)
+from uav_power_estimator.sources.bags.decode import (
+    decode_battery, decode_velocity, decode_wind, OtherEncoding)
+from uav_power_estimator.sources.bags.reader import DECODE_ERRORS, jazzy_typestore
 from uav_power_estimator.sources.bags.writer import (
     battery_state, twist_stamped, vector3_stamped, write_messages)
 import yaml

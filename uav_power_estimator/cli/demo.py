@@ -19,7 +19,7 @@ import sys
 
 from .common import UsageError
 from ..ros.demo_listener import run_demo
-from ..sources.bags.reader import bag_payload_kg
+from ..sources.bags.metadata import bag_payload_kg
 from ..sources.topics import MAVROS_BATTERY, MAVROS_VELOCITY
 
 #: The mavros topics of the sample bags (``uav-power import-cmu``).

@@ -14,7 +14,6 @@ from pathlib import Path
 import re
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
 
-import yaml
 
 from . import rosyaml
 from .airframe import Airframe
@@ -208,15 +207,6 @@ def read_parameter_file(path: Union[str, Path], *, node: str = f'/{NODE_NAME}',
         names = ', '.join(pattern for pattern, _ in sections)
         raise ParameterError(f'{path}: no section for node {node} (the file has {names})')
     return flat
-
-
-#: libyaml's loader when PyYAML was built with it (about ten times faster), else Python's.
-_SAFE_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
-
-
-def safe_load_yaml(text: str) -> Any:
-    """Parse a YAML document as ``yaml.safe_load`` does, with libyaml when available."""
-    return yaml.load(text, Loader=_SAFE_LOADER)
 
 
 def parse_override(text: str) -> Tuple[str, Any]:

@@ -63,6 +63,15 @@ _INT64 = (-(1 << 63), (1 << 63) - 1)
 _MIN_NORMAL = 2.2250738585072014e-308
 
 
+#: libyaml's loader when PyYAML was built with it (about ten times faster), else Python's.
+_SAFE_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
+
+
+def safe_load_yaml(text: str) -> Any:
+    """Parse a YAML document as ``yaml.safe_load`` does, with libyaml when available."""
+    return yaml.load(text, Loader=_SAFE_LOADER)
+
+
 def ros_scalar(text: str, *, quoted: bool = False) -> Any:
     """
     Return a scalar typed as rcl_yaml_param_parser types it: bool, int, float or str.

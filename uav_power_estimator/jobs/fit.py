@@ -34,7 +34,7 @@ from ..core.mission.simulate import landing
 from ..core.parameters import default_of
 from ..core.regime_rule import Thresholds
 from ..core.selection import SampleSelection, select_for_fit
-from ..sources.bags.reader import bag_custom_data, bag_payload_kg
+from ..sources.bags.metadata import bag_custom_data, bag_payload_kg
 from ..sources.flights import config_for_bag, FlightData, read_flight
 
 

@@ -13,8 +13,8 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from .bags.reader import (
-    bag_payload_kg, feed_samples, find_topics, iter_samples, open_bag, ReadStats)
+from .bags.metadata import bag_payload_kg
+from .bags.reader import feed_samples, find_topics, iter_samples, open_bag, ReadStats
 from .logs import is_flight_log, LogError, read_log
 from .messages import Sample
 from .progress import progress_bar

@@ -22,7 +22,7 @@ from ...core.dataset import AlignedFlight
 from ...core.errors import InputError, one_line
 from ...core.fleet_report import flight_figures, FlightFigures
 from ...core.selection import SampleSelection
-from ...sources.bags.reader import bag_custom_data
+from ...sources.bags.metadata import bag_custom_data
 from ...sources.flights import FlightData
 
 

@@ -3,16 +3,13 @@ Read recorded flights with rosbags: rosbag2 (sqlite3, mcap) and ROS 1 bags, no R
 
 Topics are found by type (TwistStamped velocity, BatteryState battery, optional PoseStamped
 pose and Vector3Stamped wind); options choose among several. Messages stream in log order
-and are decoded straight from little-endian CDR for the few fields used (the generic
-deserializer is the fallback, for ROS 1 and big-endian data), so memory stays flat
-whatever the bag's length.
+and are decoded by :mod:`.decode`, so memory stays flat whatever the bag's length.
 """
 
 import contextlib
 from dataclasses import dataclass
 import functools
 import importlib
-import math
 from pathlib import Path
 import sqlite3
 import struct
@@ -27,20 +24,31 @@ from rosbags.rosbag2 import ReaderError as Rosbag2ReaderError
 from rosbags.serde import SerdeError
 from rosbags.typesys import get_typestore, Stores, TypesysError
 from rosbags.typesys.store import Typestore
-import yaml
 
+from .decode import DECODERS, OtherEncoding
 from ..messages import Sample, SAMPLE_OF
 from ..topics import MAVROS_STATIC_PRESSURE, MAVROS_TEMPERATURE
-from ...core.config import safe_load_yaml
 from ...core.errors import InputError, one_line
-from ...core.samples import BatterySample, PoseSample, VelocitySample, WindSample
+
 
 VELOCITY_TYPE = 'geometry_msgs/msg/TwistStamped'
+
+
 BATTERY_TYPE = 'sensor_msgs/msg/BatteryState'
+
+
 POSE_TYPE = 'geometry_msgs/msg/PoseStamped'
+
+
 WIND_TYPE = 'geometry_msgs/msg/Vector3Stamped'
+
+
 GLOBAL_TYPE = 'sensor_msgs/msg/NavSatFix'
+
+
 PRESSURE_TYPE = 'sensor_msgs/msg/FluidPressure'
+
+
 TEMPERATURE_TYPE = 'sensor_msgs/msg/Temperature'
 
 
@@ -54,17 +62,6 @@ def jazzy_typestore() -> Typestore:
     on, mcap, ROS 1) does not pay.
     """
     return get_typestore(Stores.ROS2_JAZZY)
-
-
-#: Encapsulation (0x0001, little-endian CDR, reads 256 here), options, stamp, frame_id length.
-_HEAD = struct.Struct('<H2xiII')
-_LITTLE_ENDIAN_CDR = 0x0100
-#: Builds a NamedTuple from a tuple without its Python-level __new__ (the hot path).
-_new_tuple = tuple.__new__
-_VEC3 = struct.Struct('<3d')
-_BATTERY = struct.Struct('<7f')
-_UINT32 = struct.Struct('<I')
-_SHORT = 'message shorter than its type'
 
 
 class BagError(InputError):
@@ -206,94 +203,6 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
                         _air_topic(reader, TEMPERATURE_TYPE, MAVROS_TEMPERATURE))
 
 
-class OtherEncoding(Exception):
-    """The message is not little-endian CDR (encapsulation 0x0001): decode it generically."""
-
-
-def _header(raw: memoryview) -> Tuple[float, int]:
-    """Return (stamp in s, payload offset after the header) of little-endian CDR."""
-    encapsulation, sec, nanosec, length = _HEAD.unpack_from(raw)
-    if encapsulation != _LITTLE_ENDIAN_CDR:
-        raise OtherEncoding
-    return sec + nanosec * 1e-9, 16 + length
-
-
-def _aligned(offset: int, size: int) -> int:
-    return offset + (-(offset - 4)) % size
-
-
-def decode_velocity(raw: memoryview, received_s: float) -> VelocitySample:
-    """Decode a TwistStamped's stamp and linear velocity from little-endian CDR."""
-    # The hot path of replay and fit: one unpack for the encapsulation, the stamp and the
-    # frame_id length.
-    encapsulation, sec, nanosec, length = _HEAD.unpack_from(raw)
-    if encapsulation != _LITTLE_ENDIAN_CDR:
-        raise OtherEncoding
-    offset = 16 + length
-    start = offset + (4 - offset) % 8
-    if len(raw) < start + 48:  # linear and angular: a shorter message is damaged
-        raise struct.error(_SHORT)
-    x, y, z = _VEC3.unpack_from(raw, start)
-    return _new_tuple(VelocitySample, (sec + nanosec * 1e-9, x, y, z, received_s))
-
-
-def decode_battery(raw: memoryview, received_s: float) -> BatterySample:
-    """Decode a BatteryState's stamp and seven float fields from little-endian CDR."""
-    stamp, offset = _header(raw)
-    start = _aligned(offset, 4)
-    voltage, _temperature, current, charge, capacity, design, percentage = \
-        _BATTERY.unpack_from(raw, start)
-    if len(raw) < _battery_end(raw, start + 28):
-        raise struct.error(_SHORT)
-    return BatterySample(stamp, voltage, current, charge, capacity, design, percentage,
-                         received_s)
-
-
-def _battery_end(raw: memoryview, offset: int) -> int:
-    """
-    Return where a BatteryState ends, from the offset after its seven floats.
-
-    Four single bytes (status, health, technology, present), two float32 sequences and two
-    strings follow, each with a uint32 length: so a truncated message is caught here, as
-    rosbags' deserialiser would catch it.
-    """
-    offset += 4
-    for item in (4, 4, 1, 1):  # cell_voltage, cell_temperature, location, serial_number
-        (count,) = _UINT32.unpack_from(raw, _aligned(offset, 4))
-        offset = _aligned(offset, 4) + 4 + item * count
-    return offset
-
-
-def decode_pose(raw: memoryview, received_s: float) -> PoseSample:
-    """Decode a PoseStamped's stamp and position from little-endian CDR."""
-    stamp, offset = _header(raw)
-    start = _aligned(offset, 8)
-    if len(raw) < start + 56:  # position and orientation
-        raise struct.error(_SHORT)
-    x, y, z = _VEC3.unpack_from(raw, start)
-    return PoseSample(stamp, x, y, z, received_s)
-
-
-def decode_wind(raw: memoryview, received_s: float) -> WindSample:
-    """Decode a Vector3Stamped wind estimate from little-endian CDR."""
-    stamp, offset = _header(raw)
-    start = _aligned(offset, 8)
-    if len(raw) < start + 24:
-        raise struct.error(_SHORT)
-    x, y, z = _VEC3.unpack_from(raw, start)
-    return WindSample(stamp, x, y, z, received_s)
-
-
-def decode_generically(raw: memoryview, received_s: float) -> Any:
-    """Send a message to the generic path (a type without a field decoder: NavSatFix)."""
-    raise OtherEncoding
-
-
-_DECODERS = {'velocity': decode_velocity, 'battery': decode_battery, 'pose': decode_pose,
-             'wind': decode_wind, 'global_position': decode_generically,
-             'static_pressure': decode_generically, 'temperature': decode_generically}
-
-
 @dataclass
 class ReadStats:
     """What reading a bag met: messages per kind and undecodable ones."""
@@ -372,7 +281,7 @@ def _decoders(reader: AnyReader, topics: FlightTopics
         def generic(raw: bytes, received_s: float, kind: str = kind,
                     msgtype: str = msgtypes[cid]) -> Any:
             return SAMPLE_OF[kind](reader.deserialize(raw, msgtype), received_s)
-        table[cid] = (kind, _DECODERS[kind] if reader.is2 else generic, generic)
+        table[cid] = (kind, DECODERS[kind] if reader.is2 else generic, generic)
     return table
 
 
@@ -475,49 +384,3 @@ def iter_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
                                                                  stats=stats):
         if sample is not None:
             yield kind, sample
-
-
-def bag_custom_data(path: Union[str, Path]) -> Dict[str, str]:
-    """
-    Return the custom_data of a rosbag2's metadata.yaml (``{}`` when there is none).
-
-    :raises BagError: when metadata.yaml exists but is not UTF-8 YAML of the rosbag2 shape.
-    """
-    metadata = Path(path) / 'metadata.yaml'
-    if not metadata.is_file():
-        return {}
-    try:
-        info = safe_load_yaml(metadata.read_text(encoding='utf-8'))
-    except OSError as error:
-        raise BagError(f'{metadata}: cannot read: {error.strerror or error}') from None
-    except UnicodeDecodeError as error:
-        raise BagError(f'{metadata}: not UTF-8 (byte {error.start})') from None
-    except (yaml.YAMLError, RecursionError):
-        raise BagError(f'{metadata}: not valid YAML') from None
-    bagfile = info.get('rosbag2_bagfile_information') if isinstance(info, dict) else None
-    if not isinstance(bagfile, dict):
-        raise BagError(f'{metadata}: no rosbag2_bagfile_information mapping')
-    custom = bagfile.get('custom_data') or {}
-    return {str(k): str(v) for k, v in custom.items()} if isinstance(custom, dict) else {}
-
-
-#: Bag metadata key holding the flight's payload in kg (see ``uav-power import-cmu``).
-PAYLOAD_KEY = 'payload_kg'
-
-
-def bag_payload_kg(path: Union[str, Path]) -> Optional[float]:
-    """
-    Return the payload a bag's metadata records (custom_data ``payload_kg``), or None.
-
-    :raises BagError: when the recorded payload is not a finite number.
-    """
-    text = bag_custom_data(path).get(PAYLOAD_KEY)
-    if text is None:
-        return None
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not math.isfinite(value):
-        raise BagError(f'{path}: metadata {PAYLOAD_KEY} {text!r} is not a number')
-    return value

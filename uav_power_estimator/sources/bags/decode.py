@@ -1,0 +1,124 @@
+"""
+The few fields used, straight from little-endian CDR; the generic deserializer else.
+
+The velocity, battery, pose and wind messages are decoded from their serialized bytes
+for the fields the estimator reads (the hot path of a replay). ROS 1 and big-endian data
+raise :class:`OtherEncoding` and go to rosbags' deserializer.
+"""
+
+import struct
+from typing import Any, Tuple
+
+
+from ...core.samples import BatterySample, PoseSample, VelocitySample, WindSample
+
+
+#: Encapsulation (0x0001, little-endian CDR, reads 256 here), options, stamp, frame_id length.
+_HEAD = struct.Struct('<H2xiII')
+
+
+_LITTLE_ENDIAN_CDR = 0x0100
+
+
+#: Builds a NamedTuple from a tuple without its Python-level __new__ (the hot path).
+_new_tuple = tuple.__new__
+
+
+_VEC3 = struct.Struct('<3d')
+
+
+_BATTERY = struct.Struct('<7f')
+
+
+_UINT32 = struct.Struct('<I')
+
+
+_SHORT = 'message shorter than its type'
+
+
+class OtherEncoding(Exception):
+    """The message is not little-endian CDR (encapsulation 0x0001): decode it generically."""
+
+
+def _header(raw: memoryview) -> Tuple[float, int]:
+    """Return (stamp in s, payload offset after the header) of little-endian CDR."""
+    encapsulation, sec, nanosec, length = _HEAD.unpack_from(raw)
+    if encapsulation != _LITTLE_ENDIAN_CDR:
+        raise OtherEncoding
+    return sec + nanosec * 1e-9, 16 + length
+
+
+def _aligned(offset: int, size: int) -> int:
+    return offset + (-(offset - 4)) % size
+
+
+def decode_velocity(raw: memoryview, received_s: float) -> VelocitySample:
+    """Decode a TwistStamped's stamp and linear velocity from little-endian CDR."""
+    # The hot path of replay and fit: one unpack for the encapsulation, the stamp and the
+    # frame_id length.
+    encapsulation, sec, nanosec, length = _HEAD.unpack_from(raw)
+    if encapsulation != _LITTLE_ENDIAN_CDR:
+        raise OtherEncoding
+    offset = 16 + length
+    start = offset + (4 - offset) % 8
+    if len(raw) < start + 48:  # linear and angular: a shorter message is damaged
+        raise struct.error(_SHORT)
+    x, y, z = _VEC3.unpack_from(raw, start)
+    return _new_tuple(VelocitySample, (sec + nanosec * 1e-9, x, y, z, received_s))
+
+
+def decode_battery(raw: memoryview, received_s: float) -> BatterySample:
+    """Decode a BatteryState's stamp and seven float fields from little-endian CDR."""
+    stamp, offset = _header(raw)
+    start = _aligned(offset, 4)
+    voltage, _temperature, current, charge, capacity, design, percentage = \
+        _BATTERY.unpack_from(raw, start)
+    if len(raw) < _battery_end(raw, start + 28):
+        raise struct.error(_SHORT)
+    return BatterySample(stamp, voltage, current, charge, capacity, design, percentage,
+                         received_s)
+
+
+def _battery_end(raw: memoryview, offset: int) -> int:
+    """
+    Return where a BatteryState ends, from the offset after its seven floats.
+
+    Four single bytes (status, health, technology, present), two float32 sequences and two
+    strings follow, each with a uint32 length: so a truncated message is caught here, as
+    rosbags' deserialiser would catch it.
+    """
+    offset += 4
+    for item in (4, 4, 1, 1):  # cell_voltage, cell_temperature, location, serial_number
+        (count,) = _UINT32.unpack_from(raw, _aligned(offset, 4))
+        offset = _aligned(offset, 4) + 4 + item * count
+    return offset
+
+
+def decode_pose(raw: memoryview, received_s: float) -> PoseSample:
+    """Decode a PoseStamped's stamp and position from little-endian CDR."""
+    stamp, offset = _header(raw)
+    start = _aligned(offset, 8)
+    if len(raw) < start + 56:  # position and orientation
+        raise struct.error(_SHORT)
+    x, y, z = _VEC3.unpack_from(raw, start)
+    return PoseSample(stamp, x, y, z, received_s)
+
+
+def decode_wind(raw: memoryview, received_s: float) -> WindSample:
+    """Decode a Vector3Stamped wind estimate from little-endian CDR."""
+    stamp, offset = _header(raw)
+    start = _aligned(offset, 8)
+    if len(raw) < start + 24:
+        raise struct.error(_SHORT)
+    x, y, z = _VEC3.unpack_from(raw, start)
+    return WindSample(stamp, x, y, z, received_s)
+
+
+def decode_generically(raw: memoryview, received_s: float) -> Any:
+    """Send a message to the generic path (a type without a field decoder: NavSatFix)."""
+    raise OtherEncoding
+
+
+DECODERS = {'velocity': decode_velocity, 'battery': decode_battery, 'pose': decode_pose,
+            'wind': decode_wind, 'global_position': decode_generically,
+            'static_pressure': decode_generically, 'temperature': decode_generically}
