@@ -218,3 +218,24 @@ def test_a_raw_parameter_read_is_caught():
               "d = row['speed_mps']\n"
               "e = PARAMETERS_BY_NAME['learning.samples']\n")
     assert [line for line, _ in raw_parameter_reads(source, names)] == [1, 2, 3]
+
+
+#: Modules allowed past :data:`MAX_MODULE_LINES`, each with its reason (and a plan).
+LONG_MODULES_ALLOWED = {
+    'uav_power_estimator/core/estimator.py':
+        "the node's and replay's one estimator, whose hot path keeps its state in one "
+        'object; its learning and diagnostics sections are the next to move out',
+}
+#: A module longer than this has seams to split along.
+MAX_MODULE_LINES = 500
+
+
+def test_no_module_is_longer_than_500_lines_without_a_reason():
+    root = PACKAGE.parent
+    long = {str(path.relative_to(root)): lines
+            for folder in (PACKAGE, root / 'test', root / 'evaluation', root / 'benchmarks',
+                           root / 'tools')
+            for path in folder.rglob('*.py')
+            if (lines := len(path.read_text(encoding='utf-8').splitlines()))
+            > MAX_MODULE_LINES}
+    assert set(long) == set(LONG_MODULES_ALLOWED), long
