@@ -148,7 +148,8 @@
       # empty = the values below; read at start-up ('').
       initial_file: ""
       # node: where the learned file is written at shutdown and on ~/save_learned (empty =
-      # not written) ('').
+      # not written); refused when it names an input (a flight, a parameter file, the plan)
+      # or another output, or cannot be written ('').
       output_file: ""
       # learned scale of the rotor power (C1, C2, C3 of (Q), C6 of (R), (S)): the model's
       # hover power times this is the hover power (1.0).

@@ -255,6 +255,24 @@ def test_a_callback_that_raises_is_counted_and_the_node_carries_on(start, repo_r
                                                    variant='paper')), rel=1e-12)
 
 
+def test_a_learned_file_set_over_the_parameter_file_at_run_time_is_refused(
+        table1_values, repo_root, tmp_path):
+    params = tmp_path / 'p.yaml'
+    params.write_text((repo_root / 'config' / 'paper_table1.yaml').read_text())
+    node = PowerEstimatorNode(parameter_files=[str(params)], parameter_overrides=[
+        Parameter(k, value=v) for k, v in table1_values.items()])
+    try:
+        (result,) = node.set_parameters([Parameter('learning.output_file', value=str(params))])
+        assert not result.successful
+        assert 'would overwrite the input --params-file' in result.reason
+        assert node.estimator.config.learning.output_file == ''
+        learned = str(tmp_path / 'learned.yaml')
+        (result,) = node.set_parameters([Parameter('learning.output_file', value=learned)])
+        assert result.successful and node.estimator.config.learning.output_file == learned
+    finally:
+        node.destroy_node()
+
+
 def test_wind_topic_makes_velocity_air_relative(start, repo_root):
     node, tester = start(use_wind=True)
     t0 = _now(node)

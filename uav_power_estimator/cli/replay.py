@@ -7,6 +7,7 @@ import sys
 from .common import add_params_arguments, add_topic_arguments, flight_config, UsageError
 from ..core.atomic import all_or_nothing, check_distinct, output_target
 from ..core.errors import InputError
+from ..core.learned_file import check_learned_output
 from ..core.mission.plan import read_mission
 from ..jobs.replay import MISSION_COLUMNS, replay_bag, ReplaySummary
 from ..sources.bags.reader import BagError
@@ -52,6 +53,8 @@ def run(args: argparse.Namespace) -> int:
     if not bag.exists():
         raise BagError(f'{bag}: no such bag')
     config = flight_config(args, bag)
+    check_learned_output(config, inputs=inputs, outputs=[('--csv', args.csv)],
+                         folders=[('--bag-out', args.bag_out)])
     mission = read_mission(args.mission) if args.mission else None
     with all_or_nothing():
         summary = replay_bag(bag, config, args.csv, bag_out=args.bag_out,

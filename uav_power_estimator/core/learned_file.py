@@ -12,8 +12,9 @@ atomically: a reader never sees half a file.
 import dataclasses
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Optional, Union
+from typing import Optional, Sequence, Tuple, Union
 
+from .atomic import check_distinct, output_target, PathLike
 from .config import load_config, ModelConfig
 from .learning import LearnedState, with_state
 from .yamlfile import read_parameter_notes, write_parameter_file
@@ -54,6 +55,34 @@ def initial_state(config: ModelConfig) -> Optional[LearnedState]:
     """
     path = config.learning.initial_file
     return read_learned_state(path) if path else None
+
+
+#: ``(option, path)`` of an input or output of a command or the node; None: not given.
+Named = Tuple[str, Optional[PathLike]]
+
+
+def check_learned_output(config: ModelConfig, *, inputs: Sequence[Named] = (),
+                         outputs: Sequence[Named] = (), folders: Sequence[Named] = ()) -> None:
+    """
+    Refuse a ``learning.output_file`` that could not be written or would destroy a file.
+
+    The learned file is an output like any other, checked before anything runs: its folder
+    must exist and it must not be a folder, and it must not resolve (through symlinks too)
+    to an input (a flight, the parameter file, a plan), lie inside an input bag, or be
+    another output. ``learning.initial_file`` may name it: the next flight then starts
+    where this one ends.
+
+    :param inputs: ``(option, path)`` of the inputs.
+    :param outputs: ``(option, path)`` of the other output files.
+    :param folders: ``(option, path)`` of outputs that are whole folders (a bag).
+    :raises OutputError: one line naming ``learning.output_file`` and the file it would
+        destroy, or why it cannot be written.
+    """
+    path = config.learning.output_file
+    if not path:
+        return
+    output_target(path, option='learning.output_file')
+    check_distinct(inputs, [*outputs, ('learning.output_file', path)], folders=folders)
 
 
 def save_learned(config: ModelConfig, state: LearnedState) -> str:

@@ -429,7 +429,8 @@ LEARNING_PARAMETERS: Sequence[ParameterSpec] = (
           'empty = the values below; read at start-up', read_only=True),
     _spec('learning.output_file', str, '', '',
           'node: where the learned file is written at shutdown and on ~/save_learned '
-          '(empty = not written)'),
+          '(empty = not written); refused when it names an input (a flight, a parameter '
+          'file, the plan) or another output, or cannot be written'),
     _spec('learning.hover_power_scale', float, 1.0, '',
           "learned scale of the rotor power (C1, C2, C3 of (Q), C6 of (R), (S)): the model's "
           'hover power times this is the hover power', minimum=0.1, maximum=10.0,

@@ -12,7 +12,7 @@ the same place among the arguments (so precedence is unchanged). Sections of oth
 pass through, typed as rcl types them.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import os
 from pathlib import Path
 import tempfile
@@ -30,10 +30,12 @@ class PreparedArguments:
 
     :ivar args: the arguments, with the checked copies in place of the parameter files.
     :ivar scratch: the folder holding those copies (remove it once rclpy has started).
+    :ivar parameter_files: the parameter files as given, which no output may overwrite.
     """
 
     args: List[str]
     scratch: Optional[Path] = None
+    parameter_files: List[str] = field(default_factory=list)
 
     def cleanup(self) -> None:
         """Remove the canonical copies (rcl has read them during ``rclpy.init``)."""
@@ -95,6 +97,7 @@ def prepare(args: Sequence[str]) -> PreparedArguments:
         for index, flag, value in _ros_arguments(args):
             if flag == '--params-file':
                 prepared.args[index] = _checked_file(prepared, value, node)
+                prepared.parameter_files.append(value)
             elif flag in ('-p', '--param'):
                 prepared.args[index] = _checked_override(value)
     except BaseException:

@@ -13,7 +13,7 @@ ParameterDescriptor; updates are validated as a whole before they apply.
 
 import faulthandler
 import sys
-from typing import Any, Callable, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped, Vector3Stamped
@@ -43,7 +43,7 @@ from ..core.config import config_from_mapping, ModelConfig, NODE_NAME, with_conv
 from ..core.diagnostics import DIAGNOSTIC_LEVELS
 from ..core.errors import InputError, OutputError, ParameterError
 from ..core.estimator import Estimator
-from ..core.learned_file import initial_state, save_learned
+from ..core.learned_file import check_learned_output, initial_state, save_learned
 from ..core.mission.plan import path_mission, read_mission
 from ..core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
 from ..core.samples import BatterySample, VelocitySample
@@ -81,17 +81,25 @@ def descriptor_for(spec: ParameterSpec) -> ParameterDescriptor:
 class PowerEstimatorNode(Node):
     """Predicted and measured power, time and range remaining, with diagnostics."""
 
-    def __init__(self, **kwargs: Any) -> None:
+    def __init__(self, *, parameter_files: Sequence[str] = (), **kwargs: Any) -> None:
         """
         Declare the parameters, build the estimator, and connect the topics.
 
+        :param parameter_files: the ``--params-file`` files the node was started with,
+            which ``learning.output_file`` may never name.
         :param kwargs: passed to :class:`rclpy.node.Node` (for example
             ``parameter_overrides`` or ``namespace``).
-        :raises ParameterError: when the parameters do not make a valid configuration.
+        :raises ParameterError: when the parameters do not make a valid configuration, or
+            ``learning.output_file`` would overwrite an input or cannot be written.
         """
         super().__init__(kwargs.pop('node_name', NODE_NAME), **kwargs)
+        self._parameter_files = list(parameter_files)
         self._declare_all()
         config = self._config_from_parameters({})
+        try:
+            self._check_learned_output(config)
+        except OutputError as error:
+            raise ParameterError(str(error)) from None
         self.estimator = Estimator(config)
         # A bad learned file stops the start as a bad parameter file does.
         initial = initial_state(config)
@@ -186,6 +194,12 @@ class PowerEstimatorNode(Node):
                 self.get_logger().warning(warning)
         return config
 
+    def _check_learned_output(self, config: ModelConfig) -> None:
+        """Refuse a learned file over a parameter file or the plan, or one not writable."""
+        check_learned_output(config, inputs=[
+            *(('--params-file', path) for path in self._parameter_files),
+            ('mission.plan_file', config.mission.plan_file or None)])
+
     def _validate_update(self, parameters: List[Parameter]) -> SetParametersResult:
         changes = {p.name: p.value for p in parameters if p.name in PARAMETERS_BY_NAME}
         if not changes:
@@ -195,7 +209,8 @@ class PowerEstimatorNode(Node):
             if 'mission.plan_file' in changes and config.mission.plan_file:
                 # A plan that does not read is refused, in one line.
                 read_mission(config.mission.plan_file)
-        except (ParameterError, InputError) as error:
+            self._check_learned_output(config)
+        except (ParameterError, InputError, OutputError) as error:
             return SetParametersResult(successful=False, reason=str(error))
         return SetParametersResult(successful=True)
 
@@ -408,7 +423,7 @@ def _run(args: List[str]) -> int:
     executor = SingleThreadedExecutor()
     node = None
     try:
-        node = PowerEstimatorNode()
+        node = PowerEstimatorNode(parameter_files=prepared.parameter_files)
         executor.add_node(node)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):

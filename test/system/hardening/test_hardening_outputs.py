@@ -8,11 +8,13 @@ machine's own device nodes.
 
 import os
 from pathlib import Path
+import shutil
 import stat
+import subprocess
 import threading
 
 import pytest
-from support.hostile import BATTERY, digest, one_line_error, run, TWIST
+from support.hostile import BATTERY, digest, one_line_error, run, SCRIPT, TWIST
 
 from uav_power_estimator.sources.bags.reader import open_bag
 from uav_power_estimator.sources.bags.writer import battery_state, twist_stamped, write_messages
@@ -161,3 +163,48 @@ def test_a_fit_whose_plots_fail_leaves_neither_file_nor_report(uav_power_cmd, ba
     one_line_error(result, '--plots')
     assert not out.exists() and not report.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ['file']
+
+
+def test_the_learned_file_never_replaces_an_input_or_another_output(
+        uav_power_cmd, repo_root, tmp_path):
+    ulog = tmp_path / 'flight.ulg'
+    shutil.copy(repo_root / 'data' / 'logs' / 'px4_6s_quad_esc_status.ulg', ulog)
+    bag = tmp_path / 'bag'
+    shutil.copytree(repo_root / 'data' / 'sample' / 'flight_110', bag)
+    params = tmp_path / 'p.yaml'
+    shutil.copy(repo_root / 'config' / 'dji_matrice100.yaml', params)
+    link = tmp_path / 'link.yaml'
+    link.symlink_to(params)
+    csv = tmp_path / 'r.csv'
+    cases = {'the flight log': (ulog, ulog, 'overwrite the input FLIGHT'),
+             'the parameter file': (bag, params, 'overwrite the input --params'),
+             'a symlink to it': (bag, link, 'overwrite the input --params'),
+             'a file inside the bag': (bag, next(bag.glob('*.mcap')), 'input FLIGHT'),
+             'the csv': (bag, csv, 'same output'),
+             'a folder': (bag, tmp_path, 'is a folder'),
+             'a missing folder': (bag, tmp_path / 'no' / 'l.yaml', 'folder does not exist')}
+    before = {path: digest(path) for path in (ulog, bag, params)}
+    for name, (flight, learned, words) in cases.items():
+        result = run(uav_power_cmd, 'replay', flight, '--params', params, '--csv', csv,
+                     '--param', f'learning.output_file={learned}')
+        one_line_error(result, 'learning.output_file', words)
+        assert not csv.exists(), name
+    assert {path: digest(path) for path in before} == before
+    assert link.is_symlink()
+    learned = tmp_path / 'learned.yaml'
+    result = run(uav_power_cmd, 'replay', bag, '--params', link, '--csv', csv,
+                 '--param', f'learning.output_file={learned}')
+    assert result.returncode == 0, result.stderr
+    assert learned.is_file() and csv.is_file() and digest(params) == before[params]
+
+
+def test_the_node_refuses_a_learned_file_over_its_parameter_file(table1, tmp_path):
+    params = tmp_path / 'p.yaml'
+    shutil.copy(table1, params)
+    before = digest(params)
+    for learned in (params, tmp_path):
+        node = subprocess.run([str(SCRIPT), '--ros-args', '--params-file', str(params), '-p',
+                               f'learning.output_file:={learned}'],
+                              capture_output=True, text=True, timeout=60)
+        one_line_error(node, 'learning.output_file')
+    assert digest(params) == before
