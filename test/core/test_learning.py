@@ -252,7 +252,7 @@ def test_the_mission_scales_by_what_was_learned_of_each_part(repo_root):
     estimator.set_learned(learned)
     adapted = build_power_model(config, learned=learned)
     loaded = build_power_model(config)
-    level, landing = estimator._learned_scales(10.0)
+    level, landing = estimator._learned.scales(10.0)
     assert level == pytest.approx(adapted.power(10.0, 0.0)[0] / loaded.power(10.0, 0.0)[0])
     down = -config.mission.descent_speed_mps
     assert landing == pytest.approx(adapted.power(0.0, down)[0] / loaded.power(0.0, down)[0])

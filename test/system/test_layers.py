@@ -223,8 +223,9 @@ def test_a_raw_parameter_read_is_caught():
 #: Modules allowed past :data:`MAX_MODULE_LINES`, each with its reason (and a plan).
 LONG_MODULES_ALLOWED = {
     'uav_power_estimator/core/estimator.py':
-        "the node's and replay's one estimator, whose hot path keeps its state in one "
-        'object; its learning and diagnostics sections are the next to move out',
+        "the node's and replay's one estimator, its hot path's state in one object; its "
+        'sample checks, air sensors, dynamic terms, learned model and endurance live apart, '
+        'and the mission section (pose, global position, energies) is the next to go',
 }
 #: A module longer than this has seams to split along.
 MAX_MODULE_LINES = 500

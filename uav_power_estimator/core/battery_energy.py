@@ -33,6 +33,26 @@ MAVROS_UNKNOWN_PERCENTAGE = -0.01
 SENTINEL_TOLERANCE = 1e-6
 
 
+#: What ``current_sign`` auto says once when a current is positive.
+POSITIVE_CURRENT_WARNING = ('battery current is positive, which ROS BatteryState uses for '
+                            'charging; taking its magnitude as discharge (set current_sign '
+                            'to silence this)')
+
+
+def discharge_current(current_a: float, current_sign: str) -> float:
+    """
+    Return the discharge current (positive while discharging) by ``current_sign``.
+
+    ``ros``: BatteryState's sign (negative while discharging); ``positive_discharge``: as
+    given; ``auto``: the magnitude (a positive current is then worth a warning).
+    """
+    if current_sign == 'ros':
+        return -current_a
+    if current_sign == 'positive_discharge':
+        return current_a
+    return abs(current_a)
+
+
 def usable_energy(energy_j: float, full_j: float, reserve_fraction: float) -> float:
     """
     Return the energy left above the reserve, never below 0 (NaN when ``energy_j`` is).

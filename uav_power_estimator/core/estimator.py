@@ -3,45 +3,41 @@ The estimator: stamped velocity and battery samples in, power and endurance out.
 
 One :class:`Estimator` serves the live node and the offline replay, so that a bag
 replayed gives what the node gave live. It knows nothing of ROS: the adapters turn
-messages into :class:`VelocitySample`, :class:`BatterySample` and :class:`WindSample`.
-
-Per velocity sample it predicts the power of the generic model (B5) at the (optionally
-air-relative) velocity, plus the dynamic terms beyond the paper. Per battery sample it
-measures power (voltage x discharge current), updates a smoothed ratio of measured to
-predicted power (in steady level flight only), and computes
-
-    time remaining = usable energy / (level power at the horizontal speed now x ratio),
-    range remaining = time remaining x ground speed.
-
-The level power is the model's steady power at the current horizontal speed with no
-vertical speed and without the dynamic terms: a climb, a descent or an acceleration
-ends, the horizontal speed is what the vehicle holds.
-
-Bad samples are rejected and counted by reason, never raised.
+messages into samples (:mod:`.samples`). Per velocity sample it predicts the power of the
+generic model (B5) at the (optionally air-relative) velocity, plus the dynamic terms
+beyond the paper (:mod:`.dynamic_terms`). Per battery sample it measures power (voltage x
+discharge current), teaches the ratio (:mod:`.power_ratio`) or the learner
+(:mod:`.learned_model`), and gives the endurance (:mod:`.endurance`): the usable energy
+over :meth:`Estimator.power_estimate_w`, the learned model's level power averaged over the
+speeds flown lately (:mod:`.speed_mix`). Bad samples are rejected and counted by reason
+(:mod:`.sample_checks`), never raised.
 """
 
-from collections import deque
-from dataclasses import dataclass, field
 import math
 import sys
-from typing import Deque, Dict, List, Optional, Tuple
+from typing import Dict, List, Optional, Tuple
 
 from .air_sensors import AirSensors, DENSITY_TOLERANCE
 from .airborne import in_the_air
-from .battery_energy import EnergyChain, MAVROS_UNKNOWN_CURRENT_A, measured as _measured
+from .battery_energy import (
+    discharge_current, EnergyChain, MAVROS_UNKNOWN_CURRENT_A, measured as _measured,
+    POSITIVE_CURRENT_WARNING)
 from .config import (
     build_power_model, configured_density, model_coefficients, ModelConfig, with_density)
 from .diagnostics import EstimatorState, fmt, Status, status as diagnostics_status
+from .dynamic_terms import DynamicTerms
+from .endurance import endurance_update
 from .geodesy import Geodetic
-from .learning import (
-    AirframeLearner, LearnedState, LearningOptions, NAMES, NEUTRAL, next_flight)
+from .learned_model import LearnedModel
+from .learning import AirframeLearner, LearnedState
 from .mission.monitor import MissionEnergies, MissionMonitor
 from .mission.plan import Mission
 from .optimal_speeds import optimal_speeds
 from .power_model import PowerModel
 from .power_ratio import RatioLearner
 from .sample_checks import (
-    battery_problem, finite as _finite, geo_problem, pose_problem, sample_problem)
+    battery_problem, geo_problem, pose_problem, sample_problem, SampleCounts,
+    velocity_problem)
 from .samples import (
     BatterySample, BatteryUpdate, GeoSample, PoseSample, PressureSample, TemperatureSample,
     VelocitySample, VelocityUpdate, WindSample)
@@ -53,19 +49,6 @@ _hypot = math.hypot
 _isfinite = math.isfinite
 #: Builds a NamedTuple from a tuple without its Python-level __new__ (the hot path).
 _new_tuple = tuple.__new__
-
-
-@dataclass
-class _Counts:
-    # Accepted velocity samples are counted by the estimator itself (its hot path).
-    accepted: Dict[str, int] = field(default_factory=lambda: {
-        'velocity': 0, 'battery': 0, 'wind': 0, 'pose': 0, 'global_position': 0,
-        'static_pressure': 0, 'temperature': 0})
-    rejected: Dict[str, int] = field(default_factory=dict)
-
-    def reject(self, topic: str, reason: str) -> None:
-        key = f'{topic}.{reason}'
-        self.rejected[key] = self.rejected.get(key, 0) + 1
 
 
 class Estimator:
@@ -80,7 +63,7 @@ class Estimator:
             what reading flights for a fit needs, at less cost.
         """
         self._predict = predict
-        self._counts = _Counts()
+        self._counts = SampleCounts()
         self._last_velocity_stamp = -_INF
         self._last_update: Optional[VelocityUpdate] = None
         self._velocity_accepted = 0
@@ -100,11 +83,10 @@ class Estimator:
         self._reported_time_remaining_s = NAN
         self.energy = EnergyChain()
         self.ratio = RatioLearner()
-        self._learner: Optional[AirframeLearner] = None
+        self._learned = LearnedModel()
         self._speeds: Optional[SpeedMix] = None
-        self._adapted_model: Optional[PowerModel] = None
         self._air = AirSensors()
-        self._history: Deque[Tuple[float, float, float, float, float]] = deque()
+        self._dynamic = DynamicTerms()
         self._sign_warned = False
         self.warnings: List[str] = []
         self.reconfigure(config)
@@ -122,26 +104,15 @@ class Estimator:
         coefficients = model_coefficients(config)
         self._coefficients = coefficients
         self.model = build_power_model(config, coefficients=coefficients)
-        # The unadapted model: the learner's regressors.
-        self._raw_model = (self.model if config.learned.neutral else
-                           build_power_model(config, learned=NEUTRAL, coefficients=coefficients))
-        options = LearningOptions.from_settings(config.learning)
-        if self._learner is None:
-            self._learner = AirframeLearner(config.learned, options)
-        else:
-            self._learner.reconfigure(options)
+        self._learned.reconfigure(config, self.model, coefficients)
         self._learning = config.learning.enabled
-        self._adapted_model = None
         model = self.model
         self._power = model.power
         self._forward_optimum = optimal_speeds(
             lambda v: model.power_array(v, 0.0)[0], config.airframe.max_forward_speed_mps)
         self._hover_power = self.model.hover_power_w
-        self._kinetic_gain = config.model.kinetic_energy_gain
-        self._acceleration_window_s = config.model.acceleration_window_s
-        self._lead_s = config.model.power_lead_s
-        self._dynamic = self._kinetic_gain > 0.0 or self._lead_s > 0.0
-        self._mass_kg = config.airframe.mass_kg + config.airframe.payload_kg
+        self._dynamic.reconfigure(config.model,
+                                  config.airframe.mass_kg + config.airframe.payload_kg)
         # Finite, so that the fast check of add_velocity rejects an infinite speed.
         self._max_speed2 = min(self.settings.max_speed_mps ** 2, sys.float_info.max)
         tau = self.settings.endurance_speed_time_constant_s
@@ -152,9 +123,6 @@ class Estimator:
                 (self._speeds.time_constant_s, self._speeds.top_mps) != (tau, top):
             self._speeds = SpeedMix(tau, top)
         self._up_sign = 1.0 if self.settings.velocity_frame == 'enu' else -1.0
-        # The powers in the history belong to the old model: a new one (another payload,
-        # say) would otherwise read as a jump in dP/dt for the power lead.
-        self._history.clear()
         if self._monitor is not None:
             self._monitor.reconfigure(config)
 
@@ -184,7 +152,8 @@ class Estimator:
             steady = NAN
         else:
             steady, inside = self._power(air_horizontal, air_up)
-            power = self._dynamic_power(stamp, x, y, up, steady) if self._dynamic else steady
+            power = (self._dynamic.power(stamp, x, y, up, steady) if self._dynamic.active
+                     else steady)
             if not inside:
                 self._outside_domain += 1
         update = _new_tuple(VelocityUpdate, (power, ground_horizontal, up, inside,
@@ -204,49 +173,9 @@ class Estimator:
     def _reject_velocity(self, stamp: float, x: float, y: float, up: float,
                          speed2: float) -> None:
         """Count a velocity sample that failed the fast check, by its first problem."""
-        if not _finite(stamp, x, y, up):
-            reason = 'non_finite'
-        elif stamp <= 0.0:
-            reason = 'zero_stamp'
-        elif speed2 > self._max_speed2:
-            reason = 'absurd_speed'
-        else:
-            reason = ('duplicate_stamp' if stamp == self._last_velocity_stamp
-                      else 'out_of_order')
-        self._counts.reject('velocity', reason)
+        self._counts.reject('velocity', velocity_problem(
+            stamp, (x, y, up), speed2 > self._max_speed2, self._last_velocity_stamp))
         self._velocity_last_rejected = True
-
-    def _dynamic_power(self, stamp_s: float, x: float, y: float, up: float,
-                       steady_w: float) -> float:
-        """
-        Return the steady power plus the terms beyond the paper that need the past.
-
-        Both use a backward difference between this velocity sample and the oldest one
-        within ``model.acceleration_window_s`` (nothing for the first sample):
-
-        - the rate of change of kinetic energy, ``model.kinetic_energy_gain`` x m a.v;
-        - the power lead: the electrical power leads the velocity estimate (thrust and
-          attitude change first, the velocity follows, and flight controllers filter
-          their velocity), so the prediction is advanced by ``model.power_lead_s`` x
-          dP/dt, the slope of the prediction over the same window.
-        """
-        history = self._history
-        window = self._acceleration_window_s
-        # Keep, as the first entry, the newest sample at least a window old.
-        while len(history) > 1 and history[1][0] <= stamp_s - window:
-            history.popleft()
-        if history:
-            t0, x0, y0, z0, p0 = history[0]
-            dt = stamp_s - t0
-        else:
-            dt = 0.0
-        if dt > 0.0:
-            a_dot_v = ((x - x0) * x + (y - y0) * y + (up - z0) * up) / dt
-            power = steady_w + self._kinetic_gain * self._mass_kg * a_dot_v
-            history.append((stamp_s, x, y, up, power))
-            return power + self._lead_s * (power - p0) / dt
-        history.append((stamp_s, x, y, up, steady_w))
-        return steady_w
 
     # --- learning ---------------------------------------------------------------------
 
@@ -257,15 +186,12 @@ class Estimator:
         What an earlier flight learned starts this one as :func:`.learning.next_flight`
         says: only what it tells of the airframe, not of that flight.
         """
-        options = LearningOptions.from_settings(self.config.learning)
-        self._learner = AirframeLearner(next_flight(state, options), options)
-        self._adapted_model = None
+        self._learned.start_from(state)
 
     @property
     def learner(self) -> AirframeLearner:
         """Return the airframe's in-flight Kalman filter (:mod:`.learning`)."""
-        assert self._learner is not None
-        return self._learner
+        return self._learned.learner
 
     def learned_state(self, *, learned_on: Optional[str] = None) -> LearnedState:
         """Return what has been learned (``learned_on``: the time to stamp it with)."""
@@ -273,51 +199,7 @@ class Estimator:
 
     def adapted_model(self) -> PowerModel:
         """Return the learned model: the loaded one with what has been learned so far."""
-        if self._adapted_model is None:
-            self._adapted_model = build_power_model(self.config, learned=self.learner.state(),
-                                                    coefficients=self._coefficients)
-        return self._adapted_model
-
-    def _learned_scale(self) -> float:
-        """
-        Return the learned model's power over the loaded one's, level at best range.
-
-        The diagnostics' ``power_correction_ratio`` with learning on; the mission's tables
-        scale by :meth:`_learned_scales`.
-        """
-        return self._learned_share(self._forward_optimum.max_range_speed_mps, 0.0)
-
-    def _learned_share(self, horizontal_mps: float, vertical_mps: float) -> float:
-        """Return the learned model's power over the loaded one's at a velocity (1: none)."""
-        base = self._power(horizontal_mps, vertical_mps)[0]
-        return (self.adapted_model().power(horizontal_mps, vertical_mps)[0] / base
-                if base > 0.0 else 1.0)
-
-    def _learned_scales(self, speed_mps: float) -> Tuple[float, float]:
-        """
-        Return the learned model's power over the loaded one's for the mission's tables.
-
-        In level flight at ``speed_mps`` (the return's speed) for the legs, and in the
-        landing's descent (``mission.descent_speed_mps``, straight down) for the final
-        landings, so that each part of the energy scales by what was learned of it.
-        """
-        return (self._learned_share(speed_mps, 0.0),
-                self._learned_share(0.0, -self.config.mission.descent_speed_mps))
-
-    def _learn(self, stamp_s: float, measured: float, predicted: float,
-               latest: VelocityUpdate) -> None:
-        """Teach the learner one battery sample (:mod:`.learning` says what teaches)."""
-        horizontal, up = latest.air_horizontal_speed_mps, latest.air_vertical_speed_mps
-        rotor, parasite, vertical = self._raw_model.parts(horizontal, up)
-        steady = latest.steady_power_w
-        taught = self.learner.update(
-            stamp_s, measured, rotor_w=rotor, parasite_w=parasite, vertical_w=vertical,
-            hover_w=self._raw_model.hover_power_w, horizontal_mps=horizontal,
-            vertical_mps=up, airborne=in_the_air(measured, predicted),
-            steady=abs(latest.predicted_power_w - steady)
-            <= self.settings.ratio_max_dynamic_fraction * steady)
-        if taught is not None:
-            self._adapted_model = None
+        return self._learned.adapted()
 
     def _endurance_ratio(self) -> float:
         """Return the measured/predicted ratio the endurance applies (1 while learning)."""
@@ -446,7 +328,7 @@ class Estimator:
         latest = self._fresh_velocity(stamp_s)
         velocity = ((x, y) if self._up_sign > 0.0 else (y, x)) if latest else (0.0, 0.0)
         vertical = latest.vertical_speed_mps if latest else 0.0
-        level, landing = (self._learned_scales(monitor.return_speed_mps)
+        level, landing = (self._learned.scales(monitor.return_speed_mps)
                           if self._learning else (1.0, 1.0))
         energies = monitor.energies((pose.x, pose.y, pose.z), self._endurance_ratio(),
                                     stamp_s, self.energy.consumed_j, velocity,
@@ -462,16 +344,10 @@ class Estimator:
     def discharge_current(self, current_a: float) -> float:
         """Return the discharge current (positive while discharging) per ``current_sign``."""
         mode = self.settings.current_sign
-        if mode == 'ros':
-            return -current_a
-        if mode == 'positive_discharge':
-            return current_a
-        if current_a > 0.0 and not self._sign_warned:
+        if mode == 'auto' and current_a > 0.0 and not self._sign_warned:
             self._sign_warned = True
-            self.warnings.append('battery current is positive, which ROS BatteryState '
-                                 'uses for charging; taking its magnitude as discharge '
-                                 '(set current_sign to silence this)')
-        return abs(current_a)
+            self.warnings.append(POSITIVE_CURRENT_WARNING)
+        return discharge_current(current_a, mode)
 
     def add_battery(self, sample: BatterySample) -> Optional[BatteryUpdate]:
         """Measure power and update endurance; return None (and count why) if rejected."""
@@ -497,7 +373,9 @@ class Estimator:
         latest = self._fresh_velocity(sample.stamp_s)
         predicted = self._update_ratio(sample.stamp_s, measured, latest)
         if latest is not None and self._learning:
-            self._learn(sample.stamp_s, measured, predicted, latest)
+            self._learned.learn(sample.stamp_s, measured, latest,
+                                airborne=in_the_air(measured, predicted),
+                                max_dynamic_fraction=self.settings.ratio_max_dynamic_fraction)
         self.energy.update(sample, self.config.battery)
         update = self._endurance(measured, latest)
         if self._pose is not None:
@@ -561,27 +439,13 @@ class Estimator:
 
     def _endurance(self, measured: float, latest: Optional[VelocityUpdate]) -> BatteryUpdate:
         if latest is None:
-            reason = ('no velocity received' if self._last_update is None
-                      else 'velocity stale')
-            return BatteryUpdate(measured, NAN, NAN, reason)
-        usable = self.energy.usable_j
+            return BatteryUpdate(measured, NAN, NAN, 'no velocity received'
+                                 if self._last_update is None else 'velocity stale')
         # The one consumption rate: the node, the replay and the benchmarks all read it
         # from this update.
-        power = self.power_estimate_w()
-        adapted = self._adapted_power(latest)
-        if not math.isfinite(usable):
-            return BatteryUpdate(measured, NAN, NAN,
-                                 'no energy information: the battery gives no charge or '
-                                 'percentage and battery.energy_wh is 0',
-                                 adapted_power_w=adapted, power_estimate_w=power)
-        if not (math.isfinite(power) and power > 0.0):
-            return BatteryUpdate(measured, NAN, NAN, 'power estimate not positive',
-                                 adapted_power_w=adapted, power_estimate_w=power,
-                                 usable_energy_j=usable)
-        time_s = usable / power
-        return BatteryUpdate(measured, time_s, time_s * latest.horizontal_speed_mps,
-                             adapted_power_w=adapted, power_estimate_w=power,
-                             usable_energy_j=usable)
+        return endurance_update(measured, self.energy.usable_j, self.power_estimate_w(),
+                                latest.horizontal_speed_mps,
+                                adapted_power_w=self._adapted_power(latest))
 
     # --- diagnostics ------------------------------------------------------------------
 
@@ -616,17 +480,18 @@ class Estimator:
         """Return the endurance's power over the loaded model's (ratio, or learned)."""
         if not self._learning:
             return self.ratio.ratio
-        return self._learned_scale() if self._predict else 1.0
+        # The learned model's power over the loaded one's, level at best range.
+        return (self._learned.share(self._forward_optimum.max_range_speed_mps, 0.0)
+                if self._predict else 1.0)
 
     def _learning_values(self) -> Dict[str, str]:
-        learner = self.learner
+        learned = self._learned.values()
         values = {'learning': 'on' if self._learning else 'off',
-                  'learned_samples': str(learner.samples),
-                  'learning_taught': learner.last_taught or 'nothing',
+                  'learned_samples': learned.pop('learned_samples'),
+                  'learning_taught': learned.pop('learning_taught'),
                   'air_density_kgpm3': fmt(self.config.air_density_kgpm3, 4),
                   'air_density_source': self.density_source}
-        for name, value, sd in zip(NAMES, learner.values, learner.sd):
-            values[f'learned_{name}'] = f'{value:.4f} +- {sd:.4f}'
+        values.update(learned)
         last = self._last_battery
         values['adapted_power_w'] = fmt(last.adapted_power_w if last else NAN, 2)
         return values

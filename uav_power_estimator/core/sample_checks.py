@@ -6,8 +6,9 @@ Each check returns the reason (``non_finite``, ``zero_stamp``, ``out_of_order`` 
 report them (``rejected.<topic>.<reason>``); a bad sample is never raised.
 """
 
+from dataclasses import dataclass, field
 import math
-from typing import Tuple
+from typing import Dict, Tuple
 
 from .battery_energy import MAVROS_UNKNOWN_PERCENTAGE, SENTINEL_TOLERANCE
 from .estimator_settings import EstimatorSettings
@@ -38,6 +39,18 @@ def sample_problem(stamp_s: float, values: Tuple[float, ...], absurd: str,
     if absurd:
         return absurd
     return 'out_of_order' if out_of_order else ''
+
+
+def velocity_problem(stamp_s: float, values: Tuple[float, float, float], too_fast: bool,
+                     last_stamp_s: float) -> str:
+    """Return why a velocity sample that failed the estimator's fast check is rejected."""
+    if not finite(stamp_s, *values):
+        return 'non_finite'
+    if stamp_s <= 0.0:
+        return 'zero_stamp'
+    if too_fast:
+        return 'absurd_speed'
+    return 'duplicate_stamp' if stamp_s == last_stamp_s else 'out_of_order'
 
 
 def pose_problem(sample: PoseSample, last_stamp_s: float) -> str:
@@ -96,3 +109,22 @@ def battery_problem(sample: BatterySample, settings: EstimatorSettings,
         if sample.stamp_s < last_stamp_s:
             return 'out_of_order'
     return ''
+
+
+@dataclass
+class SampleCounts:
+    """
+    The samples accepted by topic and rejected by ``topic.reason``.
+
+    Accepted velocity samples are counted by the estimator itself (its hot path).
+    """
+
+    accepted: Dict[str, int] = field(default_factory=lambda: {
+        'velocity': 0, 'battery': 0, 'wind': 0, 'pose': 0, 'global_position': 0,
+        'static_pressure': 0, 'temperature': 0})
+    rejected: Dict[str, int] = field(default_factory=dict)
+
+    def reject(self, topic: str, reason: str) -> None:
+        """Count one rejected sample of ``topic`` for ``reason``."""
+        key = f'{topic}.{reason}'
+        self.rejected[key] = self.rejected.get(key, 0) + 1

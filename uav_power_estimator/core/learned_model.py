@@ -1,0 +1,102 @@
+"""
+The airframe learner beside the models it adapts, for the estimator.
+
+Three models of one configuration: the loaded one (the file's, with the file's learned
+values), the unadapted one (no learned values: the learner's regressors) and the
+learned one (the loaded coefficients with what has been learned so far, rebuilt only
+when the learner has been taught). :mod:`.learning` says what teaches the learner.
+"""
+
+from typing import Dict, Optional, Tuple
+
+from .coefficients import Coefficients
+from .config import build_power_model, ModelConfig
+from .learning import AirframeLearner, LearnedState, LearningOptions, NAMES, NEUTRAL, next_flight
+from .power_model import PowerModel
+from .samples import VelocityUpdate
+
+
+class LearnedModel:
+    """The learner of an airframe and the learned model it gives."""
+
+    def __init__(self) -> None:
+        """Start with no configuration (see :meth:`reconfigure`)."""
+        self._learner: Optional[AirframeLearner] = None
+        self._adapted: Optional[PowerModel] = None
+
+    def reconfigure(self, config: ModelConfig, model: PowerModel,
+                    coefficients: Tuple[Coefficients, Coefficients]) -> None:
+        """
+        Adopt a configuration; what has been learned is kept.
+
+        :param model: the loaded model of ``config``.
+        :param coefficients: :func:`.config.model_coefficients` of ``config``.
+        """
+        self._config, self._model, self._coefficients = config, model, coefficients
+        self._raw = (model if config.learned.neutral else
+                     build_power_model(config, learned=NEUTRAL, coefficients=coefficients))
+        options = LearningOptions.from_settings(config.learning)
+        if self._learner is None:
+            self._learner = AirframeLearner(config.learned, options)
+        else:
+            self._learner.reconfigure(options)
+        self._adapted = None
+
+    def start_from(self, state: LearnedState) -> None:
+        """Start the flight's learning from what an earlier flight learned (next_flight)."""
+        options = LearningOptions.from_settings(self._config.learning)
+        self._learner = AirframeLearner(next_flight(state, options), options)
+        self._adapted = None
+
+    @property
+    def learner(self) -> AirframeLearner:
+        """Return the airframe's in-flight Kalman filter."""
+        assert self._learner is not None
+        return self._learner
+
+    def adapted(self) -> PowerModel:
+        """Return the learned model: the loaded one with what has been learned so far."""
+        if self._adapted is None:
+            self._adapted = build_power_model(self._config, learned=self.learner.state(),
+                                              coefficients=self._coefficients)
+        return self._adapted
+
+    def share(self, horizontal_mps: float, vertical_mps: float) -> float:
+        """Return the learned model's power over the loaded one's at a velocity (1: none)."""
+        base = self._model.power(horizontal_mps, vertical_mps)[0]
+        return (self.adapted().power(horizontal_mps, vertical_mps)[0] / base
+                if base > 0.0 else 1.0)
+
+    def scales(self, speed_mps: float) -> Tuple[float, float]:
+        """
+        Return the learned model's power over the loaded one's for the mission's tables.
+
+        In level flight at ``speed_mps`` (the return's speed) for the legs, and in the
+        landing's descent (``mission.descent_speed_mps``, straight down) for the final
+        landings, so that each part of the energy scales by what was learned of it.
+        """
+        return (self.share(speed_mps, 0.0),
+                self.share(0.0, -self._config.mission.descent_speed_mps))
+
+    def learn(self, stamp_s: float, measured: float, latest: VelocityUpdate, *,
+              airborne: bool, max_dynamic_fraction: float) -> None:
+        """Teach the learner one battery sample at the latest velocity."""
+        horizontal, up = latest.air_horizontal_speed_mps, latest.air_vertical_speed_mps
+        rotor, parasite, vertical = self._raw.parts(horizontal, up)
+        steady = latest.steady_power_w
+        taught = self.learner.update(
+            stamp_s, measured, rotor_w=rotor, parasite_w=parasite, vertical_w=vertical,
+            hover_w=self._raw.hover_power_w, horizontal_mps=horizontal, vertical_mps=up,
+            airborne=airborne,
+            steady=abs(latest.predicted_power_w - steady) <= max_dynamic_fraction * steady)
+        if taught is not None:
+            self._adapted = None
+
+    def values(self) -> Dict[str, str]:
+        """Return what the diagnostics say of the learner."""
+        learner = self.learner
+        values = {'learned_samples': str(learner.samples),
+                  'learning_taught': learner.last_taught or 'nothing'}
+        for name, value, sd in zip(NAMES, learner.values, learner.sd):
+            values[f'learned_{name}'] = f'{value:.4f} +- {sd:.4f}'
+        return values
