@@ -162,3 +162,28 @@ def test_replay_with_a_bad_mission_exits_2(uav_power_cmd, repo_root, tmp_path):
                 '--params', str(repo_root / 'config' / 'dji_matrice100.yaml'), '--csv',
                 str(out), '--mission', str(bad)])
     assert done.returncode == 2 and str(bad) in done.stderr and not out.exists()
+
+
+def test_plan_costs_a_delivery_whole_and_refuses_a_fixed_wing_plan(
+        uav_power_cmd, repo_root, tmp_path):
+    from support.qgc_plans import at, DELIVERY, plan, TAKEOFF
+    params = repo_root / 'config' / 'dji_matrice100.yaml'
+    delivery = tmp_path / 'delivery.plan'
+    delivery.write_text(plan(DELIVERY))
+    out = tmp_path / 'd.json'
+    done = run([*uav_power_cmd, 'plan', str(delivery), '--params', str(params), '--json',
+                str(out), '--plot', str(tmp_path / 'd.png')])
+    assert done.returncode == 0, done.stderr
+    document = json.loads(out.read_text())
+    assert document['distance_m'] > 180.0 + 2 * 25.0
+    assert [leg['kind'] for leg in document['legs']].count('land') == 2
+    wing = tmp_path / 'wing.plan'
+    wing.write_text(plan([TAKEOFF, at(50, 0, 30)], vehicleType=1))
+    refused = run([*uav_power_cmd, 'plan', str(wing), '--params', str(params)])
+    assert refused.returncode == 2 and refused.stderr.count('\n') == 1, refused.stderr
+    assert 'vehicleType 1 (fixed wing)' in refused.stderr
+    forced = run([*uav_power_cmd, 'plan', str(wing), '--params', str(params),
+                  '--as-multirotor'])
+    assert forced.returncode == 0, forced.stderr
+    assert 'note: the plan is for vehicleType 1 (fixed wing): costed as a multirotor' \
+        in forced.stdout

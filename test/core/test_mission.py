@@ -398,6 +398,7 @@ def test_the_span_ends_at_touchdown_despite_the_drift():
 def test_a_corridor_scan_reads_like_a_survey():
     document = json.loads(SURVEY.read_text())
     document['mission']['items'][4]['complexItemType'] = 'CorridorScan'
+    document['mission']['items'][4]['version'] = 2  # a corridor scan's, not a survey's 5
     corridor = parse_qgc_plan(json.dumps(document))
     assert corridor.steps == read_mission(SURVEY).steps
     document['mission']['items'][4]['complexItemType'] = 'StructureScan'

@@ -34,6 +34,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--wind', metavar='SPEED,FROM_DEG',
                         help='a steady wind: speed in m/s, and the bearing it blows from in '
                              'degrees clockwise of north')
+    parser.add_argument('--as-multirotor', action='store_true',
+                        help='cost a plan for another vehicle type (fixed wing, VTOL) as a '
+                             "multirotor's; the notes say so")
     parser.add_argument('--json', metavar='OUT.json', help='the report as JSON')
     parser.add_argument('--csv', metavar='OUT.csv', help='one row per leg')
     parser.add_argument('--plot', metavar='OUT.png', help='cumulative energy and the route')
@@ -73,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f'--state-of-charge {args.state_of_charge:g}: expected 0 to 1')
     wind = parse_wind(args.wind)
     config = config_from_args(args)
-    mission = read_mission(args.plan)
+    mission = read_mission(args.plan, as_multirotor=args.as_multirotor)
     report = plan_report(mission, config, state_of_charge=args.state_of_charge, wind=wind)
     document = report.document()
     with all_or_nothing():

@@ -37,19 +37,21 @@ def _read_text(path: Union[str, Path]) -> str:
         raise InputError(f'{path}: cannot read: {error.strerror or error}') from None
 
 
-def read_mission(path: Union[str, Path]) -> Mission:
+def read_mission(path: Union[str, Path], *, as_multirotor: bool = False) -> Mission:
     """
     Read a QGroundControl ``.plan`` or a plain waypoint file (``.csv``, ``.yaml``).
 
     The format is told by the content: JSON is a plan; otherwise YAML with a
     ``waypoints`` list, or CSV with a header.
 
+    :param as_multirotor: cost a plan for another vehicle type as a multirotor's
+        (:func:`.qgc.parse_qgc_plan`).
     :raises InputError: one line naming the file and what is wrong.
     """
     text = _read_text(path)
     stripped = text.lstrip()
     if Path(path).suffix.lower() == '.plan' or stripped.startswith('{'):
-        return parse_qgc_plan(text, source=str(path))
+        return parse_qgc_plan(text, source=str(path), as_multirotor=as_multirotor)
     if Path(path).suffix.lower() == '.csv':
         return parse_waypoint_csv(text, source=str(path))
     return parse_waypoint_yaml(text, source=str(path))

@@ -11,8 +11,12 @@ and ArduPilot fly them:
   the legs that follow, 2 the climb speed, 3 the descent speed; param2 is the speed;
 - loiter time (19): a flight to its position (or none when it has no coordinates), then a
   hold of param1 seconds;
-- land (21): a flight to its position (when given) and a landing; return to launch (20):
-  a flight home and a landing. Items after either are passed over and listed;
+- delay (93): a hold of param1 seconds (in the air a hover, on the ground nothing); a
+  delay until a time of day is not costed and the notes say so;
+- land (21): a flight to its position (when given) and a landing. A take-off (or a
+  waypoint) after it flies on from where the vehicle landed, as a delivery does; return
+  to launch (20): a flight home and a landing, after which items are passed over and
+  listed;
 - survey and corridor-scan complex items: their flattened
   ``TransectStyleComplexItem.Items``, read as simple items;
 - altitudes relative to home (frame 3, and its integer twin 6) or above mean sea level
@@ -22,6 +26,12 @@ and ArduPilot fly them:
 
 A plan that does not land ends with a return to launch, as a planner would add one, and
 the mission says so in its notes.
+
+Refused in one line: a plan file version other than :data:`PLAN_FILE_VERSION`, a mission
+version other than 2, a complex item of a version QGroundControl does not write
+(:data:`COMPLEX_ITEM_VERSIONS`), and a plan for a vehicle that is not a multirotor
+(``vehicleType``, MAVLink's MAV_TYPE: fixed wing, VTOL, rover ...) unless
+``as_multirotor`` asks to cost it as one, which its notes then say.
 """
 
 import json
@@ -33,6 +43,21 @@ from ..geodesy import enu_from_geodetic, Geodetic
 
 
 TAKEOFF, WAYPOINT, LOITER_TIME, LAND, RETURN_TO_LAUNCH, CHANGE_SPEED = 22, 16, 19, 21, 20, 178
+DELAY = 93
+#: The plan file version QGroundControl writes and reads.
+PLAN_FILE_VERSION = 1
+#: The versions of each complex item QGroundControl writes (survey 4 and 5 carry the
+#: flattened items; older ones are refused for the want of them).
+COMPLEX_ITEM_VERSIONS = {'survey': (2, 3, 4, 5), 'CorridorScan': (1, 2, 3)}
+#: MAVLink's MAV_TYPE of the multirotors: generic, quadrotor, coaxial, helicopter,
+#: hexarotor, octorotor, tricopter, dodecarotor, decarotor.
+MULTIROTOR_TYPES = (0, 2, 3, 4, 13, 14, 15, 29, 35)
+#: The names of the other MAV_TYPEs a plan may be for.
+VEHICLE_TYPES = {1: 'fixed wing', 10: 'ground rover', 11: 'surface boat', 12: 'submarine',
+                 19: 'VTOL tailsitter (duorotor)', 20: 'VTOL tailsitter (quadrotor)',
+                 21: 'VTOL tiltrotor', 22: 'VTOL fixed rotor', 23: 'VTOL tailsitter',
+                 24: 'VTOL tiltwing', 25: 'VTOL', 7: 'airship', 8: 'free balloon',
+                 16: 'flapping wing', 28: 'parafoil'}
 
 
 #: Commands that do not move the vehicle, passed over and listed, by kind.
@@ -43,7 +68,8 @@ NON_NAVIGATION = {
     214: 'camera', 530: 'camera', 531: 'camera', 532: 'camera', 2000: 'camera',
     2001: 'camera', 2003: 'camera', 2004: 'camera', 2005: 'camera', 2010: 'camera',
     2500: 'camera', 2501: 'camera', 2502: 'camera', 2503: 'camera', 204: 'gimbal',
-    205: 'gimbal', 1000: 'gimbal', 1001: 'gimbal', 211: 'gripper', 3000: 'winch',
+    205: 'gimbal', 1000: 'gimbal', 1001: 'gimbal', 211: 'gripper',
+    3000: 'VTOL transition', 42600: 'winch',
 }
 
 
@@ -54,8 +80,13 @@ RELATIVE_FRAMES = (3, 6)
 AMSL_FRAMES = (0, 5)
 
 
-def parse_qgc_plan(text: str, *, source: str = 'plan') -> Mission:
-    """Parse the JSON text of a QGroundControl plan (see the module's rules)."""
+def parse_qgc_plan(text: str, *, source: str = 'plan', as_multirotor: bool = False) -> Mission:
+    """
+    Parse the JSON text of a QGroundControl plan (see the module's rules).
+
+    :param as_multirotor: cost a plan for another vehicle type as a multirotor's.
+    :raises InputError: one line naming the plan and what is wrong.
+    """
     try:
         document = json.loads(text)
     except (ValueError, RecursionError) as error:
@@ -64,6 +95,9 @@ def parse_qgc_plan(text: str, *, source: str = 'plan') -> Mission:
         raise fail(source, 'not a QGroundControl plan (the top level is not an object)')
     if document.get('fileType') != 'Plan':
         raise fail(source, f'fileType is {document.get("fileType")!r}, not \'Plan\'')
+    if document.get('version') != PLAN_FILE_VERSION:
+        raise fail(source, f'plan file version {document.get("version")!r}: only version '
+                   f'{PLAN_FILE_VERSION} is read')
     mission = document.get('mission')
     if not isinstance(mission, dict):
         raise fail(source, 'no mission object')
@@ -73,6 +107,7 @@ def parse_qgc_plan(text: str, *, source: str = 'plan') -> Mission:
     items = mission.get('items')
     if not isinstance(items, list) or not items:
         raise fail(source, 'the mission has no items')
+    notes = _vehicle_notes(mission.get('vehicleType'), source, as_multirotor)
     home = _home(mission.get('plannedHomePosition'), source)
     hover_speed = json_number(mission.get('hoverSpeed', math.nan))
     if 'hoverSpeed' in mission:
@@ -89,7 +124,19 @@ def parse_qgc_plan(text: str, *, source: str = 'plan') -> Mission:
         else:
             raise fail(source, f'{where}: unknown item type {item.get("type")!r}')
     return _mission_of(flat, home, hover_speed if math.isfinite(hover_speed) else 0.0,
-                       source)
+                       source, notes)
+
+
+def _vehicle_notes(kind: Any, source: str, as_multirotor: bool) -> List[str]:
+    """Refuse a plan for a vehicle that is not a multirotor, unless costed as one."""
+    if kind is None or kind in MULTIROTOR_TYPES:
+        return []
+    name = VEHICLE_TYPES.get(kind, f'MAV_TYPE {kind!r}') if isinstance(kind, int) \
+        and not isinstance(kind, bool) else f'{kind!r}'
+    if not as_multirotor:
+        raise fail(source, f'vehicleType {kind!r} ({name}): the power model is a '
+                   "multirotor's (--as-multirotor costs it as one)")
+    return [f'the plan is for vehicleType {kind!r} ({name}): costed as a multirotor']
 
 
 def _home(value: Any, source: str) -> Geodetic:
@@ -106,9 +153,13 @@ def _complex_items(item: Mapping[str, Any], where: str, source: str
                    ) -> List[Tuple[str, Mapping[str, Any]]]:
     kind = item.get('complexItemType')
     transect = item.get('TransectStyleComplexItem')
-    if kind not in ('survey', 'CorridorScan') or not isinstance(transect, dict):
+    if kind not in COMPLEX_ITEM_VERSIONS or not isinstance(transect, dict):
         raise fail(source, f'{where}: complex item {kind!r} is not supported (survey and '
                    'corridor scan are)')
+    version = item.get('version')
+    if version not in COMPLEX_ITEM_VERSIONS[kind] or isinstance(version, bool):
+        raise fail(source, f'{where}: {kind} version {version!r} is not one QGroundControl '
+                   f'writes ({", ".join(map(str, COMPLEX_ITEM_VERSIONS[kind]))})')
     inner = transect.get('Items')
     if not isinstance(inner, list) or not inner:
         raise fail(source, f'{where}: {kind} has no flattened TransectStyleComplexItem.Items')
@@ -130,16 +181,18 @@ def _params(item: Mapping[str, Any], where: str, source: str) -> List[float]:
 class _Builder:
     """Turns plan items into steps, keeping the position and speeds the vehicle has."""
 
-    def __init__(self, home: Optional[Geodetic], source: str) -> None:
+    def __init__(self, home: Optional[Geodetic], source: str,
+                 notes: Sequence[str] = ()) -> None:
         self.home = home
         self.source = source
         self.steps: List[Step] = []
-        self.notes: List[str] = []
+        self.notes: List[str] = list(notes)
         self.speed = 0.0
         self.climb = 0.0
         self.descent = 0.0
         self.airborne = False
         self.ended = False
+        self.took_off = False
 
     def position(self, params: Sequence[float], frame: int, where: str, *,
                  required: bool) -> Optional[Tuple[float, float, float]]:
@@ -175,7 +228,8 @@ class _Builder:
         if not isinstance(command, int) or isinstance(command, bool):
             raise fail(self.source, f'{where}: command {command!r} is not an integer')
         if self.ended:
-            self.notes.append(f'{where}: command {command} after the landing, passed over')
+            self.notes.append(f'{where}: command {command} after the return to launch, '
+                              'passed over')
             return
         if command in NON_NAVIGATION:
             self.notes.append(f'{where}: command {command} ({NON_NAVIGATION[command]}), '
@@ -198,12 +252,17 @@ class _Builder:
             check_hold(hold, f'{self.source}: {where}')
             if hold > 0.0:
                 self.steps.append(Step('hold', hold_s=hold, item=index))
+        elif command == DELAY:
+            self.delay(params, index, where)
         elif command == LAND:
             point = self.position(params, frame, where, required=False)
             if point is not None:
                 self.fly((point[0], point[1], self.height()), index, where)
-            self.steps.append(Step('land', descent_mps=self.descent, item=index))
-            self.ended = True
+            if self.airborne:
+                self.steps.append(Step('land', descent_mps=self.descent, item=index))
+                self.airborne = False
+            else:
+                self.notes.append(f'{where}: a landing on the ground, passed over')
         elif command == RETURN_TO_LAUNCH:
             self.steps.append(Step('home', speed_mps=self.speed, descent_mps=self.descent,
                                    item=index))
@@ -225,6 +284,17 @@ class _Builder:
             raise fail(self.source, f'{where}: change speed of type {kind:g} (0 to 3 are '
                        'defined)')
 
+    def delay(self, params: Sequence[float], index: int, where: str) -> None:
+        seconds = params[0]
+        if not math.isfinite(seconds) or seconds < 0.0:
+            self.notes.append(f'{where}: a delay until a time of day, not costed')
+            return
+        check_hold(seconds, f'{self.source}: {where}')
+        if not self.airborne:
+            self.notes.append(f'{where}: a delay of {seconds:g} s on the ground, at no energy')
+        elif seconds > 0.0:
+            self.steps.append(Step('hold', hold_s=seconds, item=index))
+
     def height(self) -> float:
         for step in reversed(self.steps):
             if step.kind in ('takeoff', 'fly'):
@@ -236,7 +306,7 @@ class _Builder:
             raise fail(self.source, f'{where}: a take-off to {up:g} m above home')
         check_point(0.0, 0.0, up, f'{self.source}: {where}')
         self.steps.append(Step('takeoff', up_m=up, climb_mps=self.climb, item=index))
-        self.airborne = True
+        self.airborne = self.took_off = True
 
     def fly(self, point: Tuple[float, float, float], index: int, where: str) -> None:
         if not self.airborne:
@@ -245,10 +315,10 @@ class _Builder:
                                descent_mps=self.descent, item=index))
 
     def finish(self, default_speed: float, home: Optional[Geodetic]) -> Mission:
-        if not self.airborne:
+        if not self.took_off:
             raise fail(self.source, 'the mission never takes off (no take-off and no '
                        'waypoint)')
-        if not self.ended:
+        if self.airborne and not self.ended:
             self.notes.append('the plan does not land: a return to launch is assumed')
             self.steps.append(Step('home', speed_mps=self.speed, descent_mps=self.descent))
         return Mission(tuple(self.steps), home, default_speed, tuple(self.notes),
@@ -256,8 +326,8 @@ class _Builder:
 
 
 def _mission_of(items: Sequence[Tuple[str, Mapping[str, Any]]], home: Optional[Geodetic],
-                default_speed: float, source: str) -> Mission:
-    builder = _Builder(home, source)
+                default_speed: float, source: str, notes: Sequence[str] = ()) -> Mission:
+    builder = _Builder(home, source, notes)
     for index, (where, item) in enumerate(items):
         builder.add(where, item, index)
     return builder.finish(default_speed, home)

@@ -294,8 +294,9 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
     for step in mission.steps:
         leg = len(legs)
         if step.kind == 'takeoff':
+            # At home, or where the vehicle landed last (a delivery takes off again there).
             segment = take_off(step.up_m, settings=settings, climb_mps=step.climb_mps,
-                               leg=leg, at=home)
+                               leg=leg, at=(position[0], position[1]))
             segments.append(segment)
             position = segment.end
         elif step.kind == 'fly':
@@ -318,6 +319,8 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
                                     descent_mps=step.descent_mps, leg=leg))
             position = (position[0], position[1], AIRBORNE_HEIGHT_M)
             legs.append(Leg('land', step.item, position))
-            break
+            if step.kind == 'home':
+                break  # nothing is flown after a return to launch
+            continue
         legs.append(Leg(step.kind, step.item, position))
     return Flight(tuple(segments), tuple(legs))

@@ -1,0 +1,84 @@
+"""
+QGroundControl plans as users write them (core/mission/qgc.py), worked out by hand.
+
+Deliveries land and take off again, timed delays hold, and a plan that is not for a
+multirotor, or of a version QGroundControl does not write, is refused in one line.
+"""
+
+import json
+import math
+
+import pytest
+from support.qgc_plans import at, DELIVERY, item, plan, TAKEOFF
+
+from uav_power_estimator.core.errors import InputError
+from uav_power_estimator.core.mission.energy import mission_energy
+from uav_power_estimator.core.mission.plan import parse_qgc_plan
+from uav_power_estimator.core.mission.settings import MissionSettings
+from uav_power_estimator.core.mission.simulate import simulate
+
+
+def test_a_delivery_lands_takes_off_where_it_landed_and_flies_on():
+    mission = parse_qgc_plan(plan(DELIVERY))
+    assert [s.kind for s in mission.steps if s.kind != 'fly'] == [
+        'takeoff', 'land', 'takeoff', 'land']
+    assert not any('return to launch' in note for note in mission.notes)
+    assert any('gripper' in note for note in mission.notes)
+    assert any('10 s on the ground, at no energy' in note for note in mission.notes)
+    flight = simulate(mission, MissionSettings())
+    second = flight.segments[[s.leg for s in flight.segments].index(3)]
+    assert second.start[:2] == pytest.approx((100.0, 0.0), abs=0.01)  # not home
+    horizontal = sum(math.hypot(s.end[0] - s.start[0], s.end[1] - s.start[1])
+                     for s in flight.segments)
+    assert horizontal == pytest.approx(100.0 + 80.0, abs=0.05)
+    assert flight.segments[-1].end[:2] == pytest.approx((100.0, 80.0), abs=0.01)
+
+
+def test_the_delivery_costs_both_flights(table1):
+    whole = mission_energy(parse_qgc_plan(plan(DELIVERY)), table1)
+    first = mission_energy(parse_qgc_plan(plan(DELIVERY[:3])), table1)
+    assert whole.distance_m > first.distance_m + 80.0 + 2 * 25.0
+    assert whole.simulated_j > 1.8 * first.simulated_j
+
+
+def test_a_delay_in_the_air_hovers_and_one_until_a_time_of_day_is_noted():
+    mission = parse_qgc_plan(plan([TAKEOFF, item(93, [25, -1, -1, -1, 0, 0, 0], frame=2),
+                                   item(93, [-1, 14, 30, 0, 0, 0, 0], frame=2),
+                                   at(50, 0, 30)]))
+    assert [(s.kind, s.hold_s) for s in mission.steps][:3] == [
+        ('takeoff', 0.0), ('hold', 25.0), ('fly', 0.0)]
+    assert any('until a time of day, not costed' in note for note in mission.notes)
+
+
+@pytest.mark.parametrize('kind, name', [(1, 'fixed wing'), (20, 'VTOL tailsitter'),
+                                        (21, 'VTOL tiltrotor'), (10, 'ground rover')])
+def test_a_plan_for_another_vehicle_is_refused_unless_costed_as_a_multirotor(kind, name):
+    text = plan([TAKEOFF, at(50, 0, 30)], vehicleType=kind)
+    with pytest.raises(InputError, match=rf'vehicleType {kind} \({name}.*--as-multirotor'):
+        parse_qgc_plan(text)
+    mission = parse_qgc_plan(text, as_multirotor=True)
+    assert any('costed as a multirotor' in note for note in mission.notes)
+
+
+@pytest.mark.parametrize('kind', [2, 13, 14, 15, 3, 4])
+def test_multirotor_types_are_read(kind):
+    assert parse_qgc_plan(plan([TAKEOFF, at(50, 0, 30)], vehicleType=kind)).steps
+
+
+def test_a_vtol_transition_is_named_and_passed_over():
+    mission = parse_qgc_plan(plan([TAKEOFF, item(3000, [4, 0, 0, 0, 0, 0, 0], frame=2),
+                                   at(50, 0, 30)]))
+    assert any('command 3000 (VTOL transition)' in note for note in mission.notes)
+
+
+def test_unknown_versions_are_refused_in_one_line():
+    document = json.loads(plan([TAKEOFF, at(50, 0, 30)]))
+    document['version'] = 42
+    with pytest.raises(InputError, match='plan file version 42: only version 1'):
+        parse_qgc_plan(json.dumps(document))
+    survey = {'type': 'ComplexItem', 'complexItemType': 'survey', 'version': 9,
+              'TransectStyleComplexItem': {'Items': [at(50, 0, 30)]}}
+    with pytest.raises(InputError, match='item 1: survey version 9 is not one'):
+        parse_qgc_plan(plan([TAKEOFF, survey]))
+    survey['version'] = 5
+    assert parse_qgc_plan(plan([TAKEOFF, survey])).steps[1].kind == 'fly'
