@@ -2,6 +2,7 @@
 
 import gzip
 import math
+import shutil
 import subprocess
 
 import numpy as np
@@ -147,6 +148,21 @@ def test_import_cmu_writes_plans_a_planner_could_have_made(tiny_dataset, tmp_pat
     # reaches half the cruise altitude, so no turn point: up, back over home, and down.
     assert mission.steps[0].kind == 'takeoff' and mission.steps[0].up_m == 25.0
     assert mission.default_speed_mps == 8.0 and mission.steps[-1].kind == 'land'
+    # A flight whose sheet has no cruise altitude keeps its bag and gets no plan, and the
+    # summary says why; the other flights are converted and planned.
+    sheet = tiny_dataset / 'flights.csv'
+    sheet.write_text(sheet.read_text(encoding='utf-8')
+                     + '9,5,2019-07-24,16:40,,8.0,0.0,,,,0.9,0.5,yes,,2\n', encoding='utf-8')
+    shutil.copy(tiny_dataset / 'flights' / 'flight_007.csv.gz',
+                tiny_dataset / 'flights' / 'flight_009.csv.gz')
+    both = subprocess.run([*uav_power_cmd, 'import-cmu', str(tiny_dataset), '--out',
+                           str(tmp_path / 'both'), '--flights', '7,9', '--storage', 'sqlite3',
+                           '--plans'], capture_output=True, text=True, timeout=120)
+    assert both.returncode == 0, both.stderr
+    assert 'wrote 2 bags' in both.stdout and '1 plans' in both.stdout
+    assert 'no plan for flights 9: no cruise altitude in the flight sheet' in both.stdout
+    assert (tmp_path / 'both' / 'flight_009' / 'metadata.yaml').is_file()
+    assert not (tmp_path / 'both' / 'flight_009.plan').exists()
     # An existing plan is never overwritten.
     (out / 'flight_007').rename(tmp_path / 'moved')
     again = subprocess.run(command, capture_output=True, text=True, timeout=120)

@@ -3,13 +3,13 @@
 import argparse
 import json
 from pathlib import Path
-from typing import List, Tuple
+from typing import Dict, List, Tuple
 
 from .common import parse_int_list, UsageError
 from ..core.atomic import all_or_nothing, atomic_output
 from ..datasets.cmu_m100 import (
-    available_flights, convert_flights, flight_path, read_flight_sheet, read_rows,
-    reconstruct_plan)
+    available_flights, convert_flights, DatasetError, flight_path, read_flight_sheet,
+    read_rows, reconstruct_plan)
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -56,21 +56,33 @@ def run(args: argparse.Namespace) -> int:
     print(f'wrote {len(converted)} bags to {out}/ ({sum(c.messages for c in converted)} '
           f'messages, {dropped} rows dropped for non-increasing time or missing values)'
           + (f'; {plans} plans' if args.plans else '')
-          + (f' (none for flights {", ".join(map(str, skipped))}: no commanded speed, '
-             'no route)' if skipped else ''))
+          + ''.join(f' (no plan for flights {", ".join(map(str, numbers))}: {reason})'
+                    for reason, numbers in skipped.items()))
     return 0
 
 
-def _write_plans(data: Path, out: Path, numbers: List[int]) -> Tuple[int, List[int]]:
-    """Write ``flight_NNN.plan`` for each flight with a route; return (count, skipped)."""
+def _write_plans(data: Path, out: Path, numbers: List[int]
+                 ) -> Tuple[int, Dict[str, List[int]]]:
+    """
+    Write ``flight_NNN.plan`` for each flight with a route; return (count, skipped).
+
+    A flight whose flight sheet lacks what a plan needs (a commanded speed, a cruise
+    altitude) keeps its bag and gets no plan: ``skipped`` lists it by reason.
+    """
     sheet = read_flight_sheet(data)
-    written, skipped = 0, []
+    written = 0
+    skipped: Dict[str, List[int]] = {}
     for n in numbers:
         info = sheet.get(n)
         if info is None or not info.commanded_speed_mps > 0.0:
-            skipped.append(n)
+            skipped.setdefault('no commanded speed, no route', []).append(n)
             continue
-        plan = reconstruct_plan(read_rows(flight_path(data, n)), info)
+        try:
+            plan = reconstruct_plan(read_rows(flight_path(data, n)), info)
+        except DatasetError as error:
+            # 'flight N: no cruise altitude in the flight sheet' names the reason after N.
+            skipped.setdefault(str(error).split(': ', 1)[-1], []).append(n)
+            continue
         with atomic_output(out / f'flight_{n:03d}.plan', option='--plans') as stream:
             json.dump(plan, stream, indent=4)
             stream.write('\n')
