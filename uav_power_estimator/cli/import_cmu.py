@@ -51,13 +51,13 @@ def run(args: argparse.Namespace) -> int:
     # A DatasetError is an InputError: one line and exit code 2 through the CLI's handler.
     with all_or_nothing():
         converted = convert_flights(data, out, flights, storage=args.storage)
-        plans, skipped = (_write_plans(data, out, numbers) if args.plans else (0, []))
+        plans, skipped = _write_plans(data, out, numbers) if args.plans else (0, {})
     dropped = sum(c.dropped_rows for c in converted)
     print(f'wrote {len(converted)} bags to {out}/ ({sum(c.messages for c in converted)} '
           f'messages, {dropped} rows dropped for non-increasing time or missing values)'
           + (f'; {plans} plans' if args.plans else '')
-          + ''.join(f' (no plan for flights {", ".join(map(str, numbers))}: {reason})'
-                    for reason, numbers in skipped.items()))
+          + ''.join(f' (no plan for flights {", ".join(map(str, without))}: {reason})'
+                    for reason, without in skipped.items()))
     return 0
 
 
