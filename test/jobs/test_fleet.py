@@ -266,6 +266,22 @@ def test_a_bag_with_damaged_metadata_is_listed_with_its_path_once(uav_power_cmd,
     assert 'fleet: 2 flights, 1 read, 1 failed' in done.stdout
 
 
+def test_a_damaged_plan_beside_a_flight_fails_that_flight_and_the_fleet_goes_on(
+        uav_power_cmd, repo_root, tmp_path):
+    import shutil
+    sample = repo_root / 'data' / 'sample'
+    for number in (20, 110):
+        shutil.copytree(sample / f'flight_{number:03d}', tmp_path / f'flight_{number:03d}')
+    (tmp_path / 'flight_020.plan').write_text('{"fileType": "Plan", "mission": ')
+    done = _run(uav_power_cmd, 'fleet', tmp_path / 'flight_020', tmp_path / 'flight_110',
+                '--params', repo_root / 'config' / 'dji_matrice100_base.yaml', '--out',
+                tmp_path / 'out')
+    assert done.returncode == 1, done.stderr
+    failed = [line for line in done.stderr.splitlines() if line.startswith('failed: ')]
+    assert len(failed) == 1 and 'flight_020.plan: not JSON' in failed[0], failed
+    assert 'fleet: 2 flights, 1 read, 1 failed' in done.stdout
+
+
 def test_expand_flights(fleet, tmp_path):
     found = expand_flights([str(fleet)])
     names = ['broken.ulg'] + [f'flight_{i:02d}' for i in range(8)]

@@ -54,11 +54,36 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _is_flight(path: Path) -> bool:
-    from ..sources.bags.reader import is_bag_folder
     from ..sources.logs import is_flight_log
     if path.is_dir():
-        return is_bag_folder(path)
+        # A bag has its metadata.yaml; a folder of loose .mcap or .db3 files holds flights.
+        return (path / 'metadata.yaml').is_file()
     return path.suffix in ('.bag', '.mcap', '.db3') or is_flight_log(path)
+
+
+#: The scheme a Dask scheduler is reached by here (the others need set-up of their own).
+SCHEDULER_SCHEME = 'tcp'
+
+
+def check_scheduler(address: str) -> str:
+    """
+    Return a ``--scheduler`` address as Dask takes it: ``tcp://HOST:PORT`` (or HOST:PORT).
+
+    :raises UsageError: one line for another scheme, no host, or a port that is not 1 to
+        65535.
+    """
+    scheme, sep, rest = address.partition('://')
+    if not sep:
+        scheme, rest = SCHEDULER_SCHEME, address
+    if scheme != SCHEDULER_SCHEME:
+        raise UsageError(f'--scheduler {address!r}: scheme {scheme!r} is not supported '
+                         f'(expected {SCHEDULER_SCHEME}://HOST:PORT)')
+    host, colon, port = rest.rpartition(':')
+    host = host.strip('[]')
+    if not colon or not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+        raise UsageError(f'--scheduler {address!r}: expected {SCHEDULER_SCHEME}://HOST:PORT '
+                         'with a port from 1 to 65535')
+    return f'{SCHEDULER_SCHEME}://{rest}'
 
 
 def expand_flights(arguments: Sequence[str]) -> List[str]:
@@ -105,6 +130,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError('--jobs must be at least 1')
     if not (math.isfinite(args.flag_sd) and args.flag_sd > 0):
         raise UsageError('--flag-sd must be a positive number')
+    scheduler = check_scheduler(args.scheduler) if args.scheduler is not None else None
     flights = expand_flights(args.flights)
     base_values = read_parameter_file(args.params)
     config_from_mapping(base_values, source=str(args.params))  # a bad base file: one line
@@ -121,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     store = SampleStore(out / '.fleet_samples')
     try:
-        with Engine(jobs=args.jobs, scheduler=args.scheduler) as engine:
+        with Engine(jobs=args.jobs, scheduler=scheduler) as engine:
             try:
                 result = map_reduce(engine, flights, job, store, thresholds=thresholds,
                                     loss=args.loss, max_samples=args.max_fit_samples,

@@ -14,6 +14,7 @@ from typing import Any, Callable, Iterator, List, Optional, Sequence, Tuple
 
 
 from .job import FleetJob, FlightOutcome, map_batch, map_flight
+from ...core.errors import InputError, one_line
 from ...core.fitting import solver
 
 
@@ -111,7 +112,11 @@ class Engine:
         if self.scheduler is not None:
             from dask.distributed import Client  # only --scheduler imports Dask
             self._own_client = not isinstance(self.scheduler, Client)
-            self._client = Client(self.scheduler) if self._own_client else self.scheduler
+            try:
+                self._client = Client(self.scheduler) if self._own_client else self.scheduler
+            except (OSError, TimeoutError, ValueError) as error:
+                raise InputError(f'--scheduler {self.scheduler}: cannot connect: '
+                                 f'{one_line(error)}') from None
             self.workers = max(1, len(self._client.scheduler_info().get('workers', {})))
         elif self.jobs > 1:
             self._pool = ProcessPoolExecutor(max_workers=self.jobs, initializer=one_blas_thread)

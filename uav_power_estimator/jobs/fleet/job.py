@@ -102,6 +102,7 @@ def map_flight(index: int, path: str, job: FleetJob, spill: str = '',
     try:
         read = read_for_fit(path, job.base_values, overrides=job.overrides,
                             source=job.source, selection=job.selection)
+        record = flight_record(read)  # reads the plan beside the flight: a bad one fails it
     except InputError as error:
         return FlightOutcome(index, path, error=one_line(error),
                              worker_peak_mb=peak_memory_mb())
@@ -122,7 +123,7 @@ def map_flight(index: int, path: str, job: FleetJob, spill: str = '',
         SampleStore(Path(spill)).put(index, read.selected)
         selected = None
     return FlightOutcome(
-        index, path, selected=selected, size=len(read.selected), record=flight_record(read),
+        index, path, selected=selected, size=len(read.selected), record=record,
         figures=flight_figures(read.selected), line=read.line, date=date,
         duration_s=float(stamps[-1] - stamps[0]) if stamps.size > 1 else 0.0,
         payload_kg=read.payload_kg, battery=battery, battery_resistance_mohm=resistance,
