@@ -205,3 +205,15 @@ def test_big_endian_cdr_goes_through_the_generic_path(tmp_path):
     assert [s.x for s in velocities] == expected
     assert [s.stamp_s for s in velocities] == pytest.approx([1000.0 + 0.1 * i for i in range(5)])
     assert [(s.stamp_s, s.x) for s in fed] == [(s.stamp_s, s.x) for s in velocities]
+
+
+def test_a_stamp_or_log_time_a_bag_cannot_hold_is_one_line_and_no_bag(tmp_path):
+    from uav_power_estimator.sources.bags.writer import open_bag_writer
+    with pytest.raises(BagError, match=r'header stamp of 3000000000\.0 s does not fit'):
+        twist_stamped(3.0e9, 1.0, 0.0, 0.0)
+    out = tmp_path / 'out'
+    with pytest.raises(BagError, match=r'^.*out: /velocity at log time \d+ ns: beyond'):
+        with open_bag_writer(out, storage='mcap') as bag:
+            bag.write('/velocity', 'geometry_msgs/msg/TwistStamped', 2 ** 70,
+                      twist_stamped(1.0, 1.0, 0.0, 0.0))
+    assert not out.exists() and not list(tmp_path.iterdir())

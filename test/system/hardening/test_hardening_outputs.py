@@ -208,3 +208,22 @@ def test_the_node_refuses_a_learned_file_over_its_parameter_file(table1, tmp_pat
                               capture_output=True, text=True, timeout=60)
         one_line_error(node, 'learning.output_file')
     assert digest(params) == before
+
+
+def test_replay_bag_out_of_a_flight_whose_last_message_leaps_3e9_s_is_one_line(
+        uav_power_cmd, table1, tmp_path):
+    messages = []
+    for i in range(40):
+        stamp = 1_700_000_000.0 + i * 0.1
+        log_ns = int((stamp + (3.0e9 if i == 39 else 0.0)) * 1e9)
+        messages.append(('/velocity', TWIST, log_ns, twist_stamped(stamp, 3.0, 0.0, 0.0)))
+        messages.append(('/battery', BATTERY, log_ns + 1000,
+                         battery_state(stamp, 22.0, -10.0, percentage=0.8)))
+    bag = tmp_path / 'leap'
+    write_messages(bag, messages, storage='mcap')
+    # The outputs are stamped with the log time: 4.7e9 s does not fit a ROS time.
+    out, csv = tmp_path / 'out', tmp_path / 'r.csv'
+    result = run(uav_power_cmd, 'replay', bag, '--params', table1, '--csv', csv,
+                 '--bag-out', out)
+    one_line_error(result, 'does not fit a ROS time')
+    assert not out.exists() and not csv.exists()

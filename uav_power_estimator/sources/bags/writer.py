@@ -9,6 +9,7 @@ import contextlib
 import math
 from pathlib import Path
 import shutil
+import struct
 import tempfile
 from typing import Any, Dict, Iterator, Mapping, Optional, Sequence, Tuple, Union
 
@@ -18,8 +19,13 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 
 from .reader import BagError, jazzy_typestore
 from ...core.atomic import publish_folder
+from ...core.errors import one_line
 
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
+#: A ROS time's seconds are a signed 32-bit integer (builtin_interfaces/Time).
+TIME_SECONDS_RANGE = (-2 ** 31, 2 ** 31 - 1)
+#: A bag's log time is a signed 64-bit count of nanoseconds, not before the epoch.
+LOG_TIME_NS_RANGE = (0, 2 ** 63 - 1)
 
 
 def _type(msgtype: str) -> Any:
@@ -28,6 +34,10 @@ def _type(msgtype: str) -> Any:
 
 
 def _time(stamp_s: float) -> object:
+    low, high = TIME_SECONDS_RANGE
+    if not (math.isfinite(stamp_s) and low <= stamp_s < high + 1):
+        raise BagError(f'a header stamp of {stamp_s!r} s does not fit a ROS time (32-bit '
+                       'seconds)')
     sec = math.floor(stamp_s)
     nanosec = int(round((stamp_s - sec) * 1e9))
     if nanosec >= 1_000_000_000:
@@ -140,9 +150,14 @@ def diagnostic_array(stamp_s: float, *, level: int, name: str, message: str,
 class BagWriter:
     """A rosbag2 writer whose output appears only when it closes without error."""
 
-    def __init__(self, writer: Writer) -> None:
-        """Wrap an open rosbags writer (see :func:`open_bag_writer`)."""
+    def __init__(self, writer: Writer, target: Union[str, Path] = '') -> None:
+        """
+        Wrap an open rosbags writer (see :func:`open_bag_writer`).
+
+        :param target: the bag being written, for messages.
+        """
         self._writer = writer
+        self._target = str(target)
         self._connections: Dict[Tuple[str, str], Connection] = {}
 
     def connection(self, topic: str, msgtype: str, *, msgdef: Optional[str] = None,
@@ -156,14 +171,31 @@ class BagWriter:
         return self._connections[key]
 
     def write(self, topic: str, msgtype: str, log_time_ns: int, message: object) -> None:
-        """Serialize and write one message."""
-        data = jazzy_typestore().serialize_cdr(message, msgtype)
+        """
+        Serialize and write one message.
+
+        :raises BagError: one line naming the bag, the topic and the time, for a message
+            or a log time a bag cannot hold (a stamp beyond 32-bit seconds, say).
+        """
+        self._check_log_time(topic, log_time_ns)
+        try:
+            data = jazzy_typestore().serialize_cdr(message, msgtype)
+        except (struct.error, OverflowError, ValueError) as error:
+            raise BagError(f'{self._target}: {topic} at log time {log_time_ns} ns: cannot '
+                           f'be written to a bag: {one_line(error)}') from None
         self._writer.write(self.connection(topic, msgtype), int(log_time_ns), data)
+
+    def _check_log_time(self, topic: str, log_time_ns: int) -> None:
+        low, high = LOG_TIME_NS_RANGE
+        if not low <= log_time_ns <= high:
+            raise BagError(f'{self._target}: {topic} at log time {log_time_ns} ns: beyond '
+                           'the 64-bit nanoseconds of a bag')
 
     def write_raw(self, topic: str, msgtype: str, log_time_ns: int,
                   raw: Union[bytes, memoryview], *,
                   msgdef: Optional[str] = None, rihs01: Optional[str] = None) -> None:
-        """Write one message already serialized as CDR."""
+        """Write one message already serialized as CDR (the log time checked as above)."""
+        self._check_log_time(topic, log_time_ns)
         self._writer.write(self.connection(topic, msgtype, msgdef=msgdef, rihs01=rihs01),
                            int(log_time_ns), raw)
 
@@ -196,7 +228,7 @@ def open_bag_writer(path: Union[str, Path], *, storage: str = 'sqlite3',
             writer.set_custom_data(key, str(value))
         writer.open()
         try:
-            yield BagWriter(writer)
+            yield BagWriter(writer, target)
         finally:
             writer.close()
     except BaseException:
