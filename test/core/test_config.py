@@ -217,3 +217,16 @@ def test_shipped_airframe_file_carries_its_sources(repo_root):
     assert base['airframe.mass_kg'].startswith('Source:')
     for name, note in base.items():
         assert fitted.get(name) == note, name
+
+
+@pytest.mark.parametrize('regime', ['ascent', 'descent'])
+def test_a_fitted_file_whose_vertical_constant_term_is_not_positive_is_refused(
+        repo_root, regime):
+    with pytest.raises(ParameterError, match=rf'model.{regime}.c6 .* is 0: a climb at zero'):
+        load_config(repo_root / 'config' / 'dji_matrice100.yaml', [f'model.{regime}.c6=0'])
+
+
+def test_a_curve_beyond_any_multirotors_speed_is_refused():
+    from uav_power_estimator.core.study import parse_speed_range
+    with pytest.raises(ParameterError, match='STOP beyond 1000 m/s'):
+        parse_speed_range('1e300:1e300:1')

@@ -470,3 +470,13 @@ def test_the_learned_scales_apply_to_the_legs_and_the_landings_apart(config):
     # The mission's final landing takes the landing's scale too, the rest the level one.
     assert split.remaining_j < same.remaining_j
     assert monitor.return_speed_mps > 0.0
+
+
+def test_a_waypoint_csv_from_a_spreadsheet_reads_and_a_doubled_column_is_refused():
+    text = ('\ufeffeast_m, north_m, up_m, speed_mps, hold_s\n'
+            '0, 0, 10, 5, 0\n50, 0, 10, 5, 2\n')
+    mission = parse_waypoint_csv(text)
+    assert [s.kind for s in mission.steps] == ['takeoff', 'fly', 'fly', 'hold', 'land']
+    assert mission.steps[2].east_m == 50.0 and mission.steps[3].hold_s == 2.0
+    with pytest.raises(InputError, match='column up_m twice in the header'):
+        parse_waypoint_csv('east_m,north_m,up_m,speed_mps,up_m\n0,0,10,5,20\n')

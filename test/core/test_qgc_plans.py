@@ -82,3 +82,17 @@ def test_unknown_versions_are_refused_in_one_line():
         parse_qgc_plan(plan([TAKEOFF, survey]))
     survey['version'] = 5
     assert parse_qgc_plan(plan([TAKEOFF, survey])).steps[1].kind == 'fly'
+
+
+@pytest.mark.parametrize('hold', [math.inf, math.nan])
+def test_a_hold_that_is_not_a_number_is_refused_and_null_is_none(hold):
+    with pytest.raises(InputError, match=r'item 1: a hold of (inf|nan) s'):
+        parse_qgc_plan(plan([TAKEOFF, at(50, 0, 30, hold=hold)]))
+    text = plan([TAKEOFF, at(50, 0, 30, hold=None)])
+    assert [s.kind for s in parse_qgc_plan(text).steps] == ['takeoff', 'fly', 'home']
+
+
+def test_a_change_of_speed_of_no_type_is_refused():
+    with pytest.raises(InputError, match='change speed of type nan'):
+        parse_qgc_plan(plan([TAKEOFF, item(178, [math.nan, 4, -1, 0, 0, 0, 0], frame=2),
+                             at(50, 0, 30)]))

@@ -353,3 +353,16 @@ def test_descent_fit_stays_valid_over_its_data(repo_root, tmp_path):
     top = float(np.max(np.abs(descent.vertical_speed_mps)))
     c = result.coefficients
     assert c.c8 * top ** 2 < c.c7
+
+
+def test_replay_of_a_ground_run_says_it_has_no_figure_in_the_air(
+        uav_power_cmd, repo_root, tmp_path, truth):
+    from uav_power_estimator.sources.bags.synthetic import Segment
+    bag = tmp_path / 'ground'
+    write_flight(bag, build_power_model(truth), [Segment(20.0, ground=True)], storage='mcap')
+    result = _run(uav_power_cmd, 'replay', bag, '--params',
+                  repo_root / 'config' / 'paper_table1.yaml', '--csv', tmp_path / 'r.csv')
+    assert result.returncode == 0, result.stderr
+    assert 'in the air (0 rows' in result.stdout
+    assert 'none, so no power MAPE and no energy error' in result.stdout
+    assert 'nan' not in result.stdout

@@ -71,10 +71,12 @@ def run(args: argparse.Namespace) -> int:
     energy_error = (abs(summary.predicted_energy_j - summary.measured_energy_j)
                     / summary.measured_energy_j * 100.0 if summary.measured_energy_j > 0
                     else float('nan'))
+    air = (f'power MAPE {summary.mape_pct:.2f} %, '
+           f'energy {summary.measured_energy_j / 3600:.2f} Wh measured, '
+           f'{summary.predicted_energy_j / 3600:.2f} Wh predicted ({energy_error:.2f} %)'
+           if summary.airborne_rows else 'none, so no power MAPE and no energy error')
     print(f'{bag}: {summary.rows} rows to {args.csv}; in the air ({summary.airborne_rows} '
-          f'rows, measured > half the prediction): power MAPE {summary.mape_pct:.2f} %, '
-          f'energy {summary.measured_energy_j / 3600:.2f} Wh measured, '
-          f'{summary.predicted_energy_j / 3600:.2f} Wh predicted ({energy_error:.2f} %); '
+          f'rows, measured > half the prediction): {air}; '
           f'{rejected} rejected{_reasons(summary)}, {summary.undecodable} undecodable'
           + (f'; bag written to {args.bag_out}' if args.bag_out else ''),
           file=sys.stderr if args.csv == '-' else sys.stdout)

@@ -332,6 +332,11 @@ def _fitted(model: ModelSettings, airframe: Airframe, where: str) -> FittedCoeff
     sets = []
     for regime in ('ascent', 'descent'):
         vertical = list(model.vertical(regime))
+        if vertical[0] <= 0.0:
+            raise ParameterError(f'{where}model.coefficients is fitted but '
+                                 f'model.{regime}.c6 (the constant term of the vertical '
+                                 f'forms (R), (S)) is {vertical[0]:g}: a climb at zero '
+                                 'speed would draw no power')
         if vertical[1] <= 0.0:
             raise ParameterError(f'{where}model.coefficients is fitted but '
                                  f'model.{regime}.c7 (W / 2) is 0')

@@ -248,7 +248,7 @@ class _Builder:
             point = self.position(params, frame, where, required=command == WAYPOINT)
             if point is not None:
                 self.fly(point, index, where)
-            hold = params[0] if math.isfinite(params[0]) else 0.0
+            hold = self.seconds(item, params, where)
             check_hold(hold, f'{self.source}: {where}')
             if hold > 0.0:
                 self.steps.append(Step('hold', hold_s=hold, item=index))
@@ -271,10 +271,21 @@ class _Builder:
             raise fail(self.source, f'{where}: command {command} is not supported (a '
                        'navigation command this reader does not fly)')
 
+    def seconds(self, item: Mapping[str, Any], params: Sequence[float], where: str) -> float:
+        """Return a hold's param1, s: null is none, a non-finite number is refused."""
+        if item['params'][0] is None:
+            return 0.0
+        if not math.isfinite(params[0]):
+            raise fail(self.source, f'{where}: a hold of {item["params"][0]!r} s')
+        return params[0]
+
     def change_speed(self, params: Sequence[float], where: str) -> None:
         kind, speed = params[0], params[1]
         check_speed(speed, f'{self.source}: {where}: change speed to')
-        if kind in (0.0, 1.0) or not math.isfinite(kind):
+        if not math.isfinite(kind):
+            raise fail(self.source, f'{where}: change speed of type {kind!r} (0 to 3 are '
+                       'defined)')
+        if kind in (0.0, 1.0):
             self.speed = speed
         elif kind == 2.0:
             self.climb = speed

@@ -60,9 +60,15 @@ def _rows_to_mission(rows: Sequence[Mapping[str, Any]], source: str) -> Mission:
 
 def parse_waypoint_csv(text: str, *, source: str = 'waypoints') -> Mission:
     """Parse a CSV waypoint file with a header of :data:`WAYPOINT_COLUMNS`."""
+    # A byte-order mark (spreadsheets write one) and spaces after the commas are not data.
+    text = text[1:] if text.startswith('\ufeff') else text
     try:
-        reader = csv.DictReader(io.StringIO(text))
-        header = reader.fieldnames or []
+        reader = csv.DictReader(io.StringIO(text), skipinitialspace=True)
+        header = [name.strip() for name in reader.fieldnames or []]
+        twice = sorted({name for name in header if header.count(name) > 1})
+        if twice:
+            raise InputError(f'{source}: column {twice[0]} twice in the header')
+        reader.fieldnames = header
         missing = [c for c in WAYPOINT_COLUMNS[:4] if c not in header]
         if missing:
             raise InputError(f'{source}: no column {missing[0]} in the header (columns: '
