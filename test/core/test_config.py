@@ -228,5 +228,6 @@ def test_a_fitted_file_whose_vertical_constant_term_is_not_positive_is_refused(
 
 def test_a_curve_beyond_any_multirotors_speed_is_refused():
     from uav_power_estimator.core.study import parse_speed_range
-    with pytest.raises(ParameterError, match='STOP beyond 1000 m/s'):
+    with pytest.raises(ParameterError, match=r'STOP beyond 1e\+06 m/s'):
         parse_speed_range('1e300:1e300:1')
+    assert parse_speed_range('0:1e6:1e4')[-1] == 1.0e6

@@ -15,7 +15,6 @@ from numpy.typing import ArrayLike, NDArray
 from .config import ModelConfig
 from .errors import ParameterError
 from .gong import generic_validity, total_power
-from .mission.steps import SPEED_LIMITS_MPS
 from .optimal_speeds import energy_per_metre
 from .parameters import PARAMETERS_BY_NAME
 from .regimes import UNIT_DIRECTION
@@ -27,8 +26,9 @@ REGIMES = ('hover', 'forward', 'ascent', 'descent', 'forward-ascent', 'forward-d
 
 #: The most rows a curve table may have (speeds times rotor counts).
 MAX_CURVE_ROWS = 100_000
-#: The fastest speed of a curve, m/s: the plans' plausible limit.
-MAX_CURVE_SPEED_MPS = SPEED_LIMITS_MPS[1]
+#: The fastest speed of a curve, m/s: far past any multirotor (a curve may show the
+#: model's domain ending), and far below where the cubic terms leave float range.
+MAX_CURVE_SPEED_MPS = 1.0e6
 
 #: The paper's horizontal/vertical speed ratios of Fig. 8(d) and 8(e).
 DEFAULT_RATIOS: Dict[str, float] = {'forward-ascent': 2.5, 'forward-descent': 5.0}
@@ -85,8 +85,7 @@ def parse_speed_range(text: str) -> FloatArray:
     if step <= 0.0:
         raise ParameterError(f'--speeds {text!r}: STEP must be > 0')
     if stop > MAX_CURVE_SPEED_MPS:
-        raise ParameterError(f'--speeds {text!r}: STOP beyond {MAX_CURVE_SPEED_MPS:g} m/s, '
-                             'no multirotor flies that fast')
+        raise ParameterError(f'--speeds {text!r}: STOP beyond {MAX_CURVE_SPEED_MPS:g} m/s')
     count = int(np.floor((stop - start) / step + 1e-9)) + 1
     if count > MAX_CURVE_ROWS:
         raise ParameterError(f'--speeds {text!r}: {count} speeds, more than '
