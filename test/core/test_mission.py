@@ -88,7 +88,7 @@ def test_a_qgc_plan_with_a_survey_reads_as_qgc_flies_it():
     (plan_text([item(22, [0, 0, 0, None, 0, 0, 30])], hoverSpeed=0), 'hoverSpeed'),
     (plan_text([item(22, [0, 0, 0, None, 0, 0, 30]),
                 item(17, [0, 0, 0, None, 47.4, 8.5, 30])]), 'item 1: command 17 is not'),
-    (plan_text([item(16, [0, 0, 0, None, 47.4, 8.5, 30], frame=10)]), 'frame 10'),
+    (plan_text([item(16, [0, 0, 0, None, 47.4, 8.5, 30], frame=1)]), 'frame 1 is not'),
 ])
 def test_bad_plans_are_one_line_naming_what_is_wrong(text, message):
     with pytest.raises(InputError, match=message) as caught:

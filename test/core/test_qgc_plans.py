@@ -96,3 +96,24 @@ def test_a_change_of_speed_of_no_type_is_refused():
     with pytest.raises(InputError, match='change speed of type nan'):
         parse_qgc_plan(plan([TAKEOFF, item(178, [math.nan, 4, -1, 0, 0, 0, 0], frame=2),
                              at(50, 0, 30)]))
+
+
+def test_terrain_heights_are_flown_over_flat_terrain_and_say_so():
+    terrain = at(50, 0, 40)
+    terrain['frame'] = 10
+    above = at(80, 0, 25)  # QGC's "calculated above terrain" before terrain is fetched
+    above.update(frame=0, AltitudeMode=3, Altitude=25, AMSLAltAboveTerrain=None)
+    above['params'][6] = None
+    mission = parse_qgc_plan(plan([TAKEOFF, terrain, above]))
+    flown = [(s.east_m, s.up_m) for s in mission.steps if s.kind == 'fly']
+    assert flown == [(pytest.approx(50.0, abs=0.01), 40.0),
+                     (pytest.approx(80.0, abs=0.01), 25.0)]
+    assert sum('flat terrain at home' in note for note in mission.notes) == 1
+
+
+def test_a_qgroundcontrol_3_item_reads_as_its_seven_params():
+    new = at(60, 20, 30, hold=4)
+    old = {'type': 'SimpleItem', 'command': 16, 'frame': 3, 'param1': 4, 'param2': 0,
+           'param3': 0, 'param4': 0, 'coordinate': new['params'][4:]}
+    assert parse_qgc_plan(plan([TAKEOFF, old])).steps == \
+        parse_qgc_plan(plan([TAKEOFF, new])).steps

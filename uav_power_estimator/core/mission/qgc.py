@@ -20,7 +20,12 @@ and ArduPilot fly them:
 - survey and corridor-scan complex items: their flattened
   ``TransectStyleComplexItem.Items``, read as simple items;
 - altitudes relative to home (frame 3, and its integer twin 6) or above mean sea level
-  (frame 0, and 5);
+  (frame 0, and 5); above the terrain (frame 10, and 11, and QGroundControl's
+  "calculated above terrain" altitude mode, whose AMSL altitude is null until terrain
+  data is fetched): the terrain is taken as flat at home's elevation, the height as
+  given, and the notes say so;
+- QGroundControl 3.x items (``coordinate`` and ``param1`` to ``param4``) as the
+  ``params`` list they stand for;
 - non-navigation commands (camera, gimbal, servo, region of interest, ...) are passed
   over and listed; any other command is an error naming the item's index and command.
 
@@ -73,11 +78,15 @@ NON_NAVIGATION = {
 }
 
 
-#: Altitude frames: relative to home, or above mean sea level.
+#: Altitude frames: relative to home, above mean sea level, above the terrain.
 RELATIVE_FRAMES = (3, 6)
-
-
 AMSL_FRAMES = (0, 5)
+TERRAIN_FRAMES = (10, 11)
+#: QGroundControl's altitude mode "calculated above terrain" (``AltitudeMode``).
+ALTITUDE_MODE_ABOVE_TERRAIN = 3
+#: What a plan's notes say when terrain heights are not known here.
+FLAT_TERRAIN_NOTE = ("terrain-relative heights are flown over flat terrain at home's "
+                     'elevation (no terrain data here)')
 
 
 def parse_qgc_plan(text: str, *, source: str = 'plan', as_multirotor: bool = False) -> Mission:
@@ -172,6 +181,11 @@ def _complex_items(item: Mapping[str, Any], where: str, source: str
 
 
 def _params(item: Mapping[str, Any], where: str, source: str) -> List[float]:
+    coordinate = item.get('coordinate')
+    if 'params' not in item and isinstance(coordinate, list) and len(coordinate) == 3:
+        # QGroundControl 3.x: param1..param4 and the coordinate stand for the seven.
+        return [json_number(item.get(f'param{i}', 0)) for i in range(1, 5)] + [
+            json_number(value) for value in coordinate]
     params = item.get('params')
     if not isinstance(params, list) or len(params) != 7:
         raise fail(source, f'{where}: params is not a list of 7 values')
@@ -195,8 +209,13 @@ class _Builder:
         self.took_off = False
 
     def position(self, params: Sequence[float], frame: int, where: str, *,
-                 required: bool) -> Optional[Tuple[float, float, float]]:
+                 required: bool, item: Optional[Mapping[str, Any]] = None
+                 ) -> Optional[Tuple[float, float, float]]:
         lat, lon, alt = params[4], params[5], params[6]
+        above = json_number((item or {}).get('Altitude'))
+        if not math.isfinite(alt) and (item or {}).get('AltitudeMode') == \
+                ALTITUDE_MODE_ABOVE_TERRAIN and math.isfinite(above):
+            alt, frame = above, TERRAIN_FRAMES[0]  # no terrain fetched: its height above
         if not (math.isfinite(lat) and math.isfinite(lon)) or (lat == 0.0 and lon == 0.0):
             if required:
                 raise fail(self.source, f'{where}: a waypoint without coordinates')
@@ -216,12 +235,16 @@ class _Builder:
     def altitude(self, altitude: float, frame: int, where: str) -> float:
         if frame in RELATIVE_FRAMES:
             return altitude
+        if frame in TERRAIN_FRAMES:
+            if FLAT_TERRAIN_NOTE not in self.notes:
+                self.notes.append(FLAT_TERRAIN_NOTE)
+            return altitude
         if frame in AMSL_FRAMES:
             if self.home is None:
                 raise fail(self.source, f'{where}: an AMSL altitude needs a home position')
             return altitude - self.home.altitude_m
         raise fail(self.source, f'{where}: altitude frame {frame} is not supported '
-                   '(3: relative to home, 0: above mean sea level)')
+                   '(3: relative to home, 0: above mean sea level, 10: above terrain)')
 
     def add(self, where: str, item: Mapping[str, Any], index: int) -> None:
         command = item.get('command')
@@ -241,11 +264,16 @@ class _Builder:
         if command == CHANGE_SPEED:
             self.change_speed(params, where)
         elif command == TAKEOFF:
-            if not math.isfinite(params[6]):
+            altitude, above = params[6], json_number(item.get('Altitude'))
+            if not math.isfinite(altitude) and item.get('AltitudeMode') == \
+                    ALTITUDE_MODE_ABOVE_TERRAIN and math.isfinite(above):
+                altitude, frame = above, TERRAIN_FRAMES[0]
+            if not math.isfinite(altitude):
                 raise fail(self.source, f'{where}: a take-off without an altitude')
-            self.take_off(self.altitude(params[6], frame, where), index, where)
+            self.take_off(self.altitude(altitude, frame, where), index, where)
         elif command in (WAYPOINT, LOITER_TIME):
-            point = self.position(params, frame, where, required=command == WAYPOINT)
+            point = self.position(params, frame, where, required=command == WAYPOINT,
+                                  item=item)
             if point is not None:
                 self.fly(point, index, where)
             hold = self.seconds(item, params, where)
@@ -255,7 +283,7 @@ class _Builder:
         elif command == DELAY:
             self.delay(params, index, where)
         elif command == LAND:
-            point = self.position(params, frame, where, required=False)
+            point = self.position(params, frame, where, required=False, item=item)
             if point is not None:
                 self.fly((point[0], point[1], self.height()), index, where)
             if self.airborne:
@@ -273,10 +301,11 @@ class _Builder:
 
     def seconds(self, item: Mapping[str, Any], params: Sequence[float], where: str) -> float:
         """Return a hold's param1, s: null is none, a non-finite number is refused."""
-        if item['params'][0] is None:
+        raw = item['params'][0] if 'params' in item else item.get('param1', 0)
+        if raw is None:
             return 0.0
         if not math.isfinite(params[0]):
-            raise fail(self.source, f'{where}: a hold of {item["params"][0]!r} s')
+            raise fail(self.source, f'{where}: a hold of {raw!r} s')
         return params[0]
 
     def change_speed(self, params: Sequence[float], where: str) -> None:
