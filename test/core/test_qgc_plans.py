@@ -117,3 +117,32 @@ def test_a_qgroundcontrol_3_item_reads_as_its_seven_params():
            'param3': 0, 'param4': 0, 'coordinate': new['params'][4:]}
     assert parse_qgc_plan(plan([TAKEOFF, old])).steps == \
         parse_qgc_plan(plan([TAKEOFF, new])).steps
+
+
+def test_a_jump_repeats_its_loop_and_a_loop_without_end_is_refused():
+    def with_ids(items):
+        for number, entry in enumerate(items, start=1):
+            entry['doJumpId'] = number
+        return items
+
+    loop = with_ids([dict(TAKEOFF), at(50, 0, 30), at(50, 50, 30),
+                     item(177, [2, 2, 0, 0, 0, 0, 0], frame=2), at(0, 0, 30, command=21)])
+    mission = parse_qgc_plan(plan(loop))
+    corners = [(round(s.east_m), round(s.north_m)) for s in mission.steps if s.kind == 'fly']
+    assert corners[:6] == [(50, 0), (50, 50)] * 3  # flown once, then repeated twice
+    length = mission_energy(mission, load_config_table1()).distance_m
+    once = mission_energy(parse_qgc_plan(plan(loop[:3] + loop[4:])), load_config_table1())
+    # Each repeat flies back from (50, 50) to (50, 0) and up again: 100 m more.
+    assert length == pytest.approx(once.distance_m + 2 * 100.0, abs=0.5)
+    loop[3]['params'][1] = -1
+    with pytest.raises(InputError, match='item 3: a jump repeated -1 times never ends'):
+        parse_qgc_plan(plan(loop))
+    loop[3]['params'][:2] = [99, 1]
+    with pytest.raises(InputError, match='a jump to item 99, which the plan lacks'):
+        parse_qgc_plan(plan(loop))
+
+
+def load_config_table1():
+    from pathlib import Path
+    from uav_power_estimator.core.config import load_config
+    return load_config(Path(__file__).resolve().parents[2] / 'config' / 'paper_table1.yaml')

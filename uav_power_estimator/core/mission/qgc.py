@@ -11,6 +11,8 @@ and ArduPilot fly them:
   the legs that follow, 2 the climb speed, 3 the descent speed; param2 is the speed;
 - loiter time (19): a flight to its position (or none when it has no coordinates), then a
   hold of param1 seconds;
+- jump (177): back to the item whose ``doJumpId`` is param1, param2 more times (a
+  negative count, a loop that never ends, is refused);
 - delay (93): a hold of param1 seconds (in the air a hover, on the ground nothing); a
   delay until a time of day is not costed and the notes say so;
 - land (21): a flight to its position (when given) and a landing. A take-off (or a
@@ -49,6 +51,9 @@ from ..geodesy import enu_from_geodetic, Geodetic
 
 TAKEOFF, WAYPOINT, LOITER_TIME, LAND, RETURN_TO_LAUNCH, CHANGE_SPEED = 22, 16, 19, 21, 20, 178
 DELAY = 93
+DO_JUMP = 177
+#: A plan's jumps may fly at most this many items in all (a loop too long to cost).
+MAX_FLOWN_ITEMS = 1_000_000
 #: The plan file version QGroundControl writes and reads.
 PLAN_FILE_VERSION = 1
 #: The versions of each complex item QGroundControl writes (survey 4 and 5 carry the
@@ -368,9 +373,42 @@ class _Builder:
 def _mission_of(items: Sequence[Tuple[str, Mapping[str, Any]]], home: Optional[Geodetic],
                 default_speed: float, source: str, notes: Sequence[str] = ()) -> Mission:
     builder = _Builder(home, source, notes)
-    for index, (where, item) in enumerate(items):
-        builder.add(where, item, index)
+    targets = {item.get('doJumpId'): index for index, (_, item) in enumerate(items)
+               if isinstance(item.get('doJumpId'), int)}
+    left: Dict[int, int] = {}  # the repeats each DO_JUMP has still to make
+    index, visited = 0, 0
+    while index < len(items):
+        where, item = items[index]
+        visited += 1
+        if visited > MAX_FLOWN_ITEMS:
+            raise fail(source, f'{where}: the jumps fly more than {MAX_FLOWN_ITEMS} items')
+        if item.get('command') == DO_JUMP:
+            target = _jump(item, index, where, targets, left, source)
+            if target is not None:
+                index = target
+                continue
+        else:
+            builder.add(where, item, index)
+        index += 1
     return builder.finish(default_speed, home)
+
+
+def _jump(item: Mapping[str, Any], index: int, where: str, targets: Mapping[Any, int],
+          left: Dict[int, int], source: str) -> Optional[int]:
+    """Return the item a DO_JUMP goes back to now, or None once its repeats are done."""
+    params = _params(item, where, source)
+    target, repeats = params[0], params[1]
+    if not math.isfinite(repeats) or repeats < 0:
+        raise fail(source, f'{where}: a jump repeated {repeats:g} times never ends')
+    if not (math.isfinite(target) and int(target) in targets):
+        raise fail(source, f'{where}: a jump to item {target:g}, which the plan lacks')
+    if index not in left:
+        left[index] = int(repeats)
+    if left[index] <= 0:
+        del left[index]  # done: a later pass through (an outer loop) repeats it anew
+        return None
+    left[index] -= 1
+    return targets[int(target)]
 
 
 def qgc_plan(home: Geodetic, points: Sequence[Geodetic], *, altitude_m: float,
