@@ -37,7 +37,10 @@ Estimators:
     previous one wrote (core/learned_file.py, written and read back as the node does).
 
 Last, learning on against learning off (ratio as configured) flight by flight: the mean
-of each flight's difference of MAPE and its 95 % bootstrap interval over the flights.
+of each flight's difference of MAPE and its 95 % bootstrap interval over the flights; and
+the power the node publishes, ``power/adapted`` (cold start and chained) beside the
+unadapted ``power/predicted``, against the measured power at each battery sample in the
+air, as MAPE per flight by regime (core.dataset.classify), averaged over flights.
 
 Usage: python evaluation/px4_comparison.py --data ../shared/data/cmu_m100 [--work DIR]
        [--flights evaluation|fitting] [--params FILE] [--param NAME=VALUE]...
@@ -49,7 +52,7 @@ from pathlib import Path
 import sys
 import tempfile
 import time
-from typing import Dict, Tuple
+from typing import Dict, Optional, Tuple
 
 import numpy as np
 
@@ -64,6 +67,7 @@ from uav_power_estimator.core.evaluation import (
 from uav_power_estimator.core.learned_file import (
     read_learned_state, write_learned_file)
 from uav_power_estimator.core.learning import LearnedState
+from uav_power_estimator.core.regime_rule import REGIME_NAMES
 from uav_power_estimator.sources.flights import (
     EnduranceTrace, read_endurance, read_flight)
 
@@ -113,6 +117,34 @@ HORIZONS = (*(f'{h:.0f} s' for h in HORIZONS_S), 'to landing')
 SUBSETS = ('every sample in the air', 'level flight only (forward and hover samples)')
 #: errors[subset][estimator][horizon][flight]: a flight's MAPE %.
 Errors = Dict[str, Dict[str, Dict[str, Dict[int, float]]]]
+#: The published powers scored against the measured power, and the regimes they are by.
+POWERS = ('power/predicted (unadapted)', 'power/adapted, cold start', 'power/adapted, chained')
+POWER_REGIMES = ('every sample', *REGIME_NAMES)
+#: power_errors[power][regime][flight]: a flight's MAPE %.
+PowerErrors = Dict[str, Dict[str, Dict[int, float]]]
+
+
+def no_power_errors() -> PowerErrors:
+    """Return an empty table of the powers' errors."""
+    return {name: {regime: {} for regime in POWER_REGIMES} for name in POWERS}
+
+
+def score_powers(power_errors: PowerErrors, flight: int, samples, mask: np.ndarray,
+                 cold: EnduranceTrace, chained: EnduranceTrace) -> None:
+    """Score the published powers of one flight against its measured power, by regime."""
+    stamp, power = samples.stamp_s, samples.measured_power_w
+    regimes = classify(samples)
+    estimates = (at_stamps(stamp, cold.stamp_s, cold.predicted_power_w),
+                 at_stamps(stamp, cold.stamp_s, cold.adapted_power_w),
+                 at_stamps(stamp, chained.stamp_s, chained.adapted_power_w))
+    for name, estimate in zip(POWERS, estimates):
+        for regime in POWER_REGIMES:
+            rows = mask & np.isfinite(estimate) & np.isfinite(power)
+            if regime != POWER_REGIMES[0]:
+                rows &= regimes == regime
+            if np.count_nonzero(rows) >= 20:
+                power_errors[name][regime][flight] = float(np.mean(
+                    np.abs(estimate[rows] - power[rows]) / power[rows])) * 100.0
 
 
 def no_errors() -> Errors:
@@ -121,7 +153,8 @@ def no_errors() -> Errors:
 
 
 def score_flight(errors: Errors, flight: int, bag: Path, flight_values: Dict,
-                 learned_file: Path, chained_from) -> LearnedState:
+                 learned_file: Path, chained_from,
+                 power_errors: Optional[PowerErrors] = None) -> LearnedState:
     """
     Score one flight's estimators into ``errors``; return the state the chain goes on from.
 
@@ -143,6 +176,8 @@ def score_flight(errors: Errors, flight: int, bag: Path, flight_values: Dict,
         'estimator.ratio_min': 0.5, 'estimator.ratio_max': 2.0}))
     configured, ratio_free = read_endurance(bag, config), read_endurance(bag, free)
     cold = read_endurance(bag, learning)
+    if power_errors is not None:
+        score_powers(power_errors, flight, samples, mask, cold, chained)
     # The aligned samples are the accepted battery messages, with the same stamps.
     voltage = at_stamps(stamp, configured.stamp_s, configured.voltage_v)
     current = power / voltage
@@ -217,6 +252,17 @@ def print_differences(errors: Errors) -> None:
             print(f'{short:13s}{name.split(", ")[1]:13s}' + ''.join(cells))
 
 
+def print_powers(power_errors: PowerErrors) -> None:
+    """Print the published powers' MAPE by regime, averaged over the flights scored."""
+    print('\nthe published power against the measured power at each battery sample in the '
+          'air, MAPE % per flight averaged over flights (flights scored)')
+    print(f'{"power":32s}' + ''.join(f'{r:>16s}' for r in POWER_REGIMES))
+    for name in POWERS:
+        cells = ''.join(f'{np.mean(list(v.values())):10.2f} ({len(v):3d})' if v
+                        else f'{"-":>16s}' for v in power_errors[name].values())
+        print(f'{name:32s}{cells}')
+
+
 def main() -> int:
     """Score the estimators over the evaluation flights and print the table."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -234,7 +280,7 @@ def main() -> int:
     data = Path(args.data)
     sheet, bags, _context = converted_flights(data, args.work)
     values = apply_overrides(read_parameter_file(args.params), args.param)
-    errors = no_errors()
+    errors, power_errors = no_errors(), no_power_errors()
     evaluation = args.flights == 'evaluation'
     flights = sorted((f for f in bags if is_evaluation(f, sheet[f].route) == evaluation),
                      key=lambda f: (sheet[f].date, f))
@@ -244,12 +290,13 @@ def main() -> int:
         chained_from = score_flight(
             errors, flight, bags[flight],
             dict(values, **{'airframe.payload_kg': sheet[flight].payload_kg}),
-            learned_file, chained_from)
+            learned_file, chained_from, power_errors)
     overrides = f' with {", ".join(args.param)}' if args.param else ''
     print(f'{len(flights)} {args.flights} flights ({args.params}{overrides}), '
           f'{time.perf_counter() - started:.0f} s')
     print_errors(errors)
     print_differences(errors)
+    print_powers(power_errors)
     print(f'\nchained: learned at the end {chained_from}')
     return 0
 
