@@ -97,3 +97,33 @@ def test_the_plan_energies_scored_in_process_are_those_of_the_plans_json(
     assert document['energy_upper_wh'] == planned.upper_j / 3600.0
     assert document['duration_s'] == planned.duration_s
     assert document['distance_m'] == planned.distance_m > 100.0
+
+
+def test_the_cheap_level_power_of_the_speed_mix_equals_the_learned_models(repo_root):
+    """The power estimate's shortcut (three parts at the bins) against the model itself."""
+    import dataclasses
+
+    from uav_power_estimator.core.estimator import Estimator
+    from uav_power_estimator.sources.bags.reader import feed_samples, find_topics, open_bag
+
+    bag, config = _flight(repo_root)
+    values = dict(config.values, **{'model.coefficients': 'physical'})  # the base's, learning
+    estimator = Estimator(config_from_mapping(values))
+    pairs = []
+
+    def battery(sample):
+        if estimator.add_battery(sample) is None or estimator._speeds is None:
+            return
+        model = estimator.adapted_model()
+        slow = estimator._speeds.mean_power(lambda v: model.power_array(v, 0.0)[0])
+        pairs.append((estimator.power_estimate_w(), slow * estimator._endurance_ratio()))
+
+    with open_bag(bag) as reader:
+        topics = dataclasses.replace(find_topics(reader, bag, with_air=True), pose=None)
+        feed_samples(reader, topics, bag, {'velocity': estimator.add_velocity,
+                                           'battery': battery})
+    fast, slow = np.array(pairs).T
+    assert fast.size > 500 and np.all(np.isfinite(fast))
+    np.testing.assert_allclose(fast, slow, rtol=1e-12)
+    learned = estimator.learned_state().values
+    assert abs(learned[0] - 1.0) > 0.05 and abs(learned[1]) > 0.01, learned  # it learned

@@ -421,8 +421,7 @@ class Estimator:
         speeds = self._speeds
         if speeds is None or not self._predict:
             return self._level_power(self._last_update) * self._endurance_ratio()
-        model = self.adapted_model()
-        return speeds.mean_power(lambda v: model.power_array(v, 0.0)[0]) * \
+        return speeds.mean_of(self._learned.level_power_at(speeds.speeds_mps)) * \
             self._endurance_ratio()
 
     def _level_power(self, update: VelocityUpdate) -> float:

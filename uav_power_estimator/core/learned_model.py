@@ -9,9 +9,14 @@ when the learner has been taught). :mod:`.learning` says what teaches the learne
 
 from typing import Dict, Optional, Tuple
 
+import numpy as np
+from numpy.typing import NDArray
+
 from .coefficients import Coefficients
 from .config import build_power_model, ModelConfig
-from .learning import AirframeLearner, LearnedState, LearningOptions, NAMES, NEUTRAL, next_flight
+from .learning import (
+    AirframeLearner, LearnedState, LearningOptions, NAMES, NEUTRAL, next_flight,
+    REFERENCE_SPEED_MPS)
 from .power_model import PowerModel
 from .samples import VelocityUpdate
 
@@ -41,6 +46,8 @@ class LearnedModel:
         else:
             self._learner.reconfigure(options)
         self._adapted = None
+        self._level_parts: Optional[Tuple[object, NDArray[np.float64], NDArray[np.float64],
+                                          NDArray[np.float64]]] = None
 
     def start_from(self, state: LearnedState) -> None:
         """Start the flight's learning from what an earlier flight learned (next_flight)."""
@@ -60,6 +67,26 @@ class LearnedModel:
             self._adapted = build_power_model(self._config, learned=self.learner.state(),
                                               coefficients=self._coefficients)
         return self._adapted
+
+    def level_power_at(self, speeds_mps: NDArray[np.float64]) -> NDArray[np.float64]:
+        """
+        Return the learned model's power of level flight at fixed speeds, cheaply.
+
+        The learned values enter the level power linearly (:func:`.learning.adapted_coefficients`):
+        k_h x the unadapted rotor power, plus f x the hover power x (v / 10 m/s)^2, plus
+        the parasite power. The three parts at ``speeds_mps`` (the same array each call:
+        the speed mix's bins) are kept, so each call costs a few array operations, not an
+        evaluation of the model; ``test_learning`` holds it equal to :meth:`adapted`'s.
+        """
+        parts = self._level_parts
+        if parts is None or parts[0] is not speeds_mps:
+            level = self._raw.power_array(speeds_mps, 0.0)[0]
+            parasite = self._raw.coefficients.c5 * speeds_mps ** 3
+            offset = self._raw.hover_power_w * (speeds_mps / REFERENCE_SPEED_MPS) ** 2
+            parts = self._level_parts = (speeds_mps, level - parasite, offset, parasite)
+        _, rotor, offset, parasite = parts
+        k_h, f, _ = self.learner.values
+        return k_h * rotor + f * offset + parasite
 
     def share(self, horizontal_mps: float, vertical_mps: float) -> float:
         """Return the learned model's power over the loaded one's at a velocity (1: none)."""

@@ -56,6 +56,14 @@ class SpeedMix:
             self._weights[index] += 1.0 - keep
         self._stamp_s = stamp_s
 
+    def mean_of(self, values: NDArray[np.float64]) -> float:
+        """Return the mean of values given at every bin, by the shares (NaN before any)."""
+        used = self._weights > 0.0
+        total = float(self._weights[used].sum())
+        if total <= 0.0:
+            return math.nan
+        return float(np.dot(self._weights[used], values[used]) / total)
+
     def mean_power(self, level_power: LevelPower) -> float:
         """Return the level power averaged over the speeds' shares (NaN before any)."""
         used = self._weights > 0.0
