@@ -15,9 +15,14 @@ from pathlib import Path
 from typing import Optional, Sequence, Tuple, Union
 
 from .atomic import check_distinct, output_target, PathLike
-from .config import load_config, ModelConfig
-from .learning import LearnedState, with_state
+from .config import load_config, ModelConfig, read_parameter_file
+from .errors import ParameterError
+from .learning import LearnedState, NEUTRAL, with_state
 from .yamlfile import read_parameter_notes, write_parameter_file
+
+
+#: The keys a learned file holds (the node and replay write every one).
+LEARNED_KEYS = tuple(NEUTRAL.parameter_values())
 
 
 def utc_now() -> str:
@@ -49,12 +54,25 @@ def write_learned_file(path: Union[str, Path], config: ModelConfig, state: Learn
 
 def initial_state(config: ModelConfig) -> Optional[LearnedState]:
     """
-    Return the state of ``learning.initial_file``, or None when it names no file.
+    Return the state of ``learning.initial_file``, or None to start from the file's prior.
+
+    None when it names no file, and on a first flight: when it is ``learning.output_file``
+    too (the chain of docs/learning.md) and does not exist yet, as the flight will write
+    it (:func:`first_flight`).
 
     :raises ParameterError: as :func:`read_learned_state`.
     """
     path = config.learning.initial_file
-    return read_learned_state(path) if path else None
+    if not path or first_flight(config):
+        return None
+    return read_learned_state(path)
+
+
+def first_flight(config: ModelConfig) -> bool:
+    """Whether the learned file to start from is the one this flight writes, not there yet."""
+    initial, output = config.learning.initial_file, config.learning.output_file
+    return bool(initial and output) and not Path(initial).exists() and \
+        Path(initial).resolve() == Path(output).resolve()
 
 
 #: ``(option, path)`` of an input or output of a command or the node; None: not given.
@@ -104,5 +122,11 @@ def read_learned_state(path: Union[str, Path]) -> LearnedState:
 
     :raises ParameterError: one line naming the file and the key at fault.
     """
-    # A learned file is a parameter file: it is refused as any bad parameter file is.
+    # A learned file is a parameter file: it is refused as any bad parameter file is, and
+    # one that lacks a learned key (cut short, or not a learned file) is refused too.
+    values = read_parameter_file(path)
+    missing = [name for name in LEARNED_KEYS if name not in values]
+    if missing:
+        raise ParameterError(f'{path}: not a whole learned file: no {missing[0]} (the node '
+                             'and replay write every learning.* value)')
     return load_config(path).learned

@@ -43,7 +43,8 @@ from ..core.config import config_from_mapping, ModelConfig, NODE_NAME, with_conv
 from ..core.diagnostics import DIAGNOSTIC_LEVELS
 from ..core.errors import InputError, OutputError, ParameterError
 from ..core.estimator import Estimator
-from ..core.learned_file import check_learned_output, initial_state, save_learned
+from ..core.learned_file import (
+    check_learned_output, first_flight, initial_state, save_learned)
 from ..core.mission.plan import path_mission, read_mission
 from ..core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
 from ..core.samples import BatterySample, VelocitySample
@@ -107,6 +108,10 @@ class PowerEstimatorNode(Node):
             self.estimator.set_learned(initial)
             self.get_logger().info(
                 f'learning starts from {config.learning.initial_file}')
+        elif first_flight(config):
+            self.get_logger().info(
+                f'learning starts from the prior: {config.learning.initial_file} does not '
+                'exist yet, and this flight writes it (learning.output_file)')
         self._internal_errors = 0
         self._warned = 0
         self.add_on_set_parameters_callback(self._validate_update)

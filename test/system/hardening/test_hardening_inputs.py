@@ -245,3 +245,31 @@ def test_play_skips_and_counts_a_message_it_cannot_decode(uav_power_cmd, tmp_pat
     result = run(uav_power_cmd, 'play', path, '--wait', '0', '--rate', '10')
     assert result.returncode == 0 and 'Traceback' not in result.stderr, result.stderr
     assert 'published 2 messages' in result.stdout and '1 undecodable' in result.stdout
+
+
+def test_a_first_flight_of_the_learned_chain_starts_from_the_prior_and_writes_the_file(
+        uav_power_cmd, repo_root, tmp_path):
+    bag = repo_root / 'data' / 'sample' / 'flight_020'
+    params = repo_root / 'config' / 'dji_matrice100_base.yaml'
+    learned = tmp_path / 'learned.yaml'
+    chain = ['--param', f'learning.initial_file={learned}',
+             '--param', f'learning.output_file={learned}']
+    first = run(uav_power_cmd, 'replay', bag, '--params', params, '--csv', tmp_path / 'a.csv',
+                *chain)
+    assert first.returncode == 0, first.stderr
+    text = learned.read_text(encoding='utf-8')
+    second = run(uav_power_cmd, 'replay', bag, '--params', params, '--csv',
+                 tmp_path / 'b.csv', *chain)
+    assert second.returncode == 0, second.stderr
+    assert learned.read_text(encoding='utf-8') != text  # it went on from the first
+    # A learned file cut short is refused, naming the key it lacks; so is a missing one
+    # that this flight does not write.
+    cut = tmp_path / 'cut.yaml'
+    lines = text.splitlines()
+    cut.write_text('\n'.join(line for line in lines if 'learned_on' not in line
+                             and 'samples:' not in line) + '\n', encoding='utf-8')
+    for initial, words in ((cut, 'not a whole learned file: no learning.samples'),
+                           (tmp_path / 'none.yaml', 'cannot read')):
+        result = run(uav_power_cmd, 'replay', bag, '--params', params, '--csv',
+                     tmp_path / 'c.csv', '--param', f'learning.initial_file={initial}')
+        one_line_error(result, words)
