@@ -220,13 +220,8 @@ def test_a_raw_parameter_read_is_caught():
     assert [line for line, _ in raw_parameter_reads(source, names)] == [1, 2, 3]
 
 
-#: Modules allowed past :data:`MAX_MODULE_LINES`, each with its reason (and a plan).
-LONG_MODULES_ALLOWED = {
-    'uav_power_estimator/core/estimator.py':
-        "the node's and replay's one estimator, its hot path's state in one object; its "
-        'sample checks, air sensors, dynamic terms, learned model and endurance live apart, '
-        'and the mission section (pose, global position, energies) is the next to go',
-}
+#: Modules allowed past :data:`MAX_MODULE_LINES`, each with its reason (none now).
+LONG_MODULES_ALLOWED: Dict[str, str] = {}
 #: A module longer than this has seams to split along.
 MAX_MODULE_LINES = 500
 

@@ -127,8 +127,8 @@ def test_replay_equals_live_node_with_a_mission(tmp_path, repo_root):
                     tester.pose.publish(msg)
                     stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
                     assert tester.spin_until(
-                        lambda: node.estimator._pose is not None
-                        and node.estimator._pose.stamp_s == stamp, DEADLINE_S)
+                        lambda: node.estimator._mission.pose is not None
+                        and node.estimator._mission.pose.stamp_s == stamp, DEADLINE_S)
                     continue
                 cls, output = ((TwistStamped, 'power/predicted')
                                if connection.topic == VELOCITY_TOPIC

@@ -27,17 +27,14 @@ from .config import (
 from .diagnostics import EstimatorState, fmt, Status, status as diagnostics_status
 from .dynamic_terms import DynamicTerms
 from .endurance import endurance_update
-from .geodesy import Geodetic
 from .learned_model import LearnedModel
 from .learning import AirframeLearner, LearnedState
-from .mission.monitor import MissionEnergies, MissionMonitor
+from .mission.follower import MissionFollower
 from .mission.plan import Mission
 from .optimal_speeds import optimal_speeds
 from .power_model import PowerModel
 from .power_ratio import RatioLearner
-from .sample_checks import (
-    battery_problem, geo_problem, pose_problem, sample_problem, SampleCounts,
-    velocity_problem)
+from .sample_checks import battery_problem, sample_problem, SampleCounts, velocity_problem
 from .samples import (
     BatterySample, BatteryUpdate, GeoSample, PoseSample, PressureSample, TemperatureSample,
     VelocitySample, VelocityUpdate, WindSample)
@@ -73,10 +70,7 @@ class Estimator:
         self._interval_count = 0
         self._outside_domain = 0
         self._wind: Optional[WindSample] = None
-        self._pose: Optional[PoseSample] = None
         self._ground_xy = (0.0, 0.0)
-        self._monitor: Optional[MissionMonitor] = None
-        self._mission_state = MissionEnergies()
         self._battery_received = NAN
         self._battery_last_rejected = False
         self._last_battery: Optional[BatteryUpdate] = None
@@ -89,6 +83,7 @@ class Estimator:
         self._dynamic = DynamicTerms()
         self._sign_warned = False
         self.warnings: List[str] = []
+        self._mission = MissionFollower(config, predict=predict)
         self.reconfigure(config)
 
     # --- configuration ----------------------------------------------------------------
@@ -123,8 +118,7 @@ class Estimator:
                 (self._speeds.time_constant_s, self._speeds.top_mps) != (tau, top):
             self._speeds = SpeedMix(tau, top)
         self._up_sign = 1.0 if self.settings.velocity_frame == 'enu' else -1.0
-        if self._monitor is not None:
-            self._monitor.reconfigure(config)
+        self._mission.reconfigure(config)
 
     # --- velocity ---------------------------------------------------------------------
 
@@ -256,48 +250,27 @@ class Estimator:
 
     # --- position and mission ---------------------------------------------------------
 
-    def _mission_monitor(self) -> Optional[MissionMonitor]:
-        if self._monitor is None and self._predict:
-            self._monitor = MissionMonitor(self.config)
-        return self._monitor
+    def _counted(self, topic: str, reason: str) -> bool:
+        """Count a sample as accepted or rejected by its reason; return whether accepted."""
+        if reason:
+            self._counts.reject(topic, reason)
+            return False
+        self._counts.accepted[topic] += 1
+        return True
 
     def add_pose(self, sample: PoseSample) -> bool:
         """Store the local position (the velocity's world frame); False if rejected."""
-        reason = pose_problem(sample, self._pose.stamp_s if self._pose is not None else -_INF)
-        if reason:
-            self._counts.reject('pose', reason)
-            return False
-        if self._up_sign < 0.0:  # NED: x north, y east, z down
-            sample = sample._replace(x=sample.y, y=sample.x, z=-sample.z)
-        self._pose = sample
-        self._counts.accepted['pose'] += 1
-        self._mission_monitor()
-        return True
+        return self._counted('pose', self._mission.take_pose(sample, ned=self._up_sign < 0.0))
 
     def add_global(self, sample: GeoSample) -> bool:
         """Place the plan in the local frame from a geodetic fix; False if rejected."""
-        reason = geo_problem(sample)
-        if reason:
-            self._counts.reject('global_position', reason)
-            return False
-        self._counts.accepted['global_position'] += 1
-        pose = self._pose
-        monitor = self._mission_monitor()
-        if monitor is not None and pose is not None and \
-                abs(pose.stamp_s - sample.stamp_s) <= self.settings.stale_timeout_s:
-            altitude = sample.altitude_m if math.isfinite(sample.altitude_m) else 0.0
-            monitor.set_origin(Geodetic(sample.latitude_deg, sample.longitude_deg, altitude),
-                               (pose.x, pose.y, pose.z))
-        return True
+        return self._counted('global_position', self._mission.take_global(
+            sample, stale_timeout_s=self.settings.stale_timeout_s))
 
     def set_mission(self, mission: Optional[Mission], *,
                     start: Optional[Tuple[float, float, float]] = None) -> None:
         """Follow a mission (None: none); ``start``: the position of a path in the air."""
-        if mission is None and self._monitor is None:
-            return  # nothing to clear; the tables wait for a pose or a mission
-        monitor = self._mission_monitor()
-        if monitor is not None:
-            monitor.set_mission(mission, start=start)
+        self._mission.set_mission(mission, start=start)
 
     def count_rejected(self, topic: str, reason: str) -> None:
         """Count a message an adapter refused (a mission path with a NaN, say)."""
@@ -310,34 +283,23 @@ class Estimator:
     @property
     def position(self) -> Optional[Tuple[float, float, float]]:
         """Return the latest local (east, north, up) position, or None."""
-        pose = self._pose
-        return (pose.x, pose.y, pose.z) if pose is not None else None
+        return self._mission.position
 
     @property
     def mission_progress(self) -> str:
         """Return the segment of the mission the vehicle flies (``k/n``; '' without one)."""
-        return self._monitor.progress if self._monitor is not None else ''
+        return self._mission.progress
 
     def _mission_energies(self, stamp_s: float, update: BatteryUpdate) -> BatteryUpdate:
-        monitor, pose = self._monitor, self._pose
-        if monitor is None or pose is None or \
-                abs(stamp_s - pose.stamp_s) > self.settings.stale_timeout_s:
-            self._mission_state = MissionEnergies()
-            return update
         x, y = self._ground_xy
         latest = self._fresh_velocity(stamp_s)
         velocity = ((x, y) if self._up_sign > 0.0 else (y, x)) if latest else (0.0, 0.0)
-        vertical = latest.vertical_speed_mps if latest else 0.0
-        level, landing = (self._learned.scales(monitor.return_speed_mps)
-                          if self._learning else (1.0, 1.0))
-        energies = monitor.energies((pose.x, pose.y, pose.z), self._endurance_ratio(),
-                                    stamp_s, self.energy.consumed_j, velocity,
-                                    vertical_mps=vertical, model_scale=level,
-                                    landing_scale=landing)
-        margin = self.energy.usable_j - energies.return_bound_j
-        self._mission_state = energies
-        return update._replace(mission_energy_remaining_j=energies.remaining_j,
-                               return_energy_j=energies.return_j, return_margin_j=margin)
+        return self._mission.energies(
+            update, stamp_s, stale_timeout_s=self.settings.stale_timeout_s, velocity=velocity,
+            vertical_mps=latest.vertical_speed_mps if latest else 0.0,
+            ratio=self._endurance_ratio(), consumed_j=self.energy.consumed_j,
+            usable_j=self.energy.usable_j,
+            scales=self._learned.scales if self._learning else None)
 
     # --- battery ----------------------------------------------------------------------
 
@@ -378,7 +340,7 @@ class Estimator:
                                 max_dynamic_fraction=self.settings.ratio_max_dynamic_fraction)
         self.energy.update(sample, self.config.battery)
         update = self._endurance(measured, latest)
-        if self._pose is not None:
+        if self._mission.pose is not None:
             update = self._mission_energies(sample.stamp_s, update)
         self._last_battery = update
         return update
@@ -470,7 +432,7 @@ class Estimator:
             outside_domain=self._outside_domain,
             vertical_variant=self.config.vertical_variant,
             accepted=self.accepted_counts(), rejected=self.rejected_counts(),
-            mission_remaining_bound_j=self._mission_state.remaining_bound_j,
+            mission_remaining_bound_j=self._mission.state.remaining_bound_j,
             mission_progress=self.mission_progress,
             reported_time_remaining_s=self._reported_time_remaining_s,
             learning=self._learning_values())
