@@ -273,3 +273,26 @@ def test_a_first_flight_of_the_learned_chain_starts_from_the_prior_and_writes_th
         result = run(uav_power_cmd, 'replay', bag, '--params', params, '--csv',
                      tmp_path / 'c.csv', '--param', f'learning.initial_file={initial}')
         one_line_error(result, words)
+
+
+def test_a_bit_flipped_dataflash_log_is_one_line_with_pymavlinks_complaints_counted(
+        uav_power_cmd, tmp_path):
+    import random
+    from support.shared_logs import shared_log
+    data = bytearray(shared_log('arduplane_short.BIN').read_bytes())
+    rng = random.Random(3)
+    for _ in range(2000):
+        data[rng.randrange(len(data))] ^= 1 << rng.randrange(8)
+    flipped = tmp_path / 'flipped.bin'
+    flipped.write_bytes(bytes(data))
+    for command in (['replay', flipped, '--params', repo_params(), '--csv', tmp_path / 'r.csv'],
+                    ['import', flipped, '--out', tmp_path / 'bag']):
+        result = run(uav_power_cmd, *command)
+        line = one_line_error(result, flipped)
+        assert 'complaints of pymavlink about damaged bytes' in line, line
+        assert len(result.stderr.splitlines()) == 1, result.stderr[:300]
+    assert not (tmp_path / 'r.csv').exists() and not (tmp_path / 'bag').exists()
+
+
+def repo_params():
+    return Path(__file__).resolve().parents[3] / 'config' / 'dji_matrice100.yaml'

@@ -25,8 +25,11 @@ Time: ``TimeUS`` (microseconds since boot) where the battery message has it, els
 import contextlib
 import io
 import math
+import os
 from pathlib import Path
 import struct
+import sys
+import tempfile
 from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -56,11 +59,47 @@ INTEGER_FORMATS = 'bBhHiIqQ'
 Table = Dict[str, Any]
 
 
+class Complaints:
+    """What pymavlink printed about damaged bytes while :func:`_quiet` held its output."""
+
+    def __init__(self) -> None:
+        """Start with none."""
+        self.lines = 0
+
+    def summary(self) -> str:
+        """Return '' or one clause: how many complaints were swallowed."""
+        return (f'{self.lines} complaints of pymavlink about damaged bytes (bad headers, '
+                'unknown types) skipped' if self.lines else '')
+
+
 @contextlib.contextmanager
-def _quiet() -> Iterator[None]:
-    """Swallow what pymavlink prints about damaged bytes: the reader reports in one line."""
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        yield
+def _quiet(complaints: Optional[Complaints] = None) -> Iterator[None]:
+    """
+    Swallow what pymavlink prints about damaged bytes: the reader reports in one line.
+
+    Its index is built in C, which writes to the process's file descriptors 1 and 2
+    directly, so those are redirected too (into a scratch file whose lines are counted),
+    beside Python's ``sys.stdout`` and ``sys.stderr``.
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    with tempfile.TemporaryFile() as sink:
+        saved = [os.dup(1), os.dup(2)]
+        try:
+            os.dup2(sink.fileno(), 1)
+            os.dup2(sink.fileno(), 2)
+            with contextlib.redirect_stdout(io.StringIO()) as out, \
+                    contextlib.redirect_stderr(io.StringIO()) as err:
+                yield
+        finally:
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            for fd in saved:
+                os.close(fd)
+            if complaints is not None:
+                sink.seek(0)
+                complaints.lines += (sink.read().count(b'\n') + out.getvalue().count('\n')
+                                     + err.getvalue().count('\n'))
 
 
 def read_dataflash(path: Path, binary: bool) -> FlightLog:
@@ -74,21 +113,25 @@ def read_dataflash(path: Path, binary: bool) -> FlightLog:
     """
     from pymavlink import DFReader  # only the commands that read DataFlash import it
     kind = 'dataflash-binary' if binary else 'dataflash-text'
+    complaints = Complaints()
     try:
-        with _quiet():
+        with _quiet(complaints):
             reader = (DFReader.DFReader_binary(str(path)) if binary
                       else DFReader.DFReader_text(str(path)))
     except Exception as error:  # noqa: B902  (DFReader raises anything on old or damaged logs)
         hint = (' (an older DataFlash variant: a message lacks a field pymavlink expects, '
                 'such as the GPS week)' if isinstance(error, TypeError) else '')
+        said = f'; {complaints.summary()}' if complaints.lines else ''
         raise LogError(f'{path}: DFReader cannot open this DataFlash log: '
-                       f'{one_line(error)}{hint}') from None
+                       f'{one_line(error)}{hint}{said}') from None
     try:
-        with _quiet():
+        with _quiet(complaints):
             tables = ((_indexed_tables(reader) if binary else _indexed_text_tables(reader))
                       or _looped_tables(reader))
     except Exception as error:  # noqa: B902
-        raise LogError(f'{path}: cannot read this DataFlash log: {one_line(error)}') from None
+        said = f'; {complaints.summary()}' if complaints.lines else ''
+        raise LogError(f'{path}: cannot read this DataFlash log: {one_line(error)}'
+                       f'{said}') from None
     finally:
         with _quiet():
             reader.close()
@@ -104,6 +147,8 @@ def read_dataflash(path: Path, binary: bool) -> FlightLog:
         raise LogError(f'{path}: damaged DataFlash log: {type(error).__name__} '
                        f'{one_line(error)}') from None
     log.finish()
+    if complaints.lines:
+        log.notes.append(complaints.summary())
     if not log.current_known():
         log.notes.append('the battery current is unknown throughout: no measured power')
     return log
