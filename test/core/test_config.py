@@ -231,3 +231,11 @@ def test_a_curve_beyond_any_multirotors_speed_is_refused():
     with pytest.raises(ParameterError, match=r'STOP beyond 1e\+06 m/s'):
         parse_speed_range('1e300:1e300:1')
     assert parse_speed_range('0:1e6:1e4')[-1] == 1.0e6
+
+
+def test_a_reliable_reader_for_the_px4_profile_is_refused_with_the_reason(repo_root):
+    with pytest.raises(ParameterError, match='writes best effort, which a reliable reader'):
+        load_config(repo_root / 'config' / 'paper_table1.yaml',
+                    ['input_profile=px4', 'sensor_qos_reliability=reliable'])
+    assert load_config(repo_root / 'config' / 'paper_table1.yaml',
+                       ['input_profile=px4']).estimator.input_profile == 'px4'

@@ -65,6 +65,8 @@ def test_battery_conventions():
     # More discharged than the capacity: no negative charge.
     assert math.isnan(px4.battery_sample(1, 16.0, 5.0, 0.5, 6000.0, 5000).charge_ah)
     assert math.isnan(px4.battery_sample(1, 16.0, 5.0, 0.5, 0.0, 0, connected=False).voltage_v)
+    # PX4's unknown voltage is 0 V: unknown, not an empty pack.
+    assert math.isnan(px4.battery_sample(1, 0.0, 5.0, 0.5, 0.0, 0).voltage_v)
 
 
 def test_local_position_to_geodetic_round_trip():

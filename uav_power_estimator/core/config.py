@@ -290,6 +290,11 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
     # The values are converted to each key's kind by the table, so the fields get theirs.
     settings_fields: Dict[str, Any] = {field_name: checked[name] for field_name, name
                                        in SETTINGS_PARAMETER_NAMES.items()}
+    if settings_fields['input_profile'] == 'px4' and \
+            settings_fields['sensor_qos_reliability'] == 'reliable':
+        raise ParameterError(f'{where}sensor_qos_reliability is reliable with input_profile '
+                             "px4: PX4's uXRCE-DDS bridge writes best effort, which a "
+                             'reliable reader never matches')
     airframe = settings_of(Airframe, 'airframe', checked)
     model = settings_of(ModelSettings, 'model', checked)
     environment = settings_of(EnvironmentSettings, 'environment', checked)

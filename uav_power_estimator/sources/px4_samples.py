@@ -124,7 +124,8 @@ def battery_sample(timestamp_us: float, voltage_v: float, current_a: float,
     PX4's -1 (unknown) becomes NaN, never -1 A. The charge left is the capacity less
     the discharged amount, where both are known (a capacity of 0 is unknown);
     ``remaining`` is the state of charge; ``time_remaining_s`` is PX4's own estimate.
-    A battery that is not ``connected`` has no voltage (NaN: rejected).
+    A battery that is not ``connected`` has no voltage, and PX4 reports an unknown voltage
+    as 0 V: both are NaN (rejected as unmeasured, never read as an empty pack).
     """
     current = _known(current_a)
     capacity = float(capacity_mah) if math.isfinite(float(capacity_mah)) else NAN
@@ -138,7 +139,7 @@ def battery_sample(timestamp_us: float, voltage_v: float, current_a: float,
     percentage = fraction if 0.0 <= fraction <= 1.0 else NAN
     reported = float(time_remaining_s)
     return BatterySample(seconds(timestamp_us),
-                         float(voltage_v) if connected else NAN,
+                         float(voltage_v) if connected and float(voltage_v) != 0.0 else NAN,
                          -current if math.isfinite(current) else NAN, charge_ah,
                          capacity_ah, NAN, percentage, received_s,
                          reported if math.isfinite(reported) and reported >= 0.0 else NAN)
