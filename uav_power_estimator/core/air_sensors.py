@@ -10,7 +10,7 @@ estimator rebuilds its models when the density moves by more than
 """
 
 import math
-from typing import Optional
+from typing import Optional, Union
 
 from .atmosphere import air_density_kgpm3, plausible_pressure, plausible_temperature
 from .namespaces import EnvironmentSettings
@@ -20,6 +20,14 @@ from .samples import PressureSample, TemperatureSample
 #: The models are rebuilt for a sensed air density that differs by more than this share
 #: from the one they hold (0.2 %: about 0.6 K, or 17 m of height).
 DENSITY_TOLERANCE = 0.002
+
+
+def _problem(sample: Union[PressureSample, TemperatureSample],
+             last: Optional[Union[PressureSample, TemperatureSample]], plausible: bool) -> str:
+    """Return why an air sample is rejected, or ''."""
+    # A non-finite value is implausible: out of range, as is one beyond the ranges.
+    return sample_problem(sample.stamp_s, (), '' if plausible else 'out_of_range',
+                          last is not None and sample.stamp_s < last.stamp_s)
 
 
 class AirSensors:
@@ -39,21 +47,15 @@ class AirSensors:
 
     def take_pressure(self, sample: PressureSample) -> str:
         """Keep a static pressure (Pa); return why it is rejected, or ''."""
-        last = self.pressure
-        reason = sample_problem(sample.stamp_s, (), '' if plausible_pressure(
-            sample.pressure_pa) else 'out_of_range', last is not None
-            and sample.stamp_s < last.stamp_s)
+        reason = _problem(sample, self.pressure, plausible_pressure(sample.pressure_pa))
         if not reason:
             self.pressure = sample
         return reason
 
     def take_temperature(self, sample: TemperatureSample) -> str:
         """Keep an air temperature (degC); return why it is rejected, or ''."""
-        last = self.temperature
-        # A non-finite value is implausible: out of range, as is one beyond the ranges.
-        reason = sample_problem(sample.stamp_s, (), '' if plausible_temperature(
-            sample.temperature_c) else 'out_of_range', last is not None
-            and sample.stamp_s < last.stamp_s)
+        reason = _problem(sample, self.temperature,
+                          plausible_temperature(sample.temperature_c))
         if not reason:
             self.temperature = sample
         return reason

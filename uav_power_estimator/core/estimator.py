@@ -210,10 +210,8 @@ class Estimator:
         return self._air_sample('temperature', self._air.take_temperature(sample))
 
     def _air_sample(self, topic: str, reason: str) -> bool:
-        if reason:
-            self._counts.reject(topic, reason)
+        if not self._counted(topic, reason):
             return False
-        self._counts.accepted[topic] += 1
         # Fly the models in the sensed air (environment.density_source auto).
         density = self._air.density(self.config.environment, self.settings.stale_timeout_s)
         if density is not None and \
@@ -241,11 +239,9 @@ class Estimator:
         too_fast = math.hypot(sample.x, sample.y, sample.z) > self.settings.max_speed_mps
         reason = sample_problem(sample.stamp_s, (sample.x, sample.y, sample.z),
                                 'absurd_speed' if too_fast else '', sample.stamp_s <= last)
-        if reason:
-            self._counts.reject('wind', reason)
+        if not self._counted('wind', reason):
             return False
         self._wind = sample
-        self._counts.accepted['wind'] += 1
         return True
 
     # --- position and mission ---------------------------------------------------------

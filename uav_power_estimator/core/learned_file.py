@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Optional, Sequence, Tuple, Union
 
 from .atomic import check_distinct, output_target, PathLike
-from .config import load_config, ModelConfig, read_parameter_file
+from .config import config_from_mapping, ModelConfig, read_parameter_file
 from .errors import ParameterError
 from .learning import LearnedState, NEUTRAL, with_state
 from .yamlfile import read_parameter_notes, write_parameter_file
@@ -129,4 +129,4 @@ def read_learned_state(path: Union[str, Path]) -> LearnedState:
     if missing:
         raise ParameterError(f'{path}: not a whole learned file: no {missing[0]} (the node '
                              'and replay write every learning.* value)')
-    return load_config(path).learned
+    return config_from_mapping(values, source=str(path)).learned

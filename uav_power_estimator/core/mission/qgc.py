@@ -197,6 +197,21 @@ def _params(item: Mapping[str, Any], where: str, source: str) -> List[float]:
     return [json_number(p) for p in params]
 
 
+def _stated_altitude(item: Mapping[str, Any], altitude: float, frame: int
+                     ) -> Tuple[float, int]:
+    """
+    Return an item's altitude (param7) and frame, or its height above terrain.
+
+    QGroundControl's calculated-above-terrain mode leaves param7 null until terrain data
+    is fetched; its ``Altitude`` is then the height above the terrain.
+    """
+    above = json_number(item.get('Altitude'))
+    if not math.isfinite(altitude) and item.get('AltitudeMode') == \
+            ALTITUDE_MODE_ABOVE_TERRAIN and math.isfinite(above):
+        return above, TERRAIN_FRAMES[0]
+    return altitude, frame
+
+
 class _Builder:
     """Turns plan items into steps, keeping the position and speeds the vehicle has."""
 
@@ -216,11 +231,8 @@ class _Builder:
     def position(self, params: Sequence[float], frame: int, where: str, *,
                  required: bool, item: Optional[Mapping[str, Any]] = None
                  ) -> Optional[Tuple[float, float, float]]:
-        lat, lon, alt = params[4], params[5], params[6]
-        above = json_number((item or {}).get('Altitude'))
-        if not math.isfinite(alt) and (item or {}).get('AltitudeMode') == \
-                ALTITUDE_MODE_ABOVE_TERRAIN and math.isfinite(above):
-            alt, frame = above, TERRAIN_FRAMES[0]  # no terrain fetched: its height above
+        lat, lon = params[4], params[5]
+        alt, frame = _stated_altitude(item or {}, params[6], frame)
         if not (math.isfinite(lat) and math.isfinite(lon)) or (lat == 0.0 and lon == 0.0):
             if required:
                 raise fail(self.source, f'{where}: a waypoint without coordinates')
@@ -269,10 +281,7 @@ class _Builder:
         if command == CHANGE_SPEED:
             self.change_speed(params, where)
         elif command == TAKEOFF:
-            altitude, above = params[6], json_number(item.get('Altitude'))
-            if not math.isfinite(altitude) and item.get('AltitudeMode') == \
-                    ALTITUDE_MODE_ABOVE_TERRAIN and math.isfinite(above):
-                altitude, frame = above, TERRAIN_FRAMES[0]
+            altitude, frame = _stated_altitude(item, params[6], frame)
             if not math.isfinite(altitude):
                 raise fail(self.source, f'{where}: a take-off without an altitude')
             self.take_off(self.altitude(altitude, frame, where), index, where)
