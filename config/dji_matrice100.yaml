@@ -141,8 +141,9 @@
       # elevation above mean sea level of the flight, for the standard pressure [m] (0.0).
       elevation_m: 0.0
     learning:
-      # learn the airframe in flight (hover scale, forward term, climb scale); the endurance
-      # and mission estimates then use the learned model, not the ratio (True).
+      # learn the airframe in flight (hover scale, forward term, climb and descent scales);
+      # the endurance and mission estimates then use the learned model, not the ratio
+      # (True).
       enabled: true
       # node: start from the learned state of this parameter file (one the node wrote);
       # empty = the values below; read at start-up ('').
@@ -172,6 +173,14 @@
       # model (uav-power fit's rule, fit_job.learning_prior; evaluation/cmu_m100.py
       # --write-config writes it).
       climb_power_scale_sd: 0.283
+      # learned scale of the power of descents beyond hover (C7, C8, C9 of (S)), taught by
+      # vertical descents alone (near 0: a descent costs what hover costs) (1.0).
+      descent_power_scale: 1.0
+      # its standard deviation (wider than the others': momentum theory serves a rotor in
+      # its own wake least) (1.0). The spread of the fitting flights about the fitted model
+      # (uav-power fit's rule, fit_job.learning_prior; evaluation/cmu_m100.py --write-config
+      # writes it).
+      descent_power_scale_sd: 2.31
       # standard deviation of one second's mean measured power about the learned model, as a
       # fraction of the hover power (how much one second teaches) (0.15). A fitted file's
       # (uav-power fit's rule, core.learning.FITTED_NOISE_FRACTION).

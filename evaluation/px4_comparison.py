@@ -52,7 +52,7 @@ from pathlib import Path
 import sys
 import tempfile
 import time
-from typing import Dict, Optional, Tuple
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -129,27 +129,75 @@ def no_power_errors() -> PowerErrors:
     return {name: {regime: {} for regime in POWER_REGIMES} for name in POWERS}
 
 
+def regime_mapes(samples, mask: np.ndarray, estimate: np.ndarray) -> Dict[str, float]:
+    """Return a power's MAPE % against the measured power by regime (20 samples or more)."""
+    power = samples.measured_power_w
+    regimes = classify(samples)
+    out = {}
+    for regime in POWER_REGIMES:
+        rows = mask & np.isfinite(estimate) & np.isfinite(power)
+        if regime != POWER_REGIMES[0]:
+            rows &= regimes == regime
+        if np.count_nonzero(rows) >= 20:
+            out[regime] = float(np.mean(np.abs(estimate[rows] - power[rows])
+                                        / power[rows])) * 100.0
+    return out
+
+
 def score_powers(power_errors: PowerErrors, flight: int, samples, mask: np.ndarray,
                  cold: EnduranceTrace, chained: EnduranceTrace) -> None:
     """Score the published powers of one flight against its measured power, by regime."""
-    stamp, power = samples.stamp_s, samples.measured_power_w
-    regimes = classify(samples)
+    stamp = samples.stamp_s
     estimates = (at_stamps(stamp, cold.stamp_s, cold.predicted_power_w),
                  at_stamps(stamp, cold.stamp_s, cold.adapted_power_w),
                  at_stamps(stamp, chained.stamp_s, chained.adapted_power_w))
     for name, estimate in zip(POWERS, estimates):
-        for regime in POWER_REGIMES:
-            rows = mask & np.isfinite(estimate) & np.isfinite(power)
-            if regime != POWER_REGIMES[0]:
-                rows &= regimes == regime
-            if np.count_nonzero(rows) >= 20:
-                power_errors[name][regime][flight] = float(np.mean(
-                    np.abs(estimate[rows] - power[rows]) / power[rows])) * 100.0
+        for regime, error in regime_mapes(samples, mask, estimate).items():
+            power_errors[name][regime][flight] = error
 
 
 def no_errors() -> Errors:
     """Return an empty table of errors."""
     return {subset: {n: {h: {} for h in HORIZONS} for n in ESTIMATORS} for subset in SUBSETS}
+
+
+def future_truths(t_air: np.ndarray, p_air: np.ndarray, i_air: np.ndarray
+                  ) -> List[Tuple[np.ndarray, Dict[str, np.ndarray]]]:
+    """
+    Return, per horizon of :data:`HORIZONS`, the samples scored and what was drawn next.
+
+    Over the samples in the air only (dropouts left out), as the metrics: the mean power
+    and current over the next H seconds, and until landing (the mean over what is left of
+    the flight in the air, from 30 s before it). A horizon with fewer than 20 samples to
+    score has none.
+    """
+    end = t_air[-1]
+    out = []
+    for horizon in [*HORIZONS_S, math.inf]:
+        if math.isinf(horizon):
+            cumulative_p = cumulative_integral(t_air, p_air)
+            cumulative_i = cumulative_integral(t_air, i_air)
+            span = end - t_air
+            with np.errstate(invalid='ignore', divide='ignore'):
+                true_p = (cumulative_p[-1] - cumulative_p) / span
+                true_i = (cumulative_i[-1] - cumulative_i) / span
+            valid = span >= 30.0
+        else:
+            true_p = future_means(t_air, p_air, end, horizon)
+            true_i = future_means(t_air, i_air, end, horizon)
+            valid = np.isfinite(true_p)
+        if np.count_nonzero(valid) < 20:
+            valid = np.zeros_like(valid)
+        out.append((valid, {'power': true_p, 'current': true_i}))
+    return out
+
+
+def rate_mape(rate: np.ndarray, truth: np.ndarray, rows: np.ndarray) -> float:
+    """Return the MAPE % of a rate against the truth over rows (NaN under 20 of them)."""
+    ok = rows & np.isfinite(rate)
+    if np.count_nonzero(ok) < 20:
+        return math.nan
+    return float(np.mean(np.abs(rate[ok] - truth[ok]) / truth[ok])) * 100.0
 
 
 def score_flight(errors: Errors, flight: int, bag: Path, flight_values: Dict,
@@ -189,38 +237,17 @@ def score_flight(errors: Errors, flight: int, bag: Path, flight_values: Dict,
            names[1]: px4_average_current(stamp, current, armed, hover_a)}
     estimate = np.column_stack([at_stamps(stamp, trace.stamp_s, trace.power_estimate_w)
                                 for trace in (configured, ratio_free, cold, chained)])
-    # Truth over the samples in the air only (dropouts left out), as the metrics.
-    t_air, p_air, i_air = stamp[mask], power[mask], current[mask]
     level = np.isin(classify(samples), ('forward', 'hover'))[mask]
-    end = t_air[-1]
-    for h, horizon in zip(HORIZONS, [*HORIZONS_S, math.inf]):
-        if math.isinf(horizon):
-            # Until landing: the mean over what is left of the flight in the air.
-            cumulative_p = cumulative_integral(t_air, p_air)
-            cumulative_i = cumulative_integral(t_air, i_air)
-            span = end - t_air
-            with np.errstate(invalid='ignore', divide='ignore'):
-                true_p = (cumulative_p[-1] - cumulative_p) / span
-                true_i = (cumulative_i[-1] - cumulative_i) / span
-            valid = span >= 30.0
-        else:
-            true_p = future_means(t_air, p_air, end, horizon)
-            true_i = future_means(t_air, i_air, end, horizon)
-            valid = np.isfinite(true_p)
-        if np.count_nonzero(valid) < 20:
-            continue
-        for name, rate, truth in (
-                (names[0], px4[names[0]][mask], true_i),
-                (names[1], px4[names[1]][mask], true_i),
-                (names[2], estimate[mask, 0], true_p),
-                (names[3], estimate[mask, 1], true_p),
-                (names[4], estimate[mask, 2], true_p),
-                (names[5], estimate[mask, 3], true_p)):
+    rates = ((names[0], px4[names[0]][mask], 'current'),
+             (names[1], px4[names[1]][mask], 'current'),
+             *((name, estimate[mask, k], 'power') for k, name in enumerate(names[2:])))
+    for h, (valid, truths) in zip(HORIZONS, future_truths(stamp[mask], power[mask],
+                                                          current[mask])):
+        for name, rate, kind in rates:
             for subset, rows in zip(SUBSETS, (valid, valid & level)):
-                ok = rows & np.isfinite(rate)
-                if np.count_nonzero(ok) >= 20:
-                    errors[subset][name][h][flight] = float(np.mean(
-                        np.abs(rate[ok] - truth[ok]) / truth[ok])) * 100.0
+                error = rate_mape(rate, truths[kind], rows)
+                if math.isfinite(error):
+                    errors[subset][name][h][flight] = error
     return chained_from
 
 

@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from uav_power_estimator.core.config import build_power_model, load_config
@@ -231,6 +232,38 @@ def test_the_speed_mix_keeps_its_shares():
     assert mix.mean_power(lambda v: v) == pytest.approx(keep * 2.0 + (1 - keep) * 5.0)
     mix.add(5.0, 1.0)  # a stamp out of order ages nothing
     assert mix.mean_power(lambda v: 1.0 + 0.0 * v) == pytest.approx(1.0)
+
+
+def test_the_speed_mix_equals_decaying_every_share_at_every_sample():
+    # The mix keeps its bins grown rather than decaying them all: over a long run of
+    # irregular stamps (several rescales, and a gap that empties it), its shares are those
+    # of the direct rule, each share times exp(-dt / tau) and the newest speed the rest.
+    from uav_power_estimator.core.speed_mix import BIN_MPS, SpeedMix
+    rng = np.random.default_rng(7)
+    mix = SpeedMix(2.0, top_mps=12.0)
+    direct = np.zeros(mix.speeds_mps.size)
+    columns = np.vstack((mix.speeds_mps, mix.speeds_mps ** 2, np.ones_like(mix.speeds_mps)))
+    mix.set_columns('test', columns)
+    stamp = previous = 100.0
+    for step in range(6000):
+        stamp += 5000.0 if step == 3000 else float(rng.uniform(0.0, 0.6))
+        speed = float(rng.uniform(0.0, 15.0))
+        index = min(int(speed / BIN_MPS + 0.5), direct.size - 1)
+        if step == 0 or step == 3000:
+            direct[:] = 0.0
+            direct[index] = 1.0
+        else:
+            keep = math.exp(-(stamp - previous) / 2.0)
+            direct *= keep
+            direct[index] += 1.0 - keep
+        previous = stamp
+        mix.add(stamp, speed)
+        if step % 500 == 0 or step == 3000:
+            shares = direct / direct.sum()
+            np.testing.assert_allclose(mix.weights(), shares, rtol=1e-9, atol=1e-12)
+            # The running means of the columns are those of the shares.
+            np.testing.assert_allclose(mix.means(), columns @ shares, rtol=1e-9)
+    assert stamp - 100.0 > 300.0 * 2.0 * 2  # the run rescaled more than once
 
 
 @pytest.mark.parametrize('vertical_mps, learns', [(0.4, True), (-0.4, True), (1.0, False),

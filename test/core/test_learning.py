@@ -16,9 +16,9 @@ from uav_power_estimator.core.learning import LearnedState, NEUTRAL
 from uav_power_estimator.core.samples import (
     BatterySample, PressureSample, TemperatureSample, VelocitySample)
 
-#: The true airframe: the base file 30 % off in hover, with extra forward power and a
-#: climb that costs more.
-TRUTH = (1.3, 0.25, 1.4)
+#: The true airframe: the base file 30 % off in hover, with extra forward power, a climb
+#: that costs more and a descent whose power beyond hover is half the file's.
+TRUTH = (1.3, 0.25, 1.4, 0.5)
 VOLTAGE_V = 22.0
 RATE_HZ = 10.0
 
@@ -63,11 +63,14 @@ def test_learning_from_a_base_file_30_percent_off_converges_within_2_percent(bas
     _fly(estimator, truth, noise_w=25.0, seed=1)
     learned = estimator.adapted_model()
     for horizontal, vertical in ((0.0, 0.0), (4.0, 0.0), (8.0, 0.0), (11.0, 0.0),
-                                 (0.0, 2.0)):
+                                 (0.0, 2.0), (0.0, -1.5)):
         want = truth.power(horizontal, vertical)[0]
         got = learned.power(horizontal, vertical)[0]
         assert got == pytest.approx(want, rel=0.02), (horizontal, vertical)
-    assert estimator.learned_state().values[0] == pytest.approx(TRUTH[0], rel=0.02)
+    values = estimator.learned_state().values
+    assert values[0] == pytest.approx(TRUTH[0], rel=0.02)
+    # The descent's own scale, from the one 20 s descent (the hover scale left as it was).
+    assert values[3] == pytest.approx(TRUTH[3], abs=0.15), values
     # The feed-forward prediction stays the file's.
     assert estimator.model.hover_power_w == pytest.approx(
         build_power_model(config).hover_power_w)
@@ -81,6 +84,7 @@ def test_learning_does_not_drift_on_noise_alone(base):
     assert state.values[0] == pytest.approx(1.0, abs=0.01)
     assert state.values[1] == pytest.approx(0.0, abs=0.02)
     assert state.values[2] == pytest.approx(1.0, abs=0.1)
+    assert state.values[3] == pytest.approx(1.0, abs=0.3)
     assert all(sd < prior for sd, prior in zip(state.sd, NEUTRAL.sd))
 
 
@@ -138,6 +142,14 @@ def test_learned_file_round_trip_and_rejection(base, tmp_path, repo_root):
         f'hover_power_scale: {state.values[0]!r}', 'hover_power_scale: -1.0'))
     with pytest.raises(ParameterError, match='learning.hover_power_scale'):
         read_learned_state(bad)
+    # A learned file written before the descent was learned: its descent starts afresh.
+    older = tmp_path / 'older.yaml'
+    older.write_text(''.join(line for line in path.read_text().splitlines(keepends=True)
+                             if 'descent_power_scale' not in line))
+    assert 'descent_power_scale' not in older.read_text()
+    before = read_learned_state(older)
+    assert before.values == pytest.approx(state.values[:3] + NEUTRAL.values[3:], rel=1e-12)
+    assert before.sd[3] == NEUTRAL.sd[3]
 
 
 def test_density_scaling_matches_the_closed_form(base):
@@ -206,6 +218,31 @@ def test_the_estimator_takes_the_density_from_the_sensors(base):
     assert estimator.model.hover_power_w == pytest.approx(hover, rel=1e-12)
 
 
+@pytest.mark.parametrize('learned_file', [False, True])
+def test_the_published_adapted_power_is_the_learned_models_after_a_density_change(
+        base, learned_file):
+    # The adapted power takes the vertical part from the latest steady power when that is
+    # the loaded model's; a climb sample predicted before the sensed air changed the model
+    # (and a loaded file with learned values of its own) takes it from the new model.
+    values = dict(base, **({'learning.hover_power_scale': 1.2} if learned_file else {}))
+    estimator = Estimator(config_from_mapping(values))
+    _fly(estimator, _truth_model(config_from_mapping(base)), noise_w=2.0, seed=3)
+    for stamp, pressure in ((1000.0, None), (1001.0, 80000.0)):
+        estimator.add_velocity(VelocitySample(stamp, 3.0, 0.0, 1.5))
+        if pressure is not None:
+            hover = estimator.model.hover_power_w
+            assert estimator.add_static_pressure(PressureSample(stamp, pressure))
+            assert estimator.add_temperature(TemperatureSample(stamp, 30.0))
+            assert estimator.model.hover_power_w > 1.05 * hover  # thinner air
+        update = estimator.add_battery(BatterySample(stamp + 0.01, VOLTAGE_V, -30.0))
+        latest = estimator.latest_velocity
+        model = estimator.adapted_model()
+        expected = (model.power(3.0, 1.5)[0] + latest.predicted_power_w
+                    - latest.steady_power_w)
+        assert update.adapted_power_w == pytest.approx(expected, rel=1e-12)
+    assert estimator.density_source == 'sensors'
+
+
 def test_the_fitted_prior_is_the_spread_of_the_flights_energy_biases():
     from uav_power_estimator.core.learning import fitted_prior, MIN_FITTED_SD
     from uav_power_estimator.core.robust import robust_sd
@@ -247,7 +284,8 @@ def test_the_fitted_prior_is_the_spread_of_the_flights_energy_biases():
 def test_the_mission_scales_by_what_was_learned_of_each_part(repo_root):
     config = load_config(repo_root / 'config' / 'dji_matrice100_base.yaml')
     estimator = Estimator(config)
-    learned = LearnedState(values=(1.5, 0.3, 1.2), sd=(0.05, 0.05, 0.1), samples=500,
+    learned = LearnedState(values=(1.5, 0.3, 1.2, 1.0), sd=(0.05, 0.05, 0.1, 0.2),
+                           samples=500,
                            learned_on='2026-12-16T00:00:00Z')
     estimator.set_learned(learned)
     adapted = build_power_model(config, learned=learned)
@@ -262,13 +300,13 @@ def test_the_mission_scales_by_what_was_learned_of_each_part(repo_root):
 
 def test_a_new_flight_keeps_what_the_last_one_said_of_the_airframe():
     from uav_power_estimator.core.learning import LearningOptions, next_flight
-    prior_sd = (0.2, 0.2, 0.2)
+    prior_sd = (0.2, 0.2, 0.2, 0.2)
     # The data of the last flight alone said 1.2 (variance 0.01) of each value; with the
     # prior N(1, 0.04) (0 for the offset) that flight ended at (m, v):
     v = 1.0 / (1.0 / 0.04 + 1.0 / 0.01)
     ended = LearnedState(values=(v * (1.0 / 0.04 + 1.2 / 0.01), v * (0.0 + 1.2 / 0.01),
-                                 v * (1.0 / 0.04 + 1.2 / 0.01)),
-                         sd=(math.sqrt(v),) * 3, samples=500, learned_on='2026-12-16')
+                                 v * (1.0 / 0.04 + 1.2 / 0.01), v * (1.0 / 0.04 + 1.2 / 0.01)),
+                         sd=(math.sqrt(v),) * 4, samples=500, learned_on='2026-12-16')
 
     def options(phi):
         return LearningOptions(prior_sd=prior_sd, power_noise_fraction=0.15,
@@ -282,13 +320,14 @@ def test_a_new_flight_keeps_what_the_last_one_said_of_the_airframe():
     # phi 1/2: the airframe N(1, 0.02) and the flight's 1.2 +- sqrt(0.01 + 0.02) give
     # N(1.08, 0.012) (the offset, about 0: N(0.48, 0.012)); a new flight adds its spread.
     half = next_flight(ended, options(0.5))
-    assert half.values == pytest.approx((1.08, 0.48, 1.08), rel=1e-9)
-    assert half.sd == pytest.approx((math.sqrt(0.032),) * 3)
+    assert half.values == pytest.approx((1.08, 0.48, 1.08, 1.08), rel=1e-9)
+    assert half.sd == pytest.approx((math.sqrt(0.032),) * 4)
     assert (half.samples, half.learned_on) == (500, '2026-12-16')
 
 
 def test_a_flight_started_from_a_learned_file_starts_as_next_flight_says(base):
-    learned = LearnedState(values=(1.3, 0.2, 1.1), sd=(0.01, 0.02, 0.05), samples=900)
+    learned = LearnedState(values=(1.3, 0.2, 1.1, 0.8), sd=(0.01, 0.02, 0.05, 0.1),
+                           samples=900)
     for phi, want in ((0.0, learned.values), (1.0, NEUTRAL.values)):
         estimator = Estimator(config_from_mapping(
             dict(base, **{'learning.flight_to_flight_fraction': phi})))

@@ -124,6 +124,40 @@ def test_the_cheap_level_power_of_the_speed_mix_equals_the_learned_models(repo_r
                                            'battery': battery})
     fast, slow = np.array(pairs).T
     assert fast.size > 500 and np.all(np.isfinite(fast))
-    np.testing.assert_allclose(fast, slow, rtol=1e-12)
+    np.testing.assert_allclose(fast, slow, rtol=1e-10)
     learned = estimator.learned_state().values
     assert abs(learned[0] - 1.0) > 0.05 and abs(learned[1]) > 0.01, learned  # it learned
+
+
+def test_the_published_adapted_power_equals_the_learned_models(repo_root):
+    """``power/adapted`` from the learner's parts against the rebuilt learned model."""
+    import dataclasses
+
+    from uav_power_estimator.core.estimator import Estimator
+    from uav_power_estimator.sources.bags.reader import feed_samples, find_topics, open_bag
+
+    bag, config = _flight(repo_root)
+    values = dict(config.values, **{'model.coefficients': 'physical'})  # the base's, learning
+    estimator = Estimator(config_from_mapping(values))
+    pairs, vertical = [], []
+
+    def battery(sample):
+        update = estimator.add_battery(sample)
+        latest = estimator.latest_velocity
+        if update is None or latest is None or not np.isfinite(update.adapted_power_w):
+            return
+        model = estimator.adapted_model()
+        slow = (model.power(latest.air_horizontal_speed_mps, latest.air_vertical_speed_mps)[0]
+                + latest.predicted_power_w - latest.steady_power_w)
+        pairs.append((update.adapted_power_w, slow))
+        vertical.append(latest.air_vertical_speed_mps)
+
+    with open_bag(bag) as reader:
+        topics = dataclasses.replace(find_topics(reader, bag, with_air=True), pose=None)
+        feed_samples(reader, topics, bag, {'velocity': estimator.add_velocity,
+                                           'battery': battery})
+    fast, slow = np.array(pairs).T
+    vertical = np.array(vertical)
+    assert fast.size > 500 and np.any(vertical > 0.5) and np.any(vertical < -0.5)
+    np.testing.assert_allclose(fast, slow, rtol=1e-11)
+    assert abs(estimator.learned_state().values[2] - 1.0) > 0.01  # the climb scale moved

@@ -99,7 +99,7 @@ class Estimator:
         coefficients = model_coefficients(config)
         self._coefficients = coefficients
         self.model = build_power_model(config, coefficients=coefficients)
-        self._learned.reconfigure(config, self.model, coefficients)
+        self._learned.reconfigure(config, self.model, coefficients, latest=self._last_update)
         self._learning = config.learning.enabled
         model = self.model
         self._power = model.power
@@ -330,12 +330,14 @@ class Estimator:
             self._check_density_fresh(sample.stamp_s)
         latest = self._fresh_velocity(sample.stamp_s)
         predicted = self._update_ratio(sample.stamp_s, measured, latest)
-        if latest is not None and self._learning:
-            self._learned.learn(sample.stamp_s, measured, latest,
-                                airborne=in_the_air(measured, predicted),
-                                max_dynamic_fraction=self.settings.ratio_max_dynamic_fraction)
+        adapted = NAN
+        if latest is not None:
+            adapted = self._learned.learn(
+                sample.stamp_s, measured, latest, teach=self._learning,
+                airborne=in_the_air(measured, predicted),
+                max_dynamic_fraction=self.settings.ratio_max_dynamic_fraction)
         self.energy.update(sample, self.config.battery)
-        update = self._endurance(measured, latest)
+        update = self._endurance(measured, latest, adapted)
         if self._mission.pose is not None:
             update = self._mission_energies(sample.stamp_s, update)
         self._last_battery = update
@@ -379,22 +381,16 @@ class Estimator:
         speeds = self._speeds
         if speeds is None or not self._predict:
             return self._level_power(self._last_update) * self._endurance_ratio()
-        return speeds.mean_of(self._learned.level_power_at(speeds.speeds_mps)) * \
-            self._endurance_ratio()
+        return self._learned.mean_level_power(speeds) * self._endurance_ratio()
 
     def _level_power(self, update: VelocityUpdate) -> float:
         """Return the learned model's power of level flight at the horizontal speed."""
         if not self._predict:
             return NAN
-        return self.adapted_model().power(update.air_horizontal_speed_mps, 0.0)[0]
+        return self._learned.level_power(update.air_horizontal_speed_mps)
 
-    def _adapted_power(self, update: VelocityUpdate) -> float:
-        """Return the learned model's power at a velocity, dynamic terms included."""
-        steady = self.adapted_model().power(update.air_horizontal_speed_mps,
-                                            update.air_vertical_speed_mps)[0]
-        return steady + update.predicted_power_w - update.steady_power_w
-
-    def _endurance(self, measured: float, latest: Optional[VelocityUpdate]) -> BatteryUpdate:
+    def _endurance(self, measured: float, latest: Optional[VelocityUpdate],
+                   adapted_power_w: float) -> BatteryUpdate:
         if latest is None:
             return BatteryUpdate(measured, NAN, NAN, 'no velocity received'
                                  if self._last_update is None else 'velocity stale')
@@ -402,7 +398,7 @@ class Estimator:
         # from this update.
         return endurance_update(measured, self.energy.usable_j, self.power_estimate_w(),
                                 latest.horizontal_speed_mps,
-                                adapted_power_w=self._adapted_power(latest))
+                                adapted_power_w=adapted_power_w)
 
     # --- diagnostics ------------------------------------------------------------------
 

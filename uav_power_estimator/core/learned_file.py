@@ -23,6 +23,9 @@ from .yamlfile import read_parameter_notes, write_parameter_file
 
 #: The keys a learned file holds (the node and replay write every one).
 LEARNED_KEYS = tuple(NEUTRAL.parameter_values())
+#: The keys a learned file may lack: those written before the descent was learned, whose
+#: descent starts from its prior.
+SINCE_DESCENT_KEYS = ('learning.descent_power_scale', 'learning.descent_power_scale_sd')
 
 
 def utc_now() -> str:
@@ -125,7 +128,8 @@ def read_learned_state(path: Union[str, Path]) -> LearnedState:
     # A learned file is a parameter file: it is refused as any bad parameter file is, and
     # one that lacks a learned key (cut short, or not a learned file) is refused too.
     values = read_parameter_file(path)
-    missing = [name for name in LEARNED_KEYS if name not in values]
+    missing = [name for name in LEARNED_KEYS
+               if name not in values and name not in SINCE_DESCENT_KEYS]
     if missing:
         raise ParameterError(f'{path}: not a whole learned file: no {missing[0]} (the node '
                              'and replay write every learning.* value)')

@@ -10,7 +10,6 @@ when the learner has been taught). :mod:`.learning` says what teaches the learne
 from typing import Dict, Optional, Tuple
 
 import numpy as np
-from numpy.typing import NDArray
 
 from .coefficients import Coefficients
 from .config import build_power_model, ModelConfig
@@ -19,6 +18,7 @@ from .learning import (
     REFERENCE_SPEED_MPS)
 from .power_model import PowerModel
 from .samples import VelocityUpdate
+from .speed_mix import SpeedMix
 
 
 class LearnedModel:
@@ -30,14 +30,17 @@ class LearnedModel:
         self._adapted: Optional[PowerModel] = None
 
     def reconfigure(self, config: ModelConfig, model: PowerModel,
-                    coefficients: Tuple[Coefficients, Coefficients]) -> None:
+                    coefficients: Tuple[Coefficients, Coefficients], *,
+                    latest: Optional[VelocityUpdate] = None) -> None:
         """
         Adopt a configuration; what has been learned is kept.
 
         :param model: the loaded model of ``config``.
         :param coefficients: :func:`.config.model_coefficients` of ``config``.
+        :param latest: the latest velocity update, which the old model predicted.
         """
         self._config, self._model, self._coefficients = config, model, coefficients
+        self._old_update = latest
         self._raw = (model if config.learned.neutral else
                      build_power_model(config, learned=NEUTRAL, coefficients=coefficients))
         options = LearningOptions.from_settings(config.learning)
@@ -46,8 +49,6 @@ class LearnedModel:
         else:
             self._learner.reconfigure(options)
         self._adapted = None
-        self._level_parts: Optional[Tuple[object, NDArray[np.float64], NDArray[np.float64],
-                                          NDArray[np.float64]]] = None
 
     def start_from(self, state: LearnedState) -> None:
         """Start the flight's learning from what an earlier flight learned (next_flight)."""
@@ -68,25 +69,34 @@ class LearnedModel:
                                               coefficients=self._coefficients)
         return self._adapted
 
-    def level_power_at(self, speeds_mps: NDArray[np.float64]) -> NDArray[np.float64]:
+    def mean_level_power(self, mix: SpeedMix) -> float:
         """
-        Return the learned model's power of level flight at fixed speeds, cheaply.
+        Return the learned model's power of level flight averaged over a speed mix, cheaply.
 
         The learned values enter the level power linearly (:func:`.learning.adapted_coefficients`):
         k_h x the unadapted rotor power, plus f x the hover power x (v / 10 m/s)^2, plus
-        the parasite power. The three parts at ``speeds_mps`` (the same array each call:
-        the speed mix's bins) are kept, so each call costs a few array operations, not an
-        evaluation of the model; ``test_learning`` holds it equal to :meth:`adapted`'s.
+        the parasite power. The mix keeps the means of the three parts at its bins
+        (:meth:`.speed_mix.SpeedMix.set_columns`), so each call is a few multiplications,
+        not an evaluation of the model; ``test_published_outputs`` holds it equal to
+        :meth:`adapted`'s. NaN before any speed.
         """
-        parts = self._level_parts
-        if parts is None or parts[0] is not speeds_mps:
-            level = self._raw.power_array(speeds_mps, 0.0)[0]
-            parasite = self._raw.coefficients.c5 * speeds_mps ** 3
-            offset = self._raw.hover_power_w * (speeds_mps / REFERENCE_SPEED_MPS) ** 2
-            parts = self._level_parts = (speeds_mps, level - parasite, offset, parasite)
-        _, rotor, offset, parasite = parts
-        k_h, f, _ = self.learner.values
+        raw = self._raw
+        if mix.columns_owner is not raw:
+            speeds_mps = mix.speeds_mps
+            level = raw.power_array(speeds_mps, 0.0)[0]
+            parasite_w = raw.coefficients.c5 * speeds_mps ** 3
+            offset_w = raw.hover_power_w * (speeds_mps / REFERENCE_SPEED_MPS) ** 2
+            mix.set_columns(raw, np.vstack((level - parasite_w, offset_w, parasite_w)))
+        rotor, offset, parasite = mix.means()
+        k_h, f = self.learner.values[:2]
         return k_h * rotor + f * offset + parasite
+
+    def level_power(self, horizontal_mps: float) -> float:
+        """Return the learned model's power of level flight at one speed (:meth:`learn`)."""
+        rotor, parasite, _ = self._raw.parts(horizontal_mps, 0.0)
+        k_h, f = self.learner.values[:2]
+        ratio = horizontal_mps / REFERENCE_SPEED_MPS
+        return k_h * rotor + f * self._raw.hover_power_w * ratio * ratio + parasite
 
     def share(self, horizontal_mps: float, vertical_mps: float) -> float:
         """Return the learned model's power over the loaded one's at a velocity (1: none)."""
@@ -106,18 +116,46 @@ class LearnedModel:
                 self.share(0.0, -self._config.mission.descent_speed_mps))
 
     def learn(self, stamp_s: float, measured: float, latest: VelocityUpdate, *,
-              airborne: bool, max_dynamic_fraction: float) -> None:
-        """Teach the learner one battery sample at the latest velocity."""
+              airborne: bool, max_dynamic_fraction: float, teach: bool) -> float:
+        """
+        Teach the learner one battery sample at the latest velocity (when ``teach``).
+
+        :returns: the learned model's power at that velocity, dynamic terms included
+            (``power/adapted``), after the sample taught.
+
+        The learned values enter (B5) linearly (:func:`.learning.adapted_coefficients`):
+        the rotor power scales by k_h, level flight gains f P_h (V / 10 m/s)^2, and the
+        vertical power of a climb scales by k_c, of a descent by k_d (C7, C8, C9 scaled
+        together).
+        So the learned model's power is the unadapted model's parts, the learner's
+        regressors, weighted by the learned values, with no model rebuilt per sample;
+        ``test_learning`` holds it equal to :meth:`adapted`'s.
+        """
         horizontal, up = latest.air_horizontal_speed_mps, latest.air_vertical_speed_mps
-        rotor, parasite, vertical = self._raw.parts(horizontal, up)
+        raw = self._raw
         steady = latest.steady_power_w
-        taught = self.learner.update(
-            stamp_s, measured, rotor_w=rotor, parasite_w=parasite, vertical_w=vertical,
-            hover_w=self._raw.hover_power_w, horizontal_mps=horizontal, vertical_mps=up,
-            airborne=airborne,
-            steady=abs(latest.predicted_power_w - steady) <= max_dynamic_fraction * steady)
-        if taught is not None:
-            self._adapted = None
+        if raw is self._model and latest is not self._old_update:
+            # (B5) is level flight plus a vertical part of the vertical speed alone, so the
+            # latest steady power (the same model's) gives the vertical part.
+            level = raw.power(horizontal, 0.0)[0]
+            parasite = raw.c5 * horizontal * horizontal * horizontal
+            rotor, vertical = level - parasite, steady - level
+        else:
+            rotor, parasite, vertical = raw.parts(horizontal, up)
+        learner = self.learner
+        if teach:
+            taught = learner.update(
+                stamp_s, measured, rotor_w=rotor, parasite_w=parasite, vertical_w=vertical,
+                hover_w=raw.hover_power_w, horizontal_mps=horizontal, vertical_mps=up,
+                airborne=airborne,
+                steady=abs(latest.predicted_power_w - steady) <= max_dynamic_fraction * steady)
+            if taught is not None:
+                self._adapted = None
+        k_h, f, k_c, k_d = learner.values
+        ratio = horizontal / REFERENCE_SPEED_MPS
+        adapted = (k_h * rotor + f * raw.hover_power_w * ratio * ratio + parasite
+                   + (k_c if up > 0.0 else k_d) * vertical)
+        return adapted + latest.predicted_power_w - steady
 
     def values(self) -> Dict[str, str]:
         """Return what the diagnostics say of the learner."""

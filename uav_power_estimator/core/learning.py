@@ -3,7 +3,7 @@ Learning the airframe in flight: a Kalman filter on three coefficients of the mo
 
 A base file written from a spec sheet is often far off (the Matrice 100's predicts 290 W
 of hover where it draws 477 W), and even a fitted file drifts with the season, the
-battery and the payload. :class:`AirframeLearner` learns, per battery sample, the three
+battery and the payload. :class:`AirframeLearner` learns, per battery sample, the four
 corrections one flight can identify and that matter most:
 
 - ``hover_power_scale`` k_h scales the rotor power: C1, C2, C3 of (Q) and C6 of (R), (S);
@@ -13,15 +13,19 @@ corrections one flight can identify and that matter most:
   cube; the parasite term C5 is left as it is);
 - ``climb_power_scale`` k_c scales the power of climbs beyond hover: C7, C8 and C9 of
   (R) together, so that 4 C7 / C9 and 4 C8 / C9 stay and the climb part of (B5) scales
-  by k_c. Descents keep their (S): a descent teaches nothing, since where the base file
-  is far off (the Matrice 100's predicts less than hover for a descent that costs more)
-  it would teach the hover scale the opposite of the truth.
+  by k_c;
+- ``descent_power_scale`` k_d scales the power of descents beyond hover the same way:
+  C7, C8 and C9 of (S). A descent teaches k_d alone, as a regime of its own: where the
+  base file is far off (the Matrice 100's predicts less than hover for a descent that
+  costs more) it would teach the hover scale the opposite of the truth, and a rotor in
+  its own wake is not a hover's.
 
 The adapted model is (B5) with those coefficients (:func:`adapted_coefficients`), so the
 endurance, the mission estimates and ``uav-power plan`` evaluate it as any other.
 
-**The filter.** The measured power less the parasite power is linear in (k_h, f, k_c)
-with regressors (rotor power, P_h (V / 10)^2, climb power) of the unadapted model. A
+**The filter.** The measured power less the parasite power is linear in (k_h, f, k_c, k_d)
+with regressors (rotor power, P_h (V / 10)^2, climb power, descent power) of the
+unadapted model (the climb's regressor is 0 in a descent and the descent's in a climb). A
 Kalman filter tracks them as random walks: each gains a variance of
 ``learning.drift_per_hour``^2 per hour, never beyond its prior (the base file's
 ``*_sd``), which is also where it starts: the prior regularises toward the base file.
@@ -34,11 +38,12 @@ of its prediction is clipped there (a current spike teaches little).
 (:func:`.airborne.in_the_air`) and in steady flight (the dynamic terms within
 ``estimator.ratio_max_dynamic_fraction`` of the steady power), and each coefficient only
 where the data identify it, by the fits' regimes (:class:`.dataset.Thresholds`): hover
-teaches k_h alone, level forward flight k_h and f, a vertical climb k_h and k_c; the
-regressors of the others are set to 0 for that sample. The rotor power is part of every
-regime, so each teaches the hover scale, and the prior variances split a residual
-between the values it can teach: a take-off's climb, with the hover scale still
-uncertain, mostly teaches the hover scale.
+teaches k_h alone, level forward flight k_h and f, a vertical climb k_h and k_c, a
+vertical descent k_d alone; the others are held at their means for that sample (their
+terms are in the prediction, and the update leaves them be). The rotor power is part of
+hover, level flight and climbs, so each teaches the hover scale, and the prior variances
+split a residual between the values it can teach: a take-off's climb, with the hover
+scale still uncertain, mostly teaches the hover scale.
 """
 
 from dataclasses import dataclass
@@ -55,19 +60,36 @@ from .parameters import default_of, PARAMETERS_BY_NAME, Scalar
 from .regime_rule import MIN_REGIME_SAMPLES, regime_of, Thresholds
 from .robust import robust_sd
 
+_isfinite = math.isfinite
+
 #: The speed at which ``forward_power_offset`` is the extra power over the hover power.
 REFERENCE_SPEED_MPS = 10.0
 #: The learned values, in the order of the filter's state.
-NAMES = ('hover_power_scale', 'forward_power_offset', 'climb_power_scale')
+NAMES = ('hover_power_scale', 'forward_power_offset', 'climb_power_scale',
+         'descent_power_scale')
 #: A residual beyond this many standard deviations of its prediction is clipped there.
 CLIP_SIGMA = 4.0
 #: The measurement's noise is stated for one second of data; intervals are clipped here.
 _INTERVAL_RANGE_S = (0.01, 1.0)
 _THRESHOLDS = Thresholds()
+#: How far inside an exclusive minimum a learned value stays (a scale this small leaves
+#: its part as good as nothing).
+_INSIDE_EXCLUSIVE = 1e-3
+
+
+def _value_range(name: str) -> Tuple[float, float]:
+    spec = PARAMETERS_BY_NAME[f'learning.{name}']
+    low = spec.minimum or 0.0
+    high = spec.maximum if spec.maximum is not None else math.inf
+    return (low + _INSIDE_EXCLUSIVE if spec.exclusive_minimum else low), high
+
+
 #: The learned values stay within the parameter table's ranges (a learned file must load).
-VALUE_RANGES = tuple((PARAMETERS_BY_NAME[f'learning.{name}'].minimum or 0.0,
-                      PARAMETERS_BY_NAME[f'learning.{name}'].maximum or math.inf)
-                     for name in NAMES)
+VALUE_RANGES = tuple(_value_range(name) for name in NAMES)
+
+
+#: The learned values (or their standard deviations), in the order of :data:`NAMES`.
+Values = Tuple[float, float, float, float]
 
 
 @dataclass(frozen=True)
@@ -75,18 +97,14 @@ class LearnedState:
     """
     What has been learned: the three values, their standard deviations, how and when.
 
-    :ivar values: (k_h, f, k_c), see the module docstring.
+    :ivar values: (k_h, f, k_c, k_d), see the module docstring.
     :ivar sd: their standard deviations.
     :ivar samples: battery samples learned from.
     :ivar learned_on: UTC time the state was written ('' when never).
     """
 
-    values: Tuple[float, float, float] = (default_of('learning.hover_power_scale'),
-                                          default_of('learning.forward_power_offset'),
-                                          default_of('learning.climb_power_scale'))
-    sd: Tuple[float, float, float] = (default_of('learning.hover_power_scale_sd'),
-                                      default_of('learning.forward_power_offset_sd'),
-                                      default_of('learning.climb_power_scale_sd'))
+    values: Values = tuple(default_of(f'learning.{name}') for name in NAMES)
+    sd: Values = tuple(default_of(f'learning.{name}_sd') for name in NAMES)
     samples: int = 0
     learned_on: str = ''
 
@@ -108,8 +126,8 @@ class LearnedState:
 
     @property
     def neutral(self) -> bool:
-        """Whether the values leave the model as it is (1, 0, 1)."""
-        return self.values == (1.0, 0.0, 1.0)
+        """Whether the values leave the model as it is (1, 0, 1, 1)."""
+        return self.values == (1.0, 0.0, 1.0, 1.0)
 
 
 #: The state that leaves a model unchanged.
@@ -122,10 +140,10 @@ def adapted_coefficients(forward: Coefficients, descent: Coefficients,
     Return the coefficients (climbs and level flight, descents) with learned values.
 
     :param forward: C1..C9 of level flight and climbs (the unadapted model).
-    :param descent: C1..C9 whose C7..C9 serve descents (kept).
-    :param values: (k_h, f, k_c).
+    :param descent: C1..C9 whose C7..C9 serve descents.
+    :param values: (k_h, f, k_c, k_d).
     """
-    k_h, offset, k_c = values
+    k_h, offset, k_c, k_d = values
     hover = forward.c1 + forward.c3
     extra_c2 = offset * hover / REFERENCE_SPEED_MPS ** 2
 
@@ -133,7 +151,7 @@ def adapted_coefficients(forward: Coefficients, descent: Coefficients,
         return Coefficients(c.c1 * k_h, c.c2 * k_h + extra_c2, c.c3 * k_h, c.c4, c.c5,
                             c.c6 * k_h, c.c7 * climb, c.c8 * climb, c.c9 * climb)
 
-    return adapt(forward, k_c), adapt(descent, 1.0)
+    return adapt(forward, k_c), adapt(descent, k_d)
 
 
 @dataclass(frozen=True)
@@ -148,7 +166,7 @@ class LearningOptions:
         between flights (:func:`next_flight`).
     """
 
-    prior_sd: Tuple[float, float, float]
+    prior_sd: Values
     power_noise_fraction: float
     drift_per_hour: float
     flight_to_flight_fraction: float = 0.0
@@ -201,13 +219,13 @@ def next_flight(state: LearnedState, options: LearningOptions) -> LearnedState:
                         samples=state.samples, learned_on=state.learned_on)
 
 
-#: The regimes that teach, and the values each teaches (their regressors kept).
-TEACHES = {'hover': (True, False, False), 'forward': (True, True, False),
-           'climb': (True, False, True)}
+#: The regimes that teach, and the values each teaches (by their index in :data:`NAMES`).
+TEACHES = {'hover': (0,), 'forward': (0, 1), 'climb': (0, 2), 'descent': (3,)}
 
 
 #: What a steady sample of each regime of the fits (:func:`.dataset.regime_of`) teaches.
-_TAUGHT_IN = {'hover': 'hover', 'forward': 'forward', 'ascent': 'climb'}
+_TAUGHT_IN = {'hover': 'hover', 'forward': 'forward', 'ascent': 'climb',
+              'descent': 'descent'}
 
 
 def taught(horizontal_mps: float, vertical_mps: float) -> Optional[str]:
@@ -222,7 +240,7 @@ class AirframeLearner:
         """Start from a state (a base file's prior or a learned file), uncorrelated."""
         self.options = options
         self._mean: List[float] = list(start.values)
-        self._cov: List[List[float]] = [[0.0] * 3 for _ in range(3)]
+        self._cov: List[List[float]] = [[0.0] * len(NAMES) for _ in NAMES]
         for i, (sd, prior) in enumerate(zip(start.sd, options.prior_sd)):
             self._cov[i][i] = min(sd, prior) ** 2
         self._samples = start.samples
@@ -231,14 +249,15 @@ class AirframeLearner:
         self.last_taught: Optional[str] = None
 
     @property
-    def values(self) -> Tuple[float, float, float]:
-        """Return the learned (k_h, f, k_c)."""
-        return (self._mean[0], self._mean[1], self._mean[2])
+    def values(self) -> Values:
+        """Return the learned (k_h, f, k_c, k_d)."""
+        return tuple(self._mean)  # type: ignore[return-value]
 
     @property
-    def sd(self) -> Tuple[float, float, float]:
+    def sd(self) -> Values:
         """Return their standard deviations."""
-        return tuple(math.sqrt(max(self._cov[i][i], 0.0)) for i in range(3))  # type: ignore
+        return tuple(math.sqrt(max(row[i], 0.0))  # type: ignore[return-value]
+                     for i, row in enumerate(self._cov))
 
     @property
     def samples(self) -> int:
@@ -261,21 +280,24 @@ class AirframeLearner:
         for i, prior in enumerate(self.options.prior_sd):
             if cov[i][i] > prior * prior:
                 scale = prior / math.sqrt(cov[i][i])
-                for j in range(3):
+                for j in range(len(cov)):
                     cov[i][j] *= scale
                     cov[j][i] *= scale
 
     def _predict(self, stamp_s: float) -> float:
         """Let the time since the last sample pass; return that interval (s, clipped)."""
         last, self._stamp_s = self._stamp_s, stamp_s
-        dt = stamp_s - last if math.isfinite(last) else 0.0
-        if dt > 0.0 and self.options.drift_per_hour > 0.0:
-            gain = self.options.drift_per_hour ** 2 * dt / 3600.0
-            for i in range(3):
-                self._cov[i][i] += gain
-            self._cap()
+        dt = stamp_s - last  # NaN before the first sample
         low, high = _INTERVAL_RANGE_S
-        return min(max(dt, low), high) if dt > 0.0 else high
+        if not dt > 0.0:
+            return high
+        drift = self.options.drift_per_hour
+        if drift > 0.0:
+            gain = drift * drift * dt / 3600.0
+            for i, row in enumerate(self._cov):
+                row[i] += gain
+            self._cap()
+        return low if dt < low else (high if dt > high else dt)
 
     def update(self, stamp_s: float, measured_w: float, *, rotor_w: float, parasite_w: float,
                vertical_w: float, hover_w: float, horizontal_mps: float, vertical_mps: float,
@@ -300,28 +322,29 @@ class AirframeLearner:
         regime = taught(horizontal_mps, vertical_mps)
         if regime is None:
             return None
+        # Once per battery message: the update is restricted to the values taught.
         ratio = horizontal_mps / REFERENCE_SPEED_MPS
-        regressors = [r if keep else 0.0 for r, keep in zip(
-            (rotor_w, hover_w * ratio * ratio, vertical_w), TEACHES[regime])]
-        if not all(math.isfinite(r) for r in regressors) or not any(regressors):
+        climb = vertical_w if vertical_mps > 0.0 else 0.0
+        regressors = (rotor_w, hover_w * ratio * ratio, climb, vertical_w - climb)
+        active = TEACHES[regime]
+        taught_regressors = [regressors[j] for j in active]
+        if not all(_isfinite(r) for r in taught_regressors) or not any(taught_regressors):
             return None
         mean, cov = self._mean, self._cov
+        # The others are held at their means: their terms are in the prediction.
         predicted = parasite_w + sum(m * r for m, r in zip(mean, regressors))
-        if regime != 'climb':  # held at its mean outside a climb
-            predicted += mean[2] * vertical_w
-        column = [sum(cov[i][j] * regressors[j] for j in range(3)) for i in range(3)]
-        noise = (self.options.power_noise_fraction * hover_w) ** 2 / interval
-        innovation_var = sum(r * c for r, c in zip(regressors, column)) + noise
-        residual = measured_w - predicted
+        column = [sum(row[j] * r for j, r in zip(active, taught_regressors)) for row in cov]
+        noise = self.options.power_noise_fraction * hover_w
+        innovation_var = (sum(column[j] * r for j, r in zip(active, taught_regressors))
+                          + noise * noise / interval)
         limit = CLIP_SIGMA * math.sqrt(innovation_var)
-        residual = min(max(residual, -limit), limit)
-        gain = [c / innovation_var for c in column]
-        for i in range(3):
-            mean[i] += gain[i] * residual
-            for j in range(3):
-                cov[i][j] -= gain[i] * column[j]
-        for i, (low, high) in enumerate(VALUE_RANGES):
-            mean[i] = min(max(mean[i], low), high)
+        residual = min(max(measured_w - predicted, -limit), limit)
+        for i, row in enumerate(cov):
+            gain = column[i] / innovation_var
+            for j, c in enumerate(column):
+                row[j] -= gain * c
+            low, high = VALUE_RANGES[i]
+            mean[i] = min(max(mean[i] + gain * residual, low), high)
         self._samples += 1
         self.last_taught = regime
         return regime
@@ -338,7 +361,7 @@ MIN_FITTED_FLIGHTS = 3
 FITTED_NOISE_FRACTION = 0.3
 #: The regime of the fits that tells the spread of each learned value.
 PRIOR_REGIMES = {'hover_power_scale': 'hover', 'forward_power_offset': 'forward',
-                 'climb_power_scale': 'ascent'}
+                 'climb_power_scale': 'ascent', 'descent_power_scale': 'descent'}
 
 
 def fitted_prior(stamp_s: NDArray[np.float64], measured_w: NDArray[np.float64],
@@ -354,11 +377,11 @@ def fitted_prior(stamp_s: NDArray[np.float64], measured_w: NDArray[np.float64],
     :data:`MIN_FITTED_SD`: the hover scale's from the hover samples, the forward offset's
     from forward flight (a bias of b at the speeds flown is taken as an offset of b: the
     offset is a share of the hover power at 10 m/s, about a cruise's power), the climb
-    scale's from the climbs, over the climb part of their energy (a bias of b over the
-    energy E is one of b E / (E - E_level) of the climb part). That spread is between
-    flights, and the fit knows the airframe from N of them: ``flight_to_flight_fraction``
-    is 1 - 1/N (N the fewest flights a value was told from; :func:`next_flight`), and
-    ``power_noise_fraction`` :data:`FITTED_NOISE_FRACTION`.
+    and descent scales' from the climbs and the descents, over the vertical part of their
+    energy (a bias of b over the energy E is one of b E / (E - E_level) of that part).
+    That spread is between flights, and the fit knows the airframe from N of them:
+    ``flight_to_flight_fraction`` is 1 - 1/N (N the fewest flights a value was told
+    from; :func:`next_flight`), and ``power_noise_fraction`` :data:`FITTED_NOISE_FRACTION`.
 
     :param stamp_s: the fitting samples' stamps.
     :param measured_w: their measured power.
@@ -380,16 +403,17 @@ def fitted_prior(stamp_s: NDArray[np.float64], measured_w: NDArray[np.float64],
                 continue
             stamps = stamp_s[start:end]
             bias = energy_bias(stamps, measured_w[start:end], predicted_w[start:end], mask)
-            if regime == 'ascent':
-                # Over the climb part: a bias b over the energy E is b E / (E - E_level).
+            if regime in ('ascent', 'descent'):
+                # Over the vertical part: a bias b over the energy E is b E / (E - E_level).
                 level = energy_bias(stamps, predicted_w[start:end], level_w[start:end], mask)
-                bias = bias * (1.0 + level) / level if level > 0.0 else math.nan
+                bias = bias * (1.0 + level) / level if level != 0.0 else math.nan
             if math.isfinite(bias):
                 biases.append(bias)
         if len(biases) >= MIN_FITTED_FLIGHTS:
             spread = robust_sd(biases)
             if math.isfinite(spread):
-                prior[f'learning.{name}_sd'] = max(spread, MIN_FITTED_SD)
+                most = PARAMETERS_BY_NAME[f'learning.{name}_sd'].maximum or math.inf
+                prior[f'learning.{name}_sd'] = min(max(spread, MIN_FITTED_SD), most)
                 told_from.append(len(biases))
     if told_from:
         # The spread is between flights; the airframe is known to about 1 / N of it.

@@ -113,6 +113,8 @@ class LearningSettings:
     forward_power_offset_sd: float = default_of('learning.forward_power_offset_sd')
     climb_power_scale: float = default_of('learning.climb_power_scale')
     climb_power_scale_sd: float = default_of('learning.climb_power_scale_sd')
+    descent_power_scale: float = default_of('learning.descent_power_scale')
+    descent_power_scale_sd: float = default_of('learning.descent_power_scale_sd')
     power_noise_fraction: float = default_of('learning.power_noise_fraction')
     flight_to_flight_fraction: float = default_of('learning.flight_to_flight_fraction')
     drift_per_hour: float = default_of('learning.drift_per_hour')

@@ -422,8 +422,9 @@ ENVIRONMENT_PARAMETERS: Sequence[ParameterSpec] = (
 #: learned state, which a base file holds as its prior and a learned file as its result.
 LEARNING_PARAMETERS: Sequence[ParameterSpec] = (
     _spec('learning.enabled', bool, True, '',
-          'learn the airframe in flight (hover scale, forward term, climb scale); the '
-          'endurance and mission estimates then use the learned model, not the ratio'),
+          'learn the airframe in flight (hover scale, forward term, climb and descent '
+          'scales); the endurance and mission estimates then use the learned model, not '
+          'the ratio'),
     _spec('learning.initial_file', str, '', '',
           'node: start from the learned state of this parameter file (one the node wrote); '
           'empty = the values below; read at start-up', read_only=True),
@@ -451,6 +452,14 @@ LEARNING_PARAMETERS: Sequence[ParameterSpec] = (
           minimum=0.1, maximum=10.0, exclusive_minimum=True, read_only=True),
     _spec('learning.climb_power_scale_sd', float, 0.3, '',
           'its standard deviation', minimum=0.0, maximum=10.0, exclusive_minimum=True,
+          read_only=True),
+    _spec('learning.descent_power_scale', float, 1.0, '',
+          'learned scale of the power of descents beyond hover (C7, C8, C9 of (S)), taught '
+          'by vertical descents alone (near 0: a descent costs what hover costs)',
+          minimum=0.0, maximum=10.0, exclusive_minimum=True, read_only=True),
+    _spec('learning.descent_power_scale_sd', float, 1.0, '',
+          "its standard deviation (wider than the others': momentum theory serves a rotor in "
+          'its own wake least)', minimum=0.0, maximum=10.0, exclusive_minimum=True,
           read_only=True),
     _spec('learning.power_noise_fraction', float, 0.15, '',
           "standard deviation of one second's mean measured power about the learned model, "

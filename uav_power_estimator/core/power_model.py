@@ -61,6 +61,11 @@ class PowerModel:
                                             else math.inf)
 
     @property
+    def c5(self) -> float:
+        """C5 of (Q), the parasite power's coefficient (W s^3 / m^3)."""
+        return self._c5
+
+    @property
     def hover_power_w(self) -> float:
         """Hover power P_mh (F), C1 + C3."""
         return self._hover
