@@ -239,6 +239,7 @@ class AirframeLearner:
     def __init__(self, start: LearnedState, options: LearningOptions) -> None:
         """Start from a state (a base file's prior or a learned file), uncorrelated."""
         self.options = options
+        self._prior_var = [sd * sd for sd in options.prior_sd]
         self._mean: List[float] = list(start.values)
         self._cov: List[List[float]] = [[0.0] * len(NAMES) for _ in NAMES]
         for i, (sd, prior) in enumerate(zip(start.sd, options.prior_sd)):
@@ -272,17 +273,18 @@ class AirframeLearner:
     def reconfigure(self, options: LearningOptions) -> None:
         """Adopt new options; what was learned is kept (variances capped by the new prior)."""
         self.options = options
+        self._prior_var = [sd * sd for sd in options.prior_sd]
         self._cap()
 
     def _cap(self) -> None:
         """Scale each value's row and column so that its variance is at most its prior's."""
         cov = self._cov
-        for i, prior in enumerate(self.options.prior_sd):
-            if cov[i][i] > prior * prior:
-                scale = prior / math.sqrt(cov[i][i])
-                for j in range(len(cov)):
+        for i, variance in enumerate(self._prior_var):
+            if cov[i][i] > variance:
+                scale = math.sqrt(variance / cov[i][i])
+                for j, row in enumerate(cov):
                     cov[i][j] *= scale
-                    cov[j][i] *= scale
+                    row[i] *= scale
 
     def _predict(self, stamp_s: float) -> float:
         """Let the time since the last sample pass; return that interval (s, clipped)."""
@@ -322,29 +324,33 @@ class AirframeLearner:
         regime = taught(horizontal_mps, vertical_mps)
         if regime is None:
             return None
-        # Once per battery message: the update is restricted to the values taught.
+        # Once per battery message, so written out: the regime teaches one value or two.
         ratio = horizontal_mps / REFERENCE_SPEED_MPS
         climb = vertical_w if vertical_mps > 0.0 else 0.0
         regressors = (rotor_w, hover_w * ratio * ratio, climb, vertical_w - climb)
         active = TEACHES[regime]
-        taught_regressors = [regressors[j] for j in active]
-        if not all(_isfinite(r) for r in taught_regressors) or not any(taught_regressors):
+        a, b = active[0], active[-1]
+        r_a = regressors[a]
+        r_b = regressors[b] if b != a else 0.0
+        if not (_isfinite(r_a) and _isfinite(r_b)) or not (r_a or r_b):
             return None
         mean, cov = self._mean, self._cov
         # The others are held at their means: their terms are in the prediction.
-        predicted = parasite_w + sum(m * r for m, r in zip(mean, regressors))
-        column = [sum(row[j] * r for j, r in zip(active, taught_regressors)) for row in cov]
+        predicted = (parasite_w + mean[0] * regressors[0] + mean[1] * regressors[1]
+                     + mean[2] * regressors[2] + mean[3] * regressors[3])
+        column = [row[a] * r_a + row[b] * r_b for row in cov] if b != a else \
+            [row[a] * r_a for row in cov]
         noise = self.options.power_noise_fraction * hover_w
-        innovation_var = (sum(column[j] * r for j, r in zip(active, taught_regressors))
-                          + noise * noise / interval)
+        innovation_var = column[a] * r_a + column[b] * r_b + noise * noise / interval
         limit = CLIP_SIGMA * math.sqrt(innovation_var)
         residual = min(max(measured_w - predicted, -limit), limit)
         for i, row in enumerate(cov):
             gain = column[i] / innovation_var
-            for j, c in enumerate(column):
-                row[j] -= gain * c
-            low, high = VALUE_RANGES[i]
-            mean[i] = min(max(mean[i] + gain * residual, low), high)
+            if gain:
+                cov[i] = [x - gain * c for x, c in zip(row, column)]
+                low, high = VALUE_RANGES[i]
+                value = mean[i] + gain * residual
+                mean[i] = low if value < low else (high if value > high else value)
         self._samples += 1
         self.last_taught = regime
         return regime
