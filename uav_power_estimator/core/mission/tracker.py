@@ -8,13 +8,13 @@ mission, so that a battery message costs a few microseconds.
 
 import bisect
 import math
-from typing import Tuple
+from typing import List, Sequence, Tuple
 
 import numpy as np
 
 from .energy import (
-    FloatArray, GAUSS_NODES, GAUSS_WEIGHTS, MissionEnergy, Physics, power_along,
-    segment_energies, speed_and_acceleration)
+    _power_at, FloatArray, GAUSS_NODES, GAUSS_WEIGHTS, MissionEnergy, Physics,
+    segment_energies)
 from .simulate import AIRBORNE_HEIGHT_M, Segment, Vector
 
 
@@ -39,34 +39,49 @@ class SegmentTable:
         return y[lo] + f * (y[hi] - y[lo])
 
 
-def _energy_to_end(segment: Segment, physics: Physics, points: int = 17
-                   ) -> Tuple[FloatArray, FloatArray]:
-    """Return distances along a segment and the energy from each to the segment's end."""
-    if segment.length_m <= 0.0:
-        energy = float(segment_energies([segment], physics)[0])
-        return np.array([0.0, 1.0]), np.array([energy, energy])
-    distances = np.linspace(0.0, segment.length_m, points)
-    rest = []
-    for s in distances:
-        t0 = segment.time_at(float(s))
-        rest.append(_energy_between(segment, t0, segment.duration_s, physics))
-    return distances, np.asarray(rest)
+#: Segments tabulated at once (bounds the arrays: 17 x 3 x 6 values a segment).
+_CHUNK = 1024
 
 
-def _energy_between(segment: Segment, t0: float, t1: float, physics: Physics) -> float:
-    """Return a segment's energy between two of its times, by quadrature on each phase."""
-    bounds = [(0.0, segment.t_up), (segment.t_up, segment.t_up + segment.t_cruise),
-              (segment.t_up + segment.t_cruise, segment.duration_s)]
-    total = 0.0
-    for a, b in bounds:
-        lo, hi = max(a, t0), min(b, t1)
-        if hi <= lo:
-            continue
-        t = lo + GAUSS_NODES * (hi - lo)
-        speed, accel = speed_and_acceleration(segment, t)
-        power = power_along(segment, speed, accel, physics)
-        total += float(np.sum(power * GAUSS_WEIGHTS) * (hi - lo))
-    return total
+def energy_to_end_tables(segments: Sequence[Segment], physics: Physics, points: int = 17
+                         ) -> List[Tuple[FloatArray, FloatArray]]:
+    """
+    Return, per segment, distances along it and the energy from each to its end.
+
+    A motion is tabulated at ``points`` distances, each energy by Gauss-Legendre
+    quadrature on each phase (ramp up, cruise, ramp down) from that point's time on; a
+    hold, or a motion of no length, by its whole energy at 0 and 1 m. Vectorised over the
+    segments, ``_CHUNK`` at a time.
+    """
+    tables: List[Tuple[FloatArray, FloatArray]] = [(np.zeros(0), np.zeros(0))] * len(segments)
+    still = [i for i, seg in enumerate(segments) if seg.length_m <= 0.0]
+    for i, energy in zip(still, segment_energies([segments[i] for i in still], physics)):
+        tables[i] = (np.array([0.0, 1.0]), np.array([float(energy)] * 2))
+    moving = [i for i, seg in enumerate(segments) if seg.length_m > 0.0]
+    fraction = np.linspace(0.0, 1.0, points)
+    for first in range(0, len(moving), _CHUNK):
+        chunk = [segments[i] for i in moving[first:first + _CHUNK]]
+        fields = np.array([(seg.v0, seg.peak, seg.accel, seg.t_up, seg.t_cruise,
+                            seg.duration_s, *seg.direction) for seg in chunk])
+        v0, peak, accel, t_up, t_cruise, total, d_e, d_n, d_u = (
+            column[:, None, None] for column in fields.T)
+        distances = np.array([seg.length_m for seg in chunk])[:, None] * fraction
+        start_s = np.array([[seg.time_at(float(d)) for d in row]
+                            for seg, row in zip(chunk, distances)])[:, :, None]
+        cruise_end = t_up + t_cruise
+        rest = np.zeros(start_s.shape[:2])
+        for phase_start, phase_end in ((0.0, t_up), (t_up, cruise_end), (cruise_end, total)):
+            lo = np.maximum(phase_start, start_s)
+            span = np.maximum(np.minimum(phase_end, total) - lo, 0.0)
+            t = lo + GAUSS_NODES * span
+            speed = np.where(t < t_up, v0 + accel * t,
+                             np.where(t < cruise_end, peak, peak - accel * (t - cruise_end)))
+            rate = np.where(t < t_up, accel, np.where(t < cruise_end, 0.0, -accel))
+            power = _power_at(speed, rate, d_e, d_n, d_u, physics)
+            rest += np.sum(power * GAUSS_WEIGHTS, axis=-1) * span[:, :, 0]
+        for k, i in enumerate(moving[first:first + _CHUNK]):
+            tables[i] = (distances[k], rest[k])
+    return tables
 
 
 def _nearest_on(segment: Segment, position: Vector, from_m: float = 0.0
@@ -117,10 +132,8 @@ class MissionTracker:
     def __init__(self, energy: MissionEnergy, physics: Physics) -> None:
         """Tabulate each segment's energy to its end and the suffix sums (once)."""
         self.segments = energy.flight.segments
-        self._tables = []
-        for segment in self.segments:
-            distances, rest = _energy_to_end(segment, physics)
-            self._tables.append(SegmentTable(distances, rest))
+        self._tables = [SegmentTable(distances, rest) for distances, rest
+                        in energy_to_end_tables(self.segments, physics)]
         energies = [float(e) for e in energy.segment_energy_j]
         self._after = [0.0] * (len(energies) + 1)
         for i in range(len(energies) - 1, -1, -1):
