@@ -274,7 +274,6 @@ def test_progress_along_a_route_that_comes_back_home(config):
     assert tracker.finished
 
 
-
 def test_the_tables_of_the_energy_left_integrate_the_power_along_each_segment(config):
     # The tables are tabulated for every segment at once; each point's energy to the
     # segment's end against a fine trapezoid of the power over the segment's time, and
