@@ -298,6 +298,7 @@ def test_the_tables_of_the_energy_left_integrate_the_power_along_each_segment(co
             assert rest[k] == pytest.approx(
                 np.trapezoid(power_along(segment, speed, accel, physics), t), rel=1e-5)
 
+
 def test_progress_never_runs_ahead_of_the_time_flown(config):
     mission = parse_waypoint_csv('east_m,north_m,up_m,speed_mps\n0,0,30,8\n300,0,30,8\n'
                                  '300,300,30,8\n0,0,30,8\n')
