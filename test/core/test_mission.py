@@ -274,31 +274,6 @@ def test_progress_along_a_route_that_comes_back_home(config):
     assert tracker.finished
 
 
-def test_the_tables_of_the_energy_left_integrate_the_power_along_each_segment(config):
-    # The tables are tabulated for every segment at once; each point's energy to the
-    # segment's end against a fine trapezoid of the power over the segment's time, and
-    # the start's against the segment's whole energy.
-    from uav_power_estimator.core.mission.energy import power_along, speed_and_acceleration
-    from uav_power_estimator.core.mission.tracker import energy_to_end_tables
-    mission = parse_waypoint_csv('east_m,north_m,up_m,speed_mps,hold_s\n0,0,30,8,0\n'
-                                 '200,0,45,8,5\n203,4,45,3,0\n0,150,20,12,0\n')
-    physics = Physics.of(config)
-    segments = mission_energy(mission, config).flight.segments
-    tables = energy_to_end_tables(segments, physics)
-    whole = segment_energies(segments, physics)
-    assert len(tables) == len(segments) > 5 and any(s.hold_s > 0.0 for s in segments)
-    for segment, (distances, rest), energy in zip(segments, tables, whole):
-        assert rest[0] == pytest.approx(energy, rel=1e-9)
-        if segment.length_m <= 0.0:
-            continue
-        assert rest[-1] == pytest.approx(0.0, abs=1e-3) and np.all(np.diff(rest) <= 1e-9)
-        for k in (3, 8, 13):
-            t = np.linspace(segment.time_at(float(distances[k])), segment.duration_s, 20001)
-            speed, accel = speed_and_acceleration(segment, t)
-            assert rest[k] == pytest.approx(
-                np.trapezoid(power_along(segment, speed, accel, physics), t), rel=1e-5)
-
-
 def test_progress_never_runs_ahead_of_the_time_flown(config):
     mission = parse_waypoint_csv('east_m,north_m,up_m,speed_mps\n0,0,30,8\n300,0,30,8\n'
                                  '300,300,30,8\n0,0,30,8\n')

@@ -9,7 +9,7 @@ import pytest
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import BatteryState
-from support.ros_harness import DEADLINE_S, Harness
+from support.ros_harness import DEADLINE_S, Harness, status_values
 
 from uav_power_estimator.core.config import (
     build_power_model, config_from_mapping, read_parameter_file)
@@ -118,6 +118,9 @@ def test_replay_equals_live_node_with_a_mission(tmp_path, repo_root):
     tester = Harness(extra_nodes=[node])
     try:
         assert tester.wait_for_matching(), 'DDS discovery did not match the topics'
+        # The node builds the mission's tables on its worker thread: fly once they are in.
+        assert tester.spin_until(lambda: status_values(node.diagnostic_status()).get(
+            'mission_tables') == 'ready', DEADLINE_S)
         with open_bag(bag) as reader:
             connections = [c for c in reader.connections
                            if c.topic in (VELOCITY_TOPIC, BATTERY_TOPIC, POSE_TOPIC)]

@@ -130,6 +130,8 @@ def read_parameter_sections(path: Union[str, Path]) -> List[Tuple[str, Dict[str,
     """
     path = Path(path)
     try:
+        if path.exists() and not path.is_file():  # a FIFO or a device would block a read
+            raise ParameterError(f'{path}: not a regular file; not a parameter file')
         with path.open('rb') as stream:
             data = stream.read(rosyaml.MAX_FILE_BYTES + 1)
         text = data.decode('utf-8')

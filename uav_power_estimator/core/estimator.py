@@ -268,6 +268,11 @@ class Estimator:
         """Follow a mission (None: none); ``start``: the position of a path in the air."""
         self._mission.set_mission(mission, start=start)
 
+    @property
+    def mission_follower(self) -> MissionFollower:
+        """Return the mission section (whose tables the node builds apart: ``deferred``)."""
+        return self._mission
+
     def count_rejected(self, topic: str, reason: str) -> None:
         """Count a message an adapter refused (a mission path with a NaN, say)."""
         self._counts.reject(topic, reason)

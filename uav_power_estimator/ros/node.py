@@ -38,6 +38,7 @@ from std_srvs.srv import Trigger
 
 from . import args as ros_args
 from .guard import guarded
+from .mission_loader import check_plan_parameter, MissionLoader, POLL_S
 from .px4_inputs import Px4Inputs
 from ..core.config import config_from_mapping, ModelConfig, NODE_NAME, with_conventions
 from ..core.diagnostics import DIAGNOSTIC_LEVELS
@@ -45,11 +46,10 @@ from ..core.errors import InputError, OutputError, ParameterError
 from ..core.estimator import Estimator
 from ..core.learned_file import (
     check_learned_output, first_flight, initial_state, save_learned)
-from ..core.mission.plan import path_mission, read_mission
 from ..core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
 from ..core.samples import BatterySample, VelocitySample
 from ..sources.messages import (
-    battery_sample, geo_sample, path_points, pose_sample, pressure_sample, temperature_sample,
+    battery_sample, geo_sample, pose_sample, pressure_sample, temperature_sample,
     velocity_sample, wind_sample)
 from ..sources.px4_samples import SAMPLE_CONVENTIONS
 
@@ -154,12 +154,18 @@ class PowerEstimatorNode(Node):
         self.create_service(Trigger, '~/save_learned', self._on_save_learned)
         self._wind_subscription: Optional[Subscription] = None
         self._ensure_wind_subscription(config)
-        # A mission manager publishes the remaining path once per change: latched.
-        self._subscribe(PathMsg, 'mission/path', self._on_path, QoSProfile(
+        # Plans are read and mission tables built on a worker thread (.mission_loader).
+        self._missions = MissionLoader(self.estimator, info=self.get_logger().info,
+                                       error=self.get_logger().error)
+        self._mission_timer = self.create_timer(
+            POLL_S, self._guarded('mission timer', self._missions.tend))
+        # A mission manager publishes the remaining path once per change: latched. Raw,
+        # so that its length is known before it is converted.
+        self._subscribe(PathMsg, 'mission/path', self._missions.take_path, QoSProfile(
             depth=1, reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL))
-        self._plan_file = ''
-        self._load_plan(config.mission.plan_file)
+            durability=DurabilityPolicy.TRANSIENT_LOCAL), raw=True)
+        self._plan_file = config.mission.plan_file
+        self._missions.load_plan(config.mission.plan_file)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._diagnostics_timer = self._diagnostics_timer_at(config)
         self.get_logger().info(
@@ -212,8 +218,9 @@ class PowerEstimatorNode(Node):
         try:
             config = self._config_from_parameters(changes, log=False)
             if 'mission.plan_file' in changes and config.mission.plan_file:
-                # A plan that does not read is refused, in one line.
-                read_mission(config.mission.plan_file)
+                # A plan that does not read, or is longer than the node follows, is
+                # refused in one line (a large one in the diagnostics: .mission_loader).
+                check_plan_parameter(config.mission.plan_file)
             self._check_learned_output(config)
         except (ParameterError, InputError, OutputError) as error:
             return SetParametersResult(successful=False, reason=str(error))
@@ -226,7 +233,8 @@ class PowerEstimatorNode(Node):
         self.estimator.reconfigure(config)
         self._ensure_wind_subscription(config)
         if config.mission.plan_file != self._plan_file:
-            self._load_plan(config.mission.plan_file)
+            self._plan_file = config.mission.plan_file
+            self._missions.load_plan(config.mission.plan_file)
         period = 1.0 / config.estimator.diagnostics_rate_hz
         if abs(self._diagnostics_timer.timer_period_ns * 1e-9 - period) > 1e-9:
             self._diagnostics_timer.cancel()
@@ -238,24 +246,6 @@ class PowerEstimatorNode(Node):
     def _ensure_wind_subscription(self, config: ModelConfig) -> None:
         if config.estimator.use_wind and self._wind_subscription is None:
             self._wind_subscription = self._subscribe(Vector3Stamped, 'wind', self._on_wind)
-
-    def _load_plan(self, path: str) -> None:
-        """Follow the plan of ``mission.plan_file`` ('' = none), logging what it is."""
-        self._plan_file = path
-        if not path:
-            self.estimator.set_mission(None)
-            return
-        try:
-            mission = read_mission(path)
-        except InputError as error:  # checked before it was set; the file changed since
-            self.get_logger().error(f'mission.plan_file: {error}')
-            self.estimator.set_mission(None)
-            return
-        self.estimator.set_mission(mission)
-        self.get_logger().info(f'following the mission of {path} ({len(mission.steps)} '
-                               'steps)')
-        for note in mission.notes:
-            self.get_logger().info(f'mission: {note}')
 
     # --- callbacks --------------------------------------------------------------------
 
@@ -272,11 +262,11 @@ class PowerEstimatorNode(Node):
         return guarded(what, callback, self._report_internal)
 
     def _subscribe(self, kind: Any, topic: str, callback: Callable[[Any], object],
-                   qos: Optional[QoSProfile] = None) -> Subscription:
+                   qos: Optional[QoSProfile] = None, *, raw: bool = False) -> Subscription:
         """Subscribe through the one guard, with the sensor QoS unless told."""
         what = f'{topic.replace("_", " ").replace("/", " ")} callback'
         return self.create_subscription(kind, topic, self._guarded(what, callback),
-                                        qos or self._sensor_qos)
+                                        qos or self._sensor_qos, raw=raw)
 
     def _diagnostics_timer_at(self, config: ModelConfig) -> Timer:
         return self.create_timer(1.0 / config.estimator.diagnostics_rate_hz,
@@ -358,18 +348,6 @@ class PowerEstimatorNode(Node):
     def _on_global(self, msg: NavSatFix) -> None:
         self.estimator.add_global(geo_sample(msg, self._now_s()))
 
-    def _on_path(self, msg: PathMsg) -> None:
-        points = path_points(msg)
-        if points is None:
-            self.estimator.count_rejected('mission_path', 'non_finite')
-            return
-        if not points:
-            self.estimator.set_mission(None)  # nothing left: no mission
-            return
-        self.estimator.set_mission(path_mission(points, source='mission/path'),
-                                   start=self.estimator.position or points[0])
-        self.estimator.count_accepted('mission_path')
-
     def _log_new_warnings(self) -> None:
         for warning in self.estimator.warnings[self._warned:]:
             self.get_logger().warning(warning)
@@ -380,17 +358,25 @@ class PowerEstimatorNode(Node):
         status = self.estimator.status(self._now_s())
         values = dict(status.values)
         values['internal_errors'] = str(self._internal_errors)
+        values.update(self._missions.diagnostic_values())
         values['input_profile'] = 'px4' if self._px4 is not None else 'standard'
         if self._px4 is not None:
             values['px4_topics'] = ', '.join(sorted(self._px4.subscribed))
         level, message = status.level, status.message
         if self._internal_errors and level in ('OK', 'WARN'):
             level, message = 'ERROR', f'{self._internal_errors} internal errors; {message}'
+        elif self._missions.refused and level == 'OK':
+            level, message = 'WARN', self._missions.refused
         return DiagnosticStatus(
             level=bytes([DIAGNOSTIC_LEVELS[level]]),
             name=f'{self.get_fully_qualified_name()}: power and endurance', message=message,
             hardware_id=self.get_fully_qualified_name(),
             values=[KeyValue(key=k, value=v) for k, v in values.items()])
+
+    def destroy_node(self) -> None:
+        """Stop the mission worker, then destroy the node as rclpy does."""
+        self._missions.shutdown()
+        super().destroy_node()
 
     def _publish_diagnostics(self) -> None:
         array = DiagnosticArray()

@@ -6,8 +6,7 @@ message classes of the node and the messages rosbags deserialises alike (the bag
 reader's fast path decodes the CDR bytes itself, and its tests hold it to these).
 """
 
-import math
-from typing import Any, Callable, Dict, List, Optional, Tuple, Union
+from typing import Any, Callable, Dict, Union
 
 from ..core.samples import (
     BatterySample, GeoSample, PoseSample, PressureSample, TemperatureSample, VelocitySample,
@@ -63,18 +62,6 @@ def geo_sample(msg: Any, received_s: float) -> GeoSample:
     """Convert a sensor_msgs/NavSatFix into a :class:`.samples.GeoSample`."""
     return GeoSample(stamp_seconds(msg.header.stamp), msg.latitude, msg.longitude,
                      msg.altitude, msg.status.status >= 0, received_s)
-
-
-def path_points(msg: Any) -> Optional[List[Tuple[float, float, float]]]:
-    """Return the positions of a nav_msgs/Path, or None when one is not finite."""
-    points = []
-    for pose in msg.poses:
-        p = pose.pose.position
-        point = (float(p.x), float(p.y), float(p.z))
-        if not all(math.isfinite(v) for v in point):
-            return None
-        points.append(point)
-    return points
 
 
 #: The conversion of each input kind.

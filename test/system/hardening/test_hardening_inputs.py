@@ -7,6 +7,7 @@ machine's own device nodes.
 """
 
 import math
+import os
 from pathlib import Path
 import shutil
 import subprocess
@@ -296,3 +297,22 @@ def test_a_bit_flipped_dataflash_log_is_one_line_with_pymavlinks_complaints_coun
 
 def repo_params():
     return Path(__file__).resolve().parents[3] / 'config' / 'dji_matrice100.yaml'
+
+
+@pytest.mark.parametrize('role', ['flight.mcap', 'flight.ulg', 'params', 'plan'])
+def test_a_fifo_given_as_an_input_is_refused_not_waited_on(uav_power_cmd, bag, table1,
+                                                           tmp_path, role):
+    # A FIFO would block a reader forever: each input names it in one line instead.
+    fifo = tmp_path / ('fifo.plan' if role == 'plan' else
+                       'fifo.yaml' if role == 'params' else f'fifo{Path(role).suffix}')
+    os.mkfifo(fifo)
+    csv = tmp_path / 'out.csv'
+    if role == 'plan':
+        args = ('plan', fifo, '--params', table1)
+    elif role == 'params':
+        args = ('replay', bag, '--params', fifo, '--csv', csv)
+    else:
+        args = ('replay', fifo, '--params', table1, '--csv', csv)
+    result = run(uav_power_cmd, *args, timeout=30)
+    one_line_error(result, str(fifo), 'not a regular file')
+    assert not csv.exists()

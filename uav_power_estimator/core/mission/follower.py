@@ -40,6 +40,8 @@ class MissionFollower:
         self.pose: Optional[PoseSample] = None
         self.monitor: Optional[MissionMonitor] = None
         self.state = MissionEnergies()
+        #: Whether the monitor's tables are built apart (:class:`.monitor.TablesJob`).
+        self.deferred = False
 
     def reconfigure(self, config: ModelConfig) -> None:
         """Adopt a configuration: the tables are rebuilt, the mission kept."""
@@ -49,7 +51,7 @@ class MissionFollower:
 
     def _monitor(self) -> Optional[MissionMonitor]:
         if self.monitor is None and self._predict:
-            self.monitor = MissionMonitor(self.config)
+            self.monitor = MissionMonitor(self.config, deferred=self.deferred)
         return self.monitor
 
     def take_pose(self, sample: PoseSample, *, ned: bool) -> str:

@@ -28,6 +28,13 @@ the prior, F / (E + F).
 **Frames.** Without a geodetic fix the plan's home is the local origin. With one, the
 local origin's geodetic position is the first fix less the pose at that moment, and the
 plan's waypoints are moved by the offset of the plan's home from it.
+
+**Building the tables apart.** A new mission, a new configuration or the first fix
+gives the mission's tables a rebuild (:class:`TablesJob`): a simulation and a table per
+segment, about 0.1 s per 1,000 waypoints. Replay builds them at once. The node
+(:attr:`MissionMonitor.deferred`) builds them on a worker thread: until the new tables
+are installed (:meth:`MissionMonitor.install`) the old mission's stay, and a job that a
+newer one replaced before it finished is dropped.
 """
 
 import math
@@ -60,11 +67,44 @@ class MissionEnergies(NamedTuple):
     return_bound_j: float = NAN
 
 
-class MissionMonitor:
-    """The mission, the position and the tables of the energies left and to return."""
+class TablesJob:
+    """
+    The tables of one mission for one configuration, placed by one origin: built apart.
 
-    def __init__(self, config: ModelConfig) -> None:
+    :meth:`run` reads nothing it does not own and changes nothing, so that it can run on
+    another thread while the monitor goes on with the old tables.
+    """
+
+    def __init__(self, mission: Mission, config: ModelConfig, physics: Physics,
+                 start: Optional[Vector], origin: Optional[Geodetic]) -> None:
+        """Keep what the tables are built from (all immutable)."""
+        self.mission, self.config, self.physics = mission, config, physics
+        self.start, self.origin = start, origin
+
+    def run(self) -> Tuple[MissionTracker, float]:
+        """Simulate the mission and tabulate it; return the tracker and the simulated J."""
+        mission = self.mission
+        if self.origin is not None and mission.home is not None:
+            east, north, _ = enu_from_geodetic(mission.home.latitude_deg,
+                                               mission.home.longitude_deg, 0.0, self.origin)
+            mission = mission.shifted(float(east), float(north))
+        energy = mission_energy(mission, self.config, physics=self.physics, start=self.start)
+        return MissionTracker(energy, self.physics), energy.simulated_j
+
+
+class MissionMonitor:
+    """
+    The mission, the position and the tables of the energies left and to return.
+
+    :ivar deferred: whether a rebuild of the tables waits for :meth:`install` (the node's
+        worker thread) rather than running at once.
+    """
+
+    def __init__(self, config: ModelConfig, *, deferred: bool = False) -> None:
         """Build the return's tables for a configuration; no mission, no position yet."""
+        self.deferred = deferred
+        self._job: Optional[TablesJob] = None
+        self._handed: Optional[TablesJob] = None
         self._mission: Optional[Mission] = None
         self._start: Optional[Vector] = None
         self._origin: Optional[Geodetic] = None
@@ -106,18 +146,44 @@ class MissionMonitor:
         self._rebuild()
 
     def _rebuild(self) -> None:
-        mission = self._mission
-        if mission is None:
-            self._tracker = None
+        if self._mission is None:
+            self._tracker, self._job = None, None
             return
-        if self._origin is not None and mission.home is not None:
-            east, north, _ = enu_from_geodetic(mission.home.latitude_deg,
-                                               mission.home.longitude_deg, 0.0, self._origin)
-            mission = mission.shifted(float(east), float(north))
-        energy = mission_energy(mission, self.config, physics=self.physics, start=self._start)
-        self._tracker = MissionTracker(energy, self.physics)
-        self._total_j = energy.simulated_j
+        job = TablesJob(self._mission, self.config, self.physics, self._start, self._origin)
+        self._job = job
+        if not self.deferred:
+            self.install(job, job.run())
+
+    def next_job(self) -> Optional[TablesJob]:
+        """Return the newest rebuild not yet handed out, once (None: nothing to build)."""
+        job = self._job
+        if job is None or job is self._handed:
+            return None
+        self._handed = job
+        return job
+
+    @property
+    def loading(self) -> bool:
+        """Return whether the tables of the newest mission or configuration are not in."""
+        return self._job is not None
+
+    def install(self, job: TablesJob, built: Tuple[MissionTracker, float]) -> bool:
+        """
+        Take the tables a job built (``job.run()``); return False if a newer job replaced it.
+
+        :param built: the tracker and the simulated energy, J.
+        """
+        if job is not self._job:
+            return False
+        self._tracker, self._total_j = built
         self._consumed_start = NAN
+        self._job = None
+        return True
+
+    def drop(self, job: TablesJob) -> None:
+        """Give up a job whose build failed: the old tables stay, until the next job."""
+        if job is self._job:
+            self._job = None
 
     def energies(self, position: Optional[Vector], ratio: float, stamp_s: float = NAN,
                  consumed_j: float = NAN, velocity: Tuple[float, float] = (0.0, 0.0), *,

@@ -125,6 +125,8 @@ def path_mission(points: Sequence[Tuple[float, float, float]], *, source: str = 
     """
     if not points:
         raise InputError(f'{source}: an empty path')
+    for i, (e, n, u) in enumerate(points):  # the limits of a plan's waypoints
+        check_point(e, n, u, f'{source}: pose {i}')
     steps = [Step('fly', float(e), float(n), float(u), item=i)
              for i, (e, n, u) in enumerate(points)]
     steps.append(Step('land', item=len(points)))

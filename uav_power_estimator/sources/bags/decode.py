@@ -7,7 +7,7 @@ raise :class:`OtherEncoding` and go to rosbags' deserializer.
 """
 
 import struct
-from typing import Any, Tuple
+from typing import Any, List, Tuple
 
 
 from ...core.samples import BatterySample, PoseSample, VelocitySample, WindSample
@@ -112,6 +112,47 @@ def decode_wind(raw: memoryview, received_s: float) -> WindSample:
         raise struct.error(_SHORT)
     x, y, z = _VEC3.unpack_from(raw, start)
     return WindSample(stamp, x, y, z, received_s)
+
+
+#: A pose's stamp and frame_id length in a sequence (after the sequence's alignment).
+_POSE_HEAD = struct.Struct('<iII')
+
+
+class PathTooLong(ValueError):
+    """A nav_msgs/Path with more poses than the node follows."""
+
+
+def decode_path_points(raw: bytes, *, max_points: int) -> List[Tuple[float, float, float]]:
+    """
+    Return the positions of a nav_msgs/Path from little-endian CDR, counted first.
+
+    The node takes ``mission/path`` raw: rclpy's own conversion of a 100,000-pose path
+    takes seconds, before any callback could refuse it. Here the pose count is read
+    first, so a path longer than ``max_points`` costs nothing.
+
+    :raises PathTooLong: more than ``max_points`` poses (the count in its message).
+    :raises OtherEncoding: not little-endian CDR.
+    :raises struct.error: a message shorter than its type.
+    """
+    view = memoryview(raw)
+    encapsulation, _sec, _nanosec, length = _HEAD.unpack_from(view)
+    if encapsulation != _LITTLE_ENDIAN_CDR:
+        raise OtherEncoding
+    offset = _aligned(16 + length, 4)
+    (count,) = _UINT32.unpack_from(view, offset)
+    if count > max_points:
+        raise PathTooLong(f'{count} poses, more than {max_points}')
+    offset += 4
+    points = []
+    for _ in range(count):
+        offset = _aligned(offset, 4)
+        _sec, _nanosec, length = _POSE_HEAD.unpack_from(view, offset)
+        offset = _aligned(offset + 12 + length, 8)
+        points.append(_VEC3.unpack_from(view, offset))
+        offset += 56  # position and orientation
+    if len(view) < offset:
+        raise struct.error(_SHORT)
+    return points
 
 
 def decode_generically(raw: memoryview, received_s: float) -> Any:

@@ -105,6 +105,8 @@ def open_bag(path: Union[str, Path]) -> Iterator[AnyReader]:
         raise BagError(f'{path}: no such bag')
     if path.is_dir() and not is_bag_folder(path):
         raise BagError(f'{path}: not a rosbag2 folder (no metadata.yaml)')
+    if not path.is_dir() and not path.is_file():  # a FIFO or a device would block a read
+        raise BagError(f'{path}: not a regular file or a bag folder')
     try:
         reader = _open_any_reader(path)
     except BAG_ERRORS as error:
