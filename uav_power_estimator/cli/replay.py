@@ -65,6 +65,12 @@ def run(args: argparse.Namespace) -> int:
             read = sum(summary.messages.values())
             raise InputError(f'{bag}: no battery message gave a row ({read} messages read'
                              f'{_reasons(summary)}, {summary.undecodable} undecodable)')
+        velocity = summary.messages.get('velocity', 0)
+        refused = sum(n for reason, n in summary.rejected.items()
+                      if reason.startswith('velocity.'))
+        if velocity and refused >= velocity:  # rows without a prediction: nothing written
+            raise InputError(f'{bag}: no velocity message was accepted ({velocity} read'
+                             f'{_reasons(summary)}), so no row has a prediction')
     for note in summary.notes:
         print(f'note: {bag}: {note}', file=sys.stderr)
     rejected = sum(summary.rejected.values())

@@ -69,8 +69,12 @@ def all_or_nothing() -> Iterator[None]:
     Stage every output written inside the block; publish them all when it succeeds.
 
     On any exception (Ctrl-C and SIGTERM included, see the CLI), the staged files are
-    removed and no output appears.
+    removed and no output appears. A block inside another is part of it: its outputs
+    appear, or not, with the outer block's.
     """
+    if _ACTIVE.get() is not None:
+        yield
+        return
     transaction = _Transaction()
     token = _ACTIVE.set(transaction)
     try:

@@ -227,3 +227,28 @@ def test_replay_bag_out_of_a_flight_whose_last_message_leaps_3e9_s_is_one_line(
                  '--bag-out', out)
     one_line_error(result, 'does not fit a ROS time')
     assert not out.exists() and not csv.exists()
+
+
+@pytest.mark.parametrize('case, words', [
+    ('nan_voltage', 'no battery message gave a row'),
+    ('zero_stamps', 'no velocity message was accepted'),
+])
+def test_a_flight_that_gives_no_usable_row_leaves_no_output(uav_power_cmd, table1, tmp_path,
+                                                             case, words):
+    # Every voltage NaN, or every velocity stamped 0: exit 2 in one line, and neither the
+    # CSV, nor the output bag, nor the learned file is left behind.
+    messages = []
+    for i in range(50):
+        t = 1.0 + 0.1 * i
+        stamp = 0.0 if case == 'zero_stamps' else t
+        messages.append(('/mavros/local_position/velocity_local', TWIST, int(t * 1e9),
+                         twist_stamped(stamp, 1.0, 0.0, 0.0)))
+        messages.append(('/mavros/battery', BATTERY, int(t * 1e9) + 1, battery_state(
+            t, float('nan') if case == 'nan_voltage' else 22.0, -10.0)))
+    bag = tmp_path / case
+    write_messages(bag, messages)
+    csv, out, learned = tmp_path / 'r.csv', tmp_path / 'out', tmp_path / 'learned.yaml'
+    result = run(uav_power_cmd, 'replay', bag, '--params', table1, '--csv', csv,
+                 '--bag-out', out, '--param', f'learning.output_file={learned}')
+    one_line_error(result, str(bag), words)
+    assert not csv.exists() and not out.exists() and not learned.exists()
