@@ -87,7 +87,6 @@ def test_all_or_nothing_publishes_every_output_together_or_none(tmp_path):
     assert first.read_text() == '{}' and second.read_text() == 'x\n'
 
 
-
 def test_a_block_inside_another_is_part_of_it(tmp_path):
     # replay's own block inside the command's: a check after it fails, so nothing appears.
     inner = tmp_path / 'inner.csv'
@@ -104,6 +103,7 @@ def test_a_block_inside_another_is_part_of_it(tmp_path):
             with atomic_output(inner) as stream:
                 stream.write('b\n')
     assert inner.read_text() == 'b\n'
+
 
 def test_a_folder_is_published_by_rename_and_never_over_an_existing_one(tmp_path):
     work = tmp_path / 'work'

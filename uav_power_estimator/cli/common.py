@@ -63,6 +63,21 @@ def flight_config(args: argparse.Namespace, bag: Path) -> ModelConfig:
     return config
 
 
+def check_png_output(path: Optional[str], option: str) -> None:
+    """
+    Refuse a plot output whose name says another format: the plots are PNG only.
+
+    A FIFO or a device (written into as it is) has no format to say.
+    """
+    if not path or path == '-':
+        return
+    target = Path(path)
+    if target.exists() and not target.is_file():
+        return
+    if target.suffix.lower() != '.png':
+        raise UsageError(f'{option} {path}: the plot is a PNG; name it .png')
+
+
 def report_error(prog: str, error: BaseException) -> int:
     """Print a user error as one line and return the exit code."""
     print(f'{prog}: error: {one_line(error)}', file=sys.stderr)

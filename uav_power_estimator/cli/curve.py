@@ -3,7 +3,8 @@
 import argparse
 import sys
 
-from .common import add_params_arguments, config_from_args, parse_int_list, UsageError
+from .common import (
+    add_params_arguments, check_png_output, config_from_args, parse_int_list, UsageError)
 from ..core.atomic import all_or_nothing, check_distinct, output_target
 from ..core.study import parse_speed_range, regime_curve, REGIMES
 from ..jobs.curve_csv import write_curve_csv
@@ -41,6 +42,7 @@ def run(args: argparse.Namespace) -> int:
     output_target(args.csv, option='--csv')
     if args.plot:
         output_target(args.plot, option='--plot')
+        check_png_output(args.plot, '--plot')
     config = config_from_args(args)
     for n in rotors or ():
         if n >= 1 and n % 2:

@@ -7,7 +7,7 @@ from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional, Tuple
 
-from .common import add_params_arguments, config_from_args, UsageError
+from .common import add_params_arguments, check_png_output, config_from_args, UsageError
 from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_target
 from ..core.jsonfile import write_json
 from ..core.mission.energy import Wind
@@ -72,6 +72,7 @@ def run(args: argparse.Namespace) -> int:
     for option, path in outputs:
         if path:
             output_target(path, option=option)
+    check_png_output(args.plot, '--plot')
     if not (math.isfinite(args.state_of_charge) and 0.0 <= args.state_of_charge <= 1.0):
         raise UsageError(f'--state-of-charge {args.state_of_charge:g}: expected 0 to 1')
     wind = parse_wind(args.wind)
@@ -79,6 +80,8 @@ def run(args: argparse.Namespace) -> int:
     mission = read_mission(args.plan, as_multirotor=args.as_multirotor)
     report = plan_report(mission, config, state_of_charge=args.state_of_charge, wind=wind)
     document = report.document()
+    # The recorded flight is read first: a flight that does not read leaves no output.
+    flown = _flown_line(args, report) if args.flown else ''
     with all_or_nothing():
         if args.json:
             write_json(args.json, document, option='--json')
@@ -88,13 +91,13 @@ def run(args: argparse.Namespace) -> int:
             from ..jobs.plots import plot_plan
             plot_plan(report, args.plot, option='--plot')
     _print(report, document, config_source=str(args.params))
-    if args.flown:
-        _print_flown(args, report)
+    if flown:
+        print(flown)
     return 0
 
 
-def _print_flown(args: argparse.Namespace, report: PlanReport) -> None:
-    """Print the energy a recorded flight of the plan measured, beside the plan's."""
+def _flown_line(args: argparse.Namespace, report: PlanReport) -> str:
+    """Return the energy a recorded flight of the plan measured, beside the plan's."""
     from ..sources.flights import read_flight
     from ..core.mission.calibrate import measured_energy_j
     from .common import flight_config
@@ -104,10 +107,10 @@ def _print_flown(args: argparse.Namespace, report: PlanReport) -> None:
                          'touchdown to measure between')
     measured = measured_energy_j(flight.samples)
     expected, upper = report.energy.expected_j, report.energy.upper_j
-    print(f'flown: {args.flown} measured {measured / 3600.0:.2f} Wh from take-off to '
-          f'touchdown; the plan expected {expected / 3600.0:.2f} Wh '
-          f'({100.0 * (expected - measured) / measured:+.1f} %), bound '
-          f'{upper / 3600.0:.2f} Wh ({"held" if measured <= upper else "exceeded"})')
+    return (f'flown: {args.flown} measured {measured / 3600.0:.2f} Wh from take-off to '
+            f'touchdown; the plan expected {expected / 3600.0:.2f} Wh '
+            f'({100.0 * (expected - measured) / measured:+.1f} %), bound '
+            f'{upper / 3600.0:.2f} Wh ({"held" if measured <= upper else "exceeded"})')
 
 
 def _write_legs(document: Dict[str, Any], path: str) -> None:

@@ -233,8 +233,8 @@ def test_replay_bag_out_of_a_flight_whose_last_message_leaps_3e9_s_is_one_line(
     ('nan_voltage', 'no battery message gave a row'),
     ('zero_stamps', 'no velocity message was accepted'),
 ])
-def test_a_flight_that_gives_no_usable_row_leaves_no_output(uav_power_cmd, table1, tmp_path,
-                                                             case, words):
+def test_a_flight_that_gives_no_usable_row_leaves_no_output(uav_power_cmd, table1,
+                                                            tmp_path, case, words):
     # Every voltage NaN, or every velocity stamped 0: exit 2 in one line, and neither the
     # CSV, nor the output bag, nor the learned file is left behind.
     messages = []
@@ -252,3 +252,18 @@ def test_a_flight_that_gives_no_usable_row_leaves_no_output(uav_power_cmd, table
                  '--bag-out', out, '--param', f'learning.output_file={learned}')
     one_line_error(result, str(bag), words)
     assert not csv.exists() and not out.exists() and not learned.exists()
+
+
+@pytest.mark.parametrize('extra, words', [
+    (('--flown', 'missing_flight'), 'no such bag'),
+    (('--plot', 'out.xyz'), 'name it .png'),
+])
+def test_a_plan_that_fails_leaves_no_output(uav_power_cmd, repo_root, tmp_path, extra,
+                                            words):
+    json_out, csv_out = tmp_path / 'p.json', tmp_path / 'p.csv'
+    option, name = extra
+    result = run(uav_power_cmd, 'plan', repo_root / 'data' / 'sample' / 'flight_020.plan',
+                 '--params', repo_root / 'config' / 'dji_matrice100.yaml', '--json', json_out,
+                 '--csv', csv_out, option, tmp_path / name)
+    one_line_error(result, words)
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
