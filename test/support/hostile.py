@@ -17,14 +17,13 @@ def run(cmd, *args, timeout=120, **kwargs):
 
 def one_line_error(result, *words):
     """
-    Assert exit code 2, one error line on stderr, no traceback, ``words`` in that line.
+    Assert exit code 2, one line on stderr and it the error, no traceback, ``words`` in it.
 
-    Progress lines before it (fit prints one per bag) are not errors.
+    Progress lines (fit prints one per flight) go to standard output.
     """
-    lines = [line for line in result.stderr.splitlines() if 'error' in line]
+    lines = result.stderr.strip().splitlines()
     assert result.returncode == 2, result.stderr + result.stdout
-    assert len(lines) == 1 and 'Traceback' not in result.stderr, result.stderr
-    assert result.stderr.strip().splitlines()[-1] == lines[0], result.stderr
+    assert len(lines) == 1 and 'error' in lines[0], result.stderr
     for word in words:
         assert str(word) in lines[0], lines[0]
     return lines[0]

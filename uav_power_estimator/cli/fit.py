@@ -3,7 +3,6 @@
 import argparse
 import math
 from pathlib import Path
-import sys
 from typing import Tuple
 
 from .common import add_params_arguments, add_topic_arguments, UsageError
@@ -127,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
                    loss=args.loss, max_samples=args.max_fit_samples, write=args.write,
                    topics=TopicNames(args.velocity_topic, args.battery_topic,
                                      args.pose_topic, args.wind_topic),
-                   log=lambda line: print(line, file=sys.stderr))
+                   log=print)  # progress on stdout: stderr holds only an error
     config_from_mapping(job.values, source=args.out)  # the written file must load
     result = job.calibration
     # The parameter file, the report and the figures appear together, or none of them.

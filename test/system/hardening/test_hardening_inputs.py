@@ -162,7 +162,7 @@ def test_fit_is_robust_to_current_spikes_and_refuses_what_they_ruin(uav_power_cm
     result = run(uav_power_cmd, 'fit', flight, '--params', base, '--write', 'generic',
                  '--out', out)
     assert result.returncode == 0, result.stderr
-    assert 'outliers left out' in result.stderr
+    assert 'outliers left out' in result.stdout
     fitted = build_power_model(load_config(out))
     assert fitted.hover_power_w == pytest.approx(build_power_model(truth).hover_power_w,
                                                  rel=0.03)
