@@ -145,18 +145,22 @@ def _exact(text: str, hexadecimal: Optional['re.Match[str]']) -> Fraction:
             * Fraction(2) ** int(exponent or 0))
 
 
-def load(text: str, *, source: str) -> Any:
+def load(text: str, *, source: str, max_bytes: int = MAX_FILE_BYTES,
+         max_values: int = MAX_NODES, kind: str = 'parameter file') -> Any:
     """
     Parse one YAML document with ROS 2's typing and this module's limits.
 
     :param text: the document.
     :param source: the file (or option) it came from, for the message.
+    :param max_bytes: a longer document is refused (a parameter file's limit by default).
+    :param max_values: so is one of more values.
+    :param kind: what the document is, for the message.
     :returns: dicts, lists and typed scalars; None for an empty document.
     :raises ParameterError: one line naming ``source``: not YAML, an alias, or too large.
     """
-    if len(text) > MAX_FILE_BYTES:
-        raise ParameterError(f'{source}: larger than {MAX_FILE_BYTES} bytes; not a '
-                             'parameter file')
+    if len(text) > max_bytes:
+        raise ParameterError(f'{source}: larger than {max_bytes} bytes; too large for a '
+                             f'{kind}')
     try:
         root = yaml.compose(text, Loader=getattr(yaml, 'CSafeLoader', yaml.SafeLoader))
     except yaml.composer.ComposerError as error:
@@ -165,7 +169,7 @@ def load(text: str, *, source: str) -> Any:
         raise ParameterError(f'{source}: not valid YAML{_where(error)}') from None
     if root is None:
         return None
-    return _Builder(source).build(root, 0)
+    return _Builder(source, max_values).build(root, 0)
 
 
 def _where(error: yaml.YAMLError) -> str:
@@ -181,8 +185,9 @@ def _problem(error: yaml.YAMLError) -> str:
 class _Builder:
     """Turns a composed node graph into Python values, refusing aliases and excess."""
 
-    def __init__(self, source: str) -> None:
+    def __init__(self, source: str, max_values: int = MAX_NODES) -> None:
         self.source = source
+        self.max_values = max_values
         self.seen: Set[int] = set()
 
     def fail(self, node: yaml.Node, what: str) -> ParameterError:
@@ -196,8 +201,8 @@ class _Builder:
             raise self.fail(node, 'this value is used again through an alias (*name); ROS 2 '
                             'does not support YAML aliases')
         self.seen.add(id(node))
-        if len(self.seen) > MAX_NODES:
-            raise self.fail(node, f'more than {MAX_NODES} values')
+        if len(self.seen) > self.max_values:
+            raise self.fail(node, f'more than {self.max_values} values')
         if depth > MAX_DEPTH:
             raise self.fail(node, f'nested deeper than {MAX_DEPTH} levels')
         if isinstance(node, yaml.ScalarNode):

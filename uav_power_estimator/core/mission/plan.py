@@ -7,6 +7,7 @@ plan by :mod:`.qgc`'s rules, a plain waypoint file (CSV or YAML) by
 is simulated on. The names of those modules are importable from here too.
 """
 
+import json
 from pathlib import Path
 import stat
 from typing import Union
@@ -73,8 +74,9 @@ def read_mission(path: Union[str, Path], *, as_multirotor: bool = False,
     """
     Read a QGroundControl ``.plan`` or a plain waypoint file (``.csv``, ``.yaml``).
 
-    The format is told by the content: JSON is a plan; otherwise YAML with a
-    ``waypoints`` list, or CSV with a header.
+    The format is told by the suffix, else by the content: JSON (or ``.plan``) is a QGC
+    plan, a first line that is a CSV header with ``east_m`` (or ``.csv``) a waypoint CSV,
+    anything else YAML with a ``waypoints`` list (flow style too).
 
     :param as_multirotor: cost a plan for another vehicle type as a multirotor's
         (:func:`.qgc.parse_qgc_plan`).
@@ -82,9 +84,25 @@ def read_mission(path: Union[str, Path], *, as_multirotor: bool = False,
     :raises InputError: one line naming the file and what is wrong.
     """
     text = _read_text(path, max_bytes)
-    stripped = text.lstrip()
-    if Path(path).suffix.lower() == '.plan' or stripped.startswith('{'):
+    stripped = text.lstrip('\ufeff \t\r\n')
+    suffix = Path(path).suffix.lower()
+    if suffix == '.plan' or (stripped.startswith('{') and _is_json(stripped)):
         return parse_qgc_plan(text, source=str(path), as_multirotor=as_multirotor)
-    if Path(path).suffix.lower() == '.csv':
+    if suffix == '.csv' or (suffix not in ('.yaml', '.yml') and _looks_like_csv(stripped)):
         return parse_waypoint_csv(text, source=str(path))
     return parse_waypoint_yaml(text, source=str(path))
+
+
+def _is_json(text: str) -> bool:
+    """Return whether a text starting with ``{`` is JSON (else flow-style YAML, say)."""
+    try:
+        json.loads(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _looks_like_csv(text: str) -> bool:
+    """Return whether a text's first line is a waypoint CSV's header (any suffix)."""
+    header = text.split('\n', 1)[0]
+    return ',' in header and 'east_m' in header and ':' not in header

@@ -17,6 +17,10 @@ from .steps import check_hold, check_point, check_speed, fail, Mission, Step
 from ..errors import InputError
 
 
+#: The largest YAML waypoint file and the most values it may hold (about 180,000
+#: waypoints; a CSV is read row by row and has only the plan files' limit).
+MAX_WAYPOINT_YAML_BYTES = 16 * 1024 * 1024
+MAX_WAYPOINT_YAML_VALUES = 2_000_000
 #: Columns of the plain waypoint file; ``hold_s`` may be left out.
 WAYPOINT_COLUMNS = ('east_m', 'north_m', 'up_m', 'speed_mps', 'hold_s')
 
@@ -83,11 +87,12 @@ def parse_waypoint_yaml(text: str, *, source: str = 'waypoints') -> Mission:
     """
     Parse a YAML waypoint file: ``waypoints:`` a list of mappings of the columns.
 
-    The YAML is read as the parameter files are (:func:`..rosyaml.load`: bounded, no
-    aliases).
+    The YAML is read as the parameter files are (:func:`..rosyaml.load`: no aliases), to
+    :data:`MAX_WAYPOINT_YAML_BYTES` and :data:`MAX_WAYPOINT_YAML_VALUES`.
     """
     from ..rosyaml import load
-    document = load(text, source=source)
+    document = load(text, source=source, max_bytes=MAX_WAYPOINT_YAML_BYTES,
+                    max_values=MAX_WAYPOINT_YAML_VALUES, kind='YAML waypoint file')
     if not isinstance(document, dict) or not isinstance(document.get('waypoints'), list):
         raise InputError(f'{source}: no waypoints list (a YAML waypoint file has '
                          '"waypoints:" and one mapping per point)')
