@@ -21,7 +21,7 @@ import shutil
 import stat
 import sys
 import tempfile
-from typing import Any, Callable, IO, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, cast, IO, Iterator, List, Optional, Sequence, Tuple, Union
 
 from .errors import OutputError
 
@@ -159,9 +159,12 @@ def atomic_output(path: PathLike, *, mode: str = 'w', newline: str = '',
         else:
             stream = os.fdopen(handle, mode, encoding='utf-8', newline=newline)
         with stream:
-            yield stream
-            stream.flush()
-            os.fsync(stream.fileno())
+            yield cast(IO[Any], _NamedStream(stream, name))
+            try:
+                stream.flush()
+                os.fsync(stream.fileno())
+            except OSError as error:
+                raise OutputError(f'{name}: cannot write: {error.strerror or error}') from None
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(temporary)
@@ -178,6 +181,23 @@ def atomic_output(path: PathLike, *, mode: str = 'w', newline: str = '',
         with contextlib.suppress(FileNotFoundError):
             os.unlink(temporary)
     _finish(commit, abort, direct=direct)
+
+
+class _NamedStream:
+    """An output file whose write errors name the output (a full disk, a size limit)."""
+
+    def __init__(self, stream: IO[Any], name: str) -> None:
+        self._stream, self._name = stream, name
+
+    def write(self, data: Any) -> int:
+        try:
+            return self._stream.write(data)
+        except OSError as error:
+            raise OutputError(f'{self._name}: cannot write: '
+                              f'{error.strerror or error}') from None
+
+    def __getattr__(self, attribute: str) -> Any:
+        return getattr(self._stream, attribute)
 
 
 def _copy_into(temporary: str, target: Path, name: str) -> None:

@@ -267,3 +267,23 @@ def test_a_plan_that_fails_leaves_no_output(uav_power_cmd, repo_root, tmp_path, 
                  '--csv', csv_out, option, tmp_path / name)
     one_line_error(result, words)
     assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize('output', ['--csv', '--bag-out'])
+def test_a_full_disk_is_one_line_naming_the_output(uav_power_cmd, repo_root, tmp_path,
+                                                   output):
+    # A file-size limit stands in for a full disk: the write fails with EFBIG.
+    import resource
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (64 * 1024, 64 * 1024))
+    csv, bag_out = tmp_path / 'r.csv', tmp_path / 'out'
+    args = ['replay', repo_root / 'data' / 'sample' / 'flight_020', '--params',
+            repo_root / 'config' / 'dji_matrice100.yaml', '--csv',
+            csv if output == '--csv' else '-']  # the CSV to standard output: no limit
+    if output == '--bag-out':
+        args += ['--bag-out', bag_out]
+    result = run(uav_power_cmd, *args, preexec_fn=limit)
+    one_line_error(result, str(csv if output == '--csv' else bag_out), 'cannot write',
+                   'File too large')
+    assert sorted(p.name for p in tmp_path.iterdir()) == []

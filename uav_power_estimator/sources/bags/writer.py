@@ -183,7 +183,14 @@ class BagWriter:
         except (struct.error, OverflowError, ValueError) as error:
             raise BagError(f'{self._target}: {topic} at log time {log_time_ns} ns: cannot '
                            f'be written to a bag: {one_line(error)}') from None
-        self._writer.write(self.connection(topic, msgtype), int(log_time_ns), data)
+        self._write(self.connection(topic, msgtype), int(log_time_ns), data)
+
+    def _write(self, connection: Connection, log_time_ns: int,
+               data: Union[bytes, memoryview]) -> None:
+        try:
+            self._writer.write(connection, log_time_ns, data)
+        except OSError as error:  # a full disk, a file-size limit
+            raise BagError(_cannot_write(self._target, error)) from None
 
     def _check_log_time(self, topic: str, log_time_ns: int) -> None:
         low, high = LOG_TIME_NS_RANGE
@@ -196,8 +203,12 @@ class BagWriter:
                   msgdef: Optional[str] = None, rihs01: Optional[str] = None) -> None:
         """Write one message already serialized as CDR (the log time checked as above)."""
         self._check_log_time(topic, log_time_ns)
-        self._writer.write(self.connection(topic, msgtype, msgdef=msgdef, rihs01=rihs01),
-                           int(log_time_ns), raw)
+        self._write(self.connection(topic, msgtype, msgdef=msgdef, rihs01=rihs01),
+                    int(log_time_ns), raw)
+
+
+def _cannot_write(target: Union[str, Path], error: OSError) -> str:
+    return f'{target}: cannot write: {error.strerror or error}'
 
 
 @contextlib.contextmanager
@@ -220,17 +231,23 @@ def open_bag_writer(path: Union[str, Path], *, storage: str = 'sqlite3',
     try:
         scratch = Path(tempfile.mkdtemp(dir=target.parent, prefix=f'.{target.name}.'))
     except OSError as error:
-        raise BagError(f'{target}: cannot write: {error.strerror or error}') from None
+        raise BagError(_cannot_write(target, error)) from None
     temporary = scratch / target.name
     try:
         writer = Writer(temporary, version=9, storage_plugin=STORAGES[storage])
         for key, value in (custom_data or {}).items():
             writer.set_custom_data(key, str(value))
-        writer.open()
+        try:
+            writer.open()
+        except OSError as error:
+            raise BagError(_cannot_write(target, error)) from None
         try:
             yield BagWriter(writer, target)
         finally:
-            writer.close()
+            try:
+                writer.close()  # the last of the data, and the metadata
+            except OSError as error:
+                raise BagError(_cannot_write(target, error)) from None
     except BaseException:
         shutil.rmtree(scratch, ignore_errors=True)
         raise
