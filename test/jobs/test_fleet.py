@@ -456,3 +456,20 @@ def test_a_flight_never_in_the_air_is_named_in_the_summary(uav_power_cmd, tmp_pa
     assert done.stdout.rstrip().splitlines()[1].endswith(': ground_test'), done.stdout
     report = json.loads((tmp_path / 'out' / 'fit_report.json').read_text())
     assert report['fleet']['summary']['never_in_the_air'] == ['ground_test']
+
+
+def test_local_workers_are_capped_at_the_flights_the_cores_and_the_memory():
+    from uav_power_estimator.jobs.fleet import local_workers
+    from uav_power_estimator.jobs.fleet.engine import WORKER_BUDGET_MB
+    assert local_workers(4, 10, cores=8, available_mb=8000.0) == (4, '')
+    assert local_workers(32, 2, cores=8, available_mb=8000.0) == (
+        2, '--jobs 32: 2 workers, one per flight (2)')
+    assert local_workers(10 ** 30, 50, cores=2, available_mb=8000.0) == (
+        2, f'--jobs {10 ** 30}: 2 workers, one per core (2)')
+    workers, why = local_workers(8, 50, cores=16, available_mb=2.5 * WORKER_BUDGET_MB)
+    assert workers == 2 and 'MB available' in why, why
+    assert local_workers(8, 50, cores=16, available_mb=10.0)[0] == 1
+    assert local_workers(3, 0, cores=16, available_mb=None)[0] == 1  # no flights: one
+    # The machine's own figures are read when not given.
+    workers, _why = local_workers(1000, 1000)
+    assert 1 <= workers <= 1000

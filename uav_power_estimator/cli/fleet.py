@@ -124,7 +124,8 @@ def expand_flights(arguments: Sequence[str]) -> List[str]:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``uav-power fleet``; return the exit code."""
-    from ..jobs.fleet import Engine, FleetJob, map_reduce, peak_memory_mb, SampleStore
+    from ..jobs.fleet import (
+        Engine, FleetJob, local_workers, map_reduce, peak_memory_mb, SampleStore)
     selection, thresholds = fit_settings(args)
     if args.jobs < 1:
         raise UsageError('--jobs must be at least 1')
@@ -141,13 +142,18 @@ def run(args: argparse.Namespace) -> int:
               or Path(f).resolve() == out.resolve()]
     if inside:
         raise UsageError(f'--out {out}: holds the input FLIGHT {inside[0]}')
+    jobs = args.jobs
+    if scheduler is None:
+        jobs, capped = local_workers(args.jobs, len(flights))
+        if capped:
+            print(f'note: {capped}', file=sys.stderr)
     job = FleetJob(dict(base_values), tuple(args.param), str(args.params), selection)
     bar = progress_bar(len(flights), 'flights', unit='flight')
     created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     store = SampleStore(out / '.fleet_samples')
     try:
-        with Engine(jobs=args.jobs, scheduler=scheduler) as engine:
+        with Engine(jobs=jobs, scheduler=scheduler) as engine:
             try:
                 result = map_reduce(engine, flights, job, store, thresholds=thresholds,
                                     loss=args.loss, max_samples=args.max_fit_samples,

@@ -9,16 +9,16 @@ The fleet: many flights read in parallel, one fit, one report (``uav-power fleet
 """
 
 from .engine import (
-    dask_batch, Engine, MAX_BATCH, one_blas_thread, TASKS_PER_WORKER, warm_up,
-    warm_up_outputs, WINDOW)
+    available_memory_mb, dask_batch, Engine, local_workers, MAX_BATCH, one_blas_thread,
+    TASKS_PER_WORKER, warm_up, warm_up_outputs, WINDOW)
 from .job import FleetJob, FlightOutcome, map_batch, map_flight, peak_memory_mb
 from .results import (
     fleet_plot, FLEET_PLOTS, FleetResult, FleetRow, parquet_table, ROW_COLUMNS)
 from .run import FIT_SAMPLES, map_reduce
 from .store import SampleStore
 
-__all__ = ['dask_batch', 'Engine', 'FIT_SAMPLES', 'FLEET_PLOTS', 'fleet_plot', 'FleetJob',
-           'FleetResult', 'FleetRow', 'FlightOutcome', 'map_batch', 'map_flight',
-           'map_reduce', 'MAX_BATCH', 'one_blas_thread', 'parquet_table', 'peak_memory_mb',
-           'ROW_COLUMNS', 'SampleStore', 'TASKS_PER_WORKER', 'warm_up', 'warm_up_outputs',
-           'WINDOW']
+__all__ = ['available_memory_mb', 'dask_batch', 'Engine', 'FIT_SAMPLES', 'FLEET_PLOTS',
+           'fleet_plot', 'FleetJob', 'FleetResult', 'FleetRow', 'FlightOutcome', 'map_batch',
+           'map_flight', 'local_workers', 'map_reduce', 'MAX_BATCH', 'one_blas_thread',
+           'parquet_table', 'peak_memory_mb', 'ROW_COLUMNS', 'SampleStore', 'TASKS_PER_WORKER',
+           'warm_up', 'warm_up_outputs', 'WINDOW']

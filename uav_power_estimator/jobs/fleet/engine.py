@@ -34,6 +34,57 @@ MAX_BATCH = 16
 _THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
 
 
+#: The memory a local worker is budgeted, MB: its peak on a long flight, with room (a
+#: worker's is about 48 MB on a minute's flight, and its samples grow by 8 bytes a value).
+WORKER_BUDGET_MB = 250.0
+
+
+def available_memory_mb() -> Optional[float]:
+    """Return the memory the system can give without swapping (Linux MemAvailable), MB."""
+    try:
+        with open('/proc/meminfo', encoding='ascii') as stream:
+            for line in stream:
+                if line.startswith('MemAvailable:'):
+                    return int(line.split()[1]) / 1024.0
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def usable_cores() -> int:
+    """Return the cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def local_workers(requested: int, flights: int, *, cores: Optional[int] = None,
+                  available_mb: Optional[float] = None) -> Tuple[int, str]:
+    """
+    Return the local processes to start for ``--jobs requested``, and why fewer ('' if not).
+
+    At most one per flight, one per core, and one per :data:`WORKER_BUDGET_MB` of the
+    memory available (when it is known).
+
+    :param cores: the cores (default :func:`usable_cores`).
+    :param available_mb: the memory available (default :func:`available_memory_mb`).
+    """
+    cores = usable_cores() if cores is None else cores
+    memory = available_memory_mb() if available_mb is None else available_mb
+    limits = [(max(1, flights), f'one per flight ({flights})'),
+              (max(1, cores), f'one per core ({cores})')]
+    if memory is not None:
+        limits.append((max(1, int(memory // WORKER_BUDGET_MB)),
+                       f'{WORKER_BUDGET_MB:.0f} MB each of the {memory:.0f} MB available'))
+    workers, reason = requested, ''
+    for limit, why in limits:
+        if limit < workers:
+            workers, reason = limit, why
+    return workers, (f'--jobs {requested}: {workers} worker{"s" if workers > 1 else ""}, '
+                     f'{reason}' if reason else '')
+
+
 def dask_batch(flights: int, workers: int) -> int:
     """
     Return how many flights one Dask task reads: about :data:`TASKS_PER_WORKER` per worker.
