@@ -9,7 +9,10 @@ aliases and alias bombs, NaN, typos) go through ``curve``, ``study``, ``replay``
 ``power_estimator`` node, and, as the learned file a flight starts from
 (``learning.initial_file``), through ``replay`` and the node; damaged
 mission plans (a QGroundControl plan with a survey, values replaced by hostile ones, bytes
-flipped or cut) go through ``plan`` and ``replay --mission``. (``demo`` and
+flipped or cut) go through ``plan`` and ``replay --mission``; and a fixed set of special
+inputs (:func:`special_runs`: FIFOs, flights with no usable row, waypoint files by
+content, a wrong plot suffix, absurd ``--jobs``, a full disk) goes through the commands
+that take them. (``demo`` and
 ``import-cmu`` are not fuzzed here: the demo plays the sample into the node, and
 import-cmu reads the CMU data set, which this script does not damage.) Every run is a whole
 process with a time limit. It prints, per command, how many runs ended
@@ -34,6 +37,7 @@ Usage: python tools/fuzz.py [--bags N] [--params N] [--plans N] [--seed S]
 import argparse
 import collections
 import hashlib
+import math
 import os
 from pathlib import Path
 import random
@@ -86,15 +90,21 @@ FLEET_OUTPUTS = ('fitted.yaml', 'fit_report.json', 'flights.csv', 'flights.parqu
 
 
 def _run(command: Sequence[str], timeout: float, *, failed: Path = None,
-         out: Path = None) -> Tuple[str, str]:
+         out: Path = None, file_limit: int = 0) -> Tuple[str, str]:
     """
     Run a command; return (outcome, last stderr line).
 
     :param failed: the flight a ``fleet`` run may list as failed (exit code 1, ``listed``)
         when it writes every output into ``out``.
+    :param file_limit: the largest file the command may write, bytes (0: no limit; a
+        limit stands in for a full disk).
     """
+    def limit() -> None:
+        import resource
+        resource.setrlimit(resource.RLIMIT_FSIZE, (file_limit, file_limit))
     process = subprocess.Popen([str(c) for c in command], stdout=subprocess.DEVNULL,
-                               stderr=subprocess.PIPE, text=True, errors='replace')
+                               stderr=subprocess.PIPE, text=True, errors='replace',
+                               preexec_fn=limit if file_limit else None)
     try:
         _out, err = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -264,6 +274,58 @@ def damage_plan(source: Path, target: Path, rng: random.Random) -> str:
     return how
 
 
+def special_runs(work: Path, uav: str) -> Dict[str, Tuple[List[object], int]]:
+    """
+    Return the fixed hostile cases of the second hardening round: (command, file limit).
+
+    FIFOs given as each input, flights that give no usable row, waypoint files by
+    content, outputs of the wrong kind, absurd worker counts and a full disk.
+    """
+    from uav_power_estimator.sources.bags.writer import (
+        battery_state, twist_stamped, write_messages)
+    for name in ('fifo.mcap', 'fifo.yaml', 'fifo.plan', 'fifo.ulg'):
+        os.mkfifo(work / name)
+    for name, stamp, voltage in (('zero_stamps', 0.0, 22.0), ('nan_voltage', None, math.nan)):
+        messages = []
+        for i in range(50):
+            t = 1.0 + 0.1 * i
+            messages.append(('/mavros/local_position/velocity_local',
+                             'geometry_msgs/msg/TwistStamped', int(t * 1e9),
+                             twist_stamped(t if stamp is None else stamp, 1.0, 0.0, 0.0)))
+            messages.append(('/mavros/battery', 'sensor_msgs/msg/BatteryState',
+                             int(t * 1e9) + 1, battery_state(t, voltage, -10.0)))
+        write_messages(work / name, messages)
+    csv = 'east_m,north_m,up_m,speed_mps\n0,0,30,5\n100,0,30,5\n'
+    (work / 'bom_points').write_text('\ufeff' + csv, encoding='utf-8')
+    (work / 'flow.txt').write_text('{waypoints: [{east_m: 0, north_m: 0, up_m: 30, '
+                                   'speed_mps: 5}]}\n')
+    plan = ['plan', PLAN, '--params', FITTED]
+    return {
+        'fifo flight': ([uav, 'replay', work / 'fifo.mcap', '--params', FITTED, '--csv',
+                         work / 's1.csv'], 0),
+        'fifo log': ([uav, 'replay', work / 'fifo.ulg', '--params', FITTED, '--csv',
+                      work / 's2.csv'], 0),
+        'fifo params': ([uav, 'replay', SAMPLE, '--params', work / 'fifo.yaml', '--csv',
+                         work / 's3.csv'], 0),
+        'fifo plan': ([uav, 'plan', work / 'fifo.plan', '--params', FITTED], 0),
+        'zero stamps': ([uav, 'replay', work / 'zero_stamps', '--params', FITTED, '--csv',
+                         work / 's4.csv'], 0),
+        'nan voltages': ([uav, 'replay', work / 'nan_voltage', '--params', FITTED, '--csv',
+                          work / 's5.csv', '--bag-out', work / 's5_bag'], 0),
+        'csv, no suffix': ([uav, 'plan', work / 'bom_points', '--params', FITTED], 0),
+        'flow yaml': ([uav, 'plan', work / 'flow.txt', '--params', FITTED], 0),
+        'plot .xyz': ([uav, *plan, '--json', work / 's6.json', '--plot', work / 's6.xyz'], 0),
+        'flown missing': ([uav, *plan, '--json', work / 's7.json', '--flown',
+                           work / 'missing'], 0),
+        'jobs 10^30': ([uav, 'fleet', SAMPLE, '--params', BASE, '--out', work / 's8',
+                        '--jobs', '1' + '0' * 30], 0),
+        'full disk csv': ([uav, 'replay', SAMPLE, '--params', FITTED, '--csv',
+                           work / 's9.csv'], 64 * 1024),
+        'full disk bag': ([uav, 'replay', SAMPLE, '--params', FITTED, '--csv', '-',
+                           '--bag-out', work / 's10_bag'], 64 * 1024),
+    }
+
+
 def main(argv: Sequence[str] = None) -> int:
     """Fuzz the commands and print the outcome counts."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -339,6 +401,23 @@ def main(argv: Sequence[str] = None) -> int:
             examples.setdefault(('node (learned)', outcome), f'{how}: {line}')
             if _digest(params) != before:
                 modified.append(str(params))
+        special = work / 'special'
+        special.mkdir()
+        for name, (command, file_limit) in special_runs(special, uav).items():
+            outcome, line = _run(command, args.timeout, file_limit=file_limit)
+            outcomes['special inputs'][outcome] += 1
+            examples.setdefault(('special inputs', outcome), f'{name}: {line}')
+            # Only the runs that succeed leave outputs; the others none.
+            left = sorted(p.name for p in special.iterdir() if p.name.startswith('s')
+                          and p.name[1:2].isdigit())
+            if outcome != 'ok' and left:
+                outcomes['special inputs']['other'] += 1
+                examples.setdefault(('special inputs', 'other'), f'{name}: left {left}')
+            for name_left in left:
+                if (special / name_left).is_dir():
+                    shutil.rmtree(special / name_left)
+                else:
+                    (special / name_left).unlink()
         for i in range(args.plans):
             plan = work / f'plan{i}.plan'
             how = damage_plan(PLAN, plan, rng)
