@@ -5,14 +5,17 @@ What missions cost: ``uav-power plan``'s compute, and the node's callbacks with 
 1. A plan of 100 waypoints (a survey-like zigzag): the time of ``plan_report`` (the
    simulation, the energy-optimal speed search and the verdict), median of repeats, and
    for reference the time of one simulation and energy in the same run.
-2. The node's battery callback, in this process on real messages, without a mission
+2. ``uav-power plan`` on large waypoint files (10,000 and 100,000 waypoints, by
+   default), as a user runs it: the whole command in its own process with ``--json``,
+   its wall time and peak resident memory (goal for 100,000: under 5 s and 200 MB).
+3. The node's battery callback, in this process on real messages, without a mission
    (today's node: velocity and battery only) and with a mission loaded and the pose
    flowing (the tracker, the return and the diagnostics' inputs): medians and their
    ratio, measured in the same run. The velocity and pose callbacks are shown too.
 
 DDS stays on this machine: the variables of the network rule are set before rclpy loads.
 
-Usage: python benchmarks/mission_cost.py [--repeats N] [--messages N]
+Usage: python benchmarks/mission_cost.py [--repeats N] [--messages N] [--large N,N]
 """
 
 import argparse
@@ -80,6 +83,12 @@ def _stamp(msg, t: float) -> None:
     msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int((t % 1) * 1e9)
 
 
+def _mission_tables(node: PowerEstimatorNode) -> str:
+    """Return what the node's diagnostics say of its mission's tables."""
+    values = {kv.key: kv.value for kv in node.diagnostic_status().values}
+    return values.get('mission_tables', '')
+
+
 def callback_times(messages: int, plan: Path) -> Dict[str, Dict[str, List[float]]]:
     """Time the node's callbacks without and with a mission, on the same messages."""
     values = read_parameter_file(PARAMS)
@@ -87,6 +96,11 @@ def callback_times(messages: int, plan: Path) -> Dict[str, Dict[str, List[float]
     for name, extra in (('no mission', {}), ('mission', {'mission.plan_file': str(plan)})):
         overrides = [Parameter(k, value=v) for k, v in dict(values, **extra).items()]
         node = PowerEstimatorNode(parameter_overrides=overrides)
+        if extra:  # the node reads the plan and builds its tables on a worker thread
+            deadline = time.monotonic() + 30.0
+            while time.monotonic() < deadline and _mission_tables(node) != 'ready':
+                rclpy.spin_once(node, timeout_sec=0.05)
+            assert _mission_tables(node) == 'ready', 'the mission never became ready'
         times: Dict[str, List[float]] = {'velocity': [], 'pose': [], 'battery': []}
         t0 = time.time()
         for i in range(messages):
@@ -118,14 +132,38 @@ def callback_times(messages: int, plan: Path) -> Dict[str, Dict[str, List[float]
     return result
 
 
+def large_plan_times(sizes: List[int]) -> None:
+    """Time ``uav-power plan --json`` on zigzag waypoint files of ``sizes`` waypoints."""
+    import subprocess
+    params = Path(__file__).resolve().parents[1] / 'config' / 'dji_matrice100.yaml'
+    wrapper = ('import resource, subprocess, sys, time; t = time.perf_counter(); '
+               'code = subprocess.call(sys.argv[1:], stdout=subprocess.DEVNULL); '
+               'print(time.perf_counter() - t, resource.getrusage('
+               'resource.RUSAGE_CHILDREN).ru_maxrss / 1024, code)')
+    with tempfile.TemporaryDirectory() as folder:
+        for size in sizes:
+            plan, out = Path(folder) / f'zigzag_{size}.csv', Path(folder) / 'plan.json'
+            plan.write_text(zigzag(size))
+            result = subprocess.run(
+                [sys.executable, '-c', wrapper, str(Path(sys.executable).parent / 'uav-power'),
+                 'plan', str(plan), '--params', str(params), '--json', str(out)],
+                capture_output=True, text=True, check=True)
+            seconds, peak_mb, code = result.stdout.split()
+            print(f'uav-power plan --json, {size} waypoints: {float(seconds):.2f} s, peak '
+                  f'{float(peak_mb):.0f} MB (exit {code})')
+
+
 def main() -> int:
     """Run both parts and print their figures."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--repeats', type=int, default=30, help='plan_report repeats')
     parser.add_argument('--messages', type=int, default=20000,
                         help='velocity messages timed (a battery message every 5th)')
+    parser.add_argument('--large', default='10000,100000',
+                        help='waypoints of the large plans (comma-separated; empty: none)')
     args = parser.parse_args()
     plan_times(args.repeats)
+    large_plan_times([int(n) for n in args.large.split(',') if n])
     with tempfile.TemporaryDirectory() as folder:
         plan = Path(folder) / 'zigzag.csv'
         plan.write_text(zigzag(100))

@@ -31,8 +31,9 @@ from typing import List, Optional, Sequence, Tuple, Union
 import numpy as np
 from numpy.typing import NDArray
 
-from .plan import Mission
-from .simulate import Flight, Segment, simulate, Vector
+from .plan import Mission, Step
+from .settings import MissionSettings
+from .simulate import Flight, Segment, simulate, Vector, walk
 from ..battery_energy import usable_energy
 from ..config import build_power_model, ModelConfig
 from ..integrals import cumulative_integral
@@ -126,12 +127,16 @@ def power_along(segment: Segment, speed: FloatArray, accel: FloatArray,
 
 def segment_energies(segments: Sequence[Segment], physics: Physics) -> FloatArray:
     """Return the energy of each segment, J (vectorised over the segments)."""
-    n = len(segments)
-    if n == 0:
+    if not segments:
         return np.zeros(0)
     fields = np.array([(s.v0, s.peak, s.accel, s.t_up, s.t_cruise, s.t_down, s.hold_s,
                         *s.direction) for s in segments], dtype=np.float64)
-    v0, peak, accel, t_up, t_cruise, t_down, held, d_e, d_n, d_u = fields.T
+    return _energies(fields.T, physics)
+
+
+def _energies(fields: FloatArray, physics: Physics) -> FloatArray:
+    """Return the energy of segments given by their fields, one row per field."""
+    v0, peak, accel, t_up, t_cruise, t_down, held, d_e, d_n, d_u = fields
     # Cruise and holds: constant power over their time (a hold flies at the wind).
     cruise = np.where(t_cruise > 0.0, peak, 0.0)
     out = _power_at(cruise, 0.0, d_e, d_n, d_u, physics) * (t_cruise + held)
@@ -191,6 +196,103 @@ def best_range_speed(physics: Physics, upper_mps: float) -> float:
                           upper_mps).max_range_speed_mps
 
 
+def _return_speed(mission: Mission, config: ModelConfig, physics: Physics,
+                  speed_mps: float) -> float:
+    """Return the speed a mission's return home flies (0 when it has none)."""
+    returns = any(step.kind == 'home' for step in mission.steps)  # else no return speed
+    return config.mission.return_speed_mps or speed_mps or (best_range_speed(
+        physics, config.airframe.max_forward_speed_mps) if returns else 0.0)
+
+
+class UniformSpeedEnergy:
+    """
+    A mission's simulated energy at one horizontal speed flown on every leg, by speed.
+
+    Equal to ``mission_energy(mission, config, speed_mps=v).simulated_j``, at array cost
+    per speed: the energy-optimal speed search simulates a mission some twenty times, and
+    on a plan of 100,000 waypoints a simulation's Python segments dominate. Each straight
+    leg starts and ends at rest, so its segment depends on its own geometry and speed
+    alone, and its speed is the one flown everywhere times a constant (the commanded
+    speed's fraction, or 1 for a return home) or a constant (``mission.return_speed_mps``).
+    So the mission is walked once at 1 m/s and once at 2 m/s (:func:`.simulate.walk`, as
+    :func:`.simulate.simulate` walks it), which tells each leg's speed apart, and the
+    take-offs, holds and landings, which no speed changes, are priced once; a speed then
+    costs :func:`.simulate.leg_limits`' and :func:`.simulate.trapezoid`'s arithmetic on
+    arrays. ``test_mission_speed`` holds it equal to :func:`mission_energy`'s.
+    """
+
+    def __init__(self, mission: Mission, config: ModelConfig, physics: Physics) -> None:
+        """Walk the mission at two speeds; price what no speed changes."""
+        self.settings, self.physics = config.mission, physics
+        (others, slow), (_, fast) = (self._walk(mission, config, v) for v in (1.0, 2.0))
+        self._fixed_j = float(segment_energies(others, physics).sum())
+        self._legs = np.array(slow, dtype=np.float64).T if slow else np.zeros((6, 0))
+        faster = np.array([row[3] for row in fast]) if fast else np.zeros(0)
+        self._scaled = faster != self._legs[3]  # the legs whose speed is the one flown
+
+    def _walk(self, mission: Mission, config: ModelConfig, speed_mps: float
+              ) -> Tuple[List[Segment], List[Tuple[float, ...]]]:
+        settings = self.settings
+        others: List[Segment] = []
+        rows: List[Tuple[float, ...]] = []
+
+        def record(position: Vector, target: Vector, step: Step, leg: int,
+                   horizontal_mps: float) -> bool:
+            d = (target[0] - position[0], target[1] - position[1], target[2] - position[2])
+            if math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) <= 1e-9:
+                return False  # as trapezoid(): no segment
+            rows.append((*d, horizontal_mps, step.climb_mps or settings.climb_speed_mps,
+                         step.descent_mps or settings.descent_speed_mps))
+            return True
+
+        walk(mission, settings, others, record, speed_mps=speed_mps,
+             return_speed_mps=_return_speed(mission, config, self.physics, speed_mps))
+        return others, rows
+
+    def __call__(self, speed_mps: float) -> float:
+        """Return the simulated energy at ``speed_mps`` on every leg, J."""
+        if not self._legs.shape[1]:
+            return self._fixed_j
+        legs = self._legs.copy()
+        legs[3] = np.where(self._scaled, legs[3] * speed_mps, legs[3])
+        return self._fixed_j + float(_energies(_leg_fields(legs, self.settings),
+                                               self.physics).sum())
+
+
+def _leg_fields(legs: FloatArray, settings: MissionSettings) -> FloatArray:
+    """
+    Return the segment fields of straight legs from rest to rest (:func:`_energies`).
+
+    ``legs``: rows dx, dy, dz, horizontal, climb and descent speed; the arithmetic is
+    :func:`.simulate.leg_limits`' and :func:`.simulate.trapezoid`'s, element by element.
+    """
+    dx, dy, dz, horizontal, climb, descent = legs
+    with np.errstate(divide='ignore', invalid='ignore'):
+        dh = np.hypot(dx, dy)
+        length = np.hypot(dh, dz)
+        c, s = dh / length, np.abs(dz) / length
+        vertical = np.where(dz > 0.0, climb, descent)
+        speed = np.minimum(np.where(c > 1e-9, horizontal / c, np.inf),
+                           np.where(s > 1e-9, vertical / s, np.inf))
+        accel = np.minimum(
+            np.where(c > 1e-9, settings.horizontal_acceleration_mps2 / c, np.inf),
+            np.where(s > 1e-9, settings.vertical_acceleration_mps2 / s, np.inf))
+        path = np.sqrt(dx * dx + dy * dy + dz * dz)
+        top = speed
+        needed = ((top * top - 0.0) + (top * top - 0.0)) / (2.0 * accel)
+        short = needed > path
+        top = np.where(short, np.maximum(np.sqrt(np.maximum(
+            (2.0 * accel * path + 0.0 + 0.0) / 2.0, 0.0)), 1e-6), top)
+        t_up = np.maximum(top - 0.0, 0.0) / accel
+        t_down = t_up
+        ramps = (0.0 * t_up + 0.5 * accel * t_up ** 2) + (top * t_down
+                                                          - 0.5 * accel * t_down ** 2)
+        t_cruise = np.maximum(path - ramps, 0.0) / top
+    zeros = np.zeros_like(path)
+    return np.array([zeros, top, accel, t_up, t_cruise, t_down, zeros,
+                     dx / path, dy / path, dz / path])
+
+
 def mission_energy(mission: Mission, config: ModelConfig, *, wind: Wind = Wind(),
                    speed_mps: float = 0.0, physics: Optional[Physics] = None,
                    start: Optional[Vector] = None) -> MissionEnergy:
@@ -206,10 +308,8 @@ def mission_energy(mission: Mission, config: ModelConfig, *, wind: Wind = Wind()
     """
     physics = physics or Physics.of(config, wind)
     settings = config.mission
-    returns = any(step.kind == 'home' for step in mission.steps)  # else no return speed
-    return_speed = settings.return_speed_mps or speed_mps or (best_range_speed(
-        physics, config.airframe.max_forward_speed_mps) if returns else 0.0)
-    flight = simulate(mission, settings, speed_mps=speed_mps, return_speed_mps=return_speed,
+    flight = simulate(mission, settings, speed_mps=speed_mps,
+                      return_speed_mps=_return_speed(mission, config, physics, speed_mps),
                       start=start)
     energies = segment_energies(flight.segments, physics)
     n = len(flight.legs)
@@ -238,8 +338,7 @@ def optimal_mission_speed(mission: Mission, config: ModelConfig, *, wind: Wind =
     physics = Physics.of(config, wind)
     high = config.airframe.max_forward_speed_mps
 
-    def energy(v: float) -> float:
-        return mission_energy(mission, config, speed_mps=v, physics=physics).simulated_j
+    energy = UniformSpeedEnergy(mission, config, physics)
 
     grid = np.linspace(low_mps, high, 9)
     values = [energy(float(v)) for v in grid]

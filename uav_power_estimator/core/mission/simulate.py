@@ -26,7 +26,7 @@ through it again. Each segment's speed along its path is a trapezoid: from ``v0`
 
 from dataclasses import dataclass
 import math
-from typing import List, Optional, Tuple
+from typing import Callable, List, Optional, Tuple
 
 from .plan import Mission, Step
 from .settings import MissionSettings
@@ -256,6 +256,70 @@ def take_off(up_m: float, *, settings: MissionSettings, climb_mps: float = 0.0,
                      accel=accel, v0=v0, leg=leg)
 
 
+#: Flies a straight leg from a position to a target (the step, its leg's index, the
+#: horizontal speed); returns whether there was a leg (False when already there).
+FlyTo = Callable[[Vector, Vector, Step, int, float], bool]
+
+
+def walk(mission: Mission, settings: MissionSettings, segments: List[Segment],
+         fly_to: FlyTo, *, speed_mps: float = 0.0, return_speed_mps: float = 0.0,
+         start: Optional[Vector] = None) -> List[Leg]:
+    """
+    Walk a mission's steps: append the take-offs, holds and landings to ``segments``, hand
+    each straight leg to ``fly_to``; return the legs.
+
+    :func:`simulate` builds each straight leg's segment as it comes; the energy-optimal
+    speed search tabulates them all at once (:func:`.energy.uniform_speed_energy`).
+    """
+    legs: List[Leg] = []
+    home = (mission.home_east_m, mission.home_north_m)
+    position: Vector = start if start is not None else (home[0], home[1], 0.0)
+    default = mission.default_speed_mps or settings.default_speed_mps
+
+    def horizontal(step: Step) -> float:
+        commanded = speed_mps or step.speed_mps or default
+        return commanded * settings.speed_fraction
+
+    for step in mission.steps:
+        leg = len(legs)
+        if step.kind == 'takeoff':
+            # At home, or where the vehicle landed last (a delivery takes off again there).
+            segment = take_off(step.up_m, settings=settings, climb_mps=step.climb_mps,
+                               leg=leg, at=(position[0], position[1]))
+            segments.append(segment)
+            position = segment.end
+        elif step.kind == 'fly':
+            target = (step.east_m, step.north_m, step.up_m)
+            flown = fly_to(position, target, step, leg, horizontal(step))
+            position = target
+            if not flown:
+                continue  # already there: no leg
+        elif step.kind == 'hold':
+            segments.append(hold(position, step.hold_s, leg=leg))
+        elif step.kind in ('home', 'land'):
+            if step.kind == 'home':
+                floor = settings.return_altitude_m
+                if position[2] < floor:
+                    target = (position[0], position[1], floor)
+                    fly_to(position, target, step, leg, horizontal(step))
+                    position = target
+                speed = (return_speed_mps or settings.return_speed_mps or horizontal(step))
+                target = (home[0], home[1], position[2])
+                fly_to(position, target, step, leg, speed)
+                position = target
+                legs.append(Leg(step.kind, step.item, position))
+                leg = len(legs)
+            segments.extend(landing(position, settings=settings,
+                                    descent_mps=step.descent_mps, leg=leg))
+            position = (position[0], position[1], AIRBORNE_HEIGHT_M)
+            legs.append(Leg('land', step.item, position))
+            if step.kind == 'home':
+                break  # nothing is flown after a return to launch
+            continue
+        legs.append(Leg(step.kind, step.item, position))
+    return legs
+
+
 def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 0.0,
              return_speed_mps: float = 0.0, start: Optional[Vector] = None) -> Flight:
     """
@@ -271,17 +335,9 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
         take-off (a mission manager's remaining path); None: on the ground at home.
     """
     segments: List[Segment] = []
-    legs: List[Leg] = []
-    home = (mission.home_east_m, mission.home_north_m)
-    position: Vector = start if start is not None else (home[0], home[1], 0.0)
-    default = mission.default_speed_mps or settings.default_speed_mps
 
-    def horizontal(step: Step) -> float:
-        commanded = speed_mps or step.speed_mps or default
-        return commanded * settings.speed_fraction
-
-    def fly_to(target: Vector, step: Step, leg: int, horizontal_mps: float) -> None:
-        nonlocal position
+    def fly_to(position: Vector, target: Vector, step: Step, leg: int,
+               horizontal_mps: float) -> bool:
         speed, accel = leg_limits(position, target, horizontal_mps=horizontal_mps,
                                   climb_mps=step.climb_mps or settings.climb_speed_mps,
                                   descent_mps=step.descent_mps or settings.descent_speed_mps,
@@ -289,38 +345,9 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
         segment = trapezoid(position, target, peak=speed, accel=accel, leg=leg)
         if segment.length_m > 0.0:
             segments.append(segment)
-        position = target
+            return True
+        return False
 
-    for step in mission.steps:
-        leg = len(legs)
-        if step.kind == 'takeoff':
-            # At home, or where the vehicle landed last (a delivery takes off again there).
-            segment = take_off(step.up_m, settings=settings, climb_mps=step.climb_mps,
-                               leg=leg, at=(position[0], position[1]))
-            segments.append(segment)
-            position = segment.end
-        elif step.kind == 'fly':
-            before = len(segments)
-            fly_to((step.east_m, step.north_m, step.up_m), step, leg, horizontal(step))
-            if len(segments) == before:
-                continue  # already there: no leg
-        elif step.kind == 'hold':
-            segments.append(hold(position, step.hold_s, leg=leg))
-        elif step.kind in ('home', 'land'):
-            if step.kind == 'home':
-                floor = settings.return_altitude_m
-                if position[2] < floor:
-                    fly_to((position[0], position[1], floor), step, leg, horizontal(step))
-                speed = (return_speed_mps or settings.return_speed_mps or horizontal(step))
-                fly_to((home[0], home[1], position[2]), step, leg, speed)
-                legs.append(Leg(step.kind, step.item, position))
-                leg = len(legs)
-            segments.extend(landing(position, settings=settings,
-                                    descent_mps=step.descent_mps, leg=leg))
-            position = (position[0], position[1], AIRBORNE_HEIGHT_M)
-            legs.append(Leg('land', step.item, position))
-            if step.kind == 'home':
-                break  # nothing is flown after a return to launch
-            continue
-        legs.append(Leg(step.kind, step.item, position))
+    legs = walk(mission, settings, segments, fly_to, speed_mps=speed_mps,
+                return_speed_mps=return_speed_mps, start=start)
     return Flight(tuple(segments), tuple(legs))

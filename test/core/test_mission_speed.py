@@ -1,0 +1,56 @@
+"""The energy-optimal speed search's shortcut: the mission's energy at one speed, as arrays."""
+
+from pathlib import Path
+
+import pytest
+
+from uav_power_estimator.core.config import load_config
+from uav_power_estimator.core.mission.energy import (
+    mission_energy, optimal_mission_speed, Physics, UniformSpeedEnergy, Wind)
+from uav_power_estimator.core.mission.plan import parse_waypoint_csv, read_mission
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope='module')
+def config():
+    """Load the shipped Matrice 100."""
+    return load_config(ROOT / 'config' / 'dji_matrice100.yaml')
+
+
+def _plans():
+    yield read_mission(ROOT / 'test' / 'data' / 'survey.plan')  # a survey, a return home
+    yield read_mission(ROOT / 'data' / 'sample' / 'flight_020.plan')
+    # Climbs and descents steeper than the speeds allow, a repeated point, holds, a leg too
+    # short to reach its speed, commanded speeds of its own.
+    yield parse_waypoint_csv('east_m,north_m,up_m,speed_mps,hold_s\n0,0,30,8,0\n'
+                             '0,0,30,8,4\n3,0,31,8,0\n200,50,90,12,0\n210,50,20,4,2\n'
+                             '-100,-300,45,15,0\n')
+
+
+@pytest.mark.parametrize('return_speed_mps', [0.0, 7.5])
+@pytest.mark.parametrize('wind', [Wind(), Wind.from_meteorological(6.0, 30.0)])
+def test_the_energy_at_one_speed_equals_the_simulated_missions(config, wind,
+                                                               return_speed_mps):
+    import dataclasses
+    config = dataclasses.replace(config, mission=dataclasses.replace(
+        config.mission, return_speed_mps=return_speed_mps))
+    physics = Physics.of(config, wind)
+    for mission in _plans():
+        energy = UniformSpeedEnergy(mission, config, physics)
+        for speed in (0.5, 2.0, 6.3, 11.0, 18.0):
+            expected = mission_energy(mission, config, speed_mps=speed,
+                                      physics=physics).simulated_j
+            assert energy(speed) == pytest.approx(expected, rel=1e-13), (mission.source,
+                                                                        speed)
+
+
+def test_the_optimal_speed_is_the_least_energy_of_the_simulated_mission(config):
+    mission = read_mission(ROOT / 'test' / 'data' / 'survey.plan')
+    best, joules = optimal_mission_speed(mission, config)
+    physics = Physics.of(config)
+    assert joules == pytest.approx(mission_energy(mission, config, speed_mps=best,
+                                                  physics=physics).simulated_j, rel=1e-12)
+    for other in (best - 0.5, best + 0.5):
+        assert mission_energy(mission, config, speed_mps=other,
+                              physics=physics).simulated_j > joules
