@@ -265,8 +265,10 @@ def walk(mission: Mission, settings: MissionSettings, segments: List[Segment],
          fly_to: FlyTo, *, speed_mps: float = 0.0, return_speed_mps: float = 0.0,
          start: Optional[Vector] = None) -> List[Leg]:
     """
-    Walk a mission's steps: append the take-offs, holds and landings to ``segments``, hand
-    each straight leg to ``fly_to``; return the legs.
+    Walk a mission's steps; return the legs.
+
+    The take-offs, holds and landings are appended to ``segments``, and each straight leg
+    is handed to ``fly_to``.
 
     :func:`simulate` builds each straight leg's segment as it comes; the energy-optimal
     speed search tabulates them all at once (:func:`.energy.uniform_speed_energy`).
