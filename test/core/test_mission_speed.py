@@ -41,8 +41,8 @@ def test_the_energy_at_one_speed_equals_the_simulated_missions(config, wind,
         for speed in (0.5, 2.0, 6.3, 11.0, 18.0):
             expected = mission_energy(mission, config, speed_mps=speed,
                                       physics=physics).simulated_j
-            assert energy(speed) == pytest.approx(expected, rel=1e-13), (mission.source,
-                                                                        speed)
+            assert energy(speed) == pytest.approx(expected, rel=1e-13), \
+                (mission.source, speed)
 
 
 def test_the_optimal_speed_is_the_least_energy_of_the_simulated_mission(config):
