@@ -54,3 +54,20 @@ def test_the_optimal_speed_is_the_least_energy_of_the_simulated_mission(config):
     for other in (best - 0.5, best + 0.5):
         assert mission_energy(mission, config, speed_mps=other,
                               physics=physics).simulated_j > joules
+
+
+def test_segments_priced_in_chunks_equal_each_priced_alone(config):
+    # More segments than one chunk (8,192): priced in slices, each as if alone.
+    import math
+
+    from uav_power_estimator.core.mission.energy import segment_energies
+    rows = ''.join(f'{100.0 * math.cos(0.05 * i) * (1 + 0.01 * i):.2f},'
+                   f'{100.0 * math.sin(0.05 * i) * (1 + 0.01 * i):.2f},{30 + i % 9},'
+                   f'{4 + i % 11},0\n' for i in range(9000))
+    mission = parse_waypoint_csv('east_m,north_m,up_m,speed_mps,hold_s\n' + rows)
+    physics = Physics.of(config)
+    segments = mission_energy(mission, config, physics=physics).flight.segments
+    assert len(segments) > 8192
+    together = segment_energies(segments, physics)
+    alone = [segment_energies([s], physics)[0] for s in segments[::97]]
+    assert together[::97] == pytest.approx(alone, rel=1e-14)

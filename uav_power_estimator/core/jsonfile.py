@@ -3,15 +3,28 @@
 import json
 import math
 from pathlib import Path
-from typing import Any, Union
+from typing import Any, Iterator, Union
 
 import numpy as np
 
 from .atomic import atomic_output
 
 
+#: The C encoder, as json.dumps uses it, without its wrapper per call.
+_ENCODE = json.JSONEncoder(allow_nan=False).encode
+
+
 def json_safe(value: Any) -> Any:
     """Return ``value`` as JSON can hold it: NaN and infinities as null, numpy as Python."""
+    kind = type(value)
+    if kind is float:
+        return value if -math.inf < value < math.inf else None
+    if kind is dict:
+        return {k: json_safe(v) for k, v in value.items()}
+    if kind is list or kind is tuple:
+        return [json_safe(v) for v in value]
+    if kind is int or kind is str or kind is bool or value is None:
+        return value
     if isinstance(value, dict):
         return {k: json_safe(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -23,31 +36,39 @@ def json_safe(value: Any) -> Any:
     return value
 
 
-def dumps(value: Any, level: int = 0) -> str:
+def iter_json(value: Any, level: int = 0) -> Iterator[str]:
     """
-    Return a JSON value as indented text, each item of a list on a line of its own.
+    Yield a value (made :func:`json_safe` as it goes) as indented JSON text, in pieces.
 
     Mappings are indented two spaces a level; a list's items (a plan's 100,000 legs, say)
-    are written by the C encoder, one to a line, so that a large document costs little.
+    are written by the C encoder, one to a line, so that a large document costs little
+    and is never held whole as text.
     """
     pad, inner = '  ' * level, '  ' * (level + 1)
     if isinstance(value, dict) and value:
-        items = (f'{inner}{json.dumps(str(k))}: {dumps(v, level + 1)}'
-                 for k, v in value.items())
-        return '{\n' + ',\n'.join(items) + f'\n{pad}}}'
-    if isinstance(value, list) and value:
-        items = (f'{inner}{json.dumps(v, allow_nan=False)}' for v in value)
-        return '[\n' + ',\n'.join(items) + f'\n{pad}]'
-    return json.dumps(value, allow_nan=False)
+        yield '{\n'
+        for i, (key, item) in enumerate(value.items()):
+            yield (',\n' if i else '') + f'{inner}{json.dumps(str(key))}: '
+            yield from iter_json(item, level + 1)
+        yield f'\n{pad}}}'
+    elif isinstance(value, (list, tuple)) and value:
+        yield '[\n'
+        yield ',\n'.join(inner + _ENCODE(json_safe(item)) for item in value)
+        yield f'\n{pad}]'
+    else:
+        yield _ENCODE(json_safe(value))
 
 
 def write_json(path: Union[str, Path], document: Any, *, option: str = '') -> None:
     """
-    Write ``document`` (made :func:`json_safe`) as indented JSON (:func:`dumps`), atomically.
+    Write ``document`` (made :func:`json_safe`) as indented JSON (:func:`iter_json`).
+
+    Atomically: the file appears whole or not at all.
 
     :param option: the command-line option of the output, for error messages.
     :raises OutputError: when it cannot be written.
     """
-    text = dumps(json_safe(document)) + '\n'
     with atomic_output(path, option=option) as stream:
-        stream.write(text)
+        for piece in iter_json(document):
+            stream.write(piece)
+        stream.write('\n')

@@ -134,8 +134,16 @@ def segment_energies(segments: Sequence[Segment], physics: Physics) -> FloatArra
     return _energies(fields.T, physics)
 
 
+#: Segments priced at once: arrays of a few hundred kB stay in the cache (on 100,000
+#: legs, 8,192 at a time took a quarter of the time of all at once).
+_CHUNK = 8192
+
+
 def _energies(fields: FloatArray, physics: Physics) -> FloatArray:
     """Return the energy of segments given by their fields, one row per field."""
+    if fields.shape[1] > _CHUNK:
+        return np.concatenate([_energies(fields[:, i:i + _CHUNK], physics)
+                               for i in range(0, fields.shape[1], _CHUNK)])
     v0, peak, accel, t_up, t_cruise, t_down, held, d_e, d_n, d_u = fields
     # Cruise and holds: constant power over their time (a hold flies at the wind).
     cruise = np.where(t_cruise > 0.0, peak, 0.0)
@@ -214,40 +222,38 @@ class UniformSpeedEnergy:
     leg starts and ends at rest, so its segment depends on its own geometry and speed
     alone, and its speed is the one flown everywhere times a constant (the commanded
     speed's fraction, or 1 for a return home) or a constant (``mission.return_speed_mps``).
-    So the mission is walked once at 1 m/s and once at 2 m/s (:func:`.simulate.walk`, as
-    :func:`.simulate.simulate` walks it), which tells each leg's speed apart, and the
+    So the mission is walked once at 1 m/s (:func:`.simulate.walk`, as
+    :func:`.simulate.simulate` walks it, which says which legs fly the speed), and the
     take-offs, holds and landings, which no speed changes, are priced once; a speed then
     costs :func:`.simulate.leg_limits`' and :func:`.simulate.trapezoid`'s arithmetic on
     arrays. ``test_mission_speed`` holds it equal to :func:`mission_energy`'s.
     """
 
     def __init__(self, mission: Mission, config: ModelConfig, physics: Physics) -> None:
-        """Walk the mission at two speeds; price what no speed changes."""
-        self.settings, self.physics = config.mission, physics
-        (others, slow), (_, fast) = (self._walk(mission, config, v) for v in (1.0, 2.0))
-        self._fixed_j = float(segment_energies(others, physics).sum())
-        self._legs = np.array(slow, dtype=np.float64).T if slow else np.zeros((6, 0))
-        faster = np.array([row[3] for row in fast]) if fast else np.zeros(0)
-        self._scaled = faster != self._legs[3]  # the legs whose speed is the one flown
-
-    def _walk(self, mission: Mission, config: ModelConfig, speed_mps: float
-              ) -> Tuple[List[Segment], List[Tuple[float, ...]]]:
-        settings = self.settings
+        """Walk the mission once at 1 m/s; price what no speed changes."""
+        settings = self.settings = config.mission
+        self.physics = physics
         others: List[Segment] = []
         rows: List[Tuple[float, ...]] = []
+        scaled: List[bool] = []
+        # A return home flies mission.return_speed_mps when it is set, else the speed.
+        returns_scale = not settings.return_speed_mps
 
         def record(position: Vector, target: Vector, step: Step, leg: int,
-                   horizontal_mps: float) -> bool:
+                   horizontal_mps: float, commanded: bool) -> bool:
             d = (target[0] - position[0], target[1] - position[1], target[2] - position[2])
             if math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) <= 1e-9:
                 return False  # as trapezoid(): no segment
             rows.append((*d, horizontal_mps, step.climb_mps or settings.climb_speed_mps,
                          step.descent_mps or settings.descent_speed_mps))
+            scaled.append(commanded or returns_scale)
             return True
 
-        walk(mission, settings, others, record, speed_mps=speed_mps,
-             return_speed_mps=_return_speed(mission, config, self.physics, speed_mps))
-        return others, rows
+        walk(mission, settings, others, record, speed_mps=1.0,
+             return_speed_mps=_return_speed(mission, config, physics, 1.0))
+        self._fixed_j = float(segment_energies(others, physics).sum())
+        self._legs = np.array(rows, dtype=np.float64).T if rows else np.zeros((6, 0))
+        self._scaled = np.array(scaled, dtype=bool)
 
     def __call__(self, speed_mps: float) -> float:
         """Return the simulated energy at ``speed_mps`` on every leg, J."""

@@ -257,8 +257,9 @@ def take_off(up_m: float, *, settings: MissionSettings, climb_mps: float = 0.0,
 
 
 #: Flies a straight leg from a position to a target (the step, its leg's index, the
-#: horizontal speed); returns whether there was a leg (False when already there).
-FlyTo = Callable[[Vector, Vector, Step, int, float], bool]
+#: horizontal speed, and whether that is the step's commanded speed rather than a return's);
+#: returns whether there was a leg (False when already there).
+FlyTo = Callable[[Vector, Vector, Step, int, float, bool], bool]
 
 
 def walk(mission: Mission, settings: MissionSettings, segments: List[Segment],
@@ -292,7 +293,7 @@ def walk(mission: Mission, settings: MissionSettings, segments: List[Segment],
             position = segment.end
         elif step.kind == 'fly':
             target = (step.east_m, step.north_m, step.up_m)
-            flown = fly_to(position, target, step, leg, horizontal(step))
+            flown = fly_to(position, target, step, leg, horizontal(step), True)
             position = target
             if not flown:
                 continue  # already there: no leg
@@ -303,11 +304,11 @@ def walk(mission: Mission, settings: MissionSettings, segments: List[Segment],
                 floor = settings.return_altitude_m
                 if position[2] < floor:
                     target = (position[0], position[1], floor)
-                    fly_to(position, target, step, leg, horizontal(step))
+                    fly_to(position, target, step, leg, horizontal(step), True)
                     position = target
                 speed = (return_speed_mps or settings.return_speed_mps or horizontal(step))
                 target = (home[0], home[1], position[2])
-                fly_to(position, target, step, leg, speed)
+                fly_to(position, target, step, leg, speed, False)
                 position = target
                 legs.append(Leg(step.kind, step.item, position))
                 leg = len(legs)
@@ -339,7 +340,7 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
     segments: List[Segment] = []
 
     def fly_to(position: Vector, target: Vector, step: Step, leg: int,
-               horizontal_mps: float) -> bool:
+               horizontal_mps: float, commanded: bool) -> bool:
         speed, accel = leg_limits(position, target, horizontal_mps=horizontal_mps,
                                   climb_mps=step.climb_mps or settings.climb_speed_mps,
                                   descent_mps=step.descent_mps or settings.descent_speed_mps,
