@@ -52,8 +52,9 @@ def iter_json(value: Any, level: int = 0) -> Iterator[str]:
             yield from iter_json(item, level + 1)
         yield f'\n{pad}}}'
     elif isinstance(value, (list, tuple)) and value:
-        yield '[\n'
-        yield ',\n'.join(inner + _ENCODE(json_safe(item)) for item in value)
+        first = '[\n' + inner
+        for i, item in enumerate(value):
+            yield (first if not i else ',\n' + inner) + _ENCODE(json_safe(item))
         yield f'\n{pad}]'
     else:
         yield _ENCODE(json_safe(value))

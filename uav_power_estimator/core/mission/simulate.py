@@ -37,7 +37,7 @@ AIRBORNE_HEIGHT_M = 0.5
 Vector = Tuple[float, float, float]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Segment:
     """
     One straight motion at a trapezoid speed profile, or a hold (``length_m`` 0).
@@ -111,7 +111,7 @@ class Segment:
         return self.t_up + self.t_cruise + _ramp_time(self.peak, -a, rest, self.t_down)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Leg:
     """
     One row of the per-leg table: a step of the mission.

@@ -54,7 +54,7 @@ def check_hold(hold: float, what: str) -> None:
         raise InputError(f'{what}: a hold of {hold:g} s (0 to {MAX_HOLD_S:g} s)')
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Step:
     """
     One action of a mission, in the local frame of home (east, north, up in m).

@@ -1,0 +1,24 @@
+"""JSON outputs: indented, null for what JSON cannot hold, a list's items a line each."""
+
+import json
+import math
+
+import numpy as np
+
+from uav_power_estimator.core.jsonfile import iter_json, json_safe, write_json
+
+
+def test_a_document_is_written_as_json_with_null_for_nan_and_infinities(tmp_path):
+    document = {'a': 1.0, 'nan': math.nan, 'numpy': np.float64(2.5), 'count': np.int64(3),
+                'list': [1, -math.inf, {'x': math.nan}], 'nested': {'empty': [], 'm': {}},
+                'legs': [{'kind': 'fly', 'energy_wh': 1.25}] * 3, 'text': 'é "quoted"'}
+    path = tmp_path / 'out.json'
+    write_json(path, document)
+    text = path.read_text(encoding='utf-8')
+    assert json.loads(text) == json_safe(document) == {
+        'a': 1.0, 'nan': None, 'numpy': 2.5, 'count': 3, 'list': [1, None, {'x': None}],
+        'nested': {'empty': [], 'm': {}}, 'legs': [{'kind': 'fly', 'energy_wh': 1.25}] * 3,
+        'text': 'é "quoted"'}
+    # Each leg on a line of its own, indented under its key.
+    assert '\n    {"kind": "fly", "energy_wh": 1.25},\n' in text
+    assert text.endswith('}\n') and ''.join(iter_json(document)) + '\n' == text
