@@ -1,5 +1,6 @@
 """Entry point of the ``uav-power`` command."""
 
+import os
 import signal
 import sys
 from typing import List, Optional
@@ -39,6 +40,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     signal.signal(signal.SIGTERM, _terminate)
     try:
         return int(args.run(args))
+    except BrokenPipeError:
+        # The reader of standard output has gone (``| head``): stop as a shell tool does on
+        # SIGPIPE, without a message, and without Python's complaint when it flushes.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 128 + signal.SIGPIPE
     except (UavPowerError, OSError) as error:
         return report_error(f'uav-power {args.command}', error)
     except KeyboardInterrupt:

@@ -211,6 +211,10 @@ def _copy_into(temporary: str, target: Path, name: str) -> None:
             else:
                 with open(target, 'wb') as sink:
                     shutil.copyfileobj(source, sink)
+    except BrokenPipeError:
+        if str(target) != '-':
+            raise OutputError(f'{name}: cannot write: the reader has gone') from None
+        raise  # standard output's reader has gone (| head): the CLI ends quietly
     except OSError as error:
         raise OutputError(f'{name}: cannot write: {error.strerror or error}') from None
 

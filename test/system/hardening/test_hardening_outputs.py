@@ -287,3 +287,16 @@ def test_a_full_disk_is_one_line_naming_the_output(uav_power_cmd, repo_root, tmp
     one_line_error(result, str(csv if output == '--csv' else bag_out), 'cannot write',
                    'File too large')
     assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def test_a_reader_of_standard_output_that_goes_ends_the_command_quietly(
+        uav_power_cmd, table1):
+    # `uav-power curve --csv - | head -1`: no error line, and the shell's SIGPIPE status.
+    process = subprocess.Popen(
+        [*map(str, uav_power_cmd), 'curve', '--params', str(table1), '--regime', 'forward',
+         '--speeds', '0:20:0.001', '--csv', '-'], stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True)
+    assert process.stdout.readline().startswith('rotors,')
+    process.stdout.close()
+    stderr = process.stderr.read()
+    assert process.wait(timeout=60) == 128 + 13 and stderr == '', stderr
