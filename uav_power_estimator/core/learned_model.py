@@ -94,9 +94,13 @@ class LearnedModel:
     def level_power(self, horizontal_mps: float) -> float:
         """Return the learned model's power of level flight at one speed (:meth:`learn`)."""
         rotor, parasite, _ = self._raw.parts(horizontal_mps, 0.0)
+        return self._level(rotor, parasite, horizontal_mps)
+
+    def _level(self, rotor_w: float, parasite_w: float, horizontal_mps: float) -> float:
+        """Return the learned level power from the unadapted model's parts (linear)."""
         k_h, f = self.learner.values[:2]
         ratio = horizontal_mps / REFERENCE_SPEED_MPS
-        return k_h * rotor + f * self._raw.hover_power_w * ratio * ratio + parasite
+        return k_h * rotor_w + f * self._raw.hover_power_w * ratio * ratio + parasite_w
 
     def share(self, horizontal_mps: float, vertical_mps: float) -> float:
         """Return the learned model's power over the loaded one's at a velocity (1: none)."""
@@ -151,9 +155,8 @@ class LearnedModel:
                 steady=abs(latest.predicted_power_w - steady) <= max_dynamic_fraction * steady)
             if taught is not None:
                 self._adapted = None
-        k_h, f, k_c, k_d = learner.values
-        ratio = horizontal / REFERENCE_SPEED_MPS
-        adapted = (k_h * rotor + f * raw.hover_power_w * ratio * ratio + parasite
+        _, _, k_c, k_d = learner.values
+        adapted = (self._level(rotor, parasite, horizontal)
                    + (k_c if up > 0.0 else k_d) * vertical)
         return adapted + latest.predicted_power_w - steady
 
