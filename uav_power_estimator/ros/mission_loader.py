@@ -75,13 +75,11 @@ class MissionLoader:
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix='mission')
         self._reading: Optional[Tuple[str, Future]] = None
         self._building: Optional[Tuple[TablesJob, Future]] = None
-        self._plan_file = ''
         #: The last mission refused or failed, for the diagnostics ('' since one went in).
         self.refused = ''
 
     def load_plan(self, path: str) -> None:
         """Follow the plan of ``mission.plan_file`` ('' = none), read on the worker."""
-        self._plan_file = path
         self._reading = None
         if not path:
             self.estimator.set_mission(None)
