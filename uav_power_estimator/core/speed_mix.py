@@ -55,6 +55,7 @@ class SpeedMix:
         self.speeds_mps = np.arange(count, dtype=np.float64) * BIN_MPS
         self._grown: List[float] = [0.0] * count
         self._last = count - 1
+        self._per_bin = 1.0 / BIN_MPS
         self._rate = 1.0 / time_constant_s
         self._reference_s = math.nan
         self._growth = 1.0
@@ -88,7 +89,7 @@ class SpeedMix:
 
     def add(self, stamp_s: float, speed_mps: float) -> None:
         """Count one accepted velocity sample's horizontal speed at its stamp."""
-        index = int(speed_mps * 2.0 + 0.5)  # 2.0 = 1 / BIN_MPS
+        index = int(speed_mps * self._per_bin + 0.5)
         if index > self._last:
             index = self._last
         if stamp_s > self._stamp_s:
