@@ -8,8 +8,10 @@ fixes ``/mavros/global_position/global`` (NavSatFix): the topics the node, the r
 and the fit read, and that Foxglove and PlotJuggler show.
 """
 
-from typing import Any, Callable, Dict, Iterable, Iterator, Tuple
+from pathlib import Path
+from typing import Any, Callable, Dict, Iterable, Iterator, Tuple, Union
 
+from ..sources.bags.reader import BagError
 from ..sources.bags.writer import battery_state, nav_sat_fix, pose_stamped, twist_stamped
 from ..sources.logs.flight_log import FlightLog, KINDS
 from ..sources.messages import Sample
@@ -32,14 +34,25 @@ MESSAGE_OF: Dict[str, Tuple[str, str, Callable[[Any], object]]] = {
 }
 
 
-def sample_message(kind: str, sample: Sample) -> Tuple[str, str, int, object]:
-    """Return ``(topic, msgtype, log time ns, message)`` of one sample."""
+def sample_message(kind: str, sample: Sample, *, source: Union[str, Path]
+                   ) -> Tuple[str, str, int, object]:
+    """
+    Return ``(topic, msgtype, log time ns, message)`` of one sample of ``source``.
+
+    :raises BagError: one line naming ``source``, the sample and its log time, for a
+        sample a message cannot hold (a stamp beyond 32-bit seconds, say).
+    """
     topic, msgtype, build = MESSAGE_OF[kind]
-    return topic, msgtype, int(round(sample.received_s * 1e9)), build(sample)
+    try:
+        message = build(sample)
+    except BagError as error:
+        raise BagError(f'{source}: the {kind} sample at log time {sample.received_s!r} s: '
+                       f'{error}') from None
+    return topic, msgtype, int(round(sample.received_s * 1e9)), message
 
 
 def log_messages(log: FlightLog, kinds: Iterable[str] = KINDS
                  ) -> Iterator[Tuple[str, str, int, object]]:
     """Yield the messages of a log's samples in time order."""
     for kind, sample in log.stream(kinds):
-        yield sample_message(kind, sample)
+        yield sample_message(kind, sample, source=log.path)

@@ -196,7 +196,7 @@ def _replay_log(path: Path, config: ModelConfig, csv_path: Union[str, Path], *,
         kinds = KINDS if mission is not None or out is not None else ('velocity', 'battery')
         for kind, sample in log.stream(kinds):
             if out is not None:
-                out.write(*sample_message(kind, sample))
+                out.write(*sample_message(kind, sample, source=log.path))
             state.feed(kind, sample)
         state.finish()
         _save_learned(estimator)

@@ -300,3 +300,25 @@ def test_a_reader_of_standard_output_that_goes_ends_the_command_quietly(
     process.stdout.close()
     stderr = process.stderr.read()
     assert process.wait(timeout=60) == 128 + 13 and stderr == '', stderr
+
+
+@pytest.mark.parametrize('command', ['replay', 'import'])
+def test_a_log_time_beyond_a_ros_time_is_one_line_naming_the_log(uav_power_cmd, table1,
+                                                                  tmp_path, command):
+    # A text DataFlash log whose battery line says TimeUS 2^64: one line naming the log
+    # and the sample, and no output bag (nor CSV) is left behind.
+    from uav_power_estimator.core.config import build_power_model, load_config
+    from uav_power_estimator.sources.bags.synthetic import Segment
+    from uav_power_estimator.sources.logs.synthetic import (
+        dataflash_flight, DF_TYPES, write_dataflash_text)
+    rows = dataflash_flight(build_power_model(load_config(table1)),
+                            [Segment(2.0, ground=True), Segment(3.0, horizontal_mps=4.0)])
+    at = next(i for i, (name, _values) in enumerate(rows) if name == 'BAT')
+    rows[at] = ('BAT', [2 ** 64, *rows[at][1][1:]])
+    log = write_dataflash_text(tmp_path / 'far.log', DF_TYPES, rows)
+    csv, out = tmp_path / 'r.csv', tmp_path / 'out'
+    args = (['replay', log, '--params', table1, '--csv', csv, '--bag-out', out]
+            if command == 'replay' else ['import', log, '--out', out])
+    one_line_error(run(uav_power_cmd, *args), str(log), 'the battery sample at log time',
+                   'does not fit a ROS time')
+    assert not csv.exists() and not out.exists()
