@@ -303,8 +303,8 @@ def test_a_reader_of_standard_output_that_goes_ends_the_command_quietly(
 
 
 @pytest.mark.parametrize('command', ['replay', 'import'])
-def test_a_log_time_beyond_a_ros_time_is_one_line_naming_the_log(uav_power_cmd, table1,
-                                                                  tmp_path, command):
+def test_a_log_time_beyond_a_ros_time_is_one_line_naming_the_log(
+        uav_power_cmd, table1, tmp_path, command):
     # A text DataFlash log whose battery line says TimeUS 2^64: one line naming the log
     # and the sample, and no output bag (nor CSV) is left behind.
     from uav_power_estimator.core.config import build_power_model, load_config
