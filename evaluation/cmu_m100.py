@@ -26,6 +26,7 @@ Usage: python evaluation/cmu_m100.py --data ../shared/data/cmu_m100
 
 import argparse
 import csv
+from dataclasses import dataclass
 import math
 from pathlib import Path
 import sys
@@ -97,6 +98,107 @@ def converted_flights(data: Path, work: Optional[str]
     folder, context = work_folder(work)
     return sheet, convert_flights(data, folder, sheet), context
 
+#: The kinetic-energy term alone, and the grid the power lead and the acceleration window
+#: are chosen from on the fitting flights.
+KE_SETTINGS = {'model.power_lead_s': 0.0, 'model.acceleration_window_s': 1.0}
+LEAD_GRID = tuple({'model.power_lead_s': lead, 'model.acceleration_window_s': window}
+                  for window in (0.5, 1.0) for lead in (0.25, 0.5, 0.75, 1.0))
+
+
+@dataclass
+class ShippedFit:
+    """
+    The shipped file's fit (what ``--write-config`` writes), made on some flights only.
+
+    :ivar values: the file's values.
+    :ivar trial: the values the lead was chosen with (the fit, the kinetic-energy term and
+        the battery; the ratio and the learning's prior not yet set).
+    :ivar chosen: the lead and the window chosen.
+    """
+
+    values: Dict[str, object]
+    trial: Dict[str, object]
+    chosen: Dict[str, float]
+    samples: AlignedFlight
+    options: FitOptions
+    regimes_fit: object
+    generic_fit: object
+
+
+def replay_predictions(values: Dict[str, object], numbers, flights: Dict[int, AlignedFlight],
+                       bags: Dict[int, Path], sheet: Dict[int, FlightInfo], out_csv: Path, *,
+                       column: str = 'predicted_power_w') -> Dict[int, np.ndarray]:
+    """Replay flights with ``values`` (each with its payload); ``column`` at their samples."""
+    predictions = {}
+    for flight in numbers:
+        config = config_from_mapping(dict(values, **{
+            'airframe.payload_kg': sheet[flight].payload_kg}))
+        replay_bag(bags[flight], config, out_csv)
+        with open(out_csv, newline='', encoding='utf-8') as stream:
+            rows = {float(r['stamp_s']): float(r[column] or 'nan')
+                    for r in csv.DictReader(stream)}
+        predictions[flight] = np.array([rows.get(t, math.nan)
+                                        for t in flights[flight].stamp_s])
+    return predictions
+
+
+def mean_mape(predictions: Dict[int, np.ndarray], flights: Dict[int, AlignedFlight]) -> float:
+    """Return the mean over flights of the power MAPE % on the samples that count."""
+    errors = []
+    for flight, predicted in predictions.items():
+        s = flights[flight]
+        mask = metric_mask(s) & np.isfinite(predicted)
+        if np.count_nonzero(mask) >= 20:
+            errors.append(flight_errors(s.stamp_s[mask], s.measured_power_w[mask],
+                                        predicted[mask])[0])
+    return float(np.mean(errors))
+
+
+def fit_shipped(flights: Dict[int, AlignedFlight], bags: Dict[int, Path],
+                sheet: Dict[int, FlightInfo], fit_set, base_values: Dict[str, object],
+                work: Path, *, log: Callable[[str], None] = print) -> ShippedFit:
+    """
+    Fit the shipped file's way on ``fit_set`` alone: every choice is made on those flights.
+
+    The paper's plain least squares (``uav-power fit``'s default is the robust soft_l1
+    loss), the generic 3-D fit (B5), the kinetic-energy term, the power lead and the
+    acceleration window chosen by replay (lowest mean per-flight MAPE), the
+    measured/predicted ratio pinned at 1 and the learning's prior.
+    """
+    samples = concatenate([flights[f].select(metric_mask(flights[f])) for f in fit_set])
+    base = config_from_mapping(base_values, source=str(BASE))
+    options = FitOptions(variant=base.vertical_variant, loss='linear')
+    regimes_fit = calibrate(samples, base, options=options, write='regimes')
+    generic_fit = calibrate(samples, base, options=options, write='generic')
+    # Beyond the paper, through the replay path (the node's estimator).
+    trial = dict(base_values)
+    trial.update(generic_fit.values)
+    trial.update({'model.kinetic_energy_gain': 1.0, 'battery.energy_wh': TB47D_ENERGY_WH,
+                  'battery.nominal_voltage_v': TB47D_NOMINAL_V})
+    scores = []
+    for settings in (KE_SETTINGS,) + LEAD_GRID:
+        score = mean_mape(replay_predictions(dict(trial, **settings), fit_set, flights, bags,
+                                             sheet, work / 'replay.csv'), flights)
+        scores.append((score, settings))
+        log(f'  fitting flights, lead {settings["model.power_lead_s"]:g} s, window '
+            f'{settings["model.acceleration_window_s"]:g} s: MAPE {score:.3f} %')
+    chosen = min(scores, key=lambda pair: pair[0])[1]
+    log(f'chosen on the fitting flights: lead {chosen["model.power_lead_s"]:g} s, '
+        f'window {chosen["model.acceleration_window_s"]:g} s')
+    values = dict(trial, **chosen)
+    # The fit is its own correction: on the fitting flights, the measured/predicted
+    # ratio made the endurance's consumption rate worse than the fitted model alone
+    # (evaluation/px4_comparison.py --flights fitting, with and without
+    # --param estimator.ratio_min=0.5 --param estimator.ratio_max=2.0: 4.67 against
+    # 4.01 % at 30 s, 3.22 against 2.59 % to landing), so the file pins it at 1.
+    values.update({'estimator.ratio_min': 1.0, 'estimator.ratio_max': 1.0})
+    # The learning's prior: how far the fitting flights differ from the fitted model.
+    sizes = [int(np.count_nonzero(metric_mask(flights[f]))) for f in fit_set]
+    values.update(learning_prior(samples, sizes, generic_fit.proposed,
+                                 variant=base.vertical_variant))
+    values['model.reference_density_kgpm3'] = base.air_density_kgpm3
+    return ShippedFit(values, trial, chosen, samples, options, regimes_fit, generic_fit)
+
 
 def _binned(regime: str, samples: AlignedFlight, predicted: np.ndarray) -> Dict[str, float]:
     rows = regime_mask(classify(samples), regime)
@@ -132,13 +234,9 @@ def main() -> int:
     print(f'fit on {len(fit_set)} flights, evaluate on {len(eval_set)} '
           f'({len(unseen)} on unseen routes: {", ".join(map(str, unseen))})')
 
-    samples = concatenate([flights[f].select(metric_mask(flights[f])) for f in fit_set])
-    base = config_from_mapping(base_values, source=str(BASE))
-    # The published protocol fits with the paper's plain least squares (uav-power fit's
-    # default is the robust soft_l1 loss).
-    options = FitOptions(variant=base.vertical_variant, loss='linear')
-    regimes_fit = calibrate(samples, base, options=options, write='regimes')
-    generic_fit = calibrate(samples, base, options=options, write='generic')
+    fitted = fit_shipped(flights, bags, sheet, fit_set, base_values, work)
+    samples, options = fitted.samples, fitted.options
+    regimes_fit, generic_fit = fitted.regimes_fit, fitted.generic_fit
     print(f'fitted on {len(samples)} samples in {time.perf_counter() - started:.0f} s')
 
     def proposed(result, *, payload=True) -> Callable[[AlignedFlight], np.ndarray]:
@@ -163,56 +261,12 @@ def main() -> int:
         'constant power': lambda s: np.full(s.stamp_s.shape, constant),
     }
 
-    # Beyond the paper, through the replay path (the node's estimator): the kinetic-energy
-    # term, then the power lead. The lead and the acceleration window are chosen on the
-    # fitting flights (lowest mean per-flight MAPE), never on the evaluation flights.
-    values = dict(base_values)
-    values.update(generic_fit.values)
-    values.update({'model.kinetic_energy_gain': 1.0, 'battery.energy_wh': TB47D_ENERGY_WH,
-                   'battery.nominal_voltage_v': TB47D_NOMINAL_V})
-
-    def replay_all(numbers, settings) -> Dict[int, np.ndarray]:
-        trial = dict(values, **settings)
-        out_csv = work / 'replay.csv'
-        predictions = {}
-        for flight in numbers:
-            config = config_from_mapping(dict(trial, **{
-                'airframe.payload_kg': sheet[flight].payload_kg}))
-            replay_bag(bags[flight], config, out_csv)
-            with open(out_csv, newline='', encoding='utf-8') as stream:
-                rows = {float(r['stamp_s']): float(r['predicted_power_w'] or 'nan')
-                        for r in csv.DictReader(stream)}
-            predictions[flight] = np.array([rows.get(t, math.nan)
-                                            for t in flights[flight].stamp_s])
-        return predictions
-
-    def mean_mape(predictions: Dict[int, np.ndarray]) -> float:
-        errors = []
-        for flight, predicted in predictions.items():
-            s = flights[flight]
-            mask = metric_mask(s) & np.isfinite(predicted)
-            if np.count_nonzero(mask) >= 20:
-                errors.append(flight_errors(s.stamp_s[mask], s.measured_power_w[mask],
-                                            predicted[mask])[0])
-        return float(np.mean(errors))
-
-    ke_settings = {'model.power_lead_s': 0.0, 'model.acceleration_window_s': 1.0}
-    candidates = [{'model.power_lead_s': lead, 'model.acceleration_window_s': window}
-                  for window in (0.5, 1.0) for lead in (0.25, 0.5, 0.75, 1.0)]
-    scores = []
-    for settings in [ke_settings] + candidates:
-        scores.append((mean_mape(replay_all(fit_set, settings)), settings))
-        print(f'  fitting flights, lead {settings["model.power_lead_s"]:g} s, window '
-              f'{settings["model.acceleration_window_s"]:g} s: MAPE {scores[-1][0]:.3f} %')
-    chosen = min(scores, key=lambda pair: pair[0])[1]
-    print(f'chosen on the fitting flights: lead {chosen["model.power_lead_s"]:g} s, '
-          f'window {chosen["model.acceleration_window_s"]:g} s '
-          f'({time.perf_counter() - started:.0f} s)')
     ke_name = 'generic + kinetic energy (replay)'
     improved_name = 'improved: + kinetic energy + power lead (replay)'
-    replayed = {ke_name: replay_all(eval_set, ke_settings),
-                improved_name: replay_all(eval_set, chosen)}
-    values.update(chosen)
+    replayed = {name: replay_predictions(dict(fitted.trial, **settings), eval_set, flights,
+                                         bags, sheet, work / 'replay.csv')
+                for name, settings in ((ke_name, KE_SETTINGS),
+                                       (improved_name, fitted.chosen))}
     models[ke_name] = None
     models[improved_name] = None
 
@@ -258,24 +312,14 @@ def main() -> int:
             'kinetic-energy term and the power lead chosen on the fitting flights. The',
             'physical parameters and their sources come from config/dji_matrice100_base.yaml.',
             'Each key: meaning [unit] (default).']
-        # The fit is its own correction: on the fitting flights, the measured/predicted
-        # ratio made the endurance's consumption rate worse than the fitted model alone
-        # (evaluation/px4_comparison.py --flights fitting, with and without
-        # --param estimator.ratio_min=0.5 --param estimator.ratio_max=2.0: 4.67 against
-        # 4.01 % at 30 s, 3.22 against 2.59 % to landing), so the file pins it at 1.
-        values.update({'estimator.ratio_min': 1.0, 'estimator.ratio_max': 1.0})
-        # The learning's prior: how far the fitting flights differ from the fitted model.
-        sizes = [int(np.count_nonzero(metric_mask(flights[f]))) for f in fit_set]
-        values.update(learning_prior(samples, sizes, generic_fit.proposed,
-                                     variant=base.vertical_variant))
-        values['model.reference_density_kgpm3'] = base.air_density_kgpm3
         pinned = ('Pinned at 1 with the other bound: on the fitting flights the fitted model '
                   'alone predicts the consumption better than with the ratio '
                   '(evaluation/px4_comparison.py).')
         notes = dict(read_parameter_notes(BASE), **{
             'estimator.ratio_min': pinned, 'estimator.ratio_max': pinned})
         # The base file's sources of the physical parameters go along.
-        write_parameter_file(args.write_config, values, header=header_lines, notes=notes)
+        write_parameter_file(args.write_config, fitted.values, header=header_lines,
+                             notes=notes)
         print(f'wrote {args.write_config}')
     print(f'total {time.perf_counter() - started:.0f} s')
     if work_context is not None:

@@ -53,7 +53,7 @@ from pathlib import Path
 import sys
 import tempfile
 import time
-from typing import Dict, List, Tuple
+from typing import Callable, Dict, List, Tuple
 
 import numpy as np
 
@@ -141,104 +141,24 @@ def main() -> int:
     started = time.perf_counter()
     data = Path(args.data)
     sheet, converted, _context = converted_flights(data, args.work)
-    bags = {f: b for f, b in converted.items() if sheet[f].commanded_speed_mps > 0.0}
-    for flight, bag in bags.items():
-        plan = Path(str(bag) + '.plan')
-        if not plan.exists():
-            with atomic_output(plan) as stream:
-                json.dump(reconstruct_plan(read_rows(flight_path(data, flight)),
-                                           sheet[flight]), stream, indent=4)
+    bags = mission_bags(data, sheet, converted)
     base = read_parameter_file(PARAMS)
     fit_set = [f for f in bags if not is_evaluation(f, sheet[f].route)]
     eval_set = [f for f in bags if is_evaluation(f, sheet[f].route)]
     flights = {f: read_flight(bags[f], config_for_bag(base, bags[f])) for f in bags}
     print(f'{len(bags)} mission flights ({len(fit_set)} fitting, {len(eval_set)} '
           f'evaluation) read in {time.perf_counter() - started:.0f} s')
-
-    fitted = fit_mission([mission_facts(flights[f]) for f in fit_set], base)
-    values = dict(base, **{name: e['value'] for name, e in fitted['parameters'].items()})
-    model = fitted['error_model']
-    values['mission.energy_error_mean'] = model['mean']
-    values['mission.energy_error_p95'] = model['p95']
-    descent = fitted['return_error_model']
-    values['mission.return_error_mean'] = descent['mean']
-    values['mission.return_error_p95'] = descent['p95']
-    print('fitted on the fitting flights: ' + ', '.join(
-        f'{name.split(".", 1)[1]} {e["value"]:.3f} ({e["flights"]} flights)'
-        for name, e in fitted['parameters'].items()))
-    print(f'error model (fitting flights, measured / planned - 1): mean {model["mean"]:+.4f}, '
-          f'95th percentile {model["p95"]:+.4f} ({model["flights"]} flights); final '
-          f'descents: mean {descent["mean"]:+.4f}, 95th percentile {descent["p95"]:+.4f} '
-          f'({descent["flights"]} flights)')
-    config_from_mapping(values)  # loads
-
-    # Flat rule: Wh per km of the plan's path, the fitting flights' mean.
-    per_km = []
-    for f in fit_set:
-        config = config_for_bag(values, bags[f])
-        planned = mission_energy(read_mission(Path(str(bags[f]) + '.plan')), config)
-        per_km.append(measured_energy_j(flights[f].samples) / planned.distance_m)
-    flat_j_per_m = float(np.nanmean(per_km))
-
     # Each bag's pose and battery series, read once (the grid replays every fitting flight
     # once per value).
     series = {f: _bag_series(bag) for f, bag in bags.items()}
-    # mission.evidence_fraction: the value of the grid with the lowest mean of the two
-    # in-flight MAPEs on the fitting flights.
-    scores = {}
-    for fraction in EVIDENCE_GRID:
-        trial: Dict[str, List[float]] = {'remaining': [], 'return': [],
-                                         'return_landing': []}
-        for f in fit_set:
-            bag, samples = bags[f], flights[f].samples
-            config = config_for_bag(dict(values, **{
-                'mission.return_speed_mps': sheet[f].commanded_speed_mps,
-                'mission.evidence_fraction': fraction}), bag)
-            mission = read_mission(Path(str(bag) + '.plan'))
-            _in_flight(bag, config, mission, mission_energy(mission, config),
-                       samples.select(touchdown_span(samples)), trial, flat_j_per_m,
-                       sheet[f].commanded_speed_mps, series[f], baselines=False)
-        scores[fraction] = 0.5 * (np.nanmean(trial['remaining'])
-                                  + np.nanmean(trial['return']))
-        print(f'  evidence_fraction {fraction:g}: fitting flights, mean in-flight MAPE '
-              f'{scores[fraction]:.2f} % (remaining {np.nanmean(trial["remaining"]):.2f}, '
-              f'return {np.nanmean(trial["return"]):.2f})')
-    values['mission.evidence_fraction'] = min(scores, key=lambda k: scores[k])
-    print(f'  chosen: mission.evidence_fraction {values["mission.evidence_fraction"]:g}')
+    values, flat_j_per_m = fit_mission_values(base, flights, bags, sheet, fit_set, series)
 
-    before: Dict[str, List[float]] = {k: [] for k in (
-        'ours', 'duration', 'covered', 'over', 'px4', 'flat')}
-    during: Dict[str, List[float]] = {k: [] for k in (
-        'remaining', 'return', 'px4_remaining', 'px4_return', 'flat_remaining',
-        'flat_return', 'return_landing', 'px4_return_landing', 'flat_return_landing')}
+    before: Dict[str, List[float]] = {k: [] for k in BEFORE}
+    during: Dict[str, List[float]] = {k: [] for k in DURING}
     rows = []
     for f in sorted(eval_set):
-        bag, samples = bags[f], flights[f].samples
-        # The flights fly home at their commanded speed, as PX4's RTL at its cruise speed.
-        config = config_for_bag(dict(values, **{
-            'mission.return_speed_mps': sheet[f].commanded_speed_mps}), bag)
-        mission = read_mission(Path(str(bag) + '.plan'))
-        planned = mission_energy(mission, config)
-        measured = measured_energy_j(samples)
-        span = samples.select(touchdown_span(samples))
-        duration = span.stamp_s[-1] - span.stamp_s[0]
-        error = (planned.expected_j - measured) / measured * 100.0
-        before['ours'].append(abs(error))
-        before['duration'].append(abs(planned.duration_s - duration) / duration * 100.0)
-        before['covered'].append(float(measured <= planned.upper_j))
-        before['over'].append((planned.upper_j - measured) / measured * 100.0)
-        cruise = sheet[f].commanded_speed_mps
-        horizontal, climb, descent = path_parts(planned)
-        first_voltage = float(np.median(series[f]['voltage'][:10]))
-        px4_before = (px4_time_s(horizontal, climb, descent, cruise)
-                      * PX4_DEFAULT_AVERAGE_CURRENT_A * first_voltage)
-        before['px4'].append(abs(px4_before - measured) / measured * 100.0)
-        flat = flat_j_per_m * planned.distance_m
-        before['flat'].append(abs(flat - measured) / measured * 100.0)
-        rows.append((f, sheet[f].route, planned.expected_j / 3600, measured / 3600, error,
-                     planned.upper_j / 3600))
-        _in_flight(bag, config, mission, planned, span, during, flat_j_per_m, cruise,
-                   series[f])
+        rows.append(score_mission_flight(f, bags[f], flights[f].samples, sheet[f], values,
+                                         flat_j_per_m, series[f], before, during))
 
     print(f'\nbefore flight, {len(eval_set)} evaluation flights:')
     print(f'  energy error, ours: mean |e| {np.mean(before["ours"]):.2f} %, worst '
@@ -275,6 +195,119 @@ def main() -> int:
         print(f'wrote {args.write_config}')
     print(f'\n{time.perf_counter() - started:.0f} s in all')
     return 0
+
+
+#: The measures scored before flight and in flight, per flight.
+BEFORE = ('ours', 'duration', 'covered', 'over', 'px4', 'flat')
+DURING = ('remaining', 'return', 'px4_remaining', 'px4_return', 'flat_remaining',
+          'flat_return', 'return_landing', 'px4_return_landing', 'flat_return_landing')
+
+
+def mission_bags(data: Path, sheet, converted: Dict[int, Path]) -> Dict[int, Path]:
+    """Return the flights that fly a mission, each with its reconstructed plan beside it."""
+    bags = {f: b for f, b in converted.items() if sheet[f].commanded_speed_mps > 0.0}
+    for flight, bag in bags.items():
+        plan = Path(str(bag) + '.plan')
+        if not plan.exists():
+            with atomic_output(plan) as stream:
+                json.dump(reconstruct_plan(read_rows(flight_path(data, flight)),
+                                           sheet[flight]), stream, indent=4)
+    return bags
+
+
+def fit_mission_values(base: Dict[str, object], flights, bags: Dict[int, Path], sheet,
+                       fit_set: List[int], series, *, log: Callable[[str], None] = print
+                       ) -> Tuple[Dict[str, object], float]:
+    """
+    Fit ``mission.*`` on ``fit_set`` alone (``uav-power fit``'s code), and the flat rule.
+
+    ``mission.evidence_fraction`` is chosen on the same flights: the value of the grid
+    with the lowest mean of the two in-flight MAPEs.
+
+    :returns: ``base`` with the fitted ``mission.*`` values, and the flat rule's J/m.
+    """
+    fitted = fit_mission([mission_facts(flights[f]) for f in fit_set], base)
+    values = dict(base, **{name: e['value'] for name, e in fitted['parameters'].items()})
+    model = fitted['error_model']
+    values['mission.energy_error_mean'] = model['mean']
+    values['mission.energy_error_p95'] = model['p95']
+    descent = fitted['return_error_model']
+    values['mission.return_error_mean'] = descent['mean']
+    values['mission.return_error_p95'] = descent['p95']
+    log('fitted on the fitting flights: ' + ', '.join(
+        f'{name.split(".", 1)[1]} {e["value"]:.3f} ({e["flights"]} flights)'
+        for name, e in fitted['parameters'].items()))
+    log(f'error model (fitting flights, measured / planned - 1): mean {model["mean"]:+.4f}, '
+        f'95th percentile {model["p95"]:+.4f} ({model["flights"]} flights); final '
+        f'descents: mean {descent["mean"]:+.4f}, 95th percentile {descent["p95"]:+.4f} '
+        f'({descent["flights"]} flights)')
+    config_from_mapping(values)  # loads
+
+    # Flat rule: Wh per km of the plan's path, the fitting flights' mean.
+    per_km = []
+    for f in fit_set:
+        config = config_for_bag(values, bags[f])
+        planned = mission_energy(read_mission(Path(str(bags[f]) + '.plan')), config)
+        per_km.append(measured_energy_j(flights[f].samples) / planned.distance_m)
+    flat_j_per_m = float(np.nanmean(per_km))
+
+    scores = {}
+    for fraction in EVIDENCE_GRID:
+        trial: Dict[str, List[float]] = {'remaining': [], 'return': [],
+                                         'return_landing': []}
+        for f in fit_set:
+            bag, samples = bags[f], flights[f].samples
+            config = config_for_bag(dict(values, **{
+                'mission.return_speed_mps': sheet[f].commanded_speed_mps,
+                'mission.evidence_fraction': fraction}), bag)
+            mission = read_mission(Path(str(bag) + '.plan'))
+            _in_flight(bag, config, mission, mission_energy(mission, config),
+                       samples.select(touchdown_span(samples)), trial, flat_j_per_m,
+                       sheet[f].commanded_speed_mps, series[f], baselines=False)
+        scores[fraction] = 0.5 * (np.nanmean(trial['remaining'])
+                                  + np.nanmean(trial['return']))
+        log(f'  evidence_fraction {fraction:g}: fitting flights, mean in-flight MAPE '
+            f'{scores[fraction]:.2f} % (remaining {np.nanmean(trial["remaining"]):.2f}, '
+            f'return {np.nanmean(trial["return"]):.2f})')
+    values['mission.evidence_fraction'] = min(scores, key=lambda k: scores[k])
+    log(f'  chosen: mission.evidence_fraction {values["mission.evidence_fraction"]:g}')
+    return values, flat_j_per_m
+
+
+def score_mission_flight(f: int, bag: Path, samples, info, values: Dict[str, object],
+                         flat_j_per_m: float, series: Dict[str, np.ndarray],
+                         before: Dict[str, List[float]], during: Dict[str, List[float]]
+                         ) -> Tuple[int, str, float, float, float, float]:
+    """
+    Score one flight before flight and in flight; append to ``before`` and ``during``.
+
+    :returns: the flight, its route, the expected and the measured Wh, the error % and
+        the bound in Wh.
+    """
+    # The flights fly home at their commanded speed, as PX4's RTL at its cruise speed.
+    config = config_for_bag(dict(values, **{
+        'mission.return_speed_mps': info.commanded_speed_mps}), bag)
+    mission = read_mission(Path(str(bag) + '.plan'))
+    planned = mission_energy(mission, config)
+    measured = measured_energy_j(samples)
+    span = samples.select(touchdown_span(samples))
+    duration = span.stamp_s[-1] - span.stamp_s[0]
+    error = (planned.expected_j - measured) / measured * 100.0
+    before['ours'].append(abs(error))
+    before['duration'].append(abs(planned.duration_s - duration) / duration * 100.0)
+    before['covered'].append(float(measured <= planned.upper_j))
+    before['over'].append((planned.upper_j - measured) / measured * 100.0)
+    cruise = info.commanded_speed_mps
+    horizontal, climb, descent = path_parts(planned)
+    first_voltage = float(np.median(series['voltage'][:10]))
+    px4_before = (px4_time_s(horizontal, climb, descent, cruise)
+                  * PX4_DEFAULT_AVERAGE_CURRENT_A * first_voltage)
+    before['px4'].append(abs(px4_before - measured) / measured * 100.0)
+    flat = flat_j_per_m * planned.distance_m
+    before['flat'].append(abs(flat - measured) / measured * 100.0)
+    _in_flight(bag, config, mission, planned, span, during, flat_j_per_m, cruise, series)
+    return (f, info.route, planned.expected_j / 3600, measured / 3600, error,
+            planned.upper_j / 3600)
 
 
 def _in_flight(bag: Path, config, mission: Mission, planned, span,

@@ -11,6 +11,7 @@ from the same flights, and the plans' error model from the plans beside the bags
 """
 
 import dataclasses
+import datetime as dt
 from dataclasses import dataclass
 import math
 from pathlib import Path
@@ -98,6 +99,8 @@ class MissionFacts:
     :ivar plan_path: that plan's file, or ''.
     :ivar measured_j: the energy measured from take-off to touchdown.
     :ivar payload_kg: the payload the flight records, or None.
+    :ivar day: the UTC date of its first sample (flights of one day share their weather:
+        the error model groups by it), or ''.
     """
 
     path: Path
@@ -108,6 +111,7 @@ class MissionFacts:
     plan_path: str
     measured_j: float
     payload_kg: Optional[float]
+    day: str = ''
 
 
 def mission_facts(flight: FlightData) -> MissionFacts:
@@ -123,7 +127,15 @@ def mission_facts(flight: FlightData) -> MissionFacts:
         height, descent_j, read_mission(plan) if plan is not None else None,
         str(plan) if plan is not None else '',
         measured_energy_j(flight.samples) if plan is not None else math.nan,
-        bag_payload_kg(flight.path))
+        bag_payload_kg(flight.path), flight_day(flight.samples))
+
+
+def flight_day(samples: AlignedFlight) -> str:
+    """Return the UTC date (YYYY-MM-DD) of a flight's first sample, or '' without one."""
+    if len(samples) == 0 or not math.isfinite(float(samples.stamp_s[0])):
+        return ''
+    stamp = dt.datetime.fromtimestamp(float(samples.stamp_s[0]), tz=dt.timezone.utc)
+    return stamp.date().isoformat()
 
 
 def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
@@ -135,7 +147,9 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
     The ``mission.*`` kinematics come from every flight with a height
     (:func:`.core.mission.calibrate.median_values`; the commanded speed from the bag's
     ``commanded_speed_mps`` metadata). The error model sets each flight's plan beside its
-    measured energy from take-off to touchdown, with the fitted airframe and kinematics.
+    measured energy from take-off to touchdown, with the fitted airframe and kinematics;
+    its 95th percentile is grouped by the flights' days
+    (:func:`.core.mission.calibrate.error_model`).
 
     :param facts: each flight's :func:`mission_facts`.
     :returns: the report's ``mission`` entry: ``parameters`` (value and flights of each),
@@ -145,8 +159,8 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
     parameters = median_values([f.kinematics for f in with_height
                                 if f.kinematics is not None])
     fitted = dict(values, **{name: entry['value'] for name, entry in parameters.items()})
-    planned, measured, rows = [], [], []
-    landed, simulated_landings = [], []
+    planned, measured, rows, plan_days = [], [], [], []
+    landed, simulated_landings, landing_days = [], [], []
     airframes: Dict[Optional[float], Tuple[ModelConfig, Physics]] = {}  # by payload
     for flight in with_height:
         height = flight.descent_height_m
@@ -164,6 +178,7 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
             simulated = mission_energy(flight.plan, config, physics=physics).simulated_j
             planned.append(simulated)
             measured.append(flight.measured_j)
+            plan_days.append(flight.day)
             rows.append({'bag': str(flight.path), 'plan': flight.plan_path,
                          'planned_wh': simulated / 3600.0,
                          'measured_wh': flight.measured_j / 3600.0})
@@ -172,8 +187,11 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
             segments = landing((0.0, 0.0, height), settings=config.mission)
             simulated_landings.append(float(segment_energies(segments, physics).sum()))
             landed.append(flight.descent_j)
-    model = error_model(planned, measured)
-    descent_model = error_model(simulated_landings, landed)
+            landing_days.append(flight.day)
+    # Grouped by day when every flight has one (error_model: a bad day is not averaged away).
+    model = error_model(planned, measured, days=plan_days if all(plan_days) else None)
+    descent_model = error_model(simulated_landings, landed,
+                                days=landing_days if all(landing_days) else None)
     if rows:
         log(f'mission: {len(rows)} plans beside the bags; measured over planned energy less '
             f'1: mean {model["mean"]:+.3f}, 95th percentile {model["p95"]:+.3f}')

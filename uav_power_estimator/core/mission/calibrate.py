@@ -26,7 +26,7 @@ percentile of the relative error.
 
 from dataclasses import dataclass
 import math
-from typing import Dict, Optional, Sequence, Tuple
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,6 +39,8 @@ FloatArray = NDArray[np.float64]
 
 #: Fewer flights than this with a statistic leave its parameter as it was.
 MIN_FLIGHTS = 3
+#: The error model groups its percentile by day from this many days on.
+MIN_DAYS = 3
 
 
 def _ground_height(height: FloatArray, rows: NDArray[np.intp]) -> float:
@@ -234,23 +236,89 @@ def median_values(stats: Sequence[FlightKinematics]) -> Dict[str, Dict[str, floa
     return out
 
 
-def error_model(planned_j: Sequence[float], measured_j: Sequence[float]
-                ) -> Dict[str, float]:
+def error_model(planned_j: Sequence[float], measured_j: Sequence[float], *,
+                days: Optional[Sequence[str]] = None) -> Dict[str, Any]:
     """
     Return the mean and 95th percentile of measured / planned - 1 over flights.
 
-    :returns: ``mean``, ``p95`` and ``flights`` (NaN values when fewer than
-        :data:`MIN_FLIGHTS` flights have both energies).
+    Flights of one day share their weather, and so a part of their error. With ``days``
+    (one label per flight) and at least :data:`MIN_DAYS` days, the 95th percentile is that
+    of a new flight on a new day (:func:`day_grouped_p95`), not that of the flights pooled,
+    which averages a bad day away.
+
+    :param days: each flight's day (its date), or None: the flights are pooled.
+    :returns: ``mean``, ``p95``, ``flights``, ``days`` (the days the percentile is grouped
+        by, 0 when pooled) and ``day_sd`` (the spread of the days' means, NaN when
+        pooled); NaN values when fewer than :data:`MIN_FLIGHTS` flights have both
+        energies.
     """
     planned = np.asarray(planned_j, dtype=np.float64)
     measured = np.asarray(measured_j, dtype=np.float64)
     ok = np.isfinite(planned) & np.isfinite(measured) & (planned > 0.0)
     errors = measured[ok] / planned[ok] - 1.0
     if errors.size < MIN_FLIGHTS:
-        return {'mean': math.nan, 'p95': math.nan, 'flights': int(errors.size)}
-    return {'mean': float(np.mean(errors)),
-            'p95': float(np.quantile(errors, 0.95, method='higher')),
-            'flights': int(errors.size)}
+        return {'mean': math.nan, 'p95': math.nan, 'flights': int(errors.size), 'days': 0,
+                'day_sd': math.nan}
+    model: Dict[str, Any] = {'mean': float(np.mean(errors)),
+                             'p95': float(np.quantile(errors, 0.95, method='higher')),
+                             'flights': int(errors.size), 'days': 0, 'day_sd': math.nan}
+    if days is not None:
+        labels = [day for day, keep in zip(days, ok) if keep]
+        if len(set(labels)) >= MIN_DAYS:
+            p95, day_sd = day_grouped_p95(errors, labels)
+            model.update(p95=p95, days=len(set(labels)), day_sd=day_sd)
+    return model
+
+
+def day_grouped_p95(errors: NDArray[np.float64], days: Sequence[str]) -> Tuple[float, float]:
+    """
+    Return the 95th percentile of a new flight's error on a new day, and the days' spread.
+
+    A new flight's error is a day's share plus the flight's own. The flights' own spread
+    s_w comes from their residuals about their own day's mean (days of one flight give
+    none); the days' share, from the spread of the days' means less what the flights' own
+    noise puts into them: s_d^2 = max(0, var(day means) - s_w^2 / n), n the days' harmonic
+    mean of flights. The percentile of a new flight on a new day is the mean plus
+    t(0.95, D - 1) sqrt(s_d^2 (1 + 1 / D) + s_w^2), D the days: Student's t for the few days
+    the spread rests on. It assumes normal shares, and it is never below the pooled
+    flights' own 95th percentile, which holds for heavier tails.
+
+    :returns: the percentile, and the standard deviation of the days' means.
+    """
+    labels = np.asarray(days)
+    day_means, sizes, squares, freedom = [], [], 0.0, 0
+    for day in sorted(set(days)):
+        own = errors[labels == day]
+        day_means.append(float(np.mean(own)))
+        sizes.append(own.size)
+        squares += float(np.sum((own - own.mean()) ** 2))
+        freedom += own.size - 1
+    count = len(day_means)
+    day_variance = float(np.var(day_means, ddof=1))
+    within = squares / freedom if freedom else 0.0
+    harmonic = count / float(np.sum(1.0 / np.asarray(sizes, dtype=np.float64)))
+    shared = max(0.0, day_variance - within / harmonic)
+    spread = math.sqrt(shared * (1.0 + 1.0 / count) + within)
+    p95 = float(np.mean(errors)) + student_t95(count - 1) * spread
+    return (max(p95, float(np.quantile(errors, 0.95, method='higher'))),
+            math.sqrt(day_variance))
+
+
+def student_t95(freedom: int) -> float:
+    """
+    Return Student's t 95th percentile for ``freedom`` >= 1 degrees of freedom.
+
+    The Cornish-Fisher series in 1 / freedom about the normal's 1.6449 (Abramowitz and
+    Stegun 26.7.5): within 0.001 of the exact value from 5 degrees of freedom on, and
+    the exact values (to 4 decimals) below.
+    """
+    if freedom < 5:
+        return (6.3138, 2.9200, 2.3534, 2.1318)[freedom - 1]
+    z = 1.6448536269514722
+    n = float(freedom)
+    return (z + (z ** 3 + z) / (4.0 * n) + (5.0 * z ** 5 + 16.0 * z ** 3 + 3.0 * z)
+            / (96.0 * n ** 2) + (3.0 * z ** 7 + 19.0 * z ** 5 + 17.0 * z ** 3 - 15.0 * z)
+            / (384.0 * n ** 3))
 
 
 def descent_energies(samples: AlignedFlight) -> Tuple[float, float]:
