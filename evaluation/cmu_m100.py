@@ -125,21 +125,31 @@ class ShippedFit:
     generic_fit: object
 
 
-def replay_predictions(values: Dict[str, object], numbers, flights: Dict[int, AlignedFlight],
-                       bags: Dict[int, Path], sheet: Dict[int, FlightInfo], out_csv: Path, *,
-                       column: str = 'predicted_power_w') -> Dict[int, np.ndarray]:
-    """Replay flights with ``values`` (each with its payload); ``column`` at their samples."""
-    predictions = {}
+def replay_columns(values: Dict[str, object], numbers, flights: Dict[int, AlignedFlight],
+                   bags: Dict[int, Path], sheet: Dict[int, FlightInfo], out_csv: Path,
+                   columns: Tuple[str, ...]) -> Dict[int, Dict[str, np.ndarray]]:
+    """Replay flights with ``values`` (each with its payload); ``columns`` at their samples."""
+    tables = {}
     for flight in numbers:
         config = config_from_mapping(dict(values, **{
             'airframe.payload_kg': sheet[flight].payload_kg}))
         replay_bag(bags[flight], config, out_csv)
         with open(out_csv, newline='', encoding='utf-8') as stream:
-            rows = {float(r['stamp_s']): float(r[column] or 'nan')
+            rows = {float(r['stamp_s']): [float(r[c] or 'nan') for c in columns]
                     for r in csv.DictReader(stream)}
-        predictions[flight] = np.array([rows.get(t, math.nan)
-                                        for t in flights[flight].stamp_s])
-    return predictions
+        missing = [math.nan] * len(columns)
+        at = np.array([rows.get(t, missing) for t in flights[flight].stamp_s],
+                      dtype=np.float64).reshape(-1, len(columns))
+        tables[flight] = {c: at[:, i] for i, c in enumerate(columns)}
+    return tables
+
+
+def replay_predictions(values: Dict[str, object], numbers, flights: Dict[int, AlignedFlight],
+                       bags: Dict[int, Path], sheet: Dict[int, FlightInfo], out_csv: Path, *,
+                       column: str = 'predicted_power_w') -> Dict[int, np.ndarray]:
+    """Replay flights with ``values`` (each with its payload); ``column`` at their samples."""
+    return {flight: table[column] for flight, table in replay_columns(
+        values, numbers, flights, bags, sheet, out_csv, (column,)).items()}
 
 
 def mean_mape(predictions: Dict[int, np.ndarray], flights: Dict[int, AlignedFlight]) -> float:

@@ -4,7 +4,8 @@ A flight log's samples as the mavros-style messages of a bag (``uav-power import
 Velocity becomes ``/mavros/local_position/velocity_local`` (TwistStamped, ENU), the
 battery ``/mavros/battery`` (BatteryState; an unknown current is NaN, as the message
 defines, never -1 A), the position ``/mavros/local_position/pose`` (PoseStamped) and the
-fixes ``/mavros/global_position/global`` (NavSatFix): the topics the node, the replay
+fixes ``/mavros/global_position/global`` (NavSatFix), and the flight controller's wind
+estimate ``/wind`` (Vector3Stamped, ENU, the air mass's velocity): the topics the node, the replay
 and the fit read, and that Foxglove and PlotJuggler show.
 """
 
@@ -12,10 +13,12 @@ from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, Iterator, Tuple, Union
 
 from ..sources.bags.reader import BagError
-from ..sources.bags.writer import battery_state, nav_sat_fix, pose_stamped, twist_stamped
+from ..sources.bags.writer import (
+    battery_state, nav_sat_fix, pose_stamped, twist_stamped, vector3_stamped)
 from ..sources.logs.flight_log import FlightLog, KINDS
 from ..sources.messages import Sample
-from ..sources.topics import MAVROS_BATTERY, MAVROS_GLOBAL, MAVROS_POSE, MAVROS_VELOCITY
+from ..sources.topics import (
+    MAVROS_BATTERY, MAVROS_GLOBAL, MAVROS_POSE, MAVROS_VELOCITY, WIND_TOPIC)
 
 #: ``(topic, msgtype, message builder)`` of each kind.
 MESSAGE_OF: Dict[str, Tuple[str, str, Callable[[Any], object]]] = {
@@ -31,6 +34,8 @@ MESSAGE_OF: Dict[str, Tuple[str, str, Callable[[Any], object]]] = {
     'global_position': (MAVROS_GLOBAL, 'sensor_msgs/msg/NavSatFix',
                         lambda s: nav_sat_fix(s.stamp_s, s.latitude_deg, s.longitude_deg,
                                               s.altitude_m)),
+    'wind': (WIND_TOPIC, 'geometry_msgs/msg/Vector3Stamped',
+             lambda s: vector3_stamped(s.stamp_s, s.x, s.y, s.z)),
 }
 
 

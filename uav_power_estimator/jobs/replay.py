@@ -193,7 +193,8 @@ def _replay_log(path: Path, config: ModelConfig, csv_path: Union[str, Path], *,
         state = _ReplayState(estimator, stream, out, summary, period_s,
                              mission=mission is not None)
         # The position is fed to a mission; an output bag carries every input.
-        kinds = KINDS if mission is not None or out is not None else ('velocity', 'battery')
+        kinds = (KINDS if mission is not None or out is not None else
+                 ('velocity', 'battery') + (('wind',) if config.estimator.use_wind else ()))
         for kind, sample in log.stream(kinds):
             if out is not None:
                 out.write(*sample_message(kind, sample, source=log.path))

@@ -126,7 +126,8 @@ def _read_log_flight(path: Path, config: ModelConfig) -> FlightData:
         raise LogError(f'{path}: {log.notes[-1]}; a fit needs it')
     collect = _Collector(Estimator(with_conventions(config, SAMPLE_CONVENTIONS),
                                    predict=False))
-    for _kind, sample in log.stream(('velocity', 'battery', 'pose')):
+    wind = ('wind',) if config.estimator.use_wind else ()
+    for _kind, sample in log.stream(('velocity', 'battery', 'pose') + wind):
         collect(sample)
     flight = collect.flight(path, config, log.messages())
     if log.airborne is None:
@@ -242,9 +243,12 @@ def read_endurance(path: Union[str, Path], config: ModelConfig, *,
                               estimator.learned_state())
 
     if log is not None:
-        for kind, sample in log.stream(('velocity', 'battery')):
+        wind = ('wind',) if estimator.settings.use_wind else ()
+        for kind, sample in log.stream(('velocity', 'battery') + wind):
             if kind == 'velocity':
                 estimator.add_velocity(sample)  # type: ignore[arg-type]
+            elif kind == 'wind':
+                estimator.add_wind(sample)  # type: ignore[arg-type]
             else:
                 battery(sample)  # type: ignore[arg-type]
         return trace()

@@ -19,7 +19,7 @@ from typing import Any, Dict, Optional, Sequence
 import numpy as np
 
 from ..core.geodesy import Geodetic, geodetic_from_enu
-from ..core.samples import BatterySample, GeoSample, PoseSample, VelocitySample
+from ..core.samples import BatterySample, GeoSample, PoseSample, VelocitySample, WindSample
 
 NAN = math.nan
 
@@ -67,6 +67,18 @@ def local_velocity_sample(timestamp_us: float, vx: float, vy: float, vz: float,
     east, north = (float(vy), float(vx)) if v_xy_valid else (NAN, NAN)
     up = -float(vz) if v_z_valid else NAN
     return VelocitySample(seconds(timestamp_us), east, north, up, received_s)
+
+
+def wind_sample(timestamp_us: float, windspeed_north: float, windspeed_east: float,
+                received_s: float = NAN) -> WindSample:
+    """
+    Convert px4_msgs Wind (ULog ``wind``, ``wind_estimate`` before v1.13) to an ENU sample.
+
+    PX4's wind is the air mass's velocity, NED, horizontal only: the velocity through the
+    air is the vehicle's less it, which ``use_wind`` computes.
+    """
+    return WindSample(seconds(timestamp_us), float(windspeed_east), float(windspeed_north),
+                      0.0, received_s)
 
 
 def local_pose_sample(timestamp_us: float, x: float, y: float, z: float, xy_valid: bool,

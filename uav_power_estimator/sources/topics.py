@@ -13,3 +13,5 @@ MAVROS_STATIC_PRESSURE = '/mavros/imu/static_pressure'
 #: The barometer's temperature, sensor_msgs/Temperature, degC (mavros also publishes
 #: imu/temperature_imu).
 MAVROS_TEMPERATURE = '/mavros/imu/temperature_baro'
+#: The wind estimate a log's import writes (Vector3Stamped, ENU), the node's ``wind``.
+WIND_TOPIC = '/wind'

@@ -2,7 +2,8 @@
 Read recorded flights with rosbags: rosbag2 (sqlite3, mcap) and ROS 1 bags, no ROS needed.
 
 Topics are found by type (TwistStamped velocity, BatteryState battery, optional PoseStamped
-pose and Vector3Stamped wind); options choose among several. Messages stream in log order
+pose, and a Vector3Stamped wind whose topic's name holds ``wind``: the type carries
+anything, an airspeed or a magnetic field among them); options choose among several. Messages stream in log order
 and are decoded by :mod:`.decode`, so memory stays flat whatever the bag's length.
 """
 
@@ -131,8 +132,9 @@ def _open_any_reader(path: Path) -> AnyReader:
 
 
 def _choose(reader: AnyReader, path: Path, msgtype: str, topic: Optional[str],
-            option: str, required: bool) -> Optional[Connection]:
-    candidates = [c for c in reader.connections if c.msgtype == msgtype]
+            option: str, required: bool, *, named_like: str = '') -> Optional[Connection]:
+    candidates = [c for c in reader.connections if c.msgtype == msgtype
+                  and named_like in c.topic.rsplit('/', 1)[-1].lower()]
     if topic is not None:
         named = [c for c in reader.connections if c.topic == topic]
         if not named:
@@ -195,7 +197,10 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
         missing = ' and '.join(name for name, conn in wanted if conn is None)
         raise BagError(f'{path}: no {missing} topic; {_listing(reader)}')
     pose = _choose(reader, path, POSE_TYPE, pose_topic, '--pose-topic', False)
-    wind = _choose(reader, path, WIND_TYPE, wind_topic, '--wind-topic', False)
+    # By type only for a topic named like a wind: CMU's /cmu/airspeed is a Vector3Stamped
+    # in the body frame, and so are magnetic fields and accelerations.
+    wind = _choose(reader, path, WIND_TYPE, wind_topic, '--wind-topic', False,
+                   named_like='wind')
     fix = (_choose(reader, path, GLOBAL_TYPE, global_topic, '--global-topic', False)
            if with_global or global_topic else None)
     if not with_air:

@@ -15,6 +15,8 @@ through DFReader's ``recv_match`` loop.
 - pose: XKF1 or NKF1 ``PN``, ``PE``, ``PD``; else the height alone from CTUN (``Alt``,
   old logs ``BarAlt``) or BARO;
 - global position: GPS with a 3-D fix;
+- wind: XKF2 (EKF3) or NKF2 (EKF2), core 0: ``VWN``, ``VWE``, the air mass's velocity
+  (the velocity through the air is the vehicle's less it: ``use_wind``);
 - in the air: the EV events armed (10), disarmed (11), land complete (18) and not
   landed (28).
 
@@ -36,11 +38,12 @@ import numpy as np
 
 from .flight_log import combine_states, FlightLog, LogError
 from ...core.errors import one_line
-from ...core.samples import BatterySample, GeoSample, PoseSample, VelocitySample
+from ...core.samples import BatterySample, GeoSample, PoseSample, VelocitySample, WindSample
 
 NAN = math.nan
 #: The message types read.
-TYPES = ('BAT', 'CURR', 'XKF1', 'NKF1', 'GPS', 'CTUN', 'BARO', 'EV', 'MSG', 'PARM')
+TYPES = ('BAT', 'CURR', 'XKF1', 'NKF1', 'XKF2', 'NKF2', 'GPS', 'CTUN', 'BARO', 'EV', 'MSG',
+         'PARM')
 #: EV ids: armed, disarmed, land complete, not landed.
 EV_ARMED, EV_DISARMED, EV_LAND_COMPLETE, EV_NOT_LANDED = 10, 11, 18, 28
 #: GPS Status of a 3-D fix.
@@ -170,6 +173,8 @@ COLUMNS = {
     'CURR': ('Volt', 'Curr', 'CurrTot'),
     'XKF1': ('VN', 'VE', 'VD', 'PN', 'PE', 'PD'),
     'NKF1': ('VN', 'VE', 'VD', 'PN', 'PE', 'PD'),
+    'XKF2': ('VWN', 'VWE'),
+    'NKF2': ('VWN', 'VWE'),
     'GPS': ('Status', 'Lat', 'Lng', 'Alt', 'Spd', 'GCrs', 'VZ', 'Week', 'GWk', 'GMS'),
     'CTUN': ('Alt', 'BarAlt'),
     'BARO': ('Alt',),
@@ -404,8 +409,21 @@ def _fill(log: FlightLog, tables: Dict[str, Table]) -> None:
             log.sources['global_position'] = 'GPS'
     if not log.pose:
         _height(log, tables)
+    _wind(log, tables)
     _battery(log, tables)
     log.airborne = _airborne(tables.get('EV'))
+
+
+def _wind(log: FlightLog, tables: Dict[str, Table]) -> None:
+    name = next((n for n in ('XKF2', 'NKF2') if tables.get(n, {}).get('stamp')
+                 and 'VWN' in tables[n] and 'VWE' in tables[n]), None)
+    if name is None:
+        return
+    table = tables[name]
+    t, north, east = table['stamp'], table['VWN'], table['VWE']
+    log.wind = _ordered([WindSample(t[i], east[i], north[i], 0.0, t[i])
+                         for i in _instance_zero(table)])
+    log.sources['wind'] = name
 
 
 def _height(log: FlightLog, tables: Dict[str, Table]) -> None:

@@ -17,10 +17,10 @@ import numpy as np
 
 from ..messages import Sample
 from ...core.errors import InputError
-from ...core.samples import BatterySample, GeoSample, PoseSample, VelocitySample
+from ...core.samples import BatterySample, GeoSample, PoseSample, VelocitySample, WindSample
 
 #: The kinds of samples a log gives, in the order :meth:`FlightLog.stream` breaks ties.
-KINDS = ('velocity', 'battery', 'pose', 'global_position')
+KINDS = ('velocity', 'battery', 'pose', 'global_position', 'wind')
 
 
 class LogError(InputError):
@@ -38,6 +38,8 @@ class FlightLog:
     :ivar battery: battery samples (ROS current sign), in time order.
     :ivar pose: position samples (ENU, origin at the estimator's), in time order.
     :ivar global_position: geodetic fixes, in time order.
+    :ivar wind: the flight controller's wind estimate (ENU, the air mass's velocity:
+        the velocity through the air is the velocity less it), in time order.
     :ivar airborne: ``(stamps, flags)``: from each stamp on, whether the vehicle was in
         the air (armed and not landed); None when the log does not tell.
     :ivar sources: what each kind was read from (``vehicle_local_position``, ``XKF1``).
@@ -51,6 +53,7 @@ class FlightLog:
     battery: List[BatterySample] = field(default_factory=list)
     pose: List[PoseSample] = field(default_factory=list)
     global_position: List[GeoSample] = field(default_factory=list)
+    wind: List[WindSample] = field(default_factory=list)
     airborne: Optional[Tuple[np.ndarray, np.ndarray]] = None
     sources: Dict[str, str] = field(default_factory=dict)
     notes: List[str] = field(default_factory=list)

@@ -31,7 +31,10 @@ from ...core.errors import one_line
 
 #: The topics read, in pyulog's filter.
 TOPICS = ('vehicle_local_position', 'battery_status', 'vehicle_gps_position', 'sensor_gps',
-          'vehicle_global_position', 'vehicle_land_detected', 'vehicle_status')
+          'vehicle_global_position', 'vehicle_land_detected', 'vehicle_status', 'wind',
+          'wind_estimate')
+#: The wind estimate's topic: ``wind`` from PX4 v1.13 on, ``wind_estimate`` before.
+WIND_TOPICS = ('wind', 'wind_estimate')
 #: vehicle_status.arming_state of an armed vehicle (PX4 before and after v1.14 alike).
 ARMING_STATE_ARMED = 2
 
@@ -191,8 +194,23 @@ def _fill(log: FlightLog, topics: Topics, info: Dict[str, Any]) -> None:
             _column(battery, 'time_remaining_s'), _column(battery, 'connected', 1),
             (battery['timestamp'] * 1e-6).tolist()))
         log.sources['battery'] = 'battery_status'
+    _read_wind(topics, log)
     log.airborne = _airborne(topics)
     log.vehicle = _vehicle(info)
+
+
+def _read_wind(topics: Topics, log: FlightLog) -> None:
+    """Read the wind estimate (NED ``windspeed_north``, ``windspeed_east``) as ENU."""
+    name = next((n for n in WIND_TOPICS if topics.get(n)), None)
+    if name is None:
+        return
+    wind = topics[name]
+    if 'windspeed_north' not in wind or 'windspeed_east' not in wind:
+        return
+    log.wind = list(map(px4.wind_sample, wind['timestamp'].tolist(),
+                        _column(wind, 'windspeed_north'), _column(wind, 'windspeed_east'),
+                        (wind['timestamp'] * 1e-6).tolist()))
+    log.sources['wind'] = name
 
 
 def _read_global(topics: Topics, gps: Optional[Dict[str, np.ndarray]], gps_name: str,
