@@ -251,8 +251,9 @@
     # battery current convention: auto (discharge is the magnitude, warns once if the sign
     # contradicts ROS), ros (negative while discharging) or positive_discharge ('auto').
     current_sign: "auto"
-    # subtract the wind estimate (topic wind, world frame) so that the model sees
-    # air-relative velocity (False).
+    # subtract the wind estimate (the air mass velocity, world frame: topic wind, mavros's
+    # wind_estimation as wind_twist, PX4's fmu/out/wind, a log's wind) so that the model
+    # sees air-relative velocity (False).
     use_wind: false
     # QoS reliability of the velocity, battery and wind subscriptions (depth 5,
     # qos_profile_sensor_data otherwise); node only, read at start-up ('best_effort').

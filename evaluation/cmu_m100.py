@@ -98,6 +98,7 @@ def converted_flights(data: Path, work: Optional[str]
     folder, context = work_folder(work)
     return sheet, convert_flights(data, folder, sheet), context
 
+
 #: The kinetic-energy term alone, and the grid the power lead and the acceleration window
 #: are chosen from on the fitting flights.
 KE_SETTINGS = {'model.power_lead_s': 0.0, 'model.acceleration_window_s': 1.0}

@@ -33,12 +33,17 @@ and 97.5th percentiles of that mean over 2,000 draws of the days with replacemen
 day with all its flights; seed 0); and the worst day (the day whose flights' mean is
 worst). The bound's coverage is also given per fold.
 
+``--records DIR`` keeps each fold's per-flight records there (``fold_K.json``) as the fold
+ends, and a later run with the same folder reads the folds it finds instead of running
+them again: empty the folder after a change of code or options.
+
 Usage: python evaluation/days.py --data ../shared/data/cmu_m100 [--work DIR] [--folds N]
-       [--jobs N] [--param NAME=VALUE]...
+       [--jobs N] [--records DIR] [--param NAME=VALUE]...
 """
 
 import argparse
 from concurrent.futures import ProcessPoolExecutor
+import json
 import math
 import multiprocessing
 from pathlib import Path
@@ -54,17 +59,19 @@ from cmu_m100 import (  # noqa: I100
 from learning_folds import date_folds
 from mission_energy import (
     _bag_series, BEFORE, DURING, fit_mission_values, mission_bags, score_mission_flight)
+from uav_power_estimator.core.atomic import atomic_output
 from uav_power_estimator.core.config import (
     apply_overrides, config_from_mapping, read_parameter_file)
 from uav_power_estimator.core.evaluation import flight_errors, metric_mask
 from uav_power_estimator.core.integrals import cumulative_integral
+from uav_power_estimator.core.jsonfile import json_safe
 from uav_power_estimator.sources.flights import config_for_bag, read_flight
 
 #: Fewer samples that count than this, and a flight's power is not scored.
 MIN_SCORED = 20
 #: The measures, their labels and whether a higher value is worse.
 MEASURES: Tuple[Tuple[str, str, bool], ...] = (
-    ('adapted', 'power MAPE, power/adapted (shipped file, learning on)', True),
+    ('adapted', 'power MAPE, power/adapted (shipped file)', True),
     ('predicted', 'power MAPE, power/predicted', True),
     ('adapted_energy', 'energy error per flight, power/adapted', True),
     ('predicted_energy', 'energy error per flight, power/predicted', True),
@@ -146,11 +153,17 @@ def fold_records(k: int, data: str, work: str, folds: int, overrides: Sequence[s
     return list(records.values()), lines
 
 
-def three_ways(records: List[Record], name: str, worse_high: bool, *,
+def _value(record: Record, name: str) -> float:
+    """Return a record's measure, NaN when it has none (or null, read back from JSON)."""
+    value = record.get(name)
+    return math.nan if value is None else float(value)  # type: ignore[arg-type]
+
+
+def three_ways(records: List[Record], name: str, worst_high: bool, *,
                draws: int = 2000) -> Tuple[float, float, float, float, str, int]:
     """Return the mean over flights, the 95 % interval over days, the worst day, its date."""
-    scored = [(str(r['day']), float(r[name])) for r in records
-              if name in r and math.isfinite(float(r[name]))]  # type: ignore[arg-type]
+    scored = [(str(r['day']), _value(r, name)) for r in records
+              if math.isfinite(_value(r, name))]
     if not scored:
         return (math.nan,) * 4 + ('', 0)  # type: ignore[return-value]
     days = sorted({day for day, _ in scored})
@@ -167,35 +180,13 @@ def three_ways(records: List[Record], name: str, worse_high: bool, *,
     return mean, float(low), float(high), float(day_means[worst]), days[worst], len(scored)
 
 
-def main() -> int:
-    """Run the folds and print the tables."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
-    parser.add_argument('--work', help='folder for the converted bags and plans (kept)')
-    parser.add_argument('--folds', type=int, default=8, help='folds by date (default 8)')
-    parser.add_argument('--jobs', type=int, default=2, help='folds run at once (default 2)')
-    parser.add_argument('--param', action='append', default=[], metavar='NAME=VALUE',
-                        help="override a parameter of each fold's file")
-    args = parser.parse_args()
-    started = time.perf_counter()
-    work = args.work or tempfile.mkdtemp(prefix='days_')
-    sheet, bags, _context = converted_flights(Path(args.data), work)
-    mission_bags(Path(args.data), sheet, bags)  # the plans, once, before the folds
-    print(f'{len(bags)} flights on {len({sheet[f].date for f in bags})} days, '
-          f'{args.folds} folds by date; {time.perf_counter() - started:.0f} s', flush=True)
-    records: List[Record] = []
-    context = multiprocessing.get_context('fork')
-    with ProcessPoolExecutor(max_workers=max(1, args.jobs), mp_context=context) as pool:
-        futures = [pool.submit(fold_records, k, args.data, work, args.folds, args.param)
-                   for k in range(args.folds)]
-        for future in futures:
-            got, lines = future.result()
-            records.extend(got)
-            print('\n'.join(lines), flush=True)
-    overrides = f', with {", ".join(args.param)}' if args.param else ''
-    print(f'\n{len(records)} flights in {args.folds} folds by date{overrides}; '
-          f'{time.perf_counter() - started:.0f} s\n')
-    header = (f'{"measure":50s} {"flights":>7s} {"mean":>7s} {"95 % over days":>16s} '
+def report(records: List[Record], folds: int, overrides_given: Sequence[str],
+           elapsed_s: float) -> None:
+    """Print the tables of the module's docstring."""
+    overrides = f', with {", ".join(overrides_given)}' if overrides_given else ''
+    print(f'\n{len(records)} flights in {folds} folds by date{overrides}; '
+          f'{elapsed_s:.0f} s\n')
+    header = (f'{"measure":58s} {"flights":>7s} {"mean":>7s} {"95 % over days":>16s} '
               f'{"worst day":>20s}')
     print(header)
     print('-' * len(header))
@@ -206,22 +197,66 @@ def main() -> int:
                 continue
             mean, low, high, worst, day, count = three_ways(subset, name, worse_high)
             scale = 100.0 if name == 'covered' else 1.0
-            print(f'{text + label:50s} {count:7d} {mean * scale:7.2f} '
+            print(f'{text + label:58s} {count:7d} {mean * scale:7.2f} '
                   f'{low * scale:7.2f}..{high * scale:<7.2f} {worst * scale:9.2f} {day:>10s}')
     print('\nthe bound per fold: flights covered / scored')
-    for k in range(args.folds):
-        got = [float(r['covered']) for r in records if r['fold'] == k and 'covered' in r]
+    for k in range(folds):
+        got = [_value(r, 'covered') for r in records
+               if r['fold'] == k and math.isfinite(_value(r, 'covered'))]
         if got:
             print(f'  fold {k}: {sum(got):.0f} / {len(got)} ({100 * np.mean(got):.1f} %)')
     print('\nper day: flights, the mean signed energy error % of power/adapted in the air '
           "and of the plan (the day's shared error)")
     for day in sorted({str(r['day']) for r in records}):
         own = [r for r in records if r['day'] == day]
-        adapted = [float(r['adapted_signed']) for r in own if 'adapted_signed' in r]
-        plans = [float(r['plan_signed']) for r in own if 'plan_signed' in r]
+        adapted = [v for v in (_value(r, 'adapted_signed') for r in own) if math.isfinite(v)]
+        plans = [v for v in (_value(r, 'plan_signed') for r in own) if math.isfinite(v)]
         print(f'  {day}: {len(own):3d} flights, power/adapted energy '
               f'{np.mean(adapted) if adapted else math.nan:+6.2f} %, plan '
               f'{np.mean(plans) if plans else math.nan:+6.2f} %')
+
+
+def main() -> int:
+    """Run the folds and print the tables."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
+    parser.add_argument('--work', help='folder for the converted bags and plans (kept)')
+    parser.add_argument('--folds', type=int, default=8, help='folds by date (default 8)')
+    parser.add_argument('--jobs', type=int, default=2, help='folds run at once (default 2)')
+    parser.add_argument('--param', action='append', default=[], metavar='NAME=VALUE',
+                        help="override a parameter of each fold's file")
+    parser.add_argument('--records', help="folder of the folds' records (kept, reused)")
+    args = parser.parse_args()
+    started = time.perf_counter()
+    work = args.work or tempfile.mkdtemp(prefix='days_')
+    sheet, bags, _context = converted_flights(Path(args.data), work)
+    mission_bags(Path(args.data), sheet, bags)  # the plans, once, before the folds
+    print(f'{len(bags)} flights on {len({sheet[f].date for f in bags})} days, '
+          f'{args.folds} folds by date; {time.perf_counter() - started:.0f} s', flush=True)
+    records: List[Record] = []
+    kept = Path(args.records) if args.records else None
+    if kept is not None:
+        kept.mkdir(parents=True, exist_ok=True)
+    to_run = []
+    for k in range(args.folds):
+        saved = kept / f'fold_{k}.json' if kept is not None else None
+        if saved is not None and saved.exists():
+            records.extend(json.loads(saved.read_text(encoding='utf-8')))
+            print(f'fold {k}: read from {saved}')
+        else:
+            to_run.append(k)
+    context = multiprocessing.get_context('fork')
+    with ProcessPoolExecutor(max_workers=max(1, args.jobs), mp_context=context) as pool:
+        futures = {k: pool.submit(fold_records, k, args.data, work, args.folds, args.param)
+                   for k in to_run}
+        for k, future in futures.items():
+            got, lines = future.result()
+            records.extend(got)
+            print('\n'.join(lines), flush=True)
+            if kept is not None:
+                with atomic_output(kept / f'fold_{k}.json') as stream:
+                    json.dump(json_safe(got), stream)
+    report(records, args.folds, args.param, time.perf_counter() - started)
     return 0
 
 

@@ -103,7 +103,8 @@ def _idl(kind: str) -> str:
     return _ROS_TYPES.get(base, base) + array
 
 
-@pytest.mark.parametrize('name', ['BatteryStatus', 'VehicleLocalPosition', 'VehicleOdometry'])
+@pytest.mark.parametrize('name', ['BatteryStatus', 'VehicleLocalPosition', 'VehicleOdometry',
+                                  'Wind'])
 def test_built_types_hold_the_px4_fields_in_order(px4_msgs, name):
     expected = _msg_fields(SUBSET / 'msg' / f'{name}.msg')
     built = getattr(px4_msgs, name).get_fields_and_field_types()
@@ -111,7 +112,7 @@ def test_built_types_hold_the_px4_fields_in_order(px4_msgs, name):
     assert list(built.values()) == [_idl(kind) for kind, _field in expected]
     # PX4's field counts.
     assert len(expected) == {'BatteryStatus': 38, 'VehicleLocalPosition': 53,
-                             'VehicleOdometry': 13}[name]
+                             'VehicleOdometry': 13, 'Wind': 10}[name]
 
 
 # --- the node over DDS -------------------------------------------------------------------
@@ -303,3 +304,100 @@ def test_build_refuses_another_px4_msgs(tmp_path, uav_power_cmd):
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and 'another package is there' in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.ros
+@pytest.mark.usefixtures('ros_context')
+def test_the_wind_inputs_make_the_model_see_the_air(px4_msgs):
+    """
+    Flying east at 8 m/s in a wind to the east at 3 m/s: the model sees 5 m/s.
+
+    The same wind as PX4's fmu/out/wind (NED), as mavros's wind_estimation
+    (TwistWithCovarianceStamped, remapped to wind_twist) and as a Vector3Stamped wind;
+    without use_wind, none of them is read.
+    """
+    import time
+    from geometry_msgs.msg import TwistWithCovarianceStamped
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Float64
+    from support.ros_harness import wind
+    from uav_power_estimator.core.config import build_power_model, config_from_mapping
+    from uav_power_estimator.ros.node import PowerEstimatorNode
+    from geometry_msgs.msg import TwistStamped
+
+    values = dict(read_parameter_file(TABLE1))
+    model = build_power_model(config_from_mapping(values))
+    params = [Parameter(k, value=v) for k, v in values.items()]
+    on = [Parameter('use_wind', value=True)]
+    px4_profile = [Parameter('input_profile', value='px4'),
+                   Parameter('px4.topic_discovery', value=False)]
+    nodes = {'px4': PowerEstimatorNode(namespace='px4', parameter_overrides=params + on
+                                       + px4_profile),
+             'mavros': PowerEstimatorNode(namespace='mavros', parameter_overrides=params + on),
+             'vector': PowerEstimatorNode(namespace='vector', parameter_overrides=params + on),
+             'off': PowerEstimatorNode(namespace='off', parameter_overrides=params)}
+    tester = Node('wind_tester')
+    px4_qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    velocity = {'px4': tester.create_publisher(px4_msgs.VehicleLocalPosition,
+                                               '/px4/fmu/out/vehicle_local_position', px4_qos)}
+    for ns in ('mavros', 'vector', 'off'):
+        velocity[ns] = tester.create_publisher(TwistStamped, f'/{ns}/velocity', 50)
+    winds = {'px4': tester.create_publisher(px4_msgs.Wind, '/px4/fmu/out/wind', px4_qos),
+             'mavros': tester.create_publisher(TwistWithCovarianceStamped,
+                                               '/mavros/wind_twist', 50),
+             'vector': tester.create_publisher(type(wind(0, 0, 0, 0)), '/vector/wind', 50),
+             'off': tester.create_publisher(type(wind(0, 0, 0, 0)), '/off/wind', 50)}
+    received = {ns: [] for ns in nodes}
+    for ns in nodes:
+        tester.create_subscription(Float64, f'/{ns}/power/predicted',
+                                   lambda m, key=ns: received[key].append(m.data), 200)
+    executor = SingleThreadedExecutor()
+    for node in (tester, *nodes.values()):
+        executor.add_node(node)
+
+    def spin_until(predicate, timeout=DEADLINE_S):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and not predicate():
+            executor.spin_once(timeout_sec=0.02)
+        return predicate()
+
+    def wind_message(ns, t):
+        if ns == 'px4':
+            m = px4_msgs.Wind()
+            m.timestamp = int(round(t * 1e6))
+            m.windspeed_north, m.windspeed_east = 0.0, 3.0
+            return m
+        if ns == 'mavros':
+            m = TwistWithCovarianceStamped()
+            m.header.stamp.sec = int(t)
+            m.header.stamp.nanosec = int(round((t - int(t)) * 1e9))
+            m.twist.twist.linear.x = 3.0
+            return m
+        return wind(t, 3.0, 0.0, 0.0)
+
+    try:
+        everything = list(velocity.values()) + list(winds.values())
+        assert spin_until(lambda: all(p.get_subscription_count() > 0 for p in everything
+                                      if p is not winds['off'])), 'discovery'
+        for i in range(5):
+            t = 1.0 + 0.1 * i
+            for ns in nodes:
+                winds[ns].publish(wind_message(ns, t))
+            spin_until(lambda: False, timeout=0.1)
+            for ns in nodes:
+                count = len(received[ns])
+                velocity[ns].publish(_px4_local(px4_msgs, t + 0.05, 8.0, 0.0, 0.0)
+                                     if ns == 'px4' else twist(t + 0.05, 8.0, 0.0, 0.0))
+                assert spin_until(lambda: len(received[ns]) > count), (ns, i)
+        air, still = (float(model.power(speed, 0.0)[0]) for speed in (5.0, 8.0))
+        for ns in ('px4', 'mavros', 'vector'):
+            assert received[ns][-1] == pytest.approx(air, rel=1e-6), ns
+        assert received['off'][-1] == pytest.approx(still, rel=1e-6)
+    finally:
+        executor.shutdown()
+        for node in (tester, *nodes.values()):
+            node.destroy_node()

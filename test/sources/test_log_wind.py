@@ -90,7 +90,7 @@ def test_a_real_dataflash_log_gives_its_ekf2_wind():
 
 
 def _copter_with_wind(tmp_path: Path, *, wind: bool) -> Path:
-    """A synthetic ArduCopter log flying east at 8 m/s, with XKF2 saying a steady wind."""
+    """Write a synthetic ArduCopter log flying east at 8 m/s, XKF2 saying a steady wind."""
     types = list(DF_TYPES) + [('XKF2', 70, 'QBff', ['TimeUS', 'C', 'VWN', 'VWE'])]
     rows = [('MSG', [0, 'ArduCopter V4.5.7 (2a3dc4b7)']), ('PARM', [0, 'BATT_CAPACITY', 5200.0]),
             ('EV', [500, 10]), ('EV', [1000, 28])]

@@ -256,8 +256,9 @@ ESTIMATOR_PARAMETERS: Sequence[ParameterSpec] = (
           'sign contradicts ROS), ros (negative while discharging) or positive_discharge',
           choices=('auto', 'ros', 'positive_discharge'), setting='current_sign'),
     _spec('use_wind', bool, False, '',
-          'subtract the wind estimate (topic wind, world frame) so that the model sees '
-          'air-relative velocity', setting='use_wind'),
+          'subtract the wind estimate (the air mass velocity, world frame: topic wind, '
+          "mavros's wind_estimation as wind_twist, PX4's fmu/out/wind, a log's wind) so "
+          'that the model sees air-relative velocity', setting='use_wind'),
     _spec('sensor_qos_reliability', str, 'best_effort', '',
           'QoS reliability of the velocity, battery and wind subscriptions (depth 5, '
           'qos_profile_sensor_data otherwise); node only, read at start-up',

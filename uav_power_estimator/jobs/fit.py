@@ -11,8 +11,8 @@ from the same flights, and the plans' error model from the plans beside the bags
 """
 
 import dataclasses
-import datetime as dt
 from dataclasses import dataclass
+import datetime as dt
 import math
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union

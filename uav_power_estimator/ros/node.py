@@ -4,7 +4,9 @@ The ``power_estimator`` node: a thin rclpy adapter over :class:`.core.estimator.
 Subscribes ``velocity`` (geometry_msgs/TwistStamped, world frame), ``battery``
 (sensor_msgs/BatteryState), ``static_pressure`` (sensor_msgs/FluidPressure) and
 ``temperature`` (sensor_msgs/Temperature) and, with ``use_wind``, ``wind``
-(geometry_msgs/Vector3Stamped); publishes ``power/predicted``, ``power/adapted``,
+(geometry_msgs/Vector3Stamped), ``wind_twist`` (geometry_msgs/TwistWithCovarianceStamped:
+remap it to mavros's ``wind_estimation``) and, with the px4 profile, ``fmu/out/wind``
+(px4_msgs/Wind); publishes ``power/predicted``, ``power/adapted``,
 ``power/measured``, ``endurance/time_remaining``, ``endurance/range_remaining``
 (std_msgs/Float64) and ``/diagnostics``; serves ``~/save_learned`` (std_srvs/Trigger).
 Every parameter of :data:`.core.parameters.ALL_PARAMETERS` is declared with a
@@ -16,7 +18,8 @@ import sys
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseStamped, TwistStamped, Vector3Stamped
+from geometry_msgs.msg import (
+    PoseStamped, TwistStamped, TwistWithCovarianceStamped, Vector3Stamped)
 from nav_msgs.msg import Path as PathMsg
 from rcl_interfaces.msg import (
     FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult)
@@ -50,7 +53,7 @@ from ..core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
 from ..core.samples import BatterySample, VelocitySample
 from ..sources.messages import (
     battery_sample, geo_sample, pose_sample, pressure_sample, temperature_sample,
-    velocity_sample, wind_sample)
+    twist_wind_sample, velocity_sample, wind_sample)
 from ..sources.px4_samples import SAMPLE_CONVENTIONS
 
 
@@ -246,6 +249,10 @@ class PowerEstimatorNode(Node):
     def _ensure_wind_subscription(self, config: ModelConfig) -> None:
         if config.estimator.use_wind and self._wind_subscription is None:
             self._wind_subscription = self._subscribe(Vector3Stamped, 'wind', self._on_wind)
+            # mavros's wind_estimation (remap wind_twist to it), and PX4's fmu/out/wind.
+            self._subscribe(TwistWithCovarianceStamped, 'wind_twist', self._on_wind_twist)
+            if self._px4 is not None:
+                self._px4.subscribe_wind(self.estimator.add_wind, self._guarded)
 
     # --- callbacks --------------------------------------------------------------------
 
@@ -300,6 +307,9 @@ class PowerEstimatorNode(Node):
 
     def _on_wind(self, msg: Vector3Stamped) -> None:
         self.estimator.add_wind(wind_sample(msg, self._now_s()))
+
+    def _on_wind_twist(self, msg: TwistWithCovarianceStamped) -> None:
+        self.estimator.add_wind(twist_wind_sample(msg, self._now_s()))
 
     def _on_pressure(self, msg: FluidPressure) -> None:
         self.estimator.add_static_pressure(pressure_sample(msg, self._now_s()))

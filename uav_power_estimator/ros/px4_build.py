@@ -2,7 +2,7 @@
 Build the px4_msgs subset the px4 profile reads, for a machine without a PX4 workspace.
 
 ``uav-power build-px4-msgs WORKSPACE`` copies :data:`SUBSET` (PX4's BatteryStatus,
-VehicleLocalPosition and VehicleOdometry definitions, unchanged, BSD-3-Clause) into
+VehicleLocalPosition, VehicleOdometry and Wind definitions, BSD-3-Clause) into
 ``WORKSPACE/src/px4_msgs`` and builds it with colcon and ament_cmake, from the wheels of
 the ``px4`` extra (the ament_cmake and rosidl generators; ``make demo`` installs them).
 A build that is already there and current is kept.
@@ -22,7 +22,7 @@ from ..core.errors import InputError
 SUBSET = Path(__file__).resolve().parent / 'px4_msgs_subset'
 #: The files of the package, relative to it.
 SUBSET_FILES = ('package.xml', 'CMakeLists.txt', 'NOTICE.md', 'msg/BatteryStatus.msg',
-                'msg/VehicleLocalPosition.msg', 'msg/VehicleOdometry.msg')
+                'msg/VehicleLocalPosition.msg', 'msg/VehicleOdometry.msg', 'msg/Wind.msg')
 
 
 class BuildError(InputError):

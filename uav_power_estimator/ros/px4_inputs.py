@@ -6,8 +6,9 @@ Subscribes the relative topics ``fmu/out/vehicle_local_position`` (or
 so that a namespace or a remap places them, with the QoS the PX4 ROS 2 guide gives
 (best effort, transient local). With ``px4.topic_discovery``, the versioned names PX4
 v1.16 and later publish (``fmu/out/battery_status_v1``) are found in the graph and
-subscribed too. The fields go through :mod:`.px4_samples`, the conversion the ULog
-reader uses, into the one estimator.
+subscribed too. With ``use_wind``, ``fmu/out/wind`` (px4_msgs Wind, NED) gives the wind
+the velocity through the air is taken against. The fields go through :mod:`.px4_samples`,
+the conversion the ULog reader uses, into the one estimator.
 
 px4_msgs is imported only here, only when the profile is asked for.
 """
@@ -22,6 +23,9 @@ from ..sources import px4_samples as px4
 LOCAL_POSITION = ('fmu/out/vehicle_local_position', 'VehicleLocalPosition')
 ODOMETRY = ('fmu/out/vehicle_odometry', 'VehicleOdometry')
 BATTERY = ('fmu/out/battery_status', 'BatteryStatus')
+#: With ``use_wind``: PX4's wind estimate (exported where the build's dds_topics.yaml
+#: lists it).
+WIND = ('fmu/out/wind', 'Wind')
 #: How often the graph is looked at for versioned names, s.
 DISCOVERY_PERIOD_S = 1.0
 #: The geodetic position (a mission's home) is fed at most this often, s.
@@ -109,6 +113,25 @@ class Px4Inputs:
                         wanted in types:
                     self._subscribe(topic, kind, callback)
                     self._node.get_logger().info(f'px4: subscribed {topic} ({wanted})')
+
+    def subscribe_wind(self, on_wind: Callable[[Any], object],
+                       guard: Callable[[str, Callable[..., object]], Callable[..., None]]
+                       ) -> None:
+        """Subscribe PX4's wind estimate, feeding ``on_wind`` WindSamples (ENU); once."""
+        if any(kind == WIND[1] for kind in self.subscribed.values()):
+            return
+        msg = import_px4_msgs()
+        kind = getattr(msg, WIND[1], None)
+        if kind is None:
+            self._node.get_logger().warning('px4: px4_msgs has no Wind message: no wind')
+            return
+
+        def take(message: Any) -> None:
+            on_wind(px4.wind_sample(message.timestamp, message.windspeed_north,
+                                    message.windspeed_east, received_s=self._now_s()))
+        entry = (self._node.resolve_topic_name(WIND[0]), kind, guard('px4 wind callback', take))
+        self._inputs.append(entry)
+        self._subscribe(*entry)
 
     def _local_position(self, msg: Any) -> None:
         now = self._now_s()

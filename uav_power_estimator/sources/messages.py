@@ -41,6 +41,18 @@ def wind_sample(msg: Any, received_s: float) -> WindSample:
                       msg.vector.z, received_s)
 
 
+def twist_wind_sample(msg: Any, received_s: float) -> WindSample:
+    """
+    Convert mavros's ``wind_estimation`` (TwistWithCovarianceStamped) into a WindSample.
+
+    mavros puts the flight controller's wind, the air mass's velocity in ENU, in the
+    twist's linear part.
+    """
+    linear = msg.twist.twist.linear
+    return WindSample(stamp_seconds(msg.header.stamp), linear.x, linear.y, linear.z,
+                      received_s)
+
+
 def pressure_sample(msg: Any, received_s: float) -> PressureSample:
     """Convert a sensor_msgs/FluidPressure (Pa) into a :class:`.samples.PressureSample`."""
     return PressureSample(stamp_seconds(msg.header.stamp), msg.fluid_pressure, received_s)

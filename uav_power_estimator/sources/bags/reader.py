@@ -3,8 +3,9 @@ Read recorded flights with rosbags: rosbag2 (sqlite3, mcap) and ROS 1 bags, no R
 
 Topics are found by type (TwistStamped velocity, BatteryState battery, optional PoseStamped
 pose, and a Vector3Stamped wind whose topic's name holds ``wind``: the type carries
-anything, an airspeed or a magnetic field among them); options choose among several. Messages stream in log order
-and are decoded by :mod:`.decode`, so memory stays flat whatever the bag's length.
+anything, an airspeed or a magnetic field among them); options choose among several.
+Messages stream in log order and are decoded by :mod:`.decode`, so memory stays flat
+whatever the bag's length.
 """
 
 import contextlib
