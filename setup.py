@@ -75,7 +75,8 @@ setup(
     packages=find_packages(exclude=['test', 'test.*', 'benchmarks']),
     # The px4_msgs subset that `uav-power build-px4-msgs` builds.
     package_data={PACKAGE: ['ros/px4_msgs_subset/*.xml', 'ros/px4_msgs_subset/*.txt',
-                            'ros/px4_msgs_subset/*.md', 'ros/px4_msgs_subset/msg/*.msg']},
+                            'ros/px4_msgs_subset/*.md', 'ros/px4_msgs_subset/msg/*.msg',
+                            'ros/px4_msgs_subset/releases/*/msg/*.msg']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),

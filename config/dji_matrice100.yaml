@@ -268,7 +268,7 @@
       # fmu/out/vehicle_odometry (odometry); read at start-up ('local_position').
       velocity_source: "local_position"
       # px4 profile: also subscribe to the versioned names of the inputs that appear in the
-      # graph (fmu/out/battery_status_v1 and so on, PX4 v1.16 on); false listens to the
+      # graph (fmu/out/battery_status_v1 and so on, PX4 v1.17 on); false listens to the
       # names as given (remap them); read at start-up (True).
       topic_discovery: true
     battery:

@@ -204,27 +204,40 @@ def pytest_collection_modifyitems(config, items) -> None:
             item.add_marker(pytest.mark.slow)
 
 
+#: The PX4 release the px4 tests build px4_msgs for (test_px4.py runs them again for 1.15).
+PX4_RELEASE_VARIABLE = 'UAV_POWER_TEST_PX4_RELEASE'
+
+
+def px4_test_release() -> str:
+    """Return the PX4 release this session's px4_msgs are built for."""
+    from uav_power_estimator.ros.px4_build import DEFAULT_RELEASE
+    return os.environ.get(PX4_RELEASE_VARIABLE, DEFAULT_RELEASE)
+
+
 @pytest.fixture(scope='session')
 def px4_workspace() -> Path:
     """
     Build the px4_msgs subset once per session with ``uav-power build-px4-msgs``.
 
-    The workspace lives in the temporary folder, named by the subset's content, so that a
-    later session on this machine finds it current (the command then keeps it); a lock
-    serialises suites that run at once. Skips, saying why, without cmake or compilers.
+    The workspace lives in the temporary folder, named by the subset's content in the
+    release built (:func:`px4_test_release`), so that a later session on this machine finds
+    it current (the command then keeps it); a lock serialises suites that run at once.
+    Skips, saying why, without cmake or compilers.
     """
     import hashlib
-    from uav_power_estimator.ros.px4_build import missing_tools, SUBSET, SUBSET_FILES
+    from uav_power_estimator.ros.px4_build import missing_tools, release_sources
     missing = missing_tools()
     if missing:
         pytest.skip(f'cannot build px4_msgs here: missing {", ".join(missing)}')
-    digest = hashlib.sha256(b''.join((SUBSET / name).read_bytes()
-                                     for name in SUBSET_FILES)).hexdigest()[:12]
+    release = px4_test_release()
+    digest = hashlib.sha256(b''.join(path.read_bytes() for path in
+                                     release_sources(release).values())).hexdigest()[:12]
     workspace = Path(tempfile.gettempdir()) / f'uav_power_estimator_px4_msgs_{digest}'
     script = Path(sys.executable).parent / 'uav-power'
     with open(f'{workspace}.lock', 'w') as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        done = subprocess.run([str(script), 'build-px4-msgs', str(workspace)],
+        done = subprocess.run([str(script), 'build-px4-msgs', str(workspace),
+                               '--px4-release', release],
                               capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines()[-1] == \

@@ -7,11 +7,12 @@ import re
 import subprocess
 import sys
 
+from conftest import px4_test_release
 import pytest
 from support.ros_harness import battery, DEADLINE_S, twist
 
 from uav_power_estimator.core.config import read_parameter_file
-from uav_power_estimator.ros.px4_build import SUBSET
+from uav_power_estimator.ros.px4_build import release_sources
 from uav_power_estimator.sources import px4_samples as px4
 
 REPO = Path(__file__).resolve().parents[2]
@@ -103,16 +104,23 @@ def _idl(kind: str) -> str:
     return _ROS_TYPES.get(base, base) + array
 
 
+#: PX4's field counts, by release.
+FIELD_COUNTS = {'1.14': {'BatteryStatus': 40, 'VehicleLocalPosition': 46},
+                '1.15': {'BatteryStatus': 40, 'VehicleLocalPosition': 49},
+                '1.16': {'BatteryStatus': 39, 'VehicleLocalPosition': 53},
+                '1.17': {'BatteryStatus': 38, 'VehicleLocalPosition': 53}}
+
+
 @pytest.mark.parametrize('name', ['BatteryStatus', 'VehicleLocalPosition', 'VehicleOdometry',
                                   'Wind'])
 def test_built_types_hold_the_px4_fields_in_order(px4_msgs, name):
-    expected = _msg_fields(SUBSET / 'msg' / f'{name}.msg')
+    release = px4_test_release()
+    expected = _msg_fields(release_sources(release)[f'msg/{name}.msg'])
     built = getattr(px4_msgs, name).get_fields_and_field_types()
     assert list(built) == [field for _kind, field in expected]
     assert list(built.values()) == [_idl(kind) for kind, _field in expected]
-    # PX4's field counts.
-    assert len(expected) == {'BatteryStatus': 38, 'VehicleLocalPosition': 53,
-                             'VehicleOdometry': 13, 'Wind': 10}[name]
+    assert len(expected) == dict(FIELD_COUNTS.get(release, FIELD_COUNTS['1.17']),
+                                 VehicleOdometry=13, Wind=10)[name]
 
 
 # --- the node over DDS -------------------------------------------------------------------

@@ -97,6 +97,6 @@ def test_battery_status_feeds_a_battery_sample_in_ros_conventions(rig, px4_msgs)
 def test_a_callback_that_raises_goes_to_the_guard(rig, px4_msgs):
     build, fed, _clock = rig
     inputs = build()
-    callback = next(c for name, _k, c in inputs._inputs if name.endswith('battery_status'))
+    callback = next(c for name, c in inputs.callbacks.items() if name.endswith('battery_status'))
     callback(object())  # no fields: an AttributeError inside the callback
     assert [what for what, _ in fed['errors']] == ['px4 battery callback']

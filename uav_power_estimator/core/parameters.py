@@ -276,7 +276,7 @@ ESTIMATOR_PARAMETERS: Sequence[ParameterSpec] = (
           setting='px4_velocity_source'),
     _spec('px4.topic_discovery', bool, True, '',
           'px4 profile: also subscribe to the versioned names of the inputs that appear in '
-          'the graph (fmu/out/battery_status_v1 and so on, PX4 v1.16 on); false listens to '
+          'the graph (fmu/out/battery_status_v1 and so on, PX4 v1.17 on); false listens to '
           'the names as given (remap them); read at start-up',
           read_only=True, setting='px4_topic_discovery'),
     _spec('battery.energy_wh', float, 0.0, 'Wh',

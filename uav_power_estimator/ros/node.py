@@ -145,6 +145,8 @@ class PowerEstimatorNode(Node):
                 on_velocity=self._take_velocity, on_battery=self._take_battery,
                 on_pose=self.estimator.add_pose, on_global=self.estimator.add_global,
                 now_s=self._now_s, guard=self._guarded)
+            self.get_logger().info(f'px4 profile: px4_msgs has the layout of PX4 '
+                                   f'{self._px4.release}')
         else:
             self._subscribe(TwistStamped, 'velocity', self._on_velocity)
             self._subscribe(BatteryState, 'battery', self._on_battery)
@@ -252,7 +254,7 @@ class PowerEstimatorNode(Node):
             # mavros's wind_estimation (remap wind_twist to it), and PX4's fmu/out/wind.
             self._subscribe(TwistWithCovarianceStamped, 'wind_twist', self._on_wind_twist)
             if self._px4 is not None:
-                self._px4.subscribe_wind(self.estimator.add_wind, self._guarded)
+                self._px4.subscribe_wind(self.estimator.add_wind)
 
     # --- callbacks --------------------------------------------------------------------
 
@@ -370,9 +372,15 @@ class PowerEstimatorNode(Node):
         values['internal_errors'] = str(self._internal_errors)
         values.update(self._missions.diagnostic_values())
         values['input_profile'] = 'px4' if self._px4 is not None else 'standard'
+        level, message = status.level, status.message
         if self._px4 is not None:
             values['px4_topics'] = ', '.join(sorted(self._px4.subscribed))
-        level, message = status.level, status.message
+            values['px4_msgs_release'] = self._px4.release
+            values['px4_failing_messages'] = str(sum(self._px4.failing.values()))
+            mismatch = self._px4.mismatch()
+            values['px4_msgs_match'] = mismatch or 'ok'
+            if mismatch:
+                level, message = 'ERROR', mismatch
         if self._internal_errors and level in ('OK', 'WARN'):
             level, message = 'ERROR', f'{self._internal_errors} internal errors; {message}'
         elif self._missions.refused and level == 'OK':

@@ -1,8 +1,9 @@
 """
 Build the px4_msgs subset the px4 profile reads, for a machine without a PX4 workspace.
 
-``uav-power build-px4-msgs WORKSPACE`` copies :data:`SUBSET` (PX4's BatteryStatus,
-VehicleLocalPosition, VehicleOdometry and Wind definitions, BSD-3-Clause) into
+``uav-power build-px4-msgs WORKSPACE [--px4-release R]`` copies :data:`SUBSET` (PX4's
+BatteryStatus, VehicleLocalPosition, VehicleOdometry and Wind definitions, BSD-3-Clause),
+in the layout of PX4 release R (:data:`RELEASES`; the newest by default), into
 ``WORKSPACE/src/px4_msgs`` and builds it with colcon and ament_cmake, from the wheels of
 the ``px4`` extra (the ament_cmake and rosidl generators; ``make demo`` installs them).
 A build that is already there and current is kept.
@@ -23,6 +24,28 @@ SUBSET = Path(__file__).resolve().parent / 'px4_msgs_subset'
 #: The files of the package, relative to it.
 SUBSET_FILES = ('package.xml', 'CMakeLists.txt', 'NOTICE.md', 'msg/BatteryStatus.msg',
                 'msg/VehicleLocalPosition.msg', 'msg/VehicleOdometry.msg', 'msg/Wind.msg')
+
+
+#: The PX4 releases a subset can be built for, and the files whose layout differs from
+#: the newest's (they are in ``SUBSET/releases/R/``; the others are ``SUBSET/msg``'s).
+RELEASES: Dict[str, Sequence[str]] = {
+    '1.14': ('msg/BatteryStatus.msg', 'msg/VehicleLocalPosition.msg'),
+    '1.15': ('msg/BatteryStatus.msg', 'msg/VehicleLocalPosition.msg'),
+    '1.16': ('msg/BatteryStatus.msg',),
+    '1.17': (),
+    'main': (),
+}
+#: The release built unless told.
+DEFAULT_RELEASE = '1.17'
+
+
+def release_sources(release: str = DEFAULT_RELEASE) -> Dict[str, Path]:
+    """Return the file of each of :data:`SUBSET_FILES` in a release's layout."""
+    if release not in RELEASES:
+        raise BuildError(f'--px4-release {release}: not a release the subset has (one of '
+                         f'{", ".join(RELEASES)})')
+    return {name: (SUBSET / 'releases' / release / name if name in RELEASES[release]
+                   else SUBSET / name) for name in SUBSET_FILES}
 
 
 class BuildError(InputError):
@@ -85,15 +108,19 @@ def _is_ours(source: Path) -> bool:
     return package.is_file() and 'uav_power_estimator' in package.read_text(errors='replace')
 
 
-def _is_current(source: Path, target: Path, names: Sequence[str] = SUBSET_FILES) -> bool:
-    return all((target / name).is_file() and filecmp.cmp(source / name, target / name,
+def _is_current(sources: Dict[str, Path], target: Path,
+                names: Optional[Sequence[str]] = None) -> bool:
+    return all((target / name).is_file() and filecmp.cmp(sources[name], target / name,
                                                          shallow=False)
-               for name in names)
+               for name in (names if names is not None else sources))
 
 
-def build_px4_msgs(workspace: Path, *, say: Callable[[str], None] = print) -> Path:
+def build_px4_msgs(workspace: Path, *, release: str = DEFAULT_RELEASE,
+                   say: Callable[[str], None] = print) -> Path:
     """
     Build the subset into ``workspace`` (created if missing); return its install prefix.
+
+    :param release: the PX4 release whose layout is built (:data:`RELEASES`).
 
     :raises BuildError: when a tool is missing, ``workspace/src/px4_msgs`` holds another
         package, or the build fails (the log's folder is named).
@@ -101,21 +128,22 @@ def build_px4_msgs(workspace: Path, *, say: Callable[[str], None] = print) -> Pa
     workspace = Path(workspace).resolve()
     source = workspace / 'src' / 'px4_msgs'
     prefix = install_prefix(workspace)
-    if source.exists() and not _is_current(SUBSET, source) and not _is_ours(source):
+    sources = release_sources(release)
+    if source.exists() and not _is_current(sources, source) and not _is_ours(source):
         raise BuildError(f"{source}: another package is there (a PX4 workspace's "
                          'px4_msgs?): use it, or build the subset in another workspace')
     installed = [name for name in SUBSET_FILES if name.endswith(('.msg', '.xml'))]
-    if _is_current(SUBSET, source) and \
-            _is_current(SUBSET, prefix / 'share' / 'px4_msgs', installed) \
+    if _is_current(sources, source) and \
+            _is_current(sources, prefix / 'share' / 'px4_msgs', installed) \
             and any((prefix / 'lib').glob('libpx4_msgs__rosidl_typesupport_c.*')):
-        say(f'px4_msgs is built and current in {workspace}')
+        say(f'px4_msgs (PX4 {release}) is built and current in {workspace}')
         return prefix
     missing = missing_tools()
     if missing:
         raise BuildError(f'cannot build px4_msgs here: missing {", ".join(missing)}')
     (source / 'msg').mkdir(parents=True, exist_ok=True)
-    for name in SUBSET_FILES:
-        shutil.copyfile(SUBSET / name, source / name)
+    for name, path in sources.items():
+        shutil.copyfile(path, source / name)
     env = dict(os.environ)
     env['PATH'] = f'{Path(sys.executable).parent}{os.pathsep}{env.get("PATH", "")}'
     for name in ('AMENT_PREFIX_PATH', 'CMAKE_PREFIX_PATH'):
@@ -129,8 +157,8 @@ def build_px4_msgs(workspace: Path, *, say: Callable[[str], None] = print) -> Pa
                '--event-handlers', 'console_direct-', 'console_cohesion-',
                '--cmake-args', f'-DPython3_EXECUTABLE={sys.executable}',
                '-DBUILD_TESTING=OFF']
-    say(f'building px4_msgs (BatteryStatus, VehicleLocalPosition, VehicleOdometry) in '
-        f'{workspace} ...')
+    say(f'building px4_msgs (BatteryStatus, VehicleLocalPosition, VehicleOdometry, Wind; '
+        f'PX4 {release}) in {workspace} ...')
     done = subprocess.run(command, env=env, capture_output=True, text=True, cwd=workspace)
     if done.returncode != 0:
         reason = next((line.strip() for line in (done.stderr + done.stdout).splitlines()
@@ -138,3 +166,28 @@ def build_px4_msgs(workspace: Path, *, say: Callable[[str], None] = print) -> Pa
         raise BuildError(f'colcon build of px4_msgs failed: {reason} (log: '
                          f'{workspace / "log"})')
     return prefix
+
+
+def msg_fields(path: Path) -> List[str]:
+    """Return the field names of a .msg file in order (constants and comments left out)."""
+    names = []
+    for line in path.read_text(encoding='utf-8').splitlines():
+        line = line.split('#', 1)[0].strip()
+        if line and '=' not in line:
+            names.append(line.split()[1])
+    return names
+
+
+def release_of(fields: Dict[str, Sequence[str]]) -> str:
+    """
+    Name the PX4 releases whose layout px4_msgs types have, from their field names.
+
+    :param fields: the field names of ``BatteryStatus`` and ``VehicleLocalPosition`` (as
+        ``get_fields_and_field_types()`` gives them), by type name.
+    :returns: ``1.15``, ``1.17 or main``, or ``unknown`` when no release of
+        :data:`RELEASES` has that layout.
+    """
+    matching = [release for release in RELEASES if all(
+        list(fields.get(name, ())) == msg_fields(release_sources(release)[f'msg/{name}.msg'])
+        for name in ('BatteryStatus', 'VehicleLocalPosition'))]
+    return ' or '.join(matching) if matching else 'unknown'

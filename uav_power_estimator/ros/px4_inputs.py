@@ -5,17 +5,31 @@ Subscribes the relative topics ``fmu/out/vehicle_local_position`` (or
 ``fmu/out/vehicle_odometry``, by ``px4.velocity_source``) and ``fmu/out/battery_status``,
 so that a namespace or a remap places them, with the QoS the PX4 ROS 2 guide gives
 (best effort, transient local). With ``px4.topic_discovery``, the versioned names PX4
-v1.16 and later publish (``fmu/out/battery_status_v1``) are found in the graph and
+publishes from v1.17 (``fmu/out/battery_status_v1``) are found in the graph and
 subscribed too. With ``use_wind``, ``fmu/out/wind`` (px4_msgs Wind, NED) gives the wind
 the velocity through the air is taken against. The fields go through :mod:`.px4_samples`,
 the conversion the ULog reader uses, into the one estimator.
 
+**A wrong release never gives numbers.** px4_msgs built for another PX4 release than the
+one publishing either fails to decode (a different size: nothing arrives, which the
+diagnostics report once a publisher has been there :data:`SILENT_S`) or decodes with the
+fields in the wrong places. Every message is checked first
+(:func:`..sources.px4_samples.message_problem`: timestamps moving forward; for the
+battery, a voltage and a current of a pack's size and sign, ``remaining`` in [0, 1]); a
+failing message is never used, and a topic with :data:`MISMATCH_LIMIT` of them is
+declared not to match: counted, reported in the diagnostics as "px4_msgs do not match
+this PX4 (built for R)" and none of its messages is used again. R, the release the
+imported px4_msgs has the layout of (:func:`.px4_build.release_of`), is also in the
+start-up line and the diagnostics.
+
 px4_msgs is imported only here, only when the profile is asked for.
 """
 
+import functools
 import re
 from typing import Any, Callable, Dict, List, Tuple
 
+from .px4_build import release_of
 from ..core.errors import ParameterError
 from ..sources import px4_samples as px4
 
@@ -30,6 +44,11 @@ WIND = ('fmu/out/wind', 'Wind')
 DISCOVERY_PERIOD_S = 1.0
 #: The geodetic position (a mission's home) is fed at most this often, s.
 GLOBAL_PERIOD_S = 1.0
+
+#: Failing messages after which a topic is declared not to match the built px4_msgs.
+MISMATCH_LIMIT = 3
+#: A topic with a publisher and no message decoded for this long is reported, s.
+SILENT_S = 5.0
 
 MISSING = ('input_profile px4: px4_msgs is not installed (source a PX4 workspace, or run '
            '`uav-power build-px4-msgs WORKSPACE` and source the line it prints)')
@@ -86,37 +105,84 @@ class Px4Inputs:
         handler = self._local_position if velocity is LOCAL_POSITION else self._odometry
         what = 'px4 local position callback' if velocity is LOCAL_POSITION \
             else 'px4 odometry callback'
-        self._inputs: List[Tuple[str, Any, Callable[[Any], None]]] = [
-            (node.resolve_topic_name(velocity[0]), getattr(msg, velocity[1]),
-             guard(what, handler)),
-            (node.resolve_topic_name(BATTERY[0]), msg.BatteryStatus,
-             guard('px4 battery callback', self._battery))]
+        self._guard = guard
+        self._inputs: List[Tuple[str, Any, Callable[[Any], None], str]] = [
+            (node.resolve_topic_name(velocity[0]), getattr(msg, velocity[1]), handler, what),
+            (node.resolve_topic_name(BATTERY[0]), msg.BatteryStatus, self._battery,
+             'px4 battery callback')]
         self.subscribed: Dict[str, str] = {}
-        for name, kind, callback in self._inputs:
-            self._subscribe(name, kind, callback)
+        #: Each subscription's callback (guarded, checked), by topic.
+        self.callbacks: Dict[str, Callable[[Any], None]] = {}
+        #: The release the imported px4_msgs has the layout of.
+        self.release = release_of({name: list(getattr(msg, name).get_fields_and_field_types())
+                                   for name in ('BatteryStatus', 'VehicleLocalPosition')})
+        #: Per topic: messages taken, messages failing the checks, the last timestamp, the
+        #: reason it was declared not to match, and when it was subscribed.
+        self.taken: Dict[str, int] = {}
+        self.failing: Dict[str, int] = {}
+        self._last_timestamp: Dict[str, int] = {}
+        self.refused: Dict[str, str] = {}
+        self._since: Dict[str, float] = {}
+        for name, kind, handler_, what_ in self._inputs:
+            self._subscribe(name, kind, handler_, what_)
         self._timer = node.create_timer(
             DISCOVERY_PERIOD_S, guard('px4 topic discovery', self.discover)) if discovery \
             else None
 
-    def _subscribe(self, name: str, kind: Any, callback: Callable[[Any], None]) -> None:
+    def _subscribe(self, name: str, kind: Any, handler: Callable[[Any], None],
+                   what: str) -> None:
+        callback = self._guard(what, functools.partial(self._take, name, handler))
         self._node.create_subscription(kind, name, callback, self._qos)
         self.subscribed[name] = kind.__name__
+        self.callbacks[name] = callback
+        self._since[name] = self._now_s()
+
+    def _take(self, topic: str, handler: Callable[[Any], None], msg: Any) -> None:
+        """Check a message (the module's rules); hand it on only if it passes."""
+        if topic in self.refused:
+            self.failing[topic] = self.failing.get(topic, 0) + 1
+            return
+        problem = px4.message_problem(msg, self._last_timestamp.get(topic))
+        if problem:
+            self.failing[topic] = count = self.failing.get(topic, 0) + 1
+            if count >= MISMATCH_LIMIT:
+                self.refused[topic] = problem
+                self._node.get_logger().error(
+                    f'px4: {topic}: px4_msgs do not match this PX4 (built for '
+                    f'{self.release}): {problem}; its messages are not used')
+            return
+        self._last_timestamp[topic] = msg.timestamp
+        self.taken[topic] = self.taken.get(topic, 0) + 1
+        handler(msg)
+
+    def mismatch(self) -> str:
+        """Return why the inputs do not match the built px4_msgs, or '' while they do."""
+        now = self._now_s()
+        reasons = [f'{topic}: {reason}' for topic, reason in sorted(self.refused.items())]
+        for topic in sorted(self.subscribed):
+            if topic not in self.refused and not self.taken.get(topic) and \
+                    now - self._since[topic] > SILENT_S and \
+                    self._node.count_publishers(topic) > 0:
+                reasons.append(f'{topic}: a publisher, and no message decoded in '
+                               f'{SILENT_S:g} s')
+        if not reasons:
+            return ''
+        return (f'px4_msgs do not match this PX4 (built for {self.release}): '
+                + '; '.join(reasons))
 
     def discover(self) -> None:
         """Subscribe to the versioned names of the inputs (``name_vN``) now in the graph."""
         topics = self._node.get_topic_names_and_types()
-        for name, kind, callback in self._inputs:
+        for name, kind, handler, what in self._inputs:
             pattern = re.compile(re.escape(name) + r'_v\d+$')
             wanted = 'px4_msgs/msg/' + kind.__name__
             for topic, types in topics:
                 if topic not in self.subscribed and pattern.match(topic) and \
                         wanted in types:
-                    self._subscribe(topic, kind, callback)
+                    self._subscribe(topic, kind, handler, what)
                     self._node.get_logger().info(f'px4: subscribed {topic} ({wanted})')
 
-    def subscribe_wind(self, on_wind: Callable[[Any], object],
-                       guard: Callable[[str, Callable[..., object]], Callable[..., None]]
-                       ) -> None:
+    def subscribe_wind(self, on_wind: Callable[[Any], object]) -> None:
         """Subscribe PX4's wind estimate, feeding ``on_wind`` WindSamples (ENU); once."""
         if any(kind == WIND[1] for kind in self.subscribed.values()):
             return
@@ -129,7 +195,7 @@ class Px4Inputs:
         def take(message: Any) -> None:
             on_wind(px4.wind_sample(message.timestamp, message.windspeed_north,
                                     message.windspeed_east, received_s=self._now_s()))
-        entry = (self._node.resolve_topic_name(WIND[0]), kind, guard('px4 wind callback', take))
+        entry = (self._node.resolve_topic_name(WIND[0]), kind, take, 'px4 wind callback')
         self._inputs.append(entry)
         self._subscribe(*entry)
 

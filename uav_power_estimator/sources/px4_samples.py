@@ -69,6 +69,40 @@ def local_velocity_sample(timestamp_us: float, vx: float, vy: float, vz: float,
     return VelocitySample(seconds(timestamp_us), east, north, up, received_s)
 
 
+#: What a battery message of any pack can hold: volts, amps (PX4's sign, positive while
+#: discharging; -1 unknown) and the remaining fraction (-1 unknown).
+PLAUSIBLE_VOLTAGE_V = (0.0, 100.0)
+PLAUSIBLE_CURRENT_A = (-100.0, 1000.0)
+
+
+def message_problem(msg: Any, last_timestamp_us: Optional[int]) -> str:
+    """
+    Return why a px4_msgs message cannot be what its type says, or '' when it can.
+
+    Its ``timestamp`` must not go back; a BatteryStatus (one with ``voltage_v``,
+    ``current_a`` and ``remaining``) must hold a voltage in :data:`PLAUSIBLE_VOLTAGE_V`
+    (0 is PX4's unknown), a current in :data:`PLAUSIBLE_CURRENT_A` and a ``remaining`` in
+    [0, 1] or -1. A message decoded with another release's layout reads other fields
+    there: the averaged current where ``remaining`` is, say.
+    """
+    stamp = msg.timestamp
+    if last_timestamp_us is not None and stamp < last_timestamp_us:
+        return f'timestamp {stamp} us goes back from {last_timestamp_us} us'
+    if not all(hasattr(msg, name) for name in ('voltage_v', 'current_a', 'remaining')):
+        return ''
+    voltage, current, remaining = (float(msg.voltage_v), float(msg.current_a),
+                                   float(msg.remaining))
+    low, high = PLAUSIBLE_VOLTAGE_V
+    if not low <= voltage <= high:
+        return f'voltage_v {voltage:g} V outside [{low:g}, {high:g}]'
+    low, high = PLAUSIBLE_CURRENT_A
+    if not low <= current <= high:
+        return f'current_a {current:g} A outside [{low:g}, {high:g}]'
+    if not (0.0 <= remaining <= 1.0 or remaining == -1.0):
+        return f'remaining {remaining:g} outside [0, 1]'
+    return ''
+
+
 def wind_sample(timestamp_us: float, windspeed_north: float, windspeed_east: float,
                 received_s: float = NAN) -> WindSample:
     """
