@@ -104,7 +104,8 @@ def test_converter_frames_signs_stamps_and_round_trip(tiny_dataset, tmp_path, st
     east = math.radians(1e-4) * 6_371_000.0 * math.cos(math.radians(40.459))
     assert [p.x for p in samples['pose']] == pytest.approx([0.0, 0.0, east], rel=5e-3,
                                                            abs=1e-9)
-    assert [p.y for p in samples['pose']] == pytest.approx([0.0, 0.0, 0.0], abs=1e-9)
+    # Along the parallel, not the great circle east: 5 micrometres north of it.
+    assert [p.y for p in samples['pose']] == pytest.approx([0.0, 0.0, 0.0], abs=1e-5)
     fixes = samples['global_position']
     assert [c for g in fixes for c in (g.latitude_deg, g.longitude_deg, g.altitude_m)] == \
         pytest.approx([40.459, -79.78, 300.0, 40.459, -79.78, 305.0, 40.459, -79.7799, 310.0])

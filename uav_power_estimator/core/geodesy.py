@@ -1,11 +1,16 @@
 """
-Geodetic positions to a local east-north-up frame at home, over the short range of a flight.
+Geodetic positions to a local east-north-up frame at home, from a flight to a far survey.
 
-The local tangent plane of WGS 84 at the home point: east and north are the arcs of the
-prime vertical and the meridian at home's latitude, up the altitude above home's. Over a
-few kilometres this agrees with the exact ECEF-to-ENU rotation to centimetres (Earth's
-curvature drops 8 cm per kilometre of range out of the plane); every converter and reader
-of the package uses it, so that a plan's waypoints and a flight's pose share one frame.
+The frame is an azimuthal equidistant projection at home (the projection PX4's local
+frame uses, ``lib/geo``'s MapProjection): a point lies at its great-circle distance from
+home, along its azimuth, so a leg that starts or ends at home keeps its length whatever it
+is, and a leg elsewhere is stretched across its line of sight from home by (rho / R) /
+sin(rho / R): 0.1 % at 500 km from home, 0.4 % at 1000 km. The arc is measured on the
+sphere and scaled by WGS 84's radii of curvature at home's latitude (the meridian's north,
+the prime vertical's east), so that near home, over a flight's few kilometres, the frame
+is the local tangent plane of WGS 84 (within 0.25 m over 3 km). Up is the altitude above home's (the
+Earth's curvature is not taken out of it). Every converter and reader of the package
+uses this frame, so that a plan's waypoints and a flight's pose share it.
 """
 
 import math
@@ -54,12 +59,19 @@ def enu_from_geodetic(latitude_deg: FloatOrArray, longitude_deg: FloatOrArray,
     :param home: the origin.
     """
     meridian, prime = _radii(home.latitude_deg)
-    cos_lat = math.cos(math.radians(home.latitude_deg))
-    d_lon = (np.asarray(longitude_deg, dtype=np.float64) - home.longitude_deg + 180.0) \
-        % 360.0 - 180.0
-    east = np.radians(d_lon) * prime * cos_lat
-    north = np.radians(np.asarray(latitude_deg, dtype=np.float64) - home.latitude_deg) \
-        * meridian
+    lat0 = math.radians(home.latitude_deg)
+    lat = np.radians(np.asarray(latitude_deg, dtype=np.float64))
+    d_lon = np.radians((np.asarray(longitude_deg, dtype=np.float64) - home.longitude_deg
+                        + 180.0) % 360.0 - 180.0)
+    # The great-circle arc from home (haversine, stable for short arcs) and its direction.
+    h = np.sin((lat - lat0) / 2.0) ** 2 + math.cos(lat0) * np.cos(lat) * np.sin(d_lon / 2.0) ** 2
+    arc = 2.0 * np.arcsin(np.sqrt(np.clip(h, 0.0, 1.0)))
+    along_east = np.cos(lat) * np.sin(d_lon)
+    along_north = math.cos(lat0) * np.sin(lat) - math.sin(lat0) * np.cos(lat) * np.cos(d_lon)
+    norm = np.hypot(along_east, along_north)
+    scale = np.divide(arc, norm, out=np.zeros_like(arc), where=norm > 0.0)
+    east = along_east * scale * prime
+    north = along_north * scale * meridian
     up = np.asarray(altitude_m, dtype=np.float64) - home.altitude_m
     if np.ndim(east) == 0:
         return float(east), float(north), float(up)
@@ -69,7 +81,16 @@ def enu_from_geodetic(latitude_deg: FloatOrArray, longitude_deg: FloatOrArray,
 def geodetic_from_enu(east_m: float, north_m: float, up_m: float, home: Geodetic) -> Geodetic:
     """Return the geodetic position of a local (east, north, up) point: the inverse map."""
     meridian, prime = _radii(home.latitude_deg)
-    cos_lat = math.cos(math.radians(home.latitude_deg))
-    latitude = home.latitude_deg + math.degrees(north_m / meridian)
-    longitude = home.longitude_deg + math.degrees(east_m / (prime * cos_lat))
-    return Geodetic(latitude, (longitude + 180.0) % 360.0 - 180.0, home.altitude_m + up_m)
+    lat0 = math.radians(home.latitude_deg)
+    x, y = east_m / prime, north_m / meridian
+    arc = math.hypot(x, y)
+    if arc == 0.0:
+        return Geodetic(home.latitude_deg, home.longitude_deg, home.altitude_m + up_m)
+    sin_arc, cos_arc = math.sin(arc), math.cos(arc)
+    latitude = math.asin(max(-1.0, min(1.0, math.sin(lat0) * cos_arc
+                                       + math.cos(lat0) * sin_arc * y / arc)))
+    d_lon = math.atan2(x / arc * sin_arc * math.cos(lat0),
+                       cos_arc - math.sin(lat0) * math.sin(latitude))
+    longitude = home.longitude_deg + math.degrees(d_lon)
+    return Geodetic(math.degrees(latitude), (longitude + 180.0) % 360.0 - 180.0,
+                    home.altitude_m + up_m)
