@@ -20,7 +20,7 @@ def _ecef(latitude_deg, longitude_deg, altitude_m):
 
 
 def _tangent_plane(point):
-    """The exact ECEF-to-ENU rotation at home (east, north)."""
+    """Return (east, north) by the exact ECEF-to-ENU rotation at home."""
     d = _ecef(*point) - _ecef(*HOME)
     lat, lon = math.radians(HOME.latitude_deg), math.radians(HOME.longitude_deg)
     east = -math.sin(lon) * d[0] + math.cos(lon) * d[1]

@@ -8,8 +8,8 @@ is, and a leg elsewhere is stretched across its line of sight from home by (rho 
 sin(rho / R): 0.1 % at 500 km from home, 0.4 % at 1000 km. The arc is measured on the
 sphere and scaled by WGS 84's radii of curvature at home's latitude (the meridian's north,
 the prime vertical's east), so that near home, over a flight's few kilometres, the frame
-is the local tangent plane of WGS 84 (within 0.25 m over 3 km). Up is the altitude above home's (the
-Earth's curvature is not taken out of it). Every converter and reader of the package
+is the local tangent plane of WGS 84 (within 0.25 m over 3 km). Up is the altitude above
+home's (the Earth's curvature is not taken out of it). Every converter and reader of the package
 uses this frame, so that a plan's waypoints and a flight's pose share it.
 """
 
