@@ -146,3 +146,42 @@ def load_config_table1():
     from pathlib import Path
     from uav_power_estimator.core.config import load_config
     return load_config(Path(__file__).resolve().parents[2] / 'config' / 'paper_table1.yaml')
+
+
+def _flown_m(items):
+    return mission_energy(parse_qgc_plan(plan(items)), load_config_table1()).distance_m
+
+
+def test_loiter_turns_orbit_their_radius_and_loiter_to_altitude_climbs_in_place():
+    # Worked out by hand: 100 m east of home at 30 m, 2 turns of 40 m radius round it
+    # (entered at the circle's point nearest the vehicle, 60 m east), then home.
+    base = [dict(TAKEOFF), at(100, 0, 30), at(0, 0, 30, command=21)]
+    turns = item(18, list(at(100, 0, 30)['params']), frame=3)
+    turns['params'][0], turns['params'][2] = 2, -40  # the sign is the direction only
+    mission = parse_qgc_plan(plan([dict(TAKEOFF), turns, at(0, 0, 30, command=21)]))
+    orbit = [s for s in mission.steps if s.kind == 'fly' and s.item == 1]
+    assert len(orbit) == 2 * 32 + 1
+    assert (round(orbit[0].east_m), round(orbit[0].north_m)) == (60, 0)
+    assert all(math.hypot(s.east_m - 100.0, s.north_m) == pytest.approx(40.0, abs=1e-6)
+               for s in orbit)
+    circle = 2 * 2 * math.pi * 40.0 * math.sin(math.pi / 32) / (math.pi / 32)
+    # Out 60 m, round twice (32 chords a turn), home 60 m; the plain plan flies 200 m.
+    assert _flown_m([dict(TAKEOFF), turns, at(0, 0, 30, command=21)]) == \
+        pytest.approx(_flown_m(base) - 80.0 + circle, abs=0.5)
+    # To altitude: out at 30 m, up 20 m in place, home.
+    climb = item(31, list(at(100, 0, 50)['params']), frame=3)
+    steps = parse_qgc_plan(plan([dict(TAKEOFF), climb, at(0, 0, 50, command=21)])).steps
+    flown = [(round(s.east_m), round(s.north_m), round(s.up_m)) for s in steps
+             if s.kind == 'fly']
+    assert flown[:2] == [(100, 0, 30), (100, 0, 50)]
+    with pytest.raises(InputError, match='item 1: 5000 loiter turns: more than 1000 turns'):
+        turns['params'][0] = 5000
+        parse_qgc_plan(plan([dict(TAKEOFF), turns]))
+
+
+def test_a_spline_waypoint_is_flown_as_a_waypoint_and_says_so():
+    spline = at(100, 0, 30, command=82)
+    mission = parse_qgc_plan(plan([dict(TAKEOFF), spline, at(0, 0, 30, command=21)]))
+    assert [(round(s.east_m), round(s.up_m)) for s in mission.steps if s.kind == 'fly'][0] \
+        == (100, 30)
+    assert any('spline waypoints are flown as waypoints' in note for note in mission.notes)
