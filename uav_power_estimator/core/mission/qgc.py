@@ -11,13 +11,9 @@ and ArduPilot fly them:
   the legs that follow, 2 the climb speed, 3 the descent speed; param2 is the speed;
 - loiter time (19): a flight to its position (or none when it has no coordinates), then a
   hold of param1 seconds;
-- spline waypoint (82): flown as a waypoint (straight legs; the notes say so);
-- loiter turns (18): a flight to the orbit around its position (the point of the circle
-  of radius |param3| nearest the vehicle), then param1 turns around it at the speed of the
-  legs (:data:`ORBIT_LEGS_PER_TURN` straight legs a turn), on from where they end; a
-  radius of 0 orbits nothing, and the notes say so;
-- loiter to altitude (31): a flight to its position at the height the vehicle has, then
-  a climb or a descent in place to its altitude;
+- spline waypoint (82): a waypoint (straight legs; noted); loiter turns (18): param1
+  turns of radius |param3| round its position (:func:`.orbits.orbit_points`); loiter to
+  altitude (31): a flight there at the height flown, then a climb or descent in place;
 - jump (177): back to the item whose ``doJumpId`` is param1, param2 more times (a
   negative count, a loop that never ends, is refused);
 - delay (93): a hold of param1 seconds (in the air a hover, on the ground nothing); a
@@ -52,6 +48,7 @@ import json
 import math
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
+from .orbits import orbit_points
 from .steps import check_hold, check_point, check_speed, fail, json_number, Mission, Step
 from ..geodesy import enu_from_geodetic, Geodetic
 
@@ -60,10 +57,6 @@ TAKEOFF, WAYPOINT, LOITER_TIME, LAND, RETURN_TO_LAUNCH, CHANGE_SPEED = 22, 16, 1
 DELAY = 93
 DO_JUMP = 177
 SPLINE_WAYPOINT, LOITER_TURNS, LOITER_TO_ALTITUDE = 82, 18, 31
-#: A loiter's orbit is flown as a polygon of this many legs a turn (0.16 % short of the
-#: circle), and an orbit may have at most this many legs.
-ORBIT_LEGS_PER_TURN = 32
-MAX_ORBIT_LEGS = 32_000
 #: A plan's jumps may fly at most this many items in all (a loop too long to cost).
 MAX_FLOWN_ITEMS = 1_000_000
 #: The plan file version QGroundControl writes and reads.
@@ -265,8 +258,7 @@ class _Builder:
         if frame in RELATIVE_FRAMES:
             return altitude
         if frame in TERRAIN_FRAMES:
-            if FLAT_TERRAIN_NOTE not in self.notes:
-                self.notes.append(FLAT_TERRAIN_NOTE)
+            self.note_once(FLAT_TERRAIN_NOTE)
             return altitude
         if frame in AMSL_FRAMES:
             if self.home is None:
@@ -307,16 +299,12 @@ class _Builder:
             if hold > 0.0:
                 self.steps.append(Step('hold', hold_s=hold, item=index))
         elif command == SPLINE_WAYPOINT:
-            if 'spline' not in ' '.join(self.notes):
-                self.notes.append(f'{where}: spline waypoints are flown as waypoints '
-                                  '(straight legs)')
-            self.fly(self.position(params, frame, where, required=True, item=item), index,
-                     where)
+            self.note_once(f'{where}: spline waypoints are flown as waypoints (straight legs)')
+            self.fly(self.placed(params, frame, where, item), index, where)
         elif command == LOITER_TURNS:
-            self.orbit(self.position(params, frame, where, required=True, item=item),
-                       params, index, where)
+            self.orbit(self.placed(params, frame, where, item), params, index, where)
         elif command == LOITER_TO_ALTITUDE:
-            point = self.position(params, frame, where, required=True, item=item)
+            point = self.placed(params, frame, where, item)
             if self.airborne:
                 self.fly((point[0], point[1], self.height()), index, where)
             self.fly(point, index, where)
@@ -364,32 +352,32 @@ class _Builder:
             raise fail(self.source, f'{where}: change speed of type {kind:g} (0 to 3 are '
                        'defined)')
 
-    def orbit(self, center: Optional[Tuple[float, float, float]], params: Sequence[float],
+    def orbit(self, center: Tuple[float, float, float], params: Sequence[float],
               index: int, where: str) -> None:
-        """Fly param1 turns of radius |param3| around ``center`` (the module's rule)."""
-        assert center is not None  # required
-        turns, radius = params[0], abs(params[2])
-        if not (math.isfinite(turns) and turns >= 0.0 and math.isfinite(radius)):
-            raise fail(self.source, f'{where}: loiter turns {params[0]!r} of radius '
-                       f'{params[2]!r} m')
-        legs = int(math.ceil(turns * ORBIT_LEGS_PER_TURN))
-        if legs > MAX_ORBIT_LEGS:
-            raise fail(self.source, f'{where}: {turns:g} loiter turns: more than '
-                       f'{MAX_ORBIT_LEGS // ORBIT_LEGS_PER_TURN} turns')
-        x, y, up = center
-        if radius == 0.0:
-            self.notes.append(f'{where}: loiter turns of radius 0 m: no orbit flown')
-            self.fly(center, index, where)
-            return
+        """Fly a loiter's turns round ``center`` (:func:`.orbits.orbit_points`)."""
         last = next((step for step in reversed(self.steps) if step.kind == 'fly'), None)
         at = (last.east_m, last.north_m) if last is not None else (0.0, 0.0)
-        start = math.atan2(at[1] - y, at[0] - x) if (at[0], at[1]) != (x, y) else 0.0
-        sweep = 2.0 * math.pi * turns / max(legs, 1)
-        for k in range(legs + 1):
-            angle = start + k * sweep
-            point = (x + radius * math.cos(angle), y + radius * math.sin(angle), up)
-            check_point(point[0], point[1], up, f'{self.source}: {where}')
+        try:
+            points = orbit_points(center, at, turns=params[0], radius_m=params[2])
+        except ValueError as error:
+            raise fail(self.source, f'{where}: {error}') from None
+        if len(points) == 1:
+            self.notes.append(f'{where}: loiter turns of radius 0 m: no orbit flown')
+        for point in points:
+            check_point(*point, f'{self.source}: {where}')
             self.fly(point, index, where)
+
+    def note_once(self, note: str) -> None:
+        """Add a note unless one of its kind (the text after the item) is there."""
+        if not any(n.split(': ', 1)[-1] == note.split(': ', 1)[-1] for n in self.notes):
+            self.notes.append(note)
+
+    def placed(self, params: Sequence[float], frame: int, where: str,
+               item: Mapping[str, Any]) -> Tuple[float, float, float]:
+        """Return the position of an item that must have one."""
+        point = self.position(params, frame, where, required=True, item=item)
+        assert point is not None  # required: refused without one
+        return point
 
     def delay(self, params: Sequence[float], index: int, where: str) -> None:
         seconds = params[0]
