@@ -156,5 +156,27 @@ def _print(report: PlanReport, document: Dict[str, Any], *, config_source: str) 
               f'of charge less the reserve = {usable:.1f} Wh', file=out)
         print(f'verdict: {word}: bound {verdict.needed_j / 3600.0:.2f} Wh against '
               f'{usable:.1f} Wh usable, margin {verdict.margin_j / 3600.0:+.2f} Wh', file=out)
+        _print_packs(report, document, out)
     else:
         print('verdict: unknown: battery.energy_wh is 0 (set it to judge the plan)', file=out)
+
+
+def _print_packs(report: PlanReport, document: Dict[str, Any], out: Any) -> None:
+    """Print the flights of a plan that lands on the way, and the packs it needs."""
+    segments = document['segments']
+    if len(segments) > 1:
+        cells = ', '.join(f'{i}: {s["energy_upper_wh"]:.1f} Wh '
+                          f'{"fits" if s["feasible"] else "does not fit"}'
+                          for i, s in enumerate(segments, start=1))
+        print(f'flights (take-off to touchdown, bound): {cells}', file=out)
+    runs_out = document['runs_out']
+    if runs_out is not None:
+        east, north, up = (value + 0.0 for value in runs_out['point_enu_m'])  # no -0
+        print(f'the pack runs out on leg {runs_out["leg"]} (item {runs_out["item"]}), '
+              f'{100 * runs_out["share_of_leg"]:.0f} % along it, at {east:.0f} m east, '
+              f'{north:.0f} m north, {up:.0f} m up', file=out)
+        at_landings = document['packs_with_swaps_at_landings']
+        landings = (f'{at_landings} with a swap at each landing' if at_landings
+                    else 'no swap at the landings fits it')
+        print(f'packs: {landings}; at least {document["packs_with_swaps_at_home_at_least"]} '
+              'with swaps at home (the flights home not counted)', file=out)

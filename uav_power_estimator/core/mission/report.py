@@ -4,7 +4,8 @@ The answer of ``uav-power plan``: will this mission fit the battery, and with wh
 :func:`plan_report` simulates a mission for an airframe and returns everything the
 command prints and writes: the legs, the totals, the energy-optimal speed, the bound and
 the verdict, and the JSON document other tools read (its keys: ``energy_wh``,
-``energy_upper_wh``, ``duration_s``, ``distance_m``, ``feasible``, ``legs``, and more).
+``energy_upper_wh``, ``duration_s``, ``distance_m``, ``feasible``, ``segments`` (one per
+flight from take-off to touchdown), ``runs_out``, the packs needed, ``legs``, and more).
 """
 
 from dataclasses import dataclass
@@ -14,6 +15,7 @@ from typing import Any, Dict, List
 from .energy import (
     leg_table, mission_energy, MissionEnergy, optimal_mission_speed, Physics, Verdict,
     verdict, Wind)
+from .packs import battery_plan, BatteryPlan
 from .plan import Mission
 from ..config import ModelConfig
 
@@ -31,6 +33,7 @@ class PlanReport:
     :ivar verdict: the bound against the usable energy.
     :ivar state_of_charge: the state of charge at take-off.
     :ivar full_j: the full battery's energy (NaN when unknown).
+    :ivar packs: the mission's flights and the packs they need.
     """
 
     mission: Mission
@@ -41,6 +44,7 @@ class PlanReport:
     verdict: Verdict
     state_of_charge: float
     full_j: float
+    packs: BatteryPlan
 
     def document(self) -> Dict[str, Any]:
         """Return the JSON document of the report (energies in Wh)."""
@@ -71,6 +75,14 @@ class PlanReport:
                             'p95': (self.energy.upper_j / self.energy.simulated_j - 1.0
                                     if self.energy.simulated_j > 0.0 else None)},
             'notes': list(self.mission.notes),
+            'segments': [{'first_leg': f['first_leg'], 'last_leg': f['last_leg'],
+                          'energy_wh': f['energy_j'] / 3600.0,
+                          'energy_upper_wh': f['upper_j'] / 3600.0,
+                          'feasible': f['fits'] if math.isfinite(v.usable_j) else False}
+                         for f in self.packs.flights],
+            'runs_out': self.packs.runs_out,
+            'packs_with_swaps_at_landings': self.packs.packs_at_landings,
+            'packs_with_swaps_at_home_at_least': self.packs.packs_at_home or None,
             'legs': legs,
         }
 
@@ -100,6 +112,8 @@ def plan_report(mission: Mission, config: ModelConfig, *, state_of_charge: float
     speed, optimal = optimal_mission_speed(mission, config, wind=wind)
     scale = 1.0 + config.mission.energy_error_mean
     full = config.battery.energy_wh * 3600.0
-    return PlanReport(mission, energy, physics, speed, optimal * scale,
-                      verdict(energy, config, state_of_charge=state_of_charge),
-                      state_of_charge, full if full > 0.0 else math.nan)
+    judged = verdict(energy, config, state_of_charge=state_of_charge)
+    packs = battery_plan(energy, usable_j=judged.usable_j,
+                         fresh_usable_j=verdict(energy, config).usable_j)
+    return PlanReport(mission, energy, physics, speed, optimal * scale, judged,
+                      state_of_charge, full if full > 0.0 else math.nan, packs)
