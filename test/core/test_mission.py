@@ -402,7 +402,8 @@ def test_a_corridor_scan_reads_like_a_survey():
     corridor = parse_qgc_plan(json.dumps(document))
     assert corridor.steps == read_mission(SURVEY).steps
     document['mission']['items'][4]['complexItemType'] = 'StructureScan'
-    with pytest.raises(InputError, match="item 4: complex item 'StructureScan'"):
+    with pytest.raises(InputError, match='item 4: StructureScan version 2 is not one '
+                                         'QGroundControl writes'):
         parse_qgc_plan(json.dumps(document))
 
 

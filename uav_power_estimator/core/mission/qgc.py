@@ -23,7 +23,8 @@ and ArduPilot fly them:
   to launch (20): a flight home and a landing, after which items are passed over and
   listed;
 - survey and corridor-scan complex items: their flattened
-  ``TransectStyleComplexItem.Items``, read as simple items;
+  ``TransectStyleComplexItem.Items``, read as simple items; a structure scan: the
+  waypoints QGroundControl makes of it (:mod:`.structure_scan`);
 - altitudes relative to home (frame 3, and its integer twin 6) or above mean sea level
   (frame 0, and 5); above the terrain (frame 10, and 11, and QGroundControl's
   "calculated above terrain" altitude mode, whose AMSL altitude is null until terrain
@@ -39,7 +40,7 @@ the mission says so in its notes.
 
 Refused in one line: a plan file version other than :data:`PLAN_FILE_VERSION`, a mission
 version other than 2, a complex item of a version QGroundControl does not write
-(:data:`COMPLEX_ITEM_VERSIONS`), and a plan for a vehicle that is not a multirotor
+(:data:`.complex_items.COMPLEX_ITEM_VERSIONS`), and a plan for a vehicle that is not a multirotor
 (``vehicleType``, MAVLink's MAV_TYPE: fixed wing, VTOL, rover ...) unless
 ``as_multirotor`` asks to cost it as one, which its notes then say.
 """
@@ -48,6 +49,7 @@ import json
 import math
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
+from .complex_items import complex_items
 from .orbits import orbit_points
 from .steps import check_hold, check_point, check_speed, fail, json_number, Mission, Step
 from ..geodesy import enu_from_geodetic, Geodetic
@@ -61,9 +63,6 @@ SPLINE_WAYPOINT, LOITER_TURNS, LOITER_TO_ALTITUDE = 82, 18, 31
 MAX_FLOWN_ITEMS = 1_000_000
 #: The plan file version QGroundControl writes and reads.
 PLAN_FILE_VERSION = 1
-#: The versions of each complex item QGroundControl writes (survey 4 and 5 carry the
-#: flattened items; older ones are refused for the want of them).
-COMPLEX_ITEM_VERSIONS = {'survey': (2, 3, 4, 5), 'CorridorScan': (1, 2, 3)}
 #: MAVLink's MAV_TYPE of the multirotors: generic, quadrotor, coaxial, helicopter,
 #: hexarotor, octorotor, tricopter, dodecarotor, decarotor.
 MULTIROTOR_TYPES = (0, 2, 3, 4, 13, 14, 15, 29, 35)
@@ -137,7 +136,7 @@ def parse_qgc_plan(text: str, *, source: str = 'plan', as_multirotor: bool = Fal
         if not isinstance(item, dict):
             raise fail(source, f'{where} is not an object')
         if item.get('type') == 'ComplexItem':
-            flat.extend(_complex_items(item, where, source))
+            flat.extend(complex_items(item, where, source, home))
         elif item.get('type') == 'SimpleItem':
             flat.append((where, item))
         else:
@@ -166,28 +165,6 @@ def _home(value: Any, source: str) -> Geodetic:
             and -180.0 <= lon <= 180.0):
         raise fail(source, f'plannedHomePosition {value!r} is not a position')
     return Geodetic(lat, lon, alt if math.isfinite(alt) else 0.0)
-
-
-def _complex_items(item: Mapping[str, Any], where: str, source: str
-                   ) -> List[Tuple[str, Mapping[str, Any]]]:
-    kind = item.get('complexItemType')
-    transect = item.get('TransectStyleComplexItem')
-    if kind not in COMPLEX_ITEM_VERSIONS or not isinstance(transect, dict):
-        raise fail(source, f'{where}: complex item {kind!r} is not supported (survey and '
-                   'corridor scan are)')
-    version = item.get('version')
-    if version not in COMPLEX_ITEM_VERSIONS[kind] or isinstance(version, bool):
-        raise fail(source, f'{where}: {kind} version {version!r} is not one QGroundControl '
-                   f'writes ({", ".join(map(str, COMPLEX_ITEM_VERSIONS[kind]))})')
-    inner = transect.get('Items')
-    if not isinstance(inner, list) or not inner:
-        raise fail(source, f'{where}: {kind} has no flattened TransectStyleComplexItem.Items')
-    out: List[Tuple[str, Mapping[str, Any]]] = []
-    for j, sub in enumerate(inner):
-        if not isinstance(sub, dict) or sub.get('type') != 'SimpleItem':
-            raise fail(source, f'{where}.{j}: not a simple item')
-        out.append((f'{where}.{j}', sub))
-    return out
 
 
 def _params(item: Mapping[str, Any], where: str, source: str) -> List[float]:

@@ -1,0 +1,129 @@
+"""
+Real QGroundControl plans from MAVSDK's tests (test/data/plans/mavsdk, BSD-3-Clause).
+
+Each is flown whole or refused in one line naming why; a flown plan's path is within 2 % of
+an independent one: haversine legs through every navigation item it holds (or, for the
+structure scan, through QGroundControl's own rule worked out here from its parameters).
+"""
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from uav_power_estimator.core.config import load_config
+from uav_power_estimator.core.errors import InputError
+from uav_power_estimator.core.geodesy import enu_from_geodetic, Geodetic
+from uav_power_estimator.core.mission.energy import mission_energy
+from uav_power_estimator.core.mission.plan import read_mission
+from uav_power_estimator.core.mission.structure_scan import offset_polygon
+
+ROOT = Path(__file__).resolve().parents[2]
+PLANS = ROOT / 'test' / 'data' / 'plans' / 'mavsdk'
+RADIUS_M = 6_371_008.8
+NAVIGATION = (16, 19, 21, 22, 82)
+
+
+@pytest.fixture(scope='module')
+def table1():
+    return load_config(ROOT / 'config' / 'paper_table1.yaml')
+
+
+@pytest.mark.parametrize('name, refusal', [
+    ('qgroundcontrol_sample_with_digicam_control', 'the mission never takes off'),
+    ('qgroundcontrol_sample_with_survey_missing_items',
+     'item 1: survey has no flattened TransectStyleComplexItem.Items'),
+    ('qgroundcontrol_sample_with_survey_wrong_version', 'item 1: survey version 9'),
+    ('qgroundcontrol_sample_without_mission', 'no mission object'),
+    ('qgroundcontrol_sample_wrong_mission_version', 'mission version 7'),
+    ('qgroundcontrol_sample_wrong_overall_version', 'plan file version 42'),
+])
+def test_plans_qgroundcontrol_refuses_are_refused_in_one_line(name, refusal):
+    path = PLANS / f'{name}.plan'
+    with pytest.raises(InputError) as caught:
+        read_mission(path)
+    assert '\n' not in str(caught.value) and str(path) in str(caught.value)
+    assert refusal in str(caught.value)
+
+
+def _haversine_m(a, b):
+    p1, p2 = math.radians(a[0]), math.radians(b[0])
+    h = (math.sin((p2 - p1) / 2.0) ** 2
+         + math.cos(p1) * math.cos(p2) * math.sin(math.radians(b[1] - a[1]) / 2.0) ** 2)
+    return 2.0 * RADIUS_M * math.asin(math.sqrt(h))
+
+
+def _path_m(points):
+    """3-D length of a path of (latitude, longitude, height) points, haversine legs."""
+    return sum(math.hypot(_haversine_m(a, b), b[2] - a[2]) for a, b in zip(points, points[1:]))
+
+
+def _navigation_points(document):
+    """
+    Return home on the ground, every navigation item (flattened ones too), home, the ground.
+
+    Without a take-off item the first waypoint is climbed to at home, as autopilots do.
+    """
+    mission = document['mission']
+    home = mission['plannedHomePosition']
+    points = [(home[0], home[1], 0.0)]
+    items = []
+    for item in mission['items']:
+        if item['type'] == 'ComplexItem':
+            items += item['TransectStyleComplexItem']['Items']
+        else:
+            items.append(item)
+    for item in items:
+        command, params = item['command'], item['params']
+        on_the_ground = len(points) == 1
+        if command == 22:  # a vertical take-off where the vehicle is
+            points.append((points[-1][0], points[-1][1], params[6]))
+        elif command in NAVIGATION:
+            if on_the_ground:  # no take-off item: the autopilot climbs where it stands
+                points.append((points[-1][0], points[-1][1], params[6]))
+            points.append((params[4], params[5], params[6]))
+    last = points[-1]
+    return points + [(home[0], home[1], last[2]), (home[0], home[1], 0.0)]
+
+
+@pytest.mark.parametrize('name', ['qgroundcontrol_sample', 'qgroundcontrol_sample_with_survey'])
+def test_a_plan_is_flown_whole_within_2_percent_of_a_haversine_path(name, table1):
+    path = PLANS / f'{name}.plan'
+    flown = mission_energy(read_mission(path), table1).distance_m
+    independent = _path_m(_navigation_points(json.loads(path.read_text())))
+    assert flown == pytest.approx(independent, rel=0.02)
+
+
+def test_a_structure_scan_is_flown_by_qgroundcontrol_s_rule(table1):
+    path = PLANS / 'qgroundcontrol_sample_with_structured_scan.plan'
+    document = json.loads(path.read_text())
+    scan = document['mission']['items'][1]
+    home = Geodetic(*document['mission']['plannedHomePosition'])
+    local = [tuple(enu_from_geodetic(lat, lon, 0.0, home)[:2]) for lat, lon in scan['polygon']]
+    camera = scan['CameraCalc']
+    flight = offset_polygon(local, camera['DistanceToSurface'])
+    perimeter = sum(math.dist(flight[i], flight[(i + 1) % len(flight)])
+                    for i in range(len(flight)))
+    # By hand: up to the entrance (50 m) at vertex 0, then from the top (100 m) less half a
+    # 25 m layer, two loops at 87.5 and 62.5 m, back up to 50 m, then home and down.
+    layer = camera['AdjustedFootprintFrontal']
+    first = scan['StructureHeight'] - layer / 2.0
+    entry = flight[0]
+    to_entry = math.hypot(*entry)
+    expected = (scan['EntranceAltitude'] + math.hypot(to_entry, 0.0)
+                + abs(first - scan['EntranceAltitude']) + 2 * perimeter + layer
+                + abs(first - layer - scan['EntranceAltitude']) + to_entry
+                + scan['EntranceAltitude'])
+    mission = read_mission(path)
+    assert mission_energy(mission, table1).distance_m == pytest.approx(expected, rel=0.02)
+    heights = sorted({round(s.up_m, 3) for s in mission.steps if s.kind == 'fly'})
+    assert heights == [50.0, 62.5, 87.5]
+
+
+def test_the_offset_polygon_of_a_square_is_a_square_further_out():
+    square = [(0.0, 0.0), (20.0, 0.0), (20.0, 20.0), (0.0, 20.0)]
+    for polygon in (square, square[::-1]):  # either orientation goes out
+        out = offset_polygon(polygon, 10.0)
+        assert sorted((round(x), round(y)) for x, y in out) == \
+            [(-10, -10), (-10, 30), (30, -10), (30, 30)]
