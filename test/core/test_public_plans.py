@@ -1,5 +1,6 @@
 """
-Real QGroundControl plans from MAVSDK's tests (test/data/plans/mavsdk, BSD-3-Clause).
+Real QGroundControl plans: MAVSDK's tests (test/data/plans/mavsdk, BSD-3-Clause) and
+QGroundControl's own (test/data/plans/qgroundcontrol, Apache-2.0).
 
 Each is flown whole or refused in one line naming why; a flown plan's path is within 2 % of
 an independent one: haversine legs through every navigation item it holds (or, for the
@@ -21,8 +22,9 @@ from uav_power_estimator.core.mission.structure_scan import offset_polygon
 
 ROOT = Path(__file__).resolve().parents[2]
 PLANS = ROOT / 'test' / 'data' / 'plans' / 'mavsdk'
+QGC_PLANS = ROOT / 'test' / 'data' / 'plans' / 'qgroundcontrol'
 RADIUS_M = 6_371_008.8
-NAVIGATION = (16, 19, 21, 22, 82)
+NAVIGATION = (16, 18, 19, 21, 22, 31, 82)
 
 
 @pytest.fixture(scope='module')
@@ -75,7 +77,11 @@ def _navigation_points(document):
         else:
             items.append(item)
     for item in items:
-        command, params = item['command'], item['params']
+        command, params = item['command'], list(item['params'])
+        if item.get('AltitudeMode') in (3, 4) or params[6] is None:
+            params[6] = item.get('Altitude', params[6])  # above flat terrain: as given
+        elif item['frame'] == 0:
+            params[6] -= home[2]  # above mean sea level
         on_the_ground = len(points) == 1
         if command == 22:  # a vertical take-off where the vehicle is
             points.append((points[-1][0], points[-1][1], params[6]))
@@ -87,9 +93,11 @@ def _navigation_points(document):
     return points + [(home[0], home[1], last[2]), (home[0], home[1], 0.0)]
 
 
-@pytest.mark.parametrize('name', ['qgroundcontrol_sample', 'qgroundcontrol_sample_with_survey'])
-def test_a_plan_is_flown_whole_within_2_percent_of_a_haversine_path(name, table1):
-    path = PLANS / f'{name}.plan'
+@pytest.mark.parametrize('path', [PLANS / 'qgroundcontrol_sample.plan',
+                                  PLANS / 'qgroundcontrol_sample_with_survey.plan',
+                                  QGC_PLANS / 'TerrainTest-PX4-MultiRotor.plan'],
+                         ids=lambda path: path.stem)
+def test_a_plan_is_flown_whole_within_2_percent_of_a_haversine_path(path, table1):
     flown = mission_energy(read_mission(path), table1).distance_m
     independent = _path_m(_navigation_points(json.loads(path.read_text())))
     assert flown == pytest.approx(independent, rel=0.02)
@@ -127,3 +135,17 @@ def test_the_offset_polygon_of_a_square_is_a_square_further_out():
         out = offset_polygon(polygon, 10.0)
         assert sorted((round(x), round(y)) for x, y in out) == \
             [(-10, -10), (-10, 30), (30, -10), (30, 30)]
+
+
+def test_a_fixed_wing_plan_is_refused_and_costed_as_a_multirotor_on_request(table1):
+    path = QGC_PLANS / 'TerrainTest-ArduPlane.plan'
+    with pytest.raises(InputError, match=r'vehicleType 1 \(fixed wing\)'):
+        read_mission(path)
+    mission = read_mission(path, as_multirotor=True)
+    assert any('costed as a multirotor' in note for note in mission.notes)
+    assert any('flat terrain' in note for note in mission.notes)
+    # Its loiter turns (2 of 250 m) fly about 3.1 km more than the path through its points.
+    flown = mission_energy(mission, table1).distance_m
+    straight = _path_m(_navigation_points(json.loads(path.read_text())))
+    assert 2 * 2 * math.pi * 250.0 - 2 * 250.0 - 300.0 < flown - straight < \
+        2 * 2 * math.pi * 250.0 + 300.0
