@@ -1,6 +1,8 @@
 """
-Real QGroundControl plans: MAVSDK's tests (test/data/plans/mavsdk, BSD-3-Clause) and
-QGroundControl's own (test/data/plans/qgroundcontrol, Apache-2.0).
+Real QGroundControl plans, as users have them.
+
+MAVSDK's test plans (test/data/plans/mavsdk, BSD-3-Clause) and QGroundControl's own
+(test/data/plans/qgroundcontrol, Apache-2.0).
 
 Each is flown whole or refused in one line naming why; a flown plan's path is within 2 % of
 an independent one: haversine legs through every navigation item it holds (or, for the
