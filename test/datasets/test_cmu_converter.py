@@ -168,3 +168,27 @@ def test_import_cmu_writes_plans_a_planner_could_have_made(tiny_dataset, tmp_pat
     (out / 'flight_007').rename(tmp_path / 'moved')
     again = subprocess.run(command, capture_output=True, text=True, timeout=120)
     assert again.returncode == 2 and 'flight_007.plan: already exists' in again.stderr
+
+
+def test_the_sheet_s_states_of_charge_are_checked_and_go_to_the_bag(tiny_dataset, tmp_path,
+                                                                    uav_power_cmd):
+    sheet_path = tiny_dataset / 'flights.csv'
+    # Flight 7's crew wrote percentages (as the real sheet's flight 8 does), and an end
+    # that is no state of charge at all.
+    sheet_path.write_text(sheet_path.read_text().replace(',0.9,0.5,yes,,4', ',57,-3,yes,,4'))
+    info = read_flight_sheet(tiny_dataset)[7]
+    assert info.battery_level_start == pytest.approx(0.57)
+    assert math.isnan(info.battery_level_end)
+    assert info.corrections == ('flight 7: battery_level_start 57 read as 57 %',
+                                'flight 7: battery_level_end -3 is no state of charge: '
+                                'not read')
+    assert read_flight_sheet(tiny_dataset)[8].battery_level_start == 0.9
+    out = tmp_path / 'bags'
+    done = subprocess.run([*uav_power_cmd, 'import-cmu', str(tiny_dataset), '--out', str(out),
+                           '--flights', '7', '--storage', 'sqlite3'],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert 'flight sheet: flight 7: battery_level_start 57 read as 57 %' in done.stdout
+    custom = bag_custom_data(out / 'flight_007')
+    assert float(custom['state_of_charge_start']) == pytest.approx(0.57)
+    assert 'state_of_charge_end' not in custom

@@ -52,6 +52,10 @@ def run(args: argparse.Namespace) -> int:
     with all_or_nothing():
         converted = convert_flights(data, out, flights, storage=args.storage)
         plans, skipped = _write_plans(data, out, numbers) if args.plans else (0, {})
+    sheet = read_flight_sheet(data)
+    for n in numbers:
+        for correction in sheet[n].corrections if n in sheet else ():
+            print(f'flight sheet: {correction}')
     dropped = sum(c.dropped_rows for c in converted)
     print(f'wrote {len(converted)} bags to {out}/ ({sum(c.messages for c in converted)} '
           f'messages, {dropped} rows dropped for non-increasing time or missing values)'

@@ -80,6 +80,11 @@ class FlightInfo:
     payload_kg: float
     completed: str
     battery_id: str = ''
+    #: The crew's state of charge before and after the flight, fractions (NaN unread).
+    battery_level_start: float = math.nan
+    battery_level_end: float = math.nan
+    #: What was wrong with the row's values and how it was read (:func:`sheet_fraction`).
+    corrections: Tuple[str, ...] = ()
 
     @property
     def start_epoch_s(self) -> float:
@@ -115,14 +120,37 @@ def read_flight_sheet(data_dir: Union[str, Path]) -> Dict[int, FlightInfo]:
         except (KeyError, ValueError):
             raise DatasetError(f'{where}: column flight: not an integer') from None
         payload = _float(row, 'payload_g', where)
+        corrections: List[str] = []
+        levels = [sheet_fraction(_float(row, key, where), f'flight {flight}: {key}',
+                                 corrections)
+                  for key in ('battery_level_start', 'battery_level_end')]
         sheet[flight] = FlightInfo(
             flight=flight, route=row.get('route', ''), date=row.get('date', ''),
             local_time=row.get('local_time', ''),
             cruise_altitude_m=_float(row, 'cruise_altitude_m', where),
             commanded_speed_mps=_float(row, 'commanded_speed_mps', where),
             payload_kg=(payload / 1000.0) if math.isfinite(payload) else 0.0,
-            completed=row.get('completed', ''), battery_id=row.get('battery_id', ''))
+            completed=row.get('completed', ''), battery_id=row.get('battery_id', ''),
+            battery_level_start=levels[0], battery_level_end=levels[1],
+            corrections=tuple(corrections))
     return sheet
+
+
+def sheet_fraction(value: float, what: str, corrections: List[str]) -> float:
+    """
+    Return a state of charge of the flight sheet as a fraction, saying what was corrected.
+
+    The sheet writes fractions; a value above 1 and at most 100 was written as a percentage
+    (flight 8's 57 and 32) and is read as one, anything else outside [0, 1] is not read
+    (NaN). Each correction is appended to ``corrections``.
+    """
+    if not math.isfinite(value) or 0.0 <= value <= 1.0:
+        return value
+    if 1.0 < value <= 100.0:
+        corrections.append(f'{what} {value:g} read as {value:g} %')
+        return value / 100.0
+    corrections.append(f'{what} {value:g} is no state of charge: not read')
+    return math.nan
 
 
 #: Flights 211 to 219 are ground tests (no propellers, or at idle): no flight to score.
@@ -336,6 +364,10 @@ def convert_flight(data_dir: Union[str, Path], flight: int, out: Union[str, Path
               'source': f'CMU DJI Matrice 100 data set, doi:{DOI}, CC BY 4.0'}
     if info.battery_id:
         custom['battery_id'] = info.battery_id
+    for key, level in (('state_of_charge_start', info.battery_level_start),
+                       ('state_of_charge_end', info.battery_level_end)):
+        if math.isfinite(level):
+            custom[key] = repr(level)
     with open_bag_writer(out, storage=storage, custom_data=custom) as bag:
         for topic, msgtype, log_ns, message in messages:
             bag.write(topic, msgtype, log_ns, message)
