@@ -279,7 +279,8 @@ def special_runs(work: Path, uav: str) -> Dict[str, Tuple[List[object], int]]:
     Return the fixed hostile cases of the second hardening round: (command, file limit).
 
     FIFOs given as each input, flights that give no usable row, waypoint files by
-    content, outputs of the wrong kind, absurd worker counts and a full disk.
+    content, outputs of the wrong kind, absurd worker counts, schedulers no one can
+    reach, an output inside an input, an endless hold and a full disk.
     """
     from uav_power_estimator.sources.bags.writer import (
         battery_state, twist_stamped, write_messages)
@@ -297,6 +298,8 @@ def special_runs(work: Path, uav: str) -> Dict[str, Tuple[List[object], int]]:
         write_messages(work / name, messages)
     csv = 'east_m,north_m,up_m,speed_mps\n0,0,30,5\n100,0,30,5\n'
     (work / 'bom_points').write_text('\ufeff' + csv, encoding='utf-8')
+    (work / 'hold_inf.csv').write_text('east_m,north_m,up_m,speed_mps,hold_s\n'
+                                       '0,0,30,5,inf\n100,0,30,5,0\n')
     (work / 'flow.txt').write_text('{waypoints: [{east_m: 0, north_m: 0, up_m: 30, '
                                    'speed_mps: 5}]}\n')
     plan = ['plan', PLAN, '--params', FITTED]
@@ -319,6 +322,15 @@ def special_runs(work: Path, uav: str) -> Dict[str, Tuple[List[object], int]]:
                            work / 'missing'], 0),
         'jobs 10^30': ([uav, 'fleet', SAMPLE, '--params', BASE, '--out', work / 's8',
                         '--jobs', '1' + '0' * 30], 0),
+        'scheduler ftp': ([uav, 'fleet', SAMPLE, '--params', BASE, '--out', work / 's11',
+                           '--scheduler', 'ftp://127.0.0.1:1'], 0),
+        'scheduler no port': ([uav, 'fleet', SAMPLE, '--params', BASE, '--out', work / 's12',
+                               '--scheduler', 'tcp://127.0.0.1'], 0),
+        'scheduler port 99999': ([uav, 'fleet', SAMPLE, '--params', BASE, '--out',
+                                  work / 's13', '--scheduler', '127.0.0.1:99999'], 0),
+        'fleet out in input': ([uav, 'fleet', SAMPLE, '--params', BASE, '--out',
+                                SAMPLE / 'report'], 0),
+        'hold infinity': ([uav, 'plan', work / 'hold_inf.csv', '--params', FITTED], 0),
         'full disk csv': ([uav, 'replay', SAMPLE, '--params', FITTED, '--csv',
                            work / 's9.csv'], 64 * 1024),
         'full disk bag': ([uav, 'replay', SAMPLE, '--params', FITTED, '--csv', '-',

@@ -11,7 +11,7 @@ from typing import List, Sequence
 
 from .common import add_params_arguments, UsageError
 from .fit import add_fit_options, fit_settings
-from ..core.atomic import all_or_nothing, atomic_output, output_folder
+from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_folder
 from ..core.config import config_from_mapping, read_parameter_file
 from ..core.fleet_report import DEFAULT_FLAG_SD
 from ..core.jsonfile import write_json
@@ -142,6 +142,9 @@ def run(args: argparse.Namespace) -> int:
               or Path(f).resolve() == out.resolve()]
     if inside:
         raise UsageError(f'--out {out}: holds the input FLIGHT {inside[0]}')
+    # Nor inside an input: a bag, a folder of flights given, the base file.
+    check_distinct([('FLIGHT', f) for f in list(args.flights) + list(flights)]
+                   + [('--params', args.params)], [], folders=[('--out', out)])
     jobs = args.jobs
     if scheduler is None:
         jobs, capped = local_workers(args.jobs, len(flights))

@@ -78,6 +78,11 @@ def _cases(bag, table1, tmp):
         'replay csv inside the output bag': (
             ['replay', bag, '--params', table1, '--csv', tmp / 'x', '--bag-out', tmp / 'x'],
             ['--csv', '--bag-out']),
+        'fleet report inside the input bag': (
+            ['fleet', bag, '--params', table1, '--out', bag / 'report'], ['--out', 'FLIGHT']),
+        'fleet report inside the folder of inputs': (
+            ['fleet', bag.parent, '--params', table1, '--out', bag.parent / 'x' / 'report'],
+            ['--out', 'FLIGHT']),
     }
 
 
@@ -90,6 +95,7 @@ def test_an_output_that_resolves_to_an_input_or_another_output_is_refused(
         assert 'overwrite' in line or 'same output' in line, (name, line)
     assert {path: digest(path) for path in before} == before
     assert not (tmp_path / 'f.yaml').exists() and not (tmp_path / 'x').exists()
+    assert not (bag / 'report').exists() and not (bag.parent / 'x').exists()
 
 
 def test_a_symlink_output_writes_its_target_and_stays_a_link(uav_power_cmd, table1, tmp_path):
