@@ -443,12 +443,14 @@ def test_a_fleet_that_never_hovers_says_so_in_its_summary(uav_power_cmd, tmp_pat
 def test_a_flight_never_in_the_air_is_named_in_the_summary(uav_power_cmd, tmp_path):
     """A ground test is read, fits nothing, and the summary says which flight it was."""
     model = build_power_model(load_config(TABLE1, [OVERRIDE]))
+    flights = tmp_path / 'flights'  # a folder of flights; the report goes beside it
+    flights.mkdir()
     for i in range(3):
-        write_flight(tmp_path / f'flight_{i}', model, _segments(i), storage='mcap',
+        write_flight(flights / f'flight_{i}', model, _segments(i), storage='mcap',
                      noise_w=3.0, seed=i)
-    write_flight(tmp_path / 'ground_test', model, [Segment(60.0, ground=True)],
+    write_flight(flights / 'ground_test', model, [Segment(60.0, ground=True)],
                  storage='mcap', seed=9)
-    done = _run(uav_power_cmd, 'fleet', tmp_path, '--params', TABLE1, '--param', OVERRIDE,
+    done = _run(uav_power_cmd, 'fleet', flights, '--params', TABLE1, '--param', OVERRIDE,
                 '--write', 'generic', '--min-height', 3, '--out', tmp_path / 'out')
     assert done.returncode == 0, done.stderr
     assert 'fleet: 4 flights, 4 read, 0 failed' in done.stdout, done.stdout

@@ -9,7 +9,7 @@ import sys
 
 from conftest import px4_test_release
 import pytest
-from support.ros_harness import battery, DEADLINE_S, twist
+from support.ros_harness import battery, DEADLINE_S, spin_executor_until, twist
 
 from uav_power_estimator.core.config import read_parameter_file
 from uav_power_estimator.ros.px4_build import release_sources
@@ -196,11 +196,7 @@ def test_px4_and_mavros_inputs_give_the_same_power_and_endurance(px4_msgs):
         executor.add_node(node)
 
     def spin_until(predicate, timeout=DEADLINE_S):
-        import time
-        end = time.monotonic() + timeout
-        while time.monotonic() < end and not predicate():
-            executor.spin_once(timeout_sec=0.02)
-        return predicate()
+        return spin_executor_until(executor, predicate, timeout)
 
     try:
         assert spin_until(lambda: all(p.get_subscription_count() > 0
@@ -324,7 +320,6 @@ def test_the_wind_inputs_make_the_model_see_the_air(px4_msgs):
     (TwistWithCovarianceStamped, remapped to wind_twist) and as a Vector3Stamped wind;
     without use_wind, none of them is read.
     """
-    import time
     from geometry_msgs.msg import TwistWithCovarianceStamped
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
@@ -368,10 +363,7 @@ def test_the_wind_inputs_make_the_model_see_the_air(px4_msgs):
         executor.add_node(node)
 
     def spin_until(predicate, timeout=DEADLINE_S):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end and not predicate():
-            executor.spin_once(timeout_sec=0.02)
-        return predicate()
+        return spin_executor_until(executor, predicate, timeout)
 
     def wind_message(ns, t):
         if ns == 'px4':

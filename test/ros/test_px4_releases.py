@@ -7,7 +7,7 @@ import sys
 
 from conftest import px4_test_release
 import pytest
-from support.ros_harness import DEADLINE_S
+from support.ros_harness import DEADLINE_S, spin_executor_until
 from test_px4 import _msg_fields, _px4_battery, _px4_local, TABLE1
 
 from uav_power_estimator.core.config import read_parameter_file
@@ -95,7 +95,6 @@ def _battery_in_layout(release: str, t_s: float, voltage: float, discharge_a: fl
 @pytest.mark.usefixtures('ros_context')
 def test_a_px4_1_15_battery_on_px4_msgs_for_1_17_is_reported_and_never_used(px4_msgs):
     """Same size, other field order: it decodes, fails the checks and is never used."""
-    import time
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
@@ -125,10 +124,7 @@ def test_a_px4_1_15_battery_on_px4_msgs_for_1_17_is_reported_and_never_used(px4_
         executor.add_node(each)
 
     def spin_until(predicate, timeout=DEADLINE_S):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end and not predicate():
-            executor.spin_once(timeout_sec=0.02)
-        return predicate()
+        return spin_executor_until(executor, predicate, timeout)
 
     try:
         assert spin_until(lambda: battery_pub.get_subscription_count() > 0

@@ -2,7 +2,7 @@
 
 import os
 import time
-from typing import Callable, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TwistStamped, Vector3Stamped
@@ -77,6 +77,17 @@ def wind(seconds: float, x: float, y: float, z: float) -> Vector3Stamped:
     return msg
 
 
+def spin_executor_until(executor: Any, predicate: Callable[[], bool],
+                        timeout: float = DEADLINE_S) -> bool:
+    """Spin ``executor`` until ``predicate()`` holds or ``timeout`` seconds pass."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        executor.spin_once(timeout_sec=0.02)
+    return predicate()
+
+
 class Harness:
     """A node that talks to the estimator over DDS, in its own executor."""
 
@@ -108,12 +119,7 @@ class Harness:
 
     def spin_until(self, predicate: Callable[[], bool], timeout: float = DEADLINE_S) -> bool:
         """Spin until ``predicate()`` holds or ``timeout`` seconds pass."""
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if predicate():
-                return True
-            self.executor.spin_once(timeout_sec=0.02)
-        return predicate()
+        return spin_executor_until(self.executor, predicate, timeout)
 
     def spin_for(self, seconds: float) -> None:
         """Spin for ``seconds``."""
