@@ -4,8 +4,9 @@ import json
 import math
 
 import numpy as np
+import pytest
 
-from uav_power_estimator.core.jsonfile import iter_json, json_safe, write_json
+from uav_power_estimator.core.jsonfile import encode_safe, iter_json, json_safe, write_json
 
 
 def test_a_document_is_written_as_json_with_null_for_nan_and_infinities(tmp_path):
@@ -22,3 +23,14 @@ def test_a_document_is_written_as_json_with_null_for_nan_and_infinities(tmp_path
     # Each leg on a line of its own, indented under its key.
     assert '\n    {"kind": "fly", "energy_wh": 1.25},\n' in text
     assert text.endswith('}\n') and ''.join(iter_json(document)) + '\n' == text
+
+
+@pytest.mark.parametrize('value', [
+    {'a': 1.5, 'b': [1, 2, None], 'c': 'x', 'd': True},
+    {'nan': float('nan'), 'inf': [float('inf'), -float('inf')]},
+    {'numpy': [np.float64(0.1), np.int64(3), np.float32(2.5)], 'nan': np.float64('nan')},
+    [np.float64(1e-300), 0.1 + 0.2],
+])
+def test_the_fast_encoding_is_the_safe_one(value):
+    # encode_safe skips json_safe's copy when the encoder takes the value as it is.
+    assert encode_safe(value) == json.dumps(json_safe(value), allow_nan=False)

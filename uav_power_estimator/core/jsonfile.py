@@ -36,6 +36,21 @@ def json_safe(value: Any) -> Any:
     return value
 
 
+def encode_safe(value: Any) -> str:
+    """
+    Return the JSON text of :func:`json_safe` of ``value``, without copying it when it can.
+
+    The C encoder takes a value that holds only finite floats, ints, strings, booleans,
+    None, lists and dicts as it is (a float subclass, numpy's float64, prints as the
+    float); anything else (NaN, infinities, numpy integers) makes it refuse, and the value
+    is then made safe first. The text is the same either way.
+    """
+    try:
+        return _ENCODE(value)
+    except (ValueError, TypeError):
+        return _ENCODE(json_safe(value))
+
+
 def iter_json(value: Any, level: int = 0) -> Iterator[str]:
     """
     Yield a value (made :func:`json_safe` as it goes) as indented JSON text, in pieces.
@@ -54,10 +69,10 @@ def iter_json(value: Any, level: int = 0) -> Iterator[str]:
     elif isinstance(value, (list, tuple)) and value:
         first = '[\n' + inner
         for i, item in enumerate(value):
-            yield (first if not i else ',\n' + inner) + _ENCODE(json_safe(item))
+            yield (first if not i else ',\n' + inner) + encode_safe(item)
         yield f'\n{pad}]'
     else:
-        yield _ENCODE(json_safe(value))
+        yield encode_safe(value)
 
 
 def write_json(path: Union[str, Path], document: Any, *, option: str = '') -> None:
