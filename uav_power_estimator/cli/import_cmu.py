@@ -8,8 +8,8 @@ from typing import Dict, List, Tuple
 from .common import parse_int_list, UsageError
 from ..core.atomic import all_or_nothing, atomic_output
 from ..datasets.cmu_m100 import (
-    available_flights, convert_flights, DatasetError, flight_path, read_flight_sheet,
-    read_rows, reconstruct_plan)
+    available_flights, convert_flights, DatasetError, flight_path, FlightInfo,
+    read_flight_sheet, read_rows, reconstruct_plan)
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -49,10 +49,11 @@ def run(args: argparse.Namespace) -> int:
             if target.exists() or target.is_symlink():
                 raise UsageError(f'{target}: already exists')
     # A DatasetError is an InputError: one line and exit code 2 through the CLI's handler.
-    with all_or_nothing():
-        converted = convert_flights(data, out, flights, storage=args.storage)
-        plans, skipped = _write_plans(data, out, numbers) if args.plans else (0, {})
     sheet = read_flight_sheet(data)
+    with all_or_nothing():
+        converted = convert_flights(data, out, flights, storage=args.storage, sheet=sheet)
+        plans, skipped = (_write_plans(data, out, numbers, sheet) if args.plans
+                          else (0, {}))
     for n in numbers:
         for correction in sheet[n].corrections if n in sheet else ():
             print(f'flight sheet: {correction}')
@@ -65,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _write_plans(data: Path, out: Path, numbers: List[int]
+def _write_plans(data: Path, out: Path, numbers: List[int], sheet: Dict[int, FlightInfo]
                  ) -> Tuple[int, Dict[str, List[int]]]:
     """
     Write ``flight_NNN.plan`` for each flight with a route; return (count, skipped).
@@ -73,7 +74,6 @@ def _write_plans(data: Path, out: Path, numbers: List[int]
     A flight whose flight sheet lacks what a plan needs (a commanded speed, a cruise
     altitude) keeps its bag and gets no plan: ``skipped`` lists it by reason.
     """
-    sheet = read_flight_sheet(data)
     written = 0
     skipped: Dict[str, List[int]] = {}
     for n in numbers:

@@ -376,10 +376,10 @@ def convert_flight(data_dir: Union[str, Path], flight: int, out: Union[str, Path
 
 
 def convert_flights(data_dir: Union[str, Path], out_dir: Union[str, Path],
-                    flights: Optional[Sequence[int]] = None, *, storage: str = 'mcap'
-                    ) -> List[ConvertedFlight]:
-    """Convert several flights into ``out_dir/flight_NNN`` bags."""
-    sheet = read_flight_sheet(data_dir)
+                    flights: Optional[Sequence[int]] = None, *, storage: str = 'mcap',
+                    sheet: Optional[Dict[int, FlightInfo]] = None) -> List[ConvertedFlight]:
+    """Convert several flights into ``out_dir/flight_NNN`` bags (``sheet``: read if None)."""
+    sheet = sheet if sheet is not None else read_flight_sheet(data_dir)
     numbers = list(flights) if flights else available_flights(data_dir)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
