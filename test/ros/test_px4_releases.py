@@ -32,14 +32,17 @@ def test_a_battery_message_in_another_layout_fails_the_checks():
     # PX4 1.15's BatteryStatus read with 1.17's types: remaining holds the averaged current.
     class Read:
         timestamp, voltage_v, current_a, remaining = 10, 22.0, 21.9, 14.5
-    assert 'remaining 14.5' in px4.message_problem(Read, None)
+    assert 'remaining 14.5' in px4.message_problem(Read, None, battery=True)
     Read.remaining = 0.8
-    assert px4.message_problem(Read, None) == ''
-    assert 'goes back' in px4.message_problem(Read, 11)
+    assert px4.message_problem(Read, None, battery=True) == ''
+    assert 'goes back' in px4.message_problem(Read, 11, battery=True)
     Read.current_a = 5000.0
-    assert 'current_a' in px4.message_problem(Read, None)
+    assert 'current_a' in px4.message_problem(Read, None, battery=True)
     Read.current_a, Read.voltage_v = 10.0, float('nan')
-    assert 'voltage_v' in px4.message_problem(Read, None)
+    assert 'voltage_v' in px4.message_problem(Read, None, battery=True)
+    # Not a battery: only the timestamp is looked at.
+    assert px4.message_problem(Read, None, battery=False) == ''
+    assert 'goes back' in px4.message_problem(Read, 11, battery=False)
 
 
 @pytest.mark.slow

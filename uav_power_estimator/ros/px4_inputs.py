@@ -131,18 +131,20 @@ class Px4Inputs:
 
     def _subscribe(self, name: str, kind: Any, handler: Callable[[Any], None],
                    what: str) -> None:
-        callback = self._guard(what, functools.partial(self._take, name, handler))
+        callback = self._guard(what, functools.partial(
+            self._take, name, handler, kind.__name__ == BATTERY[1]))
         self._node.create_subscription(kind, name, callback, self._qos)
         self.subscribed[name] = kind.__name__
         self.callbacks[name] = callback
         self._since[name] = self._now_s()
 
-    def _take(self, topic: str, handler: Callable[[Any], None], msg: Any) -> None:
+    def _take(self, topic: str, handler: Callable[[Any], None], battery: bool,
+              msg: Any) -> None:
         """Check a message (the module's rules); hand it on only if it passes."""
         if topic in self.refused:
             self.failing[topic] = self.failing.get(topic, 0) + 1
             return
-        problem = px4.message_problem(msg, self._last_timestamp.get(topic))
+        problem = px4.message_problem(msg, self._last_timestamp.get(topic), battery=battery)
         if problem:
             self.failing[topic] = count = self.failing.get(topic, 0) + 1
             if count >= MISMATCH_LIMIT:

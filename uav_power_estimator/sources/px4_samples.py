@@ -75,20 +75,20 @@ PLAUSIBLE_VOLTAGE_V = (0.0, 100.0)
 PLAUSIBLE_CURRENT_A = (-100.0, 1000.0)
 
 
-def message_problem(msg: Any, last_timestamp_us: Optional[int]) -> str:
+def message_problem(msg: Any, last_timestamp_us: Optional[int], *, battery: bool) -> str:
     """
     Return why a px4_msgs message cannot be what its type says, or '' when it can.
 
-    Its ``timestamp`` must not go back; a BatteryStatus (one with ``voltage_v``,
-    ``current_a`` and ``remaining``) must hold a voltage in :data:`PLAUSIBLE_VOLTAGE_V`
-    (0 is PX4's unknown), a current in :data:`PLAUSIBLE_CURRENT_A` and a ``remaining`` in
-    [0, 1] or -1. A message decoded with another release's layout reads other fields
-    there: the averaged current where ``remaining`` is, say.
+    Its ``timestamp`` must not go back; a BatteryStatus (``battery``) must hold a voltage
+    in :data:`PLAUSIBLE_VOLTAGE_V` (0 is PX4's unknown), a current in
+    :data:`PLAUSIBLE_CURRENT_A` and a ``remaining`` in [0, 1] or -1. A message decoded
+    with another release's layout reads other fields there: the averaged current where
+    ``remaining`` is, say.
     """
     stamp = msg.timestamp
     if last_timestamp_us is not None and stamp < last_timestamp_us:
         return f'timestamp {stamp} us goes back from {last_timestamp_us} us'
-    if not all(hasattr(msg, name) for name in ('voltage_v', 'current_a', 'remaining')):
+    if not battery:
         return ''
     voltage, current, remaining = (float(msg.voltage_v), float(msg.current_a),
                                    float(msg.remaining))
