@@ -32,7 +32,7 @@ from ..sources.bags.reader import (
 from ..sources.bags.writer import BagWriter, diagnostic_array, float64, open_bag_writer
 from ..sources.flights import check_no_topics
 from ..sources.logs import is_flight_log, read_log
-from ..sources.logs.flight_log import KINDS
+from ..sources.logs.flight_log import KINDS, with_wind
 from ..sources.messages import Sample
 from ..sources.progress import progress_bar
 from ..sources.px4_samples import SAMPLE_CONVENTIONS
@@ -194,7 +194,7 @@ def _replay_log(path: Path, config: ModelConfig, csv_path: Union[str, Path], *,
                              mission=mission is not None)
         # The position is fed to a mission; an output bag carries every input.
         kinds = (KINDS if mission is not None or out is not None else
-                 ('velocity', 'battery') + (('wind',) if config.estimator.use_wind else ()))
+                 with_wind(('velocity', 'battery'), config.estimator.use_wind))
         for kind, sample in log.stream(kinds):
             if out is not None:
                 out.write(*sample_message(kind, sample, source=log.path))

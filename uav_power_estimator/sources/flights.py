@@ -16,6 +16,7 @@ import numpy as np
 from .bags.metadata import bag_payload_kg
 from .bags.reader import feed_samples, find_topics, iter_samples, open_bag, ReadStats
 from .logs import is_flight_log, LogError, read_log
+from .logs.flight_log import with_wind
 from .messages import Sample
 from .progress import progress_bar
 from .px4_samples import SAMPLE_CONVENTIONS
@@ -126,8 +127,8 @@ def _read_log_flight(path: Path, config: ModelConfig) -> FlightData:
         raise LogError(f'{path}: {log.notes[-1]}; a fit needs it')
     collect = _Collector(Estimator(with_conventions(config, SAMPLE_CONVENTIONS),
                                    predict=False))
-    wind = ('wind',) if config.estimator.use_wind else ()
-    for _kind, sample in log.stream(('velocity', 'battery', 'pose') + wind):
+    for _kind, sample in log.stream(with_wind(('velocity', 'battery', 'pose'),
+                                              config.estimator.use_wind)):
         collect(sample)
     flight = collect.flight(path, config, log.messages())
     if log.airborne is None:
@@ -243,8 +244,8 @@ def read_endurance(path: Union[str, Path], config: ModelConfig, *,
                               estimator.learned_state())
 
     if log is not None:
-        wind = ('wind',) if estimator.settings.use_wind else ()
-        for kind, sample in log.stream(('velocity', 'battery') + wind):
+        for kind, sample in log.stream(with_wind(('velocity', 'battery'),
+                                                 estimator.settings.use_wind)):
             if kind == 'velocity':
                 estimator.add_velocity(sample)  # type: ignore[arg-type]
             elif kind == 'wind':

@@ -23,6 +23,11 @@ from ...core.samples import BatterySample, GeoSample, PoseSample, VelocitySample
 KINDS = ('velocity', 'battery', 'pose', 'global_position', 'wind')
 
 
+def with_wind(kinds: Tuple[str, ...], use_wind: bool) -> Tuple[str, ...]:
+    """Return ``kinds`` and, with ``use_wind``, the wind: a log's wind is fed only then."""
+    return kinds + ('wind',) if use_wind else kinds
+
+
 class LogError(InputError):
     """A log cannot be used; the message is one line naming the log and the cause."""
 
