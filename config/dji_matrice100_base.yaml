@@ -186,7 +186,8 @@
       # nominal pack voltage, to turn capacity (Ah) into energy (0 = the measured voltage)
       # [V] (0.0). Source: DJI TB47D, 22.2 V (6S).
       nominal_voltage_v: 22.2
-      # fraction of the full battery energy kept in reserve, not counted as usable (0.2).
+      # the reserve rule (battery.cells 0, or no voltage): fraction of the full battery
+      # energy kept in reserve, not counted as usable (0.2).
       reserve_fraction: 0.2
       # state of charge at start when energy is counted by integrating measured power (1.0).
       initial_state_of_charge: 1.0

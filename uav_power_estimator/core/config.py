@@ -18,6 +18,7 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
 from . import rosyaml
 from .airframe import Airframe
 from .atmosphere import air_density_kgpm3, standard_pressure_pa
+from .battery_circuit import curve_problem
 from .coefficients import (
     Coefficients, coefficients_from_airframe, FittedCoefficients, scale_to_density,
     scale_to_weight)
@@ -297,6 +298,10 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
         raise ParameterError(f'{where}sensor_qos_reliability is reliable with input_profile '
                              "px4: PX4's uXRCE-DDS bridge writes best effort, which a "
                              'reliable reader never matches')
+    battery = settings_of(BatterySettings, 'battery', checked)
+    problem = curve_problem(battery.cell_curve_v)
+    if problem:
+        raise ParameterError(f'{where}battery.cell_curve_v: {problem}')
     airframe = settings_of(Airframe, 'airframe', checked)
     model = settings_of(ModelSettings, 'model', checked)
     environment = settings_of(EnvironmentSettings, 'environment', checked)
@@ -305,7 +310,7 @@ def config_from_mapping(values: Mapping[str, Any], *, source: str = '') -> Model
     liu = settings_of(Liu2017Coefficients, 'liu2017', checked)
     return ModelConfig(airframe=airframe, liu2017=liu,
                        estimator=EstimatorSettings(**settings_fields), model=model,
-                       battery=settings_of(BatterySettings, 'battery', checked),
+                       battery=battery,
                        environment=environment, learning=learning, fitted=fitted,
                        values=checked, extra=extra, warnings=tuple(warnings), source=source,
                        mission=settings_of(MissionSettings, 'mission', checked),

@@ -9,8 +9,9 @@ to the table's keys, so code reads a parameter one way: as a typed field.
 """
 
 from dataclasses import dataclass
-from typing import Any, Mapping, Tuple, Type, TypeVar
+from typing import Any, Mapping, Optional, Tuple, Type, TypeVar
 
+from .battery_circuit import Circuit
 from .parameters import default_of
 
 T = TypeVar('T')
@@ -41,6 +42,50 @@ class BatterySettings:
     nominal_voltage_v: float = default_of('battery.nominal_voltage_v')
     reserve_fraction: float = default_of('battery.reserve_fraction')
     initial_state_of_charge: float = default_of('battery.initial_state_of_charge')
+    cells: int = default_of('battery.cells')
+    capacity_ah: float = default_of('battery.capacity_ah')
+    internal_resistance_ohm: float = default_of('battery.internal_resistance_ohm')
+    branch_resistance_ohm: float = default_of('battery.branch_resistance_ohm')
+    branch_time_constant_s: float = default_of('battery.branch_time_constant_s')
+    cutoff_cell_voltage_v: float = default_of('battery.cutoff_cell_voltage_v')
+    reserve_time_s: float = default_of('battery.reserve_time_s')
+    cell_curve_v_soc_000: float = default_of('battery.cell_curve_v.soc_000')
+    cell_curve_v_soc_010: float = default_of('battery.cell_curve_v.soc_010')
+    cell_curve_v_soc_020: float = default_of('battery.cell_curve_v.soc_020')
+    cell_curve_v_soc_030: float = default_of('battery.cell_curve_v.soc_030')
+    cell_curve_v_soc_040: float = default_of('battery.cell_curve_v.soc_040')
+    cell_curve_v_soc_050: float = default_of('battery.cell_curve_v.soc_050')
+    cell_curve_v_soc_060: float = default_of('battery.cell_curve_v.soc_060')
+    cell_curve_v_soc_070: float = default_of('battery.cell_curve_v.soc_070')
+    cell_curve_v_soc_080: float = default_of('battery.cell_curve_v.soc_080')
+    cell_curve_v_soc_090: float = default_of('battery.cell_curve_v.soc_090')
+    cell_curve_v_soc_100: float = default_of('battery.cell_curve_v.soc_100')
+
+    @property
+    def cell_curve_v(self) -> Tuple[float, ...]:
+        """Return the cell curve's knots, state of charge 0 to 1."""
+        return tuple(getattr(self, f'cell_curve_v_soc_{k:03d}') for k in range(0, 101, 10))
+
+    @property
+    def pack_capacity_ah(self) -> float:
+        """Return the capacity: ``capacity_ah``, else energy over nominal voltage, else 0."""
+        if self.capacity_ah > 0.0:
+            return self.capacity_ah
+        if self.energy_wh > 0.0 and self.nominal_voltage_v > 0.0:
+            return self.energy_wh / self.nominal_voltage_v
+        return 0.0
+
+    def circuit(self) -> Optional[Circuit]:
+        """Return the pack's circuit, or None when the reserve rule applies."""
+        capacity = self.pack_capacity_ah
+        if self.cells <= 0 or not capacity > 0.0:
+            return None
+        return Circuit(cells=self.cells, capacity_ah=capacity,
+                       cell_curve_v=self.cell_curve_v,
+                       resistance_ohm=self.internal_resistance_ohm,
+                       branch_resistance_ohm=self.branch_resistance_ohm,
+                       branch_time_constant_s=self.branch_time_constant_s,
+                       cutoff_cell_v=self.cutoff_cell_voltage_v)
 
 
 @dataclass(frozen=True)

@@ -9,13 +9,15 @@ import sys
 from typing import List, Optional, Sequence
 
 from ..core.atomic import atomic_output
+from ..core.battery_parameters import BATTERY_PARAMETERS
 from ..core.parameters import (ENVIRONMENT_PARAMETERS, ESTIMATOR_PARAMETERS,
                                LEARNING_PARAMETERS, MISSION_PARAMETERS, PARAMETERS,
                                ParameterSpec)
 
 _HEADER = """# Parameter reference
 
-Generated from `uav_power_estimator/core/parameters.py` by
+Generated from `uav_power_estimator/core/parameters.py` (the battery's keys:
+`battery_parameters.py`) by
 `python -m uav_power_estimator.jobs.reference docs/parameter_reference.md`; do not edit by hand
 (`test/jobs/test_reference.py` fails when this file is stale). How files are read:
 [parameter files](parameters.md).
@@ -60,8 +62,9 @@ def render_parameter_reference() -> str:
                          ('The air: temperature, pressure, elevation', ENVIRONMENT_PARAMETERS),
                          ('Learning in flight ([learning](learning.md))', LEARNING_PARAMETERS),
                          ('Missions ([missions](missions.md))', MISSION_PARAMETERS),
-                         ('The estimator, the battery and the diagnostics (node and replay)',
-                          ESTIMATOR_PARAMETERS)):
+                         ('The estimator and the diagnostics (node and replay)',
+                          ESTIMATOR_PARAMETERS),
+                         ('The battery ([battery](battery.md))', BATTERY_PARAMETERS)):
         lines += [f'## {title}', ''] + _table(specs) + ['']
     return '\n'.join(lines[:-1]) + '\n'
 
