@@ -29,8 +29,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                     'usable battery energy.')
     parser.add_argument('plan', metavar='PLAN', help='the mission plan')
     add_params_arguments(parser)
-    parser.add_argument('--state-of-charge', type=float, default=1.0, metavar='F',
+    parser.add_argument('--state-of-charge', type=float, default=None, metavar='F',
                         help='state of charge at take-off, 0 to 1 (default 1)')
+    parser.add_argument('--start-voltage', type=float, default=None, metavar='V',
+                        help="the pack's resting voltage at the pad: with battery.cells "
+                             'set, the state of charge is read through the cell curve (it '
+                             'wins over --state-of-charge)')
     parser.add_argument('--wind', metavar='SPEED,FROM_DEG',
                         help='a steady wind: speed in m/s, and the bearing it blows from in '
                              'degrees clockwise of north')
@@ -73,12 +77,18 @@ def run(args: argparse.Namespace) -> int:
         if path:
             output_target(path, option=option)
     check_png_output(args.plot, '--plot')
-    if not (math.isfinite(args.state_of_charge) and 0.0 <= args.state_of_charge <= 1.0):
+    if args.state_of_charge is not None and not (
+            math.isfinite(args.state_of_charge) and 0.0 <= args.state_of_charge <= 1.0):
         raise UsageError(f'--state-of-charge {args.state_of_charge:g}: expected 0 to 1')
+    if args.start_voltage is not None and not (
+            math.isfinite(args.start_voltage) and 0.0 < args.start_voltage <= 1000.0):
+        raise UsageError(f'--start-voltage {args.start_voltage:g}: expected a voltage above 0 '
+                         'and at most 1000 V')
     wind = parse_wind(args.wind)
     config = config_from_args(args)
     mission = read_mission(args.plan, as_multirotor=args.as_multirotor)
-    report = plan_report(mission, config, state_of_charge=args.state_of_charge, wind=wind)
+    report = plan_report(mission, config, state_of_charge=args.state_of_charge,
+                         start_voltage_v=args.start_voltage, wind=wind)
     document = report.document()
     # The recorded flight is read first: a flight that does not read leaves no output.
     flown = _flown_line(args, report) if args.flown else ''
@@ -149,16 +159,42 @@ def _print(report: PlanReport, document: Dict[str, Any], *, config_source: str) 
     print(f'energy-optimal speed: {document["optimal_speed_mps"]:.1f} m/s on every leg, '
           f'{document["optimal_energy_wh"]:.2f} Wh expected', file=out)
     verdict = report.verdict
+    if report.start_note:
+        print(f'note: {report.start_note}', file=out)
     if math.isfinite(verdict.usable_j):
         usable = verdict.usable_j / 3600.0
         word = 'FITS' if verdict.feasible else 'DOES NOT FIT'
-        print(f'usable: {report.full_j / 3600.0:.1f} Wh x {report.state_of_charge:.2f} state '
-              f'of charge less the reserve = {usable:.1f} Wh', file=out)
+        if report.pack is None:
+            print(f'usable: {report.full_j / 3600.0:.1f} Wh x {report.state_of_charge:.2f} '
+                  f'state of charge less the reserve = {usable:.1f} Wh', file=out)
+        else:
+            _print_voltage(report, document, out)
         print(f'verdict: {word}: bound {verdict.needed_j / 3600.0:.2f} Wh against '
               f'{usable:.1f} Wh usable, margin {verdict.margin_j / 3600.0:+.2f} Wh', file=out)
         _print_packs(report, document, out)
     else:
         print('verdict: unknown: battery.energy_wh is 0 (set it to judge the plan)', file=out)
+
+
+def _print_voltage(report: PlanReport, document: Dict[str, Any], out: Any) -> None:
+    """Print the pack's voltage along the plan (the cutoff rule)."""
+    low = document['min_voltage_at']
+    landing, lowest = document['landing_voltage_v'], document['min_voltage_v']
+    soc = document['landing_state_of_charge']
+    print(f'pack: from {report.state_of_charge:.3f} state of charge; loaded voltage '
+          f'{_volts(lowest)} at its lowest (leg {low["leg"] + 1}, {low["kind"]}), '
+          f'{_volts(landing)} at touchdown, state of charge '
+          f'{"-" if soc is None else format(soc, ".3f")} at touchdown; cutoff '
+          f'{report.cutoff_v:.2f} V', file=out)
+    if document['cutoff_leg'] is not None:
+        print(f'the bound reaches the cutoff on leg {document["cutoff_leg"] + 1}', file=out)
+    print(f"usable: what the pack gives at the bound's power down to the cutoff, less "
+          f'{report.reserve_s:.0f} s of hover = {report.verdict.usable_j / 3600.0:.1f} '
+          'Wh', file=out)
+
+
+def _volts(value: Optional[float]) -> str:
+    return '-' if value is None else f'{value:.2f} V'
 
 
 def _print_packs(report: PlanReport, document: Dict[str, Any], out: Any) -> None:

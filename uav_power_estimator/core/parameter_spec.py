@@ -115,4 +115,3 @@ def spec(name: str, kind: type, default: Any, unit: str, description: str,
     """Return the spec of one key (``limits`` are :class:`ParameterSpec`'s other fields)."""
     return ParameterSpec(name=name, kind=kind, default=default, unit=unit,
                          description=description, **limits)
-

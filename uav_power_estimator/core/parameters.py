@@ -10,6 +10,10 @@ from typing import Any, Mapping, Sequence
 from .battery_parameters import BATTERY_PARAMETERS
 from .parameter_spec import ParameterSpec, REQUIRED, Scalar, spec as _spec
 
+__all__ = ['ALL_PARAMETERS', 'BATTERY_PARAMETERS', 'default_of', 'ENVIRONMENT_PARAMETERS',
+           'ESTIMATOR_PARAMETERS', 'LEARNING_PARAMETERS', 'MISSION_PARAMETERS', 'PARAMETERS',
+           'PARAMETERS_BY_NAME', 'ParameterSpec', 'REQUIRED', 'Scalar']
+
 
 #: Every parameter of the power models, in the order of the documentation.
 PARAMETERS: Sequence[ParameterSpec] = (

@@ -36,6 +36,7 @@ from typing import Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from ..core.battery_fit import PackFlight
 from ..core.errors import InputError
 from ..core.geodesy import enu_from_geodetic, Geodetic, geodetic_from_enu
 from ..core.mission.plan import qgc_plan
@@ -385,3 +386,13 @@ def convert_flights(data_dir: Union[str, Path], out_dir: Union[str, Path],
     out_dir.mkdir(parents=True, exist_ok=True)
     return [convert_flight(data_dir, n, out_dir / f'flight_{n:03d}', sheet=sheet,
                            storage=storage) for n in numbers]
+
+
+def pack_flight(columns: Dict[str, np.ndarray], info: FlightInfo) -> PackFlight:
+    """Return a flight's battery record for the circuit's fit (:mod:`..core.battery_fit`)."""
+    keep = (np.isfinite(columns['time']) & np.isfinite(columns['battery_voltage'])
+            & np.isfinite(columns['battery_current']))
+    return PackFlight(time_s=columns['time'][keep], voltage_v=columns['battery_voltage'][keep],
+                      current_a=columns['battery_current'][keep],
+                      soc_start=info.battery_level_start, soc_end=info.battery_level_end,
+                      pack=info.battery_id, day=info.date)

@@ -10,11 +10,12 @@ flight from take-off to touchdown), ``runs_out``, the packs needed, ``legs``, an
 
 from dataclasses import dataclass
 import math
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Optional
 
 from .energy import (
     leg_table, mission_energy, MissionEnergy, optimal_mission_speed, Physics, Verdict,
     verdict, Wind)
+from .pack_plan import FlightPack, MissionPack, pack_along, start_state_of_charge
 from .packs import battery_plan, BatteryPlan
 from .plan import Mission
 from ..config import ModelConfig
@@ -34,6 +35,10 @@ class PlanReport:
     :ivar state_of_charge: the state of charge at take-off.
     :ivar full_j: the full battery's energy (NaN when unknown).
     :ivar packs: the mission's flights and the packs they need.
+    :ivar pack: the pack along the mission under the cutoff rule (None: the reserve rule).
+    :ivar cutoff_v: the pack's cutoff voltage (NaN under the reserve rule).
+    :ivar start_note: where the state of charge at take-off came from (``''``: given).
+    :ivar reserve_s: the cutoff rule's reserve, ``battery.reserve_time_s``.
     """
 
     mission: Mission
@@ -45,6 +50,10 @@ class PlanReport:
     state_of_charge: float
     full_j: float
     packs: BatteryPlan
+    pack: Optional[MissionPack] = None
+    cutoff_v: float = math.nan
+    start_note: str = ''
+    reserve_s: float = 0.0
 
     def document(self) -> Dict[str, Any]:
         """Return the JSON document of the report (energies in Wh)."""
@@ -75,16 +84,50 @@ class PlanReport:
                             'p95': (self.energy.upper_j / self.energy.simulated_j - 1.0
                                     if self.energy.simulated_j > 0.0 else None)},
             'notes': list(self.mission.notes),
-            'segments': [{'first_leg': f['first_leg'], 'last_leg': f['last_leg'],
-                          'energy_wh': f['energy_j'] / 3600.0,
-                          'energy_upper_wh': f['upper_j'] / 3600.0,
-                          'feasible': f['fits'] if math.isfinite(v.usable_j) else False}
+            'usable_energy_rule': 'reserve_fraction' if self.pack is None else 'cutoff_voltage',
+            'start_state_of_charge_source': self.start_note or None,
+            **self._pack_keys(self.pack.whole if self.pack else None),
+            'segments': [dict({'first_leg': f['first_leg'], 'last_leg': f['last_leg'],
+                               'energy_wh': f['energy_j'] / 3600.0,
+                               'energy_upper_wh': f['upper_j'] / 3600.0,
+                               'feasible': f['fits'] if math.isfinite(v.usable_j) else False},
+                              **self._segment_pack(f['first_leg']))
                          for f in self.packs.flights],
             'runs_out': self.packs.runs_out,
             'packs_with_swaps_at_landings': self.packs.packs_at_landings,
             'packs_with_swaps_at_home_at_least': self.packs.packs_at_home or None,
             'legs': legs,
         }
+
+    def _pack_keys(self, pack: Optional[FlightPack]) -> Dict[str, Any]:
+        """Return the voltage keys of one flight's pack (None under the reserve rule)."""
+        if pack is None:
+            return {'landing_voltage_v': None, 'min_voltage_v': None,
+                    'min_voltage_at': None, 'landing_state_of_charge': None,
+                    'cutoff_voltage_v': None, 'cutoff_leg': None}
+        legs = self.energy.flight.legs
+        at = legs[pack.min_voltage_leg] if 0 <= pack.min_voltage_leg < len(legs) else None
+        return {'landing_voltage_v': _finite_or_none(pack.landing_voltage_v),
+                'min_voltage_v': _finite_or_none(pack.min_voltage_v),
+                'min_voltage_at': {'leg': pack.min_voltage_leg,
+                                   'kind': at.kind if at else None,
+                                   'item': at.item if at else None,
+                                   'time_s': pack.min_voltage_time_s},
+                'landing_state_of_charge': _finite_or_none(pack.landing_state_of_charge),
+                'cutoff_voltage_v': self.cutoff_v,
+                'cutoff_leg': pack.cutoff_leg if pack.cutoff_leg >= 0 else None}
+
+    def _segment_pack(self, first_leg: int) -> Dict[str, Any]:
+        """Return a segment's voltage keys and, under the cutoff rule, its verdict."""
+        if self.pack is None:
+            return {}
+        for pack in self.pack.flights:
+            if pack.first_leg == first_leg:
+                keys = self._pack_keys(pack)
+                keys.pop('cutoff_voltage_v')
+                keys['feasible'] = pack.fits
+                return keys
+        return {}
 
     @property
     def energy_error_mean(self) -> float:
@@ -97,14 +140,18 @@ def _finite_or_none(value: float) -> Any:
     return value if math.isfinite(value) else None
 
 
-def plan_report(mission: Mission, config: ModelConfig, *, state_of_charge: float = 1.0,
-                wind: Wind = Wind()) -> PlanReport:
+def plan_report(mission: Mission, config: ModelConfig, *,
+                state_of_charge: Optional[float] = None,
+                start_voltage_v: Optional[float] = None, wind: Wind = Wind()) -> PlanReport:
     """
     Simulate a mission for an airframe; return its energy, optimal speed and verdict.
 
     :param mission: the mission.
     :param config: the airframe (power model, payload, ``mission.*``, ``battery.*``).
-    :param state_of_charge: the battery's state of charge at take-off, 0 to 1.
+    :param state_of_charge: the battery's state of charge at take-off, 0 to 1 (None: 1,
+        or the start voltage's).
+    :param start_voltage_v: the resting voltage at the pad; with a circuit it gives the
+        state of charge through the cell curve, and wins over ``state_of_charge``.
     :param wind: a steady wind.
     """
     physics = Physics.of(config, wind)
@@ -112,8 +159,34 @@ def plan_report(mission: Mission, config: ModelConfig, *, state_of_charge: float
     speed, optimal = optimal_mission_speed(mission, config, wind=wind)
     scale = 1.0 + config.mission.energy_error_mean
     full = config.battery.energy_wh * 3600.0
-    judged = verdict(energy, config, state_of_charge=state_of_charge)
-    packs = battery_plan(energy, usable_j=judged.usable_j,
-                         fresh_usable_j=verdict(energy, config).usable_j)
-    return PlanReport(mission, energy, physics, speed, optimal * scale, judged,
-                      state_of_charge, full if full > 0.0 else math.nan, packs)
+    circuit = config.battery.circuit()
+    if circuit is None:
+        soc = 1.0 if state_of_charge is None else state_of_charge
+        judged = verdict(energy, config, state_of_charge=soc)
+        fresh = verdict(energy, config).usable_j
+        return PlanReport(mission, energy, physics, speed, optimal * scale, judged, soc,
+                          full if full > 0.0 else math.nan,
+                          battery_plan(energy, usable_j=judged.usable_j, fresh_usable_j=fresh),
+                          start_note=('the start voltage is not used: battery.cells is 0 '
+                                      '(the reserve rule)' if start_voltage_v is not None
+                                      else ''))
+    soc, note = start_state_of_charge(circuit, state_of_charge=state_of_charge,
+                                      start_voltage_v=start_voltage_v)
+    hover = physics.model.hover_power_w * scale
+    reserve = config.battery.reserve_time_s
+    pack = pack_along(energy, physics, circuit, soc_start=soc, reserve_s=reserve,
+                      hover_power_w=hover)
+    fresh_pack = pack_along(energy, physics, circuit, soc_start=1.0, reserve_s=reserve,
+                            hover_power_w=hover)
+    if pack is None or fresh_pack is None:
+        judged = Verdict(math.nan, energy.upper_j, math.nan, False)
+        fresh = math.nan
+    else:
+        judged = Verdict(energy.upper_j + pack.whole.margin_j, energy.upper_j,
+                         pack.whole.margin_j, pack.whole.fits)
+        fresh = energy.upper_j + fresh_pack.whole.margin_j
+    full = circuit.capacity_ah * 3600.0 * circuit.open_circuit_v(0.5)
+    return PlanReport(mission, energy, physics, speed, optimal * scale, judged, soc, full,
+                      battery_plan(energy, usable_j=judged.usable_j, fresh_usable_j=fresh),
+                      pack=pack, cutoff_v=circuit.cutoff_v, start_note=note,
+                      reserve_s=config.battery.reserve_time_s)

@@ -1,0 +1,183 @@
+"""
+The pack along a plan: its loaded voltage, where it is lowest, and the cutoff.
+
+With a circuit (``battery.cells`` above 0, :mod:`..battery_circuit`) ``uav-power plan``
+simulates the pack along each flight of the mission, take-off to touchdown:
+
+- the expected run draws the simulated power x (1 + ``mission.energy_error_mean``): it
+  gives the loaded voltage at touchdown (the mean over the flight's last
+  :data:`LANDING_WINDOW_S`), the lowest voltage and where it occurs, and the state of
+  charge at touchdown;
+- the bound's run draws the power x (1 + ``mission.energy_error_p95``): the flight fits
+  when the loaded voltage stays above the cutoff and the pack can still hover for
+  ``battery.reserve_time_s`` after touchdown. Its margin is the energy it can still give
+  at hover down to the cutoff, less that reserve.
+
+The first flight starts from the pack at take-off, each later one from a full pack (a
+swap at the landing before it), as :mod:`.packs` counts them.
+
+The start is a state of charge, or a resting voltage at the pad read through the cell
+curve; given both, the voltage wins (:func:`start_state_of_charge` says so).
+"""
+
+from dataclasses import dataclass
+import math
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+from .energy import MissionEnergy, Physics, sample_profile
+from ..battery_circuit import Circuit, energy_to_cutoff, simulate_pack
+
+#: The loaded voltage at touchdown is the mean over this long before it, s.
+LANDING_WINDOW_S = 3.0
+#: The pack is simulated on steps of at least this, s.
+MIN_STEP_S = 1.0
+#: And on at most this many steps per flight.
+MAX_STEPS = 20000
+
+
+def start_state_of_charge(circuit: Circuit, *, state_of_charge: Optional[float],
+                          start_voltage_v: Optional[float]) -> Tuple[float, str]:
+    """
+    Return the state of charge at take-off and a note on where it came from.
+
+    :param state_of_charge: given, 0 to 1, or None.
+    :param start_voltage_v: the resting voltage at the pad, or None; it wins.
+    """
+    if start_voltage_v is None:
+        soc = 1.0 if state_of_charge is None else state_of_charge
+        return soc, ''
+    soc = circuit.soc_at_rest(start_voltage_v)
+    note = (f'the start voltage {start_voltage_v:.2f} V reads as a state of charge of '
+            f'{soc:.3f} through the cell curve')
+    if state_of_charge is not None:
+        note += f'; it wins over the --state-of-charge given ({state_of_charge:g})'
+    return soc, note
+
+
+@dataclass(frozen=True)
+class FlightPack:
+    """
+    The pack along one flight of a mission.
+
+    :ivar first_leg: the flight's first leg.
+    :ivar last_leg: its last leg (a touchdown).
+    :ivar soc_start: the state of charge at take-off.
+    :ivar landing_voltage_v: the expected loaded voltage at touchdown.
+    :ivar min_voltage_v: the expected run's lowest loaded voltage.
+    :ivar min_voltage_time_s: when it occurs, from the flight's take-off.
+    :ivar min_voltage_leg: the leg it occurs on.
+    :ivar landing_state_of_charge: the expected state of charge at touchdown.
+    :ivar fits: the bound's run stays above the cutoff and keeps the reserve.
+    :ivar cutoff_leg: the leg where the bound's run reaches the cutoff, or -1.
+    :ivar margin_j: the bound's energy to the cutoff at hover after touchdown, less the
+        reserve (negative when it does not fit; -inf when it cuts off in the air).
+    """
+
+    first_leg: int
+    last_leg: int
+    soc_start: float
+    landing_voltage_v: float
+    min_voltage_v: float
+    min_voltage_time_s: float
+    min_voltage_leg: int
+    landing_state_of_charge: float
+    fits: bool
+    cutoff_leg: int
+    margin_j: float
+
+
+def _steps(time_s: np.ndarray, energy_j: np.ndarray, legs: np.ndarray
+           ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return a uniform grid of the profile: times, mean powers (energy kept), legs."""
+    duration = float(time_s[-1] - time_s[0])
+    n = max(1, min(MAX_STEPS, int(math.ceil(duration / MIN_STEP_S))))
+    grid = np.linspace(float(time_s[0]), float(time_s[-1]), n + 1)
+    cumulative = np.interp(grid, time_s, energy_j)
+    dt = np.diff(grid)
+    power = np.diff(cumulative) / np.where(dt > 0.0, dt, 1.0)
+    index = np.clip(np.searchsorted(time_s, grid[:-1], side='right') - 1, 0, legs.size - 1)
+    # The grid's last point holds the last step's power, so the trace ends at touchdown.
+    return grid, np.append(power, power[-1]), np.append(legs[index], legs[-1])
+
+
+def _run(grid: np.ndarray, power: np.ndarray, legs: np.ndarray, circuit: Circuit, *,
+         soc0: float, expected: float, upper: float, reserve_s: float,
+         hover_power_w: float) -> FlightPack:
+    """Return the pack along one stretch of the mission (its grid, powers and legs)."""
+    run = simulate_pack(circuit, soc0, grid, power * expected)
+    bound = simulate_pack(circuit, soc0, grid, power * upper)
+    landing = grid >= grid[-1] - LANDING_WINDOW_S
+    voltage = run.voltage_v
+    finite = np.isfinite(voltage)
+    lowest = int(np.argmin(np.where(finite, voltage, np.inf))) if finite.any() else 0
+    dt = np.diff(grid)
+    bound_j = float(np.sum(power[:-1] * dt)) * upper
+    if bound.cutoff_index >= 0:
+        drawn = float(np.sum(power[:bound.cutoff_index] * dt[:bound.cutoff_index])) * upper
+        fits, cutoff_leg = False, int(legs[bound.cutoff_index])
+        margin = drawn - bound_j - hover_power_w * reserve_s
+    else:
+        left = energy_to_cutoff(circuit, float(bound.soc[-1]), hover_power_w)
+        margin = left - hover_power_w * reserve_s
+        fits, cutoff_leg = margin >= 0.0, -1
+    return FlightPack(
+        first_leg=int(legs[0]), last_leg=int(legs[-1]), soc_start=soc0,
+        landing_voltage_v=(float(np.mean(voltage[landing])) if finite[landing].all()
+                           else math.nan),
+        min_voltage_v=float(voltage[lowest]) if finite.any() else math.nan,
+        min_voltage_time_s=float(grid[lowest]), min_voltage_leg=int(legs[lowest]),
+        landing_state_of_charge=float(run.soc[-1]), fits=fits, cutoff_leg=cutoff_leg,
+        margin_j=margin)
+
+
+@dataclass(frozen=True)
+class MissionPack:
+    """
+    The pack along a mission.
+
+    :ivar whole: the pack at take-off flying the whole mission (no swap).
+    :ivar flights: each flight, take-off to touchdown, the first from the pack at take-off
+        and each later one from a full pack.
+    """
+
+    whole: FlightPack
+    flights: Tuple[FlightPack, ...]
+
+
+def pack_along(energy: MissionEnergy, physics: Physics, circuit: Circuit, *,
+               soc_start: float, reserve_s: float, hover_power_w: float
+               ) -> Optional[MissionPack]:
+    """Return the pack along a simulated mission, None when it has no duration."""
+    profile = sample_profile(energy, physics)
+    if profile.time_s.size < 2 or not profile.time_s[-1] > profile.time_s[0]:
+        return None
+    simulated = energy.simulated_j
+    expected = energy.expected_j / simulated if simulated > 0.0 else 1.0
+    upper = energy.upper_j / simulated if simulated > 0.0 else 1.0
+
+    def run(grid: np.ndarray, power: np.ndarray, legs: np.ndarray, soc0: float) -> FlightPack:
+        return _run(grid, power, legs, circuit, soc0=soc0, expected=expected, upper=upper,
+                    reserve_s=reserve_s, hover_power_w=hover_power_w)
+
+    whole = run(*_steps(profile.time_s, profile.energy_j, profile.leg), soc_start)
+    legs = energy.flight.legs
+    ends = [k for k, leg in enumerate(legs) if leg.kind in ('land', 'home')]
+    if not ends or ends[-1] != len(legs) - 1:
+        ends.append(len(legs) - 1)
+    flights: List[FlightPack] = []
+    first = 0
+    for end in ends:
+        keep = (profile.leg >= first) & (profile.leg <= end)
+        if np.count_nonzero(keep) >= 2:
+            t, e = profile.time_s[keep], profile.energy_j[keep]
+            if t[-1] > t[0]:
+                flights.append(run(*_steps(t - t[0], e - e[0], profile.leg[keep]),
+                                   soc_start if not flights else 1.0))
+        first = end + 1
+    return MissionPack(whole, tuple(flights))
+
+
+__all__ = ['FlightPack', 'LANDING_WINDOW_S', 'MissionPack', 'pack_along',
+           'start_state_of_charge']
