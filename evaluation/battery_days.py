@@ -43,7 +43,6 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from learning_folds import date_folds  # noqa: I100
 from uav_power_estimator.core.battery_fit import (
     by_pack, capacity_ah, fit_pack, PackFit, PackFlight)
 from uav_power_estimator.core.battery_parameters import CURVE_KEYS
@@ -60,6 +59,8 @@ MIN_PACK_FLIGHTS = 3
 LANDING_S = 3.0
 #: The nominal pack energy of the state-of-charge baseline, Wh.
 NOMINAL_WH = 99.9
+#: The TB47D's cells in series.
+CELLS = 6
 
 
 def circuit_values(fit: PackFit) -> Dict[str, object]:
@@ -72,6 +73,32 @@ def circuit_values(fit: PackFit) -> Dict[str, object]:
         'battery.branch_time_constant_s': c.branch_time_constant_s}
     values.update(zip(CURVE_KEYS, c.cell_curve_v))
     return values
+
+
+def read_pack_flights(data: Path, numbers: Sequence[int]) -> Dict[int, PackFlight]:
+    """Return the battery records of the flights with a start charge and a flight."""
+    sheet = cmu_m100.read_flight_sheet(data)
+    out: Dict[int, PackFlight] = {}
+    for number in numbers:
+        info = sheet[number]
+        if not math.isfinite(info.battery_level_start):
+            continue
+        record = cmu_m100.pack_flight(
+            cmu_m100.read_rows(cmu_m100.flight_path(data, number)), info)
+        if record.airborne()[0] >= 0:
+            out[number] = record
+    return out
+
+
+def fit_circuit(training: Sequence[PackFlight]) -> PackFit:
+    """Return the Matrice 100's circuit fitted on flights (its 6 cells, the TB47D's 4.5 Ah)."""
+    generic = config_from_mapping(read_parameter_file(SHIPPED)).battery
+    fit = fit_pack(training, cells=CELLS, prior_curve_v=generic.cell_curve_v,
+                   capacity_prior_ah=cmu_m100.TB47D_ENERGY_WH / cmu_m100.TB47D_NOMINAL_V,
+                   cutoff_cell_v=generic.cutoff_cell_voltage_v)
+    if fit is None:
+        raise SystemExit('battery_days: no flight to fit the circuit on')
+    return fit
 
 
 def pack_values(fit: PackFit, flights: Sequence[PackFlight]) -> Dict[str, Dict[str, object]]:
@@ -140,6 +167,7 @@ def three_ways(values: Sequence[float],
 
 def main(argv: Optional[List[str]] = None) -> int:
     """Fit and score fold by fold; print the tables."""
+    from learning_folds import date_folds  # learning_folds imports cmu_m100, which imports us
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
     parser.add_argument('--folds', type=int, default=8)
@@ -147,30 +175,22 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = parser.parse_args(argv)
     data = Path(args.data)
     sheet = cmu_m100.read_flight_sheet(data)
-    flights: Dict[int, PackFlight] = {}
+    flights = read_pack_flights(data, cmu_m100.available_flights(data))
     plans: Dict[int, object] = {}
-    for number in cmu_m100.available_flights(data):
-        info = sheet[number]
-        if not math.isfinite(info.battery_level_start):
-            continue
+    for number in list(flights):
         columns = cmu_m100.read_rows(cmu_m100.flight_path(data, number))
-        record = cmu_m100.pack_flight(columns, info)
-        if record.airborne()[0] < 0:
-            continue
         try:
-            plan = cmu_m100.reconstruct_plan(columns, info)
+            plan = cmu_m100.reconstruct_plan(columns, sheet[number])
         except cmu_m100.DatasetError:
+            del flights[number]
             continue
-        flights[number] = record
         plans[number] = parse_qgc_plan(json.dumps(plan), source=f'flight {number}')
     fold = date_folds({f: sheet[f].date for f in flights}, args.folds)
     shipped = read_parameter_file(SHIPPED)
     records: List[Dict[str, object]] = []
     for k in range(args.folds):
         training = [flights[f] for f in flights if fold[f] != k]
-        fit = fit_pack(training, cells=6, prior_curve_v=config_from_mapping(
-            shipped).battery.cell_curve_v, capacity_prior_ah=4.5, cutoff_cell_v=3.3)
-        assert fit is not None
+        fit = fit_circuit(training)
         fleet = circuit_values(fit)
         packs = pack_values(fit, training)
         # The volts-per-Wh baseline: the sag from the resting voltage over the plan's Wh.

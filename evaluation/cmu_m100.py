@@ -36,6 +36,7 @@ from typing import Callable, Dict, Optional, Tuple
 
 import numpy as np
 
+from battery_days import circuit_values, fit_circuit, read_pack_flights  # noqa: I100
 from uav_power_estimator.cli.common import report_error
 from uav_power_estimator.core.calibration import calibrate
 from uav_power_estimator.core.config import (
@@ -246,6 +247,11 @@ def main() -> int:
           f'({len(unseen)} on unseen routes: {", ".join(map(str, unseen))})')
 
     fitted = fit_shipped(flights, bags, sheet, fit_set, base_values, work)
+    # The pack's circuit, on the fitting flights' battery records (battery_days.py).
+    circuit = fit_circuit(list(read_pack_flights(data, fit_set).values()))
+    fitted.values.update(circuit_values(circuit))
+    print(f'circuit on {circuit.flights} flights: rms {circuit.rms_v:.3f} V, extrapolated '
+          f'knots {list(circuit.extrapolated_knots)}')
     samples, options = fitted.samples, fitted.options
     regimes_fit, generic_fit = fitted.regimes_fit, fitted.generic_fit
     print(f'fitted on {len(samples)} samples in {time.perf_counter() - started:.0f} s')

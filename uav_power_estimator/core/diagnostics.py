@@ -74,6 +74,7 @@ class EstimatorState:
     :ivar reported_time_remaining_s: the flight controller's own time remaining with the
         last battery message (PX4's), NaN when it gave none.
     :ivar learning: the learned state and the air density, as key-values.
+    :ivar battery_pack: the usable energy's rule and the pack's state, as key-values.
     """
 
     velocity_received_s: float
@@ -101,6 +102,7 @@ class EstimatorState:
     mission_progress: str = ''
     reported_time_remaining_s: float = math.nan
     learning: Mapping[str, str] = field(default_factory=dict)
+    battery_pack: Mapping[str, str] = field(default_factory=dict)
 
 
 def fmt(value: float, digits: int = 3) -> str:
@@ -198,6 +200,7 @@ def diagnostic_values(state: EstimatorState) -> Dict[str, str]:
         'velocity_outside_model_domain': str(state.outside_domain),
         'vertical_variant': state.vertical_variant,
         **state.learning,
+        **state.battery_pack,
     }
     for topic, count in state.accepted.items():
         values[f'accepted.{topic}'] = str(count)

@@ -20,8 +20,9 @@ from typing import Dict, List, Optional, Tuple
 from .air_sensors import AirSensors, DENSITY_TOLERANCE
 from .airborne import in_the_air
 from .battery_energy import (
-    discharge_current, EnergyChain, MAVROS_UNKNOWN_CURRENT_A, measured as _measured,
-    POSITIVE_CURRENT_WARNING)
+    discharge_current, EnergyChain, MAVROS_UNKNOWN_CURRENT_A, MAVROS_UNKNOWN_PERCENTAGE,
+    measured as _measured, POSITIVE_CURRENT_WARNING)
+from .battery_tracker import pack_diagnostics, PackTracker, tracker_for, with_pack
 from .config import (
     build_power_model, configured_density, model_coefficients, ModelConfig, with_density)
 from .diagnostics import EstimatorState, fmt, Status, status as diagnostics_status
@@ -84,6 +85,9 @@ class Estimator:
         self._sign_warned = False
         self.warnings: List[str] = []
         self._mission = MissionFollower(config, predict=predict)
+        self._pack: Optional[PackTracker] = None
+        self._reserve_rule_j = NAN
+        self._cutoff_applied = False
         self.reconfigure(config)
 
     # --- configuration ----------------------------------------------------------------
@@ -119,6 +123,12 @@ class Estimator:
             self._speeds = SpeedMix(tau, top)
         self._up_sign = 1.0 if self.settings.velocity_frame == 'enu' else -1.0
         self._mission.reconfigure(config)
+        circuit = config.battery.circuit()
+        if circuit is None:
+            self._pack = None
+        elif self._pack is None or self._pack.circuit != circuit:
+            # A new circuit starts its tracker again, from the next sample's voltage.
+            self._pack = tracker_for(circuit)
 
     # --- velocity ---------------------------------------------------------------------
 
@@ -342,11 +352,24 @@ class Estimator:
                 airborne=in_the_air(measured, predicted),
                 max_dynamic_fraction=self.settings.ratio_max_dynamic_fraction)
         self.energy.update(sample, self.config.battery)
+        self._reserve_rule_j = self.energy.usable_j
+        pack = self._pack
+        if pack is not None:
+            pack.update(sample.stamp_s, sample.voltage_v,
+                        self.discharge_current(current) if math.isfinite(current) else NAN,
+                        _measured(sample.percentage, MAVROS_UNKNOWN_PERCENTAGE))
         update = self._endurance(measured, latest, adapted)
         if self._mission.pose is not None:
             update = self._mission_energies(sample.stamp_s, update)
+        if pack is not None:
+            update = with_pack(update, pack, self._learned.level_power(0.0)
+                               * self._endurance_ratio())
         self._last_battery = update
         return update
+
+    def usable_energy_rule(self) -> str:
+        """Return the rule of the usable energy: ``cutoff_voltage`` or ``reserve_fraction``."""
+        return 'cutoff_voltage' if self._cutoff_applied else 'reserve_fraction'
 
     def _fresh_velocity(self, stamp_s: float) -> Optional[VelocityUpdate]:
         update = self._last_update
@@ -401,7 +424,14 @@ class Estimator:
                                  if self._last_update is None else 'velocity stale')
         # The one consumption rate: the node, the replay and the benchmarks all read it
         # from this update.
-        return endurance_update(measured, self.energy.usable_j, self.power_estimate_w(),
+        power = self.power_estimate_w()
+        pack = self._pack
+        self._cutoff_applied = pack is not None and math.isfinite(pack.soc)
+        if pack is not None and self._cutoff_applied:
+            # The cutoff rule: what the pack gives at this power before its loaded voltage
+            # reaches the cutoff, less the reserve time.
+            self.energy.usable_j = pack.usable_j(power, self.config.battery.reserve_time_s)
+        return endurance_update(measured, self.energy.usable_j, power,
                                 latest.horizontal_speed_mps,
                                 adapted_power_w=adapted_power_w)
 
@@ -432,7 +462,10 @@ class Estimator:
             mission_remaining_bound_j=self._mission.state.remaining_bound_j,
             mission_progress=self.mission_progress,
             reported_time_remaining_s=self._reported_time_remaining_s,
-            learning=self._learning_values())
+            learning=self._learning_values(), battery_pack=pack_diagnostics(
+                self._pack, rule=self.usable_energy_rule(), usable_j=energy.usable_j,
+                reserve_rule_j=self._reserve_rule_j, reserve_s=self.config.battery.reserve_time_s,
+                power_w=self._last_battery.power_estimate_w if self._last_battery else NAN))
 
     def _correction(self) -> float:
         """Return the endurance's power over the loaded model's (ratio, or learned)."""
@@ -443,16 +476,11 @@ class Estimator:
                 if self._predict else 1.0)
 
     def _learning_values(self) -> Dict[str, str]:
-        learned = self._learned.values()
-        values = {'learning': 'on' if self._learning else 'off',
-                  'learned_samples': learned.pop('learned_samples'),
-                  'learning_taught': learned.pop('learning_taught'),
-                  'air_density_kgpm3': fmt(self.config.air_density_kgpm3, 4),
-                  'air_density_source': self.density_source}
-        values.update(learned)
         last = self._last_battery
-        values['adapted_power_w'] = fmt(last.adapted_power_w if last else NAN, 2)
-        return values
+        return dict(self._learned.values(learning=self._learning, adapted_power_w=(
+            last.adapted_power_w if last else NAN)),
+            air_density_kgpm3=fmt(self.config.air_density_kgpm3, 4),
+            air_density_source=self.density_source)
 
     def status(self, now_s: float) -> Status:
         """Return the diagnostics status at ``now_s`` (the consumer's clock, seconds)."""

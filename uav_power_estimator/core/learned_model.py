@@ -7,6 +7,7 @@ learned one (the loaded coefficients with what has been learned so far, rebuilt 
 when the learner has been taught). :mod:`.learning` says what teaches the learner.
 """
 
+import math
 from typing import Dict, Optional, Tuple
 
 import numpy as np
@@ -160,11 +161,19 @@ class LearnedModel:
                    + (k_c if up > 0.0 else k_d) * vertical)
         return adapted + latest.predicted_power_w - steady
 
-    def values(self) -> Dict[str, str]:
-        """Return what the diagnostics say of the learner."""
+    def values(self, *, learning: bool, adapted_power_w: float) -> Dict[str, str]:
+        """
+        Return what the diagnostics say of the learner.
+
+        :param learning: whether learning is on.
+        :param adapted_power_w: the last battery update's adapted power.
+        """
         learner = self.learner
-        values = {'learned_samples': str(learner.samples),
+        values = {'learning': 'on' if learning else 'off',
+                  'learned_samples': str(learner.samples),
                   'learning_taught': learner.last_taught or 'nothing'}
         for name, value, sd in zip(NAMES, learner.values, learner.sd):
             values[f'learned_{name}'] = f'{value:.4f} +- {sd:.4f}'
+        values['adapted_power_w'] = 'nan' if not math.isfinite(adapted_power_w) \
+            else f'{adapted_power_w:.2f}'
         return values

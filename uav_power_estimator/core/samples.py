@@ -164,6 +164,10 @@ class BatteryUpdate(NamedTuple):
     :ivar power_estimate_w: the power the time remaining divides the usable energy by
         (:meth:`.estimator.Estimator.power_estimate_w` at this sample).
     :ivar usable_energy_j: the usable energy the time remaining divides (NaN when unknown).
+    :ivar state_of_charge: the tracked state of charge (the cutoff rule; NaN otherwise).
+    :ivar internal_resistance_ohm: the pack's R0 in force (the cutoff rule; NaN otherwise).
+    :ivar voltage_at_landing_v: the loaded voltage at touchdown after the rest of the
+        mission, or after a return home now without one (NaN when unknown).
     """
 
     measured_power_w: float
@@ -176,3 +180,6 @@ class BatteryUpdate(NamedTuple):
     adapted_power_w: float = NAN
     power_estimate_w: float = NAN
     usable_energy_j: float = NAN
+    state_of_charge: float = NAN
+    internal_resistance_ohm: float = NAN
+    voltage_at_landing_v: float = NAN

@@ -53,6 +53,11 @@ LEARNING_COLUMNS = ('adapted_power_w', 'power_estimate_w')
 #: power_estimate_w (empty when unknown).
 ENDURANCE_COLUMNS = ('usable_energy_wh',)
 
+#: The columns of the pack, after those, under the cutoff rule only (``battery.cells``
+#: above 0): the tracked state of charge, the R0 in force, and the loaded voltage at
+#: touchdown after the rest of the mission or a return home now.
+PACK_COLUMNS = ('state_of_charge', 'internal_resistance_ohm', 'voltage_at_landing_v')
+
 #: Output topics written to ``--bag-out``, as the node publishes them.
 OUTPUT_TOPICS = {'predicted': '/power/predicted', 'adapted': '/power/adapted',
                  'measured': '/power/measured',
@@ -60,7 +65,10 @@ OUTPUT_TOPICS = {'predicted': '/power/predicted', 'adapted': '/power/adapted',
                  'diagnostics': '/diagnostics',
                  'mission_remaining': '/mission/energy_remaining',
                  'return_energy': '/endurance/return_energy',
-                 'return_margin': '/endurance/return_margin'}
+                 'return_margin': '/endurance/return_margin',
+                 'state_of_charge': '/battery/state_of_charge',
+                 'internal_resistance': '/battery/internal_resistance',
+                 'voltage_at_landing': '/battery/voltage_at_landing'}
 _FLOAT64 = 'std_msgs/msg/Float64'
 _DIAGNOSTICS = 'diagnostic_msgs/msg/DiagnosticArray'
 
@@ -98,10 +106,10 @@ _isfinite = math.isfinite
 _NO_VELOCITY = VelocityUpdate(math.nan, math.nan, math.nan, True)
 
 
-def replay_columns(*, mission: bool) -> Tuple[str, ...]:
-    """Return the CSV columns of a replay, with a mission or without."""
+def replay_columns(*, mission: bool, pack: bool = False) -> Tuple[str, ...]:
+    """Return the CSV columns of a replay, with a mission or without, and the pack's."""
     return (REPLAY_COLUMNS + (MISSION_COLUMNS if mission else ()) + LEARNING_COLUMNS
-            + ENDURANCE_COLUMNS)
+            + ENDURANCE_COLUMNS + (PACK_COLUMNS if pack else ()))
 
 
 def csv_line(*values: float) -> str:
@@ -144,14 +152,15 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         stream = stack.enter_context(atomic_output(csv_path, option='--csv'))
         out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
                if bag_out is not None else None)
-        stream.write(','.join(replay_columns(mission=mission is not None)) + '\n')
+        pack = config.battery.circuit() is not None
+        stream.write(','.join(replay_columns(mission=mission is not None, pack=pack)) + '\n')
         bar = progress_bar(sum(c.msgcount for c in topics.connections()), Path(path).name)
         if bar is not None:
             stack.callback(bar.close)
         if out is not None:
             _copy_other_topics(reader, topics, out, path)
         state = _ReplayState(estimator, stream, out, summary, period,
-                             mission=mission is not None)
+                             mission=mission is not None, pack=pack)
         stats = ReadStats({})
         if out is None and bar is None:
             # The hot loop of a plain replay: no output bag, no progress bar.
@@ -189,9 +198,10 @@ def _replay_log(path: Path, config: ModelConfig, csv_path: Union[str, Path], *,
         stream = stack.enter_context(atomic_output(csv_path, option='--csv'))
         out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
                if bag_out is not None else None)
-        stream.write(','.join(replay_columns(mission=mission is not None)) + '\n')
+        pack = config.battery.circuit() is not None
+        stream.write(','.join(replay_columns(mission=mission is not None, pack=pack)) + '\n')
         state = _ReplayState(estimator, stream, out, summary, period_s,
-                             mission=mission is not None)
+                             mission=mission is not None, pack=pack)
         # The position is fed to a mission; an output bag carries every input.
         kinds = (KINDS if mission is not None or out is not None else
                  with_wind(('velocity', 'battery'), config.estimator.use_wind))
@@ -242,7 +252,8 @@ class _ReplayState:
     """Feeds the estimator, writes rows and output messages, accumulates the summary."""
 
     def __init__(self, estimator: Estimator, stream: IO[str], out: Optional[BagWriter],
-                 summary: ReplaySummary, period_s: float, *, mission: bool = False) -> None:
+                 summary: ReplaySummary, period_s: float, *, mission: bool = False,
+                 pack: bool = False) -> None:
         self.estimator = estimator
         self.write_line = stream.write
         self.out = out
@@ -252,6 +263,7 @@ class _ReplayState:
         self.previous: Optional[Tuple[float, float, float]] = None
         self.ape_sum = 0.0
         self.mission = mission
+        self.pack = pack
         self.handlers: Dict[str, Callable[[Any], Any]] = {
             'velocity': self._velocity, 'battery': self._battery,
             'wind': self.estimator.add_wind, 'pose': self.estimator.add_pose,
@@ -287,6 +299,9 @@ class _ReplayState:
                     update.return_energy_j / 3600.0, update.return_margin_j / 3600.0)
         row += (update.adapted_power_w, update.power_estimate_w,
                 update.usable_energy_j / 3600.0)
+        if self.pack:
+            row += (update.state_of_charge, update.internal_resistance_ohm,
+                    update.voltage_at_landing_v)
         self.write_line(csv_line(*row))
         self.summary.rows += 1
         # The summary scores the rows in the air only.
@@ -310,6 +325,11 @@ class _ReplayState:
                            float64(update.time_remaining_s))
             self.out.write(OUTPUT_TOPICS['range'], _FLOAT64, log_ns,
                            float64(update.range_remaining_m))
+            if self.pack:
+                for key, value in (('state_of_charge', update.state_of_charge),
+                                   ('internal_resistance', update.internal_resistance_ohm),
+                                   ('voltage_at_landing', update.voltage_at_landing_v)):
+                    self.out.write(OUTPUT_TOPICS[key], _FLOAT64, log_ns, float64(value))
             if self.mission:
                 for key, joules in (('mission_remaining', update.mission_energy_remaining_j),
                                     ('return_energy', update.return_energy_j),

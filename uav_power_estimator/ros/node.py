@@ -128,6 +128,10 @@ class PowerEstimatorNode(Node):
         self._mission_pub = self.create_publisher(Float64, 'mission/energy_remaining', 10)
         self._return_pub = self.create_publisher(Float64, 'endurance/return_energy', 10)
         self._margin_pub = self.create_publisher(Float64, 'endurance/return_margin', 10)
+        # The pack under the cutoff rule (NaN under the reserve rule).
+        self._soc_pub = self.create_publisher(Float64, 'battery/state_of_charge', 10)
+        self._resistance_pub = self.create_publisher(Float64, 'battery/internal_resistance', 10)
+        self._landing_pub = self.create_publisher(Float64, 'battery/voltage_at_landing', 10)
         reliability = (ReliabilityPolicy.RELIABLE
                        if config.estimator.sensor_qos_reliability == 'reliable'
                        else ReliabilityPolicy.BEST_EFFORT)
@@ -305,6 +309,9 @@ class PowerEstimatorNode(Node):
         self._mission_pub.publish(Float64(data=update.mission_energy_remaining_j / 3600.0))
         self._return_pub.publish(Float64(data=update.return_energy_j / 3600.0))
         self._margin_pub.publish(Float64(data=update.return_margin_j / 3600.0))
+        self._soc_pub.publish(Float64(data=update.state_of_charge))
+        self._resistance_pub.publish(Float64(data=update.internal_resistance_ohm))
+        self._landing_pub.publish(Float64(data=update.voltage_at_landing_v))
         self._log_new_warnings()
 
     def _on_wind(self, msg: Vector3Stamped) -> None:
