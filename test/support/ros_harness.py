@@ -19,7 +19,9 @@ DEADLINE_S = 30.0
 
 OUTPUTS = ('power/predicted', 'power/measured', 'endurance/time_remaining',
            'endurance/range_remaining', 'mission/energy_remaining',
-           'endurance/return_energy', 'endurance/return_margin', 'power/adapted')
+           'endurance/return_energy', 'endurance/return_margin', 'power/adapted',
+           'battery/state_of_charge', 'battery/internal_resistance',
+           'battery/voltage_at_landing')
 
 
 def stamp(msg, seconds: float) -> None:
