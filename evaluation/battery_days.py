@@ -45,11 +45,11 @@ import numpy as np
 
 from uav_power_estimator.core.battery_fit import (
     by_pack, capacity_ah, fit_pack, PackFit, PackFlight)
-from uav_power_estimator.core.battery_parameters import CURVE_KEYS
 from uav_power_estimator.core.config import config_from_mapping, read_parameter_file
 from uav_power_estimator.core.mission.qgc import parse_qgc_plan
 from uav_power_estimator.core.mission.report import plan_report
 from uav_power_estimator.datasets import cmu_m100
+from uav_power_estimator.jobs.pack_fit import circuit_values
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / 'config' / 'dji_matrice100.yaml'
@@ -61,18 +61,6 @@ LANDING_S = 3.0
 NOMINAL_WH = 99.9
 #: The TB47D's cells in series.
 CELLS = 6
-
-
-def circuit_values(fit: PackFit) -> Dict[str, object]:
-    """Return the ``battery.*`` values of a fitted circuit."""
-    c = fit.circuit
-    values: Dict[str, object] = {
-        'battery.cells': c.cells, 'battery.capacity_ah': round(c.capacity_ah, 4),
-        'battery.internal_resistance_ohm': round(c.resistance_ohm, 5),
-        'battery.branch_resistance_ohm': round(c.branch_resistance_ohm, 5),
-        'battery.branch_time_constant_s': c.branch_time_constant_s}
-    values.update(zip(CURVE_KEYS, c.cell_curve_v))
-    return values
 
 
 def read_pack_flights(data: Path, numbers: Sequence[int]) -> Dict[int, PackFlight]:
@@ -90,7 +78,7 @@ def read_pack_flights(data: Path, numbers: Sequence[int]) -> Dict[int, PackFligh
     return out
 
 
-def fit_circuit(training: Sequence[PackFlight]) -> PackFit:
+def fit_m100_circuit(training: Sequence[PackFlight]) -> PackFit:
     """Return the Matrice 100's circuit fitted on flights (its 6 cells, the TB47D's 4.5 Ah)."""
     generic = config_from_mapping(read_parameter_file(SHIPPED)).battery
     fit = fit_pack(training, cells=CELLS, prior_curve_v=generic.cell_curve_v,
@@ -190,7 +178,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     records: List[Dict[str, object]] = []
     for k in range(args.folds):
         training = [flights[f] for f in flights if fold[f] != k]
-        fit = fit_circuit(training)
+        fit = fit_m100_circuit(training)
         fleet = circuit_values(fit)
         packs = pack_values(fit, training)
         # The volts-per-Wh baseline: the sag from the resting voltage over the plan's Wh.

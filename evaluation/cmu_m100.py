@@ -36,7 +36,7 @@ from typing import Callable, Dict, Optional, Tuple
 
 import numpy as np
 
-from battery_days import circuit_values, fit_circuit, read_pack_flights  # noqa: I100
+from battery_days import circuit_values, fit_m100_circuit, read_pack_flights  # noqa: I100
 from uav_power_estimator.cli.common import report_error
 from uav_power_estimator.core.calibration import calibrate
 from uav_power_estimator.core.config import (
@@ -248,7 +248,7 @@ def main() -> int:
 
     fitted = fit_shipped(flights, bags, sheet, fit_set, base_values, work)
     # The pack's circuit, on the fitting flights' battery records (battery_days.py).
-    circuit = fit_circuit(list(read_pack_flights(data, fit_set).values()))
+    circuit = fit_m100_circuit(list(read_pack_flights(data, fit_set).values()))
     fitted.values.update(circuit_values(circuit))
     print(f'circuit on {circuit.flights} flights: rms {circuit.rms_v:.3f} V, extrapolated '
           f'knots {list(circuit.extrapolated_knots)}')

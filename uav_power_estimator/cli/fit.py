@@ -3,7 +3,7 @@
 import argparse
 import math
 from pathlib import Path
-from typing import Tuple
+from typing import Any, Dict, Tuple
 
 from .common import add_params_arguments, add_topic_arguments, UsageError
 from ..core.atomic import (
@@ -164,3 +164,20 @@ def _print_summary(report) -> None:
             if not fit['fitted'] and fit.get('reason'):
                 print(f'{"":>25}not fitted: {fit["reason"]}')
     print(f'written: {report["written_coefficients"]} coefficients')
+    print(battery_line(report.get('battery', {})))
+
+
+def battery_line(battery: Dict[str, Any]) -> str:
+    """Return the line of the fit's report on the pack's circuit."""
+    if not battery.get('written'):
+        return f'battery circuit: not fitted: {battery.get("why", "no battery record")}'
+    low, high = battery['soc_range']
+    knots = battery['extrapolated_knots']
+    extrapolated = (f'; extrapolated (too few samples near them) at state of charge '
+                    f'{", ".join(f"{k:g}" for k in knots)}' if knots else '')
+    return (f'battery circuit: {battery["flights"]} flights ({battery["capacity_flights"]} '
+            f'with both ends for the capacity): {battery["capacity_ah"]:.3f} Ah, R0 '
+            f'{battery["resistance_ohm"] * 1e3:.1f} mOhm, R1 '
+            f'{battery["branch_resistance_ohm"] * 1e3:.1f} mOhm over '
+            f'{battery["branch_time_constant_s"]:g} s; residual {battery["rms_v"]:.3f} V '
+            f'rms; flown from state of charge {low:.2f} to {high:.2f}{extrapolated}')

@@ -19,6 +19,8 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .pack_fit import fit_circuit, pack_flight_of
+from ..core.battery_fit import PackFlight
 from ..core.calibration import Calibration, Runner
 from ..core.coefficients import FittedCoefficients
 from ..core.config import apply_overrides, build_power_model, config_from_mapping, ModelConfig
@@ -253,10 +255,12 @@ class FlightRecord:
 
     :ivar report: ``path``, ``samples``, ``airborne``, ``rejected``, ``height_from_pose``.
     :ivar facts: :func:`mission_facts` of the flight.
+    :ivar pack: its battery record for the circuit (:func:`.pack_fit.pack_flight_of`).
     """
 
     report: Dict[str, Any]
     facts: MissionFacts
+    pack: Optional[PackFlight] = None
 
 
 def flight_record(read: ReadFlight) -> FlightRecord:
@@ -264,7 +268,8 @@ def flight_record(read: ReadFlight) -> FlightRecord:
     f = read.flight
     return FlightRecord({'path': str(f.path), 'samples': len(f.samples),
                          'airborne': len(read.selected), 'rejected': f.rejected,
-                         'height_from_pose': f.has_pose}, mission_facts(f))
+                         'height_from_pose': f.has_pose}, mission_facts(f),
+                        pack_flight_of(f, day=flight_day(f.samples)))
 
 
 @dataclass(frozen=True)
@@ -331,6 +336,9 @@ def calibrate_flights(samples: AlignedFlight, records: Sequence[FlightRecord],
     if model['flights'] >= MIN_FLIGHTS:
         written['mission.energy_error_mean'] = model['mean']
         written['mission.energy_error_p95'] = model['p95']
+    circuit, calibration.report['battery'] = fit_circuit(
+        [record.pack for record in records], base.battery)
+    written.update(circuit)
     descent = calibration.report['mission']['return_error_model']
     if descent['flights'] >= MIN_FLIGHTS:
         written['mission.return_error_mean'] = descent['mean']

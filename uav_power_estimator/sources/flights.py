@@ -39,6 +39,9 @@ class FlightData:
     :ivar has_pose: whether a PoseStamped topic gave the height.
     :ivar battery_voltage: ``(stamps, volts)`` of the battery samples the estimator took
         (the stamps of ``samples`` among them), or None.
+    :ivar battery_power_w: the measured power of those samples (NaN without a current).
+    :ivar battery_percentage: the battery's state of charge of those samples, 0 to 1 (NaN
+        where it gave none).
     """
 
     path: Path
@@ -47,6 +50,8 @@ class FlightData:
     messages: Dict[str, int]
     has_pose: bool
     battery_voltage: Optional[Tuple[np.ndarray, np.ndarray]] = None
+    battery_power_w: Optional[np.ndarray] = None
+    battery_percentage: Optional[np.ndarray] = None
 
     def voltage_at(self, stamp_s: np.ndarray) -> np.ndarray:
         """Return the pack voltage at these battery stamps (NaN where none was taken)."""
@@ -145,7 +150,8 @@ class _Collector:
         self.estimator = estimator
         # 8 bytes a value: a 10-hour flight at 50 Hz holds 43 MB of velocity.
         self.velocity = (array('d'), array('d'), array('d'))
-        self.battery = (array('d'), array('d'), array('d'))  # stamp, power, voltage
+        # stamp, power, voltage, percentage
+        self.battery = (array('d'), array('d'), array('d'), array('d'))
         self.pose = (array('d'), array('d'))
 
     def __call__(self, sample: Sample) -> None:
@@ -162,6 +168,7 @@ class _Collector:
                 self.battery[0].append(sample.stamp_s)
                 self.battery[1].append(measured.measured_power_w)
                 self.battery[2].append(sample.voltage_v)
+                self.battery[3].append(sample.percentage)
         elif isinstance(sample, WindSample):
             estimator.add_wind(sample)
         elif isinstance(sample, PoseSample) and math.isfinite(sample.z) and \
@@ -180,7 +187,8 @@ class _Collector:
                         pose_stamp_s=np.asarray(pose[0]) if has_pose else None,
                         pose_z_m=np.asarray(pose[1]) if has_pose else None)
         return FlightData(path, samples, self.estimator.rejected_counts(), messages, has_pose,
-                          (np.asarray(battery[0]), np.asarray(battery[2])))
+                          (np.asarray(battery[0]), np.asarray(battery[2])),
+                          np.asarray(battery[1]), np.asarray(battery[3]))
 
 
 @dataclass(frozen=True)

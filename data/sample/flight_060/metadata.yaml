@@ -8,6 +8,8 @@ rosbag2_bagfile_information:
     payload_kg: '0.25'
     route: '5'
     source: CMU DJI Matrice 100 data set, doi:10.1184/R1/12683453, CC BY 4.0
+    state_of_charge_end: '0.22'
+    state_of_charge_start: '0.47'
   duration:
     nanoseconds: 150410003128
   files:

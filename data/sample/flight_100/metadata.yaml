@@ -2,12 +2,15 @@ rosbag2_bagfile_information:
   compression_format: ''
   compression_mode: ''
   custom_data:
+    battery_id: AIRLAB.BAT004
     commanded_speed_mps: '12.0'
     cruise_altitude_m: '50.0'
     flight: '100'
     payload_kg: '0.5'
     route: '5'
     source: CMU DJI Matrice 100 data set, doi:10.1184/R1/12683453, CC BY 4.0
+    state_of_charge_end: '0.62'
+    state_of_charge_start: '0.77'
   duration:
     nanoseconds: 156010002872
   files:

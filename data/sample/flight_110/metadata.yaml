@@ -2,12 +2,15 @@ rosbag2_bagfile_information:
   compression_format: ''
   compression_mode: ''
   custom_data:
+    battery_id: AIRLAB.BAT008
     commanded_speed_mps: '4.0'
     cruise_altitude_m: '75.0'
     flight: '110'
     payload_kg: '0.0'
     route: '5'
     source: CMU DJI Matrice 100 data set, doi:10.1184/R1/12683453, CC BY 4.0
+    state_of_charge_end: '0.78'
+    state_of_charge_start: '0.98'
   duration:
     nanoseconds: 245800003000
   files:

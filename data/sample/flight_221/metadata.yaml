@@ -2,6 +2,7 @@ rosbag2_bagfile_information:
   compression_format: ''
   compression_mode: ''
   custom_data:
+    battery_id: AIRLAB.BAT009
     commanded_speed_mps: '0.0'
     cruise_altitude_m: '3.0'
     flight: '221'

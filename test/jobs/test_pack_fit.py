@@ -1,0 +1,79 @@
+"""``uav-power fit`` fits the pack's circuit from the real sample flights, and plan uses it."""
+
+import json
+import subprocess
+
+import pytest
+from support.sample_flights import sample_bags
+
+from uav_power_estimator.core.config import load_config
+from uav_power_estimator.sources.bags.metadata import bag_custom_data
+
+
+def _run(cmd, *args):
+    return subprocess.run([*cmd, *map(str, args)], capture_output=True, text=True,
+                          check=False, timeout=600)
+
+
+@pytest.fixture(scope='module')
+def fitted(tmp_path_factory, repo_root):
+    """Fit the sample's four cruise flights with the base file and 6 cells."""
+    from uav_power_estimator.jobs.fit import fit_bags
+    from uav_power_estimator.core.config import read_parameter_file
+    bags = [bag for number, bag in sample_bags(repo_root).items() if number != 221]
+    base = read_parameter_file(repo_root / 'config' / 'dji_matrice100_base.yaml')
+    return fit_bags(bags, dict(base, **{'battery.cells': 6}), write='generic'), bags
+
+
+def test_the_circuit_is_fitted_from_the_flights_and_their_sheet_charges(fitted):
+    job, bags = fitted
+    battery = job.calibration.report['battery']
+    assert battery['written'], battery
+    assert battery['flights'] == len(bags)
+    # Each sample bag names its start and end charge (import-cmu, from the flight sheet).
+    assert all('state_of_charge_start' in bag_custom_data(bag) for bag in bags)
+    values = job.values
+    # The capacity is the charge drawn over the sheet's fall of charge: about the TB47D's
+    # 4.5 Ah, and no less than the charge any flight drew.
+    assert 3.0 < values['battery.capacity_ah'] < 6.5
+    assert 0.02 < values['battery.internal_resistance_ohm'] < 0.2
+    curve = [values[f'battery.cell_curve_v.soc_{k:03d}'] for k in range(0, 101, 10)]
+    assert all(b > a for a, b in zip(curve, curve[1:]))
+    # The flights span 0.22 to 0.98: the bottom knots are extrapolated, and said to be.
+    low, high = battery['soc_range']
+    assert low > 0.1 and high > 0.9
+    assert 0.0 in battery['extrapolated_knots']
+    assert battery['rms_v'] < 0.6
+
+
+def test_without_cells_nothing_is_fitted_and_the_report_says_why(repo_root):
+    from uav_power_estimator.core.battery_fit import PackFlight
+    from uav_power_estimator.jobs.pack_fit import fit_circuit
+    config = load_config(repo_root / 'config' / 'dji_matrice100_base.yaml')
+    values, report = fit_circuit([None], config.battery)
+    assert values == {} and not report['written']
+    assert 'battery.cells' in report['why']
+    assert PackFlight  # the record type the fit takes
+
+
+def test_fit_writes_the_circuit_and_plan_reads_it(uav_power_cmd, repo_root, tmp_path):
+    bags = [bag for number, bag in sample_bags(repo_root).items() if number != 221]
+    out = tmp_path / 'fitted.yaml'
+    result = _run(uav_power_cmd, 'fit', *bags, '--params',
+                  repo_root / 'config' / 'dji_matrice100_base.yaml', '--param',
+                  'battery.cells=6', '--out', out)
+    assert result.returncode == 0, result.stderr
+    assert 'battery circuit: 4 flights' in result.stdout
+    assert 'extrapolated' in result.stdout
+    plan = repo_root / 'data' / 'sample' / 'flight_110.plan'
+    sheet = bag_custom_data(repo_root / 'data' / 'sample' / 'flight_110')
+    report = tmp_path / 'plan.json'
+    result = _run(uav_power_cmd, 'plan', plan, '--params', out, '--state-of-charge',
+                  sheet['state_of_charge_start'], '--json', report)
+    assert result.returncode == 0, result.stderr
+    document = json.loads(report.read_text())
+    assert document['usable_energy_rule'] == 'cutoff_voltage'
+    # The flight sheet's charge after the flight (the bag's metadata).
+    assert document['landing_state_of_charge'] == pytest.approx(
+        float(sheet['state_of_charge_end']), abs=0.05)
+    assert 6 * 3.5 < document['landing_voltage_v'] < 6 * 4.2
