@@ -3,6 +3,8 @@
 # 146 flights, 123044 samples above 7 m; generic 3-D fit (B5) with the
 # kinetic-energy term and the power lead chosen on the fitting flights. The
 # physical parameters and their sources come from config/dji_matrice100_base.yaml.
+# battery.*: the pack's circuit, fitted on the fitting flights' voltage, current
+# and the flight sheet's charges (evaluation/battery_days.py).
 # mission.*: how it flies its missions and the plans' error model, fitted on the same
 /**:
   ros__parameters:
@@ -284,6 +286,63 @@
       reserve_fraction: 0.2
       # state of charge at start when energy is counted by integrating measured power (1.0).
       initial_state_of_charge: 1.0
+      # cells in series; above 0 (with a capacity) the usable energy follows the cutoff
+      # rule: what can be drawn at the predicted power before the loaded voltage reaches the
+      # cutoff (0 = the reserve rule) (0).
+      cells: 6
+      # charge of the full pack (0 = battery.energy_wh / battery.nominal_voltage_v when both
+      # are given) [Ah] (0.0).
+      capacity_ah: 4.5297
+      # the pack's internal (ohmic) resistance R0: the loaded voltage sags by R0 x the
+      # current; the node replaces it by its estimate in flight once that is known [ohm]
+      # (0.0).
+      internal_resistance_ohm: 0.07121
+      # resistance R1 of the RC branch of the slow sag (0 = no branch) [ohm] (0.0).
+      branch_resistance_ohm: 0.01081
+      # time constant R1 C1 of the RC branch of the slow sag [s] (60.0).
+      branch_time_constant_s: 30.0
+      # the loaded cell voltage at which the flight must end: the cutoff rule draws energy
+      # down to battery.cells x this [V] (3.3).
+      cutoff_cell_voltage_v: 3.3
+      # the cutoff rule: the reserve, this long at the predicted power above the cutoff (a
+      # plan lands with at least this long of hover left) [s] (120.0).
+      reserve_time_s: 120.0
+      cell_curve_v:
+        # open-circuit cell voltage at state of charge 0.0 (a knot of the cell curve, which
+        # must rise with the state of charge) [V] (3.27). Extrapolated: the fitting flights
+        # hardly reach this state of charge, so it leans on the generic curve.
+        soc_000: 3.27
+        # open-circuit cell voltage at state of charge 0.1 (a knot of the cell curve, which
+        # must rise with the state of charge) [V] (3.69). Extrapolated: the fitting flights
+        # hardly reach this state of charge, so it leans on the generic curve.
+        soc_010: 3.7145
+        # open-circuit cell voltage at state of charge 0.2 (a knot of the cell curve, which
+        # must rise with the state of charge) [V] (3.73).
+        soc_020: 3.8006
+        # open-circuit cell voltage at state of charge 0.3 (a knot of the cell curve, which
+        # must rise with the state of charge) [V] (3.77).
+        soc_030: 3.8149
+        # open-circuit cell voltage at state of charge 0.4 (a knot of the cell curve, which
+        # must rise with the state of charge) [V] (3.8).
+        soc_040: 3.8465
+        # open-circuit cell voltage at state of charge 0.5 (a knot of the cell curve, which
+        # must rise with the state of charge) [V] (3.84).
+        soc_050: 3.8981
+        # open-circuit cell voltage at state of charge 0.6 (a knot of the cell curve, which
+        # must rise with the state of charge) [V] (3.87).
+        soc_060: 3.9604
+        # open-circuit cell voltage at state of charge 0.7 (a knot of the cell curve, which
+        # must rise with the state of charge) [V] (3.95).
+        soc_070: 4.0272
+        # open-circuit cell voltage at state of charge 0.8 (a knot of the cell curve, which
+        # must rise with the state of charge) [V] (4.02).
+        soc_080: 4.0791
+        # open-circuit cell voltage at state of charge 0.9 (a knot of the cell curve, which
+        # must rise with the state of charge) [V] (4.11).
+        soc_090: 4.0976
+        # open-circuit cell voltage at state of charge 1.0 (a knot of the cell curve, which
+        # must rise with the state of charge) [V] (4.2).
+        soc_100: 4.2511
     estimator:
       # time constant of the smoothed measured/predicted power ratio, over the time it
       # learns (until one has passed, the plain mean of its samples) [s] (30.0).

@@ -38,6 +38,7 @@ import numpy as np
 
 from battery_days import circuit_values, fit_m100_circuit, read_pack_flights  # noqa: I100
 from uav_power_estimator.cli.common import report_error
+from uav_power_estimator.core.battery_parameters import curve_key
 from uav_power_estimator.core.calibration import calibrate
 from uav_power_estimator.core.config import (
     config_from_mapping, read_parameter_file)
@@ -103,6 +104,9 @@ def converted_flights(data: Path, work: Optional[str]
 #: The kinetic-energy term alone, and the grid the power lead and the acceleration window
 #: are chosen from on the fitting flights.
 KE_SETTINGS = {'model.power_lead_s': 0.0, 'model.acceleration_window_s': 1.0}
+#: The note on a knot of the cell curve that the fitting flights hardly reach.
+EXTRAPOLATED_NOTE = ('Extrapolated: the fitting flights hardly reach this state of charge, so '
+                     'it leans on the generic curve.')
 LEAD_GRID = tuple({'model.power_lead_s': lead, 'model.acceleration_window_s': window}
                   for window in (0.5, 1.0) for lead in (0.25, 0.5, 0.75, 1.0))
 
@@ -328,12 +332,16 @@ def main() -> int:
             'generic 3-D fit (B5) with the',
             'kinetic-energy term and the power lead chosen on the fitting flights. The',
             'physical parameters and their sources come from config/dji_matrice100_base.yaml.',
+            "battery.*: the pack's circuit, fitted on the fitting flights' voltage, current",
+            "and the flight sheet's charges (evaluation/battery_days.py).",
             'Each key: meaning [unit] (default).']
         pinned = ('Pinned at 1 with the other bound: on the fitting flights the fitted model '
                   'alone predicts the consumption better than with the ratio '
                   '(evaluation/px4_comparison.py).')
         notes = dict(read_parameter_notes(BASE), **{
             'estimator.ratio_min': pinned, 'estimator.ratio_max': pinned})
+        for knot in circuit.extrapolated_knots:
+            notes[curve_key(knot)] = EXTRAPOLATED_NOTE
         # The base file's sources of the physical parameters go along.
         write_parameter_file(args.write_config, fitted.values, header=header_lines,
                              notes=notes)

@@ -126,3 +126,13 @@ def test_without_cells_the_reserve_rule_applies_and_says_so(repo_root):
     values = estimator.status(2.0).values
     assert values['usable_energy_rule'] == 'reserve_fraction'
     assert 'battery.cells is 0' in values['usable_energy_why']
+
+
+def test_a_capacity_the_battery_reports_replaces_the_configured_one():
+    tracker = PackTracker(PACK)
+    tracker.update(0.0, 24.0, 10.0, capacity_ah=3.0)
+    tracker.update(36.0, 24.0, 10.0, capacity_ah=3.0)
+    assert tracker.circuit.capacity_ah == 3.0 and tracker.configured.capacity_ah == 4.5
+    # 10 A for 36 s is 0.1 Ah: 1/30 of the reported 3 Ah, not 1/45 of the configured.
+    start = PACK.soc_at_rest(24.0 + 10.0 * (0.07 + 0.01))
+    assert tracker.soc == pytest.approx(start - 0.1 / 3.0, abs=0.02)

@@ -28,6 +28,7 @@ sag, so a configured ``battery.internal_resistance_ohm`` stays in force, and the
 replaces it only where it is 0 (unknown).
 """
 
+import dataclasses
 import math
 from typing import Dict, Optional
 
@@ -70,7 +71,8 @@ class PackTracker:
     """
 
     def __init__(self, circuit: Circuit) -> None:
-        """Start knowing nothing of the pack but its circuit."""
+        """Start knowing nothing of the pack but its circuit (``configured``)."""
+        self.configured = circuit
         self.circuit = circuit
         self.soc = NAN
         self.soc_sd = NAN
@@ -105,23 +107,24 @@ class PackTracker:
         c = self.circuit
         if self.resistance_ohm == c.resistance_ohm:
             return c
-        return Circuit(cells=c.cells, capacity_ah=c.capacity_ah, cell_curve_v=c.cell_curve_v,
-                       resistance_ohm=self.resistance_ohm,
-                       branch_resistance_ohm=c.branch_resistance_ohm,
-                       branch_time_constant_s=c.branch_time_constant_s,
-                       cutoff_cell_v=c.cutoff_cell_v)
+        return dataclasses.replace(c, resistance_ohm=self.resistance_ohm)
 
     def update(self, stamp_s: float, voltage_v: float, current_a: float,
-               percentage: float = NAN) -> None:
+               percentage: float = NAN, capacity_ah: float = NAN) -> None:
         """
         Take one battery sample.
 
         :param voltage_v: the terminal voltage.
         :param current_a: the discharge current (positive discharging); NaN unknown.
         :param percentage: the battery's state of charge, 0 to 1, NaN when it gives none.
+        :param capacity_ah: the capacity the battery reports (a smart pack's full charge),
+            which replaces the configured one; NaN when it gives none.
         """
         if not math.isfinite(voltage_v):
             return
+        if math.isfinite(capacity_ah) and capacity_ah > 0.0 and \
+                capacity_ah != self.circuit.capacity_ah:
+            self.circuit = dataclasses.replace(self.circuit, capacity_ah=capacity_ah)
         current = current_a if math.isfinite(current_a) else 0.0
         if not math.isfinite(self.soc):
             self._start(voltage_v, current, percentage)

@@ -126,7 +126,7 @@ class Estimator:
         circuit = config.battery.circuit()
         if circuit is None:
             self._pack = None
-        elif self._pack is None or self._pack.circuit != circuit:
+        elif self._pack is None or self._pack.configured != circuit:
             # A new circuit starts its tracker again, from the next sample's voltage.
             self._pack = tracker_for(circuit)
 
@@ -355,9 +355,9 @@ class Estimator:
         self._reserve_rule_j = self.energy.usable_j
         pack = self._pack
         if pack is not None:
-            pack.update(sample.stamp_s, sample.voltage_v,
-                        self.discharge_current(current) if math.isfinite(current) else NAN,
-                        _measured(sample.percentage, MAVROS_UNKNOWN_PERCENTAGE))
+            pack.update(sample.stamp_s, sample.voltage_v, measured / sample.voltage_v,
+                        _measured(sample.percentage, MAVROS_UNKNOWN_PERCENTAGE),
+                        sample.capacity_ah)
         update = self._endurance(measured, latest, adapted)
         if self._mission.pose is not None:
             update = self._mission_energies(sample.stamp_s, update)
