@@ -129,10 +129,16 @@ def test_without_cells_the_reserve_rule_applies_and_says_so(repo_root):
 
 
 def test_a_capacity_the_battery_reports_replaces_the_configured_one():
-    tracker = PackTracker(PACK)
-    tracker.update(0.0, 24.0, 10.0, capacity_ah=3.0)
-    tracker.update(36.0, 24.0, 10.0, capacity_ah=3.0)
-    assert tracker.circuit.capacity_ah == 3.0 and tracker.configured.capacity_ah == 4.5
-    # 10 A for 36 s is 0.1 Ah: 1/30 of the reported 3 Ah, not 1/45 of the configured.
-    start = PACK.soc_at_rest(24.0 + 10.0 * (0.07 + 0.01))
-    assert tracker.soc == pytest.approx(start - 0.1 / 3.0, abs=0.02)
+    # The pack is a faded one of 3 Ah, which the battery reports; the file says 4.5 Ah.
+    faded = Circuit(cells=6, capacity_ah=3.0, cell_curve_v=GENERIC_LIPO_CELL_CURVE_V,
+                    resistance_ohm=0.07, branch_resistance_ohm=0.01,
+                    branch_time_constant_s=60.0)
+    told, untold = PackTracker(PACK), PackTracker(PACK)
+    currents = np.full(3000, 20.0)
+    for t, v, i in _fly(faded, 0.9, currents):
+        told.update(t, v, i, capacity_ah=3.0)
+        untold.update(t, v, i)
+    assert told.circuit.capacity_ah == 3.0 and told.configured.capacity_ah == 4.5
+    truth = 0.9 - 20.0 * 300.0 / (3600.0 * 3.0)
+    assert abs(told.soc - truth) < 0.02
+    assert abs(told.soc - truth) < abs(untold.soc - truth)
