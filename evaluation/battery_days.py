@@ -24,6 +24,9 @@ file's (config/dji_matrice100.yaml).
 - landing state of charge: the plan's ``landing_state_of_charge`` against the sheet's
   ``battery_level_end``.
 
+**The circuit alone**: the same circuits drawing each flight's measured current instead of
+the plan's power, which tells the circuit's error from the plan's.
+
 **Baselines**: a linear volts-per-Wh rule (the resting voltage less k x the plan's energy,
 k fitted on the training flights), and the energy drawn (measured) over a nominal
 99.9 Wh for the state of charge.
@@ -43,8 +46,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from uav_power_estimator.core.battery_circuit import advance, Circuit, terminal_v
 from uav_power_estimator.core.battery_fit import (
-    by_pack, capacity_ah, fit_pack, PackFit, PackFlight)
+    by_pack, fit_pack, pack_circuit, PackFit, PackFlight)
 from uav_power_estimator.core.config import config_from_mapping, read_parameter_file
 from uav_power_estimator.core.mission.qgc import parse_qgc_plan
 from uav_power_estimator.core.mission.report import plan_report
@@ -90,36 +94,28 @@ def fit_m100_circuit(training: Sequence[PackFlight]) -> PackFit:
 
 
 def pack_values(fit: PackFit, flights: Sequence[PackFlight]) -> Dict[str, Dict[str, object]]:
-    """
-    Return each pack's own capacity and resistance, fitted on its flights.
-
-    The capacity is the least squares of the pack's flights (at least two with both
-    ends); the resistance moves from the fleet's by the least squares of the pack's
-    voltage residual (under the fleet's curve, at the pack's capacity) on the current.
-    """
+    """Return each pack's own capacity and resistance (core.battery_fit.pack_circuit)."""
     out: Dict[str, Dict[str, object]] = {}
-    base = fit.circuit
     for pack, group in by_pack(flights).items():
-        if len(group) < MIN_PACK_FLIGHTS:
-            continue
-        capacity, count = capacity_ah(group)
-        capacity = capacity if count >= 2 and capacity > 0.0 else base.capacity_ah
-        num = den = 0.0
-        for f in group:
-            first, last = f.airborne()
-            if first < 0:
-                continue
-            part = slice(first, last + 1)
-            soc = f.soc_start - f.drawn_ah[part] / capacity
-            model = base.open_circuit_array(soc) - base.steady_resistance_ohm * f.current_a[part]
-            residual = f.voltage_v[part] - model
-            num += float(np.sum(-residual * f.current_a[part]))
-            den += float(np.sum(f.current_a[part] ** 2))
-        delta = num / den if den > 0.0 else 0.0
-        out[pack] = {'battery.capacity_ah': round(capacity, 4),
-                     'battery.internal_resistance_ohm':
-                         round(max(base.resistance_ohm + delta, 0.0), 5)}
+        if len(group) >= MIN_PACK_FLIGHTS:
+            own = pack_circuit(fit.circuit, group)
+            out[pack] = {'battery.capacity_ah': round(own.capacity_ah, 4),
+                         'battery.internal_resistance_ohm': round(own.resistance_ohm, 5)}
     return out
+
+
+def measured_current_landing(circuit: Circuit, f: PackFlight) -> float:
+    """Return the circuit's landing voltage drawing the flight's measured current."""
+    first, last = f.airborne()
+    soc, branch = f.soc_start - float(f.drawn_ah[first]) / circuit.capacity_ah, 0.0
+    volts = []
+    for k in range(first, last + 1):
+        volts.append(terminal_v(circuit, soc, branch, float(f.current_a[k])))
+        if k < last:
+            soc, branch = advance(circuit, soc, branch, float(f.current_a[k]),
+                                  float(f.time_s[k + 1] - f.time_s[k]))
+    t = f.time_s[first:last + 1]
+    return float(np.mean(np.asarray(volts)[t >= t[-1] - LANDING_S]))
 
 
 def landing_voltage(f: PackFlight) -> float:
@@ -220,6 +216,11 @@ def main(argv: Optional[List[str]] = None) -> int:
                     row[f'{name}_{start}_v'] = document['landing_voltage_v']
                     row[f'{name}_{start}_soc'] = document['landing_state_of_charge']
                     row['plan_wh'] = document['energy_wh']
+            own = packs.get(record.pack, {})
+            row['current_fleet_v'] = measured_current_landing(fit.circuit, record)
+            pack_config = config_from_mapping({**shipped, **fleet, **own})
+            row['current_pack_v'] = measured_current_landing(pack_config.battery.circuit(),
+                                                             record)
             row['linear_v'] = (rest - volts_per_wh * float(row['plan_wh'])
                                if math.isfinite(rest) else math.nan)
             row['nominal_soc'] = record.soc_start - airborne_energy_wh(record) / NOMINAL_WH
@@ -236,6 +237,10 @@ def main(argv: Optional[List[str]] = None) -> int:
             ('  fleet circuit, sheet start', 'fleet_sheet_v', 'measured_v'),
             ('  fleet circuit, start voltage wins', 'fleet_voltage_v', 'measured_v'),
             ('  linear volts-per-Wh rule', 'linear_v', 'measured_v'),
+            ('  per-pack circuit on the measured current (no plan)', 'current_pack_v',
+             'measured_v'),
+            ('  fleet circuit on the measured current (no plan)', 'current_fleet_v',
+             'measured_v'),
             ('landing state of charge: per-pack circuit, sheet start', 'pack_sheet_soc',
              'soc_end'),
             ('  the same, start voltage wins', 'pack_voltage_soc', 'soc_end'),

@@ -8,7 +8,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from uav_power_estimator.jobs.replay import (
-    ENDURANCE_COLUMNS, LEARNING_COLUMNS, MISSION_COLUMNS, REPLAY_COLUMNS)
+    ENDURANCE_COLUMNS, LEARNING_COLUMNS, MISSION_COLUMNS, PACK_COLUMNS, REPLAY_COLUMNS)
 
 pytestmark = pytest.mark.slow
 
@@ -39,12 +39,14 @@ def test_plan_prints_writes_and_judges(uav_power_cmd, repo_root, tmp_path):
     assert len(rows) == len(legs)
     assert out_png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     assert 'verdict: FITS' in done.stdout and 'energy-optimal speed' in done.stdout
-    # A tiny battery: the same plan does not fit, and the JSON says so.
-    done = run([*uav_power_cmd, 'plan', str(plan), '--params', str(params),
-                '--param', 'battery.energy_wh=20.0', '--json', str(tmp_path / 'q.json')])
-    assert done.returncode == 0, done.stderr
-    assert json.loads((tmp_path / 'q.json').read_text())['feasible'] is False
-    assert 'DOES NOT FIT' in done.stdout
+    assert document['usable_energy_rule'] == 'cutoff_voltage'  # the file has its circuit
+    # A tiny battery: the same plan does not fit, and the JSON says so, by either rule.
+    for tiny in (['battery.capacity_ah=0.6'], ['battery.cells=0', 'battery.energy_wh=20.0']):
+        done = run([*uav_power_cmd, 'plan', str(plan), '--params', str(params),
+                    *[f'--param={value}' for value in tiny], '--json', str(tmp_path / 'q.json')])
+        assert done.returncode == 0, done.stderr
+        assert json.loads((tmp_path / 'q.json').read_text())['feasible'] is False
+        assert 'DOES NOT FIT' in done.stdout
 
 
 BAD_PLANS = {
@@ -134,8 +136,9 @@ def test_replay_with_a_mission_adds_three_columns(uav_power_cmd, repo_root, tmp_
         reader = csv.reader(stream)
         header = next(reader)
         rows = list(reader)
+    # The shipped file has its pack's circuit: the pack's columns come last.
     assert tuple(header) == (REPLAY_COLUMNS + MISSION_COLUMNS + LEARNING_COLUMNS
-                             + ENDURANCE_COLUMNS)
+                             + ENDURANCE_COLUMNS + PACK_COLUMNS)
     remaining = [row[7] for row in rows]
     # Empty until the first pose, then defined; zero or near it at touchdown.
     assert remaining[0] == '' and all(cell != '' for cell in remaining[10:])
@@ -151,7 +154,7 @@ def test_replay_with_a_mission_adds_three_columns(uav_power_cmd, repo_root, tmp_
     assert done.returncode == 0, done.stderr
     with plain.open() as stream:
         assert tuple(next(csv.reader(stream))) == (REPLAY_COLUMNS + LEARNING_COLUMNS
-                                                   + ENDURANCE_COLUMNS)
+                                                   + ENDURANCE_COLUMNS + PACK_COLUMNS)
 
 
 def test_replay_with_a_bad_mission_exits_2(uav_power_cmd, repo_root, tmp_path):

@@ -77,3 +77,34 @@ def test_fit_writes_the_circuit_and_plan_reads_it(uav_power_cmd, repo_root, tmp_
     assert document['landing_state_of_charge'] == pytest.approx(
         float(sheet['state_of_charge_end']), abs=0.05)
     assert 6 * 3.5 < document['landing_voltage_v'] < 6 * 4.2
+
+
+def test_fleet_reports_each_pack_and_plan_flies_a_named_pack(uav_power_cmd, repo_root,
+                                                             tmp_path):
+    bags = [bag for number, bag in sample_bags(repo_root).items() if number != 221]
+    out = tmp_path / 'fleet'
+    result = _run(uav_power_cmd, 'fleet', *bags, '--params',
+                  repo_root / 'config' / 'dji_matrice100_base.yaml', '--param',
+                  'battery.cells=6', '--out', out, '--jobs', '1')
+    assert result.returncode == 0, result.stderr
+    report = json.loads((out / 'fit_report.json').read_text())
+    packs = report['fleet']['summary']['packs']
+    named = {bag_custom_data(bag).get('battery_id') for bag in bags} - {None}
+    assert set(packs) == named
+    for name, pack in packs.items():
+        assert pack['flights'] == 1 and not pack['flagged']  # too few to judge
+        assert 3.0 < pack['capacity_ah'] < 7.0
+        assert f'pack {name}: 1 flights' in result.stdout
+    assert (out / 'plots' / 'battery_capacity_by_date.png').stat().st_size > 1000
+    assert report['battery']['written']
+    name = sorted(packs)[0]
+    plan = repo_root / 'data' / 'sample' / 'flight_110.plan'
+    document = tmp_path / 'plan.json'
+    result = _run(uav_power_cmd, 'plan', plan, '--params', out / 'fitted.yaml',
+                  '--battery-id', name, '--fleet-report', out, '--json', document)
+    assert result.returncode == 0, result.stderr
+    assert f'pack {name} from' in result.stdout and 'capacity_ah' in result.stdout
+    result = _run(uav_power_cmd, 'plan', plan, '--params', out / 'fitted.yaml',
+                  '--battery-id', 'NO.SUCH.PACK', '--fleet-report', out)
+    assert result.returncode == 2 and 'NO.SUCH.PACK' in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1

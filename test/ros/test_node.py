@@ -347,6 +347,9 @@ def test_mission_outputs_from_a_plan_file(start, repo_root, tmp_path):
     values['mission.plan_file'] = str(plan)
     # The plan's energy of the file's model: the learning would scale it.
     values['learning.enabled'] = False
+    # The margin below is worked by hand by the reserve rule (the cutoff rule has its own
+    # tests, test/ros/test_battery_node.py).
+    values['battery.cells'] = 0
     node, tester = start(**{k.replace('.', '__'): v for k, v in values.items()})
     t0 = _now(node)
     clock = [0.0]

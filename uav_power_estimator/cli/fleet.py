@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 import sys
 import time
-from typing import List, Sequence
+from typing import Any, Dict, List, Sequence
 
 from .common import add_params_arguments, UsageError
 from .fit import add_fit_options, fit_settings
@@ -231,6 +231,21 @@ def _write_outputs(args: argparse.Namespace, out: Path, result, engine) -> None:
                 stream.write(png)
 
 
+def pack_line(name: str, pack: Dict[str, Any]) -> str:
+    """Return the printed line of one pack's health."""
+    def number(key: str, spec: str, unit: str) -> str:
+        value = pack.get(key)
+        return '-' if value is None else f'{value:{spec}}{unit}'
+    line = (f'pack {name}: {pack["flights"]} flights, {pack["cycles"]:.2f} cycles; capacity '
+            f'{number("capacity_ah", ".2f", " Ah")} (fade '
+            f'{number("capacity_fade_pct_per_100_days", "+.1f", " %")} per 100 days); '
+            f'resistance {number("resistance_mohm", ".0f", " mOhm")} (trend '
+            f'{number("resistance_trend_mohm_per_100_days", "+.1f", " mOhm")} per 100 days)')
+    if pack['flagged']:
+        line += '; FLAGGED: ' + '; '.join(pack['reasons'])
+    return line
+
+
 def _print_summary(result, out: Path) -> None:
     s = result.summary
     hover, speed = s['hover_power_w_over_flights'], s['best_range_speed_mps_over_flights']
@@ -261,4 +276,6 @@ def _print_summary(result, out: Path) -> None:
         if row.battery_flagged:
             named = f', {row.battery}' if row.battery else ''
             print(f'battery flagged: {row.name}{named}: {row.battery_reason}')
+    for name, pack in s.get('packs', {}).items():
+        print(pack_line(name, pack))
     print(f'wrote {out}/: {FITTED}, {REPORT}, {CSV_FILE}, {PARQUET_FILE}, {PLOTS}/')

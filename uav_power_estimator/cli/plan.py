@@ -2,13 +2,16 @@
 
 import argparse
 import csv
+import json
 import math
 from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional, Tuple
 
 from .common import add_params_arguments, check_png_output, config_from_args, UsageError
+from .fleet import REPORT as FLEET_REPORT
 from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_target
+from ..core.config import apply_overrides, config_from_mapping, ModelConfig
 from ..core.jsonfile import write_json
 from ..core.mission.energy import Wind
 from ..core.mission.plan import read_mission
@@ -35,6 +38,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="the pack's resting voltage at the pad: with battery.cells "
                              'set, the state of charge is read through the cell curve (it '
                              'wins over --state-of-charge)')
+    parser.add_argument('--battery-id', metavar='ID',
+                        help="the pack to fly: with --fleet-report, that pack's own capacity "
+                             'and resistance, and a warning when it is flagged')
+    parser.add_argument('--fleet-report', metavar='DIR',
+                        help='the --out folder of uav-power fleet (its fit_report.json)')
     parser.add_argument('--wind', metavar='SPEED,FROM_DEG',
                         help='a steady wind: speed in m/s, and the bearing it blows from in '
                              'degrees clockwise of north')
@@ -86,6 +94,9 @@ def run(args: argparse.Namespace) -> int:
                          'and at most 1000 V')
     wind = parse_wind(args.wind)
     config = config_from_args(args)
+    pack_note = ''
+    if args.battery_id is not None or args.fleet_report is not None:
+        config, pack_note = with_fleet_pack(config, args.battery_id, args.fleet_report)
     mission = read_mission(args.plan, as_multirotor=args.as_multirotor)
     report = plan_report(mission, config, state_of_charge=args.state_of_charge,
                          start_voltage_v=args.start_voltage, wind=wind)
@@ -101,9 +112,43 @@ def run(args: argparse.Namespace) -> int:
             from ..jobs.plots import plot_plan
             plot_plan(report, args.plot, option='--plot')
     _print(report, document, config_source=str(args.params))
+    if pack_note:
+        print(pack_note)
     if flown:
         print(flown)
     return 0
+
+
+def with_fleet_pack(config: ModelConfig, battery_id: Optional[str],
+                    fleet_report: Optional[str]) -> Tuple[ModelConfig, str]:
+    """
+    Return the configuration with a pack's own capacity and resistance, and a note.
+
+    :raises UsageError: when one of the two options is missing, the report does not read
+        or does not name the pack.
+    """
+    if battery_id is None or fleet_report is None:
+        raise UsageError('--battery-id and --fleet-report go together')
+    path = Path(fleet_report) / FLEET_REPORT
+    try:
+        packs = json.loads(path.read_text(encoding='utf-8'))['fleet']['summary']['packs']
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise UsageError(f'--fleet-report {path}: not a uav-power fleet report '
+                         f'({" ".join(str(error).split())})') from None
+    pack = packs.get(battery_id) if isinstance(packs, dict) else None
+    if not isinstance(pack, dict):
+        names = ', '.join(sorted(packs)) if isinstance(packs, dict) else ''
+        raise UsageError(f'--battery-id {battery_id}: not in {path} (packs: {names or "none"})')
+    overrides = [f'battery.{key}={pack[name]!r}' for key, name in (
+        ('capacity_ah', 'capacity_ah'), ('internal_resistance_ohm', 'internal_resistance_ohm'))
+        if isinstance(pack.get(name), (int, float)) and pack[name] > 0.0]
+    config = config_from_mapping(apply_overrides(dict(config.values), overrides),
+                                 source=config.source)
+    used = ', '.join(o.split('.', 1)[1] for o in overrides) or 'nothing (none fitted)'
+    note = f'pack {battery_id} from {path}: {used}'
+    if pack.get('flagged'):
+        note += '; WARNING: this pack is flagged: ' + '; '.join(pack.get('reasons', []))
+    return config, note
 
 
 def _flown_line(args: argparse.Namespace, report: PlanReport) -> str:

@@ -21,6 +21,7 @@ Samples are taken on a 1 s grid, so a long flight does not outweigh the others b
 sampling rate alone.
 """
 
+import dataclasses
 from dataclasses import dataclass, field
 import math
 from typing import Dict, List, Optional, Sequence, Tuple
@@ -242,6 +243,34 @@ def fit_pack(flights: Sequence[PackFlight], *, cells: int, prior_curve_v: Sequen
                    (float(soc_all.min()), float(soc_all.max())), tuple(notes))
 
 
+def pack_circuit(fleet: Circuit, flights: Sequence[PackFlight]) -> Circuit:
+    """
+    Return one pack's circuit: the fleet's, with the pack's own capacity and resistance.
+
+    The capacity is the least squares of the pack's flights (at least two with both
+    ends; else the fleet's); the resistance moves from the fleet's by the least squares of
+    the pack's voltage residual (under the fleet's curve and settled branch, at the pack's
+    capacity) on its current.
+    """
+    capacity, count = capacity_ah(flights)
+    capacity = capacity if count >= 2 and capacity > 0.0 else fleet.capacity_ah
+    num = den = 0.0
+    for f in flights:
+        first, last = f.airborne()
+        if first < 0:
+            continue
+        part = slice(first, last + 1)
+        current = f.current_a[part]
+        soc = f.soc_start - f.drawn_ah[part] / capacity
+        residual = (f.voltage_v[part] - fleet.open_circuit_array(soc)
+                    + fleet.steady_resistance_ohm * current)
+        num += float(np.sum(-residual * current))
+        den += float(np.sum(current * current))
+    delta = num / den if den > 0.0 else 0.0
+    return dataclasses.replace(fleet, capacity_ah=capacity,
+                               resistance_ohm=max(fleet.resistance_ohm + delta, 0.0))
+
+
 def by_pack(flights: Sequence[PackFlight]) -> Dict[str, List[PackFlight]]:
     """Return the flights grouped by their pack's name (unnamed ones left out)."""
     groups: Dict[str, List[PackFlight]] = {}
@@ -252,4 +281,4 @@ def by_pack(flights: Sequence[PackFlight]) -> Dict[str, List[PackFlight]]:
 
 
 __all__ = ['AIRBORNE_CURRENT_A', 'by_pack', 'capacity_ah', 'fit_pack', 'hat_matrix',
-           'PackFit', 'PackFlight', 'REST_CURRENT_A', 'TIME_CONSTANTS_S']
+           'pack_circuit', 'PackFit', 'PackFlight', 'REST_CURRENT_A', 'TIME_CONSTANTS_S']

@@ -196,9 +196,10 @@ def fleet_figure(rows, which: int) -> bytes:
     """
     Return one of the fleet's trends as PNG.
 
-    0, the energy bias against date, and 2, the battery's internal resistance against
-    date, each with its flagged flights named, one colour per battery where the flights
-    name batteries; 1, Wh per km against the mean speed in the air, coloured by payload.
+    0, the energy bias against date, 2, the battery's internal resistance against date,
+    and 3, its capacity against date (the flights of a flagged pack named), each with its
+    flagged flights named, one colour per battery where the flights name batteries; 1,
+    Wh per km against the mean speed in the air, coloured by payload.
     Each renders on its own, so that the workers can draw them at once.
     """
     if which == 0:
@@ -209,6 +210,10 @@ def fleet_figure(rows, which: int) -> bytes:
         return _fleet_by_date(rows, 'battery_resistance_mohm', 'battery_flagged',
                               "each flight's battery: internal resistance in the air",
                               'internal resistance (mOhm)')
+    if which == 3:
+        return _fleet_by_date(rows, 'battery_capacity_ah', 'pack_flagged',
+                              "each flight's battery: charge drawn per unit of state of "
+                              'charge', 'capacity (Ah)')
     figure, axis = plt.subplots(figsize=(7, 4.5))
     speed = np.array([row.mean_speed_mps for row in rows], dtype=float)
     per_km = np.array([row.wh_per_km for row in rows], dtype=float)

@@ -7,22 +7,25 @@ The arithmetic of the figures and flags is :mod:`...core.fleet_report`'s.
 from dataclasses import dataclass, field
 import math
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from .job import FleetJob, FlightOutcome
 from .store import SampleStore
 from ..fit import Reduced
+from ...core.battery_fit import PackFlight
 from ...core.config import build_power_model, config_from_mapping
 from ...core.fleet_report import (
     battery_reason, flag_flights, flag_resistance, likely_reason, MIN_BIAS_SD_PCT,
     MIN_RESISTANCE_SD_FRACTION, model_figures, percentiles)
 from ...core.optimal_speeds import optimal_speeds
+from ...core.pack_health import pack_health
 
 
 #: The figures of ``uav-power fleet`` in its plots folder, in :func:`fleet_plot`'s order.
-FLEET_PLOTS = ('energy_bias_by_date.png', 'wh_per_km.png', 'battery_resistance_by_date.png')
+FLEET_PLOTS = ('energy_bias_by_date.png', 'wh_per_km.png', 'battery_resistance_by_date.png',
+               'battery_capacity_by_date.png')
 
 
 def fleet_plot(rows: Sequence['FleetRow'], which: int) -> bytes:
@@ -75,6 +78,8 @@ class FleetRow:
     battery_resistance_z: float = math.nan
     battery_flagged: bool = False
     battery_reason: str = ''
+    battery_capacity_ah: float = math.nan
+    pack_flagged: bool = False
 
 
 #: The columns of flights.csv and flights.parquet, in order.
@@ -158,6 +163,30 @@ def flight_rows(outcomes: Sequence[FlightOutcome], store: SampleStore, reduced: 
 def _level_curve(model: Any) -> Callable[[Any], Any]:
     """Return the level-flight power curve of a model."""
     return lambda v: model.power_array(v, 0.0)[0]
+
+
+def pack_rows(rows: Sequence[FleetRow], packs: Sequence[Optional[PackFlight]],
+              reduced: Reduced, flag_sd: float) -> Dict[str, Any]:
+    """
+    Return each pack's health (:func:`..core.pack_health.pack_health`) for the report.
+
+    Each row gets its flight's capacity (the charge drawn over its fall of charge) and
+    whether its pack is flagged.
+    """
+    fleet = config_from_mapping(reduced.values).battery.circuit()
+    health = pack_health(packs, [row.battery_resistance_mohm for row in rows], fleet=fleet,
+                         k=flag_sd)
+    for row, record in zip(rows, packs):
+        if record is not None:
+            fall = record.soc_start - record.soc_end
+            if math.isfinite(fall) and fall > MIN_FALL:
+                row.battery_capacity_ah = record.total_ah / fall
+        row.pack_flagged = bool(row.battery in health and health[row.battery].flagged)
+    return {name: pack.document() for name, pack in health.items()}
+
+
+#: A flight's own capacity is told when its charge falls by more than this.
+MIN_FALL = 0.02
 
 
 def fleet_summary(rows: Sequence[FleetRow], reduced: Reduced, flag_sd: float) -> Dict[str, Any]:

@@ -14,7 +14,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from .engine import Engine, warm_up_outputs
 from .job import FleetJob, FlightOutcome
-from .results import fleet_summary, FleetResult, flight_rows
+from .results import fleet_summary, FleetResult, flight_rows, pack_rows
 from .store import SampleStore
 from ..fit import calibrate_flights
 from ...core.errors import InputError
@@ -91,6 +91,7 @@ def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: Sampl
                                 runner=functools.partial(_run_then_warm, engine))
     # A fleet's report counts its flights; their entries are the rows of flights.csv.
     reduced.calibration.report['bags'] = {'flights': len(records)}
+    packs = [record.pack if record is not None else None for record in records]
     del records
     for index in order:
         kept[index].record = None
@@ -98,6 +99,7 @@ def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: Sampl
     result = FleetResult(reduced, rows, [failed[i] for i in sorted(failed)],
                          worker_peak_mb=worker_peak, fit_samples=len(samples))
     result.summary = fleet_summary(rows, reduced, flag_sd)
+    result.summary['packs'] = pack_rows(rows, packs, reduced, flag_sd)
     result.seconds = {'map': mapped - started, 'reduce': time.perf_counter() - mapped}
     result.cpu_seconds = {'map': cpu_mapped - cpu_started,
                           'reduce': time.process_time() - cpu_mapped}
