@@ -159,7 +159,8 @@ def plot_plan(report, path: Union[str, Path], *, option: str = '') -> None:
     Plot a plan's energy: cumulative energy over the mission, and the route by power.
 
     Left: the expected cumulative energy against time, with the usable energy and the
-    reserve as lines and the legs' ends marked. Right: the route seen from above,
+    reserve as lines and the legs' ends marked; under the cutoff rule, the pack's loaded
+    voltage and the cutoff on a second axis. Right: the route seen from above,
     coloured by the power along it. The PNG is written atomically.
     """
     from ..core.mission.energy import sample_profile
@@ -174,9 +175,18 @@ def plot_plan(report, path: Union[str, Path], *, option: str = '') -> None:
     if np.isfinite(verdict.usable_j):
         energy_axes.axhline(verdict.usable_j / 3600.0, color='tab:green',
                             label='usable energy')
-        reserve = report.full_j * report.state_of_charge - verdict.usable_j
-        energy_axes.axhline((verdict.usable_j + reserve) / 3600.0, color='tab:red',
-                            ls='--', label='usable + reserve')
+        if report.pack is None:
+            reserve = report.full_j * report.state_of_charge - verdict.usable_j
+            energy_axes.axhline((verdict.usable_j + reserve) / 3600.0, color='tab:red',
+                                ls='--', label='usable + reserve')
+    if report.pack is not None:
+        # The cutoff rule: the pack's loaded voltage beside the energy.
+        volts = energy_axes.twinx()
+        volts.plot(report.pack.whole.time_s, report.pack.whole.voltage_v, color='tab:orange',
+                   lw=1.0, label='loaded voltage (expected)')
+        volts.axhline(report.cutoff_v, color='tab:red', ls='--', label='cutoff voltage')
+        volts.set_ylabel('pack voltage (V)')
+        volts.legend(fontsize='small', loc='upper center')
     ends = np.cumsum(report.energy.leg_duration_s)
     for end in ends[:-1]:
         energy_axes.axvline(end, color='grey', lw=0.6, alpha=0.5)

@@ -20,13 +20,13 @@ The start is a state of charge, or a resting voltage at the pad read through the
 curve; given both, the voltage wins (:func:`start_state_of_charge` says so).
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 from typing import List, Optional, Tuple
 
 import numpy as np
 
-from .energy import MissionEnergy, Physics, sample_profile
+from .energy import MissionEnergy
 from ..battery_circuit import Circuit, energy_to_cutoff, simulate_pack
 
 #: The loaded voltage at touchdown is the mean over this long before it, s.
@@ -72,7 +72,10 @@ class FlightPack:
     :ivar fits: the bound's run stays above the cutoff and keeps the reserve.
     :ivar cutoff_leg: the leg where the bound's run reaches the cutoff, or -1.
     :ivar margin_j: the bound's energy to the cutoff at hover after touchdown, less the
-        reserve (negative when it does not fit; -inf when it cuts off in the air).
+        reserve (negative when it does not fit: then, when it cuts off in the air, the
+        energy it still needed).
+    :ivar time_s: the expected run's times, from the flight's take-off (for plots).
+    :ivar voltage_v: its loaded voltage at those times.
     """
 
     first_leg: int
@@ -86,6 +89,8 @@ class FlightPack:
     fits: bool
     cutoff_leg: int
     margin_j: float
+    time_s: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    voltage_v: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
 
 
 def _steps(time_s: np.ndarray, energy_j: np.ndarray, legs: np.ndarray
@@ -99,7 +104,7 @@ def _steps(time_s: np.ndarray, energy_j: np.ndarray, legs: np.ndarray
     power = np.diff(cumulative) / np.where(dt > 0.0, dt, 1.0)
     index = np.clip(np.searchsorted(time_s, grid[:-1], side='right') - 1, 0, legs.size - 1)
     # The grid's last point holds the last step's power, so the trace ends at touchdown.
-    return grid, np.append(power, power[-1]), np.append(legs[index], legs[-1])
+    return grid, np.append(power, power[-1]), np.append(legs[index], legs[index[-1]])
 
 
 def _run(grid: np.ndarray, power: np.ndarray, legs: np.ndarray, circuit: Circuit, *,
@@ -129,7 +134,7 @@ def _run(grid: np.ndarray, power: np.ndarray, legs: np.ndarray, circuit: Circuit
         min_voltage_v=float(voltage[lowest]) if finite.any() else math.nan,
         min_voltage_time_s=float(grid[lowest]), min_voltage_leg=int(legs[lowest]),
         landing_state_of_charge=float(run.soc[-1]), fits=fits, cutoff_leg=cutoff_leg,
-        margin_j=margin)
+        margin_j=margin, time_s=grid, voltage_v=voltage)
 
 
 @dataclass(frozen=True)
@@ -146,12 +151,27 @@ class MissionPack:
     flights: Tuple[FlightPack, ...]
 
 
-def pack_along(energy: MissionEnergy, physics: Physics, circuit: Circuit, *,
-               soc_start: float, reserve_s: float, hover_power_w: float
-               ) -> Optional[MissionPack]:
+def segment_timeline(energy: MissionEnergy) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    Return the mission's cumulative energy at each segment's end: times, joules, legs.
+
+    Each segment draws its simulated energy evenly over its duration: the energy is
+    exact, and the power within a segment (an acceleration of a few seconds, a cruise at
+    one speed) is its mean, which a pack of a minute's branch does not tell apart.
+    """
+    segments = energy.flight.segments
+    durations = np.array([s.duration_s for s in segments], dtype=np.float64)
+    time_s = np.concatenate(([0.0], np.cumsum(durations)))
+    joules = np.concatenate(([0.0], np.cumsum(energy.segment_energy_j)))
+    legs = np.array([s.leg for s in segments] + [segments[-1].leg if segments else 0])
+    return time_s, joules, legs
+
+
+def pack_along(energy: MissionEnergy, circuit: Circuit, *, soc_start: float,
+               reserve_s: float, hover_power_w: float) -> Optional[MissionPack]:
     """Return the pack along a simulated mission, None when it has no duration."""
-    profile = sample_profile(energy, physics)
-    if profile.time_s.size < 2 or not profile.time_s[-1] > profile.time_s[0]:
+    profile = segment_timeline(energy)
+    if profile[0].size < 2 or not profile[0][-1] > 0.0:
         return None
     simulated = energy.simulated_j
     expected = energy.expected_j / simulated if simulated > 0.0 else 1.0
@@ -161,19 +181,24 @@ def pack_along(energy: MissionEnergy, physics: Physics, circuit: Circuit, *,
         return _run(grid, power, legs, circuit, soc0=soc0, expected=expected, upper=upper,
                     reserve_s=reserve_s, hover_power_w=hover_power_w)
 
-    whole = run(*_steps(profile.time_s, profile.energy_j, profile.leg), soc_start)
+    time_s, joules, leg_of = profile
+    whole = run(*_steps(time_s, joules, leg_of), soc_start)
     legs = energy.flight.legs
     ends = [k for k, leg in enumerate(legs) if leg.kind in ('land', 'home')]
     if not ends or ends[-1] != len(legs) - 1:
         ends.append(len(legs) - 1)
+    if len(ends) == 1:
+        return MissionPack(whole, (whole,))  # one flight: the whole mission
     flights: List[FlightPack] = []
     first = 0
     for end in ends:
-        keep = (profile.leg >= first) & (profile.leg <= end)
-        if np.count_nonzero(keep) >= 2:
-            t, e = profile.time_s[keep], profile.energy_j[keep]
+        # The segment ends within the flight's legs, and the boundary before them.
+        inside = np.nonzero((leg_of[:-1] >= first) & (leg_of[:-1] <= end))[0]
+        if inside.size:
+            keep = np.arange(inside[0], inside[-1] + 2)
+            t, e = time_s[keep], joules[keep]
             if t[-1] > t[0]:
-                flights.append(run(*_steps(t - t[0], e - e[0], profile.leg[keep]),
+                flights.append(run(*_steps(t - t[0], e - e[0], leg_of[keep]),
                                    soc_start if not flights else 1.0))
         first = end + 1
     return MissionPack(whole, tuple(flights))

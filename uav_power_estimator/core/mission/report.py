@@ -174,10 +174,10 @@ def plan_report(mission: Mission, config: ModelConfig, *,
                                       start_voltage_v=start_voltage_v)
     hover = physics.model.hover_power_w * scale
     reserve = config.battery.reserve_time_s
-    pack = pack_along(energy, physics, circuit, soc_start=soc, reserve_s=reserve,
-                      hover_power_w=hover)
-    fresh_pack = pack_along(energy, physics, circuit, soc_start=1.0, reserve_s=reserve,
-                            hover_power_w=hover)
+    pack = pack_along(energy, circuit, soc_start=soc, reserve_s=reserve, hover_power_w=hover)
+    fresh_pack = (pack if soc == 1.0 else
+                  pack_along(energy, circuit, soc_start=1.0, reserve_s=reserve,
+                             hover_power_w=hover))
     if pack is None or fresh_pack is None:
         judged = Verdict(math.nan, energy.upper_j, math.nan, False)
         fresh = math.nan
