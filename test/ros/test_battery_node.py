@@ -71,3 +71,33 @@ def test_a_load_rising_near_the_end_leaves_less_than_the_reserve_rule(repo_root)
     assert published['battery/internal_resistance'][-1] == pytest.approx(0.15)
     # No position: no return home to land after, so no voltage at touchdown.
     assert all(math.isnan(v) for v in published['battery/voltage_at_landing'])
+
+
+def test_a_cell_curve_that_does_not_rise_is_refused_at_run_time(repo_root):
+    from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    values = dict(read_parameter_file(repo_root / 'config' / 'paper_table1.yaml'), **PACK)
+    node = PowerEstimatorNode(parameter_overrides=[Parameter(k, value=v)
+                                                   for k, v in values.items()])
+    tester = Harness(extra_nodes=[node])
+    try:
+        client = tester.node.create_client(
+            SetParameters, f'{node.get_fully_qualified_name()}/set_parameters')
+        assert client.wait_for_service(timeout_sec=30.0)
+        request = SetParameters.Request()
+        for name, volts in (('battery.cell_curve_v.soc_050', 3.0),
+                            ('battery.cell_curve_v.soc_050', 3.85)):
+            request.parameters = [ParameterMsg(name=name, value=ParameterValue(
+                type=ParameterType.PARAMETER_DOUBLE, double_value=volts))]
+            future = client.call_async(request)
+            assert tester.spin_until(future.done, 30.0)
+            result = future.result().results[0]
+            if volts == 3.0:
+                assert not result.successful and 'rise' in result.reason
+                assert node.estimator.config.battery.cell_curve_v_soc_050 != 3.0
+            else:
+                assert result.successful, result.reason
+                assert node.estimator.config.battery.cell_curve_v_soc_050 == 3.85
+    finally:
+        tester.destroy()
+        node.destroy_node()

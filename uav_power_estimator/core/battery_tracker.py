@@ -57,6 +57,8 @@ MIN_STEP_A = 1.0
 RESISTANCE_MEMORY_S = 300.0
 #: The resistance is known once the squared current steps add up to this, A^2.
 MIN_EXCITATION_A2 = 50.0
+#: A capacity the battery reports is taken within these bounds, Ah (else passed over).
+MIN_CAPACITY_AH, MAX_CAPACITY_AH = 0.01, 1.0e4
 #: A voltage innovation beyond this many standard deviations is not used.
 GATE_SD = 5.0
 
@@ -122,7 +124,7 @@ class PackTracker:
         """
         if not math.isfinite(voltage_v):
             return
-        if math.isfinite(capacity_ah) and capacity_ah > 0.0 and \
+        if MIN_CAPACITY_AH <= capacity_ah <= MAX_CAPACITY_AH and \
                 capacity_ah != self.circuit.capacity_ah:
             self.circuit = dataclasses.replace(self.circuit, capacity_ah=capacity_ah)
         current = current_a if math.isfinite(current_a) else 0.0

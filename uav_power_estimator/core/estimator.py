@@ -425,12 +425,12 @@ class Estimator:
         # The one consumption rate: the node, the replay and the benchmarks all read it
         # from this update.
         power = self.power_estimate_w()
-        pack = self._pack
-        self._cutoff_applied = pack is not None and math.isfinite(pack.soc)
-        if pack is not None and self._cutoff_applied:
-            # The cutoff rule: what the pack gives at this power before its loaded voltage
-            # reaches the cutoff, less the reserve time.
-            self.energy.usable_j = pack.usable_j(power, self.config.battery.reserve_time_s)
+        # The cutoff rule (docs/battery.md); the reserve rule without a pack or a power.
+        cutoff = (self._pack.usable_j(power, self.config.battery.reserve_time_s)
+                  if self._pack is not None else NAN)
+        self._cutoff_applied = math.isfinite(cutoff)
+        if self._cutoff_applied:
+            self.energy.usable_j = cutoff
         return endurance_update(measured, self.energy.usable_j, power,
                                 latest.horizontal_speed_mps,
                                 adapted_power_w=adapted_power_w)

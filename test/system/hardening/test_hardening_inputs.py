@@ -316,3 +316,45 @@ def test_a_fifo_given_as_an_input_is_refused_not_waited_on(uav_power_cmd, bag, t
     result = run(uav_power_cmd, *args, timeout=30)
     one_line_error(result, str(fifo), 'not a regular file')
     assert not csv.exists()
+
+
+@pytest.mark.parametrize('extra, words', [
+    (['--start-voltage', 'nan'], ['--start-voltage']),
+    (['--start-voltage', '-3'], ['--start-voltage']),
+    (['--start-voltage', '1e9'], ['--start-voltage']),
+    (['--battery-id', 'AIRLAB.BAT001'], ['--fleet-report']),
+    (['--fleet-report', 'anywhere'], ['--battery-id']),
+    (['--battery-id', 'A', '--fleet-report', 'missing'], ['fit_report.json']),
+    (['--param', 'battery.cell_curve_v.soc_050=3.0'], ['battery.cell_curve_v', 'rise']),
+])
+def test_plans_battery_options_refuse_what_they_cannot_use_in_one_line(
+        uav_power_cmd, repo_root, tmp_path, extra, words):
+    plan = repo_root / 'data' / 'sample' / 'flight_110.plan'
+    out = tmp_path / 'plan.json'
+    result = run(uav_power_cmd, 'plan', plan, '--params',
+                 repo_root / 'config' / 'dji_matrice100.yaml', '--json', out, *extra,
+                 cwd=tmp_path)
+    one_line_error(result, *words)
+    assert not out.exists()
+
+
+def test_a_damaged_fleet_report_is_one_line(uav_power_cmd, repo_root, tmp_path):
+    (tmp_path / 'fit_report.json').write_text('{"fleet": {"summary": {"packs": [1, 2')
+    plan = repo_root / 'data' / 'sample' / 'flight_110.plan'
+    result = run(uav_power_cmd, 'plan', plan, '--params',
+                 repo_root / 'config' / 'dji_matrice100.yaml', '--battery-id', 'A',
+                 '--fleet-report', tmp_path)
+    one_line_error(result, 'fit_report.json', 'not a uav-power fleet report')
+
+
+def test_the_tracker_passes_over_an_absurd_reported_capacity_and_a_nan_current():
+    from uav_power_estimator.core.battery_tracker import PackTracker
+    config = load_config(Path(__file__).resolve().parents[3] / 'config' / 'dji_matrice100.yaml')
+    tracker = PackTracker(config.battery.circuit())
+    for k, (capacity, current) in enumerate([(1e-300, 20.0), (1e300, 20.0),
+                                             (math.nan, math.nan), (-4.0, 20.0)]):
+        tracker.update(float(k), 22.5, current, capacity_ah=capacity)
+        assert tracker.circuit.capacity_ah == config.battery.circuit().capacity_ah
+        assert 0.0 <= tracker.soc <= 1.0
+    assert math.isfinite(tracker.usable_j(450.0, 120.0))
+    assert math.isnan(tracker.usable_j(math.nan, 120.0))
