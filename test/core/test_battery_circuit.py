@@ -71,7 +71,7 @@ def test_the_cutoff_is_reached_under_load_but_not_at_rest():
     e = 3.0 + s
     v = e - 0.05 * (e - np.sqrt(e * e - 4 * 0.05 * 10.0)) / (2 * 0.05)
     expected = 2.0 * 3600.0 * float(np.trapezoid(v, s))
-    assert energy_to_cutoff(pack, 1.0, 10.0) == pytest.approx(expected, rel=1e-4)
+    assert energy_to_cutoff(pack, 1.0, 10.0) == pytest.approx(expected, rel=1e-8)
     # Less than at rest: the sag costs both the voltage and the charge left behind.
     assert energy_to_cutoff(pack, 1.0, 10.0) < energy_to_cutoff(pack, 1.0, 0.0)
 
@@ -100,3 +100,20 @@ def test_the_curve_must_rise():
     assert '11 knots' in curve_problem(LINEAR[:3])
     pack = linear_pack(cells=6)
     assert pack.soc_at_rest(6 * 3.42) == pytest.approx(0.42)
+
+
+@pytest.mark.parametrize('soc, power', [(1.0, 450.0), (0.63, 450.0), (0.37, 900.0),
+                                        (0.12, 300.0), (0.95, 2500.0)])
+def test_the_closed_form_equals_a_fine_quadrature_on_a_real_curve(soc, power):
+    from uav_power_estimator.core.battery_parameters import GENERIC_LIPO_CELL_CURVE_V
+    pack = Circuit(cells=6, capacity_ah=4.5, cell_curve_v=GENERIC_LIPO_CELL_CURVE_V,
+                   resistance_ohm=0.07, branch_resistance_ohm=0.01)
+    # The loaded voltage at the settled branch, on a grid of a million states of charge.
+    s = np.linspace(0.0, soc, 1_000_001)
+    e = pack.open_circuit_array(s)
+    disc = e * e - 4 * 0.08 * power
+    v = np.where(disc >= 0.0, 0.5 * (e + np.sqrt(np.maximum(disc, 0.0))), np.nan)
+    above = np.isfinite(v) & (v > pack.cutoff_v)
+    keep = above & (s >= s[np.argmax(above)])
+    expected = 4.5 * 3600.0 * float(np.trapezoid(v[keep], s[keep])) if keep.any() else 0.0
+    assert energy_to_cutoff(pack, soc, power) == pytest.approx(expected, rel=1e-4, abs=1.0)

@@ -36,8 +36,7 @@ FloatArray = NDArray[np.float64]
 #: The states of charge of the curve's knots.
 SOC_KNOTS: Tuple[float, ...] = tuple(k / 10.0 for k in range(11))
 _KNOTS = np.asarray(SOC_KNOTS)
-#: The grid of :func:`energy_to_cutoff`: this many steps of the state of charge.
-CUTOFF_GRID_STEPS = 400
+_sqrt, _log = math.sqrt, math.log
 
 
 @dataclass(frozen=True)
@@ -126,54 +125,65 @@ def load_current_a(open_v: float, resistance_ohm: float, power_w: float) -> floa
     return 2.0 * power_w / (open_v + math.sqrt(disc))
 
 
-def _load_current_array(open_v: FloatArray, resistance_ohm: float,
-                        power_w: float) -> FloatArray:
-    disc = open_v * open_v - 4.0 * max(resistance_ohm, 0.0) * power_w
-    with np.errstate(invalid='ignore', divide='ignore'):
-        current = 2.0 * power_w / (open_v + np.sqrt(np.where(disc >= 0.0, disc, np.nan)))
-    return np.asarray(current, dtype=np.float64)
+def _loaded_integral(e: float, c: float) -> float:
+    """
+    Return G(E) = E^2/2 + (E sqrt(E^2 - c) - c ln(E + sqrt(E^2 - c))) / 2.
+
+    dG/dE = E + sqrt(E^2 - c), twice the loaded voltage (E + sqrt(E^2 - 4 R P)) / 2 at
+    the open-circuit voltage E, with c = 4 R P.
+    """
+    square = e * e - c
+    root = _sqrt(square) if square > 0.0 else 0.0
+    if c > 0.0:
+        return 0.5 * (e * e + e * root - c * _log(e + root))
+    return 0.5 * (e * e + e * root)
 
 
 def energy_to_cutoff(circuit: Circuit, soc: float, power_w: float) -> float:
     """
     Return the energy that can be drawn at a steady ``power_w`` before the cutoff, J.
 
-    The branch is taken as settled (the module's docstring gives the integral). 0 when
-    the pack is at or past its cutoff under that load; NaN when an input is not finite.
+    The branch is taken as settled (R = R0 + R1). At a steady power the loaded voltage is
+    ``(E + sqrt(E^2 - 4 R P)) / 2`` at the open-circuit voltage E, and E is linear in the
+    state of charge between knots, so the integral of the module's docstring is in closed
+    form knot by knot (:func:`_loaded_integral`). The flight ends where the loaded voltage
+    is the cutoff, ``E = Vc + R P / Vc``, or where the pack collapses, ``E = 2 sqrt(R P)``,
+    whichever comes first (the first when ``Vc^2 >= R P``). 0 when the pack is at or past
+    its cutoff under that load; NaN when an input is not finite.
     """
     if not (math.isfinite(soc) and math.isfinite(power_w)):
         return math.nan
     s_now = min(max(soc, 0.0), 1.0)
-    if s_now <= 0.0:
-        return 0.0
-    grid = np.linspace(s_now, 0.0, CUTOFF_GRID_STEPS + 1)
-    open_v = circuit.open_circuit_array(grid)
-    if power_w <= 0.0:
-        voltage = open_v
+    power = max(power_w, 0.0)
+    resistance = circuit.steady_resistance_ohm
+    c = 4.0 * resistance * power
+    cutoff = circuit.cutoff_v
+    if resistance > 0.0 and power > 0.0:
+        load = resistance * power
+        e_cut = cutoff + load / cutoff if cutoff * cutoff >= load else 2.0 * math.sqrt(load)
     else:
-        current = _load_current_array(open_v, circuit.steady_resistance_ohm, power_w)
-        voltage = power_w / current
-    above = np.isfinite(voltage) & (voltage > circuit.cutoff_v)
-    if not above[0]:
+        e_cut = cutoff
+    curve = circuit.cell_curve_v
+    cells = circuit.cells
+    k_now = min(int(s_now * 10.0), 9)
+    e_now = cells * (curve[k_now] + (curve[k_now + 1] - curve[k_now])
+                     * (s_now - SOC_KNOTS[k_now]) * 10.0)
+    if s_now <= 0.0 or e_now <= e_cut:
         return 0.0
-    stop = int(np.argmin(above)) if not above.all() else grid.size
-    if stop < grid.size:
-        # The cutoff lies between grid[stop - 1] and grid[stop]: interpolate it.
-        v0, v1 = voltage[stop - 1], voltage[stop]
-        s0, s1 = grid[stop - 1], grid[stop]
-        if math.isfinite(v1):
-            share = (v0 - circuit.cutoff_v) / (v0 - v1) if v0 > v1 else 1.0
-        else:
-            share = 0.5
-        s_cut = s0 + (s1 - s0) * min(max(share, 0.0), 1.0)
-        s_part = np.append(grid[:stop], s_cut)
-        v_part = np.append(voltage[:stop], circuit.cutoff_v)
-    else:
-        s_part, v_part = grid, voltage
-    # The grid descends: the integral of V over s from s_cut up to s_now.
-    drawn_ah = circuit.capacity_ah * float(np.sum(0.5 * (v_part[1:] + v_part[:-1])
-                                                  * (s_part[:-1] - s_part[1:])))
-    return 3600.0 * drawn_ah
+    # The knot segment where the cutoff falls (the curve rises), and E there.
+    k_cut = 0
+    if e_cut > cells * curve[0]:
+        while cells * curve[k_cut + 1] < e_cut:
+            k_cut += 1
+    e_start = max(e_cut, cells * curve[0])
+    # Sum over segments k of (G(E_high) - G(E_low)) / (2 dE/ds): G once per point.
+    total = 0.0
+    g_low = _loaded_integral(e_start, c)
+    for k in range(k_cut, k_now + 1):
+        g_high = _loaded_integral(e_now if k == k_now else cells * curve[k + 1], c)
+        total += (g_high - g_low) / (20.0 * cells * (curve[k + 1] - curve[k]))
+        g_low = g_high
+    return 3600.0 * circuit.capacity_ah * total
 
 
 @dataclass(frozen=True)
@@ -250,5 +260,5 @@ def simulate_pack(circuit: Circuit, soc0: float, time_s: FloatArray, power_w: Fl
     return PackTrace(t, voltage, current, soc, cutoff)
 
 
-__all__ = ['advance', 'Circuit', 'CUTOFF_GRID_STEPS', 'curve_problem', 'energy_to_cutoff',
+__all__ = ['advance', 'Circuit', 'curve_problem', 'energy_to_cutoff',
            'load_current_a', 'PackTrace', 'simulate_pack', 'SOC_KNOTS', 'terminal_v']
