@@ -45,3 +45,43 @@ def test_a_yaml_waypoint_file_over_a_megabyte_reads_and_its_limit_names_it(tmp_p
     huge.write_text('waypoints:\n' + rows * (MAX_WAYPOINT_YAML_BYTES // len(rows) + 1))
     with pytest.raises(ParameterError, match='too large for a YAML waypoint file'):
         read_mission(huge)
+
+
+@pytest.mark.parametrize('text', [
+    'east_m,north_m,up_m,speed_mps,hold_s\n0,0,30,5,0\n100,0,30,5,12.5\n\n100,50,40,8,0\n',
+    'up_m, speed_mps, east_m, north_m\n30, 5, 0, 0\n35, 6, -20.5, 1e3\n',
+    'east_m,north_m,up_m,speed_mps,hold_s\n' + ''.join(
+        f'{(i % 7) * 13.25},{i * 2.5},{20 + i % 3},{3 + i % 5},{i % 2 * 4}\n'
+        for i in range(300)),
+])
+def test_clean_csv_rows_read_at_array_speed_give_the_row_by_row_mission(text):
+    import csv
+    import io
+    from uav_power_estimator.core.mission.waypoints import (
+        _clean_rows_mission, _rows_to_mission, parse_waypoint_csv)
+    reader = csv.reader(io.StringIO(text), skipinitialspace=True)
+    header = [name.strip() for name in next(reader)]
+    rows = [row for row in reader if row]
+    fast = _clean_rows_mission(rows, header, 'w')
+    assert fast is not None
+    slow = _rows_to_mission([dict(zip(header, row)) for row in rows], 'w')
+    assert fast == slow
+    assert parse_waypoint_csv(text, source='w') == slow
+
+
+@pytest.mark.parametrize('bad, words', [
+    ('0,0,30,5,\n', None),                    # an empty hold: 0 s, by the row-by-row rule
+    ('0,0,30,0,0\n', 'speed_mps'),
+    ('0,0,30,5,-1\n', 'hold'),
+    ('1e8,0,30,5,0\n', 'more than'),
+    ('0,0,30,5\n', None),                     # a short row: its hold is absent
+    ('0,0,x,5,0\n', 'up_m'),
+])
+def test_a_row_the_array_reading_passes_over_is_read_row_by_row(bad, words):
+    from uav_power_estimator.core.mission.waypoints import parse_waypoint_csv
+    text = 'east_m,north_m,up_m,speed_mps,hold_s\n0,0,30,5,0\n' + bad
+    if words is None:
+        assert len(parse_waypoint_csv(text, source='w').steps) == 4
+    else:
+        with pytest.raises(InputError, match=f'w: waypoint 2: {words}'):
+            parse_waypoint_csv(text, source='w')

@@ -11,9 +11,13 @@ below the last one.
 import csv
 import io
 import math
-from typing import Any, Dict, List, Mapping, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Sequence
 
-from .steps import check_hold, check_point, check_speed, fail, Mission, Step
+import numpy as np
+
+from .steps import (
+    check_hold, check_point, check_speed, fail, HEIGHT_LIMITS_M, MAX_DISTANCE_M, MAX_HOLD_S,
+    Mission, SPEED_LIMITS_MPS, Step)
 from ..errors import InputError
 
 
@@ -67,20 +71,63 @@ def parse_waypoint_csv(text: str, *, source: str = 'waypoints') -> Mission:
     # A byte-order mark (spreadsheets write one) and spaces after the commas are not data.
     text = text[1:] if text.startswith('\ufeff') else text
     try:
-        reader = csv.DictReader(io.StringIO(text), skipinitialspace=True)
-        header = [name.strip() for name in reader.fieldnames or []]
+        reader = csv.reader(io.StringIO(text), skipinitialspace=True)
+        header = [name.strip() for name in next(reader, [])]
         twice = sorted({name for name in header if header.count(name) > 1})
         if twice:
             raise InputError(f'{source}: column {twice[0]} twice in the header')
-        reader.fieldnames = header
         missing = [c for c in WAYPOINT_COLUMNS[:4] if c not in header]
         if missing:
             raise InputError(f'{source}: no column {missing[0]} in the header (columns: '
                              f'{", ".join(WAYPOINT_COLUMNS)})')
-        rows = list(reader)
+        rows = [row for row in reader if row]  # as csv.DictReader, blank lines are skipped
     except csv.Error as error:
         raise InputError(f'{source}: not CSV ({error})') from None
-    return _rows_to_mission(rows, source)
+    fast = _clean_rows_mission(rows, header, source)
+    if fast is not None:
+        return fast
+    # Something is wrong: the row-by-row reading says what, and where.
+    return _rows_to_mission([dict(zip(header, row)) for row in rows], source)
+
+
+def _clean_rows_mission(rows: Sequence[Sequence[str]], header: Sequence[str],
+                        source: str) -> Optional[Mission]:
+    """
+    Return the mission of CSV rows that are all clean, read at array speed; else None.
+
+    Clean: every row has every column of the header, each a finite number within the
+    checks of :func:`_rows_to_mission` (``hold_s`` may be absent, not empty). The mission
+    is the one :func:`_rows_to_mission` builds (``test_plan_formats`` holds them equal);
+    anything else goes that way, which names the first bad row.
+    """
+    if not rows or any(len(row) != len(header) for row in rows):
+        return None
+    try:
+        table = np.array(rows, dtype=np.float64)
+    except ValueError:
+        return None
+    if table.ndim != 2 or not np.all(np.isfinite(table)):
+        return None
+    column = {name: table[:, header.index(name)] for name in WAYPOINT_COLUMNS
+              if name in header}
+    east, north, up, speed = (column[name] for name in WAYPOINT_COLUMNS[:4])
+    hold = column.get('hold_s', np.zeros(len(rows)))
+    low, high = SPEED_LIMITS_MPS
+    height_low, height_high = HEIGHT_LIMITS_M
+    if not (np.all((speed >= low) & (speed <= high)) and np.all((hold >= 0.0)
+                                                                & (hold <= MAX_HOLD_S))
+            and np.all(np.hypot(east, north) <= MAX_DISTANCE_M)
+            and np.all((up >= height_low) & (up <= height_high)) and up[0] > 0.0):
+        return None
+    steps: List[Step] = [Step('takeoff', up_m=float(up[0]), item=0)]
+    append = steps.append
+    for i, (e, n, u, v, h) in enumerate(zip(east.tolist(), north.tolist(), up.tolist(),
+                                            speed.tolist(), hold.tolist()), start=1):
+        append(Step('fly', e, n, u, speed_mps=v, item=i))
+        if h > 0.0:
+            append(Step('hold', hold_s=h, item=i))
+    steps.append(Step('land', item=len(rows)))
+    return Mission(tuple(steps), None, 0.0, (), source)
 
 
 def parse_waypoint_yaml(text: str, *, source: str = 'waypoints') -> Mission:
