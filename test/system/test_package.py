@@ -77,6 +77,10 @@ def test_colcon_build_installs_console_scripts(tmp_path):
     share = install / 'share' / 'uav_power_estimator'
     assert (share / 'package.xml').is_file()
     assert (share / 'config' / 'paper_table1.yaml').is_file()
+    # The launch file, the aggregator's file and the layouts install with the package.
+    assert (share / 'launch' / 'power_estimator.launch.py').is_file()
+    assert (share / 'config' / 'ros' / 'diagnostics_aggregator.yaml').is_file()
+    assert (share / 'config' / 'ros' / 'plotjuggler_power.xml').is_file()
     marker = install / 'share' / 'ament_index' / 'resource_index' / 'packages'
     assert (marker / 'uav_power_estimator').is_file()
 
