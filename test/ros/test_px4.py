@@ -229,6 +229,8 @@ def test_px4_and_mavros_inputs_give_the_same_power_and_endurance(px4_msgs):
         assert values['input_profile'] == 'px4'
         assert values['flight_controller_time_remaining_s'] == '777.0'
         assert values['time_remaining_s'] != 'nan'
+        # The tester publishes this build's types: their type hashes match, no report.
+        assert values['px4_msgs_match'] == 'ok'
     finally:
         executor.shutdown()
         for node in (tester, *nodes.values()):

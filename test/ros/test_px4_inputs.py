@@ -100,3 +100,16 @@ def test_a_callback_that_raises_goes_to_the_guard(rig, px4_msgs):
     callback = next(c for name, c in inputs.callbacks.items() if name.endswith('battery_status'))
     callback(object())  # no fields: an AttributeError inside the callback
     assert [what for what, _ in fed['errors']] == ['px4 battery callback']
+
+
+def test_a_publishers_type_hash_that_is_not_ours_is_reported_and_an_unknown_one_is_not():
+    from uav_power_estimator.ros.px4_inputs import hash_problem, known_hash
+    ours = 'RIHS01_' + 'ab' * 32
+    other = 'RIHS01_' + 'cd' * 32
+    unknown = 'RIHS01_' + '0' * 64
+    assert known_hash(ours) and not known_hash(unknown) and not known_hash('TypeHash()')
+    assert hash_problem({ours}, {ours}) == ''
+    assert hash_problem({ours}, {unknown}) == ''  # a bridge that gives no hash
+    assert hash_problem({unknown}, {other}) == ''  # nothing of ours to compare
+    problem = hash_problem({ours}, {ours, other})
+    assert 'RIHS01_cdcdcdcdcdcd' in problem and 'another px4_msgs release' in problem

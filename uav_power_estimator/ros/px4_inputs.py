@@ -13,7 +13,9 @@ the conversion the ULog reader uses, into the one estimator.
 **A wrong release never gives numbers.** px4_msgs built for another PX4 release than the
 one publishing either fails to decode (a different size: nothing arrives, which the
 diagnostics report once a publisher has been there :data:`SILENT_S`) or decodes with the
-fields in the wrong places. Every message is checked first
+fields in the wrong places. Where the publishers' type hashes are known (rclpy gives them
+in the graph), one that is not this build's is reported at once (:func:`hash_problem`).
+Every message is checked first
 (:func:`..sources.px4_samples.message_problem`: timestamps moving forward; for the
 battery, a voltage and a current of a pack's size and sign, ``remaining`` in [0, 1]); a
 failing message is never used, and a topic with :data:`MISMATCH_LIMIT` of them is
@@ -27,7 +29,7 @@ px4_msgs is imported only here, only when the profile is asked for.
 
 import functools
 import re
-from typing import Any, Callable, Dict, List, Tuple
+from typing import Any, Callable, Dict, List, Set, Tuple
 
 from .px4_build import release_of
 from ..core.errors import ParameterError
@@ -50,8 +52,32 @@ MISMATCH_LIMIT = 3
 #: A topic with a publisher and no message decoded for this long is reported, s.
 SILENT_S = 5.0
 
+#: A type hash as rclpy gives it: the RIHS01 version and 64 hex digits.
+_HASH = re.compile(r'RIHS01_([0-9a-f]{64})')
+
 MISSING = ('input_profile px4: px4_msgs is not installed (source a PX4 workspace, or run '
            '`uav-power build-px4-msgs WORKSPACE` and source the line it prints)')
+
+
+def known_hash(text: str) -> bool:
+    """Return whether a type hash's text is a known one (``RIHS01_`` and not all zeros)."""
+    match = _HASH.fullmatch(text)
+    return match is not None and set(match.group(1)) != {'0'}
+
+
+def hash_problem(ours: Set[str], theirs: Set[str]) -> str:
+    """
+    Return why the publishers' type hashes show another px4_msgs, or '' when they do not.
+
+    Only known hashes count: a bridge that gives none (the micro XRCE-DDS Agent may not)
+    is judged by the message checks alone.
+    """
+    mine = {h for h in ours if known_hash(h)}
+    other = sorted(h for h in theirs if known_hash(h) and h not in mine)
+    if not mine or not other:
+        return ''
+    return (f"a publisher's type hash {other[0][:19]}... is not this build's "
+            f'{sorted(mine)[0][:19]}... (another px4_msgs release)')
 
 
 def import_px4_msgs() -> Any:
@@ -162,15 +188,29 @@ class Px4Inputs:
         now = self._now_s()
         reasons = [f'{topic}: {reason}' for topic, reason in sorted(self.refused.items())]
         for topic in sorted(self.subscribed):
-            if topic not in self.refused and not self.taken.get(topic) and \
-                    now - self._since[topic] > SILENT_S and \
-                    self._node.count_publishers(topic) > 0:
+            if topic in self.refused or not self._node.count_publishers(topic):
+                continue
+            differs = hash_problem(*self._type_hashes(topic))
+            if differs:
+                reasons.append(f'{topic}: {differs}')
+            elif not self.taken.get(topic) and now - self._since[topic] > SILENT_S:
                 reasons.append(f'{topic}: a publisher, and no message decoded in '
                                f'{SILENT_S:g} s')
         if not reasons:
             return ''
         return (f'px4_msgs do not match this PX4 (built for {self.release}): '
                 + '; '.join(reasons))
+
+    def _type_hashes(self, topic: str) -> Tuple[Set[str], Set[str]]:
+        """Return this node's type hashes of a topic and its publishers' (as strings)."""
+        node = self._node
+        resolved = node.resolve_topic_name(topic)
+        ours = {str(info.topic_type_hash) for info in node.get_subscriptions_info_by_topic(
+            resolved) if info.node_name == node.get_name()
+            and info.node_namespace == node.get_namespace()}
+        theirs = {str(info.topic_type_hash)
+                  for info in node.get_publishers_info_by_topic(resolved)}
+        return ours, theirs
 
     def discover(self) -> None:
         """Subscribe to the versioned names of the inputs (``name_vN``) now in the graph."""
