@@ -105,6 +105,13 @@ class EstimatorState:
     battery_pack: Mapping[str, str] = field(default_factory=dict)
 
 
+def battery_stale_timeout_s(settings: EstimatorSettings) -> float:
+    """Return how long the battery may be silent: ``px4.battery_stale_timeout_s`` for px4."""
+    if settings.input_profile == 'px4':
+        return max(settings.px4_battery_stale_timeout_s, settings.stale_timeout_s)
+    return settings.stale_timeout_s
+
+
 def fmt(value: float, digits: int = 3) -> str:
     """Format a diagnostics value: ``nan`` when not finite, else ``digits`` decimals."""
     return 'nan' if not math.isfinite(value) else f'{value:.{digits}f}'
@@ -121,11 +128,12 @@ def status(state: EstimatorState, settings: EstimatorSettings, now_s: float) -> 
     s = settings
     values = diagnostic_values(state)
     problems = []
-    for topic, received in (('velocity', state.velocity_received_s),
-                            ('battery', state.battery_received_s)):
+    for topic, received, timeout in (
+            ('velocity', state.velocity_received_s, s.stale_timeout_s),
+            ('battery', state.battery_received_s, battery_stale_timeout_s(s))):
         if not math.isfinite(received):
             problems.append(f'no {topic} received')
-        elif now_s - received > s.stale_timeout_s:
+        elif now_s - received > timeout:
             problems.append(f'{topic} stale for {now_s - received:.1f} s')
     if problems:
         return Status('STALE', '; '.join(problems), values)

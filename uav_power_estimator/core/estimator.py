@@ -25,7 +25,8 @@ from .battery_energy import (
 from .battery_tracker import pack_diagnostics, PackTracker, tracker_for, with_pack
 from .config import (
     build_power_model, configured_density, model_coefficients, ModelConfig, with_density)
-from .diagnostics import EstimatorState, fmt, Status, status as diagnostics_status
+from .diagnostics import (
+    battery_stale_timeout_s, EstimatorState, fmt, Status, status as diagnostics_status)
 from .dynamic_terms import DynamicTerms
 from .endurance import endurance_update
 from .learned_model import LearnedModel
@@ -86,8 +87,7 @@ class Estimator:
         self.warnings: List[str] = []
         self._mission = MissionFollower(config, predict=predict)
         self._pack: Optional[PackTracker] = None
-        self._reserve_rule_j = NAN
-        self._cutoff_applied = False
+        self._reserve_rule_j, self._cutoff_applied = NAN, False
         self.reconfigure(config)
 
     # --- configuration ----------------------------------------------------------------
@@ -333,7 +333,7 @@ class Estimator:
         current = _measured(sample.current_a, MAVROS_UNKNOWN_CURRENT_A)
         measured = (sample.voltage_v * self.discharge_current(current)
                     if math.isfinite(current) else NAN)
-        self.energy.add_power(sample.stamp_s, measured, max_step_s=s.stale_timeout_s)
+        self.energy.add_power(sample.stamp_s, measured, max_step_s=battery_stale_timeout_s(s))
         self._battery_received = (sample.received_s if math.isfinite(sample.received_s)
                                   else sample.stamp_s)
         self._battery_last_rejected = False

@@ -18,6 +18,7 @@ class EstimatorSettings:
     :ivar input_profile: ``standard`` or ``px4`` (node only).
     :ivar px4_velocity_source: ``local_position`` or ``odometry`` (px4 profile).
     :ivar px4_topic_discovery: subscribe to versioned PX4 topic names found (px4 profile).
+    :ivar px4_battery_stale_timeout_s: the battery's staleness in the px4 profile.
     :ivar ratio_time_constant_s: smoothing of the measured/predicted ratio.
     :ivar endurance_speed_time_constant_s: the speeds the power estimate averages over.
     :ivar ratio_max_vertical_speed_mps: the ratio learns at vertical speeds up to this.
@@ -42,6 +43,7 @@ class EstimatorSettings:
     input_profile: str = default_of('input_profile')
     px4_velocity_source: str = default_of('px4.velocity_source')
     px4_topic_discovery: bool = default_of('px4.topic_discovery')
+    px4_battery_stale_timeout_s: float = default_of('px4.battery_stale_timeout_s')
     ratio_time_constant_s: float = default_of('estimator.ratio_time_constant_s')
     endurance_speed_time_constant_s: float = default_of(
         'estimator.endurance_speed_time_constant_s')

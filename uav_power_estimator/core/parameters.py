@@ -173,6 +173,12 @@ ESTIMATOR_PARAMETERS: Sequence[ParameterSpec] = (
           'the graph (fmu/out/battery_status_v1 and so on, PX4 v1.17 on); false listens to '
           'the names as given (remap them); read at start-up',
           read_only=True, setting='px4_topic_discovery'),
+    _spec('px4.battery_stale_timeout_s', float, 3.5, 's',
+          'px4 profile: the battery is stale after this long silent, in place of '
+          'estimator.stale_timeout_s (PX4 publishes fmu/out/battery_status at 1 Hz, the '
+          'rate_limit of its dds_topics.yaml: two lost messages are not a stale battery)',
+          minimum=0.0, maximum=3600.0, exclusive_minimum=True,
+          setting='px4_battery_stale_timeout_s'),
     _spec('estimator.ratio_time_constant_s', float, 30.0, 's',
           'time constant of the smoothed measured/predicted power ratio, over the time it '
           'learns (until one has passed, the plain mean of its samples)',
