@@ -149,6 +149,13 @@ class MissionTracker:
         self._starts = [0.0] * len(self.segments)
         for i in range(1, len(self.segments)):
             self._starts[i] = self._starts[i - 1] + self.segments[i - 1].duration_s
+        # The first motion (a segment with a length) at or after each index: a run of
+        # holds is stepped over in one step, not one by one.
+        count = len(self.segments)
+        self._next_motion = [count] * (count + 1)
+        for i in range(count - 1, -1, -1):
+            self._next_motion[i] = i if self.segments[i].length_m > 0.0 \
+                else self._next_motion[i + 1]
         self._first_s = math.nan
         self.index = 0
         self.along_m = 0.0
@@ -172,14 +179,13 @@ class MissionTracker:
         considered = 0
         i = self.index
         while i < len(segments) and considered <= self.LOOK_AHEAD:
+            # The current segment, then the motions after it (the holds between skipped).
             segment = segments[i]
-            if segment.length_m > 0.0 or i == self.index:
-                s, gap = _nearest_on(segment, position,
-                                     self.along_m if i == self.index else 0.0)
-                if i == self.index or self._starts[i] + segment.time_at(s) <= horizon:
-                    candidates.append((i, s, gap))
-                considered += 1
-            i += 1
+            s, gap = _nearest_on(segment, position, self.along_m if i == self.index else 0.0)
+            if i == self.index or self._starts[i] + segment.time_at(s) <= horizon:
+                candidates.append((i, s, gap))
+            considered += 1
+            i = self._next_motion[i + 1]
         best, best_s, best_gap = min(candidates, key=lambda c: c[2])
         if best > self.index + 1:
             # More than one motion ahead: the earliest candidate about as near instead. A
