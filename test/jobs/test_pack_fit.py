@@ -1,5 +1,6 @@
 """``uav-power fit`` fits the pack's circuit from the real sample flights, and plan uses it."""
 
+import csv
 import json
 import subprocess
 
@@ -95,7 +96,11 @@ def test_fleet_reports_each_pack_and_plan_flies_a_named_pack(uav_power_cmd, repo
         assert pack['flights'] == 1 and not pack['flagged']  # too few to judge
         assert 3.0 < pack['capacity_ah'] < 7.0
         assert f'pack {name}: 1 flights' in result.stdout
-    assert (out / 'plots' / 'battery_capacity_by_date.png').stat().st_size > 1000
+    for plot in ('battery_capacity_by_date.png', 'battery_cycles_by_pack.png'):
+        assert (out / 'plots' / plot).stat().st_size > 1000
+    rows = {row['battery']: row for row in csv.DictReader((out / 'flights.csv').open())}
+    for name, pack in packs.items():
+        assert float(rows[name]['battery_cycles']) == pytest.approx(pack['cycles'])
     assert report['battery']['written']
     name = sorted(packs)[0]
     plan = repo_root / 'data' / 'sample' / 'flight_110.plan'

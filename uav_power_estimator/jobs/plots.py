@@ -209,7 +209,8 @@ def fleet_figure(rows, which: int) -> bytes:
     0, the energy bias against date, 2, the battery's internal resistance against date,
     and 3, its capacity against date (the flights of a flagged pack named), each with its
     flagged flights named, one colour per battery where the flights name batteries; 1,
-    Wh per km against the mean speed in the air, coloured by payload.
+    Wh per km against the mean speed in the air, coloured by payload; 4, each pack's
+    cycles in the flights read, the flagged packs red.
     Each renders on its own, so that the workers can draw them at once.
     """
     if which == 0:
@@ -224,6 +225,8 @@ def fleet_figure(rows, which: int) -> bytes:
         return _fleet_by_date(rows, 'battery_capacity_ah', 'pack_flagged',
                               "each flight's battery: charge drawn per unit of state of "
                               'charge', 'capacity (Ah)')
+    if which == 4:
+        return _cycles_by_pack(rows)
     figure, axis = plt.subplots(figsize=(7, 4.5))
     speed = np.array([row.mean_speed_mps for row in rows], dtype=float)
     per_km = np.array([row.wh_per_km for row in rows], dtype=float)
@@ -232,6 +235,21 @@ def fleet_figure(rows, which: int) -> bytes:
     figure.colorbar(points, ax=axis, label='payload (kg)')
     _dress(axis, 'energy per km against speed and payload',
            'mean horizontal speed in the air (m/s)', 'Wh per km', legend=False)
+    figure.tight_layout()
+    return _png(figure)
+
+
+def _cycles_by_pack(rows) -> bytes:
+    """Return each named pack's equivalent full cycles in the flights read, as PNG."""
+    packs = sorted({row.battery for row in rows if row.battery})
+    cycles = [float(np.nansum([row.battery_cycles for row in rows if row.battery == pack]))
+              for pack in packs]
+    flagged = [any(row.pack_flagged for row in rows if row.battery == pack) for pack in packs]
+    figure, axis = plt.subplots(figsize=(max(6.0, 0.6 * len(packs) + 2.0), 4.5))
+    axis.bar(range(len(packs)), cycles, color=['tab:red' if f else 'tab:blue' for f in flagged])
+    axis.set_xticks(range(len(packs)), packs, rotation=45, ha='right', fontsize=7)
+    _dress(axis, 'cycles of each pack in the flights read (red: flagged)', 'pack',
+           'equivalent full cycles', legend=False)
     figure.tight_layout()
     return _png(figure)
 

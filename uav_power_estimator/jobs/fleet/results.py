@@ -25,7 +25,7 @@ from ...core.pack_health import pack_health
 
 #: The figures of ``uav-power fleet`` in its plots folder, in :func:`fleet_plot`'s order.
 FLEET_PLOTS = ('energy_bias_by_date.png', 'wh_per_km.png', 'battery_resistance_by_date.png',
-               'battery_capacity_by_date.png')
+               'battery_capacity_by_date.png', 'battery_cycles_by_pack.png')
 
 
 def fleet_plot(rows: Sequence['FleetRow'], which: int) -> bytes:
@@ -79,6 +79,7 @@ class FleetRow:
     battery_flagged: bool = False
     battery_reason: str = ''
     battery_capacity_ah: float = math.nan
+    battery_cycles: float = math.nan
     pack_flagged: bool = False
 
 
@@ -181,6 +182,7 @@ def pack_rows(rows: Sequence[FleetRow], packs: Sequence[Optional[PackFlight]],
             fall = record.soc_start - record.soc_end
             if math.isfinite(fall) and fall > MIN_FALL:
                 row.battery_capacity_ah = record.total_ah / fall
+                row.battery_cycles = fall
         row.pack_flagged = bool(row.battery in health and health[row.battery].flagged)
     return {name: pack.document() for name, pack in health.items()}
 
