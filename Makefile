@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 # environments too); tools/check_lock.py then fails when the venv, the lock and setup.py
 # disagree. setup.py keeps its ranges for installs into an environment of one's own.
 LOCK := constraints.txt
-EXTRAS := ros,logs,px4,fleet,dev
+EXTRAS := ros,logs,px4,fleet,report,dev
 PIP := PIP_CONSTRAINT=$(CURDIR)/$(LOCK) $(BIN)/python -m pip install --quiet
 
 .PHONY: demo test test-fast test-repeat lint bench lock clean
@@ -38,7 +38,7 @@ lock: $(STAMP)
 # The main job on the bundled sample (data/sample, CMU Matrice 100 flights, CC BY 4.0): the
 # live node fed a recorded flight over DDS (shared memory, localhost only), the offline
 # replay of the same flight, a refit on the sample, the plan of that flight beside the
-# energy it measured, a real PX4 ULog (data/logs, MIT) imported as a bag, fitted and replayed,
+# energy it measured, its report page (docs/report.md), a real PX4 ULog (data/logs, MIT) imported as a bag, fitted and replayed,
 # and the paper's simulation study.
 SAMPLE := data/sample
 DDS_LOCAL := FASTDDS_BUILTIN_TRANSPORTS=SHM ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
@@ -55,6 +55,8 @@ demo: $(STAMP)
 		--report out/fit_report.json --plots out/plots
 	$(BIN)/uav-power plan $(SAMPLE)/flight_110.plan --params config/dji_matrice100.yaml \
 		--flown $(SAMPLE)/flight_110 --json out/plan_flight_110.json --plot out/plan_flight_110.png
+	$(BIN)/uav-power report $(SAMPLE)/flight_110 --params config/dji_matrice100.yaml \
+		--mission $(SAMPLE)/flight_110.plan --html out/report_flight_110.html
 	rm -rf out/px4_6s_bag
 	$(BIN)/uav-power import data/logs/px4_6s_quad_esc_status.ulg --out out/px4_6s_bag
 	$(BIN)/uav-power fit data/logs/px4_6s_quad_esc_status.ulg \

@@ -51,6 +51,12 @@ EXTRAS = {
         'ros-jazzy-rosidl-default-runtime',
         'ros-jazzy-rosidl-core-generators',
     ],
+    # uav-power report: the interactive pages (Bokeh, inlined), and the browser test's
+    # driver (Playwright, pointed at the system's Chromium: it downloads no browser).
+    'report': [
+        'bokeh>=3.3',
+        'playwright>=1.40',
+    ],
     'dev': [
         'pytest>=7',
         'hypothesis>=6',

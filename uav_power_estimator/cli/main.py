@@ -6,7 +6,8 @@ import sys
 from typing import List, Optional
 
 from . import (
-    build_px4_msgs, curve, demo, fit, fleet, import_cmu, import_log, plan, play, replay, study)
+    build_px4_msgs, curve, demo, fit, fleet, import_cmu, import_log, plan, play, replay, report,
+    study)
 from .common import OneLineParser, report_error
 from ..core.errors import UavPowerError
 
@@ -21,6 +22,7 @@ def build_parser() -> OneLineParser:
     curve.add_parser(subparsers)
     study.add_parser(subparsers)
     replay.add_parser(subparsers)
+    report.add_parser(subparsers)
     fit.add_parser(subparsers)
     fleet.add_parser(subparsers)
     plan.add_parser(subparsers)

@@ -1,0 +1,118 @@
+"""``uav-power report``: a real flight's page, opened in a real browser (headless Chromium)."""
+
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from uav_power_estimator.jobs.report_data import phase_energies, PHASES, phases_of
+
+CHROMIUM = shutil.which('chromium') or shutil.which('chromium-browser')
+
+
+def _run(cmd, *args, cwd=None):
+    return subprocess.run([*cmd, *map(str, args)], capture_output=True, text=True,
+                          check=False, timeout=600, cwd=cwd)
+
+
+def test_the_phases_of_a_flight_by_hand():
+    # Ground, climb, cruise, hover, descent, ground: 1 s rows.
+    vertical = [0, 0, 2, 2, 0, 0, 0, 0, -1, -1, 0, 0]
+    horizontal = [0, 0, 0, 0, 8, 8, 0.2, 0.2, 0, 0, 0, 0]
+    measured = [20, 20, 500, 500, 450, 450, 470, 470, 400, 400, 20, 20]
+    columns = {'stamp_s': np.arange(12.0), 'vertical_speed_mps': np.array(vertical, float),
+               'horizontal_speed_mps': np.array(horizontal, float),
+               'measured_power_w': np.array(measured, float),
+               'predicted_power_w': np.full(12, 480.0)}
+    phase = [PHASES[k] for k in phases_of(columns)]
+    assert phase == ['ground'] * 2 + ['take-off'] * 2 + ['cruise'] * 2 + ['hover'] * 2 + \
+        ['landing'] * 2 + ['ground'] * 2
+    energies = phase_energies(columns, phases_of(columns))
+    assert energies['cruise']['energy_wh'] == pytest.approx(900.0 / 3600.0)
+    assert energies['cruise']['distance_m'] == pytest.approx(16.0)
+
+
+@pytest.fixture(scope='module')
+def page(tmp_path_factory, repo_root, uav_power_cmd):
+    """Write the report of flight 110 of the sample, with its plan."""
+    out = tmp_path_factory.mktemp('report') / 'flight_110.html'
+    sample = repo_root / 'data' / 'sample'
+    result = _run(uav_power_cmd, 'report', sample / 'flight_110', '--params',
+                  repo_root / 'config' / 'dji_matrice100.yaml', '--html', out, '--mission',
+                  sample / 'flight_110.plan')
+    assert result.returncode == 0, result.stderr
+    return out, result
+
+
+def test_the_page_is_one_file_that_fetches_nothing(page):
+    out, result = page
+    html = out.read_text(encoding='utf-8')
+    assert out.stat().st_size < 5_000_000
+    assert f'wrote {out}' in result.stdout
+    # Every script inline: no src or href that leaves the file.
+    assert not re.search(r'<script[^>]+src=', html)
+    assert not re.search(r'<link[^>]+href="https?:', html)
+    for title in ('Flight energy report', 'Energy by phase', 'time left: as published',
+                  'the energy to finish the mission', 'return margin', 'battery',
+                  'track from above', 'uav_power_estimator'):
+        assert title in html, title
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason='no Chromium on this machine (Debian package '
+                                             'chromium): the page is not opened in a browser')
+def test_the_page_opens_in_a_browser_with_no_error_and_no_request(page, tmp_path):
+    sync_api = pytest.importorskip('playwright.sync_api', reason='Playwright is not installed')
+    out, _ = page
+    with sync_api.sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True,
+                                             args=['--no-sandbox'])
+        try:
+            view = browser.new_page(viewport={'width': 1200, 'height': 900})
+            requests, problems = [], []
+            view.on('request', lambda request: requests.append(request.url))
+            view.on('console', lambda message: problems.append(message.text)
+                    if message.type == 'error' else None)
+            view.on('pageerror', lambda error: problems.append(str(error)))
+            view.goto(out.as_uri())
+            view.wait_for_selector('canvas', timeout=30_000)
+            view.wait_for_timeout(1000)
+            canvases = view.locator('canvas').count()
+            shot = tmp_path / 'page.png'
+            view.screenshot(path=str(shot), full_page=True)
+        finally:
+            browser.close()
+    assert problems == []
+    assert [url for url in requests if url != out.as_uri()] == []
+    assert canvases >= 8  # the plots drew
+    from PIL import Image
+    pixels = np.asarray(Image.open(shot).convert('L'), dtype=float)
+    assert pixels.std() > 10.0  # not a blank page
+    # The plots' lines: many distinct shades, not only text on white.
+    assert len(np.unique(pixels.astype(int))) > 50
+
+
+def test_several_flights_write_a_page_each_and_the_list(uav_power_cmd, repo_root, tmp_path):
+    sample = repo_root / 'data' / 'sample'
+    out = tmp_path / 'reports'
+    result = _run(uav_power_cmd, 'report', sample / 'flight_020', sample / 'flight_110',
+                  '--params', repo_root / 'config' / 'dji_matrice100.yaml', '--out', out)
+    assert result.returncode == 0, result.stderr
+    assert {p.name for p in out.iterdir()} == {'flight_020.html', 'flight_110.html',
+                                               'report.html'}
+    index = (out / 'report.html').read_text(encoding='utf-8')
+    assert 'flight_020.html' in index and 'flight_110.html' in index
+
+
+@pytest.mark.parametrize('extra, words', [
+    (['--html', 'a.html', '--out', 'b'], '--html OUT.html (one FLIGHT) or --out DIR'),
+    ([], '--html OUT.html (one FLIGHT) or --out DIR'),
+])
+def test_report_options_are_one_line(uav_power_cmd, repo_root, tmp_path, extra, words):
+    result = _run(uav_power_cmd, 'report', repo_root / 'data' / 'sample' / 'flight_110',
+                  '--params', repo_root / 'config' / 'dji_matrice100.yaml', *extra,
+                  cwd=tmp_path)
+    assert result.returncode == 2 and words in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []  # nothing written
