@@ -403,12 +403,12 @@ def test_mission_path_topic_and_the_return_margin_warning(start, repo_root):
         _fly(tester, t0, (0.0, 0.0, 30.0), clock[0], capacity=0.3)
     remaining = _latest_after(tester, 'mission/energy_remaining', 2, publish)
     assert remaining > 0.0
-    status = tester.spin_until(lambda: tester.latest_status() is not None and (
-        'return' in tester.latest_status().message
-        or 'mission' in tester.latest_status().message))
-    assert status, 'no mission diagnostics'
+    # The path is taken in by a worker: until it is, the return margin alone may WARN.
+    status = tester.spin_until(lambda: tester.latest_status() is not None
+                               and tester.latest_status().level == DiagnosticStatus.ERROR)
     message = tester.latest_status()
-    assert message.level == DiagnosticStatus.ERROR, message.message
+    assert status, f'no ERROR: {message.message if message else None}'
+    assert 'return' in message.message or 'mission' in message.message, message.message
     values = status_values(message)
     assert int(values['accepted.mission_path']) == 1
     assert int(values['accepted.pose']) > 0
