@@ -108,6 +108,8 @@ def test_several_flights_write_a_page_each_and_the_list(uav_power_cmd, repo_root
 @pytest.mark.parametrize('extra, words', [
     (['--html', 'a.html', '--out', 'b'], '--html OUT.html (one FLIGHT) or --out DIR'),
     ([], '--html OUT.html (one FLIGHT) or --out DIR'),
+    (['--html', 'a.html', '--mission', 'missing.plan'], 'missing.plan'),
+    (['--html', 'a.html', '--param', 'battery.cells=-1'], 'battery.cells'),
 ])
 def test_report_options_are_one_line(uav_power_cmd, repo_root, tmp_path, extra, words):
     result = _run(uav_power_cmd, 'report', repo_root / 'data' / 'sample' / 'flight_110',
@@ -116,3 +118,12 @@ def test_report_options_are_one_line(uav_power_cmd, repo_root, tmp_path, extra, 
     assert result.returncode == 2 and words in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_a_flight_that_is_not_there_is_one_line_and_nothing_written(uav_power_cmd, repo_root,
+                                                                    tmp_path):
+    result = _run(uav_power_cmd, 'report', tmp_path / 'no_flight', '--params',
+                  repo_root / 'config' / 'dji_matrice100.yaml', '--html', tmp_path / 'a.html')
+    assert result.returncode == 2 and 'no_flight' in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / 'a.html').exists()
