@@ -74,7 +74,9 @@ class Circuit:
     def open_circuit_v(self, soc: float) -> float:
         """Return the pack's open-circuit voltage at a state of charge (clipped to 0..1)."""
         s = min(max(soc, 0.0), 1.0)
-        return self.cells * float(np.interp(s, _KNOTS, self.cell_curve_v))
+        k = min(int(s * 10.0), 9)
+        curve = self.cell_curve_v
+        return self.cells * (curve[k] + (curve[k + 1] - curve[k]) * (s - SOC_KNOTS[k]) * 10.0)
 
     def open_circuit_array(self, soc: FloatArray) -> FloatArray:
         """Return :meth:`open_circuit_v` of each state of charge."""
@@ -114,9 +116,7 @@ def load_current_a(open_v: float, resistance_ohm: float, power_w: float) -> floa
 
     NaN when the pack cannot give that power (it would need more than ``open_v^2 / 4R``).
     """
-    if power_w <= 0.0:
-        return power_w / open_v if open_v > 0.0 else math.nan
-    if resistance_ohm <= 0.0:
+    if power_w <= 0.0 or resistance_ohm <= 0.0:
         return power_w / open_v if open_v > 0.0 else math.nan
     disc = open_v * open_v - 4.0 * resistance_ohm * power_w
     if disc < 0.0:
@@ -166,11 +166,10 @@ def energy_to_cutoff(circuit: Circuit, soc: float, power_w: float) -> float:
     curve = circuit.cell_curve_v
     cells = circuit.cells
     k_now = min(int(s_now * 10.0), 9)
-    e_now = cells * (curve[k_now] + (curve[k_now + 1] - curve[k_now])
-                     * (s_now - SOC_KNOTS[k_now]) * 10.0)
+    e_now = circuit.open_circuit_v(s_now)
     if s_now <= 0.0 or e_now <= e_cut:
         return 0.0
-    # The knot segment where the cutoff falls (the curve rises), and E there.
+    # The knot segment where the cutoff falls (the curve rises).
     k_cut = 0
     if e_cut > cells * curve[0]:
         while cells * curve[k_cut + 1] < e_cut:
