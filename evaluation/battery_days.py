@@ -50,6 +50,7 @@ from uav_power_estimator.core.battery_circuit import advance, Circuit, terminal_
 from uav_power_estimator.core.battery_fit import (
     by_pack, fit_pack, pack_circuit, PackFit, PackFlight)
 from uav_power_estimator.core.config import config_from_mapping, read_parameter_file
+from uav_power_estimator.core.integrals import cumulative_integral
 from uav_power_estimator.core.mission.qgc import parse_qgc_plan
 from uav_power_estimator.core.mission.report import plan_report
 from uav_power_estimator.datasets import cmu_m100
@@ -128,8 +129,7 @@ def landing_voltage(f: PackFlight) -> float:
 
 def airborne_energy_wh(f: PackFlight) -> float:
     """Return the measured energy of the whole record, Wh (trapezoid)."""
-    power = f.voltage_v * f.current_a
-    return float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(f.time_s))) / 3600.0
+    return float(cumulative_integral(f.time_s, f.voltage_v * f.current_a)[-1]) / 3600.0
 
 
 def three_ways(values: Sequence[float],

@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .battery_circuit import Circuit, SOC_KNOTS
+from .integrals import cumulative_integral
 
 FloatArray = NDArray[np.float64]
 
@@ -76,9 +77,7 @@ class PackFlight:
     @property
     def drawn_ah(self) -> FloatArray:
         """Return the charge drawn since the first sample, at each sample (trapezoid)."""
-        dt = np.diff(self.time_s)
-        steps = 0.5 * (self.current_a[1:] + self.current_a[:-1]) * dt / 3600.0
-        return np.concatenate(([0.0], np.cumsum(steps)))
+        return cumulative_integral(self.time_s, self.current_a) / 3600.0
 
     @property
     def total_ah(self) -> float:

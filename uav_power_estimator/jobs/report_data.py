@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from .replay import replay_bag
 from ..core.airborne import AIRBORNE_FRACTION_OF_PREDICTION
 from ..core.config import ModelConfig
+from ..core.integrals import cumulative_integral
 from ..core.mission.plan import Mission
 from ..sources.bags.reader import find_topics, iter_samples, open_bag
 from ..sources.logs import is_flight_log, read_log
@@ -56,6 +57,7 @@ class FlightReport:
     :ivar voltage: the battery's (time, voltage).
     :ivar actual_time_left_s: usable energy over the next :data:`HORIZON_S`'s measured
         power, per row (NaN where either is unknown).
+    :ivar energy_j: the measured energy drawn from the first row to each row (:func:`drawn_j`).
     :ivar phases: per phase: ``energy_wh``, ``distance_m``, ``duration_s``.
     :ivar cutoff_v: the pack's cutoff voltage under the cutoff rule, else NaN.
     """
@@ -66,6 +68,7 @@ class FlightReport:
     track: Tuple[FloatArray, FloatArray, FloatArray, FloatArray]
     voltage: Tuple[FloatArray, FloatArray]
     actual_time_left_s: FloatArray
+    energy_j: FloatArray
     phases: Dict[str, Dict[str, float]] = field(default_factory=dict)
     cutoff_v: float = math.nan
 
@@ -128,14 +131,23 @@ def phase_energies(columns: Dict[str, FloatArray], phase: NDArray[np.int_]
     return out
 
 
-def actual_time_left(columns: Dict[str, FloatArray]) -> FloatArray:
-    """Return the usable energy over the power measured in the next :data:`HORIZON_S`."""
+def drawn_j(columns: Dict[str, FloatArray]) -> FloatArray:
+    """Return the measured energy drawn from the first row to each row, J (trapezoid)."""
+    return cumulative_integral(columns['stamp_s'], np.nan_to_num(columns['measured_power_w']))
+
+
+def actual_time_left(columns: Dict[str, FloatArray], phase: NDArray[np.int_],
+                     energy_j: FloatArray) -> FloatArray:
+    """
+    Return the usable energy over the power measured in the next :data:`HORIZON_S`.
+
+    :param phase: the rows' phases (:func:`phases_of`).
+    :param energy_j: the energy drawn to each row (:func:`drawn_j`).
+    """
     t = columns['stamp_s']
-    power = np.nan_to_num(columns['measured_power_w'])
-    energy = np.concatenate(([0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))))
     end = np.minimum(t + HORIZON_S, t[-1]) if t.size else t
-    ahead = np.interp(end, t, energy) - energy
-    flying = phases_of(columns) != PHASES.index('ground')
+    ahead = np.interp(end, t, energy_j) - energy_j
+    flying = phase != PHASES.index('ground')
     # Only while the window stays in the air: the ground after touchdown draws nothing.
     aloft = flying & np.interp(end, t, flying.astype(np.float64)).astype(bool)
     with np.errstate(invalid='ignore', divide='ignore'):
@@ -194,10 +206,12 @@ def flight_report(path: Union[str, Path], config: ModelConfig, *,
     phase = phases_of(columns)
     track, voltage = _track_and_voltage(path)
     circuit = config.battery.circuit()
-    return FlightReport(path, columns, phase, track, voltage, actual_time_left(columns),
+    energy = drawn_j(columns)
+    return FlightReport(path, columns, phase, track, voltage,
+                        actual_time_left(columns, phase, energy), energy,
                         phase_energies(columns, phase),
                         circuit.cutoff_v if circuit is not None else math.nan)
 
 
-__all__ = ['actual_time_left', 'flight_report', 'FlightReport', 'HORIZON_S', 'PHASES',
+__all__ = ['actual_time_left', 'drawn_j', 'flight_report', 'FlightReport', 'HORIZON_S', 'PHASES',
            'phase_energies', 'phases_of', 'power_mape_pct']

@@ -204,9 +204,7 @@ def _mission_figures(report: FlightReport, t: np.ndarray, time_figure: Any, line
                      span: Any) -> List[Any]:
     """Return the mission's plots: the energy to finish, and the return margin."""
     c = report.columns
-    power = np.nan_to_num(c['measured_power_w'])
-    drawn = np.concatenate(([0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))))
-    to_end = (drawn[-1] - drawn) / 3600.0
+    to_end = (report.energy_j[-1] - report.energy_j) / 3600.0
     finish = time_figure('the energy to finish the mission', 'Wh')
     line(finish, t, c['mission_energy_remaining_wh'], 'published mission/energy_remaining',
          '#1f77b4')
