@@ -139,9 +139,9 @@ def with_fleet_pack(config: ModelConfig, battery_id: Optional[str],
     if not isinstance(pack, dict):
         names = ', '.join(sorted(packs)) if isinstance(packs, dict) else ''
         raise UsageError(f'--battery-id {battery_id}: not in {path} (packs: {names or "none"})')
-    overrides = [f'battery.{key}={pack[name]!r}' for key, name in (
-        ('capacity_ah', 'capacity_ah'), ('internal_resistance_ohm', 'internal_resistance_ohm'))
-        if isinstance(pack.get(name), (int, float)) and pack[name] > 0.0]
+    overrides = [f'battery.{name}={pack[name]!r}'
+                 for name in ('capacity_ah', 'internal_resistance_ohm')
+                 if isinstance(pack.get(name), (int, float)) and pack[name] > 0.0]
     config = config_from_mapping(apply_overrides(dict(config.values), overrides),
                                  source=config.source)
     used = ', '.join(o.split('.', 1)[1] for o in overrides) or 'nothing (none fitted)'

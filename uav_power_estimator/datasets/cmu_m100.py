@@ -41,6 +41,7 @@ from ..core.errors import InputError
 from ..core.geodesy import enu_from_geodetic, Geodetic, geodetic_from_enu
 from ..core.mission.plan import qgc_plan
 from ..core.mission.route import turn_points
+from ..sources.bags.metadata import BATTERY_ID_KEY, PAYLOAD_KEY, SOC_END_KEY, SOC_START_KEY
 from ..sources.bags.writer import (
     battery_state, nav_sat_fix, open_bag_writer, pose_stamped, twist_stamped,
     vector3_stamped)
@@ -359,14 +360,14 @@ def convert_flight(data_dir: Union[str, Path], flight: int, out: Union[str, Path
     columns = read_rows(flight_path(data_dir, flight))
     messages, dropped = cmu_messages(columns, info.start_epoch_s)
     count = 0
-    custom = {'payload_kg': repr(info.payload_kg), 'flight': str(flight),
+    custom = {PAYLOAD_KEY: repr(info.payload_kg), 'flight': str(flight),
               'route': info.route, 'commanded_speed_mps': repr(info.commanded_speed_mps),
               'cruise_altitude_m': repr(info.cruise_altitude_m),
               'source': f'CMU DJI Matrice 100 data set, doi:{DOI}, CC BY 4.0'}
     if info.battery_id:
-        custom['battery_id'] = info.battery_id
-    for key, level in (('state_of_charge_start', info.battery_level_start),
-                       ('state_of_charge_end', info.battery_level_end)):
+        custom[BATTERY_ID_KEY] = info.battery_id
+    for key, level in ((SOC_START_KEY, info.battery_level_start),
+                       (SOC_END_KEY, info.battery_level_end)):
         if math.isfinite(level):
             custom[key] = repr(level)
     with open_bag_writer(out, storage=storage, custom_data=custom) as bag:

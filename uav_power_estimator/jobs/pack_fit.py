@@ -18,7 +18,8 @@ import numpy as np
 from ..core.battery_fit import fit_pack, PackFit, PackFlight
 from ..core.battery_parameters import CURVE_KEYS
 from ..core.namespaces import BatterySettings
-from ..sources.bags.metadata import bag_custom_data
+from ..sources.bags.metadata import (
+    bag_custom_data, BATTERY_ID_KEY, SOC_END_KEY, SOC_START_KEY)
 from ..sources.flights import FlightData
 from ..sources.logs.flight_log import is_flight_log
 
@@ -48,15 +49,15 @@ def pack_flight_of(flight: FlightData, *, day: str = '') -> Optional[PackFlight]
     if np.count_nonzero(keep) < 10:
         return None
     custom = {} if is_flight_log(flight.path) else bag_custom_data(flight.path)
-    start = _sheet_level(custom, 'state_of_charge_start')
-    end = _sheet_level(custom, 'state_of_charge_end')
+    start = _sheet_level(custom, SOC_START_KEY)
+    end = _sheet_level(custom, SOC_END_KEY)
     if not math.isfinite(start) and flight.battery_percentage is not None:
         start, gauge_end = _ends(flight.battery_percentage[keep])
         end = end if math.isfinite(end) else gauge_end
     if not math.isfinite(start):
         return None
     return PackFlight(time_s=stamps[keep], voltage_v=volts[keep], current_a=current[keep],
-                      soc_start=start, soc_end=end, pack=custom.get('battery_id', ''),
+                      soc_start=start, soc_end=end, pack=custom.get(BATTERY_ID_KEY, ''),
                       day=day)
 
 

@@ -27,6 +27,7 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from .energy import MissionEnergy
+from .packs import TOUCHDOWNS
 from ..battery_circuit import Circuit, energy_to_cutoff, simulate_pack
 
 #: The loaded voltage at touchdown is the mean over this long before it, s.
@@ -184,7 +185,7 @@ def pack_along(energy: MissionEnergy, circuit: Circuit, *, soc_start: float,
     time_s, joules, leg_of = profile
     whole = run(*_steps(time_s, joules, leg_of), soc_start)
     legs = energy.flight.legs
-    ends = [k for k, leg in enumerate(legs) if leg.kind in ('land', 'home')]
+    ends = [k for k, leg in enumerate(legs) if leg.kind in TOUCHDOWNS]
     if not ends or ends[-1] != len(legs) - 1:
         ends.append(len(legs) - 1)
     if len(ends) == 1:

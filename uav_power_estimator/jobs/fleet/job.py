@@ -22,7 +22,7 @@ from ...core.dataset import AlignedFlight
 from ...core.errors import InputError, one_line
 from ...core.fleet_report import flight_figures, FlightFigures
 from ...core.selection import SampleSelection
-from ...sources.bags.metadata import bag_custom_data
+from ...sources.bags.metadata import bag_custom_data, BATTERY_ID_KEY
 from ...sources.flights import FlightData
 
 
@@ -114,7 +114,7 @@ def map_flight(index: int, path: str, job: FleetJob, spill: str = '',
     date = (datetime.datetime.fromtimestamp(first, datetime.timezone.utc).date().isoformat()
             if first > EPOCH_STAMP_S else '')
     try:
-        battery = bag_custom_data(path).get('battery_id', '')
+        battery = bag_custom_data(path).get(BATTERY_ID_KEY, '')
     except InputError:
         battery = ''
     selected: Optional[AlignedFlight] = read.selected

@@ -41,6 +41,12 @@ def bag_custom_data(path: Union[str, Path]) -> Dict[str, str]:
 
 #: Bag metadata key holding the flight's payload in kg (see ``uav-power import-cmu``).
 PAYLOAD_KEY = 'payload_kg'
+#: Bag metadata keys of the flight's pack and its state of charge before and after the
+#: flight, 0 to 1 (``import-cmu`` writes them from the flight sheet; the pack's fit reads
+#: them).
+BATTERY_ID_KEY = 'battery_id'
+SOC_START_KEY = 'state_of_charge_start'
+SOC_END_KEY = 'state_of_charge_end'
 
 
 def bag_payload_kg(path: Union[str, Path]) -> Optional[float]:
