@@ -190,3 +190,29 @@ def test_plan_costs_a_delivery_whole_and_refuses_a_fixed_wing_plan(
     assert forced.returncode == 0, forced.stderr
     assert 'note: the plan is for vehicleType 1 (fixed wing): costed as a multirotor' \
         in forced.stdout
+
+
+def test_plan_prints_a_long_table_by_its_ends_and_writes_every_leg(
+        uav_power_cmd, repo_root, tmp_path):
+    from uav_power_estimator.cli.plan import PRINTED_ENDS, PRINTED_LEGS
+    params = repo_root / 'config' / 'dji_matrice100.yaml'
+    for points in (PRINTED_LEGS - 2, PRINTED_LEGS + 500):  # a take-off and a landing more
+        plan = tmp_path / f'w{points}.csv'
+        plan.write_text('east_m,north_m,up_m,speed_mps\n' + ''.join(
+            f'{200 * (i % 2)},{10 * i + 10},30,8\n' for i in range(points)))
+        out_csv, out_json = tmp_path / f'w{points}_legs.csv', tmp_path / f'w{points}.json'
+        done = run([*uav_power_cmd, 'plan', str(plan), '--params', str(params),
+                    '--csv', str(out_csv), '--json', str(out_json)])
+        assert done.returncode == 0, done.stderr
+        legs = json.loads(out_json.read_text())['legs']
+        assert len(legs) == points + 2 == len(list(csv.DictReader(out_csv.open())))
+        printed = [line for line in done.stdout.splitlines()
+                   if line.split()[:1] and line.split()[0].isdigit()]
+        more = [line for line in done.stdout.splitlines() if 'legs more' in line]
+        if len(legs) <= PRINTED_LEGS:
+            assert len(printed) == len(legs) and not more
+        else:
+            assert [int(line.split()[0]) for line in printed] == [
+                *range(1, PRINTED_ENDS + 1), *range(len(legs) - PRINTED_ENDS + 1, len(legs) + 1)]
+            assert more == [f' ... {len(legs) - 2 * PRINTED_ENDS} legs more: every leg is in '
+                            '--json and --csv']

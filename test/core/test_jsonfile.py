@@ -30,7 +30,18 @@ def test_a_document_is_written_as_json_with_null_for_nan_and_infinities(tmp_path
     {'nan': float('nan'), 'inf': [float('inf'), -float('inf')]},
     {'numpy': [np.float64(0.1), np.int64(3), np.float32(2.5)], 'nan': np.float64('nan')},
     [np.float64(1e-300), 0.1 + 0.2],
+    'é "quoted" \u2603', None, 3, {1: 'int key', 'deep': [[[{}]], []]}, (1, 2.0),
 ])
 def test_the_fast_encoding_is_the_safe_one(value):
     # encode_safe skips json_safe's copy when the encoder takes the value as it is.
     assert encode_safe(value) == json.dumps(json_safe(value), allow_nan=False)
+
+
+def test_the_encoder_made_once_says_what_json_dumps_says_and_keeps_no_state():
+    from uav_power_estimator.core.jsonfile import _encode
+    for value in ({'a': [1.5, None]}, 'x', [], {'b': {'c': 0.30000000000000004}}):
+        assert _encode(value) == json.dumps(value, allow_nan=False)
+    for bad in (float('nan'), {'a': [float('inf')]}, {'o': object()}):
+        with pytest.raises((ValueError, TypeError)):
+            _encode(bad)
+        assert _encode({'after': 1}) == '{"after": 1}'  # a refusal leaves nothing behind

@@ -37,7 +37,8 @@ def test_the_energy_at_one_speed_equals_the_simulated_missions(config, wind,
         config.mission, return_speed_mps=return_speed_mps))
     physics = Physics.of(config, wind)
     for mission in _plans():
-        energy = UniformSpeedEnergy(mission, config, physics)
+        energy = UniformSpeedEnergy(mission_energy(mission, config, physics=physics),
+                                    config.mission, physics)
         for speed in (0.5, 2.0, 6.3, 11.0, 18.0):
             expected = mission_energy(mission, config, speed_mps=speed,
                                       physics=physics).simulated_j

@@ -59,6 +59,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
+#: The most legs the table prints whole; a longer plan prints its first and last
+#: PRINTED_ENDS legs (every leg is in --json and --csv).
+PRINTED_LEGS = 1000
+
+
+PRINTED_ENDS = 20
+
+
 def parse_wind(text: Optional[str]) -> Wind:
     """Parse ``SPEED,FROM_DEG`` into a wind (none when ``text`` is None)."""
     if text is None:
@@ -189,14 +197,22 @@ def _print(report: PlanReport, document: Dict[str, Any], *, config_source: str) 
         print(f'note: {note}', file=out)
     print(f'{"leg":>4} {"kind":>8} {"item":>5} {"distance m":>11} {"duration s":>11} '
           f'{"energy Wh":>10} {"cumulative Wh":>14} {"battery %":>10}', file=out)
+    legs = document['legs']
+    shown = (range(len(legs)) if len(legs) <= PRINTED_LEGS else
+             [*range(PRINTED_ENDS), -1, *range(len(legs) - PRINTED_ENDS, len(legs))])
     rows = []
-    for i, leg in enumerate(document['legs'], start=1):
+    for i in shown:
+        if i < 0:
+            rows.append(f'{"...":>4} {len(legs) - 2 * PRINTED_ENDS} legs more: every leg is in '
+                        '--json and --csv\n')
+            continue
+        leg = legs[i]
         fraction = leg['battery_fraction']
         battery = f'{100.0 * fraction:10.1f}' if fraction is not None else f'{"-":>10}'
-        rows.append(f'{i:4d} {leg["kind"]:>8} {leg["item"]:5d} {leg["distance_m"]:11.1f} '
+        rows.append(f'{i + 1:4d} {leg["kind"]:>8} {leg["item"]:5d} {leg["distance_m"]:11.1f} '
                     f'{leg["duration_s"]:11.1f} {leg["energy_wh"]:10.2f} '
                     f'{leg["cumulative_energy_wh"]:14.2f} {battery}\n')
-    out.write(''.join(rows))  # one write: a plan of 100,000 legs prints as fast as one
+    out.write(''.join(rows))
     print(f'total: {document["distance_m"]:.0f} m in {document["duration_s"]:.0f} s; '
           f'{document["energy_wh"]:.2f} Wh expected (simulated '
           f'{document["simulated_energy_wh"]:.2f} Wh x {1.0 + report.energy_error_mean:.3f}), '

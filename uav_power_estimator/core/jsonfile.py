@@ -1,6 +1,8 @@
 """JSON outputs: values as JSON can hold them, written whole or not at all."""
 
+from collections.abc import Sequence
 import json
+from json.encoder import c_make_encoder, encode_basestring_ascii  # type: ignore
 import math
 from pathlib import Path
 from typing import Any, Iterator, Union
@@ -10,8 +12,25 @@ import numpy as np
 from .atomic import atomic_output
 
 
-#: The C encoder, as json.dumps uses it, without its wrapper per call.
+#: The encoder, as json.dumps uses it, without its wrapper per call.
 _ENCODE = json.JSONEncoder(allow_nan=False).encode
+
+
+def _refuse(value: Any) -> Any:
+    raise TypeError(f'{type(value).__name__} is not JSON serializable')
+
+
+#: The C encoder that ``_ENCODE`` makes afresh on every call, made once (no check for
+#: circular values: a document is a tree): a plan's 100,000 legs cost a fifth.
+_C_ENCODER = (c_make_encoder(None, _refuse, encode_basestring_ascii, None, ': ', ', ',
+                             False, False, False) if c_make_encoder is not None else None)
+
+
+def _encode(value: Any) -> str:
+    """Return ``json.dumps(value, allow_nan=False)``."""
+    if _C_ENCODER is None:
+        return _ENCODE(value)
+    return ''.join(_C_ENCODER(value, 0))
 
 
 def json_safe(value: Any) -> Any:
@@ -27,13 +46,18 @@ def json_safe(value: Any) -> Any:
         return value
     if isinstance(value, dict):
         return {k: json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
+    if _is_list(value):
         return [json_safe(v) for v in value]
     if isinstance(value, (float, np.floating)):
         return float(value) if math.isfinite(value) else None
     if isinstance(value, np.integer):
         return int(value)
     return value
+
+
+def _is_list(value: Any) -> bool:
+    """Return whether ``value`` is written as a JSON list: a sequence, not a string."""
+    return isinstance(value, Sequence) and not isinstance(value, (str, bytes, bytearray))
 
 
 def encode_safe(value: Any) -> str:
@@ -46,9 +70,9 @@ def encode_safe(value: Any) -> str:
     is then made safe first. The text is the same either way.
     """
     try:
-        return _ENCODE(value)
+        return _encode(value)
     except (ValueError, TypeError):
-        return _ENCODE(json_safe(value))
+        return _encode(json_safe(value))
 
 
 def iter_json(value: Any, level: int = 0) -> Iterator[str]:
@@ -66,7 +90,7 @@ def iter_json(value: Any, level: int = 0) -> Iterator[str]:
             yield (',\n' if i else '') + f'{inner}{json.dumps(str(key))}: '
             yield from iter_json(item, level + 1)
         yield f'\n{pad}}}'
-    elif isinstance(value, (list, tuple)) and value:
+    elif _is_list(value) and len(value):
         first = '[\n' + inner
         for i, item in enumerate(value):
             yield (first if not i else ',\n' + inner) + encode_safe(item)

@@ -124,7 +124,12 @@ class PowerModel:
 
     def power_array(self, horizontal_speed_mps: ArrayLike, vertical_speed_mps: ArrayLike
                     ) -> Tuple[FloatArray, NDArray[np.bool_]]:
-        """Evaluate (B5) on arrays, with the same descent clamp as :meth:`power`."""
+        """
+        Evaluate (B5) on arrays, with the same descent clamp as :meth:`power`.
+
+        The vertical terms are evaluated only where the vertical speed is not 0 (level
+        flight, most of a survey's samples, adds nothing to them).
+        """
         h = np.abs(np.asarray(horizontal_speed_mps, dtype=np.float64))
         v = np.asarray(vertical_speed_mps, dtype=np.float64)
         h2 = h * h
@@ -132,6 +137,24 @@ class PowerModel:
                  + self._c3 * (np.sqrt(np.sqrt(1.0 + h2 * h2 / self._c4 ** 2) - h2 / self._c4)
                                - 1.0)
                  + self._c5 * h2 * h)
+        shape = np.broadcast(h, v).shape
+        moving = v != 0.0
+        if not moving.any():
+            return np.broadcast_to(power, shape).copy(), np.ones(shape, dtype=bool)
+        if not moving.all():
+            power = np.broadcast_to(power, shape).copy()
+            v = np.broadcast_to(v, shape)
+            vertical, inside = self._vertical_array(v[moving])
+            power[moving] += vertical
+            valid = np.ones(shape, dtype=bool)
+            valid[moving] = inside
+            return power, valid
+        vertical, inside = self._vertical_array(v)
+        return np.broadcast_to(power + vertical, shape).copy(), np.broadcast_to(
+            inside, shape).copy()
+
+    def _vertical_array(self, v: FloatArray) -> Tuple[FloatArray, NDArray[np.bool_]]:
+        """Return what (R)/(S) add to level flight at vertical speeds that are not 0."""
         sign = np.sign(v)
         a = np.abs(v)
         inside = (sign >= 0.0) | (a < self.max_valid_descent_speed_mps)
@@ -143,5 +166,4 @@ class PowerModel:
         radicand = np.maximum((1.0 + sign * area_ratio) * a2 + induced, 0.0)
         vertical = (c7 * a + sign * c8 * a2 * a
                     + (c7 + sign * c8 * a2) * np.sqrt(radicand) - jump)
-        power = power + np.where(sign != 0.0, vertical, 0.0)
-        return np.broadcast_to(power, np.broadcast(h, v).shape).copy(), inside
+        return np.asarray(vertical, dtype=np.float64), inside

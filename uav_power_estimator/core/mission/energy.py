@@ -26,14 +26,15 @@ message costs a few microseconds.
 
 from dataclasses import dataclass
 import math
-from typing import List, Optional, Sequence, Tuple, Union
+from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .plan import Mission, Step
+from .plan import Mission
 from .settings import MissionSettings
-from .simulate import Flight, Segment, simulate, Vector, walk
+from .simulate import Flight, Segment, simulate, Vector
+from .straight_legs import rest_to_rest_fields
 from ..battery_energy import usable_energy
 from ..config import build_power_model, ModelConfig
 from ..integrals import cumulative_integral
@@ -125,18 +126,20 @@ def power_along(segment: Segment, speed: FloatArray, accel: FloatArray,
     return _power_at(speed, accel, *segment.direction, physics)
 
 
+#: Segments priced at once: arrays of a few hundred kB stay in the cache (on 100,000
+#: legs, 8,192 at a time took a quarter of the time of all at once).
+_CHUNK = 8192
+
+
 def segment_energies(segments: Sequence[Segment], physics: Physics) -> FloatArray:
     """Return the energy of each segment, J (vectorised over the segments)."""
     if not segments:
         return np.zeros(0)
-    fields = np.array([(s.v0, s.peak, s.accel, s.t_up, s.t_cruise, s.t_down, s.hold_s,
-                        *s.direction) for s in segments], dtype=np.float64)
-    return _energies(fields.T, physics)
-
-
-#: Segments priced at once: arrays of a few hundred kB stay in the cache (on 100,000
-#: legs, 8,192 at a time took a quarter of the time of all at once).
-_CHUNK = 8192
+    # A chunk at a time: a list of a tuple per segment would outweigh the segments' array.
+    return np.concatenate([_energies(np.array(
+        [(s.v0, s.peak, s.accel, s.t_up, s.t_cruise, s.t_down, s.hold_s, *s.direction)
+         for s in segments[i:i + _CHUNK]], dtype=np.float64).T, physics)
+        for i in range(0, len(segments), _CHUNK)])
 
 
 def _energies(fields: FloatArray, physics: Physics) -> FloatArray:
@@ -222,81 +225,64 @@ class UniformSpeedEnergy:
     leg starts and ends at rest, so its segment depends on its own geometry and speed
     alone, and its speed is the one flown everywhere times a constant (the commanded
     speed's fraction, or 1 for a return home) or a constant (``mission.return_speed_mps``).
-    So the mission is walked once at 1 m/s (:func:`.simulate.walk`, as
-    :func:`.simulate.simulate` walks it, which says which legs fly the speed), and the
-    take-offs, holds and landings, which no speed changes, are priced once; a speed then
-    costs :func:`.simulate.leg_limits`' and :func:`.simulate.trapezoid`'s arithmetic on
-    arrays. ``test_mission_speed`` holds it equal to :func:`mission_energy`'s.
+    No speed changes which legs there are, nor the take-offs, holds and landings. So one
+    simulation of the mission (its :class:`.simulate.StraightLegs`, and the energies of
+    everything else) serves every speed; a speed then costs the arithmetic of
+    :func:`.simulate.leg_limits` and :func:`.simulate.trapezoid` on arrays.
+    ``test_mission_speed`` holds it equal to :func:`mission_energy`'s.
     """
 
-    def __init__(self, mission: Mission, config: ModelConfig, physics: Physics) -> None:
-        """Walk the mission once at 1 m/s; price what no speed changes."""
-        settings = self.settings = config.mission
+    def __init__(self, energy: MissionEnergy, settings: MissionSettings,
+                 physics: Physics) -> None:
+        """
+        Take the straight legs and the other segments' energy of a simulated mission.
+
+        :param energy: ``mission_energy(mission, config, physics=physics)`` at any speed,
+            from the ground (no ``start``).
+        """
+        straight = energy.flight.straight
+        if straight is None:
+            raise ValueError('the energy at one speed needs a flight made by simulate()')
+        self.settings = settings
         self.physics = physics
-        others: List[Segment] = []
-        rows: List[Tuple[float, ...]] = []
-        scaled: List[bool] = []
-        # A return home flies mission.return_speed_mps when it is set, else the speed.
-        returns_scale = not settings.return_speed_mps
-
-        def record(position: Vector, target: Vector, step: Step, leg: int,
-                   horizontal_mps: float, commanded: bool) -> bool:
-            d = (target[0] - position[0], target[1] - position[1], target[2] - position[2])
-            if math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) <= 1e-9:
-                return False  # as trapezoid(): no segment
-            rows.append((*d, horizontal_mps, step.climb_mps or settings.climb_speed_mps,
-                         step.descent_mps or settings.descent_speed_mps))
-            scaled.append(commanded or returns_scale)
-            return True
-
-        walk(mission, settings, others, record, speed_mps=1.0,
-             return_speed_mps=_return_speed(mission, config, physics, 1.0))
-        self._fixed_j = float(segment_energies(others, physics).sum())
-        self._legs = np.array(rows, dtype=np.float64).T if rows else np.zeros((6, 0))
-        self._scaled = np.array(scaled, dtype=bool)
+        others = np.ones(len(energy.flight.segments), dtype=bool)
+        others[straight.index] = False
+        self._fixed_j = float(energy.segment_energy_j[others].sum())
+        legs = straight.rows.copy()
+        # Flown at 1 m/s: the commanded legs at the speed's fraction of it, a return home
+        # at mission.return_speed_mps when it is set (whatever the speed), else at it.
+        legs[3] = np.where(straight.commanded, settings.speed_fraction,
+                           settings.return_speed_mps or 1.0)
+        self._legs = legs
+        self._scaled = straight.commanded | (not settings.return_speed_mps)
 
     def __call__(self, speed_mps: float) -> float:
         """Return the simulated energy at ``speed_mps`` on every leg, J."""
         if not self._legs.shape[1]:
             return self._fixed_j
-        legs = self._legs.copy()
-        legs[3] = np.where(self._scaled, legs[3] * speed_mps, legs[3])
-        return self._fixed_j + float(_energies(_leg_fields(legs, self.settings),
-                                               self.physics).sum())
+        parts = []
+        for i in range(0, self._legs.shape[1], _CHUNK):  # small arrays: in the cache
+            legs = self._legs[:, i:i + _CHUNK].copy()
+            legs[3] = np.where(self._scaled[i:i + _CHUNK], legs[3] * speed_mps, legs[3])
+            parts.append(_rest_to_rest_energies(rest_to_rest_fields(legs, self.settings),
+                                                self.physics))
+        return self._fixed_j + float(np.concatenate(parts).sum())
 
 
-def _leg_fields(legs: FloatArray, settings: MissionSettings) -> FloatArray:
+def _rest_to_rest_energies(fields: FloatArray, physics: Physics) -> FloatArray:
     """
-    Return the segment fields of straight legs from rest to rest (:func:`_energies`).
+    Return :func:`_energies` of legs from rest to rest, at half its ramps' cost.
 
-    ``legs``: rows dx, dy, dz, horizontal, climb and descent speed; the arithmetic is
-    :func:`.simulate.leg_limits`' and :func:`.simulate.trapezoid`'s, element by element.
+    From rest to rest the ramp down mirrors the ramp up: the same time, the speeds of the
+    symmetric Gauss-Legendre nodes taken in reverse, and the kinetic term with the opposite
+    sign, so the two ramps cost twice the ramp up without its kinetic term.
     """
-    dx, dy, dz, horizontal, climb, descent = legs
-    with np.errstate(divide='ignore', invalid='ignore'):
-        dh = np.hypot(dx, dy)
-        length = np.hypot(dh, dz)
-        c, s = dh / length, np.abs(dz) / length
-        vertical = np.where(dz > 0.0, climb, descent)
-        speed = np.minimum(np.where(c > 1e-9, horizontal / c, np.inf),
-                           np.where(s > 1e-9, vertical / s, np.inf))
-        accel = np.minimum(
-            np.where(c > 1e-9, settings.horizontal_acceleration_mps2 / c, np.inf),
-            np.where(s > 1e-9, settings.vertical_acceleration_mps2 / s, np.inf))
-        path = np.sqrt(dx * dx + dy * dy + dz * dz)
-        top = speed
-        needed = ((top * top - 0.0) + (top * top - 0.0)) / (2.0 * accel)
-        short = needed > path
-        top = np.where(short, np.maximum(np.sqrt(np.maximum(
-            (2.0 * accel * path + 0.0 + 0.0) / 2.0, 0.0)), 1e-6), top)
-        t_up = np.maximum(top - 0.0, 0.0) / accel
-        t_down = t_up
-        ramps = (0.0 * t_up + 0.5 * accel * t_up ** 2) + (top * t_down
-                                                          - 0.5 * accel * t_down ** 2)
-        t_cruise = np.maximum(path - ramps, 0.0) / top
-    zeros = np.zeros_like(path)
-    return np.array([zeros, top, accel, t_up, t_cruise, t_down, zeros,
-                     dx / path, dy / path, dz / path])
+    _, peak, accel, t_up, t_cruise, _, held, d_e, d_n, d_u, _ = fields
+    cruise = np.where(t_cruise > 0.0, peak, 0.0)
+    out = _power_at(cruise, 0.0, d_e, d_n, d_u, physics) * (t_cruise + held)
+    speed = accel[:, None] * t_up[:, None] * GAUSS_NODES[None, :]
+    power = _power_at(speed, 0.0, d_e[:, None], d_n[:, None], d_u[:, None], physics)
+    return np.asarray(out + 2.0 * t_up * (power @ GAUSS_WEIGHTS), dtype=np.float64)
 
 
 def mission_energy(mission: Mission, config: ModelConfig, *, wind: Wind = Wind(),
@@ -332,9 +318,13 @@ def mission_energy(mission: Mission, config: ModelConfig, *, wind: Wind = Wind()
 
 
 def optimal_mission_speed(mission: Mission, config: ModelConfig, *, wind: Wind = Wind(),
-                          low_mps: float = 0.5) -> Tuple[float, float]:
+                          low_mps: float = 0.5, simulated: Optional[MissionEnergy] = None
+                          ) -> Tuple[float, float]:
     """
     Return the one horizontal speed that, flown on every leg, minimises the energy.
+
+    ``simulated``: the mission's :func:`mission_energy` in this wind, when the caller has
+    it (from the ground), which saves simulating it again.
 
     A grid over [``low_mps``, ``airframe.max_forward_speed_mps``] finds the basin, then a
     golden-section search refines it to 5 cm/s.
@@ -343,8 +333,8 @@ def optimal_mission_speed(mission: Mission, config: ModelConfig, *, wind: Wind =
     """
     physics = Physics.of(config, wind)
     high = config.airframe.max_forward_speed_mps
-
-    energy = UniformSpeedEnergy(mission, config, physics)
+    energy = UniformSpeedEnergy(simulated or mission_energy(mission, config, physics=physics),
+                                config.mission, physics)
 
     grid = np.linspace(low_mps, high, 9)
     values = [energy(float(v)) for v in grid]
@@ -408,18 +398,6 @@ def speed_and_acceleration(segment: Segment, t: FloatArray) -> Tuple[FloatArray,
     accel = np.where(t < up_end, segment.accel, np.where(t < cruise_end, 0.0,
                                                          -segment.accel))
     return speed, accel
-
-
-def leg_table(energy: MissionEnergy) -> List[Tuple[str, int, float, float, float, float]]:
-    """Return the rows (kind, item, distance m, duration s, energy J, cumulative J)."""
-    rows = []
-    total = 0.0
-    for leg, distance, duration, joules in zip(energy.flight.legs, energy.leg_distance_m,
-                                               energy.leg_duration_s, energy.leg_energy_j):
-        total += float(joules)
-        rows.append((leg.kind, leg.item, float(distance), float(duration), float(joules),
-                     total))
-    return rows
 
 
 @dataclass(frozen=True)

@@ -10,11 +10,12 @@ flight from take-off to touchdown), ``runs_out``, the packs needed, ``legs``, an
 
 from dataclasses import dataclass
 import math
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, Optional
 
 from .energy import (
-    leg_table, mission_energy, MissionEnergy, optimal_mission_speed, Physics, Verdict,
+    mission_energy, MissionEnergy, optimal_mission_speed, Physics, Verdict,
     verdict, Wind)
+from .leg_rows import LegRows
 from .pack_plan import FlightPack, MissionPack, pack_along, start_state_of_charge
 from .packs import battery_plan, BatteryPlan
 from .plan import Mission
@@ -57,14 +58,7 @@ class PlanReport:
 
     def document(self) -> Dict[str, Any]:
         """Return the JSON document of the report (energies in Wh)."""
-        legs: List[Dict[str, Any]] = []
-        scale = 1.0 + self.energy_error_mean
-        for kind, item, distance, duration, joules, total in leg_table(self.energy):
-            legs.append({'kind': kind, 'item': item, 'distance_m': distance,
-                         'duration_s': duration, 'energy_wh': joules * scale / 3600.0,
-                         'cumulative_energy_wh': total * scale / 3600.0,
-                         'battery_fraction': (total * scale / self.full_j
-                                              if self.full_j > 0.0 else None)})
+        legs = LegRows(self.energy, scale=1.0 + self.energy_error_mean, full_j=self.full_j)
         v = self.verdict
         return {
             'plan': self.mission.source,
@@ -156,7 +150,7 @@ def plan_report(mission: Mission, config: ModelConfig, *,
     """
     physics = Physics.of(config, wind)
     energy = mission_energy(mission, config, physics=physics)
-    speed, optimal = optimal_mission_speed(mission, config, wind=wind)
+    speed, optimal = optimal_mission_speed(mission, config, wind=wind, simulated=energy)
     scale = 1.0 + config.mission.energy_error_mean
     full = config.battery.energy_wh * 3600.0
     circuit = config.battery.circuit()

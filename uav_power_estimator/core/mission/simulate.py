@@ -24,12 +24,16 @@ through it again. Each segment's speed along its path is a trapezoid: from ``v0`
 ``accel`` up to ``peak``, a cruise, and down to ``v1``.
 """
 
-from dataclasses import dataclass
+from array import array
+from dataclasses import dataclass, field
 import math
-from typing import Callable, List, Optional, Tuple
+from typing import Callable, List, NamedTuple, Optional, Sequence, Tuple
+
+import numpy as np
 
 from .plan import Mission, Step
 from .settings import MissionSettings
+from .straight_legs import FloatArray, rest_to_rest_fields, StraightLegs
 
 #: The take-off-to-touchdown span: above this height over home.
 AIRBORNE_HEIGHT_M = 0.5
@@ -37,10 +41,12 @@ AIRBORNE_HEIGHT_M = 0.5
 Vector = Tuple[float, float, float]
 
 
-@dataclass(frozen=True, slots=True)
-class Segment:
+class Segment(NamedTuple):
     """
     One straight motion at a trapezoid speed profile, or a hold (``length_m`` 0).
+
+    A named tuple: a plan of 100,000 waypoints makes 100,000 of them, and a tuple is made
+    several times faster than a frozen dataclass.
 
     :ivar start: (east, north, up) where it starts, m.
     :ivar direction: unit vector of the motion (zeros for a hold).
@@ -111,8 +117,7 @@ class Segment:
         return self.t_up + self.t_cruise + _ramp_time(self.peak, -a, rest, self.t_down)
 
 
-@dataclass(frozen=True, slots=True)
-class Leg:
+class Leg(NamedTuple):
     """
     One row of the per-leg table: a step of the mission.
 
@@ -133,10 +138,13 @@ class Flight:
 
     :ivar segments: the motions, take-off first.
     :ivar legs: the rows of the per-leg table; each segment names its leg.
+    :ivar straight: its straight legs as arrays (:func:`simulate` sets them; the
+        energy-optimal speed search reads them).
     """
 
     segments: Tuple[Segment, ...]
     legs: Tuple[Leg, ...]
+    straight: Optional[StraightLegs] = field(default=None, compare=False, repr=False)
 
     @property
     def duration_s(self) -> float:
@@ -337,20 +345,63 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
     :param start: where the vehicle is, in the air, when the mission starts without a
         take-off (a mission manager's remaining path); None: on the ground at home.
     """
-    segments: List[Segment] = []
+    segments: List[Optional[Segment]] = []
+    rows = array('d')  # six numbers a leg, with no tuple kept for each
+    commanded_legs = array('b')
+    slots = array('q')
+    starts: List[Vector] = []
+    owners = array('q')
 
     def fly_to(position: Vector, target: Vector, step: Step, leg: int,
                horizontal_mps: float, commanded: bool) -> bool:
-        speed, accel = leg_limits(position, target, horizontal_mps=horizontal_mps,
-                                  climb_mps=step.climb_mps or settings.climb_speed_mps,
-                                  descent_mps=step.descent_mps or settings.descent_speed_mps,
-                                  settings=settings)
-        segment = trapezoid(position, target, peak=speed, accel=accel, leg=leg)
-        if segment.length_m > 0.0:
-            segments.append(segment)
-            return True
-        return False
+        # Taken down here and made all at once after the walk (straight_segments).
+        d = (target[0] - position[0], target[1] - position[1], target[2] - position[2])
+        if math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) <= 1e-9:
+            return False  # as trapezoid(): no segment
+        rows.extend((*d, horizontal_mps, step.climb_mps or settings.climb_speed_mps,
+                     step.descent_mps or settings.descent_speed_mps))
+        commanded_legs.append(commanded)
+        slots.append(len(segments))
+        starts.append(position)
+        owners.append(leg)
+        segments.append(None)
+        return True
 
-    legs = walk(mission, settings, segments, fly_to, speed_mps=speed_mps,
-                return_speed_mps=return_speed_mps, start=start)
-    return Flight(tuple(segments), tuple(legs))
+    legs = walk(mission, settings, segments, fly_to,  # type: ignore[arg-type]
+                speed_mps=speed_mps, return_speed_mps=return_speed_mps, start=start)
+    table = np.frombuffer(rows, dtype=np.float64).reshape(-1, 6).T.copy()
+    for slot, segment in zip(slots, straight_segments(table, starts, owners, settings)):
+        segments[slot] = segment
+    straight = StraightLegs(table, np.frombuffer(commanded_legs, dtype=np.int8).astype(bool),
+                            np.frombuffer(slots, dtype=np.int64).copy())
+    return Flight(tuple(segments), tuple(legs), straight)  # type: ignore[arg-type]
+
+
+#: Straight legs made at once: their arrays and lists stay small on a 100,000-leg plan.
+_CHUNK = 8192
+
+
+def straight_segments(rows: FloatArray, starts: Sequence[Vector], owners: Sequence[int],
+                      settings: MissionSettings) -> List[Segment]:
+    """
+    Return the segments of straight legs from rest to rest, in order, made at once.
+
+    Each is :func:`trapezoid` at :func:`leg_limits` from its start by its row's offset, in
+    array arithmetic (:func:`.straight_legs.rest_to_rest_fields`).
+
+    :param rows: one column per leg: dx, dy, dz, the horizontal, climb and descent speeds
+        (none of the legs 0 long).
+    :param starts: where each starts.
+    :param owners: each one's leg index (the row of the per-leg table).
+    """
+    segments: List[Segment] = []
+    for i in range(0, rows.shape[1], _CHUNK):
+        fields = rest_to_rest_fields(rows[:, i:i + _CHUNK], settings)
+        _, top, accel, t_up, t_cruise, t_down, _, east, north, up, path = fields.tolist()
+        segments.extend(
+            Segment(begin, (e, n, u), length, 0.0, peak, 0.0, a, ramp_up, cruise, ramp_down,
+                    0.0, leg)
+            for begin, e, n, u, length, peak, a, ramp_up, cruise, ramp_down, leg in zip(
+                starts[i:i + _CHUNK], east, north, up, path, top, accel, t_up, t_cruise,
+                t_down, owners[i:i + _CHUNK]))
+    return segments

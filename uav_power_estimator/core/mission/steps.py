@@ -11,7 +11,7 @@ refused in one line (it would make the flight endless).
 
 from dataclasses import dataclass, field, replace
 import math
-from typing import Any, Optional, Sequence, Tuple
+from typing import Any, NamedTuple, Optional, Sequence, Tuple
 
 from ..errors import InputError
 from ..geodesy import Geodetic
@@ -54,10 +54,12 @@ def check_hold(hold: float, what: str) -> None:
         raise InputError(f'{what}: a hold of {hold:g} s (0 to {MAX_HOLD_S:g} s)')
 
 
-@dataclass(frozen=True, slots=True)
-class Step:
+class Step(NamedTuple):
     """
     One action of a mission, in the local frame of home (east, north, up in m).
+
+    A named tuple: a plan of 100,000 waypoints makes 100,000 of them, and a tuple is made
+    several times faster than a frozen dataclass.
 
     :ivar kind: ``takeoff`` (climb at home to ``up_m``), ``fly`` (a straight leg to the
         point), ``hold`` (stay ``hold_s`` seconds), ``land`` (descend where the vehicle
@@ -108,8 +110,8 @@ class Mission:
 
     def shifted(self, east_m: float, north_m: float) -> 'Mission':
         """Return the mission with its horizontal positions (home too) moved."""
-        steps = tuple(replace(step, east_m=step.east_m + east_m,
-                              north_m=step.north_m + north_m) if step.kind == 'fly'
+        steps = tuple(step._replace(east_m=step.east_m + east_m,
+                                    north_m=step.north_m + north_m) if step.kind == 'fly'
                       else step for step in self.steps)
         return replace(self, steps=steps, home_east_m=self.home_east_m + east_m,
                        home_north_m=self.home_north_m + north_m)
