@@ -1,6 +1,7 @@
 """Which reader a plan file goes to: by its suffix, else by its content."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -85,3 +86,30 @@ def test_a_row_the_array_reading_passes_over_is_read_row_by_row(bad, words):
     else:
         with pytest.raises(InputError, match=f'w: waypoint 2: {words}'):
             parse_waypoint_csv(text, source='w')
+
+
+@pytest.mark.slow  # it reads a file of 250,000 waypoints
+def test_a_mission_longer_than_the_limit_is_refused_in_one_line(tmp_path, monkeypatch):
+    from uav_power_estimator.core.mission import steps
+    limit = steps.MAX_MISSION_STEPS
+    # A waypoint file: refused from its line count, before a row is parsed.
+    rows = 'east_m,north_m,up_m,speed_mps\n' + '1,2,30,5\n' * (limit + 1)
+    path = tmp_path / 'long.csv'
+    path.write_text(rows)
+    with pytest.raises(InputError, match=rf'long.csv: {limit + 1} waypoint rows, more than a '
+                                         rf'mission may have \({limit} steps\)'):
+        read_mission(path)
+    # Blank lines are not rows: at the limit, the file is read.
+    path.write_text('east_m,north_m,up_m,speed_mps\n' + '1,2,30,5\n\n' * (limit - 2))
+    assert len(read_mission(path).steps) == limit
+    # Any format: the mission's steps, take-offs, holds and landings counted.
+    monkeypatch.setattr(steps, 'MAX_MISSION_STEPS', 4)
+    survey = Path(__file__).resolve().parents[1] / 'data' / 'survey.plan'
+    with pytest.raises(InputError, match=r'survey.plan: \d+ steps, more than a mission may '
+                                         r'have \(4 steps\)'):
+        read_mission(survey)
+    yaml = tmp_path / 'w.yaml'
+    yaml.write_text('waypoints:\n' + ''.join(
+        f'  - {{east_m: {i}, north_m: 0, up_m: 30, speed_mps: 5}}\n' for i in range(1, 4)))
+    with pytest.raises(InputError, match=r'w.yaml: 5 steps'):
+        read_mission(yaml)

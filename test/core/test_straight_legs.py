@@ -5,10 +5,10 @@ import random
 import numpy as np
 import pytest
 
+from uav_power_estimator.core.mission.plan import parse_waypoint_csv
 from uav_power_estimator.core.mission.settings import MissionSettings
 from uav_power_estimator.core.mission.simulate import (
     leg_limits, simulate, straight_segments, trapezoid)
-from uav_power_estimator.core.mission.plan import parse_waypoint_csv
 
 
 def _legs(count, seed=3):
@@ -46,7 +46,8 @@ def test_straight_segments_equal_the_scalar_trapezoids(count):
         expected = trapezoid(origin, (dx, dy, dz), peak=speed, accel=accel, leg=i)
         got = made[i]
         assert got.start == start and got.leg == expected.leg
-        assert got[2:11] == pytest.approx(expected[2:11], rel=1e-14, abs=1e-12), i  # 1e-12 s: a rounding residue
+        # abs 1e-12 s: a cruise of a rounding residue's length against one of none.
+        assert got[2:11] == pytest.approx(expected[2:11], rel=1e-14, abs=1e-12), i
         assert [*got.direction] == pytest.approx([*expected.direction], rel=1e-14, abs=1e-15)
 
 

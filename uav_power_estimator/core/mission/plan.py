@@ -13,7 +13,7 @@ import stat
 from typing import Union
 
 from .qgc import parse_qgc_plan, qgc_plan
-from .steps import Mission, path_mission, Step
+from .steps import check_step_count, Mission, path_mission, Step
 from .waypoints import parse_waypoint_csv, parse_waypoint_yaml
 from ..errors import InputError
 
@@ -81,16 +81,20 @@ def read_mission(path: Union[str, Path], *, as_multirotor: bool = False,
     :param as_multirotor: cost a plan for another vehicle type as a multirotor's
         (:func:`.qgc.parse_qgc_plan`).
     :param max_bytes: a larger file is refused before it is read.
-    :raises InputError: one line naming the file and what is wrong.
+    :raises InputError: one line naming the file and what is wrong; a mission of more
+        than :data:`.steps.MAX_MISSION_STEPS` steps among them.
     """
     text = _read_text(path, max_bytes)
     stripped = text.lstrip('\ufeff \t\r\n')
     suffix = Path(path).suffix.lower()
     if suffix == '.plan' or (stripped.startswith('{') and _is_json(stripped)):
-        return parse_qgc_plan(text, source=str(path), as_multirotor=as_multirotor)
-    if suffix == '.csv' or (suffix not in ('.yaml', '.yml') and _looks_like_csv(stripped)):
-        return parse_waypoint_csv(text, source=str(path))
-    return parse_waypoint_yaml(text, source=str(path))
+        mission = parse_qgc_plan(text, source=str(path), as_multirotor=as_multirotor)
+    elif suffix == '.csv' or (suffix not in ('.yaml', '.yml') and _looks_like_csv(stripped)):
+        mission = parse_waypoint_csv(text, source=str(path))
+    else:
+        mission = parse_waypoint_yaml(text, source=str(path))
+    check_step_count(len(mission.steps), str(path))
+    return mission
 
 
 def _is_json(text: str) -> bool:

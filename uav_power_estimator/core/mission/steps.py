@@ -31,6 +31,19 @@ HEIGHT_LIMITS_M = (-1.0e4, 1.0e5)
 MAX_DISTANCE_M = 1.0e7
 
 
+#: The most steps a mission may have (its take-offs, waypoints, holds and landings):
+#: ``plan`` costs 100,000 waypoints in a few seconds and under 200 MB, and about twice
+#: that at this limit (docs/missions.md); a longer one is refused in one line.
+MAX_MISSION_STEPS = 250_000
+
+
+def check_step_count(count: int, source: str, what: str = 'steps') -> None:
+    """Refuse, in one line, a mission of more than :data:`MAX_MISSION_STEPS` steps."""
+    if count > MAX_MISSION_STEPS:
+        raise InputError(f'{source}: {count} {what}, more than a mission may have '
+                         f'({MAX_MISSION_STEPS} steps)')
+
+
 def check_speed(speed: float, what: str) -> None:
     low, high = SPEED_LIMITS_MPS
     if not (math.isfinite(speed) and speed > 0.0):

@@ -16,8 +16,8 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from .steps import (
-    check_hold, check_point, check_speed, fail, HEIGHT_LIMITS_M, MAX_DISTANCE_M, MAX_HOLD_S,
-    Mission, SPEED_LIMITS_MPS, Step)
+    check_hold, check_point, check_speed, check_step_count, fail, HEIGHT_LIMITS_M,
+    MAX_DISTANCE_M, MAX_HOLD_S, MAX_MISSION_STEPS, Mission, SPEED_LIMITS_MPS, Step)
 from ..errors import InputError
 
 
@@ -70,6 +70,9 @@ def parse_waypoint_csv(text: str, *, source: str = 'waypoints') -> Mission:
     """Parse a CSV waypoint file with a header of :data:`WAYPOINT_COLUMNS`."""
     # A byte-order mark (spreadsheets write one) and spaces after the commas are not data.
     text = text[1:] if text.startswith('\ufeff') else text
+    if text.count('\n') > MAX_MISSION_STEPS:  # before a row is read: the rows, exactly
+        check_step_count(sum(1 for line in text.splitlines()[1:] if line.strip()), source,
+                         'waypoint rows')
     try:
         reader = csv.reader(io.StringIO(text), skipinitialspace=True)
         header = [name.strip() for name in next(reader, [])]
