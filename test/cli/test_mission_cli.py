@@ -124,7 +124,7 @@ def test_plan_takes_the_environment(uav_power_cmd, repo_root, tmp_path):
     assert energies[1] < 0.97 * energies[0]
 
 
-def test_replay_with_a_mission_adds_three_columns(uav_power_cmd, repo_root, tmp_path):
+def test_replay_with_a_mission_adds_its_columns(uav_power_cmd, repo_root, tmp_path):
     sample = repo_root / 'data' / 'sample'
     out, bag_out = tmp_path / 'r.csv', tmp_path / 'out_bag'
     done = run([*uav_power_cmd, 'replay', str(sample / 'flight_020'), '--params',
@@ -144,6 +144,19 @@ def test_replay_with_a_mission_adds_three_columns(uav_power_cmd, repo_root, tmp_
     assert remaining[0] == '' and all(cell != '' for cell in remaining[10:])
     values = [float(cell) for cell in remaining[10:]]
     assert values[0] > 10.0 and min(values) < 0.5
+    # The leg flown, as plan's table numbers it: from the take-off to the landing, in order.
+    legs = [int(row[header.index('mission_leg')]) for row in rows
+            if row[header.index('mission_leg')]]
+    planned = run([*uav_power_cmd, 'plan', str(sample / 'flight_020.plan'), '--params',
+                   str(repo_root / 'config' / 'dji_matrice100.yaml'), '--json',
+                   str(tmp_path / 'plan.json')])
+    assert planned.returncode == 0, planned.stderr
+    table = json.loads((tmp_path / 'plan.json').read_text())['legs']
+    assert legs[0] == 1 and legs[-1] == len(table) and legs == sorted(legs)
+    assert len(set(legs)) >= len(table) - 1  # each leg seen (a short one may be stepped over)
+    # The resistance the flight's steps measure, beside the R0 in force.
+    measured = [row[header.index('internal_resistance_measured_ohm')] for row in rows]
+    assert any(measured) and all(0.0 < float(m) < 1.0 for m in measured if m)
     with AnyReader([bag_out]) as reader:
         topics = {c.topic for c in reader.connections}
     assert {'/mission/energy_remaining', '/endurance/return_energy',

@@ -280,6 +280,7 @@ def with_pack(update: BatteryUpdate, pack: PackTracker,
         energy = update.return_energy_j
     return update._replace(
         state_of_charge=pack.soc, internal_resistance_ohm=pack.resistance_ohm,
+        internal_resistance_measured_ohm=pack.measured_resistance_ohm,
         voltage_at_landing_v=pack.voltage_at_landing(energy, update.power_estimate_w,
                                                      landing_power_w))
 

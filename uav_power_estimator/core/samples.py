@@ -166,8 +166,12 @@ class BatteryUpdate(NamedTuple):
     :ivar usable_energy_j: the usable energy the time remaining divides (NaN when unknown).
     :ivar state_of_charge: the tracked state of charge (the cutoff rule; NaN otherwise).
     :ivar internal_resistance_ohm: the pack's R0 in force (the cutoff rule; NaN otherwise).
+    :ivar internal_resistance_measured_ohm: R0 as the flight's current steps measure it
+        (the cutoff rule; NaN until measured).
     :ivar voltage_at_landing_v: the loaded voltage at touchdown after the rest of the
         mission, or after a return home now without one (NaN when unknown).
+    :ivar mission_leg: the leg of the plan's per-leg table being flown, from 0 (-1 without
+        a mission or a position).
     """
 
     measured_power_w: float
@@ -183,3 +187,5 @@ class BatteryUpdate(NamedTuple):
     state_of_charge: float = NAN
     internal_resistance_ohm: float = NAN
     voltage_at_landing_v: float = NAN
+    internal_resistance_measured_ohm: float = NAN
+    mission_leg: int = -1

@@ -42,8 +42,11 @@ REPLAY_COLUMNS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps',
                   'measured_power_w', 'predicted_power_w', 'time_remaining_s',
                   'range_remaining_m')
 
-#: The columns ``--mission`` adds after them, in Wh (empty where undefined).
-MISSION_COLUMNS = ('mission_energy_remaining_wh', 'return_energy_wh', 'return_margin_wh')
+#: The columns ``--mission`` adds after them, in Wh (empty where undefined), and the leg
+#: of the plan's per-leg table being flown (from 1, as ``plan`` numbers them; empty
+#: without a position).
+MISSION_COLUMNS = ('mission_energy_remaining_wh', 'return_energy_wh', 'return_margin_wh',
+                   'mission_leg')
 
 #: The columns of the learning, last: the learned model's power at the latest velocity,
 #: and the power the time remaining divides the usable energy by.
@@ -54,9 +57,11 @@ LEARNING_COLUMNS = ('adapted_power_w', 'power_estimate_w')
 ENDURANCE_COLUMNS = ('usable_energy_wh',)
 
 #: The columns of the pack, after those, under the cutoff rule only (``battery.cells``
-#: above 0): the tracked state of charge, the R0 in force, and the loaded voltage at
-#: touchdown after the rest of the mission or a return home now.
-PACK_COLUMNS = ('state_of_charge', 'internal_resistance_ohm', 'voltage_at_landing_v')
+#: above 0): the tracked state of charge, the R0 in force, the loaded voltage at
+#: touchdown after the rest of the mission or a return home now, and R0 as the flight's
+#: current steps measure it (empty until measured).
+PACK_COLUMNS = ('state_of_charge', 'internal_resistance_ohm', 'voltage_at_landing_v',
+                'internal_resistance_measured_ohm')
 
 #: Output topics written to ``--bag-out``, as the node publishes them.
 OUTPUT_TOPICS = {'predicted': '/power/predicted', 'adapted': '/power/adapted',
@@ -296,12 +301,13 @@ class _ReplayState:
             measured, predicted, update.time_remaining_s, update.range_remaining_m)
         if self.mission:
             row += (update.mission_energy_remaining_j / 3600.0,
-                    update.return_energy_j / 3600.0, update.return_margin_j / 3600.0)
+                    update.return_energy_j / 3600.0, update.return_margin_j / 3600.0,
+                    update.mission_leg + 1 if update.mission_leg >= 0 else math.nan)
         row += (update.adapted_power_w, update.power_estimate_w,
                 update.usable_energy_j / 3600.0)
         if self.pack:
             row += (update.state_of_charge, update.internal_resistance_ohm,
-                    update.voltage_at_landing_v)
+                    update.voltage_at_landing_v, update.internal_resistance_measured_ohm)
         self.write_line(csv_line(*row))
         self.summary.rows += 1
         # The summary scores the rows in the air only.

@@ -125,4 +125,5 @@ class MissionFollower:
         self.state = energies
         return update._replace(mission_energy_remaining_j=energies.remaining_j,
                                return_energy_j=energies.return_j,
-                               return_margin_j=usable_j - energies.return_bound_j)
+                               return_margin_j=usable_j - energies.return_bound_j,
+                               mission_leg=energies.leg)

@@ -59,12 +59,14 @@ class MissionEnergies(NamedTuple):
     :ivar remaining_bound_j: its bound.
     :ivar return_j: to fly straight home and land (NaN without a position).
     :ivar return_bound_j: its bound.
+    :ivar leg: the leg of the plan's per-leg table being flown, from 0 (-1: none).
     """
 
     remaining_j: float = NAN
     remaining_bound_j: float = NAN
     return_j: float = NAN
     return_bound_j: float = NAN
+    leg: int = -1
 
 
 class TablesJob:
@@ -237,9 +239,11 @@ class MissionMonitor:
         # The final landing is the return's kind of flight: its own error model.
         landing_factor = 1.0 + settings.return_error_mean
         landing_bound = 1.0 + settings.return_error_p95
+        tracker = self._tracker
+        leg = tracker.segments[tracker.index].leg if tracker.segments else -1
         return MissionEnergies((left - landing) * factor + landing * landing_factor,
                                (left - landing) * bound + landing * landing_bound,
-                               home_expected, home_bound)
+                               home_expected, home_bound, leg)
 
     @property
     def return_speed_mps(self) -> float:
