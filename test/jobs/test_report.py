@@ -7,7 +7,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from uav_power_estimator.jobs.report_data import phase_energies, PHASES, phases_of
+from uav_power_estimator.jobs.report_data import (
+    leg_energies, phase_energies, PHASES, phases_of)
 
 CHROMIUM = shutil.which('chromium') or shutil.which('chromium-browser')
 
@@ -34,6 +35,42 @@ def test_the_phases_of_a_flight_by_hand():
     assert energies['cruise']['distance_m'] == pytest.approx(16.0)
 
 
+def test_the_energy_by_leg_by_hand():
+    # Rows 1 s apart at 360 W (0.1 Wh each): no leg, leg 1 twice, leg 2 once, leg 4 (none
+    # of the plan's three) once, and the last row, whose share is nothing.
+    columns = {'stamp_s': np.arange(6.0),
+               'mission_leg': np.array([np.nan, 1, 1, 2, 4, 2], dtype=float)}
+    energy = np.arange(6.0) * 360.0
+    planned = [{'kind': 'takeoff', 'item': 0, 'energy_wh': 0.5, 'duration_s': 3.0},
+               {'kind': 'fly', 'item': 1, 'energy_wh': 0.2, 'duration_s': 1.0},
+               {'kind': 'land', 'item': 2, 'energy_wh': 0.1, 'duration_s': 1.0}]
+    legs = leg_energies(columns, energy, planned)
+    assert [leg['leg'] for leg in legs] == [1, 2, 3]
+    assert [leg['flown_wh'] for leg in legs] == pytest.approx([0.2, 0.1, 0.0])
+    assert [leg['flown_s'] for leg in legs] == pytest.approx([2.0, 1.0, 0.0])
+    assert [leg['planned_wh'] for leg in legs] == [0.5, 0.2, 0.1]
+    assert legs[0]['kind'] == 'takeoff' and legs[2]['item'] == 2
+
+
+def test_a_real_flight_s_legs_hold_its_energy_in_the_air(repo_root):
+    from uav_power_estimator.core.config import load_config
+    from uav_power_estimator.core.mission.plan import read_mission
+    from uav_power_estimator.jobs.report_data import flight_report
+    sample = repo_root / 'data' / 'sample'
+    config = load_config(repo_root / 'config' / 'dji_matrice100.yaml',
+                         overrides=["learning.output_file=''"])
+    report = flight_report(sample / 'flight_110', config,
+                           mission=read_mission(sample / 'flight_110.plan'))
+    flown = sum(leg['flown_wh'] for leg in report.legs)
+    in_air = sum(p['energy_wh'] for name, p in report.phases.items() if name != 'ground')
+    planned = sum(leg['planned_wh'] for leg in report.legs)
+    assert len(report.legs) > 3
+    assert flown == pytest.approx(in_air, rel=0.1)  # the legs span the flight in the air
+    assert flown == pytest.approx(planned, rel=0.15)  # and the plan's total holds it
+    cruise = max(report.legs, key=lambda leg: leg['planned_wh'])
+    assert cruise['flown_wh'] == pytest.approx(cruise['planned_wh'], rel=0.3)
+
+
 @pytest.fixture(scope='module')
 def page(tmp_path_factory, repo_root, uav_power_cmd):
     """Write the report of flight 110 of the sample, with its plan."""
@@ -56,7 +93,8 @@ def test_the_page_is_one_file_that_fetches_nothing(page):
     assert not re.search(r'<link[^>]+href="https?:', html)
     for title in ('Flight energy report', 'Energy by phase', 'time left: as published',
                   'the energy to finish the mission', 'return margin', 'battery',
-                  'track from above', 'uav_power_estimator'):
+                  'track from above', 'uav_power_estimator', 'energy by leg',
+                  "R0 as the flight's current steps measure it"):
         assert title in html, title
 
 

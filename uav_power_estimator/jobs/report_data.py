@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import math
 from pathlib import Path
 import tempfile
-from typing import Dict, List, Optional, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -60,6 +60,9 @@ class FlightReport:
     :ivar energy_j: the measured energy drawn from the first row to each row (:func:`drawn_j`).
     :ivar phases: per phase: ``energy_wh``, ``distance_m``, ``duration_s``.
     :ivar cutoff_v: the pack's cutoff voltage under the cutoff rule, else NaN.
+    :ivar legs: with a mission, per leg of ``plan``'s table: ``leg`` (from 1), ``kind``,
+        ``item``, the plan's ``planned_wh`` and ``planned_s``, and the ``flown_wh`` and
+        ``flown_s`` measured while the node said it flew that leg (:func:`leg_energies`).
     """
 
     path: Path
@@ -71,6 +74,7 @@ class FlightReport:
     energy_j: FloatArray
     phases: Dict[str, Dict[str, float]] = field(default_factory=dict)
     cutoff_v: float = math.nan
+    legs: List[Dict[str, Any]] = field(default_factory=list)
 
 
 def _read_csv(path: Path) -> Dict[str, FloatArray]:
@@ -156,6 +160,31 @@ def actual_time_left(columns: Dict[str, FloatArray], phase: NDArray[np.int_],
     return np.where(aloft & (end - t >= 0.5 * HORIZON_S) & (rate > 0.0), left, np.nan)
 
 
+def leg_energies(columns: Dict[str, FloatArray], energy_j: FloatArray,
+                 planned: Sequence[Mapping[str, Any]]) -> List[Dict[str, Any]]:
+    """
+    Return the plan's energy and time per leg beside the flight's.
+
+    A row's share (the energy and time to the next row) goes to the leg the replay's
+    ``mission_leg`` says was flown then; rows without a leg count for none.
+
+    :param energy_j: the energy drawn to each row (:func:`drawn_j`).
+    :param planned: ``plan``'s legs (its JSON ``legs``: ``kind``, ``item``, ``energy_wh``,
+        ``duration_s``).
+    """
+    t, leg = columns['stamp_s'], columns['mission_leg']
+    share_j = np.diff(energy_j, append=energy_j[-1:]) if energy_j.size else energy_j
+    share_s = np.diff(t, append=t[-1:]) if t.size else t
+    known = np.isfinite(leg) & (leg >= 1) & (leg <= len(planned))
+    index = leg[known].astype(int) - 1
+    flown_j = np.bincount(index, weights=share_j[known], minlength=len(planned))
+    flown_s = np.bincount(index, weights=share_s[known], minlength=len(planned))
+    return [{'leg': i + 1, 'kind': p['kind'], 'item': p['item'],
+             'planned_wh': float(p['energy_wh']), 'planned_s': float(p['duration_s']),
+             'flown_wh': float(flown_j[i]) / 3600.0, 'flown_s': float(flown_s[i])}
+            for i, p in enumerate(planned)]
+
+
 Track = Tuple[FloatArray, FloatArray, FloatArray, FloatArray]
 
 
@@ -207,11 +236,15 @@ def flight_report(path: Union[str, Path], config: ModelConfig, *,
     track, voltage = _track_and_voltage(path)
     circuit = config.battery.circuit()
     energy = drawn_j(columns)
+    legs: List[Dict[str, Any]] = []
+    if mission is not None:
+        from ..core.mission.report import plan_report
+        legs = leg_energies(columns, energy, plan_report(mission, config).document()['legs'])
     return FlightReport(path, columns, phase, track, voltage,
                         actual_time_left(columns, phase, energy), energy,
                         phase_energies(columns, phase),
-                        circuit.cutoff_v if circuit is not None else math.nan)
+                        circuit.cutoff_v if circuit is not None else math.nan, legs)
 
 
-__all__ = ['actual_time_left', 'drawn_j', 'flight_report', 'FlightReport', 'HORIZON_S', 'PHASES',
-           'phase_energies', 'phases_of', 'power_mape_pct']
+__all__ = ['actual_time_left', 'drawn_j', 'flight_report', 'FlightReport', 'HORIZON_S',
+           'leg_energies', 'PHASES', 'phase_energies', 'phases_of', 'power_mape_pct']

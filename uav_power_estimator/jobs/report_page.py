@@ -16,8 +16,9 @@ The page (:func:`flight_page`):
   really had left (:mod:`.report_data`);
 - with a mission: the energy to finish beside the energy the flight then drew to
   touchdown, and the return margin, the rows where it would have said "return now"
-  marked;
-- the battery voltage, and under the cutoff rule the cutoff and the resistance in force;
+  marked, and the plan's energy beside the flight's, leg by leg;
+- the battery voltage, and under the cutoff rule the cutoff, and the resistance in force
+  beside the one the flight's current steps measure;
 - the track from above (local east and north of home), coloured by the measured power.
 """
 
@@ -162,8 +163,10 @@ def flight_layout(report: FlightReport, config: ModelConfig, source: str) -> Any
             volts.y_range.end = float(finite.max()) + 0.5
         line(volts, t, c['voltage_at_landing_v'], 'voltage at touchdown (predicted)',
              '#ff7f0e', 'dashed')
-        resistance = time_figure('internal resistance in force', 'ohm', power.x_range)
-        line(resistance, t, c['internal_resistance_ohm'], 'R0', '#9467bd')
+        resistance = time_figure('internal resistance', 'ohm', power.x_range)
+        line(resistance, t, c['internal_resistance_ohm'], 'R0 in force', '#9467bd')
+        line(resistance, t, c['internal_resistance_measured_ohm'],
+             "R0 as the flight's current steps measure it", '#8c564b', 'dashed')
         figures += [volts, resistance]
     else:
         figures.append(volts)
@@ -216,7 +219,32 @@ def _mission_figures(report: FlightReport, t: np.ndarray, time_figure: Any, line
     if below.size:
         margin.scatter(_clean(t[below]), _clean(c['return_margin_wh'][below]), color='red',
                        size=5, legend_label='"return now"')
-    return [finish, margin]
+    figures = [finish, margin]
+    if report.legs:
+        figures.append(_leg_figure(report.legs))
+    return figures
+
+
+def _leg_figure(legs: Sequence[Dict[str, Any]]) -> Any:
+    """Return the plan's energy beside the flight's, leg by leg (bars, with hover)."""
+    from bokeh.models import ColumnDataSource, HoverTool
+    from bokeh.plotting import figure
+    from bokeh.transform import dodge
+    keys = ('leg', 'kind', 'item', 'planned_wh', 'flown_wh', 'planned_s', 'flown_s')
+    source = ColumnDataSource({key: [leg[key] for leg in legs] for key in keys})
+    planned = sum(leg['planned_wh'] for leg in legs)
+    flown = sum(leg['flown_wh'] for leg in legs)
+    fig = figure(title=f'energy by leg: planned {planned:.1f} Wh, flown {flown:.1f} Wh',
+                 height=280, sizing_mode='stretch_width', x_axis_label="plan's leg",
+                 y_axis_label='Wh', tools='xpan,xwheel_zoom,box_zoom,reset,save')
+    fig.vbar(x=dodge('leg', -0.2), top='planned_wh', width=0.38, source=source,
+             color='#1f77b4', legend_label='planned (plan)')
+    fig.vbar(x=dodge('leg', 0.2), top='flown_wh', width=0.38, source=source,
+             color='#2ca02c', legend_label='flown (measured on that leg)')
+    fig.add_tools(HoverTool(tooltips=[('leg', '@leg (@kind, item @item)'),
+                                      ('planned', '@planned_wh{0.00} Wh in @planned_s{0} s'),
+                                      ('flown', '@flown_wh{0.00} Wh in @flown_s{0} s')]))
+    return fig
 
 
 def write_flight_page(report: FlightReport, config: ModelConfig, path: Union[str, Path], *,
