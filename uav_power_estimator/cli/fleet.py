@@ -13,6 +13,7 @@ from .common import add_params_arguments, UsageError
 from .fit import add_fit_options, fit_settings
 from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_folder
 from ..core.config import config_from_mapping, read_parameter_file
+from ..core.errors import InputError
 from ..core.fleet_report import DEFAULT_FLAG_SD
 from ..core.jsonfile import write_json
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
@@ -21,8 +22,9 @@ from ..sources.progress import progress_bar
 #: Exit code when some flights could not be read (the rest are reported).
 EXIT_SOME_FAILED = 1
 #: The files written into --out.
-FITTED, REPORT, CSV_FILE, PARQUET_FILE, PLOTS = (
-    'fitted.yaml', 'fit_report.json', 'flights.csv', 'flights.parquet', 'plots')
+FITTED, REPORT, CSV_FILE, PARQUET_FILE, PLOTS, PAGE, PAGES = (
+    'fitted.yaml', 'fit_report.json', 'flights.csv', 'flights.parquet', 'plots',
+    'report.html', 'flights')
 _GLOB = set('*?[')
 
 
@@ -39,7 +41,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     add_params_arguments(parser)
     parser.add_argument('--out', required=True, metavar='DIR',
                         help=f'output folder: {FITTED}, {REPORT}, {CSV_FILE}, '
-                             f'{PARQUET_FILE}, {PLOTS}/')
+                             f"{PARQUET_FILE}, {PLOTS}/, and the fleet's page {PAGE}")
+    parser.add_argument('--pages', action='store_true',
+                        help=f"also write each flight's page into DIR/{PAGES}/ (as uav-power "
+                             "report, with the fitted file), linked from the fleet's page; "
+                             'it replays every flight once more')
     parser.add_argument('--jobs', type=int, default=1, metavar='N',
                         help='local worker processes (default 1: in this process)')
     parser.add_argument('--scheduler', metavar='ADDRESS',
@@ -166,10 +172,10 @@ def run(args: argparse.Namespace) -> int:
                 store.remove()
                 if bar is not None:
                     bar.close()
-            written, cpu_written = time.perf_counter(), time.process_time()
-            _write_outputs(args, out, result, engine)
-            result.seconds['outputs'] = time.perf_counter() - written
-            result.cpu_seconds['outputs'] = time.process_time() - cpu_written
+            started, cpu_started = time.perf_counter(), time.process_time()
+            written = _write_outputs(args, out, result, engine)
+            result.seconds['outputs'] = time.perf_counter() - started
+            result.cpu_seconds['outputs'] = time.process_time() - cpu_started
     except BaseException:
         store.remove()
         if created and out.exists() and not any(out.iterdir()):
@@ -187,13 +193,15 @@ def run(args: argparse.Namespace) -> int:
     print('client CPU time: ' + ', '.join(f'{step} {seconds:.2f} s'
                                           for step, seconds in result.cpu_seconds.items())
           + f'; in all {time.process_time():.2f} s', file=sys.stderr)
-    _print_summary(result, out)
+    _print_summary(result, out, written)
     return EXIT_SOME_FAILED if result.failed else 0
 
 
-def _write_outputs(args: argparse.Namespace, out: Path, result, engine) -> None:
+def _write_outputs(args: argparse.Namespace, out: Path, result, engine) -> List[str]:
     """
     Write the fitted file, the report, the rows and the plots into ``out``, all or nothing.
+
+    The pages too (:func:`_write_pages`). Returns the names written.
 
     The workers draw the plots and the Parquet table while this process writes the rest.
     """
@@ -208,13 +216,13 @@ def _write_outputs(args: argparse.Namespace, out: Path, result, engine) -> None:
     report['fleet'] = {'summary': result.summary, 'fit_samples': result.fit_samples,
                        'failed': [{'path': p, 'reason': r} for p, r in result.failed]}
     with all_or_nothing():
+        header = [f'Fitted by uav-power fleet on {len(result.rows)} flight(s) from '
+                  f'{args.params}.', f'Coefficients: {report["written_coefficients"]}; '
+                  f'{result.fit_samples} airborne samples.',
+                  'Each key: meaning [unit] (default).']
         write_parameter_file(out / FITTED, reduced.values,
                              notes=read_parameter_notes(args.params), option='--out',
-                             header=[f'Fitted by uav-power fleet on {len(result.rows)} '
-                                     f'flight(s) from {args.params}.',
-                                     f'Coefficients: {report["written_coefficients"]}; '
-                                     f'{result.fit_samples} airborne samples.',
-                                     'Each key: meaning [unit] (default).'])
+                             header=header)
         write_json(out / REPORT, report, option='--out')
         with atomic_output(out / CSV_FILE, option='--out') as stream:
             writer = csv.writer(stream, lineterminator='\n')
@@ -229,6 +237,62 @@ def _write_outputs(args: argparse.Namespace, out: Path, result, engine) -> None:
         for name, png in zip(FLEET_PLOTS, plots):
             with atomic_output(folder / name, mode='wb', option='--out') as stream:
                 stream.write(png)
+        pages = _write_pages(args, out, result, fit=' '.join(header[:2]))
+    return [FITTED, REPORT, CSV_FILE, PARQUET_FILE, f'{PLOTS}/', *pages]
+
+
+def _write_pages(args: argparse.Namespace, out: Path, result: Any, *, fit: str) -> List[str]:
+    """
+    Write the fleet's page, and with ``--pages`` each flight's (in the open block).
+
+    Returns the names written (none without Bokeh, which the report extra brings).
+    """
+    try:
+        from ..jobs.fleet_page import fleet_page_html
+        from ..jobs.report_page import software_version
+    except ImportError as error:  # Bokeh comes with the report extra
+        print(f'note: no {PAGE}: {error} (pip install uav_power_estimator[report])',
+              file=sys.stderr)
+        return []
+    pages: Dict[str, str] = {}
+    if args.pages:
+        pages = _flight_pages(args, out, result, fit=fit)
+    html = fleet_page_html(result.rows, result.summary, result.failed,
+                           source=str(args.params), fitted=str(out / FITTED),
+                           version=software_version(), pages=pages)
+    with atomic_output(out / PAGE, option='--out') as stream:
+        stream.write(html)
+    return [PAGE] + ([f'{PAGES}/'] if args.pages else [])
+
+
+def _flight_pages(args: argparse.Namespace, out: Path, result: Any, *,
+                  fit: str) -> Dict[str, str]:
+    """Write each read flight's page into ``out/flights``; return them by flight name."""
+    from ..jobs.report_data import flight_report
+    from ..jobs.report_page import write_flight_page
+    from ..sources.flights import config_for_bag
+    folder = output_folder(out / PAGES, option='--out')
+    values = result.reduced.values
+    pages: Dict[str, str] = {}
+    for row in result.rows:
+        stem = Path(row.name).stem or 'flight'
+        name = stem
+        while f'{PAGES}/{name}.html' in pages.values():  # two flights of one name
+            name = f'{stem}_{len(pages)}'
+        # The fitted file as it is written (it holds the --param values), with the
+        # flight's payload unless --param set it, and no learned file written.
+        payload = [p for p in args.param if p.split('=', 1)[0] == 'airframe.payload_kg']
+        config = config_for_bag(dict(values, **{'learning.output_file': ''}), Path(row.file),
+                                payload, source=str(out / FITTED))
+        try:
+            report = flight_report(row.file, config)
+        except InputError as error:  # read by the fleet, but not replayed: no page
+            print(f'note: no page for {row.name}: {error}', file=sys.stderr)
+            continue
+        write_flight_page(report, config, folder / f'{name}.html', source=str(out / FITTED),
+                          option='--out', fit=fit)
+        pages[row.name] = f'{PAGES}/{name}.html'
+    return pages
 
 
 def pack_line(name: str, pack: Dict[str, Any]) -> str:
@@ -246,7 +310,7 @@ def pack_line(name: str, pack: Dict[str, Any]) -> str:
     return line
 
 
-def _print_summary(result, out: Path) -> None:
+def _print_summary(result, out: Path, written: Sequence[str]) -> None:
     s = result.summary
     hover, speed = s['hover_power_w_over_flights'], s['best_range_speed_mps_over_flights']
     print(f'fleet: {len(result.rows) + len(result.failed)} flights, {len(result.rows)} read, '
@@ -278,4 +342,4 @@ def _print_summary(result, out: Path) -> None:
             print(f'battery flagged: {row.name}{named}: {row.battery_reason}')
     for name, pack in s.get('packs', {}).items():
         print(pack_line(name, pack))
-    print(f'wrote {out}/: {FITTED}, {REPORT}, {CSV_FILE}, {PARQUET_FILE}, {PLOTS}/')
+    print(f'wrote {out}/: {", ".join(written)}')

@@ -87,6 +87,21 @@ def all_or_nothing() -> Iterator[None]:
     transaction.commit()
 
 
+@contextlib.contextmanager
+def scratch_outputs() -> Iterator[None]:
+    """
+    Publish what is written inside at once, apart from an enclosing all_or_nothing block.
+
+    For scratch files a command reads back before it is done (a replay's CSV in a
+    temporary folder, say), which are no output of the command's own.
+    """
+    token = _ACTIVE.set(None)
+    try:
+        yield
+    finally:
+        _ACTIVE.reset(token)
+
+
 def _finish(commit: Callable[[], None], abort: Callable[[], None], *,
             direct: bool = False) -> None:
     """Commit now, or at the end of the enclosing :func:`all_or_nothing` block."""

@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 
 from .replay import replay_bag
 from ..core.airborne import AIRBORNE_FRACTION_OF_PREDICTION
+from ..core.atomic import scratch_outputs
 from ..core.config import ModelConfig
 from ..core.integrals import cumulative_integral
 from ..core.mission.plan import Mission
@@ -230,7 +231,8 @@ def flight_report(path: Union[str, Path], config: ModelConfig, *,
     path = Path(path)
     with tempfile.TemporaryDirectory(prefix='uav_power_report_') as folder:
         csv_path = Path(folder) / 'replay.csv'
-        replay_bag(path, config, csv_path, mission=mission)
+        with scratch_outputs():  # read back at once, whatever block the caller is in
+            replay_bag(path, config, csv_path, mission=mission)
         columns = _read_csv(csv_path)
     phase = phases_of(columns)
     track, voltage = _track_and_voltage(path)

@@ -26,7 +26,7 @@ import datetime
 from importlib import metadata
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Sequence, Union
+from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
@@ -53,21 +53,26 @@ def _clean(values: np.ndarray) -> List[Any]:
     return [float(v) for v in values]
 
 
-def _version() -> str:
+def software_version() -> str:
+    """Return this package's installed version ('unknown' when not installed)."""
     try:
         return metadata.version('uav_power_estimator')
     except metadata.PackageNotFoundError:
         return 'unknown'
 
 
-def header_html(report: FlightReport, config: ModelConfig, source: str) -> str:
-    """Return the page's header: what flew, with what file, model and software."""
+def header_html(report: FlightReport, config: ModelConfig, source: str,
+                fit: Optional[str] = None) -> str:
+    """
+    Return the page's header: what flew, with what file, model and software.
+
+    :param fit: where the file's fit came from (None: the file's own header comments).
+    """
     from html import escape
     t = report.columns['stamp_s']
     date = (datetime.datetime.fromtimestamp(float(t[0]), datetime.timezone.utc)
             .strftime('%Y-%m-%d %H:%M UTC') if t.size and t[0] > 1e9 else 'unknown')
-    fit = ''
-    if source and Path(source).is_file():
+    if fit is None and source and Path(source).is_file():
         lines = [line[1:].strip() for line in Path(source).read_text(encoding='utf-8')
                  .splitlines()[:8] if line.startswith('#')]
         fit = ' '.join(lines)
@@ -78,7 +83,7 @@ def header_html(report: FlightReport, config: ModelConfig, source: str) -> str:
             ('payload', f'{config.airframe.payload_kg:g} kg'),
             ('usable energy', 'cutoff rule' if math.isfinite(report.cutoff_v)
              else 'reserve rule'),
-            ('software', f'uav_power_estimator {_version()}')]
+            ('software', f'uav_power_estimator {software_version()}')]
     cells = ''.join(f'<tr><th style="text-align:left;padding-right:1em">{escape(k)}</th>'
                     f'<td>{escape(v)}</td></tr>' for k, v in rows)
     return f'<h2>Flight energy report</h2><table>{cells}</table>'
@@ -104,8 +109,9 @@ def phase_table_html(report: FlightReport) -> str:
            '</table>'
 
 
-def flight_layout(report: FlightReport, config: ModelConfig, source: str) -> Any:
-    """Return the page's Bokeh layout."""
+def flight_layout(report: FlightReport, config: ModelConfig, source: str,
+                  fit: Optional[str] = None) -> Any:
+    """Return the page's Bokeh layout (``fit``: as :func:`header_html`)."""
     from bokeh.layouts import column
     from bokeh.models import ColumnDataSource, HoverTool, LinearColorMapper
     from bokeh.models.annotations import BoxAnnotation, ColorBar, Span
@@ -147,7 +153,7 @@ def flight_layout(report: FlightReport, config: ModelConfig, source: str) -> Any
          'dashed')
     ranged = time_figure('range left, as published', 'm', power.x_range)
     line(ranged, t, c['range_remaining_m'], 'published range remaining', '#1f77b4')
-    figures: List[Any] = [Div(text=header_html(report, config, source)), power,
+    figures: List[Any] = [Div(text=header_html(report, config, source, fit)), power,
                           Div(text=phase_table_html(report)), left, ranged]
     if 'mission_energy_remaining_wh' in c:
         figures += _mission_figures(report, t, time_figure, line, Span)
@@ -248,11 +254,11 @@ def _leg_figure(legs: Sequence[Dict[str, Any]]) -> Any:
 
 
 def write_flight_page(report: FlightReport, config: ModelConfig, path: Union[str, Path], *,
-                      source: str, option: str = '--html') -> int:
+                      source: str, option: str = '--html', fit: Optional[str] = None) -> int:
     """Write the flight's page (atomically); return its size in bytes."""
     from bokeh.embed import file_html
     from bokeh.resources import INLINE
-    html = file_html(flight_layout(report, config, source), INLINE,
+    html = file_html(flight_layout(report, config, source, fit), INLINE,
                      title=f'{report.path.name}: flight energy report')
     with atomic_output(path, option=option) as stream:
         stream.write(html)
@@ -279,4 +285,4 @@ def index_html(entries: Sequence[Dict[str, Any]]) -> str:
 
 
 __all__ = ['flight_layout', 'header_html', 'index_html', 'MAX_POINTS', 'phase_table_html',
-           'write_flight_page']
+           'software_version', 'write_flight_page']
