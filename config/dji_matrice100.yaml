@@ -265,6 +265,10 @@
     # fmu/out/vehicle_local_position, fmu/out/battery_status, NED, microsecond stamps); node
     # only, read at start-up ('standard').
     input_profile: "standard"
+    # run as a managed (lifecycle) node: it starts unconfigured and reads its parameters at
+    # configure, connects its topics there, and publishes only while active (a lifecycle
+    # manager, Nav2-style, drives it); node only, read at start-up (False).
+    lifecycle: false
     px4:
       # px4 profile: the velocity input, fmu/out/vehicle_local_position (local_position) or
       # fmu/out/vehicle_odometry (odometry); read at start-up ('local_position').

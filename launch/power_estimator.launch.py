@@ -32,6 +32,7 @@ ARGUMENTS = (
                          'topics already named velocity, battery, pose, global_position)'),
     ('namespace', '', 'the node namespace (PX4: its UXRCE_DDS_NS)'),
     ('use_sim_time', 'false', 'true for a bag played with --clock'),
+    ('lifecycle', 'false', 'true: the managed (lifecycle) node, for a lifecycle manager'),
 )
 
 #: The node's inputs remapped to each source's topics.
@@ -59,7 +60,8 @@ def generate_launch_description() -> LaunchDescription:
             namespace=LaunchConfiguration('namespace'), output='screen',
             parameters=[LaunchConfiguration('params_file'),
                         {'input_profile': LaunchConfiguration('input_profile'),
-                         'use_sim_time': LaunchConfiguration('use_sim_time')}],
+                         'use_sim_time': LaunchConfiguration('use_sim_time'),
+                         'lifecycle': LaunchConfiguration('lifecycle')}],
             remappings=list(remaps),
             condition=LaunchConfigurationEquals('source', source)))
     return LaunchDescription(actions)

@@ -231,6 +231,16 @@ def parse_override(text: str) -> Tuple[str, Any]:
     return name, value
 
 
+def starts_managed(values: Mapping[str, Any]) -> bool:
+    """
+    Return whether the node starts as a managed (lifecycle) node.
+
+    ``values``: the checked values it is started with (:func:`check_values`); the choice is
+    made before the node exists, so before its parameters make a configuration.
+    """
+    return bool(values.get('lifecycle', PARAMETERS_BY_NAME['lifecycle'].default))
+
+
 def is_ros_parameter(name: str) -> bool:
     """Whether ``name`` is a parameter of every ROS 2 node (``use_sim_time``, QoS overrides)."""
     return name in ROS_NODE_PARAMETERS or name.startswith(ROS_PARAMETER_PREFIXES)

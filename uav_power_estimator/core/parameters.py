@@ -163,6 +163,11 @@ ESTIMATOR_PARAMETERS: Sequence[ParameterSpec] = (
           'uXRCE-DDS: fmu/out/vehicle_local_position, fmu/out/battery_status, NED, '
           'microsecond stamps); node only, read at start-up',
           choices=('standard', 'px4'), read_only=True, setting='input_profile'),
+    _spec('lifecycle', bool, False, '',
+          'run as a managed (lifecycle) node: it starts unconfigured and reads its '
+          'parameters at configure, connects its topics there, and publishes only while '
+          'active (a lifecycle manager, Nav2-style, drives it); node only, read at start-up',
+          read_only=True),
     _spec('px4.velocity_source', str, 'local_position', '',
           'px4 profile: the velocity input, fmu/out/vehicle_local_position (local_position) '
           'or fmu/out/vehicle_odometry (odometry); read at start-up',

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import os
 from pathlib import Path
 import tempfile
-from typing import List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ..core import rosyaml
 from ..core.config import check_values, NODE_NAME, read_parameter_sections, section_applies
@@ -31,11 +31,15 @@ class PreparedArguments:
     :ivar args: the arguments, with the checked copies in place of the parameter files.
     :ivar scratch: the folder holding those copies (remove it once rclpy has started).
     :ivar parameter_files: the parameter files as given, which no output may overwrite.
+    :ivar values: this node's parameter values from the files and ``-p``, checked, the
+        later given winning (as rcl merges them): what the node is started with, for a
+        choice made before it exists (``lifecycle``).
     """
 
     args: List[str]
     scratch: Optional[Path] = None
     parameter_files: List[str] = field(default_factory=list)
+    values: Dict[str, Any] = field(default_factory=dict)
 
     def cleanup(self) -> None:
         """Remove the canonical copies (rcl has read them during ``rclpy.init``)."""
@@ -99,7 +103,7 @@ def prepare(args: Sequence[str]) -> PreparedArguments:
                 prepared.args[index] = _checked_file(prepared, value, node)
                 prepared.parameter_files.append(value)
             elif flag in ('-p', '--param'):
-                prepared.args[index] = _checked_override(value)
+                prepared.args[index] = _checked_override(value, prepared.values)
     except BaseException:
         prepared.cleanup()
         raise
@@ -111,6 +115,7 @@ def _checked_file(prepared: PreparedArguments, path: str, node: str) -> str:
     for pattern, values in read_parameter_sections(path):
         if section_applies(pattern, node):
             values = check_values(values, source=path)
+            prepared.values.update(values)
         sections.append((pattern, values))
     if prepared.scratch is None:
         prepared.scratch = Path(tempfile.mkdtemp(prefix='power_estimator_params_'))
@@ -120,7 +125,7 @@ def _checked_file(prepared: PreparedArguments, path: str, node: str) -> str:
     return name
 
 
-def _checked_override(text: str) -> str:
+def _checked_override(text: str, values: Dict[str, Any]) -> str:
     name, sep, raw = text.partition(':=')
     if not sep or not name:
         raise ParameterError(f'-p {text!r}: expected NAME:=VALUE')
@@ -130,4 +135,5 @@ def _checked_override(text: str) -> str:
     if isinstance(value, dict) or value is None:
         raise ParameterError(f'-p {name}: expected a single value, got {raw!r}')
     checked = check_values({name: value}, source='-p')[name]
+    values[name] = checked
     return f'{name}:={rosyaml.literal(checked)}'

@@ -43,7 +43,8 @@ from . import args as ros_args
 from .guard import guarded
 from .mission_loader import check_plan_parameter, MissionLoader, POLL_S
 from .px4_inputs import Px4Inputs
-from ..core.config import config_from_mapping, ModelConfig, NODE_NAME, with_conventions
+from ..core.config import (
+    config_from_mapping, ModelConfig, NODE_NAME, starts_managed, with_conventions)
 from ..core.diagnostics import DIAGNOSTIC_LEVELS
 from ..core.errors import InputError, OutputError, ParameterError
 from ..core.estimator import Estimator
@@ -85,12 +86,15 @@ def descriptor_for(spec: ParameterSpec) -> ParameterDescriptor:
 class PowerEstimatorNode(Node):
     """Predicted and measured power, time and range remaining, with diagnostics."""
 
-    def __init__(self, *, parameter_files: Sequence[str] = (), **kwargs: Any) -> None:
+    def __init__(self, *, parameter_files: Sequence[str] = (), start: bool = True,
+                 **kwargs: Any) -> None:
         """
         Declare the parameters, build the estimator, and connect the topics.
 
         :param parameter_files: the ``--params-file`` files the node was started with,
             which ``learning.output_file`` may never name.
+        :param start: build the estimator and connect the topics now (else
+            :meth:`bring_up` does, as the managed node's configure does).
         :param kwargs: passed to :class:`rclpy.node.Node` (for example
             ``parameter_overrides`` or ``namespace``).
         :raises ParameterError: when the parameters do not make a valid configuration, or
@@ -99,6 +103,23 @@ class PowerEstimatorNode(Node):
         super().__init__(kwargs.pop('node_name', NODE_NAME), **kwargs)
         self._parameter_files = list(parameter_files)
         self._declare_all()
+        self._up = False
+        self.add_on_set_parameters_callback(self._validate_update)
+        self.add_post_set_parameters_callback(self._apply_update)
+        if start:
+            self.bring_up()
+
+    @property
+    def is_up(self) -> bool:
+        """Return whether the estimator is built and the topics connected."""
+        return self._up
+
+    def bring_up(self) -> None:
+        """
+        Build the estimator from the parameters now, and connect the topics.
+
+        :raises ParameterError: as the constructor says.
+        """
         config = self._config_from_parameters({})
         try:
             self._check_learned_output(config)
@@ -117,8 +138,6 @@ class PowerEstimatorNode(Node):
                 'exist yet, and this flight writes it (learning.output_file)')
         self._internal_errors = 0
         self._warned = 0
-        self.add_on_set_parameters_callback(self._validate_update)
-        self.add_post_set_parameters_callback(self._apply_update)
 
         self._predicted_pub = self.create_publisher(Float64, 'power/predicted', 10)
         self._adapted_pub = self.create_publisher(Float64, 'power/adapted', 10)
@@ -177,6 +196,7 @@ class PowerEstimatorNode(Node):
         self._missions.load_plan(config.mission.plan_file)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._diagnostics_timer = self._diagnostics_timer_at(config)
+        self._up = True
         self.get_logger().info(
             f'estimating with {config.airframe.rotors} rotors, '
             f'{config.airframe.weight_n:.1f} N, {config.vertical_variant} vertical model')
@@ -236,8 +256,8 @@ class PowerEstimatorNode(Node):
         return SetParametersResult(successful=True)
 
     def _apply_update(self, parameters: List[Parameter]) -> None:
-        if not any(p.name in PARAMETERS_BY_NAME for p in parameters):
-            return
+        if not self.is_up or not any(p.name in PARAMETERS_BY_NAME for p in parameters):
+            return  # not up: bring_up reads the parameters as they are then
         config = self._config_from_parameters({})
         self.estimator.reconfigure(config)
         self._ensure_wind_subscription(config)
@@ -352,7 +372,7 @@ class PowerEstimatorNode(Node):
 
     def save_learned_at_shutdown(self) -> None:
         """Write the learned file at shutdown when ``learning.output_file`` is set."""
-        if not self.estimator.config.learning.output_file:
+        if not self.is_up or not self.estimator.config.learning.output_file:
             return
         try:
             line = self.save_learned()
@@ -400,7 +420,8 @@ class PowerEstimatorNode(Node):
 
     def destroy_node(self) -> None:
         """Stop the mission worker, then destroy the node as rclpy does."""
-        self._missions.shutdown()
+        if self.is_up:
+            self._missions.shutdown()
         super().destroy_node()
 
     def _publish_diagnostics(self) -> None:
@@ -437,9 +458,15 @@ def _run(args: List[str]) -> int:
     # Built before the node, so that a Ctrl-C once the node is up never lands inside the
     # executor's constructor (rclpy then prints an exception from Executor.__del__).
     executor = SingleThreadedExecutor()
-    node = None
+    node: Optional[PowerEstimatorNode] = None
     try:
-        node = PowerEstimatorNode(parameter_files=prepared.parameter_files)
+        if starts_managed(prepared.values):
+            from .lifecycle_node import ManagedPowerEstimatorNode
+            node = ManagedPowerEstimatorNode(parameter_files=prepared.parameter_files)
+            node.get_logger().info('managed node: unconfigured until a lifecycle manager '
+                                   'configures it')
+        else:
+            node = PowerEstimatorNode(parameter_files=prepared.parameter_files)
         executor.add_node(node)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
