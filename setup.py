@@ -88,7 +88,8 @@ setup(
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
         ('share/' + PACKAGE + '/config/ros', glob('config/ros/*')),
-        ('share/' + PACKAGE + '/launch', glob('launch/*.launch.py')),
+        ('share/' + PACKAGE + '/launch',
+         glob('launch/*.launch.py') + glob('launch/*.launch.xml')),
         ('share/' + PACKAGE + '/data/sample', ['data/sample/README.md']),
         ('share/' + PACKAGE + '/data/logs', glob('data/logs/*')),
     ] + [('share/' + PACKAGE + '/' + folder, glob(folder + '/*'))

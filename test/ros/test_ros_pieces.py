@@ -69,6 +69,32 @@ def test_the_launch_file_names_what_exists(node_graph):
         assert set(constants['REMAPS'][source]) <= documented, source
 
 
+def test_the_xml_launch_file_is_the_python_one_s_twin():
+    constants = _launch_constants()
+    xml = ElementTree.parse(ROOT / 'launch' / 'power_estimator.launch.xml').getroot()
+    setup = (ROOT / 'setup.py').read_text(encoding='utf-8')
+    assert "glob('launch/*.launch.xml')" in setup
+    arguments = [(a.get('name'), a.get('default'), a.get('description'))
+                 for a in xml.findall('arg')]
+    share = f"$(find-pkg-share {constants['PACKAGE']})/config/{constants['DEFAULT_PARAMS']}"
+    assert arguments == [(name, share if name == 'params_file' else default, description)
+                         for name, default, description in constants['ARGUMENTS']]
+    nodes = xml.findall('node')
+    assert len(nodes) == len(constants['REMAPS'])
+    python = LAUNCH.read_text(encoding='utf-8')
+    keys = re.findall(r"'(\w+)': LaunchConfiguration\('(\w+)'\)", python)
+    for node, (source, remaps) in zip(nodes, constants['REMAPS'].items()):
+        assert (node.get('pkg'), node.get('exec'), node.get('name')) == (
+            constants['PACKAGE'], constants['EXECUTABLE'], constants['EXECUTABLE'])
+        assert node.get('namespace') == '$(var namespace)'
+        assert f"== \\'{source}\\'" in node.get('if'), node.get('if')
+        assert [(r.get('from'), r.get('to')) for r in node.findall('remap')] == list(remaps)
+        params = node.findall('param')
+        assert params[0].get('from') == '$(var params_file)'
+        assert [(p.get('name'), p.get('value')) for p in params[1:]] == [
+            (key, f'$(var {argument})') for key, argument in keys]
+
+
 def test_the_launch_arguments_are_the_documented_ones():
     names = [name for name, _, _ in _launch_constants()['ARGUMENTS']]
     node_doc = (ROOT / 'docs' / 'node.md').read_text(encoding='utf-8')
