@@ -141,6 +141,27 @@ def test_several_flights_write_a_page_each_and_the_list(uav_power_cmd, repo_root
                                                'report.html'}
     index = (out / 'report.html').read_text(encoding='utf-8')
     assert 'flight_020.html' in index and 'flight_110.html' in index
+    # The fleet's page, as fleet --out writes it: flags against a fit over these flights.
+    assert 'Fleet energy report' in index and 'Flagged flights' in index
+    assert 'wrote' in result.stdout and '(2 flights, 0 flagged)' in result.stdout
+
+
+def test_without_a_fleet_fit_the_list_is_the_page_and_says_why(repo_root, monkeypatch):
+    import argparse
+
+    from uav_power_estimator.cli import report as report_cli
+    from uav_power_estimator.core.errors import InputError
+    import uav_power_estimator.jobs.fleet as fleet
+
+    def no_fit(*args, **kwargs):
+        raise InputError('none of the 1 flights could be read')
+    monkeypatch.setattr(fleet, 'map_reduce', no_fit)
+    sample = repo_root / 'data' / 'sample'
+    args = argparse.Namespace(params=str(repo_root / 'config' / 'dji_matrice100.yaml'),
+                              param=[])
+    html, note = report_cli._fleet_index(args, [(sample / 'flight_020', sample / 'x.html')])
+    assert html == '' and note == ('; no fleet fit (none of the 1 flights could be read): '
+                                   'the list only')
 
 
 @pytest.mark.parametrize('extra, words', [

@@ -2,12 +2,15 @@
 
 import argparse
 from pathlib import Path
-from typing import Any, Dict, List, Tuple
+import tempfile
+from typing import Any, Dict, List, Sequence, Tuple
 
 from .common import add_params_arguments, flight_config, UsageError
 from ..core.atomic import (
-    all_or_nothing, atomic_output, check_distinct, output_folder, output_target)
-from ..core.config import config_from_mapping
+    all_or_nothing, atomic_output, check_distinct, output_folder, output_target,
+    scratch_outputs)
+from ..core.config import config_from_mapping, read_parameter_file
+from ..core.errors import InputError, ParameterError
 from ..core.mission.plan import read_mission
 from ..sources.bags.reader import BagError
 
@@ -83,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
                                      source=config.source)
         reports.append((flight, page, config, flight_report(flight, config,
                                                             mission=mission)))
+    index, note = _fleet_index(args, pages) if args.out else ('', '')
     with all_or_nothing():
         for flight, page, config, report in reports:
             size = write_flight_page(report, config, page, source=str(args.params),
@@ -94,8 +98,45 @@ def run(args: argparse.Namespace) -> int:
                             'energy_wh': round(energy, 2),
                             'power_mape_pct': power_mape_pct(report)})
             print(f'{flight}: wrote {page} ({size / 1e6:.2f} MB)')
+        index = index or index_html(entries)
         if args.out:
             with atomic_output(Path(args.out) / INDEX, option='--out') as stream:
-                stream.write(index_html(entries))
-            print(f'wrote {Path(args.out) / INDEX} ({len(entries)} flights)')
+                stream.write(index)
+            print(f'wrote {Path(args.out) / INDEX} ({len(entries)} flights{note})')
     return 0
+
+
+def _fleet_index(args: argparse.Namespace, pages: Sequence[Tuple[Path, Path]]
+                 ) -> Tuple[str, str]:
+    """
+    Return the fleet's page of the flights (as ``fleet --out`` writes it), and a note.
+
+    The flags compare each flight with a fit over these flights, as ``fleet`` does (with
+    its default options; nothing of the fit is written). Where that fit cannot be made
+    (too few samples in the air, say), the page is the sortable list of the flights, and
+    the note says why.
+    """
+    from ..jobs.fleet import Engine, FleetJob, map_reduce, SampleStore
+    from ..jobs.fleet_page import fleet_page_html
+    from ..jobs.report_page import software_version
+    values = read_parameter_file(args.params)
+    with tempfile.TemporaryDirectory(prefix='uav_power_report_fleet_') as folder:
+        store = SampleStore(Path(folder) / 'samples')
+        try:
+            with Engine(jobs=1) as engine, scratch_outputs():
+                result = map_reduce(engine, [str(f) for f, _ in pages],
+                                    FleetJob(dict(values), tuple(args.param),
+                                             str(args.params)), store)
+        except (InputError, ParameterError, ValueError) as error:  # LinAlgError is one
+            return '', f'; no fleet fit ({" ".join(str(error).split())}): the list only'
+        finally:
+            store.remove()
+    names = {flight.name.rstrip('/') or flight.resolve().name: page.name
+             for flight, page in pages}
+    html = fleet_page_html(result.rows, result.summary, result.failed,
+                           source=str(args.params),
+                           fitted='none written (the flags compare with a fit over these '
+                                  'flights)', version=software_version(),
+                           pages={row.name: names.get(Path(row.file).name, '')
+                                  for row in result.rows})
+    return html, f', {result.summary.get("flagged", 0)} flagged'
