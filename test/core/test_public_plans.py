@@ -151,3 +151,43 @@ def test_a_fixed_wing_plan_is_refused_and_costed_as_a_multirotor_on_request(tabl
     straight = _path_m(_navigation_points(json.loads(path.read_text())))
     assert 2 * 2 * math.pi * 250.0 - 2 * 250.0 - 300.0 < flown - straight < \
         2 * 2 * math.pi * 250.0 + 300.0
+
+
+def test_a_terrain_knows_the_ground_under_terrain_relative_waypoints_only():
+    from uav_power_estimator.core.mission.qgc import parse_qgc_plan, TERRAIN_FRAMES
+    from uav_power_estimator.core.mission.terrain import FLAT_TERRAIN_NOTE
+
+    path = QGC_PLANS / 'TerrainTest-PX4-MultiRotor.plan'
+    text = path.read_text(encoding='utf-8')
+    document = json.loads(text)
+    home = document['mission']['plannedHomePosition'][2]
+
+    class Hill:
+        """Ground 30 m above home east of the plan's middle, 10 m below it west."""
+
+        def __init__(self, middle_lon):
+            self.middle_lon = middle_lon
+            self.asked = []
+
+        def elevation_m(self, lat, lon):
+            self.asked.append((lat, lon))
+            return home + (30.0 if lon > self.middle_lon else -10.0)
+
+    flat = parse_qgc_plan(text, source=str(path))
+    lons = [item['params'][5] for item in document['mission']['items']
+            if item.get('type') == 'SimpleItem' and item.get('command') == 16]
+    hill = Hill(sum(lons) / len(lons))
+    over_hill = parse_qgc_plan(text, source=str(path), terrain=hill)
+    assert FLAT_TERRAIN_NOTE in flat.notes
+    terrain_items = [i for i, item in enumerate(document['mission']['items'])
+                     if item.get('command') == 16 and (item.get('frame') in TERRAIN_FRAMES
+                                                       or item.get('AltitudeMode') == 3)]
+    assert terrain_items and hill.asked  # the plan has terrain-relative waypoints
+    moved = 0
+    for a, b in zip(flat.steps, over_hill.steps):
+        assert (a.kind, a.item, a.east_m, a.north_m) == (b.kind, b.item, b.east_m, b.north_m)
+        if b.up_m != a.up_m:
+            moved += 1
+            assert b.item in terrain_items, b.item  # only over the ground there
+            assert b.up_m - a.up_m in (pytest.approx(30.0), pytest.approx(-10.0))
+    assert moved == len(hill.asked)

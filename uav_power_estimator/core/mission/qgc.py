@@ -52,6 +52,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 from .complex_items import complex_items
 from .orbits import orbit_points
 from .steps import check_hold, check_point, check_speed, fail, json_number, Mission, Step
+from .terrain import FLAT, FLAT_TERRAIN_NOTE, Terrain
 from ..geodesy import enu_from_geodetic, Geodetic
 
 
@@ -93,16 +94,16 @@ AMSL_FRAMES = (0, 5)
 TERRAIN_FRAMES = (10, 11)
 #: QGroundControl's altitude mode "calculated above terrain" (``AltitudeMode``).
 ALTITUDE_MODE_ABOVE_TERRAIN = 3
-#: What a plan's notes say when terrain heights are not known here.
-FLAT_TERRAIN_NOTE = ("terrain-relative heights are flown over flat terrain at home's "
-                     'elevation (no terrain data here)')
 
 
-def parse_qgc_plan(text: str, *, source: str = 'plan', as_multirotor: bool = False) -> Mission:
+def parse_qgc_plan(text: str, *, source: str = 'plan', as_multirotor: bool = False,
+                   terrain: Terrain = FLAT) -> Mission:
     """
     Parse the JSON text of a QGroundControl plan (see the module's rules).
 
     :param as_multirotor: cost a plan for another vehicle type as a multirotor's.
+    :param terrain: the ground's elevation under terrain-relative waypoints (none known:
+        flat at home's elevation, with a note).
     :raises InputError: one line naming the plan and what is wrong.
     """
     try:
@@ -142,7 +143,7 @@ def parse_qgc_plan(text: str, *, source: str = 'plan', as_multirotor: bool = Fal
         else:
             raise fail(source, f'{where}: unknown item type {item.get("type")!r}')
     return _mission_of(flat, home, hover_speed if math.isfinite(hover_speed) else 0.0,
-                       source, notes)
+                       source, notes, terrain)
 
 
 def _vehicle_notes(kind: Any, source: str, as_multirotor: bool) -> List[str]:
@@ -198,8 +199,9 @@ class _Builder:
     """Turns plan items into steps, keeping the position and speeds the vehicle has."""
 
     def __init__(self, home: Optional[Geodetic], source: str,
-                 notes: Sequence[str] = ()) -> None:
+                 notes: Sequence[str] = (), terrain: Terrain = FLAT) -> None:
         self.home = home
+        self.terrain = terrain
         self.source = source
         self.steps: List[Step] = []
         self.notes: List[str] = list(notes)
@@ -224,19 +226,25 @@ class _Builder:
                        'range')
         if not math.isfinite(alt):
             raise fail(self.source, f'{where}: a waypoint without an altitude')
-        up = self.altitude(alt, frame, where)
+        up = self.altitude(alt, frame, where, at=(lat, lon))
         if self.home is None:
             raise fail(self.source, f'{where}: geodetic waypoints need a home position')
         east, north, _ = enu_from_geodetic(lat, lon, 0.0, self.home)
         check_point(float(east), float(north), up, f'{self.source}: {where}')
         return float(east), float(north), up
 
-    def altitude(self, altitude: float, frame: int, where: str) -> float:
+    def altitude(self, altitude: float, frame: int, where: str, *,
+                 at: Optional[Tuple[float, float]] = None) -> float:
+        """Return a stated altitude as a height above home (``at``: where, if known)."""
         if frame in RELATIVE_FRAMES:
             return altitude
         if frame in TERRAIN_FRAMES:
-            self.note_once(FLAT_TERRAIN_NOTE)
-            return altitude
+            # Over the ground there: its elevation less home's, when the terrain knows it.
+            ground = self.terrain.elevation_m(*at) if at is not None else None
+            if ground is None or self.home is None or not math.isfinite(ground):
+                self.note_once(FLAT_TERRAIN_NOTE)
+                return altitude
+            return altitude + ground - self.home.altitude_m
         if frame in AMSL_FRAMES:
             if self.home is None:
                 raise fail(self.source, f'{where}: an AMSL altitude needs a home position')
@@ -398,8 +406,9 @@ class _Builder:
 
 
 def _mission_of(items: Sequence[Tuple[str, Mapping[str, Any]]], home: Optional[Geodetic],
-                default_speed: float, source: str, notes: Sequence[str] = ()) -> Mission:
-    builder = _Builder(home, source, notes)
+                default_speed: float, source: str, notes: Sequence[str] = (),
+                terrain: Terrain = FLAT) -> Mission:
+    builder = _Builder(home, source, notes, terrain)
     targets = {item.get('doJumpId'): index for index, (_, item) in enumerate(items)
                if isinstance(item.get('doJumpId'), int)}
     left: Dict[int, int] = {}  # the repeats each DO_JUMP has still to make
