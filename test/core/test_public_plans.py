@@ -67,7 +67,9 @@ def _navigation_points(document):
     """
     Return home on the ground, every navigation item (flattened ones too), home, the ground.
 
-    Without a take-off item the first waypoint is climbed to at home, as autopilots do.
+    Without a take-off item the first waypoint is climbed to at home, as autopilots do. A
+    last landing with a position (NAV_LAND's) is flown to at the height the vehicle has,
+    and ends the path on the ground there, not at home.
     """
     mission = document['mission']
     home = mission['plannedHomePosition']
@@ -87,6 +89,9 @@ def _navigation_points(document):
         on_the_ground = len(points) == 1
         if command == 22:  # a vertical take-off where the vehicle is
             points.append((points[-1][0], points[-1][1], params[6]))
+        elif command == 21 and item is items[-1] and (params[4] or params[5]):
+            return points + [(params[4], params[5], points[-1][2]),
+                             (params[4], params[5], 0.0)]
         elif command in NAVIGATION:
             if on_the_ground:  # no take-off item: the autopilot climbs where it stands
                 points.append((points[-1][0], points[-1][1], params[6]))
@@ -97,7 +102,9 @@ def _navigation_points(document):
 
 @pytest.mark.parametrize('path', [PLANS / 'qgroundcontrol_sample.plan',
                                   PLANS / 'qgroundcontrol_sample_with_survey.plan',
-                                  QGC_PLANS / 'TerrainTest-PX4-MultiRotor.plan'],
+                                  QGC_PLANS / 'TerrainTest-PX4-MultiRotor.plan',
+                                  QGC_PLANS / 'ArduPilotSITL-ArduCopter.plan',
+                                  QGC_PLANS / 'PX4SITL-PX4-MultiRotor.plan'],
                          ids=lambda path: path.stem)
 def test_a_plan_is_flown_whole_within_2_percent_of_a_haversine_path(path, table1):
     flown = mission_energy(read_mission(path), table1).distance_m
@@ -137,6 +144,13 @@ def test_the_offset_polygon_of_a_square_is_a_square_further_out():
         out = offset_polygon(polygon, 10.0)
         assert sorted((round(x), round(y)) for x, y in out) == \
             [(-10, -10), (-10, 30), (30, -10), (30, 30)]
+
+
+def test_a_submarine_s_plan_is_refused_naming_its_type():
+    path = QGC_PLANS / 'ArduPilotSITL-ArduSub.plan'  # below the surface: heights under 0
+    with pytest.raises(InputError, match=r"vehicleType 12 \(submarine\): the power model is "
+                                         r"a multirotor's"):
+        read_mission(path)
 
 
 def test_a_fixed_wing_plan_is_refused_and_costed_as_a_multirotor_on_request(table1):
