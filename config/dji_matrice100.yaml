@@ -311,6 +311,11 @@
       # the cutoff rule: the reserve, this long at the predicted power above the cutoff (a
       # plan lands with at least this long of hover left) [s] (120.0).
       reserve_time_s: 120.0
+      # how much of the pad voltage's departure from the cell curve at the given start
+      # charge the pack keeps through the flight, when a plan is given both (an unrelaxed or
+      # warm pack); 0: the voltage wins and sets the start charge. A fit writes it from its
+      # flights (0.0).
+      rest_voltage_weight: 0.125
       cell_curve_v:
         # open-circuit cell voltage at state of charge 0.0 (a knot of the cell curve, which
         # must rise with the state of charge) [V] (3.27). Extrapolated: the fitting flights

@@ -50,6 +50,11 @@ PRIOR_WEIGHT = 5.0
 MIN_KNOT_STEP_V = 0.002
 #: The grid the samples are taken on, s.
 GRID_S = 1.0
+#: The rest voltage's weight is fitted on each flight's residual over its last this long
+#: in the air (where the cutoff and the landing voltage are).
+LANDING_FIT_S = 30.0
+#: Fewer flights with a rest voltage than this: no weight (0).
+MIN_WEIGHT_FLIGHTS = 5
 
 
 @dataclass(frozen=True)
@@ -119,6 +124,8 @@ class PackFit:
     :ivar extrapolated_knots: the states of charge of the knots the data hardly covers.
     :ivar rms_v: the root mean square of the voltage residual in the air.
     :ivar soc_range: the lowest and highest state of charge flown.
+    :ivar rest_voltage_weight: how much of a flight's pad voltage departure from the curve
+        its last :data:`LANDING_FIT_S` in the air keep (``battery.rest_voltage_weight``).
     """
 
     circuit: Circuit
@@ -128,6 +135,7 @@ class PackFit:
     rms_v: float
     soc_range: Tuple[float, float]
     notes: Tuple[str, ...] = field(default=())
+    rest_voltage_weight: float = 0.0
 
 
 def capacity_ah(flights: Sequence[PackFlight]) -> Tuple[float, int]:
@@ -239,7 +247,36 @@ def fit_pack(flights: Sequence[PackFlight], *, cells: int, prior_curve_v: Sequen
                       branch_time_constant_s=tau, cutoff_cell_v=cutoff_cell_v)
     extrapolated = tuple(SOC_KNOTS[k] for k in np.nonzero(sparse)[0])
     return PackFit(circuit, len(usable), capacity_count, extrapolated, rms,
-                   (float(soc_all.min()), float(soc_all.max())), tuple(notes))
+                   (float(soc_all.min()), float(soc_all.max())), tuple(notes),
+                   rest_weight(circuit, usable, pieces))
+
+
+def rest_weight(circuit: Circuit, flights: Sequence[PackFlight],
+                pieces: Sequence[Tuple[FloatArray, ...]]) -> float:
+    """
+    Return how much of the pad voltage's departure from the curve a flight's end keeps.
+
+    Per flight with a rest voltage: its departure d = V_rest - E(s0) from the fitted curve
+    at its start charge, and its mean residual r (measured less the circuit's voltage)
+    over its last :data:`LANDING_FIT_S` in the air; the weight is the least squares of r
+    on d through the origin, within 0 to 1 (0 below :data:`MIN_WEIGHT_FLIGHTS` flights).
+    """
+    pairs = []
+    for flight, (grid, volts, current, soc) in zip(flights, pieces):
+        rest = flight.rest_voltage_v()
+        if not math.isfinite(rest):
+            continue
+        model = (circuit.open_circuit_array(soc) - circuit.resistance_ohm * current
+                 - circuit.branch_resistance_ohm
+                 * _lowpass(current, circuit.branch_time_constant_s))
+        end = grid >= grid[-1] - LANDING_FIT_S
+        pairs.append((rest - circuit.open_circuit_v(flight.soc_start),
+                      float(np.mean((volts - model)[end]))))
+    if len(pairs) < MIN_WEIGHT_FLIGHTS:
+        return 0.0
+    d, r = np.asarray(pairs).T
+    den = float(np.sum(d * d))
+    return min(max(float(np.sum(d * r)) / den, 0.0), 1.0) if den > 0.0 else 0.0
 
 
 def pack_circuit(fleet: Circuit, flights: Sequence[PackFlight]) -> Circuit:
@@ -280,4 +317,5 @@ def by_pack(flights: Sequence[PackFlight]) -> Dict[str, List[PackFlight]]:
 
 
 __all__ = ['AIRBORNE_CURRENT_A', 'by_pack', 'capacity_ah', 'fit_pack', 'hat_matrix',
-           'pack_circuit', 'PackFit', 'PackFlight', 'REST_CURRENT_A', 'TIME_CONSTANTS_S']
+           'pack_circuit', 'PackFit', 'PackFlight', 'REST_CURRENT_A', 'rest_weight',
+           'TIME_CONSTANTS_S']

@@ -68,6 +68,11 @@ BATTERY_PARAMETERS: Sequence[ParameterSpec] = (
          'the cutoff rule: the reserve, this long at the predicted power above the cutoff '
          '(a plan lands with at least this long of hover left)', minimum=0.0,
          maximum=86400.0),
+    spec('battery.rest_voltage_weight', float, 0.0, '',
+         "how much of the pad voltage's departure from the cell curve at the given start "
+         'charge the pack keeps through the flight, when a plan is given both (an '
+         'unrelaxed or warm pack); 0: the voltage wins and sets the start charge. A fit '
+         'writes it from its flights', minimum=0.0, maximum=1.0),
 ) + tuple(
     spec(key, float, volts, 'V',
          f'open-circuit cell voltage at state of charge {soc:.1f} (a knot of the cell '

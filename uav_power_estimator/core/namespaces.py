@@ -49,6 +49,7 @@ class BatterySettings:
     branch_time_constant_s: float = default_of('battery.branch_time_constant_s')
     cutoff_cell_voltage_v: float = default_of('battery.cutoff_cell_voltage_v')
     reserve_time_s: float = default_of('battery.reserve_time_s')
+    rest_voltage_weight: float = default_of('battery.rest_voltage_weight')
     cell_curve_v_soc_000: float = default_of('battery.cell_curve_v.soc_000')
     cell_curve_v_soc_010: float = default_of('battery.cell_curve_v.soc_010')
     cell_curve_v_soc_020: float = default_of('battery.cell_curve_v.soc_020')

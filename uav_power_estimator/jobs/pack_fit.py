@@ -68,7 +68,8 @@ def circuit_values(fit: PackFit) -> Dict[str, Any]:
         'battery.cells': c.cells, 'battery.capacity_ah': round(c.capacity_ah, 4),
         'battery.internal_resistance_ohm': round(c.resistance_ohm, 5),
         'battery.branch_resistance_ohm': round(c.branch_resistance_ohm, 5),
-        'battery.branch_time_constant_s': c.branch_time_constant_s}
+        'battery.branch_time_constant_s': c.branch_time_constant_s,
+        'battery.rest_voltage_weight': round(fit.rest_voltage_weight, 3)}
     values.update(zip(CURVE_KEYS, c.cell_curve_v))
     return values
 

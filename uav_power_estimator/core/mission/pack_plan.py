@@ -20,6 +20,7 @@ The start is a state of charge, or a resting voltage at the pad read through the
 curve; given both, the voltage wins (:func:`start_state_of_charge` says so).
 """
 
+import dataclasses
 from dataclasses import dataclass, field
 import math
 from typing import List, Optional, Tuple
@@ -39,22 +40,36 @@ MAX_STEPS = 20000
 
 
 def start_state_of_charge(circuit: Circuit, *, state_of_charge: Optional[float],
-                          start_voltage_v: Optional[float]) -> Tuple[float, str]:
+                          start_voltage_v: Optional[float], rest_voltage_weight: float = 0.0
+                          ) -> Tuple[float, str, Circuit]:
     """
-    Return the state of charge at take-off and a note on where it came from.
+    Return the state of charge at take-off, a note on where it came from, and the circuit.
 
     :param state_of_charge: given, 0 to 1, or None.
-    :param start_voltage_v: the resting voltage at the pad, or None; it wins.
+    :param start_voltage_v: the resting voltage at the pad, or None; alone, or with a
+        ``rest_voltage_weight`` of 0, it wins and sets the state of charge.
+    :param rest_voltage_weight: with both given, the charge is the given one, and the pack
+        reads this share of the voltage's departure from the curve there above its curve
+        all flight (the circuit returned has its curve moved so).
     """
     if start_voltage_v is None:
         soc = 1.0 if state_of_charge is None else state_of_charge
-        return soc, ''
+        return soc, '', circuit
+    if state_of_charge is not None and rest_voltage_weight > 0.0:
+        offset = rest_voltage_weight * (start_voltage_v - circuit.open_circuit_v(state_of_charge))
+        moved = dataclasses.replace(circuit, cell_curve_v=tuple(
+            v + offset / circuit.cells for v in circuit.cell_curve_v))
+        return state_of_charge, (
+            f'the start voltage {start_voltage_v:.2f} V is {offset / rest_voltage_weight:+.2f} V '
+            f'from the curve at the state of charge given ({state_of_charge:g}); the pack is '
+            f'flown {offset:+.2f} V from its curve (battery.rest_voltage_weight '
+            f'{rest_voltage_weight:g})'), moved
     soc = circuit.soc_at_rest(start_voltage_v)
     note = (f'the start voltage {start_voltage_v:.2f} V reads as a state of charge of '
             f'{soc:.3f} through the cell curve')
     if state_of_charge is not None:
         note += f'; it wins over the --state-of-charge given ({state_of_charge:g})'
-    return soc, note
+    return soc, note, circuit
 
 
 @dataclass(frozen=True)

@@ -164,8 +164,9 @@ def plan_report(mission: Mission, config: ModelConfig, *,
                           start_note=('the start voltage is not used: battery.cells is 0 '
                                       '(the reserve rule)' if start_voltage_v is not None
                                       else ''))
-    soc, note = start_state_of_charge(circuit, state_of_charge=state_of_charge,
-                                      start_voltage_v=start_voltage_v)
+    soc, note, circuit = start_state_of_charge(
+        circuit, state_of_charge=state_of_charge, start_voltage_v=start_voltage_v,
+        rest_voltage_weight=config.battery.rest_voltage_weight)
     hover = physics.model.hover_power_w * scale
     reserve = config.battery.reserve_time_s
     pack = pack_along(energy, circuit, soc_start=soc, reserve_s=reserve, hover_power_w=hover)
