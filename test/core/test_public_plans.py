@@ -148,8 +148,8 @@ def test_the_offset_polygon_of_a_square_is_a_square_further_out():
 
 def test_a_submarine_s_plan_is_refused_naming_its_type():
     path = QGC_PLANS / 'ArduPilotSITL-ArduSub.plan'  # below the surface: heights under 0
-    with pytest.raises(InputError, match=r"vehicleType 12 \(submarine\): the power model is "
-                                         r"a multirotor's"):
+    with pytest.raises(InputError, match=r'vehicleType 12 \(submarine\): the power model is '
+                                         r'a multirotor'):
         read_mission(path)
 
 

@@ -2,17 +2,15 @@
 
 import html as html_module
 import re
-import shutil
 import subprocess
 
 import pytest
+from support.browser import needs_chromium, opened
 
 from uav_power_estimator.jobs.fleet.results import FleetRow
 from uav_power_estimator.jobs.fleet_page import flag_lines
 
 pytestmark = pytest.mark.slow
-
-CHROMIUM = shutil.which('chromium') or shutil.which('chromium-browser')
 
 
 def _row(name, **flags):
@@ -67,34 +65,16 @@ def test_the_fleet_page_names_the_flags_and_links_each_flight_page(fleet_out):
         assert 'fitted.yaml' in page.read_text(encoding='utf-8')  # with the fleet's fit
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason='no Chromium on this machine (Debian package '
-                                             'chromium): the page is not opened in a browser')
+@needs_chromium
 def test_the_fleet_page_opens_in_a_browser_and_its_links_lead_to_the_flights(fleet_out):
-    sync_api = pytest.importorskip('playwright.sync_api', reason='Playwright is not installed')
     out, flights, _ = fleet_out
-    page_uri = (out / 'report.html').as_uri()
-    with sync_api.sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True,
-                                             args=['--no-sandbox'])
-        try:
-            view = browser.new_page(viewport={'width': 1200, 'height': 900})
-            requests, problems = [], []
-            view.on('request', lambda request: requests.append(request.url))
-            view.on('console', lambda message: problems.append(message.text)
-                    if message.type == 'error' else None)
-            view.on('pageerror', lambda error: problems.append(str(error)))
-            view.goto(page_uri)
-            view.wait_for_selector('canvas', timeout=30_000)
-            view.wait_for_timeout(1000)
-            canvases = view.locator('canvas').count()
-            links = view.locator('a[href^="flights/"]')
-            view.wait_for_timeout(200)
-            hrefs = {links.nth(i).get_attribute('href') for i in range(links.count())}
-            with view.expect_navigation():
-                links.first.click()
-            landed = view.url
-        finally:
-            browser.close()
+    with opened(out / 'report.html') as (view, requests, problems):
+        canvases = view.locator('canvas').count()
+        links = view.locator('a[href^="flights/"]')
+        hrefs = {links.nth(i).get_attribute('href') for i in range(links.count())}
+        with view.expect_navigation():
+            links.first.click()
+        landed = view.url
     assert problems == []
     assert [url for url in requests if not url.startswith(out.as_uri())] == []
     assert canvases >= 4  # the four trend plots drew

@@ -1,16 +1,14 @@
 """``uav-power report``: a real flight's page, opened in a real browser (headless Chromium)."""
 
 import re
-import shutil
 import subprocess
 
 import numpy as np
 import pytest
+from support.browser import needs_chromium, opened
 
 from uav_power_estimator.jobs.report_data import (
     leg_energies, phase_energies, PHASES, phases_of)
-
-CHROMIUM = shutil.which('chromium') or shutil.which('chromium-browser')
 
 
 def _run(cmd, *args, cwd=None):
@@ -98,29 +96,13 @@ def test_the_page_is_one_file_that_fetches_nothing(page):
         assert title in html, title
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason='no Chromium on this machine (Debian package '
-                                             'chromium): the page is not opened in a browser')
+@needs_chromium
 def test_the_page_opens_in_a_browser_with_no_error_and_no_request(page, tmp_path):
-    sync_api = pytest.importorskip('playwright.sync_api', reason='Playwright is not installed')
     out, _ = page
-    with sync_api.sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True,
-                                             args=['--no-sandbox'])
-        try:
-            view = browser.new_page(viewport={'width': 1200, 'height': 900})
-            requests, problems = [], []
-            view.on('request', lambda request: requests.append(request.url))
-            view.on('console', lambda message: problems.append(message.text)
-                    if message.type == 'error' else None)
-            view.on('pageerror', lambda error: problems.append(str(error)))
-            view.goto(out.as_uri())
-            view.wait_for_selector('canvas', timeout=30_000)
-            view.wait_for_timeout(1000)
-            canvases = view.locator('canvas').count()
-            shot = tmp_path / 'page.png'
-            view.screenshot(path=str(shot), full_page=True)
-        finally:
-            browser.close()
+    with opened(out) as (view, requests, problems):
+        canvases = view.locator('canvas').count()
+        shot = tmp_path / 'page.png'
+        view.screenshot(path=str(shot), full_page=True)
     assert problems == []
     assert [url for url in requests if url != out.as_uri()] == []
     assert canvases >= 8  # the plots drew
