@@ -309,8 +309,8 @@ class Estimator:
             update, stamp_s, stale_timeout_s=self.settings.stale_timeout_s, velocity=velocity,
             vertical_mps=latest.vertical_speed_mps if latest else 0.0,
             ratio=self._endurance_ratio(), consumed_j=self.energy.consumed_j,
-            usable_j=self.energy.usable_j,
-            scales=self._learned.scales if self._learning else None)
+            usable_j=self.energy.usable_j, wind=self._wind if self.settings.use_wind else None,
+            scales=self._learned.scales if self._learning else None, ned=self._up_sign < 0.0)
 
     # --- battery ----------------------------------------------------------------------
 

@@ -10,12 +10,13 @@ margin. The monitor's tables are built on the first pose or mission.
 import math
 from typing import Callable, Optional, Tuple
 
+from .energy import Wind
 from .monitor import MissionEnergies, MissionMonitor
 from .plan import Mission
 from ..config import ModelConfig
 from ..geodesy import Geodetic
 from ..sample_checks import geo_problem, pose_problem
-from ..samples import BatteryUpdate, GeoSample, PoseSample
+from ..samples import BatteryUpdate, GeoSample, PoseSample, WindSample
 
 #: The learned model's power over the loaded one's at the return's speed: (legs, landing).
 Scales = Callable[[float], Tuple[float, float]]
@@ -102,10 +103,13 @@ class MissionFollower:
 
     def energies(self, update: BatteryUpdate, stamp_s: float, *, stale_timeout_s: float,
                  velocity: Tuple[float, float], vertical_mps: float, ratio: float,
-                 consumed_j: float, usable_j: float,
-                 scales: Optional[Scales] = None) -> BatteryUpdate:
+                 consumed_j: float, usable_j: float, scales: Optional[Scales] = None,
+                 wind: Optional[WindSample] = None, ned: bool = False) -> BatteryUpdate:
         """
         Return a battery sample's update with the mission's energies and the return margin.
+
+        A fresh wind (within ``stale_timeout_s``) is flown home through: a headwind home
+        costs more (the remaining mission's tables are in still air).
 
         :param velocity: the horizontal (east, north) ground velocity now.
         :param vertical_mps: the vertical ground speed now, up positive.
@@ -113,15 +117,20 @@ class MissionFollower:
         :param consumed_j: the energy the battery has given so far.
         :param usable_j: the usable energy, for the margin.
         :param scales: what was learned of the legs and the landings (None: nothing).
+        :param wind: the latest measured wind (``use_wind``), in the velocity's frame.
+        :param ned: whether that frame is north-east-down (else east-north-up).
         """
         monitor, pose = self.monitor, self.pose
         if monitor is None or pose is None or abs(stamp_s - pose.stamp_s) > stale_timeout_s:
             self.state = MissionEnergies()
             return update
         level, landing = scales(monitor.return_speed_mps) if scales else (1.0, 1.0)
+        air = None
+        if wind is not None and abs(stamp_s - wind.stamp_s) <= stale_timeout_s:
+            air = Wind(wind.y, wind.x) if ned else Wind(wind.x, wind.y)  # east, north
         energies = monitor.energies((pose.x, pose.y, pose.z), ratio, stamp_s, consumed_j,
                                     velocity, vertical_mps=vertical_mps, model_scale=level,
-                                    landing_scale=landing)
+                                    landing_scale=landing, wind=air)
         self.state = energies
         return update._replace(mission_energy_remaining_j=energies.remaining_j,
                                return_energy_j=energies.return_j,

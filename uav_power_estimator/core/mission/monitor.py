@@ -40,7 +40,7 @@ newer one replaced before it finished is dropped.
 import math
 from typing import NamedTuple, Optional, Tuple
 
-from .energy import mission_energy, Physics
+from .energy import mission_energy, Physics, Wind
 from .plan import Mission
 from .return_home import ReturnEstimator
 from .simulate import AIRBORNE_HEIGHT_M, Vector
@@ -190,7 +190,7 @@ class MissionMonitor:
     def energies(self, position: Optional[Vector], ratio: float, stamp_s: float = NAN,
                  consumed_j: float = NAN, velocity: Tuple[float, float] = (0.0, 0.0), *,
                  vertical_mps: float = 0.0, model_scale: float = 1.0,
-                 landing_scale: float = NAN) -> MissionEnergies:
+                 landing_scale: float = NAN, wind: Optional[Wind] = None) -> MissionEnergies:
         """
         Return the energies from ``position`` (None: unknown) at ``stamp_s``.
 
@@ -206,6 +206,7 @@ class MissionMonitor:
             flight (:attr:`return_speed_mps`): the tables, of the loaded model, scale by it.
         :param landing_scale: the same in the landing's descent
             (``mission.descent_speed_mps``), for the final landings; NaN: ``model_scale``.
+        :param wind: the wind now, flown home through (None: the physics', still air).
         """
         if position is None:
             return MissionEnergies()
@@ -213,7 +214,7 @@ class MissionMonitor:
         spread = settings.energy_error_p95 - settings.energy_error_mean
         if not math.isfinite(landing_scale):
             landing_scale = model_scale
-        flight_j, landing_j = self._return.energy_parts(position, velocity=velocity,
+        flight_j, landing_j = self._return.energy_parts(position, wind=wind, velocity=velocity,
                                                         vertical_mps=vertical_mps)
         home = flight_j * model_scale + landing_j * landing_scale
         home_expected = home * (1.0 + settings.return_error_mean)

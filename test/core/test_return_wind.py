@@ -1,0 +1,63 @@
+"""The return home flown through the measured wind: a headwind home costs more."""
+
+import math
+from pathlib import Path
+
+import pytest
+
+from uav_power_estimator.core.config import load_config
+from uav_power_estimator.core.estimator import Estimator
+from uav_power_estimator.core.mission.energy import Physics, Wind
+from uav_power_estimator.core.mission.return_home import ReturnEstimator
+from uav_power_estimator.core.samples import (
+    BatterySample, PoseSample, VelocitySample, WindSample)
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _return_j(*overrides, wind=None, frame='enu'):
+    """Hover 800 m east of home (in ``frame``) with ``wind`` (x, y); return the return J."""
+    config = load_config(ROOT / 'config' / 'dji_matrice100.yaml',
+                         [f'velocity_frame={frame}', *overrides])
+    estimator = Estimator(config)
+    east = (0.0, 800.0) if frame == 'ned' else (800.0, 0.0)
+    up = -30.0 if frame == 'ned' else 30.0
+    for i in range(5):
+        t = 100.0 + 0.1 * i
+        if wind is not None:
+            estimator.add_wind(WindSample(t, *wind, 0.0))
+        estimator.add_velocity(VelocitySample(t, 0.0, 0.0, 0.0))
+        estimator.add_pose(PoseSample(t, *east, up))
+        update = estimator.add_battery(BatterySample(t + 0.01, 22.0, -21.0, percentage=0.8))
+    assert math.isfinite(update.return_energy_j)
+    return update.return_energy_j
+
+
+@pytest.mark.parametrize('frame, eastward', [('enu', (6.0, 0.0)), ('ned', (0.0, 6.0))])
+def test_a_headwind_home_costs_more_and_a_tailwind_less(frame, eastward):
+    still = _return_j('use_wind=true', frame=frame)
+    # Home is west: air moving east is a headwind on the way home, air moving west a tailwind.
+    head = _return_j('use_wind=true', wind=eastward, frame=frame)
+    tail = _return_j('use_wind=true', wind=tuple(-v for v in eastward), frame=frame)
+    assert head > still > tail
+    # Without use_wind the measured wind is not used, for the return as for the power.
+    assert _return_j(wind=eastward, frame=frame) == pytest.approx(still)
+    # By as much as the return's own arithmetic says, at the learned scales of a cold start.
+    config = load_config(ROOT / 'config' / 'dji_matrice100.yaml')
+    home = ReturnEstimator(config, Physics.of(config))
+    flight_still, landing = home.energy_parts((800.0, 0.0, 30.0))
+    flight_head, _ = home.energy_parts((800.0, 0.0, 30.0), wind=Wind(6.0, 0.0))
+    assert (head - still) / (flight_head - flight_still) == pytest.approx(
+        still / (flight_still + landing), rel=0.05)
+
+
+def test_a_stale_wind_is_not_flown_through():
+    config = load_config(ROOT / 'config' / 'dji_matrice100.yaml', ['use_wind=true'])
+    estimator = Estimator(config)
+    estimator.add_wind(WindSample(10.0, 6.0, 0.0, 0.0))  # long before the rest
+    for i in range(5):
+        t = 100.0 + 0.1 * i
+        estimator.add_velocity(VelocitySample(t, 0.0, 0.0, 0.0))
+        estimator.add_pose(PoseSample(t, 800.0, 0.0, 30.0))
+        update = estimator.add_battery(BatterySample(t + 0.01, 22.0, -21.0, percentage=0.8))
+    assert update.return_energy_j == pytest.approx(_return_j('use_wind=true'))
