@@ -197,6 +197,13 @@
       # standard deviation each learned value gains per square-root hour, at most its prior
       # (0.05).
       drift_per_hour: 0.05
+      # learn the horizontal wind in flight from how the power changes with the heading and
+      # the speed (wind/estimated, replay wind_east_mps and wind_north_mps): the prior
+      # standard deviation of each component about calm; 0 = not learned [m/s] (0.0).
+      wind_sd_mps: 0.0
+      # how far the learned wind may change in a minute: the standard deviation each
+      # component gains per square-root minute, at most its prior [m/s] (0.5).
+      wind_drift_mps_per_min: 0.5
       # battery samples the learned state was learned from (a learned file) (0).
       samples: 0
       # UTC date and time the learned state was written (a learned file) ('').

@@ -1,16 +1,13 @@
 """
 The estimator: stamped velocity and battery samples in, power and endurance out.
 
-One :class:`Estimator` serves the live node and the offline replay, so that a bag
-replayed gives what the node gave live. It knows nothing of ROS: the adapters turn
-messages into samples (:mod:`.samples`). Per velocity sample it predicts the power of the
-generic model (B5) at the (optionally air-relative) velocity, plus the dynamic terms
-beyond the paper (:mod:`.dynamic_terms`). Per battery sample it measures power (voltage x
-discharge current), teaches the ratio (:mod:`.power_ratio`) or the learner
+One :class:`Estimator` serves the live node and the offline replay (it knows nothing of
+ROS: :mod:`.samples`). Per velocity sample it predicts (B5) at the (optionally
+air-relative) velocity plus the dynamic terms (:mod:`.dynamic_terms`). Per battery sample
+it measures the power, teaches the ratio (:mod:`.power_ratio`) or the learner
 (:mod:`.learned_model`), and gives the endurance (:mod:`.endurance`): the usable energy
-over :meth:`Estimator.power_estimate_w`, the learned model's level power averaged over the
-speeds flown lately (:mod:`.speed_mix`). Bad samples are rejected and counted by reason
-(:mod:`.sample_checks`), never raised.
+over :meth:`Estimator.power_estimate_w`, the learned level power over the speeds flown
+lately (:mod:`.speed_mix`). Bad samples are rejected and counted by reason, never raised.
 """
 
 import math
@@ -161,7 +158,7 @@ class Estimator:
             if not inside:
                 self._outside_domain += 1
         update = _new_tuple(VelocityUpdate, (power, ground_horizontal, up, inside,
-                                             air_horizontal, air_up, steady))
+                                             air_horizontal, air_up, steady, x, y))
         if self._speeds is not None:
             self._speeds.add(stamp, air_horizontal)
         self._last_velocity_stamp = stamp
@@ -200,6 +197,11 @@ class Estimator:
     def learned_state(self, *, learned_on: Optional[str] = None) -> LearnedState:
         """Return what has been learned (``learned_on``: the time to stamp it with)."""
         return self.learner.state(learned_on=learned_on)
+
+    def learned_wind_enu(self) -> Tuple[float, float]:
+        """Return the wind learned in flight, (east, north) m/s; NaN where not known."""
+        x, y = self._learned.wind_estimate()
+        return (x, y) if self._up_sign > 0.0 else (y, x)
 
     def adapted_model(self) -> PowerModel:
         """Return the learned model: the loaded one with what has been learned so far."""
@@ -373,10 +375,8 @@ class Estimator:
 
     def _fresh_velocity(self, stamp_s: float) -> Optional[VelocityUpdate]:
         update = self._last_update
-        if update is None or \
-                abs(stamp_s - self._last_velocity_stamp) > self.settings.stale_timeout_s:
-            return None
-        return update
+        stale = abs(stamp_s - self._last_velocity_stamp) > self.settings.stale_timeout_s
+        return None if update is None or stale else update
 
     def _update_ratio(self, stamp_s: float, measured: float,
                       latest: Optional[VelocityUpdate]) -> float:

@@ -17,9 +17,11 @@ from .config import build_power_model, ModelConfig
 from .learning import (
     AirframeLearner, LearnedState, LearningOptions, NAMES, NEUTRAL, next_flight,
     REFERENCE_SPEED_MPS)
+from .namespaces import LearningSettings
 from .power_model import PowerModel
 from .samples import VelocityUpdate
 from .speed_mix import SpeedMix
+from .wind_learning import LEVEL_MPS, WindLearner
 
 
 class LearnedModel:
@@ -29,6 +31,8 @@ class LearnedModel:
         """Start with no configuration (see :meth:`reconfigure`)."""
         self._learner: Optional[AirframeLearner] = None
         self._adapted: Optional[PowerModel] = None
+        #: The wind learned in flight (``learning.wind_sd_mps`` above 0), else None.
+        self.wind: Optional[WindLearner] = None
 
     def reconfigure(self, config: ModelConfig, model: PowerModel,
                     coefficients: Tuple[Coefficients, Coefficients], *,
@@ -50,6 +54,24 @@ class LearnedModel:
         else:
             self._learner.reconfigure(options)
         self._adapted = None
+        self._reconfigure_wind(config.learning)
+
+    def _reconfigure_wind(self, settings: LearningSettings) -> None:
+        """Keep the wind learned so far while its settings hold; start it afresh else."""
+        if not settings.wind_sd_mps > 0.0:
+            self.wind = None
+            return
+        wind = WindLearner(prior_sd_mps=settings.wind_sd_mps,
+                           drift_mps_per_min=settings.wind_drift_mps_per_min,
+                           noise_fraction=settings.power_noise_fraction)
+        old = self.wind
+        if old is None or (old.prior_var, old.drift_var_per_s, old.noise_fraction) != (
+                wind.prior_var, wind.drift_var_per_s, wind.noise_fraction):
+            self.wind = wind
+
+    def wind_estimate(self) -> Tuple[float, float]:
+        """Return the learned wind (x, y) in the velocity's frame (NaN: not known)."""
+        return self.wind.estimate() if self.wind is not None else (math.nan, math.nan)
 
     def start_from(self, state: LearnedState) -> None:
         """Start the flight's learning from what an earlier flight learned (next_flight)."""
@@ -148,14 +170,18 @@ class LearnedModel:
         else:
             rotor, parasite, vertical = raw.parts(horizontal, up)
         learner = self.learner
+        is_steady = abs(latest.predicted_power_w - steady) <= max_dynamic_fraction * steady
         if teach:
             taught = learner.update(
                 stamp_s, measured, rotor_w=rotor, parasite_w=parasite, vertical_w=vertical,
                 hover_w=raw.hover_power_w, horizontal_mps=horizontal, vertical_mps=up,
-                airborne=airborne,
-                steady=abs(latest.predicted_power_w - steady) <= max_dynamic_fraction * steady)
+                airborne=airborne, steady=is_steady)
             if taught is not None:
                 self._adapted = None
+        if self.wind is not None:  # in steady level flight, at the ground velocity
+            self.wind.update(stamp_s, measured, latest.ground_x_mps, latest.ground_y_mps,
+                             level_power=self.level_power, hover_w=raw.hover_power_w,
+                             teach=airborne and is_steady and abs(up) <= LEVEL_MPS)
         _, _, k_c, k_d = learner.values
         adapted = (self._level(rotor, parasite, horizontal)
                    + (k_c if up > 0.0 else k_d) * vertical)

@@ -164,5 +164,7 @@ class LearningSettings:
     power_noise_fraction: float = default_of('learning.power_noise_fraction')
     flight_to_flight_fraction: float = default_of('learning.flight_to_flight_fraction')
     drift_per_hour: float = default_of('learning.drift_per_hour')
+    wind_sd_mps: float = default_of('learning.wind_sd_mps')
+    wind_drift_mps_per_min: float = default_of('learning.wind_drift_mps_per_min')
     samples: int = default_of('learning.samples')
     learned_on: str = default_of('learning.learned_on')

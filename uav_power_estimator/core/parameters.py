@@ -367,6 +367,15 @@ LEARNING_PARAMETERS: Sequence[ParameterSpec] = (
           'how far the airframe may drift in an hour of flight (battery, air, wear): the '
           'standard deviation each learned value gains per square-root hour, at most its '
           'prior', minimum=0.0, maximum=10.0),
+    _spec('learning.wind_sd_mps', float, 0.0, 'm/s',
+          'learn the horizontal wind in flight from how the power changes with the heading '
+          'and the speed (wind/estimated, replay wind_east_mps and wind_north_mps): the '
+          'prior standard deviation of each component about calm; 0 = not learned',
+          minimum=0.0, maximum=30.0),
+    _spec('learning.wind_drift_mps_per_min', float, 0.5, 'm/s',
+          'how far the learned wind may change in a minute: the standard deviation each '
+          'component gains per square-root minute, at most its prior', minimum=0.0,
+          maximum=30.0),
     _spec('learning.samples', int, 0, '',
           'battery samples the learned state was learned from (a learned file)',
           minimum=0, maximum=2 ** 62, read_only=True),

@@ -136,6 +136,8 @@ class VelocityUpdate(NamedTuple):
     :ivar steady_power_w: the model's power at this velocity without the dynamic terms
         (kinetic energy, power lead): what holding this velocity costs, which the
         endurance uses.
+    :ivar ground_x_mps: the ground velocity's x, in the velocity's world frame.
+    :ivar ground_y_mps: its y.
     """
 
     predicted_power_w: float
@@ -145,6 +147,8 @@ class VelocityUpdate(NamedTuple):
     air_horizontal_speed_mps: float = math.nan
     air_vertical_speed_mps: float = math.nan
     steady_power_w: float = math.nan
+    ground_x_mps: float = math.nan
+    ground_y_mps: float = math.nan
 
 
 class BatteryUpdate(NamedTuple):

@@ -63,6 +63,10 @@ ENDURANCE_COLUMNS = ('usable_energy_wh',)
 PACK_COLUMNS = ('state_of_charge', 'internal_resistance_ohm', 'voltage_at_landing_v',
                 'internal_resistance_measured_ohm')
 
+#: The columns of the wind learned in flight, last, with ``learning.wind_sd_mps`` above 0:
+#: east and north, m/s, ENU (empty until observable).
+WIND_COLUMNS = ('wind_east_mps', 'wind_north_mps')
+
 #: Output topics written to ``--bag-out``, as the node publishes them.
 OUTPUT_TOPICS = {'predicted': '/power/predicted', 'adapted': '/power/adapted',
                  'measured': '/power/measured',
@@ -111,10 +115,12 @@ _isfinite = math.isfinite
 _NO_VELOCITY = VelocityUpdate(math.nan, math.nan, math.nan, True)
 
 
-def replay_columns(*, mission: bool, pack: bool = False) -> Tuple[str, ...]:
-    """Return the CSV columns of a replay, with a mission or without, and the pack's."""
+def replay_columns(*, mission: bool, pack: bool = False, wind: bool = False
+                   ) -> Tuple[str, ...]:
+    """Return a replay's CSV columns: with a mission or without, the pack's, the wind's."""
     return (REPLAY_COLUMNS + (MISSION_COLUMNS if mission else ()) + LEARNING_COLUMNS
-            + ENDURANCE_COLUMNS + (PACK_COLUMNS if pack else ()))
+            + ENDURANCE_COLUMNS + (PACK_COLUMNS if pack else ())
+            + (WIND_COLUMNS if wind else ()))
 
 
 def csv_line(*values: float) -> str:
@@ -157,15 +163,16 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         stream = stack.enter_context(atomic_output(csv_path, option='--csv'))
         out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
                if bag_out is not None else None)
-        pack = config.battery.circuit() is not None
-        stream.write(','.join(replay_columns(mission=mission is not None, pack=pack)) + '\n')
+        pack, wind = config.battery.circuit() is not None, config.learning.wind_sd_mps > 0.0
+        stream.write(','.join(replay_columns(mission=mission is not None, pack=pack,
+                                             wind=wind)) + '\n')
         bar = progress_bar(sum(c.msgcount for c in topics.connections()), Path(path).name)
         if bar is not None:
             stack.callback(bar.close)
         if out is not None:
             _copy_other_topics(reader, topics, out, path)
         state = _ReplayState(estimator, stream, out, summary, period,
-                             mission=mission is not None, pack=pack)
+                             mission=mission is not None, pack=pack, wind=wind)
         stats = ReadStats({})
         if out is None and bar is None:
             # The hot loop of a plain replay: no output bag, no progress bar.
@@ -203,10 +210,11 @@ def _replay_log(path: Path, config: ModelConfig, csv_path: Union[str, Path], *,
         stream = stack.enter_context(atomic_output(csv_path, option='--csv'))
         out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
                if bag_out is not None else None)
-        pack = config.battery.circuit() is not None
-        stream.write(','.join(replay_columns(mission=mission is not None, pack=pack)) + '\n')
+        pack, wind = config.battery.circuit() is not None, config.learning.wind_sd_mps > 0.0
+        stream.write(','.join(replay_columns(mission=mission is not None, pack=pack,
+                                             wind=wind)) + '\n')
         state = _ReplayState(estimator, stream, out, summary, period_s,
-                             mission=mission is not None, pack=pack)
+                             mission=mission is not None, pack=pack, wind=wind)
         # The position is fed to a mission; an output bag carries every input.
         kinds = (KINDS if mission is not None or out is not None else
                  with_wind(('velocity', 'battery'), config.estimator.use_wind))
@@ -258,7 +266,7 @@ class _ReplayState:
 
     def __init__(self, estimator: Estimator, stream: IO[str], out: Optional[BagWriter],
                  summary: ReplaySummary, period_s: float, *, mission: bool = False,
-                 pack: bool = False) -> None:
+                 pack: bool = False, wind: bool = False) -> None:
         self.estimator = estimator
         self.write_line = stream.write
         self.out = out
@@ -269,6 +277,7 @@ class _ReplayState:
         self.ape_sum = 0.0
         self.mission = mission
         self.pack = pack
+        self.wind = wind
         self.handlers: Dict[str, Callable[[Any], Any]] = {
             'velocity': self._velocity, 'battery': self._battery,
             'wind': self.estimator.add_wind, 'pose': self.estimator.add_pose,
@@ -308,6 +317,8 @@ class _ReplayState:
         if self.pack:
             row += (update.state_of_charge, update.internal_resistance_ohm,
                     update.voltage_at_landing_v, update.internal_resistance_measured_ohm)
+        if self.wind:
+            row += self.estimator.learned_wind_enu()
         self.write_line(csv_line(*row))
         self.summary.rows += 1
         # The summary scores the rows in the air only.

@@ -21,8 +21,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import (
     PoseStamped, TwistStamped, TwistWithCovarianceStamped, Vector3Stamped)
 from nav_msgs.msg import Path as PathMsg
-from rcl_interfaces.msg import (
-    FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult)
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.exceptions import (
     InvalidParameterTypeException, InvalidParameterValueException,
@@ -40,6 +39,7 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from . import args as ros_args
+from .descriptors import descriptor_for, PARAMETER_TYPES
 from .guard import guarded
 from .mission_loader import check_plan_parameter, MissionLoader, POLL_S
 from .px4_inputs import Px4Inputs
@@ -50,37 +50,12 @@ from ..core.errors import InputError, OutputError, ParameterError
 from ..core.estimator import Estimator
 from ..core.learned_file import (
     check_learned_output, first_flight, initial_state, save_learned)
-from ..core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME, ParameterSpec
+from ..core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME
 from ..core.samples import BatterySample, VelocitySample
 from ..sources.messages import (
     battery_sample, geo_sample, pose_sample, pressure_sample, temperature_sample,
     twist_wind_sample, velocity_sample, wind_sample)
 from ..sources.px4_samples import SAMPLE_CONVENTIONS
-
-
-_TYPES = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
-          str: Parameter.Type.STRING, bool: Parameter.Type.BOOL}
-
-
-def descriptor_for(spec: ParameterSpec) -> ParameterDescriptor:
-    """Return the ParameterDescriptor of one parameter: description, unit, range."""
-    unit = f' [{spec.unit}]' if spec.unit else ''
-    default = 'required' if spec.required else f'default {spec.default!r}'
-    descriptor = ParameterDescriptor(
-        name=spec.name, type=_TYPES[spec.kind].value,
-        description=f'{spec.description}{unit} ({default})',
-        read_only=spec.read_only)
-    if spec.choices:
-        descriptor.additional_constraints = f'one of: {", ".join(spec.choices)}'
-    if spec.kind is float and spec.minimum is not None and spec.maximum is not None:
-        descriptor.floating_point_range = [FloatingPointRange(
-            from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0)]
-        if spec.exclusive_minimum:
-            descriptor.additional_constraints = f'> {spec.minimum:g}'
-    if spec.kind is int and spec.minimum is not None and spec.maximum is not None:
-        descriptor.integer_range = [IntegerRange(
-            from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)]
-    return descriptor
 
 
 class PowerEstimatorNode(Node):
@@ -151,6 +126,8 @@ class PowerEstimatorNode(Node):
         self._soc_pub = self.create_publisher(Float64, 'battery/state_of_charge', 10)
         self._resistance_pub = self.create_publisher(Float64, 'battery/internal_resistance', 10)
         self._landing_pub = self.create_publisher(Float64, 'battery/voltage_at_landing', 10)
+        # The wind learned in flight (learning.wind_sd_mps above 0), ENU, NaN until known.
+        self._wind_pub = self.create_publisher(Vector3Stamped, 'wind/estimated', 10)
         reliability = (ReliabilityPolicy.RELIABLE
                        if config.estimator.sensor_qos_reliability == 'reliable'
                        else ReliabilityPolicy.BEST_EFFORT)
@@ -205,7 +182,7 @@ class PowerEstimatorNode(Node):
 
     def _declare_all(self) -> None:
         for spec in ALL_PARAMETERS:
-            value = _TYPES[spec.kind] if spec.required else spec.default
+            value = PARAMETER_TYPES[spec.kind] if spec.required else spec.default
             try:
                 self.declare_parameter(spec.name, value, descriptor_for(spec))
             except (InvalidParameterTypeException, InvalidParameterValueException,
@@ -332,6 +309,13 @@ class PowerEstimatorNode(Node):
         self._soc_pub.publish(Float64(data=update.state_of_charge))
         self._resistance_pub.publish(Float64(data=update.internal_resistance_ohm))
         self._landing_pub.publish(Float64(data=update.voltage_at_landing_v))
+        if self.estimator.config.learning.wind_sd_mps > 0.0:
+            wind = Vector3Stamped()
+            wind.header.stamp = self.get_clock().now().to_msg()
+            wind.header.frame_id = 'enu'
+            wind.vector.x, wind.vector.y = self.estimator.learned_wind_enu()
+            wind.vector.z = float('nan')
+            self._wind_pub.publish(wind)
         self._log_new_warnings()
 
     def _on_wind(self, msg: Vector3Stamped) -> None:
