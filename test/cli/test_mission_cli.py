@@ -229,3 +229,29 @@ def test_plan_prints_a_long_table_by_its_ends_and_writes_every_leg(
                 *range(1, PRINTED_ENDS + 1), *range(len(legs) - PRINTED_ENDS + 1, len(legs) + 1)]
             assert more == [f' ... {len(legs) - 2 * PRINTED_ENDS} legs more: every leg is in '
                             '--json and --csv']
+
+
+def test_replay_with_the_wind_learned_adds_its_columns(uav_power_cmd, repo_root, tmp_path):
+    sample = repo_root / 'data' / 'sample'
+    out = tmp_path / 'r.csv'
+    done = run([*uav_power_cmd, 'replay', str(sample / 'flight_110'), '--params',
+                str(repo_root / 'config' / 'dji_matrice100.yaml'), '--csv', str(out),
+                '--param', 'learning.wind_sd_mps=5.0'], timeout=300)
+    assert done.returncode == 0, done.stderr
+    from uav_power_estimator.jobs.replay import WIND_COLUMNS
+    with out.open() as stream:
+        reader = csv.reader(stream)
+        header = next(reader)
+        rows = list(reader)
+    assert tuple(header[-2:]) == WIND_COLUMNS and len(rows) > 1000
+    # The Matrice 100's level power moves by 3 % from 2 to 10 m/s through the air: its
+    # power cannot tell the wind, and the estimate is never published (docs/learning.md).
+    assert all(row[-2] == row[-1] == '' for row in rows)
+    # Without learning.wind_sd_mps the columns are not there.
+    plain = tmp_path / 'plain.csv'
+    done = run([*uav_power_cmd, 'replay', str(sample / 'flight_110'), '--params',
+                str(repo_root / 'config' / 'dji_matrice100.yaml'), '--csv', str(plain)],
+               timeout=300)
+    assert done.returncode == 0, done.stderr
+    with plain.open() as stream:
+        assert not set(WIND_COLUMNS) & set(next(csv.reader(stream)))

@@ -47,8 +47,9 @@ def test_a_box_of_headings_tells_the_wind(wind):
 
 def test_one_heading_alone_does_not_tell_the_wind_across_it():
     learner = _fly(_learner(), [90] * 8, wind=(0.0, 3.0))  # flying east, wind northward
-    sd_x, sd_y = learner.sd_mps
-    assert sd_y > 2.0 * sd_x  # across the track the power hardly changes
+    # Across the track the power hardly changes, and along it a wind is a bias of the
+    # model's: neither is told.
+    assert min(learner.sd_mps) > 1.5
     assert not learner.observable and all(map(math.isnan, learner.estimate()))
 
 
@@ -66,3 +67,48 @@ def test_samples_out_of_level_flight_or_below_walking_pace_teach_nothing():
     learner.update(1000.0, math.nan, 0.0, 0.0, level_power=level,
                    hover_w=MODEL.hover_power_w, teach=True)
     assert learner.sd_mps == before == (5.0, 5.0)
+
+
+def test_the_estimator_learns_the_wind_of_an_airframe_whose_power_tells_it():
+    """A draggy airframe flies a box through a 4 m/s wind: the estimator publishes it."""
+    from uav_power_estimator.core.estimator import Estimator
+    from uav_power_estimator.core.samples import BatterySample, VelocitySample
+    table1 = Path(__file__).resolve().parents[2] / 'config' / 'paper_table1.yaml'
+    draggy = ['airframe.fuselage_flat_plate_area_horizontal_m2=0.08',
+              'battery.energy_wh=500.0']
+    truth = build_power_model(load_config(table1, draggy))
+    estimator = Estimator(load_config(table1, draggy + ['learning.wind_sd_mps=5.0',
+                                                        'learning.power_noise_fraction=0.05']))
+    wind = (-3.0, 2.5)
+    rng = random.Random(3)
+    t, published = 100.0, []
+    for heading in [0, 90, 180, 270] * 6:
+        gx, gy = 8.0 * math.sin(math.radians(heading)), 8.0 * math.cos(math.radians(heading))
+        for _ in range(300):  # 30 s a side at 10 Hz
+            t += 0.1
+            estimator.add_velocity(VelocitySample(t, gx, gy, 0.0))
+            power = float(truth.power(math.hypot(gx - wind[0], gy - wind[1]), 0.0)[0])
+            estimator.add_battery(BatterySample(t + 0.01, 22.0,
+                                                -(power + rng.gauss(0.0, 5.0)) / 22.0))
+            published.append(estimator.learned_wind_enu())
+    assert all(map(math.isnan, published[0]))  # not known at first
+    x, y = published[-1]
+    # Within 1.5 m/s of a 3.9 m/s wind: the airframe's learner, which learns its forward
+    # power at the ground speed, takes part of the wind along the first legs as the
+    # airframe's own (docs/learning.md).
+    assert math.hypot(x - wind[0], y - wind[1]) < 1.5, (x, y)
+    assert x * wind[0] + y * wind[1] > 0.8 * math.hypot(x, y) * math.hypot(*wind)
+    # In NED the same flight gives the same wind east and north.
+    ned = Estimator(load_config(table1, draggy + ['learning.wind_sd_mps=5.0',
+                                                  'learning.power_noise_fraction=0.05',
+                                                  'velocity_frame=ned']))
+    rng = random.Random(3)
+    t = 100.0
+    for heading in [0, 90, 180, 270] * 6:
+        gx, gy = 8.0 * math.sin(math.radians(heading)), 8.0 * math.cos(math.radians(heading))
+        for _ in range(300):
+            t += 0.1
+            ned.add_velocity(VelocitySample(t, gy, gx, 0.0))  # north, east, down
+            power = float(truth.power(math.hypot(gx - wind[0], gy - wind[1]), 0.0)[0])
+            ned.add_battery(BatterySample(t + 0.01, 22.0, -(power + rng.gauss(0.0, 5.0)) / 22.0))
+    assert ned.learned_wind_enu() == pytest.approx((x, y), abs=1e-9)

@@ -22,7 +22,7 @@ measured wind with ``use_wind``).
 """
 
 import math
-from typing import Callable, Tuple
+from typing import Callable, List, Tuple
 
 #: Level flight, where the wind is learned: a vertical speed of at most this, m/s.
 LEVEL_MPS = 0.5
@@ -34,6 +34,10 @@ MIN_AIR_SPEED_MPS = 0.5
 DERIVATIVE_STEP_MPS = 0.25
 #: Innovations beyond this many standard deviations are clipped (a gust, a manoeuvre).
 CLIP_SIGMA = 3.0
+#: The prior of the power the learned model leaves unexplained (a third state beside
+#: the wind, so that a bias of the model is not read as a wind along the track), as a
+#: fraction of the hover power.
+BIAS_SD_FRACTION = 0.1
 #: The longest interval one sample stands for, s, and the shortest.
 INTERVAL_RANGE_S = (0.01, 1.0)
 
@@ -49,14 +53,16 @@ class WindLearner:
         self.prior_var = prior_sd_mps * prior_sd_mps
         self.drift_var_per_s = drift_mps_per_min * drift_mps_per_min / 60.0
         self.noise_fraction = noise_fraction
-        self.x, self.y = 0.0, 0.0
-        self.p = [[self.prior_var, 0.0], [0.0, self.prior_var]]
+        self.x, self.y, self.bias_w = 0.0, 0.0, 0.0
+        self.p: List[List[float]] = []
         self.stamp_s = math.nan
         self.samples = 0
 
     @property
     def sd_mps(self) -> Tuple[float, float]:
         """Return the standard deviations of the two components."""
+        if not self.p:
+            return math.sqrt(self.prior_var), math.sqrt(self.prior_var)
         return math.sqrt(self.p[0][0]), math.sqrt(self.p[1][1])
 
     @property
@@ -68,8 +74,12 @@ class WindLearner:
         """Return the wind (x, y) in the velocity's frame, NaN until observable."""
         return (self.x, self.y) if self.observable else (math.nan, math.nan)
 
-    def _predict(self, stamp_s: float) -> float:
+    def _predict(self, stamp_s: float, hover_w: float) -> float:
         """Let the time pass; return the interval the sample stands for (clipped)."""
+        if not self.p:  # the bias: what the learned model leaves, up to its prior's share
+            bias = BIAS_SD_FRACTION * hover_w
+            self.p = [[self.prior_var, 0.0, 0.0], [0.0, self.prior_var, 0.0],
+                      [0.0, 0.0, bias * bias]]
         dt = stamp_s - self.stamp_s  # NaN before the first
         self.stamp_s = stamp_s
         low, high = INTERVAL_RANGE_S
@@ -89,7 +99,7 @@ class WindLearner:
         :param hover_w: the hover power, which the measurement noise is a fraction of.
         :param teach: whether the sample is in steady level flight in the air.
         """
-        interval = self._predict(stamp_s)
+        interval = self._predict(stamp_s, hover_w)
         if not (teach and math.isfinite(measured_w) and math.isfinite(ground_x)
                 and math.isfinite(ground_y)):
             return False
@@ -98,23 +108,22 @@ class WindLearner:
         if h < MIN_AIR_SPEED_MPS:
             return False
         step = DERIVATIVE_STEP_MPS
-        slope = (level_power(h + step) - level_power(max(h - step, 0.0))) / (
-            h + step - max(h - step, 0.0))
-        hx, hy = -slope * ax / h, -slope * ay / h  # dP/dw
+        low = max(h - step, 0.0)
+        slope = (level_power(h + step) - level_power(low)) / (h + step - low)
+        row = (-slope * ax / h, -slope * ay / h, 1.0)  # d(power)/d(wind x, wind y, bias)
         p = self.p
-        px = p[0][0] * hx + p[0][1] * hy
-        py = p[1][0] * hx + p[1][1] * hy
+        column = [sum(p[i][j] * row[j] for j in range(3)) for i in range(3)]
         noise = self.noise_fraction * hover_w
-        s = hx * px + hy * py + noise * noise / interval
+        s = sum(row[i] * column[i] for i in range(3)) + noise * noise / interval
         if not (s > 0.0 and math.isfinite(s)):
             return False
         limit = CLIP_SIGMA * math.sqrt(s)
-        residual = min(max(measured_w - level_power(h), -limit), limit)
-        kx, ky = px / s, py / s
-        self.x += kx * residual
-        self.y += ky * residual
-        self.p = [[p[0][0] - kx * px, p[0][1] - kx * py],
-                  [p[1][0] - ky * px, p[1][1] - ky * py]]
+        residual = min(max(measured_w - level_power(h) - self.bias_w, -limit), limit)
+        gain = [c / s for c in column]
+        self.x += gain[0] * residual
+        self.y += gain[1] * residual
+        self.bias_w += gain[2] * residual
+        self.p = [[p[i][j] - gain[i] * column[j] for j in range(3)] for i in range(3)]
         self.samples += 1
         return True
 
