@@ -61,3 +61,36 @@ def test_a_stale_wind_is_not_flown_through():
         estimator.add_pose(PoseSample(t, 800.0, 0.0, 30.0))
         update = estimator.add_battery(BatterySample(t + 0.01, 22.0, -21.0, percentage=0.8))
     assert update.return_energy_j == pytest.approx(_return_j('use_wind=true'))
+
+
+def test_the_rest_of_the_mission_is_flown_through_the_wind_too():
+    from uav_power_estimator.core.mission.plan import parse_waypoint_csv
+    table1 = ROOT / 'config' / 'paper_table1.yaml'
+    draggy = ['airframe.fuselage_flat_plate_area_horizontal_m2=0.08',
+              'battery.energy_wh=500.0', 'use_wind=true', 'learning.enabled=false']
+    mission = parse_waypoint_csv('east_m,north_m,up_m,speed_mps\n0,0,30,8\n2000,0,30,8\n')
+
+    def remaining(wind):
+        estimator = Estimator(load_config(table1, draggy))
+        estimator.set_mission(mission)
+        for i in range(5):
+            t = 100.0 + 0.1 * i
+            if wind is not None:
+                estimator.add_wind(WindSample(t, *wind, 0.0))
+            estimator.add_velocity(VelocitySample(t, 0.0, 0.0, 0.0))
+            estimator.add_pose(PoseSample(t, 0.0, 0.0, 30.0))
+            update = estimator.add_battery(BatterySample(t + 0.01, 22.0, -21.0))
+        return update.mission_energy_remaining_j, estimator
+
+    still, estimator = remaining(None)
+    head, _ = remaining((-6.0, 0.0))  # the air moves west: the leg east flies into it
+    tail, _ = remaining((6.0, 0.0))
+    assert head > still > tail
+    # The leg's cruise at its speed through the air, by hand, scaled as the rest.
+    config = load_config(table1, draggy)
+    physics = Physics.of(config)
+    leg = next(s for s in estimator.mission_follower.monitor._tracker.segments
+               if s.t_cruise > 100.0)
+    into = float(physics.model.power(leg.peak + 6.0, 0.0)[0])
+    along = float(physics.model.power(leg.peak, 0.0)[0])
+    assert head - still == pytest.approx((into - along) * leg.t_cruise, rel=0.1)

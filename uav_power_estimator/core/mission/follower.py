@@ -108,8 +108,8 @@ class MissionFollower:
         """
         Return a battery sample's update with the mission's energies and the return margin.
 
-        A fresh wind (within ``stale_timeout_s``) is flown home through: a headwind home
-        costs more (the remaining mission's tables are in still air).
+        A fresh wind (within ``stale_timeout_s``) is flown through, home and on the rest of
+        the mission: a headwind costs more.
 
         :param velocity: the horizontal (east, north) ground velocity now.
         :param vertical_mps: the vertical ground speed now, up positive.

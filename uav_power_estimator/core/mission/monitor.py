@@ -206,7 +206,8 @@ class MissionMonitor:
             flight (:attr:`return_speed_mps`): the tables, of the loaded model, scale by it.
         :param landing_scale: the same in the landing's descent
             (``mission.descent_speed_mps``), for the final landings; NaN: ``model_scale``.
-        :param wind: the wind now, flown home through (None: the physics', still air).
+        :param wind: the wind now, flown home and through the rest of the mission (None: the
+            physics', still air).
         """
         if position is None:
             return MissionEnergies()
@@ -222,6 +223,8 @@ class MissionMonitor:
         if self._tracker is None:
             return MissionEnergies(NAN, NAN, home_expected * ratio, home_bound * ratio)
         simulated_left = self._tracker.update(position, stamp_s)
+        if wind is not None:  # the mission's tables are in still air: what the wind adds
+            simulated_left = max(simulated_left + self._tracker.wind_extra_j(wind), 0.0)
         simulated_landing = min(self._tracker.landing_left(), simulated_left)
         landing = simulated_landing * landing_scale
         left = (simulated_left - simulated_landing) * model_scale + landing

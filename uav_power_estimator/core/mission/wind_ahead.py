@@ -1,0 +1,75 @@
+"""
+What a wind changes in the energy of the mission left to fly.
+
+The tracker's tables are in still air. In a wind, each segment's cruise draws the power
+at its speed through the air, |peak x direction - wind|, instead of at its ground speed,
+and a hold hovers in the moving air: so a segment's energy changes by
+
+    (P(|v d - w|) - P(v d)) x its cruise time + (P(|w|) - P(0)) x its hold,
+
+as the return home counts it (:meth:`.return_home.ReturnEstimator.energy_parts`: the wind
+changes the cruise, not the ramps). The final landing is left in still air, as the
+return's landing is. The changes are priced on arrays for a wind and kept as suffix sums
+until the wind moves by more than :data:`WIND_STEP_MPS`.
+"""
+
+import math
+from typing import Optional, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .energy import _power_at, Physics, Wind
+from .simulate import Segment
+
+#: The wind the suffix sums were priced for is kept until the wind moves this far, m/s.
+WIND_STEP_MPS = 0.1
+
+
+class WindAhead:
+    """The energy a wind adds to (or takes from) the rest of a mission, by segment."""
+
+    def __init__(self, segments: Sequence[Segment], landing: Sequence[bool],
+                 physics: Physics) -> None:
+        """Tabulate each segment's cruise and hold (``landing``: the final landing's)."""
+        still = Physics(physics.model, physics.mass_kg, physics.kinetic_gain)
+        self._physics = still
+        fields = np.array([(*s.direction, s.peak if s.t_cruise > 0.0 else 0.0, s.t_cruise,
+                            s.hold_s) for s in segments], dtype=np.float64).reshape(-1, 6)
+        keep = ~np.asarray(landing, dtype=bool)
+        self._d_e, self._d_n, self._d_u, self._peak, self._cruise_s, self._hold_s = (
+            column * keep for column in fields.T)
+        self._still_w = _power_at(self._peak, 0.0, self._d_e, self._d_n, self._d_u, still)
+        self._hover_w = float(physics.model.hover_power_w)
+        self._wind: Optional[Wind] = None
+        self._delta: NDArray[np.float64] = np.zeros(len(segments))
+        self._after: NDArray[np.float64] = np.zeros(len(segments) + 1)
+
+    def _price(self, wind: Wind) -> None:
+        speed = self._peak
+        air_e = speed * self._d_e - wind.east_mps
+        air_n = speed * self._d_n - wind.north_mps
+        model = self._physics.model
+        cruise = model.power_array(np.hypot(air_e, air_n), speed * self._d_u)[0]
+        hold = float(model.power(math.hypot(wind.east_mps, wind.north_mps), 0.0)[0])
+        self._delta = ((cruise - self._still_w) * self._cruise_s
+                       + (hold - self._hover_w) * self._hold_s)
+        self._after = np.concatenate([np.cumsum(self._delta[::-1])[::-1], [0.0]])
+        self._wind = wind
+
+    def extra_j(self, index: int, fraction_left: float, wind: Wind) -> float:
+        """
+        Return what the wind adds to the energy from segment ``index`` on, J.
+
+        :param fraction_left: the share of the current segment still to fly (0 to 1).
+        """
+        old = self._wind
+        if old is None or math.hypot(wind.east_mps - old.east_mps,
+                                     wind.north_mps - old.north_mps) > WIND_STEP_MPS:
+            self._price(wind)
+        if not 0 <= index < len(self._delta):
+            return 0.0
+        return float(self._after[index + 1] + self._delta[index] * fraction_left)
+
+
+__all__ = ['WIND_STEP_MPS', 'WindAhead']
