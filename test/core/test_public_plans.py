@@ -25,6 +25,7 @@ from uav_power_estimator.core.mission.structure_scan import offset_polygon
 ROOT = Path(__file__).resolve().parents[2]
 PLANS = ROOT / 'test' / 'data' / 'plans' / 'mavsdk'
 QGC_PLANS = ROOT / 'test' / 'data' / 'plans' / 'qgroundcontrol'
+PX4_PLANS = ROOT / 'test' / 'data' / 'plans' / 'px4'
 RADIUS_M = 6_371_008.8
 NAVIGATION = (16, 18, 19, 21, 22, 31, 82)
 
@@ -87,7 +88,7 @@ def _navigation_points(document):
         elif item['frame'] == 0:
             params[6] -= home[2]  # above mean sea level
         on_the_ground = len(points) == 1
-        if command == 22:  # a vertical take-off where the vehicle is
+        if command in (22, 84):  # a vertical take-off where the vehicle is (84: a VTOL's)
             points.append((points[-1][0], points[-1][1], params[6]))
         elif command == 21 and item is items[-1] and (params[4] or params[5]):
             return points + [(params[4], params[5], points[-1][2]),
@@ -205,3 +206,40 @@ def test_a_terrain_knows_the_ground_under_terrain_relative_waypoints_only():
             assert b.item in terrain_items, b.item  # only over the ground there
             assert b.up_m - a.up_m in (pytest.approx(30.0), pytest.approx(-10.0))
     assert moved == len(hill.asked)
+
+
+def test_px4_s_package_delivery_is_flown_whole_as_two_flights(table1):
+    """PX4's own delivery test: fly out, land, release the package, take off, fly home."""
+    path = PX4_PLANS / 'triangle_gripper_package_delivery.plan'
+    mission = read_mission(path)
+    assert any('gripper' in note for note in mission.notes)
+    energy = mission_energy(mission, table1)
+    kinds = [leg.kind for leg in energy.flight.legs]
+    assert kinds == ['takeoff', 'fly', 'fly', 'land', 'takeoff', 'fly', 'home', 'land']
+    # By hand: climb at home to 5 m, the waypoint, the landing point at 5 m, down; up to
+    # 10 m there, the last waypoint, home at 10 m, down (no landing item: home assumed).
+    items = json.loads(path.read_text())['mission']['items']
+    home = json.loads(path.read_text())['mission']['plannedHomePosition']
+    wp1, land, wp4 = (items[0]['params'], items[1]['params'], items[3]['params'])
+    points = [(home[0], home[1], 0.0), (home[0], home[1], 5.0), (wp1[4], wp1[5], 5.0),
+              (land[4], land[5], 5.0), (land[4], land[5], 0.0), (land[4], land[5], 10.0),
+              (wp4[4], wp4[5], 10.0), (home[0], home[1], 10.0), (home[0], home[1], 0.0)]
+    assert energy.distance_m == pytest.approx(_path_m(points), rel=0.02)
+    from uav_power_estimator.core.mission.report import plan_report
+    document = plan_report(mission, load_config(ROOT / 'config' / 'dji_matrice100.yaml')
+                           ).document()
+    segments = document['segments']
+    assert [(s['first_leg'], s['last_leg']) for s in segments] == [(0, 3), (4, 7)]
+    assert sum(s['energy_wh'] for s in segments) == pytest.approx(document['energy_wh'])
+    assert all(s['feasible'] for s in segments)
+
+
+def test_px4_s_vtol_mission_is_refused_and_costed_whole_as_a_multirotor(table1):
+    path = PX4_PLANS / 'vtol_mission_without_landing.plan'
+    with pytest.raises(InputError, match=r'vehicleType 20 \(VTOL tailsitter \(quadrotor\)\)'):
+        read_mission(path)
+    mission = read_mission(path, as_multirotor=True)
+    assert any('command 84 (VTOL take-off) flown as a multirotor' in n for n in mission.notes)
+    flown = mission_energy(mission, table1).distance_m
+    assert flown == pytest.approx(_path_m(_navigation_points(json.loads(path.read_text()))),
+                                  rel=0.02)

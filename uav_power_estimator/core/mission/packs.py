@@ -17,8 +17,9 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from .energy import MissionEnergy
 
-#: The leg kinds that end a flight (a touchdown).
-TOUCHDOWNS = ('land', 'home')
+#: The leg kinds that end a flight (a touchdown). A return home is the leg home and then
+#: a ``land`` leg: the touchdown is the landing's, not the return's.
+TOUCHDOWNS = ('land',)
 
 
 @dataclass(frozen=True)

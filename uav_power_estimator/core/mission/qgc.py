@@ -57,6 +57,9 @@ from ..geodesy import enu_from_geodetic, Geodetic
 
 
 TAKEOFF, WAYPOINT, LOITER_TIME, LAND, RETURN_TO_LAUNCH, CHANGE_SPEED = 22, 16, 19, 21, 20, 178
+#: A VTOL's take-off and landing (MAV_CMD_NAV_VTOL_TAKEOFF, _LAND): flown as the
+#: multirotor's, with a note (a VTOL plan is read only with ``as_multirotor``).
+VTOL_AS_MULTIROTOR = {84: TAKEOFF, 85: LAND}
 DELAY = 93
 DO_JUMP = 177
 SPLINE_WAYPOINT, LOITER_TURNS, LOITER_TO_ALTITUDE = 82, 18, 31
@@ -264,6 +267,11 @@ class _Builder:
             self.notes.append(f'{where}: command {command} ({NON_NAVIGATION[command]}), '
                               'passed over')
             return
+        if command in VTOL_AS_MULTIROTOR:
+            self.notes.append(f'{where}: command {command} (VTOL '
+                              f'{"take-off" if command == 84 else "landing"}) flown as a '
+                              "multirotor's")
+            command = VTOL_AS_MULTIROTOR[command]
         frame = item.get('frame', 3)
         frame = frame if isinstance(frame, int) and not isinstance(frame, bool) else -1
         params = _params(item, where, self.source)
