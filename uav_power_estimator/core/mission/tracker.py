@@ -8,7 +8,7 @@ mission, so that a battery message costs a few microseconds.
 
 import bisect
 import math
-from typing import List, Optional, Sequence, Tuple
+from typing import List, Sequence, Tuple
 
 import numpy as np
 
@@ -160,15 +160,13 @@ class MissionTracker:
         self._first_s = math.nan
         self.index = 0
         self.along_m = 0.0
-        self._physics = physics
-        self._wind_ahead: Optional[WindAhead] = None  # made at the first wind
+        # Made here, with the tables (on the node's worker thread), not in a callback.
+        self._wind_ahead = WindAhead(self.segments, self._landing, physics)
 
     def wind_extra_j(self, wind: Wind) -> float:
         """Return what ``wind`` adds to the simulated energy left (:mod:`.wind_ahead`), J."""
         if not (wind.east_mps or wind.north_mps) or not self.segments:
             return 0.0
-        if self._wind_ahead is None:
-            self._wind_ahead = WindAhead(self.segments, self._landing, self._physics)
         segment = self.segments[self.index]
         left = (1.0 - self.along_m / segment.length_m if segment.length_m > 0.0 else 1.0)
         return self._wind_ahead.extra_j(self.index, min(max(left, 0.0), 1.0), wind)
