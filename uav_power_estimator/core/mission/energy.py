@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 from .plan import Mission
 from .settings import MissionSettings
 from .simulate import Flight, Segment, simulate, Vector
-from .straight_legs import rest_to_rest_fields
+from .straight_legs import CHUNK, rest_to_rest_fields
 from ..battery_energy import usable_energy
 from ..config import build_power_model, ModelConfig
 from ..integrals import cumulative_integral
@@ -126,11 +126,6 @@ def power_along(segment: Segment, speed: FloatArray, accel: FloatArray,
     return _power_at(speed, accel, *segment.direction, physics)
 
 
-#: Segments priced at once: arrays of a few hundred kB stay in the cache (on 100,000
-#: legs, 8,192 at a time took a quarter of the time of all at once).
-_CHUNK = 8192
-
-
 def segment_energies(segments: Sequence[Segment], physics: Physics) -> FloatArray:
     """Return the energy of each segment, J (vectorised over the segments)."""
     if not segments:
@@ -138,15 +133,15 @@ def segment_energies(segments: Sequence[Segment], physics: Physics) -> FloatArra
     # A chunk at a time: a list of a tuple per segment would outweigh the segments' array.
     return np.concatenate([_energies(np.array(
         [(s.v0, s.peak, s.accel, s.t_up, s.t_cruise, s.t_down, s.hold_s, *s.direction)
-         for s in segments[i:i + _CHUNK]], dtype=np.float64).T, physics)
-        for i in range(0, len(segments), _CHUNK)])
+         for s in segments[i:i + CHUNK]], dtype=np.float64).T, physics)
+        for i in range(0, len(segments), CHUNK)])
 
 
 def _energies(fields: FloatArray, physics: Physics) -> FloatArray:
     """Return the energy of segments given by their fields, one row per field."""
-    if fields.shape[1] > _CHUNK:
-        return np.concatenate([_energies(fields[:, i:i + _CHUNK], physics)
-                               for i in range(0, fields.shape[1], _CHUNK)])
+    if fields.shape[1] > CHUNK:
+        return np.concatenate([_energies(fields[:, i:i + CHUNK], physics)
+                               for i in range(0, fields.shape[1], CHUNK)])
     v0, peak, accel, t_up, t_cruise, t_down, held, d_e, d_n, d_u = fields
     # Cruise and holds: constant power over their time (a hold flies at the wind).
     cruise = np.where(t_cruise > 0.0, peak, 0.0)
@@ -261,9 +256,9 @@ class UniformSpeedEnergy:
         if not self._legs.shape[1]:
             return self._fixed_j
         parts = []
-        for i in range(0, self._legs.shape[1], _CHUNK):  # small arrays: in the cache
-            legs = self._legs[:, i:i + _CHUNK].copy()
-            legs[3] = np.where(self._scaled[i:i + _CHUNK], legs[3] * speed_mps, legs[3])
+        for i in range(0, self._legs.shape[1], CHUNK):  # small arrays: in the cache
+            legs = self._legs[:, i:i + CHUNK].copy()
+            legs[3] = np.where(self._scaled[i:i + CHUNK], legs[3] * speed_mps, legs[3])
             parts.append(_rest_to_rest_energies(rest_to_rest_fields(legs, self.settings),
                                                 self.physics))
         return self._fixed_j + float(np.concatenate(parts).sum())

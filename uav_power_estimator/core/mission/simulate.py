@@ -33,7 +33,7 @@ import numpy as np
 
 from .plan import Mission, Step
 from .settings import MissionSettings
-from .straight_legs import FloatArray, rest_to_rest_fields, StraightLegs
+from .straight_legs import CHUNK, FloatArray, rest_to_rest_fields, StraightLegs
 
 #: The take-off-to-touchdown span: above this height over home.
 AIRBORNE_HEIGHT_M = 0.5
@@ -377,10 +377,6 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
     return Flight(tuple(segments), tuple(legs), straight)  # type: ignore[arg-type]
 
 
-#: Straight legs made at once: their arrays and lists stay small on a 100,000-leg plan.
-_CHUNK = 8192
-
-
 def straight_segments(rows: FloatArray, starts: Sequence[Vector], owners: Sequence[int],
                       settings: MissionSettings) -> List[Segment]:
     """
@@ -395,13 +391,13 @@ def straight_segments(rows: FloatArray, starts: Sequence[Vector], owners: Sequen
     :param owners: each one's leg index (the row of the per-leg table).
     """
     segments: List[Segment] = []
-    for i in range(0, rows.shape[1], _CHUNK):
-        fields = rest_to_rest_fields(rows[:, i:i + _CHUNK], settings)
+    for i in range(0, rows.shape[1], CHUNK):
+        fields = rest_to_rest_fields(rows[:, i:i + CHUNK], settings)
         _, top, accel, t_up, t_cruise, t_down, _, east, north, up, path = fields.tolist()
         segments.extend(
             Segment(begin, (e, n, u), length, 0.0, peak, 0.0, a, ramp_up, cruise, ramp_down,
                     0.0, leg)
             for begin, e, n, u, length, peak, a, ramp_up, cruise, ramp_down, leg in zip(
-                starts[i:i + _CHUNK], east, north, up, path, top, accel, t_up, t_cruise,
-                t_down, owners[i:i + _CHUNK]))
+                starts[i:i + CHUNK], east, north, up, path, top, accel, t_up, t_cruise,
+                t_down, owners[i:i + CHUNK]))
     return segments

@@ -17,6 +17,10 @@ from .settings import MissionSettings
 
 FloatArray = NDArray[np.float64]
 
+#: Legs (and segments) handled at once: arrays of a few hundred kB stay in the cache (on
+#: 100,000 legs, 8,192 at a time took a quarter of the time of all at once).
+CHUNK = 8192
+
 
 @dataclass(frozen=True)
 class StraightLegs:
