@@ -13,6 +13,7 @@ return's landing is. The changes are priced on arrays for a wind and kept as suf
 until the wind moves by more than :data:`WIND_STEP_MPS`.
 """
 
+import dataclasses
 import math
 from typing import Optional, Sequence
 
@@ -32,7 +33,7 @@ class WindAhead:
     def __init__(self, segments: Sequence[Segment], landing: Sequence[bool],
                  physics: Physics) -> None:
         """Tabulate each segment's cruise and hold (``landing``: the final landing's)."""
-        still = Physics(physics.model, physics.mass_kg, physics.kinetic_gain)
+        still = dataclasses.replace(physics, wind=Wind())
         self._physics = still
         fields = np.array([(*s.direction, s.peak if s.t_cruise > 0.0 else 0.0, s.t_cruise,
                             s.hold_s) for s in segments], dtype=np.float64).reshape(-1, 6)
@@ -40,18 +41,15 @@ class WindAhead:
         self._d_e, self._d_n, self._d_u, self._peak, self._cruise_s, self._hold_s = (
             column * keep for column in fields.T)
         self._still_w = _power_at(self._peak, 0.0, self._d_e, self._d_n, self._d_u, still)
-        self._hover_w = float(physics.model.hover_power_w)
+        self._hover_w = float(_power_at(np.zeros(1), 0.0, 0.0, 0.0, 0.0, still)[0])
         self._wind: Optional[Wind] = None
         self._delta: NDArray[np.float64] = np.zeros(len(segments))
         self._after: NDArray[np.float64] = np.zeros(len(segments) + 1)
 
     def _price(self, wind: Wind) -> None:
-        speed = self._peak
-        air_e = speed * self._d_e - wind.east_mps
-        air_n = speed * self._d_n - wind.north_mps
-        model = self._physics.model
-        cruise = model.power_array(np.hypot(air_e, air_n), speed * self._d_u)[0]
-        hold = float(model.power(math.hypot(wind.east_mps, wind.north_mps), 0.0)[0])
+        windy = dataclasses.replace(self._physics, wind=wind)  # _power_at flies through it
+        cruise = _power_at(self._peak, 0.0, self._d_e, self._d_n, self._d_u, windy)
+        hold = float(_power_at(np.zeros(1), 0.0, 0.0, 0.0, 0.0, windy)[0])
         self._delta = ((cruise - self._still_w) * self._cruise_s
                        + (hold - self._hover_w) * self._hold_s)
         self._after = np.concatenate([np.cumsum(self._delta[::-1])[::-1], [0.0]])
