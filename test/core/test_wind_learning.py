@@ -112,3 +112,17 @@ def test_the_estimator_learns_the_wind_of_an_airframe_whose_power_tells_it():
             power = float(truth.power(math.hypot(gx - wind[0], gy - wind[1]), 0.0)[0])
             ned.add_battery(BatterySample(t + 0.01, 22.0, -(power + rng.gauss(0.0, 5.0)) / 22.0))
     assert ned.learned_wind_enu() == pytest.approx((x, y), abs=1e-9)
+
+
+def test_a_reconfiguration_keeps_the_wind_unless_its_settings_change():
+    from uav_power_estimator.core.estimator import Estimator
+    table1 = Path(__file__).resolve().parents[2] / 'config' / 'paper_table1.yaml'
+    on = ['learning.wind_sd_mps=5.0']
+    estimator = Estimator(load_config(table1, on))
+    learner = estimator._learned.wind
+    estimator.reconfigure(load_config(table1, on + ['airframe.payload_kg=0.5']))
+    assert estimator._learned.wind is learner  # the wind's settings held
+    estimator.reconfigure(load_config(table1, on + ['learning.wind_drift_mps_per_min=1.0']))
+    assert estimator._learned.wind is not learner and estimator._learned.wind is not None
+    estimator.reconfigure(load_config(table1))
+    assert estimator._learned.wind is None

@@ -33,6 +33,7 @@ class LearnedModel:
         self._adapted: Optional[PowerModel] = None
         #: The wind learned in flight (``learning.wind_sd_mps`` above 0), else None.
         self.wind: Optional[WindLearner] = None
+        self._wind_settings: Tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def reconfigure(self, config: ModelConfig, model: PowerModel,
                     coefficients: Tuple[Coefficients, Coefficients], *,
@@ -58,16 +59,14 @@ class LearnedModel:
 
     def _reconfigure_wind(self, settings: LearningSettings) -> None:
         """Keep the wind learned so far while its settings hold; start it afresh else."""
+        wanted = (settings.wind_sd_mps, settings.wind_drift_mps_per_min,
+                  settings.power_noise_fraction)
         if not settings.wind_sd_mps > 0.0:
             self.wind = None
-            return
-        wind = WindLearner(prior_sd_mps=settings.wind_sd_mps,
-                           drift_mps_per_min=settings.wind_drift_mps_per_min,
-                           noise_fraction=settings.power_noise_fraction)
-        old = self.wind
-        if old is None or (old.prior_var, old.drift_var_per_s, old.noise_fraction) != (
-                wind.prior_var, wind.drift_var_per_s, wind.noise_fraction):
-            self.wind = wind
+        elif self.wind is None or self._wind_settings != wanted:
+            self.wind = WindLearner(prior_sd_mps=wanted[0], drift_mps_per_min=wanted[1],
+                                    noise_fraction=wanted[2])
+        self._wind_settings = wanted
 
     def wind_estimate(self) -> Tuple[float, float]:
         """Return the learned wind (x, y) in the velocity's frame (NaN: not known)."""

@@ -239,9 +239,12 @@ def flight_report(path: Union[str, Path], config: ModelConfig, *,
     circuit = config.battery.circuit()
     energy = drawn_j(columns)
     legs: List[Dict[str, Any]] = []
-    if mission is not None:
-        from ..core.mission.report import plan_report
-        legs = leg_energies(columns, energy, plan_report(mission, config).document()['legs'])
+    if mission is not None:  # plan's legs: its simulation, no speed search or verdict
+        from ..core.mission.energy import mission_energy
+        from ..core.mission.leg_rows import LegRows
+        simulated = mission_energy(mission, config)
+        legs = leg_energies(columns, energy, LegRows(
+            simulated, scale=1.0 + simulated.energy_error_mean, full_j=math.nan))
     return FlightReport(path, columns, phase, track, voltage,
                         actual_time_left(columns, phase, energy), energy,
                         phase_energies(columns, phase),

@@ -194,6 +194,12 @@ class MissionEnergy:
         """Return the path length, take-off to touchdown."""
         return self.flight.distance_m
 
+    @property
+    def energy_error_mean(self) -> float:
+        """Return the error model's mean (expected over simulated, less 1)."""
+        sim = self.simulated_j
+        return self.expected_j / sim - 1.0 if sim > 0.0 else 0.0
+
 
 def best_range_speed(physics: Physics, upper_mps: float) -> float:
     """Return the level-flight speed of least energy per metre, without wind."""

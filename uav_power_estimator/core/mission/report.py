@@ -126,8 +126,7 @@ class PlanReport:
     @property
     def energy_error_mean(self) -> float:
         """Return the error model's mean (expected over simulated, less 1)."""
-        sim = self.energy.simulated_j
-        return self.energy.expected_j / sim - 1.0 if sim > 0.0 else 0.0
+        return self.energy.energy_error_mean
 
 
 def _finite_or_none(value: float) -> Any:
