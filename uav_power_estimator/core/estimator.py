@@ -67,7 +67,7 @@ class Estimator:
         self._velocity_last_rejected = False
         self._interval_power_sum = 0.0
         self._interval_count = 0
-        self._outside_domain = 0
+        self._outside_domain, self._generation = 0, 0
         self._wind: Optional[WindSample] = None
         self._ground_xy = (0.0, 0.0)
         self._battery_received = NAN
@@ -95,8 +95,8 @@ class Estimator:
 
         The history of the dynamic terms (kinetic energy, power lead) restarts.
         """
-        self.config = config
-        self.settings = config.estimator
+        self.config, self.settings = config, config.estimator
+        self._generation += 1  # a velocity run computed before is computed again
         coefficients = model_coefficients(config)
         self._coefficients = coefficients
         self.model = build_power_model(config, coefficients=coefficients)

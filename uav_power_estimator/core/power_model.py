@@ -129,7 +129,7 @@ class PowerModel:
     def power_array(self, horizontal_speed_mps: ArrayLike, vertical_speed_mps: ArrayLike
                     ) -> Tuple[FloatArray, NDArray[np.bool_]]:
         """
-        Evaluate (B5) on arrays, with the same descent clamp as :meth:`power`.
+        Evaluate (B5) on arrays: the same floats as :meth:`power`, sample by sample.
 
         The vertical terms are evaluated only where the vertical speed is not 0 (level
         flight, most of a survey's samples, adds nothing to them).
@@ -137,9 +137,10 @@ class PowerModel:
         h = np.abs(np.asarray(horizontal_speed_mps, dtype=np.float64))
         v = np.asarray(vertical_speed_mps, dtype=np.float64)
         h2 = h * h
+        # The same operations as :meth:`power`'s, in the same order: the same floats.
         power = (self._hover + self._c2 * h2
-                 + self._c3 * (np.sqrt(np.sqrt(1.0 + h2 * h2 / self._c4 ** 2) - h2 / self._c4)
-                               - 1.0)
+                 + self._c3 * (np.sqrt(np.sqrt(1.0 + h2 * h2 * self._inv_c4_squared)
+                                       - h2 * self._inv_c4) - 1.0)
                  + self._c5 * h2 * h)
         shape = np.broadcast(h, v).shape
         moving = v != 0.0

@@ -26,8 +26,9 @@ from ..core.estimator import Estimator
 from ..core.learned_file import initial_state, save_learned
 from ..core.mission.plan import Mission
 from ..core.samples import BatterySample, VelocitySample, VelocityUpdate
+from ..core.velocity_run import RunFeeder
 from ..sources.bags.reader import (
-    feed_samples, find_topics, guarded_messages, iter_records, jazzy_typestore, open_bag,
+    feed_in_runs, find_topics, guarded_messages, iter_records, jazzy_typestore, open_bag,
     ReadStats)
 from ..sources.bags.writer import BagWriter, diagnostic_array, float64, open_bag_writer
 from ..sources.flights import check_no_topics
@@ -176,8 +177,8 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         stats = ReadStats({})
         if out is None and bar is None:
             # The hot loop of a plain replay: no output bag, no progress bar.
-            feed_samples(reader, topics, path,
-                         dict(state.handlers, velocity=estimator.add_velocity), stats=stats)
+            feed_in_runs(reader, topics, path, state.handlers, estimator=estimator,
+                         stats=stats)
         else:
             for kind, sample, connection, log_ns, raw in iter_records(reader, topics, path,
                                                                       stats=stats):
@@ -218,10 +219,15 @@ def _replay_log(path: Path, config: ModelConfig, csv_path: Union[str, Path], *,
         # The position is fed to a mission; an output bag carries every input.
         kinds = (KINDS if mission is not None or out is not None else
                  with_wind(('velocity', 'battery'), config.estimator.use_wind))
-        for kind, sample in log.stream(kinds):
-            if out is not None:
+        if out is None:  # the hot loop: velocity samples in runs
+            feeder = RunFeeder(estimator, state.handlers)
+            for kind, sample in log.stream(kinds):
+                feeder.feed(kind, sample)
+            feeder.finish()
+        else:
+            for kind, sample in log.stream(kinds):
                 out.write(*sample_message(kind, sample, source=log.path))
-            state.feed(kind, sample)
+                state.feed(kind, sample)
         state.finish()
         _save_learned(estimator)
     summary.messages = log.messages()

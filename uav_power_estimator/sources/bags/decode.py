@@ -6,8 +6,11 @@ for the fields the estimator reads (the hot path of a replay). ROS 1 and big-end
 raise :class:`OtherEncoding` and go to rosbags' deserializer.
 """
 
+from collections import Counter
 import struct
-from typing import Any, List, Tuple
+from typing import Any, Callable, List, Optional, Tuple
+
+import numpy as np
 
 
 from ...core.samples import BatterySample, PoseSample, VelocitySample, WindSample
@@ -112,6 +115,55 @@ def decode_wind(raw: memoryview, received_s: float) -> WindSample:
         raise struct.error(_SHORT)
     x, y, z = _VEC3.unpack_from(raw, start)
     return WindSample(stamp, x, y, z, received_s)
+
+
+def velocity_rows(items: List[Tuple[Any, int]],
+                  decode_one: Callable[[Any, float], Optional[VelocitySample]]
+                  ) -> Tuple[np.ndarray, List[int]]:
+    """
+    Decode raw TwistStamped messages at once into the rows of a velocity run.
+
+    :param items: ``(raw CDR, log time ns)`` of each message, in log order.
+    :param decode_one: decodes one message (:func:`decode_velocity`, or the generic
+        deserializer for another encoding); None for one that cannot be decoded.
+    :returns: the table (a row of :class:`.samples.VelocitySample`'s fields per decoded
+        message) and, for each message, the rows before it. The messages of the common
+        layout (the most frequent length, little-endian CDR, one frame_id length) are
+        decoded with numpy, with the same floats as :func:`decode_velocity`; the others
+        one by one by ``decode_one``, and those that fail are left out.
+    """
+    raws = [raw for raw, _ in items]
+    lengths = [len(raw) for raw in raws]
+    size = Counter(lengths).most_common(1)[0][0]
+    common = np.flatnonzero(np.asarray(lengths) == size)
+    block = np.frombuffer(b''.join([raws[i] for i in common.tolist()]),
+                          dtype=np.uint8).reshape(-1, size)
+    fast = np.zeros(len(items), dtype=bool)
+    if size >= 16:
+        frame = block[:, 12:16].copy().view('<u4')[:, 0]
+        start = 16 + int(frame[0]) if len(frame) else 0
+        start += (4 - start) % 8
+        good = ((block[:, 0:2].copy().view('<u2')[:, 0] == _LITTLE_ENDIAN_CDR)
+                & (frame == frame[0]))
+        if size >= start + 48:
+            fast[common[good]] = True
+    table = np.empty((len(items), 5), dtype=np.float64)
+    rows = block[fast[common]]
+    if len(rows):
+        seconds = rows[:, 4:8].copy().view('<i4')[:, 0].astype(np.float64)
+        nanoseconds = rows[:, 8:12].copy().view('<u4')[:, 0].astype(np.float64)
+        table[fast, 0] = seconds + nanoseconds * 1e-9
+        table[fast, 1:4] = rows[:, start:start + 24].copy().view('<f8')
+    received = np.array([log_ns for _, log_ns in items], dtype=np.int64)
+    table[:, 4] = received.astype(np.float64) * 1e-9
+    kept = fast.copy()
+    for i in np.flatnonzero(~fast).tolist():
+        sample = decode_one(raws[i], float(table[i, 4]))
+        if sample is not None:
+            table[i] = sample
+            kept[i] = True
+    before = np.concatenate(([0], np.cumsum(kept))).tolist()
+    return table[kept], before
 
 
 #: A pose's stamp and frame_id length in a sequence (after the sequence's alignment).

@@ -27,10 +27,11 @@ from rosbags.serde import SerdeError
 from rosbags.typesys import get_typestore, Stores, TypesysError
 from rosbags.typesys.store import Typestore
 
-from .decode import DECODERS, OtherEncoding
+from .decode import DECODERS, OtherEncoding, velocity_rows
 from ..messages import Sample, SAMPLE_OF
 from ..topics import MAVROS_STATIC_PRESSURE, MAVROS_TEMPERATURE
 from ...core.errors import InputError, one_line
+from ...core.velocity_run import RunFeeder
 
 
 VELOCITY_TYPE = 'geometry_msgs/msg/TwistStamped'
@@ -338,7 +339,8 @@ def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
 
 def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path],
                  handlers: Mapping[str, Callable[[Any], Any]], *,
-                 stats: Optional[ReadStats] = None) -> None:
+                 stats: Optional[ReadStats] = None,
+                 raw: Optional[Tuple[int, Callable[[Tuple[Any, int]], Any]]] = None) -> None:
     """
     Decode the chosen topics in log order and pass each sample to ``handlers[kind]``.
 
@@ -352,8 +354,11 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
     :param path: the bag, for error messages.
     :param handlers: callables by kind (velocity, battery, pose, wind).
     :param stats: counts of what was read.
+    :param raw: ``(connection id, take)``: that connection's messages go to ``take`` as
+        ``(raw CDR, log time ns)``, neither decoded nor counted here.
     :raises BagError: when the bag turns out truncated or corrupt while reading.
     """
+    raw_id, take = raw if raw is not None else (None, None)
     table = {cid: (kind, decode, generic, handlers.get(kind))
              for cid, (kind, decode, generic) in _decoders(reader, topics).items()}
     counts: Dict[str, int] = dict.fromkeys((entry[0] for entry in table.values()), 0)
@@ -363,18 +368,21 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
         while True:
             # Only the reading is guarded: a handler's exception propagates unchanged.
             try:
-                connection, timestamp, raw = next(messages)
+                connection, timestamp, data = next(messages)
             except StopIteration:
                 break
             except BAG_ERRORS as error:
                 raise BagError(f'{path}: cannot read bag: {one_line(error)}') from None
+            if connection.id == raw_id:
+                take((data, timestamp))  # type: ignore[misc]
+                continue
             kind, decode, generic, handler = table[connection.id]
             received = timestamp * 1e-9
             try:
                 try:
-                    sample = decode(raw, received)
+                    sample = decode(data, received)
                 except OtherEncoding:
-                    sample = generic(raw, received)
+                    sample = generic(data, received)
             except DECODE_ERRORS:
                 undecodable += 1
                 continue
@@ -383,6 +391,52 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
                 handler(sample)
     finally:
         _add_stats(stats, counts, undecodable)
+
+
+def feed_in_runs(reader: AnyReader, topics: FlightTopics, path: Union[str, Path],
+                 handlers: Mapping[str, Callable[[Any], Any]], *, estimator: Any,
+                 stats: Optional[ReadStats] = None) -> None:
+    """
+    Feed an estimator as :func:`feed_samples` does, its velocity messages in runs.
+
+    The velocity messages are held back raw, with the samples between them, and each run
+    is decoded at once (:func:`.decode.velocity_rows`) and computed at once
+    (:class:`...core.velocity_run.RunFeeder`): the same floats as one message at a time,
+    at a fraction of the cost. ``handlers`` are for the other kinds; the velocity
+    messages go to ``estimator``. A ROS 1 bag goes one message at a time.
+
+    :raises BagError: when the bag turns out truncated or corrupt while reading.
+    """
+    if not reader.is2:
+        feed_samples(reader, topics, path, dict(handlers, velocity=estimator.add_velocity),
+                     stats=stats)
+        return
+    velocity_id = topics.velocity.id
+    _kind, decode, generic = _decoders(reader, topics)[velocity_id]
+    read = ReadStats({'velocity': 0})
+
+    def decode_one(data: Any, received: float) -> Any:
+        try:
+            try:
+                return decode(data, received)
+            except OtherEncoding:
+                return generic(data, received)
+        except DECODE_ERRORS:
+            read.undecodable += 1
+            return None
+
+    def rows(items: List[Any]) -> Any:
+        decoded, before = velocity_rows(items, decode_one)
+        read.messages['velocity'] += len(decoded)
+        return decoded, before
+
+    feeder = RunFeeder(estimator, handlers, rows=rows)
+    try:
+        feed_samples(reader, topics, path, feeder.handlers, stats=stats,
+                     raw=(velocity_id, feeder.add_velocity))
+        feeder.finish()
+    finally:
+        _add_stats(stats, read.messages, read.undecodable)
 
 
 def iter_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path], *,

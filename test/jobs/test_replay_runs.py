@@ -1,0 +1,82 @@
+"""
+Replay computes its velocity samples in runs; its CSV is byte for byte the one-at-a-time one.
+
+On a real flight of the shipped sample (an mcap bag), on a rosbag2 sqlite3 bag and on the
+shipped PX4 ULog: the CSV that replay writes (velocity samples held back, decoded and
+computed at once, :mod:`uav_power_estimator.core.velocity_run`) equals the CSV written when
+every velocity sample goes through ``Estimator.add_velocity`` on its own, as in the node.
+"""
+
+import pytest
+
+from support.sample_flights import cruise_flights
+from uav_power_estimator.core.config import build_power_model, load_config
+from uav_power_estimator.core.velocity_run import VelocityRun
+from uav_power_estimator.jobs import replay
+from uav_power_estimator.sources.bags import reader
+from uav_power_estimator.sources.bags.synthetic import standard_segments, write_flight
+
+
+class _OneAtATime:
+    """A RunFeeder that feeds each sample at once: the node's path."""
+
+    def __init__(self, estimator, handlers):
+        self.handlers = dict(handlers, velocity=estimator.add_velocity)
+
+    def feed(self, kind, sample):
+        handler = self.handlers.get(kind)
+        if handler is not None:
+            handler(sample)
+
+    def finish(self):
+        pass
+
+
+def _one_at_a_time(bag_reader, topics, path, handlers, *, estimator, stats=None):
+    reader.feed_samples(bag_reader, topics, path,
+                        dict(handlers, velocity=estimator.add_velocity), stats=stats)
+
+
+def _both(monkeypatch, path, config, tmp_path):
+    computed = []
+    compute = VelocityRun._compute
+
+    def recording(self, table):
+        computed.append(compute(self, table))
+        return computed[-1]
+    with monkeypatch.context() as patch:
+        patch.setattr(VelocityRun, '_compute', recording)
+        runs = replay.replay_bag(path, config, tmp_path / 'runs.csv')
+    assert any(computed), 'no run was computed at once'
+    with monkeypatch.context() as patch:
+        patch.setattr(replay, 'feed_in_runs', _one_at_a_time)
+        patch.setattr(replay, 'RunFeeder', _OneAtATime)
+        one = replay.replay_bag(path, config, tmp_path / 'one.csv')
+    assert runs == one
+    return (tmp_path / 'runs.csv').read_bytes(), (tmp_path / 'one.csv').read_bytes()
+
+
+def test_a_real_flight_replays_byte_for_byte_in_runs(repo_root, tmp_path, monkeypatch):
+    _number, bag, config = next(iter(cruise_flights(repo_root)))
+    runs, one = _both(monkeypatch, bag, config, tmp_path)
+    assert runs.count(b'\n') > 500
+    assert runs == one
+
+
+def test_a_sqlite3_bag_replays_byte_for_byte_in_runs(repo_root, tmp_path, monkeypatch):
+    config = load_config(repo_root / 'config' / 'dji_matrice100.yaml')
+    write_flight(tmp_path / 'bag', build_power_model(config), standard_segments() * 2,
+                 storage='sqlite3', pose=False)
+    runs, one = _both(monkeypatch, tmp_path / 'bag', config, tmp_path)
+    assert runs.count(b'\n') > 500
+    assert runs == one
+
+
+@pytest.mark.parametrize('learning', ['true', 'false'])
+def test_a_real_ulog_replays_byte_for_byte_in_runs(repo_root, tmp_path, monkeypatch, learning):
+    config = load_config(repo_root / 'config' / 'dji_matrice100.yaml',
+                         [f'learning.enabled={learning}'])
+    log = repo_root / 'data' / 'logs' / 'px4_6s_quad_esc_status.ulg'
+    runs, one = _both(monkeypatch, log, config, tmp_path)
+    assert runs.count(b'\n') > 20
+    assert runs == one
