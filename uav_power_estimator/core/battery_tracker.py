@@ -30,7 +30,7 @@ replaces it only where it is 0 (unknown).
 
 import dataclasses
 import math
-from typing import Dict, Optional
+from typing import Callable, Dict, Optional
 
 import numpy as np
 
@@ -268,21 +268,29 @@ def pack_diagnostics(pack: Optional[PackTracker], *, rule: str, usable_j: float,
 
 
 def with_pack(update: BatteryUpdate, pack: PackTracker,
-              landing_power_w: float) -> BatteryUpdate:
+              landing_power_w: Callable[[], float]) -> BatteryUpdate:
     """
     Return a battery update with the pack's state and the loaded voltage at touchdown.
 
     The touchdown follows the rest of the mission, or a return home now without one, at
-    the update's power estimate, and lands at ``landing_power_w`` (the learned hover).
+    the update's power estimate, and lands at ``landing_power_w()`` (the learned hover;
+    asked only when there is a touchdown to draw).
     """
     energy = update.mission_energy_remaining_j
     if not math.isfinite(energy):
         energy = update.return_energy_j
-    return update._replace(
-        state_of_charge=pack.soc, internal_resistance_ohm=pack.resistance_ohm,
-        internal_resistance_measured_ohm=pack.measured_resistance_ohm,
-        voltage_at_landing_v=pack.voltage_at_landing(energy, update.power_estimate_w,
-                                                     landing_power_w))
+    landing = (pack.voltage_at_landing(energy, update.power_estimate_w, landing_power_w())
+               if math.isfinite(energy) else NAN)
+    resistance = pack.resistance_ohm
+    # The fields from state_of_charge to internal_resistance_measured_ohm, in their order.
+    return _new_tuple(BatteryUpdate, update[:_PACK_FIELDS] + (
+        pack.soc, resistance, landing, pack.measured_resistance_ohm)
+        + update[_PACK_FIELDS + 4:])
+
+
+#: Where the pack's fields start in a :class:`.samples.BatteryUpdate`.
+_PACK_FIELDS = BatteryUpdate._fields.index('state_of_charge')
+_new_tuple = tuple.__new__
 
 
 def tracker_for(circuit: Optional[Circuit]) -> Optional[PackTracker]:

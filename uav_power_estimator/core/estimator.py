@@ -364,7 +364,7 @@ class Estimator:
         if self._mission.pose is not None:
             update = self._mission_energies(sample.stamp_s, update)
         if pack is not None:
-            update = with_pack(update, pack, self._learned.level_power(0.0)
+            update = with_pack(update, pack, lambda: self._learned.level_power(0.0)
                                * self._endurance_ratio())
         self._last_battery = update
         return update

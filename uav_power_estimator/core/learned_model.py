@@ -172,7 +172,8 @@ class LearnedModel:
             rotor, vertical = level - parasite, steady - level
         else:
             rotor, parasite, vertical = raw.parts(horizontal, up)
-        learner = self.learner
+        learner = self._learner
+        assert learner is not None
         dynamic = latest.predicted_power_w - steady
         is_steady = abs(dynamic) <= max_dynamic_fraction * steady
         if teach:
@@ -187,8 +188,10 @@ class LearnedModel:
                              latest.ground_y_mps,
                              level_power=self.level_power, hover_w=raw.hover_power_w,
                              teach=airborne and is_steady and abs(up) <= LEVEL_MPS)
-        _, _, k_c, k_d = learner.values
-        adapted = (self._level(rotor, parasite, horizontal)
+        k_h, f, k_c, k_d = learner.values
+        ratio = horizontal / REFERENCE_SPEED_MPS
+        # _level's sum, written out: once per battery sample.
+        adapted = (k_h * rotor + f * raw.hover_power_w * ratio * ratio + parasite
                    + (k_c if up > 0.0 else k_d) * vertical)
         return adapted + dynamic
 

@@ -296,9 +296,12 @@ class AirframeLearner:
         drift = self.options.drift_per_hour
         if drift > 0.0:
             gain = drift * drift * dt / 3600.0
-            for i, row in enumerate(self._cov):
+            over = False
+            for i, (row, prior) in enumerate(zip(self._cov, self._prior_var)):
                 row[i] += gain
-            self._cap()
+                over = over or row[i] > prior
+            if over:  # _cap changes only a variance above its prior's
+                self._cap()
         return low if dt < low else (high if dt > high else dt)
 
     def update(self, stamp_s: float, measured_w: float, *, rotor_w: float, parasite_w: float,
