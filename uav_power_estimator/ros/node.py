@@ -58,6 +58,14 @@ from ..sources.messages import (
 from ..sources.px4_samples import SAMPLE_CONVENTIONS
 
 
+#: The Float64 topics published at every accepted battery sample, in this order.
+BATTERY_TOPICS = ('power/measured', 'power/adapted', 'endurance/time_remaining',
+                  'endurance/range_remaining', 'mission/energy_remaining',
+                  'endurance/return_energy', 'endurance/return_margin',
+                  'battery/state_of_charge', 'battery/internal_resistance',
+                  'battery/voltage_at_landing')
+
+
 class PowerEstimatorNode(Node):
     """Predicted and measured power, time and range remaining, with diagnostics."""
 
@@ -115,17 +123,11 @@ class PowerEstimatorNode(Node):
         self._warned = 0
 
         self._predicted_pub = self.create_publisher(Float64, 'power/predicted', 10)
-        self._adapted_pub = self.create_publisher(Float64, 'power/adapted', 10)
-        self._measured_pub = self.create_publisher(Float64, 'power/measured', 10)
-        self._time_pub = self.create_publisher(Float64, 'endurance/time_remaining', 10)
-        self._range_pub = self.create_publisher(Float64, 'endurance/range_remaining', 10)
-        self._mission_pub = self.create_publisher(Float64, 'mission/energy_remaining', 10)
-        self._return_pub = self.create_publisher(Float64, 'endurance/return_energy', 10)
-        self._margin_pub = self.create_publisher(Float64, 'endurance/return_margin', 10)
-        # The pack under the cutoff rule (NaN under the reserve rule).
-        self._soc_pub = self.create_publisher(Float64, 'battery/state_of_charge', 10)
-        self._resistance_pub = self.create_publisher(Float64, 'battery/internal_resistance', 10)
-        self._landing_pub = self.create_publisher(Float64, 'battery/voltage_at_landing', 10)
+        # Each battery sample's outputs (the pack's NaN under the reserve rule).
+        (self._measured_pub, self._adapted_pub, self._time_pub, self._range_pub,
+         self._mission_pub, self._return_pub, self._margin_pub, self._soc_pub,
+         self._resistance_pub, self._landing_pub) = (
+            self.create_publisher(Float64, topic, 10) for topic in BATTERY_TOPICS)
         # The wind learned in flight (learning.wind_sd_mps above 0), ENU, NaN until known.
         self._wind_pub = self.create_publisher(Vector3Stamped, 'wind/estimated', 10)
         reliability = (ReliabilityPolicy.RELIABLE
