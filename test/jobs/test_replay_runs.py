@@ -32,9 +32,11 @@ class _OneAtATime:
         pass
 
 
-def _one_at_a_time(bag_reader, topics, path, handlers, *, estimator, stats=None):
+def _one_at_a_time(bag_reader, topics, path, handlers, *, estimator, stats=None,
+                   progress=None):
     reader.feed_samples(bag_reader, topics, path,
-                        dict(handlers, velocity=estimator.add_velocity), stats=stats)
+                        dict(handlers, velocity=estimator.add_velocity), stats=stats,
+                        progress=progress)
 
 
 def _both(monkeypatch, path, config, tmp_path):
@@ -80,3 +82,20 @@ def test_a_real_ulog_replays_byte_for_byte_in_runs(repo_root, tmp_path, monkeypa
     runs, one = _both(monkeypatch, log, config, tmp_path)
     assert runs.count(b'\n') > 20
     assert runs == one
+
+
+def test_the_runs_tell_their_progress_for_every_message(repo_root, tmp_path):
+    config = load_config(repo_root / 'config' / 'dji_matrice100.yaml')
+    write_flight(tmp_path / 'bag', build_power_model(config), standard_segments(),
+                 storage='sqlite3', pose=False)
+    told, rows = [], []
+    estimator = replay._estimator(config)
+    with reader.open_bag(tmp_path / 'bag') as bag:
+        topics = reader.find_topics(bag, tmp_path / 'bag')
+        expected = sum(c.msgcount for c in topics.connections())
+        reader.feed_in_runs(bag, topics, tmp_path / 'bag',
+                            {'battery': lambda s: rows.append(estimator.add_battery(s))},
+                            estimator=estimator, progress=told.append)
+    assert sum(told) == expected > reader.PROGRESS_EVERY
+    assert len(told) == expected // reader.PROGRESS_EVERY + 1
+    assert len(rows) > 100 and estimator.accepted_counts()['velocity'] > 500

@@ -175,10 +175,10 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         state = _ReplayState(estimator, stream, out, summary, period,
                              mission=mission is not None, pack=pack, wind=wind)
         stats = ReadStats({})
-        if out is None and bar is None:
-            # The hot loop of a plain replay: no output bag, no progress bar.
+        if out is None:
+            # The hot loop of a plain replay: no output bag.
             feed_in_runs(reader, topics, path, state.handlers, estimator=estimator,
-                         stats=stats)
+                         stats=stats, progress=bar.update if bar is not None else None)
         else:
             for kind, sample, connection, log_ns, raw in iter_records(reader, topics, path,
                                                                       stats=stats):

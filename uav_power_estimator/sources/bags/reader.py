@@ -340,7 +340,8 @@ def iter_records(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
 def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path],
                  handlers: Mapping[str, Callable[[Any], Any]], *,
                  stats: Optional[ReadStats] = None,
-                 raw: Optional[Tuple[int, Callable[[Tuple[Any, int]], Any]]] = None) -> None:
+                 raw: Optional[Tuple[int, Callable[[Tuple[Any, int]], Any]]] = None,
+                 progress: Optional[Callable[[int], Any]] = None) -> None:
     """
     Decode the chosen topics in log order and pass each sample to ``handlers[kind]``.
 
@@ -356,6 +357,8 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
     :param stats: counts of what was read.
     :param raw: ``(connection id, take)``: that connection's messages go to ``take`` as
         ``(raw CDR, log time ns)``, neither decoded nor counted here.
+    :param progress: called with the count of messages read since its last call, every
+        :data:`PROGRESS_EVERY` messages and at the end (a progress bar's ``update``).
     :raises BagError: when the bag turns out truncated or corrupt while reading.
     """
     raw_id, take = raw if raw is not None else (None, None)
@@ -364,6 +367,7 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
     counts: Dict[str, int] = dict.fromkeys((entry[0] for entry in table.values()), 0)
     undecodable = 0
     messages = reader.messages(connections=topics.connections())
+    read, tick = 0, PROGRESS_EVERY if progress is not None else -1
     try:
         while True:
             # Only the reading is guarded: a handler's exception propagates unchanged.
@@ -373,6 +377,10 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
                 break
             except BAG_ERRORS as error:
                 raise BagError(f'{path}: cannot read bag: {one_line(error)}') from None
+            read += 1
+            if read == tick:
+                progress(PROGRESS_EVERY)  # type: ignore[misc]
+                tick += PROGRESS_EVERY
             if connection.id == raw_id:
                 take((data, timestamp))  # type: ignore[misc]
                 continue
@@ -389,13 +397,20 @@ def feed_samples(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
             counts[kind] += 1
             if handler is not None:
                 handler(sample)
+        if progress is not None:
+            progress(read % PROGRESS_EVERY)
     finally:
         _add_stats(stats, counts, undecodable)
 
 
+#: :func:`feed_samples` tells its progress every this many messages.
+PROGRESS_EVERY = 4096
+
+
 def feed_in_runs(reader: AnyReader, topics: FlightTopics, path: Union[str, Path],
                  handlers: Mapping[str, Callable[[Any], Any]], *, estimator: Any,
-                 stats: Optional[ReadStats] = None) -> None:
+                 stats: Optional[ReadStats] = None,
+                 progress: Optional[Callable[[int], Any]] = None) -> None:
     """
     Feed an estimator as :func:`feed_samples` does, its velocity messages in runs.
 
@@ -403,13 +418,14 @@ def feed_in_runs(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
     is decoded at once (:func:`.decode.velocity_rows`) and computed at once
     (:class:`...core.velocity_run.RunFeeder`): the same floats as one message at a time,
     at a fraction of the cost. ``handlers`` are for the other kinds; the velocity
-    messages go to ``estimator``. A ROS 1 bag goes one message at a time.
+    messages go to ``estimator``. A ROS 1 bag goes one message at a time. ``progress``:
+    as :func:`feed_samples`'s.
 
     :raises BagError: when the bag turns out truncated or corrupt while reading.
     """
     if not reader.is2:
         feed_samples(reader, topics, path, dict(handlers, velocity=estimator.add_velocity),
-                     stats=stats)
+                     stats=stats, progress=progress)
         return
     velocity_id = topics.velocity.id
     _kind, decode, generic = _decoders(reader, topics)[velocity_id]
@@ -433,7 +449,7 @@ def feed_in_runs(reader: AnyReader, topics: FlightTopics, path: Union[str, Path]
     feeder = RunFeeder(estimator, handlers, rows=rows)
     try:
         feed_samples(reader, topics, path, feeder.handlers, stats=stats,
-                     raw=(velocity_id, feeder.add_velocity))
+                     raw=(velocity_id, feeder.add_velocity), progress=progress)
         feeder.finish()
     finally:
         _add_stats(stats, read.messages, read.undecodable)
