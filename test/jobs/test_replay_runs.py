@@ -11,6 +11,7 @@ import pytest
 
 from support.sample_flights import cruise_flights
 from uav_power_estimator.core.config import build_power_model, load_config
+from uav_power_estimator.core.mission.plan import read_mission
 from uav_power_estimator.core.velocity_run import VelocityRun
 from uav_power_estimator.jobs import replay
 from uav_power_estimator.sources.bags import reader
@@ -39,7 +40,7 @@ def _one_at_a_time(bag_reader, topics, path, handlers, *, estimator, stats=None,
                         progress=progress)
 
 
-def _both(monkeypatch, path, config, tmp_path):
+def _both(monkeypatch, path, config, tmp_path, mission=None):
     computed = []
     compute = VelocityRun._compute
 
@@ -48,12 +49,12 @@ def _both(monkeypatch, path, config, tmp_path):
         return computed[-1]
     with monkeypatch.context() as patch:
         patch.setattr(VelocityRun, '_compute', recording)
-        runs = replay.replay_bag(path, config, tmp_path / 'runs.csv')
+        runs = replay.replay_bag(path, config, tmp_path / 'runs.csv', mission=mission)
     assert any(computed), 'no run was computed at once'
     with monkeypatch.context() as patch:
         patch.setattr(replay, 'feed_in_runs', _one_at_a_time)
         patch.setattr(replay, 'RunFeeder', _OneAtATime)
-        one = replay.replay_bag(path, config, tmp_path / 'one.csv')
+        one = replay.replay_bag(path, config, tmp_path / 'one.csv', mission=mission)
     assert runs == one
     return (tmp_path / 'runs.csv').read_bytes(), (tmp_path / 'one.csv').read_bytes()
 
@@ -62,6 +63,17 @@ def test_a_real_flight_replays_byte_for_byte_in_runs(repo_root, tmp_path, monkey
     _number, bag, config = next(iter(cruise_flights(repo_root)))
     runs, one = _both(monkeypatch, bag, config, tmp_path)
     assert runs.count(b'\n') > 500
+    assert runs == one
+
+
+def test_a_real_flight_with_its_plan_replays_byte_for_byte_in_runs(repo_root, tmp_path,
+                                                                  monkeypatch):
+    # The pose and the fix are held in the runs at their places, for the mission's energies.
+    number, bag, config = next(iter(cruise_flights(repo_root)))
+    mission = read_mission(repo_root / 'data' / 'sample' / f'flight_{number:03d}.plan')
+    runs, one = _both(monkeypatch, bag, config, tmp_path, mission)
+    header = runs.split(b'\n', 1)[0].decode()
+    assert 'mission_energy_remaining_wh' in header
     assert runs == one
 
 
