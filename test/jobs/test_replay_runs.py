@@ -66,8 +66,8 @@ def test_a_real_flight_replays_byte_for_byte_in_runs(repo_root, tmp_path, monkey
     assert runs == one
 
 
-def test_a_real_flight_with_its_plan_replays_byte_for_byte_in_runs(repo_root, tmp_path,
-                                                                  monkeypatch):
+def test_a_real_flight_with_its_plan_replays_byte_for_byte_in_runs(
+        repo_root, tmp_path, monkeypatch):
     # The pose and the fix are held in the runs at their places, for the mission's energies.
     number, bag, config = next(iter(cruise_flights(repo_root)))
     mission = read_mission(repo_root / 'data' / 'sample' / f'flight_{number:03d}.plan')
