@@ -14,6 +14,7 @@ from .battery_energy import MAVROS_UNKNOWN_PERCENTAGE, SENTINEL_TOLERANCE
 from .estimator_settings import EstimatorSettings
 from .samples import BatterySample, GeoSample, PoseSample
 
+_INF = math.inf
 #: Positions farther than this from the local origin are rejected as absurd, m.
 MAX_POSITION_M = 1.0e6
 
@@ -79,6 +80,21 @@ def battery_problem(sample: BatterySample, settings: EstimatorSettings,
 
     :param last_stamp_s: the stamp of the last accepted battery sample (NaN before one).
     """
+    # The hot path: one chained test passes a good sample (NaN, "unmeasured", passes the
+    # optional fields' tests, as below); any other goes through the checks in order.
+    stamp, voltage, current, charge, capacity, design, percentage = sample[:7]
+    if 0.0 < stamp < _INF and not stamp <= last_stamp_s and \
+            0.0 < voltage <= settings.max_voltage_v and \
+            not abs(current) > settings.max_current_a and \
+            not (charge < 0.0 or charge == _INF or capacity < 0.0 or capacity == _INF
+                 or design < 0.0 or design == _INF or percentage < 0.0 or percentage > 1.0):
+        return ''
+    return battery_reason(sample, settings, last_stamp_s)
+
+
+def battery_reason(sample: BatterySample, settings: EstimatorSettings,
+                   last_stamp_s: float) -> str:
+    """Return why a battery sample is rejected, or '': the checks in order, no hot path."""
     # NaN is "unmeasured" in the optional fields; infinities are not.
     isinf = math.isinf
     if not math.isfinite(sample.stamp_s) or isinf(sample.current_a) or \
