@@ -16,6 +16,7 @@ from uav_power_estimator.core.velocity_run import VelocityRun
 from uav_power_estimator.jobs import replay
 from uav_power_estimator.sources.bags import reader
 from uav_power_estimator.sources.bags.synthetic import standard_segments, write_flight
+from uav_power_estimator.sources.bags.writer import battery_state, open_bag_writer, twist_stamped
 
 
 class _OneAtATime:
@@ -111,3 +112,30 @@ def test_the_runs_tell_their_progress_for_every_message(repo_root, tmp_path):
     assert sum(told) == expected > reader.PROGRESS_EVERY
     assert len(told) == expected // reader.PROGRESS_EVERY + 1
     assert len(rows) > 100 and estimator.accepted_counts()['velocity'] > 500
+
+
+def test_messages_off_the_common_layout_and_undecodable_ones_replay_the_same(
+        repo_root, tmp_path, monkeypatch):
+    # Among 600 velocity messages: a truncated one (undecodable), and two of another
+    # frame_id (another length: decoded one by one), beside 120 battery messages.
+    twist, battery = 'geometry_msgs/msg/TwistStamped', 'sensor_msgs/msg/BatteryState'
+    serialize = reader.jazzy_typestore().serialize_cdr
+    path = tmp_path / 'odd'
+    with open_bag_writer(path, storage='sqlite3') as bag:
+        for i in range(600):
+            stamp = 100.0 + 0.02 * i
+            frame = 'a much longer frame id' if i in (100, 333) else 'map'
+            data = bytes(serialize(twist_stamped(stamp, 5.0 + 0.01 * i, 1.0, 0.1 * (i % 7),
+                                                 frame_id=frame), twist))
+            if i == 250:
+                data = data[:20]
+            bag.write_raw('/velocity', twist, int(stamp * 1e9), data)
+            if i % 5 == 4:
+                bag.write_raw('/battery', battery, int((stamp + 0.005) * 1e9), bytes(
+                    serialize(battery_state(stamp + 0.005, 24.0 - 0.001 * i, -20.0), battery)))
+    config = load_config(repo_root / 'config' / 'dji_matrice100.yaml')
+    runs, one = _both(monkeypatch, path, config, tmp_path)
+    assert runs == one and runs.count(b'\n') == 121
+    summary = replay.replay_bag(path, config, tmp_path / 'again.csv')
+    assert summary.undecodable == 1
+    assert summary.messages == {'velocity': 599, 'battery': 120}
