@@ -9,7 +9,7 @@ from support.qgc_plans import at, plan, TAKEOFF
 from uav_power_estimator.core.battery_circuit import Circuit
 from uav_power_estimator.core.battery_parameters import GENERIC_LIPO_CELL_CURVE_V
 from uav_power_estimator.core.battery_temperature import (
-    at_temperature, GAS_CONSTANT_J_PER_MOL_K, resistance_factor)
+    GAS_CONSTANT_J_PER_MOL_K, resistance_factor, with_resistance_factor)
 from uav_power_estimator.core.config import load_config
 from uav_power_estimator.core.mission.plan import parse_qgc_plan
 from uav_power_estimator.core.mission.report import plan_report
@@ -36,7 +36,8 @@ def test_the_arrhenius_factor_against_values_worked_by_hand():
 def test_only_the_resistances_move_with_temperature():
     pack = Circuit(cells=6, capacity_ah=5.0, cell_curve_v=GENERIC_LIPO_CELL_CURVE_V,
                    resistance_ohm=0.05, branch_resistance_ohm=0.02)
-    cold = at_temperature(pack, 0.0, reference_c=25.0, activation_kj_per_mol=DOUBLING_KJ)
+    cold = with_resistance_factor(pack, resistance_factor(
+        0.0, reference_c=25.0, activation_kj_per_mol=DOUBLING_KJ))
     assert cold.resistance_ohm == pytest.approx(0.1)
     assert cold.branch_resistance_ohm == pytest.approx(0.04)
     assert (cold.cell_curve_v, cold.capacity_ah, cold.cutoff_cell_v) == (

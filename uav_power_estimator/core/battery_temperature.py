@@ -42,12 +42,5 @@ def with_resistance_factor(circuit: Circuit, factor: float) -> Circuit:
                                branch_resistance_ohm=circuit.branch_resistance_ohm * factor)
 
 
-def at_temperature(circuit: Circuit, temperature_c: float, *, reference_c: float,
-                   activation_kj_per_mol: float) -> Circuit:
-    """Return the circuit with R0 and R1 at ``temperature_c``."""
-    return with_resistance_factor(circuit, resistance_factor(
-        temperature_c, reference_c=reference_c, activation_kj_per_mol=activation_kj_per_mol))
-
-
-__all__ = ['at_temperature', 'GAS_CONSTANT_J_PER_MOL_K', 'resistance_factor',
+__all__ = ['GAS_CONSTANT_J_PER_MOL_K', 'resistance_factor',
            'TEMPERATURE_RANGE_C', 'with_resistance_factor']
