@@ -139,7 +139,7 @@ class Estimator:
         speed2 = x * x + y * y + up * up
         if not (self._last_velocity_stamp < stamp < _INF and stamp > 0.0
                 and speed2 <= self._max_speed2):
-            self._reject_velocity(stamp, x, y, up, speed2)
+            self._reject_velocity(stamp, x, y, up, speed2, self._last_velocity_stamp)
             return None
         ground_horizontal = _hypot(x, y)
         air_horizontal, air_up = ground_horizontal, up
@@ -172,10 +172,10 @@ class Estimator:
         return update
 
     def _reject_velocity(self, stamp: float, x: float, y: float, up: float,
-                         speed2: float) -> None:
-        """Count a velocity sample that failed the fast check, by its first problem."""
+                         speed2: float, last_stamp: float) -> None:
+        """Count a sample that failed the fast check, after ``last_stamp``, by its problem."""
         self._counts.reject('velocity', velocity_problem(
-            stamp, (x, y, up), speed2 > self._max_speed2, self._last_velocity_stamp))
+            stamp, (x, y, up), speed2 > self._max_speed2, last_stamp))
         self._velocity_last_rejected = True
 
     # --- learning ---------------------------------------------------------------------

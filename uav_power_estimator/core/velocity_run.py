@@ -26,7 +26,6 @@ from typing import Any, Callable, Dict, List, Mapping, Sequence, Tuple
 
 import numpy as np
 
-from .sample_checks import velocity_problem
 from .samples import VelocitySample, VelocityUpdate
 
 #: Runs shorter than this go one sample at a time (numpy's cost per call would outweigh).
@@ -240,15 +239,13 @@ class VelocityRun:
             mix._growth, mix._stamp_s = self._growths[k], stamp
 
     def _reject(self, indices: Sequence[int]) -> None:
-        """Count the rejected samples at these indices, each by its first problem."""
-        est = self._estimator
+        """Count the rejected samples at these indices, as ``add_velocity`` counts them."""
+        reject = self._estimator._reject_velocity
         table, up, last = self._table, self._up, self._last
         for i in indices:
-            stamp, x, y = table[i, 0], table[i, 1], table[i, 2]
-            speed2 = x * x + y * y + up[i] * up[i]
-            est._counts.reject('velocity', velocity_problem(
-                float(stamp), (float(x), float(y), float(up[i])),
-                bool(speed2 > est._max_speed2), float(last[i])))
+            stamp, x, y = (float(value) for value in table[i, :3])
+            speed2 = x * x + y * y + float(up[i]) * float(up[i])
+            reject(stamp, x, y, float(up[i]), speed2, float(last[i]))
 
     def _leave_history(self) -> None:
         """Leave the dynamic terms' history as the last sample applied left it."""
