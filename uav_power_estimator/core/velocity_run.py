@@ -191,7 +191,7 @@ class VelocityRun:
             sums.append(np.cumsum(np.concatenate(([before[3]], delta))))
         self._mix_sums = [column.tolist() for column in sums]
         self._mix_delta, self._mix_index = delta.tolist(), index.tolist()
-        self._growths, self._reference = growth.tolist(), reference
+        self._growths = growth.tolist()
         return True
 
     # --- applying -----------------------------------------------------------------------
@@ -227,11 +227,9 @@ class VelocityRun:
         if mix is not None:
             grown, delta, index = mix._grown, self._mix_delta, self._mix_index
             start = first
-            if first == 0 and self._mix_fresh:
-                for i in range(len(grown)):
-                    grown[i] = 0.0
-                grown[index[0]] = 1.0
-                mix._reference_s, start = self._reference, 1
+            if first == 0 and self._mix_fresh:  # the mix's own reset, at the first sample
+                mix.add(self._stamps[0], air[0])
+                start = 1
             for j in range(start, end):
                 grown[index[j]] += delta[j]
             s0, s1, s2, s3 = self._mix_sums
