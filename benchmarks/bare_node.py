@@ -47,7 +47,9 @@ class BareNode(Node):
         self.create_timer(POLL_S, self._ignore)
         self.create_publisher(Vector3Stamped, 'wind/estimated', 10)
         self._predicted = self.create_publisher(Float64, 'power/predicted', 10)
-        self._battery = [self.create_publisher(Float64, topic, 10) for topic in BATTERY_TOPICS]
+        # power/measured first, as the node publishes: it carries the message's values.
+        self._measured, *self._constant = [self.create_publisher(Float64, topic, 10)
+                                           for topic in BATTERY_TOPICS]
         self._diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_timer(1.0, self._on_timer)
 
@@ -63,9 +65,8 @@ class BareNode(Node):
         self._predicted.publish(Float64(data=1.0))
 
     def _on_battery(self, msg: BatteryState) -> None:
-        measured, *others = self._battery  # power/measured first, as the node publishes
-        measured.publish(Float64(data=msg.voltage * -msg.current))
-        for publisher in others:
+        self._measured.publish(Float64(data=msg.voltage * -msg.current))
+        for publisher in self._constant:
             publisher.publish(Float64(data=1.0))
 
     def _on_timer(self) -> None:
