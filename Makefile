@@ -25,6 +25,14 @@ $(STAMP): setup.py setup.cfg $(LOCK) tools/lock_tools.in tools/check_lock.py
 	$(BIN)/python tools/check_lock.py --lock $(LOCK)
 	touch $(STAMP)
 
+# The per-message modules compiled with mypyc (uav_power_estimator/core/compiled.py, the
+# same floats at about a third of the cost), built again when a source of the core changes;
+# until then the core runs from its sources. A compilation that fails stops here.
+COMPILED := $(VENV)/.compiled
+$(COMPILED): $(STAMP) $(shell find uav_power_estimator/core -name '*.py')
+	UAV_POWER_REQUIRE_COMPILED=1 $(BIN)/python setup.py --quiet build_ext --inplace
+	touch $(COMPILED)
+
 # Moves the lock on purpose: the newest versions that setup.py's ranges allow, the list of
 # what moved (for the commit message), then the whole suite in a venv built from the new lock.
 lock: $(STAMP)
@@ -43,7 +51,7 @@ lock: $(STAMP)
 SAMPLE := data/sample
 DDS_LOCAL := FASTDDS_BUILTIN_TRANSPORTS=SHM ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 
-demo: $(STAMP)
+demo: $(COMPILED)
 	mkdir -p out
 	$(DDS_LOCAL) $(BIN)/uav-power demo --bag $(SAMPLE)/flight_110 \
 		--params config/dji_matrice100.yaml --rate 10 --seconds 12
@@ -69,7 +77,7 @@ demo: $(STAMP)
 		--speeds 0:15:0.5 --rotors 4,6,8,10,12 --csv out/forward.csv --plot out/forward.png
 
 # -rfE: a failed test shows its name and reason in the summary (and in CI's log).
-test: $(STAMP)
+test: $(COMPILED)
 	$(BIN)/python -m pytest -q -rfE
 
 # The inner loop: everything but the DDS, subprocess and other slow tests, and the linters
@@ -81,15 +89,16 @@ test-fast: $(STAMP)
 # make test-repeat N=30 LOADED=10
 N ?= 10
 LOADED ?= 0
-test-repeat: $(STAMP)
+test-repeat: $(COMPILED)
 	$(BIN)/python tools/repeat_suite.py --runs $(N) --loaded-runs $(LOADED)
 
 lint: $(STAMP)
 	$(BIN)/python -m pytest -q -m linter
 
-bench: $(STAMP)
+bench: $(COMPILED)
 	$(BIN)/python benchmarks/model_throughput.py
 	$(BIN)/python benchmarks/bag_throughput.py
 
 clean:
-	rm -rf out build install log .pytest_cache
+	rm -rf out build install log .pytest_cache $(COMPILED) uav_power_estimator/core/compiled.json
+	find uav_power_estimator -name '*.so' -delete

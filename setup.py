@@ -1,10 +1,100 @@
 """Build script of the uav_power_estimator ament_python package."""
 
 from glob import glob
+import json
+import os
+from pathlib import Path
+import runpy
+import shutil
+import tempfile
 
-from setuptools import find_packages, setup
+from setuptools import Distribution, find_packages, setup
+from setuptools.command.build_ext import build_ext
 
 PACKAGE = 'uav_power_estimator'
+HERE = Path(__file__).resolve().parent
+# The modules compiled with mypyc, and their manifest: uav_power_estimator/core/compiled.py,
+# read without importing the package.
+CORE = HERE / PACKAGE / 'core'
+COMPILED = runpy.run_path(str(CORE / 'compiled.py'))
+#: Set to 1, a compilation that fails stops the build (the Makefile's); else it warns and
+#: the package stays pure Python, as on a machine without a C compiler or mypyc.
+REQUIRE_COMPILED = 'UAV_POWER_REQUIRE_COMPILED'
+
+
+def _compiling() -> bool:
+    """Return whether to compile: mypyc importable and the sources not asked for."""
+    if os.environ.get(COMPILED['INTERPRETED_VARIABLE'], '') not in ('', '0'):
+        return False
+    try:
+        import mypyc.build  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+class CompiledDistribution(Distribution):
+    """A distribution with extension modules when mypyc can build them."""
+
+    def has_ext_modules(self) -> bool:
+        """Return True when the per-message modules are to be compiled."""
+        return _compiling()
+
+
+class BuildCompiled(build_ext):
+    """
+    Compile the per-message modules with mypyc (docs/benchmarks.md), then the manifest.
+
+    The same sources, type-checked by mypy and turned into C. When that fails (no compiler,
+    no Python headers) the package stays pure Python, with a warning, unless
+    UAV_POWER_REQUIRE_COMPILED=1. The manifest, the hash of each source compiled, is
+    written last, so that a build that did not finish is never used.
+    """
+
+    def finalize_options(self) -> None:
+        """Turn the modules into C (mypy's check included) when compiling."""
+        self.compiled = False
+        # The C that mypyc writes, until it is compiled.
+        self.c_dir = tempfile.mkdtemp(prefix='uav_power_mypyc_')
+        if _compiling() and not self.distribution.ext_modules:
+            from mypyc.build import mypycify
+            try:
+                self.distribution.ext_modules = mypycify(
+                    [str(CORE / f'{name}.py') for name in COMPILED['COMPILED']],
+                    opt_level='3', group_name=f'{PACKAGE}.core.{COMPILED["GROUP"]}',
+                    target_dir=self.c_dir)
+                self.compiled = True
+            except (Exception, SystemExit) as error:  # noqa: B902  (the sources run)
+                _failed(error)
+        super().finalize_options()
+
+    def run(self) -> None:
+        """Compile, then write the manifest beside the compiled modules."""
+        try:
+            if self.compiled:
+                self._compile()
+        finally:
+            shutil.rmtree(self.c_dir, ignore_errors=True)
+
+    def _compile(self) -> None:
+        target = (HERE if self.inplace else Path(self.build_lib)) / PACKAGE / 'core'
+        (target / COMPILED['MANIFEST']).unlink(missing_ok=True)
+        try:
+            super().run()
+        except (Exception, SystemExit) as error:  # noqa: B902  (the sources run)
+            _failed(error)
+            return
+        manifest = {'sources': COMPILED['source_hashes'](CORE)}
+        (target / COMPILED['MANIFEST']).write_text(json.dumps(manifest, indent=1) + '\n',
+                                                   encoding='utf-8')
+
+
+def _failed(error: BaseException) -> None:
+    """Stop the build under UAV_POWER_REQUIRE_COMPILED=1; else warn: the sources run."""
+    if os.environ.get(REQUIRE_COMPILED) == '1':
+        raise error
+    print(f'warning: {PACKAGE} stays pure Python: compiling failed: {error}')
+
 
 # A stock ROS 2 Jazzy install provides these through rosdep (package.xml); the pip route
 # installs them from PyPI through the extras, so that neither route breaks the other.
@@ -77,6 +167,8 @@ EXTRAS = {
 
 setup(
     name=PACKAGE,
+    distclass=CompiledDistribution,
+    cmdclass={'build_ext': BuildCompiled},
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*', 'benchmarks']),
     # The px4_msgs subset that `uav-power build-px4-msgs` builds.

@@ -236,19 +236,25 @@ def test_flood_of_malformed_messages(start, repo_root):
 def test_a_callback_that_raises_is_counted_and_the_node_carries_on(start, repo_root):
     node, tester = start()
     t0 = _now(node)
-    real = node.estimator.add_velocity
+    real = node.estimator
 
-    def broken(sample):
-        raise RuntimeError('a bug in the estimator')
+    class Broken:
+        """The node's estimator, but its velocity path raises (a compiled one is sealed)."""
 
-    node.estimator.add_velocity = broken
+        def add_velocity(self, sample):
+            raise RuntimeError('a bug in the estimator')
+
+        def __getattr__(self, name):
+            return getattr(real, name)
+
+    node.estimator = Broken()
     for i in range(3):
         tester.velocity.publish(twist(t0 + 0.1 * i, 1.0, 0.0, 0.0))
     assert tester.spin_until(lambda: (tester.latest_status() is not None and status_values(
         tester.latest_status()).get('internal_errors') == '3'), DEADLINE_S)
     # No velocity was accepted, so the status is stale; a fresh node would say ERROR.
     assert tester.latest_status().level in (DiagnosticStatus.ERROR, DiagnosticStatus.STALE)
-    node.estimator.add_velocity = real
+    node.estimator = real
     config = load_config(repo_root / 'config' / 'paper_table1.yaml')
     good = _send(tester, 'power/predicted', lambda dt: twist(t0 + 1 + dt, 3.0, 4.0, 0.0))
     assert good == pytest.approx(float(total_power(config.airframe, 5.0, 0.0,

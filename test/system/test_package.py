@@ -42,7 +42,7 @@ def test_plain_install_requires_no_pip_wheels():
 
 
 def test_ros_and_dev_extras_hold_the_pip_route():
-    namespace = {}
+    namespace = {'__file__': str(ROOT / 'setup.py')}
     source = (ROOT / 'setup.py').read_text(encoding='utf-8').split('setup(')[0]
     exec(compile(source, 'setup.py', 'exec'), namespace)  # noqa: S102 (our own file)
     extras = namespace['EXTRAS']

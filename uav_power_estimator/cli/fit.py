@@ -55,13 +55,18 @@ def add_fit_options(parser: argparse.ArgumentParser) -> None:
                         help='airborne samples below this fraction of the median airborne '
                              'power are current-sensor dropouts, left out (default '
                              f'{default.dropout_fraction:g}; 0 keeps all)')
-    parser.add_argument('--hover-speed', type=float, default=Thresholds.hover_speed_mps,
-                        help='hover: horizontal speed below this, m/s (default 0.5)')
-    parser.add_argument('--level-speed', type=float, default=Thresholds.level_speed_mps,
-                        help='level flight: |vertical speed| below this, m/s (default 0.3)')
+    # An instance's defaults: a compiled dataclass holds none on the class.
+    thresholds = Thresholds()
+    parser.add_argument('--hover-speed', type=float, default=thresholds.hover_speed_mps,
+                        help='hover: horizontal speed below this, m/s (default '
+                             f'{thresholds.hover_speed_mps:g})')
+    parser.add_argument('--level-speed', type=float, default=thresholds.level_speed_mps,
+                        help='level flight: |vertical speed| below this, m/s (default '
+                             f'{thresholds.level_speed_mps:g})')
     parser.add_argument('--vertical-only-speed', type=float,
-                        default=Thresholds.vertical_only_speed_mps,
-                        help='ascent/descent: horizontal speed below this, m/s (default 1)')
+                        default=thresholds.vertical_only_speed_mps,
+                        help='ascent/descent: horizontal speed below this, m/s (default '
+                             f'{thresholds.vertical_only_speed_mps:g})')
     parser.add_argument('--loss', choices=('linear', 'soft_l1', 'huber'),
                         default=FitOptions.loss,
                         help=f'least-squares loss (default {FitOptions.loss}, robust to '
