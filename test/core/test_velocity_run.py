@@ -78,26 +78,25 @@ def _feed_one_at_a_time(config, stream):
     return estimator, updates
 
 
+#: Whether each run of the test was computed at once (True) or went one at a time.
+_COMPUTED = []
+
+
 def _feed_in_runs(config, stream, **options):
     estimator, updates = Estimator(config), []
     feeder = RunFeeder(estimator, _handlers(estimator, updates), **options)
     for kind, sample in stream:
         feeder.feed(kind, sample)
     feeder.finish()
+    _COMPUTED.extend(feeder.computed_at_once)
     return estimator, updates
 
 
 @pytest.fixture(autouse=True)
-def computed(monkeypatch):
+def computed():
     """Record whether each run was computed at once (True) or went one at a time."""
-    results = []
-    compute = VelocityRun._compute
-
-    def recording(self, table):
-        results.append(compute(self, table))
-        return results[-1]
-    monkeypatch.setattr(VelocityRun, '_compute', recording)
-    return results
+    _COMPUTED.clear()
+    return _COMPUTED
 
 
 def _handlers(estimator, updates):
@@ -174,6 +173,6 @@ def test_a_short_run_goes_one_sample_at_a_time(config):
     estimator = Estimator(config)
     table = np.array([[10.0 + 0.02 * i, 3.0, 0.0, 0.0, NAN] for i in range(MIN_RUN - 1)])
     run = VelocityRun(estimator, table)
-    assert not run._batched
+    assert not run._batched and run.computed == []
     run.advance(len(table))
     assert estimator.accepted_counts()['velocity'] == MIN_RUN - 1

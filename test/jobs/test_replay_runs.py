@@ -12,7 +12,7 @@ import pytest
 from support.sample_flights import cruise_flights
 from uav_power_estimator.core.config import build_power_model, load_config
 from uav_power_estimator.core.mission.plan import read_mission
-from uav_power_estimator.core.velocity_run import VelocityRun
+from uav_power_estimator.core.velocity_run import RunFeeder
 from uav_power_estimator.jobs import replay
 from uav_power_estimator.sources.bags import reader
 from uav_power_estimator.sources.bags.synthetic import standard_segments, write_flight
@@ -42,16 +42,17 @@ def _one_at_a_time(bag_reader, topics, path, handlers, *, estimator, stats=None,
 
 
 def _both(monkeypatch, path, config, tmp_path, mission=None):
-    computed = []
-    compute = VelocityRun._compute
+    feeders = []
 
-    def recording(self, table):
-        computed.append(compute(self, table))
-        return computed[-1]
+    def recording(*args, **kwargs):
+        feeders.append(RunFeeder(*args, **kwargs))
+        return feeders[-1]
     with monkeypatch.context() as patch:
-        patch.setattr(VelocityRun, '_compute', recording)
+        patch.setattr(replay, 'RunFeeder', recording)
+        patch.setattr(reader, 'RunFeeder', recording)
         runs = replay.replay_bag(path, config, tmp_path / 'runs.csv', mission=mission)
-    assert any(computed), 'no run was computed at once'
+    assert any(any(feeder.computed_at_once) for feeder in feeders), \
+        'no run was computed at once'
     with monkeypatch.context() as patch:
         patch.setattr(replay, 'feed_in_runs', _one_at_a_time)
         patch.setattr(replay, 'RunFeeder', _OneAtATime)

@@ -26,6 +26,7 @@ from typing import Any, Callable, Dict, List, Mapping, Sequence, Tuple
 
 import numpy as np
 
+from .estimator import Estimator
 from .samples import VelocitySample, VelocityUpdate
 
 #: Runs shorter than this go one sample at a time (numpy's cost per call would outweigh).
@@ -41,11 +42,11 @@ _isfinite = math.isfinite
 class VelocityRun:
     """A run of velocity samples computed at once, applied to an estimator in order."""
 
-    def __init__(self, estimator: Any, table: np.ndarray) -> None:
+    def __init__(self, estimator: Estimator, table: np.ndarray) -> None:
         """
         Compute the run from the estimator's state now; nothing is applied yet.
 
-        :param estimator: the :class:`.estimator.Estimator` the samples are for.
+        :param estimator: the estimator the samples are for.
         :param table: consecutive velocity samples, one row each with the fields of
             :class:`.samples.VelocitySample` (n x 5), with nothing else between them but
             battery samples (which leave the velocity path alone).
@@ -54,6 +55,9 @@ class VelocityRun:
         self._all = table
         self._count = len(table)
         self._applied = 0
+        #: Each time the run was computed (at the start, and again after a change of the
+        #: estimator): True at once, False where it went one sample at a time.
+        self.computed: List[bool] = []
         self._start(0)
 
     def _start(self, first: int) -> None:
@@ -63,7 +67,10 @@ class VelocityRun:
         self._generation = est._generation
         self._owner = est._speeds.columns_owner if est._speeds is not None else None
         rest = self._all[first:]
-        self._batched = bool(len(rest) >= MIN_RUN and est._predict and self._compute(rest))
+        self._batched = False
+        if len(rest) >= MIN_RUN and est._predict:
+            self._batched = self._compute(rest)
+            self.computed.append(self._batched)
 
     def advance(self, upto: int) -> None:
         """Apply the run's samples before index ``upto`` (those not applied yet)."""
@@ -281,7 +288,7 @@ class RunFeeder:
     handled at its place in it. Call :meth:`finish` after the last sample.
     """
 
-    def __init__(self, estimator: Any, handlers: Mapping[str, Callable[[Any], Any]], *,
+    def __init__(self, estimator: Estimator, handlers: Mapping[str, Callable[[Any], Any]], *,
                  rows: Rows = sample_rows, run_length: int = RUN_LENGTH) -> None:
         """
         Feed ``estimator``, whose ``add_velocity`` takes the velocity samples.
@@ -299,6 +306,8 @@ class RunFeeder:
         self._run_length = run_length
         self._velocities: List[Any] = []
         self._held: List[Tuple[int, Callable[[Any], Any], Any]] = []
+        #: What each run's :attr:`VelocityRun.computed` said, in order.
+        self.computed_at_once: List[bool] = []
         self.handlers: Dict[str, Callable[[Any], Any]] = {
             kind: (self._flushing(handler) if kind == 'wind' else self._holding(handler))
             for kind, handler in handlers.items() if kind != 'velocity'}
@@ -343,6 +352,7 @@ class RunFeeder:
             run.advance(before[place])
             handler(sample)
         run.advance(len(table))
+        self.computed_at_once.extend(run.computed)
 
     def finish(self) -> None:
         """Handle what is held back: call after the last sample."""
