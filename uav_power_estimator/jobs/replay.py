@@ -13,19 +13,21 @@ import dataclasses
 from dataclasses import dataclass, field
 import math
 from pathlib import Path
-from typing import Any, Callable, Dict, IO, List, Optional, Tuple, Union
+from typing import Any, Callable, Dict, IO, List, Optional, Union
 
 from rosbags.highlevel import AnyReader
 
 from .bag_export import sample_message
-from ..core.airborne import in_the_air
 from ..core.atomic import all_or_nothing, atomic_output
 from ..core.config import ModelConfig, with_conventions
 from ..core.diagnostics import DIAGNOSTIC_LEVELS
 from ..core.estimator import Estimator
 from ..core.learned_file import initial_state, save_learned
 from ..core.mission.plan import Mission
-from ..core.samples import BatterySample, VelocitySample, VelocityUpdate
+from ..core.replay_rows import (  # noqa: F401  (the columns, imported from here too)
+    ENDURANCE_COLUMNS, LEARNING_COLUMNS, MISSION_COLUMNS, PACK_COLUMNS, REPLAY_COLUMNS,
+    replay_columns, ReplayRows, WIND_COLUMNS)
+from ..core.samples import BatterySample, VelocitySample
 from ..core.velocity_run import RunFeeder
 from ..sources.bags.reader import (
     feed_in_runs, find_topics, guarded_messages, iter_records, jazzy_typestore, open_bag,
@@ -37,36 +39,6 @@ from ..sources.logs.flight_log import KINDS, with_wind
 from ..sources.messages import Sample
 from ..sources.progress import progress_bar
 from ..sources.px4_samples import SAMPLE_CONVENTIONS
-
-#: CSV columns of ``uav-power replay``, in order.
-REPLAY_COLUMNS = ('stamp_s', 'horizontal_speed_mps', 'vertical_speed_mps',
-                  'measured_power_w', 'predicted_power_w', 'time_remaining_s',
-                  'range_remaining_m')
-
-#: The columns ``--mission`` adds after them, in Wh (empty where undefined), and the leg
-#: of the plan's per-leg table being flown (from 1, as ``plan`` numbers them; empty
-#: without a position).
-MISSION_COLUMNS = ('mission_energy_remaining_wh', 'return_energy_wh', 'return_margin_wh',
-                   'mission_leg')
-
-#: The columns of the learning, last: the learned model's power at the latest velocity,
-#: and the power the time remaining divides the usable energy by.
-LEARNING_COLUMNS = ('adapted_power_w', 'power_estimate_w')
-
-#: The last column: the usable energy, Wh, that time_remaining_s divides by
-#: power_estimate_w (empty when unknown).
-ENDURANCE_COLUMNS = ('usable_energy_wh',)
-
-#: The columns of the pack, after those, under the cutoff rule only (``battery.cells``
-#: above 0): the tracked state of charge, the R0 in force, the loaded voltage at
-#: touchdown after the rest of the mission or a return home now, and R0 as the flight's
-#: current steps measure it (empty until measured).
-PACK_COLUMNS = ('state_of_charge', 'internal_resistance_ohm', 'voltage_at_landing_v',
-                'internal_resistance_measured_ohm')
-
-#: The columns of the wind learned in flight, last, with ``learning.wind_sd_mps`` above 0:
-#: east and north, m/s, ENU (empty until observable).
-WIND_COLUMNS = ('wind_east_mps', 'wind_north_mps')
 
 #: Output topics written to ``--bag-out``, as the node publishes them.
 OUTPUT_TOPICS = {'predicted': '/power/predicted', 'adapted': '/power/adapted',
@@ -109,24 +81,6 @@ class ReplaySummary:
     mape_pct: float = math.nan
     airborne_rows: int = 0
     notes: List[str] = field(default_factory=list)
-
-
-_isfinite = math.isfinite
-#: The row's velocity cells before the first velocity sample: empty.
-_NO_VELOCITY = VelocityUpdate(math.nan, math.nan, math.nan, True)
-
-
-def replay_columns(*, mission: bool, pack: bool = False, wind: bool = False
-                   ) -> Tuple[str, ...]:
-    """Return a replay's CSV columns: with a mission or without, the pack's, the wind's."""
-    return (REPLAY_COLUMNS + (MISSION_COLUMNS if mission else ()) + LEARNING_COLUMNS
-            + ENDURANCE_COLUMNS + (PACK_COLUMNS if pack else ())
-            + (WIND_COLUMNS if wind else ()))
-
-
-def csv_line(*values: float) -> str:
-    """Return one CSV line of floats: shortest round-trip text, empty where not finite."""
-    return ','.join([repr(value) if _isfinite(value) else '' for value in values]) + '\n'
 
 
 def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str, Path], *,
@@ -267,6 +221,10 @@ def _copy_other_topics(reader, topics, out, path) -> None:
                       _as_cdr(reader, raw, connection.msgtype))
 
 
+#: The wind cells of a replay without the wind's columns (never written).
+_NO_WIND = (math.nan, math.nan)
+
+
 class _ReplayState:
     """Feeds the estimator, writes rows and output messages, accumulates the summary."""
 
@@ -279,8 +237,7 @@ class _ReplayState:
         self.summary = summary
         self.period_s = period_s
         self.next_diagnostics = math.nan
-        self.previous: Optional[Tuple[float, float, float]] = None
-        self.ape_sum = 0.0
+        self.rows = ReplayRows(mission=mission, pack=pack, wind=wind)
         self.mission = mission
         self.pack = pack
         self.wind = wind
@@ -306,42 +263,16 @@ class _ReplayState:
                            int(sample.received_s * 1e9), float64(update.predicted_power_w))
 
     def _battery(self, sample: BatterySample) -> None:
-        update = self.estimator.add_battery(sample)
+        estimator = self.estimator
+        update = estimator.add_battery(sample)
         if update is None:
             return
-        velocity = self.estimator.latest_velocity or _NO_VELOCITY
-        measured, predicted = update.measured_power_w, velocity.predicted_power_w
-        row: Tuple[float, ...] = (
-            sample.stamp_s, velocity.horizontal_speed_mps, velocity.vertical_speed_mps,
-            measured, predicted, update.time_remaining_s, update.range_remaining_m)
-        if self.mission:
-            row += (update.mission_energy_remaining_j / 3600.0,
-                    update.return_energy_j / 3600.0, update.return_margin_j / 3600.0,
-                    update.mission_leg + 1 if update.mission_leg >= 0 else math.nan)
-        row += (update.adapted_power_w, update.power_estimate_w,
-                update.usable_energy_j / 3600.0)
-        if self.pack:
-            row += (update.state_of_charge, update.internal_resistance_ohm,
-                    update.voltage_at_landing_v, update.internal_resistance_measured_ohm)
-        if self.wind:
-            row += self.estimator.learned_wind_enu()
-        self.write_line(csv_line(*row))
-        self.summary.rows += 1
-        # The summary scores the rows in the air only.
-        if in_the_air(measured, predicted):
-            if self.previous is not None:
-                stamp, last_measured, last_predicted = self.previous
-                dt = sample.stamp_s - stamp
-                self.summary.measured_energy_j += 0.5 * (measured + last_measured) * dt
-                self.summary.predicted_energy_j += 0.5 * (predicted + last_predicted) * dt
-            self.previous = (sample.stamp_s, measured, predicted)
-            self.ape_sum += abs(predicted - measured) / measured
-            self.summary.airborne_rows += 1
-        else:
-            self.previous = None
+        self.write_line(self.rows.line(sample.stamp_s, estimator.latest_velocity, update,
+                                       estimator.learned_wind_enu() if self.wind else _NO_WIND))
         if self.out is not None:
             log_ns = int(sample.received_s * 1e9)
-            self.out.write(OUTPUT_TOPICS['measured'], _FLOAT64, log_ns, float64(measured))
+            self.out.write(OUTPUT_TOPICS['measured'], _FLOAT64, log_ns,
+                           float64(update.measured_power_w))
             self.out.write(OUTPUT_TOPICS['adapted'], _FLOAT64, log_ns,
                            float64(update.adapted_power_w))
             self.out.write(OUTPUT_TOPICS['time'], _FLOAT64, log_ns,
@@ -392,5 +323,9 @@ class _ReplayState:
         self.out.write(OUTPUT_TOPICS['diagnostics'], _DIAGNOSTICS, int(stamp_s * 1e9), message)
 
     def finish(self) -> None:
-        if self.summary.airborne_rows:
-            self.summary.mape_pct = 100.0 * self.ape_sum / self.summary.airborne_rows
+        rows, summary = self.rows, self.summary
+        summary.rows, summary.airborne_rows = rows.rows, rows.airborne_rows
+        summary.measured_energy_j = rows.measured_energy_j
+        summary.predicted_energy_j = rows.predicted_energy_j
+        if rows.airborne_rows:
+            summary.mape_pct = 100.0 * rows.ape_sum / rows.airborne_rows
