@@ -9,8 +9,10 @@ Replay speed on flight logs, against the readers' own loops, timed in the same r
 
 Files: the shipped ULog, the real logs of ``--logs`` (default ../shared/data/logs) when
 present, and synthetic logs long enough to time (a 20-minute ArduCopter log with IMU at
-400 Hz beside what the reader uses; a 20-minute PX4 ULog). Each figure is the median of
-``--repeat`` runs; the ratios are what to read (the machine is noisy).
+400 Hz beside what the reader uses; a 20-minute PX4 ULog). The reader's loop and the
+replay run in turn, ``--repeat`` pairs of them, so that the machine's noise falls on both:
+the times are the medians, the ratio the median of the pairs' ratios, and beside it the
+same of the CPU time (``time.process_time``), which other load disturbs less.
 
     python benchmarks/log_throughput.py [--repeat 5] [--logs DIR]
 """
@@ -21,7 +23,7 @@ import statistics
 import sys
 import tempfile
 import time
-from typing import Callable, List
+from typing import Callable, List, Tuple
 
 from uav_power_estimator.core.config import load_config
 from uav_power_estimator.jobs.replay import replay_bag
@@ -32,14 +34,28 @@ from uav_power_estimator.sources.logs.synthetic import (
 REPO = Path(__file__).resolve().parents[1]
 
 
-def median_time(work: Callable[[], object], repeat: int) -> float:
-    """Return the median wall time of ``work`` over ``repeat`` runs, s."""
-    times = []
+def paired(reference: Callable[[], object], work: Callable[[], object], repeat: int
+           ) -> Tuple[float, float, float, float]:
+    """
+    Run ``reference`` and ``work`` in turn ``repeat`` times (after one of each, unmeasured).
+
+    :returns: the median wall times of each, and the medians of the pairs' wall and CPU
+        time ratios (work / reference).
+    """
+    reference()
+    work()
+    walls: List[Tuple[float, float]] = []
+    cpus: List[float] = []
     for _ in range(repeat):
-        start = time.perf_counter()
-        work()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        pair = []
+        for job in (reference, work):
+            wall, cpu = time.perf_counter(), time.process_time()
+            job()
+            pair.append((time.perf_counter() - wall, time.process_time() - cpu))
+        walls.append((pair[0][0], pair[1][0]))
+        cpus.append(pair[1][1] / pair[0][1])
+    return (statistics.median(a for a, _ in walls), statistics.median(b for _, b in walls),
+            statistics.median(b / a for a, b in walls), statistics.median(cpus))
 
 
 def synthetic_ulog(path: Path, minutes: float) -> Path:
@@ -142,14 +158,15 @@ def main() -> int:
     ulogs += sorted(p for p in args.logs.glob('*.ulg')
                     if p.name != ulogs[0].name) if args.logs.is_dir() else []
     ulogs.append(synthetic_ulog(work / f'synthetic_{args.minutes:g}min.ulg', args.minutes))
-    print(f'ULog: replay (read + estimator + CSV) against pyulog.ULog(path), median of '
-          f'{args.repeat}')
-    print(f'{"file":42s} {"MB":>6s} {"pyulog s":>9s} {"replay s":>9s} {"ratio":>6s}')
+    print(f'ULog: replay (read + estimator + CSV) against pyulog.ULog(path), {args.repeat} '
+          'pairs')
+    print(f'{"file":42s} {"MB":>6s} {"pyulog s":>9s} {"replay s":>9s} {"ratio":>6s} '
+          f'{"CPU ratio":>9s}')
     for path in ulogs:
-        parse = median_time(lambda: ULog(str(path)), args.repeat)
-        replay = median_time(lambda: replay_bag(path, config, csv), args.repeat)
+        parse, replay, ratio, cpu = paired(lambda: ULog(str(path)),
+                                           lambda: replay_bag(path, config, csv), args.repeat)
         print(f'{path.name:42s} {path.stat().st_size / 1e6:6.2f} {parse:9.3f} {replay:9.3f} '
-              f'{replay / parse:6.2f}')
+              f'{ratio:6.2f} {cpu:9.2f}')
     rows = dataflash_rows(args.minutes)
     logs = [(write_dataflash_bin(work / f'synthetic_{args.minutes:g}min.bin', DF_TYPES, rows),
              True)]
@@ -159,13 +176,14 @@ def main() -> int:
     if real.is_file():
         logs.append((real, False))
     print(f'\nDataFlash: replay against a plain DFReader loop over {",".join(TYPES)}, '
-          f'median of {args.repeat}')
-    print(f'{"file":42s} {"MB":>6s} {"DFReader s":>10s} {"replay s":>9s} {"ratio":>6s}')
+          f'{args.repeat} pairs')
+    print(f'{"file":42s} {"MB":>6s} {"DFReader s":>10s} {"replay s":>9s} {"ratio":>6s} '
+          f'{"CPU ratio":>9s}')
     for path, binary in logs:
-        loop = median_time(lambda: dfreader_loop(path, binary), args.repeat)
-        replay = median_time(lambda: replay_bag(path, config, csv), args.repeat)
+        loop, replay, ratio, cpu = paired(lambda: dfreader_loop(path, binary),
+                                          lambda: replay_bag(path, config, csv), args.repeat)
         print(f'{path.name:42s} {path.stat().st_size / 1e6:6.2f} {loop:10.3f} {replay:9.3f} '
-              f'{replay / loop:6.2f}')
+              f'{ratio:6.2f} {cpu:9.2f}')
     return 0
 
 

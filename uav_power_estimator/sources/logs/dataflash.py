@@ -2,10 +2,10 @@
 ArduPilot DataFlash logs (binary .bin and text .log) through pymavlink's DFReader.
 
 DFReader parses the formats (FMT, FMTU), indexes the log and works out its clock. A
-binary log with a time field is then decoded straight from DFReader's index, with one
-``struct`` unpack per message of the types used (DFReader's own message objects cost
-several times that); text logs, and logs whose time comes from the GPS alone, go
-through DFReader's ``recv_match`` loop.
+binary log with a time field is decoded straight from its index, one ``struct`` unpack
+per message of the types used; a text log's lines of those types are split straight from
+the index, which one scan makes for a clean log (:mod:`.text_index`). Logs whose time
+comes from the GPS alone go through DFReader's ``recv_match`` loop.
 
 - velocity: XKF1 (EKF3) or NKF1 (EKF2), core 0: ``VN``, ``VE``, ``VD``; else the GPS
   (``Spd``, ``GCrs``, ``VZ``, down positive);
@@ -25,18 +25,16 @@ Time: ``TimeUS`` (microseconds since boot) where the battery message has it, els
 """
 
 import contextlib
-import io
 import math
-import os
 from pathlib import Path
 import struct
-import sys
-import tempfile
-from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from .flight_log import combine_states, FlightLog, LogError
+from .quiet import Complaints, quiet
+from .text_index import text_index
 from ...core.errors import one_line
 from ...core.samples import BatterySample, GeoSample, PoseSample, VelocitySample, WindSample
 
@@ -62,49 +60,6 @@ INTEGER_FORMATS = 'bBhHiIqQ'
 Table = Dict[str, Any]
 
 
-class Complaints:
-    """What pymavlink printed about damaged bytes while :func:`_quiet` held its output."""
-
-    def __init__(self) -> None:
-        """Start with none."""
-        self.lines = 0
-
-    def summary(self) -> str:
-        """Return '' or one clause: how many complaints were swallowed."""
-        return (f'{self.lines} complaints of pymavlink about damaged bytes (bad headers, '
-                'unknown types) skipped' if self.lines else '')
-
-
-@contextlib.contextmanager
-def _quiet(complaints: Optional[Complaints] = None) -> Iterator[None]:
-    """
-    Swallow what pymavlink prints about damaged bytes: the reader reports in one line.
-
-    Its index is built in C, which writes to the process's file descriptors 1 and 2
-    directly, so those are redirected too (into a scratch file whose lines are counted),
-    beside Python's ``sys.stdout`` and ``sys.stderr``.
-    """
-    sys.stdout.flush()
-    sys.stderr.flush()
-    with tempfile.TemporaryFile() as sink:
-        saved = [os.dup(1), os.dup(2)]
-        try:
-            os.dup2(sink.fileno(), 1)
-            os.dup2(sink.fileno(), 2)
-            with contextlib.redirect_stdout(io.StringIO()) as out, \
-                    contextlib.redirect_stderr(io.StringIO()) as err:
-                yield
-        finally:
-            os.dup2(saved[0], 1)
-            os.dup2(saved[1], 2)
-            for fd in saved:
-                os.close(fd)
-            if complaints is not None:
-                sink.seek(0)
-                complaints.lines += (sink.read().count(b'\n') + out.getvalue().count('\n')
-                                     + err.getvalue().count('\n'))
-
-
 def read_dataflash(path: Path, binary: bool) -> FlightLog:
     """
     Read one DataFlash log.
@@ -117,10 +72,17 @@ def read_dataflash(path: Path, binary: bool) -> FlightLog:
     from pymavlink import DFReader  # only the commands that read DataFlash import it
     kind = 'dataflash-binary' if binary else 'dataflash-text'
     complaints = Complaints()
+    # A clean text log is indexed in one scan; DFReader_text opens any other, and any
+    # whose tables the scan cannot give (its errors are DFReader's then).
+    index = None if binary else text_index(path, TYPES)
     try:
-        with _quiet(complaints):
-            reader = (DFReader.DFReader_binary(str(path)) if binary
-                      else DFReader.DFReader_text(str(path)))
+        tables = _indexed_text_tables(index) if index is not None else None
+    except Exception:  # noqa: B902  (DFReader_text's path says what is wrong)
+        tables = None
+    try:
+        with quiet(complaints):
+            reader: Any = (DFReader.DFReader_binary(str(path)) if binary else index
+                           if tables is not None else DFReader.DFReader_text(str(path)))
     except Exception as error:  # noqa: B902  (DFReader raises anything on old or damaged logs)
         hint = (' (an older DataFlash variant: a message lacks a field pymavlink expects, '
                 'such as the GPS week)' if isinstance(error, TypeError) else '')
@@ -128,15 +90,15 @@ def read_dataflash(path: Path, binary: bool) -> FlightLog:
         raise LogError(f'{path}: DFReader cannot open this DataFlash log: '
                        f'{one_line(error)}{hint}{said}') from None
     try:
-        with _quiet(complaints):
-            tables = ((_indexed_tables(reader) if binary else _indexed_text_tables(reader))
-                      or _looped_tables(reader))
+        with quiet(complaints):
+            tables = tables or ((_indexed_tables(reader) if binary
+                                 else _indexed_text_tables(reader)) or _looped_tables(reader))
     except Exception as error:  # noqa: B902
         said = f'; {complaints.summary()}' if complaints.lines else ''
         raise LogError(f'{path}: cannot read this DataFlash log: {one_line(error)}'
                        f'{said}') from None
     finally:
-        with _quiet():
+        with quiet():
             reader.close()
     log = FlightLog(Path(path), kind)
     log.vehicle = _vehicle(tables.get('MSG'), path, binary)
