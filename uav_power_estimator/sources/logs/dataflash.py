@@ -2,10 +2,10 @@
 ArduPilot DataFlash logs (binary .bin and text .log) through pymavlink's DFReader.
 
 DFReader parses the formats (FMT, FMTU), indexes the log and works out its clock. A
-binary log with a time field is decoded straight from its index, one ``struct`` unpack
-per message of the types used; a text log's lines of those types are split straight from
-the index, which one scan makes for a clean log (:mod:`.text_index`). Logs whose time
-comes from the GPS alone go through DFReader's ``recv_match`` loop.
+binary log with a time field is decoded straight from its index, the messages of each
+type used at once (:mod:`.binary_columns`); a text log's lines of those types are split
+straight from the index, which one scan makes for a clean log (:mod:`.text_index`).
+Logs whose time comes from the GPS alone go through DFReader's ``recv_match`` loop.
 
 - velocity: XKF1 (EKF3) or NKF1 (EKF2), core 0: ``VN``, ``VE``, ``VD``; else the GPS
   (``Spd``, ``GCrs``, ``VZ``, down positive);
@@ -32,9 +32,10 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .binary_columns import columns as decoded_columns
 from .flight_log import combine_states, FlightLog, LogError
 from .quiet import Complaints, quiet
-from .text_index import text_index
+from .text_index import text_columns, text_index
 from ...core.errors import one_line
 from ...core.samples import BatterySample, GeoSample, PoseSample, VelocitySample, WindSample
 
@@ -160,7 +161,7 @@ def _battery_type(formats: Dict[str, Any], counts: Dict[str, int]) -> Optional[s
 
 def _indexed_tables(reader: Any) -> Optional[Dict[str, Table]]:
     """
-    Decode the types used straight from DFReader_binary's index, one unpack a message.
+    Decode the types used straight from DFReader_binary's index, each type at once.
 
     Each table holds the columns used by name (multipliers applied, strings decoded),
     their format characters, the messages' file offsets and ``stamp`` in seconds (see
@@ -179,11 +180,14 @@ def _indexed_tables(reader: Any) -> Optional[Dict[str, Table]]:
         if fmt is None or not counts.get(name):
             continue
         offsets = [o for o in reader.offsets[names[name]] if o + fmt.len <= size]
-        unpack = struct.Struct(fmt.msg_struct).unpack_from
-        rows = [unpack(data, offset + 3) for offset in offsets]
+        used = _used(name, fmt.columns)
+        decoded = decoded_columns(data, offsets, fmt.msg_struct, used)  # else one by one
+        if decoded is None:
+            unpack = struct.Struct(fmt.msg_struct).unpack_from
+            rows = [unpack(data, offset + 3) for offset in offsets]
+            decoded = [[row[index] for row in rows] for index in used]
         table: Table = {}
-        for index in _used(name, fmt.columns):
-            values = [row[index] for row in rows]
+        for index, values in zip(used, decoded):
             if values and isinstance(values[0], bytes):
                 values = [v.split(b'\0', 1)[0].decode('latin-1') for v in values]
             else:
@@ -214,23 +218,10 @@ def _indexed_text_tables(reader: Any) -> Optional[Dict[str, Table]]:
         fmt = formats.get(name)
         if fmt is None or not counts.get(name):
             continue
-        width = len(fmt.columns)
         used = _used(name, fmt.columns)
-        numeric = {i: fmt.format[i] not in 'nNZaM' for i in used}
-        rows, offsets = [], []
-        for offset in reader.offsets[name]:
-            end = data.find(b'\n', offset)
-            fields = data[offset:end if end >= 0 else len(data)].split(b',')[1:]
-            if len(fields) < width:
-                continue  # a cut line, as DFReader skips it
-            try:
-                rows.append([float(fields[i]) if numeric[i]
-                             else fields[i].strip().decode('latin-1') for i in used])
-            except ValueError:
-                continue  # a damaged line, as DFReader skips it
-            offsets.append(offset)
-        table: Table = {fmt.columns[i]: [row[k] for row in rows]
-                        for k, i in enumerate(used)}
+        values, offsets = text_columns(data, reader.offsets[name], len(fmt.columns), used,
+                                       [fmt.format[i] not in 'nNZaM' for i in used])
+        table: Table = {fmt.columns[i]: column for i, column in zip(used, values)}
         table[FORMAT_KEY] = dict(zip(fmt.columns, fmt.format))
         table[OFFSET_KEY] = offsets
         tables[name] = table

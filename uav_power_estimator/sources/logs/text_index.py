@@ -13,7 +13,7 @@ not five fields after its name (an empty format and columns count as two).
 
 from pathlib import Path
 import re
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 #: DFReader_text indexes no line that starts within this many bytes of the end.
 _TAIL_BYTES = 16
@@ -96,4 +96,46 @@ def text_index(path: Path, names: Sequence[str]) -> Optional[TextIndex]:
     return TextIndex(data, offsets, formats)
 
 
-__all__ = ['text_index', 'TextIndex']
+def text_columns(data: Any, offsets: Sequence[int], width: int, used: Sequence[int],
+                 numeric: Sequence[bool]) -> Tuple[List[List[Any]], List[int]]:
+    """
+    Return the used columns' values (a list per column) and the offsets of the lines read.
+
+    The lines read are those with at least ``width`` fields after the name whose used
+    fields parse (numbers by ``float``, the others stripped and decoded as latin-1): what
+    DFReader's own loop reads. When every line has exactly ``width`` fields, they are split
+    in one call and each column parsed in one pass; a line that does not parse sends the
+    type line by line.
+
+    :param numeric: for each used column, whether it holds a number.
+    """
+    size = len(data)
+    bodies: List[Any] = []  # each line after its name's comma; None without a comma
+    for offset in offsets:
+        end = data.find(b'\n', offset)
+        line = data[offset:end if end >= 0 else size]
+        comma = line.find(b',')
+        bodies.append(line[comma + 1:] if comma >= 0 else None)
+    if bodies and all(body is not None and body.count(b',') == width - 1 for body in bodies):
+        fields = b','.join(bodies).split(b',')
+        try:
+            return ([[float(v) for v in fields[i::width]] if number else
+                     [v.strip().decode('latin-1') for v in fields[i::width]]
+                     for i, number in zip(used, numeric)], list(offsets))
+        except ValueError:
+            pass  # a damaged line among them: line by line, to leave out that one
+    rows, kept = [], []
+    for body, offset in zip(bodies, offsets):
+        parts = body.split(b',') if body is not None else []
+        if len(parts) < width:
+            continue  # a cut line, as DFReader skips it
+        try:
+            rows.append([float(parts[i]) if number else parts[i].strip().decode('latin-1')
+                         for i, number in zip(used, numeric)])
+        except ValueError:
+            continue  # a damaged line, as DFReader skips it
+        kept.append(offset)
+    return [[row[k] for row in rows] for k in range(len(used))], kept
+
+
+__all__ = ['text_columns', 'text_index', 'TextIndex']
