@@ -56,7 +56,7 @@ def columns(data: Any, offsets: Sequence[int], layout: str, indices: Sequence[in
     :param offsets: where each message starts (its header).
     """
     record = record_type(layout)
-    if record is None or any(not 0 <= index < len(record.names) for index in indices):
+    if record is None or any(not 0 <= index < len(record.names or ()) for index in indices):
         return None
     if not len(offsets):
         return [[] for _ in indices]
@@ -71,5 +71,6 @@ def columns(data: Any, offsets: Sequence[int], layout: str, indices: Sequence[in
         del buffer
     rows = block.view(record).reshape(-1)
     return [rows[f'f{index}'].tolist() for index in indices]
+
 
 __all__ = ['columns', 'HEADER_BYTES', 'record_type']
