@@ -166,8 +166,8 @@ class PowerModel:
         a = np.where(inside, a, self.max_valid_descent_speed_mps)
         a2 = a * a
         up = sign > 0.0
-        c7, c8, area_ratio, induced, jump, weight = (np.where(up, u, d)
-                                                     for u, d in zip(self._up, self._down))
+        c7, c8, area_ratio, induced, jump, weight = [np.where(up, u, d)
+                                                     for u, d in zip(self._up, self._down)]
         radicand = np.maximum((1.0 + sign * area_ratio) * a2 + induced, 0.0)
         vertical = (weight * c7 * a + sign * c8 * a2 * a
                     + (c7 + sign * c8 * a2) * np.sqrt(radicand) - jump)

@@ -150,7 +150,7 @@ class VelocityRun:
         held = len(history)
         columns = np.array(history, dtype=np.float64).reshape(-1, 5).T
         times = np.concatenate((columns[0], t))
-        xs, ys, ups = (np.concatenate((c, v)) for c, v in zip(columns[1:4], (x, y, up)))
+        xs, ys, ups = [np.concatenate((c, v)) for c, v in zip(columns[1:4], (x, y, up))]
         # Each sample's first history entry: the newest at least a window old (else the
         # oldest). Stamps rise, so it is the count of those not after the threshold, less 1.
         index = np.arange(held, held + len(t))
@@ -248,7 +248,7 @@ class VelocityRun:
         reject = self._estimator._reject_velocity
         table, up, last = self._table, self._up, self._last
         for i in indices:
-            stamp, x, y = (float(value) for value in table[i, :3])
+            stamp, x, y = [float(value) for value in table[i, :3]]
             speed2 = x * x + y * y + float(up[i]) * float(up[i])
             reject(stamp, x, y, float(up[i]), speed2, float(last[i]))
 
