@@ -26,11 +26,14 @@ $(STAMP): setup.py setup.cfg $(LOCK) tools/lock_tools.in tools/check_lock.py
 	touch $(STAMP)
 
 # The per-message modules compiled with mypyc (uav_power_estimator/core/compiled.py, the
-# same floats at about a third of the cost), built again when a source of the core changes;
-# until then the core runs from its sources. A compilation that fails stops here.
+# same floats at a fraction of the cost), built again when a source of the core changes;
+# until then the core runs from its sources. On a machine with a C compiler a compilation
+# that fails stops here; without one the package stays pure Python, with a warning.
 COMPILED := $(VENV)/.compiled
+REQUIRE_COMPILED := $(if $(shell command -v cc),1,0)
 $(COMPILED): $(STAMP) $(shell find uav_power_estimator/core -name '*.py')
-	UAV_POWER_REQUIRE_COMPILED=1 $(BIN)/python setup.py --quiet build_ext --inplace
+	UAV_POWER_REQUIRE_COMPILED=$(REQUIRE_COMPILED) $(BIN)/python setup.py --quiet build_ext \
+		--inplace
 	touch $(COMPILED)
 
 # Moves the lock on purpose: the newest versions that setup.py's ranges allow, the list of
