@@ -17,7 +17,6 @@ This module imports the standard library only: setup.py reads :data:`COMPILED` f
 """
 
 import hashlib
-import importlib.abc
 import importlib.machinery
 import importlib.util
 import json
@@ -85,8 +84,8 @@ def why_interpreted(folder: Path = FOLDER, environ: Optional[Mapping[str, str]] 
     return ''
 
 
-class _Sources(importlib.abc.MetaPathFinder):
-    """Finds the compiled modules' Python sources, ahead of their extensions."""
+class _Sources:
+    """A meta path finder of the compiled modules' Python sources, ahead of their extensions."""
 
     def __init__(self, package: str, folder: Path, names: FrozenSet[str]) -> None:
         self._package, self._folder, self._names = package, folder, names
