@@ -128,6 +128,9 @@
       default_speed_mps: 5.0
       # the cruise speed flown over the one commanded (a wind-free, long leg) (1.0).
       speed_fraction: 1.0
+      # the fastest horizontal speed the airframe holds along a leg through the wind of its
+      # days: a leg (or return) commanded faster flies at this (0 = no limit) [m/s] (0.0).
+      cruise_speed_limit_mps: 0.0
       # climb speed of take-offs and climbing legs (PX4 MPC_Z_V_AUTO_UP) [m/s] (3.0).
       climb_speed_mps: 3.0
       # descent speed of landings (above mission.land_slow_height_m) and descending legs

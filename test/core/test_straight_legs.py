@@ -33,8 +33,9 @@ def _legs(count, seed=3):
 
 
 @pytest.mark.parametrize('count', [1, 9000])  # one, and more than a chunk of 8,192
-def test_straight_segments_equal_the_scalar_trapezoids(count):
-    settings = MissionSettings()
+@pytest.mark.parametrize('limit', [0.0, 7.0])  # mission.cruise_speed_limit_mps
+def test_straight_segments_equal_the_scalar_trapezoids(count, limit):
+    settings = MissionSettings(cruise_speed_limit_mps=limit)
     starts, rows = _legs(count)
     made = straight_segments(np.array(rows, dtype=np.float64).T, starts, list(range(count)),
                              settings)

@@ -247,6 +247,10 @@ MISSION_PARAMETERS: Sequence[ParameterSpec] = (
     _spec('mission.speed_fraction', float, 1.0, '',
           'the cruise speed flown over the one commanded (a wind-free, long leg)',
           minimum=0.1, maximum=2.0),
+    _spec('mission.cruise_speed_limit_mps', float, 0.0, 'm/s',
+          'the fastest horizontal speed the airframe holds along a leg through the wind of '
+          'its days: a leg (or return) commanded faster flies at this (0 = no limit)',
+          minimum=0.0, maximum=100.0),
     _spec('mission.climb_speed_mps', float, 3.0, 'm/s',
           'climb speed of take-offs and climbing legs (PX4 MPC_Z_V_AUTO_UP)', minimum=0.0,
           maximum=50.0, exclusive_minimum=True),

@@ -29,9 +29,10 @@ from ..core.errors import InputError
 from ..core.fitting_options import FitOptions
 from ..core.learning import fitted_prior, NEUTRAL
 from ..core.mission.calibrate import (
-    descent_energies, error_model, flight_kinematics, FlightKinematics, measured_energy_j,
-    median_values, MIN_FLIGHTS)
-from ..core.mission.energy import mission_energy, Physics, segment_energies
+    cruise_speed_limit, descent_energies, error_model, flight_kinematics, FlightKinematics,
+    measured_energy_j, median_values, MIN_FLIGHTS, touchdown_duration_s)
+from ..core.mission.energy import (
+    mission_energy, Physics, segment_energies, simulated_flight)
 from ..core.mission.plan import Mission, read_mission
 from ..core.mission.simulate import landing
 from ..core.parameters import default_of
@@ -103,6 +104,7 @@ class MissionFacts:
     :ivar payload_kg: the payload the flight records, or None.
     :ivar day: the UTC date of its first sample (flights of one day share their weather:
         the error model groups by it), or ''.
+    :ivar duration_s: the time from take-off to touchdown (NaN without a plan).
     """
 
     path: Path
@@ -114,6 +116,7 @@ class MissionFacts:
     measured_j: float
     payload_kg: Optional[float]
     day: str = ''
+    duration_s: float = math.nan
 
 
 def mission_facts(flight: FlightData) -> MissionFacts:
@@ -129,7 +132,8 @@ def mission_facts(flight: FlightData) -> MissionFacts:
         height, descent_j, read_mission(plan) if plan is not None else None,
         str(plan) if plan is not None else '',
         measured_energy_j(flight.samples) if plan is not None else math.nan,
-        bag_payload_kg(flight.path), flight_day(flight.samples))
+        bag_payload_kg(flight.path), flight_day(flight.samples),
+        touchdown_duration_s(flight.samples) if plan is not None else math.nan)
 
 
 def flight_day(samples: AlignedFlight) -> str:
@@ -161,6 +165,10 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
     parameters = median_values([f.kinematics for f in with_height
                                 if f.kinematics is not None])
     fitted = dict(values, **{name: entry['value'] for name, entry in parameters.items()})
+    limit = _cruise_speed_limit(with_height, fitted, source)
+    if limit is not None:
+        parameters['mission.cruise_speed_limit_mps'] = limit
+        fitted['mission.cruise_speed_limit_mps'] = limit['value']
     planned, measured, rows, plan_days = [], [], [], []
     landed, simulated_landings, landing_days = [], [], []
     airframes: Dict[Optional[float], Tuple[ModelConfig, Physics]] = {}  # by payload
@@ -199,6 +207,43 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
             f'1: mean {model["mean"]:+.3f}, 95th percentile {model["p95"]:+.3f}')
     return {'parameters': parameters, 'error_model': model, 'flights': rows,
             'return_error_model': descent_model}
+
+
+def _cruise_speed_limit(facts: Sequence[MissionFacts], values: Mapping[str, Any],
+                        source: str) -> Optional[Dict[str, float]]:
+    """
+    Return the fitted ``mission.cruise_speed_limit_mps`` and its flights, or None.
+
+    :func:`.core.mission.calibrate.cruise_speed_limit` on the flights with a plan and a
+    duration, with the fitted kinematics; None with no such flights.
+    """
+    flown = [f for f in facts if f.plan is not None and math.isfinite(f.duration_s)]
+    if not flown:
+        return None
+    configs: Dict[Tuple[Optional[float], float], Tuple[ModelConfig, Physics]] = {}
+
+    def airframe(fact: MissionFacts, limit: float) -> Tuple[ModelConfig, Physics]:
+        key = (fact.payload_kg, limit)
+        if key not in configs:
+            merged = dict(values, **{'mission.cruise_speed_limit_mps': limit})
+            if fact.payload_kg is not None:
+                merged['airframe.payload_kg'] = fact.payload_kg
+            config = config_from_mapping(merged, source=source)
+            configs[key] = (config, Physics.of(config))
+        return configs[key]
+
+    def planned_s(i: int, limit: float) -> float:
+        config, physics = airframe(flown[i], limit)
+        return simulated_flight(flown[i].plan, config, physics).duration_s  # type: ignore
+
+    tops = []
+    for fact in flown:
+        config, physics = airframe(fact, 0.0)
+        straight = simulated_flight(fact.plan, config, physics).straight  # type: ignore
+        tops.append(float(np.max(straight.rows[3])) if straight is not None
+                    and straight.rows.shape[1] else math.nan)
+    limit, slowed = cruise_speed_limit(tops, [f.duration_s for f in flown], planned_s)
+    return {'value': limit, 'flights': slowed}
 
 
 def _commanded_speed(bag: Path) -> float:

@@ -19,6 +19,9 @@ over the flights of one statistic per flight, so that one odd flight moves nothi
 - ``speed_fraction``: the 90th percentile of the level cruise speed over the commanded
   speed, for flights whose bag records it (``commanded_speed_mps``).
 
+:func:`cruise_speed_limit` then sets ``cruise_speed_limit_mps`` from the flights' plans:
+the speed that makes the fastest plans last as long as flown.
+
 :func:`energy_errors` sets each flight's plan against its measured energy from
 take-off to touchdown; :func:`error_model` turns those into the mean and the 95th
 percentile of the relative error.
@@ -26,7 +29,7 @@ percentile of the relative error.
 
 from dataclasses import dataclass
 import math
-from typing import Any, Dict, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,6 +44,10 @@ FloatArray = NDArray[np.float64]
 MIN_FLIGHTS = 3
 #: The error model groups its percentile by day from this many days on.
 MIN_DAYS = 3
+#: The cruise speed limit is looked for in steps of this share of the fastest plan's speed,
+#: down to :data:`LIMIT_FLOOR` of it.
+LIMIT_STEP = 0.01
+LIMIT_FLOOR = 0.7
 
 
 def _ground_height(height: FloatArray, rows: NDArray[np.intp]) -> float:
@@ -99,6 +106,62 @@ def measured_energy_j(samples: AlignedFlight) -> float:
     if len(span) < 2:
         return math.nan
     return float(cumulative_integral(span.stamp_s, span.measured_power_w)[-1])
+
+
+def touchdown_duration_s(samples: AlignedFlight) -> float:
+    """Return the time from take-off to touchdown (:func:`touchdown_span`), s."""
+    span = samples.select(touchdown_span(samples))
+    return float(span.stamp_s[-1] - span.stamp_s[0]) if len(span) >= 2 else math.nan
+
+
+def cruise_speed_limit(top_speeds_mps: Sequence[float], measured_s: Sequence[float],
+                       planned_s: Callable[[int, float], float]) -> Tuple[float, int]:
+    """
+    Return ``mission.cruise_speed_limit_mps`` from flights' plans, and the flights it slows.
+
+    Commanded near its top speed, a multirotor holds it with the wind behind and falls
+    short into the wind, so its legs last longer than planned (docs/missions.md has the
+    CMU Matrice 100's figures). The limit is the speed that puts the fastest flights'
+    durations where the others' are. With r = measured / planned duration - 1 per flight,
+    it is the highest speed, from the fastest plan's down in steps of :data:`LIMIT_STEP` of
+    it, at which the median r of the flights it slows (those whose plan flies faster) is
+    no longer above the median r of the others. There is none (0) when the fastest
+    flights' median r, unslowed, is already not above the others', when no speed down to
+    :data:`LIMIT_FLOOR` of the fastest gets it there, or when fewer than
+    :data:`MIN_FLIGHTS` flights are on either side.
+
+    :param top_speeds_mps: each flight's fastest planned horizontal speed, without a limit.
+    :param measured_s: each flight's measured duration (:func:`touchdown_duration_s`).
+    :param planned_s: flight ``i``'s planned duration under a limit (0: none), s.
+    :returns: the limit (0: none) and the number of flights it slows.
+    """
+    top = np.asarray(top_speeds_mps, dtype=np.float64)
+    measured = np.asarray(measured_s, dtype=np.float64)
+    ok = np.isfinite(top) & (top > 0.0) & np.isfinite(measured) & (measured > 0.0)
+    if np.count_nonzero(ok) < 2 * MIN_FLIGHTS:
+        return 0.0, 0
+    unlimited = np.full(top.size, np.nan)
+    for i in np.flatnonzero(ok):
+        unlimited[i] = measured[i] / planned_s(int(i), 0.0) - 1.0
+    fastest = float(np.max(top[ok]))
+    checked = False
+    for k in range(1, int(round((1.0 - LIMIT_FLOOR) / LIMIT_STEP)) + 1):
+        limit = fastest * (1.0 - k * LIMIT_STEP)
+        slowed = ok & (top > limit)
+        others = ok & ~slowed
+        if np.count_nonzero(slowed) < MIN_FLIGHTS:
+            continue
+        if np.count_nonzero(others) < MIN_FLIGHTS:
+            break
+        target = float(np.median(unlimited[others]))
+        if not checked:  # the fastest flights, unslowed, last no longer than planned
+            checked = True
+            if float(np.median(unlimited[slowed])) <= target:
+                return 0.0, 0
+        limited = [measured[i] / planned_s(int(i), limit) - 1.0 for i in np.flatnonzero(slowed)]
+        if float(np.median(limited)) <= target:
+            return limit, int(np.count_nonzero(slowed))
+    return 0.0, 0
 
 
 def _ramp_rate(speed: FloatArray, stamp: FloatArray, top: float) -> float:

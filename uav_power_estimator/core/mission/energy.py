@@ -286,6 +286,14 @@ def _rest_to_rest_energies(fields: FloatArray, physics: Physics) -> FloatArray:
     return np.asarray(out + 2.0 * t_up * (power @ GAUSS_WEIGHTS), dtype=np.float64)
 
 
+def simulated_flight(mission: Mission, config: ModelConfig, physics: Physics, *,
+                     speed_mps: float = 0.0, start: Optional[Vector] = None) -> Flight:
+    """Return the flight :func:`mission_energy` simulates (its return at the return speed)."""
+    return simulate(mission, config.mission, speed_mps=speed_mps,
+                    return_speed_mps=_return_speed(mission, config, physics, speed_mps),
+                    start=start)
+
+
 def mission_energy(mission: Mission, config: ModelConfig, *, wind: Wind = Wind(),
                    speed_mps: float = 0.0, physics: Optional[Physics] = None,
                    start: Optional[Vector] = None) -> MissionEnergy:
@@ -301,9 +309,7 @@ def mission_energy(mission: Mission, config: ModelConfig, *, wind: Wind = Wind()
     """
     physics = physics or Physics.of(config, wind)
     settings = config.mission
-    flight = simulate(mission, settings, speed_mps=speed_mps,
-                      return_speed_mps=_return_speed(mission, config, physics, speed_mps),
-                      start=start)
+    flight = simulated_flight(mission, config, physics, speed_mps=speed_mps, start=start)
     energies = segment_energies(flight.segments, physics)
     n = len(flight.legs)
     owner = np.array([s.leg for s in flight.segments], dtype=int)

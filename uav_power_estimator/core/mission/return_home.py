@@ -40,8 +40,9 @@ class ReturnEstimator:
         settings = config.mission
         self.settings = settings
         self.physics = physics
-        self.speed_mps = settings.return_speed_mps or best_range_speed(
-            physics, config.airframe.max_forward_speed_mps)
+        self.speed_mps = settings.horizontal_limit_mps(
+            settings.return_speed_mps or best_range_speed(
+                physics, config.airframe.max_forward_speed_mps))
         still = Physics(physics.model, physics.mass_kg, physics.kinetic_gain)
         self._still = still
         _, self._accel = leg_limits((0.0, 0.0, 0.0), (1.0, 0.0, 0.0),

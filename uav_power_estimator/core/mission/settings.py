@@ -12,6 +12,7 @@ class MissionSettings:
 
     :ivar default_speed_mps: horizontal speed when the plan sets none.
     :ivar speed_fraction: cruise speed flown over the one commanded.
+    :ivar cruise_speed_limit_mps: the fastest horizontal speed held on a leg (0 = none).
     :ivar climb_speed_mps: climb speed.
     :ivar descent_speed_mps: descent speed above the slow height.
     :ivar land_speed_mps: descent speed below the slow height.
@@ -30,6 +31,12 @@ class MissionSettings:
 
     default_speed_mps: float = default_of('mission.default_speed_mps')
     speed_fraction: float = default_of('mission.speed_fraction')
+    cruise_speed_limit_mps: float = default_of('mission.cruise_speed_limit_mps')
+
+    def horizontal_limit_mps(self, speed_mps: float) -> float:
+        """Return a horizontal speed within ``cruise_speed_limit_mps`` (when set)."""
+        limit = self.cruise_speed_limit_mps
+        return min(speed_mps, limit) if limit > 0.0 else speed_mps
     climb_speed_mps: float = default_of('mission.climb_speed_mps')
     descent_speed_mps: float = default_of('mission.descent_speed_mps')
     land_speed_mps: float = default_of('mission.land_speed_mps')

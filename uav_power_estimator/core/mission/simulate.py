@@ -9,9 +9,9 @@ parameter (``mission.*``, :class:`.settings.MissionSettings`):
   (no smoothed turn: both autopilots stop at a waypoint without an acceptance radius to
   spare, and the CMU flights do). Along a leg it accelerates, cruises and decelerates at
   the acceleration limits: the horizontal speed is the commanded speed times
-  ``mission.speed_fraction``, a climbing or descending leg is slowed so that its vertical
-  speed stays within the climb or descent speed, and a leg too short to reach its speed
-  peaks lower (a triangular profile);
+  ``mission.speed_fraction``, within ``mission.cruise_speed_limit_mps``, a climbing or
+  descending leg is slowed so that its vertical speed stays within the climb or descent
+  speed, and a leg too short to reach its speed peaks lower (a triangular profile);
 - **holds**: at rest, for their time;
 - **return home**: a climb to ``mission.return_altitude_m`` when below it, a level leg
   home, then a landing;
@@ -207,9 +207,11 @@ def leg_limits(start: Vector, end: Vector, *, horizontal_mps: float, climb_mps: 
     """
     Return the (speed, acceleration) along a straight leg within every limit.
 
-    The horizontal part stays within ``horizontal_mps`` and the horizontal acceleration,
-    the vertical part within the climb or descent speed and the vertical acceleration.
+    The horizontal part stays within ``horizontal_mps`` (and
+    ``mission.cruise_speed_limit_mps``) and the horizontal acceleration, the vertical part
+    within the climb or descent speed and the vertical acceleration.
     """
+    horizontal_mps = settings.horizontal_limit_mps(horizontal_mps)
     dh = math.hypot(end[0] - start[0], end[1] - start[1])
     dz = end[2] - start[2]
     length = math.hypot(dh, dz)

@@ -48,6 +48,8 @@ def rest_to_rest_fields(legs: FloatArray, settings: MissionSettings) -> FloatArr
     :func:`.simulate.leg_limits` and :func:`.simulate.trapezoid`, element by element.
     """
     dx, dy, dz, horizontal, climb, descent = legs
+    if settings.cruise_speed_limit_mps > 0.0:
+        horizontal = np.minimum(horizontal, settings.cruise_speed_limit_mps)
     with np.errstate(divide='ignore', invalid='ignore'):
         dh = np.hypot(dx, dy)
         length = np.hypot(dh, dz)

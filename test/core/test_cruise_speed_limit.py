@@ -1,0 +1,107 @@
+"""``mission.cruise_speed_limit_mps``: legs within it, and its fit from flown durations."""
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from uav_power_estimator.core.config import load_config
+from uav_power_estimator.core.mission.calibrate import cruise_speed_limit, MIN_FLIGHTS
+from uav_power_estimator.core.mission.energy import (
+    mission_energy, Physics, simulated_flight, UniformSpeedEnergy)
+from uav_power_estimator.core.mission.plan import parse_waypoint_csv
+from uav_power_estimator.core.mission.return_home import ReturnEstimator
+
+ROOT = Path(__file__).resolve().parents[2]
+PLAN = ('east_m,north_m,up_m,speed_mps,hold_s\n0,0,30,12,0\n600,0,30,12,0\n'
+        '600,300,30,4,0\n0,0,30,12,0\n')
+
+
+def _limited(config, limit, **mission):
+    return dataclasses.replace(config, mission=dataclasses.replace(
+        config.mission, cruise_speed_limit_mps=limit, **mission))
+
+
+@pytest.fixture(scope='module')
+def config():
+    """Load the shipped Matrice 100 with no speed fraction, so speeds are as commanded."""
+    loaded = load_config(ROOT / 'config' / 'dji_matrice100.yaml')
+    return _limited(loaded, 0.0, speed_fraction=1.0)
+
+
+def _peaks(flight):
+    return [round(s.peak, 9) for s in flight.segments
+            if abs(s.direction[2]) < 1e-9 and s.length_m > 1.0]
+
+
+def test_a_leg_commanded_above_the_limit_flies_at_it_and_slower_legs_do_not_change(config):
+    mission = parse_waypoint_csv(PLAN)
+    free = simulated_flight(mission, config, Physics.of(config))
+    limited = simulated_flight(mission, _limited(config, 10.0), Physics.of(config))
+    assert _peaks(free) == [12.0, 4.0, 12.0]
+    assert _peaks(limited) == [10.0, 4.0, 10.0]
+    commanded_at_limit = simulated_flight(
+        parse_waypoint_csv(PLAN.replace(',12,', ',10,')), config, Physics.of(config))
+    assert limited.duration_s == pytest.approx(commanded_at_limit.duration_s, rel=1e-12)
+    assert limited.duration_s > free.duration_s
+    # A limit above every commanded speed changes nothing.
+    above = simulated_flight(mission, _limited(config, 15.0), Physics.of(config))
+    assert above.duration_s == free.duration_s
+
+
+def test_the_uniform_speed_energy_keeps_the_limit_as_the_simulation_does(config):
+    limited = _limited(config, 9.0)
+    mission = parse_waypoint_csv(PLAN)
+    physics = Physics.of(limited)
+    energy = UniformSpeedEnergy(mission_energy(mission, limited, physics=physics),
+                                limited.mission, physics)
+    for speed in (5.0, 9.0, 11.0):
+        expected = mission_energy(mission, limited, speed_mps=speed).simulated_j
+        assert energy(speed) == pytest.approx(expected, rel=1e-9)
+    assert energy(11.0) == pytest.approx(energy(9.0), rel=1e-12)
+
+
+def test_the_return_home_flies_within_the_limit(config):
+    fast = _limited(config, 0.0, return_speed_mps=12.0)
+    assert ReturnEstimator(fast, Physics.of(fast)).speed_mps == 12.0
+    limited = _limited(config, 10.5, return_speed_mps=12.0)
+    assert ReturnEstimator(limited, Physics.of(limited)).speed_mps == 10.5
+
+
+def _flights(fast_lag, *, fast=5, slow=5, reached_at=11.0):
+    """
+    Flights at 10 m/s that last 3 % longer than planned, and at 12 m/s that fly ``reached_at``.
+
+    A plan's cruise lasts 1200 m over its speed; the fast ones' measured durations are those
+    of plans at ``reached_at``, times 1 + ``fast_lag``.
+    """
+    tops = [10.0] * slow + [12.0] * fast
+
+    def planned_s(i, limit):
+        speed = min(tops[i], limit) if limit > 0.0 else tops[i]
+        return 60.0 + 1200.0 / speed
+
+    measured = [1.03 * planned_s(i, 0.0) for i in range(slow)]
+    measured += [(1.0 + fast_lag) * planned_s(slow + i, reached_at) for i in range(fast)]
+    return tops, measured, planned_s
+
+
+def test_the_limit_is_the_highest_step_that_puts_the_fastest_flights_with_the_others():
+    tops, measured, planned_s = _flights(0.03)
+    limit, slowed = cruise_speed_limit(tops, measured, planned_s)
+    # 12 m/s down in steps of 1 % of it: the first at or under 11 m/s is 91 % of it.
+    assert limit == pytest.approx(12.0 * 0.91)
+    assert slowed == 5
+
+
+def test_no_limit_when_the_fastest_flights_last_no_longer_than_the_others():
+    tops, measured, planned_s = _flights(0.02, reached_at=12.0)
+    assert cruise_speed_limit(tops, measured, planned_s) == (0.0, 0)
+
+
+def test_no_limit_from_too_few_flights_or_when_none_down_to_the_floor_gets_there():
+    tops, measured, planned_s = _flights(0.03, fast=MIN_FLIGHTS - 1)
+    assert cruise_speed_limit(tops, measured, planned_s) == (0.0, 0)
+    tops, measured, planned_s = _flights(0.03, reached_at=6.0)  # half their speed
+    assert cruise_speed_limit(tops, measured, planned_s) == (0.0, 0)
+    assert cruise_speed_limit([], [], planned_s) == (0.0, 0)
