@@ -38,16 +38,35 @@ def test_grouping_by_day_covers_new_days_where_pooling_does_not():
     assert np.mean(pooled_cover) < np.mean(grouped_cover) - 0.02
 
 
-def test_the_grouped_percentile_is_the_mean_plus_t_times_a_new_days_spread():
+def test_the_grouped_percentile_is_the_mixture_of_the_residuals_and_a_new_days_share():
     errors = np.array([0.0, 0.02, 0.10, 0.12, -0.05, -0.03, 0.04, 0.06])
     labels = ['a', 'a', 'b', 'b', 'c', 'c', 'd', 'd']
     p95, day_sd = day_grouped_p95(errors, labels)
     means = np.array([0.01, 0.11, -0.04, 0.05])
     within = 4 * 2 * 0.01 ** 2 / 4  # residuals of +-0.01, one degree of freedom a day
     shared = np.var(means, ddof=1) - within / 2
-    spread = math.sqrt(shared * (1 + 1 / 4) + within)
-    assert p95 == pytest.approx(errors.mean() + student_t95(3) * spread)
+    sd = math.sqrt(shared * (1 + 1 / 4)) * student_t95(3) / 1.6448536269514722
+    # The residuals, scaled by sqrt(2) for their day's mean: +-0.01 sqrt(2), half each.
+    residual = 0.01 * math.sqrt(2.0)
+
+    def below(x):
+        return 0.5 * sum(0.5 * (1 + math.erf((x - errors.mean() - w) / (sd * math.sqrt(2))))
+                         for w in (-residual, residual))
+    assert below(p95) == pytest.approx(0.95, abs=1e-9)
     assert day_sd == pytest.approx(np.std(means, ddof=1))
+
+
+def test_one_flight_far_out_is_one_residual_not_a_spread_for_every_flight():
+    # Days alike, one flight 1.7 above the rest (it hovered before it landed): the
+    # percentile stays that of the flights, where a normal spread would take it far up.
+    generator = np.random.default_rng(3)
+    errors, labels = _days(generator, 12, 10, 0.0, 0.03)
+    errors[5] += 1.7
+    p95, _ = day_grouped_p95(errors, labels)
+    # A new flight's own 95th percentile is 1.645 x 0.03 = 0.049.
+    assert np.quantile(errors, 0.95, method='higher') <= p95 < 0.1
+    normal = errors.mean() + student_t95(11) * np.std(errors, ddof=1)
+    assert normal > 2 * p95
 
 
 def test_student_t_against_its_table():

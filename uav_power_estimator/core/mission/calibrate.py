@@ -337,34 +337,61 @@ def day_grouped_p95(errors: NDArray[np.float64], days: Sequence[str]) -> Tuple[f
     """
     Return the 95th percentile of a new flight's error on a new day, and the days' spread.
 
-    A new flight's error is a day's share plus the flight's own. The flights' own spread
-    s_w comes from their residuals about their own day's mean (days of one flight give
-    none); the days' share, from the spread of the days' means less what the flights' own
-    noise puts into them: s_d^2 = max(0, var(day means) - s_w^2 / n), n the days' harmonic
-    mean of flights. The percentile of a new flight on a new day is the mean plus
-    t(0.95, D - 1) sqrt(s_d^2 (1 + 1 / D) + s_w^2), D the days: Student's t for the few days
-    the spread rests on. It assumes normal shares, and it is never below the pooled
-    flights' own 95th percentile, which holds for heavier tails.
+    A new flight's error is the mean, plus a day's share, plus the flight's own. The
+    flights' own shares are their residuals about their own day's mean, each scaled by
+    sqrt(n / (n - 1)) for the mean it was taken from (days of one flight give none), and
+    they are taken as they are: a flight that hovered a minute and a half before it
+    landed is one residual, not a spread that widens every flight's. The days' share is
+    normal, with
+    s_d^2 = max(0, var(day means) - s_w^2 / n) (s_w^2 the residuals' variance, n the days'
+    harmonic mean of flights) times 1 + 1 / D, D the days, and it is widened by
+    t(0.95, D - 1) / z(0.95) for the few days it rests on (Student's t at the 95th
+    percentile). The percentile is that of the sum: of the mixture, over the residuals, of
+    the normal day share about each. It is never below the pooled flights' own 95th
+    percentile.
 
     :returns: the percentile, and the standard deviation of the days' means.
     """
     labels = np.asarray(days)
-    day_means, sizes, squares, freedom = [], [], 0.0, 0
+    day_means, sizes, residuals, squares, freedom = [], [], [], 0.0, 0
     for day in sorted(set(days)):
         own = errors[labels == day]
         day_means.append(float(np.mean(own)))
         sizes.append(own.size)
         squares += float(np.sum((own - own.mean()) ** 2))
         freedom += own.size - 1
+        if own.size > 1:
+            residuals.append((own - own.mean()) * math.sqrt(own.size / (own.size - 1)))
     count = len(day_means)
     day_variance = float(np.var(day_means, ddof=1))
     within = squares / freedom if freedom else 0.0
     harmonic = count / float(np.sum(1.0 / np.asarray(sizes, dtype=np.float64)))
     shared = max(0.0, day_variance - within / harmonic)
-    spread = math.sqrt(shared * (1.0 + 1.0 / count) + within)
-    p95 = float(np.mean(errors)) + student_t95(count - 1) * spread
+    day_sd = math.sqrt(shared * (1.0 + 1.0 / count)) * student_t95(count - 1) / Z95
+    own_shares = np.concatenate(residuals) if residuals else np.zeros(1)
+    p95 = float(np.mean(errors)) + _mixture_p95(own_shares, day_sd)
     return (max(p95, float(np.quantile(errors, 0.95, method='higher'))),
             math.sqrt(day_variance))
+
+
+#: The standard normal's 95th percentile.
+Z95 = 1.6448536269514722
+
+
+def _mixture_p95(shares: NDArray[np.float64], sd: float) -> float:
+    """Return the 95th percentile of a residual drawn from ``shares`` plus N(0, sd^2)."""
+    if not sd > 0.0:
+        return float(np.quantile(shares, 0.95, method='higher'))
+    low, high = float(shares.min()) - 10.0 * sd, float(shares.max()) + 10.0 * sd
+    for _ in range(80):  # bisection to well below a millionth
+        middle = 0.5 * (low + high)
+        below = np.mean([0.5 * (1.0 + math.erf((middle - w) / (sd * math.sqrt(2.0))))
+                         for w in shares])
+        if below < 0.95:
+            low = middle
+        else:
+            high = middle
+    return 0.5 * (low + high)
 
 
 def student_t95(freedom: int) -> float:
@@ -377,7 +404,7 @@ def student_t95(freedom: int) -> float:
     """
     if freedom < 5:
         return (6.3138, 2.9200, 2.3534, 2.1318)[freedom - 1]
-    z = 1.6448536269514722
+    z = Z95
     n = float(freedom)
     return (z + (z ** 3 + z) / (4.0 * n) + (5.0 * z ** 5 + 16.0 * z ** 3 + 3.0 * z)
             / (96.0 * n ** 2) + (3.0 * z ** 7 + 19.0 * z ** 5 + 17.0 * z ** 3 - 15.0 * z)
