@@ -101,6 +101,22 @@ def test_wind_costs_energy(uav_power_cmd, repo_root, tmp_path):
     assert energies[1] != pytest.approx(energies[0], rel=1e-3)
 
 
+def test_plan_says_which_legs_the_cruise_speed_limit_slows(uav_power_cmd, repo_root, tmp_path):
+    # Flight 60 flies its legs at 12 m/s: a limit of 10 m/s slows them and lengthens it.
+    documents = []
+    for limit in ('0', '10'):
+        out = tmp_path / f'{limit}.json'
+        done = run([*uav_power_cmd, 'plan', str(repo_root / 'data' / 'sample' / 'flight_060.plan'),
+                    '--params', str(repo_root / 'config' / 'dji_matrice100.yaml'),
+                    f'--param=mission.cruise_speed_limit_mps={limit}', '--json', str(out)])
+        assert done.returncode == 0, done.stderr
+        documents.append(json.loads(out.read_text()))
+    free, limited = documents
+    assert free['cruise_speed_limit_mps'] is None and free['legs_at_speed_limit'] == 0
+    assert limited['cruise_speed_limit_mps'] == 10.0 and limited['legs_at_speed_limit'] >= 2
+    assert limited['duration_s'] > free['duration_s']
+
+
 def test_plan_takes_the_environment(uav_power_cmd, repo_root, tmp_path):
     from uav_power_estimator.core.config import load_config
     from uav_power_estimator.core.mission.energy import mission_energy

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import math
 from typing import Any, Dict, Optional, Tuple
 
+import numpy as np
+
 from .energy import (
     mission_energy, MissionEnergy, optimal_mission_speed, Physics, Verdict,
     verdict, Wind)
@@ -44,6 +46,7 @@ class PlanReport:
     :ivar reserve_s: the cutoff rule's reserve, ``battery.reserve_time_s``.
     :ivar temperature_c: the pack's temperature (NaN: not given, the reference's).
     :ivar temperature_note: what the temperature did to the pack (``''``: not given).
+    :ivar speed_limit_mps: ``mission.cruise_speed_limit_mps`` (0: none).
     """
 
     mission: Mission
@@ -61,6 +64,7 @@ class PlanReport:
     reserve_s: float = 0.0
     temperature_c: float = math.nan
     temperature_note: str = ''
+    speed_limit_mps: float = 0.0
 
     def document(self) -> Dict[str, Any]:
         """Return the JSON document of the report (energies in Wh)."""
@@ -80,6 +84,7 @@ class PlanReport:
             'optimal_speed_mps': self.optimal_speed_mps,
             'optimal_energy_wh': self.optimal_energy_j / 3600.0,
             'wind_mps': [self.physics.wind.east_mps, self.physics.wind.north_mps],
+            **self._speed_limit_keys(),
             'error_model': {'mean': self.energy_error_mean,
                             'p95': (self.energy.upper_j / self.energy.simulated_j - 1.0
                                     if self.energy.simulated_j > 0.0 else None)},
@@ -100,6 +105,15 @@ class PlanReport:
             'packs_with_swaps_at_home_at_least': self.packs.packs_at_home or None,
             'legs': legs,
         }
+
+    def _speed_limit_keys(self) -> Dict[str, Any]:
+        """Return the cruise speed limit and how many straight legs it slows."""
+        limit = self.speed_limit_mps
+        straight = self.energy.flight.straight
+        slowed = (int(np.count_nonzero(straight.rows[3] > limit))
+                  if limit > 0.0 and straight is not None else 0)
+        return {'cruise_speed_limit_mps': limit if limit > 0.0 else None,
+                'legs_at_speed_limit': slowed}
 
     def _pack_keys(self, pack: Optional[FlightPack]) -> Dict[str, Any]:
         """Return the voltage keys of one flight's pack (None under the reserve rule)."""
@@ -174,7 +188,8 @@ def plan_report(mission: Mission, config: ModelConfig, *,
                           battery_plan(energy, usable_j=judged.usable_j, fresh_usable_j=fresh),
                           start_note=_unused('the start voltage', start_voltage_v),
                           temperature_c=temperature,
-                          temperature_note=_unused('the temperature', temperature_c))
+                          temperature_note=_unused('the temperature', temperature_c),
+                          speed_limit_mps=config.mission.cruise_speed_limit_mps)
     circuit, temperature_note = _at_temperature(circuit, config, temperature_c)
     soc, note, circuit = start_state_of_charge(
         circuit, state_of_charge=state_of_charge, start_voltage_v=start_voltage_v,
@@ -197,7 +212,8 @@ def plan_report(mission: Mission, config: ModelConfig, *,
                       battery_plan(energy, usable_j=judged.usable_j, fresh_usable_j=fresh),
                       pack=pack, cutoff_v=circuit.cutoff_v, start_note=note,
                       reserve_s=config.battery.reserve_time_s, temperature_c=temperature,
-                      temperature_note=temperature_note)
+                      temperature_note=temperature_note,
+                      speed_limit_mps=config.mission.cruise_speed_limit_mps)
 
 
 def _unused(what: str, given: Optional[float]) -> str:
