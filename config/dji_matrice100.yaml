@@ -221,6 +221,9 @@
       default_speed_mps: 5.0
       # the cruise speed flown over the one commanded (a wind-free, long leg) (1.0).
       speed_fraction: 1.0137529361897295
+      # the fastest horizontal speed the airframe holds along a leg through the wind of its
+      # days: a leg (or return) commanded faster flies at this (0 = no limit) [m/s] (0.0).
+      cruise_speed_limit_mps: 11.678433824905683
       # climb speed of take-offs and climbing legs (PX4 MPC_Z_V_AUTO_UP) [m/s] (3.0).
       climb_speed_mps: 3.002546540128833
       # descent speed of landings (above mission.land_slow_height_m) and descending legs
@@ -245,15 +248,15 @@
       return_altitude_m: 0.0
       # mean of measured over planned energy, less 1, on the fitting flights: the plan's
       # expected energy is the simulated one times 1 + this (0.0).
-      energy_error_mean: 0.038801883778980445
+      energy_error_mean: 0.03752103833638241
       # 95th percentile of measured over planned energy, less 1, on the fitting flights: the
       # bound is the simulated energy times 1 + this (unfitted: a generous guess) (0.15).
-      energy_error_p95: 0.08937029056481594
+      energy_error_p95: 0.09316481291876524
       # mean of measured over simulated energy, less 1, of the final descents of the fitting
       # flights: the return energy is the simulated one times 1 + this (0.0).
-      return_error_mean: -0.0016547839069817455
+      return_error_mean: -0.0016547839069817566
       # its 95th percentile: the return energy's bound, which the return margin uses (0.15).
-      return_error_p95: 0.09031252092741471
+      return_error_p95: 0.10439074063309274
       # in flight, the energy the mission has used so far against the plan weighs as much as
       # the error model once the plan has used this fraction of its energy (0 = off: the
       # error model alone) (0.0).

@@ -46,12 +46,21 @@ def test_the_energy_at_one_speed_equals_the_simulated_missions(config, wind,
                 (mission.source, speed)
 
 
-def test_the_optimal_speed_is_the_least_energy_of_the_simulated_mission(config):
+@pytest.mark.parametrize('limit', [0.0, 9.0])  # mission.cruise_speed_limit_mps
+def test_the_optimal_speed_is_the_least_energy_of_the_simulated_mission(config, limit):
+    import dataclasses
+    config = dataclasses.replace(config, mission=dataclasses.replace(
+        config.mission, cruise_speed_limit_mps=limit))
     mission = read_mission(ROOT / 'test' / 'data' / 'survey.plan')
     best, joules = optimal_mission_speed(mission, config)
     physics = Physics.of(config)
     assert joules == pytest.approx(mission_energy(mission, config, speed_mps=best,
                                                   physics=physics).simulated_j, rel=1e-12)
+    if limit:  # the survey's best speed, unlimited, is faster: it flies at the limit
+        assert limit - 0.05 <= best <= limit
+        faster = mission_energy(mission, config, speed_mps=limit + 3.0, physics=physics)
+        assert faster.simulated_j <= joules
+        return
     for other in (best - 0.5, best + 0.5):
         assert mission_energy(mission, config, speed_mps=other,
                               physics=physics).simulated_j > joules

@@ -333,13 +333,15 @@ def optimal_mission_speed(mission: Mission, config: ModelConfig, *, wind: Wind =
     ``simulated``: the mission's :func:`mission_energy` in this wind, when the caller has
     it (from the ground), which saves simulating it again.
 
-    A grid over [``low_mps``, ``airframe.max_forward_speed_mps``] finds the basin, then a
+    A grid over [``low_mps``, ``airframe.max_forward_speed_mps``] (within
+    ``mission.cruise_speed_limit_mps``: no faster speed is flown) finds the basin, then a
     golden-section search refines it to 5 cm/s.
 
     :returns: the speed and the simulated energy at it, J.
     """
     physics = Physics.of(config, wind)
-    high = config.airframe.max_forward_speed_mps
+    high = max(config.mission.horizontal_limit_mps(config.airframe.max_forward_speed_mps),
+               low_mps)
     energy = UniformSpeedEnergy(simulated or mission_energy(mission, config, physics=physics),
                                 config.mission, physics)
 
