@@ -231,6 +231,9 @@ def fit_mission_values(base: Dict[str, object], flights, bags: Dict[int, Path], 
     model = fitted['error_model']
     values['mission.energy_error_mean'] = model['mean']
     values['mission.energy_error_p95'] = model['p95']
+    limited = fitted['limited_error_model']
+    values['mission.limited_error_mean'] = limited['mean']
+    values['mission.limited_error_p95'] = limited['p95']
     descent = fitted['return_error_model']
     values['mission.return_error_mean'] = descent['mean']
     values['mission.return_error_p95'] = descent['p95']
@@ -240,7 +243,9 @@ def fit_mission_values(base: Dict[str, object], flights, bags: Dict[int, Path], 
     log(f'error model (fitting flights, measured / planned - 1): mean {model["mean"]:+.4f}, '
         f'95th percentile {model["p95"]:+.4f} ({model["flights"]} flights); final '
         f'descents: mean {descent["mean"]:+.4f}, 95th percentile {descent["p95"]:+.4f} '
-        f'({descent["flights"]} flights)')
+        f'({descent["flights"]} flights); plans above the speed limit: mean '
+        f'{limited["mean"]:+.4f}, 95th percentile {limited["p95"]:+.4f} '
+        f'({limited["flights"]} flights)')
     config_from_mapping(values)  # loads
 
     # Flat rule: Wh per km of the plan's path, the fitting flights' mean.

@@ -14,7 +14,8 @@ from uav_power_estimator.core.geodesy import enu_from_geodetic, Geodetic, geodet
 from uav_power_estimator.core.mission.calibrate import (
     error_model, flight_kinematics, measured_energy_j, touchdown_span)
 from uav_power_estimator.core.mission.energy import (
-    mission_energy, optimal_mission_speed, Physics, segment_energies, verdict, Wind)
+    fastest_leg_mps, mission_energy, optimal_mission_speed, Physics, segment_energies, verdict,
+    Wind)
 from uav_power_estimator.core.mission.monitor import MissionMonitor
 from uav_power_estimator.core.mission.plan import (
     parse_qgc_plan, parse_waypoint_csv, parse_waypoint_yaml, path_mission, qgc_plan,
@@ -225,11 +226,15 @@ def test_wind_from_the_north_blows_south():
 def test_energy_error_model_and_verdict(config):
     mission = read_mission(SURVEY)
     energy = mission_energy(mission, config)
-    settings = config.mission
-    assert energy.expected_j == pytest.approx(energy.simulated_j
-                                              * (1.0 + settings.energy_error_mean))
-    assert energy.upper_j == pytest.approx(energy.simulated_j
-                                           * (1.0 + settings.energy_error_p95))
+    # The plan's error model: the limited plans' when a leg is above the speed limit.
+    mean, p95 = config.mission.error_model(fastest_leg_mps(energy.flight))
+    assert (mean, p95) == ((config.mission.limited_error_mean, config.mission.limited_error_p95)
+                           if fastest_leg_mps(energy.flight)
+                           > config.mission.cruise_speed_limit_mps > 0.0
+                           else (config.mission.energy_error_mean,
+                                 config.mission.energy_error_p95))
+    assert energy.expected_j == pytest.approx(energy.simulated_j * (1.0 + mean))
+    assert energy.upper_j == pytest.approx(energy.simulated_j * (1.0 + p95))
     assert energy.leg_energy_j.sum() == pytest.approx(energy.simulated_j)
     v = verdict(energy, config, state_of_charge=0.5)
     full = config.battery.energy_wh * 3600.0

@@ -282,6 +282,14 @@ MISSION_PARAMETERS: Sequence[ParameterSpec] = (
           '95th percentile of measured over planned energy, less 1, on the fitting '
           'flights: the bound is the simulated energy times 1 + this (unfitted: a '
           'generous guess)', minimum=-0.9, maximum=10.0),
+    _spec('mission.limited_error_mean', float, 0.0, '',
+          'the same mean for the plans with a leg commanded faster than '
+          'mission.cruise_speed_limit_mps (the fitting flights that flew at the limit, when '
+          'there are enough of them): their expected energy is the simulated one times 1 + '
+          'this', minimum=-0.9, maximum=10.0),
+    _spec('mission.limited_error_p95', float, 0.15, '',
+          'their 95th percentile: their bound is the simulated energy times 1 + this',
+          minimum=-0.9, maximum=10.0),
     _spec('mission.return_error_mean', float, 0.0, '',
           'mean of measured over simulated energy, less 1, of the final descents of the '
           'fitting flights: the return energy is the simulated one times 1 + this',

@@ -30,9 +30,9 @@ from ..core.fitting_options import FitOptions
 from ..core.learning import fitted_prior, NEUTRAL
 from ..core.mission.calibrate import (
     cruise_speed_limit, descent_energies, error_model, flight_kinematics, FlightKinematics,
-    measured_energy_j, median_values, MIN_FLIGHTS, touchdown_duration_s)
+    measured_energy_j, median_values, MIN_CLASS_FLIGHTS, MIN_FLIGHTS, touchdown_duration_s)
 from ..core.mission.energy import (
-    mission_energy, Physics, segment_energies, simulated_flight)
+    fastest_leg_mps, mission_energy, Physics, segment_energies, simulated_flight)
 from ..core.mission.plan import Mission, read_mission
 from ..core.mission.simulate import landing
 from ..core.parameters import default_of
@@ -169,7 +169,7 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
     if limit is not None:
         parameters['mission.cruise_speed_limit_mps'] = limit
         fitted['mission.cruise_speed_limit_mps'] = limit['value']
-    planned, measured, rows, plan_days = [], [], [], []
+    planned, measured, rows, plan_days, limited = [], [], [], [], []
     landed, simulated_landings, landing_days = [], [], []
     airframes: Dict[Optional[float], Tuple[ModelConfig, Physics]] = {}  # by payload
     for flight in with_height:
@@ -185,7 +185,10 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
             airframes[flight.payload_kg] = (config, Physics.of(config))
         config, physics = airframes[flight.payload_kg]
         if flight.plan is not None:
-            simulated = mission_energy(flight.plan, config, physics=physics).simulated_j
+            energy = mission_energy(flight.plan, config, physics=physics)
+            simulated = energy.simulated_j
+            limit = config.mission.cruise_speed_limit_mps
+            limited.append(limit > 0.0 and fastest_leg_mps(energy.flight) > limit)
             planned.append(simulated)
             measured.append(flight.measured_j)
             plan_days.append(flight.day)
@@ -199,14 +202,22 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
             landed.append(flight.descent_j)
             landing_days.append(flight.day)
     # Grouped by day when every flight has one (error_model: a bad day is not averaged away).
-    model = error_model(planned, measured, days=plan_days if all(plan_days) else None)
+    # The plans above the speed limit, when enough flights flew each kind, take their own.
+    days = plan_days if all(plan_days) else None
+    model = limited_model = error_model(planned, measured, days=days)
+    if min(sum(limited), len(limited) - sum(limited)) >= MIN_CLASS_FLIGHTS:
+        def of_kind(kind: bool) -> Dict[str, Any]:
+            pick = [i for i, flag in enumerate(limited) if flag == kind]
+            return error_model([planned[i] for i in pick], [measured[i] for i in pick],
+                               days=[plan_days[i] for i in pick] if days else None)
+        model, limited_model = of_kind(False), of_kind(True)
     descent_model = error_model(simulated_landings, landed,
                                 days=landing_days if all(landing_days) else None)
     if rows:
         log(f'mission: {len(rows)} plans beside the bags; measured over planned energy less '
             f'1: mean {model["mean"]:+.3f}, 95th percentile {model["p95"]:+.3f}')
     return {'parameters': parameters, 'error_model': model, 'flights': rows,
-            'return_error_model': descent_model}
+            'limited_error_model': limited_model, 'return_error_model': descent_model}
 
 
 def _cruise_speed_limit(facts: Sequence[MissionFacts], values: Mapping[str, Any],
@@ -381,6 +392,10 @@ def calibrate_flights(samples: AlignedFlight, records: Sequence[FlightRecord],
     if model['flights'] >= MIN_FLIGHTS:
         written['mission.energy_error_mean'] = model['mean']
         written['mission.energy_error_p95'] = model['p95']
+    limited = calibration.report['mission']['limited_error_model']
+    if limited['flights'] >= MIN_FLIGHTS:
+        written['mission.limited_error_mean'] = limited['mean']
+        written['mission.limited_error_p95'] = limited['p95']
     circuit, calibration.report['battery'] = fit_circuit(
         [record.pack for record in records], base.battery)
     written.update(circuit)

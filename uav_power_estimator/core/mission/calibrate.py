@@ -44,6 +44,9 @@ FloatArray = NDArray[np.float64]
 MIN_FLIGHTS = 3
 #: The error model groups its percentile by day from this many days on.
 MIN_DAYS = 3
+#: The plans above the speed limit take an error model of their own when at least this
+#: many fitting flights flew each kind (a 95th percentile needs flights to rest on).
+MIN_CLASS_FLIGHTS = 10
 #: The cruise speed limit is looked for in steps of this share of the fastest plan's speed,
 #: down to :data:`LIMIT_FLOOR` of it.
 LIMIT_STEP = 0.01

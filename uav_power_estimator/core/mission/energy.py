@@ -171,8 +171,9 @@ class MissionEnergy:
     :ivar leg_duration_s: each leg's duration.
     :ivar leg_distance_m: each leg's path length (3-D).
     :ivar simulated_j: the simulated total, take-off to touchdown.
-    :ivar expected_j: the expected energy, simulated x (1 + ``mission.energy_error_mean``).
-    :ivar upper_j: the bound, simulated x (1 + ``mission.energy_error_p95``).
+    :ivar expected_j: the expected energy, simulated x (1 + ``mission.energy_error_mean``,
+        or ``mission.limited_error_mean`` for a plan above the speed limit).
+    :ivar upper_j: the bound, simulated x (1 + the 95th percentile of the same).
     """
 
     flight: Flight
@@ -199,6 +200,12 @@ class MissionEnergy:
         """Return the error model's mean (expected over simulated, less 1)."""
         sim = self.simulated_j
         return self.expected_j / sim - 1.0 if sim > 0.0 else 0.0
+
+    @property
+    def energy_error_p95(self) -> float:
+        """Return the error model's 95th percentile (bound over simulated, less 1)."""
+        sim = self.simulated_j
+        return self.upper_j / sim - 1.0 if sim > 0.0 else 0.0
 
 
 def best_range_speed(physics: Physics, upper_mps: float) -> float:
@@ -319,9 +326,17 @@ def mission_energy(mission: Mission, config: ModelConfig, *, wind: Wind = Wind()
     leg_distance = np.bincount(owner, weights=[s.length_m for s in flight.segments],
                                minlength=n).astype(np.float64)
     total = float(energies.sum())
+    mean, p95 = settings.error_model(fastest_leg_mps(flight))
     return MissionEnergy(flight, energies, leg_energy, leg_duration, leg_distance, total,
-                         total * (1.0 + settings.energy_error_mean),
-                         total * (1.0 + settings.energy_error_p95))
+                         total * (1.0 + mean), total * (1.0 + p95))
+
+
+def fastest_leg_mps(flight: Flight) -> float:
+    """Return the fastest horizontal speed a flight's straight legs ask for (0: none)."""
+    straight = flight.straight
+    if straight is None or not straight.rows.shape[1]:
+        return 0.0
+    return float(np.max(straight.rows[3]))
 
 
 def optimal_mission_speed(mission: Mission, config: ModelConfig, *, wind: Wind = Wind(),

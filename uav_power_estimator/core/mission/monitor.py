@@ -14,7 +14,8 @@ Per battery sample it gives, in J:
 error model of the final descents, which a return ends with; times the estimator's power
 ratio without a mission; the whole flight's error model for its leg did worse on the
 CMU fitting flights). The energy to finish is the simulated energy times a factor that
-moves from the error model's 1 + ``mission.energy_error_mean`` to what this flight has
+moves from the plan's error model (1 + ``mission.energy_error_mean``, or the limited
+plans' ``mission.limited_error_mean`` for a plan above the speed limit) to what this flight has
 shown (the energy measured since take-off over the plan's energy up to the point
 reached), but for the part that is the final landing, which takes the final descents'
 error model: on the CMU fitting flights that brought the remaining energy's MAPE down by
@@ -212,7 +213,6 @@ class MissionMonitor:
         if position is None:
             return MissionEnergies()
         settings = self.config.mission
-        spread = settings.energy_error_p95 - settings.energy_error_mean
         if not math.isfinite(landing_scale):
             landing_scale = model_scale
         flight_j, landing_j = self._return.energy_parts(position, wind=wind, velocity=velocity,
@@ -230,7 +230,9 @@ class MissionMonitor:
         left = (simulated_left - simulated_landing) * model_scale + landing
         if not math.isfinite(self._consumed_start) and position[2] > AIRBORNE_HEIGHT_M:
             self._consumed_start = consumed_j
-        factor, prior = 1.0 + settings.energy_error_mean, 1.0
+        tracker = self._tracker
+        spread = tracker.error_p95 - tracker.error_mean  # the plan's (limited or not)
+        factor, prior = 1.0 + tracker.error_mean, 1.0
         flown = self._total_j - left
         used = consumed_j - self._consumed_start
         if settings.evidence_fraction > 0.0 and flown > 0.0 and math.isfinite(used) \
@@ -243,7 +245,6 @@ class MissionMonitor:
         # The final landing is the return's kind of flight: its own error model.
         landing_factor = 1.0 + settings.return_error_mean
         landing_bound = 1.0 + settings.return_error_p95
-        tracker = self._tracker
         leg = tracker.segments[tracker.index].leg if tracker.segments else -1
         return MissionEnergies((left - landing) * factor + landing * landing_factor,
                                (left - landing) * bound + landing * landing_bound,

@@ -175,7 +175,7 @@ def plan_report(mission: Mission, config: ModelConfig, *,
     physics = Physics.of(config, wind)
     energy = mission_energy(mission, config, physics=physics)
     speed, optimal = optimal_mission_speed(mission, config, wind=wind, simulated=energy)
-    scale = 1.0 + config.mission.energy_error_mean
+    scale = 1.0 + energy.energy_error_mean
     full = config.battery.energy_wh * 3600.0
     circuit = config.battery.circuit()
     temperature = math.nan if temperature_c is None else temperature_c

@@ -1,6 +1,7 @@
 """How the airframe's autopilot flies a plan, and the plan's energy error model."""
 
 from dataclasses import dataclass
+from typing import Tuple
 
 from ..parameters import default_of
 
@@ -23,6 +24,8 @@ class MissionSettings:
     :ivar return_altitude_m: the return's lowest height (0 = as it is).
     :ivar energy_error_mean: mean relative error, measured over planned less 1.
     :ivar energy_error_p95: its 95th percentile.
+    :ivar limited_error_mean: the same for plans with a leg above the speed limit.
+    :ivar limited_error_p95: its 95th percentile.
     :ivar return_error_mean: the return's mean relative error.
     :ivar return_error_p95: its 95th percentile.
     :ivar evidence_fraction: how fast the flight's own energy outweighs the error model.
@@ -32,6 +35,18 @@ class MissionSettings:
     default_speed_mps: float = default_of('mission.default_speed_mps')
     speed_fraction: float = default_of('mission.speed_fraction')
     cruise_speed_limit_mps: float = default_of('mission.cruise_speed_limit_mps')
+
+    def error_model(self, fastest_mps: float) -> Tuple[float, float]:
+        """
+        Return the plan's error model (mean, 95th percentile) for its fastest leg's speed.
+
+        A plan with a leg commanded faster than ``cruise_speed_limit_mps`` takes the
+        limited plans' (``limited_error_*``), any other the plans' (``energy_error_*``).
+        """
+        limit = self.cruise_speed_limit_mps
+        if limit > 0.0 and fastest_mps > limit:
+            return self.limited_error_mean, self.limited_error_p95
+        return self.energy_error_mean, self.energy_error_p95
 
     def horizontal_limit_mps(self, speed_mps: float) -> float:
         """Return a horizontal speed within ``cruise_speed_limit_mps`` (when set)."""
@@ -47,6 +62,8 @@ class MissionSettings:
     return_altitude_m: float = default_of('mission.return_altitude_m')
     energy_error_mean: float = default_of('mission.energy_error_mean')
     energy_error_p95: float = default_of('mission.energy_error_p95')
+    limited_error_mean: float = default_of('mission.limited_error_mean')
+    limited_error_p95: float = default_of('mission.limited_error_p95')
     return_error_mean: float = default_of('mission.return_error_mean')
     return_error_p95: float = default_of('mission.return_error_p95')
     evidence_fraction: float = default_of('mission.evidence_fraction')

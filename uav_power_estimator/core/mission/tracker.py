@@ -133,6 +133,8 @@ class MissionTracker:
     def __init__(self, energy: MissionEnergy, physics: Physics) -> None:
         """Tabulate each segment's energy to its end and the suffix sums (once)."""
         self.segments = energy.flight.segments
+        self.error_mean = energy.energy_error_mean
+        self.error_p95 = energy.energy_error_p95
         self._tables = [SegmentTable(distances, rest) for distances, rest
                         in energy_to_end_tables(self.segments, physics)]
         energies = [float(e) for e in energy.segment_energy_j]
