@@ -23,8 +23,10 @@ def _plan(speed):
 
 def _facts(values, *, fast, slow=12, reached_mps=10.5):
     """
-    Flights at 6 m/s that last and draw 3 % more than planned, and at 12 m/s that fly
-    ``reached_mps`` and draw 8 % more than planned at that speed; on four days.
+    Return flights at 6 m/s and at 12 m/s, on four days.
+
+    The slow ones last and draw 3 % more than planned; the fast ones fly ``reached_mps``
+    and draw 8 % more than planned at that speed.
     """
     config = config_from_mapping(dict(values, **{'mission.speed_fraction': 1.0}))
     physics = Physics.of(config)
