@@ -50,7 +50,7 @@ def _facts(values, *, fast, slow=12, reached_mps=10.5):
 
 @pytest.fixture(scope='module')
 def values():
-    """The shipped Matrice 100 with no mission flying fitted yet."""
+    """Return the shipped Matrice 100 with no mission flying fitted yet."""
     shipped = read_parameter_file(ROOT / 'config' / 'dji_matrice100.yaml')
     return dict(shipped, **{'mission.speed_fraction': 1.0,
                             'mission.cruise_speed_limit_mps': 0.0})
