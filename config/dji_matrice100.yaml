@@ -248,10 +248,16 @@
       return_altitude_m: 0.0
       # mean of measured over planned energy, less 1, on the fitting flights: the plan's
       # expected energy is the simulated one times 1 + this (0.0).
-      energy_error_mean: 0.03752103833638241
+      energy_error_mean: 0.03208235362050588
       # 95th percentile of measured over planned energy, less 1, on the fitting flights: the
       # bound is the simulated energy times 1 + this (unfitted: a generous guess) (0.15).
-      energy_error_p95: 0.09316481291876524
+      energy_error_p95: 0.08061367654057011
+      # the same mean for the plans with a leg commanded faster than
+      # mission.cruise_speed_limit_mps (the fitting flights that flew at the limit, when there
+      # are enough of them): their expected energy is the simulated one times 1 + this (0.0).
+      limited_error_mean: 0.05699503844806937
+      # their 95th percentile: their bound is the simulated energy times 1 + this (0.15).
+      limited_error_p95: 0.15414998560155901
       # mean of measured over simulated energy, less 1, of the final descents of the fitting
       # flights: the return energy is the simulated one times 1 + this (0.0).
       return_error_mean: -0.0016547839069817566
