@@ -176,6 +176,8 @@ def plan_report(mission: Mission, config: ModelConfig, *,
     energy = mission_energy(mission, config, physics=physics)
     speed, optimal = optimal_mission_speed(mission, config, wind=wind, simulated=energy)
     scale = 1.0 + energy.energy_error_mean
+    # Flown at the one optimal speed, the plan is above the speed limit only if that is.
+    optimal *= 1.0 + config.mission.error_model(speed)[0]
     full = config.battery.energy_wh * 3600.0
     circuit = config.battery.circuit()
     temperature = math.nan if temperature_c is None else temperature_c
@@ -183,7 +185,7 @@ def plan_report(mission: Mission, config: ModelConfig, *,
         soc = 1.0 if state_of_charge is None else state_of_charge
         judged = verdict(energy, config, state_of_charge=soc)
         fresh = verdict(energy, config).usable_j
-        return PlanReport(mission, energy, physics, speed, optimal * scale, judged, soc,
+        return PlanReport(mission, energy, physics, speed, optimal, judged, soc,
                           full if full > 0.0 else math.nan,
                           battery_plan(energy, usable_j=judged.usable_j, fresh_usable_j=fresh),
                           start_note=_unused('the start voltage', start_voltage_v),
@@ -208,7 +210,7 @@ def plan_report(mission: Mission, config: ModelConfig, *,
                          pack.whole.margin_j, pack.whole.fits)
         fresh = energy.upper_j + fresh_pack.whole.margin_j
     full = circuit.capacity_ah * 3600.0 * circuit.open_circuit_v(0.5)
-    return PlanReport(mission, energy, physics, speed, optimal * scale, judged, soc, full,
+    return PlanReport(mission, energy, physics, speed, optimal, judged, soc, full,
                       battery_plan(energy, usable_j=judged.usable_j, fresh_usable_j=fresh),
                       pack=pack, cutoff_v=circuit.cutoff_v, start_note=note,
                       reserve_s=config.battery.reserve_time_s, temperature_c=temperature,
