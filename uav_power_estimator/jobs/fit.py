@@ -187,8 +187,8 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
         if flight.plan is not None:
             energy = mission_energy(flight.plan, config, physics=physics)
             simulated = energy.simulated_j
-            limit = config.mission.cruise_speed_limit_mps
-            limited.append(limit > 0.0 and fastest_leg_mps(energy.flight) > limit)
+            speed_limit = config.mission.cruise_speed_limit_mps
+            limited.append(0.0 < speed_limit < fastest_leg_mps(energy.flight))
             planned.append(simulated)
             measured.append(flight.measured_j)
             plan_days.append(flight.day)
