@@ -34,7 +34,7 @@ from ..core.mission.calibrate import (
 from ..core.mission.energy import (
     fastest_leg_mps, mission_energy, Physics, segment_energies, simulated_flight)
 from ..core.mission.plan import Mission, read_mission
-from ..core.mission.simulate import landing
+from ..core.mission.simulate import Flight, landing
 from ..core.parameters import default_of
 from ..core.regime_rule import Thresholds
 from ..core.selection import SampleSelection, select_for_fit
@@ -187,8 +187,7 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
         if flight.plan is not None:
             energy = mission_energy(flight.plan, config, physics=physics)
             simulated = energy.simulated_j
-            speed_limit = config.mission.cruise_speed_limit_mps
-            limited.append(0.0 < speed_limit < fastest_leg_mps(energy.flight))
+            limited.append(config.mission.above_limit(fastest_leg_mps(energy.flight)))
             planned.append(simulated)
             measured.append(flight.measured_j)
             plan_days.append(flight.day)
@@ -243,16 +242,19 @@ def _cruise_speed_limit(facts: Sequence[MissionFacts], values: Mapping[str, Any]
             configs[key] = (config, Physics.of(config))
         return configs[key]
 
-    def planned_s(i: int, limit: float) -> float:
-        config, physics = airframe(flown[i], limit)
-        return simulated_flight(flown[i].plan, config, physics).duration_s  # type: ignore
+    flights: Dict[Tuple[int, float], Flight] = {}  # each plan simulated once per limit
 
-    tops = []
-    for fact in flown:
-        config, physics = airframe(fact, 0.0)
-        straight = simulated_flight(fact.plan, config, physics).straight  # type: ignore
-        tops.append(float(np.max(straight.rows[3])) if straight is not None
-                    and straight.rows.shape[1] else math.nan)
+    def simulated(i: int, limit: float) -> Flight:
+        if (i, limit) not in flights:
+            config, physics = airframe(flown[i], limit)
+            flights[i, limit] = simulated_flight(flown[i].plan, config,  # type: ignore
+                                                 physics)
+        return flights[i, limit]
+
+    def planned_s(i: int, limit: float) -> float:
+        return simulated(i, limit).duration_s
+
+    tops = [fastest_leg_mps(simulated(i, 0.0)) for i in range(len(flown))]
     limit, slowed = cruise_speed_limit(tops, [f.duration_s for f in flown], planned_s)
     return {'value': limit, 'flights': slowed}
 

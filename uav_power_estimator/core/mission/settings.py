@@ -43,10 +43,13 @@ class MissionSettings:
         A plan with a leg commanded faster than ``cruise_speed_limit_mps`` takes the
         limited plans' (``limited_error_*``), any other the plans' (``energy_error_*``).
         """
-        limit = self.cruise_speed_limit_mps
-        if limit > 0.0 and fastest_mps > limit:
+        if self.above_limit(fastest_mps):
             return self.limited_error_mean, self.limited_error_p95
         return self.energy_error_mean, self.energy_error_p95
+
+    def above_limit(self, speed_mps: float) -> bool:
+        """Return whether a horizontal speed is above ``cruise_speed_limit_mps`` (when set)."""
+        return 0.0 < self.cruise_speed_limit_mps < speed_mps
 
     def horizontal_limit_mps(self, speed_mps: float) -> float:
         """Return a horizontal speed within ``cruise_speed_limit_mps`` (when set)."""
