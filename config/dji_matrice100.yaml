@@ -211,6 +211,9 @@
       # how far the learned wind may change in a minute: the standard deviation each
       # component gains per square-root minute, at most its prior [m/s] (0.5).
       wind_drift_mps_per_min: 0.5
+      # the learned wind is published (else NaN) once the standard deviation of each
+      # component is below this [m/s] (1.5).
+      wind_publish_sd_mps: 1.5
       # battery samples the learned state was learned from (a learned file) (0).
       samples: 0
       # UTC date and time the learned state was written (a learned file) ('').

@@ -7,6 +7,7 @@ import random
 import pytest
 
 from uav_power_estimator.core.config import build_power_model, load_config
+from uav_power_estimator.core.parameters import default_of
 from uav_power_estimator.core.wind_learning import WindLearner
 
 MODEL = build_power_model(load_config(
@@ -32,7 +33,8 @@ def _fly(learner, headings_deg, *, wind, speed=8.0, seconds_each=30.0, noise_w=3
 
 
 def _learner():
-    return WindLearner(prior_sd_mps=5.0, drift_mps_per_min=0.2, noise_fraction=0.05)
+    return WindLearner(prior_sd_mps=5.0, drift_mps_per_min=0.2, noise_fraction=0.05,
+                       publish_sd_mps=default_of('learning.wind_publish_sd_mps'))
 
 
 @pytest.mark.parametrize('wind', [(3.0, -2.0), (-4.0, 1.0), (0.0, 0.0)])
@@ -51,6 +53,33 @@ def test_one_heading_alone_does_not_tell_the_wind_across_it():
     # model's: neither is told.
     assert min(learner.sd_mps) > 1.5
     assert not learner.observable and all(map(math.isnan, learner.estimate()))
+
+
+def test_the_publishing_threshold_says_when_the_estimate_is_told_not_what_it_is():
+    learner = _fly(_learner(), [90] * 8, wind=(0.0, 3.0))
+    state = (learner.x, learner.y, learner.sd_mps)
+    learner.publish_sd_mps = max(learner.sd_mps) * 1.01
+    assert learner.observable and learner.estimate() == (learner.x, learner.y)
+    assert (learner.x, learner.y, learner.sd_mps) == state
+
+
+def test_a_new_publishing_threshold_keeps_the_wind_learned_so_far():
+    from uav_power_estimator.core.estimator import Estimator
+    from uav_power_estimator.core.samples import BatterySample, VelocitySample
+    table1 = Path(__file__).resolve().parents[2] / 'config' / 'paper_table1.yaml'
+    settings = ['learning.wind_sd_mps=5.0', 'learning.power_noise_fraction=0.05']
+    estimator = Estimator(load_config(table1, settings))
+    t = 100.0
+    for _ in range(600):
+        t += 0.1
+        estimator.add_velocity(VelocitySample(t, 8.0, 0.0, 0.0))
+        estimator.add_battery(BatterySample(t + 0.01, 22.0, -level(8.0) / 22.0 - 1.0))
+    assert all(map(math.isnan, estimator.learned_wind_enu()))  # one heading: not told
+    estimator.reconfigure(load_config(table1, settings + ['learning.wind_publish_sd_mps=30']))
+    x, y = estimator.learned_wind_enu()
+    assert math.isfinite(x) and math.isfinite(y) and (x, y) != (0.0, 0.0)
+    estimator.reconfigure(load_config(table1, settings))
+    assert all(map(math.isnan, estimator.learned_wind_enu()))
 
 
 def test_samples_out_of_level_flight_or_below_walking_pace_teach_nothing():

@@ -65,7 +65,10 @@ class LearnedModel:
             self.wind = None
         elif self.wind is None or self._wind_settings != wanted:
             self.wind = WindLearner(prior_sd_mps=wanted[0], drift_mps_per_min=wanted[1],
-                                    noise_fraction=wanted[2])
+                                    noise_fraction=wanted[2],
+                                    publish_sd_mps=settings.wind_publish_sd_mps)
+        if self.wind is not None:  # publishing more or less keeps what was learned
+            self.wind.publish_sd_mps = settings.wind_publish_sd_mps
         self._wind_settings = wanted
 
     def wind_estimate(self) -> Tuple[float, float]:

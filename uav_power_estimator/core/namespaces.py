@@ -170,5 +170,6 @@ class LearningSettings:
     drift_per_hour: float = default_of('learning.drift_per_hour')
     wind_sd_mps: float = default_of('learning.wind_sd_mps')
     wind_drift_mps_per_min: float = default_of('learning.wind_drift_mps_per_min')
+    wind_publish_sd_mps: float = default_of('learning.wind_publish_sd_mps')
     samples: int = default_of('learning.samples')
     learned_on: str = default_of('learning.learned_on')

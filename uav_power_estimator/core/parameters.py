@@ -396,6 +396,9 @@ LEARNING_PARAMETERS: Sequence[ParameterSpec] = (
           'how far the learned wind may change in a minute: the standard deviation each '
           'component gains per square-root minute, at most its prior', minimum=0.0,
           maximum=30.0),
+    _spec('learning.wind_publish_sd_mps', float, 1.5, 'm/s',
+          'the learned wind is published (else NaN) once the standard deviation of each '
+          'component is below this', minimum=0.01, maximum=30.0),
     _spec('learning.samples', int, 0, '',
           'battery samples the learned state was learned from (a learned file)',
           minimum=0, maximum=2 ** 62, read_only=True),

@@ -14,7 +14,8 @@ with the learning's measurement noise (``learning.power_noise_fraction`` of the 
 power per square-root second). What tells the wind is how the power changes with the
 heading and the speed flown: at one heading and speed the wind and the airframe's own
 forward power cannot be told apart, and the estimate stays near its prior. So it is
-published only once its standard deviation is below ``OBSERVABLE_SD_MPS`` (else NaN).
+published only once both its standard deviations are below
+``learning.wind_publish_sd_mps`` (else NaN).
 
 The learned model's level power takes the speed through the air; the wind learned here
 is an output and is not fed back into it (the model then sees the ground speed, or the
@@ -26,8 +27,6 @@ from typing import Callable, List, Tuple
 
 #: Level flight, where the wind is learned: a vertical speed of at most this, m/s.
 LEVEL_MPS = 0.5
-#: The estimate is published once both its standard deviations are below this, m/s.
-OBSERVABLE_SD_MPS = 1.5
 #: Below this speed through the air the direction of the power's change is not defined.
 MIN_AIR_SPEED_MPS = 0.5
 #: The step of the numerical derivative of the level power, m/s.
@@ -48,8 +47,14 @@ class WindLearner:
     """The horizontal wind, learned from the power (see the module)."""
 
     def __init__(self, *, prior_sd_mps: float, drift_mps_per_min: float,
-                 noise_fraction: float) -> None:
-        """Start calm, with ``prior_sd_mps`` on each component."""
+                 noise_fraction: float, publish_sd_mps: float) -> None:
+        """
+        Start calm, with ``prior_sd_mps`` on each component.
+
+        :param publish_sd_mps: the estimate is published once both standard deviations
+            are below this (:attr:`observable`); it may be changed at any time.
+        """
+        self.publish_sd_mps = publish_sd_mps
         self.prior_var = prior_sd_mps * prior_sd_mps
         self.drift_var_per_s = drift_mps_per_min * drift_mps_per_min / 60.0
         self.noise_fraction = noise_fraction
@@ -68,7 +73,7 @@ class WindLearner:
     @property
     def observable(self) -> bool:
         """Return whether the estimate is known well enough to publish."""
-        return max(self.sd_mps) < OBSERVABLE_SD_MPS
+        return max(self.sd_mps) < self.publish_sd_mps
 
     def estimate(self) -> Tuple[float, float]:
         """Return the wind (x, y) in the velocity's frame, NaN until observable."""
@@ -128,4 +133,4 @@ class WindLearner:
         return True
 
 
-__all__ = ['LEVEL_MPS', 'OBSERVABLE_SD_MPS', 'WindLearner']
+__all__ = ['LEVEL_MPS', 'WindLearner']
