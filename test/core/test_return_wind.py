@@ -94,3 +94,50 @@ def test_the_rest_of_the_mission_is_flown_through_the_wind_too():
     into = float(physics.model.power(leg.peak + 6.0, 0.0)[0])
     along = float(physics.model.power(leg.peak, 0.0)[0])
     assert head - still == pytest.approx((into - along) * leg.t_cruise, rel=0.1)
+
+
+def _box_with_learned_wind(*overrides, measured=None):
+    """
+    Fly a draggy airframe's box through a wind, 800 m east of home.
+
+    :returns: the estimator and its last battery update.
+
+    Its power tells the wind (test_wind_learning): the wind is learned as it flies.
+    """
+    from uav_power_estimator.core.config import build_power_model
+    table1 = ROOT / 'config' / 'paper_table1.yaml'
+    draggy = ['airframe.fuselage_flat_plate_area_horizontal_m2=0.08', 'battery.energy_wh=500.0',
+              'learning.wind_sd_mps=5.0', 'learning.power_noise_fraction=0.05']
+    truth = build_power_model(load_config(table1, draggy))
+    estimator = Estimator(load_config(table1, draggy + list(overrides)))
+    wind, t = (-3.0, 2.5), 100.0
+    for heading in [0, 90, 180, 270] * 4:
+        gx, gy = 8.0 * math.sin(math.radians(heading)), 8.0 * math.cos(math.radians(heading))
+        for _ in range(300):
+            t += 0.1
+            if measured is not None:
+                estimator.add_wind(WindSample(t, *measured, 0.0))
+            estimator.add_velocity(VelocitySample(t, gx, gy, 0.0))
+            estimator.add_pose(PoseSample(t, 800.0, 0.0, 30.0))
+            power = float(truth.power(math.hypot(gx - wind[0], gy - wind[1]), 0.0)[0])
+            update = estimator.add_battery(BatterySample(t + 0.01, 22.0, -power / 22.0))
+    return estimator, update
+
+
+def test_the_return_flies_through_the_learned_wind_once_it_is_published():
+    # Home is west and the wind blows west (-3, 2.5): published, it is a tailwind home.
+    told, told_update = _box_with_learned_wind('learning.wind_publish_sd_mps=30')
+    untold, untold_update = _box_with_learned_wind('learning.wind_publish_sd_mps=0.01')
+    x, y = told.learned_wind_enu()
+    assert x < -1.5 and all(map(math.isnan, untold.learned_wind_enu()))
+    # Publishing does not change what is learned: only the wind flown home differs.
+    assert told.learner.state().values == untold.learner.state().values
+    assert told_update.return_energy_j < 0.97 * untold_update.return_energy_j
+    # A fresh measured wind comes first (use_wind): the learned one is not flown through.
+    calm = ['use_wind=true']
+    first, first_update = _box_with_learned_wind(*calm, 'learning.wind_publish_sd_mps=30',
+                                                 measured=(0, 0))
+    _, alone_update = _box_with_learned_wind(*calm, 'learning.wind_publish_sd_mps=0.01',
+                                             measured=(0, 0))
+    assert math.isfinite(first.learned_wind_enu()[0])
+    assert first_update.return_energy_j == alone_update.return_energy_j

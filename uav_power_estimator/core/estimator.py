@@ -304,14 +304,14 @@ class Estimator:
         return self._mission.progress
 
     def _mission_energies(self, stamp_s: float, update: BatteryUpdate) -> BatteryUpdate:
-        x, y = self._ground_xy
-        latest = self._fresh_velocity(stamp_s)
+        latest, (x, y) = self._fresh_velocity(stamp_s), self._ground_xy
         velocity = ((x, y) if self._up_sign > 0.0 else (y, x)) if latest else (0.0, 0.0)
         return self._mission.energies(
             update, stamp_s, stale_timeout_s=self.settings.stale_timeout_s, velocity=velocity,
             vertical_mps=latest.vertical_speed_mps if latest else 0.0,
             ratio=self._endurance_ratio(), consumed_j=self.energy.consumed_j,
             usable_j=self.energy.usable_j, wind=self._wind if self.settings.use_wind else None,
+            learned_wind=self._learned.wind_estimate(),
             scales=self._learned.scales if self._learning else None, ned=self._up_sign < 0.0)
 
     # --- battery ----------------------------------------------------------------------

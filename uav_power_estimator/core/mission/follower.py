@@ -104,12 +104,15 @@ class MissionFollower:
     def energies(self, update: BatteryUpdate, stamp_s: float, *, stale_timeout_s: float,
                  velocity: Tuple[float, float], vertical_mps: float, ratio: float,
                  consumed_j: float, usable_j: float, scales: Optional[Scales] = None,
-                 wind: Optional[WindSample] = None, ned: bool = False) -> BatteryUpdate:
+                 wind: Optional[WindSample] = None,
+                 learned_wind: Tuple[float, float] = (math.nan, math.nan),
+                 ned: bool = False) -> BatteryUpdate:
         """
         Return a battery sample's update with the mission's energies and the return margin.
 
-        A fresh wind (within ``stale_timeout_s``) is flown through, home and on the rest of
-        the mission: a headwind costs more.
+        A fresh measured wind (within ``stale_timeout_s``) is flown through, home and on the
+        rest of the mission: a headwind costs more. Without one, the wind learned in flight
+        is, once it is published.
 
         :param velocity: the horizontal (east, north) ground velocity now.
         :param vertical_mps: the vertical ground speed now, up positive.
@@ -118,6 +121,7 @@ class MissionFollower:
         :param usable_j: the usable energy, for the margin.
         :param scales: what was learned of the legs and the landings (None: nothing).
         :param wind: the latest measured wind (``use_wind``), in the velocity's frame.
+        :param learned_wind: the wind learned in flight in that frame (NaN: not published).
         :param ned: whether that frame is north-east-down (else east-north-up).
         """
         monitor, pose = self.monitor, self.pose
@@ -126,8 +130,11 @@ class MissionFollower:
             return update
         level, landing = scales(monitor.return_speed_mps) if scales else (1.0, 1.0)
         air = None
+        x, y = learned_wind
         if wind is not None and abs(stamp_s - wind.stamp_s) <= stale_timeout_s:
-            air = Wind(wind.y, wind.x) if ned else Wind(wind.x, wind.y)  # east, north
+            x, y = wind.x, wind.y
+        if math.isfinite(x) and math.isfinite(y):
+            air = Wind(y, x) if ned else Wind(x, y)  # east, north
         energies = monitor.energies((pose.x, pose.y, pose.z), ratio, stamp_s, consumed_j,
                                     velocity, vertical_mps=vertical_mps, model_scale=level,
                                     landing_scale=landing, wind=air)
