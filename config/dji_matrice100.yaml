@@ -196,9 +196,9 @@
       max_dynamic_fraction: 0.3
       # share of the prior variance that is the spread from one flight to the next, not
       # uncertainty about the airframe: a flight started from a learned file keeps only what
-      # it says of the airframe (0 = where the last flight ended; 1 = afresh; a fit writes
-      # 1 - 1 / its flights) (0.0). 1 - 1/69: the fewest fitting flights a value's spread
-      # was told from (uav-power fit's rule, fit_job.learning_prior).
+      # it says of the airframe (0 = where the last flight ended; 1 = afresh; a fit writes 1
+      # - 1 / its flights) (0.0). 1 - 1/69: the fewest fitting flights a value's spread was
+      # told from (uav-power fit's rule, fit_job.learning_prior).
       flight_to_flight_fraction: 0.9855
       # how far the airframe may drift in an hour of flight (battery, air, wear): the
       # standard deviation each learned value gains per square-root hour, at most its prior
@@ -256,8 +256,9 @@
       # bound is the simulated energy times 1 + this (unfitted: a generous guess) (0.15).
       energy_error_p95: 0.08061367654057011
       # the same mean for the plans with a leg commanded faster than
-      # mission.cruise_speed_limit_mps (the fitting flights that flew at the limit, when there
-      # are enough of them): their expected energy is the simulated one times 1 + this (0.0).
+      # mission.cruise_speed_limit_mps (the fitting flights that flew at the limit, when
+      # there are enough of them): their expected energy is the simulated one times 1 + this
+      # (0.0).
       limited_error_mean: 0.05699503844806937
       # their 95th percentile: their bound is the simulated energy times 1 + this (0.15).
       limited_error_p95: 0.15414998560155901
@@ -303,6 +304,51 @@
       # graph (fmu/out/battery_status_v1 and so on, PX4 v1.17 on); false listens to the
       # names as given (remap them); read at start-up (True).
       topic_discovery: true
+      # px4 profile: the battery is stale after this long silent, in place of
+      # estimator.stale_timeout_s (PX4 publishes fmu/out/battery_status at 1 Hz, the
+      # rate_limit of its dds_topics.yaml: two lost messages are not a stale battery) [s]
+      # (3.5).
+      battery_stale_timeout_s: 3.5
+    estimator:
+      # time constant of the smoothed measured/predicted power ratio, over the time it
+      # learns (until one has passed, the plain mean of its samples) [s] (30.0).
+      ratio_time_constant_s: 30.0
+      # the power the time remaining divides by: the level power averaged over the
+      # horizontal speeds of about this long, each weighed by exp(-age / this); 0 = at the
+      # latest speed only [s] (30.0).
+      endurance_speed_time_constant_s: 30.0
+      # the ratio learns in level flight only: at vertical speeds up to this [m/s] (0.5).
+      ratio_max_vertical_speed_mps: 0.5
+      # the ratio learns in steady flight only: while the dynamic terms (kinetic energy,
+      # power lead) stay within this fraction of the steady power (0.03).
+      ratio_max_dynamic_fraction: 0.03
+      # lowest admitted measured/predicted ratio (the correction is clamped) (0.5). Pinned
+      # at 1 with the other bound: on the fitting flights the fitted model alone predicts
+      # the consumption better than with the ratio (evaluation/px4_comparison.py).
+      ratio_min: 1.0
+      # highest admitted measured/predicted ratio (the correction is clamped) (2.0). Pinned
+      # at 1 with the other bound: on the fitting flights the fitted model alone predicts
+      # the consumption better than with the ratio (evaluation/px4_comparison.py).
+      ratio_max: 1.0
+      # velocity messages faster than this are rejected as absurd [m/s] (60.0).
+      max_speed_mps: 60.0
+      # battery messages above this voltage are rejected [V] (200.0).
+      max_voltage_v: 200.0
+      # battery messages with a larger current magnitude are rejected [A] (1000.0).
+      max_current_a: 1000.0
+      # an input with no message for this long is stale: diagnostics STALE, endurance not
+      # updated [s] (2.0).
+      stale_timeout_s: 2.0
+    diagnostics:
+      # rate of the /diagnostics status [Hz] (1.0).
+      rate_hz: 1.0
+      # WARN when |measured - predicted| exceeds this fraction of predicted power (0.3).
+      residual_warn_fraction: 0.3
+      # WARN when the remaining flight time falls below this [s] (180.0).
+      time_remaining_warn_s: 180.0
+      # WARN when the usable energy less the return energy's bound falls below this (ERROR
+      # below 0: return now) [Wh] (5.0).
+      return_margin_warn_wh: 5.0
     battery:
       # energy of the full battery; used with percentage when the message has no capacity,
       # and for counting when it has neither charge nor percentage (0 = unknown) [Wh] (0.0).
@@ -385,43 +431,3 @@
         # open-circuit cell voltage at state of charge 1.0 (a knot of the cell curve, which
         # must rise with the state of charge) [V] (4.2).
         soc_100: 4.2511
-    estimator:
-      # time constant of the smoothed measured/predicted power ratio, over the time it
-      # learns (until one has passed, the plain mean of its samples) [s] (30.0).
-      ratio_time_constant_s: 30.0
-      # the power the time remaining divides by: the level power averaged over the
-      # horizontal speeds of about this long, each weighed by exp(-age / this); 0 = at the
-      # latest speed only [s] (30.0).
-      endurance_speed_time_constant_s: 30.0
-      # the ratio learns in level flight only: at vertical speeds up to this [m/s] (0.5).
-      ratio_max_vertical_speed_mps: 0.5
-      # the ratio learns in steady flight only: while the dynamic terms (kinetic energy,
-      # power lead) stay within this fraction of the steady power (0.03).
-      ratio_max_dynamic_fraction: 0.03
-      # lowest admitted measured/predicted ratio (the correction is clamped) (0.5). Pinned
-      # at 1 with the other bound: on the fitting flights the fitted model alone predicts
-      # the consumption better than with the ratio (evaluation/px4_comparison.py).
-      ratio_min: 1.0
-      # highest admitted measured/predicted ratio (the correction is clamped) (2.0). Pinned
-      # at 1 with the other bound: on the fitting flights the fitted model alone predicts
-      # the consumption better than with the ratio (evaluation/px4_comparison.py).
-      ratio_max: 1.0
-      # velocity messages faster than this are rejected as absurd [m/s] (60.0).
-      max_speed_mps: 60.0
-      # battery messages above this voltage are rejected [V] (200.0).
-      max_voltage_v: 200.0
-      # battery messages with a larger current magnitude are rejected [A] (1000.0).
-      max_current_a: 1000.0
-      # an input with no message for this long is stale: diagnostics STALE, endurance not
-      # updated [s] (2.0).
-      stale_timeout_s: 2.0
-    diagnostics:
-      # rate of the /diagnostics status [Hz] (1.0).
-      rate_hz: 1.0
-      # WARN when |measured - predicted| exceeds this fraction of predicted power (0.3).
-      residual_warn_fraction: 0.3
-      # WARN when the remaining flight time falls below this [s] (180.0).
-      time_remaining_warn_s: 180.0
-      # WARN when the usable energy less the return energy's bound falls below this (ERROR
-      # below 0: return now) [Wh] (5.0).
-      return_margin_warn_wh: 5.0

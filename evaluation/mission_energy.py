@@ -70,7 +70,7 @@ from uav_power_estimator.core.mission.energy import mission_energy, Physics
 from uav_power_estimator.core.mission.plan import Mission, read_mission
 from uav_power_estimator.core.mission.tracker import MissionTracker, remaining_path_m
 from uav_power_estimator.core.yamlfile import (
-    read_parameter_notes, write_parameter_file)
+    read_parameter_header, read_parameter_notes, write_parameter_file)
 from uav_power_estimator.datasets.cmu_m100 import (
     flight_path, is_evaluation, read_rows, reconstruct_plan)
 from uav_power_estimator.jobs.fit import fit_mission, mission_facts
@@ -187,11 +187,8 @@ def main() -> int:
         shipped = read_parameter_file(PARAMS)
         shipped.update({name: values[name] for name in values
                         if name.startswith('mission.') and name != 'mission.plan_file'})
-        header = [line[2:] if line.startswith('# ') else line.lstrip('#')
-                  for line in PARAMS.read_text(encoding='utf-8').splitlines()
-                  if line.startswith('#') and not line.startswith('#  ')][:6]
-        write_parameter_file(args.write_config, shipped,
-                             notes=read_parameter_notes(PARAMS), header=header)
+        write_parameter_file(args.write_config, shipped, notes=read_parameter_notes(PARAMS),
+                             header=read_parameter_header(PARAMS))
         print(f'wrote {args.write_config}')
     print(f'\n{time.perf_counter() - started:.0f} s in all')
     return 0

@@ -210,6 +210,32 @@ def test_notes_survive_a_rewrite(tmp_path, repo_root):
     assert read_parameter_file(second) == read_parameter_file(first)
 
 
+def test_a_rewrite_keeps_the_header_whole(tmp_path, repo_root):
+    from uav_power_estimator.core.yamlfile import (
+        read_parameter_header, read_parameter_notes, write_parameter_file)
+    values = read_parameter_file(repo_root / 'config' / 'paper_table1.yaml')
+    header = ['A fitted file, line one;', '', '  indented: line three.', 'line four']
+    first = tmp_path / 'a.yaml'
+    write_parameter_file(first, values, header=header)
+    assert read_parameter_header(first) == header
+    assert read_parameter_header(repo_root / 'config' / 'dji_matrice100.yaml')[0].startswith(
+        'DJI Matrice 100')
+    assert read_parameter_notes(first) == {}
+
+
+def test_the_shipped_airframe_file_is_what_the_writer_writes(repo_root):
+    # Hand edits drift from the layout (order, wrapping) that a refit would write: the
+    # fitted file is written by render_parameter_file from its own values, header and
+    # notes, so that a refit's diff shows only what it changed. (The base file is written
+    # by hand: its physical parameters and their sources.)
+    from uav_power_estimator.core.yamlfile import (
+        read_parameter_header, read_parameter_notes, render_parameter_file)
+    path = repo_root / 'config' / 'dji_matrice100.yaml'
+    rendered = render_parameter_file(read_parameter_file(path), notes=read_parameter_notes(path),
+                                     header=read_parameter_header(path))
+    assert rendered == path.read_text(encoding='utf-8')
+
+
 def test_shipped_airframe_file_carries_its_sources(repo_root):
     from uav_power_estimator.core.yamlfile import read_parameter_notes
     base = read_parameter_notes(repo_root / 'config' / 'dji_matrice100_base.yaml')

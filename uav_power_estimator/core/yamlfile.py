@@ -114,6 +114,22 @@ def parameter_comments(path: Union[str, Path]) -> Dict[str, str]:
     return comments
 
 
+def read_parameter_header(path: Union[str, Path]) -> List[str]:
+    """
+    Return a parameter file's header: its comment lines before the first key, unmarked.
+
+    The inverse of :func:`render_parameter_file`'s ``header``.
+
+    :param path: a parameter file.
+    """
+    header: List[str] = []
+    for line in Path(path).read_text(encoding='utf-8').splitlines():
+        if not line.startswith('#'):
+            break
+        header.append(line[2:] if line.startswith('# ') else line[1:])
+    return header
+
+
 def read_parameter_notes(path: Union[str, Path]) -> Dict[str, str]:
     """
     Return the extra comment of each parameter in a file that render_parameter_file wrote.
