@@ -105,3 +105,22 @@ def test_no_limit_from_too_few_flights_or_when_none_down_to_the_floor_gets_there
     tops, measured, planned_s = _flights(0.03, reached_at=6.0)  # half their speed
     assert cruise_speed_limit(tops, measured, planned_s) == (0.0, 0)
     assert cruise_speed_limit([], [], planned_s) == (0.0, 0)
+
+
+def test_the_optimal_energy_takes_the_error_model_of_the_plan_flown_at_that_speed(config):
+    from uav_power_estimator.core.mission.report import plan_report
+    mission = parse_waypoint_csv(PLAN)
+    free = plan_report(mission, config)
+    # A limit below the optimum binds. The legs fly the commanded speed times
+    # mission.speed_fraction, so the fastest command worth flying is the limit / 1.1: the
+    # optimum is no faster, and its plan takes the error model of a plan within the limit.
+    limit = free.optimal_speed_mps * 0.8
+    limited = _limited(config, limit, speed_fraction=1.1, energy_error_mean=0.03,
+                       limited_error_mean=0.2)
+    report = plan_report(mission, limited)
+    speed = report.optimal_speed_mps
+    assert speed * 1.1 <= limit * (1.0 + 1e-9)
+    assert speed == pytest.approx(limit / 1.1, abs=0.05)
+    flown = mission_energy(mission, limited, speed_mps=speed)
+    assert flown.expected_j == pytest.approx(flown.simulated_j * 1.03, rel=1e-12)
+    assert report.optimal_energy_j == pytest.approx(flown.expected_j, rel=1e-6)

@@ -56,8 +56,11 @@ def test_the_optimal_speed_is_the_least_energy_of_the_simulated_mission(config, 
     physics = Physics.of(config)
     assert joules == pytest.approx(mission_energy(mission, config, speed_mps=best,
                                                   physics=physics).simulated_j, rel=1e-12)
-    if limit:  # the survey's best speed, unlimited, is faster: it flies at the limit
-        assert limit - 0.05 <= best <= limit
+    if limit:  # the survey's best speed, unlimited, is faster: it flies at the limit,
+        # commanded at the limit over mission.speed_fraction (a faster command flies no
+        # faster)
+        top = limit / config.mission.speed_fraction
+        assert top - 0.05 <= best <= top
         faster = mission_energy(mission, config, speed_mps=limit + 3.0, physics=physics)
         assert faster.simulated_j <= joules
         return

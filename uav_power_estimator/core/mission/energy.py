@@ -348,15 +348,18 @@ def optimal_mission_speed(mission: Mission, config: ModelConfig, *, wind: Wind =
     ``simulated``: the mission's :func:`mission_energy` in this wind, when the caller has
     it (from the ground), which saves simulating it again.
 
-    A grid over [``low_mps``, ``airframe.max_forward_speed_mps``] (within
-    ``mission.cruise_speed_limit_mps``: no faster speed is flown) finds the basin, then a
-    golden-section search refines it to 5 cm/s.
+    The speed is the one commanded; the legs fly it times ``mission.speed_fraction``. A
+    grid over commanded speeds from ``low_mps`` to the one whose legs fly at
+    ``airframe.max_forward_speed_mps`` (or at ``mission.cruise_speed_limit_mps``, below it:
+    a faster command flies no faster) finds the basin, then a golden-section search refines
+    it to 5 cm/s.
 
-    :returns: the speed and the simulated energy at it, J.
+    :returns: the commanded speed and the simulated energy at it, J.
     """
     physics = Physics.of(config, wind)
-    high = max(config.mission.horizontal_limit_mps(config.airframe.max_forward_speed_mps),
-               low_mps)
+    settings = config.mission
+    high = max(settings.horizontal_limit_mps(config.airframe.max_forward_speed_mps)
+               / settings.speed_fraction, low_mps)
     energy = UniformSpeedEnergy(simulated or mission_energy(mission, config, physics=physics),
                                 config.mission, physics)
 
@@ -377,7 +380,9 @@ def optimal_mission_speed(mission: Mission, config: ModelConfig, *, wind: Wind =
             d = a + ratio * (b - a)
             fd = energy(d)
     best = 0.5 * (a + b)
-    return best, energy(best)
+    least = energy(best)
+    top = energy(high) if b == high else math.inf  # the least at the top: the top itself
+    return (high, top) if top <= least else (best, least)
 
 
 @dataclass(frozen=True)

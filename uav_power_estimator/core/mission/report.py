@@ -176,8 +176,9 @@ def plan_report(mission: Mission, config: ModelConfig, *,
     energy = mission_energy(mission, config, physics=physics)
     speed, optimal = optimal_mission_speed(mission, config, wind=wind, simulated=energy)
     scale = 1.0 + energy.energy_error_mean
-    # Flown at the one optimal speed, the plan is above the speed limit only if that is.
-    optimal *= 1.0 + config.mission.error_model(speed)[0]
+    # Flown at the one optimal speed (its legs at that times mission.speed_fraction), the
+    # plan is above the speed limit only if that is: the class mission_energy would give.
+    optimal *= 1.0 + config.mission.error_model(speed * config.mission.speed_fraction)[0]
     full = config.battery.energy_wh * 3600.0
     circuit = config.battery.circuit()
     temperature = math.nan if temperature_c is None else temperature_c
