@@ -24,11 +24,17 @@ the fold's own. It reports the share of the variance of the errors, per flight a
 days' means, that the line removes out of fold; for the plans, also per class (plans
 above ``mission.cruise_speed_limit_mps`` and the others).
 
+**What the wind gives the model** (``--power``): each flight is replayed twice with the
+shipped file, as it is and with its anemometer's wind as the measured wind (written into a
+copy of its bag as a ``wind`` topic, ``use_wind`` on), and the power MAPE of
+``power/adapted`` on the samples that count is set side by side, per commanded speed. A
+steady wind known exactly: the most a measured wind could give this model.
+
 ``--plot PNG`` draws the learned wind's error against the wind's speed, per commanded
 speed, and one fast flight's learned wind over time against the anemometer's.
 
 Usage: python evaluation/wind_check.py --data ../shared/data/cmu_m100 [--work DIR]
-       [--records DIR] [--plot PNG] [--jobs N] [--flights N...]
+       [--records DIR] [--power] [--plot PNG] [--jobs N] [--flights N...]
 """
 
 import argparse
@@ -47,11 +53,14 @@ from cmu_m100 import converted_flights, run_reporting_errors  # noqa: I100
 from mission_energy import read_replay
 from uav_power_estimator.core.airspeed_wind import airspeed_wind, AirspeedWind
 from uav_power_estimator.core.config import apply_overrides, load_config, read_parameter_file
+from uav_power_estimator.core.evaluation import flight_errors, metric_mask
 from uav_power_estimator.core.samples import PoseSample, VelocitySample
 from uav_power_estimator.datasets.cmu_m100 import AIRSPEED_TOPIC
 from uav_power_estimator.jobs.replay import replay_bag
-from uav_power_estimator.sources.bags.reader import find_topics, iter_samples, open_bag
-from uav_power_estimator.sources.flights import config_for_bag
+from uav_power_estimator.sources.bags.metadata import bag_custom_data
+from uav_power_estimator.sources.bags.reader import find_topics, iter_samples, open_bag, WIND_TYPE
+from uav_power_estimator.sources.bags.writer import open_bag_writer, vector3_stamped
+from uav_power_estimator.sources.flights import config_for_bag, read_flight
 
 ROOT = Path(__file__).resolve().parents[1]
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
@@ -155,6 +164,48 @@ def score_flight(job: Tuple[int, Path]) -> Dict[str, Any]:
     return row
 
 
+#: The wind topic written into the copies of the bags, and its rate.
+WIND_TOPIC, WIND_PERIOD_NS = '/wind', 500_000_000
+
+
+def power_with_wind(job: Tuple[int, Path, float, float]) -> Dict[str, float]:
+    """Return one flight's power/adapted MAPE, as it is and with its wind measured."""
+    flight, bag, east, north = job
+    values = read_parameter_file(PARAMS)
+    config = config_for_bag(values, bag)
+    samples = read_flight(bag, config).samples
+    counted = metric_mask(samples)
+    out: Dict[str, float] = {'flight': flight}
+    with tempfile.TemporaryDirectory() as folder:
+        windy = Path(folder) / 'bag'
+        with open_bag(bag) as reader, open_bag_writer(
+                windy, custom_data=bag_custom_data(bag)) as writer:
+            messages = list(reader.messages())
+            start, end = messages[0][1], messages[-1][1]
+            ticks = iter(range(start, end + 1, WIND_PERIOD_NS))
+            tick = next(ticks, None)
+            for connection, log_ns, raw in messages:
+                while tick is not None and tick <= log_ns:
+                    writer.write(WIND_TOPIC, WIND_TYPE, tick,
+                                 vector3_stamped(tick * 1e-9, east, north, 0.0))
+                    tick = next(ticks, None)
+                writer.write_raw(connection.topic, connection.msgtype, log_ns, raw,
+                                 msgdef=connection.msgdef.data, rihs01=connection.digest)
+        for label, path, settings, topic in (
+                ('ground', bag, config, None),
+                ('air', windy, config_for_bag(apply_overrides(values, ['use_wind=true']), windy),
+                 WIND_TOPIC)):
+            table = Path(folder) / f'{label}.csv'
+            replay_bag(path, settings, table, wind_topic=topic)
+            rows = read_replay(table)
+            adapted = dict(zip(rows['stamp_s'], rows['adapted_power_w']))
+            predicted = np.array([adapted.get(t, math.nan) for t in samples.stamp_s])
+            mask = counted & np.isfinite(predicted)
+            out[label] = flight_errors(samples.stamp_s[mask], samples.measured_power_w[mask],
+                                       predicted[mask])[0]
+    return out
+
+
 def _mean(values: Sequence[float]) -> str:
     return f'{np.mean(values):.2f}' if len(values) else '-'
 
@@ -241,6 +292,8 @@ def main() -> int:
     parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
     parser.add_argument('--work', help='folder for the converted bags (kept)')
     parser.add_argument('--records', help="days.py's per-flight records (fold_K.json)")
+    parser.add_argument('--power', action='store_true',
+                        help='replay with the wind of the anemometer as the measured wind')
     parser.add_argument('--plot', help='write the figure here (PNG)')
     parser.add_argument('--trace-flight', type=int, default=86,
                         help='the flight whose learned wind is drawn over time')
@@ -295,6 +348,17 @@ def main() -> int:
                 flights, by_day, count = explained(records, wind, key, keep)
                 print(f'  {name}, {label}: {100 * flights:.1f} % / {100 * by_day:.1f} % '
                       f'({count} flights)')
+    if args.power:
+        jobs_wind = [(int(r['flight']), flying[int(r['flight'])], r['wind']['east_mps'],
+                      r['wind']['north_mps']) for r in solved]
+        with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+            power = list(pool.map(power_with_wind, jobs_wind))
+        print('\npower/adapted MAPE %, shipped file, as it is / with the steady wind measured:')
+        for speed in sorted({speeds[int(p['flight'])] for p in power}) + [math.nan]:
+            own = [p for p in power if math.isnan(speed) or speeds[int(p['flight'])] == speed]
+            label = 'all' if math.isnan(speed) else f'{speed:g} m/s'
+            print(f'  {label}: {np.mean([p["ground"] for p in own]):.2f} / '
+                  f'{np.mean([p["air"] for p in own]):.2f} ({len(own)} flights)')
     if args.plot:
         plot(rows, speeds, args.plot, args.trace_flight)
     if args.json:
