@@ -10,12 +10,14 @@ slower than 0.5 m/s vertically, faster than 2 m/s horizontally). It is steady ov
 flight, and taken where both components are known within ``REFERENCE_SD_MPS``.
 
 **The wind learned in flight** (``learning.wind_sd_mps`` 5, the shipped file otherwise)
-is read from ``uav-power replay``'s ``wind_east_mps,wind_north_mps``, twice: as published
-(``learning.wind_publish_sd_mps`` as shipped) and as the filter holds it (that threshold
-at its top, so that every row is written). Its error is the mean, over the replay's rows
-after the first 60 s of level flight and up to the last level sample, of the distance
-between it and the anemometer's wind; beside it, the error of saying "calm" (the wind's
-own speed).
+is read from ``uav-power replay``'s ``wind_east_mps,wind_north_mps``, twice: as the
+filter holds it (``learning.wind_publish_sd_mps`` at its top, so that every row is
+written) and as published (that threshold as shipped, or ``--publish-sd``). The held
+wind's error is the mean, over the replay's rows after the first 60 s of level flight and
+up to the last level sample, of the distance between it and the anemometer's wind, and
+that distance at the last level sample; beside them, the error of saying "calm" (the
+wind's own speed). The published wind is scored over the rows it is published on, from
+the first level sample to the last, beside saying calm on the same rows.
 
 **What the wind explains** (``--records DIR``, the per-flight records of
 ``days.py --records``): each measure's held-out signed error is regressed on the flight's
@@ -127,9 +129,9 @@ def learned_wind(bag: Path, values: Dict[str, object], publish_sd_mps: Optional[
     return {name: table[name] for name in ('stamp_s', 'wind_east_mps', 'wind_north_mps')}
 
 
-def score_flight(job: Tuple[int, Path]) -> Dict[str, Any]:
+def score_flight(job: Tuple[int, Path, Optional[float]]) -> Dict[str, Any]:
     """Return one flight's anemometer wind and the learned wind's errors against it."""
-    flight, bag = job
+    flight, bag, publish_sd_mps = job
     values = read_parameter_file(PARAMS)
     series = flight_series(bag)
     level = level_rows(series)
@@ -141,17 +143,18 @@ def score_flight(job: Tuple[int, Path]) -> Dict[str, Any]:
     stamp = series['stamp_s']
     elapsed = np.cumsum(np.diff(stamp, prepend=stamp[0]) * level)
     row['level_s'] = float(elapsed[-1])
-    # Scored: after SETTLE_S of level flight (none for a shorter flight), and at the last
-    # level sample (every flight).
+    # Scored as held: after SETTLE_S of level flight (none for a shorter flight), and at
+    # the last level sample (every flight); as published: from the first level sample on.
     after = float(stamp[np.argmax(elapsed >= SETTLE_S)]) if elapsed[-1] >= SETTLE_S \
         else math.inf
-    last = float(stamp[level][-1])
+    first, last = float(stamp[level][0]), float(stamp[level][-1])
     publish_top = 30.0  # the parameter's maximum: every row is written
-    for label, publish in (('published', None), ('held', publish_top)):
+    for label, publish, start in (('published', publish_sd_mps, first),
+                                  ('held', publish_top, after)):
         table = learned_wind(bag, values, publish)
         east, north = table['wind_east_mps'], table['wind_north_mps']
         error = np.hypot(east - reference.x_mps, north - reference.y_mps)
-        rows = (table['stamp_s'] >= after) & (table['stamp_s'] <= last)
+        rows = (table['stamp_s'] >= start) & (table['stamp_s'] <= last)
         known = rows & np.isfinite(error)
         end = np.flatnonzero(table['stamp_s'] <= last)
         row[label] = {'rows': int(np.count_nonzero(rows)), 'known': int(np.count_nonzero(known)),
@@ -292,6 +295,9 @@ def main() -> int:
     parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
     parser.add_argument('--work', help='folder for the converted bags (kept)')
     parser.add_argument('--records', help="days.py's per-flight records (fold_K.json)")
+    parser.add_argument('--publish-sd', type=float,
+                        help='learning.wind_publish_sd_mps of the published wind (default: '
+                        'as shipped)')
     parser.add_argument('--power', action='store_true',
                         help='replay with the wind of the anemometer as the measured wind')
     parser.add_argument('--plot', help='write the figure here (PNG)')
@@ -305,7 +311,8 @@ def main() -> int:
     sheet, bags, _context = converted_flights(Path(args.data), args.work)
     flying = {f: bag for f, bag in bags.items()
               if math.isfinite(sheet[f].commanded_speed_mps)}
-    jobs = sorted((f, bag) for f, bag in flying.items() if not args.flights or f in args.flights)
+    jobs = sorted((f, bag, args.publish_sd) for f, bag in flying.items()
+                  if not args.flights or f in args.flights)
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         rows = list(pool.map(score_flight, jobs))
     speeds = {f: sheet[f].commanded_speed_mps for f in flying}
@@ -313,7 +320,8 @@ def main() -> int:
     print(f'{len(rows)} flights, {len(solved)} with the wind of the anemometer known within '
           f'{REFERENCE_SD_MPS:g} m/s ({time.perf_counter() - started:.0f} s)')
     print('\n| commanded | flights | level flight, s | wind | learned, after 60 s (flights) '
-          '| learned, end of level flight | saying calm | published rows | published, error |')
+          '| learned, end of level flight | saying calm | published: rows (flights) '
+          '| published: error, calm |')
     print('| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |')
     groups: List[Tuple[str, List[Dict[str, Any]]]] = [
         (f'{s:g} m/s', [r for r in solved if speeds[int(r['flight'])] == s])
@@ -321,15 +329,17 @@ def main() -> int:
     groups.append(('all', solved))
     for label, own in groups:
         settled = [r['held']['mae_mps'] for r in own if math.isfinite(r['held']['mae_mps'])]
-        published = [r['published']['mae_mps'] for r in own
-                     if math.isfinite(r['published']['mae_mps'])]
+        told = [r for r in own if r['published']['known']]
+        count = sum(r['published']['known'] for r in told)
+        error = sum(r['published']['mae_mps'] * r['published']['known'] for r in told)
+        calm = sum(r['wind']['speed_mps'] * r['published']['known'] for r in told)
         print(f'| {label} | {len(own)} | {np.mean([r["level_s"] for r in own]):.0f} | '
               f'{np.mean([r["wind"]["speed_mps"] for r in own]):.2f} | '
               f'{_mean(settled)} ({len(settled)}) | '
               f'{_mean([r["held"]["end_mps"] for r in own])} | '
               f'{np.mean([r["wind"]["speed_mps"] for r in own]):.2f} | '
-              f'{sum(r["published"]["known"] for r in own)} of '
-              f'{sum(r["published"]["rows"] for r in own)} | {_mean(published)} |')
+              f'{count} of {sum(r["published"]["rows"] for r in own)} ({len(told)}) | '
+              + (f'{error / count:.2f}, {calm / count:.2f} |' if count else '- |'))
     if args.records:
         records = []
         for path in sorted(Path(args.records).glob('fold_*.json')):
