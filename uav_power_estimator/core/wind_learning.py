@@ -18,8 +18,9 @@ published only once both its standard deviations are below
 ``learning.wind_publish_sd_mps`` (else NaN).
 
 The learned model's level power takes the speed through the air; the wind learned here
-is an output and is not fed back into it (the model then sees the ground speed, or the
-measured wind with ``use_wind``).
+is not fed back into it (the model then sees the ground speed, or the measured wind with
+``use_wind``). Once published, the return and the rest of a mission fly through it when no
+measured wind is fresh (:mod:`.mission.follower`).
 """
 
 import math
