@@ -96,20 +96,22 @@ def test_the_rest_of_the_mission_is_flown_through_the_wind_too():
     assert head - still == pytest.approx((into - along) * leg.t_cruise, rel=0.1)
 
 
-def _box_with_learned_wind(*overrides, measured=None):
+def _box_with_learned_wind(*overrides, measured=None, frame='enu'):
     """
-    Fly a draggy airframe's box through a wind, 800 m east of home.
-
-    :returns: the estimator and its last battery update.
+    Fly a draggy airframe's box through a wind, 800 m east of home (in ``frame``).
 
     Its power tells the wind (test_wind_learning): the wind is learned as it flies.
+
+    :returns: the estimator and its last battery update.
     """
     from uav_power_estimator.core.config import build_power_model
     table1 = ROOT / 'config' / 'paper_table1.yaml'
     draggy = ['airframe.fuselage_flat_plate_area_horizontal_m2=0.08', 'battery.energy_wh=500.0',
               'learning.wind_sd_mps=5.0', 'learning.power_noise_fraction=0.05']
     truth = build_power_model(load_config(table1, draggy))
-    estimator = Estimator(load_config(table1, draggy + list(overrides)))
+    estimator = Estimator(load_config(table1, draggy + list(overrides)
+                                      + [f'velocity_frame={frame}']))
+    ned = frame == 'ned'
     wind, t = (-3.0, 2.5), 100.0
     for heading in [0, 90, 180, 270] * 4:
         gx, gy = 8.0 * math.sin(math.radians(heading)), 8.0 * math.cos(math.radians(heading))
@@ -117,8 +119,10 @@ def _box_with_learned_wind(*overrides, measured=None):
             t += 0.1
             if measured is not None:
                 estimator.add_wind(WindSample(t, *measured, 0.0))
-            estimator.add_velocity(VelocitySample(t, gx, gy, 0.0))
-            estimator.add_pose(PoseSample(t, 800.0, 0.0, 30.0))
+            estimator.add_velocity(VelocitySample(t, gy, gx, 0.0) if ned
+                                   else VelocitySample(t, gx, gy, 0.0))
+            estimator.add_pose(PoseSample(t, 0.0, 800.0, -30.0) if ned
+                               else PoseSample(t, 800.0, 0.0, 30.0))
             power = float(truth.power(math.hypot(gx - wind[0], gy - wind[1]), 0.0)[0])
             update = estimator.add_battery(BatterySample(t + 0.01, 22.0, -power / 22.0))
     return estimator, update
@@ -141,3 +145,7 @@ def test_the_return_flies_through_the_learned_wind_once_it_is_published():
                                              measured=(0, 0))
     assert math.isfinite(first.learned_wind_enu()[0])
     assert first_update.return_energy_j == alone_update.return_energy_j
+    # In NED the same flight learns the same wind and flies home through it the same way.
+    ned, ned_update = _box_with_learned_wind('learning.wind_publish_sd_mps=30', frame='ned')
+    assert ned.learned_wind_enu() == pytest.approx((x, y), abs=1e-6)
+    assert ned_update.return_energy_j == pytest.approx(told_update.return_energy_j, rel=1e-6)
