@@ -137,6 +137,9 @@ def test_the_return_flies_through_the_learned_wind_once_it_is_published():
     # Publishing does not change what is learned: only the wind flown home differs.
     assert told.learner.state().values == untold.learner.state().values
     assert told_update.return_energy_j < 0.97 * untold_update.return_energy_j
+    # The diagnostics say which wind the answers flew through.
+    assert told.status(1e9).values['mission_wind'] == 'learned'
+    assert untold.status(1e9).values['mission_wind'] == 'none'
     # A fresh measured wind comes first (use_wind): the learned one is not flown through.
     calm = ['use_wind=true']
     first, first_update = _box_with_learned_wind(*calm, 'learning.wind_publish_sd_mps=30',
@@ -145,6 +148,7 @@ def test_the_return_flies_through_the_learned_wind_once_it_is_published():
                                              measured=(0, 0))
     assert math.isfinite(first.learned_wind_enu()[0])
     assert first_update.return_energy_j == alone_update.return_energy_j
+    assert first.status(1e9).values['mission_wind'] == 'measured'
     # In NED the same flight learns the same wind and flies home through it the same way.
     ned, ned_update = _box_with_learned_wind('learning.wind_publish_sd_mps=30', frame='ned')
     assert ned.learned_wind_enu() == pytest.approx((x, y), abs=1e-6)

@@ -386,6 +386,8 @@ def test_mission_outputs_from_a_plan_file(start, repo_root, tmp_path):
     assert margin == pytest.approx(usable - bound, rel=1e-6)
     assert tester.spin_until(lambda: tester.latest_status() is not None and status_values(
         tester.latest_status()).get('mission_progress', '') != '')
+    # No wind measured or learned: the answers flew through still air, and say so.
+    assert status_values(tester.latest_status())['mission_wind'] == 'none'
 
 
 def test_a_bad_plan_file_is_refused_and_the_old_one_kept(start, repo_root, tmp_path):

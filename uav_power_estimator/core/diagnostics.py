@@ -71,6 +71,8 @@ class EstimatorState:
     :ivar rejected: rejected messages by ``topic.reason``.
     :ivar mission_remaining_bound_j: the bound of the energy to finish the mission.
     :ivar mission_progress: the mission segment flown, ``k/n`` ('' without a mission).
+    :ivar mission_wind: the wind the mission's energies fly through (``measured``,
+        ``learned``, ``none``; '' without them).
     :ivar reported_time_remaining_s: the flight controller's own time remaining with the
         last battery message (PX4's), NaN when it gave none.
     :ivar learning: the learned state and the air density, as key-values.
@@ -100,6 +102,7 @@ class EstimatorState:
     rejected: Mapping[str, int]
     mission_remaining_bound_j: float = math.nan
     mission_progress: str = ''
+    mission_wind: str = ''
     reported_time_remaining_s: float = math.nan
     learning: Mapping[str, str] = field(default_factory=dict)
     battery_pack: Mapping[str, str] = field(default_factory=dict)
@@ -203,6 +206,7 @@ def diagnostic_values(state: EstimatorState) -> Dict[str, str]:
             battery.mission_energy_remaining_j / 3600.0 if battery else math.nan, 2),
         'mission_energy_remaining_bound_wh': fmt(state.mission_remaining_bound_j / 3600.0, 2),
         'mission_progress': state.mission_progress,
+        'mission_wind': state.mission_wind,
         'return_energy_wh': fmt(battery.return_energy_j / 3600.0 if battery else math.nan, 2),
         'return_margin_wh': fmt(battery.return_margin_j / 3600.0 if battery else math.nan, 2),
         'velocity_outside_model_domain': str(state.outside_domain),

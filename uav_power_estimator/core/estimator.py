@@ -456,11 +456,10 @@ class Estimator:
             energy_source=energy.source, energy_j=energy.energy_j, usable_j=energy.usable_j,
             state_of_energy=energy.state_of_energy, consumed_j=energy.consumed_j,
             hover_power_w=self._hover_power, forward_optimum=self._forward_optimum,
-            outside_domain=self._outside_domain,
-            vertical_variant=self.config.vertical_variant,
+            outside_domain=self._outside_domain, vertical_variant=self.config.vertical_variant,
             accepted=self.accepted_counts(), rejected=self.rejected_counts(),
             mission_remaining_bound_j=self._mission.state.remaining_bound_j,
-            mission_progress=self.mission_progress,
+            mission_progress=self.mission_progress, mission_wind=self._mission.wind_source,
             reported_time_remaining_s=self._reported_time_remaining_s,
             learning=self._learning_values(), battery_pack=pack_diagnostics(
                 self._pack, rule=self.usable_energy_rule(), usable_j=energy.usable_j,

@@ -41,6 +41,9 @@ class MissionFollower:
         self.pose: Optional[PoseSample] = None
         self.monitor: Optional[MissionMonitor] = None
         self.state = MissionEnergies()
+        #: The wind the last energies flew through: ``measured``, ``learned``, ``none``
+        #: ('' before any).
+        self.wind_source = ''
         #: Whether the monitor's tables are built apart (:class:`.monitor.TablesJob`).
         self.deferred = False
 
@@ -126,15 +129,17 @@ class MissionFollower:
         """
         monitor, pose = self.monitor, self.pose
         if monitor is None or pose is None or abs(stamp_s - pose.stamp_s) > stale_timeout_s:
-            self.state = MissionEnergies()
+            self.state, self.wind_source = MissionEnergies(), ''
             return update
         level, landing = scales(monitor.return_speed_mps) if scales else (1.0, 1.0)
         air = None
-        x, y = learned_wind
+        (x, y), self.wind_source = learned_wind, 'learned'
         if wind is not None and abs(stamp_s - wind.stamp_s) <= stale_timeout_s:
-            x, y = wind.x, wind.y
+            (x, y), self.wind_source = (wind.x, wind.y), 'measured'
         if math.isfinite(x) and math.isfinite(y):
             air = Wind(y, x) if ned else Wind(x, y)  # east, north
+        else:
+            self.wind_source = 'none'
         energies = monitor.energies((pose.x, pose.y, pose.z), ratio, stamp_s, consumed_j,
                                     velocity, vertical_mps=vertical_mps, model_scale=level,
                                     landing_scale=landing, wind=air)
