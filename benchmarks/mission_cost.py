@@ -9,9 +9,11 @@ What missions cost: ``uav-power plan``'s compute, and the node's callbacks with 
    default), as a user runs it: the whole command in its own process with ``--json``,
    its wall time and peak resident memory (goal for 100,000: under 5 s and 200 MB).
 3. The node's battery callback, in this process on real messages, without a mission
-   (today's node: velocity and battery only) and with a mission loaded and the pose
-   flowing (the tracker, the return and the diagnostics' inputs): medians and their
-   ratio, measured in the same run. The velocity and pose callbacks are shown too.
+   (today's node: velocity and battery only), with a mission loaded and the pose
+   flowing (the tracker, the return and the diagnostics' inputs), and with the same
+   mission flown through the wind learned in flight (``wind``: published from the start,
+   so the rest of the mission is priced again as it moves): medians and their ratios,
+   measured in the same run. The velocity and pose callbacks are shown too.
 
 DDS stays on this machine: the variables of the network rule are set before rclpy loads.
 
@@ -93,7 +95,10 @@ def callback_times(messages: int, plan: Path) -> Dict[str, Dict[str, List[float]
     """Time the node's callbacks without and with a mission, on the same messages."""
     values = read_parameter_file(PARAMS)
     result = {}
-    for name, extra in (('no mission', {}), ('mission', {'mission.plan_file': str(plan)})):
+    learned_wind = {'mission.plan_file': str(plan), 'learning.wind_sd_mps': 5.0,
+                    'learning.wind_publish_sd_mps': 30.0}  # published from the start
+    for name, extra in (('no mission', {}), ('mission', {'mission.plan_file': str(plan)}),
+                        ('wind', learned_wind)):
         overrides = [Parameter(k, value=v) for k, v in dict(values, **extra).items()]
         node = PowerEstimatorNode(parameter_overrides=overrides)
         if extra:  # the node reads the plan and builds its tables on a worker thread
@@ -112,7 +117,7 @@ def callback_times(messages: int, plan: Path) -> Dict[str, Dict[str, List[float]
             start = time.perf_counter()
             node._on_velocity(velocity)
             times['velocity'].append(time.perf_counter() - start)
-            if name == 'mission':
+            if name != 'no mission':
                 pose = PoseStamped()
                 _stamp(pose, t)
                 pose.pose.position.x, pose.pose.position.z = east, 40.0
@@ -174,7 +179,7 @@ def main() -> int:
             rclpy.try_shutdown()
     print('node callbacks, this process, same messages (median, p99):')
     for topic in ('velocity', 'pose', 'battery'):
-        for name in ('no mission', 'mission'):
+        for name in ('no mission', 'mission', 'wind'):
             samples = sorted(times[name][topic])
             if not samples:
                 continue
@@ -184,6 +189,9 @@ def main() -> int:
     ratio = (statistics.median(times['mission']['battery'])
              / statistics.median(times['no mission']['battery']))
     print(f'  battery callback with a mission over without: {ratio:.2f} (target: within 2)')
+    wind = (statistics.median(times['wind']['battery'])
+            / statistics.median(times['no mission']['battery']))
+    print(f'  with a mission flown through the learned wind over without a mission: {wind:.2f}')
     return 0
 
 
