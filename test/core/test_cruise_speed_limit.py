@@ -124,3 +124,15 @@ def test_the_optimal_energy_takes_the_error_model_of_the_plan_flown_at_that_spee
     flown = mission_energy(mission, limited, speed_mps=speed)
     assert flown.expected_j == pytest.approx(flown.simulated_j * 1.03, rel=1e-12)
     assert report.optimal_energy_j == pytest.approx(flown.expected_j, rel=1e-6)
+
+
+def test_a_command_at_the_limit_over_the_fraction_is_at_the_limit_not_above(config):
+    import random
+    rng = random.Random(4)
+    for _ in range(2000):
+        limit, fraction = rng.uniform(3.0, 25.0), rng.uniform(0.8, 1.2)
+        settings = dataclasses.replace(config.mission, cruise_speed_limit_mps=limit,
+                                       speed_fraction=fraction)
+        assert not settings.above_limit(limit / fraction * fraction)
+        assert settings.above_limit(limit * 1.001)
+    assert not dataclasses.replace(config.mission, cruise_speed_limit_mps=0.0).above_limit(99.0)

@@ -48,8 +48,14 @@ class MissionSettings:
         return self.energy_error_mean, self.energy_error_p95
 
     def above_limit(self, speed_mps: float) -> bool:
-        """Return whether a horizontal speed is above ``cruise_speed_limit_mps`` (when set)."""
-        return 0.0 < self.cruise_speed_limit_mps < speed_mps
+        """
+        Return whether a horizontal speed is above ``cruise_speed_limit_mps`` (when set).
+
+        A speed within a billionth of the limit is at it, not above: the limit over
+        ``speed_fraction`` times the fraction may come back an ulp above the limit.
+        """
+        limit = self.cruise_speed_limit_mps
+        return 0.0 < limit and limit * (1.0 + 1e-9) < speed_mps
 
     def horizontal_limit_mps(self, speed_mps: float) -> float:
         """Return a horizontal speed within ``cruise_speed_limit_mps`` (when set)."""
