@@ -4,10 +4,11 @@ The wind learned in flight against the CMU anemometer, and what the wind explain
 
 **The anemometer's wind.** The anemometer's direction (``wind_angle``) agrees with the
 flight under no convention (docs/evaluation.md), but its magnitude does. So each flight's
-wind is solved from the magnitude alone (core.airspeed_wind: a^2 = |v - w|^2 + k^2, least
-squares over the level flight's headings; level flight: more than 10 m above take-off,
-slower than 0.5 m/s vertically, faster than 2 m/s horizontally). It is steady over the
-flight, and taken where both components are known within ``REFERENCE_SD_MPS``.
+wind is solved from the magnitude alone (datasets.cmu_anemometer, core.airspeed_wind:
+a^2 = |v - w|^2 + k^2, least squares over the level flight's headings; level flight:
+more than 10 m above take-off, slower than 0.5 m/s vertically, faster than 2 m/s
+horizontally). It is steady over the flight, and taken where both components are known
+within ``REFERENCE_SD_MPS``.
 
 **The wind learned in flight** (``learning.wind_sd_mps`` 5, the shipped file otherwise)
 is read from ``uav-power replay``'s ``wind_east_mps,wind_north_mps``, twice: as the
@@ -53,14 +54,14 @@ import numpy as np
 
 from cmu_m100 import converted_flights, run_reporting_errors  # noqa: I100
 from mission_energy import read_replay
-from uav_power_estimator.core.airspeed_wind import airspeed_wind, AirspeedWind
+from uav_power_estimator.core.airspeed_wind import AirspeedWind
 from uav_power_estimator.core.config import apply_overrides, load_config, read_parameter_file
 from uav_power_estimator.core.evaluation import flight_errors, metric_mask
-from uav_power_estimator.core.samples import PoseSample, VelocitySample
-from uav_power_estimator.datasets.cmu_m100 import AIRSPEED_TOPIC
+from uav_power_estimator.datasets.cmu_anemometer import (
+    anemometer_wind, flight_series, level_rows)
 from uav_power_estimator.jobs.replay import replay_bag
 from uav_power_estimator.sources.bags.metadata import bag_custom_data
-from uav_power_estimator.sources.bags.reader import find_topics, iter_samples, open_bag, WIND_TYPE
+from uav_power_estimator.sources.bags.reader import open_bag, WIND_TYPE
 from uav_power_estimator.sources.bags.writer import open_bag_writer, vector3_stamped
 from uav_power_estimator.sources.flights import config_for_bag, read_flight
 
@@ -68,51 +69,12 @@ ROOT = Path(__file__).resolve().parents[1]
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
 #: The anemometer's wind is taken where both components are known within this, m/s.
 REFERENCE_SD_MPS = 0.3
-#: Level flight: above this height (m), below this vertical speed and above this
-#: horizontal speed (m/s).
-LEVEL = (10.0, 0.5, 2.0)
 #: The learned wind is scored after this much level flight, s.
 SETTLE_S = 60.0
 #: The prior of the wind learned (``learning.wind_sd_mps``), m/s.
 PRIOR_SD_MPS = 5.0
 #: The measures of days.py's records regressed on the wind: (key, name).
 MEASURES = (('plan_signed', 'plan energy'), ('adapted_signed', 'power/adapted energy'))
-
-
-def flight_series(bag: Path) -> Dict[str, np.ndarray]:
-    """Return the bag's velocity (ENU), height and anemometer magnitude, at the velocity."""
-    t, x, y, z, pose_t, up = [], [], [], [], [], []
-    air_t, air = [], []
-    with open_bag(bag) as reader:
-        for _kind, sample in iter_samples(reader, find_topics(reader, bag), bag):
-            if isinstance(sample, VelocitySample):
-                t.append(sample.stamp_s)
-                x.append(sample.x)
-                y.append(sample.y)
-                z.append(sample.z)
-            elif isinstance(sample, PoseSample):
-                pose_t.append(sample.stamp_s)
-                up.append(sample.z)
-        wanted = [c for c in reader.connections if c.topic == AIRSPEED_TOPIC]
-        for connection, _stamp, raw in reader.messages(connections=wanted):
-            message: Any = reader.deserialize(raw, connection.msgtype)
-            stamp = message.header.stamp
-            air_t.append(stamp.sec + 1e-9 * stamp.nanosec)
-            vector = message.vector
-            air.append(math.sqrt(vector.x ** 2 + vector.y ** 2 + vector.z ** 2))
-    stamp = np.asarray(t, dtype=np.float64)
-    height = np.interp(stamp, pose_t, up) - up[0] if pose_t else np.full(stamp.size, np.nan)
-    airspeed = (np.interp(stamp, air_t, air, left=np.nan, right=np.nan) if air_t
-                else np.full(stamp.size, np.nan))
-    return {'stamp_s': stamp, 'x': np.asarray(x), 'y': np.asarray(y), 'z': np.asarray(z),
-            'height_m': height, 'airspeed_mps': airspeed}
-
-
-def level_rows(series: Dict[str, np.ndarray]) -> np.ndarray:
-    """Return which samples are in level flight (:data:`LEVEL`)."""
-    low, vertical, horizontal = LEVEL
-    return ((series['height_m'] > low) & (np.abs(series['z']) < vertical)
-            & (np.hypot(series['x'], series['y']) > horizontal))
 
 
 def learned_wind(bag: Path, values: Dict[str, object], publish_sd_mps: Optional[float]
@@ -135,8 +97,7 @@ def score_flight(job: Tuple[int, Path, Optional[float]]) -> Dict[str, Any]:
     values = read_parameter_file(PARAMS)
     series = flight_series(bag)
     level = level_rows(series)
-    reference = airspeed_wind(series['x'][level], series['y'][level],
-                              series['airspeed_mps'][level])
+    reference = anemometer_wind(series)
     row: Dict[str, Any] = {'flight': flight, 'wind': _wind_dict(reference)}
     if not max(reference.sd_mps) < REFERENCE_SD_MPS:
         return row
