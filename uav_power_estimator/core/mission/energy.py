@@ -381,7 +381,7 @@ def optimal_mission_speed(mission: Mission, config: ModelConfig, *, wind: Wind =
             fd = energy(d)
     best = 0.5 * (a + b)
     least = energy(best)
-    top = energy(high) if b == high else math.inf  # the least at the top: the top itself
+    top = values[-1] if b == high else math.inf  # the least at the top (the grid's last)
     return (high, top) if top <= least else (best, least)
 
 
