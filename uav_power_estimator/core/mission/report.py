@@ -21,6 +21,7 @@ from .leg_rows import LegRows
 from .pack_plan import FlightPack, MissionPack, pack_along, start_state_of_charge
 from .packs import battery_plan, BatteryPlan
 from .plan import Mission
+from .settings import limit_threshold_mps
 from ..battery_circuit import Circuit
 from ..battery_temperature import resistance_factor, with_resistance_factor
 from ..config import ModelConfig
@@ -86,7 +87,7 @@ class PlanReport:
             'wind_mps': [self.physics.wind.east_mps, self.physics.wind.north_mps],
             **self._speed_limit_keys(),
             'error_model': {'mean': self.energy_error_mean,
-                            'p95': (self.energy.upper_j / self.energy.simulated_j - 1.0
+                            'p95': (self.energy.energy_error_p95
                                     if self.energy.simulated_j > 0.0 else None)},
             'notes': list(self.mission.notes),
             'usable_energy_rule': 'reserve_fraction' if self.pack is None else 'cutoff_voltage',
@@ -110,8 +111,8 @@ class PlanReport:
         """Return the cruise speed limit and how many straight legs it slows."""
         limit = self.speed_limit_mps
         straight = self.energy.flight.straight
-        slowed = (int(np.count_nonzero(straight.rows[3] > limit))
-                  if limit > 0.0 and straight is not None else 0)
+        slowed = (int(np.count_nonzero(straight.rows[3] > limit_threshold_mps(limit)))
+                  if straight is not None else 0)
         return {'cruise_speed_limit_mps': limit if limit > 0.0 else None,
                 'legs_at_speed_limit': slowed}
 

@@ -1,9 +1,20 @@
 """How the airframe's autopilot flies a plan, and the plan's energy error model."""
 
 from dataclasses import dataclass
+import math
 from typing import Tuple
 
 from ..parameters import default_of
+
+
+def limit_threshold_mps(limit_mps: float) -> float:
+    """
+    Return the speed above which a leg is above a cruise speed limit (inf: no limit, 0).
+
+    A speed within a billionth of the limit is at it, not above: the limit over
+    ``speed_fraction`` times the fraction may come back an ulp above the limit.
+    """
+    return limit_mps * (1.0 + 1e-9) if limit_mps > 0.0 else math.inf
 
 
 @dataclass(frozen=True)
@@ -48,14 +59,8 @@ class MissionSettings:
         return self.energy_error_mean, self.energy_error_p95
 
     def above_limit(self, speed_mps: float) -> bool:
-        """
-        Return whether a horizontal speed is above ``cruise_speed_limit_mps`` (when set).
-
-        A speed within a billionth of the limit is at it, not above: the limit over
-        ``speed_fraction`` times the fraction may come back an ulp above the limit.
-        """
-        limit = self.cruise_speed_limit_mps
-        return 0.0 < limit and limit * (1.0 + 1e-9) < speed_mps
+        """Return whether a horizontal speed is above ``cruise_speed_limit_mps`` (when set)."""
+        return limit_threshold_mps(self.cruise_speed_limit_mps) < speed_mps
 
     def horizontal_limit_mps(self, speed_mps: float) -> float:
         """Return a horizontal speed within ``cruise_speed_limit_mps`` (when set)."""
