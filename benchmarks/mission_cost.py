@@ -42,6 +42,7 @@ from uav_power_estimator.core.config import load_config, read_parameter_file  # 
 from uav_power_estimator.core.mission.energy import mission_energy  # noqa: E402
 from uav_power_estimator.core.mission.plan import parse_waypoint_csv  # noqa: E402
 from uav_power_estimator.core.mission.report import plan_report  # noqa: E402
+from uav_power_estimator.core.parameters import PARAMETERS_BY_NAME  # noqa: E402
 from uav_power_estimator.ros.node import PowerEstimatorNode  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -95,8 +96,9 @@ def callback_times(messages: int, plan: Path) -> Dict[str, Dict[str, List[float]
     """Time the node's callbacks without and with a mission, on the same messages."""
     values = read_parameter_file(PARAMS)
     result = {}
+    top = PARAMETERS_BY_NAME['learning.wind_publish_sd_mps'].maximum  # published at once
     learned_wind = {'mission.plan_file': str(plan), 'learning.wind_sd_mps': 5.0,
-                    'learning.wind_publish_sd_mps': 30.0}  # published from the start
+                    'learning.wind_publish_sd_mps': top}
     for name, extra in (('no mission', {}), ('mission', {'mission.plan_file': str(plan)}),
                         ('wind', learned_wind)):
         overrides = [Parameter(k, value=v) for k, v in dict(values, **extra).items()]

@@ -57,6 +57,7 @@ from mission_energy import read_replay
 from uav_power_estimator.core.airspeed_wind import AirspeedWind
 from uav_power_estimator.core.config import apply_overrides, load_config, read_parameter_file
 from uav_power_estimator.core.evaluation import flight_errors, metric_mask
+from uav_power_estimator.core.parameters import PARAMETERS_BY_NAME
 from uav_power_estimator.datasets.cmu_anemometer import (
     anemometer_wind, flight_series, level_rows)
 from uav_power_estimator.jobs.replay import replay_bag
@@ -109,7 +110,8 @@ def score_flight(job: Tuple[int, Path, Optional[float]]) -> Dict[str, Any]:
     after = float(stamp[np.argmax(elapsed >= SETTLE_S)]) if elapsed[-1] >= SETTLE_S \
         else math.inf
     first, last = float(stamp[level][0]), float(stamp[level][-1])
-    publish_top = 30.0  # the parameter's maximum: every row is written
+    # The parameter's maximum: every row is written.
+    publish_top = PARAMETERS_BY_NAME['learning.wind_publish_sd_mps'].maximum
     for label, publish, start in (('published', publish_sd_mps, first),
                                   ('held', publish_top, after)):
         table = learned_wind(bag, values, publish)
