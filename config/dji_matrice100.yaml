@@ -226,7 +226,7 @@
       speed_fraction: 1.0137529361897295
       # the fastest horizontal speed the airframe holds along a leg through the wind of its
       # days: a leg (or return) commanded faster flies at this (0 = no limit) [m/s] (0.0).
-      cruise_speed_limit_mps: 11.678433824905683
+      cruise_speed_limit_mps: 11.80008417724845
       # climb speed of take-offs and climbing legs (PX4 MPC_Z_V_AUTO_UP) [m/s] (3.0).
       climb_speed_mps: 3.002546540128833
       # descent speed of landings (above mission.land_slow_height_m) and descending legs
@@ -244,6 +244,11 @@
       # vertical acceleration and deceleration of take-offs, landings and legs [m/s^2]
       # (3.0).
       vertical_acceleration_mps2: 2.186223976294696
+      # how much longer each horizontal leg takes, rest to rest, than its trapezoid at
+      # mission.horizontal_acceleration_mps2 (the autopilot turns towards the leg, eases
+      # into and out of its ramps, PX4 MPC_JERK_AUTO, and settles): flown at rest where the
+      # leg starts [s] (0.0).
+      stop_time_s: 1.02670417955032
       # horizontal speed of the return home (0 = the model's best-range speed) [m/s] (0.0).
       return_speed_mps: 0.0
       # the return home climbs first to this height above home when lower (0 = it flies at
@@ -251,17 +256,17 @@
       return_altitude_m: 0.0
       # mean of measured over planned energy, less 1, on the fitting flights: the plan's
       # expected energy is the simulated one times 1 + this (0.0).
-      energy_error_mean: 0.03208235362050588
+      energy_error_mean: 0.009203832433049258
       # 95th percentile of measured over planned energy, less 1, on the fitting flights: the
       # bound is the simulated energy times 1 + this (unfitted: a generous guess) (0.15).
-      energy_error_p95: 0.08061367654057011
+      energy_error_p95: 0.05750815465730247
       # the same mean for the plans with a leg commanded faster than
       # mission.cruise_speed_limit_mps (the fitting flights that flew at the limit, when
       # there are enough of them): their expected energy is the simulated one times 1 + this
       # (0.0).
-      limited_error_mean: 0.05699503844806937
+      limited_error_mean: 0.030252862194753382
       # their 95th percentile: their bound is the simulated energy times 1 + this (0.15).
-      limited_error_p95: 0.15414998560155901
+      limited_error_p95: 0.1266190557611529
       # mean of measured over simulated energy, less 1, of the final descents of the fitting
       # flights: the return energy is the simulated one times 1 + this (0.0).
       return_error_mean: -0.0016547839069817566

@@ -288,10 +288,14 @@ def test_progress_never_runs_ahead_of_the_time_flown(config):
     # A wobble in the climb onto the line of the last leg, 3 s after take-off: the last
     # leg is more than a minute of flight ahead.
     tracker.update((20.0, 20.0, 25.0), 3.0)
-    assert tracker.index <= 1
+    assert tracker.segments[tracker.index].leg <= 1  # the take-off or the first leg
 
 
 def test_the_return_estimate_matches_a_simulated_return(config):
+    import dataclasses
+    # The return flies no stop (mission.stop_time_s, docs/missions.md); the path does.
+    config = dataclasses.replace(config, mission=dataclasses.replace(config.mission,
+                                                                     stop_time_s=0.0))
     physics = Physics.of(config)
     estimator = ReturnEstimator(config, physics)
     position = (300.0, -400.0, 60.0)

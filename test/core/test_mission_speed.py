@@ -28,13 +28,14 @@ def _plans():
                              '-100,-300,45,15,0\n')
 
 
+@pytest.mark.parametrize('stop_s', [0.0, 1.5])  # mission.stop_time_s
 @pytest.mark.parametrize('return_speed_mps', [0.0, 7.5])
 @pytest.mark.parametrize('wind', [Wind(), Wind.from_meteorological(6.0, 30.0)])
 def test_the_energy_at_one_speed_equals_the_simulated_missions(config, wind,
-                                                               return_speed_mps):
+                                                               return_speed_mps, stop_s):
     import dataclasses
     config = dataclasses.replace(config, mission=dataclasses.replace(
-        config.mission, return_speed_mps=return_speed_mps))
+        config.mission, return_speed_mps=return_speed_mps, stop_time_s=stop_s))
     physics = Physics.of(config, wind)
     for mission in _plans():
         energy = UniformSpeedEnergy(mission_energy(mission, config, physics=physics),

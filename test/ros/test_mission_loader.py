@@ -35,7 +35,8 @@ def test_a_path_is_refused_from_its_count_or_its_values_and_the_old_mission_stay
     missions.take_path(serialize_message(path(1.0, [(0.0, 0.0, 30.0), (100.0, 0.0, 30.0)])))
     assert missions.state == 'loading'  # nothing is built in the callback
     assert _tend_until_ready(missions) == 'ready'
-    assert estimator.mission_progress.endswith('/3'), estimator.mission_progress
+    # The stop before the leg (mission.stop_time_s), the leg, the landing's two parts.
+    assert estimator.mission_progress.endswith('/4'), estimator.mission_progress
     too_long = path(1.0, [(0.0, 0.0, 30.0)])
     too_long.poses = too_long.poses * MAX_FOLLOWED_STEPS
     missions.take_path(serialize_message(too_long))
@@ -45,7 +46,7 @@ def test_a_path_is_refused_from_its_count_or_its_values_and_the_old_mission_stay
     assert estimator.rejected_counts() == {
         'mission_path.too_long': 1, 'mission_path.out_of_range': 1,
         'mission_path.non_finite': 1, 'mission_path.undecodable': 1}
-    assert missions.state == 'ready' and estimator.mission_progress.endswith('/3')
+    assert missions.state == 'ready' and estimator.mission_progress.endswith('/4')
     values = missions.diagnostic_values()
     assert values['mission_refused'] == 'mission/path: undecodable', values
     assert any(f'{MAX_FOLLOWED_STEPS} poses, more than' in line for line in lines), lines
@@ -65,7 +66,7 @@ def test_a_job_replaced_before_it_finished_is_dropped(loader):
     missions.tend()  # the first job goes to the worker
     missions.take_path(serialize_message(path(1.0, [(0.0, 0.0, 30.0), (5.0, 0.0, 30.0)])))
     assert _tend_until_ready(missions) == 'ready'
-    assert estimator.mission_progress.endswith('/3'), estimator.mission_progress
+    assert estimator.mission_progress.endswith('/4'), estimator.mission_progress  # as above
     missions.shutdown()
 
 

@@ -269,6 +269,11 @@ MISSION_PARAMETERS: Sequence[ParameterSpec] = (
     _spec('mission.vertical_acceleration_mps2', float, 3.0, 'm/s^2',
           'vertical acceleration and deceleration of take-offs, landings and legs',
           minimum=0.0, maximum=100.0, exclusive_minimum=True),
+    _spec('mission.stop_time_s', float, 0.0, 's',
+          'how much longer each horizontal leg takes, rest to rest, than its trapezoid at '
+          'mission.horizontal_acceleration_mps2 (the autopilot turns towards the leg, eases '
+          'into and out of its ramps, PX4 MPC_JERK_AUTO, and settles): flown at rest where '
+          'the leg starts', minimum=0.0, maximum=600.0),
     _spec('mission.return_speed_mps', float, 0.0, 'm/s',
           "horizontal speed of the return home (0 = the model's best-range speed)",
           minimum=0.0, maximum=100.0),

@@ -16,6 +16,10 @@ over the flights of one statistic per flight, so that one odd flight moves nothi
 - ``horizontal_acceleration_mps2`` and ``vertical_acceleration_mps2``: the median rate
   of change of the speed while it rises from 20 % to 80 % of the leg's (or the climb's)
   speed;
+- ``stop_time_s``: the median over the flight's level legs (rest to rest at the cruise
+  height, reaching 80 % of the cruise speed) of how much longer each took than a trapezoid
+  at the flight's horizontal acceleration and the leg's own speed (its 90th percentile)
+  over the distance it flew;
 - ``speed_fraction``: the 90th percentile of the level cruise speed over the commanded
   speed, for flights whose bag records it (``commanded_speed_mps``).
 
@@ -188,6 +192,7 @@ class FlightKinematics:
     :ivar horizontal_accel_mps2: horizontal acceleration.
     :ivar vertical_accel_mps2: vertical acceleration.
     :ivar speed_fraction: cruise speed over commanded.
+    :ivar stop_s: a level leg's time beyond its trapezoid.
     """
 
     climb_mps: float
@@ -197,6 +202,38 @@ class FlightKinematics:
     horizontal_accel_mps2: float
     vertical_accel_mps2: float
     speed_fraction: float
+    stop_s: float = math.nan
+
+
+#: A horizontal speed under this at the cruise height is at rest between legs, m/s.
+REST_MPS = 0.5
+
+
+def _stop_time(stamp: FloatArray, horizontal: FloatArray, cruising: NDArray[np.bool_],
+               top_mps: float, accel: float) -> float:
+    """
+    Return the median of how much longer a level leg took than its trapezoid, s.
+
+    A leg runs from one sample at rest (under :data:`REST_MPS`) to the next, every sample
+    between ``cruising``, and reaches 80 % of ``top_mps``. Its trapezoid flies the
+    distance it flew at its own speed (the 90th percentile of its samples) and ``accel``,
+    less the time the trapezoid spends under :data:`REST_MPS` at its two ends.
+    """
+    if not (top_mps > 0.0 and accel > 0.0):
+        return math.nan
+    rest = np.flatnonzero(cruising & (horizontal < REST_MPS))
+    extra = []
+    for i, j in zip(rest[:-1], rest[1:]):
+        leg = slice(int(i), int(j) + 1)
+        if j - i < 3 or not np.all(cruising[leg]) or \
+                not np.max(horizontal[leg]) > 0.8 * top_mps:
+            continue
+        speed = float(np.percentile(horizontal[leg], 90))
+        distance = float(np.sum(0.5 * (horizontal[leg][1:] + horizontal[leg][:-1])
+                                * np.diff(stamp[leg])))
+        trapezoid_s = distance / speed + speed / accel - 2.0 * REST_MPS / accel
+        extra.append(float(stamp[j] - stamp[i]) - trapezoid_s)
+    return float(np.median(extra)) if extra else math.nan
 
 
 def _final_descending(height: FloatArray, horizontal: FloatArray, vertical: FloatArray
@@ -255,8 +292,10 @@ def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = ma
                 if math.isfinite(commanded_speed_mps) and commanded_speed_mps > 0.0
                 and math.isfinite(cruise) else nan)
     horizontal_accel = _ramp_rate(np.where(level, h, 0.0), t, cruise)
+    stop = _stop_time(t, h, np.asarray(z > top - 10.0, dtype=np.bool_), cruise,
+                      horizontal_accel)
     return FlightKinematics(climb, descent, land, slow, horizontal_accel, vertical_accel,
-                            fraction)
+                            fraction, stop)
 
 
 #: The parameter each statistic estimates.
@@ -268,6 +307,7 @@ PARAMETER_OF = {
     'horizontal_accel_mps2': 'mission.horizontal_acceleration_mps2',
     'vertical_accel_mps2': 'mission.vertical_acceleration_mps2',
     'speed_fraction': 'mission.speed_fraction',
+    'stop_s': 'mission.stop_time_s',
 }
 
 

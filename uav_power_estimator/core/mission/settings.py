@@ -31,6 +31,7 @@ class MissionSettings:
     :ivar land_slow_height_m: where a landing slows down.
     :ivar horizontal_acceleration_mps2: horizontal acceleration limit.
     :ivar vertical_acceleration_mps2: vertical acceleration limit.
+    :ivar stop_time_s: a horizontal leg's time beyond its trapezoid, at rest at its start.
     :ivar return_speed_mps: the return's horizontal speed (0 = best range).
     :ivar return_altitude_m: the return's lowest height (0 = as it is).
     :ivar energy_error_mean: mean relative error, measured over planned less 1.
@@ -72,6 +73,7 @@ class MissionSettings:
     land_slow_height_m: float = default_of('mission.land_slow_height_m')
     horizontal_acceleration_mps2: float = default_of('mission.horizontal_acceleration_mps2')
     vertical_acceleration_mps2: float = default_of('mission.vertical_acceleration_mps2')
+    stop_time_s: float = default_of('mission.stop_time_s')
     return_speed_mps: float = default_of('mission.return_speed_mps')
     return_altitude_m: float = default_of('mission.return_altitude_m')
     energy_error_mean: float = default_of('mission.energy_error_mean')

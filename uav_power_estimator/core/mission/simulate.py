@@ -12,6 +12,9 @@ parameter (``mission.*``, :class:`.settings.MissionSettings`):
   ``mission.speed_fraction``, within ``mission.cruise_speed_limit_mps``, a climbing or
   descending leg is slowed so that its vertical speed stays within the climb or descent
   speed, and a leg too short to reach its speed peaks lower (a triangular profile);
+- **stops**: a horizontal leg starts with ``mission.stop_time_s`` at rest, the time a real
+  leg takes beyond its trapezoid (the autopilot turns towards the leg, eases into and out
+  of its ramps, and settles; fitted from flights, 0 by default);
 - **holds**: at rest, for their time;
 - **return home**: a climb to ``mission.return_altitude_m`` when below it, a level leg
   home, then a landing;
@@ -266,6 +269,9 @@ def take_off(up_m: float, *, settings: MissionSettings, climb_mps: float = 0.0,
                      accel=accel, v0=v0, leg=leg)
 
 
+#: A leg travelling less than this horizontally starts without a stop (mission.stop_time_s), m.
+STOP_MIN_HORIZONTAL_M = 1.0
+
 #: Flies a straight leg from a position to a target (the step, its leg's index, the
 #: horizontal speed, and whether that is the step's commanded speed rather than a return's);
 #: returns whether there was a leg (False when already there).
@@ -289,6 +295,12 @@ def walk(mission: Mission, settings: MissionSettings, segments: List[Segment],
     position: Vector = start if start is not None else (home[0], home[1], 0.0)
     default = mission.default_speed_mps or settings.default_speed_mps
 
+    def stop(start: Vector, end: Vector, leg: int) -> None:
+        # A horizontal leg's stop: its time beyond the trapezoid, at rest where it starts.
+        if settings.stop_time_s > 0.0 and \
+                math.hypot(end[0] - start[0], end[1] - start[1]) > STOP_MIN_HORIZONTAL_M:
+            segments.append(hold(start, settings.stop_time_s, leg=leg))
+
     def horizontal(step: Step) -> float:
         commanded = speed_mps or step.speed_mps or default
         return commanded * settings.speed_fraction
@@ -303,6 +315,7 @@ def walk(mission: Mission, settings: MissionSettings, segments: List[Segment],
             position = segment.end
         elif step.kind == 'fly':
             target = (step.east_m, step.north_m, step.up_m)
+            stop(position, target, leg)
             flown = fly_to(position, target, step, leg, horizontal(step), True)
             position = target
             if not flown:
@@ -318,6 +331,7 @@ def walk(mission: Mission, settings: MissionSettings, segments: List[Segment],
                     position = target
                 speed = (return_speed_mps or settings.return_speed_mps or horizontal(step))
                 target = (home[0], home[1], position[2])
+                stop(position, target, leg)
                 fly_to(position, target, step, leg, speed, False)
                 position = target
                 legs.append(Leg(step.kind, step.item, position))

@@ -115,8 +115,11 @@ class MissionTracker:
     times the time flown plus :attr:`PACE_SLACK_S`): a wobble near home during the climb
     must not be taken for the final approach. The vehicle is then at the point of that
     path nearest to it, and the energy to finish is the simulated energy from that point
-    to the segment's end plus every later segment's, a hold counting in full until the
-    vehicle has moved on to what follows it.
+    to the segment's end plus every later segment's. The holds just before the motion the
+    vehicle has reached (a plan's hold, a stop at a waypoint) count in full until it gets
+    there, then run out over their simulated time from that moment, or at once when the
+    vehicle is :attr:`TOLERANCE_M` along that motion: arriving at a waypoint does not
+    spend the time the vehicle rests there.
     The position is the local ENU of home (the pose), so the plan and the pose must share
     that frame; ``finished`` turns true when the last segment is reached within
     :data:`.simulate.AIRBORNE_HEIGHT_M` of its end.
@@ -159,7 +162,16 @@ class MissionTracker:
         for i in range(count - 1, -1, -1):
             self._next_motion[i] = i if self.segments[i].length_m > 0.0 \
                 else self._next_motion[i + 1]
+        # The run of holds just before each segment: their energy and time.
+        self._holds_before = [(0.0, 0.0)] * (count + 1)
+        for i in range(1, count + 1):
+            previous = self.segments[i - 1]
+            if previous.length_m <= 0.0:
+                held_j, held_s = self._holds_before[i - 1]
+                self._holds_before[i] = (held_j + energies[i - 1],
+                                         held_s + previous.duration_s)
         self._first_s = math.nan
+        self._reached_s = math.nan  # when the current segment was reached
         self.index = 0
         self.along_m = 0.0
         # Made here, with the tables (on the node's worker thread), not in a callback.
@@ -200,18 +212,32 @@ class MissionTracker:
             considered += 1
             i = self._next_motion[i + 1]
         best, best_s, best_gap = min(candidates, key=lambda c: c[2])
-        if best > self.index + 1:
-            # More than one motion ahead: the earliest candidate about as near instead. A
-            # route that comes back home passes its first leg's start again, and must not
-            # be taken for its end.
+        if best > self._next_motion[self.index + 1]:
+            # More than one motion ahead (the holds between not counted): the earliest
+            # candidate about as near instead. A route that comes back home passes its
+            # first leg's start again, and must not be taken for its end.
             best, best_s, _gap = next(c for c in candidates
                                       if c[2] <= best_gap + self.TOLERANCE_M)
+        if best != self.index:
+            self._reached_s = stamp_s
         if best != self.index or best_s >= self.along_m or \
                 segments[best].length_m <= 0.0:
             self.index, self.along_m = best, best_s
         current = segments[self.index]
+        if current.length_m <= 0.0:
+            return self._after[self.index]
         return self._tables[self.index](self.along_m) + self._after[self.index + 1] \
-            if current.length_m > 0.0 else self._after[self.index]
+            + self._holds_left(stamp_s)
+
+    def _holds_left(self, stamp_s: float) -> float:
+        """Return what is left of the holds just before the current motion, J."""
+        energy, seconds = self._holds_before[self.index]
+        if energy == 0.0 or self.along_m > self.TOLERANCE_M:
+            return 0.0
+        if not (math.isfinite(stamp_s) and math.isfinite(self._reached_s)):
+            return energy
+        return energy * min(max(1.0 - (stamp_s - self._reached_s) / seconds, 0.0), 1.0) \
+            if seconds > 0.0 else 0.0
 
     def landing_left(self) -> float:
         """Return how much of the simulated energy left is the final landing's, J."""
