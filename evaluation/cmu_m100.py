@@ -29,6 +29,7 @@ import csv
 from dataclasses import dataclass
 import math
 from pathlib import Path
+import shutil
 import sys
 import tempfile
 import time
@@ -54,8 +55,8 @@ from uav_power_estimator.core.regimes import (
 from uav_power_estimator.core.yamlfile import (
     read_parameter_notes, write_parameter_file)
 from uav_power_estimator.datasets.cmu_m100 import (
-    available_flights, convert_flight, DatasetError, FlightInfo, GROUND_TESTS, is_evaluation,
-    read_flight_sheet, SEEN_ROUTES, TB47D_ENERGY_WH, TB47D_NOMINAL_V)
+    available_flights, convert_flight, DatasetError, FlightInfo, GROUND_TESTS, IMU_TOPIC,
+    is_evaluation, read_flight_sheet, SEEN_ROUTES, TB47D_ENERGY_WH, TB47D_NOMINAL_V)
 from uav_power_estimator.jobs.fit import learning_prior
 from uav_power_estimator.jobs.replay import replay_bag
 from uav_power_estimator.sources.bags.reader import BagError
@@ -77,12 +78,20 @@ def work_folder(work: Optional[str]) -> Tuple[Path, Optional[tempfile.TemporaryD
 
 
 def convert_flights(data: Path, work: Path, sheet) -> Dict[int, Path]:
-    """Convert every flight but the ground tests to a bag in ``work`` (kept ones reused)."""
+    """
+    Convert every flight but the ground tests to a bag in ``work`` (kept ones reused).
+
+    A kept bag written before the converter wrote the IMU is written again.
+    """
     bags = {}
     for flight in available_flights(data):
         if flight in GROUND_TESTS:
             continue
         out = work / f'flight_{flight:03d}'
+        metadata = out / 'metadata.yaml'
+        if out.exists() and (not metadata.exists()
+                             or IMU_TOPIC not in metadata.read_text(encoding='utf-8')):
+            shutil.rmtree(out)
         if not out.exists():
             convert_flight(data, flight, out, sheet=sheet)
         bags[flight] = out
@@ -111,6 +120,10 @@ EXTRAPOLATED_NOTE = ('Extrapolated: the fitting flights hardly reach this state 
                      'it leans on the generic curve.')
 LEAD_GRID = tuple({'model.power_lead_s': lead, 'model.acceleration_window_s': window}
                   for window in (0.5, 1.0) for lead in (0.25, 0.5, 0.75, 1.0))
+#: The thrust's exponent (core.thrust) is chosen from these, off among them, by the
+#: ``power/adapted`` MAPE of every :data:`THRUST_STRIDE`-th fitting flight.
+THRUST_GRID = (0.0, 0.75, 1.0, 1.25)
+THRUST_STRIDE = 2
 
 
 @dataclass
@@ -122,6 +135,7 @@ class ShippedFit:
     :ivar trial: the values the lead was chosen with (the fit, the kinetic-energy term and
         the battery; the ratio and the learning's prior not yet set).
     :ivar chosen: the lead and the window chosen.
+    :ivar thrust_exponent: ``model.thrust_exponent`` chosen (in ``values``).
     """
 
     values: Dict[str, object]
@@ -131,6 +145,7 @@ class ShippedFit:
     options: FitOptions
     regimes_fit: object
     generic_fit: object
+    thrust_exponent: float = 0.0
 
 
 def replay_columns(values: Dict[str, object], numbers, flights: Dict[int, AlignedFlight],
@@ -181,7 +196,8 @@ def fit_shipped(flights: Dict[int, AlignedFlight], bags: Dict[int, Path],
     The paper's plain least squares (``uav-power fit``'s default is the robust soft_l1
     loss), the generic 3-D fit (B5), the kinetic-energy term, the power lead and the
     acceleration window chosen by replay (lowest mean per-flight MAPE), the
-    measured/predicted ratio pinned at 1 and the learning's prior.
+    measured/predicted ratio pinned at 1, the learning's prior, and the thrust's exponent
+    chosen by replay (:data:`THRUST_GRID`, the file as it stands then, learning on).
     """
     samples = concatenate([flights[f].select(metric_mask(flights[f])) for f in fit_set])
     # The shipped file is fitted on (S) as printed, less the double count: its fitted
@@ -219,7 +235,28 @@ def fit_shipped(flights: Dict[int, AlignedFlight], bags: Dict[int, Path],
     values.update(learning_prior(samples, sizes, generic_fit.proposed,
                                  variant=base.vertical_variant))
     values['model.reference_density_kgpm3'] = base.air_density_kgpm3
-    return ShippedFit(values, trial, chosen, samples, options, regimes_fit, generic_fit)
+    thrust = choose_thrust(values, list(fit_set)[::THRUST_STRIDE], flights, bags, sheet,
+                           work / 'replay.csv', log=log)
+    values['model.thrust_exponent'] = thrust
+    return ShippedFit(values, trial, chosen, samples, options, regimes_fit, generic_fit,
+                      thrust)
+
+
+def choose_thrust(values: Dict[str, object], numbers, flights: Dict[int, AlignedFlight],
+                  bags: Dict[int, Path], sheet: Dict[int, FlightInfo], out_csv: Path, *,
+                  log: Callable[[str], None] = print) -> float:
+    """Return the exponent of :data:`THRUST_GRID` with the least ``power/adapted`` MAPE."""
+    scores = []
+    for exponent in THRUST_GRID:
+        score = mean_mape(replay_predictions(
+            dict(values, **{'model.thrust_exponent': exponent}), numbers, flights, bags,
+            sheet, out_csv, column='adapted_power_w'), flights)
+        scores.append((score, exponent))
+        log(f'  {len(numbers)} fitting flights, thrust exponent {exponent:g}: '
+            f'power/adapted MAPE {score:.3f} %')
+    chosen = min(scores)[1]
+    log(f'chosen on the fitting flights: thrust exponent {chosen:g}')
+    return chosen
 
 
 def _binned(regime: str, samples: AlignedFlight, predicted: np.ndarray) -> Dict[str, float]:

@@ -10,7 +10,7 @@ and for each fold everything is made again on the other folds' flights alone:
 
 - the shipped file's fit (cmu_m100.fit_shipped: the generic 3-D fit, the kinetic-energy
   term, the power lead and the acceleration window chosen by replay on those flights, the
-  ratio pinned at 1 and the learning's prior);
+  ratio pinned at 1, the learning's prior and the thrust's exponent, chosen by replay);
 - the learning's settings (:data:`LEARNING_GRID`, :func:`choose_learning`), chosen by the
   replay of those flights with that file;
 - the missions' kinematics, their error models (grouped by day,
@@ -191,6 +191,7 @@ def fold_records(k: int, data: str, work: str, folds: int, overrides: Sequence[s
                  f'{max(sheet[f].date for f in held)}, {len(held)} flights scored, fitted '
                  f'on {len(training)} (lead {fitted.chosen["model.power_lead_s"]:g} s, '
                  f'window {fitted.chosen["model.acceleration_window_s"]:g} s, '
+                 f'thrust {fitted.thrust_exponent:g}, '
                  f'learning {learning}, '
                  f'evidence_fraction {mission_values["mission.evidence_fraction"]:g}, '
                  f'plan p95 {mission_values["mission.energy_error_p95"]:+.3f})')

@@ -41,9 +41,10 @@ REMAPS = {
                ('battery', '/mavros/battery'),
                ('pose', '/mavros/local_position/pose'),
                ('global_position', '/mavros/global_position/global'),
-               ('wind_twist', '/mavros/wind_estimation')),
+               ('wind_twist', '/mavros/wind_estimation'), ('imu', '/mavros/imu/data')),
     'ardupilot': (('velocity', '/ap/twist/filtered'), ('battery', '/ap/battery'),
-                  ('pose', '/ap/pose/filtered'), ('global_position', '/ap/navsat/navsat0')),
+                  ('pose', '/ap/pose/filtered'), ('global_position', '/ap/navsat/navsat0'),
+                  ('imu', '/ap/imu/experimental/data')),
     'none': (),
 }
 

@@ -19,6 +19,7 @@
     <remap from="pose" to="/mavros/local_position/pose"/>
     <remap from="global_position" to="/mavros/global_position/global"/>
     <remap from="wind_twist" to="/mavros/wind_estimation"/>
+    <remap from="imu" to="/mavros/imu/data"/>
   </node>
   <node pkg="uav_power_estimator" exec="power_estimator" name="power_estimator" namespace="$(var namespace)" output="screen" if="$(eval '\'$(var source)\' == \'ardupilot\'')">
     <param from="$(var params_file)"/>
@@ -29,6 +30,7 @@
     <remap from="battery" to="/ap/battery"/>
     <remap from="pose" to="/ap/pose/filtered"/>
     <remap from="global_position" to="/ap/navsat/navsat0"/>
+    <remap from="imu" to="/ap/imu/experimental/data"/>
   </node>
   <node pkg="uav_power_estimator" exec="power_estimator" name="power_estimator" namespace="$(var namespace)" output="screen" if="$(eval '\'$(var source)\' == \'none\'')">
     <param from="$(var params_file)"/>

@@ -29,6 +29,7 @@ def _row(time_s, *, quaternion=(0.0, 0.0, 0.0, 1.0), body=(0.0, 0.0, 0.0), volta
     values['orientation_x'], values['orientation_y'], values['orientation_z'], \
         values['orientation_w'] = quaternion
     values['velocity_x'], values['velocity_y'], values['velocity_z'] = body
+    values['linear_acceleration_z'] = -9.8 - time_s  # the body frame, gravity included
     return values
 
 
@@ -73,9 +74,11 @@ def test_converter_frames_signs_stamps_and_round_trip(tiny_dataset, tmp_path, st
     assert bag_custom_data(out)['payload_kg'] == '0.25'
     assert bag_custom_data(out)['battery_id'] == 'AIRLAB.BAT004'  # the fleet's battery
     start = sheet[7].start_epoch_s
-    samples = {'velocity': [], 'battery': [], 'pose': [], 'global_position': []}
+    samples = {'velocity': [], 'battery': [], 'pose': [], 'global_position': [], 'imu': []}
+    order = []
     with open_bag(out) as reader:
-        topics = find_topics(reader, out, with_global=True)
+        topics = find_topics(reader, out, with_global=True, with_imu=True)
+        assert topics.imu.topic == '/mavros/imu/data'
         assert topics.global_position.topic == '/mavros/global_position/global'
         assert topics.velocity.topic == '/mavros/local_position/velocity_local'
         assert topics.battery.topic == '/mavros/battery'
@@ -83,6 +86,7 @@ def test_converter_frames_signs_stamps_and_round_trip(tiny_dataset, tmp_path, st
         for kind, sample in iter_samples(reader, topics, out):
             if kind in samples:
                 samples[kind].append(sample)
+                order.append(kind)
         # frame_id and the unmeasured fields, read through the generic deserialiser
         battery = next(reader.deserialize(raw, c.msgtype) for c, _t, raw in
                        reader.messages(connections=[topics.battery]))
@@ -99,6 +103,11 @@ def test_converter_frames_signs_stamps_and_round_trip(tiny_dataset, tmp_path, st
     # Current is negative while discharging, as in sensor_msgs/BatteryState.
     assert [b.current_a for b in samples['battery']] == pytest.approx([-10.0, -10.0, -12.5])
     assert [p.z for p in samples['pose']] == pytest.approx([0.0, 5.0, 10.0])
+    # The specific force of each row, before the row's battery sample, which meets it.
+    assert [c for a in samples['imu'] for c in (a.x, a.y, a.z)] == pytest.approx(
+        [0.0, 0.0, -9.8, 0.0, 0.0, -10.3, 0.0, 0.0, -10.8])
+    assert [a.stamp_s for a in samples['imu']] == [v.stamp_s for v in velocity]
+    assert order[:5] == ['velocity', 'imu', 'battery', 'pose', 'global_position']
     # East of the take-off point by 0.0001 degree of longitude at 40.459 N: about 8.47 m
     # (a spherical Earth's figure; WGS 84 differs by a few parts in a thousand).
     east = math.radians(1e-4) * 6_371_000.0 * math.cos(math.radians(40.459))

@@ -13,7 +13,7 @@ from uav_power_estimator.sources.bags.metadata import bag_custom_data
 from uav_power_estimator.sources.bags.reader import (
     BagError, find_topics, iter_records, iter_samples, jazzy_typestore, open_bag, ReadStats)
 from uav_power_estimator.sources.bags.writer import (
-    battery_state, open_bag_writer, pose_stamped, twist_stamped, vector3_stamped,
+    battery_state, imu, open_bag_writer, pose_stamped, twist_stamped, vector3_stamped,
     write_messages)
 from uav_power_estimator.sources.messages import SAMPLE_OF
 
@@ -217,3 +217,28 @@ def test_a_stamp_or_log_time_a_bag_cannot_hold_is_one_line_and_no_bag(tmp_path):
             bag.write('/velocity', 'geometry_msgs/msg/TwistStamped', 2 ** 70,
                       twist_stamped(1.0, 1.0, 0.0, 0.0))
     assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_the_imu_is_read_when_asked_mavros_first_and_decoded_as_rosbags_does(tmp_path):
+    bag = tmp_path / 'flight'
+    store = jazzy_typestore()
+    extra = []
+    for i in range(5):
+        t = 1000.0 + 0.1 * i + 0.01
+        message = imu(t, (0.1 * i, -0.2, -9.7 - 0.01 * i), orientation=(0.0, 0.1, 0.0, 0.99),
+                      angular_velocity=(0.3, 0.2, 0.1))
+        extra.append(('/mavros/imu/data', 'sensor_msgs/msg/Imu', int(t * 1e9), message))
+        extra.append(('/mavros/imu/data_raw', 'sensor_msgs/msg/Imu', int(t * 1e9) + 1,
+                      imu(t, (0.0, 0.0, 0.0))))
+    write_messages(bag, _messages(5) + extra)
+    with open_bag(bag) as reader:
+        assert find_topics(reader, bag).imu is None  # only when asked
+        topics = find_topics(reader, bag, with_imu=True)
+        assert topics.imu.topic == '/mavros/imu/data'
+        seen = []
+        for kind, sample, connection, _log, raw in iter_records(reader, topics, bag):
+            if kind == 'imu':
+                msg = store.deserialize_cdr(bytes(raw), connection.msgtype)
+                assert sample == SAMPLE_OF['imu'](msg, sample.received_s)
+                seen.append((sample.x, sample.y, sample.z))
+    assert seen == [(0.1 * i, -0.2, -9.7 - 0.01 * i) for i in range(5)]

@@ -10,7 +10,7 @@ from nav_msgs.msg import Path
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import BatteryState
+from sensor_msgs.msg import BatteryState, Imu
 from std_msgs.msg import Float64
 
 #: How long a wait on a condition (discovery, a message) lasts at most; it ends when the
@@ -79,6 +79,14 @@ def wind(seconds: float, x: float, y: float, z: float) -> Vector3Stamped:
     return msg
 
 
+def imu(seconds: float, x: float, y: float, z: float) -> Imu:
+    """Return a sensor_msgs/Imu with its linear acceleration (gravity included)."""
+    msg = Imu()
+    stamp(msg, seconds)
+    msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = x, y, z
+    return msg
+
+
 def spin_executor_until(executor: Any, predicate: Callable[[], bool],
                         timeout: float = DEADLINE_S) -> bool:
     """Spin ``executor`` until ``predicate()`` holds or ``timeout`` seconds pass."""
@@ -109,6 +117,7 @@ class Harness:
         self.velocity = self.node.create_publisher(TwistStamped, velocity_topic, 50)
         self.battery = self.node.create_publisher(BatteryState, battery_topic, 50)
         self.wind = self.node.create_publisher(Vector3Stamped, 'wind', 50)
+        self.imu = self.node.create_publisher(Imu, 'imu', 50)
         self.pose = self.node.create_publisher(PoseStamped, 'pose', 50)
         # Latched, as a mission manager publishes it (the node subscribes so).
         self.path = self.node.create_publisher(Path, 'mission/path', QoSProfile(

@@ -26,10 +26,10 @@ from uav_power_estimator.core.config import (
 from uav_power_estimator.core.errors import ParameterError, UavPowerError
 from uav_power_estimator.jobs.replay import replay_bag
 from uav_power_estimator.sources.bags.decode import (
-    decode_battery, decode_velocity, decode_wind, OtherEncoding)
+    decode_battery, decode_imu, decode_velocity, decode_wind, OtherEncoding)
 from uav_power_estimator.sources.bags.reader import DECODE_ERRORS, jazzy_typestore
 from uav_power_estimator.sources.bags.writer import (
-    battery_state, twist_stamped, vector3_stamped, write_messages)
+    battery_state, imu, twist_stamped, vector3_stamped, write_messages)
 import yaml
 
 _LIBC_NAME = ctypes.util.find_library('c')
@@ -145,6 +145,11 @@ _DECODERS = {
     'sensor_msgs/msg/BatteryState': (
         decode_battery, lambda t, x, y, z: battery_state(t, abs(x), y, charge=z),
         lambda m: (m.voltage, m.current, m.charge)),
+    'sensor_msgs/msg/Imu': (
+        decode_imu, lambda t, x, y, z: imu(t, (x, y, z), orientation=(x, z, y, 1.0),
+                                           angular_velocity=(z, y, x)),
+        lambda m: (m.linear_acceleration.x, m.linear_acceleration.y,
+                   m.linear_acceleration.z)),
 }
 
 

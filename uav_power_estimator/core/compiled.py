@@ -32,7 +32,7 @@ COMPILED = (
     'air_sensors', 'airborne', 'atmosphere', 'battery_circuit', 'battery_energy',
     'battery_tracker', 'diagnostics', 'dynamic_terms', 'endurance', 'estimator',
     'learned_model', 'learning', 'power_model', 'power_ratio', 'regime_rule',
-    'replay_rows', 'sample_checks', 'speed_mix', 'velocity_run', 'wind_learning')
+    'replay_rows', 'sample_checks', 'speed_mix', 'thrust', 'velocity_run', 'wind_learning')
 #: The compiled modules' group: mypyc builds their shared library as ``GROUP__mypyc``.
 GROUP = 'compiled_group'
 #: The manifest setup.py writes beside the compiled modules.

@@ -19,13 +19,14 @@ from .airborne import in_the_air
 from .battery_energy import (
     discharge_current, EnergyChain, MAVROS_UNKNOWN_CURRENT_A, MAVROS_UNKNOWN_PERCENTAGE,
     measured as _measured, POSITIVE_CURRENT_WARNING)
-from .battery_tracker import pack_diagnostics, PackTracker, tracker_for, with_pack
+from .battery_tracker import PackTracker, tracker_for, with_pack
 from .config import (
     build_power_model, configured_density, model_coefficients, ModelConfig, with_density)
 from .diagnostics import (
-    battery_stale_timeout_s, EstimatorState, fmt, Status, status as diagnostics_status)
+    battery_stale_timeout_s, EstimatorState, Status, status as diagnostics_status)
 from .dynamic_terms import DynamicTerms
 from .endurance import endurance_update
+from .estimator_state import estimator_state
 from .learned_model import LearnedModel
 from .learning import AirframeLearner, LearnedState
 from .mission.follower import MissionFollower
@@ -35,9 +36,10 @@ from .power_model import PowerModel
 from .power_ratio import RatioLearner
 from .sample_checks import battery_problem, sample_problem, SampleCounts, velocity_problem
 from .samples import (
-    BatterySample, BatteryUpdate, GeoSample, PoseSample, PressureSample, TemperatureSample,
-    VelocitySample, VelocityUpdate, WindSample)
+    BatterySample, BatteryUpdate, GeoSample, ImuSample, PoseSample, PressureSample,
+    TemperatureSample, VelocitySample, VelocityUpdate, WindSample)
 from .speed_mix import SpeedMix
+from .thrust import ThrustFactor
 
 NAN = float('nan')
 _INF = math.inf
@@ -80,6 +82,7 @@ class Estimator:
         self._speeds: Optional[SpeedMix] = None
         self._air = AirSensors()
         self._dynamic = DynamicTerms()
+        self._thrust = ThrustFactor()
         self._sign_warned = False
         self.warnings: List[str] = []
         self._mission = MissionFollower(config, predict=predict)
@@ -109,6 +112,9 @@ class Estimator:
         self._hover_power = self.model.hover_power_w
         self._dynamic.reconfigure(config.model,
                                   config.airframe.mass_kg + config.airframe.payload_kg)
+        self._thrust.reconfigure(
+            exponent=config.model.thrust_exponent, gravity_mps2=config.airframe.gravity_mps2,
+            time_constant_s=config.model.specific_force_time_constant_s)
         # Finite, so that the fast check of add_velocity rejects an infinite speed.
         self._max_speed2 = min(self.settings.max_speed_mps ** 2, sys.float_info.max)
         tau = self.settings.endurance_speed_time_constant_s
@@ -256,6 +262,10 @@ class Estimator:
         self._wind = sample
         return True
 
+    def add_imu(self, sample: ImuSample) -> bool:
+        """Take an accelerometer sample (:mod:`.thrust`); False (and counted) if rejected."""
+        return self._counted('imu', self._thrust.add(sample))
+
     # --- position and mission ---------------------------------------------------------
 
     def _counted(self, topic: str, reason: str) -> bool:
@@ -352,7 +362,8 @@ class Estimator:
             adapted = self._learned.learn(
                 sample.stamp_s, measured, latest, teach=self._learning,
                 airborne=in_the_air(measured, predicted),
-                max_dynamic_fraction=self.config.learning.max_dynamic_fraction)
+                max_dynamic_fraction=self.config.learning.max_dynamic_fraction,
+                thrust=self._thrust.factor(sample.stamp_s, s.stale_timeout_s))
         self.energy.update(sample, self.config.battery)
         self._reserve_rule_j = self.energy.usable_j
         pack = self._pack
@@ -435,51 +446,11 @@ class Estimator:
                                 latest.horizontal_speed_mps,
                                 adapted_power_w=adapted_power_w)
 
-    # --- diagnostics ------------------------------------------------------------------
+    # --- diagnostics ----------------------------------------------------------------
 
     def state(self) -> EstimatorState:
-        """Return what the diagnostics read of the estimator now."""
-        energy = self.energy
-        return EstimatorState(
-            velocity_received_s=self._velocity_received,
-            battery_received_s=self._battery_received,
-            velocity_last_rejected=self._velocity_last_rejected,
-            battery_last_rejected=self._battery_last_rejected,
-            last_battery=self._last_battery,
-            predicted_power_w=(self._last_update.predicted_power_w if self._last_update
-                               else NAN),
-            measured_power_w=energy.power_w, instant_ratio=self.ratio.instant,
-            ratio=self._correction(),
-            # The rate the published time remaining divided by, so the status agrees.
-            power_estimate_w=(self._last_battery.power_estimate_w if self._last_battery
-                              else self.power_estimate_w()),
-            energy_source=energy.source, energy_j=energy.energy_j, usable_j=energy.usable_j,
-            state_of_energy=energy.state_of_energy, consumed_j=energy.consumed_j,
-            hover_power_w=self._hover_power, forward_optimum=self._forward_optimum,
-            outside_domain=self._outside_domain, vertical_variant=self.config.vertical_variant,
-            accepted=self.accepted_counts(), rejected=self.rejected_counts(),
-            mission_remaining_bound_j=self._mission.state.remaining_bound_j,
-            mission_progress=self.mission_progress, mission_wind=self._mission.wind_source,
-            reported_time_remaining_s=self._reported_time_remaining_s,
-            learning=self._learning_values(), battery_pack=pack_diagnostics(
-                self._pack, rule=self.usable_energy_rule(), usable_j=energy.usable_j,
-                reserve_rule_j=self._reserve_rule_j, reserve_s=self.config.battery.reserve_time_s,
-                power_w=self._last_battery.power_estimate_w if self._last_battery else NAN))
-
-    def _correction(self) -> float:
-        """Return the endurance's power over the loaded model's (ratio, or learned)."""
-        if not self._learning:
-            return self.ratio.ratio
-        # The learned model's power over the loaded one's, level at best range.
-        return (self._learned.share(self._forward_optimum.max_range_speed_mps, 0.0)
-                if self._predict else 1.0)
-
-    def _learning_values(self) -> Dict[str, str]:
-        last = self._last_battery
-        return dict(self._learned.values(learning=self._learning, adapted_power_w=(
-            last.adapted_power_w if last else NAN)),
-            air_density_kgpm3=fmt(self.config.air_density_kgpm3, 4),
-            air_density_source=self.density_source)
+        """Return what the diagnostics read of the estimator now (:mod:`.estimator_state`)."""
+        return estimator_state(self)
 
     def status(self, now_s: float) -> Status:
         """Return the diagnostics status at ``now_s`` (the consumer's clock, seconds)."""

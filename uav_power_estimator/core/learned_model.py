@@ -145,16 +145,19 @@ class LearnedModel:
                 self.share(0.0, -self._config.mission.descent_speed_mps))
 
     def learn(self, stamp_s: float, measured: float, latest: VelocityUpdate, *,
-              airborne: bool, max_dynamic_fraction: float, teach: bool) -> float:
+              airborne: bool, max_dynamic_fraction: float, teach: bool,
+              thrust: float = 1.0) -> float:
         """
         Teach the learner one battery sample at the latest velocity (when ``teach``).
 
-        :returns: the learned model's power at that velocity, dynamic terms included
-            (``power/adapted``), after the sample taught.
+        :param thrust: the thrust's factor on the steady power (:mod:`.thrust`; 1: none).
+        :returns: the learned model's power at that velocity, times ``thrust``, dynamic
+            terms included (``power/adapted``), after the sample taught.
 
         The learner is taught the measured power less the model's dynamic terms (kinetic
-        energy, power lead): what the steady model it learns should have given. It is
-        taught while those terms stay within ``max_dynamic_fraction`` of the steady power.
+        energy, power lead), over the thrust's factor: what the steady model it learns
+        should have given at the weight. It is taught while those terms stay within
+        ``max_dynamic_fraction`` of the steady power.
 
         The learned values enter (B5) linearly (:func:`.learning.adapted_coefficients`):
         the rotor power scales by k_h, level flight gains f P_h (V / 10 m/s)^2, and the
@@ -179,15 +182,16 @@ class LearnedModel:
         assert learner is not None
         dynamic = latest.predicted_power_w - steady
         is_steady = abs(dynamic) <= max_dynamic_fraction * steady
+        steady_measured = (measured - dynamic) / thrust
         if teach:
             taught = learner.update(
-                stamp_s, measured - dynamic, rotor_w=rotor, parasite_w=parasite,
+                stamp_s, steady_measured, rotor_w=rotor, parasite_w=parasite,
                 vertical_w=vertical, hover_w=raw.hover_power_w, horizontal_mps=horizontal,
                 vertical_mps=up, airborne=airborne, steady=is_steady)
             if taught is not None:
                 self._adapted = None
         if self.wind is not None:  # in steady level flight, at the ground velocity
-            self.wind.update(stamp_s, measured - dynamic, latest.ground_x_mps,
+            self.wind.update(stamp_s, steady_measured, latest.ground_x_mps,
                              latest.ground_y_mps,
                              level_power=self.level_power, hover_w=raw.hover_power_w,
                              teach=airborne and is_steady and abs(up) <= LEVEL_MPS)
@@ -196,7 +200,7 @@ class LearnedModel:
         # _level's sum, written out: once per battery sample.
         adapted = (k_h * rotor + f * raw.hover_power_w * ratio * ratio + parasite
                    + (k_c if up > 0.0 else k_d) * vertical)
-        return adapted + dynamic
+        return adapted * thrust + dynamic
 
     def values(self, *, learning: bool, adapted_power_w: float) -> Dict[str, str]:
         """

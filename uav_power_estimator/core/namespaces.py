@@ -120,6 +120,8 @@ class ModelSettings:
     kinetic_energy_gain: float = default_of('model.kinetic_energy_gain')
     acceleration_window_s: float = default_of('model.acceleration_window_s')
     power_lead_s: float = default_of('model.power_lead_s')
+    thrust_exponent: float = default_of('model.thrust_exponent')
+    specific_force_time_constant_s: float = default_of('model.specific_force_time_constant_s')
 
     def forward(self) -> Tuple[float, ...]:
         """Return fitted C1..C5 of level flight."""

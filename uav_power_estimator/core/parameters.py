@@ -125,6 +125,14 @@ PARAMETERS: Sequence[ParameterSpec] = (
           'beyond the paper: advance the predicted power this far along its trend over '
           'model.acceleration_window_s (electrical power leads the velocity estimate: '
           'thrust changes first); 0 = off', minimum=0.0, maximum=5.0),
+    _spec('model.thrust_exponent', float, 0.0, '',
+          'beyond the paper: power/adapted times (|f| / g) to this power, f the specific '
+          'force of the imu input (the thrust per unit mass the rotors carry: the induced '
+          'power of (A) with T for W); 0 = off', minimum=0.0, maximum=3.0),
+    _spec('model.specific_force_time_constant_s', float, 0.05, 's',
+          'time constant of the mean of the imu input\'s acceleration vector that '
+          'model.thrust_exponent reads (0 = the latest sample alone)', minimum=0.0,
+          maximum=5.0),
     _spec('liu2017.k1', float, 0.8554, '',
           'Liu 2017 induced power factor k1 (default: the paper, 3DR Solo)', minimum=0.0,
           maximum=100.0),

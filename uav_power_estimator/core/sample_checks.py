@@ -137,7 +137,7 @@ class SampleCounts:
 
     accepted: Dict[str, int] = field(default_factory=lambda: {
         'velocity': 0, 'battery': 0, 'wind': 0, 'pose': 0, 'global_position': 0,
-        'static_pressure': 0, 'temperature': 0})
+        'static_pressure': 0, 'temperature': 0, 'imu': 0})
     rejected: Dict[str, int] = field(default_factory=dict)
 
     def reject(self, topic: str, reason: str) -> None:

@@ -39,6 +39,21 @@ class WindSample(NamedTuple):
     received_s: float = NAN
 
 
+class ImuSample(NamedTuple):
+    """
+    The specific force an accelerometer measures, gravity included, m/s^2 (sensor_msgs/Imu).
+
+    Any body frame (FLU as REP 145, PX4's FRD): only its magnitude is used
+    (:mod:`.thrust`), so neither the axes nor their signs matter.
+    """
+
+    stamp_s: float
+    x: float
+    y: float
+    z: float
+    received_s: float = NAN
+
+
 class PoseSample(NamedTuple):
     """
     The position of the vehicle in the velocity's world frame, origin at home.

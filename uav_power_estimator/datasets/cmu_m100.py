@@ -15,6 +15,9 @@ Each flight (``flights/flight_NNN.csv.gz``) becomes one bag with
   the take-off point (the first fix; :mod:`..core.geodesy`), up the height above it,
   with the attitude;
 * ``/mavros/global_position/global`` (NavSatFix): latitude, longitude and altitude;
+* ``/mavros/imu/data`` (Imu, frame ``base_link``): the body-frame linear acceleration
+  (gravity included, the specific force), the body rates and the attitude, written before
+  the battery of its row so that the battery sample meets it (``model.thrust_exponent``);
 * ``/cmu/airspeed`` (Vector3Stamped): the anemometer's apparent wind in the body frame
   (``wind_speed`` along ``wind_angle``), kept for analysis.
 
@@ -43,14 +46,16 @@ from ..core.mission.plan import qgc_plan
 from ..core.mission.route import turn_points
 from ..sources.bags.metadata import BATTERY_ID_KEY, PAYLOAD_KEY, SOC_END_KEY, SOC_START_KEY
 from ..sources.bags.writer import (
-    battery_state, nav_sat_fix, open_bag_writer, pose_stamped, twist_stamped,
+    battery_state, imu, nav_sat_fix, open_bag_writer, pose_stamped, twist_stamped,
     vector3_stamped)
-from ..sources.topics import MAVROS_BATTERY, MAVROS_GLOBAL, MAVROS_POSE, MAVROS_VELOCITY
+from ..sources.topics import (
+    MAVROS_BATTERY, MAVROS_GLOBAL, MAVROS_IMU, MAVROS_POSE, MAVROS_VELOCITY)
 
 VELOCITY_TOPIC = MAVROS_VELOCITY
 BATTERY_TOPIC = MAVROS_BATTERY
 POSE_TOPIC = MAVROS_POSE
 GLOBAL_TOPIC = MAVROS_GLOBAL
+IMU_TOPIC = MAVROS_IMU
 AIRSPEED_TOPIC = '/cmu/airspeed'
 
 #: DJI TB47D: 4500 mAh, 22.2 V nominal, 99.9 Wh.
@@ -62,7 +67,9 @@ _LOCAL_UTC_OFFSET_H = -4
 
 COLUMNS = ('time', 'wind_speed', 'wind_angle', 'battery_voltage', 'battery_current',
            'position_x', 'position_y', 'position_z', 'orientation_x', 'orientation_y',
-           'orientation_z', 'orientation_w', 'velocity_x', 'velocity_y', 'velocity_z')
+           'orientation_z', 'orientation_w', 'velocity_x', 'velocity_y', 'velocity_z',
+           'angular_x', 'angular_y', 'angular_z', 'linear_acceleration_x',
+           'linear_acceleration_y', 'linear_acceleration_z')
 
 
 class DatasetError(InputError):
@@ -264,6 +271,8 @@ def cmu_messages(columns: Dict[str, np.ndarray], start_epoch_s: float
         c['position_y'], c['position_x'], c['position_z'], home))
     fixed = np.isfinite(c['position_x']) & np.isfinite(c['position_y'])
     angle = np.radians(c['wind_angle'])
+    accelerated = np.isfinite(c['linear_acceleration_x']) & np.isfinite(
+        c['linear_acceleration_y']) & np.isfinite(c['linear_acceleration_z'])
 
     def generate() -> Iterator[Tuple[str, str, int, object]]:
         for i in range(c['time'].size):
@@ -271,11 +280,17 @@ def cmu_messages(columns: Dict[str, np.ndarray], start_epoch_s: float
             log_ns = int(round(stamp * 1e9))
             yield (VELOCITY_TOPIC, 'geometry_msgs/msg/TwistStamped', log_ns,
                    twist_stamped(stamp, east[i], north[i], up[i], frame_id='map'))
+            orientation = (c['orientation_x'][i], c['orientation_y'][i],
+                           c['orientation_z'][i], c['orientation_w'][i])
+            if accelerated[i]:
+                yield (IMU_TOPIC, 'sensor_msgs/msg/Imu', log_ns + 500, imu(
+                    stamp, (c['linear_acceleration_x'][i], c['linear_acceleration_y'][i],
+                            c['linear_acceleration_z'][i]), orientation=orientation,
+                    angular_velocity=(c['angular_x'][i], c['angular_y'][i],
+                                      c['angular_z'][i])))
             yield (BATTERY_TOPIC, 'sensor_msgs/msg/BatteryState', log_ns + 1000,
                    battery_state(stamp, c['battery_voltage'][i], -c['battery_current'][i],
                                  design_capacity=TB47D_CAPACITY_AH, frame_id='battery'))
-            orientation = (c['orientation_x'][i], c['orientation_y'][i],
-                           c['orientation_z'][i], c['orientation_w'][i])
             yield (POSE_TOPIC, 'geometry_msgs/msg/PoseStamped', log_ns + 2000,
                    pose_stamped(stamp, px[i], py[i], pz[i], orientation=orientation,
                                 frame_id='map'))

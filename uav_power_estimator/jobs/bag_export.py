@@ -5,7 +5,8 @@ Velocity becomes ``/mavros/local_position/velocity_local`` (TwistStamped, ENU), 
 battery ``/mavros/battery`` (BatteryState; an unknown current is NaN, as the message
 defines, never -1 A), the position ``/mavros/local_position/pose`` (PoseStamped) and the
 fixes ``/mavros/global_position/global`` (NavSatFix), and the flight controller's wind
-estimate ``/wind`` (Vector3Stamped, ENU, the air mass's velocity): the topics the node, the replay
+estimate ``/wind`` (Vector3Stamped, ENU, the air mass's velocity) and the accelerometer
+``/mavros/imu/data`` (Imu, body frame, gravity included): the topics the node, the replay
 and the fit read, and that Foxglove and PlotJuggler show.
 """
 
@@ -14,11 +15,11 @@ from typing import Any, Callable, Dict, Iterable, Iterator, Tuple, Union
 
 from ..sources.bags.reader import BagError
 from ..sources.bags.writer import (
-    battery_state, nav_sat_fix, pose_stamped, twist_stamped, vector3_stamped)
+    battery_state, imu, nav_sat_fix, pose_stamped, twist_stamped, vector3_stamped)
 from ..sources.logs.flight_log import FlightLog, KINDS
 from ..sources.messages import Sample
 from ..sources.topics import (
-    MAVROS_BATTERY, MAVROS_GLOBAL, MAVROS_POSE, MAVROS_VELOCITY, WIND_TOPIC)
+    MAVROS_BATTERY, MAVROS_GLOBAL, MAVROS_IMU, MAVROS_POSE, MAVROS_VELOCITY, WIND_TOPIC)
 
 #: ``(topic, msgtype, message builder)`` of each kind.
 MESSAGE_OF: Dict[str, Tuple[str, str, Callable[[Any], object]]] = {
@@ -36,6 +37,7 @@ MESSAGE_OF: Dict[str, Tuple[str, str, Callable[[Any], object]]] = {
                                               s.altitude_m)),
     'wind': (WIND_TOPIC, 'geometry_msgs/msg/Vector3Stamped',
              lambda s: vector3_stamped(s.stamp_s, s.x, s.y, s.z)),
+    'imu': (MAVROS_IMU, 'sensor_msgs/msg/Imu', lambda s: imu(s.stamp_s, (s.x, s.y, s.z))),
 }
 
 

@@ -35,7 +35,7 @@ from ..sources.bags.reader import (
 from ..sources.bags.writer import BagWriter, diagnostic_array, float64, open_bag_writer
 from ..sources.flights import check_no_topics
 from ..sources.logs import is_flight_log, read_log
-from ..sources.logs.flight_log import KINDS, with_wind
+from ..sources.logs.flight_log import KINDS, with_imu, with_wind
 from ..sources.messages import Sample
 from ..sources.progress import progress_bar
 from ..sources.px4_samples import SAMPLE_CONVENTIONS
@@ -111,7 +111,8 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         reader = stack.enter_context(open_bag(path))
         topics = find_topics(reader, path, velocity_topic=velocity_topic,
                              battery_topic=battery_topic, wind_topic=wind_topic,
-                             with_global=mission is not None, with_air=True)
+                             with_global=mission is not None, with_air=True,
+                             with_imu=config.model.thrust_exponent > 0.0)
         if mission is None:
             # Without a mission the estimator needs no position; --bag-out copies the pose.
             topics = dataclasses.replace(topics, pose=None)
@@ -172,7 +173,8 @@ def _replay_log(path: Path, config: ModelConfig, csv_path: Union[str, Path], *,
                              mission=mission is not None, pack=pack, wind=wind)
         # The position is fed to a mission; an output bag carries every input.
         kinds = (KINDS if mission is not None or out is not None else
-                 with_wind(('velocity', 'battery'), config.estimator.use_wind))
+                 with_imu(with_wind(('velocity', 'battery'), config.estimator.use_wind),
+                          config.model.thrust_exponent))
         if out is None:  # the hot loop: velocity samples in runs
             feeder = RunFeeder(estimator, state.handlers)
             for kind, sample in log.stream(kinds):
@@ -246,7 +248,7 @@ class _ReplayState:
             'wind': self.estimator.add_wind, 'pose': self.estimator.add_pose,
             'global_position': self.estimator.add_global,
             'static_pressure': self.estimator.add_static_pressure,
-            'temperature': self.estimator.add_temperature}
+            'temperature': self.estimator.add_temperature, 'imu': self.estimator.add_imu}
 
     def feed(self, kind: str, sample: Sample) -> None:
         if self.out is not None:

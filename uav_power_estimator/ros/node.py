@@ -6,7 +6,8 @@ Subscribes ``velocity`` (geometry_msgs/TwistStamped, world frame), ``battery``
 ``temperature`` (sensor_msgs/Temperature) and, with ``use_wind``, ``wind``
 (geometry_msgs/Vector3Stamped), ``wind_twist`` (geometry_msgs/TwistWithCovarianceStamped:
 remap it to mavros's ``wind_estimation``) and, with the px4 profile, ``fmu/out/wind``
-(px4_msgs/Wind); publishes ``power/predicted``, ``power/adapted``,
+(px4_msgs/Wind) and, with ``model.thrust_exponent`` above 0, ``imu`` (sensor_msgs/Imu:
+remap it to mavros's ``imu/data``); publishes ``power/predicted``, ``power/adapted``,
 ``power/measured``, ``endurance/time_remaining``, ``endurance/range_remaining``
 (std_msgs/Float64) and ``/diagnostics``; serves ``~/save_learned`` (std_srvs/Trigger).
 Every parameter of :data:`.core.parameters.ALL_PARAMETERS` is declared with a
@@ -34,7 +35,7 @@ from rclpy.qos import (
     DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy)
 from rclpy.subscription import Subscription
 from rclpy.timer import Timer
-from sensor_msgs.msg import BatteryState, FluidPressure, NavSatFix, Temperature
+from sensor_msgs.msg import BatteryState, FluidPressure, Imu, NavSatFix, Temperature
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
@@ -53,8 +54,8 @@ from ..core.learned_file import (
 from ..core.parameters import ALL_PARAMETERS, PARAMETERS_BY_NAME
 from ..core.samples import BatterySample, VelocitySample
 from ..sources.messages import (
-    battery_sample, geo_sample, pose_sample, pressure_sample, temperature_sample,
-    twist_wind_sample, velocity_sample, wind_sample)
+    battery_sample, geo_sample, imu_sample, pose_sample, pressure_sample,
+    temperature_sample, twist_wind_sample, velocity_sample, wind_sample)
 from ..sources.px4_samples import SAMPLE_CONVENTIONS
 
 
@@ -160,7 +161,8 @@ class PowerEstimatorNode(Node):
         self._subscribe(Temperature, 'temperature', self._on_temperature)
         self.create_service(Trigger, '~/save_learned', self._on_save_learned)
         self._wind_subscription: Optional[Subscription] = None
-        self._ensure_wind_subscription(config)
+        self._imu_subscription: Optional[Subscription] = None
+        self._ensure_optional_subscriptions(config)
         # Plans are read and mission tables built on a worker thread (.mission_loader).
         self._missions = MissionLoader(self.estimator, info=self.get_logger().info,
                                        error=self.get_logger().error)
@@ -239,7 +241,7 @@ class PowerEstimatorNode(Node):
             return  # not up: bring_up reads the parameters as they are then
         config = self._config_from_parameters({})
         self.estimator.reconfigure(config)
-        self._ensure_wind_subscription(config)
+        self._ensure_optional_subscriptions(config)
         if config.mission.plan_file != self._plan_file:
             self._plan_file = config.mission.plan_file
             self._missions.load_plan(config.mission.plan_file)
@@ -251,7 +253,11 @@ class PowerEstimatorNode(Node):
         names = ', '.join(p.name for p in parameters)
         self.get_logger().info(f'parameters updated: {names}')
 
-    def _ensure_wind_subscription(self, config: ModelConfig) -> None:
+    def _ensure_optional_subscriptions(self, config: ModelConfig) -> None:
+        """Subscribe the inputs a configuration reads beyond the two (wind, IMU); once."""
+        if config.model.thrust_exponent > 0.0 and self._imu_subscription is None:
+            # Fast IMUs: the callback stores a vector; the estimator's mean takes the rest.
+            self._imu_subscription = self._subscribe(Imu, 'imu', self._on_imu)
         if config.estimator.use_wind and self._wind_subscription is None:
             self._wind_subscription = self._subscribe(Vector3Stamped, 'wind', self._on_wind)
             # mavros's wind_estimation (remap wind_twist to it), and PX4's fmu/out/wind.
@@ -325,6 +331,9 @@ class PowerEstimatorNode(Node):
 
     def _on_wind_twist(self, msg: TwistWithCovarianceStamped) -> None:
         self.estimator.add_wind(twist_wind_sample(msg, self._now_s()))
+
+    def _on_imu(self, msg: Imu) -> None:
+        self.estimator.add_imu(imu_sample(msg, self._now_s()))
 
     def _on_pressure(self, msg: FluidPressure) -> None:
         self.estimator.add_static_pressure(pressure_sample(msg, self._now_s()))

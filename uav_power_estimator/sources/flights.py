@@ -16,7 +16,7 @@ import numpy as np
 from .bags.metadata import bag_payload_kg
 from .bags.reader import feed_samples, find_topics, iter_samples, open_bag, ReadStats
 from .logs import is_flight_log, LogError, read_log
-from .logs.flight_log import with_wind
+from .logs.flight_log import with_imu, with_wind
 from .messages import Sample
 from .progress import progress_bar
 from .px4_samples import SAMPLE_CONVENTIONS
@@ -252,20 +252,25 @@ def read_endurance(path: Union[str, Path], config: ModelConfig, *,
                               estimator.learned_state())
 
     if log is not None:
-        for kind, sample in log.stream(with_wind(('velocity', 'battery'),
-                                                 estimator.settings.use_wind)):
+        for kind, sample in log.stream(with_imu(
+                with_wind(('velocity', 'battery'), estimator.settings.use_wind),
+                config.model.thrust_exponent)):
             if kind == 'velocity':
                 estimator.add_velocity(sample)  # type: ignore[arg-type]
             elif kind == 'wind':
                 estimator.add_wind(sample)  # type: ignore[arg-type]
+            elif kind == 'imu':
+                estimator.add_imu(sample)  # type: ignore[arg-type]
             else:
                 battery(sample)  # type: ignore[arg-type]
         return trace()
     with open_bag(path) as reader:
         # The estimator does not use the height.
-        topics = dataclasses.replace(find_topics(reader, path, with_air=True), pose=None)
+        topics = dataclasses.replace(find_topics(
+            reader, path, with_air=True, with_imu=config.model.thrust_exponent > 0.0),
+            pose=None)
         feed_samples(reader, topics, path, {
             'velocity': estimator.add_velocity, 'wind': estimator.add_wind, 'battery': battery,
             'static_pressure': estimator.add_static_pressure,
-            'temperature': estimator.add_temperature})
+            'temperature': estimator.add_temperature, 'imu': estimator.add_imu})
     return trace()

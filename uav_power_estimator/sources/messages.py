@@ -9,11 +9,11 @@ reader's fast path decodes the CDR bytes itself, and its tests hold it to these)
 from typing import Any, Callable, Dict, Union
 
 from ..core.samples import (
-    BatterySample, GeoSample, PoseSample, PressureSample, TemperatureSample, VelocitySample,
-    WindSample)
+    BatterySample, GeoSample, ImuSample, PoseSample, PressureSample, TemperatureSample,
+    VelocitySample, WindSample)
 
 Sample = Union[VelocitySample, BatterySample, PoseSample, WindSample, GeoSample,
-               PressureSample, TemperatureSample]
+               PressureSample, TemperatureSample, ImuSample]
 
 
 def stamp_seconds(stamp: Any) -> float:
@@ -53,6 +53,12 @@ def twist_wind_sample(msg: Any, received_s: float) -> WindSample:
                       received_s)
 
 
+def imu_sample(msg: Any, received_s: float) -> ImuSample:
+    """Convert a sensor_msgs/Imu's linear acceleration (gravity included) to an ImuSample."""
+    a = msg.linear_acceleration
+    return ImuSample(stamp_seconds(msg.header.stamp), a.x, a.y, a.z, received_s)
+
+
 def pressure_sample(msg: Any, received_s: float) -> PressureSample:
     """Convert a sensor_msgs/FluidPressure (Pa) into a :class:`.samples.PressureSample`."""
     return PressureSample(stamp_seconds(msg.header.stamp), msg.fluid_pressure, received_s)
@@ -80,4 +86,4 @@ def geo_sample(msg: Any, received_s: float) -> GeoSample:
 SAMPLE_OF: Dict[str, Callable[[Any, float], Sample]] = {
     'velocity': velocity_sample, 'battery': battery_sample, 'wind': wind_sample,
     'pose': pose_sample, 'global_position': geo_sample, 'static_pressure': pressure_sample,
-    'temperature': temperature_sample}
+    'temperature': temperature_sample, 'imu': imu_sample}

@@ -13,5 +13,7 @@ MAVROS_STATIC_PRESSURE = '/mavros/imu/static_pressure'
 #: The barometer's temperature, sensor_msgs/Temperature, degC (mavros also publishes
 #: imu/temperature_imu).
 MAVROS_TEMPERATURE = '/mavros/imu/temperature_baro'
+#: The IMU, sensor_msgs/Imu (mavros also publishes imu/data_raw; both with gravity).
+MAVROS_IMU = '/mavros/imu/data'
 #: The wind estimate a log's import writes (Vector3Stamped, ENU), the node's ``wind``.
 WIND_TOPIC = '/wind'

@@ -15,11 +15,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 140090002872
-    message_count: 4670
+    message_count: 5604
     path: flight_020.mcap
     starting_time:
       nanoseconds_since_epoch: 1557177480000000000
-  message_count: 4670
+  message_count: 5604
   relative_file_paths:
   - flight_020.mcap
   ros_distro: rosbags
@@ -35,6 +35,14 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/TwistStamped
       type_description_hash: 
         RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64
+  - message_count: 934
+    topic_metadata:
+      name: /mavros/imu/data
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: sensor_msgs/msg/Imu
+      type_description_hash: 
+        RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b
   - message_count: 934
     topic_metadata:
       name: /mavros/battery

@@ -16,11 +16,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 156010002872
-    message_count: 5210
+    message_count: 6252
     path: flight_100.mcap
     starting_time:
       nanoseconds_since_epoch: 1560981300000000000
-  message_count: 5210
+  message_count: 6252
   relative_file_paths:
   - flight_100.mcap
   ros_distro: rosbags
@@ -36,6 +36,14 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/TwistStamped
       type_description_hash: 
         RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64
+  - message_count: 1042
+    topic_metadata:
+      name: /mavros/imu/data
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: sensor_msgs/msg/Imu
+      type_description_hash: 
+        RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b
   - message_count: 1042
     topic_metadata:
       name: /mavros/battery

@@ -16,11 +16,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 245800003000
-    message_count: 8140
+    message_count: 9768
     path: flight_110.mcap
     starting_time:
       nanoseconds_since_epoch: 1561387800000000000
-  message_count: 8140
+  message_count: 9768
   relative_file_paths:
   - flight_110.mcap
   ros_distro: rosbags
@@ -36,6 +36,14 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/TwistStamped
       type_description_hash: 
         RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64
+  - message_count: 1628
+    topic_metadata:
+      name: /mavros/imu/data
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: sensor_msgs/msg/Imu
+      type_description_hash: 
+        RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b
   - message_count: 1628
     topic_metadata:
       name: /mavros/battery

@@ -14,11 +14,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 121200003000
-    message_count: 4045
+    message_count: 4854
     path: flight_221.mcap
     starting_time:
       nanoseconds_since_epoch: 1563474120000000000
-  message_count: 4045
+  message_count: 4854
   relative_file_paths:
   - flight_221.mcap
   ros_distro: rosbags
@@ -34,6 +34,14 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/TwistStamped
       type_description_hash: 
         RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64
+  - message_count: 809
+    topic_metadata:
+      name: /mavros/imu/data
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: sensor_msgs/msg/Imu
+      type_description_hash: 
+        RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b
   - message_count: 809
     topic_metadata:
       name: /mavros/battery

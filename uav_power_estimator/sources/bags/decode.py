@@ -1,7 +1,7 @@
 """
 The few fields used, straight from little-endian CDR; the generic deserializer else.
 
-The velocity, battery, pose and wind messages are decoded from their serialized bytes
+The velocity, battery, pose, wind and IMU messages are decoded from their serialized bytes
 for the fields the estimator reads (the hot path of a replay). ROS 1 and big-endian data
 raise :class:`OtherEncoding` and go to rosbags' deserializer.
 """
@@ -13,7 +13,7 @@ from typing import Any, Callable, List, Optional, Tuple
 import numpy as np
 
 
-from ...core.samples import BatterySample, PoseSample, VelocitySample, WindSample
+from ...core.samples import BatterySample, ImuSample, PoseSample, VelocitySample, WindSample
 
 
 #: Encapsulation (0x0001, little-endian CDR, reads 256 here), options, stamp, frame_id length.
@@ -117,6 +117,20 @@ def decode_wind(raw: memoryview, received_s: float) -> WindSample:
     return WindSample(stamp, x, y, z, received_s)
 
 
+#: An Imu's orientation, angular velocity and their covariances before its acceleration.
+_IMU_SKIP = (4 + 9 + 3 + 9) * 8
+
+
+def decode_imu(raw: memoryview, received_s: float) -> ImuSample:
+    """Decode a sensor_msgs/Imu's stamp and linear acceleration from little-endian CDR."""
+    stamp, offset = _header(raw)
+    start = _aligned(offset, 8) + _IMU_SKIP
+    if len(raw) < start + 24 + 72:  # the acceleration and its covariance
+        raise struct.error(_SHORT)
+    x, y, z = _VEC3.unpack_from(raw, start)
+    return ImuSample(stamp, x, y, z, received_s)
+
+
 def velocity_rows(items: List[Tuple[Any, int]],
                   decode_one: Callable[[Any, float], Optional[VelocitySample]]
                   ) -> Tuple[np.ndarray, List[int]]:
@@ -213,5 +227,5 @@ def decode_generically(raw: memoryview, received_s: float) -> Any:
 
 
 DECODERS = {'velocity': decode_velocity, 'battery': decode_battery, 'pose': decode_pose,
-            'wind': decode_wind, 'global_position': decode_generically,
+            'wind': decode_wind, 'imu': decode_imu, 'global_position': decode_generically,
             'static_pressure': decode_generically, 'temperature': decode_generically}

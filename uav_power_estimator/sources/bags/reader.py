@@ -3,7 +3,8 @@ Read recorded flights with rosbags: rosbag2 (sqlite3, mcap) and ROS 1 bags, no R
 
 Topics are found by type (TwistStamped velocity, BatteryState battery, optional PoseStamped
 pose, and a Vector3Stamped wind whose topic's name holds ``wind``: the type carries
-anything, an airspeed or a magnetic field among them); options choose among several.
+anything, an airspeed or a magnetic field among them; the air sensors' and the IMU's,
+mavros's topic or the only one); options choose among several.
 Messages stream in log order and are decoded by :mod:`.decode`, so memory stays flat
 whatever the bag's length.
 """
@@ -29,7 +30,7 @@ from rosbags.typesys.store import Typestore
 
 from .decode import DECODERS, OtherEncoding, velocity_rows
 from ..messages import Sample, SAMPLE_OF
-from ..topics import MAVROS_STATIC_PRESSURE, MAVROS_TEMPERATURE
+from ..topics import MAVROS_IMU, MAVROS_STATIC_PRESSURE, MAVROS_TEMPERATURE
 from ...core.errors import InputError, one_line
 from ...core.velocity_run import RunFeeder
 
@@ -53,6 +54,9 @@ PRESSURE_TYPE = 'sensor_msgs/msg/FluidPressure'
 
 
 TEMPERATURE_TYPE = 'sensor_msgs/msg/Temperature'
+
+
+IMU_TYPE = 'sensor_msgs/msg/Imu'
 
 
 @functools.lru_cache(maxsize=None)
@@ -82,11 +86,13 @@ class FlightTopics:
     global_position: Optional[Connection] = None
     static_pressure: Optional[Connection] = None
     temperature: Optional[Connection] = None
+    imu: Optional[Connection] = None
 
     def connections(self) -> List[Connection]:
         """Return the chosen connections."""
         return [c for c in (self.velocity, self.battery, self.pose, self.wind,
-                            self.global_position, self.static_pressure, self.temperature)
+                            self.global_position, self.static_pressure, self.temperature,
+                            self.imu)
                 if c]
 
 
@@ -181,12 +187,13 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
                 velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
                 pose_topic: Optional[str] = None, wind_topic: Optional[str] = None,
                 global_topic: Optional[str] = None, with_global: bool = False,
-                with_air: bool = False) -> FlightTopics:
+                with_air: bool = False, with_imu: bool = False) -> FlightTopics:
     """
     Choose the velocity, battery, pose and wind connections, by type unless named.
 
     With ``with_global`` (or a ``global_topic``), the NavSatFix too; with ``with_air``,
-    the static pressure and the temperature when the bag has them (:func:`_air_topic`).
+    the static pressure and the temperature when the bag has them (:func:`_air_topic`);
+    with ``with_imu``, the IMU (sensor_msgs/Imu) the same way.
 
     :raises BagError: when a required topic is missing or ambiguous, listing what the bag
         holds.
@@ -205,11 +212,12 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
                    named_like='wind')
     fix = (_choose(reader, path, GLOBAL_TYPE, global_topic, '--global-topic', False)
            if with_global or global_topic else None)
+    imu = _air_topic(reader, IMU_TYPE, MAVROS_IMU) if with_imu else None
     if not with_air:
-        return FlightTopics(velocity, battery, pose, wind, fix)
+        return FlightTopics(velocity, battery, pose, wind, fix, imu=imu)
     return FlightTopics(velocity, battery, pose, wind, fix,
                         _air_topic(reader, PRESSURE_TYPE, MAVROS_STATIC_PRESSURE),
-                        _air_topic(reader, TEMPERATURE_TYPE, MAVROS_TEMPERATURE))
+                        _air_topic(reader, TEMPERATURE_TYPE, MAVROS_TEMPERATURE), imu)
 
 
 @dataclass
@@ -268,7 +276,7 @@ def _kinds(topics: FlightTopics) -> Dict[int, str]:
         kinds[topics.pose.id] = 'pose'
     if topics.wind is not None:
         kinds[topics.wind.id] = 'wind'
-    for kind in ('global_position', 'static_pressure', 'temperature'):
+    for kind in ('global_position', 'static_pressure', 'temperature', 'imu'):
         connection = getattr(topics, kind)
         if connection is not None:
             kinds[connection.id] = kind

@@ -70,6 +70,26 @@ def vector3_stamped(stamp_s: float, x: float, y: float, z: float, *,
                                                      vector=_vector(x, y, z))
 
 
+def imu(stamp_s: float, acceleration: Tuple[float, float, float], *,
+        orientation: Tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0),
+        angular_velocity: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+        frame_id: str = 'base_link') -> object:
+    """
+    Return a sensor_msgs/Imu: the linear acceleration (gravity included, REP 145).
+
+    Its covariances are unknown (all zero), the orientation an (x, y, z, w) quaternion.
+    """
+    qx, qy, qz, qw = orientation
+    unknown = np.zeros(9, dtype=np.float64)
+    return _type('sensor_msgs/msg/Imu')(
+        header=header(stamp_s, frame_id),
+        orientation=_type('geometry_msgs/msg/Quaternion')(x=float(qx), y=float(qy),
+                                                          z=float(qz), w=float(qw)),
+        orientation_covariance=unknown, angular_velocity=_vector(*angular_velocity),
+        angular_velocity_covariance=unknown, linear_acceleration=_vector(*acceleration),
+        linear_acceleration_covariance=unknown)
+
+
 def pose_stamped(stamp_s: float, x: float, y: float, z: float, *,
                  orientation: Tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0),
                  frame_id: str = 'map') -> object:

@@ -17,6 +17,8 @@ Logs whose time comes from the GPS alone go through DFReader's ``recv_match`` lo
 - global position: GPS with a 3-D fix;
 - wind: XKF2 (EKF3) or NKF2 (EKF2), core 0: ``VWN``, ``VWE``, the air mass's velocity
   (the velocity through the air is the vehicle's less it: ``use_wind``);
+- accelerometer: IMU, instance 0: ``AccX``, ``AccY``, ``AccZ`` (body frame, gravity
+  included);
 - in the air: the EV events armed (10), disarmed (11), land complete (18) and not
   landed (28).
 
@@ -37,12 +39,13 @@ from .flight_log import combine_states, FlightLog, LogError
 from .quiet import Complaints, quiet
 from .text_index import text_columns, text_index
 from ...core.errors import one_line
-from ...core.samples import BatterySample, GeoSample, PoseSample, VelocitySample, WindSample
+from ...core.samples import (
+    BatterySample, GeoSample, ImuSample, PoseSample, VelocitySample, WindSample)
 
 NAN = math.nan
 #: The message types read.
 TYPES = ('BAT', 'CURR', 'XKF1', 'NKF1', 'XKF2', 'NKF2', 'GPS', 'CTUN', 'BARO', 'EV', 'MSG',
-         'PARM')
+         'PARM', 'IMU')
 #: EV ids: armed, disarmed, land complete, not landed.
 EV_ARMED, EV_DISARMED, EV_LAND_COMPLETE, EV_NOT_LANDED = 10, 11, 18, 28
 #: GPS Status of a 3-D fix.
@@ -144,6 +147,7 @@ COLUMNS = {
     'EV': ('Id',),
     'MSG': ('Message',),
     'PARM': ('Name', 'Value'),
+    'IMU': ('AccX', 'AccY', 'AccZ'),
 }
 _CLOCK_COLUMNS = ('TimeUS', 'TimeMS') + _INSTANCE_COLUMNS
 OFFSET_KEY = '__offset__'
@@ -363,6 +367,7 @@ def _fill(log: FlightLog, tables: Dict[str, Table]) -> None:
     if not log.pose:
         _height(log, tables)
     _wind(log, tables)
+    _imu(log, tables)
     _battery(log, tables)
     log.airborne = _airborne(tables.get('EV'))
 
@@ -377,6 +382,15 @@ def _wind(log: FlightLog, tables: Dict[str, Table]) -> None:
     log.wind = _ordered([WindSample(t[i], east[i], north[i], 0.0, t[i])
                          for i in _instance_zero(table)])
     log.sources['wind'] = name
+
+
+def _imu(log: FlightLog, tables: Dict[str, Table]) -> None:
+    table = tables.get('IMU', {})
+    if not table.get('stamp') or any(c not in table for c in ('AccX', 'AccY', 'AccZ')):
+        return
+    t, x, y, z = (table[c] for c in ('stamp', 'AccX', 'AccY', 'AccZ'))
+    log.imu = _ordered([ImuSample(t[i], x[i], y[i], z[i], t[i]) for i in _instance_zero(table)])
+    log.sources['imu'] = 'IMU'
 
 
 def _height(log: FlightLog, tables: Dict[str, Table]) -> None:

@@ -17,15 +17,21 @@ import numpy as np
 
 from ..messages import Sample
 from ...core.errors import InputError
-from ...core.samples import BatterySample, GeoSample, PoseSample, VelocitySample, WindSample
+from ...core.samples import (
+    BatterySample, GeoSample, ImuSample, PoseSample, VelocitySample, WindSample)
 
 #: The kinds of samples a log gives, in the order :meth:`FlightLog.stream` breaks ties.
-KINDS = ('velocity', 'battery', 'pose', 'global_position', 'wind')
+KINDS = ('velocity', 'battery', 'pose', 'global_position', 'wind', 'imu')
 
 
 def with_wind(kinds: Tuple[str, ...], use_wind: bool) -> Tuple[str, ...]:
     """Return ``kinds`` and, with ``use_wind``, the wind: a log's wind is fed only then."""
     return kinds + ('wind',) if use_wind else kinds
+
+
+def with_imu(kinds: Tuple[str, ...], thrust_exponent: float) -> Tuple[str, ...]:
+    """Return ``kinds`` and, with ``model.thrust_exponent`` above 0, the accelerometer."""
+    return kinds + ('imu',) if thrust_exponent > 0.0 else kinds
 
 
 class LogError(InputError):
@@ -45,6 +51,8 @@ class FlightLog:
     :ivar global_position: geodetic fixes, in time order.
     :ivar wind: the flight controller's wind estimate (ENU, the air mass's velocity:
         the velocity through the air is the velocity less it), in time order.
+    :ivar imu: the accelerometer's specific force (gravity included, body frame: only its
+        magnitude is used), in time order.
     :ivar airborne: ``(stamps, flags)``: from each stamp on, whether the vehicle was in
         the air (armed and not landed); None when the log does not tell.
     :ivar sources: what each kind was read from (``vehicle_local_position``, ``XKF1``).
@@ -59,6 +67,7 @@ class FlightLog:
     pose: List[PoseSample] = field(default_factory=list)
     global_position: List[GeoSample] = field(default_factory=list)
     wind: List[WindSample] = field(default_factory=list)
+    imu: List[ImuSample] = field(default_factory=list)
     airborne: Optional[Tuple[np.ndarray, np.ndarray]] = None
     sources: Dict[str, str] = field(default_factory=dict)
     notes: List[str] = field(default_factory=list)

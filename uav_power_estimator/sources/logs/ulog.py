@@ -14,6 +14,8 @@ by :mod:`..px4_samples`, the conversion the live px4 profile uses.
 - battery: ``battery_status`` (instance 0);
 - pose: ``vehicle_local_position`` (``x``, ``y``, ``z``);
 - global position: ``vehicle_global_position``, else the GPS fix;
+- wind: ``wind`` (``wind_estimate`` before v1.13);
+- accelerometer: ``sensor_combined`` (``accelerometer_m_s2``, FRD, gravity included);
 - in the air: ``vehicle_land_detected.landed`` and ``vehicle_status.arming_state``.
 """
 
@@ -28,11 +30,12 @@ import numpy as np
 from .flight_log import combine_states, FlightLog, LogError
 from .. import px4_samples as px4
 from ...core.errors import one_line
+from ...core.samples import ImuSample
 
 #: The topics read, in pyulog's filter.
 TOPICS = ('vehicle_local_position', 'battery_status', 'vehicle_gps_position', 'sensor_gps',
           'vehicle_global_position', 'vehicle_land_detected', 'vehicle_status', 'wind',
-          'wind_estimate')
+          'wind_estimate', 'sensor_combined')
 #: The wind estimate's topic: ``wind`` from PX4 v1.13 on, ``wind_estimate`` before.
 WIND_TOPICS = ('wind', 'wind_estimate')
 #: vehicle_status.arming_state of an armed vehicle (PX4 before and after v1.14 alike).
@@ -195,6 +198,7 @@ def _fill(log: FlightLog, topics: Topics, info: Dict[str, Any]) -> None:
             (battery['timestamp'] * 1e-6).tolist()))
         log.sources['battery'] = 'battery_status'
     _read_wind(topics, log)
+    _read_imu(topics, log)
     log.airborne = _airborne(topics)
     log.vehicle = _vehicle(info)
 
@@ -211,6 +215,18 @@ def _read_wind(topics: Topics, log: FlightLog) -> None:
                         _column(wind, 'windspeed_north'), _column(wind, 'windspeed_east'),
                         (wind['timestamp'] * 1e-6).tolist()))
     log.sources['wind'] = name
+
+
+def _read_imu(topics: Topics, log: FlightLog) -> None:
+    """Read the accelerometer (``sensor_combined``, FRD, gravity included, m/s^2)."""
+    combined = topics.get('sensor_combined')
+    names = [f'accelerometer_m_s2[{i}]' for i in range(3)]
+    if combined is None or any(name not in combined for name in names):
+        return
+    seconds = (combined['timestamp'] * 1e-6).tolist()
+    log.imu = list(map(ImuSample, seconds, *(combined[name].tolist() for name in names),
+                       seconds))
+    log.sources['imu'] = 'sensor_combined'
 
 
 def _read_global(topics: Topics, gps: Optional[Dict[str, np.ndarray]], gps_name: str,
