@@ -15,7 +15,7 @@ VOLTAGE_V = 22.0
 
 
 def _factor(exponent, tau=0.0, *, settled=True):
-    """A factor that has read 12 s of level flight at 10 Hz, to 12 s (past its settling)."""
+    """Return a factor that has read 12 s of level flight at 10 Hz, to 12 s (settled)."""
     thrust = ThrustFactor()
     thrust.reconfigure(exponent=exponent, time_constant_s=tau, gravity_mps2=G)
     if settled:
@@ -167,7 +167,7 @@ def test_the_learner_learns_the_power_at_the_weight_and_the_adapted_power_follow
 
 def test_with_the_exponent_off_the_imu_changes_nothing(base):
     config = config_from_mapping(dict(base, **{'learning.enabled': True}))
-    args = dict(g_of=lambda t: 1.0 + 0.1 * math.sin(t), power_of=lambda t, g: 500.0 * g)
+    args = {'g_of': lambda t: 1.0 + 0.1 * math.sin(t), 'power_of': lambda t, g: 500.0 * g}
     with_imu = _fly(Estimator(config), **args)
     without = _fly(Estimator(config), imu=False, **args)
     assert with_imu.tobytes() == without.tobytes()

@@ -26,7 +26,7 @@ ENDURANCE_60S_PCT = 5.0
 def test_sample_bags_cover_hover_speeds_and_payload(repo_root):
     bags = sample_bags(repo_root)
     total = sum(f.stat().st_size for bag in bags.values() for f in bag.iterdir())
-    assert total < 5e6
+    assert total < 6e6  # 5.5 MB with the IMU (sensor_msgs/Imu: 9-value covariances)
     for number, (speed, payload) in SAMPLE.items():
         meta = bag_custom_data(bags[number])
         assert float(meta['commanded_speed_mps']) == speed

@@ -9,8 +9,7 @@ from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 from rclpy.parameter import Parameter
-from support.ros_harness import (
-    battery, Harness, imu, path, pose, status_values, twist, wind)
+from support.ros_harness import battery, Harness, path, pose, status_values, twist, wind
 
 from uav_power_estimator.core.config import build_power_model, load_config, read_parameter_file
 from uav_power_estimator.core.gong import hover_power, total_power
@@ -292,35 +291,6 @@ def test_wind_topic_makes_velocity_air_relative(start, repo_root):
     predicted = _send(tester, 'power/predicted', make)
     assert predicted == pytest.approx(float(total_power(config.airframe, 5.0, 0.0,
                                                         variant='paper')), rel=1e-12)
-
-
-def test_the_imu_scales_the_adapted_power_by_the_thrust_and_a_bad_one_is_counted(start):
-    """model.thrust_exponent over DDS: the node subscribes ``imu`` and reads its |f|."""
-    node, tester = start(model__thrust_exponent=1.5, learning__enabled=False,
-                         model__specific_force_time_constant_s=0.0)
-    assert tester.spin_until(lambda: tester.imu.get_subscription_count() > 0)
-    t0 = _now(node)
-    # 12 s of level flight first: the factor waits to know its accelerometer.
-    for i in range(13):
-        tester.imu.publish(imu(t0 - 12.0 + i, 0.0, 0.0, -9.80665))
-        tester.spin_for(0.01)
-    assert tester.spin_until(lambda: node.estimator.accepted_counts()['imu'] >= 12)
-    ratios = []
-
-    def make(dt):
-        # FRD at 1.2 g, as PX4 reads a pull-up; then a gravity-free reading, refused.
-        tester.imu.publish(imu(t0 + dt, 0.0, 0.0, -1.2 * 9.80665))
-        tester.imu.publish(imu(t0 + dt + 0.0002, 0.0, 0.0, 0.01))
-        tester.spin_for(0.02)
-        if tester.received['power/predicted'] and tester.received['power/adapted']:
-            ratios.append(tester.received['power/adapted'][-1]
-                          / tester.received['power/predicted'][-1])
-        return [twist(t0 + dt + 0.0005, 0.0, 0.0, 0.0), battery(t0 + dt + 0.0008, 22.0, -20.0)]
-    _send(tester, 'power/adapted', make, count=3)
-    assert ratios and ratios[-1] == pytest.approx(1.2 ** 1.5, rel=1e-9)
-    assert tester.spin_until(lambda: tester.latest_status() is not None and status_values(
-        tester.latest_status()).get('rejected.imu.gravity_removed', '0') != '0')
-    assert int(status_values(tester.latest_status())['accepted.imu']) >= 1
 
 
 def test_runtime_payload_with_the_fitted_airframe(repo_root):

@@ -93,7 +93,7 @@ def test_a_shaking_accelerometer_is_not_read_as_thrust(tmp_path):
 
 
 def _copter(tmp_path: Path, *, g: float) -> Path:
-    """A synthetic ArduCopter log hovering; IMU instance 0 reads g, instance 1 nonsense."""
+    """Write a synthetic ArduCopter log hovering; IMU instance 0 reads g, instance 1 not."""
     types = list(DF_TYPES) + [('IMU', 71, 'QBfff', ['TimeUS', 'I', 'AccX', 'AccY', 'AccZ'])]
     rows = [('MSG', [0, 'ArduCopter V4.5.7 (2a3dc4b7)']), ('PARM', [0, 'BATT_CAPACITY', 5200.0]),
             ('EV', [500, 10]), ('EV', [1000, 28])]

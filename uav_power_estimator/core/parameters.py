@@ -130,7 +130,7 @@ PARAMETERS: Sequence[ParameterSpec] = (
           'force of the imu input (the thrust per unit mass the rotors carry: the induced '
           'power of (A) with T for W); 0 = off', minimum=0.0, maximum=3.0),
     _spec('model.specific_force_time_constant_s', float, 0.05, 's',
-          'time constant of the mean of the imu input\'s acceleration vector that '
+          "time constant of the mean of the imu input's acceleration vector that "
           'model.thrust_exponent reads (0 = the latest sample alone)', minimum=0.0,
           maximum=5.0),
     _spec('liu2017.k1', float, 0.8554, '',

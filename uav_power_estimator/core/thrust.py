@@ -29,8 +29,8 @@ sample is rejected as ``gravity_removed``.
 
 import math
 
-from .samples import ImuSample
 from .sample_checks import sample_problem
+from .samples import ImuSample
 
 #: Below this fraction of g the accelerometer is not giving the specific force.
 MIN_FRACTION_OF_G = 0.2

@@ -38,7 +38,7 @@ from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from .simulate import AIRBORNE_HEIGHT_M
+from .simulate import AIRBORNE_HEIGHT_M, trapezoid
 from ..dataset import AlignedFlight
 from ..integrals import cumulative_integral
 
@@ -216,8 +216,10 @@ def _stop_time(stamp: FloatArray, horizontal: FloatArray, cruising: NDArray[np.b
 
     A leg runs from one sample at rest (under :data:`REST_MPS`) to the next, every sample
     between ``cruising``, and reaches 80 % of ``top_mps``. Its trapezoid flies the
-    distance it flew at its own speed (the 90th percentile of its samples) and ``accel``,
-    less the time the trapezoid spends under :data:`REST_MPS` at its two ends.
+    distance it flew at its own speed (the 90th percentile of its samples) and ``accel``
+    (:func:`.simulate.trapezoid`, the profile the plan flies: a leg too short for its
+    speed peaks below it), less the time the trapezoid spends under :data:`REST_MPS` at
+    its two ends.
     """
     if not (top_mps > 0.0 and accel > 0.0):
         return math.nan
@@ -231,7 +233,8 @@ def _stop_time(stamp: FloatArray, horizontal: FloatArray, cruising: NDArray[np.b
         speed = float(np.percentile(horizontal[leg], 90))
         distance = float(np.sum(0.5 * (horizontal[leg][1:] + horizontal[leg][:-1])
                                 * np.diff(stamp[leg])))
-        trapezoid_s = distance / speed + speed / accel - 2.0 * REST_MPS / accel
+        trapezoid_s = trapezoid((0.0, 0.0, 0.0), (distance, 0.0, 0.0), peak=speed,
+                                accel=accel).duration_s - 2.0 * REST_MPS / accel
         extra.append(float(stamp[j] - stamp[i]) - trapezoid_s)
     return float(np.median(extra)) if extra else math.nan
 
