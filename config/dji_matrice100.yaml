@@ -1,11 +1,14 @@
 # DJI Matrice 100, fitted on the CMU data set (Rodrigues et al., Sci. Data 8, 155,
 # 2021; doi:10.1184/R1/12683453, CC BY 4.0) by evaluation/cmu_m100.py:
 # 146 flights, 123044 samples above 7 m; generic 3-D fit (B5) with the
-# kinetic-energy term and the power lead chosen on the fitting flights. The
-# physical parameters and their sources come from config/dji_matrice100_base.yaml.
+# kinetic-energy term, the power lead and the thrust exponent chosen on the
+# fitting flights. The physical parameters and their sources come from
+# config/dji_matrice100_base.yaml.
 # battery.*: the pack's circuit, fitted on the fitting flights' voltage, current
-# and the flight sheet's charges (evaluation/battery_days.py).
-# mission.*: how it flies its missions and the plans' error model, fitted on the same
+# and the flight sheet's charges (evaluation/battery_days.py). mission.*: how it
+# flies its missions and the plans' error model, fitted on the same flights by
+# evaluation/mission_energy.py --write-config.
+# Each key: meaning [unit] (default).
 /**:
   ros__parameters:
     airframe:
@@ -90,6 +93,13 @@
       # model.acceleration_window_s (electrical power leads the velocity estimate: thrust
       # changes first); 0 = off [s] (0.0).
       power_lead_s: 0.5
+      # beyond the paper: power/adapted times (|f| / g) to this power, f the specific force
+      # of the imu input (the thrust per unit mass the rotors carry: the induced power of
+      # (A) with T for W); 0 = off (0.0).
+      thrust_exponent: 1.0
+      # time constant of the mean of the imu input's acceleration vector that
+      # model.thrust_exponent reads (0 = the latest sample alone) [s] (0.05).
+      specific_force_time_constant_s: 0.05
       forward:
         # fitted C1 of (Q): blade profile power [W] (0.0).
         c1: 9.685807854024724e-06

@@ -373,16 +373,21 @@ def main() -> int:
             '2021; doi:10.1184/R1/12683453, CC BY 4.0) by evaluation/cmu_m100.py:',
             f'{len(fit_set)} flights, {len(samples)} samples above {MIN_HEIGHT_M:g} m; '
             'generic 3-D fit (B5) with the',
-            'kinetic-energy term and the power lead chosen on the fitting flights. The',
-            'physical parameters and their sources come from config/dji_matrice100_base.yaml.',
+            'kinetic-energy term, the power lead and the thrust exponent chosen on the',
+            'fitting flights. The physical parameters and their sources come from',
+            'config/dji_matrice100_base.yaml.',
             "battery.*: the pack's circuit, fitted on the fitting flights' voltage, current",
-            "and the flight sheet's charges (evaluation/battery_days.py).",
+            "and the flight sheet's charges (evaluation/battery_days.py). mission.*: how it",
+            "flies its missions and the plans' error model, fitted on the same flights by",
+            'evaluation/mission_energy.py --write-config.',
             'Each key: meaning [unit] (default).']
         pinned = ('Pinned at 1 with the other bound: on the fitting flights the fitted model '
                   'alone predicts the consumption better than with the ratio '
                   '(evaluation/px4_comparison.py).')
         notes = dict(read_parameter_notes(BASE), **{
-            'estimator.ratio_min': pinned, 'estimator.ratio_max': pinned})
+            'estimator.ratio_min': pinned, 'estimator.ratio_max': pinned,
+            'model.reference_density_kgpm3': 'The density of the fit '
+                                             '(airframe.air_density_kgpm3 of the base file).'})
         for knot in circuit.extrapolated_knots:
             notes[curve_key(knot)] = EXTRAPOLATED_NOTE
         # The base file's sources of the physical parameters go along.
