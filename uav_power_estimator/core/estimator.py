@@ -446,7 +446,7 @@ class Estimator:
                                 latest.horizontal_speed_mps,
                                 adapted_power_w=adapted_power_w)
 
-    # --- diagnostics ----------------------------------------------------------------
+    # --- diagnostics ------------------------------------------------------------------
 
     def state(self) -> EstimatorState:
         """Return what the diagnostics read of the estimator now (:mod:`.estimator_state`)."""
