@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from support.sample_flights import cruise_flights, SAMPLE, sample_bags
 
-from uav_power_estimator.core.config import build_power_model, load_config
+from uav_power_estimator.core.config import (
+    build_power_model, config_from_mapping, load_config, read_parameter_file)
 from uav_power_estimator.core.evaluation import (
     armed_from_power, flight_errors, future_means, metric_mask, px4_average_current,
     PX4_DEFAULT_AVERAGE_CURRENT_A)
@@ -97,3 +98,20 @@ def test_fit_on_sample_matches_shipped_coefficients(repo_root, tmp_path, uav_pow
     envelope += [(0.0, v) for v in (-3.0, -2.0, 2.0, 3.0)]
     for h, v in envelope:
         assert refit.power(h, v)[0] == pytest.approx(shipped.power(h, v)[0], rel=0.05), (h, v)
+
+
+def test_the_shipped_file_reads_the_sample_bags_imu_and_the_adapted_power_gains(repo_root):
+    """The shipped headline reads the accelerometer the bags carry: off, it scores worse."""
+    values = read_parameter_file(repo_root / 'config' / 'dji_matrice100.yaml')
+    for number, bag, config in cruise_flights(repo_root):
+        assert config.model.thrust_exponent > 0.0
+        samples = read_flight(bag, config).samples
+        mask = metric_mask(samples)
+        scores = []
+        off = config_from_mapping(dict(values, **{
+            'airframe.payload_kg': config.airframe.payload_kg, 'model.thrust_exponent': 0.0}))
+        for used in (config, off):
+            adapted = read_endurance(bag, used).adapted_power_w[mask]
+            scores.append(flight_errors(samples.stamp_s[mask],
+                                        samples.measured_power_w[mask], adapted)[0])
+        assert scores[0] < scores[1], f'flight {number}: {scores}'

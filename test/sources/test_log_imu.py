@@ -22,6 +22,8 @@ from uav_power_estimator.sources.px4_samples import SAMPLE_CONVENTIONS
 REPO = Path(__file__).resolve().parents[2]
 PARAMS = REPO / 'config' / 'dji_matrice100.yaml'
 G = 9.80665
+#: The shipped file reads the thrust; this turns it off.
+OFF = ['model.thrust_exponent=0']
 
 
 def _rows(path, config, tmp_path, name):
@@ -57,7 +59,7 @@ def test_a_real_ulog_gives_sensor_combined_as_it_is_logged(name):
 
 def test_a_real_ulog_replays_with_the_thrust_only_when_asked(tmp_path):
     path = shared_log('px4_f330_optimus_log001.ulg')
-    plain = _rows(path, load_config(PARAMS), tmp_path, 'plain')
+    plain = _rows(path, load_config(PARAMS, OFF), tmp_path, 'plain')
     thrust = _rows(path, load_config(PARAMS, ['model.thrust_exponent=1.0']), tmp_path,
                    'thrust')
     assert len(plain) == len(thrust)
@@ -81,7 +83,7 @@ def test_a_real_ulog_replays_with_the_thrust_only_when_asked(tmp_path):
 def test_a_shaking_accelerometer_is_not_read_as_thrust(tmp_path):
     """The shipped PX4 log keeps one raw sample of a shaking frame at 9 Hz: 1.17 g, 0.6 g."""
     config = load_config(PARAMS, ['model.thrust_exponent=1.0'])
-    plain = _rows(SHIPPED_ULOG, load_config(PARAMS), tmp_path, 'plain')
+    plain = _rows(SHIPPED_ULOG, load_config(PARAMS, OFF), tmp_path, 'plain')
     thrust = _rows(SHIPPED_ULOG, config, tmp_path, 'thrust')
     assert [r['adapted_power_w'] for r in plain] == [r['adapted_power_w'] for r in thrust]
     estimator = Estimator(with_conventions(config, SAMPLE_CONVENTIONS))
