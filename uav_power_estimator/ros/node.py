@@ -7,7 +7,7 @@ Subscribes ``velocity`` (geometry_msgs/TwistStamped, world frame), ``battery``
 (geometry_msgs/Vector3Stamped), ``wind_twist`` (geometry_msgs/TwistWithCovarianceStamped:
 remap it to mavros's ``wind_estimation``) and, with the px4 profile, ``fmu/out/wind``
 (px4_msgs/Wind) and, with ``model.thrust_exponent`` above 0, ``imu`` (sensor_msgs/Imu:
-remap it to mavros's ``imu/data``); publishes ``power/predicted``, ``power/adapted``,
+remap it to mavros's ``imu/data``) and, with the px4 profile, ``fmu/out/sensor_combined``; publishes ``power/predicted``, ``power/adapted``,
 ``power/measured``, ``endurance/time_remaining``, ``endurance/range_remaining``
 (std_msgs/Float64) and ``/diagnostics``; serves ``~/save_learned`` (std_srvs/Trigger).
 Every parameter of :data:`.core.parameters.ALL_PARAMETERS` is declared with a
@@ -258,6 +258,8 @@ class PowerEstimatorNode(Node):
         if config.model.thrust_exponent > 0.0 and self._imu_subscription is None:
             # Fast IMUs: the callback stores a vector; the estimator's mean takes the rest.
             self._imu_subscription = self._subscribe(Imu, 'imu', self._on_imu)
+            if self._px4 is not None:
+                self._px4.subscribe_imu(self.estimator.add_imu)
         if config.estimator.use_wind and self._wind_subscription is None:
             self._wind_subscription = self._subscribe(Vector3Stamped, 'wind', self._on_wind)
             # mavros's wind_estimation (remap wind_twist to it), and PX4's fmu/out/wind.

@@ -2,8 +2,8 @@
 Build the px4_msgs subset the px4 profile reads, for a machine without a PX4 workspace.
 
 ``uav-power build-px4-msgs WORKSPACE [--px4-release R]`` copies :data:`SUBSET` (PX4's
-BatteryStatus, VehicleLocalPosition, VehicleOdometry and Wind definitions, BSD-3-Clause),
-in the layout of PX4 release R (:data:`RELEASES`; the newest by default), into
+BatteryStatus, VehicleLocalPosition, VehicleOdometry, SensorCombined and Wind
+definitions, BSD-3-Clause), in the layout of PX4 release R (:data:`RELEASES`; the newest by default), into
 ``WORKSPACE/src/px4_msgs`` and builds it with colcon and ament_cmake, from the wheels of
 the ``px4`` extra (the ament_cmake and rosidl generators; ``make demo`` installs them).
 A build that is already there and current is kept.
@@ -23,7 +23,8 @@ from ..core.errors import InputError
 SUBSET = Path(__file__).resolve().parent / 'px4_msgs_subset'
 #: The files of the package, relative to it.
 SUBSET_FILES = ('package.xml', 'CMakeLists.txt', 'NOTICE.md', 'msg/BatteryStatus.msg',
-                'msg/VehicleLocalPosition.msg', 'msg/VehicleOdometry.msg', 'msg/Wind.msg')
+                'msg/VehicleLocalPosition.msg', 'msg/VehicleOdometry.msg', 'msg/SensorCombined.msg',
+                'msg/Wind.msg')
 
 
 #: The PX4 releases a subset can be built for, and the files whose layout differs from
@@ -157,8 +158,8 @@ def build_px4_msgs(workspace: Path, *, release: str = DEFAULT_RELEASE,
                '--event-handlers', 'console_direct-', 'console_cohesion-',
                '--cmake-args', f'-DPython3_EXECUTABLE={sys.executable}',
                '-DBUILD_TESTING=OFF']
-    say(f'building px4_msgs (BatteryStatus, VehicleLocalPosition, VehicleOdometry, Wind; '
-        f'PX4 {release}) in {workspace} ...')
+    say(f'building px4_msgs (BatteryStatus, VehicleLocalPosition, VehicleOdometry, '
+        f'SensorCombined, Wind; PX4 {release}) in {workspace} ...')
     done = subprocess.run(command, env=env, capture_output=True, text=True, cwd=workspace)
     if done.returncode != 0:
         reason = next((line.strip() for line in (done.stderr + done.stdout).splitlines()

@@ -7,7 +7,8 @@ so that a namespace or a remap places them, with the QoS the PX4 ROS 2 guide giv
 (best effort, transient local). With ``px4.topic_discovery``, the versioned names PX4
 publishes from v1.17 (``fmu/out/battery_status_v1``) are found in the graph and
 subscribed too. With ``use_wind``, ``fmu/out/wind`` (px4_msgs Wind, NED) gives the wind
-the velocity through the air is taken against. The fields go through :mod:`.px4_samples`,
+the velocity through the air is taken against; with ``model.thrust_exponent``,
+``fmu/out/sensor_combined`` (SensorCombined) the accelerometer. The fields go through :mod:`.px4_samples`,
 the conversion the ULog reader uses, into the one estimator.
 
 **A wrong release never gives numbers.** px4_msgs built for another PX4 release than the
@@ -43,6 +44,8 @@ BATTERY = ('fmu/out/battery_status', 'BatteryStatus')
 #: With ``use_wind``: PX4's wind estimate (exported where the build's dds_topics.yaml
 #: lists it).
 WIND = ('fmu/out/wind', 'Wind')
+#: With ``model.thrust_exponent``: the accelerometer (FRD, gravity included).
+SENSOR_COMBINED = ('fmu/out/sensor_combined', 'SensorCombined')
 #: How often the graph is looked at for versioned names, s.
 DISCOVERY_PERIOD_S = 1.0
 #: The geodetic position (a mission's home) is fed at most this often, s.
@@ -253,6 +256,24 @@ class Px4Inputs:
             on_wind(px4.wind_sample(message.timestamp, message.windspeed_north,
                                     message.windspeed_east, received_s=self._now_s()))
         entry = (self._node.resolve_topic_name(WIND[0]), kind, take, 'px4 wind callback')
+        self._inputs.append(entry)
+        self._subscribe(*entry)
+
+    def subscribe_imu(self, on_imu: Callable[[Any], object]) -> None:
+        """Subscribe PX4's ``sensor_combined``, feeding ``on_imu`` ImuSamples; once."""
+        if any(kind == SENSOR_COMBINED[1] for kind in self.subscribed.values()):
+            return
+        kind = getattr(import_px4_msgs(), SENSOR_COMBINED[1], None)
+        if kind is None:
+            self._node.get_logger().warning(
+                'px4: px4_msgs has no SensorCombined message: no thrust')
+            return
+
+        def take(message: Any) -> None:
+            ax, ay, az = message.accelerometer_m_s2
+            on_imu(px4.imu_sample(message.timestamp, ax, ay, az, received_s=self._now_s()))
+        entry = (self._node.resolve_topic_name(SENSOR_COMBINED[0]), kind, take,
+                 'px4 sensor combined callback')
         self._inputs.append(entry)
         self._subscribe(*entry)
 

@@ -19,7 +19,8 @@ from typing import Any, Dict, Optional, Sequence
 import numpy as np
 
 from ..core.geodesy import Geodetic, geodetic_from_enu
-from ..core.samples import BatterySample, GeoSample, PoseSample, VelocitySample, WindSample
+from ..core.samples import (
+    BatterySample, GeoSample, ImuSample, PoseSample, VelocitySample, WindSample)
 
 NAN = math.nan
 
@@ -101,6 +102,16 @@ def message_problem(msg: Any, last_timestamp_us: Optional[int], *, battery: bool
     if not (0.0 <= remaining <= 1.0 or remaining == -1.0):
         return f'remaining {remaining:g} outside [0, 1]'
     return ''
+
+
+def imu_sample(timestamp_us: float, x: float, y: float, z: float,
+               received_s: float = NAN) -> ImuSample:
+    """
+    Convert px4_msgs SensorCombined's ``accelerometer_m_s2`` (ULog ``sensor_combined``).
+
+    FRD body frame, gravity included: -g on z at rest. Only its magnitude is used.
+    """
+    return ImuSample(seconds(timestamp_us), float(x), float(y), float(z), received_s)
 
 
 def wind_sample(timestamp_us: float, windspeed_north: float, windspeed_east: float,

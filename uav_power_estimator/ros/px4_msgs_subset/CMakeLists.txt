@@ -8,6 +8,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   msg/BatteryStatus.msg
   msg/VehicleLocalPosition.msg
   msg/VehicleOdometry.msg
+  msg/SensorCombined.msg
   msg/Wind.msg
 )
 

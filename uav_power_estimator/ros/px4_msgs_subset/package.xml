@@ -5,8 +5,8 @@
   <version>2.0.1</version>
   <description>
     The subset of PX4's px4_msgs that uav_power_estimator reads (BatteryStatus,
-    VehicleLocalPosition, VehicleOdometry), for machines without a PX4 workspace. The
-    definitions are PX4-Autopilot's msg/versioned/ files, unchanged (BSD-3-Clause).
+    VehicleLocalPosition, VehicleOdometry, SensorCombined, Wind), for machines without a
+    PX4 workspace (BSD-3-Clause; NOTICE.md gives their sources).
   </description>
   <maintainer email="maintainers@uav-power-estimator.invalid">uav_power_estimator maintainers</maintainer>
   <license>BSD-3-Clause</license>

@@ -30,7 +30,6 @@ import numpy as np
 from .flight_log import combine_states, FlightLog, LogError
 from .. import px4_samples as px4
 from ...core.errors import one_line
-from ...core.samples import ImuSample
 
 #: The topics read, in pyulog's filter.
 TOPICS = ('vehicle_local_position', 'battery_status', 'vehicle_gps_position', 'sensor_gps',
@@ -223,9 +222,9 @@ def _read_imu(topics: Topics, log: FlightLog) -> None:
     names = [f'accelerometer_m_s2[{i}]' for i in range(3)]
     if combined is None or any(name not in combined for name in names):
         return
-    seconds = (combined['timestamp'] * 1e-6).tolist()
-    log.imu = list(map(ImuSample, seconds, *(combined[name].tolist() for name in names),
-                       seconds))
+    log.imu = list(map(px4.imu_sample, combined['timestamp'].tolist(),
+                       *(combined[name].tolist() for name in names),
+                       (combined['timestamp'] * 1e-6).tolist()))
     log.sources['imu'] = 'sensor_combined'
 
 
