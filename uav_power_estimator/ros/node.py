@@ -7,9 +7,10 @@ Subscribes ``velocity`` (geometry_msgs/TwistStamped, world frame), ``battery``
 (geometry_msgs/Vector3Stamped), ``wind_twist`` (geometry_msgs/TwistWithCovarianceStamped:
 remap it to mavros's ``wind_estimation``) and, with the px4 profile, ``fmu/out/wind``
 (px4_msgs/Wind) and, with ``model.thrust_exponent`` above 0, ``imu`` (sensor_msgs/Imu:
-remap it to mavros's ``imu/data``) and, with the px4 profile, ``fmu/out/sensor_combined``; publishes ``power/predicted``, ``power/adapted``,
-``power/measured``, ``endurance/time_remaining``, ``endurance/range_remaining``
-(std_msgs/Float64) and ``/diagnostics``; serves ``~/save_learned`` (std_srvs/Trigger).
+remap it to mavros's ``imu/data``) and, with the px4 profile, ``fmu/out/sensor_combined``;
+publishes ``power/predicted``, ``power/adapted``, ``power/measured``,
+``endurance/time_remaining``, ``endurance/range_remaining`` (std_msgs/Float64) and
+``/diagnostics``; serves ``~/save_learned`` (std_srvs/Trigger).
 Every parameter of :data:`.core.parameters.ALL_PARAMETERS` is declared with a
 ParameterDescriptor; updates are validated as a whole before they apply.
 """

@@ -3,9 +3,10 @@ Build the px4_msgs subset the px4 profile reads, for a machine without a PX4 wor
 
 ``uav-power build-px4-msgs WORKSPACE [--px4-release R]`` copies :data:`SUBSET` (PX4's
 BatteryStatus, VehicleLocalPosition, VehicleOdometry, SensorCombined and Wind
-definitions, BSD-3-Clause), in the layout of PX4 release R (:data:`RELEASES`; the newest by default), into
-``WORKSPACE/src/px4_msgs`` and builds it with colcon and ament_cmake, from the wheels of
-the ``px4`` extra (the ament_cmake and rosidl generators; ``make demo`` installs them).
+definitions, BSD-3-Clause), in the layout of PX4 release R (:data:`RELEASES`; the newest
+by default), into ``WORKSPACE/src/px4_msgs`` and builds it with colcon and ament_cmake,
+from the wheels of the ``px4`` extra (the ament_cmake and rosidl generators; ``make
+demo`` installs them).
 A build that is already there and current is kept.
 """
 
@@ -23,8 +24,8 @@ from ..core.errors import InputError
 SUBSET = Path(__file__).resolve().parent / 'px4_msgs_subset'
 #: The files of the package, relative to it.
 SUBSET_FILES = ('package.xml', 'CMakeLists.txt', 'NOTICE.md', 'msg/BatteryStatus.msg',
-                'msg/VehicleLocalPosition.msg', 'msg/VehicleOdometry.msg', 'msg/SensorCombined.msg',
-                'msg/Wind.msg')
+                'msg/VehicleLocalPosition.msg', 'msg/VehicleOdometry.msg',
+                'msg/SensorCombined.msg', 'msg/Wind.msg')
 
 
 #: The PX4 releases a subset can be built for, and the files whose layout differs from

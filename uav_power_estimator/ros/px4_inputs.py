@@ -8,8 +8,8 @@ so that a namespace or a remap places them, with the QoS the PX4 ROS 2 guide giv
 publishes from v1.17 (``fmu/out/battery_status_v1``) are found in the graph and
 subscribed too. With ``use_wind``, ``fmu/out/wind`` (px4_msgs Wind, NED) gives the wind
 the velocity through the air is taken against; with ``model.thrust_exponent``,
-``fmu/out/sensor_combined`` (SensorCombined) the accelerometer. The fields go through :mod:`.px4_samples`,
-the conversion the ULog reader uses, into the one estimator.
+``fmu/out/sensor_combined`` (SensorCombined) the accelerometer. The fields go through
+:mod:`.px4_samples`, the conversion the ULog reader uses, into the one estimator.
 
 **A wrong release never gives numbers.** px4_msgs built for another PX4 release than the
 one publishing either fails to decode (a different size: nothing arrives, which the
