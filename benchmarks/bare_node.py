@@ -2,7 +2,8 @@
 """
 Baseline for the node benchmark: the same ROS interface as power_estimator, no estimation.
 
-It subscribes what power_estimator subscribes (with the shipped file: no wind topic),
+It subscribes what power_estimator subscribes (with the benchmark's file: no wind topic;
+with ``imu``, the accelerometer a file with ``model.thrust_exponent`` reads),
 runs the same timers and offers its service, and publishes as many messages on the same
 topics, with constant values: at each battery message, every topic of the node's
 ``BATTERY_TOPICS``. So what the benchmark adds up is the estimation, not the size of the
@@ -20,7 +21,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import (
     DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy)
-from sensor_msgs.msg import BatteryState, FluidPressure, NavSatFix, Temperature
+from sensor_msgs.msg import BatteryState, FluidPressure, Imu, NavSatFix, Temperature
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 from uav_power_estimator.ros.mission_loader import POLL_S
@@ -30,9 +31,12 @@ from uav_power_estimator.ros.node import BATTERY_TOPICS
 class BareNode(Node):
     """The same topics as power_estimator, constant outputs."""
 
-    def __init__(self) -> None:
-        """Create the subscriptions, publishers, timers and the service."""
+    def __init__(self, *, imu: bool = False) -> None:
+        """Create the subscriptions, publishers, timers and the service (``imu``: its too)."""
         super().__init__('bare_node')
+        self._acceleration = (0.0, 0.0, 0.0)
+        if imu:
+            self.create_subscription(Imu, 'imu', self._on_imu, qos_profile_sensor_data)
         self.create_subscription(TwistStamped, 'velocity', self._on_velocity,
                                  qos_profile_sensor_data)
         self.create_subscription(BatteryState, 'battery', self._on_battery,
@@ -63,6 +67,10 @@ class BareNode(Node):
 
     def _on_velocity(self, msg: TwistStamped) -> None:
         self._predicted.publish(Float64(data=1.0))
+
+    def _on_imu(self, msg: Imu) -> None:
+        a = msg.linear_acceleration
+        self._acceleration = (a.x, a.y, a.z)
 
     def _on_battery(self, msg: BatteryState) -> None:
         self._measured.publish(Float64(data=msg.voltage * -msg.current))

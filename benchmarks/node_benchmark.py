@@ -6,7 +6,8 @@ Three figures, each for power_estimator and for the bare node (benchmarks/bare_n
 measured in the same run, and their ratio:
 
 1. processing time inside the callbacks (median, p99), timed in this process on real
-   deserialised messages;
+   deserialised messages; the accelerometer's (``imu``, four per velocity message as a
+   200 Hz IMU beside a 50 Hz velocity) with ``model.thrust_exponent`` 1;
 2. end-to-end latency from a battery publish to the matching power/measured receipt,
    with the node in its own process, over DDS (shared memory);
 3. the node process's CPU share, at 50 Hz velocity and 10 Hz battery, and when fed as
@@ -37,7 +38,7 @@ import rclpy  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
-from sensor_msgs.msg import BatteryState  # noqa: E402
+from sensor_msgs.msg import BatteryState, Imu  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
 from uav_power_estimator.core.config import read_parameter_file  # noqa: E402
@@ -68,6 +69,14 @@ def _battery(t: float, i: int) -> BatteryState:
     return msg
 
 
+def _imu(t: float, i: int) -> Imu:
+    msg = Imu()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int((t % 1) * 1e9)
+    msg.linear_acceleration.x = 0.01 * (i % 7)
+    msg.linear_acceleration.z = -9.8 - 0.001 * (i % 100)
+    return msg
+
+
 def _percentiles(samples: List[float]) -> str:
     ordered = sorted(samples)
     p99 = ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))]
@@ -78,14 +87,20 @@ def callback_times(count: int) -> Dict[str, Dict[str, List[float]]]:
     """Time the callbacks of both nodes on the same messages, in this process."""
     overrides = [Parameter(k, value=v) for k, v in read_parameter_file(PARAMS).items()]
     overrides.append(Parameter('battery.energy_wh', value=100.0))
+    overrides.append(Parameter('model.thrust_exponent', value=1.0))
     nodes = {'power_estimator': PowerEstimatorNode(parameter_overrides=overrides),
-             'bare': BareNode()}
+             'bare': BareNode(imu=True)}
     result = {}
     t0 = time.time()
     for name, node in nodes.items():
-        velocity, battery = [], []
+        velocity, battery, imu = [], [], []
         for i in range(count):
             t = t0 + 0.02 * i
+            for k in range(4):
+                msg = _imu(t - 0.005 * (4 - k), 4 * i + k)
+                start = time.perf_counter()
+                node._on_imu(msg)
+                imu.append(time.perf_counter() - start)
             msg = _velocity(t, i)
             start = time.perf_counter()
             node._on_velocity(msg)
@@ -95,7 +110,7 @@ def callback_times(count: int) -> Dict[str, Dict[str, List[float]]]:
                 start = time.perf_counter()
                 node._on_battery(msg)
                 battery.append(time.perf_counter() - start)
-        result[name] = {'velocity': velocity, 'battery': battery}
+        result[name] = {'velocity': velocity, 'battery': battery, 'imu': imu}
         node.destroy_node()
     return result
 
@@ -210,7 +225,7 @@ def main() -> int:
     try:
         times = callback_times(args.callbacks)
         print('processing inside the callbacks (this process, same messages):')
-        for topic in ('velocity', 'battery'):
+        for topic in ('velocity', 'battery', 'imu'):
             est = times['power_estimator'][topic]
             bare = times['bare'][topic]
             extra = statistics.median(est) - statistics.median(bare)

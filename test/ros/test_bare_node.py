@@ -28,9 +28,15 @@ def test_the_bare_node_has_the_node_benchmarks_node_interface(repo_root, monkeyp
     node = PowerEstimatorNode(parameter_overrides=[
         Parameter(name, value=value) for name, value in values.items()])
     bare = BareNode()
+    # The benchmark's accelerometer case: the thrust's exponent on, and the imu topic.
+    thrust = PowerEstimatorNode(parameter_overrides=[
+        Parameter(name, value=value) for name, value in values.items()]
+        + [Parameter('model.thrust_exponent', value=1.0)], node_name='thrust')
+    bare_imu = BareNode(imu=True)
     try:
         assert _interface(bare) == _interface(node)
+        assert _interface(bare_imu) == _interface(thrust) != _interface(node)
     finally:
-        node.destroy_node()
-        bare.destroy_node()
+        for each in (node, bare, thrust, bare_imu):
+            each.destroy_node()
         sys.modules.pop('bare_node', None)
