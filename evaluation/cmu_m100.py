@@ -134,8 +134,7 @@ class ShippedFit:
     :ivar values: the file's values.
     :ivar trial: the values the lead was chosen with (the fit, the kinetic-energy term and
         the battery; the ratio and the learning's prior not yet set).
-    :ivar chosen: the lead and the window chosen.
-    :ivar thrust_exponent: ``model.thrust_exponent`` chosen (in ``values``).
+    :ivar chosen: the lead and the window chosen (the thrust's exponent is in ``values``).
     """
 
     values: Dict[str, object]
@@ -145,7 +144,6 @@ class ShippedFit:
     options: FitOptions
     regimes_fit: object
     generic_fit: object
-    thrust_exponent: float = 0.0
 
 
 def replay_columns(values: Dict[str, object], numbers, flights: Dict[int, AlignedFlight],
@@ -235,11 +233,10 @@ def fit_shipped(flights: Dict[int, AlignedFlight], bags: Dict[int, Path],
     values.update(learning_prior(samples, sizes, generic_fit.proposed,
                                  variant=base.vertical_variant))
     values['model.reference_density_kgpm3'] = base.air_density_kgpm3
-    thrust = choose_thrust(values, list(fit_set)[::THRUST_STRIDE], flights, bags, sheet,
-                           work / 'replay.csv', log=log)
-    values['model.thrust_exponent'] = thrust
-    return ShippedFit(values, trial, chosen, samples, options, regimes_fit, generic_fit,
-                      thrust)
+    values['model.thrust_exponent'] = choose_thrust(
+        values, list(fit_set)[::THRUST_STRIDE], flights, bags, sheet, work / 'replay.csv',
+        log=log)
+    return ShippedFit(values, trial, chosen, samples, options, regimes_fit, generic_fit)
 
 
 def choose_thrust(values: Dict[str, object], numbers, flights: Dict[int, AlignedFlight],

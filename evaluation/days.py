@@ -191,7 +191,7 @@ def fold_records(k: int, data: str, work: str, folds: int, overrides: Sequence[s
                  f'{max(sheet[f].date for f in held)}, {len(held)} flights scored, fitted '
                  f'on {len(training)} (lead {fitted.chosen["model.power_lead_s"]:g} s, '
                  f'window {fitted.chosen["model.acceleration_window_s"]:g} s, '
-                 f'thrust {fitted.thrust_exponent:g}, '
+                 f'thrust {fitted.values["model.thrust_exponent"]:g}, '
                  f'learning {learning}, '
                  f'evidence_fraction {mission_values["mission.evidence_fraction"]:g}, '
                  f'plan p95 {mission_values["mission.energy_error_p95"]:+.3f})')

@@ -164,7 +164,7 @@ def _choose(reader: AnyReader, path: Path, msgtype: str, topic: Optional[str],
 
 def _air_topic(reader: AnyReader, msgtype: str, preferred: str) -> Optional[Connection]:
     """
-    Return the connection of an air sensor: the mavros topic, else the only one of its type.
+    Return the connection of an air sensor or the IMU: the mavros topic, else the only one.
 
     Several others (mavros publishes temperature_imu beside temperature_baro) and none of
     them the preferred one: None, since guessing the wrong sensor would skew the density.
