@@ -33,7 +33,7 @@ import shutil
 import sys
 import tempfile
 import time
-from typing import Callable, Dict, Optional, Tuple
+from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -57,6 +57,7 @@ from uav_power_estimator.core.yamlfile import (
 from uav_power_estimator.datasets.cmu_m100 import (
     available_flights, convert_flight, DatasetError, FlightInfo, GROUND_TESTS, IMU_TOPIC,
     is_evaluation, read_flight_sheet, SEEN_ROUTES, TB47D_ENERGY_WH, TB47D_NOMINAL_V)
+from uav_power_estimator.jobs.choose import choose, NO_LEAD, ScoredFlight, STAGES
 from uav_power_estimator.jobs.fit import learning_prior
 from uav_power_estimator.jobs.replay import replay_bag
 from uav_power_estimator.sources.bags.reader import BagError
@@ -112,17 +113,15 @@ def converted_flights(data: Path, work: Optional[str]
     return sheet, convert_flights(data, folder, sheet), context
 
 
-#: The kinetic-energy term alone, and the grid the power lead and the acceleration window
-#: are chosen from on the fitting flights.
-KE_SETTINGS = {'model.power_lead_s': 0.0, 'model.acceleration_window_s': 1.0}
+#: The choices of the shipped file's fit (:mod:`uav_power_estimator.jobs.choose`): the
+#: power lead on every fitting flight, the thrust's exponent on every
+#: :data:`THRUST_STRIDE`-th.
+LEAD, THRUST = STAGES['lead'], STAGES['thrust']
 #: The note on a knot of the cell curve that the fitting flights hardly reach.
 EXTRAPOLATED_NOTE = ('Extrapolated: the fitting flights hardly reach this state of charge, so '
                      'it leans on the generic curve.')
-LEAD_GRID = tuple({'model.power_lead_s': lead, 'model.acceleration_window_s': window}
-                  for window in (0.5, 1.0) for lead in (0.25, 0.5, 0.75, 1.0))
-#: The thrust's exponent (core.thrust) is chosen from these, off among them, by the
-#: ``power/adapted`` MAPE of every :data:`THRUST_STRIDE`-th fitting flight.
-THRUST_GRID = (0.0, 0.75, 1.0, 1.25)
+KE_SETTINGS = NO_LEAD
+LEAD_GRID = LEAD.candidates[1:]
 THRUST_STRIDE = 2
 
 
@@ -195,7 +194,7 @@ def fit_shipped(flights: Dict[int, AlignedFlight], bags: Dict[int, Path],
     loss), the generic 3-D fit (B5), the kinetic-energy term, the power lead and the
     acceleration window chosen by replay (lowest mean per-flight MAPE), the
     measured/predicted ratio pinned at 1, the learning's prior, and the thrust's exponent
-    chosen by replay (:data:`THRUST_GRID`, the file as it stands then, learning on).
+    chosen by replay (:data:`THRUST`, the file as it stands then, learning on).
     """
     samples = concatenate([flights[f].select(metric_mask(flights[f])) for f in fit_set])
     # The shipped file is fitted on (S) as printed, less the double count: its fitted
@@ -211,17 +210,9 @@ def fit_shipped(flights: Dict[int, AlignedFlight], bags: Dict[int, Path],
     trial.update(generic_fit.values)
     trial.update({'battery.energy_wh': TB47D_ENERGY_WH,
                   'battery.nominal_voltage_v': TB47D_NOMINAL_V})
-    scores = []
-    for settings in (KE_SETTINGS,) + LEAD_GRID:
-        score = mean_mape(replay_predictions(dict(trial, **settings), fit_set, flights, bags,
-                                             sheet, work / 'replay.csv'), flights)
-        scores.append((score, settings))
-        log(f'  fitting flights, lead {settings["model.power_lead_s"]:g} s, window '
-            f'{settings["model.acceleration_window_s"]:g} s: MAPE {score:.3f} %')
-    chosen = min(scores, key=lambda pair: pair[0])[1]
-    log(f'chosen on the fitting flights: lead {chosen["model.power_lead_s"]:g} s, '
-        f'window {chosen["model.acceleration_window_s"]:g} s')
-    values = dict(trial, **chosen)
+    values, (report,) = choose(trial, scored_flights(fit_set, flights, bags, sheet), (LEAD,),
+                               log=log)
+    chosen = dict(report['chosen'] or {})
     # The fit is its own correction: on the fitting flights, the measured/predicted
     # ratio made the endurance's consumption rate worse than the fitted model alone
     # (evaluation/px4_comparison.py --flights fitting, with and without
@@ -233,27 +224,21 @@ def fit_shipped(flights: Dict[int, AlignedFlight], bags: Dict[int, Path],
     values.update(learning_prior(samples, sizes, generic_fit.proposed,
                                  variant=base.vertical_variant))
     values['model.reference_density_kgpm3'] = base.air_density_kgpm3
-    values['model.thrust_exponent'] = choose_thrust(
-        values, list(fit_set)[::THRUST_STRIDE], flights, bags, sheet, work / 'replay.csv',
-        log=log)
+    values, _ = choose(values, scored_flights(list(fit_set)[::THRUST_STRIDE], flights, bags,
+                                              sheet), (THRUST,), log=log)
     return ShippedFit(values, trial, chosen, samples, options, regimes_fit, generic_fit)
 
 
-def choose_thrust(values: Dict[str, object], numbers, flights: Dict[int, AlignedFlight],
-                  bags: Dict[int, Path], sheet: Dict[int, FlightInfo], out_csv: Path, *,
-                  log: Callable[[str], None] = print) -> float:
-    """Return the exponent of :data:`THRUST_GRID` with the least ``power/adapted`` MAPE."""
-    scores = []
-    for exponent in THRUST_GRID:
-        score = mean_mape(replay_predictions(
-            dict(values, **{'model.thrust_exponent': exponent}), numbers, flights, bags,
-            sheet, out_csv, column='adapted_power_w'), flights)
-        scores.append((score, exponent))
-        log(f'  {len(numbers)} fitting flights, thrust exponent {exponent:g}: '
-            f'power/adapted MAPE {score:.3f} %')
-    chosen = min(scores)[1]
-    log(f'chosen on the fitting flights: thrust exponent {chosen:g}')
-    return chosen
+def scored_flights(numbers, flights: Dict[int, AlignedFlight], bags: Dict[int, Path],
+                   sheet: Dict[int, FlightInfo]) -> List[ScoredFlight]:
+    """Return the flights as a choice scores them: their samples that count (metric_mask)."""
+    out = []
+    for flight in numbers:
+        s = flights[flight]
+        mask = metric_mask(s)
+        out.append(ScoredFlight(str(bags[flight]), sheet[flight].payload_kg, s.stamp_s[mask],
+                                s.measured_power_w[mask]))
+    return out
 
 
 def _binned(regime: str, samples: AlignedFlight, predicted: np.ndarray) -> Dict[str, float]:

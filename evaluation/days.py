@@ -11,7 +11,7 @@ and for each fold everything is made again on the other folds' flights alone:
 - the shipped file's fit (cmu_m100.fit_shipped: the generic 3-D fit, the kinetic-energy
   term, the power lead and the acceleration window chosen by replay on those flights, the
   ratio pinned at 1, the learning's prior and the thrust's exponent, chosen by replay);
-- the learning's settings (:data:`LEARNING_GRID`, :func:`choose_learning`), chosen by the
+- the learning's settings (:data:`LEARNING`, :func:`choose_learning`), chosen by the
   replay of those flights with that file;
 - the missions' kinematics, their error models (grouped by day,
   core.mission.calibrate.error_model) and ``mission.evidence_fraction``, chosen on those
@@ -45,7 +45,7 @@ Usage: python evaluation/days.py --data ../shared/data/cmu_m100 [--work DIR] [--
 
 import argparse
 from concurrent.futures import ProcessPoolExecutor
-import itertools
+import dataclasses
 import json
 import math
 import multiprocessing
@@ -58,8 +58,7 @@ from typing import Dict, List, Sequence, Tuple
 import numpy as np
 
 from cmu_m100 import (  # noqa: I100
-    BASE, converted_flights, fit_shipped, mean_mape, replay_columns, replay_predictions,
-    run_reporting_errors)
+    BASE, converted_flights, fit_shipped, replay_columns, run_reporting_errors, scored_flights)
 from learning_folds import date_folds
 from mission_energy import (
     _bag_series, BEFORE, DURING, fit_mission_values, mission_bags, score_mission_flight)
@@ -69,6 +68,7 @@ from uav_power_estimator.core.config import (
 from uav_power_estimator.core.evaluation import flight_errors, metric_mask
 from uav_power_estimator.core.integrals import cumulative_integral
 from uav_power_estimator.core.jsonfile import json_safe
+from uav_power_estimator.jobs.choose import choose, STAGES
 from uav_power_estimator.sources.flights import config_for_bag, read_flight
 
 #: Fewer samples that count than this, and a flight's power is not scored.
@@ -89,42 +89,41 @@ MEASURES: Tuple[Tuple[str, str, bool], ...] = (
     ('over', '95 % bound: mean over-estimate', True),
 )
 Record = Dict[str, object]
-#: The learning's settings chosen in each fold, on its training flights: how much one
-#: second teaches (the fit's FITTED_NOISE_FRACTION, 0.3, among them) and the share of
-#: dynamic terms a taught sample may carry.
-LEARNING_GRID = {'learning.power_noise_fraction': (0.15, 0.3, 0.6),
-                 'learning.max_dynamic_fraction': (0.03, 0.3)}
+#: The learning's settings chosen in each fold, on its training flights
+#: (:data:`uav_power_estimator.jobs.choose.STAGES`' ``learning``: how much one second
+#: teaches, the fit's FITTED_NOISE_FRACTION, 0.3, among them, and the share of dynamic
+#: terms a taught sample may carry).
+LEARNING = STAGES['learning']
 #: The settings are chosen on every this many training flights (the nesting's cost).
 CHOICE_STRIDE = 2
 
 
 def choose_learning(values: Dict[str, object], training: Sequence[int], flights, bags,
-                    sheet, out_csv: Path, *, given: Sequence[str],
-                    log) -> Tuple[Dict[str, object], str]:
+                    sheet, *, given: Sequence[str], log) -> Tuple[Dict[str, object], str]:
     """
     Return the fold's values with the learning's settings chosen on its training flights.
 
-    Each setting of :data:`LEARNING_GRID` (those not given on the command line) replays
-    every :data:`CHOICE_STRIDE`-th training flight, as the fold's file; the least mean
-    MAPE of ``power/adapted`` (the headline) wins. The file was fitted on those flights,
-    so the choice sees them at their best: it is made inside the training folds, not
-    on days the file has never seen.
+    Each setting of :data:`LEARNING` (its candidates setting a name given on the command
+    line left out) replays every :data:`CHOICE_STRIDE`-th training flight, as the fold's
+    file; the least mean MAPE of ``power/adapted`` (the headline) wins. The file was
+    fitted on those flights, so the choice sees them at their best: it is made inside the
+    training folds, not on days the file has never seen.
     """
-    names = [name for name in LEARNING_GRID if name not in given]
+    candidates = tuple({name: value for name, value in candidate.items() if name not in given}
+                       for candidate in LEARNING.candidates)
+    unique = tuple(dict(items) for items in dict.fromkeys(
+        tuple(candidate.items()) for candidate in candidates if candidate))
     sample = list(training)[::CHOICE_STRIDE]
-    if not names or not sample:
+    if not unique or not sample:
         return values, 'none'
-    best: Tuple[float, Dict[str, object], str] = (math.inf, values, '')
-    for setting in itertools.product(*(LEARNING_GRID[name] for name in names)):
-        trial = dict(values, **dict(zip(names, setting)))
-        score = mean_mape(replay_predictions(trial, sample, flights, bags, sheet, out_csv,
-                                             column='adapted_power_w'), flights)
-        if score < best[0]:
-            best = (score, trial, ', '.join(f'{name.split(".")[1]} {value:g}'
-                                            for name, value in zip(names, setting)))
-    log(f'learning chosen on {len(sample)} training flights: {best[2]} '
-        f'(power/adapted {best[0]:.2f} %)')
-    return best[1], best[2]
+    chosen, (report,) = choose(values, scored_flights(sample, flights, bags, sheet),
+                               (dataclasses.replace(LEARNING, candidates=unique),))
+    best = report['chosen'] or {}
+    score = min(c['mape_pct'] for c in report['candidates'])
+    text = ', '.join(f'{name.split(".")[1]} {value:g}' for name, value in best.items())
+    log(f'learning chosen on {len(sample)} training flights: {text} '
+        f'(power/adapted {score:.2f} %)')
+    return chosen, text
 
 
 def fold_records(k: int, data: str, work: str, folds: int, overrides: Sequence[str]
@@ -146,7 +145,7 @@ def fold_records(k: int, data: str, work: str, folds: int, overrides: Sequence[s
                              log=lines.append)
         values = apply_overrides(fitted.values, overrides)
         values, learning = choose_learning(
-            values, training, flights, bags, sheet, Path(folder) / 'choice.csv',
+            values, training, flights, bags, sheet,
             given=[override.split('=', 1)[0] for override in overrides], log=lines.append)
         tables = replay_columns(values, held, flights, bags, sheet,
                                 Path(folder) / 'replay.csv',

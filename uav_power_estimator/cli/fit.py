@@ -14,6 +14,7 @@ from ..core.jsonfile import write_json
 from ..core.regime_rule import Thresholds
 from ..core.selection import SampleSelection
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
+from ..jobs.choose import CHOICE_FLIGHTS, DEFAULT_STAGES, Stage, STAGES, stages_of
 from ..jobs.fit import fit_bags, TopicNames
 
 
@@ -83,6 +84,29 @@ def add_fit_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--write', choices=('auto', 'regimes', 'generic'), default='auto',
                         help='proposed coefficients written: the per-regime fits, the joint '
                              'generic fit, or auto (lower RMSE on all samples)')
+    parser.add_argument('--choose', default=','.join(DEFAULT_STAGES), metavar='STAGES',
+                        help='settings chosen by replaying the flights, the least power '
+                             'MAPE kept, in turn: comma-separated, of '
+                             f'{", ".join(STAGES)}, or none (default '
+                             f'{",".join(DEFAULT_STAGES)}; docs/cli.md#fit)')
+    parser.add_argument('--choose-flights', type=int, default=CHOICE_FLIGHTS, metavar='N',
+                        help='the choice replays at most N flights, taken evenly; 0 = all '
+                             f'(default {CHOICE_FLIGHTS})')
+
+
+def choice_settings(args: argparse.Namespace) -> Tuple[Tuple[Stage, ...], int]:
+    """
+    Return the stages ``--choose`` names and ``--choose-flights``.
+
+    :raises UsageError: for an unknown stage or a negative count.
+    """
+    try:
+        stages = stages_of(args.choose)
+    except ValueError as error:
+        raise UsageError(f'--choose {error}') from None
+    if args.choose_flights < 0:
+        raise UsageError('--choose-flights must be >= 0')
+    return stages, args.choose_flights
 
 
 def fit_settings(args: argparse.Namespace) -> Tuple[SampleSelection, Thresholds]:
@@ -126,11 +150,13 @@ def run(args: argparse.Namespace) -> int:
         if path is not None:
             output_target(path, option=option)
     selection, thresholds = fit_settings(args)
+    stages, choice_flights = choice_settings(args)
     job = fit_bags(args.bags, read_parameter_file(args.params), overrides=args.param,
                    source=str(args.params), selection=selection, thresholds=thresholds,
                    loss=args.loss, max_samples=args.max_fit_samples, write=args.write,
                    topics=TopicNames(args.velocity_topic, args.battery_topic,
                                      args.pose_topic, args.wind_topic),
+                   stages=stages, choice_flights=choice_flights,
                    log=print)  # progress on stdout: stderr holds only an error
     config_from_mapping(job.values, source=args.out)  # the written file must load
     result = job.calibration

@@ -10,7 +10,7 @@ import time
 from typing import Any, Dict, List, Sequence
 
 from .common import add_params_arguments, UsageError
-from .fit import add_fit_options, fit_settings
+from .fit import add_fit_options, choice_settings, fit_settings
 from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_folder
 from ..core.config import config_from_mapping, read_parameter_file
 from ..core.errors import InputError
@@ -133,6 +133,7 @@ def run(args: argparse.Namespace) -> int:
     from ..jobs.fleet import (
         Engine, FleetJob, local_workers, map_reduce, peak_memory_mb, SampleStore)
     selection, thresholds = fit_settings(args)
+    stages, choice_flights = choice_settings(args)
     if args.jobs < 1:
         raise UsageError('--jobs must be at least 1')
     if not (math.isfinite(args.flag_sd) and args.flag_sd > 0):
@@ -167,6 +168,7 @@ def run(args: argparse.Namespace) -> int:
                 result = map_reduce(engine, flights, job, store, thresholds=thresholds,
                                     loss=args.loss, max_samples=args.max_fit_samples,
                                     write=args.write, flag_sd=args.flag_sd,
+                                    stages=stages, choice_flights=choice_flights,
                                     progress=bar.update if bar else None)
             finally:
                 store.remove()

@@ -19,6 +19,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .choose import CHOICE_FLIGHTS, scored_flight, Settle, settle_by_replay, Stage, Topics
 from .pack_fit import fit_circuit, pack_flight_of
 from ..core.battery_fit import PackFlight
 from ..core.calibration import Calibration, Runner
@@ -353,7 +354,8 @@ def calibrate_flights(samples: AlignedFlight, records: Sequence[FlightRecord],
                       thresholds: Thresholds = Thresholds(), loss: str = FitOptions.loss,
                       max_samples: int = 0, write: str = 'auto',
                       log: Callable[[str], None] = lambda line: None,
-                      runner: Optional[Runner] = None) -> Reduced:
+                      runner: Optional[Runner] = None,
+                      settle: Optional[Settle] = None) -> Reduced:
     """
     Calibrate the selected samples of several flights: the reduce step of ``fit``.
 
@@ -361,6 +363,9 @@ def calibrate_flights(samples: AlignedFlight, records: Sequence[FlightRecord],
     :param records: each flight's :func:`flight_record`.
     :param runner: runs the independent fits (:func:`.core.calibration.fit_all`; here,
         in order, by default).
+    :param settle: chooses the settings least squares cannot fit, by replay
+        (:func:`.choose.choose`), on the fitted values before the mission's fit; its
+        stages' reports go in the report's ``choices``.
     :raises InputError: when there is no sample in the air.
     """
     from ..core.calibration import calibrate, run_in_order  # scipy.optimize: 0.4 s import
@@ -386,6 +391,8 @@ def calibrate_flights(samples: AlignedFlight, records: Sequence[FlightRecord],
     written.update(learning_prior(samples, [record.report['airborne'] for record in records],
                                   calibration.proposed, variant=options.variant,
                                   thresholds=thresholds))
+    if settle is not None:
+        written, calibration.report['choices'] = settle(written)
     calibration.report['mission'] = fit_mission([record.facts for record in records],
                                                 written, source=source, log=log)
     for name, entry in calibration.report['mission']['parameters'].items():
@@ -432,6 +439,7 @@ def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *
              selection: SampleSelection = SampleSelection(),
              thresholds: Thresholds = Thresholds(), loss: str = FitOptions.loss,
              max_samples: int = 0, write: str = 'auto', topics: TopicNames = TopicNames(),
+             stages: Sequence[Stage] = (), choice_flights: int = CHOICE_FLIGHTS,
              log: Callable[[str], None] = lambda line: None) -> FitJob:
     """
     Read, select and calibrate the flights of ``bags``.
@@ -446,7 +454,9 @@ def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *
     :param max_samples: each least-squares fit uses at most this many samples (0 = all).
     :param write: the coefficients written: ``auto``, ``regimes`` or ``generic``.
     :param topics: the topics to read.
-    :param log: called with one line per bag (what was read and left out).
+    :param stages: the settings chosen by replaying the flights (:mod:`.choose`), in turn.
+    :param choice_flights: the flights the choice replays, taken evenly (0 = all).
+    :param log: called with one line per bag (what was read and left out) and per choice.
     :raises InputError: when no sample of any bag is in the air.
     """
     reads = []
@@ -459,7 +469,13 @@ def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *
     reduced = calibrate_flights(samples, [flight_record(read) for read in reads],
                                 base_values, overrides=overrides, source=source,
                                 selection=selection, thresholds=thresholds, loss=loss,
-                                max_samples=max_samples, write=write, log=log)
+                                max_samples=max_samples, write=write, log=log,
+                                settle=settle_by_replay(
+                                    [scored_flight(str(read.flight.path), read.payload_kg,
+                                                   read.selected) for read in reads],
+                                    stages, most=choice_flights,
+                                    topics=Topics(topics.velocity, topics.battery,
+                                                  topics.wind), log=log))
     return FitJob(reduced.calibration, [read.flight for read in reads],
                   [read.selected for read in reads], samples, reduced.base, reduced.values,
                   reduced.options)

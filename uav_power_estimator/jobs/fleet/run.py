@@ -16,6 +16,7 @@ from .engine import Engine, warm_up_outputs
 from .job import FleetJob, FlightOutcome
 from .results import fleet_summary, FleetResult, flight_rows, pack_rows
 from .store import SampleStore
+from ..choose import CHOICE_FLIGHTS, evenly, scored_flight, settle_by_replay, Stage
 from ..fit import calibrate_flights
 from ...core.errors import InputError
 from ...core.fitting_options import FitOptions
@@ -45,10 +46,14 @@ def _run_then_warm(engine: 'Engine', calls: Sequence[Tuple[Callable[..., Any],
 def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: SampleStore, *,
                thresholds: Thresholds = Thresholds(), loss: str = FitOptions.loss,
                max_samples: int = 0, write: str = 'auto', flag_sd: float = DEFAULT_FLAG_SD,
+               stages: Sequence[Stage] = (), choice_flights: int = CHOICE_FLIGHTS,
                progress: Optional[Callable[[], None]] = None,
                log: Callable[[str], None] = lambda line: None) -> FleetResult:
     """
     Map the fleet, fit it, and report on every flight, on an engine already started.
+
+    :param stages: the settings chosen by replay (:mod:`..choose`), on the workers.
+    :param choice_flights: the flights the choice replays, taken evenly (0 = all).
 
     :raises InputError: when no flight could be read.
     """
@@ -83,12 +88,17 @@ def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: Sampl
     every = max(1, math.ceil(total / FIT_SAMPLES))
     samples = store.gather({i: sizes[i] for i in order}, every)
     records = [kept[i].record for i in order]
+    scored = [scored_flight(kept[i].path, kept[i].payload_kg, store.get(i))
+              for i in evenly([i for i in order if sizes[i]], choice_flights)] if stages else []
+    settle = settle_by_replay(scored, stages, most=0, runner=lambda calls: engine.start(calls)(),
+                              log=log)
     reduced = calibrate_flights(samples, [r for r in records if r is not None],
                                 job.base_values,
                                 overrides=job.overrides, source=job.source,
                                 selection=job.selection, thresholds=thresholds, loss=loss,
                                 max_samples=max_samples, write=write, log=log,
-                                runner=functools.partial(_run_then_warm, engine))
+                                runner=functools.partial(_run_then_warm, engine),
+                                settle=settle)
     # A fleet's report counts its flights; their entries are the rows of flights.csv.
     reduced.calibration.report['bags'] = {'flights': len(records)}
     packs = [record.pack if record is not None else None for record in records]
