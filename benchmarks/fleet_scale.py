@@ -55,7 +55,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 BIN = Path(sys.executable).parent
 BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
-FLEET_ARGS = ['--params', str(BASE), '--min-height', '7']
+#: The fleet's arguments: its map and its reduce, without the choice by replay, whose cost
+#: (a fixed number of replays, whatever the fleet's size) docs/fleet.md gives.
+FLEET_ARGS = ['--params', str(BASE), '--min-height', '7', '--choose', 'none']
 #: Dask settings for a small cluster whose workers share their cores with the client and
 #: the scheduler: the workers' statistical profiler (a thread sampling every 10 ms) off,
 #: their memory monitor every second (100 ms), their system monitor every 2 s (0.5 s), and

@@ -98,6 +98,21 @@ LEARNING = STAGES['learning']
 CHOICE_STRIDE = 2
 
 
+def every_fold_chance(sizes: Sequence[int], miss: float, share: float = 0.95) -> float:
+    """
+    Return the chance that every fold has ``share`` of its flights covered.
+
+    Each flight is missed with probability ``miss``, independently of the others
+    (binomial): a fold of n flights may miss n - ceil(share n) of them.
+    """
+    chance = 1.0
+    for n in sizes:
+        allowed = n - math.ceil(share * n - 1e-9)
+        chance *= sum(math.comb(n, m) * miss ** m * (1.0 - miss) ** (n - m)
+                      for m in range(allowed + 1))
+    return chance
+
+
 def choose_learning(values: Dict[str, object], training: Sequence[int], flights, bags,
                     sheet, *, given: Sequence[str], log) -> Tuple[Dict[str, object], str]:
     """
@@ -244,11 +259,17 @@ def report(records: List[Record], folds: int, overrides_given: Sequence[str],
             print(f'{text + label:58s} {count:7d} {mean * scale:7.2f} '
                   f'{low * scale:7.2f}..{high * scale:<7.2f} {worst * scale:9.2f} {day:>10s}')
     print('\nthe bound per fold: flights covered / scored')
+    sizes = []
     for k in range(folds):
         got = [_value(r, 'covered') for r in records
                if r['fold'] == k and math.isfinite(_value(r, 'covered'))]
         if got:
             print(f'  fold {k}: {sum(got):.0f} / {len(got)} ({100 * np.mean(got):.1f} %)')
+            sizes.append(len(got))
+    chances = ', '.join(f'{miss:g}: {100 * every_fold_chance(sizes, miss):.1f} %'
+                        for miss in (0.05, 0.02, 0.01, 0.005))
+    print('  the chance that every fold has 95 % covered, each flight missed with probability '
+          f'p, independently: {chances}')
     print('\nper day: flights, the mean signed energy error % of power/adapted in the air '
           "and of the plan (the day's shared error)")
     for day in sorted({str(r['day']) for r in records}):
