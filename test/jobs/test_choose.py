@@ -69,9 +69,9 @@ def test_the_thrust_is_chosen_where_it_scores_least(shipped):
     assert report['chosen'] == {'model.thrust_exponent': 1.0}
     assert chosen == dict(values, **{'model.thrust_exponent': 1.0})
     assert lines == [f'  thrust: model.thrust_exponent 0: power MAPE {scores[0.0]:.3f} % '
-                     '(2 flights scored)',
+                     '(2 of 2 flights scored)',
                      f'  thrust: model.thrust_exponent 1: power MAPE {scores[1.0]:.3f} % '
-                     '(2 flights scored)',
+                     '(2 of 2 flights scored)',
                      f'choice of thrust on 2 flights: model.thrust_exponent 1 (power MAPE '
                      f'{scores[1.0]:.2f} %, 2 candidates)']
 
@@ -148,7 +148,7 @@ def test_fit_chooses_and_reports_and_none_keeps_the_base(uav_power_cmd, repo_roo
                              '--report', str(tmp_path / 'a.json')],
                             capture_output=True, text=True, timeout=300)
     assert chosen.returncode == 0, chosen.stderr
-    assert 'choice of lead on 1 flights: model.power_lead_s 0' in chosen.stdout
+    assert 'choice of lead on 1 flight: model.power_lead_s 0' in chosen.stdout
     assert 'choice of thrust: no flight has imu samples' in chosen.stdout
     report = json.loads((tmp_path / 'a.json').read_text())
     assert [c['stage'] for c in report['choices']] == ['lead', 'thrust']
@@ -166,3 +166,16 @@ def test_fit_chooses_and_reports_and_none_keeps_the_base(uav_power_cmd, repo_roo
         assert bad.returncode == 2 and words in bad.stderr, bad.stderr
         assert len(bad.stderr.strip().splitlines()) == 1
         assert not (tmp_path / 'c.yaml').exists()
+
+
+def test_a_shaking_accelerometer_leaves_the_thrust_as_the_file_has_it(repo_root):
+    """The shipped PX4 ULog (MIT): its accelerometer is read, and gated as noise."""
+    log = repo_root / 'data' / 'logs' / 'px4_6s_quad_esc_status.ulg'
+    values = dict(read_parameter_file(repo_root / 'config' / 'dji_matrice100_base.yaml'),
+                  **{'airframe.mass_kg': 4.5, 'model.thrust_exponent': 1.0})
+    read = read_for_fit(log, values)
+    flight = scored_flight(str(log), read.payload_kg, read.selected)
+    chosen, (report,) = choose(values, [flight], (STAGES['thrust'],))
+    assert report['chosen'] is None and 'every candidate scored alike' in report['why']
+    assert all(math.isfinite(c['mape_pct']) for c in report['candidates'])
+    assert chosen == values

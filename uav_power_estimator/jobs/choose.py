@@ -150,7 +150,8 @@ def choose(values: Mapping[str, Any], flights: Sequence[ScoredFlight],
     :param runner: runs the replays (here, in order, by default; the fleet's workers).
     :returns: the values with the chosen settings, and per stage its report: ``stage``,
         ``flights``, ``candidates`` (each setting with its ``mape_pct``), ``chosen``
-        (None when the stage kept the file's settings) and ``why``.
+        (None when the stage kept the file's settings: no flight had the samples it
+        needs, none could be scored, or every candidate scored alike) and ``why``.
     """
     current = dict(values)
     reports: List[Dict[str, Any]] = []
@@ -171,13 +172,16 @@ def choose(values: Mapping[str, Any], flights: Sequence[ScoredFlight],
             mape = float(np.mean(scores)) if scores else math.nan
             report['candidates'].append(dict(candidate, mape_pct=mape))
             log(f'  {stage.name}: {_settings(candidate)}: power MAPE {mape:.3f} % '
-                f'({len(scores)} flights scored)')
+                f'({len(scores)} of {len(flights)} flights scored)')
             if mape < best[0]:
                 best = (mape, candidate)
+        scored = {c['mape_pct'] for c in report['candidates'] if math.isfinite(c['mape_pct'])}
         if stage.needs and not seen.get(stage.needs):
             report['why'] = f"no flight has {stage.needs} samples: the file's settings kept"
         elif best[1] is None:
             report['why'] = "no flight could be scored: the file's settings kept"
+        elif len(stage.candidates) > 1 and len(scored) == 1:
+            report['why'] = "every candidate scored alike: the file's settings kept"
         else:
             report['chosen'] = dict(best[1])
             current.update(best[1])
@@ -193,7 +197,8 @@ def choice_line(report: Mapping[str, Any]) -> str:
     chosen = _settings(report['chosen'])
     score = next(c['mape_pct'] for c in report['candidates']
                  if all(c[name] == value for name, value in report['chosen'].items()))
-    return (f'choice of {report["stage"]} on {report["flights"]} flights: {chosen} '
+    flights = f'{report["flights"]} flight{"" if report["flights"] == 1 else "s"}'
+    return (f'choice of {report["stage"]} on {flights}: {chosen} '
             f'(power MAPE {score:.2f} %, {len(report["candidates"])} candidates)')
 
 
