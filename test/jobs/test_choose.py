@@ -153,10 +153,14 @@ def test_fit_chooses_and_reports_and_none_keeps_the_base(uav_power_cmd, repo_roo
     report = json.loads((tmp_path / 'a.json').read_text())
     assert [c['stage'] for c in report['choices']] == ['lead', 'thrust']
     assert read_parameter_file(tmp_path / 'a.yaml')['model.power_lead_s'] == 0.0
+    assert ('# Chosen by replaying the flights (--choose): lead model.power_lead_s 0, '
+            'model.acceleration_window_s 1; thrust kept (no flight has imu samples).'
+            in (tmp_path / 'a.yaml').read_text())
     kept = subprocess.run([*uav_power_cmd, 'fit', *common, '--out', str(tmp_path / 'b.yaml'),
                            '--choose', 'none'], capture_output=True, text=True, timeout=300)
     assert kept.returncode == 0, kept.stderr
     assert 'choice of' not in kept.stdout
+    assert 'Chosen by' not in (tmp_path / 'b.yaml').read_text()
     assert read_parameter_file(tmp_path / 'b.yaml')['model.power_lead_s'] == 0.5
     for option, value, words in (('--choose', 'lead,speed', "--choose 'speed'"),
                                  ('--choose-flights', '-1', '--choose-flights must be')):
@@ -179,3 +183,12 @@ def test_a_shaking_accelerometer_leaves_the_thrust_as_the_file_has_it(repo_root)
     assert report['chosen'] is None and 'every candidate scored alike' in report['why']
     assert all(math.isfinite(c['mape_pct']) for c in report['candidates'])
     assert chosen == values
+
+
+def test_a_replay_of_the_choice_starts_cold_and_writes_no_learned_file(synthetic, tmp_path):
+    values, flight = synthetic
+    learned = tmp_path / 'learned.yaml'
+    cold = flight_mape(flight, values, 'adapted_power_w')
+    warm = flight_mape(flight, dict(values, **{'learning.output_file': str(learned)}),
+                       'adapted_power_w')
+    assert warm == cold and not learned.exists()

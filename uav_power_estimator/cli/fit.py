@@ -14,7 +14,8 @@ from ..core.jsonfile import write_json
 from ..core.regime_rule import Thresholds
 from ..core.selection import SampleSelection
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
-from ..jobs.choose import CHOICE_FLIGHTS, DEFAULT_STAGES, Stage, STAGES, stages_of
+from ..jobs.choose import (
+    CHOICE_FLIGHTS, choices_header, DEFAULT_STAGES, Stage, STAGES, stages_of)
 from ..jobs.fit import fit_bags, TopicNames
 
 
@@ -167,6 +168,7 @@ def run(args: argparse.Namespace) -> int:
             f'Fitted by uav-power fit on {len(args.bags)} bag(s) from {args.params}.',
             f'Coefficients: {result.report["written_coefficients"]}; vertical variant '
             f'{job.options.variant}; {len(job.samples)} airborne samples.',
+            *choices_header(result.report.get('choices', [])),
             'Each key: meaning [unit] (default).'])
         if args.report:
             write_json(args.report, result.report, option='--report')

@@ -17,6 +17,7 @@ from ..core.errors import InputError
 from ..core.fleet_report import DEFAULT_FLAG_SD
 from ..core.jsonfile import write_json
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
+from ..jobs.choose import choices_header
 from ..sources.progress import progress_bar
 
 #: Exit code when some flights could not be read (the rest are reported).
@@ -221,6 +222,7 @@ def _write_outputs(args: argparse.Namespace, out: Path, result, engine) -> List[
         header = [f'Fitted by uav-power fleet on {len(result.rows)} flight(s) from '
                   f'{args.params}.', f'Coefficients: {report["written_coefficients"]}; '
                   f'{result.fit_samples} airborne samples.',
+                  *choices_header(report.get('choices', [])),
                   'Each key: meaning [unit] (default).']
         write_parameter_file(out / FITTED, reduced.values,
                              notes=read_parameter_notes(args.params), option='--out',

@@ -31,6 +31,8 @@ from ..core.evaluation import flight_errors
 
 #: A flight is scored when at least this many of its samples have a prediction.
 MIN_SCORED_SAMPLES = 20
+#: Every replay of a choice learns from the file's prior and writes no learned file.
+COLD_START = {'learning.initial_file': '', 'learning.output_file': ''}
 #: ``--choose-flights``'s default: the flights replayed, taken evenly (0 = all).
 CHOICE_FLIGHTS = 24
 
@@ -109,10 +111,12 @@ def flight_mape(flight: ScoredFlight, values: Mapping[str, Any], column: str,
     """
     Replay one flight with ``values``; return its power MAPE % and the samples read.
 
+    The replay starts cold and writes no learned file (:data:`COLD_START`).
     The MAPE is NaN when fewer than :data:`MIN_SCORED_SAMPLES` of the flight's samples
     that count have a finite ``column``.
     """
-    config = config_from_mapping(dict(values, **{'airframe.payload_kg': flight.payload_kg}))
+    config = config_from_mapping(dict(values, **{'airframe.payload_kg': flight.payload_kg},
+                                      **COLD_START))
     with tempfile.TemporaryDirectory(prefix='uav_power_choice_') as folder:
         out = Path(folder) / 'replay.csv'
         summary = replay_bag(flight.path, config, out, velocity_topic=topics.velocity,
@@ -200,6 +204,15 @@ def choice_line(report: Mapping[str, Any]) -> str:
     flights = f'{report["flights"]} flight{"" if report["flights"] == 1 else "s"}'
     return (f'choice of {report["stage"]} on {flights}: {chosen} '
             f'(power MAPE {score:.2f} %, {len(report["candidates"])} candidates)')
+
+
+def choices_header(reports: Sequence[Mapping[str, Any]]) -> List[str]:
+    """Return the fitted file's header line on the choice (none without a stage)."""
+    if not reports:
+        return []
+    parts = [f'{r["stage"]} {_settings(r["chosen"])}' if r['chosen'] is not None
+             else f'{r["stage"]} kept ({r["why"].split(":")[0]})' for r in reports]
+    return [f'Chosen by replaying the flights (--choose): {"; ".join(parts)}.']
 
 
 def _settings(settings: Mapping[str, float]) -> str:
