@@ -237,6 +237,11 @@
       # the fastest horizontal speed the airframe holds along a leg through the wind of its
       # days: a leg (or return) commanded faster flies at this (0 = no limit) [m/s] (0.0).
       cruise_speed_limit_mps: 11.80008417724845
+      # the fastest the airframe flies through the air (its tilt's limit): in a plan's
+      # steady wind (plan --wind) a leg flies over the ground no faster than keeps it within
+      # this through the air, slower against the wind and across it (0 = none; not fitted)
+      # [m/s] (0.0).
+      air_speed_limit_mps: 0.0
       # climb speed of take-offs and climbing legs (PX4 MPC_Z_V_AUTO_UP) [m/s] (3.0).
       climb_speed_mps: 3.002546540128833
       # descent speed of landings (above mission.land_slow_height_m) and descending legs

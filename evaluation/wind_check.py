@@ -36,8 +36,14 @@ steady wind known exactly: the most a measured wind could give this model.
 ``--plot PNG`` draws the learned wind's error against the wind's speed, per commanded
 speed, and one fast flight's learned wind over time against the anemometer's.
 
+**The plan in the wind** (``--plans``): each flight's plan is priced with the shipped file
+in calm air and in the flight's anemometer wind (``uav-power plan --wind``), against the
+energy and the time flown from take-off to touchdown, with ``--air-speed-limit`` as
+``mission.air_speed_limit_mps``. A steady wind known before flight:
+what a forecast as good as the anemometer would give the plan.
+
 Usage: python evaluation/wind_check.py --data ../shared/data/cmu_m100 [--work DIR]
-       [--records DIR] [--power] [--plot PNG] [--jobs N] [--flights N...]
+       [--records DIR] [--power] [--plans] [--plot PNG] [--jobs N] [--flights N...]
 """
 
 import argparse
@@ -57,6 +63,9 @@ from mission_energy import read_replay
 from uav_power_estimator.core.airspeed_wind import AirspeedWind
 from uav_power_estimator.core.config import apply_overrides, load_config, read_parameter_file
 from uav_power_estimator.core.evaluation import flight_errors, metric_mask
+from uav_power_estimator.core.mission.calibrate import measured_energy_j, touchdown_duration_s
+from uav_power_estimator.core.mission.energy import mission_energy, Wind
+from uav_power_estimator.core.mission.plan import read_mission
 from uav_power_estimator.core.parameters import PARAMETERS_BY_NAME
 from uav_power_estimator.datasets.cmu_anemometer import (
     anemometer_wind, flight_series, level_rows)
@@ -172,6 +181,23 @@ def power_with_wind(job: Tuple[int, Path, float, float]) -> Dict[str, float]:
     return out
 
 
+def plan_with_wind(job: Tuple[int, Path, float, float, float, float]) -> Dict[str, float]:
+    """Return one flight's plan errors (energy, duration; %), in calm air and in its wind."""
+    flight, bag, east, north, commanded, air_limit = job
+    config = config_for_bag(dict(read_parameter_file(PARAMS), **{
+        'mission.return_speed_mps': commanded, 'mission.air_speed_limit_mps': air_limit}),
+        bag)
+    mission = read_mission(Path(str(bag) + '.plan'))
+    samples = read_flight(bag, config).samples
+    measured, flown = measured_energy_j(samples), touchdown_duration_s(samples)
+    out: Dict[str, float] = {'flight': flight}
+    for label, wind in (('calm', Wind()), ('wind', Wind(east, north))):
+        planned = mission_energy(mission, config, wind=wind)
+        out[f'{label}_energy'] = (planned.expected_j - measured) / measured * 100.0
+        out[f'{label}_duration'] = (planned.duration_s - flown) / flown * 100.0
+    return out
+
+
 def _mean(values: Sequence[float]) -> str:
     return f'{np.mean(values):.2f}' if len(values) else '-'
 
@@ -263,6 +289,10 @@ def main() -> int:
                         'as shipped)')
     parser.add_argument('--power', action='store_true',
                         help='replay with the wind of the anemometer as the measured wind')
+    parser.add_argument('--plans', action='store_true',
+                        help="price each flight's plan in its anemometer's wind (plan --wind)")
+    parser.add_argument('--air-speed-limit', type=float, default=0.0, metavar='MPS',
+                        help='mission.air_speed_limit_mps of those plans (default 0: none)')
     parser.add_argument('--plot', help='write the figure here (PNG)')
     parser.add_argument('--trace-flight', type=int, default=86,
                         help='the flight whose learned wind is drawn over time')
@@ -332,6 +362,30 @@ def main() -> int:
             label = 'all' if math.isnan(speed) else f'{speed:g} m/s'
             print(f'  {label}: {np.mean([p["ground"] for p in own]):.2f} / '
                   f'{np.mean([p["air"] for p in own]):.2f} ({len(own)} flights)')
+    if args.plans:
+        planned = [r for r in solved if Path(str(flying[int(r['flight'])]) + '.plan').is_file()]
+        jobs_plan = [(int(r['flight']), flying[int(r['flight'])], r['wind']['east_mps'],
+                      r['wind']['north_mps'], speeds[int(r['flight'])], args.air_speed_limit)
+                     for r in planned]
+        with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+            plans = list(pool.map(plan_with_wind, jobs_plan))
+        mission = load_config(PARAMS).mission
+        print("\nthe plan in calm air / in the anemometer's steady wind (plan --wind), shipped "
+              f'file, mission.air_speed_limit_mps {args.air_speed_limit:g}: mean absolute '
+              'error % of the energy and of the duration, worst energy')
+        for label, keep in (('above the limit', True), ('the others', False), ('all', None)):
+            own = [p for p in plans if keep is None or mission.above_limit(
+                speeds[int(p['flight'])] * mission.speed_fraction) == keep]
+            worst = {k: max(own, key=lambda p: abs(p[k])) for k in ('calm_energy', 'wind_energy')}
+            print(f'  {label} ({len(own)} flights): energy '
+                  f'{np.mean([abs(p["calm_energy"]) for p in own]):.2f} / '
+                  f'{np.mean([abs(p["wind_energy"]) for p in own]):.2f}, duration '
+                  f'{np.mean([abs(p["calm_duration"]) for p in own]):.2f} / '
+                  f'{np.mean([abs(p["wind_duration"]) for p in own]):.2f}, worst '
+                  f'{worst["calm_energy"]["calm_energy"]:+.1f} (flight '
+                  f'{worst["calm_energy"]["flight"]:.0f}) / '
+                  f'{worst["wind_energy"]["wind_energy"]:+.1f} (flight '
+                  f'{worst["wind_energy"]["flight"]:.0f})')
     if args.plot:
         plot(rows, speeds, args.plot, args.trace_flight)
     if args.json:

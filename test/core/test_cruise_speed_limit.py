@@ -1,8 +1,10 @@
 """``mission.cruise_speed_limit_mps``: legs within it, and its fit from flown durations."""
 
 import dataclasses
+import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from uav_power_estimator.core.config import load_config
@@ -136,3 +138,71 @@ def test_a_command_at_the_limit_over_the_fraction_is_at_the_limit_not_above(conf
         assert not settings.above_limit(limit / fraction * fraction)
         assert settings.above_limit(limit * 1.001)
     assert not dataclasses.replace(config.mission, cruise_speed_limit_mps=0.0).above_limit(99.0)
+
+
+def test_the_air_speed_limit_slows_the_legs_against_the_wind(config):
+    """PLAN flies east at 12, north at 4 and home (west-south-west) at 12; air limit 11."""
+    from uav_power_estimator.core.mission.energy import Wind
+    airy = _limited(config, 0.0, air_speed_limit_mps=11.0)
+    mission = parse_waypoint_csv(PLAN)
+    east = Wind(east_mps=3.0)  # the air moves east: behind the first leg
+    flight = simulated_flight(mission, airy, Physics.of(airy, east))
+    home = math.atan2(-300.0, -600.0)
+    along, across = 3.0 * math.cos(home), -3.0 * math.sin(home)
+    assert _peaks(flight) == pytest.approx([
+        12.0,  # 11 through the air and 3 behind: the command is the cap
+        4.0,  # far within the limit
+        along + math.sqrt(11.0 ** 2 - across ** 2)], abs=1e-9)  # against it and across
+    assert flight.duration_s > simulated_flight(mission, airy,
+                                                Physics.of(airy)).duration_s
+    # No wind, no air limit, or the ground limit alone: the legs as before, float for float.
+    for settings, wind in ((airy, Wind()), (config, east), (_limited(config, 11.0), east)):
+        before = simulated_flight(mission, settings, Physics.of(settings))
+        assert _peaks(simulated_flight(mission, settings, Physics.of(settings, wind))) == \
+            _peaks(before)
+    # Both limits: the lower of the two on each leg.
+    both = _limited(config, 11.5, air_speed_limit_mps=11.0)
+    assert _peaks(simulated_flight(mission, both, Physics.of(both, east)))[0] == 11.5
+    # The energy at one speed keeps the wind's limit as the simulation does.
+    physics = Physics.of(airy, east)
+    energy = UniformSpeedEnergy(mission_energy(mission, airy, physics=physics), airy.mission,
+                                physics)
+    for speed in (5.0, 9.0, 13.0):
+        assert energy(speed) == pytest.approx(mission_energy(
+            mission, airy, speed_mps=speed, physics=physics).simulated_j, rel=1e-12)
+
+
+def test_a_wind_the_vehicle_cannot_beat_leaves_it_creeping(config):
+    from uav_power_estimator.core.mission.straight_legs import (
+        ground_speed_limit, MIN_GROUND_SPEED_MPS)
+    dx, dy = np.array([100.0, 0.0, 0.0, 0.0]), np.array([0.0, 100.0, 0.0, -100.0])
+    got = ground_speed_limit(dx, dy, 10.0, (-12.0, 0.0))
+    # East into 12 m/s: held to the least; north across 12: the track cannot be held;
+    # a vertical leg has no horizontal part; south across it too.
+    assert got.tolist() == [MIN_GROUND_SPEED_MPS, MIN_GROUND_SPEED_MPS, 10.0,
+                            MIN_GROUND_SPEED_MPS]
+    assert ground_speed_limit(dx, dy, 10.0) == 10.0
+    behind = ground_speed_limit(np.array([-5.0]), np.array([0.0]), 10.0, (-6.0, 0.0))
+    assert behind.tolist() == [16.0]
+
+
+@pytest.mark.parametrize('count', [1, 9000])
+def test_in_a_wind_the_straight_legs_equal_the_scalar_trapezoids(count):
+    import random
+    from uav_power_estimator.core.mission.settings import MissionSettings
+    from uav_power_estimator.core.mission.simulate import leg_limits, straight_segments, trapezoid
+    rng = random.Random(5)
+    settings = MissionSettings(cruise_speed_limit_mps=10.0, air_speed_limit_mps=9.0)
+    wind = (4.0, -2.5)
+    rows = [(rng.uniform(-300, 300), rng.uniform(-300, 300), rng.uniform(-40, 40),
+             rng.uniform(0.5, 15), rng.uniform(0.5, 6), rng.uniform(0.5, 4))
+            for _ in range(count)]
+    starts = [(0.0, 0.0, 50.0)] * count
+    made = straight_segments(np.array(rows, dtype=np.float64).T, starts, list(range(count)),
+                             settings, wind=wind)
+    for i, (dx, dy, dz, horizontal, climb, descent) in enumerate(rows):
+        speed, accel = leg_limits((0.0, 0.0, 0.0), (dx, dy, dz), horizontal_mps=horizontal,
+                                  climb_mps=climb, descent_mps=descent, settings=settings,
+                                  wind=wind)
+        expected = trapezoid((0.0, 0.0, 0.0), (dx, dy, dz), peak=speed, accel=accel, leg=i)
+        assert made[i][2:11] == pytest.approx(expected[2:11], rel=1e-13, abs=1e-12), i

@@ -259,6 +259,11 @@ MISSION_PARAMETERS: Sequence[ParameterSpec] = (
           'the fastest horizontal speed the airframe holds along a leg through the wind of '
           'its days: a leg (or return) commanded faster flies at this (0 = no limit)',
           minimum=0.0, maximum=100.0),
+    _spec('mission.air_speed_limit_mps', float, 0.0, 'm/s',
+          "the fastest the airframe flies through the air (its tilt's limit): in a plan's "
+          'steady wind (plan --wind) a leg flies over the ground no faster than keeps it '
+          'within this through the air, slower against the wind and across it (0 = none; '
+          'not fitted)', minimum=0.0, maximum=100.0),
     _spec('mission.climb_speed_mps', float, 3.0, 'm/s',
           'climb speed of take-offs and climbing legs (PX4 MPC_Z_V_AUTO_UP)', minimum=0.0,
           maximum=50.0, exclusive_minimum=True),

@@ -74,6 +74,10 @@ class Wind:
     east_mps: float = 0.0
     north_mps: float = 0.0
 
+    def vector(self) -> Tuple[float, float]:
+        """Return (east, north), m/s."""
+        return self.east_mps, self.north_mps
+
     @classmethod
     def from_meteorological(cls, speed_mps: float, from_deg: float) -> 'Wind':
         """Return the wind of a speed blowing from a bearing (degrees clockwise of north)."""
@@ -272,8 +276,8 @@ class UniformSpeedEnergy:
         for i in range(0, self._legs.shape[1], CHUNK):  # small arrays: in the cache
             legs = self._legs[:, i:i + CHUNK].copy()
             legs[3] = np.where(self._scaled[i:i + CHUNK], legs[3] * speed_mps, legs[3])
-            parts.append(_rest_to_rest_energies(rest_to_rest_fields(legs, self.settings),
-                                                self.physics))
+            fields = rest_to_rest_fields(legs, self.settings, self.physics.wind.vector())
+            parts.append(_rest_to_rest_energies(fields, self.physics))
         return self._fixed_j + float(np.concatenate(parts).sum())
 
 
@@ -298,7 +302,7 @@ def simulated_flight(mission: Mission, config: ModelConfig, physics: Physics, *,
     """Return the flight :func:`mission_energy` simulates (its return at the return speed)."""
     return simulate(mission, config.mission, speed_mps=speed_mps,
                     return_speed_mps=_return_speed(mission, config, physics, speed_mps),
-                    start=start)
+                    start=start, wind=physics.wind.vector())
 
 
 def mission_energy(mission: Mission, config: ModelConfig, *, wind: Wind = Wind(),

@@ -25,6 +25,7 @@ class MissionSettings:
     :ivar default_speed_mps: horizontal speed when the plan sets none.
     :ivar speed_fraction: cruise speed flown over the one commanded.
     :ivar cruise_speed_limit_mps: the fastest horizontal speed held on a leg (0 = none).
+    :ivar air_speed_limit_mps: the fastest through the air, in a plan's wind (0 = none).
     :ivar climb_speed_mps: climb speed.
     :ivar descent_speed_mps: descent speed above the slow height.
     :ivar land_speed_mps: descent speed below the slow height.
@@ -47,6 +48,7 @@ class MissionSettings:
     default_speed_mps: float = default_of('mission.default_speed_mps')
     speed_fraction: float = default_of('mission.speed_fraction')
     cruise_speed_limit_mps: float = default_of('mission.cruise_speed_limit_mps')
+    air_speed_limit_mps: float = default_of('mission.air_speed_limit_mps')
 
     def error_model(self, fastest_mps: float) -> Tuple[float, float]:
         """

@@ -36,7 +36,8 @@ import numpy as np
 
 from .plan import Mission, Step
 from .settings import MissionSettings
-from .straight_legs import CHUNK, FloatArray, rest_to_rest_fields, StraightLegs
+from .straight_legs import (
+    CHUNK, FloatArray, ground_speed_limit, rest_to_rest_fields, StraightLegs, WindVector)
 
 #: The take-off-to-touchdown span: above this height over home.
 AIRBORNE_HEIGHT_M = 0.5
@@ -206,15 +207,22 @@ def hold(at: Vector, seconds: float, *, leg: int = 0) -> Segment:
 
 
 def leg_limits(start: Vector, end: Vector, *, horizontal_mps: float, climb_mps: float,
-               descent_mps: float, settings: MissionSettings) -> Tuple[float, float]:
+               descent_mps: float, settings: MissionSettings,
+               wind: WindVector = (0.0, 0.0)) -> Tuple[float, float]:
     """
     Return the (speed, acceleration) along a straight leg within every limit.
 
-    The horizontal part stays within ``horizontal_mps`` (and
-    ``mission.cruise_speed_limit_mps``) and the horizontal acceleration, the vertical part
-    within the climb or descent speed and the vertical acceleration.
+    The horizontal part stays within ``horizontal_mps``, ``mission.cruise_speed_limit_mps``
+    and, in ``wind``, ``mission.air_speed_limit_mps`` through the air
+    (:func:`.straight_legs.ground_speed_limit`) and the horizontal acceleration, the
+    vertical part within the climb or descent speed and the vertical acceleration.
     """
     horizontal_mps = settings.horizontal_limit_mps(horizontal_mps)
+    if settings.air_speed_limit_mps > 0.0 and wind != (0.0, 0.0):
+        cap = ground_speed_limit(np.array([end[0] - start[0]]),
+                                 np.array([end[1] - start[1]]), settings.air_speed_limit_mps,
+                                 wind)
+        horizontal_mps = min(horizontal_mps, float(np.asarray(cap).flat[0]))
     dh = math.hypot(end[0] - start[0], end[1] - start[1])
     dz = end[2] - start[2]
     length = math.hypot(dh, dz)
@@ -348,7 +356,8 @@ def walk(mission: Mission, settings: MissionSettings, segments: List[Segment],
 
 
 def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 0.0,
-             return_speed_mps: float = 0.0, start: Optional[Vector] = None) -> Flight:
+             return_speed_mps: float = 0.0, start: Optional[Vector] = None,
+             wind: WindVector = (0.0, 0.0)) -> Flight:
     """
     Return the flight of a mission: its segments and legs.
 
@@ -360,6 +369,8 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
         the default); the energy module passes the best-range speed.
     :param start: where the vehicle is, in the air, when the mission starts without a
         take-off (a mission manager's remaining path); None: on the ground at home.
+    :param wind: a steady wind (east, north, m/s): the straight legs' horizontal speed
+        stays within ``mission.air_speed_limit_mps`` through the air.
     """
     segments: List[Optional[Segment]] = []
     rows = array('d')  # six numbers a leg, with no tuple kept for each
@@ -386,7 +397,8 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
     legs = walk(mission, settings, segments, fly_to,  # type: ignore[arg-type]
                 speed_mps=speed_mps, return_speed_mps=return_speed_mps, start=start)
     table = np.frombuffer(rows, dtype=np.float64).reshape(-1, 6).T.copy()
-    for slot, segment in zip(slots, straight_segments(table, starts, owners, settings)):
+    for slot, segment in zip(slots, straight_segments(table, starts, owners, settings,
+                                                      wind=wind)):
         segments[slot] = segment
     straight = StraightLegs(table, np.frombuffer(commanded_legs, dtype=np.int8).astype(bool),
                             np.frombuffer(slots, dtype=np.int64).copy())
@@ -394,7 +406,8 @@ def simulate(mission: Mission, settings: MissionSettings, *, speed_mps: float = 
 
 
 def straight_segments(rows: FloatArray, starts: Sequence[Vector], owners: Sequence[int],
-                      settings: MissionSettings) -> List[Segment]:
+                      settings: MissionSettings, *,
+                      wind: WindVector = (0.0, 0.0)) -> List[Segment]:
     """
     Return the segments of straight legs from rest to rest, in order, made at once.
 
@@ -408,7 +421,7 @@ def straight_segments(rows: FloatArray, starts: Sequence[Vector], owners: Sequen
     """
     segments: List[Segment] = []
     for i in range(0, rows.shape[1], CHUNK):
-        fields = rest_to_rest_fields(rows[:, i:i + CHUNK], settings)
+        fields = rest_to_rest_fields(rows[:, i:i + CHUNK], settings, wind)
         _, top, accel, t_up, t_cruise, t_down, _, east, north, up, path = fields.tolist()
         segments.extend(
             Segment(begin, (e, n, u), length, 0.0, peak, 0.0, a, ramp_up, cruise, ramp_down,

@@ -9,6 +9,7 @@ energy-optimal speed search (``test_straight_legs`` holds them equal to the scal
 """
 
 from dataclasses import dataclass
+from typing import Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -16,6 +17,11 @@ from numpy.typing import NDArray
 from .settings import MissionSettings
 
 FloatArray = NDArray[np.float64]
+#: A steady wind, the air mass's velocity east and north, m/s.
+WindVector = Tuple[float, float]
+#: The least ground speed a leg is flown at, m/s, when a wind as strong as
+#: ``mission.air_speed_limit_mps`` (or stronger) blows against it or across it.
+MIN_GROUND_SPEED_MPS = 0.1
 
 #: Legs (and segments) handled at once: arrays of a few hundred kB stay in the cache (on
 #: 100,000 legs, 8,192 at a time took a quarter of the time of all at once).
@@ -38,7 +44,32 @@ class StraightLegs:
     index: NDArray[np.int64]
 
 
-def rest_to_rest_fields(legs: FloatArray, settings: MissionSettings) -> FloatArray:
+def ground_speed_limit(dx: FloatArray, dy: FloatArray, limit_mps: float,
+                       wind: WindVector = (0.0, 0.0)) -> Union[float, FloatArray]:
+    """
+    Return the fastest ground speed along each leg whose speed through the air is the limit.
+
+    ``mission.air_speed_limit_mps`` is the vehicle's top speed through the air. In a
+    steady wind w a leg of horizontal direction u is flown at ground speed v with
+    |v u - w| at most the limit L:
+    v = u.w + sqrt(L^2 - (u x w)^2), faster with the wind behind, slower against it or
+    across it; at least :data:`MIN_GROUND_SPEED_MPS` (a wind the vehicle cannot beat).
+    Without wind, the limit itself (the same floats as before the wind).
+    """
+    east, north = wind
+    if east == 0.0 and north == 0.0:
+        return limit_mps
+    with np.errstate(divide='ignore', invalid='ignore'):
+        dh = np.hypot(dx, dy)
+        ue, un = dx / dh, dy / dh
+        along = ue * east + un * north
+        across = ue * north - un * east
+        speed = along + np.sqrt(np.maximum(limit_mps * limit_mps - across * across, 0.0))
+    return np.where(dh > 1e-9, np.maximum(speed, MIN_GROUND_SPEED_MPS), limit_mps)
+
+
+def rest_to_rest_fields(legs: FloatArray, settings: MissionSettings,
+                        wind: WindVector = (0.0, 0.0)) -> FloatArray:
     """
     Return the segment fields of straight legs from rest to rest.
 
@@ -46,10 +77,15 @@ def rest_to_rest_fields(legs: FloatArray, settings: MissionSettings) -> FloatArr
     The result has rows v0, peak, accel, t_up, t_cruise, t_down, hold (0), the unit
     direction's east, north and up, and the path length: the arithmetic of
     :func:`.simulate.leg_limits` and :func:`.simulate.trapezoid`, element by element.
+    Each leg's horizontal speed stays within ``mission.cruise_speed_limit_mps`` and, in
+    ``wind``, within :func:`ground_speed_limit` of ``mission.air_speed_limit_mps``.
     """
     dx, dy, dz, horizontal, climb, descent = legs
     if settings.cruise_speed_limit_mps > 0.0:
         horizontal = np.minimum(horizontal, settings.cruise_speed_limit_mps)
+    if settings.air_speed_limit_mps > 0.0 and wind != (0.0, 0.0):
+        horizontal = np.minimum(horizontal, ground_speed_limit(
+            dx, dy, settings.air_speed_limit_mps, wind))
     with np.errstate(divide='ignore', invalid='ignore'):
         dh = np.hypot(dx, dy)
         length = np.hypot(dh, dz)
