@@ -96,6 +96,43 @@ def test_the_rest_of_the_mission_is_flown_through_the_wind_too():
     assert head - still == pytest.approx((into - along) * leg.t_cruise, rel=0.1)
 
 
+def test_the_air_speed_limit_slows_the_rest_of_the_mission_against_the_wind():
+    """A leg east at 8 m/s into 6 m/s, within 10 m/s through the air: flown at 4, twice as long."""
+    from uav_power_estimator.core.mission.plan import parse_waypoint_csv
+    table1 = ROOT / 'config' / 'paper_table1.yaml'
+    draggy = ['airframe.fuselage_flat_plate_area_horizontal_m2=0.08',
+              'battery.energy_wh=500.0', 'use_wind=true', 'learning.enabled=false']
+    mission = parse_waypoint_csv('east_m,north_m,up_m,speed_mps\n0,0,30,8\n2000,0,30,8\n')
+
+    def remaining(wind, *extra):
+        estimator = Estimator(load_config(table1, draggy + list(extra)))
+        estimator.set_mission(mission)
+        for i in range(5):
+            t = 100.0 + 0.1 * i
+            if wind is not None:
+                estimator.add_wind(WindSample(t, *wind, 0.0))
+            estimator.add_velocity(VelocitySample(t, 0.0, 0.0, 0.0))
+            estimator.add_pose(PoseSample(t, 0.0, 0.0, 30.0))
+            update = estimator.add_battery(BatterySample(t + 0.01, 22.0, -21.0))
+        return update.mission_energy_remaining_j, estimator
+
+    limit = 'mission.air_speed_limit_mps=10'
+    still, estimator = remaining(None, limit)
+    assert still == remaining(None)[0]  # no wind: the limit changes nothing
+    head, _ = remaining((-6.0, 0.0))
+    slowed, _ = remaining((-6.0, 0.0), limit)
+    assert remaining((6.0, 0.0), limit)[0] == remaining((6.0, 0.0))[0]  # behind: as fast
+    physics = Physics.of(load_config(table1, draggy))
+    leg = next(s for s in estimator.mission_follower.monitor._tracker.segments
+               if s.t_cruise > 100.0)
+    along = float(physics.model.power(leg.peak, 0.0)[0])
+    into = float(physics.model.power(leg.peak + 6.0, 0.0)[0])
+    held = float(physics.model.power(10.0, 0.0)[0])  # 4 m/s over the ground, 10 in the air
+    ratio = (slowed - still) / (head - still)
+    assert ratio == pytest.approx((2.0 * held - along) / (into - along), rel=0.1)
+    assert slowed != head
+
+
 def _box_with_learned_wind(*overrides, measured=None, frame='enu'):
     """
     Fly a draggy airframe's box through a wind, 800 m east of home (in ``frame``).

@@ -92,7 +92,9 @@ class TablesJob:
                                                mission.home.longitude_deg, 0.0, self.origin)
             mission = mission.shifted(float(east), float(north))
         energy = mission_energy(mission, self.config, physics=self.physics, start=self.start)
-        return MissionTracker(energy, self.physics), energy.simulated_j
+        return (MissionTracker(energy, self.physics,
+                               air_speed_limit_mps=self.config.mission.air_speed_limit_mps),
+                energy.simulated_j)
 
 
 class MissionMonitor:

@@ -133,8 +133,13 @@ class MissionTracker:
     PACE = 1.5
     PACE_SLACK_S = 30.0
 
-    def __init__(self, energy: MissionEnergy, physics: Physics) -> None:
-        """Tabulate each segment's energy to its end and the suffix sums (once)."""
+    def __init__(self, energy: MissionEnergy, physics: Physics, *,
+                 air_speed_limit_mps: float = 0.0) -> None:
+        """
+        Tabulate each segment's energy to its end and the suffix sums (once).
+
+        :param air_speed_limit_mps: ``mission.air_speed_limit_mps``, for the wind ahead.
+        """
         self.segments = energy.flight.segments
         self.error_mean = energy.energy_error_mean
         self.error_p95 = energy.energy_error_p95
@@ -175,7 +180,8 @@ class MissionTracker:
         self.index = 0
         self.along_m = 0.0
         # Made here, with the tables (on the node's worker thread), not in a callback.
-        self._wind_ahead = WindAhead(self.segments, self._landing, physics)
+        self._wind_ahead = WindAhead(self.segments, self._landing, physics,
+                                     air_speed_limit_mps=air_speed_limit_mps)
 
     def wind_extra_j(self, wind: Wind) -> float:
         """Return what ``wind`` adds to the simulated energy left (:mod:`.wind_ahead`), J."""

@@ -8,9 +8,13 @@ and a hold hovers in the moving air: so a segment's energy changes by
     (P(|v d - w|) - P(v d)) x its cruise time + (P(|w|) - P(0)) x its hold,
 
 as the return home counts it (:meth:`.return_home.ReturnEstimator.energy_parts`: the wind
-changes the cruise, not the ramps). The final landing is left in still air, as the
-return's landing is. The changes are priced on arrays for a wind and kept as suffix sums
-until the wind moves by more than :data:`WIND_STEP_MPS`.
+changes the cruise, not the ramps). With ``mission.air_speed_limit_mps`` set, a cruise
+faster over the ground than that limit allows in the wind
+(:func:`.straight_legs.ground_speed_limit`) is flown at the speed it allows, over the same
+distance, so for longer: its term is then P(|v' d - w|) x t v / v' - P(v d) x t. The final
+landing is left in still air, as the return's landing is. The changes are priced on
+arrays for a wind and kept as suffix sums until the wind moves by more than
+:data:`WIND_STEP_MPS`.
 """
 
 import dataclasses
@@ -22,6 +26,7 @@ from numpy.typing import NDArray
 
 from .energy import _power_at, Physics, Wind
 from .simulate import Segment
+from .straight_legs import ground_speed_limit
 
 #: The wind the suffix sums were priced for is kept until the wind moves this far, m/s.
 WIND_STEP_MPS = 0.1
@@ -31,8 +36,13 @@ class WindAhead:
     """The energy a wind adds to (or takes from) the rest of a mission, by segment."""
 
     def __init__(self, segments: Sequence[Segment], landing: Sequence[bool],
-                 physics: Physics) -> None:
-        """Tabulate each segment's cruise and hold (``landing``: the final landing's)."""
+                 physics: Physics, *, air_speed_limit_mps: float = 0.0) -> None:
+        """
+        Tabulate each segment's cruise and hold (``landing``: the final landing's).
+
+        :param air_speed_limit_mps: ``mission.air_speed_limit_mps`` (0 = none).
+        """
+        self._air_limit = air_speed_limit_mps
         still = dataclasses.replace(physics, wind=Wind())
         self._physics = still
         fields = np.array([(*s.direction, s.peak if s.t_cruise > 0.0 else 0.0, s.t_cruise,
@@ -48,9 +58,16 @@ class WindAhead:
 
     def _price(self, wind: Wind) -> None:
         windy = dataclasses.replace(self._physics, wind=wind)  # _power_at flies through it
-        cruise = _power_at(self._peak, 0.0, self._d_e, self._d_n, self._d_u, windy)
+        # The share of its speed a cruise keeps within the air speed limit in this wind.
+        scale = np.ones_like(self._peak)
+        if self._air_limit > 0.0:
+            horizontal = self._peak * np.hypot(self._d_e, self._d_n)
+            cap = ground_speed_limit(self._d_e, self._d_n, self._air_limit, wind.vector())
+            with np.errstate(divide='ignore', invalid='ignore'):
+                scale = np.where(horizontal > cap, cap / horizontal, 1.0)
+        cruise = _power_at(self._peak * scale, 0.0, self._d_e, self._d_n, self._d_u, windy)
         hold = float(_power_at(np.zeros(1), 0.0, 0.0, 0.0, 0.0, windy)[0])
-        self._delta = ((cruise - self._still_w) * self._cruise_s
+        self._delta = ((cruise / scale - self._still_w) * self._cruise_s
                        + (hold - self._hover_w) * self._hold_s)
         self._after = np.concatenate([np.cumsum(self._delta[::-1])[::-1], [0.0]])
         self._wind = wind
