@@ -51,6 +51,28 @@ def test_a_headwind_home_costs_more_and_a_tailwind_less(frame, eastward):
         still / (flight_still + landing), rel=0.05)
 
 
+def test_the_return_home_keeps_the_air_speed_limit_against_the_wind():
+    config = load_config(ROOT / 'config' / 'dji_matrice100.yaml')
+    limited = load_config(ROOT / 'config' / 'dji_matrice100.yaml',
+                          ['mission.air_speed_limit_mps=12'])
+    free, held = (ReturnEstimator(c, Physics.of(c)) for c in (config, limited))
+    v = free.speed_mps
+    # Home is west, 800 m: into a wind towards east, within 12 m/s through the air.
+    for wind in (Wind(), Wind(-6.0, 0.0), Wind(12.0 - v - 1.0, 0.0)):
+        assert held.energy_parts((800.0, 0.0, 30.0), wind=wind) == \
+            free.energy_parts((800.0, 0.0, 30.0), wind=wind)  # behind, or fast enough
+    into = Wind(12.0 - v + 3.0, 0.0)  # flown at v - 3 over the ground
+    (free_leg, landing), (held_leg, held_landing) = (
+        e.energy_parts((800.0, 0.0, 30.0), wind=into) for e in (free, held))
+    assert held_landing == landing and held_leg > free_leg
+    cruise_m = 800.0 - free._ramp_m()
+    twelve = float(Physics.of(config).model.power(12.0, 0.0)[0])
+    still = float(Physics.of(config).model.power(v, 0.0)[0])
+    flight_still, _ = free.energy_parts((800.0, 0.0, 30.0))
+    assert held_leg - flight_still == pytest.approx(
+        twelve * cruise_m / (v - 3.0) - still * cruise_m / v, rel=1e-9)
+
+
 def test_a_stale_wind_is_not_flown_through():
     config = load_config(ROOT / 'config' / 'dji_matrice100.yaml', ['use_wind=true'])
     estimator = Estimator(config)
