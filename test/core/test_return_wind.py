@@ -85,31 +85,36 @@ def test_a_stale_wind_is_not_flown_through():
     assert update.return_energy_j == pytest.approx(_return_j('use_wind=true'))
 
 
-def test_the_rest_of_the_mission_is_flown_through_the_wind_too():
+#: A draggy airframe (paper Table 1), measured wind on, no learning.
+DRAGGY = ['airframe.fuselage_flat_plate_area_horizontal_m2=0.08', 'battery.energy_wh=500.0',
+          'use_wind=true', 'learning.enabled=false']
+
+
+def _remaining(wind, *extra):
+    """Return the mission energy left at the start of a leg 2 km east at 8 m/s, in ``wind``."""
     from uav_power_estimator.core.mission.plan import parse_waypoint_csv
-    table1 = ROOT / 'config' / 'paper_table1.yaml'
-    draggy = ['airframe.fuselage_flat_plate_area_horizontal_m2=0.08',
-              'battery.energy_wh=500.0', 'use_wind=true', 'learning.enabled=false']
     mission = parse_waypoint_csv('east_m,north_m,up_m,speed_mps\n0,0,30,8\n2000,0,30,8\n')
+    estimator = Estimator(load_config(ROOT / 'config' / 'paper_table1.yaml',
+                                      DRAGGY + list(extra)))
+    estimator.set_mission(mission)
+    for i in range(5):
+        t = 100.0 + 0.1 * i
+        if wind is not None:
+            estimator.add_wind(WindSample(t, *wind, 0.0))
+        estimator.add_velocity(VelocitySample(t, 0.0, 0.0, 0.0))
+        estimator.add_pose(PoseSample(t, 0.0, 0.0, 30.0))
+        update = estimator.add_battery(BatterySample(t + 0.01, 22.0, -21.0))
+    return update.mission_energy_remaining_j, estimator
 
-    def remaining(wind):
-        estimator = Estimator(load_config(table1, draggy))
-        estimator.set_mission(mission)
-        for i in range(5):
-            t = 100.0 + 0.1 * i
-            if wind is not None:
-                estimator.add_wind(WindSample(t, *wind, 0.0))
-            estimator.add_velocity(VelocitySample(t, 0.0, 0.0, 0.0))
-            estimator.add_pose(PoseSample(t, 0.0, 0.0, 30.0))
-            update = estimator.add_battery(BatterySample(t + 0.01, 22.0, -21.0))
-        return update.mission_energy_remaining_j, estimator
 
-    still, estimator = remaining(None)
-    head, _ = remaining((-6.0, 0.0))  # the air moves west: the leg east flies into it
-    tail, _ = remaining((6.0, 0.0))
+def test_the_rest_of_the_mission_is_flown_through_the_wind_too():
+    table1 = ROOT / 'config' / 'paper_table1.yaml'
+    still, estimator = _remaining(None)
+    head, _ = _remaining((-6.0, 0.0))  # the air moves west: the leg east flies into it
+    tail, _ = _remaining((6.0, 0.0))
     assert head > still > tail
     # The leg's cruise at its speed through the air, by hand, scaled as the rest.
-    config = load_config(table1, draggy)
+    config = load_config(table1, DRAGGY)
     physics = Physics.of(config)
     leg = next(s for s in estimator.mission_follower.monitor._tracker.segments
                if s.t_cruise > 100.0)
@@ -120,31 +125,14 @@ def test_the_rest_of_the_mission_is_flown_through_the_wind_too():
 
 def test_the_air_speed_limit_slows_the_rest_of_the_mission_against_the_wind():
     """A leg east at 8 m/s into 6 m/s, within 10 m/s through the air: flown at 4, twice as long."""
-    from uav_power_estimator.core.mission.plan import parse_waypoint_csv
     table1 = ROOT / 'config' / 'paper_table1.yaml'
-    draggy = ['airframe.fuselage_flat_plate_area_horizontal_m2=0.08',
-              'battery.energy_wh=500.0', 'use_wind=true', 'learning.enabled=false']
-    mission = parse_waypoint_csv('east_m,north_m,up_m,speed_mps\n0,0,30,8\n2000,0,30,8\n')
-
-    def remaining(wind, *extra):
-        estimator = Estimator(load_config(table1, draggy + list(extra)))
-        estimator.set_mission(mission)
-        for i in range(5):
-            t = 100.0 + 0.1 * i
-            if wind is not None:
-                estimator.add_wind(WindSample(t, *wind, 0.0))
-            estimator.add_velocity(VelocitySample(t, 0.0, 0.0, 0.0))
-            estimator.add_pose(PoseSample(t, 0.0, 0.0, 30.0))
-            update = estimator.add_battery(BatterySample(t + 0.01, 22.0, -21.0))
-        return update.mission_energy_remaining_j, estimator
-
     limit = 'mission.air_speed_limit_mps=10'
-    still, estimator = remaining(None, limit)
-    assert still == remaining(None)[0]  # no wind: the limit changes nothing
-    head, _ = remaining((-6.0, 0.0))
-    slowed, _ = remaining((-6.0, 0.0), limit)
-    assert remaining((6.0, 0.0), limit)[0] == remaining((6.0, 0.0))[0]  # behind: as fast
-    physics = Physics.of(load_config(table1, draggy))
+    still, estimator = _remaining(None, limit)
+    assert still == _remaining(None)[0]  # no wind: the limit changes nothing
+    head, _ = _remaining((-6.0, 0.0))
+    slowed, _ = _remaining((-6.0, 0.0), limit)
+    assert _remaining((6.0, 0.0), limit)[0] == _remaining((6.0, 0.0))[0]  # behind: as fast
+    physics = Physics.of(load_config(table1, DRAGGY))
     leg = next(s for s in estimator.mission_follower.monitor._tracker.segments
                if s.t_cruise > 100.0)
     along = float(physics.model.power(leg.peak, 0.0)[0])
