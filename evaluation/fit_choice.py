@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """
-What ``uav-power fit --choose`` gives a user: the file fitted with and without the choice.
+What ``uav-power fit --choose`` gives a user: the file fitted with and without each stage.
 
 Both files are fitted by ``uav-power fit``'s code (``fit_job.fit_bags``, its defaults but
 ``--choose``) from config/dji_matrice100_base.yaml on the split rule's fitting flights
@@ -28,8 +28,10 @@ from uav_power_estimator.jobs.choose import DEFAULT_STAGES, STAGES
 from uav_power_estimator.jobs.fit import fit_bags
 from uav_power_estimator.sources.flights import read_flight
 
-#: The variants fitted: ``--choose none`` and the default.
-VARIANTS = {'none': (), ','.join(DEFAULT_STAGES): tuple(STAGES[s] for s in DEFAULT_STAGES)}
+#: The variants fitted: ``--choose none``, the lead and the thrust, and the default (every
+#: stage).
+VARIANTS = {names: tuple(STAGES[s] for s in names.split(',')) if names != 'none' else ()
+            for names in ('none', 'lead,thrust', ','.join(DEFAULT_STAGES))}
 
 
 def main() -> int:

@@ -151,10 +151,11 @@ def test_fit_chooses_and_reports_and_none_keeps_the_base(uav_power_cmd, repo_roo
     assert 'choice of lead on 1 flight: model.power_lead_s 0' in chosen.stdout
     assert 'choice of thrust: no flight has imu samples' in chosen.stdout
     report = json.loads((tmp_path / 'a.json').read_text())
-    assert [c['stage'] for c in report['choices']] == ['lead', 'thrust']
+    assert [c['stage'] for c in report['choices']] == ['lead', 'thrust', 'learning']
     assert read_parameter_file(tmp_path / 'a.yaml')['model.power_lead_s'] == 0.0
     assert ('# Chosen by replaying the flights (--choose): lead model.power_lead_s 0, '
-            'model.acceleration_window_s 1; thrust kept (no flight has imu samples).'
+            'model.acceleration_window_s 1; thrust kept (no flight has imu samples); learning '
+            'learning.power_noise_fraction '
             in (tmp_path / 'a.yaml').read_text())
     kept = subprocess.run([*uav_power_cmd, 'fit', *common, '--out', str(tmp_path / 'b.yaml'),
                            '--choose', 'none'], capture_output=True, text=True, timeout=300)

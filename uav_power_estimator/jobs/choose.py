@@ -76,8 +76,8 @@ STAGES: Dict[str, Stage] = {
     'learning': Stage('learning', grid({'learning.power_noise_fraction': (0.15, 0.3, 0.6),
                                         'learning.max_dynamic_fraction': (0.03, 0.3)})),
 }
-#: ``--choose``'s default.
-DEFAULT_STAGES = ('lead', 'thrust')
+#: ``--choose``'s default: every stage (evaluation/fit_choice.py measures what each gives).
+DEFAULT_STAGES = ('lead', 'thrust', 'learning')
 
 
 @dataclass(frozen=True)
