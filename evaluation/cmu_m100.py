@@ -57,7 +57,7 @@ from uav_power_estimator.core.yamlfile import (
 from uav_power_estimator.datasets.cmu_m100 import (
     available_flights, convert_flight, DatasetError, FlightInfo, GROUND_TESTS, IMU_TOPIC,
     is_evaluation, read_flight_sheet, SEEN_ROUTES, TB47D_ENERGY_WH, TB47D_NOMINAL_V)
-from uav_power_estimator.jobs.choose import choose, NO_LEAD, ScoredFlight, STAGES
+from uav_power_estimator.jobs.choose import choose, NO_LEAD, power_mape, ScoredFlight, STAGES
 from uav_power_estimator.jobs.fit import learning_prior
 from uav_power_estimator.jobs.replay import replay_bag
 from uav_power_estimator.sources.bags.reader import BagError
@@ -120,8 +120,6 @@ LEAD, THRUST = STAGES['lead'], STAGES['thrust']
 #: The note on a knot of the cell curve that the fitting flights hardly reach.
 EXTRAPOLATED_NOTE = ('Extrapolated: the fitting flights hardly reach this state of charge, so '
                      'it leans on the generic curve.')
-KE_SETTINGS = NO_LEAD
-LEAD_GRID = LEAD.candidates[1:]
 THRUST_STRIDE = 2
 
 
@@ -177,11 +175,9 @@ def mean_mape(predictions: Dict[int, np.ndarray], flights: Dict[int, AlignedFlig
     errors = []
     for flight, predicted in predictions.items():
         s = flights[flight]
-        mask = metric_mask(s) & np.isfinite(predicted)
-        if np.count_nonzero(mask) >= 20:
-            errors.append(flight_errors(s.stamp_s[mask], s.measured_power_w[mask],
-                                        predicted[mask])[0])
-    return float(np.mean(errors))
+        mask = metric_mask(s)
+        errors.append(power_mape(s.stamp_s[mask], s.measured_power_w[mask], predicted[mask]))
+    return float(np.nanmean(errors))
 
 
 def fit_shipped(flights: Dict[int, AlignedFlight], bags: Dict[int, Path],
@@ -311,7 +307,7 @@ def main() -> int:
     improved_name = 'improved: + kinetic energy + power lead (replay)'
     replayed = {name: replay_predictions(dict(fitted.trial, **settings), eval_set, flights,
                                          bags, sheet, work / 'replay.csv')
-                for name, settings in ((ke_name, KE_SETTINGS),
+                for name, settings in ((ke_name, NO_LEAD),
                                        (improved_name, fitted.chosen))}
     models[ke_name] = None
     models[improved_name] = None

@@ -126,11 +126,20 @@ def flight_mape(flight: ScoredFlight, values: Mapping[str, Any], column: str,
                     for row in csv.DictReader(stream)}
     predicted = np.array([rows.get(t, math.nan) for t in flight.stamp_s.tolist()],
                          dtype=np.float64)
-    ok = np.isfinite(predicted)
+    return power_mape(flight.stamp_s, flight.measured_w, predicted), dict(summary.messages)
+
+
+def power_mape(stamp_s: NDArray[np.float64], measured_w: NDArray[np.float64],
+               predicted_w: NDArray[np.float64]) -> float:
+    """
+    Return a flight's power MAPE % where the prediction is finite.
+
+    NaN when fewer than :data:`MIN_SCORED_SAMPLES` of the samples have a prediction.
+    """
+    ok = np.isfinite(predicted_w)
     if np.count_nonzero(ok) < MIN_SCORED_SAMPLES:
-        return math.nan, dict(summary.messages)
-    return (flight_errors(flight.stamp_s[ok], flight.measured_w[ok], predicted[ok])[0],
-            dict(summary.messages))
+        return math.nan
+    return flight_errors(stamp_s[ok], measured_w[ok], predicted_w[ok])[0]
 
 
 def evenly(items: Sequence[Any], most: int) -> List[Any]:

@@ -13,7 +13,7 @@ import numpy as np
 
 from .energy import best_range_speed, Physics, segment_energies, Wind
 from .simulate import AIRBORNE_HEIGHT_M, landing, leg_limits, trapezoid, Vector
-from .straight_legs import ground_speed_limit
+from .straight_legs import air_limited_mps
 from .tracker import SegmentTable
 from ..config import ModelConfig
 
@@ -94,14 +94,6 @@ class ReturnEstimator:
                            descent_mps=descent_mps)
         return float(segment_energies(segments, self._still).sum()) if segments else 0.0
 
-    def _home_speed(self, east: float, north: float, wind: Wind) -> float:
-        """Return the return speed within ``mission.air_speed_limit_mps`` in ``wind``."""
-        limit = self.settings.air_speed_limit_mps
-        if not limit > 0.0:
-            return self.speed_mps
-        cap = ground_speed_limit(np.array([east]), np.array([north]), limit, wind.vector())
-        return min(self.speed_mps, float(np.asarray(cap).flat[0]))
-
     def climb_energy(self, height: float) -> float:
         """Return the energy of the climb to the return altitude from ``height``, J."""
         floor = self.settings.return_altitude_m
@@ -166,7 +158,7 @@ class ReturnEstimator:
         if distance > 0.0 and (wind.east_mps or wind.north_mps):
             v = self.speed_mps
             home_e, home_n = -east / distance, -north / distance
-            flown = self._home_speed(home_e, home_n, wind)
+            flown = air_limited_mps(v, home_e, home_n, self.settings, wind.vector())
             air = math.hypot(home_e * flown - wind.east_mps, home_n * flown - wind.north_mps)
             cruise = float(self.physics.model.power(air, 0.0)[0])
             # The wind changes the cruise power over the cruise distance, not the ramps;

@@ -37,7 +37,7 @@ import numpy as np
 from .plan import Mission, Step
 from .settings import MissionSettings
 from .straight_legs import (
-    CHUNK, FloatArray, ground_speed_limit, rest_to_rest_fields, StraightLegs, WindVector)
+    air_limited_mps, CHUNK, FloatArray, rest_to_rest_fields, StraightLegs, WindVector)
 
 #: The take-off-to-touchdown span: above this height over home.
 AIRBORNE_HEIGHT_M = 0.5
@@ -217,12 +217,8 @@ def leg_limits(start: Vector, end: Vector, *, horizontal_mps: float, climb_mps: 
     (:func:`.straight_legs.ground_speed_limit`) and the horizontal acceleration, the
     vertical part within the climb or descent speed and the vertical acceleration.
     """
-    horizontal_mps = settings.horizontal_limit_mps(horizontal_mps)
-    if settings.air_speed_limit_mps > 0.0 and wind != (0.0, 0.0):
-        cap = ground_speed_limit(np.array([end[0] - start[0]]),
-                                 np.array([end[1] - start[1]]), settings.air_speed_limit_mps,
-                                 wind)
-        horizontal_mps = min(horizontal_mps, float(np.asarray(cap).flat[0]))
+    horizontal_mps = air_limited_mps(settings.horizontal_limit_mps(horizontal_mps),
+                                     end[0] - start[0], end[1] - start[1], settings, wind)
     dh = math.hypot(end[0] - start[0], end[1] - start[1])
     dz = end[2] - start[2]
     length = math.hypot(dh, dz)

@@ -68,6 +68,16 @@ def ground_speed_limit(dx: FloatArray, dy: FloatArray, limit_mps: float,
     return np.where(dh > 1e-9, np.maximum(speed, MIN_GROUND_SPEED_MPS), limit_mps)
 
 
+def air_limited_mps(speed_mps: float, dx: float, dy: float, settings: MissionSettings,
+                    wind: WindVector = (0.0, 0.0)) -> float:
+    """Return one leg's horizontal speed within ``mission.air_speed_limit_mps`` in ``wind``."""
+    limit = settings.air_speed_limit_mps
+    if not limit > 0.0 or wind == (0.0, 0.0):
+        return speed_mps
+    cap = ground_speed_limit(np.array([dx]), np.array([dy]), limit, wind)
+    return min(speed_mps, float(np.asarray(cap).flat[0]))
+
+
 def rest_to_rest_fields(legs: FloatArray, settings: MissionSettings,
                         wind: WindVector = (0.0, 0.0)) -> FloatArray:
     """
