@@ -1,9 +1,9 @@
 # DJI Matrice 100, fitted on the CMU data set (Rodrigues et al., Sci. Data 8, 155,
 # 2021; doi:10.1184/R1/12683453, CC BY 4.0) by evaluation/cmu_m100.py:
 # 146 flights, 123044 samples above 7 m; generic 3-D fit (B5) with the
-# kinetic-energy term, the power lead and the thrust exponent chosen on the
-# fitting flights. The physical parameters and their sources come from
-# config/dji_matrice100_base.yaml.
+# kinetic-energy term, the power lead, the thrust exponent and the learning's
+# settings chosen on the fitting flights. The physical parameters and their
+# sources come from config/dji_matrice100_base.yaml.
 # battery.*: the pack's circuit, fitted on the fitting flights' voltage, current
 # and the flight sheet's charges (evaluation/battery_days.py). mission.*: how it
 # flies its missions and the plans' error model, fitted on the same flights by
@@ -197,9 +197,10 @@
       # writes it).
       descent_power_scale_sd: 2.31
       # standard deviation of one second's mean measured power about the learned model, as a
-      # fraction of the hover power (how much one second teaches) (0.15). A fitted file's
-      # (uav-power fit's rule, core.learning.FITTED_NOISE_FRACTION).
-      power_noise_fraction: 0.3
+      # fraction of the hover power (how much one second teaches) (0.15). Chosen by replay
+      # on every second fitting flight, as uav-power fit --choose's learning stage
+      # (evaluation/cmu_m100.py).
+      power_noise_fraction: 0.15
       # the learner learns while the dynamic terms (kinetic energy, power lead), which it
       # takes off the measured power, stay within this fraction of the steady power (the
       # ratio keeps estimator.ratio_max_dynamic_fraction) (0.3).

@@ -57,7 +57,8 @@ from uav_power_estimator.core.yamlfile import (
 from uav_power_estimator.datasets.cmu_m100 import (
     available_flights, convert_flight, DatasetError, FlightInfo, GROUND_TESTS, IMU_TOPIC,
     is_evaluation, read_flight_sheet, SEEN_ROUTES, TB47D_ENERGY_WH, TB47D_NOMINAL_V)
-from uav_power_estimator.jobs.choose import choose, NO_LEAD, power_mape, ScoredFlight, STAGES
+from uav_power_estimator.jobs.choose import (
+    choose, NO_LEAD, power_mape, ScoredFlight, Stage, STAGES)
 from uav_power_estimator.jobs.fit import learning_prior
 from uav_power_estimator.jobs.replay import replay_bag
 from uav_power_estimator.sources.bags.reader import BagError
@@ -114,9 +115,9 @@ def converted_flights(data: Path, work: Optional[str]
 
 
 #: The choices of the shipped file's fit (:mod:`uav_power_estimator.jobs.choose`): the
-#: power lead on every fitting flight, the thrust's exponent on every
-#: :data:`THRUST_STRIDE`-th.
-LEAD, THRUST = STAGES['lead'], STAGES['thrust']
+#: power lead on every fitting flight, the thrust's exponent and then the learning's
+#: settings on every :data:`THRUST_STRIDE`-th (``uav-power fit --choose``'s three stages).
+LEAD, THRUST, LEARNING = STAGES['lead'], STAGES['thrust'], STAGES['learning']
 #: The note on a knot of the cell curve that the fitting flights hardly reach.
 EXTRAPOLATED_NOTE = ('Extrapolated: the fitting flights hardly reach this state of charge, so '
                      'it leans on the generic curve.')
@@ -182,7 +183,8 @@ def mean_mape(predictions: Dict[int, np.ndarray], flights: Dict[int, AlignedFlig
 
 def fit_shipped(flights: Dict[int, AlignedFlight], bags: Dict[int, Path],
                 sheet: Dict[int, FlightInfo], fit_set, base_values: Dict[str, object],
-                work: Path, *, log: Callable[[str], None] = print) -> ShippedFit:
+                work: Path, *, learning: Optional[Stage] = LEARNING,
+                log: Callable[[str], None] = print) -> ShippedFit:
     """
     Fit the shipped file's way on ``fit_set`` alone: every choice is made on those flights.
 
@@ -190,7 +192,8 @@ def fit_shipped(flights: Dict[int, AlignedFlight], bags: Dict[int, Path],
     loss), the generic 3-D fit (B5), the kinetic-energy term, the power lead and the
     acceleration window chosen by replay (lowest mean per-flight MAPE), the
     measured/predicted ratio pinned at 1, the learning's prior, and the thrust's exponent
-    chosen by replay (:data:`THRUST`, the file as it stands then, learning on).
+    chosen by replay (:data:`THRUST`, the file as it stands then, learning on), then the
+    learning's settings (``learning``; None: the file's).
     """
     samples = concatenate([flights[f].select(metric_mask(flights[f])) for f in fit_set])
     # The shipped file is fitted on (S) as printed, less the double count: its fitted
@@ -220,8 +223,9 @@ def fit_shipped(flights: Dict[int, AlignedFlight], bags: Dict[int, Path],
     values.update(learning_prior(samples, sizes, generic_fit.proposed,
                                  variant=base.vertical_variant))
     values['model.reference_density_kgpm3'] = base.air_density_kgpm3
+    stages = (THRUST,) if learning is None else (THRUST, learning)
     values, _ = choose(values, scored_flights(list(fit_set)[::THRUST_STRIDE], flights, bags,
-                                              sheet), (THRUST,), log=log)
+                                              sheet), stages, log=log)
     return ShippedFit(values, trial, chosen, samples, options, regimes_fit, generic_fit)
 
 
@@ -351,9 +355,9 @@ def main() -> int:
             '2021; doi:10.1184/R1/12683453, CC BY 4.0) by evaluation/cmu_m100.py:',
             f'{len(fit_set)} flights, {len(samples)} samples above {MIN_HEIGHT_M:g} m; '
             'generic 3-D fit (B5) with the',
-            'kinetic-energy term, the power lead and the thrust exponent chosen on the',
-            'fitting flights. The physical parameters and their sources come from',
-            'config/dji_matrice100_base.yaml.',
+            "kinetic-energy term, the power lead, the thrust exponent and the learning's",
+            'settings chosen on the fitting flights. The physical parameters and their',
+            'sources come from config/dji_matrice100_base.yaml.',
             "battery.*: the pack's circuit, fitted on the fitting flights' voltage, current",
             "and the flight sheet's charges (evaluation/battery_days.py). mission.*: how it",
             "flies its missions and the plans' error model, fitted on the same flights by",

@@ -10,9 +10,8 @@ and for each fold everything is made again on the other folds' flights alone:
 
 - the shipped file's fit (cmu_m100.fit_shipped: the generic 3-D fit, the kinetic-energy
   term, the power lead and the acceleration window chosen by replay on those flights, the
-  ratio pinned at 1, the learning's prior and the thrust's exponent, chosen by replay);
-- the learning's settings (:data:`LEARNING`, :func:`choose_learning`), chosen by the
-  replay of those flights with that file;
+  ratio pinned at 1, the learning's prior, the thrust's exponent and the learning's
+  settings (:data:`LEARNING`, :func:`learning_stage`), chosen by replay);
 - the missions' kinematics, their error models (grouped by day,
   core.mission.calibrate.error_model) and ``mission.evidence_fraction``, chosen on those
   flights (mission_energy.fit_mission_values);
@@ -53,12 +52,12 @@ from pathlib import Path
 import sys
 import tempfile
 import time
-from typing import Dict, List, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from cmu_m100 import (  # noqa: I100
-    BASE, converted_flights, fit_shipped, replay_columns, run_reporting_errors, scored_flights)
+    BASE, converted_flights, fit_shipped, LEARNING, replay_columns, run_reporting_errors)
 from learning_folds import date_folds
 from mission_energy import (
     _bag_series, BEFORE, DURING, fit_mission_values, mission_bags, score_mission_flight)
@@ -68,7 +67,7 @@ from uav_power_estimator.core.config import (
 from uav_power_estimator.core.evaluation import flight_errors, metric_mask
 from uav_power_estimator.core.integrals import cumulative_integral
 from uav_power_estimator.core.jsonfile import json_safe
-from uav_power_estimator.jobs.choose import choose, STAGES
+from uav_power_estimator.jobs.choose import Stage
 from uav_power_estimator.sources.flights import config_for_bag, read_flight
 
 #: Fewer samples that count than this, and a flight's power is not scored.
@@ -89,13 +88,6 @@ MEASURES: Tuple[Tuple[str, str, bool], ...] = (
     ('over', '95 % bound: mean over-estimate', True),
 )
 Record = Dict[str, object]
-#: The learning's settings chosen in each fold, on its training flights
-#: (:data:`uav_power_estimator.jobs.choose.STAGES`' ``learning``: how much one second
-#: teaches, the fit's FITTED_NOISE_FRACTION, 0.3, among them, and the share of dynamic
-#: terms a taught sample may carry).
-LEARNING = STAGES['learning']
-#: The settings are chosen on every this many training flights (the nesting's cost).
-CHOICE_STRIDE = 2
 
 
 def every_fold_chance(sizes: Sequence[int], miss: float, share: float = 0.95) -> float:
@@ -113,32 +105,20 @@ def every_fold_chance(sizes: Sequence[int], miss: float, share: float = 0.95) ->
     return chance
 
 
-def choose_learning(values: Dict[str, object], training: Sequence[int], flights, bags,
-                    sheet, *, given: Sequence[str], log) -> Tuple[Dict[str, object], str]:
+def learning_stage(given: Sequence[str]) -> Optional[Stage]:
     """
-    Return the fold's values with the learning's settings chosen on its training flights.
+    Return :data:`LEARNING` without the settings given on the command line (None: no choice).
 
-    Each setting of :data:`LEARNING` (its candidates setting a name given on the command
-    line left out) replays every :data:`CHOICE_STRIDE`-th training flight, as the fold's
-    file; the least mean MAPE of ``power/adapted`` (the headline) wins. The file was
-    fitted on those flights, so the choice sees them at their best: it is made inside the
-    training folds, not on days the file has never seen.
+    The fold's fit (:func:`cmu_m100.fit_shipped`) chooses them on every second training
+    flight, as the shipped file's: the file was fitted on those flights, so the choice sees
+    them at their best; it is made inside the training folds, not on days the file has
+    never seen.
     """
     candidates = tuple({name: value for name, value in candidate.items() if name not in given}
                        for candidate in LEARNING.candidates)
     unique = tuple(dict(items) for items in dict.fromkeys(
         tuple(candidate.items()) for candidate in candidates if candidate))
-    sample = list(training)[::CHOICE_STRIDE]
-    if not unique or not sample:
-        return values, 'none'
-    chosen, (report,) = choose(values, scored_flights(sample, flights, bags, sheet),
-                               (dataclasses.replace(LEARNING, candidates=unique),))
-    best = report['chosen'] or {}
-    score = min(c['mape_pct'] for c in report['candidates'])
-    text = ', '.join(f'{name.split(".")[1]} {value:g}' for name, value in best.items())
-    log(f'learning chosen on {len(sample)} training flights: {text} '
-        f'(power/adapted {score:.2f} %)')
-    return chosen, text
+    return dataclasses.replace(LEARNING, candidates=unique) if unique else None
 
 
 def fold_records(k: int, data: str, work: str, folds: int, overrides: Sequence[str]
@@ -156,12 +136,12 @@ def fold_records(k: int, data: str, work: str, folds: int, overrides: Sequence[s
     held = [f for f in sorted(bags) if fold[f] == k]
     routes = {sheet[f].route for f in training}
     with tempfile.TemporaryDirectory(prefix=f'days_{k}_') as folder:
+        stage = learning_stage([override.split('=', 1)[0] for override in overrides])
         fitted = fit_shipped(flights, bags, sheet, training, base_values, Path(folder),
-                             log=lines.append)
+                             learning=stage, log=lines.append)
         values = apply_overrides(fitted.values, overrides)
-        values, learning = choose_learning(
-            values, training, flights, bags, sheet,
-            given=[override.split('=', 1)[0] for override in overrides], log=lines.append)
+        learning = ', '.join(f'{name.split(".")[1]} {values[name]:g}'
+                             for name in (stage.candidates[0] if stage else ()))
         tables = replay_columns(values, held, flights, bags, sheet,
                                 Path(folder) / 'replay.csv',
                                 ('adapted_power_w', 'predicted_power_w'))
@@ -206,7 +186,7 @@ def fold_records(k: int, data: str, work: str, folds: int, overrides: Sequence[s
                  f'on {len(training)} (lead {fitted.chosen["model.power_lead_s"]:g} s, '
                  f'window {fitted.chosen["model.acceleration_window_s"]:g} s, '
                  f'thrust {fitted.values["model.thrust_exponent"]:g}, '
-                 f'learning {learning}, '
+                 f'learning {learning or "given"}, '
                  f'evidence_fraction {mission_values["mission.evidence_fraction"]:g}, '
                  f'plan p95 {mission_values["mission.energy_error_p95"]:+.3f})')
     return list(records.values()), lines

@@ -16,7 +16,8 @@ from ..core.selection import SampleSelection
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
 from ..jobs.choose import (
     CHOICE_FLIGHTS, choices_header, DEFAULT_STAGES, Stage, STAGES, stages_of)
-from ..jobs.fit import fit_bags, TopicNames
+from ..jobs.fit import fit_bags
+from ..sources.topics import TopicNames
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:

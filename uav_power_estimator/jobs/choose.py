@@ -28,6 +28,7 @@ from ..core.calibration import run_in_order, Runner
 from ..core.config import config_from_mapping
 from ..core.dataset import AlignedFlight
 from ..core.evaluation import flight_errors
+from ..sources.topics import TopicNames
 
 #: A flight is scored when at least this many of its samples have a prediction.
 MIN_SCORED_SAMPLES = 20
@@ -97,17 +98,8 @@ class ScoredFlight:
     measured_w: NDArray[np.float64]
 
 
-@dataclass(frozen=True)
-class Topics:
-    """The topics the replays read (None: by message type, as ``replay``)."""
-
-    velocity: Optional[str] = None
-    battery: Optional[str] = None
-    wind: Optional[str] = None
-
-
 def flight_mape(flight: ScoredFlight, values: Mapping[str, Any], column: str,
-                topics: Topics = Topics()) -> Tuple[float, Dict[str, int]]:
+                topics: TopicNames = TopicNames()) -> Tuple[float, Dict[str, int]]:
     """
     Replay one flight with ``values``; return its power MAPE % and the samples read.
 
@@ -152,7 +144,7 @@ def evenly(items: Sequence[Any], most: int) -> List[Any]:
 
 
 def choose(values: Mapping[str, Any], flights: Sequence[ScoredFlight],
-           stages: Sequence[Stage], *, topics: Topics = Topics(),
+           stages: Sequence[Stage], *, topics: TopicNames = TopicNames(),
            runner: Runner = run_in_order,
            log: Callable[[str], None] = lambda line: None
            ) -> Tuple[Dict[str, Any], List[Dict[str, Any]]]:
@@ -254,7 +246,7 @@ def scored_flight(path: str, payload_kg: float, selected: AlignedFlight) -> Scor
 
 
 def settle_by_replay(flights: Sequence[ScoredFlight], stages: Sequence[Stage], *,
-                     most: int = CHOICE_FLIGHTS, topics: Topics = Topics(),
+                     most: int = CHOICE_FLIGHTS, topics: TopicNames = TopicNames(),
                      runner: Runner = run_in_order,
                      log: Callable[[str], None] = lambda line: None) -> Optional[Settle]:
     """

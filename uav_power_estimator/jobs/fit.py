@@ -19,7 +19,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .choose import CHOICE_FLIGHTS, scored_flight, Settle, settle_by_replay, Stage, Topics
+from .choose import CHOICE_FLIGHTS, scored_flight, Settle, settle_by_replay, Stage
 from .pack_fit import fit_circuit, pack_flight_of
 from ..core.battery_fit import PackFlight
 from ..core.calibration import Calibration, Runner
@@ -41,23 +41,7 @@ from ..core.regime_rule import Thresholds
 from ..core.selection import SampleSelection, select_for_fit
 from ..sources.bags.metadata import bag_custom_data, bag_payload_kg
 from ..sources.flights import config_for_bag, FlightData, read_flight
-
-
-@dataclass(frozen=True)
-class TopicNames:
-    """
-    The topics to read; None picks each by its message type (:func:`.bags.reader.find_topics`).
-
-    :ivar velocity: the TwistStamped velocity topic.
-    :ivar battery: the BatteryState topic.
-    :ivar pose: the PoseStamped topic giving the height.
-    :ivar wind: the Vector3Stamped wind topic.
-    """
-
-    velocity: Optional[str] = None
-    battery: Optional[str] = None
-    pose: Optional[str] = None
-    wind: Optional[str] = None
+from ..sources.topics import TopicNames
 
 
 @dataclass(frozen=True)
@@ -474,8 +458,7 @@ def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *
                                     [scored_flight(str(read.flight.path), read.payload_kg,
                                                    read.selected) for read in reads],
                                     stages, most=choice_flights,
-                                    topics=Topics(topics.velocity, topics.battery,
-                                                  topics.wind), log=log))
+                                    topics=topics, log=log))
     return FitJob(reduced.calibration, [read.flight for read in reads],
                   [read.selected for read in reads], samples, reduced.base, reduced.values,
                   reduced.options)

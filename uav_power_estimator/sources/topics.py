@@ -1,4 +1,12 @@
-"""The mavros topic names the bags, the converter and the demo use: their one home."""
+"""
+The topic names: mavros's, which the bags, the converter and the demo use, and a job's.
+
+Their one home: the mavros names as constants, and :class:`TopicNames`, the topics a job
+(fit, the choice by replay) is told to read.
+"""
+
+from dataclasses import dataclass
+from typing import Optional
 
 #: Local-frame (ENU) velocity, geometry_msgs/TwistStamped.
 MAVROS_VELOCITY = '/mavros/local_position/velocity_local'
@@ -17,3 +25,20 @@ MAVROS_TEMPERATURE = '/mavros/imu/temperature_baro'
 MAVROS_IMU = '/mavros/imu/data'
 #: The wind estimate a log's import writes (Vector3Stamped, ENU), the node's ``wind``.
 WIND_TOPIC = '/wind'
+
+
+@dataclass(frozen=True)
+class TopicNames:
+    """
+    The topics to read; None picks each by its message type (:func:`.bags.reader.find_topics`).
+
+    :ivar velocity: the TwistStamped velocity topic.
+    :ivar battery: the BatteryState topic.
+    :ivar pose: the PoseStamped topic giving the height.
+    :ivar wind: the Vector3Stamped wind topic.
+    """
+
+    velocity: Optional[str] = None
+    battery: Optional[str] = None
+    pose: Optional[str] = None
+    wind: Optional[str] = None
