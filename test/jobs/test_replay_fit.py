@@ -366,3 +366,48 @@ def test_replay_of_a_ground_run_says_it_has_no_figure_in_the_air(
     assert 'in the air (0 rows' in result.stdout
     assert 'none, so no power MAPE and no energy error' in result.stdout
     assert 'nan' not in result.stdout
+
+
+def _with_a_setpoint_pose(bag, out):
+    """Copy a bag, raw, and add mavros's setpoint as a second PoseStamped topic."""
+    from uav_power_estimator.sources.bags.metadata import bag_custom_data
+    from uav_power_estimator.sources.bags.reader import open_bag
+    from uav_power_estimator.sources.bags.writer import open_bag_writer
+    with open_bag(bag) as reader, open_bag_writer(out, storage='mcap',
+                                                  custom_data=bag_custom_data(bag)) as writer:
+        for connection, log_ns, raw in reader.messages():
+            writer.write_raw(connection.topic, connection.msgtype, log_ns, raw)
+            if connection.topic == '/mavros/local_position/pose':
+                writer.write_raw('/mavros/setpoint_position/local', connection.msgtype,
+                                 log_ns, raw)
+    return out
+
+
+def test_a_bag_of_several_poses_replays_and_names_its_pose_where_one_is_read(
+        repo_root, tmp_path, uav_power_cmd):
+    """Mavros records its setpoints as PoseStamped too: replay reads the pose with a plan only."""
+    from uav_power_estimator.core.config import read_parameter_file, config_from_mapping
+    from uav_power_estimator.core.mission.plan import read_mission
+    from uav_power_estimator.jobs.replay import replay_bag
+    from uav_power_estimator.sources.bags.reader import BagError
+    sample = repo_root / 'data' / 'sample' / 'flight_110'
+    plan = sample.with_suffix('.plan')
+    bag = _with_a_setpoint_pose(sample, tmp_path / 'two_poses')
+    config = config_from_mapping(read_parameter_file(repo_root / 'config' /
+                                                     'dji_matrice100.yaml'))
+    # Without a plan no height is read: the same CSV as from the bag of one pose.
+    replay_bag(sample, config, tmp_path / 'one.csv')
+    replay_bag(bag, config, tmp_path / 'two.csv')
+    assert (tmp_path / 'two.csv').read_bytes() == (tmp_path / 'one.csv').read_bytes()
+    # With a plan the pose is read, so it must be named, and then it is the same again.
+    mission = read_mission(plan)
+    with pytest.raises(BagError, match='several geometry_msgs/msg/PoseStamped.*--pose-topic'):
+        replay_bag(bag, config, tmp_path / 'refused.csv', mission=mission)
+    assert not (tmp_path / 'refused.csv').exists()
+    replay_bag(sample, config, tmp_path / 'one_plan.csv', mission=mission)
+    result = _run(uav_power_cmd, 'replay', bag, '--params',
+                  repo_root / 'config' / 'dji_matrice100.yaml', '--mission', plan,
+                  '--pose-topic', '/mavros/local_position/pose',
+                  '--csv', tmp_path / 'two_plan.csv')
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / 'two_plan.csv').read_bytes() == (tmp_path / 'one_plan.csv').read_bytes()

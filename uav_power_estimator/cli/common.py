@@ -46,6 +46,8 @@ def add_topic_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--velocity-topic', help='TwistStamped topic, when several')
     parser.add_argument('--battery-topic', help='BatteryState topic, when several')
     parser.add_argument('--wind-topic', help='Vector3Stamped wind topic (with use_wind)')
+    parser.add_argument('--pose-topic', help='PoseStamped topic giving the position, when '
+                                             'several (read where the height is needed)')
 
 
 def flight_config(args: argparse.Namespace, bag: Path) -> ModelConfig:

@@ -36,7 +36,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--report', metavar='REPORT.json', help='metrics and coefficients')
     parser.add_argument('--plots', metavar='DIR', help='write PNG figures here')
     add_topic_arguments(parser)
-    parser.add_argument('--pose-topic', help='PoseStamped topic giving the height')
     add_fit_options(parser)
     parser.set_defaults(run=run)
 

@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
         summary = replay_bag(bag, config, args.csv, bag_out=args.bag_out,
                              storage=args.storage, velocity_topic=args.velocity_topic,
                              battery_topic=args.battery_topic, wind_topic=args.wind_topic,
-                             mission=mission)
+                             pose_topic=args.pose_topic, mission=mission)
         if summary.rows == 0:  # nothing is written
             read = sum(summary.messages.values())
             raise InputError(f'{bag}: no battery message gave a row ({read} messages read'

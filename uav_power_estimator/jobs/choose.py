@@ -112,7 +112,8 @@ def flight_mape(flight: ScoredFlight, values: Mapping[str, Any], column: str,
     with tempfile.TemporaryDirectory(prefix='uav_power_choice_') as folder:
         out = Path(folder) / 'replay.csv'
         summary = replay_bag(flight.path, config, out, velocity_topic=topics.velocity,
-                             battery_topic=topics.battery, wind_topic=topics.wind)
+                             battery_topic=topics.battery, wind_topic=topics.wind,
+                             pose_topic=topics.pose)
         with open(out, newline='', encoding='utf-8') as stream:
             rows = {float(row['stamp_s']): float(row[column] or 'nan')
                     for row in csv.DictReader(stream)}

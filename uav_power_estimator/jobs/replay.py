@@ -86,7 +86,7 @@ class ReplaySummary:
 def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str, Path], *,
                bag_out: Optional[Union[str, Path]] = None, storage: str = 'sqlite3',
                velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
-               wind_topic: Optional[str] = None,
+               wind_topic: Optional[str] = None, pose_topic: Optional[str] = None,
                diagnostics_period_s: Optional[float] = None,
                mission: Optional[Mission] = None) -> ReplaySummary:
     """
@@ -94,12 +94,13 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
 
     :param mission: a mission to follow: the pose (and a NavSatFix) are fed to the
         estimator, and the rows carry :data:`MISSION_COLUMNS`.
+    :param pose_topic: the PoseStamped topic, when several (read with a mission only).
     :raises BagError: for unusable bags or topics.
     """
     period = diagnostics_period_s or 1.0 / config.estimator.diagnostics_rate_hz
     if is_flight_log(Path(path)):
         check_no_topics(Path(path), velocity=velocity_topic, battery=battery_topic,
-                        wind=wind_topic)
+                        wind=wind_topic, pose=pose_topic)
         return _replay_log(Path(path), config, csv_path, bag_out=bag_out, storage=storage,
                            period_s=period, mission=mission)
     summary = ReplaySummary()
@@ -111,8 +112,9 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
         reader = stack.enter_context(open_bag(path))
         topics = find_topics(reader, path, velocity_topic=velocity_topic,
                              battery_topic=battery_topic, wind_topic=wind_topic,
-                             with_global=mission is not None, with_air=True,
-                             with_imu=config.model.thrust_exponent > 0.0)
+                             pose_topic=pose_topic, with_global=mission is not None,
+                             with_air=True, with_imu=config.model.thrust_exponent > 0.0,
+                             with_pose=mission is not None)
         if mission is None:
             # Without a mission the estimator needs no position; --bag-out copies the pose.
             topics = dataclasses.replace(topics, pose=None)

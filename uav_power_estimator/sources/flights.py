@@ -266,9 +266,8 @@ def read_endurance(path: Union[str, Path], config: ModelConfig, *,
         return trace()
     with open_bag(path) as reader:
         # The estimator does not use the height.
-        topics = dataclasses.replace(find_topics(
-            reader, path, with_air=True, with_imu=config.model.thrust_exponent > 0.0),
-            pose=None)
+        topics = find_topics(reader, path, with_air=True,
+                             with_imu=config.model.thrust_exponent > 0.0, with_pose=False)
         feed_samples(reader, topics, path, {
             'velocity': estimator.add_velocity, 'wind': estimator.add_wind, 'battery': battery,
             'static_pressure': estimator.add_static_pressure,

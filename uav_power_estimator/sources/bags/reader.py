@@ -187,13 +187,17 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
                 velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
                 pose_topic: Optional[str] = None, wind_topic: Optional[str] = None,
                 global_topic: Optional[str] = None, with_global: bool = False,
-                with_air: bool = False, with_imu: bool = False) -> FlightTopics:
+                with_air: bool = False, with_imu: bool = False,
+                with_pose: bool = True) -> FlightTopics:
     """
     Choose the velocity, battery, pose and wind connections, by type unless named.
 
     With ``with_global`` (or a ``global_topic``), the NavSatFix too; with ``with_air``,
     the static pressure and the temperature when the bag has them (:func:`_air_topic`);
-    with ``with_imu``, the IMU (sensor_msgs/Imu) the same way.
+    with ``with_imu``, the IMU (sensor_msgs/Imu) the same way. Without ``with_pose`` (a
+    reader that needs no height) the pose is only chosen when ``pose_topic`` names it:
+    a bag of several PoseStamped topics (mavros's local position, its setpoints, a
+    vision pose) needs no choice then.
 
     :raises BagError: when a required topic is missing or ambiguous, listing what the bag
         holds.
@@ -205,7 +209,8 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
         wanted = (('velocity (TwistStamped)', velocity), ('battery (BatteryState)', battery))
         missing = ' and '.join(name for name, conn in wanted if conn is None)
         raise BagError(f'{path}: no {missing} topic; {_listing(reader)}')
-    pose = _choose(reader, path, POSE_TYPE, pose_topic, '--pose-topic', False)
+    pose = (_choose(reader, path, POSE_TYPE, pose_topic, '--pose-topic', False)
+            if with_pose or pose_topic is not None else None)
     # By type only for a topic named like a wind: CMU's /cmu/airspeed is a Vector3Stamped
     # in the body frame, and so are magnetic fields and accelerations.
     wind = _choose(reader, path, WIND_TYPE, wind_topic, '--wind-topic', False,
