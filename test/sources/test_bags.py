@@ -113,6 +113,26 @@ def test_several_candidates_need_a_choice(tmp_path):
             find_topics(reader, bag, velocity_topic=BAT)
 
 
+def test_mavros_local_position_is_chosen_among_mavros_own_topics_of_its_type(tmp_path):
+    # mavros records its body-frame velocity and its velocity setpoint as TwistStamped too.
+    bag = tmp_path / 'mavros'
+    messages = _messages(3)
+    messages += [(topic, TWIST, m[2] + k, m[3]) for m in messages if m[0] == VEL
+                 for k, topic in enumerate(('/mavros/local_position/velocity_body',
+                                            '/mavros/setpoint_velocity/cmd_vel'), 1)]
+    write_messages(bag, sorted(messages, key=lambda m: m[2]))
+    with open_bag(bag) as reader:
+        assert find_topics(reader, bag).velocity.topic == VEL
+        chosen = find_topics(reader, bag, velocity_topic='/mavros/setpoint_velocity/cmd_vel')
+        assert chosen.velocity.topic == '/mavros/setpoint_velocity/cmd_vel'
+    # Without mavros's local velocity among them, mavros's others still need a choice.
+    other = tmp_path / 'body_only'
+    write_messages(other, sorted([m for m in messages if m[0] != VEL], key=lambda m: m[2]))
+    with open_bag(other) as reader:
+        with pytest.raises(BagError, match='several geometry_msgs/msg/TwistStamped'):
+            find_topics(reader, other)
+
+
 def test_bag_without_the_topics_lists_what_it_holds(tmp_path):
     bag = tmp_path / 'other'
     write_messages(bag, [('/pose', 'geometry_msgs/msg/PoseStamped', 1,

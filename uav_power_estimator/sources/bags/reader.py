@@ -30,7 +30,9 @@ from rosbags.typesys.store import Typestore
 
 from .decode import DECODERS, OtherEncoding, velocity_rows
 from ..messages import Sample, SAMPLE_OF
-from ..topics import MAVROS_IMU, MAVROS_STATIC_PRESSURE, MAVROS_TEMPERATURE
+from ..topics import (
+    MAVROS_BATTERY, MAVROS_IMU, MAVROS_POSE, MAVROS_STATIC_PRESSURE, MAVROS_TEMPERATURE,
+    MAVROS_VELOCITY)
 from ...core.errors import InputError, one_line
 from ...core.velocity_run import RunFeeder
 
@@ -140,7 +142,15 @@ def _open_any_reader(path: Path) -> AnyReader:
 
 
 def _choose(reader: AnyReader, path: Path, msgtype: str, topic: Optional[str],
-            option: str, required: bool, *, named_like: str = '') -> Optional[Connection]:
+            option: str, required: bool, *, named_like: str = '',
+            mavros: str = '') -> Optional[Connection]:
+    """
+    Return the connection named ``topic``, else the only one of its type.
+
+    Among several, ``mavros`` (mavros's topic of the kind) when every other is mavros's
+    too: mavros records its body-frame velocity, its setpoints and a vision pose with the
+    same types, and its local position is the one meant. Any other mix needs ``option``.
+    """
     candidates = [c for c in reader.connections if c.msgtype == msgtype
                   and named_like in c.topic.rsplit('/', 1)[-1].lower()]
     if topic is not None:
@@ -152,6 +162,8 @@ def _choose(reader: AnyReader, path: Path, msgtype: str, topic: Optional[str],
                            f'expected {msgtype}')
         return named[0]
     topics = sorted({c.topic for c in candidates})
+    if len(topics) > 1 and mavros in topics and all(t.startswith('/mavros/') for t in topics):
+        return next(c for c in candidates if c.topic == mavros)
     if len(topics) > 1:
         raise BagError(f'{path}: several {msgtype} topics ({", ".join(topics)}); '
                        f'choose one with {option}')
@@ -203,14 +215,16 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
         holds.
     """
     path = Path(path)
-    velocity = _choose(reader, path, VELOCITY_TYPE, velocity_topic, '--velocity-topic', False)
-    battery = _choose(reader, path, BATTERY_TYPE, battery_topic, '--battery-topic', False)
+    velocity = _choose(reader, path, VELOCITY_TYPE, velocity_topic, '--velocity-topic', False,
+                       mavros=MAVROS_VELOCITY)
+    battery = _choose(reader, path, BATTERY_TYPE, battery_topic, '--battery-topic', False,
+                      mavros=MAVROS_BATTERY)
     if velocity is None or battery is None:
         wanted = (('velocity (TwistStamped)', velocity), ('battery (BatteryState)', battery))
         missing = ' and '.join(name for name, conn in wanted if conn is None)
         raise BagError(f'{path}: no {missing} topic; {_listing(reader)}')
-    pose = (_choose(reader, path, POSE_TYPE, pose_topic, '--pose-topic', False)
-            if with_pose or pose_topic is not None else None)
+    pose = (_choose(reader, path, POSE_TYPE, pose_topic, '--pose-topic', False,
+                    mavros=MAVROS_POSE) if with_pose or pose_topic is not None else None)
     # By type only for a topic named like a wind: CMU's /cmu/airspeed is a Vector3Stamped
     # in the body frame, and so are magnetic fields and accelerations.
     wind = _choose(reader, path, WIND_TYPE, wind_topic, '--wind-topic', False,
