@@ -9,7 +9,7 @@ import sys
 import time
 from typing import Any, Dict, List, Sequence
 
-from .common import add_params_arguments, UsageError
+from .common import add_params_arguments, add_topic_arguments, UsageError
 from .fit import add_fit_options, choice_settings, fit_settings
 from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_folder
 from ..core.config import config_from_mapping, read_parameter_file
@@ -19,6 +19,7 @@ from ..core.jsonfile import write_json
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
 from ..jobs.choose import choices_header
 from ..sources.progress import progress_bar
+from ..sources.topics import TopicNames
 
 #: Exit code when some flights could not be read (the rest are reported).
 EXIT_SOME_FAILED = 1
@@ -56,6 +57,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help='flag a flight whose energy, hover or forward-flight bias lies '
                              'more than K robust standard deviations from the fleet median '
                              f'(default {DEFAULT_FLAG_SD:g})')
+    add_topic_arguments(parser)
     add_fit_options(parser)
     parser.set_defaults(run=run)
 
@@ -158,7 +160,9 @@ def run(args: argparse.Namespace) -> int:
         jobs, capped = local_workers(args.jobs, len(flights))
         if capped:
             print(f'note: {capped}', file=sys.stderr)
-    job = FleetJob(dict(base_values), tuple(args.param), str(args.params), selection)
+    job = FleetJob(dict(base_values), tuple(args.param), str(args.params), selection,
+                   TopicNames(args.velocity_topic, args.battery_topic, args.pose_topic,
+                              args.wind_topic))
     bar = progress_bar(len(flights), 'flights', unit='flight')
     created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)

@@ -91,7 +91,7 @@ def map_reduce(engine: Engine, paths: Sequence[str], job: FleetJob, store: Sampl
     scored = [scored_flight(kept[i].path, kept[i].payload_kg, store.get(i))
               for i in evenly([i for i in order if sizes[i]], choice_flights)] if stages else []
     settle = settle_by_replay(scored, stages, most=0, runner=lambda calls: engine.start(calls)(),
-                              log=log)
+                              topics=job.topics, log=log)
     reduced = calibrate_flights(samples, [r for r in records if r is not None],
                                 job.base_values,
                                 overrides=job.overrides, source=job.source,
