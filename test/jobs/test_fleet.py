@@ -475,34 +475,3 @@ def test_local_workers_are_capped_at_the_flights_the_cores_and_the_memory():
     # The machine's own figures are read when not given.
     workers, _why = local_workers(1000, 1000)
     assert 1 <= workers <= 1000
-
-
-def test_the_fleet_reads_the_topics_it_is_told_to(uav_power_cmd, tmp_path):
-    """Bags with a second, non-mavros velocity need --velocity-topic, and then fit as without."""
-    from uav_power_estimator.sources.bags.synthetic import synthetic_messages
-    from uav_power_estimator.sources.bags.writer import open_bag_writer
-    model = build_power_model(load_config(TABLE1, [OVERRIDE]))
-    plain, doubled = tmp_path / 'plain', tmp_path / 'doubled'
-    plain.mkdir()
-    doubled.mkdir()
-    for i in range(3):
-        with open_bag_writer(plain / f'f{i}', storage='mcap') as one, \
-                open_bag_writer(doubled / f'f{i}', storage='mcap') as two:
-            for topic, msgtype, log_ns, message in synthetic_messages(
-                    model, _segments(i), noise_w=3.0, seed=i):
-                one.write(topic, msgtype, log_ns, message)
-                two.write(topic, msgtype, log_ns, message)
-                if msgtype == 'geometry_msgs/msg/TwistStamped':
-                    two.write('/ap/twist/filtered', msgtype, log_ns + 1, message)
-    common = ['--params', TABLE1, '--param', OVERRIDE, '--write', 'generic',
-              '--min-height', 3, '--choose', 'lead', '--choose-flights', 2]
-    refused = _run(uav_power_cmd, 'fleet', doubled, *common, '--out', tmp_path / 'refused')
-    assert refused.returncode == 2, refused.stderr
-    assert 'several geometry_msgs/msg/TwistStamped' in refused.stderr
-    assert '--velocity-topic' in refused.stderr
-    told = _run(uav_power_cmd, 'fleet', doubled, *common, '--out', tmp_path / 'told',
-                '--velocity-topic', '/mavros/local_position/velocity_local')
-    alone = _run(uav_power_cmd, 'fleet', plain, *common, '--out', tmp_path / 'alone')
-    assert told.returncode == 0 and alone.returncode == 0, told.stderr + alone.stderr
-    assert (tmp_path / 'told' / 'fitted.yaml').read_text() == \
-        (tmp_path / 'alone' / 'fitted.yaml').read_text()

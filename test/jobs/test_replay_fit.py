@@ -9,6 +9,7 @@ import subprocess
 
 import numpy as np
 import pytest
+from support.bag_copies import with_a_second_pose
 
 from uav_power_estimator.core.coefficients import coefficients_from_airframe
 from uav_power_estimator.core.config import build_power_model, load_config
@@ -368,20 +369,6 @@ def test_replay_of_a_ground_run_says_it_has_no_figure_in_the_air(
     assert 'nan' not in result.stdout
 
 
-def _with_a_second_pose(bag, out, topic):
-    """Copy a bag, raw, and add its pose again as ``topic``."""
-    from uav_power_estimator.sources.bags.metadata import bag_custom_data
-    from uav_power_estimator.sources.bags.reader import open_bag
-    from uav_power_estimator.sources.bags.writer import open_bag_writer
-    with open_bag(bag) as reader, open_bag_writer(out, storage='mcap',
-                                                  custom_data=bag_custom_data(bag)) as writer:
-        for connection, log_ns, raw in reader.messages():
-            writer.write_raw(connection.topic, connection.msgtype, log_ns, raw)
-            if connection.topic == '/mavros/local_position/pose':
-                writer.write_raw(topic, connection.msgtype, log_ns, raw)
-    return out
-
-
 def test_a_bag_of_several_poses_replays_and_names_its_pose_where_one_is_read(
         repo_root, tmp_path, uav_power_cmd):
     """A motion-capture pose beside mavros's: replay reads the pose with a plan only."""
@@ -391,7 +378,7 @@ def test_a_bag_of_several_poses_replays_and_names_its_pose_where_one_is_read(
     from uav_power_estimator.sources.bags.reader import BagError
     sample = repo_root / 'data' / 'sample' / 'flight_110'
     plan = sample.with_suffix('.plan')
-    bag = _with_a_second_pose(sample, tmp_path / 'two_poses', '/vrpn/m100/pose')
+    bag = with_a_second_pose(sample, tmp_path / 'two_poses', '/vrpn/m100/pose')
     config = config_from_mapping(read_parameter_file(repo_root / 'config' /
                                                      'dji_matrice100.yaml'))
     # Without a plan no height is read: the same CSV as from the bag of one pose.
@@ -411,8 +398,8 @@ def test_a_bag_of_several_poses_replays_and_names_its_pose_where_one_is_read(
     assert result.returncode == 0, result.stderr
     assert (tmp_path / 'two_plan.csv').read_bytes() == (tmp_path / 'one_plan.csv').read_bytes()
     # Mavros's setpoints beside its local position: mavros's local position is the pose.
-    setpoint = _with_a_second_pose(sample, tmp_path / 'setpoint',
-                                   '/mavros/setpoint_position/local')
+    setpoint = with_a_second_pose(sample, tmp_path / 'setpoint',
+                                  '/mavros/setpoint_position/local')
     replay_bag(setpoint, config, tmp_path / 'setpoint_plan.csv', mission=mission)
     assert (tmp_path / 'setpoint_plan.csv').read_bytes() == \
         (tmp_path / 'one_plan.csv').read_bytes()

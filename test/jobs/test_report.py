@@ -5,6 +5,7 @@ import subprocess
 
 import numpy as np
 import pytest
+from support.bag_copies import with_a_second_pose
 from support.browser import needs_chromium, opened
 
 from uav_power_estimator.jobs.report_data import (
@@ -168,3 +169,20 @@ def test_a_flight_that_is_not_there_is_one_line_and_nothing_written(uav_power_cm
     assert result.returncode == 2 and 'no_flight' in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
     assert not (tmp_path / 'a.html').exists()
+
+
+def test_a_flight_of_two_poses_is_reported_once_its_pose_is_named(uav_power_cmd, repo_root,
+                                                                  tmp_path):
+    """The page reads the track from the pose: with a second one, --pose-topic names it."""
+    bag = with_a_second_pose(repo_root / 'data' / 'sample' / 'flight_110', tmp_path / 'two',
+                             '/vrpn/m100/pose')
+    params = repo_root / 'config' / 'dji_matrice100.yaml'
+    refused = _run(uav_power_cmd, 'report', bag, '--params', params,
+                   '--html', tmp_path / 'refused.html')
+    assert refused.returncode == 2 and '--pose-topic' in refused.stderr, refused.stderr
+    assert len(refused.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / 'refused.html').exists()
+    done = _run(uav_power_cmd, 'report', bag, '--params', params, '--html',
+                tmp_path / 'page.html', '--pose-topic', '/mavros/local_position/pose')
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / 'page.html').stat().st_size > 10_000

@@ -7,13 +7,14 @@ from typing import List, NoReturn, Optional
 
 from ..core.config import load_config, ModelConfig, read_parameter_file
 from ..core.errors import one_line, UsageError
+from ..sources.topics import TopicNames
 
 #: Exit code for bad input: arguments, files or parameters.
 EXIT_USAGE = 2
 
 __all__ = ['EXIT_USAGE', 'UsageError', 'OneLineParser', 'add_params_arguments',
            'add_topic_arguments', 'config_from_args', 'flight_config', 'report_error',
-           'parse_int_list']
+           'parse_int_list', 'topic_names']
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -48,6 +49,12 @@ def add_topic_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--wind-topic', help='Vector3Stamped wind topic (with use_wind)')
     parser.add_argument('--pose-topic', help='PoseStamped topic giving the position, when '
                                              'several (read where the height is needed)')
+
+
+def topic_names(args: argparse.Namespace) -> TopicNames:
+    """Return the topics :func:`add_topic_arguments` named (None: by type)."""
+    return TopicNames(args.velocity_topic, args.battery_topic, args.pose_topic,
+                      args.wind_topic)
 
 
 def flight_config(args: argparse.Namespace, bag: Path) -> ModelConfig:

@@ -5,7 +5,7 @@ import math
 from pathlib import Path
 from typing import Any, Dict, Tuple
 
-from .common import add_params_arguments, add_topic_arguments, UsageError
+from .common import add_params_arguments, add_topic_arguments, topic_names, UsageError
 from ..core.atomic import (
     all_or_nothing, check_distinct, output_folder, output_target)
 from ..core.config import config_from_mapping, read_parameter_file
@@ -17,7 +17,6 @@ from ..core.yamlfile import read_parameter_notes, write_parameter_file
 from ..jobs.choose import (
     CHOICE_FLIGHTS, choices_header, DEFAULT_STAGES, Stage, STAGES, stages_of)
 from ..jobs.fit import fit_bags
-from ..sources.topics import TopicNames
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -155,8 +154,7 @@ def run(args: argparse.Namespace) -> int:
     job = fit_bags(args.bags, read_parameter_file(args.params), overrides=args.param,
                    source=str(args.params), selection=selection, thresholds=thresholds,
                    loss=args.loss, max_samples=args.max_fit_samples, write=args.write,
-                   topics=TopicNames(args.velocity_topic, args.battery_topic,
-                                     args.pose_topic, args.wind_topic),
+                   topics=topic_names(args),
                    stages=stages, choice_flights=choice_flights,
                    log=print)  # progress on stdout: stderr holds only an error
     config_from_mapping(job.values, source=args.out)  # the written file must load

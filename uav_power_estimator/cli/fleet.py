@@ -9,7 +9,7 @@ import sys
 import time
 from typing import Any, Dict, List, Sequence
 
-from .common import add_params_arguments, add_topic_arguments, UsageError
+from .common import add_params_arguments, add_topic_arguments, topic_names, UsageError
 from .fit import add_fit_options, choice_settings, fit_settings
 from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_folder
 from ..core.config import config_from_mapping, read_parameter_file
@@ -19,7 +19,6 @@ from ..core.jsonfile import write_json
 from ..core.yamlfile import read_parameter_notes, write_parameter_file
 from ..jobs.choose import choices_header
 from ..sources.progress import progress_bar
-from ..sources.topics import TopicNames
 
 #: Exit code when some flights could not be read (the rest are reported).
 EXIT_SOME_FAILED = 1
@@ -161,8 +160,7 @@ def run(args: argparse.Namespace) -> int:
         if capped:
             print(f'note: {capped}', file=sys.stderr)
     job = FleetJob(dict(base_values), tuple(args.param), str(args.params), selection,
-                   TopicNames(args.velocity_topic, args.battery_topic, args.pose_topic,
-                              args.wind_topic))
+                   topic_names(args))
     bar = progress_bar(len(flights), 'flights', unit='flight')
     created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
@@ -293,7 +291,7 @@ def _flight_pages(args: argparse.Namespace, out: Path, result: Any, *,
         config = config_for_bag(dict(values, **{'learning.output_file': ''}), Path(row.file),
                                 payload, source=str(out / FITTED))
         try:
-            report = flight_report(row.file, config)
+            report = flight_report(row.file, config, topics=topic_names(args))
         except InputError as error:  # read by the fleet, but not replayed: no page
             print(f'note: no page for {row.name}: {error}', file=sys.stderr)
             continue

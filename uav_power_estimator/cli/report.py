@@ -5,7 +5,8 @@ from pathlib import Path
 import tempfile
 from typing import Any, Dict, List, Sequence, Tuple
 
-from .common import add_params_arguments, flight_config, UsageError
+from .common import (
+    add_params_arguments, add_topic_arguments, flight_config, topic_names, UsageError)
 from ..core.atomic import (
     all_or_nothing, atomic_output, check_distinct, output_folder, output_target,
     scratch_outputs)
@@ -37,6 +38,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument('--mission', metavar='PLAN',
                         help='the plan the flights flew (QGroundControl .plan, waypoint CSV '
                              'or YAML)')
+    add_topic_arguments(parser)
     parser.set_defaults(run=run)
 
 
@@ -84,8 +86,8 @@ def run(args: argparse.Namespace) -> int:
         # The page is the only output: the replay inside writes no learned file.
         config = config_from_mapping(dict(config.values, **{'learning.output_file': ''}),
                                      source=config.source)
-        reports.append((flight, page, config, flight_report(flight, config,
-                                                            mission=mission)))
+        reports.append((flight, page, config, flight_report(
+            flight, config, mission=mission, topics=topic_names(args))))
     index, note = _fleet_index(args, pages) if args.out else ('', '')
     with all_or_nothing():
         for flight, page, config, report in reports:

@@ -34,6 +34,7 @@ from ..core.integrals import cumulative_integral
 from ..core.mission.plan import Mission
 from ..sources.bags.reader import find_topics, iter_samples, open_bag
 from ..sources.logs import is_flight_log, read_log
+from ..sources.topics import TopicNames
 
 FloatArray = NDArray[np.float64]
 #: The horizon of "what the flight really had left", s.
@@ -189,7 +190,8 @@ def leg_energies(columns: Dict[str, FloatArray], energy_j: FloatArray,
 Track = Tuple[FloatArray, FloatArray, FloatArray, FloatArray]
 
 
-def _track_and_voltage(path: Path) -> Tuple[Track, Tuple[FloatArray, FloatArray]]:
+def _track_and_voltage(path: Path, topics: TopicNames
+                       ) -> Tuple[Track, Tuple[FloatArray, FloatArray]]:
     pose: List[Tuple[float, float, float, float]] = []
     battery: List[Tuple[float, float]] = []
 
@@ -204,7 +206,10 @@ def _track_and_voltage(path: Path) -> Tuple[Track, Tuple[FloatArray, FloatArray]
             take(kind, sample)
     else:
         with open_bag(path) as reader:
-            for kind, sample in iter_samples(reader, find_topics(reader, path), path):
+            chosen = find_topics(reader, path, velocity_topic=topics.velocity,
+                                 battery_topic=topics.battery, pose_topic=topics.pose,
+                                 wind_topic=topics.wind)
+            for kind, sample in iter_samples(reader, chosen, path):
                 take(kind, sample)
     p = np.asarray(pose, dtype=np.float64).reshape(-1, 4)
     b = np.asarray(battery, dtype=np.float64).reshape(-1, 2)
@@ -222,9 +227,12 @@ def power_mape_pct(report: FlightReport) -> float:
 
 
 def flight_report(path: Union[str, Path], config: ModelConfig, *,
-                  mission: Optional[Mission] = None) -> FlightReport:
+                  mission: Optional[Mission] = None,
+                  topics: TopicNames = TopicNames()) -> FlightReport:
     """
     Replay a flight and gather its page's series.
+
+    :param topics: the bag's topics, when several of a type (None: by type).
 
     :raises InputError: for a flight that cannot be replayed (as ``replay`` says it).
     """
@@ -232,10 +240,12 @@ def flight_report(path: Union[str, Path], config: ModelConfig, *,
     with tempfile.TemporaryDirectory(prefix='uav_power_report_') as folder:
         csv_path = Path(folder) / 'replay.csv'
         with scratch_outputs():  # read back at once, whatever block the caller is in
-            replay_bag(path, config, csv_path, mission=mission)
+            replay_bag(path, config, csv_path, mission=mission,
+                       velocity_topic=topics.velocity, battery_topic=topics.battery,
+                       wind_topic=topics.wind, pose_topic=topics.pose)
         columns = _read_csv(csv_path)
     phase = phases_of(columns)
-    track, voltage = _track_and_voltage(path)
+    track, voltage = _track_and_voltage(path, topics)
     circuit = config.battery.circuit()
     energy = drawn_j(columns)
     legs: List[Dict[str, Any]] = []

@@ -1,0 +1,44 @@
+"""uav-power fleet reads the topics it is told to, in its reading and its choice's replays."""
+
+from pathlib import Path
+import subprocess
+
+from uav_power_estimator.core.config import build_power_model, load_config
+from uav_power_estimator.sources.bags.synthetic import standard_segments, synthetic_messages
+from uav_power_estimator.sources.bags.writer import open_bag_writer
+
+TABLE1 = Path(__file__).resolve().parents[2] / 'config' / 'paper_table1.yaml'
+OVERRIDE = 'model.vertical_variant=continuous'
+
+
+def _run(cmd, *args):
+    return subprocess.run([*cmd, *map(str, args)], capture_output=True, text=True, timeout=600)
+
+
+def test_the_fleet_reads_the_topics_it_is_told_to(uav_power_cmd, tmp_path):
+    """Bags with a second, non-mavros velocity need --velocity-topic, and then fit as without."""
+    model = build_power_model(load_config(TABLE1, [OVERRIDE]))
+    plain, doubled = tmp_path / 'plain', tmp_path / 'doubled'
+    plain.mkdir()
+    doubled.mkdir()
+    for i in range(3):
+        with open_bag_writer(plain / f'f{i}', storage='mcap') as one, \
+                open_bag_writer(doubled / f'f{i}', storage='mcap') as two:
+            for topic, msgtype, log_ns, message in synthetic_messages(
+                    model, standard_segments(), noise_w=3.0, seed=i):
+                one.write(topic, msgtype, log_ns, message)
+                two.write(topic, msgtype, log_ns, message)
+                if msgtype == 'geometry_msgs/msg/TwistStamped':
+                    two.write('/ap/twist/filtered', msgtype, log_ns + 1, message)
+    common = ['--params', TABLE1, '--param', OVERRIDE, '--write', 'generic',
+              '--min-height', 3, '--choose', 'lead', '--choose-flights', 2]
+    refused = _run(uav_power_cmd, 'fleet', doubled, *common, '--out', tmp_path / 'refused')
+    assert refused.returncode == 2, refused.stderr
+    assert 'several geometry_msgs/msg/TwistStamped' in refused.stderr
+    assert '--velocity-topic' in refused.stderr
+    told = _run(uav_power_cmd, 'fleet', doubled, *common, '--out', tmp_path / 'told',
+                '--velocity-topic', '/mavros/local_position/velocity_local')
+    alone = _run(uav_power_cmd, 'fleet', plain, *common, '--out', tmp_path / 'alone')
+    assert told.returncode == 0 and alone.returncode == 0, told.stderr + alone.stderr
+    assert (tmp_path / 'told' / 'fitted.yaml').read_text() == \
+        (tmp_path / 'alone' / 'fitted.yaml').read_text()
