@@ -6,6 +6,7 @@ import subprocess
 
 import pytest
 from rosbags.highlevel import AnyReader
+from support.bag_copies import with_a_second_pose
 
 from uav_power_estimator.jobs.replay import (
     ENDURANCE_COLUMNS, LEARNING_COLUMNS, MISSION_COLUMNS, PACK_COLUMNS, REPLAY_COLUMNS)
@@ -291,3 +292,23 @@ def test_plan_flies_a_cold_pack_and_says_what_the_temperature_did(
     assert cold['temperature_c'] == -5.0
     assert cold['landing_voltage_v'] < warm['landing_voltage_v']
     assert cold['usable_energy_wh'] < warm['usable_energy_wh']
+
+
+def test_plan_flown_reads_the_topics_it_is_told_to(uav_power_cmd, repo_root, tmp_path):
+    sample = repo_root / 'data' / 'sample' / 'flight_110'
+    bag = with_a_second_pose(sample, tmp_path / 'two', '/vrpn/m100/pose')
+    common = [str(sample.with_suffix('.plan')), '--params',
+              str(repo_root / 'config' / 'dji_matrice100.yaml')]
+    alone = run([*uav_power_cmd, 'plan', *common, '--flown', str(sample)])
+    refused = run([*uav_power_cmd, 'plan', *common, '--flown', str(bag)])
+    told = run([*uav_power_cmd, 'plan', *common, '--flown', str(bag),
+                '--pose-topic', '/mavros/local_position/pose'])
+    assert alone.returncode == 0 and told.returncode == 0, alone.stderr + told.stderr
+    assert refused.returncode == 2 and '--pose-topic' in refused.stderr, refused.stderr
+    flown = [line for line in alone.stdout.splitlines() if line.startswith('flown: ')]
+    assert len(flown) == 1
+    assert [line for line in told.stdout.splitlines() if line.startswith('flown: ')] == \
+        [flown[0].replace(str(sample), str(bag))]
+    without = run([*uav_power_cmd, 'plan', *common, '--pose-topic',
+                   '/mavros/local_position/pose'])
+    assert without.returncode == 2 and 'give --flown' in without.stderr, without.stderr

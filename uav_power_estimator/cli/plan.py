@@ -8,7 +8,9 @@ from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional, Tuple
 
-from .common import add_params_arguments, check_png_output, config_from_args, UsageError
+from .common import (
+    add_params_arguments, add_topic_arguments, check_png_output, config_from_args, topic_names,
+    UsageError)
 from .fleet import REPORT as FLEET_REPORT
 from ..core.atomic import all_or_nothing, atomic_output, check_distinct, output_target
 from ..core.battery_parameters import CURVE_KEYS
@@ -63,6 +65,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help='a bag or flight log (ULog, DataFlash) of the flight that flew '
                              'this plan: print the energy it measured from take-off to '
                              "touchdown beside the plan's")
+    add_topic_arguments(parser)
     parser.set_defaults(run=run)
 
 
@@ -93,6 +96,9 @@ def run(args: argparse.Namespace) -> int:
     outputs: List[Tuple[str, Optional[str]]] = [
         ('--json', args.json), ('--csv', args.csv), ('--plot', args.plot)]
     inputs = [('PLAN', args.plan), ('--params', args.params)]
+    named = [f'--{kind}-topic' for kind, topic in vars(topic_names(args)).items() if topic]
+    if named and not args.flown:
+        raise UsageError(f'{named[0]}: names a topic of the --flown flight; give --flown')
     if args.flown:
         inputs.append(('--flown', args.flown))
     check_distinct(inputs, [(option, path) for option, path in outputs if path])
@@ -184,7 +190,10 @@ def _flown_line(args: argparse.Namespace, report: PlanReport) -> str:
     from ..sources.flights import read_flight
     from ..core.mission.calibrate import measured_energy_j
     from .common import flight_config
-    flight = read_flight(args.flown, flight_config(args, Path(args.flown)))
+    topics = topic_names(args)
+    flight = read_flight(args.flown, flight_config(args, Path(args.flown)),
+                         velocity_topic=topics.velocity, battery_topic=topics.battery,
+                         pose_topic=topics.pose, wind_topic=topics.wind)
     if not flight.has_pose:
         raise UsageError(f'--flown {args.flown}: no pose topic, so no take-off and '
                          'touchdown to measure between')
