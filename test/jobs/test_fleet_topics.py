@@ -7,7 +7,10 @@ from uav_power_estimator.core.config import build_power_model, load_config
 from uav_power_estimator.sources.bags.synthetic import standard_segments, synthetic_messages
 from uav_power_estimator.sources.bags.writer import open_bag_writer
 
-TABLE1 = Path(__file__).resolve().parents[2] / 'config' / 'paper_table1.yaml'
+REPO = Path(__file__).resolve().parents[2]
+TABLE1 = REPO / 'config' / 'paper_table1.yaml'
+#: The shipped PX4 ULog (MIT, data/logs/README.md).
+ULOG = REPO / 'data' / 'logs' / 'px4_6s_quad_esc_status.ulg'
 OVERRIDE = 'model.vertical_variant=continuous'
 
 
@@ -16,7 +19,7 @@ def _run(cmd, *args):
 
 
 def test_the_fleet_reads_the_topics_it_is_told_to(uav_power_cmd, tmp_path):
-    """Bags with a second, non-mavros velocity need --velocity-topic, and then fit as without."""
+    """Bags with a second, non-mavros velocity need --velocity-topic, then fit as without."""
     model = build_power_model(load_config(TABLE1, [OVERRIDE]))
     plain, doubled = tmp_path / 'plain', tmp_path / 'doubled'
     plain.mkdir()
@@ -36,9 +39,13 @@ def test_the_fleet_reads_the_topics_it_is_told_to(uav_power_cmd, tmp_path):
     assert refused.returncode == 2, refused.stderr
     assert 'several geometry_msgs/msg/TwistStamped' in refused.stderr
     assert '--velocity-topic' in refused.stderr
-    told = _run(uav_power_cmd, 'fleet', doubled, *common, '--out', tmp_path / 'told',
-                '--velocity-topic', '/mavros/local_position/velocity_local')
-    alone = _run(uav_power_cmd, 'fleet', plain, *common, '--out', tmp_path / 'alone')
+    # A flight log among the bags has no topics to name: the options leave it be.
+    told = _run(uav_power_cmd, 'fleet', doubled, ULOG, *common, '--out', tmp_path / 'told',
+                '--velocity-topic', '/mavros/local_position/velocity_local', '--pages')
+    alone = _run(uav_power_cmd, 'fleet', plain, ULOG, *common, '--out', tmp_path / 'alone')
     assert told.returncode == 0 and alone.returncode == 0, told.stderr + alone.stderr
+    assert 'fleet: 4 flights, 4 read, 0 failed' in told.stdout, told.stdout
+    assert 'no page' not in told.stderr, told.stderr
+    assert len(list((tmp_path / 'told' / 'flights').glob('*.html'))) == 4
     assert (tmp_path / 'told' / 'fitted.yaml').read_text() == \
         (tmp_path / 'alone' / 'fitted.yaml').read_text()

@@ -277,6 +277,7 @@ def _flight_pages(args: argparse.Namespace, out: Path, result: Any, *,
     from ..jobs.report_data import flight_report
     from ..jobs.report_page import write_flight_page
     from ..sources.flights import config_for_bag
+    from ..sources.topics import bag_topics
     folder = output_folder(out / PAGES, option='--out')
     values = result.reduced.values
     pages: Dict[str, str] = {}
@@ -291,7 +292,8 @@ def _flight_pages(args: argparse.Namespace, out: Path, result: Any, *,
         config = config_for_bag(dict(values, **{'learning.output_file': ''}), Path(row.file),
                                 payload, source=str(out / FITTED))
         try:
-            report = flight_report(row.file, config, topics=topic_names(args))
+            report = flight_report(row.file, config,
+                                   topics=bag_topics(row.file, topic_names(args)))
         except InputError as error:  # read by the fleet, but not replayed: no page
             print(f'note: no page for {row.name}: {error}', file=sys.stderr)
             continue

@@ -28,7 +28,7 @@ from ..core.calibration import run_in_order, Runner
 from ..core.config import config_from_mapping
 from ..core.dataset import AlignedFlight
 from ..core.evaluation import flight_errors
-from ..sources.topics import TopicNames
+from ..sources.topics import bag_topics, TopicNames
 
 #: A flight is scored when at least this many of its samples have a prediction.
 MIN_SCORED_SAMPLES = 20
@@ -111,9 +111,10 @@ def flight_mape(flight: ScoredFlight, values: Mapping[str, Any], column: str,
                                       **COLD_START))
     with tempfile.TemporaryDirectory(prefix='uav_power_choice_') as folder:
         out = Path(folder) / 'replay.csv'
-        summary = replay_bag(flight.path, config, out, velocity_topic=topics.velocity,
-                             battery_topic=topics.battery, wind_topic=topics.wind,
-                             pose_topic=topics.pose)
+        names = bag_topics(flight.path, topics)  # a fleet mixes bags and logs
+        summary = replay_bag(flight.path, config, out, velocity_topic=names.velocity,
+                             battery_topic=names.battery, wind_topic=names.wind,
+                             pose_topic=names.pose)
         with open(out, newline='', encoding='utf-8') as stream:
             rows = {float(row['stamp_s']): float(row[column] or 'nan')
                     for row in csv.DictReader(stream)}

@@ -6,7 +6,8 @@ Their one home: the mavros names as constants, and :class:`TopicNames`, the topi
 """
 
 from dataclasses import dataclass
-from typing import Optional
+from pathlib import Path
+from typing import Optional, Union
 
 #: Local-frame (ENU) velocity, geometry_msgs/TwistStamped.
 MAVROS_VELOCITY = '/mavros/local_position/velocity_local'
@@ -42,3 +43,14 @@ class TopicNames:
     battery: Optional[str] = None
     pose: Optional[str] = None
     wind: Optional[str] = None
+
+
+def bag_topics(path: Union[str, Path], topics: TopicNames) -> TopicNames:
+    """
+    Return ``topics`` for a bag, and none for a flight log, which has no topics to name.
+
+    For the jobs that take many flights of both kinds (a fleet, its choice's replays): the
+    options name the bags' topics. A single flight's command refuses them for a log.
+    """
+    from .logs.flight_log import is_flight_log  # numpy: only where a flight is read
+    return TopicNames() if is_flight_log(Path(path)) else topics

@@ -24,7 +24,7 @@ from ...core.fleet_report import flight_figures, FlightFigures
 from ...core.selection import SampleSelection
 from ...sources.bags.metadata import bag_custom_data, BATTERY_ID_KEY
 from ...sources.flights import FlightData
-from ...sources.topics import TopicNames
+from ...sources.topics import bag_topics, TopicNames
 
 
 #: Flights whose first stamp is later than this carry a calendar date (2001-09-09).
@@ -40,7 +40,7 @@ class FleetJob:
     :ivar overrides: ``NAME=VALUE`` overrides.
     :ivar source: the base file's name.
     :ivar selection: which samples count as in the air.
-    :ivar topics: the topics to read from each bag (None: by type).
+    :ivar topics: the topics to read from each bag (None: by type; a log has none).
     """
 
     base_values: Mapping[str, Any]
@@ -104,7 +104,8 @@ def map_flight(index: int, path: str, job: FleetJob, spill: str = '',
     """
     try:
         read = read_for_fit(path, job.base_values, overrides=job.overrides,
-                            source=job.source, selection=job.selection, topics=job.topics)
+                            source=job.source, selection=job.selection,
+                            topics=bag_topics(path, job.topics))
         record = flight_record(read)  # reads the plan beside the flight: a bad one fails it
     except InputError as error:
         return FlightOutcome(index, path, error=one_line(error),
