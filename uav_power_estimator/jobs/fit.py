@@ -41,7 +41,7 @@ from ..core.regime_rule import Thresholds
 from ..core.selection import SampleSelection, select_for_fit
 from ..sources.bags.metadata import bag_custom_data, bag_payload_kg
 from ..sources.flights import config_for_bag, FlightData, read_flight
-from ..sources.topics import TopicNames
+from ..sources.topics import bag_topics, TopicNames
 
 
 @dataclass(frozen=True)
@@ -437,16 +437,20 @@ def fit_bags(bags: Sequence[Union[str, Path]], base_values: Mapping[str, Any], *
     :param loss: the least-squares loss (:class:`.core.fitting_options.FitOptions`).
     :param max_samples: each least-squares fit uses at most this many samples (0 = all).
     :param write: the coefficients written: ``auto``, ``regimes`` or ``generic``.
-    :param topics: the topics to read.
+    :param topics: the topics to read from the bags (a flight log among them has none; of
+        logs alone, they are refused).
     :param stages: the settings chosen by replaying the flights (:mod:`.choose`), in turn.
     :param choice_flights: the flights the choice replays, taken evenly (0 = all).
     :param log: called with one line per bag (what was read and left out) and per choice.
     :raises InputError: when no sample of any bag is in the air.
     """
     reads = []
-    for bag in bags:
+    named = [bag_topics(bag, topics) for bag in bags]
+    if all(names != topics for names in named):  # logs alone: refused, as for one log
+        named = [topics] * len(bags)
+    for bag, names in zip(bags, named):
         read = read_for_fit(bag, base_values, overrides=overrides, source=source,
-                            selection=selection, topics=topics)
+                            selection=selection, topics=names)
         log(read.line)
         reads.append(read)
     samples = concatenate([read.selected for read in reads])

@@ -1,4 +1,4 @@
-"""uav-power fleet reads the topics it is told to, in its reading and its choice's replays."""
+"""fit and fleet read the bags' topics they are told to; a flight log has none to name."""
 
 from pathlib import Path
 import subprocess
@@ -49,3 +49,23 @@ def test_the_fleet_reads_the_topics_it_is_told_to(uav_power_cmd, tmp_path):
     assert len(list((tmp_path / 'told' / 'flights').glob('*.html'))) == 4
     assert (tmp_path / 'told' / 'fitted.yaml').read_text() == \
         (tmp_path / 'alone' / 'fitted.yaml').read_text()
+
+
+def test_fit_names_the_bags_topics_and_refuses_them_for_logs_alone(uav_power_cmd, tmp_path):
+    model = build_power_model(load_config(TABLE1, [OVERRIDE]))
+    bag = tmp_path / 'doubled'
+    with open_bag_writer(bag, storage='mcap') as two:
+        for topic, msgtype, log_ns, message in synthetic_messages(
+                model, standard_segments(), noise_w=3.0, seed=1):
+            two.write(topic, msgtype, log_ns, message)
+            if msgtype == 'geometry_msgs/msg/TwistStamped':
+                two.write('/ap/twist/filtered', msgtype, log_ns + 1, message)
+    common = ['--params', TABLE1, '--param', OVERRIDE, '--write', 'generic', '--min-height', 3,
+              '--choose', 'none', '--velocity-topic', '/ap/twist/filtered']
+    mixed = _run(uav_power_cmd, 'fit', bag, ULOG, *common, '--out', tmp_path / 'mixed.yaml')
+    assert mixed.returncode == 0, mixed.stderr
+    alone = _run(uav_power_cmd, 'fit', ULOG, *common, '--out', tmp_path / 'alone.yaml')
+    assert alone.returncode == 2 and 'a flight log has no topics to choose' in alone.stderr, \
+        alone.stderr
+    assert len(alone.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / 'alone.yaml').exists()
