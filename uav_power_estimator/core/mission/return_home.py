@@ -162,12 +162,9 @@ class ReturnEstimator:
             air = math.hypot(home_e * flown - wind.east_mps, home_n * flown - wind.north_mps)
             cruise = float(self.physics.model.power(air, 0.0)[0])
             # The wind changes the cruise power over the cruise distance, not the ramps;
-            # held back by mission.air_speed_limit_mps, the cruise lasts longer.
+            # held back by mission.air_speed_limit_mps, the cruise lasts v / flown longer.
             cruise_m = max(distance - self._ramp_m(), 0.0)
-            if flown < v:
-                leg += cruise * cruise_m / flown - self._cruise_still * cruise_m / v
-            else:
-                leg += (cruise - self._cruise_still) * cruise_m / v
+            leg += (cruise * (v / flown) - self._cruise_still) * cruise_m / v
         landing_now = distance <= self._ramp_m() and up >= self.settings.return_altitude_m \
             and -vertical_mps >= self.settings.land_speed_mps / 2
         if landing_now:  # it lands where it is: the rest of the way home is in the descent
