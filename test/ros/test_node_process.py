@@ -80,6 +80,21 @@ def test_console_script_with_params_file_and_mavros_remaps(repo_root, processes)
     assert 'Traceback' not in err + out
 
 
+def test_a_crash_in_the_node_writes_its_python_stacks(repo_root, processes):
+    """A segfault (once seen in the middleware after a Ctrl-C) leaves where each thread was."""
+    process = start_node(processes, '--params-file', repo_root / 'config' / 'paper_table1.yaml')
+    harness = Harness()
+    try:
+        assert harness.wait_for_matching(), f'node not up{processes.report(process)}'
+    finally:
+        harness.destroy()
+    process.send_signal(signal.SIGSEGV)
+    code, _out, err = finish(processes, process)
+    assert code == -signal.SIGSEGV, processes.report(process)
+    assert 'Fatal Python error: Segmentation fault' in err, err
+    assert 'uav_power_estimator/ros/node.py' in err, err
+
+
 def test_missing_required_parameter_is_one_line_exit_2(tmp_path, processes):
     params = tmp_path / 'broken.yaml'
     params.write_text('/**:\n  ros__parameters:\n    airframe:\n      rotors: 4\n',

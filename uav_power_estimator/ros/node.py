@@ -435,6 +435,9 @@ SHUTDOWN_WATCHDOG_S = 10.0
 
 def main(args: Optional[List[str]] = None) -> int:
     """Run the node until Ctrl-C or shutdown; return the exit code."""
+    # A crash in the middleware (once in the suite: SIGSEGV after a Ctrl-C, with nothing on
+    # stderr) writes every thread's Python stack to stderr before the process dies of it.
+    faulthandler.enable()
     try:
         return _run(list(sys.argv if args is None else args))
     except KeyboardInterrupt:
