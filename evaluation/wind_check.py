@@ -74,6 +74,7 @@ from uav_power_estimator.sources.bags.metadata import bag_custom_data
 from uav_power_estimator.sources.bags.reader import open_bag, WIND_TYPE
 from uav_power_estimator.sources.bags.writer import open_bag_writer, vector3_stamped
 from uav_power_estimator.sources.flights import config_for_bag, read_flight
+from uav_power_estimator.sources.topics import TopicNames
 
 ROOT = Path(__file__).resolve().parents[1]
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
@@ -171,7 +172,7 @@ def power_with_wind(job: Tuple[int, Path, float, float]) -> Dict[str, float]:
                 ('air', windy, config_for_bag(apply_overrides(values, ['use_wind=true']), windy),
                  WIND_TOPIC)):
             table = Path(folder) / f'{label}.csv'
-            replay_bag(path, settings, table, wind_topic=topic)
+            replay_bag(path, settings, table, topics=TopicNames(wind=topic))
             rows = read_replay(table)
             adapted = dict(zip(rows['stamp_s'], rows['adapted_power_w']))
             predicted = np.array([adapted.get(t, math.nan) for t in samples.stamp_s])

@@ -16,6 +16,7 @@ from uav_power_estimator.sources.bags.writer import (
     battery_state, imu, open_bag_writer, pose_stamped, twist_stamped, vector3_stamped,
     write_messages)
 from uav_power_estimator.sources.messages import SAMPLE_OF
+from uav_power_estimator.sources.topics import TopicNames
 
 VEL, BAT = '/mavros/local_position/velocity_local', '/mavros/battery'
 TWIST, BATTERY = 'geometry_msgs/msg/TwistStamped', 'sensor_msgs/msg/BatteryState'
@@ -105,12 +106,12 @@ def test_several_candidates_need_a_choice(tmp_path):
     with open_bag(bag) as reader:
         with pytest.raises(BagError, match='several geometry_msgs/msg/TwistStamped'):
             find_topics(reader, bag)
-        topics = find_topics(reader, bag, velocity_topic='/ap/twist/filtered')
+        topics = find_topics(reader, bag, topics=TopicNames(velocity='/ap/twist/filtered'))
         assert topics.velocity.topic == '/ap/twist/filtered'
         with pytest.raises(BagError, match='no such topic'):
-            find_topics(reader, bag, velocity_topic='/nope')
+            find_topics(reader, bag, topics=TopicNames(velocity='/nope'))
         with pytest.raises(BagError, match='is sensor_msgs/msg/BatteryState'):
-            find_topics(reader, bag, velocity_topic=BAT)
+            find_topics(reader, bag, topics=TopicNames(velocity=BAT))
 
 
 def test_mavros_local_position_is_chosen_among_mavros_own_topics_of_its_type(tmp_path):
@@ -123,7 +124,8 @@ def test_mavros_local_position_is_chosen_among_mavros_own_topics_of_its_type(tmp
     write_messages(bag, sorted(messages, key=lambda m: m[2]))
     with open_bag(bag) as reader:
         assert find_topics(reader, bag).velocity.topic == VEL
-        chosen = find_topics(reader, bag, velocity_topic='/mavros/setpoint_velocity/cmd_vel')
+        chosen = find_topics(reader, bag, topics=TopicNames(
+            velocity='/mavros/setpoint_velocity/cmd_vel'))
         assert chosen.velocity.topic == '/mavros/setpoint_velocity/cmd_vel'
     # Without mavros's local velocity among them, mavros's others still need a choice.
     other = tmp_path / 'body_only'

@@ -190,10 +190,8 @@ def _flown_line(args: argparse.Namespace, report: PlanReport) -> str:
     from ..sources.flights import read_flight
     from ..core.mission.calibrate import measured_energy_j
     from .common import flight_config
-    topics = topic_names(args)
     flight = read_flight(args.flown, flight_config(args, Path(args.flown)),
-                         velocity_topic=topics.velocity, battery_topic=topics.battery,
-                         pose_topic=topics.pose, wind_topic=topics.wind)
+                         topics=topic_names(args))
     if not flight.has_pose:
         raise UsageError(f'--flown {args.flown}: no pose topic, so no take-off and '
                          'touchdown to measure between')

@@ -4,7 +4,8 @@ import argparse
 from pathlib import Path
 import sys
 
-from .common import add_params_arguments, add_topic_arguments, flight_config, UsageError
+from .common import (
+    add_params_arguments, add_topic_arguments, flight_config, topic_names, UsageError)
 from ..core.atomic import all_or_nothing, check_distinct, output_target
 from ..core.errors import InputError
 from ..core.learned_file import check_learned_output
@@ -58,9 +59,7 @@ def run(args: argparse.Namespace) -> int:
     mission = read_mission(args.mission) if args.mission else None
     with all_or_nothing():
         summary = replay_bag(bag, config, args.csv, bag_out=args.bag_out,
-                             storage=args.storage, velocity_topic=args.velocity_topic,
-                             battery_topic=args.battery_topic, wind_topic=args.wind_topic,
-                             pose_topic=args.pose_topic, mission=mission)
+                             storage=args.storage, topics=topic_names(args), mission=mission)
         if summary.rows == 0:  # nothing is written
             read = sum(summary.messages.values())
             raise InputError(f'{bag}: no battery message gave a row ({read} messages read'

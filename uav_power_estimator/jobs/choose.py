@@ -111,10 +111,8 @@ def flight_mape(flight: ScoredFlight, values: Mapping[str, Any], column: str,
                                       **COLD_START))
     with tempfile.TemporaryDirectory(prefix='uav_power_choice_') as folder:
         out = Path(folder) / 'replay.csv'
-        names = bag_topics(flight.path, topics)  # a fleet mixes bags and logs
-        summary = replay_bag(flight.path, config, out, velocity_topic=names.velocity,
-                             battery_topic=names.battery, wind_topic=names.wind,
-                             pose_topic=names.pose)
+        # A fleet mixes bags and logs.
+        summary = replay_bag(flight.path, config, out, topics=bag_topics(flight.path, topics))
         with open(out, newline='', encoding='utf-8') as stream:
             rows = {float(row['stamp_s']): float(row[column] or 'nan')
                     for row in csv.DictReader(stream)}

@@ -278,9 +278,7 @@ def read_for_fit(bag: Union[str, Path], base_values: Mapping[str, Any], *,
     :raises InputError: for an unusable flight.
     """
     config = config_for_bag(base_values, bag, overrides, source=source)
-    flight = read_flight(bag, config, velocity_topic=topics.velocity,
-                         battery_topic=topics.battery, pose_topic=topics.pose,
-                         wind_topic=topics.wind)
+    flight = read_flight(bag, config, topics=topics)
     hover = build_power_model(config).hover_power_w
     chosen = select_for_fit(flight.samples, hover_power_w=hover, selection=selection)
     how = (f'height > {selection.min_height_m:g} m' if flight.has_pose

@@ -39,6 +39,7 @@ from ..sources.logs.flight_log import KINDS, with_imu, with_wind
 from ..sources.messages import Sample
 from ..sources.progress import progress_bar
 from ..sources.px4_samples import SAMPLE_CONVENTIONS
+from ..sources.topics import TopicNames
 
 #: Output topics written to ``--bag-out``, as the node publishes them.
 OUTPUT_TOPICS = {'predicted': '/power/predicted', 'adapted': '/power/adapted',
@@ -85,22 +86,20 @@ class ReplaySummary:
 
 def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str, Path], *,
                bag_out: Optional[Union[str, Path]] = None, storage: str = 'sqlite3',
-               velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
-               wind_topic: Optional[str] = None, pose_topic: Optional[str] = None,
-               diagnostics_period_s: Optional[float] = None,
+               topics: TopicNames = TopicNames(), diagnostics_period_s: Optional[float] = None,
                mission: Optional[Mission] = None) -> ReplaySummary:
     """
     Replay one bag; write the CSV (and the output bag) atomically.
 
     :param mission: a mission to follow: the pose (and a NavSatFix) are fed to the
         estimator, and the rows carry :data:`MISSION_COLUMNS`.
-    :param pose_topic: the PoseStamped topic, when several (read with a mission only).
+    :param topics: the bag's topics to read (by message type where not named; the pose is
+        read with a mission only).
     :raises BagError: for unusable bags or topics.
     """
     period = diagnostics_period_s or 1.0 / config.estimator.diagnostics_rate_hz
     if is_flight_log(Path(path)):
-        check_no_topics(Path(path), velocity=velocity_topic, battery=battery_topic,
-                        wind=wind_topic, pose=pose_topic)
+        check_no_topics(Path(path), topics)
         return _replay_log(Path(path), config, csv_path, bag_out=bag_out, storage=storage,
                            period_s=period, mission=mission)
     summary = ReplaySummary()
@@ -110,34 +109,32 @@ def replay_bag(path: Union[str, Path], config: ModelConfig, csv_path: Union[str,
     with contextlib.ExitStack() as stack:
         stack.enter_context(all_or_nothing())
         reader = stack.enter_context(open_bag(path))
-        topics = find_topics(reader, path, velocity_topic=velocity_topic,
-                             battery_topic=battery_topic, wind_topic=wind_topic,
-                             pose_topic=pose_topic, with_global=mission is not None,
+        chosen = find_topics(reader, path, topics=topics, with_global=mission is not None,
                              with_air=True, with_imu=config.model.thrust_exponent > 0.0,
                              with_pose=mission is not None)
         if mission is None:
             # Without a mission the estimator needs no position; --bag-out copies the pose.
-            topics = dataclasses.replace(topics, pose=None)
+            chosen = dataclasses.replace(chosen, pose=None)
         stream = stack.enter_context(atomic_output(csv_path, option='--csv'))
         out = (stack.enter_context(open_bag_writer(bag_out, storage=storage))
                if bag_out is not None else None)
         pack, wind = config.battery.circuit() is not None, config.learning.wind_sd_mps > 0.0
         stream.write(','.join(replay_columns(mission=mission is not None, pack=pack,
                                              wind=wind)) + '\n')
-        bar = progress_bar(sum(c.msgcount for c in topics.connections()), Path(path).name)
+        bar = progress_bar(sum(c.msgcount for c in chosen.connections()), Path(path).name)
         if bar is not None:
             stack.callback(bar.close)
         if out is not None:
-            _copy_other_topics(reader, topics, out, path)
+            _copy_other_topics(reader, chosen, out, path)
         state = _ReplayState(estimator, stream, out, summary, period,
                              mission=mission is not None, pack=pack, wind=wind)
         stats = ReadStats({})
         if out is None:
             # The hot loop of a plain replay: no output bag.
-            feed_in_runs(reader, topics, path, state.handlers, estimator=estimator,
+            feed_in_runs(reader, chosen, path, state.handlers, estimator=estimator,
                          stats=stats, progress=bar.update if bar is not None else None)
         else:
-            for kind, sample, connection, log_ns, raw in iter_records(reader, topics, path,
+            for kind, sample, connection, log_ns, raw in iter_records(reader, chosen, path,
                                                                       stats=stats):
                 if out is not None:
                     out.write_raw(connection.topic, connection.msgtype, log_ns,

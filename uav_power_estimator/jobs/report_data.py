@@ -206,9 +206,7 @@ def _track_and_voltage(path: Path, topics: TopicNames
             take(kind, sample)
     else:
         with open_bag(path) as reader:
-            chosen = find_topics(reader, path, velocity_topic=topics.velocity,
-                                 battery_topic=topics.battery, pose_topic=topics.pose,
-                                 wind_topic=topics.wind)
+            chosen = find_topics(reader, path, topics=topics)
             for kind, sample in iter_samples(reader, chosen, path):
                 take(kind, sample)
     p = np.asarray(pose, dtype=np.float64).reshape(-1, 4)
@@ -240,9 +238,7 @@ def flight_report(path: Union[str, Path], config: ModelConfig, *,
     with tempfile.TemporaryDirectory(prefix='uav_power_report_') as folder:
         csv_path = Path(folder) / 'replay.csv'
         with scratch_outputs():  # read back at once, whatever block the caller is in
-            replay_bag(path, config, csv_path, mission=mission,
-                       velocity_topic=topics.velocity, battery_topic=topics.battery,
-                       wind_topic=topics.wind, pose_topic=topics.pose)
+            replay_bag(path, config, csv_path, mission=mission, topics=topics)
         columns = _read_csv(csv_path)
     phase = phases_of(columns)
     track, voltage = _track_and_voltage(path, topics)

@@ -20,6 +20,7 @@ from .logs.flight_log import with_imu, with_wind
 from .messages import Sample
 from .progress import progress_bar
 from .px4_samples import SAMPLE_CONVENTIONS
+from .topics import TopicNames
 from ..core.config import apply_overrides, config_from_mapping, ModelConfig, with_conventions
 from ..core.dataset import align, AlignedFlight, at_stamps
 from ..core.estimator import Estimator
@@ -76,11 +77,11 @@ def config_for_bag(values: Mapping[str, Any], bag: Union[str, Path],
 
 
 def read_flight(path: Union[str, Path], config: ModelConfig, *,
-                velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
-                pose_topic: Optional[str] = None, wind_topic: Optional[str] = None
-                ) -> FlightData:
+                topics: TopicNames = TopicNames()) -> FlightData:
     """
     Read a flight and align it; frames, signs and unknown values as the node handles them.
+
+    :param topics: the bag's topics to read (by message type where not named).
 
     The velocity is the one the model sees (air-relative with ``use_wind``). A ULog or
     DataFlash log (told by content) is read by :func:`..logs.read_log`; its own
@@ -91,19 +92,16 @@ def read_flight(path: Union[str, Path], config: ModelConfig, *,
         options given with a log.
     """
     if is_flight_log(Path(path)):
-        check_no_topics(Path(path), velocity=velocity_topic, battery=battery_topic,
-                        pose=pose_topic, wind=wind_topic)
+        check_no_topics(Path(path), topics)
         return _read_log_flight(Path(path), config)
     estimator = Estimator(config, predict=False)
     collect = _Collector(estimator)
     stats = ReadStats({})
     with open_bag(path) as reader:
-        topics = find_topics(reader, path, velocity_topic=velocity_topic,
-                             battery_topic=battery_topic, pose_topic=pose_topic,
-                             wind_topic=wind_topic)
-        bar = progress_bar(sum(c.msgcount for c in topics.connections()), Path(path).name)
+        chosen = find_topics(reader, path, topics=topics)
+        bar = progress_bar(sum(c.msgcount for c in chosen.connections()), Path(path).name)
         try:
-            for _kind, sample in iter_samples(reader, topics, path, stats=stats):
+            for _kind, sample in iter_samples(reader, chosen, path, stats=stats):
                 if bar is not None:
                     bar.update(1)
                 collect(sample)
@@ -113,13 +111,13 @@ def read_flight(path: Union[str, Path], config: ModelConfig, *,
     return collect.flight(Path(path), config, dict(stats.messages))
 
 
-def check_no_topics(path: Path, **topics: Optional[str]) -> None:
+def check_no_topics(path: Path, topics: TopicNames) -> None:
     """
     Refuse topic options for a log, which has no topics to choose.
 
     :raises LogError: naming the first option given.
     """
-    for kind, topic in topics.items():
+    for kind, topic in dataclasses.asdict(topics).items():
         if topic is not None:
             raise LogError(f'{path}: --{kind}-topic {topic}: a flight log has no topics to '
                            'choose (the option is for bags)')

@@ -32,7 +32,7 @@ from .decode import DECODERS, OtherEncoding, velocity_rows
 from ..messages import Sample, SAMPLE_OF
 from ..topics import (
     MAVROS_BATTERY, MAVROS_IMU, MAVROS_POSE, MAVROS_STATIC_PRESSURE, MAVROS_TEMPERATURE,
-    MAVROS_VELOCITY)
+    MAVROS_VELOCITY, TopicNames)
 from ...core.errors import InputError, one_line
 from ...core.velocity_run import RunFeeder
 
@@ -196,18 +196,19 @@ def _listing(reader: AnyReader) -> str:
 
 
 def find_topics(reader: AnyReader, path: Union[str, Path], *,
-                velocity_topic: Optional[str] = None, battery_topic: Optional[str] = None,
-                pose_topic: Optional[str] = None, wind_topic: Optional[str] = None,
+                topics: TopicNames = TopicNames(),
                 global_topic: Optional[str] = None, with_global: bool = False,
                 with_air: bool = False, with_imu: bool = False,
                 with_pose: bool = True) -> FlightTopics:
     """
     Choose the velocity, battery, pose and wind connections, by type unless named.
 
+    Each topic ``topics`` names is taken; the others are picked by their message type.
+
     With ``with_global`` (or a ``global_topic``), the NavSatFix too; with ``with_air``,
     the static pressure and the temperature when the bag has them (:func:`_air_topic`);
     with ``with_imu``, the IMU (sensor_msgs/Imu) the same way. Without ``with_pose`` (a
-    reader that needs no height) the pose is only chosen when ``pose_topic`` names it:
+    reader that needs no height) the pose is only chosen when ``topics`` names it:
     a bag of several PoseStamped topics (mavros's local position, its setpoints, a
     vision pose) needs no choice then.
 
@@ -215,19 +216,19 @@ def find_topics(reader: AnyReader, path: Union[str, Path], *,
         holds.
     """
     path = Path(path)
-    velocity = _choose(reader, path, VELOCITY_TYPE, velocity_topic, '--velocity-topic', False,
+    velocity = _choose(reader, path, VELOCITY_TYPE, topics.velocity, '--velocity-topic', False,
                        mavros=MAVROS_VELOCITY)
-    battery = _choose(reader, path, BATTERY_TYPE, battery_topic, '--battery-topic', False,
+    battery = _choose(reader, path, BATTERY_TYPE, topics.battery, '--battery-topic', False,
                       mavros=MAVROS_BATTERY)
     if velocity is None or battery is None:
         wanted = (('velocity (TwistStamped)', velocity), ('battery (BatteryState)', battery))
         missing = ' and '.join(name for name, conn in wanted if conn is None)
         raise BagError(f'{path}: no {missing} topic; {_listing(reader)}')
-    pose = (_choose(reader, path, POSE_TYPE, pose_topic, '--pose-topic', False,
-                    mavros=MAVROS_POSE) if with_pose or pose_topic is not None else None)
+    pose = (_choose(reader, path, POSE_TYPE, topics.pose, '--pose-topic', False,
+                    mavros=MAVROS_POSE) if with_pose or topics.pose is not None else None)
     # By type only for a topic named like a wind: CMU's /cmu/airspeed is a Vector3Stamped
     # in the body frame, and so are magnetic fields and accelerations.
-    wind = _choose(reader, path, WIND_TYPE, wind_topic, '--wind-topic', False,
+    wind = _choose(reader, path, WIND_TYPE, topics.wind, '--wind-topic', False,
                    named_like='wind')
     fix = (_choose(reader, path, GLOBAL_TYPE, global_topic, '--global-topic', False)
            if with_global or global_topic else None)
