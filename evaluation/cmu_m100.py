@@ -71,6 +71,13 @@ BASE = ROOT / 'config' / 'dji_matrice100_base.yaml'
 SHIPPED_VARIANT = 'continuous'
 
 
+def add_data_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options every CMU script takes: ``--data`` and ``--work``."""
+    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
+    parser.add_argument('--work', help='folder for the converted bags and plans (kept; '
+                        'default a temporary one)')
+
+
 def work_folder(work: Optional[str]) -> Tuple[Path, Optional[tempfile.TemporaryDirectory]]:
     """Return the folder for the converted bags: ``--work``, kept, or a temporary one."""
     context = tempfile.TemporaryDirectory() if not work else None
@@ -253,8 +260,7 @@ def _binned(regime: str, samples: AlignedFlight, predicted: np.ndarray) -> Dict[
 def main() -> int:
     """Run the evaluation and print its tables."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
-    parser.add_argument('--work', help='folder for the converted bags (kept; default temp)')
+    add_data_arguments(parser)
     parser.add_argument('--write-config', help='write the fitted airframe file here')
     args = parser.parse_args()
     data = Path(args.data)

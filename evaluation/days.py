@@ -57,7 +57,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from cmu_m100 import (  # noqa: I100
-    BASE, converted_flights, fit_shipped, LEARNING, replay_columns, run_reporting_errors)
+    add_data_arguments, BASE, converted_flights, fit_shipped, LEARNING, replay_columns,
+    run_reporting_errors)
 from learning_folds import date_folds
 from mission_energy import (
     _bag_series, BEFORE, DURING, fit_mission_values, mission_bags, score_mission_flight)
@@ -264,8 +265,7 @@ def report(records: List[Record], folds: int, overrides_given: Sequence[str],
 def main() -> int:
     """Run the folds and print the tables."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
-    parser.add_argument('--work', help='folder for the converted bags and plans (kept)')
+    add_data_arguments(parser)
     parser.add_argument('--folds', type=int, default=8, help='folds by date (default 8)')
     parser.add_argument('--jobs', type=int, default=2, help='folds run at once (default 2)')
     parser.add_argument('--param', action='append', default=[], metavar='NAME=VALUE',

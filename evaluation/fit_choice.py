@@ -21,7 +21,8 @@ import time
 from typing import Dict
 
 from cmu_m100 import (  # noqa: I100
-    BASE, converted_flights, mean_mape, replay_columns, run_reporting_errors, SEEN_ROUTES)
+    add_data_arguments, BASE, converted_flights, mean_mape, replay_columns,
+    run_reporting_errors, SEEN_ROUTES)
 from uav_power_estimator.core.config import config_from_mapping, read_parameter_file
 from uav_power_estimator.datasets.cmu_m100 import is_evaluation
 from uav_power_estimator.jobs.choose import DEFAULT_STAGES, STAGES
@@ -37,8 +38,7 @@ VARIANTS = {names: tuple(STAGES[s] for s in names.split(',')) if names != 'none'
 def main() -> int:
     """Fit both files, score them, print the table."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
-    parser.add_argument('--work', help='folder for the converted bags (kept)')
+    add_data_arguments(parser)
     args = parser.parse_args()
     sheet, bags, _context = converted_flights(Path(args.data), args.work)
     base_values = read_parameter_file(BASE)

@@ -42,7 +42,7 @@ from typing import Dict, List, Tuple
 
 import numpy as np
 
-from cmu_m100 import converted_flights, run_reporting_errors  # noqa: I100
+from cmu_m100 import add_data_arguments, converted_flights, run_reporting_errors  # noqa: I100
 from learning_folds import date_folds
 from px4_comparison import (
     future_truths, HORIZONS, HOVER_TEST_POWER_W, rate_mape, regime_mapes)
@@ -150,8 +150,7 @@ def _cell(values: List[float]) -> str:
 def main() -> int:
     """Score every flight by settings chosen on other days; print the tables."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
-    parser.add_argument('--work', help='folder for the converted bags (kept; default temp)')
+    add_data_arguments(parser)
     parser.add_argument('--folds', type=int, default=5, help='folds by date (default 5)')
     args = parser.parse_args()
     started = time.perf_counter()

@@ -39,7 +39,7 @@ from typing import Dict, List
 
 import numpy as np
 
-from cmu_m100 import converted_flights, run_reporting_errors  # noqa: I100
+from cmu_m100 import add_data_arguments, converted_flights, run_reporting_errors  # noqa: I100
 from px4_comparison import chained_replay
 from uav_power_estimator.core.config import config_from_mapping
 from uav_power_estimator.core.config import read_parameter_file
@@ -102,8 +102,7 @@ def _endurance(stamp, measured, estimate, mask) -> float:
 def main() -> int:
     """Fit on the earlier dates, score the later ones; print the table."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
-    parser.add_argument('--work', help='folder for the converted bags (kept; default temp)')
+    add_data_arguments(parser)
     args = parser.parse_args()
     started = time.perf_counter()
     data = Path(args.data)

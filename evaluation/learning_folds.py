@@ -27,7 +27,8 @@ import tempfile
 import time
 from typing import Dict, List, Tuple
 
-from cmu_m100 import converted_flights, is_evaluation, run_reporting_errors  # noqa: I100
+from cmu_m100 import (  # noqa: I100
+    add_data_arguments, converted_flights, is_evaluation, run_reporting_errors)
 from px4_comparison import (
     ESTIMATORS, HORIZONS, no_errors, paired_difference, print_differences, print_errors,
     score_flight, SUBSETS)
@@ -55,8 +56,7 @@ def date_folds(dates: Dict[int, str], folds: int) -> Dict[int, int]:
 def main() -> int:
     """Fit and score fold by fold; print the tables over every flight."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
-    parser.add_argument('--work', help='folder for the converted bags (kept; default temp)')
+    add_data_arguments(parser)
     parser.add_argument('--folds', type=int, default=5, help='folds by date (default 5)')
     parser.add_argument('--flights', choices=('all', 'fitting'), default='all',
                         help='every flight, or the fitting flights of the split rule only '

@@ -30,7 +30,8 @@ issue's "last leg, where the flight flies home": the CMU missions fly "the way b
 above home, a descent and a landing". The return energy is also scored over the leg home
 and the final descent together (``return_landing``), as this benchmark did before; over
 home it is the landing's energy alone, whose time near the ground varies from flight to
-flight (docs/missions.md).
+flight (docs/missions.md), and over the final descent alone (``return_descent``, printed
+only: docs/evaluation.md, where the landing's corrections tried are measured with it).
 
 Baselines on the same flights:
 
@@ -57,7 +58,7 @@ from typing import Callable, Dict, List, Tuple
 
 import numpy as np
 
-from cmu_m100 import converted_flights, run_reporting_errors  # noqa: I100
+from cmu_m100 import add_data_arguments, converted_flights, run_reporting_errors  # noqa: I100
 from uav_power_estimator.core.atomic import atomic_output
 from uav_power_estimator.core.config import (
     config_from_mapping, read_parameter_file)
@@ -133,8 +134,7 @@ def read_replay(path: Path) -> Dict[str, np.ndarray]:
 def main() -> int:
     """Run the evaluation and print its tables."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
-    parser.add_argument('--work', help='folder for the converted bags and plans (kept)')
+    add_data_arguments(parser)
     parser.add_argument('--write-config', help='write the airframe file with the fitted '
                         'mission.* values here')
     args = parser.parse_args()
@@ -172,10 +172,14 @@ def main() -> int:
     print('\nin flight (MAPE per flight, averaged):')
     for key in ('remaining', 'px4_remaining', 'flat_remaining', 'return', 'px4_return',
                 'flat_return', 'return_landing', 'px4_return_landing',
-                'flat_return_landing'):
+                'flat_return_landing', 'return_descent'):
         values_ = [v for v in during[key] if math.isfinite(v)]
         print(f'  {key:>19}: {np.mean(values_):6.2f} % over {len(values_)} flights')
-    print('  (return: the leg home; return_landing: the leg home and the final descent)')
+    signed = np.array([v for v in during['return_descent_signed'] if math.isfinite(v)])
+    print(f'  return_descent, signed: mean {np.mean(signed):+.2f} %, sd '
+          f'{np.std(signed, ddof=1):.2f} % over {signed.size} flights')
+    print('  (return: the leg home; return_landing: the leg home and the final descent; '
+          'return_descent: the final descent alone)')
     print('\nper flight: flight, route, expected Wh, measured Wh, error %, bound Wh; in flight, '
           'MAPE % of the remaining energy, of the return energy on the leg home and with '
           'the final descent')
@@ -351,6 +355,12 @@ def _in_flight(bag: Path, config, mission: Mission, planned, span,
     during['remaining'].append(mape(remaining, counted))
     during['return'].append(mape(back, counted & leg_home))
     during['return_landing'].append(mape(back, counted & last_leg))
+    descent = counted & last_leg & ~leg_home
+    during.setdefault('return_descent', []).append(mape(back, descent))
+    ok = descent & np.isfinite(back) & (to_come > 0.0)
+    during.setdefault('return_descent_signed', []).append(
+        float(np.mean((back[ok] - to_come[ok]) / to_come[ok]) * 100.0) if np.any(ok)
+        else math.nan)
     if not baselines:
         return
     # Baselines: PX4's averaged current and the flat rule, on the same progress.

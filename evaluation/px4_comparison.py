@@ -57,7 +57,7 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 
 from cmu_m100 import (  # noqa: I100
-    converted_flights, is_evaluation, run_reporting_errors)
+    add_data_arguments, converted_flights, is_evaluation, run_reporting_errors)
 from uav_power_estimator.core.config import apply_overrides, config_from_mapping
 from uav_power_estimator.core.config import read_parameter_file
 from uav_power_estimator.core.dataset import at_stamps, classify
@@ -293,8 +293,7 @@ def print_powers(power_errors: PowerErrors) -> None:
 def main() -> int:
     """Score the estimators over the evaluation flights and print the table."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
-    parser.add_argument('--work', help='folder for the converted bags (kept; default temp)')
+    add_data_arguments(parser)
     parser.add_argument('--flights', choices=('evaluation', 'fitting'), default='evaluation',
                         help='which side of the split rule to score (choices of settings '
                              'are made on the fitting flights)')

@@ -58,7 +58,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from cmu_m100 import converted_flights, run_reporting_errors  # noqa: I100
+from cmu_m100 import add_data_arguments, converted_flights, run_reporting_errors  # noqa: I100
 from mission_energy import read_replay
 from uav_power_estimator.core.airspeed_wind import AirspeedWind
 from uav_power_estimator.core.config import apply_overrides, load_config, read_parameter_file
@@ -282,8 +282,7 @@ def plot(rows: Sequence[Dict[str, Any]], speeds: Dict[int, float], path: str,
 def main() -> int:
     """Run the check and print its tables."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--data', required=True, help='the CMU Matrice 100 folder')
-    parser.add_argument('--work', help='folder for the converted bags (kept)')
+    add_data_arguments(parser)
     parser.add_argument('--records', help="days.py's per-flight records (fold_K.json)")
     parser.add_argument('--publish-sd', type=float,
                         help='learning.wind_publish_sd_mps of the published wind (default: '

@@ -1,8 +1,8 @@
 """
 The topic names: mavros's, which the bags, the converter and the demo use, and a job's.
 
-Their one home: the mavros names as constants, and :class:`TopicNames`, the topics a job
-(fit, the choice by replay) is told to read.
+Their one home: the mavros names as constants, and :class:`TopicNames`, the topics a
+command is told to read (the topic options), which the readers and the jobs take whole.
 """
 
 from dataclasses import dataclass
