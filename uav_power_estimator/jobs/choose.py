@@ -111,7 +111,7 @@ def flight_mape(flight: ScoredFlight, values: Mapping[str, Any], column: str,
                                       **COLD_START))
     with tempfile.TemporaryDirectory(prefix='uav_power_choice_') as folder:
         out = Path(folder) / 'replay.csv'
-        # A fleet mixes bags and logs.
+        # bag_topics: a fleet mixes bags and logs, and a log has no topics to name.
         summary = replay_bag(flight.path, config, out, topics=bag_topics(flight.path, topics))
         with open(out, newline='', encoding='utf-8') as stream:
             rows = {float(row['stamp_s']): float(row[column] or 'nan')

@@ -81,11 +81,11 @@ def read_flight(path: Union[str, Path], config: ModelConfig, *,
     """
     Read a flight and align it; frames, signs and unknown values as the node handles them.
 
-    :param topics: the bag's topics to read (by message type where not named).
-
     The velocity is the one the model sees (air-relative with ``use_wind``). A ULog or
     DataFlash log (told by content) is read by :func:`..logs.read_log`; its own
     air/ground state then leaves out the samples on the ground.
+
+    :param topics: the bag's topics to read (by message type where not named).
 
     :raises BagError: for unusable bags or topics.
     :raises LogError: for unusable logs, a log without measured current, or topic
