@@ -138,3 +138,24 @@ def test_check_distinct_refuses_an_output_over_an_input_inside_a_bag_or_twice(tm
     with pytest.raises(OutputError, match='are the same output'):
         check_distinct(inputs, [('--csv', tmp_path / 'out' / 'a.csv')],
                        folders=[('--bag-out', tmp_path / 'out')])
+
+
+def test_an_interrupt_just_after_the_scratch_is_made_removes_it(tmp_path, monkeypatch):
+    # A Ctrl-C or a SIGTERM (SystemExit in the CLI) that lands the moment the scratch file
+    # exists: with tempfile.mkstemp it landed before the try that removes it, and the
+    # scratch stayed behind.
+    made = []
+    real_open = os.open
+
+    def open_then_interrupted(path, flags, mode=0o777, **kwargs):
+        handle = real_open(path, flags, mode, **kwargs)
+        if flags & os.O_CREAT and Path(path).parent == tmp_path:
+            made.append(path)
+            os.close(handle)
+            raise KeyboardInterrupt
+        return handle
+    monkeypatch.setattr(os, 'open', open_then_interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        with atomic_output(tmp_path / 'out.csv') as stream:
+            stream.write('never')
+    assert made and list(tmp_path.iterdir()) == []

@@ -1,6 +1,7 @@
 """Reading bags with rosbags: both storages, ROS 1, topic detection, errors, decoding."""
 
 import math
+import os
 from pathlib import Path
 import sqlite3
 
@@ -191,6 +192,23 @@ def test_failed_write_leaves_nothing(tmp_path):
             bag.write(VEL, TWIST, 1, twist_stamped(1.0, 0, 0, 0))
             raise RuntimeError('stop')
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_interrupt_just_after_the_scratch_folder_is_made_removes_it(tmp_path, monkeypatch):
+    # As for a file (test_atomic): with tempfile.mkdtemp a Ctrl-C that landed the moment
+    # the scratch folder existed left it behind, before the try that removes it.
+    made, real_mkdir = [], os.mkdir
+
+    def mkdir_then_interrupted(path, *args, **kwargs):
+        real_mkdir(path, *args, **kwargs)
+        if Path(path).parent == tmp_path:
+            made.append(path)
+            raise KeyboardInterrupt
+    monkeypatch.setattr(os, 'mkdir', mkdir_then_interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        with open_bag_writer(tmp_path / 'out', storage='mcap'):
+            pass
+    assert made and list(tmp_path.iterdir()) == []
 
 
 def test_nan_fields_survive(tmp_path):

@@ -17,6 +17,7 @@ import contextlib
 import contextvars
 import os
 from pathlib import Path
+import secrets
 import shutil
 import stat
 import sys
@@ -116,6 +117,24 @@ def _finish(commit: Callable[[], None], abort: Callable[[], None], *,
         transaction.stage(commit, abort, direct=direct)
 
 
+#: How a scratch file is made: new, never through a symlink, not inherited by children
+#: (the flags of :func:`tempfile.mkstemp`).
+_SCRATCH_FLAGS = (os.O_RDWR | os.O_CREAT | os.O_EXCL | getattr(os, 'O_NOFOLLOW', 0)
+                  | getattr(os, 'O_CLOEXEC', 0))
+
+
+def scratch_name(folder: PathLike, prefix: str, suffix: str = '') -> Path:
+    """
+    Return a new name in ``folder`` for a scratch file or folder, not yet made.
+
+    Make it inside the ``try`` that removes it (``os.open`` with ``O_EXCL``, ``mkdir``):
+    :func:`tempfile.mkstemp` and :func:`tempfile.mkdtemp` give the name only once the
+    scratch is made, and a Ctrl-C or a SIGTERM (which the CLI raises as SystemExit) that
+    landed between the two left it behind.
+    """
+    return Path(folder) / f'{prefix}{secrets.token_hex(8)}{suffix}'
+
+
 def output_target(path: PathLike, *, option: str = '') -> Tuple[Path, bool]:
     """
     Return ``(where to write, written directly)`` for an output path.
@@ -163,27 +182,7 @@ def atomic_output(path: PathLike, *, mode: str = 'w', newline: str = '',
     name = f'{option} {path}' if option else str(path)
     # Direct outputs are staged in the temporary folder, and copied once complete.
     folder = Path(tempfile.gettempdir()) if direct else target.parent
-    try:
-        handle, temporary = tempfile.mkstemp(dir=folder, prefix=f'.{target.name}.',
-                                             suffix='.tmp')
-    except OSError as error:
-        raise OutputError(f'{name}: cannot write: {error.strerror or error}') from None
-    try:
-        if 'b' in mode:
-            stream = os.fdopen(handle, mode)
-        else:
-            stream = os.fdopen(handle, mode, encoding='utf-8', newline=newline)
-        with stream:
-            yield cast(IO[Any], _NamedStream(stream, name))
-            try:
-                stream.flush()
-                os.fsync(stream.fileno())
-            except OSError as error:
-                raise OutputError(f'{name}: cannot write: {error.strerror or error}') from None
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(temporary)
-        raise
+    temporary = str(scratch_name(folder, f'.{target.name}.', '.tmp'))
 
     def commit() -> None:
         if direct:
@@ -195,7 +194,30 @@ def atomic_output(path: PathLike, *, mode: str = 'w', newline: str = '',
     def abort() -> None:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(temporary)
-    _finish(commit, abort, direct=direct)
+    made = True  # until the making fails: an interrupt from here on removes it
+    try:
+        try:
+            handle = os.open(temporary, _SCRATCH_FLAGS, 0o600)
+        except OSError as error:
+            made = False  # nothing of this command's to remove
+            raise OutputError(f'{name}: cannot write: {error.strerror or error}') from None
+        if 'b' in mode:
+            stream = os.fdopen(handle, mode)
+        else:
+            stream = os.fdopen(handle, mode, encoding='utf-8', newline=newline)
+        with stream:
+            yield cast(IO[Any], _NamedStream(stream, name))
+            try:
+                stream.flush()
+                os.fsync(stream.fileno())
+            except OSError as error:
+                raise OutputError(f'{name}: cannot write: {error.strerror or error}') from None
+        # Replaced now, or with the other outputs of the command (all_or_nothing).
+        _finish(commit, abort, direct=direct)
+    except BaseException:
+        if made:
+            abort()
+        raise
 
 
 class _NamedStream:
@@ -313,16 +335,16 @@ def output_folder(path: PathLike, *, option: str = '') -> Path:
     if folder.exists():
         raise OutputError(f'{name}: exists and is not a folder')
     missing = [folder] + [parent for parent in folder.parents if not parent.exists()]
-    try:
-        folder.mkdir(parents=True)
-    except OSError as error:
-        raise OutputError(f'{name}: cannot create folder: {error.strerror or error}') from None
 
     def remove_if_empty() -> None:
         for created in missing:
             with contextlib.suppress(OSError):
                 created.rmdir()
     transaction = _ACTIVE.get()
-    if transaction is not None:
+    if transaction is not None:  # staged first: an interrupt while it is made removes it
         transaction.stage(missing.clear, remove_if_empty)  # kept once the block succeeds
+    try:
+        folder.mkdir(parents=True)
+    except OSError as error:
+        raise OutputError(f'{name}: cannot create folder: {error.strerror or error}') from None
     return folder

@@ -10,7 +10,6 @@ import math
 from pathlib import Path
 import shutil
 import struct
-import tempfile
 from typing import Any, Dict, Iterator, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -18,7 +17,7 @@ from rosbags.interfaces import Connection
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from .reader import BagError, jazzy_typestore
-from ...core.atomic import publish_folder
+from ...core.atomic import publish_folder, scratch_name
 from ...core.errors import one_line
 
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
@@ -248,12 +247,14 @@ def open_bag_writer(path: Union[str, Path], *, storage: str = 'sqlite3',
         raise BagError(f'{target}: already exists; the output bag must be new')
     if not target.parent.resolve().is_dir():
         raise BagError(f'{target}: folder {target.parent} does not exist')
+    scratch = scratch_name(target.parent, f'.{target.name}.')
+    temporary, made = scratch / target.name, True  # an interrupt from here on removes it
     try:
-        scratch = Path(tempfile.mkdtemp(dir=target.parent, prefix=f'.{target.name}.'))
-    except OSError as error:
-        raise BagError(_cannot_write(target, error)) from None
-    temporary = scratch / target.name
-    try:
+        try:
+            scratch.mkdir(mode=0o700)
+        except OSError as error:
+            made = False  # nothing of this command's to remove
+            raise BagError(_cannot_write(target, error)) from None
         writer = Writer(temporary, version=9, storage_plugin=STORAGES[storage])
         for key, value in (custom_data or {}).items():
             writer.set_custom_data(key, str(value))
@@ -268,11 +269,13 @@ def open_bag_writer(path: Union[str, Path], *, storage: str = 'sqlite3',
                 writer.close()  # the last of the data, and the metadata
             except OSError as error:
                 raise BagError(_cannot_write(target, error)) from None
+        # Renamed into place now, or with the other outputs of the command
+        # (all_or_nothing), which then owns the scratch.
+        publish_folder(temporary, target, cleanup=scratch)
     except BaseException:
-        shutil.rmtree(scratch, ignore_errors=True)
+        if made:
+            shutil.rmtree(scratch, ignore_errors=True)
         raise
-    # Renamed into place now, or with the other outputs of the command (all_or_nothing).
-    publish_folder(temporary, target, cleanup=scratch)
 
 
 def write_messages(path: Union[str, Path], messages: Sequence[Tuple[str, str, int, object]],
