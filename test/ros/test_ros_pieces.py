@@ -132,3 +132,23 @@ def test_the_aggregator_groups_the_nodes_status_under_power(repo_root):
     finally:
         node.destroy_node()
     assert any(part in name for part in power['contains']), name
+
+
+def test_an_interrupt_while_the_params_scratch_is_made_leaves_nothing(tmp_path, monkeypatch):
+    # The node's checked copies of its parameter files go in a scratch folder: named first
+    # and made inside the clean-up (tempfile.mkdtemp gave its name only once made, and a
+    # Ctrl-C landing in between left it in the temporary folder).
+    import os
+    import tempfile
+    from uav_power_estimator.ros.args import prepare
+    monkeypatch.setattr(tempfile, 'tempdir', str(tmp_path))
+    real_mkdir = os.mkdir
+
+    def mkdir_then_interrupted(path, *args, **kwargs):
+        real_mkdir(path, *args, **kwargs)
+        raise KeyboardInterrupt
+    monkeypatch.setattr(os, 'mkdir', mkdir_then_interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        prepare(['power_estimator', '--ros-args', '--params-file',
+                 str(ROOT / 'config' / 'paper_table1.yaml')])
+    assert list(tmp_path.iterdir()) == []

@@ -96,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
     outputs: List[Tuple[str, Optional[str]]] = [
         ('--json', args.json), ('--csv', args.csv), ('--plot', args.plot)]
     inputs = [('PLAN', args.plan), ('--params', args.params)]
-    named = [f'--{kind}-topic' for kind, topic in vars(topic_names(args)).items() if topic]
+    named = [option for option, topic in topic_names(args).given() if topic]
     if named and not args.flown:
         raise UsageError(f'{named[0]}: names a topic of the --flown flight; give --flown')
     if args.flown:

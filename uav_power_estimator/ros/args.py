@@ -19,6 +19,7 @@ import tempfile
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ..core import rosyaml
+from ..core.atomic import scratch_name
 from ..core.config import check_values, NODE_NAME, read_parameter_sections, section_applies
 from ..core.errors import ParameterError
 
@@ -43,11 +44,11 @@ class PreparedArguments:
 
     def cleanup(self) -> None:
         """Remove the canonical copies (rcl has read them during ``rclpy.init``)."""
-        if self.scratch is not None:
+        if self.scratch is not None and self.scratch.exists():
             for child in self.scratch.iterdir():
                 child.unlink()
             self.scratch.rmdir()
-            self.scratch = None
+        self.scratch = None
 
 
 #: The ROS arguments that take a value as the next token.
@@ -118,7 +119,13 @@ def _checked_file(prepared: PreparedArguments, path: str, node: str) -> str:
             prepared.values.update(values)
         sections.append((pattern, values))
     if prepared.scratch is None:
-        prepared.scratch = Path(tempfile.mkdtemp(prefix='power_estimator_params_'))
+        # Named, then made: an interrupt while it is made leaves nothing (core.atomic).
+        prepared.scratch = scratch_name(tempfile.gettempdir(), 'power_estimator_params_')
+        try:
+            prepared.scratch.mkdir(mode=0o700)
+        except OSError:
+            prepared.scratch = None  # nothing of this node's to remove
+            raise
     handle, name = tempfile.mkstemp(dir=prepared.scratch, suffix='.yaml')
     with os.fdopen(handle, 'w', encoding='utf-8') as stream:
         stream.write(rosyaml.dump_sections(sections))

@@ -117,10 +117,11 @@ def check_no_topics(path: Path, topics: TopicNames) -> None:
 
     :raises LogError: naming the first option given.
     """
-    for kind, topic in dataclasses.asdict(topics).items():
-        if topic is not None:
-            raise LogError(f'{path}: --{kind}-topic {topic}: a flight log has no topics to '
-                           'choose (the option is for bags)')
+    given = topics.given()
+    if given:
+        option, topic = given[0]
+        raise LogError(f'{path}: {option} {topic}: a flight log has no topics to choose '
+                       '(the option is for bags)')
 
 
 def _read_log_flight(path: Path, config: ModelConfig) -> FlightData:

@@ -7,7 +7,7 @@ command is told to read (the topic options), which the readers and the jobs take
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional, Union
+from typing import List, Optional, Tuple, Union
 
 #: Local-frame (ENU) velocity, geometry_msgs/TwistStamped.
 MAVROS_VELOCITY = '/mavros/local_position/velocity_local'
@@ -43,6 +43,11 @@ class TopicNames:
     battery: Optional[str] = None
     pose: Optional[str] = None
     wind: Optional[str] = None
+
+    def given(self) -> List[Tuple[str, str]]:
+        """Return ``(option, topic)`` of each topic named, as ``--velocity-topic``."""
+        return [(f'--{kind}-topic', topic) for kind, topic in vars(self).items()
+                if topic is not None]
 
 
 def bag_topics(path: Union[str, Path], topics: TopicNames) -> TopicNames:
