@@ -237,7 +237,7 @@
       speed_fraction: 1.0137529361897295
       # the fastest horizontal speed the airframe holds along a leg through the wind of its
       # days: a leg (or return) commanded faster flies at this (0 = no limit) [m/s] (0.0).
-      cruise_speed_limit_mps: 11.80008417724845
+      cruise_speed_limit_mps: 12.043384881933987
       # the fastest the airframe flies through the air (its tilt's limit): in a plan's
       # steady wind (plan --wind) a leg flies over the ground no faster than keeps it within
       # this through the air, slower against the wind and across it (0 = none; not fitted)
@@ -247,13 +247,19 @@
       climb_speed_mps: 3.002546540128833
       # descent speed of landings (above mission.land_slow_height_m) and descending legs
       # (PX4 MPC_Z_V_AUTO_DN) [m/s] (1.5).
-      descent_speed_mps: 2.8178922916252986
+      descent_speed_mps: 2.8411996244464888
       # descent speed of a landing below mission.land_slow_height_m (PX4 MPC_LAND_SPEED)
       # [m/s] (0.7).
-      land_speed_mps: 1.0361413648128455
+      land_speed_mps: 1.0398010496747663
       # height above home where a landing slows to mission.land_speed_mps (PX4
       # MPC_LAND_ALT2) [m] (5.0).
-      land_slow_height_m: 22.452761965781736
+      land_slow_height_m: 23.643790196496703
+      # in flight, how long the final landing lasts from the moment its descent slows below
+      # halfway between mission.descent_speed_mps and mission.land_speed_mps to touchdown:
+      # from then on the landing is timed by this clock, not by the pose's height, which
+      # drifts by metres while the vehicle slows at a height of its own estimate (0 = off:
+      # the height alone) [s] (0.0).
+      land_slow_time_s: 23.5
       # horizontal acceleration and deceleration of mission legs (PX4 MPC_ACC_HOR) [m/s^2]
       # (3.0).
       horizontal_acceleration_mps2: 2.208672043913539
@@ -272,22 +278,22 @@
       return_altitude_m: 0.0
       # mean of measured over planned energy, less 1, on the fitting flights: the plan's
       # expected energy is the simulated one times 1 + this (0.0).
-      energy_error_mean: 0.009203832433049258
+      energy_error_mean: 0.01025339207335039
       # 95th percentile of measured over planned energy, less 1, on the fitting flights: the
       # bound is the simulated energy times 1 + this (unfitted: a generous guess) (0.15).
-      energy_error_p95: 0.05750815465730247
+      energy_error_p95: 0.05865051942385851
       # the same mean for the plans with a leg commanded faster than
       # mission.cruise_speed_limit_mps (the fitting flights that flew at the limit, when
       # there are enough of them): their expected energy is the simulated one times 1 + this
       # (0.0).
-      limited_error_mean: 0.030252862194753382
+      limited_error_mean: 0.03396869800354745
       # their 95th percentile: their bound is the simulated energy times 1 + this (0.15).
-      limited_error_p95: 0.1266190557611529
+      limited_error_p95: 0.13566164403758552
       # mean of measured over simulated energy, less 1, of the final descents of the fitting
       # flights: the return energy is the simulated one times 1 + this (0.0).
-      return_error_mean: -0.0016547839069817566
+      return_error_mean: 0.008988218479190407
       # its 95th percentile: the return energy's bound, which the return margin uses (0.15).
-      return_error_p95: 0.10439074063309274
+      return_error_p95: 0.11624208385597297
       # in flight, the energy the mission has used so far against the plan weighs as much as
       # the error model once the plan has used this fraction of its energy (0 = off: the
       # error model alone) (0.0).

@@ -5,7 +5,7 @@ The final landing on the CMU flights: where the pose's height ends, and how they
 What the in-flight return and the energy left of a mission must foretell last: the final
 descent from the leg home to touchdown. Per converted flight that flies a mission
 (``uav-power import-cmu``'s bags, as ``mission_energy.py`` converts them), over its span
-from take-off to touchdown (``core.mission.calibrate.touchdown_span``), heights relative
+from take-off to touchdown (``core.mission.touchdown.touchdown_span``), heights relative
 to the take-off point (the span's first sample, :data:`.simulate.AIRBORNE_HEIGHT_M`
 above it):
 
@@ -21,7 +21,12 @@ above it):
 - **its pace**: for the flights whose whole final descent is slow (it starts below the
   fitted ``mission.land_slow_height_m``), the median descent speed in each quarter of
   its time: the spread of the quarters within a flight against that of the flights'
-  means (a vehicle landing at a steady pace of its own would show the first small).
+  means (a vehicle landing at a steady pace of its own would show the first small);
+- **the landing from its slowing** (the fit's ``mission.land_slow_time_s``,
+  ``calibrate.flight_kinematics``): for the flights whose final descent slows from a fast
+  one, the time from the slowing to touchdown, against what the pose's height at that
+  moment foretells of it at the flight's own landing speed: the spread of each over the
+  flights (the clock's spread against the pose's, docs/missions.md).
 
 Usage: python evaluation/landing_check.py --data ../shared/data/cmu_m100 [--work DIR]
 """
@@ -35,8 +40,9 @@ import numpy as np
 
 from cmu_m100 import add_data_arguments, converted_flights, run_reporting_errors  # noqa: I100
 from uav_power_estimator.core.config import read_parameter_file
-from uav_power_estimator.core.mission.calibrate import _final_descending, touchdown_span
+from uav_power_estimator.core.mission.calibrate import _final_descending, flight_kinematics
 from uav_power_estimator.core.mission.simulate import AIRBORNE_HEIGHT_M
+from uav_power_estimator.core.mission.touchdown import touchdown_span
 from uav_power_estimator.sources.flights import config_for_bag, read_flight
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -63,10 +69,15 @@ def flight_landing(samples, cruise_altitude_m: float) -> Dict[str, Any]:
     quarters = [float(np.median(down[(since >= k * since[-1] / 4)
                                      & (since <= (k + 1) * since[-1] / 4)]))
                 for k in range(4)]
+    stats = flight_kinematics(samples)
+    slowed_s = stats.slow_time_s
+    # What the pose foretells from the slowing: its height there, down at the landing speed.
+    by_pose_s = (float(np.interp(t[-1] - slowed_s, t, z)) - AIRBORNE_HEIGHT_M) / stats.land_mps
     return {'touchdown_m': touchdown,
             'offset_m': float(np.median(z[level])) - cruise_altitude_m,
             'descent_from_m': float(z[start] - touchdown),
-            'descent_s': float(t[-1] - t[start]), 'quarters_mps': quarters}
+            'descent_s': float(t[-1] - t[start]), 'quarters_mps': quarters,
+            'slowed_s': slowed_s, 'by_pose_s': by_pose_s}
 
 
 def _spread(values: List[float]) -> str:
@@ -112,6 +123,13 @@ def main() -> int:
     print(f'slow final descents (from below {slow_height:.1f} m, descending in every quarter): '
           f'{len(slow)}; speed by quarter of its time: within a flight sd {within:.3f} m/s '
           f'(median), between the means of the flights sd {between:.3f} m/s')
+    timed = [r for r in rows.values() if np.isfinite(r['slowed_s'])]
+    clock = np.array([r['slowed_s'] for r in timed], dtype=np.float64)
+    by_pose = np.array([r['by_pose_s'] for r in timed], dtype=np.float64)
+    print(f'landings slowed from a fast descent: {len(timed)}; from the slowing to touchdown, '
+          f's: {_spread(list(clock))} (median {np.median(clock):.2f}); what the pose '
+          f'foretells of it: {_spread(list(by_pose))}; its error: '
+          f'{_spread(list(by_pose - clock))}')
     return 0
 
 

@@ -65,10 +65,9 @@ from uav_power_estimator.core.config import (
 from uav_power_estimator.core.evaluation import (
     armed_from_power, cumulative_integral, MIN_HEIGHT_M, px4_average_current,
     PX4_DEFAULT_AVERAGE_CURRENT_A)
-from uav_power_estimator.core.mission.calibrate import (
-    measured_energy_j, touchdown_span)
 from uav_power_estimator.core.mission.energy import mission_energy, Physics
 from uav_power_estimator.core.mission.plan import Mission, read_mission
+from uav_power_estimator.core.mission.touchdown import measured_energy_j, touchdown_span
 from uav_power_estimator.core.mission.tracker import MissionTracker, remaining_path_m
 from uav_power_estimator.core.yamlfile import (
     read_parameter_header, read_parameter_notes, write_parameter_file)

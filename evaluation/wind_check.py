@@ -63,9 +63,9 @@ from mission_energy import read_replay
 from uav_power_estimator.core.airspeed_wind import AirspeedWind
 from uav_power_estimator.core.config import apply_overrides, load_config, read_parameter_file
 from uav_power_estimator.core.evaluation import flight_errors, metric_mask
-from uav_power_estimator.core.mission.calibrate import measured_energy_j, touchdown_duration_s
 from uav_power_estimator.core.mission.energy import mission_energy, Wind
 from uav_power_estimator.core.mission.plan import read_mission
+from uav_power_estimator.core.mission.touchdown import measured_energy_j, touchdown_duration_s
 from uav_power_estimator.core.parameters import PARAMETERS_BY_NAME
 from uav_power_estimator.datasets.cmu_anemometer import (
     anemometer_wind, flight_series, level_rows)

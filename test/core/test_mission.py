@@ -11,8 +11,7 @@ from uav_power_estimator.core.config import build_power_model, load_config
 from uav_power_estimator.core.dataset import AlignedFlight
 from uav_power_estimator.core.errors import InputError
 from uav_power_estimator.core.geodesy import enu_from_geodetic, Geodetic, geodetic_from_enu
-from uav_power_estimator.core.mission.calibrate import (
-    error_model, flight_kinematics, measured_energy_j, touchdown_span)
+from uav_power_estimator.core.mission.calibrate import error_model, flight_kinematics
 from uav_power_estimator.core.mission.energy import (
     fastest_leg_mps, mission_energy, optimal_mission_speed, Physics, segment_energies, verdict,
     Wind)
@@ -25,6 +24,7 @@ from uav_power_estimator.core.mission.route import turn_points
 from uav_power_estimator.core.mission.settings import MissionSettings
 from uav_power_estimator.core.mission.simulate import (
     AIRBORNE_HEIGHT_M, hold, landing, simulate, take_off, trapezoid)
+from uav_power_estimator.core.mission.touchdown import measured_energy_j, touchdown_span
 from uav_power_estimator.core.mission.tracker import MissionTracker, remaining_path_m
 
 ROOT = Path(__file__).resolve().parents[2]

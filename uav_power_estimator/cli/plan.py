@@ -188,7 +188,7 @@ def with_fleet_pack(config: ModelConfig, battery_id: Optional[str],
 def _flown_line(args: argparse.Namespace, report: PlanReport) -> str:
     """Return the energy a recorded flight of the plan measured, beside the plan's."""
     from ..sources.flights import read_flight
-    from ..core.mission.calibrate import measured_energy_j
+    from ..core.mission.touchdown import measured_energy_j
     from .common import flight_config
     flight = read_flight(args.flown, flight_config(args, Path(args.flown)),
                          topics=topic_names(args))

@@ -276,6 +276,12 @@ MISSION_PARAMETERS: Sequence[ParameterSpec] = (
     _spec('mission.land_slow_height_m', float, 5.0, 'm',
           'height above home where a landing slows to mission.land_speed_mps (PX4 '
           'MPC_LAND_ALT2)', minimum=0.0, maximum=1000.0),
+    _spec('mission.land_slow_time_s', float, 0.0, 's',
+          'in flight, how long the final landing lasts from the moment its descent slows '
+          'below halfway between mission.descent_speed_mps and mission.land_speed_mps to '
+          "touchdown: from then on the landing is timed by this clock, not by the pose's "
+          'height, which drifts by metres while the vehicle slows at a height of its own '
+          'estimate (0 = off: the height alone)', minimum=0.0, maximum=600.0),
     _spec('mission.horizontal_acceleration_mps2', float, 3.0, 'm/s^2',
           'horizontal acceleration and deceleration of mission legs (PX4 MPC_ACC_HOR)',
           minimum=0.0, maximum=100.0, exclusive_minimum=True),

@@ -31,11 +31,12 @@ from ..core.fitting_options import FitOptions
 from ..core.learning import fitted_prior, NEUTRAL
 from ..core.mission.calibrate import (
     cruise_speed_limit, descent_energies, error_model, flight_kinematics, FlightKinematics,
-    measured_energy_j, median_values, MIN_CLASS_FLIGHTS, MIN_FLIGHTS, touchdown_duration_s)
+    median_values, MIN_CLASS_FLIGHTS, MIN_FLIGHTS)
 from ..core.mission.energy import (
     fastest_leg_mps, mission_energy, Physics, segment_energies, simulated_flight)
 from ..core.mission.plan import Mission, read_mission
 from ..core.mission.simulate import Flight, landing
+from ..core.mission.touchdown import measured_energy_j, touchdown_duration_s
 from ..core.parameters import default_of
 from ..core.regime_rule import Thresholds
 from ..core.selection import SampleSelection, select_for_fit

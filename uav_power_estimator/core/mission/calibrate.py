@@ -13,6 +13,8 @@ over the flights of one statistic per flight, so that one odd flight moves nothi
 - ``land_slow_height_m``: the height that makes a descent at those two speeds last as
   long as the flight's final descent did (from its top to touchdown); the speeds are
   first taken above 30 m and below 5 m;
+- ``land_slow_time_s``: the time from the final descent's last sample faster down than
+  halfway between those two speeds to touchdown (flights with a fast descent only);
 - ``horizontal_acceleration_mps2`` and ``vertical_acceleration_mps2``: the median rate
   of change of the speed while it rises from 20 % to 80 % of the leg's (or the climb's)
   speed;
@@ -38,7 +40,9 @@ from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from .simulate import AIRBORNE_HEIGHT_M, trapezoid
+from .landing_clock import FAST_RUN_S
+from .simulate import trapezoid
+from .touchdown import touchdown_span
 from ..dataset import AlignedFlight
 from ..integrals import cumulative_integral
 
@@ -55,70 +59,6 @@ MIN_CLASS_FLIGHTS = 10
 #: down to :data:`LIMIT_FLOOR` of it.
 LIMIT_STEP = 0.01
 LIMIT_FLOOR = 0.7
-
-
-def _ground_height(height: FloatArray, rows: NDArray[np.intp]) -> float:
-    values = height[rows]
-    values = values[np.isfinite(values)]
-    return float(np.median(values)) if values.size else math.nan
-
-
-def touchdown_span(samples: AlignedFlight) -> NDArray[np.bool_]:
-    """
-    Return the samples from take-off to touchdown.
-
-    From the first sample more than :data:`.simulate.AIRBORNE_HEIGHT_M` above the
-    take-off point to the last such sample. The height of the take-off point is taken
-    where the vehicle stands: over the 2 s before the climb starts (the first sample of
-    1 s climbing faster than 0.5 m/s), and again, for the end of the span, over the
-    samples after the last descent, and the span ends with that descent (GPS and
-    barometric altitude drift by metres over a flight, and on the ground for minutes).
-    Without a climb, the first sample is the take-off point.
-    """
-    z = np.nan_to_num(samples.height_m, nan=-np.inf)
-    mask = np.zeros(len(samples), dtype=bool)
-    if not len(samples):
-        return mask
-    t, v = samples.stamp_s, samples.vertical_speed_mps
-    climbing = np.flatnonzero(v > 0.5)
-    start_floor = end_floor = float(np.nan_to_num(samples.height_m[0], nan=0.0))
-    first = 0
-    for i in climbing:
-        window = (t >= t[i]) & (t <= t[i] + 1.0)
-        if np.all(v[window] > 0.5) and t[window][-1] - t[i] >= 0.5:
-            before = np.flatnonzero((t >= t[i] - 2.0) & (t < t[i]))
-            start_floor = _ground_height(samples.height_m, before) \
-                if before.size else float(samples.height_m[i])
-            first = int(before[0]) if before.size else int(i)
-            break
-    descending = np.flatnonzero(v < -0.2)
-    last = len(samples)
-    if descending.size and descending[-1] + 1 < len(samples):
-        last = int(descending[-1]) + 1
-        ground = _ground_height(samples.height_m, np.arange(last, len(samples)))
-        if math.isfinite(ground):
-            end_floor = ground
-    elif math.isfinite(start_floor):
-        end_floor = start_floor
-    high_start = np.flatnonzero(z[first:] > start_floor + AIRBORNE_HEIGHT_M)
-    high_end = np.flatnonzero(z[:last] > end_floor + AIRBORNE_HEIGHT_M)
-    if high_start.size and high_end.size and high_end[-1] >= first + high_start[0]:
-        mask[first + high_start[0]:high_end[-1] + 1] = True
-    return mask
-
-
-def measured_energy_j(samples: AlignedFlight) -> float:
-    """Return the measured energy from take-off to touchdown (trapezoid rule), J."""
-    span = samples.select(touchdown_span(samples))
-    if len(span) < 2:
-        return math.nan
-    return float(cumulative_integral(span.stamp_s, span.measured_power_w)[-1])
-
-
-def touchdown_duration_s(samples: AlignedFlight) -> float:
-    """Return the time from take-off to touchdown (:func:`touchdown_span`), s."""
-    span = samples.select(touchdown_span(samples))
-    return float(span.stamp_s[-1] - span.stamp_s[0]) if len(span) >= 2 else math.nan
 
 
 def cruise_speed_limit(top_speeds_mps: Sequence[float], measured_s: Sequence[float],
@@ -138,7 +78,8 @@ def cruise_speed_limit(top_speeds_mps: Sequence[float], measured_s: Sequence[flo
     :data:`MIN_FLIGHTS` flights are on either side.
 
     :param top_speeds_mps: each flight's fastest planned horizontal speed, without a limit.
-    :param measured_s: each flight's measured duration (:func:`touchdown_duration_s`).
+    :param measured_s: each flight's measured duration
+        (:func:`.touchdown.touchdown_duration_s`).
     :param planned_s: flight ``i``'s planned duration under a limit (0: none), s.
     :returns: the limit (0: none) and the number of flights it slows.
     """
@@ -193,6 +134,7 @@ class FlightKinematics:
     :ivar vertical_accel_mps2: vertical acceleration.
     :ivar speed_fraction: cruise speed over commanded.
     :ivar stop_s: a level leg's time beyond its trapezoid.
+    :ivar slow_time_s: the final landing's time from its slowing to touchdown.
     """
 
     climb_mps: float
@@ -203,6 +145,7 @@ class FlightKinematics:
     vertical_accel_mps2: float
     speed_fraction: float
     stop_s: float = math.nan
+    slow_time_s: float = math.nan
 
 
 #: A horizontal speed under this at the cruise height is at rest between legs, m/s.
@@ -269,7 +212,7 @@ def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = ma
     vertical_accel = _ramp_rate(np.where(vertical, v, 0.0)[:top_index + 1],
                                 t[:top_index + 1], climb)
     descending = _final_descending(z, h, v)
-    descent = land = slow = nan
+    descent = land = slow = slow_time = nan
     if np.count_nonzero(descending) >= 10:
         fast_rows = descending & (z > 30.0)
         low_rows = descending & (z > 1.0) & (z < 5.0)
@@ -289,6 +232,7 @@ def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = ma
                     if np.count_nonzero(descent_rows) >= 5 else fast
                 land = float(np.median(-v[land_rows])) \
                     if np.count_nonzero(land_rows) >= 3 else low
+                slow_time = _slow_time(t, v, descending, descent, land)
     level = (np.abs(v) < 0.3) & (z > top - 10.0)
     cruise = float(np.percentile(h[level], 90)) if np.count_nonzero(level) >= 10 else nan
     fraction = (cruise / commanded_speed_mps
@@ -298,7 +242,26 @@ def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = ma
     stop = _stop_time(t, h, np.asarray(z > top - 10.0, dtype=np.bool_), cruise,
                       horizontal_accel)
     return FlightKinematics(climb, descent, land, slow, horizontal_accel, vertical_accel,
-                            fraction, stop)
+                            fraction, stop, slow_time)
+
+
+def _slow_time(stamp: FloatArray, vertical: FloatArray, descending: NDArray[np.bool_],
+               fast_mps: float, slow_mps: float) -> float:
+    """
+    Return the time from the final descent's slowing to touchdown (the span's end), s.
+
+    The slowing is the last sample of its last run of :data:`.landing_clock.FAST_RUN_S`
+    or more faster down than halfway between its two speeds
+    (:class:`.landing_clock.LandingClock`'s rule); NaN without a slow phase.
+    """
+    if not (fast_mps > 1.5 * slow_mps > 0.0):
+        return math.nan
+    fast = descending & (-vertical > 0.5 * (fast_mps + slow_mps))
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], fast.astype(np.int8), [0]])))
+    for start, end in reversed(list(zip(edges[0::2], edges[1::2] - 1))):
+        if stamp[end] - stamp[start] >= FAST_RUN_S:
+            return float(stamp[-1] - stamp[end])
+    return math.nan
 
 
 #: The parameter each statistic estimates.
@@ -311,6 +274,7 @@ PARAMETER_OF = {
     'vertical_accel_mps2': 'mission.vertical_acceleration_mps2',
     'speed_fraction': 'mission.speed_fraction',
     'stop_s': 'mission.stop_time_s',
+    'slow_time_s': 'mission.land_slow_time_s',
 }
 
 

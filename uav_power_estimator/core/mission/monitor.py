@@ -42,6 +42,7 @@ import math
 from typing import NamedTuple, Optional, Tuple
 
 from .energy import mission_energy, Physics, Wind
+from .landing_clock import LandingClock
 from .plan import Mission
 from .return_home import ReturnEstimator
 from .simulate import AIRBORNE_HEIGHT_M, Vector
@@ -124,6 +125,7 @@ class MissionMonitor:
         self.config = config
         self.physics = Physics.of(config)
         self._return = ReturnEstimator(config, self.physics)
+        self._clock = LandingClock(config.mission)
         self._rebuild()
 
     @property
@@ -217,8 +219,11 @@ class MissionMonitor:
         settings = self.config.mission
         if not math.isfinite(landing_scale):
             landing_scale = model_scale
+        self._clock.update(stamp_s, vertical_mps)
+        clock_s = self._clock.seconds_left(stamp_s)
         flight_j, landing_j = self._return.energy_parts(position, wind=wind, velocity=velocity,
-                                                        vertical_mps=vertical_mps)
+                                                        vertical_mps=vertical_mps,
+                                                        landing_s=clock_s)
         home = flight_j * model_scale + landing_j * landing_scale
         home_expected = home * (1.0 + settings.return_error_mean)
         home_bound = home * (1.0 + settings.return_error_p95)
@@ -228,6 +233,10 @@ class MissionMonitor:
         if wind is not None:  # the mission's tables are in still air: what the wind adds
             simulated_left = max(simulated_left + self._tracker.wind_extra_j(wind), 0.0)
         simulated_landing = min(self._tracker.landing_left(), simulated_left)
+        if math.isfinite(clock_s) and self._tracker.in_landing:  # timed, not by the height
+            timed = self._return.slow_landing(clock_s)
+            simulated_left += timed - simulated_landing
+            simulated_landing = timed
         landing = simulated_landing * landing_scale
         left = (simulated_left - simulated_landing) * model_scale + landing
         if not math.isfinite(self._consumed_start) and position[2] > AIRBORNE_HEIGHT_M:

@@ -66,6 +66,11 @@ class ReturnEstimator:
                                                        for h in heights]))
                        for v in self._descents]
         self._cruise_still = float(still.model.power(self.speed_mps, 0.0)[0])
+        # A second of the landing's slow descent (the landing clock's, :meth:`slow_landing`).
+        slow = settings.land_speed_mps
+        self._slow_w = float(segment_energies([trapezoid(
+            (0.0, 0.0, 1.0 + slow), (0.0, 0.0, 1.0), peak=slow, accel=self._accel, v0=slow,
+            v1=slow)], still)[0])
         # The acceleration from rest to each speed: a vehicle already flying home at v0
         # flies the rest of a rest-start profile that passed v0 a ramp earlier.
         speeds = np.linspace(0.0, self.speed_mps, 9)
@@ -127,9 +132,14 @@ class ReturnEstimator:
         f = min((descent_mps - speeds[k - 1]) / (speeds[k] - speeds[k - 1]), 1.0)
         return (1.0 - f) * self._lands[k - 1](height) + f * self._lands[k](height)
 
+    def slow_landing(self, seconds: float) -> float:
+        """Return the simulated energy of ``seconds`` of the landing's slow descent, J."""
+        return self._slow_w * seconds
+
     def energy_parts(self, position: Vector, wind: Optional[Wind] = None,
                      velocity: Tuple[float, float] = (0.0, 0.0),
-                     vertical_mps: float = 0.0) -> Tuple[float, float]:
+                     vertical_mps: float = 0.0, landing_s: float = math.nan
+                     ) -> Tuple[float, float]:
         """
         Return the simulated energy to fly home (climb and leg) and to land, J.
 
@@ -141,6 +151,9 @@ class ReturnEstimator:
             (at least half ``mission.land_speed_mps``) within a braking distance of home
             (the return speed's ramp) is landing where it is: no leg home, and its descent
             speed carries into the landing (:meth:`landing_energy`).
+        :param landing_s: the landing's time left by the landing clock
+            (:class:`.landing_clock.LandingClock`; NaN: none): a vehicle landing where it
+            is takes that long at the landing speed, whatever its height.
         """
         east, north, up = position
         climb = self.climb_energy(up)
@@ -168,5 +181,7 @@ class ReturnEstimator:
         landing_now = distance <= self._ramp_m() and up >= self.settings.return_altitude_m \
             and -vertical_mps >= self.settings.land_speed_mps / 2
         if landing_now:  # it lands where it is: the rest of the way home is in the descent
+            if math.isfinite(landing_s):
+                return climb, self.slow_landing(landing_s)
             return climb, self.landing_energy(height, -vertical_mps)
         return climb + leg, self.landing_energy(height)

@@ -30,6 +30,7 @@ class MissionSettings:
     :ivar descent_speed_mps: descent speed above the slow height.
     :ivar land_speed_mps: descent speed below the slow height.
     :ivar land_slow_height_m: where a landing slows down.
+    :ivar land_slow_time_s: how long a landing lasts once slowed (0 = not timed).
     :ivar horizontal_acceleration_mps2: horizontal acceleration limit.
     :ivar vertical_acceleration_mps2: vertical acceleration limit.
     :ivar stop_time_s: a horizontal leg's time beyond its trapezoid, at rest at its start.
@@ -73,6 +74,7 @@ class MissionSettings:
     descent_speed_mps: float = default_of('mission.descent_speed_mps')
     land_speed_mps: float = default_of('mission.land_speed_mps')
     land_slow_height_m: float = default_of('mission.land_slow_height_m')
+    land_slow_time_s: float = default_of('mission.land_slow_time_s')
     horizontal_acceleration_mps2: float = default_of('mission.horizontal_acceleration_mps2')
     vertical_acceleration_mps2: float = default_of('mission.vertical_acceleration_mps2')
     stop_time_s: float = default_of('mission.stop_time_s')

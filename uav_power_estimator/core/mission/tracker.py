@@ -257,6 +257,12 @@ class MissionTracker:
             if self.segments[i].length_m <= 0.0 else 0.0)
 
     @property
+    def in_landing(self) -> bool:
+        """Return whether the vehicle flies the final landing now."""
+        i = self.index
+        return bool(self.segments) and self._landing[i] and self.segments[i].length_m > 0.0
+
+    @property
     def finished(self) -> bool:
         """Return whether the vehicle has reached the end of the last segment."""
         last = len(self.segments) - 1
