@@ -9,6 +9,10 @@ Per battery sample it gives, in J:
 - the energy to fly straight home and land (:class:`.return_home.ReturnEstimator`), and that
   energy's bound.
 
+Once the final landing's descent has slowed, both time what is left of it from that moment
+(:class:`.landing_clock.LandingClock`, ``mission.land_slow_time_s``), not by the pose's
+height.
+
 **The error models.** The return is the simulated energy times
 1 + ``mission.return_error_mean``, its bound times 1 + ``mission.return_error_p95`` (the
 error model of the final descents, which a return ends with; times the estimator's power
