@@ -14,8 +14,8 @@ over the flights of one statistic per flight, so that one odd flight moves nothi
   long as the flight's final descent did (from its top to touchdown); the speeds are
   first taken above 30 m and below 5 m;
 - ``land_slow_time_s``: the time to touchdown from the end of the final descent's last run
-  of 3 s or more faster down than halfway between those two speeds (flights with a fast
-  descent only: :mod:`.landing_clock`);
+  of :data:`.landing_clock.FAST_RUN_S` or more faster down than halfway between those two
+  speeds (flights with a fast descent only: :mod:`.landing_clock`);
 - ``horizontal_acceleration_mps2`` and ``vertical_acceleration_mps2``: the median rate
   of change of the speed while it rises from 20 % to 80 % of the leg's (or the climb's)
   speed;
