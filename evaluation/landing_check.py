@@ -26,7 +26,8 @@ above it):
   ``calibrate.flight_kinematics``): for the flights whose final descent slows from a fast
   one, the time from the slowing to touchdown, against what the pose's height at that
   moment foretells of it at the flight's own landing speed: the spread of each over the
-  flights (the clock's spread against the pose's, docs/missions.md).
+  flights (the clock's spread against the pose's, docs/missions.md), their correlation,
+  and what the least-variance blend of the two would give (weighed on the same flights).
 
 Usage: python evaluation/landing_check.py --data ../shared/data/cmu_m100 [--work DIR]
 """
@@ -130,6 +131,17 @@ def main() -> int:
           f's: {_spread(list(clock))} (median {np.median(clock):.2f}); what the pose '
           f'foretells of it: {_spread(list(by_pose))}; its error: '
           f'{_spread(list(by_pose - clock))}')
+    # What a blend of the two would give: the clock's error against the median time, the
+    # pose's; the weight on the clock that makes their blend's variance least.
+    clock_error, pose_error = np.median(clock) - clock, by_pose - clock
+    covariance = np.cov(clock_error, pose_error)
+    weight = float((covariance[1, 1] - covariance[0, 1])
+                   / (covariance[0, 0] + covariance[1, 1] - 2.0 * covariance[0, 1]))
+    blend = weight * clock_error + (1.0 - weight) * pose_error
+    print(f'  their errors correlate {np.corrcoef(clock_error, pose_error)[0, 1]:+.2f}; the '
+          f'clock at {np.sqrt(np.mean(clock_error ** 2)):.2f} s RMS, blended with the pose '
+          f'at weight {weight:.2f} on the clock {np.sqrt(np.mean(blend ** 2)):.2f} s RMS '
+          '(in sample)')
     return 0
 
 
