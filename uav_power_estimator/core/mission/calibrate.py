@@ -41,7 +41,7 @@ from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from .landing_clock import FAST_RUN_S
+from .landing_clock import FAST_RUN_S, slowing_threshold_mps
 from .simulate import trapezoid
 from .touchdown import touchdown_span
 from ..dataset import AlignedFlight
@@ -252,12 +252,10 @@ def _slow_time(stamp: FloatArray, vertical: FloatArray, descending: NDArray[np.b
     Return the time from the final descent's slowing to touchdown (the span's end), s.
 
     The slowing is the last sample of its last run of :data:`.landing_clock.FAST_RUN_S`
-    or more faster down than halfway between its two speeds
+    or more faster down than :func:`.landing_clock.slowing_threshold_mps` of its two speeds
     (:class:`.landing_clock.LandingClock`'s rule); NaN without a slow phase.
     """
-    if not (fast_mps > 1.5 * slow_mps > 0.0):
-        return math.nan
-    fast = descending & (-vertical > 0.5 * (fast_mps + slow_mps))
+    fast = descending & (-vertical > slowing_threshold_mps(fast_mps, slow_mps))
     edges = np.flatnonzero(np.diff(np.concatenate([[0], fast.astype(np.int8), [0]])))
     for start, end in reversed(list(zip(edges[0::2], edges[1::2] - 1))):
         if stamp[end] - stamp[start] >= FAST_RUN_S:

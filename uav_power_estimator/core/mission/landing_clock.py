@@ -21,16 +21,24 @@ from .settings import MissionSettings
 FAST_RUN_S = 3.0
 
 
+def slowing_threshold_mps(fast_mps: float, slow_mps: float) -> float:
+    """
+    Return the descent speed a landing slows below: halfway between its two speeds, m/s.
+
+    Infinite without a distinct slow phase (a descent no more than half again as fast as the
+    landing): there is no moment to time from.
+    """
+    return 0.5 * (fast_mps + slow_mps) if fast_mps > 1.5 * slow_mps > 0.0 else math.inf
+
+
 class LandingClock:
     """The time since the final descent slowed, and the landing's time it leaves."""
 
     def __init__(self, settings: MissionSettings) -> None:
         """Watch for a slowing descent with these settings' speeds and time."""
         self.settings = settings
-        fast, slow = settings.descent_speed_mps, settings.land_speed_mps
-        # Without a distinct slow phase (a landing as fast as the descent) there is no
-        # moment to time from.
-        self._threshold = 0.5 * (fast + slow) if fast > 1.5 * slow else math.inf
+        self._threshold = slowing_threshold_mps(settings.descent_speed_mps,
+                                                settings.land_speed_mps)
         self._fast_s = self._run_s = math.nan
         self._slowed = False
 
