@@ -48,9 +48,8 @@ from uav_power_estimator.sources.flights import config_for_bag, read_flight
 
 ROOT = Path(__file__).resolve().parents[1]
 PARAMS = ROOT / 'config' / 'dji_matrice100.yaml'
-#: Level flight for the offset: slower vertically, faster horizontally, m/s (the
-#: anemometer's level rule, ``datasets.cmu_anemometer.LEVEL``, takes 0.5 m/s vertically; a
-#: height held is the stricter 0.3).
+#: Level flight for the offset: slower vertically, faster horizontally, m/s (stricter
+#: vertically than the anemometer's rule, ``datasets.cmu_anemometer.LEVEL``: a height held).
 LEVEL_VERTICAL_MPS, LEVEL_HORIZONTAL_MPS = 0.3, 2.0
 
 
