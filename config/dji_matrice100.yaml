@@ -247,19 +247,28 @@
       climb_speed_mps: 3.002546540128833
       # descent speed of landings (above mission.land_slow_height_m) and descending legs
       # (PX4 MPC_Z_V_AUTO_DN) [m/s] (1.5).
-      descent_speed_mps: 2.8411996244464888
+      descent_speed_mps: 2.7997623239226925
       # descent speed of a landing below mission.land_slow_height_m (PX4 MPC_LAND_SPEED)
       # [m/s] (0.7).
-      land_speed_mps: 1.0398010496747663
+      land_speed_mps: 1.085005377368364
       # height above home where a landing slows to mission.land_speed_mps (PX4
       # MPC_LAND_ALT2) [m] (5.0).
-      land_slow_height_m: 23.643790196496703
+      land_slow_height_m: 25.1365298944216
       # in flight, how long the final landing lasts from the moment its descent slows below
       # halfway between mission.descent_speed_mps and mission.land_speed_mps to touchdown:
-      # from then on the landing is timed by this clock, not by the pose's height, which
-      # drifts by metres while the vehicle slows at a height of its own estimate (0 = off:
-      # the height alone) [s] (0.0).
-      land_slow_time_s: 23.5
+      # from then on the landing is timed by this clock, blended with the height by
+      # mission.land_clock_weight (the pose's height drifts by metres while the vehicle
+      # slows at a height of its own estimate; 0 = off: the height alone) [s] (0.0).
+      land_slow_time_s: 23.300000190734863
+      # the landing clock's share of the landing's time left once it runs
+      # (mission.land_slow_time_s); the rest is the height's, over mission.land_speed_mps (1
+      # = the clock alone) (1.0).
+      land_clock_weight: 0.6348790939579636
+      # in flight with a mission, read the pose's height in the plan's frame: less its mean
+      # offset from the level legs' heights, flown level (the vehicle flies and lands by its
+      # own altitude; the pose's drifts by metres); uav-power fit times the final descents
+      # from their heights in that frame too (True).
+      plan_frame_height: true
       # horizontal acceleration and deceleration of mission legs (PX4 MPC_ACC_HOR) [m/s^2]
       # (3.0).
       horizontal_acceleration_mps2: 2.208672043913539
@@ -278,22 +287,22 @@
       return_altitude_m: 0.0
       # mean of measured over planned energy, less 1, on the fitting flights: the plan's
       # expected energy is the simulated one times 1 + this (0.0).
-      energy_error_mean: 0.01025339207335039
+      energy_error_mean: 0.010704549357891993
       # 95th percentile of measured over planned energy, less 1, on the fitting flights: the
       # bound is the simulated energy times 1 + this (unfitted: a generous guess) (0.15).
-      energy_error_p95: 0.05865051942385851
+      energy_error_p95: 0.05710946586226271
       # the same mean for the plans with a leg commanded faster than
       # mission.cruise_speed_limit_mps (the fitting flights that flew at the limit, when
       # there are enough of them): their expected energy is the simulated one times 1 + this
       # (0.0).
-      limited_error_mean: 0.03396869800354745
+      limited_error_mean: 0.03505823905590445
       # their 95th percentile: their bound is the simulated energy times 1 + this (0.15).
-      limited_error_p95: 0.13566164403758552
+      limited_error_p95: 0.1343283077286157
       # mean of measured over simulated energy, less 1, of the final descents of the fitting
       # flights: the return energy is the simulated one times 1 + this (0.0).
-      return_error_mean: 0.008988218479190407
+      return_error_mean: -0.012121976301859643
       # its 95th percentile: the return energy's bound, which the return margin uses (0.15).
-      return_error_p95: 0.11624208385597297
+      return_error_p95: 0.07877695516383085
       # in flight, the energy the mission has used so far against the plan weighs as much as
       # the error model once the plan has used this fraction of its energy (0 = off: the
       # error model alone) (0.0).

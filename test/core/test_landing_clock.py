@@ -10,7 +10,7 @@ from uav_power_estimator.core.config import load_config
 from uav_power_estimator.core.estimator import Estimator
 from uav_power_estimator.core.mission.calibrate import flight_kinematics
 from uav_power_estimator.core.mission.energy import Physics
-from uav_power_estimator.core.mission.landing_clock import FAST_RUN_S, LandingClock
+from uav_power_estimator.core.mission.landing_clock import clock_weight, FAST_RUN_S, LandingClock
 from uav_power_estimator.core.mission.return_home import ReturnEstimator
 from uav_power_estimator.core.mission.settings import MissionSettings
 from uav_power_estimator.core.samples import BatterySample, PoseSample, VelocitySample
@@ -83,9 +83,9 @@ def _landing_returns(drift_m: float, *overrides: str):
 
 
 def test_a_drifting_pose_does_not_move_the_timed_landing():
-    timed = f'mission.land_slow_time_s={SLOW_TIME_S}'
-    true, slowed, config = _landing_returns(0.0, timed)
-    high, _, _ = _landing_returns(5.0, timed)
+    timed = (f'mission.land_slow_time_s={SLOW_TIME_S}', 'mission.land_clock_weight=1')
+    true, slowed, config = _landing_returns(0.0, *timed)
+    high, _, _ = _landing_returns(5.0, *timed)
     at = round(slowed + 5.0, 1)
     # Five seconds into the slow phase, the landing left is the clock's, whatever the pose.
     assert high[at] == pytest.approx(true[at], rel=1e-9)
@@ -96,6 +96,9 @@ def test_a_drifting_pose_does_not_move_the_timed_landing():
     # them above the slow height, at the descent speed).
     untimed_true, _, _ = _landing_returns(0.0, 'mission.land_slow_time_s=0')
     untimed_high, _, _ = _landing_returns(5.0, 'mission.land_slow_time_s=0')
+    # Blended, the clock takes its share and the height the rest.
+    blend, _, _ = _landing_returns(5.0, timed[0], 'mission.land_clock_weight=0.25')
+    assert blend[at] == pytest.approx(0.25 * high[at] + 0.75 * untimed_high[at], rel=1e-9)
     z = 24.0 - 5.0 * config.mission.land_speed_mps
     assert untimed_high[at] - untimed_true[at] == pytest.approx(
         (home.landing_energy(z + 5.0) - home.landing_energy(z))
@@ -103,3 +106,21 @@ def test_a_drifting_pose_does_not_move_the_timed_landing():
     # Before the slowing, the clock changes nothing.
     early = round(slowed - 2.0, 1)
     assert true[early] == pytest.approx(untimed_true[early], rel=1e-9)
+
+
+def test_the_clock_weight_is_the_blend_of_least_square_error():
+    # Landing at 1 m/s from the slowing to 0.5 m: the height foretells a flight's time
+    # within 0.5 s, the clock's 20 s within 2 s, their errors apart: 1.5 / (1.5 + 16).
+    own = [18.0, 20.0, 22.0, 20.0, 18.0, 22.0]
+    noise = [0.5, 0.5, 0.5, -0.5, -0.5, -0.5]
+    weight, count = clock_weight(own, [o + n + 0.5 for o, n in zip(own, noise)],
+                                 slow_time_s=20.0, land_speed_mps=1.0)
+    assert count == 6 and weight == pytest.approx(1.5 / 17.5)
+    # Errors apart and equal in size: half and half. A biased height: the clock alone.
+    half, _ = clock_weight([20.0, 20.0, 20.0], [21.5, 21.5, 19.5],
+                           slow_time_s=21.0, land_speed_mps=1.0)
+    assert half == pytest.approx(0.5)
+    assert clock_weight([20.0] * 3, [30.5] * 3, slow_time_s=20.0,
+                        land_speed_mps=1.0)[0] == 1.0
+    assert clock_weight([20.0] * 2, [20.5] * 2, slow_time_s=20.0,
+                        land_speed_mps=1.0) == (1.0, 2)  # too few flights

@@ -357,8 +357,8 @@ def test_the_monitor_places_the_plan_by_the_first_fix(config):
 # --- estimation from flights -----------------------------------------------------------
 
 
-def synthetic_flight(climb=3.0, descent=2.5, land=1.0, slow=20.0, drift=-3.0):
-    """Return samples of a flight: ground, climb to 60 m, cruise, descent, ground."""
+def synthetic_flight(climb=3.0, descent=2.5, land=1.0, slow=20.0, drift=-3.0, top=60.0):
+    """Return samples of a flight: ground, climb to ``top``, cruise, descent, ground."""
     t, z, v, h = [], [], [], []
     stamp, height = 0.0, 0.0
     dt = 0.1
@@ -372,10 +372,11 @@ def synthetic_flight(climb=3.0, descent=2.5, land=1.0, slow=20.0, drift=-3.0):
             h.append(horizontal)
             stamp += dt
             height += vertical * dt
+    slow = min(slow, top)
     add(10.0, 0.0)
-    add(60.0 / climb, climb)
+    add(top / climb, climb)
     add(60.0, 0.0, 8.0)
-    add((60.0 - slow) / descent, -descent)
+    add((top - slow) / descent, -descent)
     add(slow / land, -land)
     add(10.0, 0.0)
     power = np.where(np.asarray(z) > 0.01, 500.0, 5.0)
@@ -386,10 +387,11 @@ def synthetic_flight(climb=3.0, descent=2.5, land=1.0, slow=20.0, drift=-3.0):
 
 
 def test_kinematics_from_a_flight_recover_its_speeds():
-    stats = flight_kinematics(synthetic_flight(), commanded_speed_mps=8.0)
+    stats = flight_kinematics(synthetic_flight(drift=0.0), commanded_speed_mps=8.0)
     assert stats.climb_mps == pytest.approx(3.0)
     assert stats.descent_mps == pytest.approx(2.5)
-    assert stats.land_mps == pytest.approx(1.0)
+    # From the slowing at 20 m to the span's end at 0.5 m in its time (a sample's step).
+    assert stats.land_mps == pytest.approx(1.0, abs=0.02)
     assert stats.slow_height_m == pytest.approx(20.0, abs=3.5)
     assert stats.speed_fraction == pytest.approx(1.0)
 

@@ -279,9 +279,19 @@ MISSION_PARAMETERS: Sequence[ParameterSpec] = (
     _spec('mission.land_slow_time_s', float, 0.0, 's',
           'in flight, how long the final landing lasts from the moment its descent slows '
           'below halfway between mission.descent_speed_mps and mission.land_speed_mps to '
-          "touchdown: from then on the landing is timed by this clock, not by the pose's "
-          'height, which drifts by metres while the vehicle slows at a height of its own '
-          'estimate (0 = off: the height alone)', minimum=0.0, maximum=600.0),
+          'touchdown: from then on the landing is timed by this clock, blended with the '
+          "height by mission.land_clock_weight (the pose's height drifts by metres while "
+          'the vehicle slows at a height of its own estimate; 0 = off: the height alone)',
+          minimum=0.0, maximum=600.0),
+    _spec('mission.land_clock_weight', float, 1.0, '',
+          "the landing clock's share of the landing's time left once it runs "
+          "(mission.land_slow_time_s); the rest is the height's, over "
+          'mission.land_speed_mps (1 = the clock alone)', minimum=0.0, maximum=1.0),
+    _spec('mission.plan_frame_height', bool, True, '',
+          "in flight with a mission, read the pose's height in the plan's frame: less its "
+          "mean offset from the level legs' heights, flown level (the vehicle flies and "
+          "lands by its own altitude; the pose's drifts by metres); uav-power fit times "
+          'the final descents from their heights in that frame too'),
     _spec('mission.horizontal_acceleration_mps2', float, 3.0, 'm/s^2',
           'horizontal acceleration and deceleration of mission legs (PX4 MPC_ACC_HOR)',
           minimum=0.0, maximum=100.0, exclusive_minimum=True),

@@ -34,6 +34,8 @@ from ..core.mission.calibrate import (
     median_values, MIN_CLASS_FLIGHTS, MIN_FLIGHTS)
 from ..core.mission.energy import (
     fastest_leg_mps, mission_energy, Physics, segment_energies, simulated_flight)
+from ..core.mission.height_offset import flight_offset_m
+from ..core.mission.landing_clock import clock_weight
 from ..core.mission.plan import Mission, read_mission
 from ..core.mission.simulate import Flight, landing
 from ..core.mission.touchdown import measured_energy_j, touchdown_duration_s
@@ -91,6 +93,10 @@ class MissionFacts:
     :ivar day: the UTC date of its first sample (flights of one day share their weather:
         the error model groups by it), or ''.
     :ivar duration_s: the time from take-off to touchdown (NaN without a plan).
+    :ivar height_offset_m: the pose's height less the plan's on its level legs
+        (:func:`.core.mission.height_offset.flight_offset_m`; 0 without a plan).
+    :ivar plan_kinematics: ``kinematics`` with the final descent in the plan's frame
+        (``mission.plan_frame_height``), or None without a plan.
     """
 
     path: Path
@@ -103,6 +109,14 @@ class MissionFacts:
     payload_kg: Optional[float]
     day: str = ''
     duration_s: float = math.nan
+    height_offset_m: float = 0.0
+    plan_kinematics: Optional[FlightKinematics] = None
+
+    def frame(self, plan_frame: bool) -> Tuple[Optional[FlightKinematics], float]:
+        """Return the kinematics and the descent's height in the pose's or the plan's frame."""
+        if plan_frame and self.plan_kinematics is not None:
+            return self.plan_kinematics, self.descent_height_m - self.height_offset_m
+        return self.kinematics, self.descent_height_m
 
 
 def mission_facts(flight: FlightData) -> MissionFacts:
@@ -112,14 +126,17 @@ def mission_facts(flight: FlightData) -> MissionFacts:
                             bag_payload_kg(flight.path))
     plan = plan_of(flight.path)
     height, descent_j = descent_energies(flight.samples)
+    speed = _commanded_speed(flight.path)
+    mission = read_mission(plan) if plan is not None else None
+    offset = flight_offset_m(flight.samples, mission) if mission is not None else 0.0
     return MissionFacts(
-        flight.path, flight_kinematics(flight.samples,
-                                       commanded_speed_mps=_commanded_speed(flight.path)),
-        height, descent_j, read_mission(plan) if plan is not None else None,
-        str(plan) if plan is not None else '',
+        flight.path, flight_kinematics(flight.samples, commanded_speed_mps=speed),
+        height, descent_j, mission, str(plan) if plan is not None else '',
         measured_energy_j(flight.samples) if plan is not None else math.nan,
         bag_payload_kg(flight.path), flight_day(flight.samples),
-        touchdown_duration_s(flight.samples) if plan is not None else math.nan)
+        touchdown_duration_s(flight.samples) if plan is not None else math.nan, offset,
+        flight_kinematics(flight.samples, commanded_speed_mps=speed, height_offset_m=offset)
+        if mission is not None else None)
 
 
 def flight_day(samples: AlignedFlight) -> str:
@@ -147,10 +164,19 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
     :returns: the report's ``mission`` entry: ``parameters`` (value and flights of each),
         ``error_model`` (mean, p95, flights) and ``flights`` (per flight with a plan).
     """
+    plan_frame = config_from_mapping(values, source=source).mission.plan_frame_height
     with_height = [f for f in facts if f.kinematics is not None]
-    parameters = median_values([f.kinematics for f in with_height
-                                if f.kinematics is not None])
+    kinematics = [k for k, _ in (f.frame(plan_frame) for f in with_height) if k is not None]
+    parameters = median_values(kinematics)
     fitted = dict(values, **{name: entry['value'] for name, entry in parameters.items()})
+    if 'mission.land_slow_time_s' in parameters:  # the clock's weight against the height
+        settings = config_from_mapping(fitted, source=source).mission
+        weight, count = clock_weight([k.slow_time_s for k in kinematics],
+                                     [k.slowed_height_m for k in kinematics],
+                                     slow_time_s=settings.land_slow_time_s,
+                                     land_speed_mps=settings.land_speed_mps)
+        parameters['mission.land_clock_weight'] = {'value': weight, 'flights': count}
+        fitted['mission.land_clock_weight'] = weight
     limit = _cruise_speed_limit(with_height, fitted, source)
     if limit is not None:
         parameters['mission.cruise_speed_limit_mps'] = limit
@@ -159,7 +185,7 @@ def fit_mission(facts: Sequence[MissionFacts], values: Mapping[str, Any], *,
     landed, simulated_landings, landing_days = [], [], []
     airframes: Dict[Optional[float], Tuple[ModelConfig, Physics]] = {}  # by payload
     for flight in with_height:
-        height = flight.descent_height_m
+        height = flight.frame(plan_frame)[1]
         descends = math.isfinite(height) and height > 2.0
         if flight.plan is None and not descends:
             continue

@@ -3,19 +3,29 @@ How an airframe flies its missions, estimated from recorded flights; and the pla
 
 ``uav-power fit`` writes these ``mission.*`` values into FITTED.yaml. Each is the median
 over the flights of one statistic per flight, so that one odd flight moves nothing
-(samples are the aligned battery samples, with the height of the pose):
+(samples are the aligned battery samples, with the height of the pose; with
+``mission.plan_frame_height``, the final descent's heights are the pose's less its offset
+from the plan's level legs, :mod:`.height_offset`):
 
 - ``climb_speed_mps``: the median vertical speed of the vertical climb (horizontal
   speed under 1 m/s, vertical over 0.5 m/s, more than 5 m above take-off and 5 m below
   the flight's top);
-- ``descent_speed_mps`` and ``land_speed_mps``: the median descent speed of the final
-  descent above ``land_slow_height_m`` + 5 m, and between 1 m and that height less 1 m;
-- ``land_slow_height_m``: the height that makes a descent at those two speeds last as
-  long as the flight's final descent did (from its top to touchdown); the speeds are
-  first taken above 30 m and below 5 m;
+- ``descent_speed_mps``: the median descent speed of the final descent above
+  ``land_slow_height_m`` + 5 m;
 - ``land_slow_time_s``: the time to touchdown from the end of the final descent's last run
-  of :data:`.landing_clock.FAST_RUN_S` or more faster down than halfway between those two
-  speeds (flights with a fast descent only: :mod:`.landing_clock`);
+  of :data:`.landing_clock.FAST_RUN_S` or more faster down than halfway between the
+  descent speed and the median between 1 m and the slow height less 1 m (flights with a
+  fast descent only: :mod:`.landing_clock`);
+- ``land_speed_mps``: the speed that makes the slow phase last as long as it did, from
+  its height to the span's end (:data:`.simulate.AIRBORNE_HEIGHT_M`): from that slowing,
+  or, for a final descent slow all the way (never above 30 m), from its start; else the
+  median speed between 1 m and the slow height less 1 m;
+- ``land_slow_height_m``: the height that makes a descent at those two speeds last as
+  long as the flight's final descent did (from its top to touchdown); first with the
+  speeds taken above 30 m and below 5 m;
+- ``land_clock_weight``: the weight on that clock against the height, once the landing has
+  slowed (:func:`.landing_clock.clock_weight`: not a median, the least square error over
+  the flights);
 - ``horizontal_acceleration_mps2`` and ``vertical_acceleration_mps2``: the median rate
   of change of the speed while it rises from 20 % to 80 % of the leg's (or the climb's)
   speed;
@@ -42,7 +52,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .landing_clock import FAST_RUN_S, slowing_threshold_mps
-from .simulate import trapezoid
+from .simulate import AIRBORNE_HEIGHT_M, trapezoid
 from .touchdown import touchdown_span
 from ..dataset import AlignedFlight
 from ..integrals import cumulative_integral
@@ -136,6 +146,7 @@ class FlightKinematics:
     :ivar speed_fraction: cruise speed over commanded.
     :ivar stop_s: a level leg's time beyond its trapezoid.
     :ivar slow_time_s: the final landing's time from its slowing to touchdown.
+    :ivar slowed_height_m: the height there (in the frame the descent is taken in).
     """
 
     climb_mps: float
@@ -147,6 +158,7 @@ class FlightKinematics:
     speed_fraction: float
     stop_s: float = math.nan
     slow_time_s: float = math.nan
+    slowed_height_m: float = math.nan
 
 
 #: A horizontal speed under this at the cruise height is at rest between legs, m/s.
@@ -196,9 +208,15 @@ def _final_descending(height: FloatArray, horizontal: FloatArray, vertical: Floa
     return np.asarray(final & (horizontal < 1.0) & (vertical < -0.2), dtype=np.bool_)
 
 
-def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = math.nan
-                      ) -> FlightKinematics:
-    """Return the statistics of one flight (see the module's rules)."""
+def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = math.nan,
+                      height_offset_m: float = 0.0) -> FlightKinematics:
+    """
+    Return the statistics of one flight (see the module's rules).
+
+    :param height_offset_m: the pose's height less the plan's on the flight's level legs
+        (:func:`.height_offset.level_offset_m`): the final descent's heights are taken
+        less it, in the plan's frame (``mission.plan_frame_height``); 0: the pose's.
+    """
     span = samples.select(touchdown_span(samples))
     nan = math.nan
     if len(span) < 10 or not np.any(np.isfinite(span.height_m)):
@@ -213,27 +231,44 @@ def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = ma
     vertical_accel = _ramp_rate(np.where(vertical, v, 0.0)[:top_index + 1],
                                 t[:top_index + 1], climb)
     descending = _final_descending(z, h, v)
-    descent = land = slow = slow_time = nan
+    descent = land = slow = slow_time = slowed = nan
+    up = z - height_offset_m  # the final descent's heights, in the frame asked for
     if np.count_nonzero(descending) >= 10:
-        fast_rows = descending & (z > 30.0)
-        low_rows = descending & (z > 1.0) & (z < 5.0)
+        fast_rows = descending & (up > 30.0)
+        low_rows = descending & (up > 1.0) & (up < 5.0)
         if np.count_nonzero(fast_rows) >= 5 and np.count_nonzero(low_rows) >= 3:
             fast, low = float(np.median(-v[fast_rows])), float(np.median(-v[low_rows]))
             # The slow height that makes the simulated descent last as long as the
             # measured one: from the top of the final descent, H, down in T seconds,
             # H - c at the fast speed and c at the slow one.
             start = int(np.flatnonzero(descending)[0])
-            height, duration = float(z[start]), float(t[-1] - t[start])
+            height, duration = float(up[start]), float(t[-1] - t[start])
             if fast > low > 0.0 and duration > 0.0:
                 corner = (duration - height / fast) / (1.0 / low - 1.0 / fast)
                 slow = float(min(max(corner, 0.0), height))
-                descent_rows = descending & (z > slow + 5.0)
-                land_rows = descending & (z > 1.0) & (z < slow - 1.0)
+                descent_rows = descending & (up > slow + 5.0)
+                land_rows = descending & (up > 1.0) & (up < slow - 1.0)
                 descent = float(np.median(-v[descent_rows])) \
                     if np.count_nonzero(descent_rows) >= 5 else fast
                 land = float(np.median(-v[land_rows])) \
                     if np.count_nonzero(land_rows) >= 3 else low
                 slow_time = _slow_time(t, v, descending, descent, land)
+                if math.isfinite(slow_time):
+                    slowed = float(np.interp(t[-1] - slow_time, t, up))
+                    # The landing speed that makes the slow phase last as long as it did
+                    # from its height, and the slow height again with it.
+                    if slow_time > 0.0 and slowed > AIRBORNE_HEIGHT_M:
+                        land = (slowed - AIRBORNE_HEIGHT_M) / slow_time
+                        if fast > land:
+                            slow = float(min(max((duration - height / fast)
+                                                 / (1.0 / land - 1.0 / fast), 0.0), height))
+        elif np.count_nonzero(fast_rows) == 0:
+            # A slow descent all the way (from below 30 m): its speed from its height and
+            # its time, as above.
+            start = int(np.flatnonzero(descending)[0])
+            duration = float(t[-1] - t[start])
+            if duration > 0.0 and up[start] > AIRBORNE_HEIGHT_M:
+                land = (float(up[start]) - AIRBORNE_HEIGHT_M) / duration
     level = (np.abs(v) < 0.3) & (z > top - 10.0)
     cruise = float(np.percentile(h[level], 90)) if np.count_nonzero(level) >= 10 else nan
     fraction = (cruise / commanded_speed_mps
@@ -243,7 +278,7 @@ def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = ma
     stop = _stop_time(t, h, np.asarray(z > top - 10.0, dtype=np.bool_), cruise,
                       horizontal_accel)
     return FlightKinematics(climb, descent, land, slow, horizontal_accel, vertical_accel,
-                            fraction, stop, slow_time)
+                            fraction, stop, slow_time, slowed)
 
 
 def _slow_time(stamp: FloatArray, vertical: FloatArray, descending: NDArray[np.bool_],

@@ -14,11 +14,17 @@ since (:meth:`LandingClock.seconds_left`), flown at the landing speed.
 """
 
 import math
+from typing import Sequence, Tuple
+
+import numpy as np
 
 from .settings import MissionSettings
+from .simulate import AIRBORNE_HEIGHT_M
 
 #: A descent slows from the fast phase after at least this long that fast, s.
 FAST_RUN_S = 3.0
+#: Fewer flights than this with a slowing leave the clock alone (weight 1).
+MIN_WEIGHT_FLIGHTS = 3
 
 
 def slowing_threshold_mps(fast_mps: float, slow_mps: float) -> float:
@@ -75,3 +81,29 @@ class LandingClock:
         if not (total > 0.0 and self._slowed and math.isfinite(stamp_s)):
             return math.nan
         return max(total - (stamp_s - self._fast_s), 0.0)
+
+
+def clock_weight(slow_times_s: Sequence[float], slowed_heights_m: Sequence[float], *,
+                 slow_time_s: float, land_speed_mps: float) -> Tuple[float, int]:
+    """
+    Return ``mission.land_clock_weight`` from flights' landings, and the flights behind it.
+
+    Once a landing has slowed, the clock foretells its time left as ``slow_time_s``, the
+    height as the height there over the landing speed, down to
+    :data:`.simulate.AIRBORNE_HEIGHT_M`. Their errors against each flight's own time (its
+    ``slow_times_s``, from its ``slowed_heights_m``, NaN where it did not slow) are not
+    the same, and a blend of the two errs less than either: the weight on the clock is the
+    one whose blend has the least mean square error over the flights (bias and spread),
+    within 0 and 1. Without :data:`MIN_WEIGHT_FLIGHTS` flights, a time or a speed: 1.
+    """
+    own = np.asarray(slow_times_s, dtype=np.float64)
+    height = np.asarray(slowed_heights_m, dtype=np.float64)
+    ok = np.isfinite(own) & np.isfinite(height)
+    count = int(np.count_nonzero(ok))
+    if count < MIN_WEIGHT_FLIGHTS or not (slow_time_s > 0.0 and land_speed_mps > 0.0):
+        return 1.0, count
+    clock = slow_time_s - own[ok]
+    pose = (height[ok] - AIRBORNE_HEIGHT_M) / land_speed_mps - own[ok]
+    apart = float(np.sum((pose - clock) ** 2))
+    weight = float(np.sum(pose * (pose - clock))) / apart if apart > 0.0 else 1.0
+    return min(max(weight, 0.0), 1.0), count

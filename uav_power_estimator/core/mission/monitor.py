@@ -10,8 +10,10 @@ Per battery sample it gives, in J:
   energy's bound.
 
 Once the final landing's descent has slowed, both time what is left of it from that moment
-(:class:`.landing_clock.LandingClock`, ``mission.land_slow_time_s``), not by the pose's
-height.
+(:class:`.landing_clock.LandingClock`, ``mission.land_slow_time_s``), blended with what the
+height gives by ``mission.land_clock_weight``. With ``mission.plan_frame_height`` and a
+mission, the height is the pose's less its offset from the plan's level legs
+(:class:`.height_offset.HeightOffset`).
 
 **The error models.** The return is the simulated energy times
 1 + ``mission.return_error_mean``, its bound times 1 + ``mission.return_error_p95`` (the
@@ -46,6 +48,7 @@ import math
 from typing import NamedTuple, Optional, Tuple
 
 from .energy import mission_energy, Physics, Wind
+from .height_offset import HeightOffset, level_height_m
 from .landing_clock import LandingClock
 from .plan import Mission
 from .return_home import ReturnEstimator
@@ -122,6 +125,7 @@ class MissionMonitor:
         self._tracker: Optional[MissionTracker] = None
         self._total_j = NAN
         self._consumed_start = NAN
+        self._height = HeightOffset()
         self.reconfigure(config)
 
     def reconfigure(self, config: ModelConfig) -> None:
@@ -147,6 +151,7 @@ class MissionMonitor:
         """
         self._mission = mission
         self._start = start
+        self._height = HeightOffset()
         self._rebuild()
 
     def set_origin(self, fix: Geodetic, position: Vector) -> None:
@@ -225,6 +230,9 @@ class MissionMonitor:
             landing_scale = model_scale
         self._clock.update(stamp_s, vertical_mps)
         clock_s = self._clock.seconds_left(stamp_s)
+        up = position[2]
+        if settings.plan_frame_height and self._tracker is not None:
+            position = (position[0], position[1], up - self._height.offset_m)
         flight_j, landing_j = self._return.energy_parts(position, wind=wind, velocity=velocity,
                                                         vertical_mps=vertical_mps,
                                                         landing_s=clock_s)
@@ -234,16 +242,20 @@ class MissionMonitor:
         if self._tracker is None:
             return MissionEnergies(NAN, NAN, home_expected * ratio, home_bound * ratio)
         simulated_left = self._tracker.update(position, stamp_s)
+        if self._tracker.segments:
+            self._height.update(stamp_s, up,
+                                level_height_m(self._tracker.segments[self._tracker.index]),
+                                vertical_mps, math.hypot(velocity[0], velocity[1]))
         if wind is not None:  # the mission's tables are in still air: what the wind adds
             simulated_left = max(simulated_left + self._tracker.wind_extra_j(wind), 0.0)
         simulated_landing = min(self._tracker.landing_left(), simulated_left)
-        if math.isfinite(clock_s) and self._tracker.in_landing:  # timed, not by the height
-            timed = self._return.slow_landing(clock_s)
+        if math.isfinite(clock_s) and self._tracker.in_landing:  # timed, with the height
+            timed = self._return.timed_landing(clock_s, simulated_landing)
             simulated_left += timed - simulated_landing
             simulated_landing = timed
         landing = simulated_landing * landing_scale
         left = (simulated_left - simulated_landing) * model_scale + landing
-        if not math.isfinite(self._consumed_start) and position[2] > AIRBORNE_HEIGHT_M:
+        if not math.isfinite(self._consumed_start) and up > AIRBORNE_HEIGHT_M:
             self._consumed_start = consumed_j
         tracker = self._tracker
         spread = tracker.error_p95 - tracker.error_mean  # the plan's (limited or not)

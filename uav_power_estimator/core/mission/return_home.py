@@ -136,6 +136,16 @@ class ReturnEstimator:
         """Return the simulated energy of ``seconds`` of the landing's slow descent, J."""
         return self._slow_w * seconds
 
+    def timed_landing(self, seconds: float, by_height_j: float) -> float:
+        """
+        Return the energy of a landing the clock times, J: its blend with the height's.
+
+        :param seconds: the landing clock's time left.
+        :param by_height_j: the landing's energy from the height.
+        """
+        weight = self.settings.land_clock_weight
+        return weight * self.slow_landing(seconds) + (1.0 - weight) * by_height_j
+
     def energy_parts(self, position: Vector, wind: Optional[Wind] = None,
                      velocity: Tuple[float, float] = (0.0, 0.0),
                      vertical_mps: float = 0.0, landing_s: float = math.nan
@@ -153,7 +163,8 @@ class ReturnEstimator:
             speed carries into the landing (:meth:`landing_energy`).
         :param landing_s: the landing's time left by the landing clock
             (:class:`.landing_clock.LandingClock`; NaN: none): a vehicle landing where it
-            is takes that long at the landing speed, whatever its height.
+            is takes that long at the landing speed, blended with what its height gives
+            (:meth:`timed_landing`).
         """
         east, north, up = position
         climb = self.climb_energy(up)
@@ -181,7 +192,8 @@ class ReturnEstimator:
         landing_now = distance <= self._ramp_m() and up >= self.settings.return_altitude_m \
             and -vertical_mps >= self.settings.land_speed_mps / 2
         if landing_now:  # it lands where it is: the rest of the way home is in the descent
+            by_height = self.landing_energy(height, -vertical_mps)
             if math.isfinite(landing_s):
-                return climb, self.slow_landing(landing_s)
-            return climb, self.landing_energy(height, -vertical_mps)
+                return climb, self.timed_landing(landing_s, by_height)
+            return climb, by_height
         return climb + leg, self.landing_energy(height)

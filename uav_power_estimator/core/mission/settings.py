@@ -31,6 +31,8 @@ class MissionSettings:
     :ivar land_speed_mps: descent speed below the slow height.
     :ivar land_slow_height_m: where a landing slows down.
     :ivar land_slow_time_s: how long a landing lasts once slowed (0 = not timed).
+    :ivar land_clock_weight: the clock's share of the timed landing (the rest the height's).
+    :ivar plan_frame_height: whether heights in flight are read in the plan's frame.
     :ivar horizontal_acceleration_mps2: horizontal acceleration limit.
     :ivar vertical_acceleration_mps2: vertical acceleration limit.
     :ivar stop_time_s: a horizontal leg's time beyond its trapezoid, at rest at its start.
@@ -75,6 +77,8 @@ class MissionSettings:
     land_speed_mps: float = default_of('mission.land_speed_mps')
     land_slow_height_m: float = default_of('mission.land_slow_height_m')
     land_slow_time_s: float = default_of('mission.land_slow_time_s')
+    land_clock_weight: float = default_of('mission.land_clock_weight')
+    plan_frame_height: bool = default_of('mission.plan_frame_height')
     horizontal_acceleration_mps2: float = default_of('mission.horizontal_acceleration_mps2')
     vertical_acceleration_mps2: float = default_of('mission.vertical_acceleration_mps2')
     stop_time_s: float = default_of('mission.stop_time_s')
