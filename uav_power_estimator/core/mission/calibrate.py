@@ -236,16 +236,12 @@ def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = ma
     if np.count_nonzero(descending) >= 10:
         fast_rows = descending & (up > 30.0)
         low_rows = descending & (up > 1.0) & (up < 5.0)
+        start = int(np.flatnonzero(descending)[0])
+        height, duration = float(up[start]), float(t[-1] - t[start])
         if np.count_nonzero(fast_rows) >= 5 and np.count_nonzero(low_rows) >= 3:
             fast, low = float(np.median(-v[fast_rows])), float(np.median(-v[low_rows]))
-            # The slow height that makes the simulated descent last as long as the
-            # measured one: from the top of the final descent, H, down in T seconds,
-            # H - c at the fast speed and c at the slow one.
-            start = int(np.flatnonzero(descending)[0])
-            height, duration = float(up[start]), float(t[-1] - t[start])
             if fast > low > 0.0 and duration > 0.0:
-                corner = (duration - height / fast) / (1.0 / low - 1.0 / fast)
-                slow = float(min(max(corner, 0.0), height))
+                slow = _slow_height(height, duration, fast, low)
                 descent_rows = descending & (up > slow + 5.0)
                 land_rows = descending & (up > 1.0) & (up < slow - 1.0)
                 descent = float(np.median(-v[descent_rows])) \
@@ -260,15 +256,12 @@ def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = ma
                     if slow_time > 0.0 and slowed > AIRBORNE_HEIGHT_M:
                         land = (slowed - AIRBORNE_HEIGHT_M) / slow_time
                         if fast > land:
-                            slow = float(min(max((duration - height / fast)
-                                                 / (1.0 / land - 1.0 / fast), 0.0), height))
+                            slow = _slow_height(height, duration, fast, land)
         elif np.count_nonzero(fast_rows) == 0:
             # A slow descent all the way (from below 30 m): its speed from its height and
             # its time, as above.
-            start = int(np.flatnonzero(descending)[0])
-            duration = float(t[-1] - t[start])
-            if duration > 0.0 and up[start] > AIRBORNE_HEIGHT_M:
-                land = (float(up[start]) - AIRBORNE_HEIGHT_M) / duration
+            if duration > 0.0 and height > AIRBORNE_HEIGHT_M:
+                land = (height - AIRBORNE_HEIGHT_M) / duration
     level = (np.abs(v) < 0.3) & (z > top - 10.0)
     cruise = float(np.percentile(h[level], 90)) if np.count_nonzero(level) >= 10 else nan
     fraction = (cruise / commanded_speed_mps
@@ -279,6 +272,17 @@ def flight_kinematics(samples: AlignedFlight, *, commanded_speed_mps: float = ma
                       horizontal_accel)
     return FlightKinematics(climb, descent, land, slow, horizontal_accel, vertical_accel,
                             fraction, stop, slow_time, slowed)
+
+
+def _slow_height(height: float, duration: float, fast: float, slow: float) -> float:
+    """
+    Return the slow height that makes a descent last as long as the measured one, m.
+
+    From the top of the final descent, ``height``, down in ``duration``: ``height`` - c at
+    the ``fast`` speed and c at the ``slow`` one, c within 0 and ``height``.
+    """
+    corner = (duration - height / fast) / (1.0 / slow - 1.0 / fast)
+    return float(min(max(corner, 0.0), height))
 
 
 def _slow_time(stamp: FloatArray, vertical: FloatArray, descending: NDArray[np.bool_],
